@@ -2,13 +2,17 @@
 
 Argument parsing and printing only; every computation lives in the library.
 Exit codes: 0 success (and, for ``crosscheck``, agreement), 1 a check that
-ran and found a disagreement, 2 bad input (one line on stderr).
+ran and found a disagreement, 2 bad input (one line on stderr), 70 an internal
+error (one line; ``ASSC_VERIFY_DEBUG=1`` shows the traceback), 74 the output
+cannot be written (a full disk, a closed standard output), 130 interrupted,
+141 standard output closed by its reader (``| head``: quietly, as other tools do).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -17,6 +21,9 @@ from typing import Any, NoReturn
 from assc_verify.errors import AsscError, OptionError
 
 EXIT_OK, EXIT_FINDING, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERNAL, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_PIPE = 70, 74, 130, 141
+# library parameter names whose command-line option has another name
+_ALIASES = {"control_period": "sample_time", "load_time": "load_change", "load_factor": "load_change", "path": "urdf"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -53,20 +60,31 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _urdf_arg(text: str) -> str:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path is not a URDF file")
+    return text
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="assc-verify", description="Check the ASSC Scorbot-ER paper model by model and claim by claim.")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
 
     r = sub.add_parser("report", help="write the verification report (Markdown, figures, results.json)")
-    r.add_argument("--out", default="report", help="output folder (default: report/)")
+    r.add_argument(
+        "--out",
+        default="report",
+        help="output folder (default: report/); built beside it and moved into place when complete, "
+        "replacing an older report",
+    )
     r.add_argument("--samples", type=_positive_int, default=2000, help="cross-check samples (default 2000)")
     r.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
-    r.add_argument("--urdf", default=None, help="URDF to check (default: the library's Scorbot-ER)")
+    r.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF to check (default: the library's Scorbot-ER)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
 
     c = sub.add_parser("crosscheck", help="compare eq. (18) with a URDF through Pinocchio")
-    c.add_argument("--urdf", default=None, help="URDF file (default: the library's Scorbot-ER)")
+    c.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF file (default: the library's Scorbot-ER)")
     c.add_argument("--samples", type=_positive_int, default=1000, help="random samples (default 1000)")
     c.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
@@ -75,7 +93,11 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--rate", type=_positive_float, default=100.0, help="samples per second [Hz] (default 100)")
     t.add_argument("--duration", type=_positive_float, default=50.0, help="duration [s] (default 50)")
     t.add_argument("--elbow", choices=("up", "down"), default="up", help="elbow branch (default up)")
-    t.add_argument("--out", default=None, help="CSV file: t, phi1..3, dphi1..3, ddphi1..3 (paper angles)")
+    t.add_argument(
+        "--out",
+        default=None,
+        help="CSV file: t, phi1..3, dphi1..3, ddphi1..3 (paper angles); an existing file is overwritten",
+    )
     t.add_argument("--json", action="store_true", help="print one JSON object")
 
     m = sub.add_parser("simulate", help="closed-loop run of a controller on the paper's scenario")
@@ -91,7 +113,9 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument("--log-interval", type=_positive_float, default=0.01, help="logging interval [s] (default 0.01)")
     m.add_argument("--disturbance", choices=("uniform", "sine", "none"), default="uniform")
     m.add_argument("--seed", type=_nonneg_int, default=0)
-    m.add_argument("--load-change", default="30:2", help="T:FACTOR, or 'none' (default 30:2)")
+    m.add_argument(
+        "--load-change", default=None, help="T:FACTOR, or 'none' (default 30:2, the paper's); T within the run"
+    )
     m.add_argument("--engine", choices=("fast", "reference"), default="fast")
     m.add_argument("--torque-limit", type=_positive_float, default=None, help="actuator limit |tau_i| [N m]")
     m.add_argument(
@@ -113,8 +137,12 @@ def _parser() -> argparse.ArgumentParser:
 
     a = sub.add_parser("audit", help="inertia audit of any URDF (or an example-robot-data robot)")
     src = a.add_mutually_exclusive_group(required=True)
-    src.add_argument("--urdf", help="URDF file")
-    src.add_argument("--robot", help="example-robot-data robot, by file stem (e.g. ur5_robot, talos_full_v2)")
+    src.add_argument("--urdf", type=_urdf_arg, help="URDF file")
+    src.add_argument(
+        "--robot",
+        help="example-robot-data robot, by file stem (e.g. ur5_robot, talos_full_v2), or package/stem where "
+        "two files share a stem (e.g. anymal_b_simple_description/anymal)",
+    )
     a.add_argument("--json", action="store_true", help="print one JSON object")
 
     v = sub.add_parser("validate-params", help="the paper's kappas: rigid-body fit, identifiability, consistency")
@@ -123,7 +151,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true", help="print one JSON object")
 
     u = sub.add_parser("make-urdf", help="regenerate the Scorbot-ER URDF from the paper's parameters")
-    u.add_argument("--out", default=None, help="file to write (default: print to stdout)")
+    u.add_argument("--out", default=None, help="file to write (default: print to stdout); an existing file is overwritten")
     u.add_argument("--check", action="store_true", help="exit 1 if --out (or the library's URDF) differs")
     return p
 
@@ -155,6 +183,8 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
     from assc_verify.model.pinocchio_model import load_scorbot
 
     model = load_scorbot(args.urdf)
+    for note in model.notes:
+        print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
     res = crosscheck(model, samples=args.samples, seed=args.seed)
     if args.json:
         from assc_verify.report.build import to_jsonable
@@ -175,7 +205,8 @@ def _print_crosscheck(res: Any) -> None:
     sym, pd = res.symmetric, res.positive_definite
     print(
         f"  M symmetric: paper {sym['paper']}, URDF {sym['urdf']}; positive definite: paper {pd['paper']}, "
-        f"URDF {pd['urdf']} (min eigenvalue {res.min_eigenvalue['paper']:.4g} kg m^2)"
+        f"URDF {pd['urdf']} (smallest eigenvalue: paper {res.min_eigenvalue['paper']:.4g}, "
+        f"URDF {res.min_eigenvalue['urdf']:.4g} kg m^2)"
     )
     print(
         f"  Property 2, dM/dt - 2C skew: paper {res.skew_paper.holds} (max |N+N^T| {res.skew_paper.max_abs:.1e}), "
@@ -234,7 +265,9 @@ def _cmd_trajectory(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _load_change(text: str) -> tuple[float, float]:
+def _load_change(text: str | None, duration: float) -> tuple[float, float]:
+    if text is None:  # the paper's: load doubled at 30 s (no change in a shorter run)
+        return 30.0, 2.0
     if text.strip().lower() == "none":
         return float("inf"), 1.0
     try:
@@ -244,6 +277,10 @@ def _load_change(text: str) -> tuple[float, float]:
         raise OptionError("--load-change", text, "expected T:FACTOR (e.g. 30:2) or none") from None
     if not (t >= 0 and t < float("inf") and f > 0 and f < float("inf")):
         raise OptionError("--load-change", text, "T must be >= 0 and FACTOR > 0, both finite")
+    if t > duration:
+        raise OptionError(
+            "--load-change", text, f"T = {t:g} s is after the end of the run ({duration:g} s); use 'none' for no change"
+        )
     return t, f
 
 
@@ -253,7 +290,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from assc_verify.simulation.run import simulate
 
     ctrl = make_controller(args.controller)
-    t_load, factor = _load_change(args.load_change)
+    t_load, factor = _load_change(args.load_change, args.duration)
     sc = Scenario(
         duration=args.duration,
         step=args.step,
@@ -269,7 +306,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot is not None:
         from assc_verify.report.build import prepare_out_dir
 
-        plot_dir = prepare_out_dir(args.plot)
+        plot_dir = prepare_out_dir(args.plot, option="plot")
     needs_reference = args.sample_time is not None or args.quantization is not None
     engine = "reference" if needs_reference and args.engine == "fast" else args.engine
     if engine != args.engine:
@@ -289,27 +326,31 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         print(json.dumps(to_jsonable(s), indent=2))
     else:
         m = run.metrics
+
+        def num(name: str, fmt: str, factor: float = 1.0) -> str:
+            v = getattr(m, name)
+            return "n/a" if v is None else format(v * factor, fmt)
+
         print(
             f"{s['controller']} on the {s['engine']} engine: {s['duration_s']:g} s at step {s['step_s']:g} s, "
             f"wall {s['wall_time_s']:.2f} s (real-time factor {s['real_time_factor']:.1f})"
         )
         if s["diverged"]:
             print(f"DIVERGED at t = {s['diverged_at_s']:.4g} s")
-        window = (
-            f"after t = {m.convergence_time:g} s"
-            if s["duration_s"] > m.convergence_time
-            else "over the whole run (shorter than the convergence time)"
+        print(
+            f"  RMS |e| {m.rms_error:.4g} rad; after t = {m.convergence_time:g} s: max |e| "
+            f"{num('max_error_after_convergence', '.3g')} rad, "
+            f"max |ebar| {num('max_sync_error_after_convergence', '.3g')} rad, "
+            f"max Cartesian error {num('max_cartesian_error_after_convergence', '.3g', 1e3)} mm"
         )
         print(
-            f"  RMS |e| {m.rms_error:.4g} rad; {window}: max |e| "
-            f"{m.max_error_after_convergence:.3g} rad, max |ebar| {m.max_sync_error_after_convergence:.3g} rad, "
-            f"max Cartesian error {m.max_cartesian_error_after_convergence * 1e3:.3g} mm"
+            f"  chattering: total variation {num('chattering_tv', '.4g')} N m/s, energy above "
+            f"{m.chattering_cutoff:g} Hz {num('chattering_hf_energy', '.3g')} N^2 m^2; "
+            f"peak torque {m.peak_torque:.4g} N m; final ||W_hat|| {m.final_weight_norm:.4g}"
         )
-        print(
-            f"  chattering: total variation {m.chattering_tv:.4g} N m/s, energy above {m.chattering_cutoff:g} Hz "
-            f"{m.chattering_hf_energy:.3g} N^2 m^2; peak torque {m.peak_torque:.4g} N m; "
-            f"final ||W_hat|| {m.final_weight_norm:.4g}"
-        )
+        for reason in sorted(set(m.unavailable.values())):
+            names = ", ".join(k for k, v in m.unavailable.items() if v == reason)
+            print(f"  not available ({reason}): {names}")
         if m.approximation_error_final is not None:
             print(
                 f"  ||psi - psi_hat||: final {m.approximation_error_final:.3g}, "
@@ -390,8 +431,6 @@ def _cmd_validate_params(args: argparse.Namespace) -> int:
     from assc_verify.model.validate import validate_params
     from assc_verify.report.build import to_jsonable
 
-    if args.samples < 4:
-        raise OptionError("--samples", args.samples, "must be at least 4")
     d = validate_params(samples=args.samples, seed=args.seed)
     if args.json:
         print(json.dumps(to_jsonable(d), indent=2))
@@ -434,6 +473,8 @@ def _cmd_make_urdf(args: argparse.Namespace) -> int:
             current = target.read_text(encoding="utf-8")
         except OSError as exc:
             raise OptionError("--out", str(target), f"cannot be read ({exc.strerror or exc})") from exc
+        except UnicodeDecodeError:
+            raise OptionError("--out", str(target), "is not a text file (not UTF-8)") from None
         if current != xml:
             print(
                 f"{target} differs from what the generator writes; regenerate with assc-verify make-urdf --out {target}"
@@ -464,10 +505,74 @@ _COMMANDS = {
 }
 
 
+def _cli_option(parser: argparse.ArgumentParser, command: str, name: str) -> str:
+    """The command-line spelling (``--log-interval``) of a library parameter name (``log_interval``)."""
+    if name.startswith("-"):
+        return name
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[command]
+    dest = _ALIASES.get(name, name)
+    for action in sub._actions:
+        if action.dest == dest and action.option_strings:
+            return action.option_strings[0]
+    return name
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _stdout_to_devnull() -> None:
+    """After a failed write, point fd 1 at /dev/null so that the interpreter's final flush stays quiet."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - nothing more to do
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``assc-verify`` console script."""
+    if sys.stdout is None:  # started with standard output closed (>&-): every result would be lost
+        print("assc-verify: error: standard output is closed; nothing could be printed", file=sys.stderr)
+        return EXIT_OUTPUT
     parser = _parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # bad arguments (one line, exit 2) or --help (exit 0)
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    command = args.command or "assc-verify"
+    try:
+        code = _run(parser, args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        _stdout_to_devnull()
+        return EXIT_PIPE
+    except AsscError as exc:
+        if isinstance(exc, OptionError):
+            exc = exc.renamed(_cli_option(parser, command, exc.option))
+        print(f"assc-verify {command}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"assc-verify {command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:
+        _stdout_to_devnull()
+        print(f"assc-verify {command}: error: cannot write: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_OUTPUT
+    except Exception as exc:  # noqa: BLE001 - one line instead of a traceback, which a debug switch shows
+        if os.environ.get("ASSC_VERIFY_DEBUG"):
+            raise
+        print(
+            f"assc-verify {command}: internal error: {exc.__class__.__name__}: {_one_line(exc)[:300]} "
+            "(ASSC_VERIFY_DEBUG=1 shows the traceback; please report it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if args.version:
         from assc_verify import __version__
 
@@ -476,14 +581,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
-    try:
-        return _COMMANDS[args.command](args)
-    except AsscError as exc:
-        print(f"assc-verify {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f"assc-verify {args.command}: interrupted", file=sys.stderr)
-        return 130
+    return _COMMANDS[args.command](args)
 
 
 if __name__ == "__main__":  # pragma: no cover

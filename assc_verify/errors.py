@@ -73,7 +73,8 @@ class OptionError(AsscError, ValueError):
     """A user option (sample count, seed, output directory...) is invalid.
 
     Attributes:
-        option: the option's name as the user spelled it, e.g. ``"--samples"``.
+        option: the parameter's name as the library spells it (``"samples"``, ``"log_interval"``);
+            the command line renames it to its own spelling (``--samples``) with :meth:`renamed`.
         value: the offending value.
         reason: why it is rejected.
     """
@@ -83,6 +84,34 @@ class OptionError(AsscError, ValueError):
         self.value = value
         self.reason = reason
         super().__init__(f"{option}={value!r}: {reason}")
+
+    def renamed(self, option: str) -> OptionError:
+        """The same error (same class, value and reason) under another name for the option."""
+        err = OptionError.__new__(type(self))
+        OptionError.__init__(err, option, self.value, self.reason)
+        return err
+
+
+class ResourceError(OptionError):
+    """An option asks for more memory or time than a run may take; the message says the limit and why."""
+
+
+class ArgumentTypeError(AsscError, TypeError):
+    """A library function was given an argument of the wrong type.
+
+    Attributes:
+        name: the argument's name.
+        value: what was given.
+        expected: a description of the accepted types.
+    """
+
+    def __init__(self, name: str, value: Any, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        shown = repr(value)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        super().__init__(f"{name}={shown} ({type(value).__name__}): expected {expected}")
 
 
 class KinematicsError(AsscError, ValueError):

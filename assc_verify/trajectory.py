@@ -26,7 +26,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify.errors import OptionError
+from assc_verify._check import positive_number, real_number, require_type
+from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK, ScorbotClosedFormIK
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
@@ -44,7 +45,12 @@ class CartesianPath(Protocol):
 
 
 def _vec3(x: ArrayLike, name: str) -> Array:
-    a = np.asarray(x, dtype=float)
+    if isinstance(x, (str, bytes)) or x is None:
+        raise ArgumentTypeError(name, x, "a 3-vector of numbers [m]")
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(name, x, "a 3-vector of numbers [m]") from None
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise OptionError(name, x, "must be a finite 3-vector [m]")
     return a
@@ -72,9 +78,8 @@ class CirclePath:
     def __post_init__(self) -> None:
         c, u, w = _vec3(self.centre, "centre"), _vec3(self.u, "u"), _vec3(self.w, "w")
         for name in ("radius", "period"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise OptionError(name, v, "must be finite and > 0")
+            object.__setattr__(self, name, positive_number(name, getattr(self, name)))
+        object.__setattr__(self, "phase", real_number("phase", self.phase))
         if abs(np.linalg.norm(u) - 1) > 1e-9 or abs(np.linalg.norm(w) - 1) > 1e-9 or abs(u @ w) > 1e-9:
             raise OptionError("u, w", (u.tolist(), w.tolist()), "must be orthonormal")
         object.__setattr__(self, "centre", c)
@@ -223,19 +228,30 @@ class JointTrajectory:
         return header, np.column_stack([self.t, self.phi, self.dphi, self.ddphi])
 
 
+MAX_SAMPLES = 10_000_000
+"""Samples one trajectory may hold (about 1 KB each in the IK's arrays)."""
+
+
 def sample_times(duration: float, rate: float, start: float = 0.0) -> Array:
     """Uniform times from ``start`` to ``start + duration`` inclusive at ``rate`` Hz.
 
+    The last sample is the last multiple of 1/rate that does not pass the end, so the samples
+    never go past ``start + duration``.
+
     Raises:
-        OptionError: non-positive duration or rate, or more than 10^8 samples.
+        OptionError: non-positive duration or rate, fewer than two samples, or more than
+            :data:`MAX_SAMPLES` (a :class:`ResourceError`).
     """
-    if not (np.isfinite(duration) and duration > 0):
-        raise OptionError("duration", duration, "must be finite and > 0 [s]")
-    if not (np.isfinite(rate) and rate > 0):
-        raise OptionError("rate", rate, "must be finite and > 0 [Hz]")
-    n = int(round(duration * rate)) + 1
-    if n > 100_000_000:
-        raise OptionError("rate", rate, f"gives {n} samples; at most 1e8")
+    duration = positive_number("duration", duration, "[s]")
+    rate = positive_number("rate", rate, "[Hz]")
+    intervals = duration * rate
+    n = int(np.floor(intervals * (1 + 1e-12))) + 1
+    if n < 2:
+        raise OptionError("rate", rate, f"gives fewer than two samples in {duration:g} s (needs >= {1 / duration:g} Hz)")
+    if n > MAX_SAMPLES:
+        raise ResourceError(
+            "rate", rate, f"gives {n:,} samples over {duration:g} s; at most {MAX_SAMPLES:,} (the IK holds all in memory)"
+        )
     return start + np.arange(n) / rate
 
 
@@ -267,6 +283,12 @@ def sample_trajectory(
         UnreachableError, SingularityError, JointLimitError: the path cannot be followed.
     """
     t0 = time.perf_counter()
+    if path is not None and not callable(getattr(path, "evaluate", None)):
+        raise ArgumentTypeError("path", path, "a path with evaluate(t) -> (p, dp, ddp), e.g. CirclePath")
+    if model is not None:
+        require_type("model", model, RigidBodyModel)
+    if elbow not in ("up", "down"):
+        raise OptionError("elbow", elbow, "must be 'up' or 'down'")
     base = options or IKOptions()
     opts = IKOptions(**{**base.__dict__, "elbow": elbow})
     rb = model or load_scorbot()

@@ -183,19 +183,21 @@ def test_envelope_admits_a_table_that_fits_in_the_box() -> None:
 
 _LINK = (
     '<link name="b"><inertial><mass value="{m}"/>'
-    '<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+    '<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>{visual}</link>'
 )
 _JOINT = '<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>{limit}</joint>'
 _LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 
 
 @pytest.mark.parametrize(
-    ("mass", "limit", "rejects"),
-    [("1", "", "pinocchio"), ("abc", _LIMIT, "yourdfpy")],
-    ids=["revolute without limits", "mass not a number"],
+    ("visual", "limit", "rejects"),
+    [("", "", "pinocchio"), ("<visual></visual>", _LIMIT, "yourdfpy")],
+    ids=["revolute without limits", "visual without geometry"],
 )
-def test_a_file_one_parser_rejects_is_reported(write_urdf, mass: str, limit: str, rejects: str) -> None:
-    text = f'<robot name="r"><link name="a"/>{_LINK.format(m=mass)}{_JOINT.format(limit=limit)}</robot>'
+def test_a_file_one_parser_rejects_is_reported(write_urdf, visual: str, limit: str, rejects: str) -> None:
+    """(A mass that is not a number is bad input for every parser now: see test_reliability.py.)"""
+    link = _LINK.format(m="1", visual=visual)
+    text = f'<robot name="r"><link name="a"/>{link}{_JOINT.format(limit=limit)}</robot>'
     res = audit_urdf(write_urdf(text))
     other = "yourdfpy" if rejects == "pinocchio" else "pinocchio"
     assert res.parsers[rejects].startswith("rejected") and res.parsers[other] == "ok"

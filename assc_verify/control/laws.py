@@ -257,6 +257,6 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     """
     from assc_verify.errors import OptionError
 
-    if name not in CONTROLLERS:
-        raise OptionError("--controller", name, f"unknown; choose one of {', '.join(CONTROLLERS)}")
+    if not isinstance(name, str) or name not in CONTROLLERS:
+        raise OptionError("controller", name, f"unknown; choose one of {', '.join(CONTROLLERS)}")
     return CONTROLLERS[name](**kwargs)

@@ -24,9 +24,26 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify.errors import ParameterError
+from assc_verify._check import finite_array
+from assc_verify.errors import ParameterError, ShapeError
 
 Array = NDArray[np.float64]
+
+
+def _vectors(name: str, x: ArrayLike) -> Array:
+    """(3,) or (N, 3) finite numbers, or a typed error naming the argument."""
+    a = finite_array(name, x, last=3)
+    if a.ndim > 2:
+        raise ShapeError(name, a.shape, "(3,) or (N, 3)")
+    return a
+
+
+def _matrices(name: str, x: ArrayLike) -> Array:
+    """(3, 3) or (N, 3, 3) finite numbers."""
+    a = finite_array(name, x, last=3)
+    if a.ndim not in (2, 3) or a.shape[-2] != 3:
+        raise ShapeError(name, a.shape, "(3, 3) or (N, 3, 3)")
+    return a
 
 
 @dataclass(frozen=True)
@@ -39,7 +56,10 @@ class AngleMap:
     T: Array = field(default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
 
     def __post_init__(self) -> None:
-        T = np.asarray(self.T, dtype=float)
+        try:
+            T = np.asarray(self.T, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError("T", self.T, "must be a finite 3x3 matrix") from None
         if T.shape != (3, 3) or not np.all(np.isfinite(T)):
             raise ParameterError("T", self.T, "must be a finite 3x3 matrix")
         if abs(np.linalg.det(T)) < 1e-12:
@@ -55,30 +75,30 @@ class AngleMap:
     # joint coordinates and their rates (the same linear map)
     def phi_from_q(self, q: ArrayLike) -> Array:
         """Paper angles (or rates) from URDF joint angles (or rates)."""
-        return np.asarray(q, dtype=float) @ self.T.T
+        return _vectors('q', q) @ self.T.T
 
     def q_from_phi(self, phi: ArrayLike) -> Array:
         """URDF joint angles (or rates) from paper angles (or rates)."""
-        return np.asarray(phi, dtype=float) @ self.T_inv.T
+        return _vectors('phi', phi) @ self.T_inv.T
 
     # generalised forces
     def tau_q_from_phi(self, tau_phi: ArrayLike) -> Array:
         """tau_q = T^T tau_phi [N m]."""
-        return np.asarray(tau_phi, dtype=float) @ self.T
+        return _vectors('tau_phi', tau_phi) @ self.T
 
     def tau_phi_from_q(self, tau_q: ArrayLike) -> Array:
         """tau_phi = T^-T tau_q [N m]."""
-        return np.asarray(tau_q, dtype=float) @ self.T_inv
+        return _vectors('tau_q', tau_q) @ self.T_inv
 
     # matrices that act on rates and return forces (M, C, dM/dt, ...)
     def matrix_q_from_phi(self, A_phi: ArrayLike) -> Array:
         """A_q = T^T A_phi T for inertia-like matrices."""
-        return self.T.T @ np.asarray(A_phi, dtype=float) @ self.T
+        return self.T.T @ _matrices('A_phi', A_phi) @ self.T
 
     def matrix_phi_from_q(self, A_q: ArrayLike) -> Array:
         """A_phi = T^-T A_q T^-1."""
-        return self.T_inv.T @ np.asarray(A_q, dtype=float) @ self.T_inv
+        return self.T_inv.T @ _matrices('A_q', A_q) @ self.T_inv
 
 
 SCORBOT_ANGLE_MAP = AngleMap()
-"""The Scorbot-ER map of CONVENTIONS.md: phi3 = q2 + q3."""
+"""The Scorbot-ER map (docs/assumptions.md, "Angles"): phi3 = q2 + q3."""

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from assc_verify._check import integer, require_type
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
 from assc_verify.model.bounds import Property1Result, property1_bounds
@@ -414,6 +415,10 @@ def sample_box(model: RigidBodyModel, limits: JointLimits | None = None) -> tupl
     return lo, hi, v
 
 
+MAX_SAMPLES = 1_000_000
+"""Samples a cross-check may draw (about 5 KB of arrays each, so a few GiB)."""
+
+
 def crosscheck(
     urdf: RigidBodyModel,
     params: PaperParameters | None = None,
@@ -446,10 +451,11 @@ def crosscheck(
         OptionError: samples < 1 or a negative seed.
         StructureError: the URDF does not have three revolute joints in series.
     """
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 1:
-        raise OptionError("samples", samples, "must be an integer >= 1")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise OptionError("seed", seed, "must be an integer >= 0")
+    require_type("urdf", urdf, RigidBodyModel, "a RigidBodyModel (load one with load_scorbot(path))")
+    if params is not None:
+        require_type("params", params, PaperParameters)
+    integer("samples", samples, 1, MAX_SAMPLES, "about 5 KB of arrays per sample")
+    integer("seed", seed, 0)
     t0 = time.perf_counter()
     urdf.require_paper_structure()
     p = params or PaperParameters()

@@ -25,6 +25,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from assc_verify import interrupt
 from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters, param_field, validate_bundle
 
@@ -135,7 +136,7 @@ def closest_table(
     lo, hi = np.asarray(lbw).ravel(), np.minimum(np.asarray(ubw).ravel(), 0.5)
     for _ in range(starts):
         x0 = rng.uniform(lo, hi)
-        sol = solver(x0=x0, lbx=lbw, ubx=ubw, lbg=0.0, ubg=0.0)
+        sol, _ = interrupt.solve(solver, x0=x0, lbx=lbw, ubx=ubw, lbg=0.0, ubg=0.0)
         f = float(sol["f"])
         if best is None or f < best[0]:
             best = (f, np.asarray(sol["x"]).ravel())

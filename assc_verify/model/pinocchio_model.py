@@ -15,6 +15,7 @@ are exposed as :attr:`RigidBodyModel.damping` and :attr:`friction`.
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -26,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from assc_verify.errors import ShapeError, StructureError, UrdfError
 from assc_verify.model.angle_map import AngleMap
 from assc_verify.model.closed_form import as_samples
-from assc_verify.model.urdf_io import captured_c_stderr, check_urdf_file
+from assc_verify.model.urdf_io import captured_c_stderr, check_urdf_file, unmodelled_tags
 
 Array = NDArray[np.float64]
 
@@ -50,8 +51,10 @@ class RigidBodyModel:
         source: where it came from (for messages).
     """
 
-    def __init__(self, model: pin.Model, source: str = "<model>") -> None:
+    def __init__(self, model: pin.Model, source: str = "<model>", notes: list[str] | None = None) -> None:
         self._model = pin.Model(model)
+        self.notes = list(notes or [])
+        # what the URDF declares that the model leaves out (urdf_io.unmodelled_tags)
         self._data = self._model.createData()
         self._model_no_gravity = pin.Model(model)
         self._model_no_gravity.gravity = pin.Motion.Zero()
@@ -66,7 +69,8 @@ class RigidBodyModel:
             UrdfError: unreadable or malformed file, or a file Pinocchio rejects;
                 the message carries the parser's own words.
         """
-        check_urdf_file(path)
+        text = check_urdf_file(path)
+        notes = unmodelled_tags(ET.fromstring(text))
         with captured_c_stderr() as err:
             try:
                 model = pin.buildModelFromUrdf(str(path))
@@ -77,7 +81,7 @@ class RigidBodyModel:
         if failure is not None:
             detail = " ".join(line.strip() for line in "".join(err).splitlines() if line.strip().startswith("Error"))
             raise UrdfError(str(path), f"Pinocchio cannot build a model ({detail or failure})") from failure
-        return cls(model, str(path))
+        return cls(model, str(path), notes)
 
     # ------------------------------------------------------------------ description
     @property
@@ -137,6 +141,9 @@ class RigidBodyModel:
             StructureError: naming what differs.
         """
         joints = self.joints
+        coupled = [n for n in self.notes if n.startswith("<mimic>")]
+        if coupled:
+            raise StructureError(self.source, f"{coupled[0]}; eq. (18) has three independent joints")
         if len(joints) != 3 or self.nq != 3 or self.nv != 3:
             names = ", ".join(f"{j.name} ({j.kind})" for j in joints) or "none"
             raise StructureError(
@@ -268,6 +275,12 @@ def load_scorbot(path: str | os.PathLike[str] | None = None) -> RigidBodyModel:
     """
     from assc_verify.model.urdf_io import default_urdf_path
 
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("path", path, "a URDF file path (str or Path), or None for the library's")
+    if path is not None and str(path) == "":
+        raise UrdfError("''", "empty path")
     model = RigidBodyModel.from_urdf(path if path is not None else default_urdf_path())
     model.require_paper_structure()
     return model

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.metadata
+import math
 import os
 import tempfile
 import xml.etree.ElementTree as ET
@@ -177,7 +178,103 @@ def check_urdf_file(path: str | os.PathLike[str], *, require_name: bool = True) 
         raise UrdfError(str(path), f"root element is <{root.tag}>, expected <robot>")
     if require_name and not root.get("name"):
         raise UrdfError(str(path), "<robot> has no name attribute")
+    check_urdf_numbers(root, str(path))
     return text
+
+
+_INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _numbers(path: str, where: str, attr: str, text: str | None, count: int) -> list[float] | None:
+    """The ``count`` finite numbers of an attribute, None if absent; a UrdfError names anything else."""
+    if text is None:
+        return None
+    parts = text.split()
+    try:
+        vals = [float(x) for x in parts]
+    except ValueError:
+        raise UrdfError(path, f"{where}: {attr}={text!r} is not a number") from None
+    if len(vals) != count:
+        raise UrdfError(path, f"{where}: {attr}={text!r} must have {count} number{'s' if count > 1 else ''}")
+    bad = [v for v in vals if not math.isfinite(v)]
+    if bad:
+        raise UrdfError(path, f"{where}: {attr}={text!r} is not finite")
+    return vals
+
+
+def check_urdf_numbers(root: ET.Element, path: str) -> None:
+    """Every number a dynamics model reads from the URDF is a finite number, every axis non-zero, every limit ordered.
+
+    Parsers disagree on such input (Pinocchio drops an inertial whose mass is not a number; an
+    axis of zero length or a lower limit above the upper one is accepted and shows up later as a
+    wrong result), so the library refuses it up front.
+
+    Raises:
+        UrdfError: naming the link or joint, the attribute and its text.
+    """
+    for link in root.iter("link"):
+        name = f"link {link.get('name')!r}"
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        origin = inertial.find("origin")
+        if origin is not None:
+            _numbers(path, f"{name} <inertial><origin>", "xyz", origin.get("xyz"), 3)
+            _numbers(path, f"{name} <inertial><origin>", "rpy", origin.get("rpy"), 3)
+        mass = inertial.find("mass")
+        if mass is None or mass.get("value") is None:
+            raise UrdfError(path, f"{name} <inertial> has no <mass value=...>")
+        _numbers(path, f"{name} <mass>", "value", mass.get("value"), 1)
+        inertia = inertial.find("inertia")
+        if inertia is None:
+            raise UrdfError(path, f"{name} <inertial> has no <inertia>")
+        for attr in _INERTIA:
+            if inertia.get(attr) is None:
+                raise UrdfError(path, f"{name} <inertia> has no {attr}")
+            _numbers(path, f"{name} <inertia>", attr, inertia.get(attr), 1)
+    for joint in root.iter("joint"):
+        name = f"joint {joint.get('name')!r}"
+        kind = joint.get("type")
+        origin = joint.find("origin")
+        if origin is not None:
+            _numbers(path, f"{name} <origin>", "xyz", origin.get("xyz"), 3)
+            _numbers(path, f"{name} <origin>", "rpy", origin.get("rpy"), 3)
+        axis = joint.find("axis")
+        if axis is not None and kind not in ("fixed", "floating"):
+            xyz = _numbers(path, f"{name} <axis>", "xyz", axis.get("xyz"), 3)
+            if xyz is not None and math.sqrt(sum(v * v for v in xyz)) < 1e-12:
+                raise UrdfError(path, f"{name} <axis> xyz={axis.get('xyz')!r} has zero length")
+        limit = joint.find("limit")
+        if limit is not None:
+            vals = {a: _numbers(path, f"{name} <limit>", a, limit.get(a), 1) for a in ("lower", "upper", "effort", "velocity")}
+            lo, hi = vals["lower"], vals["upper"]
+            if kind in ("revolute", "prismatic") and lo is not None and hi is not None and lo[0] > hi[0]:
+                raise UrdfError(path, f"{name} <limit> lower={lo[0]:g} is above upper={hi[0]:g}")
+        dyn = joint.find("dynamics")
+        if dyn is not None:
+            for a in ("damping", "friction"):
+                _numbers(path, f"{name} <dynamics>", a, dyn.get(a), 1)
+
+
+UNMODELLED = {
+    "mimic": "coupled to another joint: ignored, each is modelled as an independent joint",
+    "safety_controller": "soft limits: ignored",
+    "calibration": "ignored",
+}
+
+
+def unmodelled_tags(root: ET.Element) -> list[str]:
+    """One note per kind of URDF tag that the library does not model, with where it stands."""
+    notes = []
+    for tag, what in UNMODELLED.items():
+        names = [str(j.get("name")) for j in root.iter("joint") if j.find(tag) is not None]
+        if names:
+            shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+            notes.append(f"<{tag}> on {len(names)} joint{'s' if len(names) > 1 else ''} ({shown}): {what}")
+    n_tr = len(root.findall("transmission"))
+    if n_tr:
+        notes.append(f"<transmission> x{n_tr} (gear ratios, actuators): ignored, not part of the rigid-body model")
+    return notes
 
 
 @contextlib.contextmanager

@@ -155,6 +155,12 @@ def validate_params(params: PaperParameters | None = None, *, samples: int = 200
     from assc_verify.model.identify import regressor_fit
     from assc_verify.model.pinocchio_model import load_scorbot
 
+    from assc_verify._check import integer, require_type
+
+    if params is not None:
+        require_type("params", params, PaperParameters)
+    integer("samples", samples, 4, 100_000, "the regressor holds 3 x 30 numbers per sample; more adds nothing")
+    integer("seed", seed, 0)
     p = params or PaperParameters()
     fit = regressor_fit(load_scorbot(), p, samples=samples, seed=seed)
     c = consistency(p)

@@ -8,20 +8,25 @@ claims of all sections make the claims table at the top of the report.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as _dt
 import json
 import math
+import os
 import platform
+import shutil
 import sys
+import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from assc_verify._check import require_type
 from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.kinematics import ScorbotClosedFormIK
 from assc_verify.model.bounds import eigen_landscape
@@ -70,9 +75,9 @@ class ReportOptions:
 
     def __post_init__(self) -> None:
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
-            raise OptionError("--samples", self.samples, "must be an integer >= 1")
+            raise OptionError("samples", self.samples, "must be an integer >= 1")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise OptionError("--seed", self.seed, "must be an integer >= 0")
+            raise OptionError("seed", self.seed, "must be an integer >= 0")
 
 
 @dataclass
@@ -690,19 +695,50 @@ def to_jsonable(x: Any) -> Any:
     return x
 
 
-def prepare_out_dir(out: str | Path) -> Path:
-    """Create the output folder, or raise :class:`OptionError` naming it."""
+def prepare_out_dir(out: str | Path, option: str = "out") -> Path:
+    """Create the output folder, or raise :class:`OptionError` naming it (under ``option``)."""
+    if not isinstance(out, (str, Path)) or str(out) == "":
+        raise OptionError(option, out, "must be a folder path")
     path = Path(out)
     if path.exists() and not path.is_dir():
-        raise OptionError("--out", str(out), "exists and is not a directory")
+        raise OptionError(option, str(out), "exists and is not a directory")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / ".write_probe"
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
-        raise OptionError("--out", str(out), f"cannot be written ({exc.strerror or exc})") from exc
+        raise OptionError(option, str(out), f"cannot be written ({exc.strerror or exc})") from exc
     return path
+
+
+@contextlib.contextmanager
+def staged_dir(out: str | Path, option: str = "out") -> Iterator[Path]:
+    """A fresh folder beside ``out`` to build into; moved into place as ``out`` only if the block completes.
+
+    An exception or an interrupt inside the block removes the staging folder and leaves ``out``
+    as it was (an older complete report, or nothing), so a report is never a mix of two runs.
+    """
+    target = Path(out)
+    if target.exists() and not target.is_dir():
+        raise OptionError(option, str(out), "exists and is not a directory")
+    parent = prepare_out_dir(target.parent if str(target.parent) else ".", option)
+    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(stage, 0o777 & ~umask)  # mkdtemp's 0700 would make the report private
+    try:
+        yield stage
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    old = None
+    if target.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=parent))
+        target.rename(old / target.name)
+    stage.rename(target)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def write_report(
@@ -720,11 +756,28 @@ def write_report(
     Returns:
         :class:`ReportSummary`.
     """
+    opts = ReportOptions() if options is None else options
+    require_type("options", opts, ReportOptions)
+    if opts.urdf is not None:  # a bad URDF is refused before anything is written
+        load_scorbot(opts.urdf)
+    say = progress or (lambda _msg: None)
+    final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
+    if final_dir is None:
+        raise OptionError("out", out, "must be a folder path")
+    with staged_dir(final_dir) as stage:
+        summary = _write_report(stage, final_dir, opts, say)
+    return dataclasses.replace(
+        summary,
+        out_dir=final_dir,
+        report_md=final_dir / summary.report_md.name,
+        results_json=final_dir / summary.results_json.name,
+        figures=[final_dir / f.relative_to(summary.out_dir) for f in summary.figures],
+    )
+
+
+def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress) -> ReportSummary:
     from assc_verify import __version__
 
-    opts = options or ReportOptions()
-    say = progress or (lambda _msg: None)
-    out_dir = prepare_out_dir(out)
     t0 = time.perf_counter()
     sections = []
     for i, (key, fn) in enumerate(SECTIONS.items(), start=1):
@@ -783,7 +836,7 @@ def write_report(
         "## Reproduce",
         "",
         "```",
-        f"assc-verify report --out {out_dir} --samples {opts.samples} --seed {opts.seed}",
+        f"assc-verify report --out {final_dir} --samples {opts.samples} --seed {opts.seed}",
         f"assc-verify crosscheck --samples {opts.samples} --seed {opts.seed} --json",
         "assc-verify trajectory --rate 100 --duration 50 --json",
         "assc-verify simulate --controller assc --json",

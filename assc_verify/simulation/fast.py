@@ -88,7 +88,10 @@ circle_vector = _circle_vector
 class FastEngine:
     """A compiled closed loop for one controller structure and one number of steps per log interval.
 
-    Build with :func:`fast_engine` (cached per process); :meth:`run` simulates a scenario.
+    Build with :func:`fast_engine` (cached per process); :meth:`run` simulates a scenario.  The
+    compiled code is shared by every controller of the same structure (class and fuzzy shapes):
+    ``controller`` here is only the one it was built from, and :meth:`run` takes the numbers
+    (gains, initial weights) from the controller it is given.
     """
 
     controller: Controller
@@ -101,22 +104,37 @@ class FastEngine:
         self,
         scenario: Scenario,
         *,
+        controller: Controller | None = None,
         params: PaperParameters | None = None,
         path: CirclePath | None = None,
     ) -> SimulationResult:
-        """Simulate; see :func:`run_fast`."""
+        """Simulate; see :func:`run_fast`.
+
+        Args:
+            scenario: the run.
+            controller: whose gains and initial weights to use (default the one the engine was built
+                from); it must have the engine's structure (see :func:`structure_key`).
+            params: nominal eq. (18) parameters (default the paper's).
+            path: the reference circle (default eq. (19)).
+        """
         sc = scenario
-        if sc.steps_per_log != self.steps_per_log:
-            raise OptionError("--step", sc.step, f"this engine was built for {self.steps_per_log} steps per log")
-        p_nom = params or PaperParameters()
-        circ = path or paper_circle()
+        ctrl = self.controller if controller is None else controller
+        if structure_key(ctrl, sc.steps_per_log) != structure_key(self.controller, self.steps_per_log):
+            raise OptionError(
+                "controller",
+                ctrl.name,
+                f"this engine was compiled for {self.controller.name} with {self.steps_per_log} steps per log "
+                "interval and its fuzzy shapes; build one with fast_engine() for this controller",
+            )
+        p_nom = PaperParameters() if params is None else params
+        circ = paper_circle() if path is None else path
         t0 = time.perf_counter()
         n_logs = sc.n_logs
         dist = sc.disturbance_table()
         pvals = np.concatenate(
             [
                 [sc.step],
-                self.controller.gain_vector(),
+                ctrl.gain_vector(),
                 p_nom.as_vector(),
                 p_nom.as_vector(),
                 loaded(p_nom, sc.load_factor).as_vector(),
@@ -126,7 +144,7 @@ class FastEngine:
                 [np.inf if sc.torque_limit is None else sc.torque_limit],
             ]
         )
-        X = np.concatenate([sc.phi0, np.zeros(3), self.controller.initial_weights(), [0.0]])
+        X = np.concatenate([sc.phi0, np.zeros(3), ctrl.initial_weights(), [0.0]])
         states = np.full((n_logs, X.size), np.nan)
         obs_rows = sum(_OBS_SIZE.get(k, 3) for k in OBS)
         obs = np.full((n_logs, obs_rows), np.nan)
@@ -192,12 +210,25 @@ class FastEngine:
         )
 
 
-_ENGINES: dict[tuple[str, int, Any], FastEngine] = {}
+_ENGINES: dict[tuple[Any, ...], FastEngine] = {}
+
+
+def structure_key(controller: Controller, steps_per_log: int) -> tuple[Any, ...]:
+    """What the compiled code depends on: the law (class), the fuzzy shapes and the steps per log interval.
+
+    Every number (gains, weights, parameters, path, seed) is an input of the compiled code and
+    deliberately not part of the key.
+    """
+    return (type(controller), type(controller.gains), repr(controller.fuzzy), steps_per_log)
 
 
 def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
-    """Build (or reuse) the compiled closed loop for a controller and a number of RK4 steps per log interval."""
-    key = (controller.name, steps_per_log, repr(controller.fuzzy))
+    """Build (or reuse) the compiled closed loop for a controller's structure and a number of RK4 steps per log.
+
+    The engine is shared by controllers of the same structure; pass the controller to
+    :meth:`FastEngine.run` so that its own gains are used.
+    """
+    key = structure_key(controller, steps_per_log)
     if key in _ENGINES:
         return _ENGINES[key]
     nw = controller.n_weights
@@ -273,8 +304,8 @@ def run_fast(
     """
     sc = scenario or Scenario()
     if sc.control_period is not None:
-        raise OptionError("--sample-time", sc.control_period, "sampled-data control runs on the reference engine")
+        raise OptionError("control_period", sc.control_period, "sampled-data control runs on the reference engine")
     if sc.quantization is not None:
         raise OptionError("quantization", sc.quantization, "encoder quantisation runs on the reference engine")
     eng = fast_engine(controller, sc.steps_per_log)
-    return eng.run(sc, params=params, path=path)
+    return eng.run(sc, controller=controller, params=params, path=path)

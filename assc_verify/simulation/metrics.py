@@ -14,7 +14,7 @@ evaluated with the plant's true parameters at each logged state.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -30,24 +30,44 @@ from assc_verify.trajectory import pinocchio_fk_residual
 Array = NDArray[np.float64]
 
 
+AFTER_CONVERGENCE = (
+    "rms_error_after_convergence",
+    "max_error_after_convergence",
+    "max_error_after_convergence_joint",
+    "rms_sync_error_after_convergence",
+    "max_sync_error_after_convergence",
+    "max_cartesian_error_after_convergence",
+    "rms_cartesian_error_after_convergence",
+    "chattering_hf_energy",
+)
+"""Metrics of the window after ``convergence_time``: not available for a run that ends before it."""
+CHATTERING = ("chattering_tv", "chattering_tv_joint")
+"""Metrics of differences between samples: not available for a run with fewer than two logged samples."""
+
+
 @dataclass(frozen=True)
 class Metrics:
-    """Numbers of one run; per-joint lists are in joint order [rad, N m, ...]."""
+    """Numbers of one run; per-joint lists are in joint order [rad, N m, ...].
+
+    A metric that a run is too short to have is None, and ``unavailable`` maps its name to the
+    reason (the after-convergence window of a run that ends before ``convergence_time``, the
+    chattering of a run with a single logged sample).  No number stands in for a missing one.
+    """
 
     rms_error: float
     rms_error_joint: list[float]
     max_error: float
-    rms_error_after_convergence: float
-    max_error_after_convergence: float
-    max_error_after_convergence_joint: list[float]
+    rms_error_after_convergence: float | None
+    max_error_after_convergence: float | None
+    max_error_after_convergence_joint: list[float] | None
     max_sync_error: float
-    rms_sync_error_after_convergence: float
-    max_sync_error_after_convergence: float
-    max_cartesian_error_after_convergence: float
-    rms_cartesian_error_after_convergence: float
-    chattering_tv: float
-    chattering_tv_joint: list[float]
-    chattering_hf_energy: float
+    rms_sync_error_after_convergence: float | None
+    max_sync_error_after_convergence: float | None
+    max_cartesian_error_after_convergence: float | None
+    rms_cartesian_error_after_convergence: float | None
+    chattering_tv: float | None
+    chattering_tv_joint: list[float] | None
+    chattering_hf_energy: float | None
     control_energy: float
     peak_torque: float
     final_weight_norm: float
@@ -55,6 +75,7 @@ class Metrics:
     approximation_error_min: float | None
     convergence_time: float
     chattering_cutoff: float
+    unavailable: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -95,8 +116,12 @@ def compute_metrics(
     sc = res.scenario
     t, e = res.t, res.e
     after = t >= sc.convergence_time
+    unavailable: dict[str, str] = {}
     if not after.any():
-        after = np.ones_like(t, dtype=bool)
+        why = f"the run ends at {float(t[-1]):g} s, before the convergence time {sc.convergence_time:g} s"
+        unavailable.update({k: why for k in AFTER_CONVERGENCE})
+    if t.size < 2:
+        unavailable.update({k: "a single logged sample has no differences" for k in CHATTERING})
     en = np.linalg.norm(e, axis=1)
     ebar = e - np.roll(e, -1, axis=1)
     ebn = np.linalg.norm(ebar, axis=1)
@@ -110,32 +135,40 @@ def compute_metrics(
     T = max(float(t[-1] - t[0]), sc.log_interval)
     dtau = np.abs(np.diff(res.tau, axis=0))
     tv_joint = dtau.sum(axis=0) / T
-    tau_a = res.tau[after] - res.tau[after].mean(axis=0)
-    spec = np.fft.rfft(tau_a, axis=0)
-    freq = np.fft.rfftfreq(tau_a.shape[0], sc.log_interval)
-    n_a = max(tau_a.shape[0], 1)
-    # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
-    hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
+    hf = None
+    if after.any():
+        tau_a = res.tau[after] - res.tau[after].mean(axis=0)
+        spec = np.fft.rfft(tau_a, axis=0)
+        freq = np.fft.rfftfreq(tau_a.shape[0], sc.log_interval)
+        n_a = max(tau_a.shape[0], 1)
+        # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
+        hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
     gain_L2 = L2 if L2 is not None else 5.0
     psi = psi_true(res, params, gain_L2)
     approx = None
     if psi is not None and "psi_hat" in res.signals:
         approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)
+    values: dict[str, Any] = {}
+    if after.any():
+        values.update(
+            rms_error_after_convergence=float(np.sqrt(np.mean(en[after] ** 2))),
+            max_error_after_convergence=float(en[after].max()),
+            max_error_after_convergence_joint=np.abs(e[after]).max(axis=0).tolist(),
+            rms_sync_error_after_convergence=float(np.sqrt(np.mean(ebn[after] ** 2))),
+            max_sync_error_after_convergence=float(ebn[after].max()),
+            max_cartesian_error_after_convergence=float(cart[after].max()),
+            rms_cartesian_error_after_convergence=float(np.sqrt(np.mean(cart[after] ** 2))),
+            chattering_hf_energy=hf,
+        )
+    if t.size >= 2:
+        values.update(chattering_tv=float(tv_joint.sum()), chattering_tv_joint=tv_joint.tolist())
+    values.update({k: None for k in unavailable})
     return Metrics(
         rms_error=float(np.sqrt(np.mean(en**2))),
         rms_error_joint=np.sqrt(np.mean(e**2, axis=0)).tolist(),
         max_error=float(en.max()),
-        rms_error_after_convergence=float(np.sqrt(np.mean(en[after] ** 2))),
-        max_error_after_convergence=float(en[after].max()),
-        max_error_after_convergence_joint=np.abs(e[after]).max(axis=0).tolist(),
         max_sync_error=float(ebn.max()),
-        rms_sync_error_after_convergence=float(np.sqrt(np.mean(ebn[after] ** 2))),
-        max_sync_error_after_convergence=float(ebn[after].max()),
-        max_cartesian_error_after_convergence=float(cart[after].max()),
-        rms_cartesian_error_after_convergence=float(np.sqrt(np.mean(cart[after] ** 2))),
-        chattering_tv=float(tv_joint.sum()),
-        chattering_tv_joint=tv_joint.tolist(),
-        chattering_hf_energy=hf,
+        **values,
         control_energy=float(np.sum(np.sum(res.tau**2, axis=1)) * sc.log_interval),
         peak_torque=float(np.abs(res.tau).max()),
         final_weight_norm=float(np.linalg.norm(res.W[-1])) if res.W.shape[1] else 0.0,
@@ -143,6 +176,7 @@ def compute_metrics(
         approximation_error_min=None if approx is None else float(approx.min()),
         convergence_time=sc.convergence_time,
         chattering_cutoff=sc.chattering_cutoff,
+        unavailable=unavailable,
     )
 
 

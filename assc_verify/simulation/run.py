@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from assc_verify._check import require_type
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters
@@ -55,12 +56,27 @@ class Run:
             "hf": m.chattering_hf_energy,
             "peak_torque": m.peak_torque,
             "final_weight_norm": m.final_weight_norm,
+            "unavailable": m.unavailable,
             "metrics": m.to_dict(),
         }
 
 
 def _controller(c: str | Controller) -> Controller:
+    require_type("controller", c, (str, Controller), "a controller name (str) or a Controller")
     return make_controller(c) if isinstance(c, str) else c
+
+
+def _scenario(sc: Scenario | None) -> Scenario:
+    if sc is None:
+        return Scenario()
+    require_type("scenario", sc, Scenario, "a Scenario (or None for the paper's)")
+    return sc
+
+
+def _params(p: PaperParameters | None) -> PaperParameters | None:
+    if p is not None:
+        require_type("params", p, PaperParameters, "PaperParameters (or None for the paper's)")
+    return p
 
 
 def simulate(
@@ -80,10 +96,11 @@ def simulate(
         params: nominal eq. (18) parameters (default the paper's).
         progress: progress lines (reference engine).
     """
-    if engine not in ENGINES:
-        raise OptionError("--engine", engine, f"must be one of {', '.join(ENGINES)}")
+    if not isinstance(engine, str) or engine not in ENGINES:
+        raise OptionError("engine", engine, f"must be one of {', '.join(ENGINES)}")
     ctrl = _controller(controller)
-    sc = scenario or Scenario()
+    sc = _scenario(scenario)
+    params = _params(params)
     try:
         if engine == "fast":
             from assc_verify.simulation.fast import run_fast
@@ -131,13 +148,15 @@ def compare_engines(
 ) -> EngineComparison:
     """Run both engines on one scenario and measure how far apart they are."""
     ctrl = _controller(controller)
+    require_type("scenario", scenario, Scenario)
     fast = simulate(ctrl, scenario, engine="fast")
     ref = simulate(ctrl, scenario, engine="reference", progress=progress)
     n = min(fast.result.t.size, ref.result.t.size)
     diffs = {}
     for k in HEADLINE:
         a, b = getattr(fast.metrics, k), getattr(ref.metrics, k)
-        diffs[k] = abs(a - b) / max(abs(b), 1e-300)
+        if a is not None and b is not None:  # after-convergence metrics of a short run are not available
+            diffs[k] = abs(a - b) / max(abs(b), 1e-300)
     return EngineComparison(
         controller=ctrl.name,
         duration=scenario.duration,
@@ -168,11 +187,11 @@ class StepStudy:
 
 def step_study(controller: str | Controller, scenario: Scenario | None = None, *, engine: str = "fast") -> StepStudy:
     """Headline metrics at the scenario's step and at half of it (fast engine by default)."""
-    sc = scenario or Scenario()
+    sc = _scenario(scenario)
     a = simulate(controller, sc, engine=engine)
     b = simulate(controller, dataclasses.replace(sc, step=sc.step / 2), engine=engine)
-    ma = {k: getattr(a.metrics, k) for k in HEADLINE}
-    mb = {k: getattr(b.metrics, k) for k in HEADLINE}
+    ma = {k: getattr(a.metrics, k) for k in HEADLINE if getattr(a.metrics, k) is not None}
+    mb = {k: getattr(b.metrics, k) for k in ma}
     rel = {k: abs(ma[k] - mb[k]) / max(abs(mb[k]), 1e-300) for k in HEADLINE}
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 

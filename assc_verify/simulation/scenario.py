@@ -17,11 +17,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.errors import OptionError
+from assc_verify.errors import OptionError, ResourceError
 from assc_verify.params import PaperParameters, param_field
 
 Array = NDArray[np.float64]
 DISTURBANCES = ("uniform", "sine", "none")
+MAX_STEPS_PER_LOG = 100_000
+"""RK4 steps per logging interval the compiled loop may unroll."""
+MAX_LOGS = 5_000_000
+"""Logged samples a run may hold (~400 B each, a few times that with the metrics' copies: a few GiB)."""
+BYTES_PER_LOG = 400
+"""Result bytes per logged sample (state, signals, disturbance; float64)."""
+MAX_STEPS = 1_000_000_000
+"""RK4 steps a run may take (~640,000 steps/s on the fast engine: about half an hour)."""
 
 
 @dataclass(frozen=True)
@@ -56,12 +64,48 @@ class Scenario:
                 if v <= 0 and f.name not in ("load_time",):
                     raise OptionError(f.name, v, f"must be > 0 [{f.metadata['unit']}]")
         if self.disturbance not in DISTURBANCES:
-            raise OptionError("--disturbance", self.disturbance, f"must be one of {', '.join(DISTURBANCES)}")
+            raise OptionError("disturbance", self.disturbance, f"must be one of {', '.join(DISTURBANCES)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise OptionError("--seed", self.seed, "must be an integer >= 0")
+            raise OptionError("seed", self.seed, "must be an integer >= 0")
+        if self.log_interval > self.duration * (1 + 1e-12):
+            raise OptionError(
+                "log_interval", self.log_interval, f"is longer than the run (duration {self.duration:g} s)"
+            )
         ratio = self.log_interval / self.step
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise OptionError("--step", self.step, f"must divide the logging interval {self.log_interval} s")
+        if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
+            if self.log_interval != _DEFAULT_LOG_INTERVAL:  # blame the value the caller changed
+                raise OptionError("log_interval", self.log_interval, f"must be a multiple of the step {self.step:g} s")
+            raise OptionError("step", self.step, f"must divide the logging interval {self.log_interval:g} s")
+        if round(ratio) > MAX_STEPS_PER_LOG:
+            raise ResourceError(
+                "step",
+                self.step,
+                f"gives {round(ratio):,} RK4 steps per logging interval; at most {MAX_STEPS_PER_LOG:,} "
+                f"(the compiled loop unrolls them), so the step must be >= {self.log_interval / MAX_STEPS_PER_LOG:g} s",
+            )
+        logs = self.duration / self.log_interval
+        if abs(logs - round(logs)) > 1e-9 * max(1.0, logs):
+            raise OptionError(
+                "duration",
+                self.duration,
+                f"must be a whole number of logging intervals ({self.log_interval:g} s); "
+                f"{math.floor(logs) * self.log_interval:g} or {math.ceil(logs) * self.log_interval:g} s would do",
+            )
+        if round(logs) + 1 > MAX_LOGS:
+            raise ResourceError(
+                "duration",
+                self.duration,
+                f"gives {round(logs) + 1:,} logged samples; at most {MAX_LOGS:,} (about "
+                f"{MAX_LOGS * BYTES_PER_LOG / 2**30:.0f} GiB of results; use a longer logging interval)",
+            )
+        steps = round(logs) * round(ratio)
+        if steps > MAX_STEPS:
+            raise ResourceError(
+                "duration",
+                self.duration,
+                f"needs {steps:,} RK4 steps; at most {MAX_STEPS:.0e} (about half an hour of integration "
+                "on the fast engine); shorten the run or lengthen the step",
+            )
         for name in ("control_period", "torque_limit", "quantization"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
@@ -69,7 +113,7 @@ class Scenario:
         if self.control_period is not None:
             r = self.control_period / self.step
             if abs(r - round(r)) > 1e-9 or round(r) < 1:
-                raise OptionError("--sample-time", self.control_period, f"must be a multiple of the step {self.step} s")
+                raise OptionError("control_period", self.control_period, f"must be a multiple of the step {self.step} s")
         if self.elbow not in ("up", "down"):
             raise OptionError("elbow", self.elbow, "must be 'up' or 'down'")
 
@@ -105,6 +149,9 @@ class Scenario:
         if t < self.load_time:
             return params
         return loaded(params, self.load_factor)
+
+
+_DEFAULT_LOG_INTERVAL = 0.01
 
 
 def loaded(params: PaperParameters, factor: float) -> PaperParameters:

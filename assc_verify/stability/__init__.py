@@ -112,7 +112,7 @@ def analyse(
 ) -> StabilityResult:
     """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit)."""
     if isinstance(examples, bool) or not isinstance(examples, int) or examples < 1:
-        raise OptionError("--examples", examples, "must be an integer >= 1")
+        raise OptionError("examples", examples, "must be an integer >= 1")
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     say("  building the exact closed loop (CasADi, compiled) and the UUB constants")

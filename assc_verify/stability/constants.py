@@ -30,6 +30,12 @@ from assc_verify.stability.lyapunov import ClosedLoop
 Array = NDArray[np.float64]
 
 
+E_MAX_LIMIT = float(np.pi)
+"""Largest |e_i| bound [rad] of an operating domain."""
+DE_MAX_LIMIT = 20.0
+"""Largest |de_i| bound [rad/s] of an operating domain."""
+
+
 @dataclass(frozen=True)
 class Domain:
     """Where eps_m is claimed to hold: the tube around the reference after convergence."""
@@ -44,6 +50,13 @@ class Domain:
 
     def __post_init__(self) -> None:
         validate_bundle(self)
+        for name, top, unit, why in (
+            ("e_max", E_MAX_LIMIT, "rad", "half a turn of error; past it the tube wraps around"),
+            ("de_max", DE_MAX_LIMIT, "rad/s", "ten times the assumed rate limit of 2 rad/s"),
+        ):
+            v = getattr(self, name)
+            if not 0 < v <= top:
+                raise OptionError(name, v, f"must be in (0, {top:g}] {unit} ({why})")
 
     def sample(self, n: int, rng: np.random.Generator) -> tuple[Array, Array, Array]:
         """n points (t, e, de) uniformly in the domain."""
@@ -108,7 +121,7 @@ def uub_constants(
 ) -> UUBConstants:
     """Compute W, Wm, eps_m, b_d, beta and eta1, eta2 (see the module docstring)."""
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise OptionError("--seed", seed, "must be an integer >= 0")
+        raise OptionError("seed", seed, "must be an integer >= 0")
     cl = loop or ClosedLoop()
     dom = domain or Domain()
     sc = scenario or Scenario()

@@ -1,0 +1,69 @@
+"""Argument checks shared by the public functions: each raises the library's typed errors, naming the argument."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from assc_verify.errors import ArgumentTypeError, OptionError, ShapeError
+
+
+def require_type(name: str, value: Any, types: type | tuple[type, ...], expected: str | None = None) -> None:
+    """Raise :class:`ArgumentTypeError` unless ``value`` is an instance of ``types``."""
+    if not isinstance(value, types):
+        if expected is None:
+            ts = types if isinstance(types, tuple) else (types,)
+            expected = " or ".join(t.__name__ for t in ts)
+        raise ArgumentTypeError(name, value, expected)
+
+
+def real_number(name: str, value: Any) -> float:
+    """A finite real number (bools and strings are refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ArgumentTypeError(name, value, "a real number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise OptionError(name, value, "must be a finite number")
+    return v
+
+
+def positive_number(name: str, value: Any, unit: str = "") -> float:
+    """A finite real number > 0."""
+    v = real_number(name, value)
+    if v <= 0:
+        raise OptionError(name, value, f"must be > 0{' ' + unit if unit else ''}")
+    return v
+
+
+def integer(name: str, value: Any, minimum: int | None = None, maximum: int | None = None, why: str = "") -> int:
+    """An integer (not a bool) within [minimum, maximum]; a non-integral number is a bad value, a non-number a bad type."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer, float, np.floating)):
+        raise ArgumentTypeError(name, value, "an integer")
+    if not isinstance(value, (int, np.integer)):
+        raise OptionError(name, value, "must be an integer")
+    v = int(value)
+    if minimum is not None and v < minimum:
+        raise OptionError(name, value, f"must be at least {minimum}")
+    if maximum is not None and v > maximum:
+        from assc_verify.errors import ResourceError
+
+        raise ResourceError(name, value, f"must be at most {maximum:,}{' (' + why + ')' if why else ''}")
+    return v
+
+
+def finite_array(name: str, value: Any, last: int | None = None) -> NDArray[np.float64]:
+    """A float array of finite numbers; with ``last`` its trailing dimension must be that size."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise ArgumentTypeError(name, value, "an array of numbers")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(name, value, "an array of numbers") from None
+    if last is not None and (arr.ndim == 0 or arr.shape[-1] != last):
+        raise ShapeError(name, arr.shape, f"(..., {last})")
+    if not np.all(np.isfinite(arr)):
+        raise OptionError(name, "non-finite entries", "must contain finite numbers only (no NaN or inf)")
+    return arr
