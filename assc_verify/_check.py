@@ -39,7 +39,10 @@ def positive_number(name: str, value: Any, unit: str = "") -> float:
 
 
 def integer(name: str, value: Any, minimum: int | None = None, maximum: int | None = None, why: str = "") -> int:
-    """An integer (not a bool) within [minimum, maximum]; a non-integral number is a bad value, a non-number a bad type."""
+    """An integer (not a bool) within [minimum, maximum].
+
+    A non-integral number is a bad value (:class:`OptionError`), a non-number a bad type.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer, float, np.floating)):
         raise ArgumentTypeError(name, value, "an integer")
     if not isinstance(value, (int, np.integer)):

@@ -151,7 +151,9 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--json", action="store_true", help="print one JSON object")
 
     u = sub.add_parser("make-urdf", help="regenerate the Scorbot-ER URDF from the paper's parameters")
-    u.add_argument("--out", default=None, help="file to write (default: print to stdout); an existing file is overwritten")
+    u.add_argument(
+        "--out", default=None, help="file to write (default: print to stdout); an existing file is overwritten"
+    )
     u.add_argument("--check", action="store_true", help="exit 1 if --out (or the library's URDF) differs")
     return p
 

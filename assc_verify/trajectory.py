@@ -245,12 +245,17 @@ def sample_times(duration: float, rate: float, start: float = 0.0) -> Array:
     duration = positive_number("duration", duration, "[s]")
     rate = positive_number("rate", rate, "[Hz]")
     intervals = duration * rate
+    if intervals + 1 > MAX_SAMPLES + 0.5:  # before rounding: the product may overflow to inf
+        raise ResourceError(
+            "rate",
+            rate,
+            f"gives {intervals + 1:.3g} samples over {duration:g} s; at most {MAX_SAMPLES:,} "
+            "(the IK holds all in memory)",
+        )
     n = int(np.floor(intervals * (1 + 1e-12))) + 1
     if n < 2:
-        raise OptionError("rate", rate, f"gives fewer than two samples in {duration:g} s (needs >= {1 / duration:g} Hz)")
-    if n > MAX_SAMPLES:
-        raise ResourceError(
-            "rate", rate, f"gives {n:,} samples over {duration:g} s; at most {MAX_SAMPLES:,} (the IK holds all in memory)"
+        raise OptionError(
+            "rate", rate, f"gives fewer than two samples in {duration:g} s (needs >= {1 / duration:g} Hz)"
         )
     return start + np.arange(n) / rate
 

@@ -75,29 +75,29 @@ class AngleMap:
     # joint coordinates and their rates (the same linear map)
     def phi_from_q(self, q: ArrayLike) -> Array:
         """Paper angles (or rates) from URDF joint angles (or rates)."""
-        return _vectors('q', q) @ self.T.T
+        return _vectors("q", q) @ self.T.T
 
     def q_from_phi(self, phi: ArrayLike) -> Array:
         """URDF joint angles (or rates) from paper angles (or rates)."""
-        return _vectors('phi', phi) @ self.T_inv.T
+        return _vectors("phi", phi) @ self.T_inv.T
 
     # generalised forces
     def tau_q_from_phi(self, tau_phi: ArrayLike) -> Array:
         """tau_q = T^T tau_phi [N m]."""
-        return _vectors('tau_phi', tau_phi) @ self.T
+        return _vectors("tau_phi", tau_phi) @ self.T
 
     def tau_phi_from_q(self, tau_q: ArrayLike) -> Array:
         """tau_phi = T^-T tau_q [N m]."""
-        return _vectors('tau_q', tau_q) @ self.T_inv
+        return _vectors("tau_q", tau_q) @ self.T_inv
 
     # matrices that act on rates and return forces (M, C, dM/dt, ...)
     def matrix_q_from_phi(self, A_phi: ArrayLike) -> Array:
         """A_q = T^T A_phi T for inertia-like matrices."""
-        return self.T.T @ _matrices('A_phi', A_phi) @ self.T
+        return self.T.T @ _matrices("A_phi", A_phi) @ self.T
 
     def matrix_phi_from_q(self, A_q: ArrayLike) -> Array:
         """A_phi = T^-T A_q T^-1."""
-        return self.T_inv.T @ _matrices('A_q', A_q) @ self.T_inv
+        return self.T_inv.T @ _matrices("A_q", A_q) @ self.T_inv
 
 
 SCORBOT_ANGLE_MAP = AngleMap()

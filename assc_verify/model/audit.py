@@ -201,7 +201,9 @@ def _links_xml(root: ET.Element) -> list[tuple[str, float, np.ndarray, np.ndarra
     return out
 
 
-def skew_residual(Mdot: np.ndarray, C: np.ndarray, M: np.ndarray, dq: np.ndarray, rtol: float = 1e-9) -> tuple[float, bool]:
+def skew_residual(
+    Mdot: np.ndarray, C: np.ndarray, M: np.ndarray, dq: np.ndarray, rtol: float = 1e-9
+) -> tuple[float, bool]:
     """Property 2 at N states: (max |N + N^T| with N = dM/dt - 2C, whether it is within tolerance).
 
     The tolerance is ``rtol`` times the model's own scale of dM/dt: the larger of the largest

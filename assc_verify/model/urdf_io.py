@@ -246,7 +246,10 @@ def check_urdf_numbers(root: ET.Element, path: str) -> None:
                 raise UrdfError(path, f"{name} <axis> xyz={axis.get('xyz')!r} has zero length")
         limit = joint.find("limit")
         if limit is not None:
-            vals = {a: _numbers(path, f"{name} <limit>", a, limit.get(a), 1) for a in ("lower", "upper", "effort", "velocity")}
+            vals = {
+                a: _numbers(path, f"{name} <limit>", a, limit.get(a), 1)
+                for a in ("lower", "upper", "effort", "velocity")
+            }
             lo, hi = vals["lower"], vals["upper"]
             if kind in ("revolute", "prismatic") and lo is not None and hi is not None and lo[0] > hi[0]:
                 raise UrdfError(path, f"{name} <limit> lower={lo[0]:g} is above upper={hi[0]:g}")

@@ -151,11 +151,10 @@ def rotor_inertia_range(params: PaperParameters | None = None, gear_ratio: float
 def validate_params(params: PaperParameters | None = None, *, samples: int = 200, seed: int = 0) -> dict[str, Any]:
     """The paper's table judged: regressor fit, physical consistency of the whole family, links inside
     envelopes of the Scorbot's size (with and without rotor inertias), and the rotor inertias allowed."""
+    from assc_verify._check import integer, require_type
     from assc_verify.model.envelope import Envelope, closest_table, smallest_envelope
     from assc_verify.model.identify import regressor_fit
     from assc_verify.model.pinocchio_model import load_scorbot
-
-    from assc_verify._check import integer, require_type
 
     if params is not None:
         require_type("params", params, PaperParameters)

@@ -72,18 +72,33 @@ class Scenario:
                 "log_interval", self.log_interval, f"is longer than the run (duration {self.duration:g} s)"
             )
         ratio = self.log_interval / self.step
+        logs = self.duration / self.log_interval
+        # resource limits first, on the floats (a huge ratio may not even round to an integer)
+        if ratio > MAX_STEPS_PER_LOG + 0.5:
+            raise ResourceError(
+                "step",
+                self.step,
+                f"gives {ratio:.3g} RK4 steps per logging interval; at most {MAX_STEPS_PER_LOG:,} "
+                f"(the compiled loop unrolls them), so the step must be >= {self.log_interval / MAX_STEPS_PER_LOG:g} s",
+            )
+        if logs + 1 > MAX_LOGS + 0.5:
+            raise ResourceError(
+                "duration",
+                self.duration,
+                f"gives {logs + 1:.3g} logged samples; at most {MAX_LOGS:,} (about "
+                f"{MAX_LOGS * BYTES_PER_LOG / 2**30:.0f} GiB of results; use a longer logging interval)",
+            )
+        if logs * ratio > MAX_STEPS * (1 + 1e-9):
+            raise ResourceError(
+                "duration",
+                self.duration,
+                f"needs {logs * ratio:.3g} RK4 steps; at most {MAX_STEPS:.0e} (about half an hour of integration "
+                "on the fast engine); shorten the run or lengthen the step",
+            )
         if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
             if self.log_interval != _DEFAULT_LOG_INTERVAL:  # blame the value the caller changed
                 raise OptionError("log_interval", self.log_interval, f"must be a multiple of the step {self.step:g} s")
             raise OptionError("step", self.step, f"must divide the logging interval {self.log_interval:g} s")
-        if round(ratio) > MAX_STEPS_PER_LOG:
-            raise ResourceError(
-                "step",
-                self.step,
-                f"gives {round(ratio):,} RK4 steps per logging interval; at most {MAX_STEPS_PER_LOG:,} "
-                f"(the compiled loop unrolls them), so the step must be >= {self.log_interval / MAX_STEPS_PER_LOG:g} s",
-            )
-        logs = self.duration / self.log_interval
         if abs(logs - round(logs)) > 1e-9 * max(1.0, logs):
             raise OptionError(
                 "duration",
@@ -91,29 +106,16 @@ class Scenario:
                 f"must be a whole number of logging intervals ({self.log_interval:g} s); "
                 f"{math.floor(logs) * self.log_interval:g} or {math.ceil(logs) * self.log_interval:g} s would do",
             )
-        if round(logs) + 1 > MAX_LOGS:
-            raise ResourceError(
-                "duration",
-                self.duration,
-                f"gives {round(logs) + 1:,} logged samples; at most {MAX_LOGS:,} (about "
-                f"{MAX_LOGS * BYTES_PER_LOG / 2**30:.0f} GiB of results; use a longer logging interval)",
-            )
-        steps = round(logs) * round(ratio)
-        if steps > MAX_STEPS:
-            raise ResourceError(
-                "duration",
-                self.duration,
-                f"needs {steps:,} RK4 steps; at most {MAX_STEPS:.0e} (about half an hour of integration "
-                "on the fast engine); shorten the run or lengthen the step",
-            )
         for name in ("control_period", "torque_limit", "quantization"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v > 0):
                 raise OptionError(name, v, "must be finite and > 0 (or None)")
         if self.control_period is not None:
             r = self.control_period / self.step
-            if abs(r - round(r)) > 1e-9 or round(r) < 1:
-                raise OptionError("control_period", self.control_period, f"must be a multiple of the step {self.step} s")
+            if not math.isfinite(r) or abs(r - round(r)) > 1e-9 * max(1.0, r) or round(r) < 1:
+                raise OptionError(
+                    "control_period", self.control_period, f"must be a multiple of the step {self.step} s"
+                )
         if self.elbow not in ("up", "down"):
             raise OptionError("elbow", self.elbow, "must be 'up' or 'down'")
 
