@@ -92,7 +92,9 @@ class PaperParameters:
     kappa11: float = param_field(0.019, "N m", "paper", "after eq. (18)", "Coulomb friction, joint 1")
     kappa12: float = param_field(0.018, "N m", "paper", "after eq. (18)", "Coulomb friction, joint 2")
     kappa13: float = param_field(0.018, "N m", "paper", "after eq. (18)", "Coulomb friction, joint 3 (on dphi3)")
-    g: float = param_field(9.81, "m/s^2", "assumed", "CONVENTIONS.md", "gravitational acceleration, along -z")
+    g: float = param_field(
+        9.81, "m/s^2", "assumed", "docs/assumptions.md#gravity", "gravitational acceleration, along -z"
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -123,7 +125,7 @@ class JointLimits:
     degrees, shoulder +130/-35 degrees, elbow +/-130 degrees).  Which physical
     pose the manual's zero is, is not given there; the library puts the zero of
     the shoulder at the horizontal upper arm and of the elbow at a straight arm
-    (``assumed``, see CONVENTIONS.md).
+    (``assumed``, see docs/assumptions.md, "Joint limits").
     """
 
     q1_lower: float = param_field(
@@ -141,9 +143,15 @@ class JointLimits:
         math.radians(130.0), "rad", "manual", "axis 3 range +/-130 deg", "elbow (relative), upper"
     )
     velocity: float = param_field(
-        2.0, "rad/s", "assumed", "no source", "rate limit of every joint; the cross-check's velocity range"
+        2.0,
+        "rad/s",
+        "assumed",
+        "docs/assumptions.md#joint-limits",
+        "rate limit of every joint; the cross-check's velocity range",
     )
-    effort: float = param_field(5.0, "N m", "assumed", "no source", "URDF effort attribute; not used by any check")
+    effort: float = param_field(
+        5.0, "N m", "assumed", "docs/assumptions.md#joint-limits", "URDF effort attribute; not used by any check"
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -174,19 +182,47 @@ class RealisationChoices:
     """
 
     lc2: float = param_field(
-        0.111, "m", "assumed", "a2/2", "centre of mass of link 2 along the upper arm, from the shoulder"
+        0.111,
+        "m",
+        "assumed",
+        "a2/2; docs/assumptions.md#urdf-realisation",
+        "centre of mass of link 2 along the upper arm, from the shoulder",
     )
     lc3: float = param_field(
-        0.111, "m", "assumed", "a3/2", "centre of mass of link 3 along the forearm, from the elbow"
+        0.111,
+        "m",
+        "assumed",
+        "a3/2; docs/assumptions.md#urdf-realisation",
+        "centre of mass of link 3 along the forearm, from the elbow",
     )
     sigma_yy2: float = param_field(
-        1e-4, "kg m^2", "assumed", "no source", "second moment of link 2's mass along the joint axis"
+        1e-4,
+        "kg m^2",
+        "assumed",
+        "docs/assumptions.md#urdf-realisation",
+        "second moment of link 2's mass along the joint axis",
     )
     sigma_yy3: float = param_field(
-        1e-4, "kg m^2", "assumed", "no source", "second moment of link 3's mass along the joint axis"
+        1e-4,
+        "kg m^2",
+        "assumed",
+        "docs/assumptions.md#urdf-realisation",
+        "second moment of link 3's mass along the joint axis",
     )
-    m1: float = param_field(1.0, "kg", "assumed", "no source", "mass of the rotating base body (does not enter eq. 18)")
-    c1z: float = param_field(0.175, "m", "assumed", "a1/2", "height of the base body's centre of mass on the yaw axis")
+    m1: float = param_field(
+        1.0,
+        "kg",
+        "assumed",
+        "docs/assumptions.md#urdf-realisation",
+        "mass of the rotating base body (does not enter eq. 18)",
+    )
+    c1z: float = param_field(
+        0.175,
+        "m",
+        "assumed",
+        "a1/2; docs/assumptions.md#urdf-realisation",
+        "height of the base body's centre of mass on the yaw axis",
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)

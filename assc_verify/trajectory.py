@@ -4,7 +4,7 @@ A path is anything with ``evaluate(t) -> (p, dp, ddp)``, each (N, 3) in
 metres, m/s and m/s^2 for times t (N,) in seconds.  Provided:
 
 * :func:`paper_circle` — eq. (19) read with the time variable it lacks
-  (CONVENTIONS.md): P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m;
+  (docs/assumptions.md, "Trajectory"): P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m;
 * :class:`CirclePath` — any circle: centre, radius, plane (two orthonormal
   in-plane vectors), period and phase;
 * :class:`LinePath` — a straight segment with a minimum-jerk time law;

@@ -7,7 +7,7 @@ input and a post-gain K2 on the output:
     beta = K2 * centroid( max_k min(mu_k(u), nu_k(y)) ),   u = clip(K1 ||s||, 0, 1).
 
 The paper shows the membership functions only as figures; the default
-(``assumed``, CONVENTIONS.md) is seven uniform triangles on [0, 1] with peaks
+(``assumed``, docs/assumptions.md) is seven uniform triangles on [0, 1] with peaks
 at k/6 and half-width 1/6, the same on the output.  Shapes are parameters.
 
 Written by hand (a few lines of NumPy) rather than with a fuzzy-logic

@@ -54,7 +54,13 @@ class ASSCGains:
     K1: float = param_field(1.0, "s/rad", "paper", "Sec. 3.1", "fuzzy pre-gain on ||s||")
     K2: float = param_field(0.5, "N m", "paper", "Sec. 3.1", "fuzzy post-gain on beta")
     b: float = param_field(10.0, "1", "paper", "Sec. 3.1", "RBF width b_j")
-    F: float = param_field(10.0, "1", "assumed", "not given", "adaptation gain F = F I of eq. (11)")
+    F: float = param_field(
+        10.0,
+        "1",
+        "assumed",
+        "not given; docs/assumptions.md#assc-gains-and-the-rbf-network",
+        "adaptation gain F = F I of eq. (11)",
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -62,14 +68,14 @@ class ASSCGains:
 
 @dataclass(frozen=True)
 class ASCGains:
-    """ASC gains: "chosen similarly to ASSC" (Sec. 3.1), beta0 = K2 (CONVENTIONS.md)."""
+    """ASC gains: "chosen similarly to ASSC" (Sec. 3.1), beta0 = K2 (docs/assumptions.md, "ASC")."""
 
     L2: float = param_field(5.0, "1/s", "paper", "Sec. 3.1, as ASSC", "sliding surface s = de + L2 e")
     K: float = param_field(25.0, "N m s/rad", "paper", "Sec. 3.1, as ASSC", "K = K I")
     k: float = param_field(0.01, "1", "paper", "Sec. 3.1, as ASSC", "sigma-modification gain")
     b: float = param_field(10.0, "1", "paper", "Sec. 3.1, as ASSC", "RBF width")
-    F: float = param_field(10.0, "1", "assumed", "as ASSC", "adaptation gain")
-    beta0: float = param_field(0.5, "N m", "assumed", "= K2", "constant switching gain")
+    F: float = param_field(10.0, "1", "assumed", "as ASSC; docs/assumptions.md#asc", "adaptation gain")
+    beta0: float = param_field(0.5, "N m", "assumed", "= K2; docs/assumptions.md#asc", "constant switching gain")
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -79,8 +85,8 @@ class ASCGains:
 class CTCGains:
     """Computed torque with the nominal (pre-load-change) model: critically damped, omega_n = 10 rad/s."""
 
-    Kp: float = param_field(100.0, "1/s^2", "assumed", "omega_n^2", "position gain")
-    Kd: float = param_field(20.0, "1/s", "assumed", "2 omega_n", "velocity gain")
+    Kp: float = param_field(100.0, "1/s^2", "assumed", "omega_n^2; docs/assumptions.md#baselines", "position gain")
+    Kd: float = param_field(20.0, "1/s", "assumed", "2 omega_n; docs/assumptions.md#baselines", "velocity gain")
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -90,8 +96,8 @@ class CTCGains:
 class PDGGains:
     """PD plus gravity compensation (nominal G)."""
 
-    Kp: float = param_field(5.0, "N m/rad", "assumed", "no source", "position gain")
-    Kd: float = param_field(1.0, "N m s/rad", "assumed", "no source", "velocity gain")
+    Kp: float = param_field(5.0, "N m/rad", "assumed", "docs/assumptions.md#baselines", "position gain")
+    Kd: float = param_field(1.0, "N m s/rad", "assumed", "docs/assumptions.md#baselines", "velocity gain")
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -101,10 +107,14 @@ class PDGGains:
 class SMCGains:
     """Boundary-layer sliding mode (Slotine-Li form) with the nominal model."""
 
-    L2: float = param_field(5.0, "1/s", "assumed", "as ASSC", "sliding surface s = de + L2 e")
-    K: float = param_field(25.0, "N m s/rad", "assumed", "as ASSC", "linear gain")
-    eta: float = param_field(1.0, "N m", "assumed", "> ||tau_d|| bound 0.87", "switching gain")
-    phi_b: float = param_field(0.05, "rad/s", "assumed", "no source", "boundary-layer width")
+    L2: float = param_field(
+        5.0, "1/s", "assumed", "as ASSC; docs/assumptions.md#baselines", "sliding surface s = de + L2 e"
+    )
+    K: float = param_field(25.0, "N m s/rad", "assumed", "as ASSC; docs/assumptions.md#baselines", "linear gain")
+    eta: float = param_field(
+        1.0, "N m", "assumed", "> ||tau_d|| bound 0.87; docs/assumptions.md#baselines", "switching gain"
+    )
+    phi_b: float = param_field(0.05, "rad/s", "assumed", "docs/assumptions.md#baselines", "boundary-layer width")
 
     def __post_init__(self) -> None:
         validate_bundle(self)

@@ -19,7 +19,7 @@ CasADi's automatic differentiation.
 
 Elbow branch: with the library's URDF (elbow axis -y), a negative elbow angle
 q3 puts the elbow above the line from the shoulder to the wrist: ``"up"``
-means q3 < 0, i.e. phi3 < phi2 (CONVENTIONS.md), ``"down"`` means q3 > 0.
+means q3 < 0, i.e. phi3 < phi2 (docs/assumptions.md), ``"down"`` means q3 > 0.
 
 :class:`ScorbotClosedFormIK` is the textbook two-link solution (base yaw from
 atan2, elbow from the cosine rule), written independently of the CasADi route.
@@ -50,7 +50,7 @@ class IKOptions:
     """Settings of the inverse kinematics.
 
     Attributes:
-        elbow: ``"up"`` (q3 < 0, default, CONVENTIONS.md) or ``"down"``.
+        elbow: ``"up"`` (q3 < 0, default, docs/assumptions.md) or ``"down"``.
         tol: largest accepted position residual |FK(q) - p| [m].
         max_iter: Newton iterations per pass.
         sigma_tol: smallest accepted singular value of the Jacobian [m/rad];

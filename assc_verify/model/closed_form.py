@@ -3,7 +3,7 @@
     M(phi) ddphi + C(phi, dphi) dphi + G(phi) + F(dphi) = tau - tau_d     (1)
 
 phi2 is the upper arm's elevation above the horizontal and phi3 the
-forearm's (absolute angles, see CONVENTIONS.md).  The formulas are written
+forearm's (absolute angles, see docs/assumptions.md).  The formulas are written
 once, in :func:`_eq18_entries`, over an abstract ``cos``/``sin``/``sign``;
 two evaluators use them:
 

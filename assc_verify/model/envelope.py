@@ -36,10 +36,20 @@ _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.
 class Envelope:
     """Bounding boxes of the links (link frames) [m]."""
 
-    radius: float = param_field(0.05, "m", "assumed", "Scorbot-ER arm cross-section", "half-width of the arm links")
-    extension: float = param_field(0.05, "m", "assumed", "motor and belt housings", "extent behind each joint")
-    base_radius: float = param_field(0.1, "m", "assumed", "Scorbot-ER base", "half-width of the rotating body")
-    points: float = param_field(6, "1", "assumed", "no source", "point masses per link")
+    radius: float = param_field(
+        0.05,
+        "m",
+        "assumed",
+        "Scorbot-ER arm cross-section; docs/assumptions.md#envelopes",
+        "half-width of the arm links",
+    )
+    extension: float = param_field(
+        0.05, "m", "assumed", "motor and belt housings; docs/assumptions.md#envelopes", "extent behind each joint"
+    )
+    base_radius: float = param_field(
+        0.1, "m", "assumed", "Scorbot-ER base; docs/assumptions.md#envelopes", "half-width of the rotating body"
+    )
+    points: float = param_field(6, "1", "assumed", "docs/assumptions.md#envelopes", "point masses per link")
 
     def __post_init__(self) -> None:
         validate_bundle(self)

@@ -669,7 +669,7 @@ def _parameter_rows() -> list[dict[str, Any]]:
             "value": 7.0,
             "unit": "triangles",
             "provenance": "assumed",
-            "source": "CONVENTIONS.md (Figs. 2-3 shown only as pictures)",
+            "source": "Figs. 2-3 shown only as pictures; docs/assumptions.md#fuzzy-gain",
             "description": "7 uniform triangles on [0, 1], peaks k/6, half-width 1/6, input and output",
         }
     )

@@ -1,6 +1,6 @@
 """The paper's simulation scenario (Sec. 3.1) and its options, with units and provenance.
 
-Defaults (CONVENTIONS.md): 50 s, logged every 0.01 s (the paper's "sampling
+Defaults (docs/assumptions.md, "Scenario"): 50 s, logged every 0.01 s (the paper's "sampling
 time", read as the logging interval of a continuous-time simulation);
 disturbance each joint uniform in [-0.5, 0.5] N m, redrawn every 0.01 s from
 a seeded generator; at t = 30 s every moving link's mass and inertia
@@ -37,16 +37,28 @@ class Scenario:
     """A closed-loop run.  Floats carry unit and provenance; see :func:`scenario_rows`."""
 
     duration: float = param_field(50.0, "s", "paper", "Sec. 3.1", "simulated time")
-    step: float = param_field(2e-4, "s", "assumed", "RK4 limit 2.8e-4 s; step study", "RK4 step")
+    step: float = param_field(
+        2e-4, "s", "assumed", "RK4 limit 2.8e-4 s; step study; docs/assumptions.md#scenario", "RK4 step"
+    )
     log_interval: float = param_field(0.01, "s", "paper", "Sec. 3.1 'sampling time'", "logging interval")
     disturbance_amplitude: float = param_field(0.5, "N m", "paper", "Sec. 3.1", "tau_d in [-a, a] per joint")
-    disturbance_interval: float = param_field(0.01, "s", "assumed", "CONVENTIONS.md", "uniform tau_d redrawn every")
-    sine_frequency: float = param_field(0.5, "Hz", "assumed", "no source", "frequency of the sine disturbance")
+    disturbance_interval: float = param_field(
+        0.01, "s", "assumed", "docs/assumptions.md#scenario", "uniform tau_d redrawn every"
+    )
+    sine_frequency: float = param_field(
+        0.5, "Hz", "assumed", "docs/assumptions.md#scenario", "frequency of the sine disturbance"
+    )
     load_time: float = param_field(30.0, "s", "paper", "Sec. 3.1", "time of the load change")
     load_factor: float = param_field(2.0, "1", "paper", "Sec. 3.1", "factor on kappa1..kappa7 after the change")
-    convergence_time: float = param_field(10.0, "s", "assumed", "no source", "metrics 'after convergence' from")
-    chattering_cutoff: float = param_field(5.0, "Hz", "assumed", "no source", "torque energy above this counts")
-    divergence_rate: float = param_field(1e3, "rad/s", "assumed", "no source", "a run diverges past this |dphi|")
+    convergence_time: float = param_field(
+        10.0, "s", "assumed", "docs/assumptions.md#scenario", "metrics 'after convergence' from"
+    )
+    chattering_cutoff: float = param_field(
+        5.0, "Hz", "assumed", "docs/assumptions.md#scenario", "torque energy above this counts"
+    )
+    divergence_rate: float = param_field(
+        1e3, "rad/s", "assumed", "docs/assumptions.md#scenario", "a run diverges past this |dphi|"
+    )
     disturbance: str = "uniform"
     seed: int = 0
     control_period: float | None = None

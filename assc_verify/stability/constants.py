@@ -40,12 +40,22 @@ DE_MAX_LIMIT = 20.0
 class Domain:
     """Where eps_m is claimed to hold: the tube around the reference after convergence."""
 
-    e_max: float = param_field(0.02, "rad", "assumed", "converged runs stay within ~1e-3", "|e_i| bound")
-    de_max: float = param_field(0.2, "rad/s", "assumed", "converged runs", "|de_i| bound")
+    e_max: float = param_field(
+        0.02, "rad", "assumed", "converged runs stay within ~1e-3; docs/assumptions.md#stability-domain", "|e_i| bound"
+    )
+    de_max: float = param_field(
+        0.2, "rad/s", "assumed", "converged runs; docs/assumptions.md#stability-domain", "|de_i| bound"
+    )
     t_max: float = param_field(50.0, "s", "paper", "Sec. 3.1", "the reference's time span")
-    samples: float = param_field(20000, "1", "assumed", "no source", "seeded samples for the fit and the search")
+    samples: float = param_field(
+        20000, "1", "assumed", "docs/assumptions.md#stability-domain", "seeded samples for the fit and the search"
+    )
     fit_rcond: float = param_field(
-        1e-4, "1", "assumed", "cond(H) ~ 1e16", "singular values below this x the largest are cut from the fit"
+        1e-4,
+        "1",
+        "assumed",
+        "cond(H) ~ 1e16; docs/assumptions.md#stability-domain",
+        "singular values below this x the largest are cut from the fit",
     )
 
     def __post_init__(self) -> None:

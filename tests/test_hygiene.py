@@ -1,0 +1,84 @@
+"""What the README promises about the repository itself: provenance a user can look up, examples that run, style.
+
+Three checks that can fail: every ``assumed`` value's source names a section of
+docs/assumptions.md that exists; no file cites documents outside the repository; the README's
+Python examples pass ruff and run as written in a fresh interpreter.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from assc_verify.report.build import _parameter_rows
+
+REPO = Path(__file__).resolve().parents[1]
+ASSUMPTIONS = REPO / "docs" / "assumptions.md"
+
+
+def _anchors() -> set[str]:
+    """GitHub's heading anchors: lower case, punctuation dropped, spaces to hyphens."""
+    heads = re.findall(r"^#{2,3} (.+)$", ASSUMPTIONS.read_text(encoding="utf-8"), re.M)
+    return {re.sub(r"[^a-z0-9 -]", "", h.lower()).replace(" ", "-") for h in heads}
+
+
+def test_every_assumed_value_points_to_a_section_of_the_assumptions_document() -> None:
+    anchors = _anchors()
+    rows = [r for r in _parameter_rows() if r["provenance"] == "assumed"]
+    assert rows
+    for r in rows:
+        found = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])
+        assert found, f"{r['group']} {r['name']}: source {r['source']!r} names no section"
+        assert found[0] in anchors, f"{r['group']} {r['name']}: no section #{found[0]}"
+
+
+def test_the_anchor_check_objects_to_a_missing_section() -> None:
+    assert "scenario" in _anchors() and "no-such-section" not in _anchors()
+
+
+def _tracked_text_files() -> list[Path]:
+    skip = {".git", ".venv", ".hypothesis", ".pytest_cache", "report", "__pycache__"}
+    out = []
+    for p in REPO.rglob("*"):
+        if p.is_file() and not (set(p.relative_to(REPO).parts) & skip) and not p.name.startswith(".venv"):
+            if p.suffix in {".py", ".md", ".ipynb", ".toml", ".urdf", ".txt", ""}:
+                out.append(p)
+    return out
+
+
+def test_no_file_cites_documents_outside_the_repository() -> None:
+    outside = re.compile("CONVENTIONS" + r"\.md|\.\./" + "shared")
+    bad = [str(p.relative_to(REPO)) for p in _tracked_text_files() if outside.search(p.read_text(errors="replace"))]
+    assert bad == []
+
+
+def _readme_blocks() -> list[str]:
+    return re.findall(r"```python\n(.*?)```", (REPO / "README.md").read_text(encoding="utf-8"), re.S)
+
+
+def test_readme_python_examples_pass_ruff(tmp_path: Path) -> None:
+    pytest.importorskip("ruff", reason="ruff is in the test extra; install with pip install -e '.[test]'")
+    files = []
+    for i, block in enumerate(_readme_blocks()):
+        f = tmp_path / f"readme_{i}.py"
+        f.write_text(block, encoding="utf-8")
+        files.append(str(f))
+    assert files
+    cfg = ["--config", str(REPO / "pyproject.toml")]
+    for cmd in (["check", *cfg, *files], ["format", "--check", *cfg, *files]):
+        res = subprocess.run([sys.executable, "-m", "ruff", *cmd], capture_output=True, text=True)
+        assert res.returncode == 0, res.stdout + res.stderr
+
+
+@pytest.mark.parametrize("index", range(len(_readme_blocks())))
+def test_readme_python_examples_run(index: int, tmp_path: Path) -> None:
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    res = subprocess.run(
+        [sys.executable, "-c", _readme_blocks()[index]], capture_output=True, text=True, env=env, cwd=tmp_path
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
