@@ -501,8 +501,10 @@ def test_help_says_outputs_are_overwritten() -> None:
 
 def _api_cases():
     from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+    from assc_verify.model.closed_form import mass_matrix
     from assc_verify.model.crosscheck import crosscheck
-    from assc_verify.simulation.run import compare_engines
+    from assc_verify.simulation.run import batch, compare_engines
+    from assc_verify.stability import analyse
     from assc_verify.trajectory import CirclePath, sample_trajectory
 
     urdf = str(REPO / "urdf" / "scorbot_er.urdf")
@@ -524,6 +526,14 @@ def _api_cases():
         "audit_urdf(None)": (lambda: audit_urdf(None), ArgumentTypeError, "path="),
         "make_controller(1)": (lambda: make_controller(1), OptionError, "controller="),
         "robot_urdf(None)": (lambda: robot_urdf(None), ArgumentTypeError, "name="),
+        # found by the library's own sweep beyond the list
+        "Scenario(phi0 nan)": (lambda: Scenario(phi0=(np.nan, 0.0, 0.0)), OptionError, "phi0="),
+        "Scenario(torque_limit str)": (lambda: Scenario(torque_limit="5"), OptionError, "torque_limit="),
+        "ASSC(gains=5)": (lambda: make_controller("assc", gains=5), ArgumentTypeError, "gains="),
+        "mass_matrix(str)": (lambda: mass_matrix("abc"), ArgumentTypeError, "phi="),
+        "batch(seeds str)": (lambda: batch("ctc", Scenario(duration=0.1), seeds=["a"]), ArgumentTypeError, "seeds[]="),
+        "analyse(examples huge)": (lambda: analyse(examples=10**9, sampled=False), ResourceError, "examples="),
+        "analyse(domain)": (lambda: analyse(examples=1, domain={"e_max": 1}), ArgumentTypeError, "domain="),
     }
 
 

@@ -135,6 +135,18 @@ class Controller:
     gains: Any = None
     fuzzy: FuzzyGain = field(default_factory=FuzzyGain)
 
+    def __post_init__(self) -> None:
+        default = type(self).__dataclass_fields__["gains"].default_factory  # type: ignore[misc]
+        expected = type(default()) if callable(default) else type(None)
+        if not isinstance(self.gains, expected):
+            from assc_verify.errors import ArgumentTypeError
+
+            raise ArgumentTypeError("gains", self.gains, f"{expected.__name__} for {self.name or 'this controller'}")
+        if not isinstance(self.fuzzy, FuzzyGain):
+            from assc_verify.errors import ArgumentTypeError
+
+            raise ArgumentTypeError("fuzzy", self.fuzzy, "a FuzzyGain")
+
     def gain_vector(self) -> Array:
         """The gains as a vector, in field order (the fast engine's input)."""
         return np.array([getattr(self.gains, f.name) for f in dataclasses.fields(self.gains)], dtype=float)

@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify.errors import ShapeError
+from assc_verify.errors import ArgumentTypeError, ShapeError
 from assc_verify.params import PaperParameters
 
 Array = NDArray[np.float64]
@@ -95,7 +95,12 @@ def as_samples(x: ArrayLike, name: str, width: int = 3) -> tuple[Array, bool]:
         ShapeError: wrong shape.
         ValueError (ShapeError): non-finite entries.
     """
-    a = np.asarray(x, dtype=float)
+    if isinstance(x, (str, bytes)) or x is None:
+        raise ArgumentTypeError(name, x, f"an array of numbers, ({width},) or (N, {width})")
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(name, x, f"an array of numbers, ({width},) or (N, {width})") from None
     single = a.ndim == 1
     if single:
         a = a[None, :]

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from assc_verify._check import require_type
+from assc_verify._check import integer, require_type
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters
@@ -212,8 +212,12 @@ def batch(
     Returns:
         (one summary per seed, wall time [s]).
     """
-    sc = scenario or Scenario()
-    jobs = [(controller, dataclasses.replace(sc, seed=int(s))) for s in seeds]
+    _controller(controller)
+    sc = _scenario(scenario)
+    seeds = [integer("seeds[]", s, 0) for s in seeds]
+    if workers is not None:
+        integer("workers", workers, 1, 1024)
+    jobs = [(controller, dataclasses.replace(sc, seed=s)) for s in seeds]
     n = workers or min(2, os.cpu_count() or 1)
     simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2))  # compile once before forking
     t0 = time.perf_counter()

@@ -120,8 +120,11 @@ class Scenario:
             )
         for name in ("control_period", "torque_limit", "quantization"):
             v = getattr(self, name)
-            if v is not None and not (math.isfinite(v) and v > 0):
-                raise OptionError(name, v, "must be finite and > 0 (or None)")
+            if v is not None and not (_is_real(v) and math.isfinite(v) and v > 0):
+                raise OptionError(name, v, "must be a finite number > 0 (or None)")
+        phi0 = np.asarray(self.phi0, dtype=object)
+        if phi0.shape != (3,) or not all(_is_real(x) and math.isfinite(x) for x in phi0):
+            raise OptionError("phi0", self.phi0, "must be three finite angles [rad]")
         if self.control_period is not None:
             r = self.control_period / self.step
             if not math.isfinite(r) or abs(r - round(r)) > 1e-9 * max(1.0, r) or round(r) < 1:
@@ -166,6 +169,10 @@ class Scenario:
 
 
 _DEFAULT_LOG_INTERVAL = 0.01
+
+
+def _is_real(v: object) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
 
 
 def loaded(params: PaperParameters, factor: float) -> PaperParameters:

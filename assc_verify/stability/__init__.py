@@ -7,7 +7,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from assc_verify.errors import OptionError
+from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.stability.constants import Domain, UUBConstants, uub_constants
 from assc_verify.stability.lyapunov import ClosedLoop
 from assc_verify.stability.sampled import SampledLimit, sampled_limit
@@ -102,6 +102,10 @@ class StabilityResult:
         }
 
 
+MAX_EXAMPLES = 1_000_000
+"""hypothesis examples a search may take (about an hour for the three searches)."""
+
+
 def analyse(
     *,
     examples: int = 300,
@@ -113,6 +117,12 @@ def analyse(
     """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit)."""
     if isinstance(examples, bool) or not isinstance(examples, int) or examples < 1:
         raise OptionError("examples", examples, "must be an integer >= 1")
+    if examples > MAX_EXAMPLES:
+        raise ResourceError(
+            "examples", examples, f"at most {MAX_EXAMPLES:,} per search (three searches of ~1 ms per example)"
+        )
+    if domain is not None and not isinstance(domain, Domain):
+        raise ArgumentTypeError("domain", domain, "a Domain (or None for the default)")
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     say("  building the exact closed loop (CasADi, compiled) and the UUB constants")
