@@ -159,9 +159,11 @@ _OK = dict(xyz="0 0 0", mass="1", ixx="1", axis="0 0 1", lower="-1", upper="1", 
         ({"axis": "0 0 0"}, "joint 'j' <axis> xyz='0 0 0' has zero length"),
         ({"lower": "1", "upper": "-1"}, "joint 'j' <limit> lower=1 is above upper=-1"),
         ({"lower": "nan"}, "<limit>: lower='nan'"),
+        ({"mass": "1e308"}, "value='1e308' is beyond 1e+06"),
+        ({"lower": "-1e308"}, "lower='-1e308' is beyond 1e+16"),
     ],
     ids=["mass nan", "mass inf", "mass text", "inertia nan", "inertia overflow", "origin nan", "origin short",
-         "zero axis", "inverted limits", "limit nan"],
+         "zero axis", "inverted limits", "limit nan", "mass overflows", "limit overflows"],
 )  # fmt: skip
 def test_a_urdf_number_that_is_not_finite_is_bad_input(capsys, write_urdf, change: dict, named: str) -> None:
     path = write_urdf(_ROBOT.format(**{**_OK, **change}))
@@ -378,7 +380,8 @@ EXE = f"{sys.executable} -m assc_verify.cli"
 
 
 def test_closed_pipe_is_quiet() -> None:
-    res = _shell(f"set -o pipefail; {EXE} audit --robot talos_full_v2 | head -c 10 >/dev/null")
+    """The reader (``true``) is gone long before the interpreter has imported the library and writes."""
+    res = _shell(f"set -o pipefail; {EXE} audit --robot talos_full_v2 | true")
     assert "Traceback" not in res.stderr and res.stderr.strip() == ""
     assert res.returncode == 141  # like a tool killed by SIGPIPE
 

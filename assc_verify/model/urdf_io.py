@@ -183,6 +183,11 @@ def check_urdf_file(path: str | os.PathLike[str], *, require_name: bool = True) 
 
 
 _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+MAGNITUDE = 1e6
+"""Largest |number| accepted for a mass [kg], inertia [kg m^2], offset [m] or angle [rad], damping or friction:
+far beyond any robot, and small enough that the products of the dynamics stay inside double precision."""
+LIMIT_MAGNITUDE = 1e16
+"""Largest |number| of a joint limit; shipped robots use 1e16 to mean "unbounded"."""
 
 
 def _numbers(path: str, where: str, attr: str, text: str | None, count: int) -> list[float] | None:
@@ -199,6 +204,9 @@ def _numbers(path: str, where: str, attr: str, text: str | None, count: int) -> 
     bad = [v for v in vals if not math.isfinite(v)]
     if bad:
         raise UrdfError(path, f"{where}: {attr}={text!r} is not finite")
+    top = LIMIT_MAGNITUDE if where.endswith("<limit>") else MAGNITUDE
+    if any(abs(v) > top for v in vals):
+        raise UrdfError(path, f"{where}: {attr}={text!r} is beyond {top:g} in SI units (no robot part comes near)")
     return vals
 
 

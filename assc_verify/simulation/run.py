@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import signal
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -196,6 +197,11 @@ def step_study(controller: str | Controller, scenario: Scenario | None = None, *
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 
 
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which stops the pool (no traceback from every worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _batch_worker(args: tuple[str, Scenario]) -> dict[str, Any]:
     name, sc = args
     run = simulate(name, sc, engine="fast")
@@ -224,6 +230,11 @@ def batch(
     if n <= 1:
         out = [_batch_worker(j) for j in jobs]
     else:
-        with ProcessPoolExecutor(max_workers=n) as pool:
+        pool = ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint)
+        try:
             out = list(pool.map(_batch_worker, jobs, chunksize=max(1, len(jobs) // (4 * n))))
+        except BaseException:  # Ctrl-C reaches the parent only: stop the pool, then let it propagate
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
     return out, time.perf_counter() - t0
