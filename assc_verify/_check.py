@@ -57,14 +57,19 @@ def integer(name: str, value: Any, minimum: int | None = None, maximum: int | No
     return v
 
 
+def float_array(name: str, value: Any, expected: str = "an array of numbers") -> NDArray[np.float64]:
+    """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged or non-numeric input)."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise ArgumentTypeError(name, value, expected)
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(name, value, expected) from None
+
+
 def finite_array(name: str, value: Any, last: int | None = None) -> NDArray[np.float64]:
     """A float array of finite numbers; with ``last`` its trailing dimension must be that size."""
-    if isinstance(value, (str, bytes)) or value is None:
-        raise ArgumentTypeError(name, value, "an array of numbers")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ArgumentTypeError(name, value, "an array of numbers") from None
+    arr = float_array(name, value)
     if last is not None and (arr.ndim == 0 or arr.shape[-1] != last):
         raise ShapeError(name, arr.shape, f"(..., {last})")
     if not np.all(np.isfinite(arr)):

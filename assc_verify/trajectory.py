@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify._check import positive_number, real_number, require_type
+from assc_verify._check import float_array, positive_number, real_number, require_type
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK, ScorbotClosedFormIK
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
@@ -45,12 +45,7 @@ class CartesianPath(Protocol):
 
 
 def _vec3(x: ArrayLike, name: str) -> Array:
-    if isinstance(x, (str, bytes)) or x is None:
-        raise ArgumentTypeError(name, x, "a 3-vector of numbers [m]")
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ArgumentTypeError(name, x, "a 3-vector of numbers [m]") from None
+    a = float_array(name, x, "a 3-vector of numbers [m]")
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise OptionError(name, x, "must be a finite 3-vector [m]")
     return a

@@ -27,7 +27,8 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify.errors import ArgumentTypeError, ShapeError
+from assc_verify._check import float_array
+from assc_verify.errors import ShapeError
 from assc_verify.params import PaperParameters
 
 Array = NDArray[np.float64]
@@ -95,12 +96,7 @@ def as_samples(x: ArrayLike, name: str, width: int = 3) -> tuple[Array, bool]:
         ShapeError: wrong shape.
         ValueError (ShapeError): non-finite entries.
     """
-    if isinstance(x, (str, bytes)) or x is None:
-        raise ArgumentTypeError(name, x, f"an array of numbers, ({width},) or (N, {width})")
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ArgumentTypeError(name, x, f"an array of numbers, ({width},) or (N, {width})") from None
+    a = float_array(name, x, f"an array of numbers, ({width},) or (N, {width})")
     single = a.ndim == 1
     if single:
         a = a[None, :]
