@@ -55,3 +55,47 @@ def test_batches_map_row_by_row(rng) -> None:
 def test_bad_maps_are_rejected(T: np.ndarray) -> None:
     with pytest.raises(ParameterError):
         AngleMap(T)
+
+
+def test_a_custom_map_from_lists(rng) -> None:
+    """A map given as nested lists (phi1 = q1 + q2, a coupled base) works like an array and has its own inverse."""
+    m = AngleMap([[1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]])
+    q = rng.normal(size=(5, 3))
+    phi = m.phi_from_q(q)
+    np.testing.assert_allclose(phi, np.stack([[a + b, b, 2 * c] for a, b, c in q]), rtol=1e-15)
+    np.testing.assert_allclose(m.q_from_phi(phi), q, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(m.T_inv @ m.T, np.eye(3), atol=1e-15)
+
+
+def test_torques_map_both_ways(rng) -> None:
+    """tau_q = T^T tau_phi and tau_phi = T^-T tau_q written out, against the library (1e-15)."""
+    m = SCORBOT_ANGLE_MAP
+    tau_phi = rng.normal(size=(4, 3))
+    tau_q = m.tau_q_from_phi(tau_phi)
+    np.testing.assert_allclose(tau_q, tau_phi @ m.T, rtol=1e-15)
+    np.testing.assert_allclose(tau_q[:, 1], tau_phi[:, 1] + tau_phi[:, 2], rtol=1e-15)  # shoulder feels the forearm
+    np.testing.assert_allclose(m.tau_phi_from_q(tau_q), tau_phi, rtol=1e-14, atol=1e-15)
+
+
+@pytest.mark.parametrize("shape", [(3,), (2, 3), (4, 3, 3, 3), (3, 2)])
+def test_matrix_maps_refuse_non_square_input(shape: tuple[int, ...]) -> None:
+    from assc_verify.errors import ShapeError
+
+    with pytest.raises(ShapeError):
+        SCORBOT_ANGLE_MAP.matrix_q_from_phi(np.ones(shape))
+    with pytest.raises(ShapeError):
+        SCORBOT_ANGLE_MAP.matrix_phi_from_q(np.ones(shape))
+
+
+@pytest.mark.parametrize("shape", [(2,), (4,), (2, 2, 3)])
+def test_vector_maps_refuse_other_shapes(shape: tuple[int, ...]) -> None:
+    from assc_verify.errors import ShapeError
+
+    for f in (SCORBOT_ANGLE_MAP.phi_from_q, SCORBOT_ANGLE_MAP.q_from_phi, SCORBOT_ANGLE_MAP.tau_q_from_phi):
+        with pytest.raises(ShapeError):
+            f(np.ones(shape))
+
+
+def test_a_singular_map_is_refused() -> None:
+    with pytest.raises(ParameterError, match="invertible"):
+        AngleMap([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])

@@ -248,3 +248,56 @@ def test_inertia_properties_object_to_asymmetric_or_indefinite_matrices() -> Non
     indefinite = good.copy()
     indefinite[1] = np.diag([1.0, -0.5, 2.0])
     assert inertia_properties(indefinite)[1] == pytest.approx(-0.5)
+
+
+# A table with every kappa distinct, realised as a rigid body: the paper's own table has
+# kappa5 = kappa6, kappa8 = kappa9 = kappa10 and kappa12 = kappa13, so an index error between those
+# would pass every test that uses only it.
+_FACTORS = (1.02, 1.05, 1.03, 0.97, 1.08, 1.04, 0.99, 1.01, 1.06, 0.95, 1.10, 0.90, 1.15)
+_DISTINCT = dataclasses.replace(
+    _PARAMS, **{f"kappa{i + 1}": float(_PARAMS.kappa()[i] * f) for i, f in enumerate(_FACTORS)}
+)
+
+
+@pytest.fixture(scope="module")
+def distinct_urdf(tmp_path_factory) -> RigidBodyModel:
+    from assc_verify.model.urdf_io import scorbot_urdf_xml
+
+    path = tmp_path_factory.mktemp("distinct") / "distinct.urdf"
+    path.write_text(scorbot_urdf_xml(_DISTINCT), encoding="utf-8")
+    return load_scorbot(path)
+
+
+def test_a_table_with_distinct_kappas_agrees_with_its_rigid_body(distinct_urdf) -> None:
+    """Eq. (18) with the distinct table against Pinocchio on the URDF realised from it: every term to
+    1e-12 relative (rounding is 1e-16), friction included (the URDF's <dynamics> tags)."""
+    assert len(set(_DISTINCT.kappa().tolist())) == 13
+    res = crosscheck(distinct_urdf, _DISTINCT, samples=200, seed=5)
+    assert res.agree, res.disagreeing
+    assert max(t.max_rel_err for t in res.terms.values()) < 1e-12
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "terms"),
+    [(5, 6, {"M"}), (3, 6, {"M"}), (4, 7, {"M"}), (1, 2, {"G"}), (8, 9, {"F"}), (9, 10, {"F"}), (12, 13, {"F"})],
+    ids=lambda x: str(x),
+)
+def test_swapping_two_kappas_is_caught(distinct_urdf, a: int, b: int, terms: set) -> None:
+    """The same URDF against eq. (18) with kappa_a and kappa_b exchanged: the named terms disagree."""
+    swapped = dataclasses.replace(
+        _DISTINCT, **{f"kappa{a}": getattr(_DISTINCT, f"kappa{b}"), f"kappa{b}": getattr(_DISTINCT, f"kappa{a}")}
+    )
+    res = crosscheck(distinct_urdf, swapped, samples=100, seed=5)
+    assert not res.agree
+    assert terms <= set(res.disagreeing)
+
+
+@pytest.mark.parametrize("fn", ["mass_matrix", "coriolis_matrix", "gravity", "friction"])
+def test_each_term_uses_the_parameters_it_is_given(fn: str) -> None:
+    """Each closed-form term with the distinct table differs from the same term with the paper's."""
+    from assc_verify.model import closed_form
+
+    phi, dphi = np.array([0.3, 0.7, -0.4]), np.array([0.5, -1.1, 0.8])
+    f = getattr(closed_form, fn)
+    args = (dphi,) if fn == "friction" else (phi, dphi) if fn == "coriolis_matrix" else (phi,)
+    assert np.abs(f(*args, _DISTINCT) - f(*args, _PARAMS)).max() > 1e-6

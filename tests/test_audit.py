@@ -1,0 +1,127 @@
+"""The audit's reported fields, recomputed from the file, and its tolerances at both ends of scale.
+
+test_identify_audit.py checks the per-link verdicts. Here every field the audit reports (robot
+name, link masses, centres of mass, principal inertias, counts, notes) is compared with what the
+URDF itself says, and the tolerance is shown to follow each link's own scale: a relative error of
+1e-12 is rounding for a 100 kg link and for a 1 g link alike, and 1e-6 is a real violation at both.
+"""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from assc_verify.cli import main
+from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf
+
+
+def _link(name: str, mass: str, com: str, inertia: dict[str, str], rpy: str = "0 0 0") -> str:
+    attrs = " ".join(f'{k}="{v}"' for k, v in inertia.items())
+    return (
+        f'<link name="{name}"><inertial><origin xyz="{com}" rpy="{rpy}"/><mass value="{mass}"/>'
+        f"<inertia {attrs}/></inertial></link>"
+    )
+
+
+DIAG = {"ixx": "0.3", "iyy": "0.2", "izz": "0.4", "ixy": "0", "ixz": "0", "iyz": "0"}
+BAD = {"ixx": "0.1", "iyy": "0.1", "izz": "0.5", "ixy": "0", "ixz": "0", "iyz": "0"}  # 0.1 + 0.1 < 0.5
+
+
+def _robot(name: str = "two_links") -> str:
+    return (
+        f'<robot name="{name}"><link name="base"/>'
+        + _link("good", "2.0", "0.1 0.2 0.3", DIAG)
+        + _link("bad", "1.0", "0 0 0", BAD, rpy="0 0 1.5707963267948966")
+        + '<joint name="j1" type="revolute"><parent link="base"/><child link="good"/><axis xyz="0 0 1"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="j2"/></joint>'
+        '<joint name="j2" type="revolute"><parent link="good"/><child link="bad"/><axis xyz="1 0 0"/>'
+        '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        "</robot>"
+    )
+
+
+def test_reported_fields_are_the_files(write_urdf) -> None:
+    res = audit_urdf(write_urdf(_robot()))
+    assert res.robot == "two_links"
+    by = {link.name: link for link in res.links}
+    assert list(by) == ["base", "good", "bad"]
+    good, bad, base = by["good"], by["bad"], by["base"]
+    assert good.mass == 2.0 and good.com == [0.1, 0.2, 0.3]
+    assert good.principal_inertias == pytest.approx([0.2, 0.3, 0.4], rel=1e-15)
+    assert good.physically_consistent and good.verdict == "consistent" and good.triangle_ok
+    # the rotated inertial: principal values are rotation-invariant
+    assert bad.principal_inertias == pytest.approx([0.1, 0.1, 0.5], rel=1e-12)
+    assert not bad.physically_consistent and "triangle" in bad.verdict and not bad.triangle_ok
+    assert base.mass == 0.0 and base.verdict.startswith("frame")
+    assert res.n_inconsistent == 1
+    d = res.to_dict()
+    assert d["n_links"] == 3 and d["n_inconsistent"] == 1 and d["parsers"] == {"yourdfpy": "ok", "pinocchio": "ok"}
+    assert any(n.startswith("<mimic> on 1 joint (j1)") for n in res.notes)
+    assert res.nv == 2 and res.skew_holds is True and res.skew_max_abs is not None
+
+
+def test_robot_name_is_the_option_else_the_files(write_urdf) -> None:
+    path = write_urdf(_robot("named"), name="stem_of_file.urdf")
+    assert audit_urdf(path, robot="given").robot == "given"
+    assert audit_urdf(path).robot == "named"
+    unnamed = write_urdf(_robot("").replace('<robot name="">', "<robot>"), name="stem_of_file.urdf")
+    from assc_verify.errors import UrdfError
+
+    with pytest.raises(UrdfError, match="neither parser"):  # both parsers require the name
+        audit_urdf(unnamed)
+
+
+def test_the_pseudo_inertia_eigenvalue_is_the_smallest_of_J(write_urdf) -> None:
+    """min eig of J = [[S, h], [h^T, m]] written out from the file (S = tr(Ic)/2 I - Ic + m c c^T)."""
+    good = next(x for x in audit_urdf(write_urdf(_robot())).links if x.name == "good")
+    m, c = 2.0, np.array([0.1, 0.2, 0.3])
+    Ic = np.diag([0.3, 0.2, 0.4])
+    S = 0.5 * np.trace(Ic) * np.eye(3) - Ic + m * np.outer(c, c)
+    J = np.block([[S, (m * c)[:, None]], [(m * c)[None, :], np.array([[m]])]])
+    assert good.min_pseudo_inertia_eig == pytest.approx(np.linalg.eigvalsh(J)[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e2])
+def test_tolerance_follows_the_links_own_scale(scale: float) -> None:
+    """A body on the triangle-inequality boundary (a flat plate) is 'boundary' whatever its size, a
+    rounding-size violation (1e-12 relative) too; a 1e-6 relative violation is inconsistent."""
+    m = scale
+    plate = np.diag([1.0, 2.0, 3.0]) * scale  # 1 + 2 = 3: all mass in a plane
+    assert "boundary" in audit_link("plate", m, np.zeros(3), plate).verdict
+    rounding = plate + np.diag([0.0, 0.0, 3e-12 * scale])
+    assert audit_link("plate", m, np.zeros(3), rounding).physically_consistent
+    broken = plate + np.diag([0.0, 0.0, 3e-6 * scale])
+    res = audit_link("plate", m, np.zeros(3), broken)
+    assert not res.physically_consistent and "triangle" in res.verdict
+
+
+def test_a_link_far_from_its_frame_keeps_its_scale() -> None:
+    """The centre of mass 10 m from the link frame makes m r^2 the scale: a 1e-12 relative error passes."""
+    I = np.diag([1.0, 1.0, 1.0])
+    assert audit_link("far", 1.0, np.array([10.0, 0.0, 0.0]), I).verdict == "consistent"
+    assert audit_link("neg", -1e-3, np.zeros(3), I).verdict == "inconsistent: negative mass"
+
+
+def test_audit_cli_json_matches_the_library(capsys, write_urdf) -> None:
+    path = write_urdf(_robot())
+    assert main(["audit", "--urdf", str(path), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    lib = audit_urdf(path).to_dict()
+    assert d["n_inconsistent"] == lib["n_inconsistent"] == 1
+    assert [x["name"] for x in d["links"]] == [x["name"] for x in lib["links"]]
+    assert d["notes"] == lib["notes"] and d["robot"] == "two_links"
+
+
+def test_every_link_of_a_shipped_robot_is_audited_with_the_files_mass() -> None:
+    path = robot_urdf("ur5_robot")
+    res = audit_urdf(path)
+    masses = {
+        str(link.get("name")): float(link.find("inertial/mass").get("value"))  # type: ignore[union-attr]
+        for link in ET.parse(path).getroot().iter("link")
+        if link.find("inertial") is not None
+    }
+    for link in res.links:
+        assert link.mass == masses.get(link.name, 0.0)

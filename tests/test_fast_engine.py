@@ -1,0 +1,109 @@
+"""The compiled fast engine read back: every logged signal against the NumPy law at the logged state.
+
+Two computations that must agree: the signals the compiled closed loop logs (torque, s, beta,
+psi_hat, z, dz, the reference) and the same law evaluated by NumPy at the logged state and
+weights. The reference is checked against the Newton IK, the parameters a run is given against a
+run with the defaults, and the torque limit against the clipped law.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from assc_verify.control import CONTROLLERS, make_controller
+from assc_verify.control.ops import NUMPY
+from assc_verify.params import PaperParameters
+from assc_verify.simulation import Scenario
+from assc_verify.simulation.fast import OBS, circle_reference_function, circle_vector, run_fast
+from assc_verify.trajectory import CirclePath, paper_circle, sample_trajectory
+
+SC = Scenario(duration=0.5)
+SIGNALS = {"assc": ("s", "beta", "psi_hat", "z", "dz"), "asc": ("s", "beta", "psi_hat", "z", "dz"), "smc": ("s",)}
+
+
+@pytest.mark.parametrize("name", list(CONTROLLERS))
+def test_logged_signals_are_the_law_at_the_logged_state(name: str) -> None:
+    """At every logged sample: the NumPy law at (phi, dphi, reference, W) gives the logged tau and
+    signals (1e-9 relative: the fuzzy table is the same on both sides)."""
+    c = make_controller(name)
+    r = run_fast(c, SC)
+    p = PaperParameters()
+    g = c.gain_map(c.gain_vector())
+    assert set(r.signals) == set(SIGNALS.get(name, ()))
+    for k in range(0, r.t.size, 7):
+        ref = (r.phid[k], r.dphid[k], r.ddphid[k])
+        tau, _, extra = c.law(NUMPY, g, r.phi[k], r.dphi[k], ref, r.W[k], p)
+        np.testing.assert_allclose(r.tau[k], tau, rtol=1e-9, atol=1e-12)
+        for key in SIGNALS.get(name, ()):
+            np.testing.assert_allclose(r.signals[key][k], extra[key], rtol=1e-9, atol=1e-12, err_msg=key)
+
+
+def test_the_signals_are_not_zero() -> None:
+    r = run_fast(make_controller("assc"), SC)
+    for key in ("s", "beta", "psi_hat", "z", "dz"):
+        assert np.abs(r.signals[key][1:]).max() > 1e-6, key
+
+
+def test_the_compiled_reference_is_the_newton_ik() -> None:
+    """Closed-form IK differentiated by CasADi against the Newton IK with exact rates (1e-9)."""
+    r = run_fast(make_controller("ctc"), SC)
+    traj = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval)
+    np.testing.assert_allclose(r.phid, traj.phi, atol=1e-9)
+    np.testing.assert_allclose(r.dphid, traj.dphi, atol=1e-9)
+    np.testing.assert_allclose(r.ddphid, traj.ddphi, atol=1e-8)
+
+
+def test_reference_function_on_another_circle() -> None:
+    path = CirclePath(np.array([0.34, 0.05, 0.42]), 0.03, 20.0, phase=0.3)
+    f = circle_reference_function()
+    traj = sample_trajectory(path, duration=2.0, rate=10.0)
+    p = PaperParameters().as_vector()
+    for k, t in enumerate(traj.t):
+        phi, dphi, ddphi = (np.asarray(v).ravel() for v in f(t, circle_vector(path), p, -1.0))
+        np.testing.assert_allclose(phi, traj.phi[k], atol=1e-9)
+        np.testing.assert_allclose(dphi, traj.dphi[k], atol=1e-9)
+        np.testing.assert_allclose(ddphi, traj.ddphi[k], atol=1e-8)
+
+
+def test_a_path_passed_in_is_followed() -> None:
+    path = CirclePath(np.array([0.34, 0.05, 0.42]), 0.03, 20.0)
+    r = run_fast(make_controller("ctc"), SC, path=path)
+    traj = sample_trajectory(path, duration=SC.duration, rate=1 / SC.log_interval)
+    np.testing.assert_allclose(r.phid, traj.phi, atol=1e-9)
+
+
+def test_parameters_passed_in_are_used() -> None:
+    """The run's parameters are the plant's and PD+G's gravity model: a 20 % heavier arm moves differently."""
+    c = make_controller("pdg")
+    heavy = dataclasses.replace(PaperParameters(), kappa1=0.0072, kappa2=0.0024)
+    a = run_fast(c, Scenario(duration=0.5, disturbance="none"))
+    b = run_fast(c, Scenario(duration=0.5, disturbance="none"), params=heavy)
+    assert np.abs(a.phi - b.phi).max() > 1e-4
+
+
+def test_the_torque_limit_clips_the_law() -> None:
+    c = make_controller("assc")
+    r = run_fast(c, dataclasses.replace(SC, torque_limit=0.2))
+    assert np.abs(r.tau).max() <= 0.2 + 1e-15
+    p = PaperParameters()
+    g = c.gain_map(c.gain_vector())
+    k = 3
+    tau, _, _ = c.law(NUMPY, g, r.phi[k], r.dphi[k], (r.phid[k], r.dphid[k], r.ddphid[k]), r.W[k], p)
+    np.testing.assert_allclose(r.tau[k], np.clip(tau, -0.2, 0.2), rtol=1e-9)
+
+
+def test_disturbance_enters_the_plant_with_its_sign() -> None:
+    """A constant +0.3 N m disturbance on every joint acts as tau - tau_d (eq. 1): under PD+G the
+    steady error is -K^-1 tau_d-ish, i.e. phi ends below the reference (e > 0) on the shoulder."""
+    c = make_controller("pdg")
+    sc = Scenario(duration=3.0, disturbance="sine", sine_frequency=1e-9, disturbance_amplitude=0.3, load_time=1e6)
+    r = run_fast(c, sc)
+    assert np.all(r.tau_d[:, 1] > 0.2)
+    assert r.e[-1, 1] > 0.0
+
+
+def test_obs_layout_is_what_the_result_reads() -> None:
+    assert OBS[0] == "tau" and {"phid", "dphid", "ddphid"} <= set(OBS)

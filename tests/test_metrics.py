@@ -1,0 +1,162 @@
+"""Every metric of a run computed again by hand on a synthetic run whose answers are known.
+
+A SimulationResult is built directly (no integration): the tracking error, the torque and the
+weights are chosen so that each metric has a closed-form value. compute_metrics() must reproduce
+each to rounding; and the approximation error psi - psi_hat is checked against eq. (4) written out.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.params import PaperParameters
+from assc_verify.simulation import Scenario
+from assc_verify.simulation.metrics import approximation_error, compute_metrics, psi_true, settling_time
+from assc_verify.simulation.result import SimulationResult
+from assc_verify.simulation.scenario import loaded
+from assc_verify.trajectory import paper_circle, sample_trajectory
+
+SC = Scenario(duration=20.0, disturbance="none", load_time=12.0)
+T = np.arange(SC.n_logs) * SC.log_interval
+TRAJ = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval)
+E_AMP = np.array([0.02, -0.01, 0.005])
+F_HF = 20.0  # Hz, above the 5 Hz cutoff
+
+
+def _synthetic(with_signals: bool = True) -> SimulationResult:
+    """phi = phid - e with e = E_AMP exp(-t) (+1e-3 after 10 s on joint 1), tau = 0.3 sin(2 pi 20 t) + 1."""
+    e = E_AMP[None, :] * np.exp(-T)[:, None]
+    e[T >= 10.0, 0] += 1e-3
+    phid = TRAJ.phi
+    tau = np.ones((T.size, 3)) + 0.3 * np.sin(2 * np.pi * F_HF * T)[:, None] * np.array([1.0, 0.0, 0.0])
+    W = np.outer(np.linspace(0, 1, T.size), np.arange(21.0))
+    signals = {}
+    if with_signals:
+        z = e.copy()
+        signals = {"z": z, "dz": np.zeros_like(z), "psi_hat": np.full((T.size, 3), 0.1), "s": z}
+    return SimulationResult(
+        controller="synthetic",
+        engine="none",
+        scenario=SC,
+        t=T,
+        phi=phid - e,
+        dphi=TRAJ.dphi,
+        phid=phid,
+        dphid=TRAJ.dphi,
+        ddphid=TRAJ.ddphi,
+        tau=tau,
+        tau_d=np.zeros((T.size, 3)),
+        W=W,
+        signals=signals,
+    )
+
+
+@pytest.fixture(scope="module")
+def res() -> SimulationResult:
+    return _synthetic()
+
+
+@pytest.fixture(scope="module")
+def m(res):
+    return compute_metrics(res, L2=5.0)
+
+
+def test_tracking_metrics_by_hand(res, m) -> None:
+    e = res.e
+    en = np.linalg.norm(e, axis=1)
+    after = T >= SC.convergence_time
+    assert m.rms_error == pytest.approx(np.sqrt(np.mean(en**2)), rel=1e-14)
+    assert m.rms_error_joint == pytest.approx(np.sqrt(np.mean(e**2, axis=0)).tolist(), rel=1e-14)
+    assert m.max_error == pytest.approx(np.linalg.norm(E_AMP), rel=1e-12)  # at t = 0
+    assert m.max_error_after_convergence == pytest.approx(en[after].max(), rel=1e-14)
+    assert m.max_error_after_convergence == pytest.approx(1e-3 + 0.02 * np.exp(-10.0), rel=1e-3)
+    assert m.rms_error_after_convergence == pytest.approx(np.sqrt(np.mean(en[after] ** 2)), rel=1e-14)
+    assert m.max_error_after_convergence_joint[1] == pytest.approx(0.01 * np.exp(-10.0), rel=1e-9)
+
+
+def test_synchronisation_error_by_hand(res, m) -> None:
+    e = res.e
+    ebar = np.stack([e[:, 0] - e[:, 1], e[:, 1] - e[:, 2], e[:, 2] - e[:, 0]], axis=1)
+    n = np.linalg.norm(ebar, axis=1)
+    after = T >= SC.convergence_time
+    assert m.max_sync_error == pytest.approx(n.max(), rel=1e-14)
+    assert m.max_sync_error_after_convergence == pytest.approx(n[after].max(), rel=1e-14)
+    assert m.rms_sync_error_after_convergence == pytest.approx(np.sqrt(np.mean(n[after] ** 2)), rel=1e-14)
+
+
+def test_cartesian_error_is_the_wrist_distance(res, m) -> None:
+    """Only joint 1 (the base) is off after 10 s: the wrist moves on a circle of radius r = its distance
+    from the yaw axis, so the Cartesian error is 2 r sin(|e1| / 2) when the other joints are exact."""
+    after = T >= SC.convergence_time
+    r = np.hypot(TRAJ.p[after, 0], TRAJ.p[after, 1])
+    e1 = np.abs(res.e[after, 0])
+    chord = 2 * r * np.sin(e1 / 2)
+    assert m.max_cartesian_error_after_convergence == pytest.approx(chord.max(), rel=1e-4)
+    assert m.rms_cartesian_error_after_convergence == pytest.approx(np.sqrt(np.mean(chord**2)), rel=1e-4)
+
+
+def test_chattering_metrics_by_hand(res, m) -> None:
+    tv = np.abs(np.diff(res.tau, axis=0)).sum(axis=0) / (T[-1] - T[0])
+    assert m.chattering_tv == pytest.approx(tv.sum(), rel=1e-14)
+    assert m.chattering_tv_joint == pytest.approx(tv.tolist(), rel=1e-14, abs=1e-15)
+    assert m.chattering_tv_joint[1] == 0.0 and m.chattering_tv_joint[2] == 0.0
+    # a 0.3 N m sine at 20 Hz has mean power 0.3^2 / 2 above the 5 Hz cutoff (the constant part has none)
+    assert m.chattering_hf_energy == pytest.approx(0.3**2 / 2, rel=1e-2)
+
+
+def test_energy_peak_and_weights_by_hand(res, m) -> None:
+    assert m.control_energy == pytest.approx(np.sum(res.tau**2) * SC.log_interval, rel=1e-14)
+    assert m.peak_torque == pytest.approx(1 + 0.3 * np.sin(2 * np.pi * F_HF * T).max(), rel=1e-14)
+    assert m.final_weight_norm == pytest.approx(np.linalg.norm(np.arange(21.0)), rel=1e-14)
+    assert m.convergence_time == SC.convergence_time and m.chattering_cutoff == SC.chattering_cutoff
+
+
+def test_a_cutoff_above_the_sine_sees_no_energy() -> None:
+    import dataclasses
+
+    r = _synthetic()
+    r = dataclasses.replace(r, scenario=dataclasses.replace(SC, chattering_cutoff=30.0))
+    assert compute_metrics(r).chattering_hf_energy < 1e-3 * 0.3**2 / 2  # leakage only
+
+
+def test_psi_is_eq4_with_the_plants_parameters_and_the_load_change(res) -> None:
+    """psi = M (ddphid + L2 dz) + C (dphid + L2 z) + G + F, with the loaded kappas from t = 12 s."""
+    p = PaperParameters()
+    L2 = 5.0
+    psi = psi_true(res, p, L2)
+    for k in (100, 1500):  # before and after the load change
+        pk = p if T[k] < SC.load_time else loaded(p, SC.load_factor)
+        phi, dphi = res.phi[k], res.dphi[k]
+        z, dz = res.signals["z"][k], res.signals["dz"][k]
+        expected = (
+            mass_matrix(phi, pk) @ (res.ddphid[k] + L2 * dz)
+            + coriolis_matrix(phi, dphi, pk) @ (res.dphid[k] + L2 * z)
+            + gravity(phi, pk)
+            + friction(dphi, pk)
+        )
+        np.testing.assert_allclose(psi[k], expected, rtol=1e-12)
+    err = approximation_error(res, p, L2)
+    np.testing.assert_allclose(err, np.linalg.norm(psi - 0.1, axis=1), rtol=1e-14)
+    m = compute_metrics(res, params=p, L2=L2)
+    assert m.approximation_error_final == pytest.approx(err[-1], rel=1e-14)
+    assert m.approximation_error_min == pytest.approx(err.min(), rel=1e-14)
+
+
+def test_gain_L2_enters_psi(res) -> None:
+    assert not np.allclose(psi_true(res, None, 5.0), psi_true(res, None, 1.0))
+
+
+def test_laws_without_an_estimate_have_no_approximation_error() -> None:
+    r = _synthetic(with_signals=False)
+    assert psi_true(r) is None and approximation_error(r) is None
+    m = compute_metrics(r)
+    assert m.approximation_error_final is None and m.approximation_error_min is None
+
+
+def test_settling_time() -> None:
+    t = np.arange(6.0)
+    assert settling_time(t, np.array([5.0, 3.0, 0.5, 2.0, 0.1, 0.1]), 1.0) == 4.0
+    assert settling_time(t, np.zeros(6), 1.0) == 0.0
+    assert settling_time(t, np.array([0, 0, 0, 0, 0, 2.0]), 1.0) == float("inf")

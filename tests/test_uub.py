@@ -1,0 +1,138 @@
+"""The UUB constants recomputed from their definitions, and the fuzzy gain's exact range and edges.
+
+uub_constants() fits the ideal weights W, takes the worst residual eps_m, and derives eta1, eta2
+and the proof's beta. Each is checked here against a second computation from its definition: the
+closed loop's own approximation error evaluated at the returned W (two routes to psi - h^T W),
+the formulas of eqs. (16)-(17), and the fuzzy system's output scanned on a grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from assc_verify.control import FuzzyGain
+from assc_verify.errors import ParameterError
+from assc_verify.simulation import Scenario
+from assc_verify.stability import Domain
+from assc_verify.stability.constants import disturbance_bound, uub_constants
+from assc_verify.stability.lyapunov import ClosedLoop
+
+DOM = Domain(samples=3000)
+
+
+@pytest.fixture(scope="module")
+def loop() -> ClosedLoop:
+    return ClosedLoop()
+
+
+@pytest.fixture(scope="module")
+def consts(loop: ClosedLoop):
+    return uub_constants(loop, DOM, seed=4)
+
+
+def test_the_ideal_weights_reproduce_their_own_residuals(loop: ClosedLoop, consts) -> None:
+    """Route 1: the fit's RMS residual as uub_constants reports it. Route 2: the closed loop's
+    eps = psi - h^T W at the same seeded samples, with W passed as the loop reads it (column-major
+    7 x 3). They must agree to rounding (1e-10 relative)."""
+    t, e, de = DOM.sample(int(DOM.samples), np.random.default_rng(4))
+    out = loop.evaluate(t, e, de, np.zeros(21), np.zeros((t.size, 3)), np.array(consts.W), beta=0.0)
+    eps = np.linalg.norm(out["eps"], axis=1)
+    assert np.sqrt(np.mean(eps**2)) == pytest.approx(consts.fit_rms, rel=1e-10)
+    assert eps.max() == pytest.approx(consts.eps_m_sample, rel=1e-10)
+    # the fit does better than no network (W = 0 leaves psi itself); measured 0.096 against 0.123 N m,
+    # since seven nearly collinear activations carry only part of psi
+    assert consts.fit_rms < 0.9 * consts.psi_rms
+
+
+def test_the_reported_worst_state_has_the_reported_error(loop: ClosedLoop, consts) -> None:
+    at = consts.eps_m_at
+    out = loop.evaluate(
+        np.array([at["t"]]), np.array([at["e"]]), np.array([at["de"]]), np.zeros(21), np.zeros((1, 3)),
+        np.array(consts.W), beta=0.0,
+    )  # fmt: skip
+    assert float(np.linalg.norm(out["eps"])) == pytest.approx(consts.eps_m, rel=1e-12)
+    assert np.all(np.abs(at["e"]) <= DOM.e_max) and np.all(np.abs(at["de"]) <= DOM.de_max)
+
+
+def test_the_local_search_improves_on_the_samples(loop: ClosedLoop, consts) -> None:
+    """With search starts the worst error is above the sampled one; with none it is the sampled one."""
+    assert consts.eps_m > consts.eps_m_sample
+    plain = uub_constants(loop, DOM, seed=4, search_starts=0)
+    assert plain.eps_m == plain.eps_m_sample == pytest.approx(consts.eps_m_sample, rel=1e-12)
+
+
+def test_derived_constants_follow_their_formulas(consts) -> None:
+    """eta1 = k Wm^2 / (4 lambda_min(K)), eta2 = Wm = ||W||_F, beta = eps_m + b_d (Sec. 2.4)."""
+    g_k, g_K = 0.01, 25.0
+    Wm = float(np.linalg.norm(consts.W))
+    assert consts.Wm == pytest.approx(Wm, rel=1e-15) and consts.eta2 == consts.Wm
+    assert consts.eta1 == pytest.approx(g_k * Wm**2 / (4 * g_K), rel=1e-15)
+    assert consts.beta_proof == pytest.approx(consts.eps_m + consts.b_d, rel=1e-15)
+    assert consts.b_d == pytest.approx(0.5 * np.sqrt(3), rel=1e-15)
+    assert consts.lambda_min_K == g_K
+    assert consts.beta_range == FuzzyGain().beta_range(0.5)
+    assert consts.domain["e_max"] == DOM.e_max and consts.seed == 4
+
+
+def test_the_basis_condition_is_that_of_the_activations(loop: ClosedLoop, consts) -> None:
+    t, e, de = DOM.sample(int(DOM.samples), np.random.default_rng(4))
+    H = loop.evaluate(t, e, de, np.zeros(21), np.zeros((t.size, 3)), np.zeros(21), beta=0.0)["h"]
+    sv = np.linalg.svd(H, compute_uv=False)
+    assert consts.basis_condition == pytest.approx(sv[0] / sv[-1], rel=1e-6)
+    assert consts.basis_rank == int(np.sum(sv > DOM.fit_rcond * sv[0]))
+
+
+def test_disturbance_bound_per_scenario() -> None:
+    assert disturbance_bound(Scenario()) == pytest.approx(0.5 * np.sqrt(3))
+    assert disturbance_bound(Scenario(disturbance_amplitude=0.2)) == pytest.approx(0.2 * np.sqrt(3))
+    assert disturbance_bound(Scenario(disturbance="none")) == 0.0
+
+
+# ---------------------------------------------------------------- the fuzzy gain
+
+
+def test_beta_range_is_the_scanned_extremes_times_K2() -> None:
+    f = FuzzyGain()
+    c = f.centroid(np.linspace(0, 1, 4001))
+    for K2 in (0.5, 2.0):
+        lo, hi = f.beta_range(K2)
+        assert lo == pytest.approx(K2 * c.min(), abs=1e-6) and hi == pytest.approx(K2 * c.max(), abs=1e-6)
+    assert f.beta_range(2.0)[1] == pytest.approx(4 * f.beta_range(0.5)[1], rel=1e-12)
+    assert 0.45 < f.beta_range(0.5)[1] < 0.5 and 0.0 < f.beta_range(0.5)[0] < 0.05
+
+
+def test_beta_scales_with_its_gains() -> None:
+    f = FuzzyGain()
+    assert f.beta(0.3, K1=1.0, K2=2.0) == pytest.approx(4 * f.beta(0.3, K1=1.0, K2=0.5), rel=1e-12)
+    assert f.beta(0.3, K1=2.0, K2=0.5) == pytest.approx(f.beta(0.6, K1=1.0, K2=0.5), rel=1e-12)
+    assert f.beta(5.0) == pytest.approx(f.beta(1.0), rel=1e-12)  # input clipped to [0, 1]
+
+
+def test_no_rule_fires_gives_zero() -> None:
+    """With narrow input triangles there are gaps where no rule fires: the output is 0, not NaN."""
+    narrow = FuzzyGain(input_half_widths=(0.01,) * 7)
+    u = np.array([1 / 12, 0.25, 5 / 12])  # between peaks k/6, more than 0.01 from each
+    assert np.all(narrow.centroid(u) == 0.0)
+    assert narrow.centroid(np.array([0.5]))[0] == pytest.approx(0.5, abs=1e-9)
+
+
+@pytest.mark.parametrize("which", ["input_peaks", "output_peaks"])
+def test_peaks_must_increase_on_each_side(which: str) -> None:
+    """Either side's peaks out of order is refused on its own (the other side in order)."""
+    bad = (0.0, 2 / 6, 1 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
+    with pytest.raises(ParameterError, match="increase"):
+        FuzzyGain(**{which: bad})
+
+
+@pytest.mark.parametrize("which", ["input_half_widths", "output_half_widths"])
+def test_widths_must_be_positive(which: str) -> None:
+    with pytest.raises(ParameterError, match="> 0"):
+        FuzzyGain(**{which: (1 / 6,) * 6 + (0.0,)})
+
+
+def test_numpy_table_is_the_exact_centroid_at_its_knots() -> None:
+    f = FuzzyGain(table_points=101)
+    u, c = f.numpy_table()
+    assert u.shape == (101,) and u[0] == 0.0 and u[-1] == 1.0
+    np.testing.assert_allclose(c, f.centroid(u), rtol=0, atol=0)
