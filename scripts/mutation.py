@@ -173,7 +173,7 @@ def run_module(
         shutil.rmtree(c, ignore_errors=True)
         c.mkdir(parents=True)
         _copy_repo(c, rev)
-    tests = [t for t in tests if (copies[0] / t).exists()]  # a test file that a commit lacks is left out
+    tests = [t for t in tests if (copies[0] / t.split("::")[0]).exists()]  # a file a commit lacks is left out
     command = _test_command(tests)
     base = _baseline(copies[0], command, 3600)
     timeout = max(60.0, 5 * base)

@@ -107,3 +107,56 @@ def test_disturbance_enters_the_plant_with_its_sign() -> None:
 
 def test_obs_layout_is_what_the_result_reads() -> None:
     assert OBS[0] == "tau" and {"phid", "dphid", "ddphid"} <= set(OBS)
+
+
+def test_elbow_down_is_the_other_branch() -> None:
+    """The elbow option picks the IK branch: up has phi3 < phi2 (the paper's), down phi3 > phi2,
+    and both put the wrist on the same point (the closed-form IK's two solutions)."""
+    from assc_verify.kinematics.fk import CasadiKinematics
+    from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+    from assc_verify.model.pinocchio_model import load_scorbot
+
+    up = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="up"))
+    down = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="down"))
+    assert np.all(up.phid[:, 2] < up.phid[:, 1]) and np.all(down.phid[:, 2] > down.phid[:, 1])
+    kin = CasadiKinematics(load_scorbot())
+    p_up = kin.position(SCORBOT_ANGLE_MAP.q_from_phi(up.phid))
+    p_down = kin.position(SCORBOT_ANGLE_MAP.q_from_phi(down.phid))
+    np.testing.assert_allclose(p_up, p_down, atol=1e-12)
+
+
+@pytest.mark.parametrize("duration", [0.99, 1.0, 1.01, 2.5])
+def test_runs_across_block_boundaries_are_continuous(duration: float) -> None:
+    """The engine integrates in compiled blocks of 100 logging intervals and single intervals for the
+    rest: a run of any length equals the start of a longer run, sample by sample (to rounding)."""
+    long = run_fast(make_controller("assc"), Scenario(duration=2.5))
+    part = run_fast(make_controller("assc"), Scenario(duration=duration))
+    n = part.t.size
+    assert n == round(duration / 0.01) + 1
+    np.testing.assert_allclose(part.phi, long.phi[:n], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(part.tau, long.tau[:n], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(part.t, long.t[:n], rtol=0, atol=1e-12)
+
+
+def test_divergence_is_dated_to_the_logging_interval() -> None:
+    """The partial result ends at the last finite state before the reported time."""
+    from assc_verify.simulation import DivergenceError
+
+    with pytest.raises(DivergenceError) as info:
+        run_fast(make_controller("assc"), Scenario(duration=2.0, step=1e-3))
+    part = info.value.partial
+    assert part is not None and part.diverged and part.diverged_at == info.value.t
+    assert part.t[-1] == pytest.approx(info.value.t - 0.01, abs=1e-12)
+    assert np.all(np.isfinite(part.phi)) and np.abs(part.dphi).max() <= 1e3
+    assert not np.all(np.isfinite(info.value.state)) or np.abs(info.value.state[3:6]).max() > 1e3
+
+
+def test_compile_time_and_cache_info_are_reported() -> None:
+    from assc_verify.simulation.fast import fast_engine
+
+    c = make_controller("pdg")
+    eng = fast_engine(c, SC.steps_per_log)
+    r = run_fast(c, SC)
+    assert r.compile_time_s == pytest.approx(eng.block.compile_time_s + eng.single.compile_time_s, abs=1e-15)
+    assert r.info == {"compiled": eng.block.compiled, "cached": eng.block.cached, "library": eng.block.library}
+    assert r.engine == "fast" and r.controller == "pdg" and r.wall_time_s > 0
