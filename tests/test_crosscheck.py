@@ -301,3 +301,57 @@ def test_each_term_uses_the_parameters_it_is_given(fn: str) -> None:
     f = getattr(closed_form, fn)
     args = (dphi,) if fn == "friction" else (phi, dphi) if fn == "coriolis_matrix" else (phi,)
     assert np.abs(f(*args, _DISTINCT) - f(*args, _PARAMS)).max() > 1e-6
+
+
+def _rot_field(c: float):
+    def G_rot(x):
+        return gravity(x) + c * np.column_stack([-x[:, 2], np.zeros(len(x)), x[:, 0]])
+
+    return G_rot
+
+
+def test_gravity_loop_integrals_catch_a_lying_jacobian(scorbot: RigidBodyModel, rng) -> None:
+    """The two routes are independent: a field without potential passed with eq. (18)'s own
+    (symmetric) Jacobian passes the curl test, and the loop integrals still object."""
+    args = (_PARAMS, scorbot, AMAP, _SYM, scorbot.lower, scorbot.upper, rng, Tolerance())
+    lying = gravity_check(*args, G_phi=_rot_field(0.01))  # default dG_dphi: eq. (18)'s, curl-free
+    assert lying.curl_max < 1e-12
+    assert not lying.is_gradient and lying.loop_integral_max > 1e-4
+
+
+@pytest.mark.parametrize("size", [1e-3, 1.0, 1e3])
+def test_gravity_check_tolerance_scales_with_the_field(scorbot: RigidBodyModel, size: float) -> None:
+    """The verdict does not depend on units: eq. (18)'s G times `size` is a gradient, and the same
+    field plus a non-gradient part of 1e-6 of its size is not, whatever `size` is."""
+    Gmax = float(np.abs(gravity(AMAP.phi_from_q(np.zeros((1, 3))))).max())
+    args = (_PARAMS, scorbot, AMAP, _SYM, scorbot.lower, scorbot.upper, np.random.default_rng(2), Tolerance())
+
+    def J(x):
+        return size * _SYM.batch("dGdphi", x, None, _PARAMS)
+
+    assert gravity_check(*args, G_phi=lambda x: size * gravity(x), dG_dphi=J).is_gradient
+    bent = _rot_field(1e-6 * Gmax)
+    res = gravity_check(*args, G_phi=lambda x: size * bent(x), dG_dphi=J)
+    assert not res.is_gradient
+
+
+def test_skew_along_the_path(scorbot: RigidBodyModel) -> None:
+    """Property 2 along the sweep: the paper's and Pinocchio's C at rounding, the alternative C far off."""
+    from assc_verify.model.crosscheck import skew_along_path
+
+    sp = skew_along_path(scorbot, duration=5.0, points=101)
+    assert sp.t.shape == (101,) and sp.q.shape == (101, 3) and sp.t[-1] == 5.0
+    assert sp.paper.max() < 1e-15 and sp.urdf.max() < 1e-15 and sp.quadratic_paper.max() < 1e-15
+    assert sp.alternative.max() > 1e-4
+    lo, hi = scorbot.lower, scorbot.upper
+    assert np.all(sp.q >= lo + 0.09 * (hi - lo)) and np.all(sp.q <= hi - 0.09 * (hi - lo))  # 80 % of each range
+
+
+@pytest.mark.parametrize(("kw", "name"), [({"duration": 0.0}, "duration"), ({"duration": np.inf}, "duration"),
+                                          ({"points": 1}, "points")])  # fmt: skip
+def test_skew_along_path_refuses_bad_options(scorbot: RigidBodyModel, kw: dict, name: str) -> None:
+    from assc_verify.model.crosscheck import skew_along_path
+
+    with pytest.raises(OptionError) as err:
+        skew_along_path(scorbot, **kw)
+    assert err.value.option == name

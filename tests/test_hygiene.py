@@ -37,6 +37,38 @@ def test_every_assumed_value_points_to_a_section_of_the_assumptions_document() -
         assert found[0] in anchors, f"{r['group']} {r['name']}: no section #{found[0]}"
 
 
+def _section(anchor: str) -> str:
+    doc = ASSUMPTIONS.read_text(encoding="utf-8")
+    heads = [(m.start(), re.sub(r"[^a-z0-9 -]", "", m.group(1).lower()).replace(" ", "-"))
+             for m in re.finditer(r"^#{2,3} (.+)$", doc, re.M)]  # fmt: skip
+    for i, (pos, a) in enumerate(heads):
+        if a == anchor:
+            return doc[pos : heads[i + 1][0] if i + 1 < len(heads) else len(doc)]
+    raise AssertionError(f"no section #{anchor}")
+
+
+def _spellings(v: float) -> set[str]:
+    """How a number may be written in prose: 0.05, 20,000, 1e-4."""
+    return {f"{v:g}", f"{v:,g}", f"{v:.0e}".replace("e-0", "e-").replace("e+0", "e")}
+
+
+def _states(text: str, v: float) -> bool:
+    return any(re.search(r"(?<![\d.])" + re.escape(x) + r"(?![\d])", text) for x in _spellings(v))
+
+
+def test_every_assumed_value_is_stated_in_its_section() -> None:
+    """The document and the code say the same number: each assumed default appears in the section
+    its source points to (a default changed in the code, or in the document alone, fails here)."""
+    for r in (r for r in _parameter_rows() if r["provenance"] == "assumed"):
+        anchor = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])[0]
+        assert _states(_section(anchor), float(r["value"])), f"{r['group']} {r['name']} = {r['value']} not in #{anchor}"
+
+
+def test_the_value_check_objects_to_a_number_the_section_does_not_state() -> None:
+    assert _states("a layer of 0.05 rad/s", 0.05) and not _states("a layer of 0.05 rad/s", 1.05)
+    assert _states("20,000 samples", 20000.0) and _states("below 1e-4 of", 1e-4) and not _states("0.055", 0.05)
+
+
 def test_the_anchor_check_objects_to_a_missing_section() -> None:
     assert "scenario" in _anchors() and "no-such-section" not in _anchors()
 
