@@ -125,3 +125,10 @@ def test_every_link_of_a_shipped_robot_is_audited_with_the_files_mass() -> None:
     }
     for link in res.links:
         assert link.mass == masses.get(link.name, 0.0)
+
+
+def test_the_default_seed_is_zero() -> None:
+    """Audits are reproducible: the default random states are those of seed 0."""
+    path = robot_urdf("ur5_robot")  # six joints: the rounding residual differs from seed to seed
+    assert audit_urdf(path).skew_max_abs == audit_urdf(path, seed=0).skew_max_abs
+    assert audit_urdf(path, seed=0).skew_max_abs != audit_urdf(path, seed=1).skew_max_abs

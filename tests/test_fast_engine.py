@@ -160,3 +160,18 @@ def test_compile_time_and_cache_info_are_reported() -> None:
     assert r.compile_time_s == pytest.approx(eng.block.compile_time_s + eng.single.compile_time_s, abs=1e-15)
     assert r.info == {"compiled": eng.block.compiled, "cached": eng.block.cached, "library": eng.block.library}
     assert r.engine == "fast" and r.controller == "pdg" and r.wall_time_s > 0
+
+
+def test_a_run_that_ends_before_its_divergence_does_not_diverge() -> None:
+    """The state after the last logged interval is outside the run: a run one interval shorter than
+    the time a longer run diverges at ends normally."""
+    from assc_verify.simulation import DivergenceError
+
+    sc = Scenario(duration=1.0, step=1e-3, log_interval=1e-3)  # RK4 unstable: diverges within a few ms
+    with pytest.raises(DivergenceError) as info:
+        run_fast(make_controller("assc"), sc)
+    t_div = info.value.t
+    assert t_div >= 0.002
+    short = dataclasses.replace(sc, duration=round(t_div - 1e-3, 3))
+    r = run_fast(make_controller("assc"), short)
+    assert not r.diverged and r.t[-1] == pytest.approx(t_div - 1e-3, abs=1e-9)

@@ -160,3 +160,27 @@ def test_settling_time() -> None:
     assert settling_time(t, np.array([5.0, 3.0, 0.5, 2.0, 0.1, 0.1]), 1.0) == 4.0
     assert settling_time(t, np.zeros(6), 1.0) == 0.0
     assert settling_time(t, np.array([0, 0, 0, 0, 0, 2.0]), 1.0) == float("inf")
+
+
+def test_psi_defaults_to_the_papers_L2(res) -> None:
+    """Without L2, psi uses the paper's Lambda_2 = 5 (ASSC's gain)."""
+    from assc_verify.control.laws import ASSCGains
+
+    np.testing.assert_array_equal(psi_true(res), psi_true(res, None, ASSCGains().L2))
+    np.testing.assert_array_equal(approximation_error(res), approximation_error(res, None, ASSCGains().L2))
+
+
+def test_a_two_sample_run_has_chattering() -> None:
+    """Two logged samples (a run one logging interval long) have one difference: chattering is defined."""
+    import dataclasses
+
+    r = _synthetic()
+    two = dataclasses.replace(
+        r,
+        scenario=dataclasses.replace(SC, duration=0.01),
+        **{k: getattr(r, k)[:2] for k in ("t", "phi", "dphi", "phid", "dphid", "ddphid", "tau", "tau_d", "W")},
+        signals={},
+    )
+    m = compute_metrics(two)
+    assert m.chattering_tv == pytest.approx(np.abs(np.diff(two.tau, axis=0)).sum() / 0.01, rel=1e-14)
+    assert "chattering_tv" not in m.unavailable

@@ -182,6 +182,9 @@ def test_each_declared_link_is_listed_once_under_its_own_name(write_urdf) -> Non
     res = audit_urdf(write_urdf(_ROBOT.format(**{**_OK, "visual": "<visual></visual>"})))
     assert res.parsers["yourdfpy"].startswith("rejected") and res.parsers["pinocchio"] == "ok"
     assert [link.name for link in res.links] == ["a", "b", "tip"]
+    a, b, tip = res.links
+    assert a.mass == 0.0 and a.verdict.startswith("frame") and tip.verdict.startswith("frame")
+    assert b.mass == 1.0 and b.principal_inertias == [1.0, 1.0, 1.0] and b.verdict == "consistent"
 
 
 @pytest.mark.parametrize("robot", ["talos_full_v2", "tiago_dual", "romeo", "bolt"])

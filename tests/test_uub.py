@@ -136,3 +136,26 @@ def test_numpy_table_is_the_exact_centroid_at_its_knots() -> None:
     u, c = f.numpy_table()
     assert u.shape == (101,) and u[0] == 0.0 and u[-1] == 1.0
     np.testing.assert_allclose(c, f.centroid(u), rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True])
+def test_bad_seeds_are_refused(loop: ClosedLoop, seed) -> None:
+    from assc_verify.errors import OptionError
+
+    with pytest.raises(OptionError):
+        uub_constants(loop, DOM, seed=seed)
+
+
+def test_the_domain_accepts_its_documented_range_and_no_more() -> None:
+    """docs/assumptions.md: |e_i| bounds up to pi rad, |de_i| bounds up to 20 rad/s."""
+    from assc_verify.errors import OptionError
+
+    Domain(e_max=float(np.pi), de_max=20.0)
+    for kw in ({"e_max": float(np.pi) * (1 + 1e-9)}, {"de_max": 20.000001}):
+        with pytest.raises(OptionError):
+            Domain(**kw)
+
+
+def test_negative_fuzzy_inputs_are_clipped_to_zero() -> None:
+    f = FuzzyGain()
+    np.testing.assert_array_equal(f.centroid(np.array([-0.5, -3.0])), f.centroid(np.array([0.0, 0.0])))
