@@ -114,3 +114,22 @@ def test_readme_python_examples_run(index: int, tmp_path: Path) -> None:
         [sys.executable, "-c", _readme_blocks()[index]], capture_output=True, text=True, env=env, cwd=tmp_path
     )
     assert res.returncode == 0, res.stderr[-2000:]
+
+
+def test_equivalent_mutants_name_lines_that_exist() -> None:
+    """Each mutant listed as equivalent has a reason and names a line that is in its module today,
+    so that the list cannot go stale unnoticed when the code changes."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        tomllib = pytest.importorskip("tomli", reason="tomllib is Python 3.11+; tomli reads TOML on 3.10")
+    with (REPO / "tests" / "mutation" / "equivalent.toml").open("rb") as fh:
+        table = tomllib.load(fh)
+    with (REPO / "pyproject.toml").open("rb") as fh:
+        modules = {Path(m).stem: REPO / m for m in tomllib.load(fh)["tool"]["assc-verify"]["mutation"]["modules"]}
+    for stem, entries in table.items():
+        assert stem in modules, stem
+        lines = {ln.strip() for ln in modules[stem].read_text(encoding="utf-8").splitlines()}
+        for e in entries:
+            assert e["reason"].strip() and e["after"].strip() != e["before"].strip()
+            assert e["before"].strip() in lines, f"{stem}: {e['before']!r} is no longer in the module"
