@@ -103,6 +103,16 @@ def test_smc_saturation_is_linear_inside_the_boundary_layer() -> None:
     np.testing.assert_allclose(tau, expected, rtol=1e-12)
 
 
+@pytest.mark.parametrize("name", ["assc", "asc"])
+def test_on_the_sliding_surface_the_switching_term_vanishes(name: str) -> None:
+    """At e = de = 0 (s = 0 exactly) the law is the network's estimate alone: sgn(0) = 0, nothing infinite."""
+    c = make_controller(name)
+    Wf = W.reshape(-1, order="F")
+    tau, _, extra = c.law(NUMPY, c.gain_map(c.gain_vector()), PHID, DPHID, (PHID, DPHID, DDPHID), Wf, P)
+    assert np.all(extra["s"] == 0.0)
+    np.testing.assert_array_equal(tau, extra["psi_hat"])
+
+
 # Closed loop: every controller, no disturbance, the nominal plant; the error starts ~1 rad off
 # (the paper's phi(0)) and must end inside the stated bound after 8 s. Measured: CTC and SMC with
 # the exact model reach rounding (1e-14 rad), ASSC and ASC 5e-6 and 7e-6 rad, PD+G 9e-3 rad; the

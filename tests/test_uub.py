@@ -106,6 +106,8 @@ def test_beta_scales_with_its_gains() -> None:
     f = FuzzyGain()
     assert f.beta(0.3, K1=1.0, K2=2.0) == pytest.approx(4 * f.beta(0.3, K1=1.0, K2=0.5), rel=1e-12)
     assert f.beta(0.3, K1=2.0, K2=0.5) == pytest.approx(f.beta(0.6, K1=1.0, K2=0.5), rel=1e-12)
+    assert f.beta(0.3, K1=0.5, K2=0.5) == pytest.approx(f.beta(0.15, K1=1.0, K2=0.5), rel=1e-12)  # K1 multiplies
+    assert f.beta(0.3, K1=0.5) != pytest.approx(f.beta(0.3, K1=1.0), rel=1e-3)
     assert f.beta(5.0) == pytest.approx(f.beta(1.0), rel=1e-12)  # input clipped to [0, 1]
 
 
