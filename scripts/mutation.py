@@ -19,7 +19,8 @@ Usage:
     python scripts/mutation.py --report                 # scores from what has run so far
 
 Results are kept in ``.mutation/`` (one Cosmic Ray session per module), so a run can be
-interrupted and resumed; ``--fresh`` starts a module's session again.  Survivors are written to
+interrupted and resumed; a session starts again by itself when the module or its tests change,
+and ``--fresh`` forces that.  Survivors are written to
 ``.mutation/<module>.survivors.txt`` with their diffs.
 
 Requires ``pip install -e ".[mutation]"``.
@@ -28,6 +29,7 @@ Requires ``pip install -e ".[mutation]"``.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import multiprocessing as mp
 import os
@@ -122,14 +124,24 @@ def _run_one(args: tuple[str, list, str, float]):
 # ---------------------------------------------------------------- sessions
 
 
-def _session(module: str, fresh: bool):
+def _digest(module: str, tests: list[str]) -> str:
+    """What a session's results depend on: the module's source and the test files that judge it."""
+    h = hashlib.sha256((REPO / module).read_bytes())
+    for t in sorted({t.split("::")[0] for t in tests}):
+        path = REPO / t
+        h.update(t.encode() + (path.read_bytes() if path.exists() else b""))
+    h.update(" ".join(tests).encode())
+    return h.hexdigest()
+
+
+def _session(module: str, tests: list[str], fresh: bool):
     from cosmic_ray.commands.init import init
     from cosmic_ray.work_db import WorkDB, use_db
 
     OUT.mkdir(exist_ok=True)
     db_path = OUT / f"{_short(module)}.sqlite"
-    digest_path = OUT / f"{_short(module)}.source"
-    source = (REPO / module).read_text(encoding="utf-8")
+    digest_path = OUT / f"{_short(module)}.digest"
+    source = _digest(module, tests)
     stale = not digest_path.exists() or digest_path.read_text(encoding="utf-8") != source
     if fresh or stale or not db_path.exists():
         db_path.unlink(missing_ok=True)
@@ -167,7 +179,7 @@ def run_module(
 ) -> None:
     from cosmic_ray.work_db import WorkDB, use_db
 
-    db_path = _session(module, fresh)
+    db_path = _session(module, tests, fresh)
     copies = [OUT / f"work-{k}" for k in range(workers)]
     for c in copies:
         shutil.rmtree(c, ignore_errors=True)
