@@ -26,6 +26,10 @@ def test_rbf_basis_in_zero_one(x: np.ndarray) -> None:
     assert np.allclose(h, direct, rtol=1e-10, atol=1e-300)
 
 
+def test_the_centres_are_the_papers() -> None:
+    assert CENTRES == (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1: c_j = -1.5 ... 1.5, seven nodes
+
+
 def test_rbf_peaks_at_its_centre() -> None:
     h = rbf(NUMPY, np.full(15, 0.5), CENTRES, 10.0)
     assert h[4] == 1.0 and np.argmax(h) == 4
@@ -96,7 +100,8 @@ def test_assc_law_by_hand() -> None:
     z, dz = e + g.L1 * ebar, de + g.L1 * debar
     s = de + g.L2 * z
     x = np.concatenate([z, dz, phid, dphid, ddphid])
-    h = np.exp(-np.array([np.sum((x - cj) ** 2) for cj in CENTRES]) / g.b**2)
+    paper_centres = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1
+    h = np.exp(-np.array([np.sum((x - cj) ** 2) for cj in paper_centres]) / g.b**2)
     beta = _FUZZY.beta(np.linalg.norm(s), g.K1, g.K2)
     tau = W.T @ h + g.K * s + beta * np.sign(s)
     dW = g.F * np.outer(h, s) - g.k * g.F * np.linalg.norm(s) * W

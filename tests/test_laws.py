@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
-from assc_verify.control.laws import CENTRES
 from assc_verify.control.ops import NUMPY
 from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.params import PaperParameters
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import simulate
+
+PAPER_CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1, broadcast over the input
 
 P = PaperParameters()
 RNG = np.random.default_rng(11)
@@ -50,7 +51,7 @@ def test_asc_by_hand() -> None:
     f_hat, cols = np.zeros(3), []
     for i in range(3):
         x = np.array([e[i], de[i], PHID[i], DPHID[i], DDPHID[i]])
-        h = np.exp(-np.array([np.sum((x - cj) ** 2) for cj in CENTRES]) / g.b**2)
+        h = np.exp(-np.array([np.sum((x - cj) ** 2) for cj in PAPER_CENTRES]) / g.b**2)
         f_hat[i] = W[:, i] @ h
         cols.append(g.F * h * s[i] - g.k * g.F * np.linalg.norm(s) * W[:, i])
     expected = f_hat + g.K * s + g.beta0 * np.sign(s)

@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 from assc_verify.control import make_controller
-from assc_verify.control.laws import CENTRES
 from assc_verify.control.ops import NUMPY
 from assc_verify.model.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.params import PaperParameters
 from assc_verify.stability import ClosedLoop
 from assc_verify.trajectory import paper_circle, sample_trajectory
+
+PAPER_CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1, broadcast over the input
 
 P = PaperParameters()
 C = make_controller("assc")
@@ -61,7 +62,7 @@ def _by_hand(k: int, ref, beta_const: float | None):
     sdot = ddphid - ddphi + G.L2 * dz
     Mdot = np.asarray(SymbolicPaperModel().function("dMdt")(phi, dphi, P.as_vector()))
     x = np.concatenate([z, dz, phid, dphid, ddphid])
-    h = np.exp(-np.array([np.sum((x - c) ** 2) for c in CENTRES]) / G.b**2)
+    h = np.exp(-np.array([np.sum((x - c) ** 2) for c in PAPER_CENTRES]) / G.b**2)
     psi = M @ (ddphid + G.L2 * dz) + Cm @ (dphid + G.L2 * z) + Gv + F
     Wt = (W_ID - W_HAT[k]).reshape(7, 3, order="F")
     L = 0.5 * s @ M @ s + 0.5 * np.sum(Wt**2) / G.F

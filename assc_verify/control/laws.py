@@ -141,7 +141,7 @@ class Controller:
         if not isinstance(self.gains, expected):
             from assc_verify.errors import ArgumentTypeError
 
-            raise ArgumentTypeError("gains", self.gains, f"{expected.__name__} for {self.name or 'this controller'}")
+            raise ArgumentTypeError("gains", self.gains, f"{expected.__name__} for {type(self).__name__}")
         if not isinstance(self.fuzzy, FuzzyGain):
             from assc_verify.errors import ArgumentTypeError
 
