@@ -161,3 +161,55 @@ def test_the_domain_accepts_its_documented_range_and_no_more() -> None:
 def test_negative_fuzzy_inputs_are_clipped_to_zero() -> None:
     f = FuzzyGain()
     np.testing.assert_array_equal(f.centroid(np.array([-0.5, -3.0])), f.centroid(np.array([0.0, 0.0])))
+
+
+def test_beta_is_a_float_for_a_scalar_and_an_array_for_an_array() -> None:
+    f = FuzzyGain()
+    assert type(f.beta(0.3)) is float
+    out = f.beta(np.array([0.1, 0.3]))
+    assert isinstance(out, np.ndarray) and out.shape == (2,)
+    assert out[1] == f.beta(0.3)
+
+
+def test_beta_defaults_are_the_papers_gains() -> None:
+    """K1 = 1 and K2 = 0.5 (Sec. 3.1) when not given."""
+    f = FuzzyGain()
+    for x in (0.05, 0.3, 0.8):
+        assert f.beta(x) == f.beta(x, K1=1.0, K2=0.5)
+    assert f.beta_range() == f.beta_range(0.5)
+
+
+def test_a_weakly_firing_rule_still_sets_the_output() -> None:
+    """A rule that fires at 0.1 % (input just inside a narrow triangle) gives its own output's centroid,
+    not zero: a small aggregate is still an aggregate."""
+    narrow = FuzzyGain(input_half_widths=(0.01,) * 7)
+    assert narrow.centroid(np.array([0.5 + 0.00999]))[0] == pytest.approx(0.5, abs=1e-9)
+    assert narrow.centroid(np.array([4 / 6 - 0.00999]))[0] == pytest.approx(4 / 6, abs=1e-3)
+
+
+@pytest.mark.parametrize("n", [6, 8])
+def test_seven_rules_exactly(n: int) -> None:
+    with pytest.raises(ParameterError, match="7 finite numbers"):
+        FuzzyGain(input_peaks=tuple(np.linspace(0, 1, n)))
+    with pytest.raises(ParameterError, match="7 finite numbers"):
+        FuzzyGain(output_half_widths=(0.1,) * n)
+
+
+@pytest.mark.parametrize("which", ["input_peaks", "output_peaks"])
+def test_repeated_peaks_are_refused(which: str) -> None:
+    with pytest.raises(ParameterError, match="increase"):
+        FuzzyGain(**{which: (0.0, 1 / 6, 1 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)})
+
+
+def test_using_a_fuzzy_gain_changes_neither_its_equality_nor_its_repr() -> None:
+    """The fast engine keys its compiled code by the fuzzy shapes' repr: filling the lookup-table
+    cache must not change it, nor make two equal gains unequal. Bundles are frozen."""
+    import dataclasses
+
+    used, fresh = FuzzyGain(), FuzzyGain()
+    before = repr(used)
+    used.casadi_table()
+    used.numpy_table()
+    assert repr(used) == before == repr(fresh) and used == fresh
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        used.resolution = 5  # type: ignore[misc]
