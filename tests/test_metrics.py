@@ -30,12 +30,12 @@ def _synthetic(with_signals: bool = True) -> SimulationResult:
     e = E_AMP[None, :] * np.exp(-T)[:, None]
     e[T >= 10.0, 0] += 1e-3
     phid = TRAJ.phi
-    tau = np.ones((T.size, 3)) + 0.3 * np.sin(2 * np.pi * F_HF * T)[:, None] * np.array([1.0, 0.0, 0.0])
+    tau = np.array([2.0, 1.0, -0.5]) + 0.3 * np.sin(2 * np.pi * F_HF * T)[:, None] * np.array([1.0, 0.0, 0.0])
     W = np.outer(np.linspace(0, 1, T.size), np.arange(21.0))
     signals = {}
     if with_signals:
         z = e.copy()
-        signals = {"z": z, "dz": np.zeros_like(z), "psi_hat": np.full((T.size, 3), 0.1), "s": z}
+        signals = {"z": z, "dz": -z, "psi_hat": np.full((T.size, 3), 0.1), "s": z}
     return SimulationResult(
         controller="synthetic",
         engine="none",
@@ -108,7 +108,7 @@ def test_chattering_metrics_by_hand(res, m) -> None:
 
 def test_energy_peak_and_weights_by_hand(res, m) -> None:
     assert m.control_energy == pytest.approx(np.sum(res.tau**2) * SC.log_interval, rel=1e-14)
-    assert m.peak_torque == pytest.approx(1 + 0.3 * np.sin(2 * np.pi * F_HF * T).max(), rel=1e-14)
+    assert m.peak_torque == pytest.approx(2 + 0.3 * np.sin(2 * np.pi * F_HF * T).max(), rel=1e-14)
     assert m.final_weight_norm == pytest.approx(np.linalg.norm(np.arange(21.0)), rel=1e-14)
     assert m.convergence_time == SC.convergence_time and m.chattering_cutoff == SC.chattering_cutoff
 
@@ -184,3 +184,106 @@ def test_a_two_sample_run_has_chattering() -> None:
     m = compute_metrics(two)
     assert m.chattering_tv == pytest.approx(np.abs(np.diff(two.tau, axis=0)).sum() / 0.01, rel=1e-14)
     assert "chattering_tv" not in m.unavailable
+
+
+def _with(res, **changes):
+    import dataclasses
+
+    return dataclasses.replace(res, **changes)
+
+
+def _first(res, n: int, **changes):
+    keys = ("t", "phi", "dphi", "phid", "dphid", "ddphid", "tau", "tau_d", "W")
+    return _with(res, **{**{k: getattr(res, k)[:n] for k in keys}, **changes})
+
+
+def test_energy_exactly_at_the_cutoff_is_not_counted(res) -> None:
+    """'Energy above the cutoff': over a 10 s window of 1000 samples, 5 Hz is an exact FFT bin, and a
+    sine at exactly 5 Hz adds nothing; at 5.1 Hz (the next bin) it adds its power 0.3^2 / 2."""
+    import dataclasses
+
+    sc = dataclasses.replace(SC, duration=19.99)
+    for f, power in ((SC.chattering_cutoff, 0.0), (SC.chattering_cutoff + 0.1, 0.3**2 / 2)):
+        tau = 0.3 * np.sin(2 * np.pi * f * T)[:, None] * np.array([0.0, 1.0, 0.0])
+        m = compute_metrics(_first(res, 2000, tau=tau[:2000], scenario=sc, signals={}))
+        assert m.chattering_hf_energy == pytest.approx(power, abs=1e-12 + 1e-6 * power)
+
+
+def test_the_mean_torque_carries_no_chattering_energy(res) -> None:
+    """A constant torque of any size adds nothing above the cutoff (the mean is removed first)."""
+    base = compute_metrics(res).chattering_hf_energy
+    shifted = compute_metrics(_with(res, tau=res.tau + 50.0)).chattering_hf_energy
+    assert shifted == pytest.approx(base, rel=1e-9)
+
+
+def test_a_load_change_at_the_start_applies_to_every_sample(res) -> None:
+    import dataclasses
+
+    p = PaperParameters()
+    r0 = _with(res, scenario=dataclasses.replace(SC, load_time=0.0))
+    psi0 = psi_true(r0, p, 5.0)
+    k = 100
+    pk = loaded(p, SC.load_factor)
+    phi, dphi = r0.phi[k], r0.dphi[k]
+    z, dz = r0.signals["z"][k], r0.signals["dz"][k]
+    expected = (
+        mass_matrix(phi, pk) @ (r0.ddphid[k] + 5.0 * dz)
+        + coriolis_matrix(phi, dphi, pk) @ (r0.dphid[k] + 5.0 * z)
+        + gravity(phi, pk)
+        + friction(dphi, pk)
+    )
+    np.testing.assert_allclose(psi0[k], expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("keys", [("z", "dz", "s"), ("z", "psi_hat"), ("dz", "psi_hat")])
+def test_partial_signals_give_no_approximation_error(res, keys) -> None:
+    """psi needs z and dz, the error also psi_hat: with any of them missing it is not available (None)."""
+    r = _with(res, signals={k: res.signals[k] for k in keys})
+    assert approximation_error(r) is None
+    m = compute_metrics(r)
+    assert m.approximation_error_final is None
+
+
+def test_compute_metrics_defaults(res) -> None:
+    """Default L2 is the paper's 5; the model defaults to the library's Scorbot-ER URDF; options are keywords."""
+    a = compute_metrics(res)
+    b = compute_metrics(res, L2=5.0)
+    assert a.approximation_error_final == b.approximation_error_final
+    with pytest.raises(TypeError):
+        compute_metrics(res, None)  # type: ignore[misc]
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        a.rms_error = 0.0  # type: ignore[misc]
+
+
+def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
+    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.simulation.metrics import wrist_paths
+
+    plant, reference = wrist_paths(res)
+    plant2, reference2 = wrist_paths(res, load_scorbot())
+    np.testing.assert_array_equal(plant, plant2)
+    np.testing.assert_allclose(reference, TRAJ.p, atol=1e-12)  # the reference's wrist is the circle itself
+
+
+def test_settling_time_edges() -> None:
+    t = np.arange(4.0)
+    assert settling_time(t, np.array([2.0, 1.0, 1.0, 1.0]), 1.0) == 1.0  # at the threshold counts as settled
+    assert settling_time(t, np.array([5.0, 0.0, 0.0, 5.0]), 1.0) == float("inf")  # above again at the end
+
+
+def test_fixed_laws_report_zero_weights(res) -> None:
+    m = compute_metrics(_with(res, W=np.zeros((T.size, 0))))
+    assert m.final_weight_norm == 0.0
+
+
+def test_a_single_sample_has_no_chattering_and_says_when_it_ends(res) -> None:
+    one = _first(res, 1, signals={})
+    m = compute_metrics(one)
+    assert m.chattering_tv is None and m.chattering_tv_joint is None
+    late = _with(res, t=res.t + 0.5)  # a log that starts at 0.5 s: the time origin changes no rate
+    assert compute_metrics(late).unavailable == {}
+    assert compute_metrics(late).chattering_tv == pytest.approx(compute_metrics(res).chattering_tv, rel=1e-14)
+    short = _first(res, 301, signals={})
+    assert "the run ends at 3 s" in compute_metrics(short).unavailable["max_error_after_convergence"]
