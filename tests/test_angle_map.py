@@ -99,3 +99,25 @@ def test_vector_maps_refuse_other_shapes(shape: tuple[int, ...]) -> None:
 def test_a_singular_map_is_refused() -> None:
     with pytest.raises(ParameterError, match="invertible"):
         AngleMap([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]])
+
+
+@pytest.mark.parametrize("shape", [(4, 3), (5, 4, 3)])
+def test_matrix_maps_refuse_non_square_stacks(shape: tuple[int, ...]) -> None:
+    from assc_verify.errors import ShapeError
+
+    with pytest.raises(ShapeError):
+        SCORBOT_ANGLE_MAP.matrix_q_from_phi(np.ones(shape))
+
+
+@pytest.mark.parametrize("T", [np.eye(2), np.eye(4), np.eye(3)[:, :2], [[1, 2], [3]], "abc", object()])
+def test_a_map_must_be_three_by_three_numbers(T) -> None:
+    """Invertible but of the wrong size, ragged, text or not a number at all: a ParameterError each."""
+    with pytest.raises(ParameterError, match="3x3"):
+        AngleMap(T)
+
+
+def test_a_map_is_immutable() -> None:
+    import dataclasses
+
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        SCORBOT_ANGLE_MAP.T = np.eye(3)  # type: ignore[misc]
