@@ -142,3 +142,27 @@ def test_alternative_factorisation_breaks_property2(sym: SymbolicPaperModel, par
     phi, dphi = rng.uniform(-3, 3, (50, 3)), rng.uniform(-2, 2, (50, 3))
     N = sym.batch("dMdt", phi, dphi, params) - 2 * sym.batch("alternative_C", phi, dphi, params)
     assert np.abs(N + np.swapaxes(N, 1, 2)).max() > 1e-3
+
+
+@pytest.mark.parametrize(
+    ("phi", "dphi"),
+    [(0.5, None), (np.ones((2, 4)), None), (np.ones(3), np.ones((2, 3))), (np.ones((2, 3)), np.ones(3)),
+     (np.ones((2, 3)), np.ones((3, 3)))],
+    ids=["scalar", "four joints", "one phi, two dphi", "two phi, one dphi", "two phi, three dphi"],
+)  # fmt: skip
+def test_inputs_of_the_wrong_shape_are_refused(phi, dphi) -> None:
+    from assc_verify.errors import ShapeError
+    from assc_verify.model.closed_form import coriolis_matrix, mass_matrix
+
+    with pytest.raises(ShapeError):
+        mass_matrix(phi) if dphi is None else coriolis_matrix(phi, dphi)
+
+
+def test_the_first_non_finite_entry_is_named() -> None:
+    from assc_verify.errors import ShapeError
+    from assc_verify.model.closed_form import mass_matrix
+
+    phi = np.zeros((3, 3))
+    phi[1, 2], phi[2, 0] = np.nan, np.inf
+    with pytest.raises(ShapeError, match=r"entry \(1, 2\) is nan"):
+        mass_matrix(phi)
