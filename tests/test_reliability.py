@@ -420,16 +420,26 @@ def test_an_interrupted_solve_raises(send: bool, status: str) -> None:
 
 
 def test_ctrl_c_stops_validate_params_with_130() -> None:
-    """SIGINT a few seconds in (regressor fit or IPOPT, whichever runs then): exit 130, one line, no result."""
+    """SIGINT while validate-params runs (its regressor fit or its IPOPT fits, whichever runs then):
+    exit 130, one line, no result. The command takes about 5 s; the signal is sent at 3 s, or
+    earlier if the run was already over (a fast machine), and only while the process still runs."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "assc_verify.cli", "validate-params", "--json"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=env,
-    )
-    time.sleep(5.0)
+    for delay in (3.0, 2.0, 1.5):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "assc_verify.cli", "validate-params", "--json"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            # a shell that started this suite in the background may have left SIGINT ignored
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        )
+        time.sleep(delay)
+        if proc.poll() is None:
+            break
+        proc.communicate()
+    else:
+        pytest.fail("validate-params finished in under 1.5 s every time: no run to interrupt")
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
