@@ -23,7 +23,7 @@ from assc_verify.errors import AsscError, OptionError
 EXIT_OK, EXIT_FINDING, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_INTERNAL, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_PIPE = 70, 74, 130, 141
 # library parameter names whose command-line option has another name
-_ALIASES = {"control_period": "sample_time", "load_time": "load_change", "load_factor": "load_change", "path": "urdf"}
+_ALIASES = {"control_period": "sample_time", "load_time": "load_change", "load_factor": "load_change"}
 
 
 class _Parser(argparse.ArgumentParser):

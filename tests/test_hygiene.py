@@ -94,7 +94,6 @@ def _readme_blocks() -> list[str]:
 
 
 def test_readme_python_examples_pass_ruff(tmp_path: Path) -> None:
-    pytest.importorskip("ruff", reason="ruff is in the test extra; install with pip install -e '.[test]'")
     files = []
     for i, block in enumerate(_readme_blocks()):
         f = tmp_path / f"readme_{i}.py"
@@ -121,8 +120,8 @@ def test_equivalent_mutants_name_lines_that_exist() -> None:
     so that the list cannot go stale unnoticed when the code changes."""
     try:
         import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        tomllib = pytest.importorskip("tomli", reason="tomllib is Python 3.11+; tomli reads TOML on 3.10")
+    except ModuleNotFoundError:  # Python 3.10: the test extra installs tomli
+        import tomli as tomllib  # type: ignore[no-redef]
     with (REPO / "tests" / "mutation" / "equivalent.toml").open("rb") as fh:
         table = tomllib.load(fh)
     with (REPO / "pyproject.toml").open("rb") as fh:
