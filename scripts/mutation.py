@@ -125,16 +125,23 @@ def _run_one(args: tuple[str, list, str, float]):
 
 
 def _digest(module: str, tests: list[str]) -> str:
-    """What a session's results depend on: the module's source and the test files that judge it."""
-    h = hashlib.sha256((REPO / module).read_bytes())
+    """What a session's results depend on, one line each: the module's source, and the tests that judge it."""
+    src = hashlib.sha256((REPO / module).read_bytes()).hexdigest()
+    h = hashlib.sha256()
     for t in sorted({t.split("::")[0] for t in tests}):
         path = REPO / t
         h.update(t.encode() + (path.read_bytes() if path.exists() else b""))
     h.update(" ".join(tests).encode())
-    return h.hexdigest()
+    return f"{src}\n{h.hexdigest()}"
 
 
-def _session(module: str, tests: list[str], fresh: bool):
+def _session(module: str, tests: list[str], fresh: bool, survivors: bool = False):
+    """The module's Cosmic Ray session, started again when the module or its tests changed.
+
+    With ``survivors``, a session whose module is unchanged but whose tests changed is kept: only its
+    survivors are run again (``run_module`` picks them), on the understanding that tests were added or
+    strengthened, so a mutant killed before is still killed.
+    """
     from cosmic_ray.commands.init import init
     from cosmic_ray.work_db import WorkDB, use_db
 
@@ -142,8 +149,16 @@ def _session(module: str, tests: list[str], fresh: bool):
     db_path = OUT / f"{_short(module)}.sqlite"
     digest_path = OUT / f"{_short(module)}.digest"
     source = _digest(module, tests)
-    stale = not digest_path.exists() or digest_path.read_text(encoding="utf-8") != source
-    if fresh or stale or not db_path.exists():
+    old = digest_path.read_text(encoding="utf-8") if digest_path.exists() else ""
+    same_module = old.split("\n")[0] == source.split("\n")[0]
+    if survivors and not fresh:
+        if not (same_module and db_path.exists()):
+            raise SystemExit(
+                f"mutation.py: --survivors needs a session of the unchanged {module}; run it in full first"
+            )
+        digest_path.write_text(source, encoding="utf-8")
+        return db_path
+    if fresh or old != source or not db_path.exists():
         db_path.unlink(missing_ok=True)
         cwd = os.getcwd()
         os.chdir(REPO)
@@ -175,11 +190,20 @@ def _baseline(workdir: Path, command: str, timeout: float) -> float:
 
 
 def run_module(
-    module: str, tests: list[str], *, sample: int | None, seed: int, workers: int, fresh: bool, rev: str | None
+    module: str,
+    tests: list[str],
+    *,
+    sample: int | None,
+    seed: int,
+    workers: int,
+    fresh: bool,
+    rev: str | None,
+    survivors: bool = False,
 ) -> None:
     from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome
 
-    db_path = _session(module, tests, fresh)
+    db_path = _session(module, tests, fresh, survivors)
     copies = [OUT / f"work-{k}" for k in range(workers)]
     for c in copies:
         shutil.rmtree(c, ignore_errors=True)
@@ -193,10 +217,16 @@ def run_module(
         key = lambda w: (w.mutations[0].start_pos, w.mutations[0].operator_name, w.mutations[0].occurrence)  # noqa: E731
         pending = sorted(db.pending_work_items, key=key)  # the same sample for the same source and seed
         total = db.num_work_items
+        done = total - len(pending)
+        if survivors:  # only the mutants the earlier tests missed, judged again by the current tests
+            pending = sorted(
+                (item for item, r in db.completed_work_items if r.test_outcome == TestOutcome.SURVIVED), key=key
+            )
     random.Random(seed).shuffle(pending)
-    todo = pending if sample is None else pending[: max(0, sample - (total - len(pending)))]
+    todo = pending if sample is None or survivors else pending[: max(0, sample - (total - len(pending)))]
     print(
-        f"{module}: {total} mutants, {total - len(pending)} done, running {len(todo)} "
+        f"{module}: {total} mutants, {done} done, running {len(todo)}"
+        f"{' survivors again' if survivors else ''} "
         f"(tests {base:.1f} s unmutated, timeout {timeout:.0f} s, {workers} workers)",
         flush=True,
     )
@@ -280,6 +310,11 @@ def main() -> int:
     p.add_argument("--seed", type=int, default=0, help="seed of the sample")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--fresh", action="store_true", help="start the modules' sessions again")
+    p.add_argument(
+        "--survivors",
+        action="store_true",
+        help="only run the survivors again, against the current tests (the module must be unchanged)",
+    )
     p.add_argument("--rev", default=None, help="test with the files of this commit (default: the working tree)")
     p.add_argument("--out", default=None, help="folder of the sessions (default .mutation/)")
     p.add_argument("--report", action="store_true", help="only print the scores so far")
@@ -300,6 +335,7 @@ def main() -> int:
                 workers=args.workers,
                 fresh=args.fresh,
                 rev=args.rev,
+                survivors=args.survivors,
             )
     rows = [score(m) for m in modules]
     if args.json:
