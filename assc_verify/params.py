@@ -28,6 +28,39 @@ from numpy.typing import NDArray
 from assc_verify.errors import ParameterError
 
 PROVENANCES = ("paper", "liu2017", "manual", "assumed")
+SCALES = ("linear", "log")
+
+
+@dataclass(frozen=True)
+class Plausible:
+    """The range an assumed value could plausibly take, with the reason for it.
+
+    Attributes:
+        low, high: the ends of the range, in the field's unit (``low <= default <= high``).
+        scale: ``"linear"`` or ``"log"`` (a log range samples ratios evenly; needs ``low > 0``).
+        reason: one line on why these ends.
+        swept: False for a numerical setting of the computation (a step, a sample count) rather than a
+            reading of the paper; its range is stated but the robustness sweep leaves it at its default.
+    """
+
+    low: float
+    high: float
+    scale: str
+    reason: str
+    swept: bool = True
+
+    def check(self, name: str, default: float) -> None:
+        """Refuse a range that is empty, not finite, on a log scale through zero, or that excludes the default."""
+        if self.scale not in SCALES:
+            raise ParameterError(name, self.scale, f"scale must be one of {', '.join(SCALES)}")
+        if not (math.isfinite(self.low) and math.isfinite(self.high)) or not self.low < self.high:
+            raise ParameterError(name, (self.low, self.high), "a plausible range needs finite low < high")
+        if self.scale == "log" and self.low <= 0:
+            raise ParameterError(name, self.low, "a log-scale range needs low > 0")
+        if not self.low <= default <= self.high:
+            raise ParameterError(
+                name, default, f"the default lies outside its plausible range [{self.low:g}, {self.high:g}]"
+            )
 
 
 def param_field(
@@ -38,9 +71,19 @@ def param_field(
     doc: str,
     *,
     positive: bool = True,
+    plausible: Plausible | None = None,
 ) -> Any:
+    """A dataclass field with unit, provenance, source and description in its metadata.
+
+    An ``assumed`` value must carry its ``plausible`` range; it is checked here, where the value is
+    declared, so a range cannot drift from its default.
+    """
     if provenance not in PROVENANCES:  # pragma: no cover - programming error
         raise ValueError(provenance)
+    if provenance == "assumed" and plausible is None:  # pragma: no cover - programming error
+        raise ValueError(f"an assumed value ({doc}) needs a plausible range")
+    if plausible is not None:
+        plausible.check(doc, float(default))
     return field(
         default=default,
         metadata={
@@ -49,8 +92,25 @@ def param_field(
             "source": source,
             "doc": doc,
             "positive": positive,
+            "plausible": plausible,
         },
     )
+
+
+def printed_precision(value: float) -> tuple[float, float]:
+    """The interval a number printed as ``value`` stands for: plus or minus half a unit of its last digit.
+
+    ``0.006`` -> (0.0055, 0.0065); ``0.52`` -> (0.515, 0.525); ``2`` -> (1.5, 2.5).
+    """
+    text = repr(float(value))
+    if "e" in text or "E" in text:
+        mantissa, exp = text.lower().split("e")
+        decimals = len(mantissa.split(".")[1].rstrip("0")) if "." in mantissa else 0
+        half = 0.5 * 10.0 ** (int(exp) - decimals)
+    else:
+        frac = text.split(".")[1].rstrip("0") if "." in text else ""
+        half = 0.5 * 10.0 ** (-len(frac))
+    return float(value) - half, float(value) + half
 
 
 def validate_bundle(bundle: Any) -> None:
@@ -93,7 +153,12 @@ class PaperParameters:
     kappa12: float = param_field(0.018, "N m", "paper", "after eq. (18)", "Coulomb friction, joint 2")
     kappa13: float = param_field(0.018, "N m", "paper", "after eq. (18)", "Coulomb friction, joint 3 (on dphi3)")
     g: float = param_field(
-        9.81, "m/s^2", "assumed", "docs/assumptions.md#gravity", "gravitational acceleration, along -z"
+        9.81,
+        "m/s^2",
+        "assumed",
+        "docs/assumptions.md#gravity",
+        "gravitational acceleration, along -z",
+        plausible=Plausible(9.78, 9.83, "linear", "standard gravity from the equator to the poles"),
     )
 
     def __post_init__(self) -> None:
@@ -148,9 +213,15 @@ class JointLimits:
         "assumed",
         "docs/assumptions.md#joint-limits",
         "rate limit of every joint; the cross-check's velocity range",
+        plausible=Plausible(1.0, 4.0, "log", "the reference's joint rates reach 0.6 rad/s; the arm's no-load speeds"),
     )
     effort: float = param_field(
-        5.0, "N m", "assumed", "docs/assumptions.md#joint-limits", "URDF effort attribute; not used by any check"
+        5.0,
+        "N m",
+        "assumed",
+        "docs/assumptions.md#joint-limits",
+        "URDF effort attribute; not used by any check",
+        plausible=Plausible(1.0, 20.0, "log", "not used by any check", swept=False),
     )
 
     def __post_init__(self) -> None:
@@ -187,6 +258,7 @@ class RealisationChoices:
         "assumed",
         "a2/2; docs/assumptions.md#urdf-realisation",
         "centre of mass of link 2 along the upper arm, from the shoulder",
+        plausible=Plausible(0.05, 0.2, "linear", "anywhere along the 0.222 m upper arm, away from its ends"),
     )
     lc3: float = param_field(
         0.111,
@@ -194,6 +266,9 @@ class RealisationChoices:
         "assumed",
         "a3/2; docs/assumptions.md#urdf-realisation",
         "centre of mass of link 3 along the forearm, from the elbow",
+        plausible=Plausible(
+            0.08, 0.2, "linear", "along the 0.222 m forearm; below 0.074 m the table leaves link 2 a negative mass"
+        ),
     )
     sigma_yy2: float = param_field(
         1e-4,
@@ -201,6 +276,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "second moment of link 2's mass along the joint axis",
+        plausible=Plausible(1e-5, 1e-3, "log", "a link 0.02-0.1 m wide; it must stay below the realisation's limit"),
     )
     sigma_yy3: float = param_field(
         1e-4,
@@ -208,6 +284,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "second moment of link 3's mass along the joint axis",
+        plausible=Plausible(1e-5, 1e-3, "log", "a link 0.02-0.1 m wide; it must stay below the realisation's limit"),
     )
     m1: float = param_field(
         1.0,
@@ -215,6 +292,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "mass of the rotating base body (does not enter eq. 18)",
+        plausible=Plausible(0.2, 5.0, "log", "a few hundred grams to a few kilograms"),
     )
     c1z: float = param_field(
         0.175,
@@ -222,6 +300,7 @@ class RealisationChoices:
         "assumed",
         "a1/2; docs/assumptions.md#urdf-realisation",
         "height of the base body's centre of mass on the yaw axis",
+        plausible=Plausible(0.05, 0.3, "linear", "between the base plate and the shoulder at a1 = 0.35 m"),
     )
 
     def __post_init__(self) -> None:

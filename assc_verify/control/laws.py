@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.fuzzy import FuzzyGain
-from assc_verify.params import param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, validate_bundle
 
 Array = NDArray[np.float64]
 CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)
@@ -60,6 +60,7 @@ class ASSCGains:
         "assumed",
         "not given; docs/assumptions.md#assc-gains-and-the-rbf-network",
         "adaptation gain F = F I of eq. (11)",
+        plausible=Plausible(1.0, 100.0, "log", "Liu (2017)'s RBF examples use gains of this order"),
     )
 
     def __post_init__(self) -> None:
@@ -74,8 +75,22 @@ class ASCGains:
     K: float = param_field(25.0, "N m s/rad", "paper", "Sec. 3.1, as ASSC", "K = K I")
     k: float = param_field(0.01, "1", "paper", "Sec. 3.1, as ASSC", "sigma-modification gain")
     b: float = param_field(10.0, "1", "paper", "Sec. 3.1, as ASSC", "RBF width")
-    F: float = param_field(10.0, "1", "assumed", "as ASSC; docs/assumptions.md#asc", "adaptation gain")
-    beta0: float = param_field(0.5, "N m", "assumed", "= K2; docs/assumptions.md#asc", "constant switching gain")
+    F: float = param_field(
+        10.0,
+        "1",
+        "assumed",
+        "as ASSC; docs/assumptions.md#asc",
+        "adaptation gain",
+        plausible=Plausible(1.0, 100.0, "log", "as ASSC's F"),
+    )
+    beta0: float = param_field(
+        0.5,
+        "N m",
+        "assumed",
+        "= K2; docs/assumptions.md#asc",
+        "constant switching gain",
+        plausible=Plausible(0.1, 1.5, "log", "from a fifth of the disturbance bound to the fuzzy gain's largest value"),
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -85,8 +100,22 @@ class ASCGains:
 class CTCGains:
     """Computed torque with the nominal (pre-load-change) model: critically damped, omega_n = 10 rad/s."""
 
-    Kp: float = param_field(100.0, "1/s^2", "assumed", "omega_n^2; docs/assumptions.md#baselines", "position gain")
-    Kd: float = param_field(20.0, "1/s", "assumed", "2 omega_n; docs/assumptions.md#baselines", "velocity gain")
+    Kp: float = param_field(
+        100.0,
+        "1/s^2",
+        "assumed",
+        "omega_n^2; docs/assumptions.md#baselines",
+        "position gain",
+        plausible=Plausible(25.0, 400.0, "log", "omega_n from 5 to 20 rad/s"),
+    )
+    Kd: float = param_field(
+        20.0,
+        "1/s",
+        "assumed",
+        "2 omega_n; docs/assumptions.md#baselines",
+        "velocity gain",
+        plausible=Plausible(10.0, 40.0, "log", "2 omega_n for omega_n from 5 to 20 rad/s"),
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -96,8 +125,22 @@ class CTCGains:
 class PDGGains:
     """PD plus gravity compensation (nominal G)."""
 
-    Kp: float = param_field(5.0, "N m/rad", "assumed", "docs/assumptions.md#baselines", "position gain")
-    Kd: float = param_field(1.0, "N m s/rad", "assumed", "docs/assumptions.md#baselines", "velocity gain")
+    Kp: float = param_field(
+        5.0,
+        "N m/rad",
+        "assumed",
+        "docs/assumptions.md#baselines",
+        "position gain",
+        plausible=Plausible(1.0, 25.0, "log", "a baseline; up to the sliding controllers' K"),
+    )
+    Kd: float = param_field(
+        1.0,
+        "N m s/rad",
+        "assumed",
+        "docs/assumptions.md#baselines",
+        "velocity gain",
+        plausible=Plausible(0.2, 5.0, "log", "a baseline; around critical damping of the link inertias"),
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)
@@ -108,13 +151,37 @@ class SMCGains:
     """Boundary-layer sliding mode (Slotine-Li form) with the nominal model."""
 
     L2: float = param_field(
-        5.0, "1/s", "assumed", "as ASSC; docs/assumptions.md#baselines", "sliding surface s = de + L2 e"
+        5.0,
+        "1/s",
+        "assumed",
+        "as ASSC; docs/assumptions.md#baselines",
+        "sliding surface s = de + L2 e",
+        plausible=Plausible(2.0, 10.0, "log", "around ASSC's"),
     )
-    K: float = param_field(25.0, "N m s/rad", "assumed", "as ASSC; docs/assumptions.md#baselines", "linear gain")
+    K: float = param_field(
+        25.0,
+        "N m s/rad",
+        "assumed",
+        "as ASSC; docs/assumptions.md#baselines",
+        "linear gain",
+        plausible=Plausible(10.0, 50.0, "log", "around ASSC's"),
+    )
     eta: float = param_field(
-        1.0, "N m", "assumed", "> ||tau_d|| bound 0.87; docs/assumptions.md#baselines", "switching gain"
+        1.0,
+        "N m",
+        "assumed",
+        "> ||tau_d|| bound 0.87; docs/assumptions.md#baselines",
+        "switching gain",
+        plausible=Plausible(0.9, 2.0, "log", "above the disturbance bound 0.87 N m"),
     )
-    phi_b: float = param_field(0.05, "rad/s", "assumed", "docs/assumptions.md#baselines", "boundary-layer width")
+    phi_b: float = param_field(
+        0.05,
+        "rad/s",
+        "assumed",
+        "docs/assumptions.md#baselines",
+        "boundary-layer width",
+        plausible=Plausible(0.01, 0.2, "log", "a thin to a wide boundary layer"),
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)

@@ -27,7 +27,7 @@ import numpy as np
 
 from assc_verify import interrupt
 from assc_verify.errors import OptionError
-from assc_verify.params import PaperParameters, param_field, validate_bundle
+from assc_verify.params import PaperParameters, Plausible, param_field, validate_bundle
 
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 3000, "ipopt.tol": 1e-12}
 
@@ -42,14 +42,32 @@ class Envelope:
         "assumed",
         "Scorbot-ER arm cross-section; docs/assumptions.md#envelopes",
         "half-width of the arm links",
+        plausible=Plausible(0.03, 0.08, "linear", "the arm's housings, from slim to generous"),
     )
     extension: float = param_field(
-        0.05, "m", "assumed", "motor and belt housings; docs/assumptions.md#envelopes", "extent behind each joint"
+        0.05,
+        "m",
+        "assumed",
+        "motor and belt housings; docs/assumptions.md#envelopes",
+        "extent behind each joint",
+        plausible=Plausible(0.02, 0.1, "linear", "motor and belt housings behind the joints"),
     )
     base_radius: float = param_field(
-        0.1, "m", "assumed", "Scorbot-ER base; docs/assumptions.md#envelopes", "half-width of the rotating body"
+        0.1,
+        "m",
+        "assumed",
+        "Scorbot-ER base; docs/assumptions.md#envelopes",
+        "half-width of the rotating body",
+        plausible=Plausible(0.06, 0.15, "linear", "the rotating body's housing"),
     )
-    points: float = param_field(6, "1", "assumed", "docs/assumptions.md#envelopes", "point masses per link")
+    points: float = param_field(
+        6,
+        "1",
+        "assumed",
+        "docs/assumptions.md#envelopes",
+        "point masses per link",
+        plausible=Plausible(4, 12, "linear", "a numerical setting of the envelope search", swept=False),
+    )
 
     def __post_init__(self) -> None:
         validate_bundle(self)

@@ -14,6 +14,7 @@ are exposed as :attr:`RigidBodyModel.damping` and :attr:`friction`.
 
 from __future__ import annotations
 
+import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
@@ -60,6 +61,17 @@ class RigidBodyModel:
         self._model_no_gravity.gravity = pin.Motion.Zero()
         self._data_no_gravity = self._model_no_gravity.createData()
         self.source = source
+
+    def set_gravity(self, g: float) -> None:
+        """Gravity of magnitude ``g`` [m/s^2] along -z (a URDF does not carry it; Pinocchio's default is 9.81)."""
+        from assc_verify._check import real_number
+
+        g = real_number("g", g)
+        if not (math.isfinite(g) and g >= 0):
+            from assc_verify.errors import ParameterError
+
+            raise ParameterError("g", g, "must be finite and >= 0 [m/s^2]")
+        self._model.gravity = pin.Motion(np.array([0.0, 0.0, -g]), np.zeros(3))
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike[str]) -> RigidBodyModel:

@@ -321,87 +321,28 @@ phi_d(0) = {_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {_an
 def simulation_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
     """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks."""
     from assc_verify.control import CONTROLLERS, make_controller
-    from assc_verify.simulation import Scenario
-    from assc_verify.simulation.metrics import approximation_error, settling_time, wrist_paths
-    from assc_verify.simulation.run import HEADLINE, batch, compare_engines, simulate, step_study
+    from assc_verify.simulation.metrics import wrist_paths
+    from assc_verify.simulation.run import HEADLINE
+    from assc_verify.study.assumptions import Inputs
+    from assc_verify.study.simulation import simulation_evidence
 
-    sc = Scenario(seed=opts.seed)
-    progress("  compiling (first use) and running every controller on the paper's scenario, fast engine")
-    runs = {name: simulate(name, sc) for name in CONTROLLERS}
-    a, b = runs["assc"], runs["asc"]
-    progress(f"  {len(opts.batch_seeds)} disturbance seeds for ASSC and ASC")
-    stats = {}
-    per_seed = {}
-    for name in ("assc", "asc"):
-        rows, wall = batch(name, sc, seeds=opts.batch_seeds)
-        per_seed[name] = rows
-        stats[name] = {
-            "rms": float(np.mean([r["rms_error"] for r in rows])),
-            "max_after": float(np.mean([r["max_error_after_convergence"] for r in rows])),
-            "tv": float(np.mean([r["chattering_tv"] for r in rows])),
-            "hf": float(np.mean([r["hf"] for r in rows])),
-            "wall_s": wall,
-        }
-    better_after = float(
-        np.mean(
-            [
-                x["max_error_after_convergence"] < y["max_error_after_convergence"]
-                for x, y in zip(per_seed["assc"], per_seed["asc"], strict=True)
-            ]
-        )
+    inputs = Inputs()
+    sc = inputs.scenario(seed=opts.seed)
+    progress(
+        "  compiling (first use) and running every controller on the paper's scenario, fast engine; "
+        f"{len(opts.batch_seeds)} disturbance seeds for ASSC and ASC; engine cross-check (1 s on the reference "
+        "engine per controller) and step-size study"
     )
-    progress("  engine cross-check (1 s on the reference engine per controller) and step-size study")
-    checks = {
-        "ctc": compare_engines("ctc", Scenario(duration=1.0, disturbance="none", seed=opts.seed)),
-        "assc": compare_engines("assc", Scenario(duration=1.0, seed=opts.seed)),
-        "asc": compare_engines("asc", Scenario(duration=1.0, seed=opts.seed)),
-    }
-    steps = {name: step_study(name, sc) for name in ("assc", "asc")}
-
-    t = a.result.t
-
-    def weight_settle(run: Any) -> tuple[float, float]:
-        """Settling time into 10 % of the mean of W over the 10 s before the load change, and the largest deviation."""
-        pre = run.result.t < sc.load_time
-        ref = pre & (run.result.t >= sc.load_time - 10.0)
-        Wbar = run.result.W[ref].mean(axis=0)
-        dev = np.linalg.norm(run.result.W[pre] - Wbar, axis=1) / max(np.linalg.norm(Wbar), 1e-300)
-        return settling_time(run.result.t[pre], dev, 0.10), float(dev[run.result.t[pre] >= sc.convergence_time].max())
-
-    weights_settle, weights_dev = weight_settle(a)
-    quiet = simulate("assc", dataclasses.replace(sc, disturbance="none"))
-    weights_settle_quiet, weights_dev_quiet = weight_settle(quiet)
-    asc_half = simulate("asc", dataclasses.replace(sc, step=sc.step / 2)).metrics.max_error_after_convergence
-    asc_quarter = simulate("asc", dataclasses.replace(sc, step=sc.step / 4)).metrics.max_error_after_convergence
+    study = simulation_evidence(
+        inputs, seed=opts.seed, seeds=opts.batch_seeds, extras=True, workers=None, controllers=tuple(CONTROLLERS)
+    )
+    runs, ev, err = study.runs, study.evidence, study.approximation
+    checks, steps = study.engine_check, study.step_study
+    stats = {name: ev[name] for name in ("assc", "asc")}
+    better_after = ev["assc_better_after_fraction"]
+    a, b = runs["assc"], runs["asc"]
     assc_gains = make_controller("assc").gains
-    err = approximation_error(a.result, L2=assc_gains.L2)
-    after = t >= sc.convergence_time
-    en_a, en_b = np.linalg.norm(a.result.e, axis=1), np.linalg.norm(b.result.e, axis=1)
-    before_win = (t >= sc.load_time - 10) & (t < sc.load_time)
-    after_win = (t >= sc.load_time) & (t <= sc.load_time + 20)
-    settle_thr = 0.01
-    ev = {
-        "weights_settle": weights_settle,
-        "weights_deviation": weights_dev,
-        "weights_settle_no_disturbance": weights_settle_quiet,
-        "weights_deviation_no_disturbance": weights_dev_quiet,
-        "asc_max_after_by_step": {
-            f"{sc.step:g}": b.metrics.max_error_after_convergence,
-            f"{sc.step / 2:g}": asc_half,
-            f"{sc.step / 4:g}": asc_quarter,
-        },
-        "approx_min": float(err[after].min()),
-        "approx_median": float(np.median(err[after])),
-        "assc": stats["assc"],
-        "asc": stats["asc"],
-        "n_seeds": len(opts.batch_seeds),
-        "assc_better_after_fraction": better_after,
-        "settle": {"assc": settling_time(t, en_a, settle_thr), "asc": settling_time(t, en_b, settle_thr)},
-        "settle_threshold": settle_thr,
-        "load": {"before": float(en_a[before_win].max()), "after": float(en_a[after_win].max())},
-        "convergence_time": sc.convergence_time,
-        "cutoff": sc.chattering_cutoff,
-    }
+    t = a.result.t
     progress("  drawing Figs. 6-13")
     paths = {"ASSC": wrist_paths(a.result), "ASC": wrist_paths(b.result)}
     figs = {
@@ -426,7 +367,7 @@ def simulation_section(out: Path, opts: ReportOptions, progress: Progress) -> Se
             b, out / "fig13_control_inputs_asc.png", "Fig. 13: control inputs of ASC"
         ).name,
     }
-    claims = simulation_claims(ev, figs)
+    claims = simulation_claims(ev, figs, inputs.rules())
     comp_rows = []
     for name, r in runs.items():
         m = r.metrics

@@ -202,30 +202,44 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _batch_worker(args: tuple[str, Scenario]) -> dict[str, Any]:
-    name, sc = args
-    run = simulate(name, sc, engine="fast")
+def _batch_worker(args: tuple[str | Controller, Scenario, PaperParameters | None]) -> dict[str, Any]:
+    controller, sc, params = args
+    run = simulate(controller, sc, engine="fast", params=params)
     s = run.summary()
     s.pop("metrics")
     return s
 
 
 def batch(
-    controller: str, scenario: Scenario | None = None, seeds: Sequence[int] = range(100), workers: int | None = None
+    controller: str | Controller,
+    scenario: Scenario | None = None,
+    seeds: Sequence[int] = range(100),
+    workers: int | None = None,
+    *,
+    params: PaperParameters | None = None,
 ) -> tuple[list[dict[str, Any]], float]:
     """Seeded disturbance runs on the fast engine, in parallel processes.
+
+    Args:
+        controller: a name or a controller (its gains are used).
+        scenario: default the paper's; each run replaces its seed.
+        seeds: the disturbance seeds.
+        workers: processes (1: in this process; default both cores).
+        params: the plant's eq. (18) parameters (default the paper's).
 
     Returns:
         (one summary per seed, wall time [s]).
     """
     _controller(controller)
     sc = _scenario(scenario)
+    params = _params(params)
     seeds = [integer("seeds[]", s, 0) for s in seeds]
     if workers is not None:
         integer("workers", workers, 1, 1024)
-    jobs = [(controller, dataclasses.replace(sc, seed=s)) for s in seeds]
+    jobs = [(controller, dataclasses.replace(sc, seed=s), params) for s in seeds]
     n = workers or min(2, os.cpu_count() or 1)
-    simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2))  # compile once before forking
+    if n > 1:  # compile once before forking
+        simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2), params=params)
     t0 = time.perf_counter()
     if n <= 1:
         out = [_batch_worker(j) for j in jobs]

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError, ResourceError
-from assc_verify.params import PaperParameters, param_field
+from assc_verify.params import PaperParameters, Plausible, param_field
 
 Array = NDArray[np.float64]
 DISTURBANCES = ("uniform", "sine", "none")
@@ -38,26 +38,60 @@ class Scenario:
 
     duration: float = param_field(50.0, "s", "paper", "Sec. 3.1", "simulated time")
     step: float = param_field(
-        2e-4, "s", "assumed", "RK4 limit 2.8e-4 s; step study; docs/assumptions.md#scenario", "RK4 step"
+        2e-4,
+        "s",
+        "assumed",
+        "RK4 limit 2.8e-4 s; step study; docs/assumptions.md#scenario",
+        "RK4 step",
+        plausible=Plausible(1e-4, 2.5e-4, "log", "below RK4's stability limit; the step study covers it", swept=False),
     )
     log_interval: float = param_field(0.01, "s", "paper", "Sec. 3.1 'sampling time'", "logging interval")
     disturbance_amplitude: float = param_field(0.5, "N m", "paper", "Sec. 3.1", "tau_d in [-a, a] per joint")
     disturbance_interval: float = param_field(
-        0.01, "s", "assumed", "docs/assumptions.md#scenario", "uniform tau_d redrawn every"
+        0.01,
+        "s",
+        "assumed",
+        "docs/assumptions.md#scenario",
+        "uniform tau_d redrawn every",
+        plausible=Plausible(0.002, 0.05, "log", "from a few RK4 steps to five sampling times of 0.01 s"),
     )
     sine_frequency: float = param_field(
-        0.5, "Hz", "assumed", "docs/assumptions.md#scenario", "frequency of the sine disturbance"
+        0.5,
+        "Hz",
+        "assumed",
+        "docs/assumptions.md#scenario",
+        "frequency of the sine disturbance",
+        plausible=Plausible(
+            0.1, 2.0, "log", "slow to fast against the 0.1 Hz reference; the default scenario has none"
+        ),
     )
     load_time: float = param_field(30.0, "s", "paper", "Sec. 3.1", "time of the load change")
     load_factor: float = param_field(2.0, "1", "paper", "Sec. 3.1", "factor on kappa1..kappa7 after the change")
     convergence_time: float = param_field(
-        10.0, "s", "assumed", "docs/assumptions.md#scenario", "metrics 'after convergence' from"
+        10.0,
+        "s",
+        "assumed",
+        "docs/assumptions.md#scenario",
+        "metrics 'after convergence' from",
+        plausible=Plausible(
+            5.0, 20.0, "linear", "the paper's figures settle within a few seconds; before the 30 s load"
+        ),
     )
     chattering_cutoff: float = param_field(
-        5.0, "Hz", "assumed", "docs/assumptions.md#scenario", "torque energy above this counts"
+        5.0,
+        "Hz",
+        "assumed",
+        "docs/assumptions.md#scenario",
+        "torque energy above this counts",
+        plausible=Plausible(2.0, 20.0, "log", "well above the 0.1 Hz reference, below the 50 Hz logging Nyquist"),
     )
     divergence_rate: float = param_field(
-        1e3, "rad/s", "assumed", "docs/assumptions.md#scenario", "a run diverges past this |dphi|"
+        1e3,
+        "rad/s",
+        "assumed",
+        "docs/assumptions.md#scenario",
+        "a run diverges past this |dphi|",
+        plausible=Plausible(1e2, 1e4, "log", "far beyond any tracked rate; only flags a blown-up run", swept=False),
     )
     disturbance: str = "uniform"
     seed: int = 0

@@ -23,7 +23,7 @@ from scipy.optimize import minimize
 
 from assc_verify.control.laws import ASSC
 from assc_verify.errors import OptionError
-from assc_verify.params import param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, validate_bundle
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.lyapunov import ClosedLoop
 
@@ -41,14 +41,29 @@ class Domain:
     """Where eps_m is claimed to hold: the tube around the reference after convergence."""
 
     e_max: float = param_field(
-        0.02, "rad", "assumed", "converged runs stay within ~1e-3; docs/assumptions.md#stability-domain", "|e_i| bound"
+        0.02,
+        "rad",
+        "assumed",
+        "converged runs stay within ~1e-3; docs/assumptions.md#stability-domain",
+        "|e_i| bound",
+        plausible=Plausible(0.005, 0.05, "log", "a few converged errors to the size of the initial error"),
     )
     de_max: float = param_field(
-        0.2, "rad/s", "assumed", "converged runs; docs/assumptions.md#stability-domain", "|de_i| bound"
+        0.2,
+        "rad/s",
+        "assumed",
+        "converged runs; docs/assumptions.md#stability-domain",
+        "|de_i| bound",
+        plausible=Plausible(0.05, 0.5, "log", "the converged runs' rate errors to a quarter of the rate limit"),
     )
     t_max: float = param_field(50.0, "s", "paper", "Sec. 3.1", "the reference's time span")
     samples: float = param_field(
-        20000, "1", "assumed", "docs/assumptions.md#stability-domain", "seeded samples for the fit and the search"
+        20000,
+        "1",
+        "assumed",
+        "docs/assumptions.md#stability-domain",
+        "seeded samples for the fit and the search",
+        plausible=Plausible(5000, 50000, "log", "a numerical setting of the fit", swept=False),
     )
     fit_rcond: float = param_field(
         1e-4,
@@ -56,6 +71,7 @@ class Domain:
         "assumed",
         "cond(H) ~ 1e16; docs/assumptions.md#stability-domain",
         "singular values below this x the largest are cut from the fit",
+        plausible=Plausible(1e-6, 1e-2, "log", "a numerical setting of the fit", swept=False),
     )
 
     def __post_init__(self) -> None:

@@ -1,0 +1,247 @@
+"""Every assumed value, with its plausible range, and the bundles a set of values stands for.
+
+An assumption is named ``<bundle>.<field>``: ``asc.beta0`` is the ``beta0`` field of ASC's gains,
+``scenario.convergence_time`` a field of :class:`~assc_verify.simulation.Scenario`.  The ranges are
+read from the fields' metadata (:class:`assc_verify.params.Plausible`), where each value is declared,
+so the list here cannot drift from the values the computations use.
+
+:func:`assumptions` lists them; :class:`Inputs` turns a mapping of names to values into the parameter
+bundles (a scenario, a controller, a stability domain, ...) that the claim functions take.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from assc_verify._check import real_number
+from assc_verify.errors import OptionError, ParameterError
+from assc_verify.params import (
+    JointLimits,
+    PaperParameters,
+    Plausible,
+    RealisationChoices,
+    printed_precision,
+)
+
+
+def _bundles() -> dict[str, Callable[..., Any]]:
+    """Prefix -> the frozen dataclass of that bundle (imported here: control and stability import params)."""
+    from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
+    from assc_verify.model.envelope import Envelope
+    from assc_verify.simulation.scenario import Scenario
+    from assc_verify.stability.constants import Domain
+    from assc_verify.study.rules import ClaimRules
+
+    return {
+        "model": PaperParameters,
+        "joint_limits": JointLimits,
+        "realisation": RealisationChoices,
+        "scenario": Scenario,
+        "assc": ASSCGains,
+        "asc": ASCGains,
+        "ctc": CTCGains,
+        "pdg": PDGGains,
+        "smc": SMCGains,
+        "domain": Domain,
+        "envelope": Envelope,
+        "rules": ClaimRules,
+    }
+
+
+@dataclass(frozen=True)
+class Assumption:
+    """One value the sweep may vary.
+
+    Attributes:
+        name: ``<bundle>.<field>``.
+        default: the value the report uses, in ``unit``.
+        low, high, scale: the plausible range (``scale`` ``"linear"`` or ``"log"``).
+        reason: why that range.
+        unit: the field's unit.
+        provenance: ``"assumed"``, or ``"paper"`` for a printed value given its printing precision.
+        swept: False for a numerical setting, which keeps its default in a sweep.
+        description: what the value is.
+    """
+
+    name: str
+    default: float
+    low: float
+    high: float
+    scale: str
+    reason: str
+    unit: str
+    provenance: str
+    swept: bool = True
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        Plausible(self.low, self.high, self.scale, self.reason).check(self.name, self.default)
+
+    def value_at(self, u: Any) -> Any:
+        """The value at position ``u`` in [0, 1] of the range (array or scalar), on the range's scale."""
+        u = np.asarray(u, dtype=float)
+        if self.scale == "log":
+            return np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
+        return self.low + u * (self.high - self.low)
+
+    def position_of(self, value: Any) -> Any:
+        """Inverse of :meth:`value_at`: where ``value`` lies in the range, 0 at low and 1 at high."""
+        v = np.asarray(value, dtype=float)
+        if self.scale == "log":
+            return (np.log(v) - np.log(self.low)) / (np.log(self.high) - np.log(self.low))
+        return (v - self.low) / (self.high - self.low)
+
+    def with_range(self, low: float, high: float, scale: str | None = None) -> Assumption:
+        """The same assumption over another range; refused if the range excludes the default."""
+        return dataclasses.replace(self, low=float(low), high=float(high), scale=scale or self.scale)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "low": self.low,
+            "high": self.high,
+            "scale": self.scale,
+            "default": self.default,
+            "unit": self.unit,
+            "provenance": self.provenance,
+            "reason": self.reason,
+        }
+
+
+def assumptions(*, printing_precision: bool = False, include_numerical: bool = False) -> list[Assumption]:
+    """Every assumed value with its range, in declaration order.
+
+    Args:
+        printing_precision: also list the paper's printed kappa1..kappa13, each over plus or minus half a
+            unit of its last printed digit (0.006 -> [0.0055, 0.0065]).
+        include_numerical: also list numerical settings (RK4 step, sample counts), which a sweep leaves
+            at their defaults.
+    """
+    out = []
+    for prefix, cls in _bundles().items():
+        instance = cls()
+        for f in dataclasses.fields(cls):
+            meta = f.metadata
+            if "unit" not in meta:
+                continue
+            value = float(getattr(instance, f.name))
+            pl: Plausible | None = meta.get("plausible")
+            if meta["provenance"] == "assumed" and pl is not None:
+                if not pl.swept and not include_numerical:
+                    continue
+                out.append(
+                    Assumption(
+                        f"{prefix}.{f.name}",
+                        value,
+                        pl.low,
+                        pl.high,
+                        pl.scale,
+                        pl.reason,
+                        meta["unit"],
+                        "assumed",
+                        pl.swept,
+                        meta["doc"],
+                    )
+                )
+            elif printing_precision and prefix == "model" and f.name.startswith("kappa"):
+                lo, hi = printed_precision(value)
+                out.append(
+                    Assumption(
+                        f"{prefix}.{f.name}",
+                        value,
+                        lo,
+                        hi,
+                        "linear",
+                        "printing precision: half a unit of the last printed digit",
+                        meta["unit"],
+                        "paper",
+                        True,
+                        meta["doc"],
+                    )
+                )
+    return out
+
+
+def assumption_table(*, printing_precision: bool = False) -> dict[str, Assumption]:
+    """:func:`assumptions` keyed by name, numerical settings included."""
+    return {a.name: a for a in assumptions(printing_precision=printing_precision, include_numerical=True)}
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """A set of assumed values (name -> value); every other value is the default.
+
+    The accessors build the bundles the computations take, validated as usual.
+    """
+
+    values: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        known = assumption_table(printing_precision=True)
+        clean = {}
+        for name, v in dict(self.values).items():
+            if name not in known:
+                raise OptionError("assumption", name, f"unknown; known: {', '.join(sorted(known))}")
+            x = real_number(name, v)
+            if not math.isfinite(x):
+                raise ParameterError(name, v, "must be finite")
+            clean[name] = x
+        object.__setattr__(self, "values", dict(sorted(clean.items())))
+
+    def _bundle(self, prefix: str, **extra: Any) -> Any:
+        cls = _bundles()[prefix]
+        changes = {k.split(".", 1)[1]: v for k, v in self.values.items() if k.split(".", 1)[0] == prefix}
+        if "samples" in changes or "points" in changes:  # counts are integers
+            for k in ("samples", "points"):
+                if k in changes:
+                    changes[k] = int(round(changes[k]))
+        return cls(**{**changes, **extra})
+
+    def paper(self) -> PaperParameters:
+        return self._bundle("model")
+
+    def joint_limits(self) -> JointLimits:
+        return self._bundle("joint_limits")
+
+    def realisation(self) -> RealisationChoices:
+        return self._bundle("realisation")
+
+    def scenario(self, **extra: Any) -> Any:
+        return self._bundle("scenario", **extra)
+
+    def gains(self, controller: str) -> Any:
+        return self._bundle(controller)
+
+    def controller(self, name: str) -> Any:
+        from assc_verify.control import make_controller
+
+        return make_controller(name, gains=self.gains(name))
+
+    def domain(self) -> Any:
+        return self._bundle("domain")
+
+    def envelope(self) -> Any:
+        return self._bundle("envelope")
+
+    def rules(self) -> Any:
+        return self._bundle("rules")
+
+    def to_dict(self) -> dict[str, float]:
+        return dict(self.values)
+
+
+def resolve(names: Iterable[str], *, printing_precision: bool = False) -> list[Assumption]:
+    """The assumptions of these names (refusing unknown ones), in the order given."""
+    table = assumption_table(printing_precision=printing_precision)
+    out = []
+    for n in names:
+        if n not in table:
+            raise OptionError("assumption", n, f"unknown; known: {', '.join(sorted(table))}")
+        out.append(table[n])
+    return out
