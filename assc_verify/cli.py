@@ -1,4 +1,4 @@
-"""Command line: ``assc-verify report | crosscheck | trajectory | simulate | stability | audit | make-urdf``.
+"""Command line: ``assc-verify report | crosscheck | trajectory | simulate | stability | robustness | audit | ...``.
 
 Argument parsing and printing only; every computation lives in the library.
 Exit codes: 0 success (and, for ``crosscheck``, agreement), 1 a check that
@@ -82,6 +82,11 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
     r.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF to check (default: the library's Scorbot-ER)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.add_argument(
+        "--robustness",
+        default=None,
+        help="folder of an 'assc-verify robustness --out DIR' sweep, for the claims table's robustness column",
+    )
 
     c = sub.add_parser("crosscheck", help="compare eq. (18) with a URDF through Pinocchio")
     c.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF file (default: the library's Scorbot-ER)")
@@ -135,6 +140,45 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--de-max", type=_positive_float, default=0.2, help="operating domain: |de_i| bound [rad/s]")
     b.add_argument("--json", action="store_true", help="print one JSON object")
 
+    w = sub.add_parser(
+        "robustness", help="re-judge the claims over the assumed values' plausible ranges (Dask, resumable)"
+    )
+    w.add_argument(
+        "--claims", default="*", help="comma-separated patterns on claim ids, e.g. 'sim.*,stab.beta' (default all)"
+    )
+    w.add_argument("--samples", type=_positive_int, default=64, help="design points (default 64)")
+    w.add_argument("--seed", type=_nonneg_int, default=0, help="seed of the design and of the disturbances")
+    w.add_argument("--method", choices=("sobol", "lhs"), default="sobol", help="space-filling design (default sobol)")
+    where = w.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="worker processes of the local Dask cluster (default: cores)",
+    )
+    where.add_argument("--scheduler", default=None, help="address of a running Dask scheduler, tcp://HOST:PORT")
+    where.add_argument("--serial", action="store_true", help="every task in this process, without Dask")
+    w.add_argument(
+        "--out",
+        default="robustness",
+        help="folder of the stored tasks, robustness.json and figures (default robustness/)",
+    )
+    w.add_argument(
+        "--printing-precision",
+        action="store_true",
+        help="also vary the paper's printed kappas by half a unit of their last digit",
+    )
+    w.add_argument(
+        "--range",
+        action="append",
+        default=[],
+        metavar="NAME=LOW:HIGH[:SCALE]",
+        help="replace an assumption's plausible range (repeatable), e.g. asc.beta0=0.2:1:log",
+    )
+    w.add_argument("--list", action="store_true", help="list the assumptions and their ranges, and exit")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.add_argument("--json", action="store_true", help="print one JSON object")
+
     a = sub.add_parser("audit", help="inertia audit of any URDF (or an example-robot-data robot)")
     src = a.add_mutually_exclusive_group(required=True)
     src.add_argument("--urdf", type=_urdf_arg, help="URDF file")
@@ -165,7 +209,12 @@ def _progress(msg: str) -> None:
 def _cmd_report(args: argparse.Namespace) -> int:
     from assc_verify.report.build import ReportOptions, write_report
 
-    opts = ReportOptions(samples=args.samples, seed=args.seed, urdf=Path(args.urdf) if args.urdf else None)
+    opts = ReportOptions(
+        samples=args.samples,
+        seed=args.seed,
+        urdf=Path(args.urdf) if args.urdf else None,
+        robustness=Path(args.robustness) if args.robustness else None,
+    )
     summary = write_report(args.out, opts, None if args.quiet else _progress)
     v = summary.verdicts
     print(
@@ -403,6 +452,58 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _parse_range(text: str) -> tuple[str, tuple[Any, ...]]:
+    name, sep, rest = text.partition("=")
+    parts = rest.split(":")
+    if not sep or len(parts) not in (2, 3):
+        raise OptionError("range", text, "give NAME=LOW:HIGH or NAME=LOW:HIGH:SCALE")
+    try:
+        low, high = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise OptionError("range", text, "LOW and HIGH must be numbers") from None
+    return name.strip(), (low, high, *parts[2:])
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from assc_verify.study.assumptions import assumptions
+    from assc_verify.study.sweep import sweep
+
+    if args.list:
+        for a in assumptions(printing_precision=args.printing_precision, include_numerical=True):
+            swept = "" if a.swept else "  (numerical setting, not swept)"
+            print(f"{a.name:32} {a.default:<10g} [{a.low:g}, {a.high:g}] {a.scale:6} {a.unit:10} {a.reason}{swept}")
+        return EXIT_OK
+    ranges = dict(_parse_range(t) for t in args.range)
+    res = sweep(
+        args.claims,
+        samples=args.samples,
+        seed=args.seed,
+        method=args.method,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        serial=args.serial,
+        out=args.out,
+        printing_precision=args.printing_precision,
+        ranges=ranges,
+        progress=not args.quiet,
+    )
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+        return EXIT_OK
+    robust = sum(c.robust for c in res.claims)
+    print(
+        f"{len(res.claims)} claims over {res.design.samples} points ({res.design.method}, seed {res.design.seed}, "
+        f"{len(res.design.assumptions)} assumptions): {robust} robust, {len(res.claims) - robust} fragile; "
+        f"{res.points_computed} tasks computed, {res.points_from_cache} from {args.out}/points, "
+        f"{res.wall_time_s:.1f} s on {res.scheduler} ({res.workers} workers)"
+    )
+    for c in res.claims:
+        top = ", ".join(f"{s['assumption']} {s['index']:.2f}" for s in c.sensitivity[:3])
+        print(f"  {c.id:28} {c.summary()}; most influential ({c.sensitivity_of}, {res.sensitivity_method}): {top}")
+    print(f"wrote {Path(args.out) / 'robustness.json'}")
+    return EXIT_OK
+
+
 def _cmd_audit(args: argparse.Namespace) -> int:
     from assc_verify.model.audit import audit_urdf, robot_urdf
     from assc_verify.report.build import to_jsonable
@@ -503,6 +604,7 @@ _COMMANDS = {
     "stability": _cmd_stability,
     "audit": _cmd_audit,
     "validate-params": _cmd_validate_params,
+    "robustness": _cmd_robustness,
     "make-urdf": _cmd_make_urdf,
 }
 

@@ -213,7 +213,7 @@ class JointLimits:
         "assumed",
         "docs/assumptions.md#joint-limits",
         "rate limit of every joint; the cross-check's velocity range",
-        plausible=Plausible(1.0, 4.0, "log", "the reference's joint rates reach 0.6 rad/s; the arm's no-load speeds"),
+        plausible=Plausible(1.0, 3.0, "log", "the Scorbot-ER's published top speeds are of this order"),
     )
     effort: float = param_field(
         5.0,
@@ -258,7 +258,7 @@ class RealisationChoices:
         "assumed",
         "a2/2; docs/assumptions.md#urdf-realisation",
         "centre of mass of link 2 along the upper arm, from the shoulder",
-        plausible=Plausible(0.05, 0.2, "linear", "anywhere along the 0.222 m upper arm, away from its ends"),
+        plausible=Plausible(0.0444, 0.1776, "linear", "0.2 to 0.8 of the 0.222 m upper arm"),
     )
     lc3: float = param_field(
         0.111,
@@ -267,7 +267,7 @@ class RealisationChoices:
         "a3/2; docs/assumptions.md#urdf-realisation",
         "centre of mass of link 3 along the forearm, from the elbow",
         plausible=Plausible(
-            0.08, 0.2, "linear", "along the 0.222 m forearm; below 0.074 m the table leaves link 2 a negative mass"
+            0.08, 0.1776, "linear", "to 0.8 of the forearm; below 0.074 m the table leaves link 2 a negative mass"
         ),
     )
     sigma_yy2: float = param_field(
@@ -276,7 +276,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "second moment of link 2's mass along the joint axis",
-        plausible=Plausible(1e-5, 1e-3, "log", "a link 0.02-0.1 m wide; it must stay below the realisation's limit"),
+        plausible=Plausible(1e-6, 1e-3, "log", "a thin to a 0.1 m wide link"),
     )
     sigma_yy3: float = param_field(
         1e-4,
@@ -284,7 +284,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "second moment of link 3's mass along the joint axis",
-        plausible=Plausible(1e-5, 1e-3, "log", "a link 0.02-0.1 m wide; it must stay below the realisation's limit"),
+        plausible=Plausible(1e-6, 1e-3, "log", "a thin to a 0.1 m wide link"),
     )
     m1: float = param_field(
         1.0,
@@ -292,7 +292,7 @@ class RealisationChoices:
         "assumed",
         "docs/assumptions.md#urdf-realisation",
         "mass of the rotating base body (does not enter eq. 18)",
-        plausible=Plausible(0.2, 5.0, "log", "a few hundred grams to a few kilograms"),
+        plausible=Plausible(0.5, 5.0, "log", "half a kilogram to a few kilograms"),
     )
     c1z: float = param_field(
         0.175,
@@ -316,7 +316,9 @@ def parameter_rows(bundle: Any, group: str) -> list[dict[str, Any]]:
 
     Returns:
         One dict per field with ``group``, ``name``, ``value``, ``unit``,
-        ``provenance``, ``source`` and ``description``.
+        ``provenance``, ``source`` and ``description``; an assumed value adds
+        its plausible range (``plausible_low``, ``plausible_high``,
+        ``plausible_scale``, ``plausible_reason``) and whether a sweep varies it (``swept``).
     """
     rows = []
     for f in dataclasses.fields(bundle):
@@ -333,6 +335,15 @@ def parameter_rows(bundle: Any, group: str) -> list[dict[str, Any]]:
                 "description": f.metadata["doc"],
             }
         )
+        pl = f.metadata.get("plausible")
+        if pl is not None:
+            rows[-1].update(
+                plausible_low=pl.low,
+                plausible_high=pl.high,
+                plausible_scale=pl.scale,
+                plausible_reason=pl.reason,
+                swept=pl.swept,
+            )
     return rows
 
 

@@ -64,6 +64,18 @@ def test_every_assumed_value_is_stated_in_its_section() -> None:
         assert _states(_section(anchor), float(r["value"])), f"{r['group']} {r['name']} = {r['value']} not in #{anchor}"
 
 
+def test_every_plausible_range_is_stated_in_its_section() -> None:
+    """Both ends of each assumed value's range (kept in the code beside the value) are stated in the
+    section of the assumptions document that its source points to."""
+    rows = [r for r in _parameter_rows() if r["provenance"] == "assumed" and r.get("plausible_low") is not None]
+    assert len(rows) >= 30  # not an empty list
+    for r in rows:
+        anchor = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])[0]
+        text = _section(anchor)
+        for end in (r["plausible_low"], r["plausible_high"]):
+            assert _states(text, float(end)), f"{r['group']} {r['name']}: range end {end} not in #{anchor}"
+
+
 def test_the_value_check_objects_to_a_number_the_section_does_not_state() -> None:
     assert _states("a layer of 0.05 rad/s", 0.05) and not _states("a layer of 0.05 rad/s", 1.05)
     assert _states("20,000 samples", 20000.0) and _states("below 1e-4 of", 1e-4) and not _states("0.055", 0.05)
@@ -74,7 +86,7 @@ def test_the_anchor_check_objects_to_a_missing_section() -> None:
 
 
 def _tracked_text_files() -> list[Path]:
-    skip = {".git", ".venv", ".hypothesis", ".pytest_cache", "report", "__pycache__"}
+    skip = {".git", ".venv", ".hypothesis", ".pytest_cache", "report", "robustness", ".mutation", "__pycache__"}
     out = []
     for p in REPO.rglob("*"):
         if p.is_file() and not (set(p.relative_to(REPO).parts) & skip) and not p.name.startswith(".venv"):

@@ -89,7 +89,7 @@ class ASCGains:
         "assumed",
         "= K2; docs/assumptions.md#asc",
         "constant switching gain",
-        plausible=Plausible(0.1, 1.5, "log", "from a fifth of the disturbance bound to the fuzzy gain's largest value"),
+        plausible=Plausible(0.1, 2.0, "log", "a fifth of the per-joint disturbance bound to four times it"),
     )
 
     def __post_init__(self) -> None:
@@ -106,7 +106,7 @@ class CTCGains:
         "assumed",
         "omega_n^2; docs/assumptions.md#baselines",
         "position gain",
-        plausible=Plausible(25.0, 400.0, "log", "omega_n from 5 to 20 rad/s"),
+        plausible=Plausible(4.0, 400.0, "log", "omega_n from 2 to 20 rad/s"),
     )
     Kd: float = param_field(
         20.0,
@@ -114,7 +114,7 @@ class CTCGains:
         "assumed",
         "2 omega_n; docs/assumptions.md#baselines",
         "velocity gain",
-        plausible=Plausible(10.0, 40.0, "log", "2 omega_n for omega_n from 5 to 20 rad/s"),
+        plausible=Plausible(4.0, 40.0, "log", "2 omega_n for omega_n from 2 to 20 rad/s"),
     )
 
     def __post_init__(self) -> None:

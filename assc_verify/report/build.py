@@ -35,7 +35,7 @@ from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.model.realisation import realise
 from assc_verify.params import JointLimits, PaperParameters, RealisationChoices, assumed_rows, parameter_rows
 from assc_verify.report import figures
-from assc_verify.report.claims import (
+from assc_verify.study.claims import (
     VERDICTS,
     Claim,
     model_claims,
@@ -64,11 +64,14 @@ class ReportOptions:
         samples: random samples of the model cross-check.
         seed: seed of every random generator of the report.
         urdf: URDF to check (default: the library's Scorbot-ER).
+        robustness: folder of a robustness sweep (``assc-verify robustness --out DIR``) whose findings fill
+            the claims table's robustness column; without it the column says "not swept".
     """
 
     samples: int = 2000
     seed: int = 0
     urdf: Path | None = None
+    robustness: Path | None = None
     batch_seeds: tuple[int, ...] = tuple(range(20))
     stability_examples: int = 300
     sampled_study: bool = True
@@ -603,6 +606,9 @@ def _parameter_rows() -> list[dict[str, Any]]:
     for name, cls in CONTROLLERS.items():
         rows += parameter_rows(cls().gains, f"gains {name}")
     rows += parameter_rows(Domain(), "stability domain")
+    from assc_verify.study.rules import ClaimRules
+
+    rows += parameter_rows(ClaimRules(), "claim rules")
     rows.append(
         {
             "group": "gains assc",
@@ -612,9 +618,33 @@ def _parameter_rows() -> list[dict[str, Any]]:
             "provenance": "assumed",
             "source": "Figs. 2-3 shown only as pictures; docs/assumptions.md#fuzzy-gain",
             "description": "7 uniform triangles on [0, 1], peaks k/6, half-width 1/6, input and output",
+            "plausible_low": None,
+            "plausible_high": None,
+            "plausible_scale": None,
+            "plausible_reason": "a shape, not a number: compiled into the closed loop, so not swept",
+            "swept": False,
         }
     )
     return rows
+
+
+def _robustness_summary(sweep: dict[str, Any] | None, claims: list[Claim]) -> str:
+    if sweep is None:
+        return (
+            "Robustness: not swept. Whether each verdict survives the assumed values' plausible ranges is "
+            f"measured by `{ROBUSTNESS_COMMAND}` (about 10 minutes on 2 cores)."
+        )
+    ids = {c.id for c in claims}
+    swept = [c for c in sweep["claims"] if c.get("id") in ids]
+    robust = sum(bool(c.get("robust")) for c in swept)
+    d = sweep["design"]
+    fragile = [c["id"] for c in swept if not c.get("robust")]
+    return (
+        f"Robustness ({d['method']} design, {d['samples']} points, seed {d['seed']}, {len(d['assumptions'])} "
+        f"assumptions): {len(swept)} of {len(claims)} claims swept, {robust} robust, {len(swept) - robust} fragile"
+        + (f" ({', '.join(fragile)})" if fragile else "")
+        + "."
+    )
 
 
 def to_jsonable(x: Any) -> Any:
@@ -701,6 +731,7 @@ def write_report(
     require_type("options", opts, ReportOptions)
     if opts.urdf is not None:  # a bad URDF is refused before anything is written
         load_scorbot(opts.urdf)
+    read_robustness(opts.robustness)  # and so is a folder without a sweep
     say = progress or (lambda _msg: None)
     final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
     if final_dir is None:
@@ -714,6 +745,43 @@ def write_report(
         results_json=final_dir / summary.results_json.name,
         figures=[final_dir / f.relative_to(summary.out_dir) for f in summary.figures],
     )
+
+
+ROBUSTNESS_COMMAND = "assc-verify robustness --out robustness && assc-verify report --robustness robustness"
+
+
+def read_robustness(folder: Path | None) -> dict[str, Any] | None:
+    """The ``robustness.json`` of a sweep folder, or None without a folder.
+
+    Raises:
+        OptionError: no readable sweep there.
+    """
+    if folder is None:
+        return None
+    path = Path(folder) / "robustness.json"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise OptionError(
+            "robustness", str(folder), f"no readable robustness.json there ({exc.__class__.__name__})"
+        ) from None
+    if not isinstance(data, dict) or not isinstance(data.get("claims"), list) or "design" not in data:
+        raise OptionError("robustness", str(folder), "robustness.json is not the output of 'assc-verify robustness'")
+    return data
+
+
+def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
+    if sweep is None:
+        return "not swept"
+    for c in sweep["claims"]:
+        if c.get("id") == claim.id:
+            text = str(c.get("summary", ""))
+            if c.get("default_verdict") != claim.verdict:
+                text += f"; the sweep's own default run gives {c.get('default_verdict')} (fewer seeds or examples)"
+            if c.get("figure"):
+                text += f" [map]({c['figure']})"
+            return text
+    return "not swept"
 
 
 def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress) -> ReportSummary:
@@ -731,8 +799,22 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
 
     say("writing report.md and results.json")
+    sweep = read_robustness(opts.robustness)
+    if sweep is not None:  # the verdict maps sit beside the report's own figures
+        for c in sweep["claims"]:
+            fig = c.get("figure")
+            if fig and (Path(opts.robustness) / fig).is_file():
+                shutil.copy2(Path(opts.robustness) / fig, out_dir / fig)
     claim_rows = [
-        [c.id, c.quote, c.where, f"**{c.verdict}**", c.evidence, f"[{c.figure}]({c.figure})" if c.figure else ""]
+        [
+            c.id,
+            c.quote,
+            c.where,
+            f"**{c.verdict}**",
+            c.evidence,
+            f"[{c.figure}]({c.figure})" if c.figure else "",
+            _robustness_cell(sweep, c),
+        ]
         for c in claims
     ]
     param_rows = [
@@ -752,9 +834,11 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         f"{len(claims)} claims checked: {verdicts['confirmed']} confirmed, {verdicts['refuted']} refuted, "
         f"{verdicts['not checkable']} not checkable.",
         "",
+        _robustness_summary(sweep, claims),
+        "",
         "## Claims",
         "",
-        _table(["id", "claim", "where", "verdict", "evidence", "figure"], claim_rows),
+        _table(["id", "claim", "where", "verdict", "evidence", "figure", "robustness"], claim_rows),
         "",
     ]
     for i, s in enumerate(sections, start=1):
@@ -768,10 +852,20 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "",
         "## Assumed values",
         "",
-        "These values come from no source; each is a choice of the library, and the checks that use them say so.",
+        "These values come from no source; each is a choice of the library, and the checks that use them say so. "
+        "Each has a plausible range, which `assc-verify robustness` sweeps (numerical settings keep their value).",
         "",
     ]
-    body += [f"- `{r['name']}` = {_g(r['value'], 6)} {r['unit']} ({r['group']}): {r['description']}" for r in assumed]
+    body += [
+        f"- `{r['name']}` = {_g(r['value'], 6)} {r['unit']} ({r['group']}): {r['description']}"
+        + (
+            f"; plausible {_g(r['plausible_low'])} to {_g(r['plausible_high'])} ({r['plausible_scale']}): "
+            f"{r['plausible_reason']}" + ("" if r["swept"] else " (numerical setting, not swept)")
+            if r.get("plausible_low") is not None
+            else ""
+        )
+        for r in assumed
+    ]
     body += [
         "",
         "## Reproduce",
@@ -782,6 +876,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "assc-verify trajectory --rate 100 --duration 50 --json",
         "assc-verify simulate --controller assc --json",
         f"assc-verify stability --seed {opts.seed} --json",
+        ROBUSTNESS_COMMAND,
         "```",
         "",
     ]
@@ -797,7 +892,15 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
             "python": sys.version.split()[0],
             "platform": platform.platform(),
         },
-        "options": {"samples": opts.samples, "seed": opts.seed, "urdf": str(opts.urdf) if opts.urdf else None},
+        "options": {
+            "samples": opts.samples,
+            "seed": opts.seed,
+            "urdf": str(opts.urdf) if opts.urdf else None,
+            "robustness": str(opts.robustness) if opts.robustness else None,
+        },
+        "robustness": None
+        if sweep is None
+        else {k: sweep[k] for k in ("design", "scheduler", "workers", "wall_time_s", "claims") if k in sweep},
         "summary": verdicts,
         "claims": [c.to_dict() for c in claims],
         "sections": {s.key: {"title": s.title, "figures": s.figures, **s.results} for s in sections},

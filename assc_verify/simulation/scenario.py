@@ -53,7 +53,7 @@ class Scenario:
         "assumed",
         "docs/assumptions.md#scenario",
         "uniform tau_d redrawn every",
-        plausible=Plausible(0.002, 0.05, "log", "from a few RK4 steps to five sampling times of 0.01 s"),
+        plausible=Plausible(0.001, 0.1, "log", "from five RK4 steps to ten sampling times of 0.01 s"),
     )
     sine_frequency: float = param_field(
         0.5,

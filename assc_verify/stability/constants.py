@@ -46,7 +46,7 @@ class Domain:
         "assumed",
         "converged runs stay within ~1e-3; docs/assumptions.md#stability-domain",
         "|e_i| bound",
-        plausible=Plausible(0.005, 0.05, "log", "a few converged errors to the size of the initial error"),
+        plausible=Plausible(0.005, 0.05, "log", "five to fifty times the converged errors of about 1e-3 rad"),
     )
     de_max: float = param_field(
         0.2,
@@ -54,7 +54,7 @@ class Domain:
         "assumed",
         "converged runs; docs/assumptions.md#stability-domain",
         "|de_i| bound",
-        plausible=Plausible(0.05, 0.5, "log", "the converged runs' rate errors to a quarter of the rate limit"),
+        plausible=Plausible(0.05, 0.5, "log", "five to fifty times the converged rate errors of about 1e-2 rad/s"),
     )
     t_max: float = param_field(50.0, "s", "paper", "Sec. 3.1", "the reference's time span")
     samples: float = param_field(

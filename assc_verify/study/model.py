@@ -1,8 +1,9 @@
 """The model claims (eq. 18, Properties 1 and 2) as functions of the assumed values.
 
 The URDF is realised from the inputs (kappas, realisation choices, joint limits) and written to a
-temporary file, and Pinocchio's gravity is set to the inputs' ``model.g`` (a URDF does not carry it), so a sweep checks that no free choice of the realisation, and no plausible velocity
-box, changes a verdict.  At the defaults it is the committed ``urdf/scorbot_er.urdf``.
+temporary file, and Pinocchio's gravity is set to the inputs' ``model.g`` (a URDF does not carry it).
+A sweep thus checks that no free choice of the realisation, and no plausible velocity box, changes a
+verdict.  At the defaults the URDF is the committed ``urdf/scorbot_er.urdf``.
 
 Assumptions read: ``model.g``, ``joint_limits.velocity``, the six ``realisation.*`` choices, and with
 printing precision ``model.kappa*``.

@@ -30,7 +30,9 @@ class ClaimRules:
         "assumed",
         "docs/assumptions.md#claim-rules",
         "'converges faster': time after which ||e|| stays below this",
-        plausible=Plausible(0.005, 0.02, "log", "half to twice the initial error's size of 0.017 rad"),
+        plausible=Plausible(
+            0.005, 0.02, "log", "above the converged errors (about 1e-3 rad), far below the initial one (about 1 rad)"
+        ),
     )
     load_ratio: float = param_field(
         2.0,
