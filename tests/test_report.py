@@ -16,11 +16,43 @@ from assc_verify.report.claims import CONFIRMED, model_claims
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
+    from assc_verify.study import sweep
+
     out = tmp_path_factory.mktemp("report")
+    swept = tmp_path_factory.mktemp("robustness")  # a small sweep of the model claims for the robustness column
+    sweep("model.*", samples=4, seed=1, serial=True, out=swept, settings={"model": {"samples": 200}}, progress=False)
     lines: list[str] = []
-    opts = ReportOptions(samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False)
+    opts = ReportOptions(
+        samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False, robustness=swept
+    )
     summary = write_report(out, opts, lines.append)
     return summary, lines
+
+
+def test_the_claims_table_says_what_the_sweep_found(report) -> None:
+    summary, _ = report
+    md = summary.report_md.read_text()
+    d = json.loads(summary.results_json.read_text())
+    assert "| id | claim | where | verdict | evidence | figure | robustness |" in md
+    rows = {line.split(" | ")[0].strip("| "): line for line in md.splitlines() if line.startswith("| ")}
+    swept = {c["id"]: c for c in d["robustness"]["claims"]}
+    assert set(swept) == {c["id"] for c in d["claims"] if c["id"].startswith("model.")}
+    for c in d["claims"]:
+        if c["id"] in swept:
+            assert rows[c["id"]].rstrip(" |").endswith(swept[c["id"]]["summary"])
+        else:
+            assert rows[c["id"]].rstrip(" |").endswith("not swept")
+    robust = sum(c["robust"] for c in swept.values())
+    assert f"{len(swept)} of {len(d['claims'])} claims swept, {robust} robust" in md
+    assert d["robustness"]["design"]["samples"] == 4
+
+
+def test_a_folder_without_a_sweep_is_refused_before_anything_is_written(tmp_path) -> None:
+    from assc_verify.errors import OptionError
+
+    with pytest.raises(OptionError, match="robustness"):
+        write_report(tmp_path / "r", ReportOptions(robustness=tmp_path))
+    assert not (tmp_path / "r").exists()
 
 
 def test_files_are_written(report) -> None:
@@ -54,7 +86,7 @@ def test_markdown_has_the_claims_table_and_every_claim(report) -> None:
     summary, _ = report
     md = summary.report_md.read_text()
     d = json.loads(summary.results_json.read_text())
-    assert "| id | claim | where | verdict | evidence | figure |" in md
+    assert "| id | claim | where | verdict | evidence | figure | robustness |" in md
     for c in d["claims"]:
         assert c["id"] in md
     for f in summary.figures:

@@ -12,7 +12,6 @@ bundles (a scenario, a controller, a stability domain, ...) that the claim funct
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify._check import real_number
-from assc_verify.errors import OptionError, ParameterError
+from assc_verify.errors import OptionError
 from assc_verify.params import (
     JointLimits,
     PaperParameters,
@@ -188,10 +187,7 @@ class Inputs:
         for name, v in dict(self.values).items():
             if name not in known:
                 raise OptionError("assumption", name, f"unknown; known: {', '.join(sorted(known))}")
-            x = real_number(name, v)
-            if not math.isfinite(x):
-                raise ParameterError(name, v, "must be finite")
-            clean[name] = x
+            clean[name] = real_number(name, v)  # finite, or a typed error naming it
         object.__setattr__(self, "values", dict(sorted(clean.items())))
 
     def _bundle(self, prefix: str, **extra: Any) -> Any:

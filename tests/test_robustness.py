@@ -1,0 +1,270 @@
+"""The robustness sweep: ranges, designs, the claim functions it calls, Dask against a serial loop.
+
+Two computations that must agree, and their tolerance:
+- the serial loop and the Dask cluster (with and without a worker killed mid-sweep) give the same
+  verdict at every design point and margins equal to the last bit (the tasks are deterministic);
+- a resumed sweep reads every task from its folder and gives the same verdicts as the first run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assc_verify.errors import OptionError, ParameterError
+from assc_verify.params import Plausible, printed_precision
+from assc_verify.study import ClaimGroup, Inputs, assumptions, register_group, sweep
+from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
+from assc_verify.study.registry import unregister_group
+from assc_verify.study.sweep import best_threshold, make_design, sensitivity
+
+# ----------------------------------------------------------------------------- test doubles
+
+
+def _claim(cid: str, ok: bool, margin: float) -> Claim:
+    return Claim(cid, "a test double", "tests", CONFIRMED if ok else REFUTED, "", margin=margin)
+
+
+def judge_double(inputs: Inputs, *, seed: int = 0, delay: float = 0.0) -> list[Claim]:
+    """One claim that holds only for beta0 < 0.5 N m, one that always holds."""
+    time.sleep(delay)
+    beta0 = inputs.gains("asc").beta0
+    return [_claim("double.beta0_below_half", beta0 < 0.5, 0.5 - beta0), _claim("double.constant", True, 1.0)]
+
+
+@pytest.fixture
+def double_group():
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # Dask workers need not import this file
+    group = ClaimGroup(
+        "double",
+        ("double.beta0_below_half", "double.constant"),
+        ("asc.beta0", "assc.F", "rules.load_ratio"),
+        judge_double,
+    )
+    register_group(group)
+    yield group
+    unregister_group("double")
+    cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
+
+
+# ----------------------------------------------------------------------------- ranges
+
+
+def test_every_assumed_value_has_a_range_around_its_default() -> None:
+    table = assumptions(include_numerical=True)
+    names = {a.name for a in table}
+    assert {"asc.beta0", "assc.F", "scenario.convergence_time", "domain.e_max", "rules.chattering_ratio"} <= names
+    for a in table:
+        assert a.low <= a.default <= a.high and a.low < a.high, a
+        assert a.scale in ("linear", "log") and (a.scale == "linear" or a.low > 0), a
+        assert a.reason and a.unit
+    swept = {a.name for a in assumptions()}
+    assert "scenario.step" in names and "scenario.step" not in swept  # a numerical setting keeps its value
+
+
+def test_a_range_that_excludes_the_default_is_refused() -> None:
+    with pytest.raises(ParameterError, match="outside its plausible range"):
+        Plausible(0.6, 1.0, "linear", "r").check("beta0", 0.5)
+    with pytest.raises(ParameterError, match="low > 0"):
+        Plausible(0.0, 1.0, "log", "r").check("x", 0.5)
+    with pytest.raises(ParameterError, match="low < high"):
+        Plausible(1.0, 1.0, "linear", "r").check("x", 1.0)
+    with pytest.raises(ParameterError, match="outside its plausible range"):
+        sweep("sim.chattering", samples=4, serial=True, ranges={"asc.beta0": (0.6, 1.0)}, progress=False)
+
+
+def test_bad_sweep_options_are_refused_by_name() -> None:
+    with pytest.raises(OptionError, match="claims"):
+        sweep("no.such.claim", samples=4, serial=True)
+    with pytest.raises(OptionError, match="range"):
+        sweep("model.M_spd", samples=4, serial=True, ranges={"no.such": (0, 1)})
+    with pytest.raises(OptionError, match="scheduler"):
+        sweep("model.M_spd", samples=4, scheduler="localhost")
+    with pytest.raises(OptionError, match="assumption"):
+        Inputs({"asc.beta00": 0.3})
+    with pytest.raises(OptionError, match="finite"):
+        Inputs({"asc.beta0": float("nan")})
+
+
+def test_printing_precision_is_half_a_unit_of_the_last_digit() -> None:
+    for printed, (lo, hi) in ((0.006, (0.0055, 0.0065)), (0.52, (0.515, 0.525)), (0.018, (0.0175, 0.0185))):
+        got = printed_precision(printed)
+        assert got == pytest.approx((lo, hi), rel=1e-12, abs=1e-15)
+    kappas = {a.name: a for a in assumptions(printing_precision=True) if a.name.startswith("model.kappa")}
+    assert len(kappas) == 13 and kappas["model.kappa1"].provenance == "paper"
+    assert not any(a.name.startswith("model.kappa") for a in assumptions())  # off by default
+
+
+def test_inputs_build_the_bundles_with_the_values_given() -> None:
+    inp = Inputs({"asc.beta0": 0.3, "scenario.convergence_time": 12.0, "domain.e_max": 0.01, "model.kappa1": 0.0061})
+    assert inp.gains("asc").beta0 == 0.3 and inp.controller("asc").gains.beta0 == 0.3
+    assert inp.scenario(seed=4).convergence_time == 12.0 and inp.scenario(seed=4).seed == 4
+    assert inp.domain().e_max == 0.01 and inp.paper().kappa1 == 0.0061
+    assert Inputs().gains("asc").beta0 == 0.5  # every other value is the default
+
+
+# ----------------------------------------------------------------------------- design and analysis
+
+
+def test_the_design_is_seeded_space_filling_and_on_each_scale() -> None:
+    table = {a.name: a for a in assumptions()}
+    cols = [table["asc.beta0"], table["scenario.convergence_time"]]
+    d1, d2, d3 = make_design(cols, 64, 1), make_design(cols, 64, 1), make_design(cols, 64, 2)
+    assert np.array_equal(d1.unit, d2.unit) and not np.array_equal(d1.unit, d3.unit)
+    v = d1.values
+    assert v[:, 0].min() >= 0.1 and v[:, 0].max() <= 2.0 and v[:, 1].min() >= 5 and v[:, 1].max() <= 20
+    # a log range puts as many points below the geometric mean as above it; a linear one at the midpoint
+    assert abs(np.mean(v[:, 0] < np.sqrt(0.1 * 2.0)) - 0.5) < 0.1
+    assert abs(np.mean(v[:, 1] < 12.5) - 0.5) < 0.1
+    lhs = make_design(cols, 10, 0, "lhs")
+    assert all(sorted(np.floor(lhs.unit[:, j] * 10).astype(int)) == list(range(10)) for j in range(2))
+
+
+def test_sensitivity_names_the_assumption_that_drives_the_output() -> None:
+    table = {a.name: a for a in assumptions()}
+    cols = [table[n] for n in ("asc.beta0", "assc.F", "rules.load_ratio", "domain.e_max")]
+    for n in (16, 64):  # Spearman below 32 points, RBD-FAST from there
+        d = make_design(cols, n, 0)
+        y = d.unit[:, 2] ** 2 + 0.01 * d.unit[:, 0]
+        method, rows = sensitivity(d, y)
+        assert method == ("spearman" if n < 32 else "rbd_fast")
+        assert rows[0]["assumption"] == "rules.load_ratio" and rows[0]["index"] > 2 * rows[1]["index"]
+        _, flat = sensitivity(d, np.ones(n))
+        assert all(r["index"] == 0.0 for r in flat)
+    # a dependence that is not monotone, which a rank correlation misses and RBD-FAST finds
+    d = make_design(cols, 64, 0)
+    _, rows = sensitivity(d, np.sin(2 * np.pi * d.unit[:, 1]))
+    assert rows[0]["assumption"] == "assc.F" and rows[0]["index"] > 0.5
+
+
+def test_the_boundary_is_the_threshold_that_separates_the_verdicts() -> None:
+    table = {a.name: a for a in assumptions()}
+    d = make_design([table["assc.F"], table["asc.beta0"]], 40, 3)
+    rule = best_threshold(d, d.values[:, 1] < 0.7)
+    assert rule["assumption"] == "asc.beta0" and rule["side"] == "<" and rule["matches"] == 40
+    below, above = d.values[d.values[:, 1] < 0.7, 1].max(), d.values[d.values[:, 1] >= 0.7, 1].min()
+    assert below < rule["threshold"] < above
+
+
+# ----------------------------------------------------------------------------- the sweep
+
+
+def test_a_claim_that_depends_on_an_assumption_is_fragile_and_one_that_does_not_is_robust(double_group) -> None:
+    res = sweep("double.*", samples=32, seed=5, serial=True, progress=False)
+    dep, const = res.claim("double.beta0_below_half"), res.claim("double.constant")
+    assert not dep.robust and dep.default_verdict == REFUTED  # beta0 = 0.5 is not below 0.5
+    assert dep.sensitivity[0]["assumption"] == "asc.beta0"
+    assert dep.boundary_rule["assumption"] == "asc.beta0" and dep.boundary_rule["side"] == "<"
+    assert dep.boundary_rule["matches"] == 32 and "confirmed when asc.beta0 <" in dep.boundary
+    assert 0 < dep.shares[CONFIRMED] < 1 and sum(dep.shares.values()) == pytest.approx(1.0)
+    beta = np.array([p["asc.beta0"] for p in (res.design.point(i) for i in range(32))])
+    assert dep.shares[CONFIRMED] == pytest.approx(np.mean(beta < 0.5))
+    assert const.robust and const.shares == {CONFIRMED: 1.0} and const.boundary is None
+    assert "robust (confirmed at all 32 points)" == const.summary()
+
+
+def test_a_resumed_sweep_recomputes_nothing(double_group, tmp_path: Path) -> None:
+    first = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
+    assert first.points_computed == 9 and first.points_from_cache == 0  # 8 points and the defaults
+    again = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
+    assert again.points_computed == 0 and again.points_from_cache == 9
+    assert again.verdict_table() == first.verdict_table()
+    stored = sorted((tmp_path / "points").glob("*.json"))
+    stored[0].unlink()  # an interrupted sweep: one task missing
+    stored[1].write_text("{torn")  # and one torn file
+    third = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
+    assert third.points_computed == 2 and third.verdict_table() == first.verdict_table()
+    other = sweep("double.*", samples=8, seed=2, serial=True, out=tmp_path, progress=False)
+    assert other.points_computed == 9  # another design is another set of tasks
+
+
+def _margins(res) -> dict[str, list]:
+    return {c.id: [r["claims"][c.id]["margin"] for r in res.results[c.group]] for c in res.claims}
+
+
+def test_serial_and_dask_results_are_identical() -> None:
+    kw = dict(samples=6, seed=3, settings={"model": {"samples": 200}}, progress=False, figures=False)
+    serial = sweep("model.*", serial=True, **kw)
+    dask = sweep("model.*", workers=2, **kw)
+    assert dask.scheduler == "local" and dask.workers == 2 and dask.points_computed == 7
+    assert dask.verdict_table() == serial.verdict_table()
+    assert _margins(dask) == _margins(serial)
+    assert [c.to_dict()["summary"] for c in dask.claims] == [c.to_dict()["summary"] for c in serial.claims]
+
+
+def test_a_killed_worker_still_yields_the_complete_identical_result_set(double_group) -> None:
+    killed = []
+
+    def kill_one(client) -> None:
+        time.sleep(0.6)  # let the workers start on their tasks
+        pids = client.run(os.getpid)
+        addr, pid = sorted(pids.items())[0]
+        os.kill(pid, signal.SIGKILL)
+        killed.append(addr)
+
+    kw = dict(samples=16, seed=4, settings={"double": {"delay": 0.25}}, progress=False)
+    serial = sweep("double.*", serial=True, **kw)
+    dask = sweep("double.*", workers=2, on_start=kill_one, **kw)
+    assert killed  # a worker was killed during the sweep
+    assert dask.points_computed == 17
+    assert dask.verdict_table() == serial.verdict_table() and _margins(dask) == _margins(serial)
+
+
+def test_the_simulation_claims_as_functions_of_the_assumptions() -> None:
+    """The simulation claims re-judged at two points of the sweep's ranges, against their rules:
+    a smaller chattering threshold can only keep or turn a chattering verdict to refuted, and a lower
+    ASC switching gain changes ASC's runs (its margin moves), not ASSC's."""
+    from assc_verify.study.claims import simulation_claims
+    from assc_verify.study.simulation import CLAIM_IDS, simulation_evidence
+
+    base = simulation_evidence(Inputs(), seeds=(0,))
+    claims = {c.id: c for c in simulation_claims(base.evidence, {}, Inputs().rules())}
+    assert tuple(claims) == CLAIM_IDS and all(c.margin is not None for c in claims.values())
+    strict = Inputs({"rules.chattering_ratio": 0.3}).rules()
+    chat = {c.id: c for c in simulation_claims(base.evidence, {}, strict)}["sim.chattering"]
+    assert chat.margin == pytest.approx(claims["sim.chattering"].margin - 0.2)
+    low = simulation_evidence(Inputs({"asc.beta0": 0.2}), seeds=(0,))
+    assert low.evidence["assc"] == pytest.approx({**base.evidence["assc"], "wall_s": low.evidence["assc"]["wall_s"]})
+    assert low.evidence["asc"]["tv"] != base.evidence["asc"]["tv"]
+
+
+# ----------------------------------------------------------------------------- command line
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    return subprocess.run(
+        [sys.executable, "-m", "assc_verify.cli", *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=600
+    )
+
+
+def test_robustness_cli_json_and_bad_input(tmp_path: Path) -> None:
+    out = tmp_path / "sweep"
+    r = _cli("robustness", "--claims", "model.M_spd,model.property1_C", "--samples", "4", "--serial", "--quiet",
+             "--out", str(out), "--json", cwd=tmp_path)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert {"design", "scheduler", "workers", "wall_time_s", "points_computed", "points_from_cache", "claims"} <= set(d)
+    assert d["design"]["method"] == "sobol" and d["design"]["samples"] == 4
+    assert {"name", "low", "high", "scale", "default"} <= set(d["design"]["assumptions"][0])
+    assert [c["id"] for c in d["claims"]] == ["model.M_spd", "model.property1_C"]
+    for c in d["claims"]:
+        assert {"id", "default_verdict", "shares", "robust", "sensitivity", "boundary"} <= set(c)
+    assert (out / "robustness.json").is_file()
+    for bad in (["--claims", "nothing.*"], ["--range", "asc.beta0=0.6:1"], ["--range", "asc.beta0"],
+                ["--samples", "0"], ["--scheduler", "nowhere"]):  # fmt: skip
+        r = _cli("robustness", "--serial", "--samples", "4", "--out", str(out), *bad, cwd=tmp_path)
+        assert r.returncode == 2, (bad, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+    r = _cli("robustness", "--list", cwd=tmp_path)
+    assert r.returncode == 0 and "asc.beta0" in r.stdout and "not swept" in r.stdout
