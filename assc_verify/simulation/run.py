@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import signal
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -197,11 +195,6 @@ def step_study(controller: str | Controller, scenario: Scenario | None = None, *
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the parent, which stops the pool (no traceback from every worker)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 def _batch_worker(args: tuple[str | Controller, Scenario, PaperParameters | None]) -> dict[str, Any]:
     controller, sc, params = args
     run = simulate(controller, sc, engine="fast", params=params)
@@ -218,13 +211,13 @@ def batch(
     *,
     params: PaperParameters | None = None,
 ) -> tuple[list[dict[str, Any]], float]:
-    """Seeded disturbance runs on the fast engine, in parallel processes.
+    """Seeded disturbance runs on the fast engine, on Dask worker processes (a local cluster for the call).
 
     Args:
         controller: a name or a controller (its gains are used).
         scenario: default the paper's; each run replaces its seed.
         seeds: the disturbance seeds.
-        workers: processes (1: in this process; default both cores).
+        workers: worker processes (1: in this process; default both cores).
         params: the plant's eq. (18) parameters (default the paper's).
 
     Returns:
@@ -238,17 +231,16 @@ def batch(
         integer("workers", workers, 1, 1024)
     jobs = [(controller, dataclasses.replace(sc, seed=s), params) for s in seeds]
     n = workers or min(2, os.cpu_count() or 1)
-    if n > 1:  # compile once before forking
+    if n > 1:  # compile once, before the workers load it from the disk cache
         simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2), params=params)
     t0 = time.perf_counter()
-    if n <= 1:
+    if n <= 1 or len(jobs) <= 1:
         out = [_batch_worker(j) for j in jobs]
-    else:
-        pool = ProcessPoolExecutor(max_workers=n, initializer=_ignore_sigint)
-        try:
-            out = list(pool.map(_batch_worker, jobs, chunksize=max(1, len(jobs) // (4 * n))))
-        except BaseException:  # Ctrl-C reaches the parent only: stop the pool, then let it propagate
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
-        pool.shutdown()
+    else:  # the same machinery as the robustness sweep: Dask, one single-threaded worker process per core
+        from assc_verify.study.cluster import dask_client
+
+        with dask_client(n) as (client, _where):
+            t0 = time.perf_counter()
+            futures = client.map(_batch_worker, jobs, pure=False, retries=2)
+            out = client.gather(futures)
     return out, time.perf_counter() - t0

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import logging
 import math
 import os
 import sys
@@ -532,30 +531,12 @@ def _progress(items: list, enabled: bool):
 
 
 def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, progress, on_start) -> tuple[int, str]:
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import as_completed
     from tqdm import tqdm
 
-    cluster = None
-    if scheduler is None:
-        n = workers or (os.cpu_count() or 1)
-        cluster = LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-        client = Client(cluster)
-        where = "local"
-    else:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except OSError as exc:
-            from assc_verify.errors import ResourceError
+    from assc_verify.study.cluster import dask_client
 
-            raise ResourceError("scheduler", scheduler, f"cannot connect: {exc}") from exc
-        where = scheduler
-    try:
+    with dask_client(workers, scheduler) as (client, where):
         client.run(_warm, sorted({t[0] for _, t in todo}))
         used = len(client.nthreads())
         by_key = {}
@@ -574,10 +555,6 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
                 _store(store / f"{k}.json", results[k])
             bar.update(1)
         bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     return used, where
 
 
