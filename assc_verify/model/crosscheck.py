@@ -415,6 +415,16 @@ def sample_box(model: RigidBodyModel, limits: JointLimits | None = None) -> tupl
     return lo, hi, v
 
 
+def draw_samples(
+    rng: np.random.Generator, lo: Array, hi: Array, vlim: Array, samples: int
+) -> tuple[Array, Array, Array]:
+    """Uniform samples of the cross-check: q in [lo, hi], dq in +/- vlim, ddq in +/- 10 vlim, (samples, 3) each."""
+    q = rng.uniform(lo, hi, (samples, 3))
+    dq = rng.uniform(-vlim, vlim, (samples, 3))
+    ddq = rng.uniform(-10.0 * vlim, 10.0 * vlim, (samples, 3))
+    return q, dq, ddq
+
+
 MAX_SAMPLES = 1_000_000
 """Samples a cross-check may draw (about 5 KB of arrays each, so a few GiB)."""
 
@@ -465,9 +475,7 @@ def crosscheck(
     sym = SymbolicPaperModel()
 
     lo, hi, vlim = sample_box(urdf)
-    q = rng.uniform(lo, hi, (samples, 3))
-    dq = rng.uniform(-vlim, vlim, (samples, 3))
-    ddq = rng.uniform(-10.0 * vlim, 10.0 * vlim, (samples, 3))
+    q, dq, ddq = draw_samples(rng, lo, hi, vlim, samples)
     phi, dphi, ddphi = amap.phi_from_q(q), amap.phi_from_q(dq), amap.phi_from_q(ddq)
 
     # paper side, in phi
@@ -537,6 +545,7 @@ class SkewPath:
     Attributes:
         t: times (K,) [s].
         q: joint angles (K, 3) [rad].
+        dq: their time derivatives (K, 3) [rad/s].
         paper: residual of eq. (18)'s C.
         urdf: residual of Pinocchio's C.
         alternative: residual of a C with the same C dphi that is not the
@@ -546,6 +555,7 @@ class SkewPath:
 
     t: Array
     q: Array
+    dq: Array
     paper: Array
     urdf: Array
     alternative: Array
@@ -589,6 +599,7 @@ def skew_along_path(
     return SkewPath(
         t=t,
         q=q,
+        dq=dq,
         paper=resid(Md_p, coriolis_matrix(phi, dphi, p)),
         urdf=resid(urdf.mass_matrix_dot(q, dq), urdf.coriolis_matrix(q, dq)),
         alternative=resid(Md_p, sym.batch("alternative_C", phi, dphi, p)),
