@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from assc_verify.cli import main
+from assc_verify.errors import OptionError
 from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf
 
 
@@ -132,3 +133,32 @@ def test_the_default_seed_is_zero() -> None:
     path = robot_urdf("ur5_robot")  # six joints: the rounding residual differs from seed to seed
     assert audit_urdf(path).skew_max_abs == audit_urdf(path, seed=0).skew_max_abs
     assert audit_urdf(path, seed=0).skew_max_abs != audit_urdf(path, seed=1).skew_max_abs
+
+
+def test_inertia_below_the_links_own_scale_is_a_point_mass() -> None:
+    """A 1 kg body at its frame's origin has the scale m (r^2 + 1 m^2) = 1 kg m^2: an inertia of 1e-12
+    kg m^2 is below its tolerance (1e-9 of the scale), so it is a point mass; 1e-6 kg m^2 is not."""
+    tiny = audit_link("tiny", 1.0, np.zeros(3), np.eye(3) * 1e-12)
+    assert tiny.verdict == "point mass: consistent but degenerate"
+    assert audit_link("small", 1.0, np.zeros(3), np.eye(3) * 1e-6).verdict == "consistent"
+
+
+def test_a_minute_link_is_judged_at_its_own_scale_not_at_one() -> None:
+    """A 1 ug link with 1e-15 kg m^2 moments breaking the triangle inequality by half its size is
+    inconsistent: the tolerance follows the link, with no floor at 1 kg m^2."""
+    broken = np.diag([1e-15, 1e-15, 3e-15])
+    res = audit_link("minute", 1e-9, np.zeros(3), broken)
+    assert not res.physically_consistent and "triangle" in res.verdict
+
+
+def test_an_unknown_robot_name_is_unknown_not_ambiguous() -> None:
+    for name in ("a_no_such_robot", "zz_no_such_robot"):
+        with pytest.raises(OptionError, match="unknown"):
+            robot_urdf(name)
+
+
+def test_the_skew_check_needs_at_least_one_sample(write_urdf) -> None:
+    path = write_urdf(_robot())
+    with pytest.raises(OptionError, match="samples"):
+        audit_urdf(path, samples=0)
+    assert audit_urdf(path, samples=1).skew_holds is True

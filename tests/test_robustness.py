@@ -268,3 +268,16 @@ def test_robustness_cli_json_and_bad_input(tmp_path: Path) -> None:
         assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
     r = _cli("robustness", "--list", cwd=tmp_path)
     assert r.returncode == 0 and "asc.beta0" in r.stdout and "not swept" in r.stdout
+
+
+def test_a_running_cluster_is_used_through_its_scheduler_address(double_group) -> None:
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    kw = dict(samples=6, seed=6, progress=False)
+    serial = sweep("double.*", serial=True, **kw)
+    with LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None, silence_logs=logging.ERROR) as c:
+        remote = sweep("double.*", scheduler=c.scheduler_address, **kw)
+    assert remote.scheduler == c.scheduler_address and remote.workers == 1
+    assert remote.verdict_table() == serial.verdict_table() and _margins(remote) == _margins(serial)

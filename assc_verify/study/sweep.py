@@ -218,7 +218,8 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
 
         problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
         M = max(1, min(10, design.samples // 8))
-        res = rbd_fast.analyze(problem, design.unit, y, M=M, num_resamples=20, seed=seed)
+        with np.errstate(invalid="ignore", divide="ignore"):  # a resample of a flat output has no variance
+            res = rbd_fast.analyze(problem, design.unit, y, M=M, num_resamples=20, seed=seed)
         idx = [max(0.0, float(v)) if np.isfinite(v) else 0.0 for v in res["S1"]]
     else:
         from scipy.stats import spearmanr
