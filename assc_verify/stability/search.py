@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from hypothesis import HealthCheck, find, settings, target
 from hypothesis import strategies as st
+from hypothesis.control import currently_in_test_context
 from hypothesis.errors import NoSuchExample
 
 from assc_verify.stability.constants import Domain, UUBConstants
@@ -144,17 +145,28 @@ def find_counterexample(
         if np.abs(de).max() > dom.de_max or not in_region(r):  # outside the domain or the claimed region
             return False
         v = float(r["dLdt"][0])
-        target(v, label="dL/dt")
+        if currently_in_test_context():  # not for the explicit state tried before the search
+            target(v, label="dL/dt")
         return v >= 0.0
 
     cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
-    try:
-        s_hi = max(10.0 * th, 1.0)
-        s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
-        strategy = _state_strategy(dom, c, amplitude, s_lo, s_hi, s_zero=region == "paper")
-        x = find(strategy, fails, settings=cfg, random=random.Random(seed))
-    except NoSuchExample:
-        return None
+    w_hi = 3.0 * max(c.Wm, 1e-9)  # the strategy's largest ||W~||_F
+    # The paper's region is weakest on s = 0 with ||W~||_F > eta2, where the 'or' of eqs. (16)-(17) needs
+    # the weight term alone to make L decrease.  Whether a random search lands exactly on s = 0 depends
+    # on hypothesis's internals (its outcome was seen to change with the process's import history), so
+    # that state is tried first, explicitly: the verdict does not rest on luck.
+    w_corner = min(w_hi, 2.0 * c.eta2)  # well inside the claimed region ||W~||_F > eta2
+    corner = (0.0, [0.0] * 3, 1e-9, [1.0, 0.0, 0.0], 0.0, [1.0] + [0.0] * 20, w_corner, False, (0.0, 0.0, 0.0))
+    if region == "paper" and w_corner > c.eta2 and fails(corner):
+        x = corner
+    else:
+        try:
+            s_hi = max(10.0 * th, 1.0)
+            s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
+            strategy = _state_strategy(dom, c, amplitude, s_lo, s_hi, s_zero=region == "paper")
+            x = find(strategy, fails, settings=cfg, random=random.Random(seed))
+        except NoSuchExample:
+            return None
     r = _evaluate(loop, c, x, beta, amplitude)
     t, e, de, _, tau_d = r["state"]
     return Counterexample(

@@ -124,7 +124,11 @@ def task_key(group: str, values: Mapping[str, float], seed: int, settings: Mappi
 def evaluate(judge: Callable[..., Any], values: Mapping[str, float], seed: int, settings: Mapping[str, Any]) -> dict:
     """One task: the claims ``judge`` gives at these values, as verdicts and margins (runs in a worker)."""
     t0 = time.perf_counter()
-    claims = judge(Inputs(dict(values)), seed=seed, **dict(settings))
+    with warnings.catch_warnings():
+        # A Dask worker's own threads draw from the global `random` (heartbeat jitter) while hypothesis
+        # builds an example, which hypothesis takes for a strategy using `random`; the searches do not.
+        warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
+        claims = judge(Inputs(dict(values)), seed=seed, **dict(settings))
     return {
         "claims": {
             c.id: {"verdict": c.verdict, "margin": None if c.margin is None else float(c.margin)} for c in claims
@@ -175,10 +179,10 @@ class ClaimRobustness:
         if self.robust:
             return f"robust ({self.default_verdict} at all {self.points} points)"
         other = max((v for v in self.shares if v != self.default_verdict), key=lambda v: self.shares[v])
-        top = self.sensitivity[0]["assumption"] if self.sensitivity else "?"
-        text = f"fragile: {other} at {self.shares[other]:.0%} of points, flips with {top}"
+        top = [s["assumption"] for s in self.sensitivity[:2] if s["index"] > 0]
+        text = f"fragile: {other} at {self.shares[other]:.0%} of points, flips with {' and '.join(top) or '?'}"
         if self.boundary:
-            text += f" ({self.boundary})"
+            text += f" (best single threshold: {self.boundary})"
         return text
 
     def to_dict(self) -> dict[str, Any]:
