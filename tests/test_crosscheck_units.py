@@ -129,10 +129,11 @@ def test_a_term_that_is_zero_on_the_paper_side_has_an_infinite_or_zero_relative_
     assert same.max_rel_err == 0.0 and same.agree
 
 
-@pytest.mark.parametrize("shapes", [((3, 2), (3, 3)), ((3, 3), (3, 2)), ((2, 3), (3, 3))])
+@pytest.mark.parametrize("shapes", [((3, 1), (3, 3)), ((3, 3), (3, 1)), ((1, 3), (3, 3))])
 def test_compare_term_refuses_sides_of_different_shapes(shapes) -> None:
+    """Shapes that NumPy would broadcast are refused too: a (3, 1) term is not a (3, 3) one."""
     a, b = np.zeros(shapes[0]), np.zeros(shapes[1])
-    with pytest.raises(ValueError, match="shapes"):
+    with pytest.raises(ValueError, match="term S: shapes"):
         compare_term("S", a, b, np.zeros((3, 3)), np.zeros((3, 3)), Tolerance())
 
 
@@ -144,10 +145,10 @@ def test_sample_errors_is_the_largest_entry_per_sample() -> None:
 
 
 def test_inertia_properties_are_of_the_symmetric_part() -> None:
-    M = np.array([[[2.0, 1.0], [-1.0, 3.0]], [[1.0, 0.0], [0.0, 5.0]]])  # the first is not symmetric
+    M = np.array([[[2.0, 1.0], [-1.0, 3.0]], [[4.0, 0.0], [0.0, 5.0]]])  # the first is not symmetric
     asym, min_eig = inertia_properties(M)
     assert asym == 2.0
-    assert min_eig == pytest.approx(1.0, abs=1e-15)  # eig of diag(2, 3) and diag(1, 5)
+    assert min_eig == pytest.approx(2.0, abs=1e-15)  # eig of diag(2, 3) and diag(4, 5), not of a triangle
 
 
 # ----------------------------------------------------------------------------- Property 2 and G
@@ -265,8 +266,9 @@ def test_the_skew_path_defaults_and_bad_options(urdf) -> None:
 
 
 def test_results_are_immutable_values(result) -> None:
+    path = skew_along_path(load_scorbot(), points=2)
     for obj in (result, result.tolerance, result.terms["M"], result.skew_paper, result.christoffel_paper,
-                result.gravity):  # fmt: skip
+                result.gravity, path):  # fmt: skip
         name = dataclasses.fields(obj)[0].name
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(obj, name, getattr(obj, name))
