@@ -7,7 +7,10 @@ behaviour when a worker dies: the nanny replaces it and the scheduler runs its t
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import os
+import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -25,17 +28,31 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
     Raises:
         ResourceError: the scheduler cannot be reached.
     """
+    import dask
     from dask.distributed import Client, LocalCluster
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers or (os.cpu_count() or 1),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
+        # Workers are forked, as a process pool on Linux would be: a script that calls the library
+        # without an `if __name__ == "__main__":` guard then works (spawned workers would import the
+        # script again, and start clusters of their own).
+        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        # The workers leave Ctrl-C to this process (they inherit "ignore" from the fork), which stops
+        # the cluster: one line from the command line, not a traceback from every worker.
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+                cluster = LocalCluster(
+                    n_workers=workers or (os.cpu_count() or 1),
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",  # any free port: two sweeps at once do not collide
+                    silence_logs=logging.ERROR,
+                )
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
         client, where = Client(cluster), "local"
     else:
         try:
@@ -47,7 +64,17 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
         where = scheduler
     try:
         yield client, where
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except BaseException:  # Ctrl-C or an error: drop what is still queued before closing
+        quiet = logging.getLogger("asyncio")  # the cancelled gathers' "exception never retrieved"
+        level = quiet.level
+        quiet.setLevel(logging.CRITICAL)
+        try:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        finally:
+            quiet.setLevel(level)
+        raise
+    client.close()
+    if cluster is not None:
+        cluster.close()
