@@ -8,6 +8,7 @@ URDF itself says, and the tolerance is shown to follow each link's own scale: a 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import xml.etree.ElementTree as ET
 
@@ -16,7 +17,7 @@ import pytest
 
 from assc_verify.cli import main
 from assc_verify.errors import OptionError
-from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf
+from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf, skew_residual
 
 
 def _link(name: str, mass: str, com: str, inertia: dict[str, str], rpy: str = "0 0 0") -> str:
@@ -162,3 +163,80 @@ def test_the_skew_check_needs_at_least_one_sample(write_urdf) -> None:
     with pytest.raises(OptionError, match="samples"):
         audit_urdf(path, samples=0)
     assert audit_urdf(path, samples=1).skew_holds is True
+
+
+def test_skew_residual_tolerance_is_rtol_times_the_models_own_scale() -> None:
+    """Scale = max(max |dM/dt|, max |M| max |dq|): here max |M| = 1 and max |dq| = 2, so 2, and a
+    residual of 1.5e-9 passes at rtol 1e-9 while 2.5e-9 does not."""
+    n = 4
+    M = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    dq = np.tile([2.0, -1.0, 0.5], (n, 1))
+    zero = np.zeros((n, 3, 3))
+    for r, holds in ((1.5e-9, True), (2.5e-9, False)):
+        C = zero.copy()
+        C[:, 0, 0] = -r / 4  # N = -2C, N + N^T has r at (0, 0)
+        residual, ok = skew_residual(zero, C, M, dq)
+        assert residual == pytest.approx(r, rel=1e-12) and ok is holds
+    tiny = 1e-6 * M  # a robot a million times lighter: its own scale, with no floor at 1
+    C = zero.copy()
+    C[:, 0, 0] = -1e-12 / 4
+    assert skew_residual(zero, C, tiny, dq) == (pytest.approx(1e-12, rel=1e-12), False)
+    Mdot = np.broadcast_to(np.diag([5.0, 0.0, 0.0]), (n, 3, 3)).copy()  # max |dM/dt| = 5 > 2
+    C = 0.5 * Mdot
+    C[:, 1, 1] += -4e-9 / 4
+    assert skew_residual(Mdot, C, M, dq)[1] is True  # 4e-9 <= 1e-9 * 5
+
+
+def test_a_frame_a_thin_rod_and_a_far_link_are_judged_at_their_scale() -> None:
+    assert audit_link("frame", 0.0, np.zeros(3), np.zeros((3, 3))).verdict == "frame (no mass, no inertia)"
+    rod = audit_link("rod", 1.0, np.zeros(3), np.diag([0.0, 0.5, 0.5]))  # all mass on a line
+    assert rod.physically_consistent and rod.triangle_ok and "boundary" in rod.verdict
+    far = np.diag([1.0, 1.0, 2.0 + 5e-8])  # 5e-8 past the triangle, against m (r^2 + 1) = 101 kg m^2
+    assert audit_link("far", 1.0, np.array([10.0, 0.0, 0.0]), far).physically_consistent
+    assert not audit_link("near", 1.0, np.zeros(3), far).physically_consistent  # scale 4: 5e-8 is too much
+
+
+def test_robot_names_with_and_without_the_suffix_and_an_ambiguous_stem() -> None:
+    assert robot_urdf("ur5_robot.urdf") == robot_urdf("ur5_robot") and robot_urdf("ur5_robot").name == "ur5_robot.urdf"
+    with pytest.raises(OptionError) as err:
+        robot_urdf("anymal")
+    msg = str(err.value)
+    assert "is ambiguous; candidates: anymal_b_simple_description/anymal, anymal_c_simple_description/anymal" in msg
+    assert "ur5_robot" not in msg
+
+
+def _one_joint(joint: str, name: str = ' name="one"') -> str:
+    return f'<robot{name}><link name="base"/>' + _link("arm", "1.0", "0.1 0 0", DIAG) + joint + "</robot>"
+
+
+def test_a_continuous_joint_skips_the_skew_check_and_a_fixed_robot_has_none(write_urdf) -> None:
+    cont = audit_urdf(write_urdf(_one_joint(
+        '<joint name="j" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>'
+    )))  # fmt: skip
+    assert cont.skew_max_abs is None and any("nq != nv" in n for n in cont.notes) and cont.nv == 1
+    fixed = audit_urdf(
+        write_urdf(_one_joint('<joint name="j" type="fixed"><parent link="base"/><child link="arm"/></joint>'))
+    )
+    assert fixed.nv == 0 and fixed.skew_max_abs is None and fixed.skew_holds is None
+    assert not any("nq != nv" in n for n in fixed.notes)
+
+
+def test_an_unnamed_robot_gets_a_note_and_a_named_one_none(write_urdf) -> None:
+    joint = '<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>'
+    joint += '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+    unnamed = audit_urdf(write_urdf(_one_joint(joint, name=' name=""')))  # an empty name: the parsers read it
+    named = audit_urdf(write_urdf(_one_joint(joint)))
+    note = "<robot> has no name attribute (the URDF specification requires one)"
+    assert note in unnamed.notes and note not in named.notes
+    assert named.parsers == {"yourdfpy": "ok", "pinocchio": "ok"} and named.skew_holds is True
+
+
+def test_audit_results_are_immutable_and_take_keywords(write_urdf) -> None:
+    res = audit_urdf(path=write_urdf(_robot()), robot="named", samples=3, seed=1)
+    assert res.robot == "named"
+    for obj in (res, res.links[0]):
+        name = dataclasses.fields(obj)[0].name
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, name, getattr(obj, name))
+    with pytest.raises(OptionError, match="seed"):
+        audit_urdf(write_urdf(_robot()), seed=-1)
