@@ -175,3 +175,33 @@ def test_a_run_that_ends_before_its_divergence_does_not_diverge() -> None:
     short = dataclasses.replace(sc, duration=round(t_div - 1e-3, 3))
     r = run_fast(make_controller("assc"), short)
     assert not r.diverged and r.t[-1] == pytest.approx(t_div - 1e-3, abs=1e-9)
+
+
+def test_the_divergence_rate_is_the_threshold_on_the_rates() -> None:
+    """A well-behaved run with a divergence rate below its own largest |dphi| is stopped at the first
+    logging time whose state exceeds the rate; every state before it is below the rate."""
+    from assc_verify.simulation import DivergenceError
+
+    free = run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none"))
+    top = float(np.abs(free.dphi).max())
+    rate = 0.5 * top
+    with pytest.raises(DivergenceError) as info:
+        run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none", divergence_rate=rate))
+    part = info.value.partial
+    first = int(np.argmax(np.abs(free.dphi).max(axis=1) > rate))  # the first logged state past the rate
+    assert info.value.t == pytest.approx(free.t[first], abs=1e-12)
+    assert np.abs(part.dphi).max() <= rate and part.t.size == first
+
+
+def test_wall_time_is_the_runs_own_and_the_engine_takes_keywords() -> None:
+    import time
+
+    from assc_verify.simulation.fast import fast_engine
+
+    c = make_controller("pdg")
+    eng = fast_engine(c, SC.steps_per_log)
+    t0 = time.perf_counter()
+    r = eng.run(scenario=SC, controller=c, params=PaperParameters(), path=paper_circle())
+    assert 0 < r.wall_time_s <= time.perf_counter() - t0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        eng.steps_per_log = 2  # type: ignore[misc]
