@@ -180,14 +180,19 @@ def test_a_run_that_ends_before_its_divergence_does_not_diverge() -> None:
 def test_the_divergence_rate_is_the_threshold_on_the_rates() -> None:
     """A well-behaved run with a divergence rate below its own largest |dphi| is stopped at the first
     logging time whose state exceeds the rate; every state before it is below the rate."""
+    import time
+
     from assc_verify.simulation import DivergenceError
 
     free = run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none"))
     top = float(np.abs(free.dphi).max())
     rate = 0.5 * top
+    t0 = time.perf_counter()
     with pytest.raises(DivergenceError) as info:
         run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none", divergence_rate=rate))
+    elapsed = time.perf_counter() - t0
     part = info.value.partial
+    assert 0 < part.wall_time_s <= elapsed  # the stopped run's own time
     first = int(np.argmax(np.abs(free.dphi).max(axis=1) > rate))  # the first logged state past the rate
     assert info.value.t == pytest.approx(free.t[first], abs=1e-12)
     assert np.abs(part.dphi).max() <= rate and part.t.size == first
