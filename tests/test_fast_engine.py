@@ -210,3 +210,27 @@ def test_wall_time_is_the_runs_own_and_the_engine_takes_keywords() -> None:
     assert 0 < r.wall_time_s <= time.perf_counter() - t0
     with pytest.raises(dataclasses.FrozenInstanceError):
         eng.steps_per_log = 2  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("joint, offset", [(0, -2.0), (1, -0.8), (2, 0.8)])
+def test_every_joints_rate_is_watched(joint: int, offset: float) -> None:
+    """With a large initial error on one joint, that joint is the fastest; a divergence rate between
+    its largest |dphi| and the other joints' stops the run, so the check reads that joint's rate."""
+    from assc_verify.simulation import DivergenceError
+
+    phi0 = [0.01, 0.01, 0.01]
+    phi0[joint] += offset
+    sc = Scenario(duration=2.0, disturbance="none", phi0=tuple(phi0))
+    free = run_fast(make_controller("pdg"), sc)
+    peaks = np.abs(free.dphi).max(axis=0)
+    others = max(peaks[k] for k in range(3) if k != joint)
+    assert peaks[joint] > 1.1 * others  # the precondition: this joint alone is the fastest
+    with pytest.raises(DivergenceError) as info:
+        run_fast(make_controller("pdg"), dataclasses.replace(sc, divergence_rate=0.5 * (peaks[joint] + others)))
+    assert info.value.state.shape == (6,)  # phi and dphi of the plant (PD+G has no weights)
+
+
+def test_the_fuzzy_gain_is_one_column_and_the_sliding_variable_three() -> None:
+    r = run_fast(make_controller("assc"), SC)
+    n = r.t.size
+    assert r.signals["beta"].shape == (n,) and r.signals["s"].shape == (n, 3) and r.signals["psi_hat"].shape == (n, 3)
