@@ -186,7 +186,7 @@ def test_the_divergence_rate_is_the_threshold_on_the_rates() -> None:
 
     free = run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none"))
     top = float(np.abs(free.dphi).max())
-    rate = 0.5 * top
+    rate = 0.99 * top  # crossed a few logging intervals into the run, not at its first
     t0 = time.perf_counter()
     with pytest.raises(DivergenceError) as info:
         run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none", divergence_rate=rate))
@@ -194,6 +194,7 @@ def test_the_divergence_rate_is_the_threshold_on_the_rates() -> None:
     part = info.value.partial
     assert 0 < part.wall_time_s <= elapsed  # the stopped run's own time
     first = int(np.argmax(np.abs(free.dphi).max(axis=1) > rate))  # the first logged state past the rate
+    assert first >= 3
     assert info.value.t == pytest.approx(free.t[first], abs=1e-12)
     assert np.abs(part.dphi).max() <= rate and part.t.size == first
 
@@ -234,3 +235,14 @@ def test_the_fuzzy_gain_is_one_column_and_the_sliding_variable_three() -> None:
     r = run_fast(make_controller("assc"), SC)
     n = r.t.size
     assert r.signals["beta"].shape == (n,) and r.signals["s"].shape == (n, 3) and r.signals["psi_hat"].shape == (n, 3)
+
+
+def test_the_divergence_check_reads_rates_not_angles() -> None:
+    """Started on the reference, the arm moves at a few hundredths of a rad/s while its angles are
+    about a radian: a divergence rate of 0.5 rad/s stops nothing."""
+    ref = sample_trajectory(duration=0.1, rate=100.0)
+    sc = Scenario(duration=5.0, disturbance="none", phi0=tuple(ref.phi[0]), divergence_rate=0.5)
+    for name in ("pdg", "ctc"):
+        r = run_fast(make_controller(name), sc)
+        assert not r.diverged and np.abs(r.dphi).max() < 0.5 < np.abs(r.phi).max()
+    assert run_fast(controller=make_controller("pdg"), scenario=SC).t.size == SC.n_logs  # keywords
