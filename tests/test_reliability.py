@@ -421,25 +421,25 @@ def test_an_interrupted_solve_raises(send: bool, status: str) -> None:
 
 def test_ctrl_c_stops_validate_params_with_130() -> None:
     """SIGINT while validate-params runs (its regressor fit or its IPOPT fits, whichever runs then):
-    exit 130, one line, no result. The command takes about 5 s; the signal is sent at 3 s, or
-    earlier if the run was already over (a fast machine), and only while the process still runs."""
+    exit 130, one line, no result. A first run measures how long the command takes on this machine;
+    the signal is sent halfway through the second."""
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    for delay in (3.0, 2.0, 1.5):
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "assc_verify.cli", "validate-params", "--json"],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            env=env,
-            # a shell that started this suite in the background may have left SIGINT ignored
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        )
-        time.sleep(delay)
-        if proc.poll() is None:
-            break
-        proc.communicate()
-    else:
-        pytest.fail("validate-params finished in under 1.5 s every time: no run to interrupt")
+    cmd = [sys.executable, "-m", "assc_verify.cli", "validate-params", "--json"]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, capture_output=True, env=env, check=True)  # how long a whole run takes here
+    whole = time.perf_counter() - t0
+    assert whole > 1.0, f"validate-params took {whole:.2f} s: too fast to interrupt"
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        # a shell that started this suite in the background may have left SIGINT ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    time.sleep(0.5 * whole)  # mid-run, well before its end however fast the machine
+    assert proc.poll() is None, "the run ended before the signal"
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
