@@ -36,7 +36,7 @@ import numpy as np
 
 from assc_verify._check import integer
 from assc_verify.errors import OptionError
-from assc_verify.study.assumptions import Assumption, Inputs, resolve
+from assc_verify.study.assumptions import Assumption, Inputs
 from assc_verify.study.claims import CONFIRMED, VERDICTS
 from assc_verify.study.registry import ClaimGroup, select
 
@@ -422,7 +422,6 @@ def sweep(
         if printing_precision and g.kappas:
             names += [n for n in table if n.startswith("model.kappa")]
     names = list(dict.fromkeys(n for n in names if table[n].swept))
-    resolve(names, printing_precision=printing_precision)
     design = make_design([table[n] for n in names], samples, seed, method)
     group_settings = {g.name: dict(g.settings) for g, _ in chosen.values()}
     for gname, extra in (settings or {}).items():
@@ -437,7 +436,7 @@ def sweep(
 
     tasks: list[tuple[str, int, dict[str, float], ClaimGroup]] = []  # (group, point index or -1, values, group)
     for g, _ids in chosen.values():
-        own = set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
+        own = _group_inputs(g, names)
         tasks.append((g.name, -1, {}, g))  # the defaults
         for i in range(samples):
             tasks.append((g.name, i, {k: v for k, v in design.point(i).items() if k in own}, g))
@@ -482,9 +481,7 @@ def sweep(
     found = []
     method_name = "rbd_fast" if samples >= RBD_MIN_SAMPLES else "spearman"
     for g, ids in chosen.values():
-        sub = _subdesign(
-            design, set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
-        )
+        sub = _subdesign(design, _group_inputs(g, names))
         for cid in ids:
             found.append(analyse_claim(cid, g.name, sub, by_group[g.name], defaults[g.name], seed))
     res = SweepResult(
@@ -498,7 +495,7 @@ def sweep(
         found,
         {
             g.name: {
-                "inputs": [n for n in names if n in _subdesign_names(design, g, names)],
+                "inputs": [n for n in names if n in _group_inputs(g, names)],
                 "settings": {k: list(v) if isinstance(v, tuple) else v for k, v in group_settings[g.name].items()},
                 "mean_task_s": float(np.mean(seconds[g.name])) if seconds.get(g.name) else None,
             }
@@ -517,7 +514,8 @@ def sweep(
     return res
 
 
-def _subdesign_names(design: Design, g: ClaimGroup, names: list[str]) -> set[str]:
+def _group_inputs(g: ClaimGroup, names: list[str]) -> set[str]:
+    """The swept assumptions one group reads: its own, and the plant's kappas where it reads them."""
     return set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
 
 
