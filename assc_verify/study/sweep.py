@@ -73,8 +73,12 @@ class Design:
         return np.column_stack(cols) if cols else np.zeros((self.samples, 0))
 
     def point(self, i: int) -> dict[str, float]:
-        v = self.values[i]
-        return {a.name: float(v[j]) for j, a in enumerate(self.assumptions)}
+        return self.points()[i]
+
+    def points(self) -> list[dict[str, float]]:
+        """Every point as name -> value (the values computed once for all of them)."""
+        names = [a.name for a in self.assumptions]
+        return [dict(zip(names, map(float, row), strict=True)) for row in self.values]
 
 
 def make_design(assumptions: Sequence[Assumption], samples: int, seed: int = 0, method: str = "sobol") -> Design:
@@ -435,11 +439,12 @@ def sweep(
         store.mkdir(parents=True, exist_ok=True)
 
     tasks: list[tuple[str, int, dict[str, float], ClaimGroup]] = []  # (group, point index or -1, values, group)
+    points = design.points()
     for g, _ids in chosen.values():
         own = _group_inputs(g, names)
         tasks.append((g.name, -1, {}, g))  # the defaults
-        for i in range(samples):
-            tasks.append((g.name, i, {k: v for k, v in design.point(i).items() if k in own}, g))
+        for i, point in enumerate(points):
+            tasks.append((g.name, i, {k: v for k, v in point.items() if k in own}, g))
     keys = [task_key(gn, vals, seed, group_settings[gn]) for gn, _, vals, _ in tasks]
     results: dict[str, dict] = {}
     if store is not None:
@@ -456,10 +461,11 @@ def sweep(
     used_workers, where = 1, "serial"
     if todo and serial:
         _warm([t[0] for _, t in todo])
-        for k, (gn, _i, vals, g) in _progress(todo, progress):
-            results[k] = evaluate(g.judge, vals, seed, group_settings[gn])
-            if store is not None:
-                _store(store / f"{k}.json", results[k])
+        bar = _bar(len(todo), progress)
+        for k, (gn, _i, vals, g) in todo:
+            _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn]))
+            bar.update(1)
+        bar.close()
     elif todo:
         used_workers, where = _run_dask(
             todo, results, store, seed, group_settings, workers, scheduler, progress, on_start
@@ -527,15 +533,22 @@ def _subdesign(design: Design, keep: set[str]) -> Design:
     )
 
 
-def _progress(items: list, enabled: bool):
+def _bar(total: int, enabled: bool):
+    """The sweep's progress bar on stderr."""
     from tqdm import tqdm
 
-    return tqdm(items, total=len(items), file=sys.stderr, disable=not enabled, desc="robustness", unit="task")
+    return tqdm(total=total, file=sys.stderr, disable=not enabled, desc="robustness", unit="task")
+
+
+def _record(results: dict[str, dict], store: Path | None, key: str, result: dict) -> None:
+    """Keep a task's result, and store it (atomically) where the sweep has a folder."""
+    results[key] = result
+    if store is not None:
+        _store(store / f"{key}.json", result)
 
 
 def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, progress, on_start) -> tuple[int, str]:
     from dask.distributed import as_completed
-    from tqdm import tqdm
 
     from assc_verify.study.cluster import dask_client
 
@@ -550,12 +563,9 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
             futures.append(fut)
         if on_start is not None:
             on_start(client)
-        bar = tqdm(total=len(futures), file=sys.stderr, disable=not progress, desc="robustness", unit="task")
+        bar = _bar(len(futures), progress)
         for fut in as_completed(futures):
-            k = by_key[fut.key]
-            results[k] = fut.result()
-            if store is not None:
-                _store(store / f"{k}.json", results[k])
+            _record(results, store, by_key[fut.key], fut.result())
             bar.update(1)
         bar.close()
     return used, where
