@@ -98,6 +98,13 @@ def _parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("crosscheck", help="compare eq. (18) with a URDF through Pinocchio")
     c.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF file (default: the library's Scorbot-ER)")
+    c.add_argument(
+        "--model",
+        default=None,
+        metavar="MODULE.py:NAME",
+        help="your own closed form instead of eq. (18): NAME(phi, dphi) -> (M, C, G[, F]) in NumPy, "
+        "optional ANGLE_MAP (phi = ANGLE_MAP q) in the module; needs --urdf",
+    )
     c.add_argument("--samples", type=_positive_int, default=1000, help="random samples (default 1000)")
     c.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
@@ -272,12 +279,24 @@ def _fmt_phi(x: list[float]) -> str:
 
 def _cmd_crosscheck(args: argparse.Namespace) -> int:
     from assc_verify.model.crosscheck import crosscheck
-    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 
-    model = load_scorbot(args.urdf)
-    for note in model.notes:
-        print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
-    res = crosscheck(model, samples=args.samples, seed=args.seed)
+    if args.model is not None:
+        from assc_verify.dynamics.user import load_user_model
+        from assc_verify.model.crosscheck_model import crosscheck_model
+
+        if args.urdf is None:
+            raise OptionError("model", args.model, "needs --urdf, the robot the closed form describes")
+        model = RigidBodyModel.from_urdf(args.urdf)
+        user = load_user_model(args.model, model.nv)
+        for note in model.notes:
+            print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
+        res = crosscheck_model(model, user, samples=args.samples, seed=args.seed)
+    else:
+        model = load_scorbot(args.urdf)
+        for note in model.notes:
+            print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
+        res = crosscheck(model, samples=args.samples, seed=args.seed)
     if args.json:
         from assc_verify.report.build import to_jsonable
 
@@ -289,22 +308,25 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
 
 def _print_crosscheck(res: Any) -> None:
     t = res.tolerance
-    print(f"Cross-check of eq. (18) against {res.urdf}")
+    side = "model" if "model" in res.extra else "paper"
+    print(f"Cross-check of {res.extra.get('model', 'eq. (18)')} against {res.urdf}")
     print(f"  {res.samples} samples, seed {res.seed}; a term agrees when max error <= {t.rtol:g} x its scale")
     print(f"  {'term':<6}{'max abs err':>14}{'max rel err':>14}  agrees")
     for name, term in res.terms.items():
         print(f"  {name:<6}{term.max_abs_err:>14.2e}{term.max_rel_err:>14.2e}  {'yes' if term.agree else 'NO'}")
     sym, pd = res.symmetric, res.positive_definite
     print(
-        f"  M symmetric: paper {sym['paper']}, URDF {sym['urdf']}; positive definite: paper {pd['paper']}, "
-        f"URDF {pd['urdf']} (smallest eigenvalue: paper {res.min_eigenvalue['paper']:.4g}, "
+        f"  M symmetric: {side} {sym['paper']}, URDF {sym['urdf']}; positive definite: {side} {pd['paper']}, "
+        f"URDF {pd['urdf']} (smallest eigenvalue: {side} {res.min_eigenvalue['paper']:.4g}, "
         f"URDF {res.min_eigenvalue['urdf']:.4g} kg m^2)"
     )
     print(
-        f"  Property 2, dM/dt - 2C skew: paper {res.skew_paper.holds} (max |N+N^T| {res.skew_paper.max_abs:.1e}), "
+        f"  Property 2, dM/dt - 2C skew: {side} {res.skew_paper.holds} (max |N+N^T| {res.skew_paper.max_abs:.1e}), "
         f"URDF {res.skew_urdf.holds} ({res.skew_urdf.max_abs:.1e})"
     )
-    print(f"  C is the Christoffel matrix of M: paper {res.christoffel_paper.holds}, URDF {res.christoffel_urdf.holds}")
+    print(
+        f"  C is the Christoffel matrix of M: {side} {res.christoffel_paper.holds}, URDF {res.christoffel_urdf.holds}"
+    )
     print(
         f"  G is the gradient of a potential: {res.gravity.is_gradient}; "
         f"of the URDF's potential: {res.gravity.matches_urdf_potential}"
@@ -313,8 +335,14 @@ def _print_crosscheck(res: Any) -> None:
     print(
         f"  Property 1: m_min {p1.m_min.value:.5g}, m_max {p1.m_max.value:.5g} kg m^2; "
         f"||C|| <= {p1.c_C.value:.5g} ||dphi||, b_C {p1.b_C.value:.5g} for |dq_i| <= {max(p1.velocity_box):g} rad/s; "
-        f"b_G {p1.b_G.value:.5g} N m"
+        f"b_G {p1.b_G.value:.5g} N m" + (" (sampled)" if p1.grid == 0 else "")
     )
+    if "regressor_residual" in res.extra:
+        x = res.extra
+        print(
+            f"  rigid body of the URDF's structure: {x['fits_structure']} (regressor fit residual "
+            f"{x['regressor_residual']:.2e}, rank {x['regressor_rank']} of {x['regressor_parameters']})"
+        )
     if res.agree:
         print(f"AGREE: every term within tolerance ({res.wall_time_s:.2f} s)")
     else:

@@ -142,3 +142,18 @@ class SingularityError(KinematicsError):
 
 class JointLimitError(KinematicsError):
     """The solution on the chosen branch leaves the joint limits."""
+
+
+class UserModelError(AsscError, ValueError):
+    """A user's closed-form model cannot be used: the module does not import, the
+    function is missing, or it returns the wrong shapes.
+
+    Attributes:
+        spec: what was given (``MODULE.py:NAME``).
+        reason: what went wrong.
+    """
+
+    def __init__(self, spec: str, reason: str) -> None:
+        self.spec = spec
+        self.reason = reason
+        super().__init__(f"model {spec}: {reason}")

@@ -109,11 +109,27 @@ def test_matrix_maps_refuse_non_square_stacks(shape: tuple[int, ...]) -> None:
         SCORBOT_ANGLE_MAP.matrix_q_from_phi(np.ones(shape))
 
 
-@pytest.mark.parametrize("T", [np.eye(2), np.eye(4), np.eye(3)[:, :2], [[1, 2], [3]], "abc", object()])
-def test_a_map_must_be_three_by_three_numbers(T) -> None:
-    """Invertible but of the wrong size, ragged, text or not a number at all: a ParameterError each."""
-    with pytest.raises(ParameterError, match="3x3"):
+@pytest.mark.parametrize("T", [np.eye(3)[:, :2], np.ones((2, 2, 2)), np.zeros((0, 0)), [[1, 2], [3]], "abc", object()])
+def test_a_map_must_be_a_square_matrix_of_numbers(T) -> None:
+    """Not square, not a matrix, empty, ragged, text or not a number at all: a ParameterError each."""
+    with pytest.raises(ParameterError, match="square"):
         AngleMap(T)
+
+
+@pytest.mark.parametrize("n", [2, 6, 7])
+def test_a_map_of_n_coordinates_checks_its_own_size(n: int) -> None:
+    """An n-by-n map takes (n,) vectors and (n, n) matrices and refuses the Scorbot's (3,)."""
+    from assc_verify.errors import ShapeError
+
+    T = np.eye(n) + np.diag(np.ones(n - 1), -1)
+    amap = AngleMap(T)
+    q = np.arange(1.0, n + 1)
+    np.testing.assert_allclose(amap.q_from_phi(amap.phi_from_q(q)), q, rtol=0, atol=1e-12)
+    A = np.diag(q)
+    np.testing.assert_allclose(amap.matrix_phi_from_q(amap.matrix_q_from_phi(A)), A, rtol=0, atol=1e-12)
+    assert AngleMap.identity(n).n == n
+    with pytest.raises(ShapeError, match=rf"expected \(\.\.\., {n}\)"):
+        amap.phi_from_q(np.zeros(3))
 
 
 def test_a_map_is_immutable() -> None:

@@ -30,27 +30,29 @@ from assc_verify.errors import ParameterError, ShapeError
 Array = NDArray[np.float64]
 
 
-def _vectors(name: str, x: ArrayLike) -> Array:
-    """(3,) or (N, 3) finite numbers, or a typed error naming the argument."""
-    a = finite_array(name, x, last=3)
+def _vectors(name: str, x: ArrayLike, n: int = 3) -> Array:
+    """(n,) or (N, n) finite numbers, or a typed error naming the argument."""
+    a = finite_array(name, x, last=n)
     if a.ndim > 2:
-        raise ShapeError(name, a.shape, "(3,) or (N, 3)")
+        raise ShapeError(name, a.shape, f"({n},) or (N, {n})")
     return a
 
 
-def _matrices(name: str, x: ArrayLike) -> Array:
-    """(3, 3) or (N, 3, 3) finite numbers."""
-    a = finite_array(name, x, last=3)
-    if a.ndim not in (2, 3) or a.shape[-2] != 3:
-        raise ShapeError(name, a.shape, "(3, 3) or (N, 3, 3)")
+def _matrices(name: str, x: ArrayLike, n: int = 3) -> Array:
+    """(n, n) or (N, n, n) finite numbers."""
+    a = finite_array(name, x, last=n)
+    if a.ndim not in (2, 3) or a.shape[-2] != n:
+        raise ShapeError(name, a.shape, f"({n}, {n}) or (N, {n}, {n})")
     return a
 
 
 @dataclass(frozen=True)
 class AngleMap:
-    """A constant linear map phi = T q between two sets of joint coordinates.
+    """A constant linear map phi = T q between two sets of n joint coordinates.
 
-    Vectors may be (3,) or (N, 3); matrices (3, 3) or (N, 3, 3).
+    The default T is the Scorbot-ER's (n = 3); :meth:`identity` gives the map
+    of a model written in the URDF's own joint angles.  Vectors may be (n,) or
+    (N, n); matrices (n, n) or (N, n, n).
     """
 
     T: Array = field(default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
@@ -59,13 +61,23 @@ class AngleMap:
         try:
             T = np.asarray(self.T, dtype=float)
         except (TypeError, ValueError):
-            raise ParameterError("T", self.T, "must be a finite 3x3 matrix") from None
-        if T.shape != (3, 3) or not np.all(np.isfinite(T)):
-            raise ParameterError("T", self.T, "must be a finite 3x3 matrix")
+            raise ParameterError("T", self.T, "must be a finite square matrix") from None
+        if T.ndim != 2 or T.shape[0] != T.shape[1] or T.shape[0] < 1 or not np.all(np.isfinite(T)):
+            raise ParameterError("T", self.T, "must be a finite square matrix")
         if abs(np.linalg.det(T)) < 1e-12:
             raise ParameterError("T", self.T, "must be invertible")
         object.__setattr__(self, "T", T)
         object.__setattr__(self, "_Tinv", np.linalg.inv(T))
+
+    @classmethod
+    def identity(cls, n: int) -> AngleMap:
+        """phi = q for n coordinates."""
+        return cls(np.eye(n))
+
+    @property
+    def n(self) -> int:
+        """Number of coordinates."""
+        return int(self.T.shape[0])
 
     @property
     def T_inv(self) -> Array:
@@ -75,29 +87,29 @@ class AngleMap:
     # joint coordinates and their rates (the same linear map)
     def phi_from_q(self, q: ArrayLike) -> Array:
         """Paper angles (or rates) from URDF joint angles (or rates)."""
-        return _vectors("q", q) @ self.T.T
+        return _vectors("q", q, self.n) @ self.T.T
 
     def q_from_phi(self, phi: ArrayLike) -> Array:
         """URDF joint angles (or rates) from paper angles (or rates)."""
-        return _vectors("phi", phi) @ self.T_inv.T
+        return _vectors("phi", phi, self.n) @ self.T_inv.T
 
     # generalised forces
     def tau_q_from_phi(self, tau_phi: ArrayLike) -> Array:
         """tau_q = T^T tau_phi [N m]."""
-        return _vectors("tau_phi", tau_phi) @ self.T
+        return _vectors("tau_phi", tau_phi, self.n) @ self.T
 
     def tau_phi_from_q(self, tau_q: ArrayLike) -> Array:
         """tau_phi = T^-T tau_q [N m]."""
-        return _vectors("tau_q", tau_q) @ self.T_inv
+        return _vectors("tau_q", tau_q, self.n) @ self.T_inv
 
     # matrices that act on rates and return forces (M, C, dM/dt, ...)
     def matrix_q_from_phi(self, A_phi: ArrayLike) -> Array:
         """A_q = T^T A_phi T for inertia-like matrices."""
-        return self.T.T @ _matrices("A_phi", A_phi) @ self.T
+        return self.T.T @ _matrices("A_phi", A_phi, self.n) @ self.T
 
     def matrix_phi_from_q(self, A_q: ArrayLike) -> Array:
         """A_phi = T^-T A_q T^-1."""
-        return self.T_inv.T @ _matrices("A_q", A_q) @ self.T_inv
+        return self.T_inv.T @ _matrices("A_q", A_q, self.n) @ self.T_inv
 
 
 SCORBOT_ANGLE_MAP = AngleMap()

@@ -185,6 +185,8 @@ class CrossCheckResult:
     wall_time_s: float = field(default=0.0)
     sample_errors: dict[str, Array] = field(default_factory=dict, repr=False, compare=False)
     """Per-sample largest absolute error of each term, (N,) each (not in :meth:`to_dict`)."""
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)
+    """Further keys of :meth:`to_dict` (a user model's cross-check adds its own, see crosscheck_model)."""
 
     @property
     def agree(self) -> bool:
@@ -231,6 +233,7 @@ class CrossCheckResult:
             "gravity": asdict(self.gravity),
             "property1": _property1_dict(self.property1),
             "wall_time_s": self.wall_time_s,
+            **self.extra,
         }
 
 
@@ -329,12 +332,12 @@ _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(24)
 
 
 def line_integrals(Gfun: Any, a: Array, b: Array) -> Array:
-    """Integral of G(x) . dx along the segments a -> b, (N, 3) each, by 24-point Gauss-Legendre."""
+    """Integral of G(x) . dx along the segments a -> b, (N, n) each, by 24-point Gauss-Legendre."""
     s = 0.5 * (_GL_NODES + 1.0)
     w = 0.5 * _GL_WEIGHTS
-    n = a.shape[0]
-    pts = a[:, None, :] + s[None, :, None] * (b - a)[:, None, :]  # (N, K, 3)
-    Gv = Gfun(pts.reshape(-1, 3)).reshape(n, s.size, 3)
+    n, d = a.shape
+    pts = a[:, None, :] + s[None, :, None] * (b - a)[:, None, :]  # (N, K, n)
+    Gv = Gfun(pts.reshape(-1, d)).reshape(n, s.size, d)
     return np.einsum("nkd,nd,k->n", Gv, b - a, w)
 
 
@@ -360,12 +363,12 @@ def gravity_check(
         rng: random generator for the paths.
         tol: thresholds.
         n_paths: number of random triangles and segments.
-        G_phi: gravity as a function of phi, (N, 3) -> (N, 3) (default: eq. 18's).
-        dG_dphi: its Jacobian, (N, 3) -> (N, 3, 3) (default: eq. 18's by CasADi AD).
+        G_phi: gravity as a function of phi, (N, n) -> (N, n) (default: eq. 18's).
+        dG_dphi: its Jacobian, (N, n) -> (N, n, n) (default: eq. 18's by CasADi AD).
     """
     G_fun = G_phi or (lambda x: gravity(x, params))
     J_fun = dG_dphi or (lambda x: sym.batch("dGdphi", x, None, params))
-    qa, qb, qc = (rng.uniform(q_lo, q_hi, (n_paths, 3)) for _ in range(3))
+    qa, qb, qc = (rng.uniform(q_lo, q_hi, (n_paths, q_lo.size)) for _ in range(3))
     pa, pb, pc = (amap.phi_from_q(x) for x in (qa, qb, qc))
     J = J_fun(pa)
     curl = float(np.abs(J - np.swapaxes(J, 1, 2)).max())
@@ -418,10 +421,11 @@ def sample_box(model: RigidBodyModel, limits: JointLimits | None = None) -> tupl
 def draw_samples(
     rng: np.random.Generator, lo: Array, hi: Array, vlim: Array, samples: int
 ) -> tuple[Array, Array, Array]:
-    """Uniform samples of the cross-check: q in [lo, hi], dq in +/- vlim, ddq in +/- 10 vlim, (samples, 3) each."""
-    q = rng.uniform(lo, hi, (samples, 3))
-    dq = rng.uniform(-vlim, vlim, (samples, 3))
-    ddq = rng.uniform(-10.0 * vlim, 10.0 * vlim, (samples, 3))
+    """Uniform samples of the cross-check: q in [lo, hi], dq in +/- vlim, ddq in +/- 10 vlim, (samples, n) each."""
+    n = np.size(lo)
+    q = rng.uniform(lo, hi, (samples, n))
+    dq = rng.uniform(-vlim, vlim, (samples, n))
+    ddq = rng.uniform(-10.0 * vlim, 10.0 * vlim, (samples, n))
     return q, dq, ddq
 
 

@@ -1,0 +1,58 @@
+"""The paper's eq. (18) behind the :class:`~assc_verify.dynamics.DynamicsModel` interface.
+
+The formulas themselves are written once, in
+:func:`assc_verify.model.closed_form._eq18_entries`; this adapter only gives
+them the common interface (coordinates: the paper's absolute angles phi;
+parameters: the (18,) vector :meth:`PaperParameters.as_vector`).
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from assc_verify.dynamics import Array, Terms
+from assc_verify.model import closed_form
+from assc_verify.params import PaperParameters
+
+_NAMES = tuple(PaperParameters.field_names())
+_KAPPAS = tuple(_NAMES.index(f"kappa{i}") for i in range(1, 8))
+
+
+class PaperDynamics:
+    """Eq. (18) for the Scorbot-ER, in the paper's angles phi (3 coordinates)."""
+
+    name = "eq18"
+    n = 3
+    parameter_names = _NAMES
+
+    def __init__(self, params: PaperParameters | None = None) -> None:
+        self.nominal = (params or PaperParameters()).as_vector()
+
+    def _namespace(self, theta: Any) -> SimpleNamespace:
+        return SimpleNamespace(**{n: theta[i] for i, n in enumerate(_NAMES)})
+
+    def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
+        th = self.nominal if theta is None else np.asarray(theta, dtype=float)
+        e = closed_form._eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
+        return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
+
+    def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
+        e = closed_form._eq18_entries(
+            [x[i] for i in range(3)], [dx[i] for i in range(3)], self._namespace(theta), ca.cos, ca.sin, ca.sign
+        )
+        return Terms(
+            ca.vertcat(*[ca.horzcat(*row) for row in e["M"]]),
+            ca.vertcat(*[ca.horzcat(*row) for row in e["C"]]),
+            ca.vertcat(*e["G"]),
+            ca.vertcat(*e["F"]),
+        )
+
+    def loaded(self, theta: Array, factor: float) -> Array:
+        """kappa1..kappa7 times ``factor`` (as :func:`assc_verify.simulation.scenario.loaded`)."""
+        out = np.array(theta, dtype=float)
+        out[list(_KAPPAS)] *= factor
+        return out

@@ -1,0 +1,49 @@
+"""The rigid-body model of a URDF behind the :class:`~assc_verify.dynamics.DynamicsModel` interface.
+
+Coordinates: the URDF's joint angles q (after locking, see
+:class:`assc_verify.robot.Robot`).  Parameters: the 10 inertial parameters
+of each moving body (:data:`assc_verify.dynamics.rigid_body.PARAMETER_NAMES`,
+about the joint frame), so a load change or an identification error is a
+change of this vector.  Friction: the URDF's ``<dynamics damping friction>``
+as viscous plus Coulomb torques on q (not parametrised).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+
+from assc_verify.dynamics import Array, Terms
+from assc_verify.dynamics.rigid_body import PARAMETER_NAMES, CasadiRigidBody
+
+
+class UrdfDynamics:
+    """M, C, G, F of a serial revolute chain, CasADi recursion over Pinocchio's model."""
+
+    def __init__(self, model: pin.Model, source: str = "<model>") -> None:
+        self.body = CasadiRigidBody(model, source)
+        self.n = self.body.n
+        self.name = f"rigid body ({source})"
+        names = [model.names[i] for i in range(1, model.njoints)]
+        self.parameter_names = tuple(f"{j}.{p}" for j in names for p in PARAMETER_NAMES)
+        self.nominal = self.body.nominal.copy()
+        self.damping = np.array(model.damping, dtype=float)
+        self.friction = np.array(model.friction, dtype=float)
+        b = self.body
+        F = ca.DM(self.damping) * b.dq + ca.DM(self.friction) * ca.sign(b.dq)
+        self._terms = ca.Function("terms", [b.q, b.dq, b.theta], [b.M, b.C, b.G, F], ["q", "dq", "theta"], list("MCGF"))
+
+    def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
+        th = self.nominal if theta is None else theta
+        M, C, G, F = self._terms(x, dx, th)
+        return Terms(np.array(M), np.array(C), np.array(G).ravel(), np.array(F).ravel())
+
+    def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
+        return Terms(*self._terms(x, dx, theta))
+
+    def loaded(self, theta: Array, factor: float) -> Array:
+        """Every body's 10 parameters times ``factor`` (mass and inertia scale together)."""
+        return np.asarray(theta, dtype=float) * factor

@@ -1,0 +1,208 @@
+"""A robot, resolved once at the edge: its Pinocchio model, tool frame, limits, angle map and dynamics model.
+
+The CLI and the report turn a name or a file into a :class:`Robot` with
+:func:`load_robot` and hand it down; the numerical modules take the value and
+never read files or pick a robot themselves.
+
+* **Which joints move.** Every 1-DoF revolute joint moves unless the caller
+  locks it; every other joint (a Panda's prismatic fingers, a continuous
+  joint, a mimic joint) is locked at its stated value, 0 by default.
+  Locking is Pinocchio's ``buildReducedModel``: the locked bodies are merged
+  into their parents at that configuration.  The moving joints must form a
+  serial chain from the base.
+* **Tool frame.** The frame named by the caller, else the last frame that
+  hangs from the last moving joint (``tool0`` on the UR5).
+* **Angle map.** The coordinates the dynamics model is written in, phi = T q
+  (:class:`AngleMap`); the identity unless the model says otherwise (the
+  Scorbot's absolute angles are one instance, :func:`assc_verify.paper.scorbot`).
+* **Dynamics model.** By default the URDF's rigid-body model in CasADi
+  (:class:`assc_verify.dynamics.urdf.UrdfDynamics`); the paper's robot
+  carries eq. (18) instead.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from assc_verify.dynamics import DynamicsModel
+from assc_verify.errors import OptionError, StructureError
+from assc_verify.model.angle_map import AngleMap
+from assc_verify.model.pinocchio_model import RigidBodyModel
+
+Array = NDArray[np.float64]
+
+ALIASES = {"ur5": "ur5_robot", "ur3": "ur3_robot", "ur10": "ur10_robot", "panda": "panda"}
+"""Short names accepted besides example-robot-data's file stems."""
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A fixed-base serial revolute robot and the model of its dynamics.
+
+    Attributes:
+        name: short name (the example-robot-data name or the file stem).
+        source: the URDF file.
+        rigid_body: the Pinocchio model of the moving joints (locked joints merged).
+        joint_names: the moving joints, base to tip.
+        locked: locked joint -> value it is locked at [rad or m].
+        tool_frame: the frame whose position the tasks use.
+        lower, upper: joint position limits [rad], (n,).
+        velocity_limit: joint rate limits [rad/s], (n,).
+        angle_map: phi = T q, the dynamics model's coordinates.
+        dynamics: the nominal dynamics model (in phi).
+        notes: what was decided while loading (locked joints, defaults).
+    """
+
+    name: str
+    source: str
+    rigid_body: RigidBodyModel
+    joint_names: tuple[str, ...]
+    locked: dict[str, float]
+    tool_frame: str
+    lower: Array
+    upper: Array
+    velocity_limit: Array
+    angle_map: AngleMap
+    dynamics: DynamicsModel
+    notes: tuple[str, ...] = field(default=())
+
+    @property
+    def n(self) -> int:
+        """Number of moving joints."""
+        return len(self.joint_names)
+
+    @property
+    def pinocchio_model(self) -> pin.Model:
+        """A copy of the reduced Pinocchio model."""
+        return self.rigid_body.model
+
+    def tool_position(self, q: Array) -> Array:
+        """Position of the tool frame in the base frame at joint angles q, (3,) [m]."""
+        m = self.rigid_body.model
+        d = m.createData()
+        fid = m.getFrameId(self.tool_frame)
+        pin.framesForwardKinematics(m, d, np.asarray(q, dtype=float))
+        return np.array(d.oMf[fid].translation)
+
+    def describe(self) -> str:
+        """One line: name, joints, tool frame, what is locked."""
+        locked = ", ".join(f"{k}={v:g}" for k, v in self.locked.items()) or "none"
+        return f"{self.name}: {self.n} joints ({', '.join(self.joint_names)}), tool {self.tool_frame}, locked {locked}"
+
+
+def resolve_urdf(robot: str | os.PathLike[str]) -> tuple[str, Path]:
+    """(name, URDF path) from a file path or an example-robot-data name (:data:`ALIASES` accepted).
+
+    Raises:
+        OptionError: neither an existing ``.urdf`` file nor a known robot name.
+    """
+    from assc_verify.model.audit import robot_urdf
+
+    text = os.fspath(robot)
+    path = Path(text)
+    if text.endswith(".urdf") or os.sep in text:
+        if not path.is_file():
+            raise OptionError("robot", text, "no such URDF file")
+        return path.stem, path
+    return text, robot_urdf(ALIASES.get(text, text))
+
+
+def _tool_frame(model: pin.Model, requested: str | None) -> str:
+    if requested is not None:
+        if not model.existFrame(requested):
+            names = ", ".join(f.name for f in model.frames if f.parentJoint == model.njoints - 1)
+            raise OptionError("tool_frame", requested, f"no such frame; frames on the last joint: {names}")
+        return requested
+    last = [f.name for f in model.frames if f.parentJoint == model.njoints - 1]
+    return last[-1]
+
+
+def load_robot(
+    robot: str | os.PathLike[str],
+    *,
+    locked: dict[str, float] | None = None,
+    tool_frame: str | None = None,
+    angle_map: AngleMap | None = None,
+    dynamics: DynamicsModel | None = None,
+    gravity: float = 9.81,
+) -> Robot:
+    """Build a :class:`Robot` from a URDF file or an example-robot-data name.
+
+    Args:
+        robot: a ``.urdf`` path, or a name as ``assc-verify audit --robot`` takes (``ur5``, ``panda``, ...).
+        locked: joints to lock, name -> value [rad or m]; joints that are not
+            1-DoF revolute are locked at 0 unless given here.
+        tool_frame: the task frame (default: the last frame on the last moving joint).
+        angle_map: phi = T q of the dynamics model (default identity).
+        dynamics: the nominal dynamics model (default: the URDF's rigid-body model in CasADi).
+        gravity: along -z [m/s^2].
+
+    Raises:
+        OptionError: unknown robot, joint or frame.
+        UrdfError, StructureError: a bad file, or moving joints that are not a serial revolute chain.
+    """
+    from assc_verify.dynamics.rigid_body import joint_axes
+    from assc_verify.dynamics.urdf import UrdfDynamics
+
+    name, path = resolve_urdf(robot)
+    full = RigidBodyModel.from_urdf(path)
+    full.set_gravity(gravity)
+    m = full.model
+    given = dict(locked or {})
+    for j in given:
+        if not m.existJointName(j):
+            raise OptionError("locked", j, f"no such joint in {path.name}")
+    notes: list[str] = list(full.notes)
+    lock_ids, q_ref = [], pin.neutral(m)
+    values: dict[str, float] = {}
+    for i in range(1, m.njoints):
+        jn, jm = m.names[i], m.joints[i]
+        revolute = (
+            jm.shortname().startswith("JointModelR") and jm.nq == 1 and not jm.shortname().startswith("JointModelRUB")
+        )
+        if jn in given or not revolute:
+            if jm.nq != 1:
+                raise StructureError(
+                    str(path), f"joint {jn} has {jm.nq} configuration coordinates; it cannot be locked at one value"
+                )
+            value = float(given.get(jn, 0.0))
+            q_ref[jm.idx_q] = value
+            lock_ids.append(i)
+            values[jn] = value
+            if jn not in given:
+                notes.append(f"joint {jn} ({jm.shortname()}) is not 1-DoF revolute; locked at {value:g}")
+    reduced = pin.buildReducedModel(m, lock_ids, q_ref) if lock_ids else m
+    joint_axes(reduced, str(path))
+    rb = RigidBodyModel(reduced, str(path), notes)
+    n = int(reduced.nv)
+    if n < 1:
+        raise StructureError(str(path), "no moving joint left")
+    frame = _tool_frame(reduced, tool_frame)
+    amap = angle_map or AngleMap.identity(n)
+    if amap.n != n:
+        raise OptionError("angle_map", f"{amap.n}x{amap.n}", f"must be {n}x{n} for {name}'s {n} joints")
+    model = dynamics or UrdfDynamics(reduced, name)
+    if model.n != n:
+        raise OptionError("dynamics", model.name, f"has {model.n} coordinates; {name} has {n} joints")
+    lo, hi = np.array(reduced.lowerPositionLimit), np.array(reduced.upperPositionLimit)
+    v = np.array(reduced.velocityLimit)
+    return Robot(
+        name=name,
+        source=str(path),
+        rigid_body=rb,
+        joint_names=tuple(reduced.names[i] for i in range(1, reduced.njoints)),
+        locked=values,
+        tool_frame=frame,
+        lower=lo,
+        upper=hi,
+        velocity_limit=v,
+        angle_map=amap,
+        dynamics=model,
+        notes=tuple(notes),
+    )

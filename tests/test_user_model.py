@@ -1,0 +1,189 @@
+"""A user's own closed form: loading it, cross-checking it against its URDF, and objecting to wrong ones.
+
+The two computations: the user's NumPy closed form (the textbook two-link
+arm, docs/examples/two_link/) and Pinocchio on urdf/two_link_planar.urdf.
+Per-term tolerance 1e-9 of the term's scale (both exact evaluations); the
+terms built from the user's derivatives (dM/dt, skew, Christoffel, curl) at
+1e-6, since those derivatives are finite differences (module docstring of
+assc_verify.model.crosscheck_model).  The mutants (a sign flipped, a length
+changed) are copies of the example with one edit each.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from assc_verify.cli import main
+from assc_verify.dynamics.user import load_user_model
+from assc_verify.errors import UserModelError
+from assc_verify.model.crosscheck_model import crosscheck_model
+from assc_verify.model.pinocchio_model import RigidBodyModel
+
+from conftest import REPO
+
+EXAMPLE = REPO / "docs" / "examples" / "two_link"
+URDF = REPO / "urdf" / "two_link_planar.urdf"
+
+
+@pytest.fixture(scope="module")
+def two_link() -> RigidBodyModel:
+    return RigidBodyModel.from_urdf(URDF)
+
+
+def _copy(tmp_path, edit_model=None, edit_params=None):
+    """A copy of the example folder with one textual edit, returning its spec."""
+    dst = tmp_path / "two_link"
+    shutil.copytree(EXAMPLE, dst)
+    for name, edit in (("two_link_planar.py", edit_model), ("parameters.py", edit_params)):
+        if edit is not None:
+            f = dst / name
+            old, new = edit
+            text = f.read_text()
+            assert old in text, old
+            f.write_text(text.replace(old, new, 1))
+    return f"{dst / 'two_link_planar.py'}:dynamics"
+
+
+def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
+    """Every term, both skew checks, both Christoffel checks, the potential and the regressor fit."""
+    model = load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", two_link.nv)
+    res = crosscheck_model(two_link, model, samples=400, seed=3)
+    assert res.agree, res.disagreeing
+    assert max(t.max_rel_err for k, t in res.terms.items() if k != "dMdt") < 1e-14
+    assert res.skew_paper.holds and res.skew_urdf.holds
+    assert res.christoffel_paper.holds and res.christoffel_urdf.holds
+    assert res.gravity.is_gradient and res.gravity.matches_urdf_potential
+    assert res.extra["fits_structure"] and res.extra["regressor_residual"] < 1e-12
+    assert res.property1.m_min.value > 0 and res.property1.grid == 0
+
+
+def test_a_flipped_sign_disagrees(two_link, tmp_path) -> None:
+    """h = +m2 l1 lc2 sin q2 instead of -: C, Cv and tau disagree, the Christoffel test objects."""
+    spec = _copy(tmp_path, edit_model=("h = -m2 * l1 * lc2 * s2", "h = m2 * l1 * lc2 * s2"))
+    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    assert not res.agree
+    assert {"C", "Cv", "tau"} <= set(res.disagreeing) and "M" not in res.disagreeing
+    assert not res.christoffel_paper.holds and not res.skew_paper.holds
+
+
+def test_a_changed_length_disagrees(two_link, tmp_path) -> None:
+    """l1 = 0.51 m instead of 0.5 m in the model's numbers: M, G and tau disagree."""
+    spec = _copy(tmp_path, edit_params=("l1, l2 = 0.5, 0.4", "l1, l2 = 0.51, 0.4"))
+    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    assert {"M", "G", "tau"} <= set(res.disagreeing)
+    assert res.terms["M"].max_rel_err > 1e-3
+    assert not res.gravity.matches_urdf_potential
+    # a length is kinematics, not an inertial parameter: no choice of the URDF links' inertias reproduces it
+    assert not res.extra["fits_structure"] and res.extra["regressor_residual"] > 1e-4
+
+
+def test_a_gravity_without_potential_is_caught(two_link, tmp_path) -> None:
+    """G2 with cos(q1) instead of cos(q1 + q2): not a gradient (curl), not a rigid body of the structure."""
+    spec = _copy(
+        tmp_path,
+        edit_model=("m2 * lc2 * g * np.cos(q[0] + q[1]),\n        ]", "m2 * lc2 * g * np.cos(q[0]),\n        ]"),
+    )
+    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    assert "G" in res.disagreeing and not res.gravity.is_gradient
+    assert not res.extra["fits_structure"]
+
+
+def test_angle_map_of_absolute_angles(two_link, tmp_path) -> None:
+    """The same arm written in absolute angles phi2 = q1 + q2, with ANGLE_MAP: agrees through the map."""
+    f = tmp_path / "absolute.py"
+    f.write_text(
+        "import numpy as np\n"
+        f"import sys; sys.path.insert(0, {str(EXAMPLE)!r})\n"
+        "from two_link_planar import dynamics as rel\n"
+        "ANGLE_MAP = [[1.0, 0.0], [1.0, 1.0]]\n"
+        "T = np.array(ANGLE_MAP); Ti = np.linalg.inv(T)\n"
+        "def dynamics(phi, dphi):\n"
+        "    M, C, G = rel(Ti @ phi, Ti @ dphi)\n"
+        "    return Ti.T @ M @ Ti, Ti.T @ C @ Ti, Ti.T @ G\n"
+    )
+    model = load_user_model(f"{f}:dynamics", 2)
+    assert model.angle_map.T[1, 0] == 1.0
+    assert crosscheck_model(two_link, model, samples=200).agree
+
+
+def test_the_papers_closed_form_as_a_user_model_agrees_with_the_papers_crosscheck(tmp_path) -> None:
+    """Eq. (18) written as a user would (through ANGLE_MAP) gives the paper cross-check's per-term errors (1e-9)."""
+    from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.model.pinocchio_model import load_scorbot
+
+    f = tmp_path / "eq18.py"
+    f.write_text(
+        "from assc_verify.model import closed_form as cf\n"
+        "from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP\n"
+        "ANGLE_MAP = SCORBOT_ANGLE_MAP.T\n"
+        "def eq18(phi, dphi):\n"
+        "    return cf.mass_matrix(phi), cf.coriolis_matrix(phi, dphi), cf.gravity(phi), cf.friction(dphi)\n"
+    )
+    sb = load_scorbot()
+    user = crosscheck_model(sb, load_user_model(f"{f}:eq18", 3), samples=100, seed=4)
+    paper = crosscheck(sb, samples=100, seed=4, property1_grid=11)
+    assert user.agree and paper.agree
+    for k in ("M", "C", "G", "F", "tau"):
+        assert user.terms[k].max_abs_err <= 1e-9 * paper.terms[k].scale
+        assert user.terms[k].scale == pytest.approx(paper.terms[k].scale, rel=1e-12)
+
+
+BAD = {
+    "syntax": ("def dynamics(q, dq)\n    return 1\n", "importing"),
+    "import": ("import no_such_module_anywhere\n", "ModuleNotFoundError"),
+    "shape": (
+        "import numpy as np\ndef dynamics(q, dq):\n    return np.eye(3), np.eye(2), np.zeros(2)\n",
+        "M has shape",
+    ),
+    "count": ("import numpy as np\ndef dynamics(q, dq):\n    return np.eye(2), np.eye(2)\n", "must return"),
+    "nan": (
+        "import numpy as np\ndef dynamics(q, dq):\n    return np.eye(2), np.eye(2), np.full(2, np.nan)\n",
+        "not finite",
+    ),
+    "raises": ("def dynamics(q, dq):\n    raise RuntimeError('boom')\n", "boom"),
+    "map": (
+        "import numpy as np\nANGLE_MAP = np.eye(3)\n"
+        "def dynamics(q, dq):\n    return np.eye(2), np.eye(2), np.zeros(2)\n",
+        "ANGLE_MAP is 3x3",
+    ),
+    "name": ("x = 1\n", "defines no function dynamics"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_user_models_are_bad_input(case, tmp_path, capsys) -> None:
+    """Each bad module is a UserModelError naming the problem, and from the CLI exit 2 with one line on stderr."""
+    text, words = BAD[case]
+    f = tmp_path / f"bad_{case}.py"
+    f.write_text(text)
+    with pytest.raises(UserModelError, match=words):
+        load_user_model(f"{f}:dynamics", 2)
+    code = main(["crosscheck", "--urdf", str(URDF), "--model", f"{f}:dynamics", "--samples", "5"])
+    _, err = capsys.readouterr()
+    assert code == 2 and err.count("\n") == 1 and words in err
+
+
+@pytest.mark.parametrize("spec", ["no_colon.py", "missing.py:f", ":f", "x.py:not-a-name"])
+def test_bad_specs(spec) -> None:
+    with pytest.raises(UserModelError):
+        load_user_model(spec, 2)
+
+
+def test_cli_exit_codes_and_json(tmp_path, capsys) -> None:
+    """exit 0 agree with the paper cross-check's JSON keys and more; exit 1 on the flipped sign."""
+    good = f"{EXAMPLE / 'two_link_planar.py'}:dynamics"
+    assert main(["crosscheck", "--samples", "20", "--json"]) == 0
+    paper_keys = set(json.loads(capsys.readouterr().out))
+    code = main(["crosscheck", "--urdf", str(URDF), "--model", good, "--samples", "50", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["agree"] and paper_keys <= set(d) and d["model"] == good
+    bad = _copy(tmp_path, edit_model=("h = -m2 * l1 * lc2 * s2", "h = m2 * l1 * lc2 * s2"))
+    code = main(["crosscheck", "--urdf", str(URDF), "--model", bad, "--samples", "50"])
+    out = capsys.readouterr().out
+    assert code == 1 and "DISAGREE C" in out
+    assert main(["crosscheck", "--model", good]) == 2
+    assert np.isfinite(d["terms"]["M"]["max_rel_err"])
