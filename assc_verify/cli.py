@@ -105,6 +105,18 @@ def _parser() -> argparse.ArgumentParser:
         help="your own closed form instead of eq. (18): NAME(phi, dphi) -> (M, C, G[, F]) in NumPy, "
         "optional ANGLE_MAP (phi = ANGLE_MAP q) in the module; needs --urdf",
     )
+    c.add_argument(
+        "--engine",
+        choices=("pinocchio", "mujoco"),
+        default="pinocchio",
+        help="pinocchio (default): the model against the URDF in Pinocchio; mujoco: MuJoCo's M and bias forces "
+        "against Pinocchio's and the robot's model (needs the mujoco extra)",
+    )
+    c.add_argument(
+        "--robot",
+        default=None,
+        help="with --engine mujoco: an example-robot-data robot (ur5, panda, ...) instead of --urdf",
+    )
     c.add_argument("--samples", type=_positive_int, default=1000, help="random samples (default 1000)")
     c.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
     c.add_argument("--json", action="store_true", help="print one JSON object")
@@ -281,6 +293,10 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
     from assc_verify.model.crosscheck import crosscheck
     from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 
+    if args.engine == "mujoco":
+        return _crosscheck_mujoco(args)
+    if args.robot is not None:
+        raise OptionError("robot", args.robot, "is for --engine mujoco; give the Scorbot's URDF with --urdf")
     if args.model is not None:
         from assc_verify.dynamics.user import load_user_model
         from assc_verify.model.crosscheck_model import crosscheck_model
@@ -304,6 +320,39 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
     else:
         _print_crosscheck(res)
     return EXIT_OK if res.agree else EXIT_FINDING
+
+
+def _crosscheck_mujoco(args: argparse.Namespace) -> int:
+    from assc_verify.model.mujoco_check import mujoco_crosscheck
+    from assc_verify.paper import scorbot
+    from assc_verify.robot import load_robot
+
+    if args.model is not None:
+        raise OptionError("model", args.model, "is for --engine pinocchio")
+    if args.robot is not None and args.urdf is not None:
+        raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
+    if args.robot is not None:
+        robot = load_robot(args.robot)
+    elif args.urdf is not None and Path(args.urdf).resolve() != _scorbot_path().resolve():
+        robot = load_robot(args.urdf)
+    else:
+        robot = scorbot(args.urdf)
+    res = mujoco_crosscheck(robot, samples=args.samples, seed=args.seed)
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    else:
+        print(f"MuJoCo against Pinocchio and {robot.dynamics.name}: {robot.describe()}")
+        print(f"  {res.samples} samples, seed {res.seed}; agreement when max error <= {res.rtol:g} x the term's scale")
+        for k in res.max_rel:
+            print(f"  {k:<5} vs Pinocchio {res.max_rel[k]:.2e}   vs the model {res.max_rel_model[k]:.2e}")
+        print("AGREE" if res.agree else "DISAGREE")
+    return EXIT_OK if res.agree else EXIT_FINDING
+
+
+def _scorbot_path() -> Path:
+    from assc_verify.model.urdf_io import default_urdf_path
+
+    return default_urdf_path()
 
 
 def _print_crosscheck(res: Any) -> None:

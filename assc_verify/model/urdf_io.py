@@ -126,15 +126,20 @@ def scorbot_urdf_xml(
 
 def default_urdf_path() -> Path:
     """Where the Scorbot-ER URDF is: the repository's ``urdf/`` or the copy in an installed wheel."""
+    return library_urdf(URDF_NAME)
+
+
+def library_urdf(name: str) -> Path:
+    """A URDF the library ships (``scorbot_er.urdf``, ``two_link_planar.urdf``): ``urdf/`` or the wheel's copy."""
     here = Path(__file__).resolve()
     candidates = [
-        here.parents[2] / "urdf" / URDF_NAME,  # source tree / editable install
-        here.parents[1] / "data" / URDF_NAME,  # wheel (force-included copy)
+        here.parents[2] / "urdf" / name,  # source tree / editable install
+        here.parents[1] / "data" / name,  # wheel (force-included copy)
     ]
     for c in candidates:
         if c.is_file():
             return c
-    raise UrdfError(str(candidates[0]), "the packaged Scorbot-ER URDF is missing; reinstall assc-verify")
+    raise UrdfError(str(candidates[0]), f"the packaged {name} is missing; reinstall assc-verify")
 
 
 def example_robot_data_dir() -> Path:

@@ -166,6 +166,8 @@ def model_section(out: Path, opts: ReportOptions, progress: Progress) -> Section
         )
     s2zz = 0.5 * (params.kappa6 - params.kappa3)
     s3zz = 0.5 * (params.kappa7 - params.kappa4)
+    progress("  MuJoCo as a third engine (when installed)")
+    mj_md, mj_results = _mujoco_paragraph(opts)
 
     term_rows = [
         [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", _g(t.scale), "yes" if t.agree else "**no**"]
@@ -215,6 +217,8 @@ of the URDF's potential energy: {cc.gravity.matches_urdf_potential}.
 
 ![skew]({figs["skew"]})
 
+{mj_md}
+
 **Property 1** over the joint box (grid {p1.grid}x{p1.grid} over (q2, q3), refined by IPOPT; eq. (18)
 does not depend on phi1; "where" is phi in rad):
 
@@ -246,9 +250,58 @@ only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue z
                 "urdf": float(sp.urdf.max()),
                 "alternative": float(sp.alternative.max()),
             },
+            "mujoco": mj_results,
         },
         figures=list(figs.values()),
     )
+
+
+MUJOCO_ROBOTS = ("scorbot", "two_link_planar", "ur5", "panda")
+"""Robots the report cross-checks in MuJoCo: the paper's, the worked example and two from example-robot-data."""
+
+
+def _mujoco_paragraph(opts: ReportOptions) -> tuple[str, dict[str, Any]]:
+    """MuJoCo's M and bias forces against Pinocchio's and each robot's own model, or why not."""
+    from assc_verify.model import mujoco_check
+    from assc_verify.model.urdf_io import library_urdf
+    from assc_verify.paper import scorbot
+    from assc_verify.robot import load_robot
+
+    if not mujoco_check.available():
+        return (
+            '**A third engine.** MuJoCo is not installed (`pip install -e ".[mujoco]"`), so its cross-check is '
+            "left out.",
+            {"installed": False},
+        )
+    rows, results = [], {"installed": True}
+    for name in MUJOCO_ROBOTS:
+        if name == "scorbot":
+            robot = scorbot(opts.urdf)
+        elif name == "two_link_planar":
+            robot = load_robot(library_urdf("two_link_planar.urdf"))
+        else:
+            robot = load_robot(name)
+        c = mujoco_check.mujoco_crosscheck(robot, samples=200, seed=opts.seed)
+        results[name] = c.to_dict()
+        model = "eq. (18) through T" if name == "scorbot" else "CasADi recursion"
+        rows.append(
+            [
+                f"{robot.name} ({robot.n} joints)",
+                f"{max(c.max_rel['M'], c.max_rel['bias'], c.max_rel['G']):.1e}",
+                f"{max(c.max_rel_model.values()):.1e} ({model})",
+                "yes" if c.agree else "**no**",
+            ]
+        )
+    md = f"""**A third engine.** MuJoCo reads the same URDF files with its own importer and computes M (CRB) and the
+bias forces C dq + G (RNE) with its own code. Visual, collision, `<dynamics>` and `<mimic>` tags are removed
+before import, fixed-joint bodies are fused (`fusestatic`), inertias are taken as written
+(`balanceinertia="false"`) and the Panda's locked fingers become fixed joints (`assc_verify/model/mujoco_check.py`).
+At 200 random states each, largest error relative to each term's largest entry (agreement: all below
+{mujoco_check.RTOL:g}):
+
+{_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
+"""
+    return md.strip(), results
 
 
 def trajectory_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
