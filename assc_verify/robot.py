@@ -40,6 +40,15 @@ Array = NDArray[np.float64]
 ALIASES = {"ur5": "ur5_robot", "ur3": "ur3_robot", "ur10": "ur10_robot", "panda": "panda"}
 """Short names accepted besides example-robot-data's file stems."""
 
+HOME_POSES = {
+    "ur5_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
+    "ur3_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
+    "ur10_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
+    "panda": (0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4),
+}
+"""Home poses (assumed: the tool in front of the base, elbow bent, wrist away from singularity) by file stem;
+other robots default to the middle of their joint limits (zero where the limits are missing or symmetric)."""
+
 
 @dataclass(frozen=True)
 class Robot:
@@ -56,6 +65,7 @@ class Robot:
         velocity_limit: joint rate limits [rad/s], (n,).
         angle_map: phi = T q, the dynamics model's coordinates.
         dynamics: the nominal dynamics model (in phi).
+        home: a home pose q [rad], (n,) (the tasks start near it; the redundant IK stays close to it).
         notes: what was decided while loading (locked joints, defaults).
     """
 
@@ -70,6 +80,7 @@ class Robot:
     velocity_limit: Array
     angle_map: AngleMap
     dynamics: DynamicsModel
+    home: Array = field(default_factory=lambda: np.zeros(0))
     notes: tuple[str, ...] = field(default=())
 
     @property
@@ -192,6 +203,12 @@ def load_robot(
         raise OptionError("dynamics", model.name, f"has {model.n} coordinates; {name} has {n} joints")
     lo, hi = np.array(reduced.lowerPositionLimit), np.array(reduced.upperPositionLimit)
     v = np.array(reduced.velocityLimit)
+    stem = path.stem
+    if stem in HOME_POSES and len(HOME_POSES[stem]) == n:
+        home = np.array(HOME_POSES[stem])
+    else:
+        finite = np.isfinite(lo) & np.isfinite(hi) & (np.abs(hi - lo) < 1e3)
+        home = np.where(finite, 0.5 * (lo + hi), 0.0)
     return Robot(
         name=name,
         source=str(path),
@@ -204,5 +221,6 @@ def load_robot(
         velocity_limit=v,
         angle_map=amap,
         dynamics=model,
+        home=home,
         notes=tuple(notes),
     )

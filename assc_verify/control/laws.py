@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,6 +36,30 @@ def rbf(ops: Any, x: Any, centres: Any, width: Any) -> Any:
     n = len(x) if hasattr(x, "__len__") else x.shape[0]
     d2 = ops.dot(x, x) - 2.0 * c * ops.total(x) + n * c * c
     return ops.exp(-ops.clip(d2, 0.0, np.inf) / (width * width))
+
+
+class LawOutput(NamedTuple):
+    """What a control law returns at one state (a tuple, so ``tau, dW, signals = law(...)`` unpacks it).
+
+    Attributes:
+        command: the torque tau_phi [N m], (n,).
+        weight_rate: dW_hat/dt, flattened column-major, (n_weights,) (the weights unchanged for fixed laws).
+        signals: named intermediate signals (``s``, ``beta``, ``psi_hat``, ``z``, ``dz`` where the law has them).
+    """
+
+    command: Any
+    weight_rate: Any
+    signals: dict[str, Any]
+
+
+def psi(mv: Any, M: Any, C: Any, G: Any, F: Any, dphid: Any, ddphid: Any, z: Any, dz: Any, L2: Any) -> Any:
+    """The lumped unknown dynamics of eq. (4): psi = M (ddphi_d + L2 dz) + C (dphi_d + L2 z) + G + F [N m].
+
+    ``mv`` is the matrix-vector product of the backend (``ca.mtimes`` for one CasADi state,
+    a batched einsum for NumPy arrays of N states), so the same formula serves the exact
+    Lyapunov derivative and the metrics of logged runs.
+    """
+    return mv(M, ddphid + L2 * dz) + mv(C, dphid + L2 * z) + G + F
 
 
 def _sync(ops: Any, e: Any) -> Any:
@@ -198,6 +222,7 @@ class Controller:
 
     name: ClassVar[str] = ""
     n_weights: ClassVar[int] = 0
+    weights_per_joint: ClassVar[int] = 0
     description: ClassVar[str] = ""
     gains: Any = None
     fuzzy: FuzzyGain = field(default_factory=FuzzyGain)
@@ -222,14 +247,22 @@ class Controller:
         """Field name -> value from a vector (NumPy floats or CasADi symbols)."""
         return {f.name: values[i] for i, f in enumerate(dataclasses.fields(self.gains))}
 
-    def initial_weights(self) -> Array:
-        """W_hat(0) = 0 (paper Sec. 3.1), flattened."""
-        return np.zeros(self.n_weights)
+    def weight_count(self, n: int = 3) -> int:
+        """Adaptive weights for n joints (``n_weights`` is the paper's n = 3)."""
+        return self.weights_per_joint * n
+
+    def initial_weights(self, n: int = 3) -> Array:
+        """W_hat(0) = 0 (paper Sec. 3.1), flattened, for n joints."""
+        return np.zeros(self.weight_count(n))
 
     def law(
         self, ops: Any, g: dict[str, Any], phi: Any, dphi: Any, ref: tuple[Any, Any, Any], W: Any, p_nominal: Any
-    ) -> tuple[Any, Any, dict[str, Any]]:
-        """tau_phi, dW and extra signals (``s``, ``beta``, ``psi_hat`` where defined) at one state."""
+    ) -> LawOutput:
+        """The command, the weight derivative and the named signals at one state, for n = len(phi) joints.
+
+        ``ops`` is the backend (:mod:`assc_verify.control.ops`); it also carries the nominal dynamics
+        model the model-based laws use (``ops.model``).
+        """
         raise NotImplementedError
 
 
@@ -239,6 +272,7 @@ class ASSC(Controller):
 
     name: ClassVar[str] = "assc"
     n_weights: ClassVar[int] = 7 * 3
+    weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive synchronous sliding control (the paper's)"
     gains: ASSCGains = field(default_factory=ASSCGains)
 
@@ -250,13 +284,13 @@ class ASSC(Controller):
         s = de + g["L2"] * z  # eq. (3)
         x = ops.cat([z, dz, phid, dphid, ddphid])
         h = rbf(ops, x, CENTRES, g["b"])
-        Wm = ops.reshape(W, (7, 3))
+        Wm = ops.reshape(W, (len(CENTRES), phi.shape[0]))
         psi_hat = ops.mtv(Wm, h)  # eq. (7)
         s_norm = ops.sqrt(ops.dot(s, s))
         beta = ops.fuzzy(self.fuzzy, s_norm, g["K1"], g["K2"])
         tau = psi_hat + g["K"] * s + beta * ops.sign(s)  # eq. (9)
         dW = g["F"] * ops.outer(h, s) - g["k"] * g["F"] * s_norm * Wm  # eq. (11)
-        return tau, ops.flat(dW), {"s": s, "beta": beta, "psi_hat": psi_hat, "z": z, "dz": dz}
+        return LawOutput(tau, ops.flat(dW), {"s": s, "beta": beta, "psi_hat": psi_hat, "z": z, "dz": dz})
 
 
 @dataclass(frozen=True)
@@ -265,6 +299,7 @@ class ASC(Controller):
 
     name: ClassVar[str] = "asc"
     n_weights: ClassVar[int] = 7 * 3
+    weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive sliding control (Liu 2017, the paper's comparison)"
     gains: ASCGains = field(default_factory=ASCGains)
 
@@ -273,16 +308,17 @@ class ASC(Controller):
         e, de = phid - phi, dphid - dphi
         s = de + g["L2"] * e
         s_norm = ops.sqrt(ops.dot(s, s))
-        Wm = ops.reshape(W, (7, 3))
+        n = phi.shape[0]
+        Wm = ops.reshape(W, (len(CENTRES), n))
         f_hat, cols = [], []
-        for i in range(3):
+        for i in range(n):
             h = rbf(ops, ops.cat([e[i], de[i], phid[i], dphid[i], ddphid[i]]), CENTRES, g["b"])
             wi = Wm[:, i]
             f_hat.append(ops.dot(wi, h))
             cols.append(g["F"] * h * s[i] - g["k"] * g["F"] * s_norm * wi)
         psi_hat = ops.cat(f_hat)
         tau = psi_hat + g["K"] * s + g["beta0"] * ops.sign(s)
-        return tau, ops.cat(cols), {"s": s, "beta": g["beta0"], "psi_hat": psi_hat, "z": e, "dz": de}
+        return LawOutput(tau, ops.cat(cols), {"s": s, "beta": g["beta0"], "psi_hat": psi_hat, "z": e, "dz": de})
 
 
 @dataclass(frozen=True)
@@ -298,7 +334,7 @@ class CTC(Controller):
         e, de = phid - phi, dphid - dphi
         M, C, G, F = ops.model(phi, dphi, p_nominal)
         tau = ops.mv(M, ddphid + g["Kd"] * de + g["Kp"] * e) + ops.mv(C, dphi) + G + F
-        return tau, W, {}
+        return LawOutput(tau, W, {})
 
 
 @dataclass(frozen=True)
@@ -313,7 +349,7 @@ class PDG(Controller):
         phid, dphid, _ = ref
         e, de = phid - phi, dphid - dphi
         _, _, G, _ = ops.model(phi, dphi, p_nominal)
-        return g["Kp"] * e + g["Kd"] * de + G, W, {}
+        return LawOutput(g["Kp"] * e + g["Kd"] * de + G, W, {})
 
 
 @dataclass(frozen=True)
@@ -331,7 +367,7 @@ class SMC(Controller):
         M, C, G, F = ops.model(phi, dphi, p_nominal)
         tau = ops.mv(M, ddphid + g["L2"] * de) + ops.mv(C, dphid + g["L2"] * e) + G + F
         tau = tau + g["K"] * s + g["eta"] * ops.clip(s / g["phi_b"], -1.0, 1.0)
-        return tau, W, {"s": s}
+        return LawOutput(tau, W, {"s": s})
 
 
 CONTROLLERS: dict[str, type[Controller]] = {c.name: c for c in (ASSC, ASC, CTC, PDG, SMC)}

@@ -21,9 +21,14 @@ from assc_verify.params import PaperParameters
 
 
 class NumpyOps:
-    """Backend on NumPy arrays; the model is eq. (18) evaluated with :mod:`closed_form`."""
+    """Backend on NumPy arrays; the model is eq. (18) evaluated with :mod:`closed_form`, or a bound one.
+
+    :meth:`with_model` gives a backend whose ``model`` is another
+    :class:`~assc_verify.dynamics.DynamicsModel` (a robot's), for the laws that use the nominal model.
+    """
 
     name = "numpy"
+    dynamics: Any = None
     exp = staticmethod(np.exp)
     sign = staticmethod(np.sign)
 
@@ -88,9 +93,16 @@ class NumpyOps:
         u, c = gain.numpy_table()
         return K2 * float(np.interp(min(max(K1 * s_norm, 0.0), 1.0), u, c))
 
-    @staticmethod
-    def model(phi: Any, dphi: Any, p: PaperParameters | Any) -> tuple[Any, Any, Any, Any]:
+    def with_model(self, dynamics: Any) -> NumpyOps:
+        """This backend with ``model`` taken from a dynamics model (``p`` is then its parameter vector)."""
+        ops = NumpyOps()
+        ops.dynamics = dynamics
+        return ops
+
+    def model(self, phi: Any, dphi: Any, p: PaperParameters | Any) -> tuple[Any, Any, Any, Any]:
         """(M, C, G, F) of eq. (18) at one state (the printed formulas, without per-call validation)."""
+        if self.dynamics is not None:
+            return tuple(self.dynamics.numpy_terms(phi, dphi, p))  # type: ignore[return-value]
         e = closed_form._eq18_entries(phi, dphi, p, np.cos, np.sin, np.sign)
         return np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"])
 
@@ -102,6 +114,7 @@ class CasadiOps:
     exp = staticmethod(ca.exp)
     sign = staticmethod(ca.sign)
     _sym: closed_form.SymbolicPaperModel | None = None
+    dynamics: Any = None
 
     @staticmethod
     def cat(parts: Sequence[Any]) -> Any:
@@ -156,9 +169,17 @@ class CasadiOps:
     def fuzzy(gain: FuzzyGain, s_norm: Any, K1: Any, K2: Any) -> Any:
         return K2 * gain.casadi_table()(ca.fmin(ca.fmax(K1 * s_norm, 0.0), 1.0))
 
-    @classmethod
-    def model(cls, phi: Any, dphi: Any, p: Any) -> tuple[Any, Any, Any, Any]:
+    def with_model(self, dynamics: Any) -> CasadiOps:
+        """This backend with ``model`` taken from a dynamics model (``p`` is then its parameter vector)."""
+        ops = CasadiOps()
+        ops.dynamics = dynamics
+        return ops
+
+    def model(self, phi: Any, dphi: Any, p: Any) -> tuple[Any, Any, Any, Any]:
         """(M, C, G, F) of eq. (18) as expressions; ``p`` is the (18,) symbolic parameter vector."""
+        if self.dynamics is not None:
+            return tuple(self.dynamics.casadi_terms(phi, dphi, p))  # type: ignore[return-value]
+        cls = type(self)
         if cls._sym is None:
             cls._sym = closed_form.SymbolicPaperModel()
         s = cls._sym

@@ -44,6 +44,7 @@ from assc_verify.compiled import CompiledFunction, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
+from assc_verify.integrate import rk4_step
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.fast import circle_reference_function, circle_vector, structure_key
@@ -152,7 +153,7 @@ def motor_step_response(
     )
     f = ca.Function("motor", [x, V], [ca.vertcat(di, dw)])
     h = float(step)
-    rk = ca.Function("motor_rk4", [x, V], [_rk4_step(f, x, h, V)])
+    rk = ca.Function("motor_rk4", [x, V], [rk4_step(f, x, h, V)])
     n = int(round(duration / h))
     traj = np.asarray(rk.mapaccum(n)(ca.DM.zeros(2), ca.DM.ones(1, n) * voltage)).T
     traj = np.vstack([np.zeros((1, 2)), traj])
@@ -174,17 +175,8 @@ def energy_residual(run: ExperimentRun) -> float:
     return float(res.max() / max(np.abs(e_in).max(), 1e-300))
 
 
-def _rk4_step(f: Any, x: Any, h: Any, *args: Any) -> Any:
-    """One classical RK4 step of dx/dt = f(x, *args) with the arguments held."""
-    k1 = f(x, *args)
-    k2 = f(x + 0.5 * h * k1, *args)
-    k3 = f(x + 0.5 * h * k2, *args)
-    k4 = f(x + h * k3, *args)
-    return x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
 def _rk4(x: Any, V: Any, tau_ideal: Any, p: Any, a: Any, h: Any) -> Any:
-    return _rk4_step(_plant_rhs, x, h, V, tau_ideal, p, a)
+    return rk4_step(_plant_rhs, x, h, V, tau_ideal, p, a)
 
 
 def _quantise(x: Any, step: Any) -> Any:

@@ -36,6 +36,7 @@ from assc_verify.compiled import CompiledFunction, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
+from assc_verify.integrate import rk4_step
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.result import DivergenceError, SimulationResult
@@ -261,11 +262,7 @@ def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
         return ca.vertcat(x[3:6], ddphi, dW) if nw else ca.vertcat(x[3:6], ddphi)
 
     x, t = X[:-1], X[-1]
-    k1 = rhs(x, t)
-    k2 = rhs(x + 0.5 * h * k1, t + 0.5 * h)
-    k3 = rhs(x + 0.5 * h * k2, t + 0.5 * h)
-    k4 = rhs(x + h * k3, t + h)
-    x_next = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x_next = rk4_step(rhs, x, h, t=t)
     P = ca.vertcat(h, g, p_nom, p_b, p_a, t_load, r, elbow, tau_max)
     step = ca.Function("rk4_step", [X, d, P], [ca.vertcat(x_next, t + h)])
     tau, _, extra, ref = control(x, t)

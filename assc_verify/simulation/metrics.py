@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from assc_verify.control.laws import psi
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
@@ -81,6 +82,10 @@ class Metrics:
         return asdict(self)
 
 
+def _batched_mv(A: Array, x: Array) -> Array:
+    return np.einsum("nij,nj->ni", A, x)
+
+
 def psi_true(res: SimulationResult, params: PaperParameters | None = None, L2: float = 5.0) -> Array | None:
     """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, 3)."""
     if "z" not in res.signals or "dz" not in res.signals:
@@ -94,14 +99,8 @@ def psi_true(res: SimulationResult, params: PaperParameters | None = None, L2: f
             continue
         M = mass_matrix(res.phi[mask], p)
         C = coriolis_matrix(res.phi[mask], res.dphi[mask], p)
-        a = res.ddphid[mask] + L2 * dz[mask]
-        v = res.dphid[mask] + L2 * z[mask]
-        out[mask] = (
-            np.einsum("nij,nj->ni", M, a)
-            + np.einsum("nij,nj->ni", C, v)
-            + gravity(res.phi[mask], p)
-            + friction(res.dphi[mask], p)
-        )
+        G, F = gravity(res.phi[mask], p), friction(res.dphi[mask], p)
+        out[mask] = psi(_batched_mv, M, C, G, F, res.dphid[mask], res.ddphid[mask], z[mask], dz[mask], L2)
     return out
 
 

@@ -177,23 +177,24 @@ class Scenario:
         """Logged samples, including t = 0."""
         return int(round(self.duration / self.log_interval)) + 1
 
-    def disturbance_table(self) -> Array:
-        """tau_d per log interval, (n_logs, 3) [N m], in the paper's coordinates (same numbers for every engine).
+    def disturbance_table(self, n: int = 3) -> Array:
+        """tau_d per log interval, (n_logs, n) [N m], in the model's coordinates (same numbers for every engine).
 
         ``uniform``: a seeded draw, held over ``disturbance_interval`` (a multiple
         of the log interval is assumed; it is rounded to one).  ``sine``:
-        a sin(2 pi f t + 2 pi i / 3) on joint i, sampled at the start of each interval.
+        a sin(2 pi f t + 2 pi i / n) on joint i, sampled at the start of each interval.
+        n is 3 for the paper's robot; other robots draw n per interval from the same seed.
         """
-        n = self.n_logs
-        t = np.arange(n) * self.log_interval
+        N = self.n_logs
+        t = np.arange(N) * self.log_interval
         if self.disturbance == "none":
-            return np.zeros((n, 3))
+            return np.zeros((N, n))
         a = self.disturbance_amplitude
         if self.disturbance == "sine":
-            return a * np.sin(2 * np.pi * self.sine_frequency * t[:, None] + 2 * np.pi * np.arange(3) / 3)
+            return a * np.sin(2 * np.pi * self.sine_frequency * t[:, None] + 2 * np.pi * np.arange(n) / n)
         hold = max(1, int(round(self.disturbance_interval / self.log_interval)))
-        draws = np.random.default_rng(self.seed).uniform(-a, a, (n // hold + 1, 3))
-        return draws[np.arange(n) // hold]
+        draws = np.random.default_rng(self.seed).uniform(-a, a, (N // hold + 1, n))
+        return draws[np.arange(N) // hold]
 
     def plant_params(self, t: float, params: PaperParameters) -> PaperParameters:
         """The plant's kappas at time t: kappa1..kappa7 times ``load_factor`` from ``load_time`` on."""

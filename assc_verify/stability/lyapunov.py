@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from assc_verify.compiled import compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
+from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
 from assc_verify.model.closed_form import SymbolicPaperModel
 from assc_verify.params import PaperParameters
@@ -80,7 +81,7 @@ class ClosedLoop:
         Mdot = SymbolicPaperModel().function("dMdt")(phi, dphi, p)
         x = ca.vertcat(z, dz, phid, dphid, ddphid)
         h = rbf(CASADI, x, CENTRES, g.b)
-        psi = ca.mtimes(M, ddphid + g.L2 * dz) + ca.mtimes(C, dphid + g.L2 * z) + G + F
+        psi = eq4_psi(ca.mtimes, M, C, G, F, dphid, ddphid, z, dz, g.L2)
         Wm_hat, Wm_id = ca.reshape(What, 7, 3), ca.reshape(Wid, 7, 3)
         Wt = Wm_id - Wm_hat
         eps = psi - ca.mtimes(Wm_id.T, h)

@@ -28,6 +28,7 @@ import numpy as np
 
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
+from assc_verify.integrate import rk4_step
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.result import DivergenceError
@@ -119,11 +120,7 @@ def _sampled_map(controller: Controller, params: PaperParameters, substeps: int 
     h = Tc / substeps
     xx = x
     for _ in range(substeps):
-        k1 = f(xx)
-        k2 = f(xx + 0.5 * h * k1)
-        k3 = f(xx + 0.5 * h * k2)
-        k4 = f(xx + h * k3)
-        xx = xx + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        xx = rk4_step(f, xx, h)
     _MAPS[key] = ca.Function("sampled_map_jac", [x, Tc, ph_d], [ca.jacobian(xx, x)])
     return _MAPS[key]
 
