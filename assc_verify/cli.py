@@ -148,7 +148,19 @@ def _parser() -> argparse.ArgumentParser:
     m.add_argument(
         "--load-change", default=None, help="T:FACTOR, or 'none' (default 30:2, the paper's); T within the run"
     )
-    m.add_argument("--engine", choices=("fast", "reference"), default="fast")
+    m.add_argument(
+        "--engine",
+        choices=("fast", "reference", "robot"),
+        default=None,
+        help="fast (default for the paper's robot), reference, or robot (any robot; the default with --robot/--urdf)",
+    )
+    m.add_argument(
+        "--robot",
+        default=None,
+        help="another robot: an example-robot-data name (ur5, panda, ...); it follows a 0.05 m, 50 s circle "
+        "about its tool at its home pose",
+    )
+    m.add_argument("--urdf", type=_urdf_arg, default=None, help="another robot from a URDF file (like --robot)")
     m.add_argument("--torque-limit", type=_positive_float, default=None, help="actuator limit |tau_i| [N m]")
     m.add_argument(
         "--quantization",
@@ -165,6 +177,13 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--skip-sampled", action="store_true", help="skip the sampled-data study (about a minute)")
     b.add_argument("--e-max", type=_positive_float, default=0.02, help="operating domain: |e_i| bound [rad]")
     b.add_argument("--de-max", type=_positive_float, default=0.2, help="operating domain: |de_i| bound [rad/s]")
+    b.add_argument(
+        "--robot",
+        default=None,
+        help="another robot (example-robot-data name or URDF file): its UUB constants and a random search "
+        "for a counterexample, n-joint ASSC with the paper's gains",
+    )
+    b.add_argument("--samples", type=_positive_int, default=4000, help="with --robot: states searched (default 4000)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
 
     w = sub.add_parser(
@@ -472,18 +491,34 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         torque_limit=args.torque_limit,
         quantization=args.quantization,
     )
+    robot = None
+    if args.robot is not None or args.urdf is not None:
+        from assc_verify.robot import load_robot
+
+        if args.robot is not None and args.urdf is not None:
+            raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
+        robot = load_robot(args.robot if args.robot is not None else args.urdf)
+        if args.engine not in (None, "robot"):
+            raise OptionError("engine", args.engine, f"runs the paper's robot only; {robot.name} runs on 'robot'")
+        if args.plot is not None:
+            raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
     if args.plot is not None:
         from assc_verify.report.build import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
+    requested = args.engine or ("robot" if robot is not None else "fast")
     needs_reference = args.sample_time is not None or args.quantization is not None
-    engine = "reference" if needs_reference and args.engine == "fast" else args.engine
-    if engine != args.engine:
+    engine = "reference" if needs_reference and requested == "fast" else requested
+    if engine != requested:
         print("sampled-data control and quantisation run on the reference engine", file=sys.stderr)
-    long_run = engine == "reference" or args.duration > 20
+    long_run = engine == "reference" or args.duration > 20 or robot is not None
     if long_run and not args.json:
-        print(f"simulating {ctrl.name} for {args.duration:g} s on the {engine} engine ...", file=sys.stderr)
-    run = simulate(ctrl, sc, engine=engine, progress=_progress if engine == "reference" else None)
+        where = f" ({robot.describe()})" if robot is not None else ""
+        print(f"simulating {ctrl.name} for {args.duration:g} s on the {engine} engine{where} ...", file=sys.stderr)
+    if robot is not None:
+        run = simulate(ctrl, sc, engine="robot", robot=robot)
+    else:
+        run = simulate(ctrl, sc, engine=engine, progress=_progress if engine == "reference" else None)
     s = run.summary()
     if args.plot is not None:
         from assc_verify.report import figures
@@ -535,6 +570,8 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     from assc_verify.stability import Domain, analyse
 
     dom = Domain(e_max=args.e_max, de_max=args.de_max)
+    if args.robot is not None:
+        return _stability_robot(args, dom)
     res = analyse(examples=args.examples, seed=args.seed, sampled=not args.skip_sampled, domain=dom, progress=_progress)
     d = res.to_dict()
     if args.json:
@@ -567,6 +604,42 @@ def _cmd_stability(args: argparse.Namespace) -> int:
                 f"max stable ZOH period {name}: {v * 1e3:.3g} ms (simulation), "
                 f"{d['max_stable_sample_time_linearised_s'][name] * 1e3:.3g} ms (linearised)"
             )
+    return EXIT_OK
+
+
+def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
+    from assc_verify.report.build import to_jsonable
+    from assc_verify.robot import load_robot
+    from assc_verify.simulation.robot_engine import fourier_reference, workspace_circle
+    from assc_verify.stability.robot import robot_stability
+
+    robot = load_robot(args.robot)
+    if not args.json:
+        print(f"{robot.describe()}: compiling the n-joint Lyapunov derivative ...", file=sys.stderr)
+    res = robot_stability(
+        robot, fourier_reference(robot, workspace_circle(robot)), domain=dom, samples=args.samples, seed=args.seed
+    )
+    d = res.to_dict()
+    if args.json:
+        print(json.dumps(to_jsonable(d), indent=2))
+        return EXIT_OK
+    print(
+        f"{robot.name}, {robot.n} joints: Wm = {d['Wm']:.4g}, eps_m >= {d['eps_m']:.4g} N m (sampled), "
+        f"b_d = {d['b_d']:.4g} N m; beta needed eps_m + b_d = {d['beta_proof']:.4g}, "
+        f"fuzzy beta in [{d['beta_range'][0]:.3g}, {d['beta_range'][1]:.3g}] N m: "
+        f"{'reaches it' if d['beta_condition'] else 'does NOT reach it'}"
+    )
+    print(f"eta1 = {d['eta1']:.4g}, eta2 = {d['eta2']:.4g}")
+    print(
+        f"dL/dt > 0 outside the bounds: {d['increasing_proof']} of {d['outside']} states with the proof's beta "
+        f"(largest dL/dt {d['worst_dLdt_proof']:.3g}), {d['increasing_fuzzy']} with the fuzzy beta "
+        f"(largest {d['worst_dLdt_fuzzy']:.3g})"
+    )
+    print(
+        f"local search (Powell from the worst states, ||W~|| > eta2): largest dL/dt {d['refined_dLdt_proof']:.3g} "
+        f"(proof's beta), {d['refined_dLdt_fuzzy']:.3g} (fuzzy beta)"
+    )
+    print(f"decrease outside the bounds: proof's beta {d['decrease_holds']}, fuzzy beta {d['decrease_holds_fuzzy']}")
     return EXIT_OK
 
 

@@ -30,7 +30,8 @@ class PaperDynamics:
     parameter_names = _NAMES
 
     def __init__(self, params: PaperParameters | None = None) -> None:
-        self.nominal = (params or PaperParameters()).as_vector()
+        self.params = params or PaperParameters()
+        self.nominal = self.params.as_vector()
 
     def _namespace(self, theta: Any) -> SimpleNamespace:
         return SimpleNamespace(**{n: theta[i] for i, n in enumerate(_NAMES)})

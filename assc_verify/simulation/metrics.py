@@ -82,14 +82,33 @@ class Metrics:
         return asdict(self)
 
 
+def _psi_robot(res: SimulationResult, robot: Any, L2: float) -> Array:
+    sc, model = res.scenario, robot.dynamics
+    th_b = np.asarray(model.nominal, dtype=float)
+    th_a = model.loaded(th_b, sc.load_factor)
+    z, dz = res.signals["z"], res.signals["dz"]
+    out = np.empty_like(res.phi)
+    for k in range(res.t.size):
+        M, C, G, F = model.numpy_terms(res.phi[k], res.dphi[k], th_a if res.t[k] >= sc.load_time else th_b)
+        out[k] = psi(np.dot, M, C, G, F, res.dphid[k], res.ddphid[k], z[k], dz[k], L2)
+    return out
+
+
 def _batched_mv(A: Array, x: Array) -> Array:
     return np.einsum("nij,nj->ni", A, x)
 
 
-def psi_true(res: SimulationResult, params: PaperParameters | None = None, L2: float = 5.0) -> Array | None:
-    """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, 3)."""
+def psi_true(
+    res: SimulationResult, params: PaperParameters | None = None, L2: float = 5.0, robot: Any = None
+) -> Array | None:
+    """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, n).
+
+    With ``robot`` (a :class:`~assc_verify.robot.Robot`), its dynamics model and its loaded parameter vector.
+    """
     if "z" not in res.signals or "dz" not in res.signals:
         return None
+    if robot is not None:
+        return _psi_robot(res, robot, L2)
     p0 = params or PaperParameters()
     sc = res.scenario
     z, dz = res.signals["z"], res.signals["dz"]
@@ -110,8 +129,9 @@ def compute_metrics(
     params: PaperParameters | None = None,
     model: RigidBodyModel | None = None,
     L2: float | None = None,
+    robot: Any = None,
 ) -> Metrics:
-    """All metrics of a run (see the module docstring)."""
+    """All metrics of a run (see the module docstring); ``robot`` for a run of another robot than the paper's."""
     sc = res.scenario
     t, e = res.t, res.e
     after = t >= sc.convergence_time
@@ -124,13 +144,15 @@ def compute_metrics(
     en = np.linalg.norm(e, axis=1)
     ebar = e - np.roll(e, -1, axis=1)
     ebn = np.linalg.norm(ebar, axis=1)
-    rb = model or load_scorbot()
-    amap = SCORBOT_ANGLE_MAP
     from assc_verify.kinematics.fk import CasadiKinematics
 
-    kin = CasadiKinematics(rb)
+    if robot is not None:
+        rb, amap, frame = robot.rigid_body, robot.angle_map, robot.tool_frame
+    else:
+        rb, amap, frame = model or load_scorbot(), SCORBOT_ANGLE_MAP, "wrist"
+    kin = CasadiKinematics(rb, frame)
     p_d = kin.position(amap.q_from_phi(res.phid))
-    cart = pinocchio_fk_residual(rb, amap.q_from_phi(res.phi), p_d)
+    cart = pinocchio_fk_residual(rb, amap.q_from_phi(res.phi), p_d, frame)
     T = max(float(t[-1] - t[0]), sc.log_interval)
     dtau = np.abs(np.diff(res.tau, axis=0))
     tv_joint = dtau.sum(axis=0) / T
@@ -143,7 +165,7 @@ def compute_metrics(
         # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
         hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
     gain_L2 = L2 if L2 is not None else 5.0
-    psi = psi_true(res, params, gain_L2)
+    psi = psi_true(res, params, gain_L2, robot)
     approx = None
     if psi is not None and "psi_hat" in res.signals:
         approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)

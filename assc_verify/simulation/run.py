@@ -82,39 +82,67 @@ def simulate(
     controller: str | Controller,
     scenario: Scenario | None = None,
     *,
-    engine: str = "fast",
+    engine: str | None = None,
     params: PaperParameters | None = None,
     progress: Progress | None = None,
+    robot: Any = None,
+    path: Any = None,
 ) -> Run:
     """Simulate one scenario and compute its metrics.  A divergent run is returned with ``diverged`` set.
 
     Args:
         controller: a name of :data:`assc_verify.control.CONTROLLERS` or a controller.
         scenario: default the paper's.
-        engine: ``"fast"`` (compiled CasADi) or ``"reference"`` (NumPy + Pinocchio).
-        params: nominal eq. (18) parameters (default the paper's).
+        engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"`` for the
+            paper's robot, ``"robot"`` for any other).
+        params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
         progress: progress lines (reference engine).
+        robot: a :class:`~assc_verify.robot.Robot` (default the paper's Scorbot-ER).
+        path: a workspace path for the ``robot`` engine (default its circle, :func:`workspace_circle`).
+
+    Raises:
+        OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
-    if not isinstance(engine, str) or engine not in ENGINES:
-        raise OptionError("engine", engine, f"must be one of {', '.join(ENGINES)}")
+    from assc_verify.simulation.engines import ENGINES, get_engine
+
+    if robot is None:
+        engine = "fast" if engine is None else engine
+        if not isinstance(engine, str) or engine not in ENGINES:
+            raise OptionError("engine", engine, f"must be one of {', '.join(ENGINES)}")
+        if engine == "robot":
+            from assc_verify.paper import scorbot
+
+            robot = scorbot(params=params)
+    if robot is None:
+        ctrl = _controller(controller)
+        sc = _scenario(scenario)
+        params = _params(params)
+        try:
+            if engine == "fast":
+                from assc_verify.simulation.fast import run_fast
+
+                res = run_fast(ctrl, sc, params=params)
+            else:
+                from assc_verify.simulation.reference import run_reference
+
+                res = run_reference(ctrl, sc, params=params, progress=progress)
+        except DivergenceError as exc:
+            if exc.partial is None:  # pragma: no cover - engines always attach it
+                raise
+            res = exc.partial
+        L2 = getattr(ctrl.gains, "L2", 5.0)
+        return Run(res, compute_metrics(res, params=params, L2=L2))
+    from assc_verify.dynamics.paper import PaperDynamics
+
     ctrl = _controller(controller)
     sc = _scenario(scenario)
-    params = _params(params)
-    try:
-        if engine == "fast":
-            from assc_verify.simulation.fast import run_fast
-
-            res = run_fast(ctrl, sc, params=params)
-        else:
-            from assc_verify.simulation.reference import run_reference
-
-            res = run_reference(ctrl, sc, params=params, progress=progress)
-    except DivergenceError as exc:
-        if exc.partial is None:  # pragma: no cover - engines always attach it
-            raise
-        res = exc.partial
+    paper = isinstance(robot.dynamics, PaperDynamics)
+    eng = get_engine(engine if engine is not None else ("fast" if paper else "robot"))
+    res = eng.run(ctrl, sc, robot, path)
     L2 = getattr(ctrl.gains, "L2", 5.0)
-    return Run(res, compute_metrics(res, params=params, L2=L2))
+    if paper and eng.name != "robot":
+        return Run(res, compute_metrics(res, params=robot.dynamics.params, L2=L2))
+    return Run(res, compute_metrics(res, L2=L2, robot=robot))
 
 
 @dataclass(frozen=True)

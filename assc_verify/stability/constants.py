@@ -148,11 +148,11 @@ class UUBConstants:
         return Domain(**self.domain)
 
 
-def disturbance_bound(scenario: Scenario) -> float:
-    """b_d with ||tau_d|| <= b_d (2-norm over the three joints) for the scenario's model [N m]."""
+def disturbance_bound(scenario: Scenario, n: int = 3) -> float:
+    """b_d with ||tau_d|| <= b_d (2-norm over the n joints, three for the paper's) for the scenario's model [N m]."""
     if scenario.disturbance == "none":
         return 0.0
-    return float(scenario.disturbance_amplitude * np.sqrt(3.0))
+    return float(scenario.disturbance_amplitude * np.sqrt(float(n)))
 
 
 def uub_constants(

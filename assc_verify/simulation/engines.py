@@ -1,0 +1,126 @@
+"""The simulation engines, chosen by name from one registry with one signature.
+
+Every engine is called as ``engine.run(controller, scenario, robot, path)``
+and returns a :class:`~assc_verify.simulation.result.SimulationResult` whose
+``diverged`` / ``diverged_at`` carry a divergence as a status.
+
+======== ============================================================= ===================================
+name     what runs                                                     robots
+======== ============================================================= ===================================
+fast     eq. (18) compiled with the closed-form IK of a circle         the paper's (eq. 18, three joints)
+reference NumPy law, Pinocchio's ABA, Newton IK; sampled data, encoder the paper's
+robot    the robot's CasADi dynamics model, Fourier series of its IK   any robot with a CasADi model
+======== ============================================================= ===================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from assc_verify.control.laws import Controller
+from assc_verify.dynamics.paper import PaperDynamics
+from assc_verify.errors import OptionError
+from assc_verify.simulation.result import DivergenceError, SimulationResult
+from assc_verify.simulation.scenario import Scenario
+
+
+class EngineSupportError(OptionError):
+    """An engine cannot run a robot (or a scenario option); the message says why and which engine can."""
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A registered engine.
+
+    Attributes:
+        name: registry key.
+        description: one line.
+        why_not: robot -> None when supported, else the reason.
+        runner: (controller, scenario, robot, path) -> SimulationResult.
+    """
+
+    name: str
+    description: str
+    why_not: Callable[[Any], str | None]
+    runner: Callable[[Controller, Scenario, Any, Any], SimulationResult]
+
+    def run(self, controller: Controller, scenario: Scenario, robot: Any, path: Any = None) -> SimulationResult:
+        """Run one scenario; a divergent run comes back with ``diverged`` set.
+
+        Raises:
+            EngineSupportError: the engine does not support this robot.
+        """
+        reason = self.why_not(robot)
+        if reason is not None:
+            raise EngineSupportError("engine", self.name, f"cannot run {robot.name}: {reason}")
+        return self.runner(controller, scenario, robot, path)
+
+
+def _paper_only(robot: Any) -> str | None:
+    if isinstance(robot.dynamics, PaperDynamics) and robot.n == 3:
+        return None
+    return "it runs eq. (18), the paper's three-joint model; use the 'robot' engine"
+
+
+def _casadi_model(robot: Any) -> str | None:
+    from assc_verify.dynamics.user import UserModel
+
+    if isinstance(robot.dynamics, UserModel):
+        return "the robot's model is a NumPy closed form without a CasADi backend"
+    return None
+
+
+def _partial(call: Callable[[], SimulationResult]) -> SimulationResult:
+    """The paper's engines raise on divergence with the logged part attached; hand the part back."""
+    try:
+        return call()
+    except DivergenceError as exc:
+        if exc.partial is None:  # pragma: no cover - both engines attach it
+            raise
+        return exc.partial
+
+
+def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+    from assc_verify.simulation.fast import run_fast
+
+    return _partial(lambda: run_fast(controller, scenario, params=robot.dynamics.params, path=path))
+
+
+def _run_reference(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+    from assc_verify.simulation.reference import run_reference
+
+    if path is not None:
+        raise EngineSupportError("path", type(path).__name__, "the reference engine runs the paper's circle only")
+    return _partial(lambda: run_reference(controller, scenario, params=robot.dynamics.params))
+
+
+def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+    from assc_verify.simulation.robot_engine import run_robot
+
+    return run_robot(controller, scenario, robot, path)
+
+
+ENGINES: dict[str, Engine] = {
+    e.name: e
+    for e in (
+        Engine("fast", "eq. (18) compiled, closed-form IK of a circle (the paper's robot)", _paper_only, _run_fast),
+        Engine("reference", "NumPy law, Pinocchio ABA, Newton IK (the paper's robot)", _paper_only, _run_reference),
+        Engine(
+            "robot", "any robot's CasADi dynamics model, Fourier series of its IK, compiled", _casadi_model, _run_robot
+        ),
+    )
+}
+"""Engine name -> :class:`Engine`."""
+
+
+def get_engine(name: str) -> Engine:
+    """The engine registered under ``name``.
+
+    Raises:
+        OptionError: unknown name (listing the registered ones).
+    """
+    if not isinstance(name, str) or name not in ENGINES:
+        raise OptionError("engine", name, f"unknown; choose one of {', '.join(ENGINES)}")
+    return ENGINES[name]
