@@ -82,9 +82,19 @@ def _parser() -> argparse.ArgumentParser:
     r = sub.add_parser("report", help="write the verification report (Markdown, figures, results.json)")
     r.add_argument(
         "--out",
-        default="report",
-        help="output folder (default: report/); built beside it and moved into place when complete, "
-        "replacing an older report",
+        default=None,
+        help="output folder (default: report/, or report_beyond/ with --robot); built beside it and moved into "
+        "place when complete, replacing an older report",
+    )
+    r.add_argument(
+        "--robot",
+        action="append",
+        default=None,
+        help="instead of the paper's report, 'beyond the paper': ASSC on another robot (example-robot-data name "
+        "or URDF file; repeat for several, e.g. --robot ur5 --robot panda)",
+    )
+    r.add_argument(
+        "--duration", type=_positive_float, default=50.0, help="with --robot: simulated time [s] (default 50)"
     )
     r.add_argument("--samples", type=_positive_int, default=2000, help="cross-check samples (default 2000)")
     r.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default 0)")
@@ -287,6 +297,26 @@ def _progress(msg: str) -> None:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from assc_verify.report.build import ReportOptions, write_report
+
+    if args.robot:
+        from assc_verify.report.beyond import write_robot_report
+
+        if args.urdf is not None or args.robustness is not None:
+            raise OptionError("robot", args.robot[0], "cannot be combined with --urdf or --robustness")
+        res = write_robot_report(
+            args.robot,
+            args.out or "report_beyond",
+            duration=args.duration,
+            seed=args.seed,
+            progress=None if args.quiet else _progress,
+        )
+        v = res["verdicts"]
+        print(
+            f"wrote {res['report_md']} and {res['results_json']}: {v['confirmed']} confirmed, {v['refuted']} refuted "
+            f"({res['wall_time_s']:.0f} s)"
+        )
+        return EXIT_OK
+    args.out = args.out or "report"
 
     opts = ReportOptions(
         samples=args.samples,

@@ -45,6 +45,7 @@ HOME_POSES = {
     "ur3_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
     "ur10_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
     "panda": (0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4),
+    "two_link_planar": (np.pi / 4, -np.pi / 2),
 }
 """Home poses (assumed: the tool in front of the base, elbow bent, wrist away from singularity) by file stem;
 other robots default to the middle of their joint limits (zero where the limits are missing or symmetric)."""

@@ -456,3 +456,37 @@ def embedded_budget(ev: dict, path: Path) -> Path:
     ax.grid(alpha=0.3, which="both", axis="x")
     ax.set_title("generated C on the emulated Cortex-M4F: one control step against the periods", fontsize=10)
     return _save(fig, path)
+
+
+def robot_error_norms(runs: dict[str, Run], path: Path, title: str) -> Path:
+    """||e(t)|| of several runs on one robot (log scale), the load change marked."""
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for label, run in runs.items():
+        r = run.result
+        ax.semilogy(r.t, np.maximum(np.linalg.norm(r.e, axis=1), _FLOOR), lw=0.9, label=label)
+    first = next(iter(runs.values()))
+    _load_line(ax, first)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("||e|| [rad]")
+    ax.set_title(title)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(True, which="both", alpha=0.3)
+    return _save(fig, path)
+
+
+def robot_tool_paths(paths: dict[str, np.ndarray], reference: np.ndarray, path: Path, title: str) -> Path:
+    """The tool's path of each run against the reference circle, in the circle's plane (first two principal axes)."""
+    centre = reference.mean(axis=0)
+    _, _, Vt = np.linalg.svd(reference - centre)
+    fig, ax = plt.subplots(figsize=(4.6, 4.4))
+    ref2 = (reference - centre) @ Vt[:2].T
+    ax.plot(ref2[:, 0] * 1e3, ref2[:, 1] * 1e3, "k--", lw=1.2, label="reference")
+    for label, p in paths.items():
+        q2 = (p - centre) @ Vt[:2].T
+        ax.plot(q2[:, 0] * 1e3, q2[:, 1] * 1e3, lw=0.8, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel("in-plane [mm]")
+    ax.set_ylabel("in-plane [mm]")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return _save(fig, path)

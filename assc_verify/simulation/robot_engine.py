@@ -108,13 +108,18 @@ def casadi_reference(t: Any, r: Any, n: int, harmonics: int) -> tuple[Any, Any, 
     return q, dq, ddq
 
 
-def workspace_circle(
-    robot: Any, radius: float = 0.05, period: float = 50.0, normal: Any = (1.0, 0.0, 0.0)
-) -> CirclePath:
+def workspace_circle(robot: Any, radius: float = 0.05, period: float = 50.0, normal: Any = None) -> CirclePath:
     """The paper's circle (radius 0.05 m, period 50 s) moved to the robot: centred on its tool at the home pose.
 
-    The plane's normal is the base x axis by default (a vertical circle in front of the robot).
+    The plane's normal is, by default, the direction in which the tool moves least at the home pose
+    (the eigenvector of J J^T with the smallest eigenvalue, J the position Jacobian), so the circle
+    lies where the arm is most mobile (in the plane of a planar arm).
     """
+    if normal is None:
+        kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
+        _, J = kin.jacobian(np.asarray(robot.home, dtype=float)[None])
+        w, V = np.linalg.eigh(J[0] @ J[0].T)
+        normal = V[:, 0]
     centre = robot.tool_position(robot.home)
     return CirclePath.in_plane(centre, radius, period, normal)
 
@@ -122,8 +127,10 @@ def workspace_circle(
 def _ik_step(kin: CasadiKinematics, n: int) -> ca.Function:
     q, p, qh = ca.SX.sym("q", n), ca.SX.sym("p", 3), ca.SX.sym("qh", n)
     pk, J = kin.fk_jac(q)
-    JJt = ca.mtimes(J, J.T)
-    Jp = ca.mtimes(J.T, ca.inv(JJt)) if n > 3 else ca.inv(J)
+    if n >= 3:  # right inverse; for n = 3 it is J^-1
+        Jp = ca.mtimes(J.T, ca.inv(ca.mtimes(J, J.T)))
+    else:  # a planar arm: least squares in its plane (the path lies in it)
+        Jp = ca.mtimes(ca.inv(ca.mtimes(J.T, J)), J.T)
     N = ca.DM.eye(n) - ca.mtimes(Jp, J)
     q_next = q + ca.mtimes(Jp, p - pk) + (ca.mtimes(N, qh - q) if n > 3 else 0)
     return ca.Function("ik_step", [q, p, qh], [q_next, ca.norm_2(p - pk)])
