@@ -10,16 +10,17 @@ C       T^T C(phi, dphi) T                          computeCoriolisMatrix
 Cv      T^T C(phi, dphi) dphi                       rnea(q, dq, 0) without gravity
 G       T^T G(phi)                                  computeGeneralizedGravity
 F       T^T F(dphi) (zero if the model has none)    the URDF's ``<dynamics>`` on dphi = T dq
-dMdt    T^T dM/dt T (4th-order central diff.)       computeRNEADerivatives (exact dM/dq) . dq
+dMdt    T^T dM/dt T (central differences)           computeRNEADerivatives (exact dM/dq) . dq
 tau     T^T (M ddphi + C dphi + G + F)              rnea(q, dq, ddq) + friction
 ======  ==========================================  ===========================================
 
 A user's model is plain NumPy, so its derivatives (dM/dt, dM/dphi for the
-Christoffel test, dG/dphi for the curl) are fourth-order central differences
-with step ``DERIVATIVE_STEP`` (truncation ~ h^4 ~ 1e-12, rounding ~ eps/h ~
-2e-13 relative); the checks that use them compare at ``fd_rtol`` (1e-6)
-instead of ``rtol``, which still separates a model from one with a changed
-sign or length by orders of magnitude (tests/test_user_model.py).
+Christoffel test, dG/dphi for the curl) are central differences with step
+``DERIVATIVE_STEP`` (truncation ~ h^2 ~ 1e-10, rounding ~ eps/h ~ 2e-11
+relative); the checks that use them compare at ``fd_rtol`` (1e-6) instead of
+``rtol``, which still separates a model from one with a changed sign or
+length by orders of magnitude (tests/test_user_model.py).  The skew check's
+second, independent dM/dt uses the tolerance's own ``fd_step`` (1e-6).
 
 Property 1's constants come from the samples (the paper's closed form has a
 grid-and-IPOPT search, :func:`assc_verify.model.bounds.property1_bounds`):
@@ -60,7 +61,7 @@ DERIVATIVE_STEP = 1e-3
 """Step of the fourth-order central differences of a user's model [rad or rad/s]."""
 
 
-def _d4(f: Any, x: Array, direction: Array, h: float = DERIVATIVE_STEP) -> Array:
+def _d2(f: Any, x: Array, direction: Array, h: float = DERIVATIVE_STEP) -> Array:
     """Fourth-order central difference of f along ``direction`` at x (both (N, n))."""
     return (
         -f(x + 2 * h * direction) + 8 * f(x + h * direction) - 8 * f(x - h * direction) + f(x - 2 * h * direction)
@@ -168,11 +169,11 @@ def crosscheck_model(
     # user side, in phi
     M_p, C_p, G_p, F_p = model.batch(phi, dphi)
     C2_p = model.batch(phi, 2.0 * dphi).C
-    Mdot_p = _d4(Mf, phi, dphi)
+    Mdot_p = _d2(Mf, phi, dphi)
     h = tol.fd_step
     Mdot_p_fd = (Mf(phi + h * dphi) - Mf(phi - h * dphi)) / (2 * h)
     eye = np.eye(n)
-    D_p = np.stack([_d4(Mf, phi, np.broadcast_to(eye[k], phi.shape)) for k in range(n)], axis=-1)
+    D_p = np.stack([_d2(Mf, phi, np.broadcast_to(eye[k], phi.shape)) for k in range(n)], axis=-1)
     Cchr_p = christoffel_from_jacobian(D_p, dphi)
     tau_p = np.einsum("nij,nj->ni", M_p, ddphi) + np.einsum("nij,nj->ni", C_p, dphi) + G_p + F_p
 
@@ -202,7 +203,7 @@ def crosscheck_model(
     (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(M_u)
 
     def dG(x: Array) -> Array:
-        return np.stack([_d4(Gf, x, np.broadcast_to(eye[k], x.shape)) for k in range(n)], axis=-1)
+        return np.stack([_d2(Gf, x, np.broadcast_to(eye[k], x.shape)) for k in range(n)], axis=-1)
 
     grav = gravity_check(None, urdf, amap, None, lo, hi, rng, tol_d, G_phi=Gf, dG_dphi=dG)  # type: ignore[arg-type]
     k_fit = min(int(fit_samples), samples)
@@ -212,7 +213,7 @@ def crosscheck_model(
     extra = {
         "model": model.spec,
         "angle_map": amap.T.tolist(),
-        "derivatives": f"user side by 4th-order central differences (step {DERIVATIVE_STEP:g}); "
+        "derivatives": f"user side by central differences (step {DERIVATIVE_STEP:g}); "
         f"dMdt, skew, Christoffel and curl compared at fd_rtol {tol.fd_rtol:g}",
         "property1_method": f"extremes over the {samples} samples (grid 0)",
         **fit,

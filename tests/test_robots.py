@@ -1,0 +1,202 @@
+"""Other robots in action: n-joint laws, the robot engine, the engine registry, the n-joint UUB argument.
+
+Two computations that must agree, per test:
+
+* the n-joint laws in NumPy and in CasADi (1e-12);
+* the compiled robot engine (CasADi recursion, CasADi reference, CasADi law)
+  against a NumPy loop written here (Pinocchio's ABA, the Fourier
+  reference in NumPy, the NumPy law, the library's RK4 on arrays) on the
+  two-link arm, 1e-8 rad after 2 s;
+* the exact dL/dt of the n-joint Lyapunov function against the central
+  difference of L along a logged run (1 % in the median).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from assc_verify.cli import main
+from assc_verify.control.laws import LawOutput, make_controller
+from assc_verify.control.ops import CASADI, NUMPY
+from assc_verify.errors import OptionError
+from assc_verify.integrate import rk4_step
+from assc_verify.model.urdf_io import library_urdf
+from assc_verify.robot import load_robot
+from assc_verify.simulation.engines import ENGINES, EngineSupportError, get_engine
+from assc_verify.simulation.robot_engine import fourier_reference, workspace_circle
+from assc_verify.simulation.run import simulate
+from assc_verify.simulation.scenario import Scenario
+
+
+@pytest.fixture(scope="module")
+def two_link():
+    return load_robot(library_urdf("two_link_planar.urdf"))
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    return load_robot("ur5")
+
+
+@pytest.mark.parametrize("name", ["assc", "asc", "ctc", "pdg", "smc"])
+@pytest.mark.parametrize("n", [2, 6])
+def test_n_joint_laws_agree_numpy_casadi(name: str, n: int, two_link, ur5) -> None:
+    """Each law for n joints: NumPy and CasADi give the same command and weight rate (1e-12)."""
+    robot = two_link if n == 2 else ur5
+    c = make_controller(name)
+    rng = np.random.default_rng(n)
+    phi, dphi = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    ref = tuple(rng.uniform(-1, 1, n) for _ in range(3))
+    W = rng.uniform(-1, 1, c.weight_count(n))
+    theta = robot.dynamics.nominal
+    g = c.gain_map(c.gain_vector())
+    out_np = c.law(NUMPY.with_model(robot.dynamics), g, phi, dphi, ref, W, theta)
+    assert isinstance(out_np, LawOutput) and np.shape(out_np.command) == (n,)
+    out_ca = c.law(
+        CASADI.with_model(robot.dynamics),
+        g,
+        ca.DM(phi),
+        ca.DM(dphi),
+        tuple(ca.DM(r) for r in ref),
+        ca.DM(W),
+        ca.DM(theta),
+    )
+    np.testing.assert_allclose(np.array(ca.evalf(out_ca.command)).ravel(), out_np.command, rtol=1e-12, atol=1e-12)
+    if c.weight_count(n):
+        assert c.weight_count(n) == 7 * n
+        np.testing.assert_allclose(
+            np.array(ca.evalf(out_ca.weight_rate)).ravel(), out_np.weight_rate, rtol=1e-12, atol=1e-12
+        )
+
+
+def test_assc_synchronises_around_the_ring_of_n_joints() -> None:
+    """z = e + L1 (e - roll(e)) for six joints: e6 - e1 closes the ring."""
+    c = make_controller("assc")
+    e = np.arange(1.0, 7.0)
+    ref = (e, np.zeros(6), np.zeros(6))
+    out = c.law(NUMPY, c.gain_map(c.gain_vector()), np.zeros(6), np.zeros(6), ref, c.initial_weights(6), None)
+    np.testing.assert_allclose(out.signals["z"], e + c.gains.L1 * (e - np.roll(e, -1)))
+
+
+def test_robot_engine_against_a_numpy_loop(two_link) -> None:
+    """The compiled loop against Pinocchio's ABA, the NumPy reference and law, and RK4 on arrays (1e-8 rad, 2 s)."""
+    sc = Scenario(duration=2.0, disturbance="none", load_time=1.0)
+    run = simulate("assc", sc, robot=two_link)
+    c = make_controller("assc")
+    ref = fourier_reference(two_link, workspace_circle(two_link))
+    m = two_link.pinocchio_model
+    d = m.createData()
+    theta = two_link.dynamics.nominal
+    ops = NUMPY.with_model(two_link.dynamics)
+    g = c.gain_map(c.gain_vector())
+    model_loaded = pin.Model(m)
+    for i in range(1, model_loaded.njoints):
+        model_loaded.inertias[i] = pin.Inertia.FromDynamicParameters(2.0 * m.inertias[i].toDynamicParameters())
+    d_loaded = model_loaded.createData()
+
+    def rhs(x: np.ndarray, t: float) -> np.ndarray:
+        q, dq, W = x[:2], x[2:4], x[4:]
+        qd, dqd, ddqd = (a[0] for a in ref.numpy(np.array([t])))
+        out = c.law(ops, g, q, dq, (qd, dqd, ddqd), W, theta)
+        mm, dd = (model_loaded, d_loaded) if t >= sc.load_time else (m, d)
+        ddq = pin.aba(mm, dd, q, dq, out.command)
+        return np.concatenate([dq, ddq, out.weight_rate])
+
+    x = np.concatenate([ref.numpy(np.zeros(1))[0][0] + 0.05, np.zeros(2), np.zeros(14)])
+    t = 0.0
+    for _ in range(int(round(sc.duration / sc.step))):
+        x = rk4_step(rhs, x, sc.step, t=t)
+        t += sc.step
+    assert np.abs(x[:2] - run.result.phi[-1]).max() < 1e-8
+    assert np.abs(x[4:] - run.result.W[-1]).max() < 1e-8
+
+
+def test_assc_runs_on_six_joints(ur5) -> None:
+    """n-joint ASSC on the UR5 stays bounded and converges before the load change."""
+    run = simulate("assc", Scenario(duration=10.0, load_time=20.0), robot=ur5)
+    r = run.result
+    assert not r.diverged and r.phi.shape[1] == 6 and r.W.shape[1] == 42
+    assert np.linalg.norm(r.e[-1]) < 1e-2 < np.linalg.norm(r.e[0])
+    assert run.summary()["engine"] == "robot"
+
+
+def test_divergence_is_a_status_not_an_exception(two_link) -> None:
+    """An absurd gain (K = 1e7 at the paper's step) blows up: the result says where, nothing is raised."""
+    c = make_controller("assc")
+    wild = dataclasses.replace(c, gains=dataclasses.replace(c.gains, K=1e7))
+    run = simulate(wild, Scenario(duration=1.0), robot=two_link)
+    assert run.result.diverged and 0 < run.result.diverged_at <= 1.0
+    assert run.summary()["diverged"] is True
+
+
+def test_engine_registry_refuses(two_link, tmp_path) -> None:
+    assert set(ENGINES) == {"fast", "reference", "robot"}
+    with pytest.raises(OptionError, match="unknown; choose one of fast, reference, robot"):
+        get_engine("warp")
+    with pytest.raises(EngineSupportError, match="eq. \\(18\\)"):
+        get_engine("fast").run(make_controller("assc"), Scenario(duration=0.1), two_link)
+    from assc_verify.dynamics.user import load_user_model
+
+    user = load_user_model(
+        f"{library_urdf('two_link_planar.urdf').parents[1] / 'docs/examples/two_link/two_link_planar.py'}:dynamics", 2
+    )
+    robot = dataclasses.replace(two_link, dynamics=user)
+    with pytest.raises(EngineSupportError, match="CasADi"):
+        get_engine("robot").run(make_controller("assc"), Scenario(duration=0.1), robot)
+
+
+def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
+    """dL/dt (exact, CasADi) against the central difference of L along a disturbance-free run (1 % median)."""
+    from assc_verify.stability.robot import RobotClosedLoop
+
+    sc = Scenario(duration=4.0, disturbance="none", load_time=100.0, log_interval=0.001, step=2e-4)
+    run = simulate("assc", sc, robot=two_link).result
+    ref = fourier_reference(two_link, workspace_circle(two_link))
+    cl = RobotClosedLoop(two_link, ref)
+    Wid = np.full(14, 0.3)
+    k = slice(500, None)
+    out = cl.evaluate(run.t[k], run.e[k], run.dphid[k] - run.dphi[k], run.W[k], np.zeros((run.t[k].size, 2)), Wid)
+    fd = np.gradient(out["L"], run.t[k])
+    inner = slice(2, -2)
+    rel = np.abs(fd[inner] - out["dLdt"][inner]) / np.maximum(np.abs(out["dLdt"][inner]), 1e-6)
+    assert np.median(rel) < 1e-2
+
+
+def test_robot_stability_constants(two_link) -> None:
+    """eta1 = k Wm^2 / (4K), eta2 = Wm, b_d = a sqrt(n); the proof's beta leaves no increase outside the bounds."""
+    from assc_verify.stability.constants import Domain
+    from assc_verify.stability.robot import robot_stability
+
+    ref = fourier_reference(two_link, workspace_circle(two_link))
+    st = robot_stability(two_link, ref, domain=Domain(samples=2000), samples=600, starts=2)
+    g = make_controller("assc").gains
+    assert st.eta1 == pytest.approx(g.k * st.Wm**2 / (4 * g.K)) and st.eta2 == st.Wm
+    assert st.b_d == pytest.approx(0.5 * np.sqrt(2))
+    assert st.decrease_holds and st.outside > 0
+    assert st.beta_condition == (st.beta_range[1] >= st.beta_proof)
+
+
+def test_cli_robot_commands(tmp_path, capsys) -> None:
+    urdf = str(library_urdf("two_link_planar.urdf"))
+    assert main(["simulate", "--controller", "asc", "--duration", "2", "--json"]) == 0
+    paper_keys = set(json.loads(capsys.readouterr().out))
+    assert main(["simulate", "--urdf", urdf, "--controller", "asc", "--duration", "2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert set(d) == paper_keys and d["engine"] == "robot"
+    assert main(["simulate", "--robot", "no_such_robot", "--controller", "assc"]) == 2
+    assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "fast"]) == 2
+    assert main(["stability", "--robot", urdf, "--samples", "200", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["n"] == 2 and "decrease_holds_fuzzy" in s
+    out = tmp_path / "beyond"
+    assert main(["report", "--robot", urdf, "--duration", "4", "--out", str(out), "--quiet"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert len(res["claims"]) == 6 and res["robots"][0]["n"] == 2
+    assert (out / "report.md").read_text().count("two_link_planar") >= 3
+    assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2
