@@ -200,3 +200,16 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     assert len(res["claims"]) == 6 and res["robots"][0]["n"] == 2
     assert (out / "report.md").read_text().count("two_link_planar") >= 3
     assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2
+
+
+@pytest.mark.parametrize("name", ["assc", "asc", "ctc"])
+def test_robot_engine_reproduces_the_fast_engine_on_the_scorbot(name: str) -> None:
+    """The generic engine on the paper's robot (eq. (18) through the model interface, the Fourier series of the
+    redundancy-resolving IK) against the fast engine (eq. (18) direct, closed-form IK): 1e-12 rad over 5 s."""
+    sc = Scenario(duration=5.0)
+    a = simulate(name, sc, engine="robot").result
+    b = simulate(name, sc, engine="fast").result
+    assert a.engine == "robot" and b.engine == "fast"
+    assert np.abs(a.phid - b.phid).max() < 1e-12
+    assert np.abs(a.phi - b.phi).max() < 1e-12
+    assert np.abs(a.tau - b.tau).max() < 1e-9 * np.abs(b.tau).max()

@@ -99,6 +99,11 @@ def _run_reference(controller: Controller, scenario: Scenario, robot: Any, path:
 def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
     from assc_verify.simulation.robot_engine import run_robot
 
+    if isinstance(robot.dynamics, PaperDynamics) and path is None:
+        # the paper's robot on the generic engine runs the paper's scenario: eq. (19)'s circle, phi(0) = phi0
+        from assc_verify.trajectory import paper_circle
+
+        return run_robot(controller, scenario, robot, paper_circle(), q0=robot.angle_map.q_from_phi(scenario.phi0))
     return run_robot(controller, scenario, robot, path)
 
 

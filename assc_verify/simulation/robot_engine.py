@@ -357,15 +357,17 @@ def run_robot(
     path: CirclePath | None = None,
     *,
     q0_offset: float = 0.05,
+    q0: Any = None,
 ) -> SimulationResult:
     """One closed-loop run of ``controller`` on ``robot`` along ``path`` (default :func:`workspace_circle`).
 
-    The run starts at rest at q_d(0) + ``q0_offset`` on every joint [rad] (the paper starts the
-    Scorbot 0.01 rad from zero, far from its reference; a generic arm starts near its path).
+    The run starts at rest at ``q0`` [rad] if given, else at q_d(0) + ``q0_offset`` on every joint
+    (the paper starts the Scorbot 0.01 rad from zero, far from its reference; a generic arm starts
+    near its path).
     """
     if scenario.control_period is not None or scenario.quantization is not None:
         raise OptionError("scenario", "sampled-data/quantised", "the robot engine runs continuous control only")
     ref = fourier_reference(robot, path or workspace_circle(robot))
     eng = robot_engine(controller, robot, scenario.steps_per_log)
-    q0 = ref.numpy(np.zeros(1))[0][0] + q0_offset
-    return eng.run(controller, scenario, ref, q0)
+    start = ref.numpy(np.zeros(1))[0][0] + q0_offset if q0 is None else np.asarray(q0, dtype=float)
+    return eng.run(controller, scenario, ref, start)
