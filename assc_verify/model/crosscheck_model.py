@@ -57,15 +57,13 @@ from assc_verify.model.crosscheck import (
 from assc_verify.model.pinocchio_model import RigidBodyModel
 
 Array = NDArray[np.float64]
-DERIVATIVE_STEP = 1e-3
-"""Step of the fourth-order central differences of a user's model [rad or rad/s]."""
+DERIVATIVE_STEP = 1e-5
+"""Step of the central differences of a user's model [rad or rad/s]."""
 
 
 def _d2(f: Any, x: Array, direction: Array, h: float = DERIVATIVE_STEP) -> Array:
-    """Fourth-order central difference of f along ``direction`` at x (both (N, n))."""
-    return (
-        -f(x + 2 * h * direction) + 8 * f(x + h * direction) - 8 * f(x - h * direction) + f(x - 2 * h * direction)
-    ) / (12 * h)
+    """Central difference of f along ``direction`` at x (both (N, n))."""
+    return (f(x + h * direction) - f(x - h * direction)) / (2 * h)
 
 
 def box(urdf: RigidBodyModel) -> tuple[Array, Array, Array]:
