@@ -61,12 +61,28 @@ def main() -> None:
     spec = f"{Path(__file__).parent / 'models' / 'ur5_closed_form.py'}:ur5"
     t0 = time.perf_counter()
     user = load_user_model(spec, ur5.n)
+    model_fn, calls = user.function, [0]
+
+    def counted(q, dq):  # count the model's evaluations: they, not the checks, dominate for this model
+        calls[0] += 1
+        return model_fn(q, dq)
+
+    user.function = counted
     cc = crosscheck_model(ur5.rigid_body, user, samples=args.samples)
     t_cc = time.perf_counter() - t0
+    q = ur5.home
+    t0 = time.perf_counter()
+    for _ in range(2000):
+        model_fn(q, q)
+    per_call = (time.perf_counter() - t0) / 2000
     print(
         f"cross-check of a user model against the UR5 URDF, {args.samples} samples: {t_cc:.1f} s "
         f"({t_cc / args.samples * 1e3:.2f} ms per sample); agree {cc.agree}, largest relative error "
         f"{max(t.max_rel_err for k, t in cc.terms.items() if k != 'dMdt'):.1e}"
+    )
+    print(
+        f"  of which the model itself: {calls[0]} evaluations ({calls[0] / args.samples:.1f} per sample, for the "
+        f"finite differences) at {per_call * 1e6:.0f} us each = {calls[0] * per_call:.1f} s"
     )
 
 
