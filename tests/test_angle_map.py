@@ -109,9 +109,11 @@ def test_matrix_maps_refuse_non_square_stacks(shape: tuple[int, ...]) -> None:
         SCORBOT_ANGLE_MAP.matrix_q_from_phi(np.ones(shape))
 
 
-@pytest.mark.parametrize("T", [np.eye(3)[:, :2], np.ones((2, 2, 2)), np.zeros((0, 0)), [[1, 2], [3]], "abc", object()])
+@pytest.mark.parametrize(
+    "T", [np.eye(3)[:, :2], np.ones((2, 2, 2)), np.zeros((0, 0)), np.array([2.0]), 2.0, [[1, 2], [3]], "abc", object()]
+)
 def test_a_map_must_be_a_square_matrix_of_numbers(T) -> None:
-    """Not square, not a matrix, empty, ragged, text or not a number at all: a ParameterError each."""
+    """Not square, not a matrix (3-D, 1-D, a scalar), empty, ragged, text or not a number: a ParameterError each."""
     with pytest.raises(ParameterError, match="square"):
         AngleMap(T)
 
@@ -137,3 +139,11 @@ def test_a_map_is_immutable() -> None:
 
     with pytest.raises(dataclasses.FrozenInstanceError):
         SCORBOT_ANGLE_MAP.T = np.eye(3)  # type: ignore[misc]
+
+
+def test_a_one_by_one_map_is_a_map() -> None:
+    """n = 1 is a robot with one joint: phi = 2 q."""
+    amap = AngleMap([[2.0]])
+    assert amap.n == 1
+    np.testing.assert_allclose(amap.phi_from_q([0.5]), [1.0])
+    np.testing.assert_allclose(amap.tau_q_from_phi([1.0]), [2.0])

@@ -186,3 +186,24 @@ def test_robot_loader_refuses_bad_input(tmp_path) -> None:
         load_robot(tmp_path / "missing.urdf")
     with pytest.raises(StructureError, match="serial chain|revolute"):
         load_robot("talos_full_v2")
+
+
+@pytest.mark.parametrize("axis", ["1 0 0", "0 1 0", "0 0.6 0.8", "0 0 -1"])
+def test_every_kind_of_revolute_axis(axis: str, tmp_path) -> None:
+    """The two-link arm with its joints about x, y, an unaligned axis and -z (JointModelRX, RY,
+    RevoluteUnaligned): the recursion against crba, computeCoriolisMatrix and gravity (1e-12)."""
+    text = (REPO / "urdf" / "two_link_planar.urdf").read_text().replace('<axis xyz="0 0 1"/>', f'<axis xyz="{axis}"/>')
+    f = tmp_path / "arm.urdf"
+    f.write_text(text)
+    robot = load_robot(f)
+    m = robot.pinocchio_model
+    d = m.createData()
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q, dq = rng.uniform(-3, 3, 2), rng.uniform(-2, 2, 2)
+        M, C, G, _ = robot.dynamics.numpy_terms(q, dq)
+        Mp = pin.crba(m, d, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        assert _rel(M, Mp) < RTOL
+        assert _rel(C, pin.computeCoriolisMatrix(m, d, q, dq)) < RTOL
+        assert np.abs(G - pin.computeGeneralizedGravity(m, d, q)).max() <= RTOL * max(np.abs(G).max(), 1.0)

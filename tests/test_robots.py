@@ -213,3 +213,18 @@ def test_robot_engine_reproduces_the_fast_engine_on_the_scorbot(name: str) -> No
     assert np.abs(a.phid - b.phid).max() < 1e-12
     assert np.abs(a.phi - b.phi).max() < 1e-12
     assert np.abs(a.tau - b.tau).max() < 1e-9 * np.abs(b.tau).max()
+
+
+def test_psi_of_a_robot_run_uses_the_loaded_parameters_after_the_load_change(two_link) -> None:
+    """psi (eq. 4) along a run: the nominal theta before the load time, the loaded one after (computed here)."""
+    from assc_verify.control.laws import psi
+    from assc_verify.simulation.metrics import psi_true
+
+    sc = Scenario(duration=2.0, load_time=1.0)
+    res = simulate("assc", sc, robot=two_link).result
+    out = psi_true(res, L2=5.0, robot=two_link)
+    model = two_link.dynamics
+    for k, theta in ((50, model.nominal), (150, model.loaded(model.nominal, 2.0))):
+        M, C, G, F = model.numpy_terms(res.phi[k], res.dphi[k], theta)
+        z, dz = res.signals["z"][k], res.signals["dz"][k]
+        np.testing.assert_allclose(out[k], psi(np.dot, M, C, G, F, res.dphid[k], res.ddphid[k], z, dz, 5.0), rtol=1e-12)

@@ -59,6 +59,31 @@ def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
     assert res.gravity.is_gradient and res.gravity.matches_urdf_potential
     assert res.extra["fits_structure"] and res.extra["regressor_residual"] < 1e-12
     assert res.property1.m_min.value > 0 and res.property1.grid == 0
+    # both dM/dt routes (central differences at two steps; Pinocchio's exact one and its differences) agree
+    assert res.skew_paper.fd_agrees and res.skew_urdf.fd_agrees
+    assert res.skew_paper.fd_max_err < 1e-8 and res.skew_urdf.fd_max_err < 1e-8
+
+
+def test_sampled_property1_constants_are_the_extremes_over_the_samples(two_link) -> None:
+    """m_min, m_max, c_C, b_C, b_G against the samples' eigenvalues and norms (computed here); C linear in dphi."""
+    from assc_verify.model.crosscheck import draw_samples
+    from assc_verify.model.crosscheck_model import box
+
+    model = load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", 2)
+    res = crosscheck_model(two_link, model, samples=300, seed=5)
+    rng = np.random.default_rng(5)
+    lo, hi, v = box(two_link)
+    q, dq, _ = draw_samples(rng, lo, hi, v, 300)
+    M, C, G, _ = model.batch(q, dq)
+    speed = np.linalg.norm(dq, axis=1)
+    normC = np.linalg.norm(C, ord=2, axis=(1, 2))
+    p1 = res.property1
+    assert p1.m_min.value == pytest.approx(np.linalg.eigvalsh(M)[:, 0].min(), rel=1e-12)
+    assert p1.m_max.value == pytest.approx(np.linalg.eigvalsh(M)[:, -1].max(), rel=1e-12)
+    assert p1.c_C.value == pytest.approx((normC / speed).max(), rel=1e-12)
+    assert p1.b_C.value == pytest.approx(normC.max(), rel=1e-12)
+    assert p1.b_G.value == pytest.approx(np.linalg.norm(G, axis=1).max(), rel=1e-12)
+    assert p1.homogeneity_error < 1e-12
 
 
 def test_a_flipped_sign_disagrees(two_link, tmp_path) -> None:

@@ -70,14 +70,6 @@ def joint_axes(model: pin.Model, source: str = "<model>") -> list[Array]:
     return axes
 
 
-def _skew(v: ca.SX) -> ca.SX:
-    return ca.vertcat(
-        ca.horzcat(0, -v[2], v[1]),
-        ca.horzcat(v[2], 0, -v[0]),
-        ca.horzcat(-v[1], v[0], 0),
-    )
-
-
 def _rotation(axis: Array, angle: ca.SX) -> ca.SX:
     """Rodrigues' formula for a unit axis."""
     K = ca.DM([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])

@@ -30,7 +30,7 @@ from assc_verify.errors import ParameterError, ShapeError
 Array = NDArray[np.float64]
 
 
-def _vectors(name: str, x: ArrayLike, n: int = 3) -> Array:
+def _vectors(name: str, x: ArrayLike, n: int) -> Array:
     """(n,) or (N, n) finite numbers, or a typed error naming the argument."""
     a = finite_array(name, x, last=n)
     if a.ndim > 2:
@@ -38,7 +38,7 @@ def _vectors(name: str, x: ArrayLike, n: int = 3) -> Array:
     return a
 
 
-def _matrices(name: str, x: ArrayLike, n: int = 3) -> Array:
+def _matrices(name: str, x: ArrayLike, n: int) -> Array:
     """(n, n) or (N, n, n) finite numbers."""
     a = finite_array(name, x, last=n)
     if a.ndim not in (2, 3) or a.shape[-2] != n:
