@@ -58,6 +58,12 @@ def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
     assert res.christoffel_paper.holds and res.christoffel_urdf.holds
     assert res.gravity.is_gradient and res.gravity.matches_urdf_potential
     assert res.extra["fits_structure"] and res.extra["regressor_residual"] < 1e-12
+    # the planar arm's six base parameters (ZZ1R, MX1R, MY1R, ZZ2, MX2, MY2) out of 2 x 10, on 200 states
+    assert res.extra["regressor_rank"] == 6 and res.extra["regressor_parameters"] == 20
+    assert res.extra["regressor_samples"] == 200
+    assert 0 < res.wall_time_s < 60
+    with pytest.raises(TypeError):
+        crosscheck_model(two_link, model, 100)  # samples, seed, ... are keyword-only
     assert res.property1.m_min.value > 0 and res.property1.grid == 0
     # both dM/dt routes (central differences at two steps; Pinocchio's exact one and its differences) agree
     assert res.skew_paper.fd_agrees and res.skew_urdf.fd_agrees
@@ -175,7 +181,16 @@ BAD = {
         "def dynamics(q, dq):\n    return np.eye(2), np.eye(2), np.zeros(2)\n",
         "ANGLE_MAP is 3x3",
     ),
-    "name": ("x = 1\n", "defines no function dynamics"),
+    "name": ("def helper(q):\n    return q\ndef _private(q):\n    return q\n", "(functions there: helper)"),
+    "flat": (
+        "import numpy as np\ndef dynamics(q, dq):\n    return np.ones(2), np.eye(2), np.zeros(2)\n",
+        "M has shape",
+    ),
+    "singular_map": (
+        "import numpy as np\nANGLE_MAP = [[1.0, 1.0], [1.0, 1.0]]\ndef dynamics(q, dq):\n"
+        "    return np.eye(2), np.eye(2), np.zeros(2)\n",
+        "ANGLE_MAP is not an invertible square matrix",
+    ),
 }
 
 
@@ -196,6 +211,45 @@ def test_bad_user_models_are_bad_input(case, tmp_path, capsys) -> None:
 def test_bad_specs(spec) -> None:
     with pytest.raises(UserModelError):
         load_user_model(spec, 2)
+
+
+def test_a_file_python_cannot_load_is_bad_input(tmp_path) -> None:
+    f = tmp_path / "model.txt"
+    f.write_text("def f(q, dq):\n    pass\n")
+    with pytest.raises(UserModelError, match="not a Python module"):
+        load_user_model(f"{f}:f", 2)
+
+
+def test_loading_leaves_sys_path_as_it_was(tmp_path) -> None:
+    """Also when the module inserts a path of its own (as the absolute-angle example does)."""
+    import sys
+
+    before = list(sys.path)
+    f = tmp_path / "inserting.py"
+    f.write_text(
+        "import sys\nimport numpy as np\nsys.path.insert(0, '/nonexistent/for/the/test')\n"
+        "def dynamics(q, dq):\n    return np.eye(2), np.zeros((2, 2)), np.zeros(2)\n"
+    )
+    load_user_model(f"{f}:dynamics", 2)
+    assert str(tmp_path) not in sys.path
+    sys.path.remove("/nonexistent/for/the/test")
+    assert sys.path == before
+    load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", 2)
+    assert sys.path == before
+
+
+def test_user_model_attributes(tmp_path) -> None:
+    """No parameter vector; friction detected from a fourth result and zero otherwise."""
+    m3 = load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", 2)
+    assert m3.nominal.size == 0 and m3.parameter_names == () and not m3.has_friction
+    np.testing.assert_array_equal(m3.numpy_terms(np.zeros(2), np.ones(2)).F, np.zeros(2))
+    f = tmp_path / "with_friction.py"
+    f.write_text(
+        "import numpy as np\ndef dynamics(q, dq):\n    return np.eye(2), np.zeros((2, 2)), np.zeros(2), 0.1 * dq\n"
+    )
+    m4 = load_user_model(f"{f}:dynamics", 2)
+    assert m4.has_friction
+    np.testing.assert_allclose(m4.numpy_terms(np.zeros(2), np.ones(2)).F, [0.1, 0.1])
 
 
 def test_cli_exit_codes_and_json(tmp_path, capsys) -> None:

@@ -53,8 +53,8 @@ def _import(spec: str, path: Path) -> Any:
     except Exception as exc:  # noqa: BLE001 - any failure of the user's module is bad input, reported in one line
         raise UserModelError(spec, f"importing {path.name} failed: {type(exc).__name__}: {exc}") from exc
     finally:
-        if sys.path and sys.path[0] == folder:
-            sys.path.pop(0)
+        # the entry inserted above, wherever the module's own code moved it (it may insert paths itself)
+        sys.path.remove(folder)
         for k in [k for k in sys.modules if k.split(".")[0] in local]:
             del sys.modules[k]
         sys.modules.update(hidden)
