@@ -266,3 +266,29 @@ def test_cli_exit_codes_and_json(tmp_path, capsys) -> None:
     assert code == 1 and "DISAGREE C" in out
     assert main(["crosscheck", "--model", good]) == 2
     assert np.isfinite(d["terms"]["M"]["max_rel_err"])
+
+
+def test_a_name_that_is_not_a_function_is_refused(tmp_path) -> None:
+    f = tmp_path / "not_callable.py"
+    f.write_text("dynamics = 3\n")
+    with pytest.raises(UserModelError, match="defines no function dynamics"):
+        load_user_model(f"{f}:dynamics", 2)
+
+
+def test_helpers_come_from_the_models_own_folder_first(tmp_path, monkeypatch) -> None:
+    """A helper of the same name earlier on sys.path loses to the one beside the model, and is not left cached."""
+    import sys
+
+    other, mine = tmp_path / "other", tmp_path / "mine"
+    other.mkdir()
+    mine.mkdir()
+    (other / "arm_numbers.py").write_text("SCALE = 1.0\n")
+    (mine / "arm_numbers.py").write_text("SCALE = 2.0\n")
+    (mine / "model.py").write_text(
+        "import numpy as np\nfrom arm_numbers import SCALE\n"
+        "def dynamics(q, dq):\n    return SCALE * np.eye(2), np.zeros((2, 2)), np.zeros(2)\n"
+    )
+    monkeypatch.syspath_prepend(str(other))
+    m = load_user_model(f"{mine / 'model.py'}:dynamics", 2)
+    np.testing.assert_array_equal(m.numpy_terms(np.zeros(2), np.zeros(2)).M, 2.0 * np.eye(2))
+    assert "arm_numbers" not in sys.modules
