@@ -429,6 +429,54 @@ def draw_samples(
     return q, dq, ddq
 
 
+@dataclass(frozen=True)
+class UrdfSide:
+    """The URDF side of a cross-check at N samples, in joint angles q (Pinocchio; exact dM/dq)."""
+
+    M: Array
+    C: Array
+    Cv: Array
+    G: Array
+    F: Array
+    Mdot: Array
+    Mdot_fd: Array
+    Cchr: Array
+    tau: Array
+
+
+def urdf_side(urdf: RigidBodyModel, q: Array, dq: Array, ddq: Array, amap: AngleMap, h: float) -> UrdfSide:
+    """Every URDF-side term at the samples; ``h`` is the finite-difference step of the second dM/dt [s]."""
+    F = urdf.friction_torque(dq, amap)
+    D = urdf.mass_matrix_jacobian(q)
+    return UrdfSide(
+        M=urdf.mass_matrix(q),
+        C=urdf.coriolis_matrix(q, dq),
+        Cv=urdf.coriolis_vector(q, dq),
+        G=urdf.gravity(q),
+        F=F,
+        Mdot=urdf.mass_matrix_dot(q, dq, D),
+        Mdot_fd=(urdf.mass_matrix(q + h * dq) - urdf.mass_matrix(q - h * dq)) / (2 * h),
+        Cchr=christoffel_from_jacobian(D, dq),
+        tau=urdf.rnea(q, dq, ddq) + F,
+    )
+
+
+def term_pairs(
+    amap: AngleMap, dphi: Array, M: Array, C: Array, G: Array, F: Array, Mdot: Array, tau: Array, u: UrdfSide
+) -> dict[str, tuple[Array, Array]]:
+    """(model side mapped to q, URDF side) for each term of :data:`TERMS`; the model side is in phi."""
+    to_q = amap.matrix_q_from_phi
+    return {
+        "M": (to_q(M), u.M),
+        "C": (to_q(C), u.C),
+        "Cv": (amap.tau_q_from_phi(np.einsum("nij,nj->ni", C, dphi)), u.Cv),
+        "G": (amap.tau_q_from_phi(G), u.G),
+        "F": (amap.tau_q_from_phi(F), u.F),
+        "dMdt": (to_q(Mdot), u.Mdot),
+        "tau": (amap.tau_q_from_phi(tau), u.tau),
+    }
+
+
 MAX_SAMPLES = 1_000_000
 """Samples a cross-check may draw (about 5 KB of arrays each, so a few GiB)."""
 
@@ -493,30 +541,10 @@ def crosscheck(
     Mdot_p_fd = (mass_matrix(phi + h * dphi, p) - mass_matrix(phi - h * dphi, p)) / (2 * h)
     tau_p = np.einsum("nij,nj->ni", M_p, ddphi) + np.einsum("nij,nj->ni", C_p, dphi) + G_p + F_p
 
-    # URDF side, in q
-    M_u = urdf.mass_matrix(q)
-    C_u = urdf.coriolis_matrix(q, dq)
-    Cv_u = urdf.coriolis_vector(q, dq)
-    G_u = urdf.gravity(q)
-    F_u = urdf.friction_torque(dq, amap)
-    D_u = urdf.mass_matrix_jacobian(q)
-    Mdot_u = urdf.mass_matrix_dot(q, dq, D_u)
-    Mdot_u_fd = (urdf.mass_matrix(q + h * dq) - urdf.mass_matrix(q - h * dq)) / (2 * h)
-    Cchr_u = christoffel_from_jacobian(D_u, dq)
-    tau_u = urdf.rnea(q, dq, ddq) + F_u
-
-    to_q = amap.matrix_q_from_phi
-    pairs = {
-        "M": (to_q(M_p), M_u),
-        "C": (to_q(C_p), C_u),
-        "Cv": (amap.tau_q_from_phi(np.einsum("nij,nj->ni", C_p, dphi)), Cv_u),
-        "G": (amap.tau_q_from_phi(G_p), G_u),
-        "F": (amap.tau_q_from_phi(F_p), F_u),
-        "dMdt": (to_q(Mdot_p), Mdot_u),
-        "tau": (amap.tau_q_from_phi(tau_p), tau_u),
-    }
+    u = urdf_side(urdf, q, dq, ddq, amap, h)
+    pairs = term_pairs(amap, dphi, M_p, C_p, G_p, F_p, Mdot_p, tau_p, u)
     terms = {k: compare_term(k, a, b, phi, dphi, tol) for k, (a, b) in pairs.items()}
-    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(M_u)
+    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
     symmetry = {"paper": asym_p, "urdf": asym_u}
     min_eig = {"paper": eig_p, "urdf": eig_u}
     p1 = property1_bounds(p, lo, hi, vlim, grid=property1_grid, angle_map=amap, symbolic=sym)
@@ -532,9 +560,9 @@ def crosscheck(
         symmetry=symmetry,
         min_eigenvalue=min_eig,
         skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol, rng),
-        skew_urdf=skew_check(Mdot_u, C_u, Mdot_u_fd, tol, rng),
+        skew_urdf=skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng),
         christoffel_paper=christoffel_check(C_p, Cchr_p, tol),
-        christoffel_urdf=christoffel_check(C_u, Cchr_u, tol),
+        christoffel_urdf=christoffel_check(u.C, u.Cchr, tol),
         gravity=gravity_check(p, urdf, amap, sym, lo, hi, rng, tol),
         property1=p1,
         wall_time_s=time.perf_counter() - t0,

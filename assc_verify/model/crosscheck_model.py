@@ -53,6 +53,8 @@ from assc_verify.model.crosscheck import (
     inertia_properties,
     sample_errors,
     skew_check,
+    term_pairs,
+    urdf_side,
 )
 from assc_verify.model.pinocchio_model import RigidBodyModel
 
@@ -175,30 +177,10 @@ def crosscheck_model(
     Cchr_p = christoffel_from_jacobian(D_p, dphi)
     tau_p = np.einsum("nij,nj->ni", M_p, ddphi) + np.einsum("nij,nj->ni", C_p, dphi) + G_p + F_p
 
-    # URDF side, in q
-    M_u = urdf.mass_matrix(q)
-    C_u = urdf.coriolis_matrix(q, dq)
-    Cv_u = urdf.coriolis_vector(q, dq)
-    G_u = urdf.gravity(q)
-    F_u = urdf.friction_torque(dq, amap)
-    D_u = urdf.mass_matrix_jacobian(q)
-    Mdot_u = urdf.mass_matrix_dot(q, dq, D_u)
-    Mdot_u_fd = (urdf.mass_matrix(q + h * dq) - urdf.mass_matrix(q - h * dq)) / (2 * h)
-    Cchr_u = christoffel_from_jacobian(D_u, dq)
-    tau_u = urdf.rnea(q, dq, ddq) + F_u
-
-    to_q = amap.matrix_q_from_phi
-    pairs = {
-        "M": (to_q(M_p), M_u),
-        "C": (to_q(C_p), C_u),
-        "Cv": (amap.tau_q_from_phi(np.einsum("nij,nj->ni", C_p, dphi)), Cv_u),
-        "G": (amap.tau_q_from_phi(G_p), G_u),
-        "F": (amap.tau_q_from_phi(F_p), F_u),
-        "dMdt": (to_q(Mdot_p), Mdot_u),
-        "tau": (amap.tau_q_from_phi(tau_p), tau_u),
-    }
+    u = urdf_side(urdf, q, dq, ddq, amap, h)
+    pairs = term_pairs(amap, dphi, M_p, C_p, G_p, F_p, Mdot_p, tau_p, u)
     terms = {k: compare_term(k, a, b, phi, dphi, tol_d if k == "dMdt" else tol) for k, (a, b) in pairs.items()}
-    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(M_u)
+    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
 
     def dG(x: Array) -> Array:
         return np.stack([_d2(Gf, x, np.broadcast_to(eye[k], x.shape)) for k in range(n)], axis=-1)
@@ -228,9 +210,9 @@ def crosscheck_model(
         symmetry={"paper": asym_p, "urdf": asym_u},
         min_eigenvalue={"paper": eig_p, "urdf": eig_u},
         skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol_d, rng),
-        skew_urdf=skew_check(Mdot_u, C_u, Mdot_u_fd, tol, rng),
+        skew_urdf=skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng),
         christoffel_paper=christoffel_check(C_p, Cchr_p, tol_d),
-        christoffel_urdf=christoffel_check(C_u, Cchr_u, tol),
+        christoffel_urdf=christoffel_check(u.C, u.Cchr, tol),
         gravity=grav,
         property1=sampled_property1(M_p, C_p, G_p, dphi, C2_p, vlim, phi),
         wall_time_s=time.perf_counter() - t0,
