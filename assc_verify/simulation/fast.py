@@ -39,13 +39,13 @@ from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
+from assc_verify.simulation.blocks import BLOCK, integrate_blocks
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario, loaded
 from assc_verify.trajectory import CirclePath, paper_circle
 
 OBS = ("tau", "s", "beta", "psi_hat", "z", "dz", "phid", "dphid", "ddphid")
 _OBS_SIZE = {"beta": 1}
-BLOCK = 100  # logging intervals per compiled call
 _NP = len(PaperParameters.field_names())
 _IDX = {n: i for i, n in enumerate(PaperParameters.field_names())}
 
@@ -130,7 +130,6 @@ class FastEngine:
         p_nom = PaperParameters() if params is None else params
         circ = paper_circle() if path is None else path
         t0 = time.perf_counter()
-        n_logs = sc.n_logs
         dist = sc.disturbance_table()
         pvals = np.concatenate(
             [
@@ -146,35 +145,22 @@ class FastEngine:
             ]
         )
         X = np.concatenate([sc.phi0, np.zeros(3), ctrl.initial_weights(), [0.0]])
-        states = np.full((n_logs, X.size), np.nan)
         obs_rows = sum(_OBS_SIZE.get(k, 3) for k in OBS)
-        obs = np.full((n_logs, obs_rows), np.nan)
-        i = 0
-        diverged_at = None
-        while i < n_logs:
-            left = n_logs - i
-            if left >= BLOCK:
-                Xs, O = self.block.function(X, dist[i : i + BLOCK].T, pvals)
-                Xs, O, k = np.asarray(Xs), np.asarray(O), BLOCK
-            else:
-                Xs, O = self.single.function(X, dist[i].reshape(3, 1), pvals)
-                Xs, O, k = np.asarray(Xs), np.asarray(O), 1
-            # Xs[:, j] is the state after interval i + j; O[:, j] the signals at its start
-            obs[i : i + k] = O.T
-            states[i] = X
-            nxt = Xs.T
-            end = min(i + k, n_logs - 1)
-            states[i + 1 : end + 1] = nxt[: end - i]
-            bad = ~np.all(np.isfinite(nxt), axis=1) | (np.abs(nxt[:, 3:6]).max(axis=1) > sc.divergence_rate)
-            if bad[: end - i].any():
-                j = int(np.argmax(bad))
-                diverged_at = (i + j + 1) * sc.log_interval
-                n_ok = i + j + 1
-                res = self._result(sc, states[:n_ok], obs[:n_ok], dist[:n_ok], time.perf_counter() - t0, diverged_at)
-                raise DivergenceError(diverged_at, nxt[j, :-1], res)
-            X = nxt[k - 1]
-            i += k
-        return self._result(sc, states, obs, dist, time.perf_counter() - t0, None)
+        r = integrate_blocks(
+            self.block.function,
+            self.single.function,
+            X,
+            dist,
+            pvals,
+            obs_rows,
+            sc.log_interval,
+            slice(3, 6),
+            sc.divergence_rate,
+        )
+        res = self._result(sc, r.states, r.obs, r.dist, time.perf_counter() - t0, r.diverged_at)
+        if r.diverged_at is not None:
+            raise DivergenceError(r.diverged_at, r.bad_state, res)
+        return res
 
     def _result(
         self, sc: Scenario, states: np.ndarray, obs: np.ndarray, dist: np.ndarray, wall: float, div: float | None

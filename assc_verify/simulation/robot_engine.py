@@ -42,12 +42,12 @@ from assc_verify.control.ops import CASADI
 from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.fk import CasadiKinematics
+from assc_verify.simulation.blocks import BLOCK, integrate_blocks
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
-BLOCK = 100
 HARMONICS = 24
 """Fourier harmonics of the joint reference kept (the IK of a smooth circle decays far faster)."""
 
@@ -202,34 +202,13 @@ class RobotEngine:
         P = np.concatenate([[sc.step], controller.gain_vector(), th_b, th_b, th_a, [sc.load_time], reference.vector()])
         amap = self.robot.angle_map
         X = np.concatenate([amap.phi_from_q(q0), np.zeros(n), controller.initial_weights(n), [0.0]])
-        N = sc.n_logs
-        states = np.empty((N, X.size))
         n_obs = self.single.size1_out(1)
-        obs = np.full((N, n_obs), np.nan)
         t0 = time.perf_counter()
-        i, div = 0, None
-        while i < N:
-            if N - i >= BLOCK:
-                Xs, O = self.block(X, dist[i : i + BLOCK].T, P)
-                k = BLOCK
-            else:
-                Xs, O = self.single(X, dist[i], P)
-                k = 1
-            Xs, O = np.asarray(Xs), np.asarray(O)
-            obs[i : i + k] = O.T
-            states[i] = X
-            nxt = Xs.T
-            end = min(i + k, N - 1)
-            states[i + 1 : end + 1] = nxt[: end - i]
-            bad = ~np.all(np.isfinite(nxt), axis=1) | (np.abs(nxt[:, n : 2 * n]).max(axis=1) > sc.divergence_rate)
-            if bad[: end - i].any():
-                j = int(np.argmax(bad))
-                div = (i + j + 1) * sc.log_interval
-                N = i + j + 1
-                states, obs, dist = states[:N], obs[:N], dist[:N]
-                break
-            X = nxt[k - 1]
-            i += k
+        r = integrate_blocks(
+            self.block, self.single, X, dist, P, n_obs, sc.log_interval, slice(n, 2 * n), sc.divergence_rate
+        )
+        states, obs, dist, div = r.states, r.obs, r.dist, r.diverged_at
+        N = states.shape[0]
         wall = time.perf_counter() - t0
         cols, a = {}, 0
         for key, size in _obs_layout(n):

@@ -1,0 +1,88 @@
+"""Stepping a compiled closed loop through a run, block by block, and stopping where it diverges.
+
+Both compiled engines (the paper's fast engine and the robot engine) build two
+functions of the same form: ``block(X, D, P) -> (Xs, O)`` for ``BLOCK``
+logging intervals at once (``mapaccum``) and ``single(X, d, P)`` for one, where
+``Xs[:, j]`` is the state after interval j and ``O[:, j]`` the logged signals at
+its start.  :func:`integrate_blocks` drives them over the run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+BLOCK = 100
+"""Logging intervals per compiled call."""
+
+
+@dataclass(frozen=True)
+class BlockRun:
+    """The logged part of a run.
+
+    Attributes:
+        states: (N, nx) state at each logged time (the time is the last entry).
+        obs: (N, no) logged signals.
+        dist: (N, n) the disturbances used.
+        diverged_at: time of the first logged state that is not finite or too fast [s], or None.
+        bad_state: that state without its time, or None.
+    """
+
+    states: Array
+    obs: Array
+    dist: Array
+    diverged_at: float | None
+    bad_state: Array | None
+
+
+def integrate_blocks(
+    block: Any,
+    single: Any,
+    X: Array,
+    dist: Array,
+    P: Array,
+    n_obs: int,
+    log_interval: float,
+    rates: slice,
+    divergence_rate: float,
+) -> BlockRun:
+    """Run ``len(dist)`` logging intervals from state X; stop at the first state with |rate| > divergence_rate.
+
+    Args:
+        block, single: the compiled functions (module docstring).
+        X: initial state (the time last).
+        dist: (N, n) disturbance per logging interval.
+        P: the parameter vector of the compiled functions.
+        n_obs: rows of the logged signals.
+        log_interval: [s].
+        rates: where the joint rates sit in the state.
+        divergence_rate: [rad/s].
+    """
+    n_logs = dist.shape[0]
+    states = np.full((n_logs, X.size), np.nan)
+    obs = np.full((n_logs, n_obs), np.nan)
+    i = 0
+    while i < n_logs:
+        if n_logs - i >= BLOCK:
+            Xs, O = block(X, dist[i : i + BLOCK].T, P)
+            Xs, O, k = np.asarray(Xs), np.asarray(O), BLOCK
+        else:
+            Xs, O = single(X, dist[i].reshape(-1, 1), P)
+            Xs, O, k = np.asarray(Xs), np.asarray(O), 1
+        obs[i : i + k] = O.T
+        states[i] = X
+        nxt = Xs.T
+        end = min(i + k, n_logs - 1)
+        states[i + 1 : end + 1] = nxt[: end - i]
+        bad = ~np.all(np.isfinite(nxt), axis=1) | (np.abs(nxt[:, rates]).max(axis=1) > divergence_rate)
+        if bad[: end - i].any():
+            j = int(np.argmax(bad))
+            n_ok = i + j + 1
+            return BlockRun(states[:n_ok], obs[:n_ok], dist[:n_ok], n_ok * log_interval, nxt[j, :-1])
+        X = nxt[k - 1]
+        i += k
+    return BlockRun(states, obs, dist, None, None)
