@@ -20,10 +20,13 @@ import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import casadi as ca
+import numpy as np
 
 
 @dataclass(frozen=True)
@@ -112,3 +115,22 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = ("-O2",)) -> Co
     res = CompiledFunction(ext, True, cached, time.perf_counter() - t0, str(lib))
     _LOADED[key] = res
     return res
+
+
+def mapped(f: ca.Function, n: int) -> ca.Function:
+    """``f`` mapped over n samples: on two threads from 256 samples on, serially below."""
+    return f.map(n, "thread", 2) if n >= 256 else f.map(n)
+
+
+def sample_columns(a: Any, n: int, k: int) -> np.ndarray:
+    """(n, k) samples, or one (k,) row for all of them, as the (k, n) columns a mapped function takes."""
+    arr = np.asarray(a, dtype=float)
+    return np.broadcast_to(arr if arr.ndim == 2 else arr[None, :], (n, k)).T
+
+
+def sample_rows(names: Sequence[str], outputs: Sequence[Any]) -> dict[str, np.ndarray]:
+    """A mapped function's outputs by name: (n,) for scalars, (n, k) for vectors."""
+    return {
+        k: (np.asarray(v).ravel() if np.asarray(v).shape[0] == 1 else np.asarray(v).T)
+        for k, v in zip(names, outputs, strict=True)
+    }

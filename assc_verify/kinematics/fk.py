@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from assc_verify.compiled import mapped
 from assc_verify.errors import StructureError
 from assc_verify.model.closed_form import as_samples
 from assc_verify.model.pinocchio_model import RigidBodyModel
@@ -124,7 +125,7 @@ class CasadiKinematics:
         cache = self.__dict__.setdefault("_map_cache", {})
         key = (f.name(), n)
         if key not in cache:
-            cache[key] = f.map(n, "thread", 2) if n >= 256 else f.map(n)
+            cache[key] = mapped(f, n)
         return cache[key]
 
     def position(self, q: ArrayLike) -> Array:

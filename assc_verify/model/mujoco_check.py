@@ -131,6 +131,8 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
     """
     integer("samples", samples, 1, 1_000_000)
     integer("seed", seed, 0)
+    from assc_verify.model.crosscheck_model import box
+
     try:
         import mujoco
     except ImportError:
@@ -143,9 +145,7 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
         raise OptionError("robot", robot.name, f"MuJoCo reads joints {names}, the robot has {list(robot.joint_names)}")
     order = np.array([int(m.joint(j).dofadr[0]) for j in robot.joint_names])
     rng = np.random.default_rng(seed)
-    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
-    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
-    v = np.where(np.isfinite(robot.velocity_limit) & (robot.velocity_limit > 0), robot.velocity_limit, 2.0)
+    lo, hi, v = box(robot.rigid_body)
     q = rng.uniform(lo, hi, (samples, robot.n))
     dq = rng.uniform(-v, v, (samples, robot.n))
     rb = robot.rigid_body

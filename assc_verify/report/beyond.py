@@ -68,11 +68,10 @@ def scaled(controller: Controller, rho: float) -> Controller:
 
 
 def _model_check(robot: Any, samples: int, seed: int) -> dict[str, Any]:
-    rng = np.random.default_rng(seed)
-    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
-    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
-    q = rng.uniform(lo, hi, (samples, robot.n))
-    dq = rng.uniform(-2.0, 2.0, (samples, robot.n))
+    from assc_verify.model.crosscheck import draw_samples
+    from assc_verify.model.crosscheck_model import box
+
+    q, dq, _ = draw_samples(np.random.default_rng(seed), *box(robot.rigid_body), samples)
     rb = robot.rigid_body
     rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
 

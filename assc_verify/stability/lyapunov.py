@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import compile_function
+from assc_verify.compiled import compile_function, mapped, sample_columns, sample_rows
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
@@ -159,20 +159,15 @@ class ClosedLoop:
         n = T.size
 
         def rows(a: Any, k: int) -> Array:
-            arr = np.asarray(a, dtype=float)
-            return np.broadcast_to(arr if arr.ndim == 2 else arr[None, :], (n, k)).T
+            return sample_columns(a, n, k)
 
         Wv = rows(W, 21)
         wm = float(np.linalg.norm(np.asarray(W, dtype=float).reshape(-1, 21)[0])) if Wm is None else Wm
         key = (which, n)
         if key not in self._maps:
-            f = (self._compiled if which == "full" else self._lean).function
-            self._maps[key] = f.map(n, "thread", 2) if n >= 256 else f.map(n)
+            self._maps[key] = mapped((self._compiled if which == "full" else self._lean).function, n)
         res = self._maps[key](
             T.reshape(1, -1), rows(e, 3), rows(de, 3), rows(W_hat, 21), rows(tau_d, 3), Wv,
             -1.0 if beta is None else float(beta), wm,
         )  # fmt: skip
-        return {
-            k: (np.asarray(v).ravel() if np.asarray(v).shape[0] == 1 else np.asarray(v).T)
-            for k, v in zip(names, res, strict=True)
-        }
+        return sample_rows(names, res)

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify._check import integer
-from assc_verify.compiled import compile_function
+from assc_verify.compiled import compile_function, mapped, sample_columns, sample_rows
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
@@ -97,20 +97,15 @@ class RobotClosedLoop:
         N = T.size
 
         def rows(a: Any, k: int) -> Array:
-            arr = np.asarray(a, dtype=float)
-            return np.broadcast_to(arr if arr.ndim == 2 else arr[None, :], (N, k)).T
+            return sample_columns(a, N, k)
 
         if N not in self._maps:
-            self._maps[N] = self._f.map(N, "thread", 2) if N >= 256 else self._f.map(N)
+            self._maps[N] = mapped(self._f, N)
         res = self._maps[N](
             T.reshape(1, -1), rows(e, self.n), rows(de, self.n), rows(W_hat, self.nw), rows(tau_d, self.n),
             rows(W, self.nw), -1.0 if beta is None else float(beta),
         )  # fmt: skip
-        names = ("L", "dLdt", "s_norm", "Wt_norm", "psi", "h")
-        return {
-            k: (np.asarray(v).ravel() if np.asarray(v).shape[0] == 1 else np.asarray(v).T)
-            for k, v in zip(names, res, strict=True)
-        }
+        return sample_rows(("L", "dLdt", "s_norm", "Wt_norm", "psi", "h"), res)
 
 
 @dataclass(frozen=True)
