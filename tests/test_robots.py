@@ -228,3 +228,12 @@ def test_psi_of_a_robot_run_uses_the_loaded_parameters_after_the_load_change(two
         M, C, G, F = model.numpy_terms(res.phi[k], res.dphi[k], theta)
         z, dz = res.signals["z"][k], res.signals["dz"][k]
         np.testing.assert_allclose(out[k], psi(np.dot, M, C, G, F, res.dphid[k], res.ddphid[k], z, dz, 5.0), rtol=1e-12)
+
+
+def test_a_block_run_is_a_value() -> None:
+    """The logged part of a run cannot be changed after the fact."""
+    from assc_verify.simulation.blocks import BlockRun
+
+    r = BlockRun(np.zeros((1, 2)), np.zeros((1, 1)), np.zeros((1, 1)), None, None)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.diverged_at = 1.0  # type: ignore[misc]
