@@ -81,7 +81,9 @@ def test_casadi_recursion_agrees_with_pinocchio(robot) -> None:
 
 def test_adam_robotics_agrees_on_the_ur5() -> None:
     """A third computation where it loads the robot: adam-robotics' CRBA and bias force on the UR5, 1e-12."""
-    adam = pytest.importorskip("adam.casadi")
+    adam = pytest.importorskip(
+        "adam.casadi", reason="adam-robotics comes with the test extra; without it this third check is left out"
+    )
     robot = load_robot("ur5")
     kd = adam.KinDynComputations(robot.source, list(robot.joint_names), gravity=np.array([0, 0, -9.81, 0, 0, 0]))
     Mf, bf = kd.mass_matrix_fun(), kd.bias_force_fun()

@@ -13,7 +13,9 @@ import json
 
 import pytest
 
-pytest.importorskip("mujoco")
+pytest.importorskip(
+    "mujoco", reason='MuJoCo is an optional extra (pip install -e ".[mujoco]"); the test extra installs it'
+)
 
 from assc_verify.cli import main  # noqa: E402
 from assc_verify.model import mujoco_check  # noqa: E402
