@@ -237,3 +237,10 @@ def test_a_block_run_is_a_value() -> None:
     r = BlockRun(np.zeros((1, 2)), np.zeros((1, 1)), np.zeros((1, 1)), None, None)
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.diverged_at = 1.0  # type: ignore[misc]
+
+
+def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
+    from assc_verify.errors import ArgumentTypeError
+
+    with pytest.raises(ArgumentTypeError, match="load_robot"):
+        simulate("assc", Scenario(duration=0.1), robot="ur5")

@@ -72,7 +72,7 @@ def _casadi_model(robot: Any) -> str | None:
     return None
 
 
-def _partial(call: Callable[[], SimulationResult]) -> SimulationResult:
+def partial_on_divergence(call: Callable[[], SimulationResult]) -> SimulationResult:
     """The paper's engines raise on divergence with the logged part attached; hand the part back."""
     try:
         return call()
@@ -85,7 +85,7 @@ def _partial(call: Callable[[], SimulationResult]) -> SimulationResult:
 def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
     from assc_verify.simulation.fast import run_fast
 
-    return _partial(lambda: run_fast(controller, scenario, params=robot.dynamics.params, path=path))
+    return partial_on_divergence(lambda: run_fast(controller, scenario, params=robot.dynamics.params, path=path))
 
 
 def _run_reference(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
@@ -93,7 +93,7 @@ def _run_reference(controller: Controller, scenario: Scenario, robot: Any, path:
 
     if path is not None:
         raise EngineSupportError("path", type(path).__name__, "the reference engine runs the paper's circle only")
-    return _partial(lambda: run_reference(controller, scenario, params=robot.dynamics.params))
+    return partial_on_divergence(lambda: run_reference(controller, scenario, params=robot.dynamics.params))
 
 
 def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:

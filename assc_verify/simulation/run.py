@@ -16,7 +16,7 @@ from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.metrics import Metrics, compute_metrics
-from assc_verify.simulation.result import DivergenceError, SimulationResult
+from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
 
 ENGINES = ("fast", "reference")
@@ -113,26 +113,24 @@ def simulate(
             from assc_verify.paper import scorbot
 
             robot = scorbot(params=params)
-    if robot is None:
+    if robot is None:  # the paper's robot and engines, with their own defaults and progress lines
+        from assc_verify.simulation.engines import partial_on_divergence
+        from assc_verify.simulation.fast import run_fast
+        from assc_verify.simulation.reference import run_reference
+
         ctrl = _controller(controller)
         sc = _scenario(scenario)
         params = _params(params)
-        try:
-            if engine == "fast":
-                from assc_verify.simulation.fast import run_fast
-
-                res = run_fast(ctrl, sc, params=params)
-            else:
-                from assc_verify.simulation.reference import run_reference
-
-                res = run_reference(ctrl, sc, params=params, progress=progress)
-        except DivergenceError as exc:
-            if exc.partial is None:  # pragma: no cover - engines always attach it
-                raise
-            res = exc.partial
+        if engine == "fast":
+            res = partial_on_divergence(lambda: run_fast(ctrl, sc, params=params))
+        else:
+            res = partial_on_divergence(lambda: run_reference(ctrl, sc, params=params, progress=progress))
         L2 = getattr(ctrl.gains, "L2", 5.0)
         return Run(res, compute_metrics(res, params=params, L2=L2))
     from assc_verify.dynamics.paper import PaperDynamics
+    from assc_verify.robot import Robot
+
+    require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
 
     ctrl = _controller(controller)
     sc = _scenario(scenario)
