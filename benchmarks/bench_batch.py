@@ -2,13 +2,15 @@
 
     python benchmarks/bench_batch.py [--controller assc] [--runs 100] [--workers 2]
 
-Target: under 60 s for 100 runs on 2 cores.
+Target: at most 30 s for 100 runs on 2 cores.
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+
+from _targets import target_line
 
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import batch
@@ -32,7 +34,7 @@ def main() -> None:
         f"max |e| after convergence: mean {statistics.mean(after):.3g}, max {max(after):.3g} rad; "
         f"diverged: {sum(r['diverged'] for r in rows)}"
     )
-    print("target: < 60 s for 100 runs on 2 cores")
+    print(target_line(f"{args.runs} seeded 50 s runs", wall, 30.0 * args.runs / 100, "s"))
 
 
 if __name__ == "__main__":

@@ -14,6 +14,7 @@ import statistics
 import time
 
 import numpy as np
+from _targets import target_line
 
 from assc_verify.model.bounds import property1_bounds
 from assc_verify.model.crosscheck import crosscheck
@@ -54,7 +55,9 @@ def main() -> None:
     print(f"  of which Property 1 (grid + IPOPT)  median {statistics.median(p1):.3f} s")
     print(f"  of which exact dM/dq, Pinocchio     {djac:.3f} s ({djac / args.samples * 1e6:.1f} us/sample)")
     print(f"  per sample, whole check             {statistics.median(times) / args.samples * 1e6:.1f} us")
-    print("target: < 2 s for 10,000 samples")
+    print(
+        target_line(f"crosscheck, {args.samples} samples", statistics.median(times), 2.0 * args.samples / 10_000, "s")
+    )
 
 
 if __name__ == "__main__":

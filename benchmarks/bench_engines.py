@@ -5,7 +5,7 @@
 Prints, for the paper's 50 s scenario on the fast engine: compile time on first
 use (and whether it came from the disk cache), run time, real-time factor; and
 the reference engine's real-time factor over a shorter run.  Target: the 50 s
-ASSC scenario under 1 s of run time.
+ASSC scenario in at most 0.25 s of run time.
 """
 
 from __future__ import annotations
@@ -13,6 +13,8 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+
+from _targets import target_line
 
 from assc_verify.compiled import cache_dir
 from assc_verify.control import make_controller
@@ -52,7 +54,7 @@ def main() -> None:
     rtf = args.reference_duration / wr
     print(f"reference engine, {args.reference_duration:g} s: {wr:.2f} s, real-time factor {rtf:.3f}")
     print(f"  (50 s would take about {50 / rtf:.0f} s)")
-    print("target: < 1 s for the 50 s ASSC scenario on the fast engine")
+    print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run", w, 0.25, "s"))
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import time
 
+from _targets import target_line
+
 from assc_verify.model.audit import audit_urdf
 from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.model.validate import validate_params
@@ -15,10 +17,12 @@ from assc_verify.model.validate import validate_params
 def main() -> None:
     t = time.perf_counter()
     d = validate_params()
+    wall = time.perf_counter() - t
     print(
-        f"validate-params: {time.perf_counter() - t:.2f} s (envelope realisable: {d['envelope_feasible']}, "
+        f"validate-params: {wall:.2f} s (envelope realisable: {d['envelope_feasible']}, "
         f"smallest envelope x{d['smallest_envelope'].get('scale')})"
     )
+    print(target_line("validate-params", wall, 3.0, "s"))
     files = sorted(example_robot_data_dir().rglob("*.urdf"), key=lambda f: f.stat().st_size)
     largest = files[-1]
     t = time.perf_counter()

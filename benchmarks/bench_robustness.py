@@ -12,6 +12,8 @@ import argparse
 import tempfile
 import time
 
+from _targets import target_line
+
 from assc_verify.study import Inputs, sweep
 from assc_verify.study.registry import groups
 from assc_verify.study.sweep import _warm, evaluate
@@ -55,7 +57,7 @@ def main() -> None:
         f"extrapolated: 1000 points on a 16-worker cluster ~ {1001 * per_task_2 * 2 / 16 / 60:.1f} min "
         "(per-task time of this machine, perfect scaling)"
     )
-    print("target: a 64-point sweep of the simulation claims within 10 minutes on 2 cores")
+    print(target_line(f"{args.samples}-point sweep, 2 workers", w2, 600.0 * args.samples / 64, "s"))
 
 
 if __name__ == "__main__":

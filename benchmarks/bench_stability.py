@@ -2,7 +2,7 @@
 
     python benchmarks/bench_stability.py [--states 200000] [--profiles ci,thorough]
 
-Target: at least 100,000 states per second for the vectorised exact dL/dt.
+Target: at least 1,000,000 states per second for the vectorised exact dL/dt.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _targets import target_line
 
 from assc_verify.stability import ClosedLoop, uub_constants
 
@@ -39,7 +40,8 @@ def main() -> None:
     loop.lyapunov(t_, e, de, W_hat, tau_d, c.W_array)
     dt = time.perf_counter() - t
     print(f"closed loop build (compile or cache): {build:.2f} s")
-    print(f"exact dL/dt: {n} states in {dt:.3f} s = {n / dt:,.0f} states/s (target >= 100,000)")
+    print(f"exact dL/dt: {n} states in {dt:.3f} s")
+    print(target_line("exact dL/dt", n / dt, 1_000_000, "states/s", at_least=True))
     tests = Path(__file__).resolve().parents[1] / "tests" / "test_stability.py"
     for profile in args.profiles.split(","):
         env = {**os.environ, "HYPOTHESIS_PROFILE": profile}

@@ -13,6 +13,8 @@ import argparse
 import statistics
 import time
 
+from _targets import target_line
+
 from assc_verify.compiled import cache_dir
 from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.trajectory import sample_trajectory
@@ -38,7 +40,11 @@ def main() -> None:
     print(f"first call in this process: {first:.3f} s (CasADi graphs, compiled IK pass)")
     print(f"later calls: median {statistics.median(times):.3f} s, min {min(times):.3f} s, max {max(times):.3f} s")
     print(f"max |FK(q) - p| = {s['max_fk_residual']:.2e} m, min sigma(J) = {s['min_singular_value']:.4g} m/rad")
-    print("target: < 1 s for 50,001 samples")
+    print(
+        target_line(
+            f"trajectory, {s['n_samples']} samples", statistics.median(times), 1.0 * s["n_samples"] / 50_001, "s"
+        )
+    )
 
 
 if __name__ == "__main__":
