@@ -244,3 +244,15 @@ def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
 
     with pytest.raises(ArgumentTypeError, match="load_robot"):
         simulate("assc", Scenario(duration=0.1), robot="ur5")
+
+
+def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
+    """The Scorbot's URDF with eq. (18) in phi and with its rigid-body model in q are two loops, not one."""
+    from assc_verify.paper import scorbot
+    from assc_verify.simulation.robot_engine import robot_engine
+
+    c = make_controller("assc")
+    paper, urdf = scorbot(), load_robot(library_urdf("scorbot_er.urdf"))
+    assert paper.source == urdf.source and paper.joint_names == urdf.joint_names
+    assert robot_engine(c, paper, 50) is not robot_engine(c, urdf, 50)
+    assert robot_engine(c, paper, 50) is robot_engine(c, scorbot(), 50)

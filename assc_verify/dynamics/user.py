@@ -153,6 +153,7 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
             spec, f"{path.name} defines no function {fname} (functions there: {', '.join(found) or 'none'})"
         )
     T = getattr(module, "ANGLE_MAP", None)
+    amap = None
     if T is not None:
         try:
             amap = AngleMap(np.asarray(T, dtype=float))
@@ -163,4 +164,4 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
         n = amap.n
     if n is None:
         raise UserModelError(spec, "the number of joints is unknown: give a URDF or define ANGLE_MAP")
-    return UserModel(spec, function, AngleMap(T) if T is not None else AngleMap.identity(n), n)
+    return UserModel(spec, function, amap if amap is not None else AngleMap.identity(n), n)

@@ -260,7 +260,18 @@ def robot_engine(controller: Controller, robot: Any, steps_per_log: int, harmoni
     """Build (or reuse) the closed loop of a controller structure on a robot (gains, theta, path are inputs)."""
     from assc_verify.simulation.fast import structure_key
 
-    key = (*structure_key(controller, steps_per_log), robot.source, robot.n, tuple(robot.locked.items()), harmonics)
+    # the numbers (gains, theta, path) are inputs; the structure is the law, the robot's model and its map
+    key = (
+        *structure_key(controller, steps_per_log),
+        robot.source,
+        tuple(robot.joint_names),
+        tuple(robot.locked.items()),
+        type(robot.dynamics),
+        robot.dynamics.name,
+        robot.angle_map.T.tobytes(),
+        tuple(robot.rigid_body.model.gravity.linear),
+        harmonics,
+    )
     if key in _ENGINES:
         return _ENGINES[key]
     t_build = time.perf_counter()
@@ -308,12 +319,11 @@ def robot_engine(controller: Controller, robot: Any, steps_per_log: int, harmoni
     Xm, dm, Pm = ca.MX.sym("X", X.shape[0]), ca.MX.sym("d", n), ca.MX.sym("P", Pv.shape[0])
     folded = step.fold(steps_per_log)
     Xf = folded(Xm, ca.repmat(dm, 1, steps_per_log), ca.repmat(Pm, 1, steps_per_log))
-    interval = ca.Function("robot_interval", [Xm, dm, Pm], [Xf, observe(Xm, Pm)])
+    interval = ca.Function(f"{controller.name}_{n}dof_interval", [Xm, dm, Pm], [Xf, observe(Xm, Pm)])
     acc = interval.mapaccum(BLOCK)
     Dm = ca.MX.sym("D", n, BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK))
     block = ca.Function(f"{controller.name}_{n}dof_block", [Xm, Dm, Pm], [Xs, Os])
-    interval = ca.Function(f"{controller.name}_{n}dof_interval", [Xm, dm, Pm], [Xf, observe(Xm, Pm)])
     cb, ci = compile_function(block), compile_function(interval)
     eng = RobotEngine(
         controller,
