@@ -101,6 +101,12 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--urdf", type=_urdf_arg, default=None, help="URDF to check (default: the library's Scorbot-ER)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     r.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="processes the report's jobs run in (default: the machine's cores, at most 2; 1: one after another)",
+    )
+    r.add_argument(
         "--robustness",
         default=None,
         help="folder of an 'assc-verify robustness --out DIR' sweep, for the claims table's robustness column",
@@ -323,6 +329,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
         seed=args.seed,
         urdf=Path(args.urdf) if args.urdf else None,
         robustness=Path(args.robustness) if args.robustness else None,
+        workers=args.workers,
     )
     summary = write_report(args.out, opts, None if args.quiet else _progress)
     v = summary.verdicts

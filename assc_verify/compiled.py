@@ -67,6 +67,13 @@ def _compiler() -> str | None:
 
 
 _LOADED: dict[str, CompiledFunction] = {}
+_STATS = {"memory_hits": 0, "disk_hits": 0, "compiled": 0, "seconds": 0.0}
+
+
+def cache_stats() -> dict[str, float]:
+    """What :func:`compile_function` did in this process so far: functions reused from memory, loaded from
+    the disk cache, compiled, and the seconds spent (code generation, compilation and loading)."""
+    return dict(_STATS)
 
 
 def compile_function(f: ca.Function, *, flags: tuple[str, ...] = ("-O2",)) -> CompiledFunction:
@@ -86,6 +93,8 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = ("-O2",)) -> Co
     cc = _compiler()
     key = hashlib.sha256((source + repr(flags) + (cc or "")).encode()).hexdigest()[:20]
     if key in _LOADED:
+        _STATS["memory_hits"] += 1
+        _STATS["seconds"] += time.perf_counter() - t0
         return _LOADED[key]
     if cc is None:
         return CompiledFunction(f, False, False, 0.0, None, "no C compiler found (cc, gcc, clang)")
@@ -114,6 +123,8 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = ("-O2",)) -> Co
     ext = ca.external(f.name(), str(lib))
     res = CompiledFunction(ext, True, cached, time.perf_counter() - t0, str(lib))
     _LOADED[key] = res
+    _STATS["disk_hits" if cached else "compiled"] += 1
+    _STATS["seconds"] += res.compile_time_s
     return res
 
 

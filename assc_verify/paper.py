@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 
 import numpy as np
@@ -23,7 +24,53 @@ from assc_verify.robot import Robot, load_robot
 
 
 def scorbot(path: str | os.PathLike[str] | None = None, params: PaperParameters | None = None) -> Robot:
-    """The Scorbot-ER as a :class:`Robot`: the library's URDF (or ``path``), eq. (18) in the paper's angles."""
+    """The Scorbot-ER as a :class:`Robot`: the library's URDF (or ``path``), eq. (18) in the paper's angles.
+
+    On the library's URDF the value is built once per process and parameter table and shared (the URDF
+    is read once however many runs, figures and checks use it); treat it as read-only.
+
+    Raises:
+        UrdfError: bad file.
+        StructureError: not three revolute joints in series.
+    """
+    if path is None:
+        if params is not None and not isinstance(params, PaperParameters):
+            from assc_verify.errors import ArgumentTypeError
+
+            raise ArgumentTypeError("params", params, "PaperParameters (or None for the paper's)")
+        return _library_scorbot(params or PaperParameters())
+    return _build(path, params)
+
+
+@functools.lru_cache(maxsize=16)
+def _library_scorbot(params: PaperParameters) -> Robot:
+    return _build(None, params)
+
+
+def paper_robot(robot: Robot | None) -> Robot:
+    """``robot``, or the paper's robot (:func:`scorbot`) when it is None: the one place where the paper's
+    pipeline takes its default robot.
+
+    Raises:
+        ArgumentTypeError: ``robot`` is not a :class:`Robot`.
+    """
+    if robot is None:
+        return scorbot()
+    if not isinstance(robot, Robot):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("robot", robot, "a Robot (assc_verify.robot.load_robot or assc_verify.paper.scorbot)")
+    return robot
+
+
+def paper_params(robot: Robot, params: PaperParameters | None = None) -> PaperParameters:
+    """``params``, else the eq. (18) table of the robot's model (the paper's table for another model)."""
+    if params is not None:
+        return params
+    return robot.dynamics.params if isinstance(robot.dynamics, PaperDynamics) else PaperParameters()
+
+
+def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) -> Robot:
     import dataclasses
 
     from assc_verify.kinematics.ik import ScorbotClosedFormIK
@@ -43,4 +90,4 @@ def scorbot(path: str | os.PathLike[str] | None = None, params: PaperParameters 
     return dataclasses.replace(robot, home=ScorbotClosedFormIK(p).solve(start, "up"))
 
 
-__all__ = ["scorbot", "PaperDynamics", "SCORBOT_ANGLE_MAP"]
+__all__ = ["scorbot", "paper_robot", "paper_params", "PaperDynamics", "SCORBOT_ANGLE_MAP"]

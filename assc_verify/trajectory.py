@@ -20,18 +20,20 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify._check import float_array, positive_number, real_number, require_type
+from assc_verify._check import float_array, positive_number, real_number
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK, ScorbotClosedFormIK
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
+from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.params import PaperParameters
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -261,9 +263,8 @@ def sample_trajectory(
     duration: float = 50.0,
     rate: float = 100.0,
     elbow: str = "up",
-    model: RigidBodyModel | None = None,
+    robot: Robot | None = None,
     options: IKOptions | None = None,
-    angle_map: AngleMap = SCORBOT_ANGLE_MAP,
     params: PaperParameters | None = None,
 ) -> JointTrajectory:
     """Sample a Cartesian path and solve the IK with exact rates.
@@ -273,30 +274,33 @@ def sample_trajectory(
         duration: [s].
         rate: samples per second [Hz].
         elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.
-        model: the URDF model (default: the library's Scorbot-ER).
+        robot: the paper's robot (default :func:`assc_verify.paper.scorbot`): its URDF model, tool frame
+            and angle map phi = T q.
         options: IK settings.
-        angle_map: phi = T q.
-        params: geometry for the closed-form reach test (default: the paper's).
+        params: geometry for the closed-form reach test (default: the robot's eq. (18) table).
 
     Raises:
         OptionError: bad duration, rate or elbow.
+        ArgumentTypeError: ``robot`` is not a Robot; StructureError: not the paper's 3-joint arm.
         UnreachableError, SingularityError, JointLimitError: the path cannot be followed.
     """
     t0 = time.perf_counter()
     if path is not None and not callable(getattr(path, "evaluate", None)):
         raise ArgumentTypeError("path", path, "a path with evaluate(t) -> (p, dp, ddp), e.g. CirclePath")
-    if model is not None:
-        require_type("model", model, RigidBodyModel)
+    from assc_verify.paper import paper_params, paper_robot
+
+    robot = paper_robot(robot)
     if elbow not in ("up", "down"):
         raise OptionError("elbow", elbow, "must be 'up' or 'down'")
     base = options or IKOptions()
     opts = IKOptions(**{**base.__dict__, "elbow": elbow})
-    rb = model or load_scorbot()
+    robot.rigid_body.require_paper_structure()  # eq. (19) and the closed-form reach test are the Scorbot's
+    rb, angle_map = robot.rigid_body, robot.angle_map
     t = sample_times(duration, rate)
     p, dp, ddp = (path or paper_circle()).evaluate(t)
-    ik = PathIK(rb, "wrist", opts, reach=ScorbotClosedFormIK(params))
+    ik = PathIK(rb, robot.tool_frame, opts, reach=ScorbotClosedFormIK(paper_params(robot, params)))
     sol = ik.solve_path(t, p, dp, ddp)
-    residual = pinocchio_fk_residual(rb, sol.q, p)
+    residual = pinocchio_fk_residual(rb, sol.q, p, robot.tool_frame)
     return JointTrajectory(
         t=t,
         p=p,

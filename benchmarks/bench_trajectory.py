@@ -16,7 +16,7 @@ import time
 from _targets import target_line
 
 from assc_verify.compiled import cache_dir
-from assc_verify.model.pinocchio_model import load_scorbot
+from assc_verify.paper import scorbot
 from assc_verify.trajectory import sample_trajectory
 
 
@@ -26,14 +26,14 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=50.0)
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    model = load_scorbot()
+    robot = scorbot()
     t = time.perf_counter()
-    tr = sample_trajectory(duration=args.duration, rate=args.rate, model=model)
+    tr = sample_trajectory(duration=args.duration, rate=args.rate, robot=robot)
     first = time.perf_counter() - t
     times = []
     for _ in range(args.repeat):
         t = time.perf_counter()
-        tr = sample_trajectory(duration=args.duration, rate=args.rate, model=model)
+        tr = sample_trajectory(duration=args.duration, rate=args.rate, robot=robot)
         times.append(time.perf_counter() - t)
     s = tr.summary()
     print(f"samples: {s['n_samples']} ({args.duration:g} s at {args.rate:g} Hz), compiled-code cache: {cache_dir()}")

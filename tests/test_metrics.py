@@ -258,12 +258,16 @@ def test_compute_metrics_defaults(res) -> None:
 
 
 def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
-    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.errors import ArgumentTypeError
+    from assc_verify.model.urdf_io import default_urdf_path
+    from assc_verify.paper import scorbot
     from assc_verify.simulation.metrics import wrist_paths
 
     plant, reference = wrist_paths(res)
-    plant2, reference2 = wrist_paths(res, load_scorbot())
+    plant2, reference2 = wrist_paths(res, scorbot(default_urdf_path()))  # a second Robot read from the file
     np.testing.assert_array_equal(plant, plant2)
+    with pytest.raises(ArgumentTypeError, match="robot"):
+        wrist_paths(res, "scorbot")
     np.testing.assert_allclose(reference, TRAJ.p, atol=1e-12)  # the reference's wrist is the circle itself
 
 

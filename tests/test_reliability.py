@@ -453,8 +453,8 @@ def test_a_report_that_fails_halfway_leaves_the_old_one_intact(tmp_path: Path, m
     out.mkdir()
     (out / "report.md").write_text("old report")
 
-    def failing(out_dir: Path, opts, say):
-        (out_dir / "fig_new.png").write_bytes(b"new figure")
+    def failing(ctx):
+        (ctx.out / "fig_new.png").write_bytes(b"new figure")
         raise KeyboardInterrupt
 
     monkeypatch.setattr(build, "SECTIONS", {"model": failing})
@@ -472,8 +472,8 @@ def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> 
     out.mkdir()
     (out / "stale.png").write_bytes(b"old")
 
-    def section(out_dir: Path, opts, say):
-        (out_dir / "fig.png").write_bytes(b"new")
+    def section(ctx):
+        (ctx.out / "fig.png").write_bytes(b"new")
         return build.Section("model", "Model", [], "text", {}, ["fig.png"])
 
     monkeypatch.setattr(build, "SECTIONS", {"model": section})

@@ -73,7 +73,10 @@ def test_results_json_times_each_section_and_step(report) -> None:
     assert t["steps"] and {s["section"] for s in t["steps"]} <= set(SECTIONS)
     for key, total in t["sections_s"].items():  # a section's steps lie within it
         assert sum(s["seconds"] for s in t["steps"] if s["section"] == key) <= total + 1e-6
-    assert sum(t["sections_s"].values()) <= t["total_s"]
+    # sections run side by side on the report's workers: their times add up to at most workers x the wall time
+    assert t["workers"] >= 1 and sum(t["sections_s"].values()) <= t["workers"] * t["total_s"]
+    assert set(t["jobs_s"]) >= set(SECTIONS) and t["pool"]
+    assert {"disk_hits", "compiled", "memory_hits", "seconds"} <= set(t["compiled_code"])
 
 
 def test_results_json_claims_and_parameters(report) -> None:

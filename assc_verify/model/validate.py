@@ -148,20 +148,26 @@ def rotor_inertia_range(params: PaperParameters | None = None, gear_ratio: float
     return out
 
 
-def validate_params(params: PaperParameters | None = None, *, samples: int = 200, seed: int = 0) -> dict[str, Any]:
+def validate_params(
+    params: PaperParameters | None = None, *, samples: int = 200, seed: int = 0, robot: Any = None
+) -> dict[str, Any]:
     """The paper's table judged: regressor fit, physical consistency of the whole family, links inside
-    envelopes of the Scorbot's size (with and without rotor inertias), and the rotor inertias allowed."""
+    envelopes of the Scorbot's size (with and without rotor inertias), and the rotor inertias allowed.
+
+    ``robot``: the robot whose URDF the regressor fit uses (default :func:`assc_verify.paper.scorbot`).
+    """
     from assc_verify._check import integer, require_type
     from assc_verify.model.envelope import Envelope, closest_table, smallest_envelope
     from assc_verify.model.identify import regressor_fit
-    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.paper import paper_robot
 
     if params is not None:
         require_type("params", params, PaperParameters)
     integer("samples", samples, 4, 100_000, "the regressor holds 3 x 30 numbers per sample; more adds nothing")
     integer("seed", seed, 0)
     p = params or PaperParameters()
-    fit = regressor_fit(load_scorbot(), p, samples=samples, seed=seed)
+    robot = paper_robot(robot)
+    fit = regressor_fit(robot.rigid_body, p, samples=samples, seed=seed, angle_map=robot.angle_map)
     c = consistency(p)
     env = Envelope()
     inside = closest_table(p, env, seed=seed)

@@ -31,10 +31,12 @@ from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.kinematics import ScorbotClosedFormIK
 from assc_verify.model.bounds import eigen_landscape
 from assc_verify.model.crosscheck import crosscheck, skew_along_path
-from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.model.realisation import realise
+from assc_verify.paper import scorbot
 from assc_verify.params import JointLimits, PaperParameters, RealisationChoices, assumed_rows, parameter_rows
 from assc_verify.report import figures
+from assc_verify.report.parallel import Job
+from assc_verify.robot import Robot
 from assc_verify.study.claims import (
     VERDICTS,
     Claim,
@@ -66,6 +68,11 @@ class ReportOptions:
         urdf: URDF to check (default: the library's Scorbot-ER).
         robustness: folder of a robustness sweep (``assc-verify robustness --out DIR``) whose findings fill
             the claims table's robustness column; without it the column says "not swept".
+        batch_seeds: disturbance seeds of the seeded ASSC and ASC runs.
+        stability_examples: hypothesis examples per counterexample search.
+        sampled_study: compute the sampled-data limit (reference-engine bisections).
+        workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
+            this process, one after another).  The numbers do not depend on it.
     """
 
     samples: int = 2000
@@ -75,12 +82,41 @@ class ReportOptions:
     batch_seeds: tuple[int, ...] = tuple(range(20))
     stability_examples: int = 300
     sampled_study: bool = True
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
             raise OptionError("samples", self.samples, "must be an integer >= 1")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise OptionError("seed", self.seed, "must be an integer >= 0")
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 1 <= self.workers <= 64
+        ):
+            raise OptionError("workers", self.workers, "must be an integer from 1 to 64 (or None for the default)")
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """What every section receives: the output folder, the options, the progress callback and the paper's
+    robot, resolved once from ``opts.urdf`` (the URDF is read once for the whole report).
+
+    Attributes:
+        out: the folder the section writes its figures to.
+        opts: the report's options.
+        progress: called with one line per step.
+        robot: the paper's robot (:func:`assc_verify.paper.scorbot` of ``opts.urdf``).
+        shared: values of other jobs this section reads (the stability section: ``sampled.assc`` and
+            ``sampled.asc``, the sampled-data limits computed beside the other sections).
+        inner_workers: worker processes a section may start itself (1 while the report's jobs already
+            use every core; None: the section's own default).
+    """
+
+    out: Path
+    opts: ReportOptions
+    progress: Progress
+    robot: Robot
+    shared: dict[str, Any] = field(default_factory=dict)
+    inner_workers: int | None = None
 
 
 @dataclass
@@ -134,11 +170,12 @@ def _angles(x: list[float]) -> str:
 LINK_HEADER = ["link", "mass [kg]", "centre of mass [m]", "principal inertias [kg m^2]", "min eig pseudo-inertia"]
 
 
-def model_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def model_section(ctx: ReportContext) -> Section:
     """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2."""
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
     params = PaperParameters()
     progress(f"  loading the URDF and cross-checking eq. (18) at {opts.samples} samples")
-    urdf = load_scorbot(opts.urdf)
+    urdf = ctx.robot.rigid_body
     cc = crosscheck(urdf, params, samples=opts.samples, seed=opts.seed)
     progress(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
     sp = skew_along_path(urdf, params)
@@ -167,7 +204,7 @@ def model_section(out: Path, opts: ReportOptions, progress: Progress) -> Section
     s2zz = 0.5 * (params.kappa6 - params.kappa3)
     s3zz = 0.5 * (params.kappa7 - params.kappa4)
     progress("  MuJoCo as a third engine (when installed)")
-    mj_md, mj_results = _mujoco_paragraph(opts)
+    mj_md, mj_results = _mujoco_paragraph(ctx)
 
     term_rows = [
         [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", _g(t.scale), "yes" if t.agree else "**no**"]
@@ -260,11 +297,10 @@ MUJOCO_ROBOTS = ("scorbot", "two_link_planar", "ur5", "panda")
 """Robots the report cross-checks in MuJoCo: the paper's, the worked example and two from example-robot-data."""
 
 
-def _mujoco_paragraph(opts: ReportOptions) -> tuple[str, dict[str, Any]]:
+def _mujoco_paragraph(ctx: ReportContext) -> tuple[str, dict[str, Any]]:
     """MuJoCo's M and bias forces against Pinocchio's and each robot's own model, or why not."""
     from assc_verify.model import mujoco_check
     from assc_verify.model.urdf_io import library_urdf
-    from assc_verify.paper import scorbot
     from assc_verify.robot import load_robot
 
     if not mujoco_check.available():
@@ -276,12 +312,12 @@ def _mujoco_paragraph(opts: ReportOptions) -> tuple[str, dict[str, Any]]:
     rows, results = [], {"installed": True}
     for name in MUJOCO_ROBOTS:
         if name == "scorbot":
-            robot = scorbot(opts.urdf)
+            robot = ctx.robot
         elif name == "two_link_planar":
             robot = load_robot(library_urdf("two_link_planar.urdf"))
         else:
             robot = load_robot(name)
-        c = mujoco_check.mujoco_crosscheck(robot, samples=200, seed=opts.seed)
+        c = mujoco_check.mujoco_crosscheck(robot, samples=200, seed=ctx.opts.seed)
         results[name] = c.to_dict()
         model = "eq. (18) through T" if name == "scorbot" else "CasADi recursion"
         rows.append(
@@ -304,13 +340,13 @@ At 200 random states each, largest error relative to each term's largest entry (
     return md.strip(), results
 
 
-def trajectory_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def trajectory_section(ctx: ReportContext) -> Section:
     """Eq. (19), its inverse kinematics, and the joint references."""
+    out, progress = ctx.out, ctx.progress
     progress("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
-    urdf = load_scorbot(opts.urdf)
-    traj = sample_trajectory(duration=50.0, rate=100.0, elbow="up", model=urdf)
+    traj = sample_trajectory(duration=50.0, rate=100.0, elbow="up", robot=ctx.robot)
     try:
-        down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", model=urdf)
+        down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", robot=ctx.robot)
         other = f"elbow-down is feasible too (phi2 in [{down.phi[:, 1].min():.3f}, {down.phi[:, 1].max():.3f}] rad)."
     except KinematicsError as exc:
         other = f"elbow-down fails: {exc}."
@@ -329,7 +365,9 @@ def trajectory_section(out: Path, opts: ReportOptions, progress: Progress) -> Se
     k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
     figs = {
         "references": figures.joint_references(traj, out / "trajectory_joint_references.png").name,
-        "workspace": figures.workspace_circle(traj, arm_points(urdf, traj.q[k]), out / "trajectory_workspace.png").name,
+        "workspace": figures.workspace_circle(
+            traj, arm_points(ctx.robot.rigid_body, traj.q[k]), out / "trajectory_workspace.png"
+        ).name,
     }
     claims = trajectory_claims(traj, other, figs)
     s = traj.summary()
@@ -379,8 +417,9 @@ phi_d(0) = {_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {_an
     )
 
 
-def simulation_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def simulation_section(ctx: ReportContext) -> Section:
     """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks."""
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
     from assc_verify.control import CONTROLLERS, make_controller
     from assc_verify.simulation.metrics import wrist_paths
     from assc_verify.simulation.run import HEADLINE
@@ -395,7 +434,12 @@ def simulation_section(out: Path, opts: ReportOptions, progress: Progress) -> Se
         "engine per controller) and step-size study"
     )
     study = simulation_evidence(
-        inputs, seed=opts.seed, seeds=opts.batch_seeds, extras=True, workers=None, controllers=tuple(CONTROLLERS)
+        inputs,
+        seed=opts.seed,
+        seeds=opts.batch_seeds,
+        extras=True,
+        workers=ctx.inner_workers,
+        controllers=tuple(CONTROLLERS),
     )
     runs, ev, err = study.runs, study.evidence, study.approximation
     checks, steps = study.engine_check, study.step_study
@@ -405,7 +449,7 @@ def simulation_section(out: Path, opts: ReportOptions, progress: Progress) -> Se
     assc_gains = make_controller("assc").gains
     t = a.result.t
     progress("  drawing Figs. 6-13")
-    paths = {"ASSC": wrist_paths(a.result), "ASC": wrist_paths(b.result)}
+    paths = {"ASSC": wrist_paths(a.result, ctx.robot), "ASC": wrist_paths(b.result, ctx.robot)}
     figs = {
         "fig6": figures.weights(a, out / "fig06_weights_assc.png", "Fig. 6: weights of ASSC").name,
         "fig7": figures.approximation(
@@ -543,15 +587,15 @@ time it would slide exactly) and halve with the step, see the claim sim.assc_tra
     )
 
 
-def parameters_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def parameters_section(ctx: ReportContext) -> Section:
     """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias."""
+    opts, progress = ctx.opts, ctx.progress
     from assc_verify.model.audit import audit_urdf
-    from assc_verify.model.urdf_io import default_urdf_path
     from assc_verify.model.validate import validate_params
 
     progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
-    v = validate_params(seed=opts.seed)
-    audit = audit_urdf(opts.urdf or default_urdf_path())
+    v = validate_params(seed=opts.seed, robot=ctx.robot)
+    audit = audit_urdf(ctx.robot.source)
     claims = parameter_claims(v)
     base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
     link_rows = [
@@ -588,11 +632,17 @@ the closest table misses by {", ".join(f"{m:+.1%}" for m in v["envelope_with_rot
     )
 
 
-def stability_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def stability_section(ctx: ReportContext) -> Section:
     """Sec. 2.4: constants, the searches, the displayed steps, the sampled-data limit."""
-    from assc_verify.stability import analyse
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
+    from assc_verify.stability import SAMPLED_CONTROLLERS, analyse
 
-    res = analyse(examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=progress)
+    limits = {c: ctx.shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in ctx.shared} or None
+    if limits is not None:
+        progress("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
+    res = analyse(
+        examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=progress, limits=limits
+    )
     d = res.to_dict()
     progress("  drawing the stability figures")
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
@@ -638,11 +688,11 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
     )
 
 
-def experiment_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def experiment_section(ctx: ReportContext) -> Section:
     """Sec. 3.2 emulated: the motors, bridge, encoder and 0.01 s digital loop; Figs. 14-16; what it would take."""
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
     from assc_verify.experiment.hardware import PAPER_BOUNDS
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
     from assc_verify.study.experiment import experiment_claims, experiment_evidence
 
     progress(
@@ -652,8 +702,8 @@ def experiment_section(out: Path, opts: ReportOptions, progress: Progress) -> Se
     study = experiment_evidence(seed=opts.seed, extras=True)
     ev, runs, ex = study.evidence, study.runs, study.extras
     progress("  drawing Figs. 14-16 and the stability map")
-    kin = CasadiKinematics(load_scorbot())
-    amap = SCORBOT_ANGLE_MAP
+    kin = CasadiKinematics(ctx.robot.rigid_body, ctx.robot.tool_frame)
+    amap = ctx.robot.angle_map
 
     def wrist(e: Any) -> tuple[Any, Any]:
         r = e.run
@@ -767,8 +817,9 @@ At {ev["period"]:g} s the loop is stable and within the paper's bounds for K in 
     )
 
 
-def embedded_section(out: Path, opts: ReportOptions, progress: Progress) -> Section:
+def embedded_section(ctx: ReportContext) -> Section:
     """Sec. 3.2's microcontroller: the law as generated C, on the host and on an emulated Cortex-M4F."""
+    out, progress = ctx.out, ctx.progress
     from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL, embedded_evidence
     from assc_verify.embedded.target import missing_tools
     from assc_verify.study.embedded import embedded_claims
@@ -833,7 +884,7 @@ MHz takes 1 to 2 cycles per instruction plus 13 for each vdiv/vsqrt.
     )
 
 
-SECTIONS: dict[str, Callable[[Path, ReportOptions, Progress], Section]] = {
+SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
     "model": model_section,
     "parameters": parameters_section,
     "trajectory": trajectory_section,
@@ -843,6 +894,49 @@ SECTIONS: dict[str, Callable[[Path, ReportOptions, Progress], Section]] = {
     "embedded": embedded_section,
 }
 """Report sections in the order they appear."""
+
+
+JOB_COSTS = {
+    "simulation": 30.0,
+    "sampled.asc": 21.0,
+    "sampled.assc": 20.0,
+    "stability": 17.0,
+    "experiment": 16.0,
+    "embedded": 13.0,
+    "parameters": 6.0,
+    "model": 3.0,
+    "trajectory": 1.0,
+}
+"""Expected wall time of each job on a 2-core machine with a warm cache [s] (``benchmarks/bench_report.py``
+prints the measured ones); they only order the queue, longest first."""
+
+
+def report_jobs(opts: ReportOptions) -> list[Job]:
+    """The report's jobs: one per section of :data:`SECTIONS`, and the sampled-data bisections of ASSC and
+    ASC when the stability section computes them (it then reads them)."""
+    from assc_verify.stability import SAMPLED_CONTROLLERS
+
+    sampled = opts.sampled_study and "stability" in SECTIONS
+    extra = [f"sampled.{c}" for c in SAMPLED_CONTROLLERS] if sampled else []
+    jobs = [
+        Job(key, f"[{i}/{len(SECTIONS)}] section '{key}'", JOB_COSTS.get(key, 1.0), tuple(extra) * (key == "stability"))
+        for i, key in enumerate(SECTIONS, start=1)
+    ]
+    jobs += [Job(k, f"job '{k}': bisection of the sampled-data limit", JOB_COSTS.get(k, 1.0)) for k in extra]
+    return jobs
+
+
+def _report_job(
+    job: Job, out_dir: Path, opts: ReportOptions, robot: Robot, workers: int, shared: dict[str, Any], progress: Progress
+) -> Any:
+    """One job's value (run in a worker process, or in the report's own when ``workers`` is 1)."""
+    if job.key.startswith("sampled."):
+        from assc_verify.stability import SAMPLED_HORIZON
+        from assc_verify.stability.sampled import sampled_limit
+
+        return sampled_limit(job.key.split(".", 1)[1], horizon=SAMPLED_HORIZON)
+    ctx = ReportContext(out_dir, opts, progress, robot, shared, inner_workers=1 if workers > 1 else None)
+    return SECTIONS[job.key](ctx)
 
 
 # ----------------------------------------------------------------------------- assembly
@@ -1012,15 +1106,14 @@ def write_report(
     """
     opts = ReportOptions() if options is None else options
     require_type("options", opts, ReportOptions)
-    if opts.urdf is not None:  # a bad URDF is refused before anything is written
-        load_scorbot(opts.urdf)
+    robot = scorbot(opts.urdf)  # a bad URDF is refused before anything is written
     read_robustness(opts.robustness)  # and so is a folder without a sweep
     say = progress or (lambda _msg: None)
     final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
     if final_dir is None:
         raise OptionError("out", out, "must be a folder path")
     with staged_dir(final_dir) as stage:
-        summary = _write_report(stage, final_dir, opts, say)
+        summary = _write_report(stage, final_dir, opts, say, robot)
     return dataclasses.replace(
         summary,
         out_dir=final_dir,
@@ -1067,17 +1160,25 @@ def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
     return "not swept"
 
 
-def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress) -> ReportSummary:
+def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress, robot: Robot) -> ReportSummary:
     from assc_verify import __version__
+    from assc_verify.report.parallel import default_workers, run_jobs
     from assc_verify.report.timing import Timings
 
     t0 = time.perf_counter()
-    timer = Timings(say)
-    sections = []
-    for i, (key, fn) in enumerate(SECTIONS.items(), start=1):
-        timer.start(key, f"[{i}/{len(SECTIONS)}] section '{key}'")
-        sections.append(fn(out_dir, opts, timer.progress))
-        timer.end()
+    jobs = report_jobs(opts)
+    workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
+    timer = Timings(say, SECTIONS, tag=workers > 1)
+    if workers > 1:
+        timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
+    values, pool = run_jobs(jobs, _report_job, (out_dir, opts, robot, workers), workers=workers, on_event=timer.event)
+    sections = [values[key] for key in SECTIONS]
+    cc = pool["compiled_code"]
+    timer.progress(
+        f"compiled code: {cc.get('disk_hits', 0):.0f} functions loaded from the disk cache, "
+        f"{cc.get('compiled', 0):.0f} compiled, {cc.get('memory_hits', 0):.0f} reused in memory "
+        f"({cc.get('seconds', 0.0):.1f} s in all)"
+    )
     claims = [c for s in sections for c in s.claims]
     verdicts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
     params = _parameter_rows()
@@ -1194,7 +1295,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "parameters": params,
         "assumed": assumed,
         "wall_time_s": wall,
-        "timings": timer.to_dict(),
+        "timings": {**timer.to_dict(), **pool},
     }
     results_json = out_dir / "results.json"
     results_json.write_text(json.dumps(to_jsonable(results), indent=2) + "\n", encoding="utf-8")

@@ -1,66 +1,84 @@
-"""Where a report's time goes: per section and per step, on the progress output and in results.json.
+"""Where a report's time goes: per job, per section and per step, on the progress output and in results.json.
 
-A step is the stretch between two progress lines of a section; its time is the wall time until
-the next line (or the section's end).  Every progress line is prefixed with the time since the
-report began, and each section ends with a line that gives its total.
+The report's jobs (its sections, and the sampled-data bisections the stability section reads) may run
+side by side in worker processes; each sends ``start``, ``line`` and ``end`` events with the wall clock.
+A step is the stretch between two progress lines of one job; its time is the wall time until that job's
+next line (or its end).  Every line is prefixed with the time since the report began (and, when jobs
+run side by side, with the job that wrote it), and each job ends with a line that gives its total.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any
 
 Progress = Callable[[str], None]
 
 
 class Timings:
-    """Records section and step wall times while passing progress lines on (with the elapsed time)."""
+    """Records job, section and step wall times while passing progress lines on (with the elapsed time).
 
-    def __init__(self, say: Progress) -> None:
+    Args:
+        say: where the lines go.
+        sections: the keys that are sections (other jobs are timed under ``jobs_s`` only).
+        tag: prefix each line with its job's key (for jobs that run side by side).
+    """
+
+    def __init__(self, say: Progress, sections: Collection[str] = (), *, tag: bool = False) -> None:
         self._say = say
-        self.t0 = time.perf_counter()
+        self._sections = set(sections)
+        self._tag = tag
+        self.t0 = time.time()
         self.sections: dict[str, float] = {}
+        self.jobs: dict[str, float] = {}
         self.steps: list[dict[str, Any]] = []
-        self._section: str | None = None
-        self._section_t = 0.0
-        self._step: tuple[str, float] | None = None
+        self._open: dict[str, float] = {}
+        self._step: dict[str, tuple[str, float]] = {}
 
-    def _stamp(self) -> str:
-        return f"[{time.perf_counter() - self.t0:6.1f} s]"
+    def _stamp(self, at: float) -> str:
+        return f"[{at - self.t0:6.1f} s]"
 
-    def _close_step(self, now: float) -> None:
-        if self._step is not None and self._section is not None:
-            msg, start = self._step
-            self.steps.append({"section": self._section, "step": msg.strip(), "seconds": now - start})
-        self._step = None
+    def _line(self, key: str, at: float, msg: str) -> None:
+        self._say(f"{self._stamp(at)} [{key}] {msg}" if self._tag else f"{self._stamp(at)} {msg}")
+
+    def _close_step(self, key: str, now: float) -> None:
+        step = self._step.pop(key, None)
+        if step is not None:
+            msg, start = step
+            self.steps.append({"section": key, "step": msg.strip(), "seconds": now - start})
+
+    def event(self, kind: str, key: str, msg: str, at: float | None = None) -> None:
+        """A job's ``start`` (msg: its label), progress ``line`` or ``end`` at wall-clock time ``at``."""
+        now = time.time() if at is None else at
+        if kind == "start":
+            self._open[key] = now
+            self._say(f"{self._stamp(now)} {msg}")
+        elif kind == "line":
+            self._close_step(key, now)
+            if key in self._open:
+                self._step[key] = (msg, now)
+            self._line(key, now, msg)
+        elif kind == "end":
+            self._close_step(key, now)
+            took = now - self._open.pop(key, now)
+            self.jobs[key] = took
+            if key in self._sections:
+                self.sections[key] = took
+                self._say(f"{self._stamp(now)}   section '{key}' took {took:.1f} s")
+            else:
+                self._say(f"{self._stamp(now)}   job '{key}' took {took:.1f} s")
+        else:
+            raise ValueError(f"unknown timing event {kind!r}")
 
     def progress(self, msg: str) -> None:
-        """A progress line: closes the step before it and opens one."""
-        now = time.perf_counter()
-        self._close_step(now)
-        if self._section is not None:
-            self._step = (msg, now)
-        self._say(f"{self._stamp()} {msg}")
-
-    def start(self, key: str, label: str) -> None:
-        """A section begins."""
-        self._section, self._section_t = key, time.perf_counter()
-        self._say(f"{self._stamp()} {label}")
-
-    def end(self) -> None:
-        """The current section ends: its total goes on the output."""
-        now = time.perf_counter()
-        self._close_step(now)
-        if self._section is not None:
-            took = now - self._section_t
-            self.sections[self._section] = took
-            self._say(f"{self._stamp()}   section '{self._section}' took {took:.1f} s")
-        self._section = None
+        """A line of the report itself (not of a job)."""
+        self._say(f"{self._stamp(time.time())} {msg}")
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "total_s": time.perf_counter() - self.t0,
+            "total_s": time.time() - self.t0,
             "sections_s": dict(self.sections),
+            "jobs_s": dict(self.jobs),
             "steps": list(self.steps),
         }

@@ -38,16 +38,20 @@ class Engine:
         name: registry key.
         description: one line.
         why_not: robot -> None when supported, else the reason.
-        runner: (controller, scenario, robot, path) -> SimulationResult.
+        runner: (controller, scenario, robot, path, progress) -> SimulationResult.
     """
 
     name: str
     description: str
     why_not: Callable[[Any], str | None]
-    runner: Callable[[Controller, Scenario, Any, Any], SimulationResult]
+    runner: Callable[[Controller, Scenario, Any, Any, Any], SimulationResult]
 
-    def run(self, controller: Controller, scenario: Scenario, robot: Any, path: Any = None) -> SimulationResult:
+    def run(
+        self, controller: Controller, scenario: Scenario, robot: Any, path: Any = None, progress: Any = None
+    ) -> SimulationResult:
         """Run one scenario; a divergent run comes back with ``diverged`` set.
+
+        ``progress`` (a callable taking one line) receives the engine's progress lines, where it has any.
 
         Raises:
             EngineSupportError: the engine does not support this robot.
@@ -55,7 +59,7 @@ class Engine:
         reason = self.why_not(robot)
         if reason is not None:
             raise EngineSupportError("engine", self.name, f"cannot run {robot.name}: {reason}")
-        return self.runner(controller, scenario, robot, path)
+        return self.runner(controller, scenario, robot, path, progress)
 
 
 def _paper_only(robot: Any) -> str | None:
@@ -82,21 +86,25 @@ def partial_on_divergence(call: Callable[[], SimulationResult]) -> SimulationRes
         return exc.partial
 
 
-def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
     from assc_verify.simulation.fast import run_fast
 
     return partial_on_divergence(lambda: run_fast(controller, scenario, params=robot.dynamics.params, path=path))
 
 
-def _run_reference(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+def _run_reference(
+    controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any
+) -> SimulationResult:
     from assc_verify.simulation.reference import run_reference
 
     if path is not None:
         raise EngineSupportError("path", type(path).__name__, "the reference engine runs the paper's circle only")
-    return partial_on_divergence(lambda: run_reference(controller, scenario, params=robot.dynamics.params))
+    return partial_on_divergence(
+        lambda: run_reference(controller, scenario, params=robot.dynamics.params, robot=robot, progress=progress)
+    )
 
 
-def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any) -> SimulationResult:
+def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
     from assc_verify.simulation.robot_engine import run_robot
 
     if isinstance(robot.dynamics, PaperDynamics) and path is None:

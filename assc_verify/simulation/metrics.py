@@ -21,9 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.laws import psi
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import pinocchio_fk_residual
@@ -103,13 +101,17 @@ def psi_true(
 ) -> Array | None:
     """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, n).
 
-    With ``robot`` (a :class:`~assc_verify.robot.Robot`), its dynamics model and its loaded parameter vector.
+    With ``robot`` (a :class:`~assc_verify.robot.Robot`) of another model than eq. (18), its dynamics model
+    and its loaded parameter vector; for eq. (18) (no robot, or the paper's), the closed form with
+    ``params`` (default the robot's table), batched.
     """
     if "z" not in res.signals or "dz" not in res.signals:
         return None
-    if robot is not None:
+    from assc_verify.dynamics.paper import PaperDynamics
+
+    if robot is not None and not isinstance(robot.dynamics, PaperDynamics):
         return _psi_robot(res, robot, L2)
-    p0 = params or PaperParameters()
+    p0 = params or (robot.dynamics.params if robot is not None else PaperParameters())
     sc = res.scenario
     z, dz = res.signals["z"], res.signals["dz"]
     out = np.empty_like(res.phi)
@@ -127,11 +129,21 @@ def compute_metrics(
     res: SimulationResult,
     *,
     params: PaperParameters | None = None,
-    model: RigidBodyModel | None = None,
     L2: float | None = None,
     robot: Any = None,
 ) -> Metrics:
-    """All metrics of a run (see the module docstring); ``robot`` for a run of another robot than the paper's."""
+    """All metrics of a run (see the module docstring).
+
+    Args:
+        res: the run.
+        params: the plant's eq. (18) table for psi (default the robot's).
+        L2: the gain L2 of eq. (4) [1/s] (default 5).
+        robot: the robot that ran (default :func:`assc_verify.paper.scorbot`): its kinematics for the
+            Cartesian errors and its dynamics model for psi.
+    """
+    from assc_verify.paper import paper_robot
+
+    robot = paper_robot(robot)
     sc = res.scenario
     t, e = res.t, res.e
     after = t >= sc.convergence_time
@@ -146,10 +158,7 @@ def compute_metrics(
     ebn = np.linalg.norm(ebar, axis=1)
     from assc_verify.kinematics.fk import CasadiKinematics
 
-    if robot is not None:
-        rb, amap, frame = robot.rigid_body, robot.angle_map, robot.tool_frame
-    else:
-        rb, amap, frame = model or load_scorbot(), SCORBOT_ANGLE_MAP, "wrist"
+    rb, amap, frame = robot.rigid_body, robot.angle_map, robot.tool_frame
     kin = CasadiKinematics(rb, frame)
     p_d = kin.position(amap.q_from_phi(res.phid))
     cart = pinocchio_fk_residual(rb, amap.q_from_phi(res.phi), p_d, frame)
@@ -201,12 +210,17 @@ def compute_metrics(
     )
 
 
-def wrist_paths(res: SimulationResult, model: RigidBodyModel | None = None) -> tuple[Array, Array]:
-    """Wrist point of the plant and of the reference along a run, (N, 3) each [m] (CasADi FK)."""
-    from assc_verify.kinematics.fk import CasadiKinematics
+def wrist_paths(res: SimulationResult, robot: Any = None) -> tuple[Array, Array]:
+    """Tool point of the plant and of the reference along a run, (N, 3) each [m] (CasADi FK).
 
-    kin = CasadiKinematics(model or load_scorbot())
-    amap = SCORBOT_ANGLE_MAP
+    ``robot``: the robot that ran (default :func:`assc_verify.paper.scorbot`, whose tool is the wrist).
+    """
+    from assc_verify.kinematics.fk import CasadiKinematics
+    from assc_verify.paper import paper_robot
+
+    robot = paper_robot(robot)
+    kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
+    amap = robot.angle_map
     return kin.position(amap.q_from_phi(res.phi)), kin.position(amap.q_from_phi(res.phid))
 
 

@@ -20,18 +20,20 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import sample_trajectory
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Progress = Callable[[str], None]
 
@@ -54,7 +56,7 @@ def run_reference(
     scenario: Scenario | None = None,
     *,
     params: PaperParameters | None = None,
-    model: RigidBodyModel | None = None,
+    robot: Robot | None = None,
     progress: Progress | None = None,
 ) -> SimulationResult:
     """Simulate one run with the reference engine.
@@ -62,21 +64,24 @@ def run_reference(
     Args:
         controller: the law (see :data:`assc_verify.control.CONTROLLERS`).
         scenario: the run (default: the paper's).
-        params: the nominal eq. (18) parameters the model-based laws use (default: the paper's).
-        model: the plant (default: the library's Scorbot-ER URDF).
+        params: the nominal eq. (18) parameters the model-based laws use (default: the robot's table).
+        robot: the plant: its URDF model and angle map (default :func:`assc_verify.paper.scorbot`).
         progress: called now and then with a line of progress.
 
     Raises:
         DivergenceError: with the time, the state and the logged part of the run.
     """
+    from assc_verify.paper import paper_params, paper_robot
+
     sc = scenario or Scenario()
-    p_nom = params or PaperParameters()
-    rb = model or load_scorbot()
-    T = SCORBOT_ANGLE_MAP.T
-    Tinv = SCORBOT_ANGLE_MAP.T_inv
+    robot = paper_robot(robot)
+    p_nom = paper_params(robot, params)
+    rb = robot.rigid_body
+    T = robot.angle_map.T
+    Tinv = robot.angle_map.T_inv
     h = sc.step
     t_start = time.perf_counter()
-    traj = sample_trajectory(duration=sc.duration, rate=2.0 / h, elbow=sc.elbow, model=rb, params=p_nom)
+    traj = sample_trajectory(duration=sc.duration, rate=2.0 / h, elbow=sc.elbow, robot=robot, params=p_nom)
     m0 = rb.model
     m1 = loaded_model(m0, sc.load_factor)
     d0, d1 = m0.createData(), m1.createData()

@@ -13,7 +13,6 @@ import numpy as np
 
 from assc_verify._check import integer, require_type
 from assc_verify.control.laws import Controller, make_controller
-from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult
@@ -103,44 +102,21 @@ def simulate(
     Raises:
         OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
-    from assc_verify.simulation.engines import ENGINES, get_engine
-
-    if robot is None:
-        engine = "fast" if engine is None else engine
-        if not isinstance(engine, str) or engine not in ENGINES:
-            raise OptionError("engine", engine, f"must be one of {', '.join(ENGINES)}")
-        if engine == "robot":
-            from assc_verify.paper import scorbot
-
-            robot = scorbot(params=params)
-    if robot is None:  # the paper's robot and engines, with their own defaults and progress lines
-        from assc_verify.simulation.engines import partial_on_divergence
-        from assc_verify.simulation.fast import run_fast
-        from assc_verify.simulation.reference import run_reference
-
-        ctrl = _controller(controller)
-        sc = _scenario(scenario)
-        params = _params(params)
-        if engine == "fast":
-            res = partial_on_divergence(lambda: run_fast(ctrl, sc, params=params))
-        else:
-            res = partial_on_divergence(lambda: run_reference(ctrl, sc, params=params, progress=progress))
-        L2 = getattr(ctrl.gains, "L2", 5.0)
-        return Run(res, compute_metrics(res, params=params, L2=L2))
     from assc_verify.dynamics.paper import PaperDynamics
+    from assc_verify.paper import scorbot
     from assc_verify.robot import Robot
+    from assc_verify.simulation.engines import get_engine
 
+    eng = None if engine is None else get_engine(engine)
+    if robot is None:  # resolved once here; the engines and the metrics take it from here
+        robot = scorbot(params=_params(params))
     require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
-
     ctrl = _controller(controller)
     sc = _scenario(scenario)
-    paper = isinstance(robot.dynamics, PaperDynamics)
-    eng = get_engine(engine if engine is not None else ("fast" if paper else "robot"))
-    res = eng.run(ctrl, sc, robot, path)
-    L2 = getattr(ctrl.gains, "L2", 5.0)
-    if paper and eng.name != "robot":
-        return Run(res, compute_metrics(res, params=robot.dynamics.params, L2=L2))
-    return Run(res, compute_metrics(res, L2=L2, robot=robot))
+    if eng is None:
+        eng = get_engine("fast" if isinstance(robot.dynamics, PaperDynamics) else "robot")
+    res = eng.run(ctrl, sc, robot, path, progress)
+    return Run(res, compute_metrics(res, L2=getattr(ctrl.gains, "L2", 5.0), robot=robot))
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,12 @@ class StabilityResult:
         }
 
 
+SAMPLED_CONTROLLERS = ("assc", "asc")
+"""The laws whose sampled-data limit the verification computes."""
+
+SAMPLED_HORIZON = 1.5
+"""Horizon of each bisection run [s]."""
+
 MAX_EXAMPLES = 1_000_000
 """hypothesis examples a search may take (about an hour for the three searches)."""
 
@@ -113,8 +119,13 @@ def analyse(
     sampled: bool = True,
     domain: Domain | None = None,
     progress: Callable[[str], None] | None = None,
+    limits: dict[str, Any] | None = None,
 ) -> StabilityResult:
-    """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit)."""
+    """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit).
+
+    ``limits``: the sampled-data limits of ASSC and ASC already computed (``{"assc": sampled_limit("assc",
+    horizon=1.5), "asc": ...}``, as the report does on another core); None computes them here.
+    """
     if isinstance(examples, bool) or not isinstance(examples, int) or examples < 1:
         raise OptionError("examples", examples, "must be an integer >= 1")
     if examples > MAX_EXAMPLES:
@@ -138,10 +149,14 @@ def analyse(
     corrected_proof = find_counterexample(loop, c, beta=c.beta_proof, region="corrected", eta1=c.eta1, **kw)
     say("  checking eqs. (4), (10), (14), (15) at random states")
     eqs = derivation_checks(loop, c, seed=seed)  # on the constants' domain
-    limits = None
-    if sampled:
+    if limits is not None:
+        if not isinstance(limits, dict) or set(limits) != set(SAMPLED_CONTROLLERS):
+            raise ArgumentTypeError("limits", limits, f"a dict of SampledLimit for {', '.join(SAMPLED_CONTROLLERS)}")
+        if not sampled:
+            raise OptionError("limits", "given", "sampled=False leaves the sampled-data limit out")
+    elif sampled:
         say("  sampled-data limit: bisection on reference-engine runs and linearised eigenvalues (ASSC, ASC)")
-        limits = {name: sampled_limit(name, horizon=1.5) for name in ("assc", "asc")}
+        limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON) for name in SAMPLED_CONTROLLERS}
     return StabilityResult(
         c, paper, fuzzy, fuzzy_s, eta1c, corrected, corrected_proof, eqs, limits, examples, seed,
         time.perf_counter() - t0,

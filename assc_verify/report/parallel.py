@@ -1,0 +1,178 @@
+"""The report's independent jobs, run on the machine's cores.
+
+A job is a section, or one of the two sampled-data bisections (ASSC and ASC: reference-engine runs, about
+a third of a serial report) that the stability section then reads instead of computing them itself.  The
+jobs share nothing but the output folder: each receives the options and the robot resolved once by the
+report, and returns its value.  The queue is ordered longest first (expected costs measured on a 2-core
+machine), and the stability section waits for its two bisections.
+
+Workers: a :class:`concurrent.futures.ProcessPoolExecutor`, one process per core.  The robustness sweep
+uses a Dask ``LocalCluster`` for the same kind of work; for the report's nine jobs a process pool is the
+better fit: it starts in a fraction of a second against Dask's seconds (``benchmarks/bench_report.py``
+measures both), and needs no retries, task graph or dashboard.  The start method is ``fork`` where the
+platform has it (Linux): the workers inherit the imported modules, the robot and the compiled functions
+already loaded, and a script that calls :func:`~assc_verify.report.write_report` needs no
+``if __name__ == "__main__"`` guard.  Elsewhere it is ``spawn``, which needs that guard in scripts.
+Progress lines of the workers come back through a queue and are printed as they arrive, with the time
+since the report began and the job that wrote them.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import queue as _queue
+import time
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from typing import Any
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One unit of the report.
+
+    Attributes:
+        key: the section's key, or ``sampled.<controller>``.
+        label: the progress line that announces it.
+        cost: expected wall time on a 2-core machine [s] (only orders the queue).
+        needs: keys of the jobs whose values it reads.
+    """
+
+    key: str
+    label: str
+    cost: float
+    needs: tuple[str, ...] = ()
+
+
+_QUEUE: Any = None
+
+
+def _init(q: Any) -> None:
+    global _QUEUE
+    _QUEUE = q
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+
+def _send(kind: str, key: str, msg: str) -> None:
+    if _QUEUE is not None:
+        _QUEUE.put((kind, key, msg, time.time()))
+
+
+def run_job(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any]) -> tuple[Any, dict]:
+    """Run one job in this process (a worker or the report's own): (value, its compiled-code cache counts)."""
+    from assc_verify.compiled import cache_stats
+
+    before = cache_stats()
+    value = runner(job, *args, shared, lambda msg: _send("line", job.key, msg))
+    after = cache_stats()
+    return value, {k: after[k] - before[k] for k in after}
+
+
+def _remote(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any]) -> tuple[Any, dict]:
+    _send("start", job.key, job.label)
+    try:
+        return run_job(job, runner, args, shared)
+    finally:
+        _send("end", job.key, "")
+
+
+def run_jobs(
+    jobs: list[Job],
+    runner: Callable[..., Any],
+    args: tuple[Any, ...],
+    *,
+    workers: int,
+    on_event: Callable[[str, str, str, float], None],
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Run every job, ``workers`` at a time, each after the jobs it needs.
+
+    ``runner(job, *args, shared, progress)`` computes a job's value; ``shared`` holds the values of the jobs
+    in ``job.needs``.  ``on_event(kind, key, message, wall_clock)`` receives ``start``, ``line`` and ``end``
+    events as they happen.  Returns (values by key, pool facts: kind, workers, start-up seconds, the
+    compiled-code cache counts summed over the jobs).
+    """
+    values: dict[str, Any] = {}
+    cache: dict[str, float] = {}
+    pending = sorted(jobs, key=lambda j: -j.cost)
+
+    def ready() -> Job | None:
+        for j in pending:
+            if all(n in values for n in j.needs):
+                pending.remove(j)
+                return j
+        return None
+
+    def add(counts: dict[str, float]) -> None:
+        for k, v in counts.items():
+            cache[k] = cache.get(k, 0) + v
+
+    if workers <= 1:
+        while pending:
+            j = ready()
+            if j is None:  # pragma: no cover - the report's jobs have no cycles
+                raise RuntimeError(f"jobs wait on each other: {[p.key for p in pending]}")
+            on_event("start", j.key, j.label, time.time())
+            global _QUEUE
+            _QUEUE = _Direct(on_event)
+            try:
+                values[j.key], counts = run_job(j, runner, args, {n: values[n] for n in j.needs})
+            finally:
+                _QUEUE = None
+            add(counts)
+            on_event("end", j.key, "", time.time())
+        return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "compiled_code": cache}
+
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    ctx = multiprocessing.get_context(method)
+    q = ctx.Queue()
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init, initargs=(q,)) as pool:
+        start_s = time.perf_counter() - t0
+        running: dict[Future, Job] = {}
+
+        def fill() -> None:
+            while len(running) < workers:
+                j = ready()
+                if j is None:
+                    return
+                running[pool.submit(_remote, j, runner, args, {n: values[n] for n in j.needs})] = j
+
+        def drain(timeout: float) -> None:
+            try:
+                while True:
+                    on_event(*q.get(timeout=timeout))
+                    timeout = 0.0
+            except _queue.Empty:
+                pass
+
+        fill()
+        while running:
+            done, _ = wait(list(running), timeout=0.1, return_when=FIRST_COMPLETED)
+            drain(0.0)
+            for f in done:
+                j = running.pop(f)
+                values[j.key], counts = f.result()  # a job's exception surfaces here, as itself
+                add(counts)
+            fill()
+        drain(0.2)  # the last end events
+    return values, {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "compiled_code": cache}
+
+
+class _Direct:
+    """The queue of the in-process mode: events go straight to the handler."""
+
+    def __init__(self, on_event: Callable[[str, str, str, float], None]) -> None:
+        self._on_event = on_event
+
+    def put(self, item: tuple[str, str, str, float]) -> None:
+        self._on_event(*item)
+
+
+def default_workers() -> int:
+    """Worker processes of the report by default: the machine's cores, at most 2 (the jobs' critical path
+    leaves a third core idle most of the time)."""
+    return max(1, min(2, os.cpu_count() or 1))

@@ -1,0 +1,94 @@
+"""The report's jobs on worker processes.
+
+* the scheduler: every job runs once, after the jobs it needs, longest first; its events arrive in
+  order; a job's exception reaches the caller as itself; one worker and two give the same values;
+* the report: three sections written by two workers and by one give the same results.json, number for
+  number (two computations that must agree exactly: the jobs are deterministic and share nothing);
+* the stability verification takes precomputed sampled-data limits and refuses malformed ones.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+
+from assc_verify.errors import ArgumentTypeError, OptionError
+from assc_verify.report.parallel import Job, run_jobs
+
+
+def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
+    progress(f"working on {job.key}")
+    if job.key == "boom":
+        raise ZeroDivisionError("boom job")
+    time.sleep(0.01 * job.cost)
+    return scale * len(job.key) + sum(shared.values())
+
+
+JOBS = [Job("a", "A", 3.0), Job("bb", "B", 1.0), Job("ccc", "C", 2.0, needs=("a", "bb")), Job("d", "D", 5.0)]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_every_job_runs_once_after_what_it_needs(workers: int) -> None:
+    events: list[tuple[str, str, str]] = []
+    values, pool = run_jobs(
+        JOBS, _toy, (10,), workers=workers, on_event=lambda k, key, m, at: events.append((k, key, m))
+    )
+    assert values == {"a": 10, "bb": 20, "d": 10, "ccc": 30 + 10 + 20}
+    assert pool["workers"] == workers
+    starts = [key for k, key, _ in events if k == "start"]
+    ends = [key for k, key, _ in events if k == "end"]
+    assert sorted(starts) == sorted(ends) == ["a", "bb", "ccc", "d"]
+    assert starts.index("ccc") > max(ends.index("a"), ends.index("bb"))  # waits for both
+    if workers == 1:
+        assert starts == ["d", "a", "bb", "ccc"]  # longest first among the ready ones
+    for key in starts:  # per job: start, its line, end
+        mine = [k for k, j, _ in events if j == key]
+        assert mine == ["start", "line", "end"]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_job_raises_its_own_exception(workers: int) -> None:
+    with pytest.raises(ZeroDivisionError, match="boom job"):
+        run_jobs([Job("boom", "X", 1.0), Job("a", "A", 1.0)], _toy, (1,), workers=workers, on_event=lambda *e: None)
+
+
+def _numbers(x):  # noqa: ANN001, ANN202 - everything but the wall times
+    if isinstance(x, dict):
+        return {k: _numbers(v) for k, v in x.items() if "wall_time" not in k and not k.endswith("time_s")}
+    if isinstance(x, list):
+        return [_numbers(v) for v in x]
+    return x
+
+
+def test_two_workers_write_the_report_one_writes(tmp_path, monkeypatch) -> None:
+    from assc_verify.report import build
+
+    subset = {k: build.SECTIONS[k] for k in ("model", "parameters", "trajectory")}
+    monkeypatch.setattr(build, "SECTIONS", subset)
+    out = {}
+    for w in (1, 2):
+        opts = build.ReportOptions(samples=200, seed=2, workers=w)
+        summary = build.write_report(tmp_path / f"w{w}", opts, None)
+        out[w] = json.loads(summary.results_json.read_text())
+        assert out[w]["timings"]["workers"] == w
+    assert out[1]["claims"] == out[2]["claims"]
+    for key in subset:
+        a, b = _numbers(out[1]["sections"][key]), _numbers(out[2]["sections"][key])
+        assert json.dumps(a).replace(str(tmp_path / "w1"), "") == json.dumps(b).replace(str(tmp_path / "w2"), "")
+    with pytest.raises(OptionError, match="workers"):
+        build.ReportOptions(workers=0)
+
+
+def test_the_stability_verification_takes_precomputed_limits() -> None:
+    from assc_verify.stability import analyse
+    from assc_verify.stability.sampled import SampledLimit
+
+    given = {c: SampledLimit(c, 0.004, 0.00405, 0.005, 1.5, 5e-5, 0.9) for c in ("assc", "asc")}
+    res = analyse(examples=2, seed=0, limits=given)
+    assert res.sampled == given
+    with pytest.raises(ArgumentTypeError, match="limits"):
+        analyse(examples=2, limits={"assc": given["assc"]})
+    with pytest.raises(OptionError, match="limits"):
+        analyse(examples=2, sampled=False, limits=given)
