@@ -76,7 +76,10 @@ def test_results_json_times_each_section_and_step(report) -> None:
     # sections run side by side on the report's workers: their times add up to at most workers x the wall time
     assert t["workers"] >= 1 and sum(t["sections_s"].values()) <= t["workers"] * t["total_s"]
     assert set(t["jobs_s"]) >= set(SECTIONS) and t["pool"]
-    assert {"disk_hits", "compiled", "memory_hits", "seconds"} <= set(t["compiled_code"])
+    assert {"disk_hits", "compiled", "memory_hits", "seconds", "simulations_run", "simulations_reused"} <= set(
+        t["cache"]
+    )
+    assert t["cache"]["simulations_reused"] >= 2  # seed 0 of the batch, the step study's base run
 
 
 def test_results_json_claims_and_parameters(report) -> None:

@@ -72,7 +72,8 @@ class ReportOptions:
         stability_examples: hypothesis examples per counterexample search.
         sampled_study: compute the sampled-data limit (reference-engine bisections).
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
-            this process, one after another).  The numbers do not depend on it.
+            this process, one after another).  The verdicts do not depend on it; the state a hypothesis
+            search shrinks to may (importing the report's modules before the search was seen to change it).
     """
 
     samples: int = 2000
@@ -1173,11 +1174,12 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
     values, pool = run_jobs(jobs, _report_job, (out_dir, opts, robot, workers), workers=workers, on_event=timer.event)
     sections = [values[key] for key in SECTIONS]
-    cc = pool["compiled_code"]
+    cc = pool["cache"]
     timer.progress(
         f"compiled code: {cc.get('disk_hits', 0):.0f} functions loaded from the disk cache, "
         f"{cc.get('compiled', 0):.0f} compiled, {cc.get('memory_hits', 0):.0f} reused in memory "
-        f"({cc.get('seconds', 0.0):.1f} s in all)"
+        f"({cc.get('seconds', 0.0):.1f} s in all); simulations: {cc.get('simulations_run', 0):.0f} run, "
+        f"{cc.get('simulations_reused', 0):.0f} reused"
     )
     claims = [c for s in sections for c in s.claims]
     verdicts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}

@@ -8,8 +8,8 @@ machine), and the stability section waits for its two bisections.
 
 Workers: a :class:`concurrent.futures.ProcessPoolExecutor`, one process per core.  The robustness sweep
 uses a Dask ``LocalCluster`` for the same kind of work; for the report's nine jobs a process pool is the
-better fit: it starts in a fraction of a second against Dask's seconds (``benchmarks/bench_report.py``
-measures both), and needs no retries, task graph or dashboard.  The start method is ``fork`` where the
+better fit: it starts in about 0.01 s against Dask's 0.5 s and more (``benchmarks/bench_report.py
+--pool`` measures both on the machine), and needs no retries, task graph or dashboard.  The start method is ``fork`` where the
 platform has it (Linux): the workers inherit the imported modules, the robot and the compiled functions
 already loaded, and a script that calls :func:`~assc_verify.report.write_report` needs no
 ``if __name__ == "__main__"`` guard.  Elsewhere it is ``spawn``, which needs that guard in scripts.
@@ -63,12 +63,18 @@ def _send(kind: str, key: str, msg: str) -> None:
 
 
 def run_job(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any]) -> tuple[Any, dict]:
-    """Run one job in this process (a worker or the report's own): (value, its compiled-code cache counts)."""
+    """Run one job in this process (a worker or the report's own): (value, what it did: compiled functions
+    loaded, compiled or reused, and simulations run or reused)."""
     from assc_verify.compiled import cache_stats
+    from assc_verify.simulation.run import run_cache_stats
 
-    before = cache_stats()
+    def counts() -> dict[str, float]:
+        runs = run_cache_stats()
+        return {**cache_stats(), "simulations_run": runs["runs"], "simulations_reused": runs["reused"]}
+
+    before = counts()
     value = runner(job, *args, shared, lambda msg: _send("line", job.key, msg))
-    after = cache_stats()
+    after = counts()
     return value, {k: after[k] - before[k] for k in after}
 
 
@@ -124,7 +130,7 @@ def run_jobs(
                 _QUEUE = None
             add(counts)
             on_event("end", j.key, "", time.time())
-        return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "compiled_code": cache}
+        return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache}
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
@@ -159,7 +165,7 @@ def run_jobs(
                 add(counts)
             fill()
         drain(0.2)  # the last end events
-    return values, {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "compiled_code": cache}
+    return values, {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
 
 
 class _Direct:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import os
 import time
@@ -77,6 +78,23 @@ def _params(p: PaperParameters | None) -> PaperParameters | None:
     return p
 
 
+RUN_CACHE_SIZE = 32
+"""Runs :func:`simulate` keeps per process (about 2.5 MB each for the paper's 50 s scenario)."""
+
+_RUNS: collections.OrderedDict[tuple[Any, ...], tuple[Any, Run]] = collections.OrderedDict()
+_RUN_STATS = {"runs": 0, "reused": 0}
+
+
+def run_cache_stats() -> dict[str, int]:
+    """Runs :func:`simulate` computed in this process and runs it handed back from its cache."""
+    return dict(_RUN_STATS)
+
+
+def clear_run_cache() -> None:
+    """Forget the runs :func:`simulate` keeps."""
+    _RUNS.clear()
+
+
 def simulate(
     controller: str | Controller,
     scenario: Scenario | None = None,
@@ -115,8 +133,25 @@ def simulate(
     sc = _scenario(scenario)
     if eng is None:
         eng = get_engine("fast" if isinstance(robot.dynamics, PaperDynamics) else "robot")
+    # a run is a value: the same engine, law (its gains), scenario and robot give the same object; the
+    # entry holds the robot, so its id is not reused while the run is kept
+    # (exact: the reprs of floats round-trip; a NumPy array's repr rounds, so a law or scenario holding
+    # one is not cached)
+    key = None if path is not None else (eng.name, type(ctrl), repr(ctrl), repr(sc), id(robot))
+    if key is not None and ("array(" in key[2] or "array(" in key[3]):
+        key = None
+    if key is not None and key in _RUNS:
+        _RUNS.move_to_end(key)
+        _RUN_STATS["reused"] += 1
+        return _RUNS[key][1]
     res = eng.run(ctrl, sc, robot, path, progress)
-    return Run(res, compute_metrics(res, L2=getattr(ctrl.gains, "L2", 5.0), robot=robot))
+    run = Run(res, compute_metrics(res, L2=getattr(ctrl.gains, "L2", 5.0), robot=robot))
+    _RUN_STATS["runs"] += 1
+    if key is not None:
+        _RUNS[key] = (robot, run)
+        while len(_RUNS) > RUN_CACHE_SIZE:
+            _RUNS.popitem(last=False)
+    return run
 
 
 @dataclass(frozen=True)
