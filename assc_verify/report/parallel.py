@@ -6,15 +6,15 @@ jobs share nothing but the output folder: each receives the options and the robo
 report, and returns its value.  The queue is ordered longest first (expected costs measured on a 2-core
 machine), and the stability section waits for its two bisections.
 
-Workers: a :class:`concurrent.futures.ProcessPoolExecutor`, one process per core.  The robustness sweep
-uses a Dask ``LocalCluster`` for the same kind of work; for the report's nine jobs a process pool is the
-better fit: it starts in about 0.01 s against Dask's 0.5 s and more (``benchmarks/bench_report.py
---pool`` measures both on the machine), and needs no retries, task graph or dashboard.  The start method is ``fork`` where the
+Workers: a :class:`concurrent.futures.ProcessPoolExecutor`, one process per core. The robustness sweep uses
+a Dask ``LocalCluster`` for the same kind of work; for the report's nine jobs a process pool is the better
+fit: it starts in about 0.01 s against Dask's 0.5 s and more (``benchmarks/bench_report.py --pool`` measures
+both on the machine), and needs no retries, task graph or dashboard. The start method is ``fork`` where the
 platform has it (Linux): the workers inherit the imported modules, the robot and the compiled functions
-already loaded, and a script that calls :func:`~assc_verify.report.write_report` needs no
-``if __name__ == "__main__"`` guard.  Elsewhere it is ``spawn``, which needs that guard in scripts.
-Progress lines of the workers come back through a queue and are printed as they arrive, with the time
-since the report began and the job that wrote them.
+already loaded, and a script that calls :func:`~assc_verify.report.write_report` needs no ``if __name__ ==
+"__main__"`` guard. Elsewhere it is ``spawn``, which needs that guard in scripts. Progress lines of the
+workers come back through a queue and are printed as they arrive, with the time since the report began and
+the job that wrote them.
 """
 
 from __future__ import annotations
