@@ -186,3 +186,35 @@ def test_stability_cli_json_and_bad_input(capsys) -> None:
             raise SystemExit(main(argv))
         assert info.value.code == 2
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+_SEARCH = """
+{pre}
+import contextlib
+from assc_verify.stability import search
+from assc_verify.stability.constants import uub_constants
+from assc_verify.stability.lyapunov import ClosedLoop
+{neutral}
+loop = ClosedLoop()
+c = uub_constants(loop, None, seed=0)
+r = search.find_counterexample(loop, c, beta=None, region="corrected", eta1=c.eta1, examples=300, seed=0)
+from hypothesis.internal.conjecture import providers
+print(repr(r.s_norm), providers._get_local_constants.__name__)
+"""
+
+
+def test_the_search_does_not_depend_on_which_modules_are_imported() -> None:
+    """The same search in two fresh processes, one of which first imports the report (and with it most of
+    the library): hypothesis collects constants from imported local modules, which once moved the
+    shrunk state from ||s|| = 0.00674 to 0.0183.  Both must print the same state, exactly, and the
+    collection must be back in place after the search."""
+    import subprocess
+    import sys
+
+    def run(pre: str, neutral: str = "") -> str:
+        code = _SEARCH.format(pre=pre, neutral=neutral)
+        return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+
+    plain, after_report = run(""), run("import assc_verify.report.build")
+    assert plain == after_report
+    assert plain.split()[1] == "_get_local_constants"  # the original is restored

@@ -10,7 +10,9 @@ of this search; nothing is decided in advance.
 
 from __future__ import annotations
 
+import contextlib
 import random
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -108,6 +110,45 @@ def _evaluate(loop: ClosedLoop, c: UUBConstants, x: tuple, beta: float | None, a
     return r
 
 
+@contextlib.contextmanager
+def _without_local_constants() -> Iterator[None]:
+    """hypothesis without the constants it collects from the "local" modules already imported.
+
+    hypothesis (6.131 and later) draws some values from the literals of the modules in ``sys.modules``
+    that it counts as local code, which includes a package installed with ``pip install -e``.  The state
+    a search shrinks to then depends on which of this library's modules happen to be imported: the
+    same search gave ||s|| = 0.00674 in a fresh process and 0.0183 after ``import
+    assc_verify.report.build``.  hypothesis has no setting for it, so the collection is replaced by an
+    empty pool for the search's duration (``hypothesis.internal``; left alone if that ever moves).
+    """
+    try:
+        from hypothesis.internal.conjecture import providers
+    except ImportError:  # pragma: no cover - a hypothesis without the providers module
+        yield
+        return
+    original = getattr(providers, "_get_local_constants", None)
+    empty = getattr(providers, "Constants", None)
+    cache = getattr(getattr(providers, "CONSTANTS_CACHE", None), "cache", None)
+    if original is None or empty is None or cache is None:  # pragma: no cover - a hypothesis without it
+        yield
+        return
+    pool = empty(
+        integers=providers.SortedSet(),
+        floats=providers.SortedSet(key=providers.float_to_int),
+        bytes=providers.SortedSet(),
+        strings=providers.SortedSet(),
+    )
+    # the permitted constants are cached per choice type from whichever pool was current: forget them on
+    # the way in and out, so neither this search nor a later one sees the other's pool
+    cache.clear()
+    providers._get_local_constants = lambda: pool
+    try:
+        yield
+    finally:
+        providers._get_local_constants = original
+        cache.clear()
+
+
 def find_counterexample(
     loop: ClosedLoop,
     c: UUBConstants,
@@ -164,7 +205,8 @@ def find_counterexample(
             s_hi = max(10.0 * th, 1.0)
             s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
             strategy = _state_strategy(dom, c, amplitude, s_lo, s_hi, s_zero=region == "paper")
-            x = find(strategy, fails, settings=cfg, random=random.Random(seed))
+            with _without_local_constants():
+                x = find(strategy, fails, settings=cfg, random=random.Random(seed))
         except NoSuchExample:
             return None
     r = _evaluate(loop, c, x, beta, amplitude)
