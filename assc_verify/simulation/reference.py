@@ -18,9 +18,10 @@ checked against.
 
 from __future__ import annotations
 
+import collections
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -30,7 +31,7 @@ from assc_verify.control.ops import NUMPY
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario
-from assc_verify.trajectory import sample_trajectory
+from assc_verify.trajectory import JointTrajectory, sample_trajectory
 
 if TYPE_CHECKING:
     from assc_verify.robot import Robot
@@ -49,6 +50,23 @@ def loaded_model(model: pin.Model, factor: float) -> pin.Model:
 
 def _quantize(x: np.ndarray, step: float | None) -> np.ndarray:
     return x if step is None else np.round(x / step) * step
+
+
+_TRAJECTORIES: collections.OrderedDict[tuple[Any, ...], tuple[Robot, JointTrajectory]] = collections.OrderedDict()
+
+
+def _reference_samples(duration: float, rate: float, elbow: str, robot: Robot, params: PaperParameters):
+    """The reference at every half step, solved once per (duration, rate, elbow, robot, table) and kept:
+    the sampled-data bisection runs the same 1.5 s at 40 kHz some twenty times (0.75 s of IK each)."""
+    key = (duration, rate, elbow, id(robot), params)
+    if key in _TRAJECTORIES:
+        _TRAJECTORIES.move_to_end(key)
+        return _TRAJECTORIES[key][1]
+    traj = sample_trajectory(duration=duration, rate=rate, elbow=elbow, robot=robot, params=params)
+    _TRAJECTORIES[key] = (robot, traj)  # the entry holds the robot, so its id is not reused meanwhile
+    while len(_TRAJECTORIES) > 4:
+        _TRAJECTORIES.popitem(last=False)
+    return traj
 
 
 def run_reference(
@@ -81,7 +99,7 @@ def run_reference(
     Tinv = robot.angle_map.T_inv
     h = sc.step
     t_start = time.perf_counter()
-    traj = sample_trajectory(duration=sc.duration, rate=2.0 / h, elbow=sc.elbow, robot=robot, params=p_nom)
+    traj = _reference_samples(sc.duration, 2.0 / h, sc.elbow, robot, p_nom)
     m0 = rb.model
     m1 = loaded_model(m0, sc.load_factor)
     d0, d1 = m0.createData(), m1.createData()
@@ -197,7 +215,7 @@ def run_reference(
             if (step + 1) % hold_steps == 0:
                 W = W_next
         if (
-            not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) and np.all(np.isfinite(W)))
+            not (np.isfinite(q).all() and np.isfinite(dq).all() and np.isfinite(W).all())
             or np.abs(dq).max() > sc.divergence_rate
         ):
             t_bad = (step + 1) * h
