@@ -22,6 +22,8 @@ def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
     progress(f"working on {job.key}")
     if job.key == "boom":
         raise ZeroDivisionError("boom job")
+    if job.key == "slow":
+        time.sleep(60.0)
     time.sleep(0.01 * job.cost)
     return scale * len(job.key) + sum(shared.values())
 
@@ -52,6 +54,13 @@ def test_every_job_runs_once_after_what_it_needs(workers: int) -> None:
 def test_a_failing_job_raises_its_own_exception(workers: int) -> None:
     with pytest.raises(ZeroDivisionError, match="boom job"):
         run_jobs([Job("boom", "X", 1.0), Job("a", "A", 1.0)], _toy, (1,), workers=workers, on_event=lambda *e: None)
+
+
+def test_a_failing_job_stops_the_others() -> None:
+    t0 = time.perf_counter()
+    with pytest.raises(ZeroDivisionError, match="boom job"):
+        run_jobs([Job("slow", "S", 9.0), Job("boom", "X", 1.0)], _toy, (1,), workers=2, on_event=lambda *e: None)
+    assert time.perf_counter() - t0 < 30.0  # the 60 s job was terminated, not waited for
 
 
 def _numbers(x):  # noqa: ANN001, ANN202 - everything but the wall times

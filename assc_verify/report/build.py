@@ -90,6 +90,11 @@ class ReportOptions:
             raise OptionError("samples", self.samples, "must be an integer >= 1")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise OptionError("seed", self.seed, "must be an integer >= 0")
+        from assc_verify._check import integer
+        from assc_verify.model.crosscheck import MAX_SAMPLES
+
+        # refused here, before any job starts (the model section would refuse it last, in a worker)
+        integer("samples", self.samples, 1, MAX_SAMPLES, "about 5 KB of arrays per sample")
         if self.workers is not None and (
             isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 1 <= self.workers <= 64
         ):
@@ -504,6 +509,11 @@ def simulation_section(ctx: ReportContext) -> Section:
     ]
     step_rows = [[n, f"{s.step:g}", *(f"{s.relative_difference[k]:.2e}" for k in HEADLINE)] for n, s in steps.items()]
     fast_compile = max(r.result.compile_time_s for r in runs.values())
+    batch_where = (
+        "in this section's process, the report's other jobs on the other cores"
+        if ctx.inner_workers == 1
+        else "both cores"
+    )
     md = f"""
 Every controller runs on the paper's scenario (50 s, uniform disturbance in [-0.5, 0.5] N m per joint redrawn
 every 0.01 s with seed {opts.seed}, load doubled at 30 s, phi(0) = (0.01, 0.01, 0.01) rad) on the fast engine
@@ -531,7 +541,7 @@ constant switching gain beta0 = K2 = 0.5 N m (assumed).
         )
     }
 
-Over {len(opts.batch_seeds)} disturbance seeds (fast engine, both cores: {stats["assc"]["wall_s"]:.1f} s for ASSC,
+Over {len(opts.batch_seeds)} disturbance seeds (fast engine, {batch_where}: {stats["assc"]["wall_s"]:.1f} s for ASSC,
 {stats["asc"]["wall_s"]:.1f} s for ASC): mean RMS abs(e) ASSC {stats["assc"]["rms"]:.4g} vs ASC {
         stats["asc"]["rms"]:.4g} rad,
 mean max abs(e) after convergence ASSC {stats["assc"]["max_after"]:.3g} vs ASC {stats["asc"]["max_after"]:.3g} rad,

@@ -155,16 +155,24 @@ def run_jobs(
             except _queue.Empty:
                 pass
 
-        fill()
-        while running:
-            done, _ = wait(list(running), timeout=0.1, return_when=FIRST_COMPLETED)
-            drain(0.0)
-            for f in done:
-                j = running.pop(f)
-                values[j.key], counts = f.result()  # a job's exception surfaces here, as itself
-                add(counts)
+        try:
             fill()
-        drain(0.2)  # the last end events
+            while running:
+                done, _ = wait(list(running), timeout=0.1, return_when=FIRST_COMPLETED)
+                drain(0.0)
+                for f in done:
+                    j = running.pop(f)
+                    values[j.key], counts = f.result()  # a job's exception surfaces here, as itself
+                    add(counts)
+                fill()
+            drain(0.2)  # the last end events
+        except BaseException:
+            # a failed job (or Ctrl-C) ends the report: the other jobs are stopped, not waited for
+            procs = list((getattr(pool, "_processes", None) or {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                proc.terminate()
+            raise
     return values, {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
 
 
