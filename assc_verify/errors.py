@@ -12,7 +12,29 @@ from typing import Any
 
 
 class AsscError(Exception):
-    """Base class of every error raised by assc_verify."""
+    """Base class of every error raised by assc_verify.
+
+    Every subclass pickles with the arguments it was raised with (the builtin ``Exception`` pickles only
+    the message, which the subclasses' constructors do not take): an error raised in a worker process
+    reaches the caller as itself instead of breaking the pool.
+    """
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> AsscError:
+        self = super().__new__(cls, *args)
+        self._raised_with = (args, kwargs)
+        return self
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        args, kwargs = getattr(self, "_raised_with", (self.args, {}))
+        state = {k: v for k, v in self.__dict__.items() if k != "_raised_with"}
+        return (_rebuild, (type(self), args, kwargs, state))
+
+
+def _rebuild(cls: type[AsscError], args: tuple[Any, ...], kwargs: dict[str, Any], state: dict[str, Any]) -> AsscError:
+    """An :class:`AsscError` raised again from its constructor's arguments, with its attributes as they were."""
+    err = cls(*args, **kwargs)
+    err.__dict__.update(state)
+    return err
 
 
 class ParameterError(AsscError, ValueError):

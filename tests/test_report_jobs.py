@@ -101,3 +101,61 @@ def test_the_stability_verification_takes_precomputed_limits() -> None:
         analyse(examples=2, limits={"assc": given["assc"]})
     with pytest.raises(OptionError, match="limits"):
         analyse(examples=2, sampled=False, limits=given)
+
+
+def _typed(job: Job, shared: dict, progress) -> int:  # noqa: ANN001
+    from assc_verify.errors import ResourceError
+
+    raise ResourceError("samples", 99999999999, "must be at most 1,000,000")
+
+
+def test_a_typed_error_in_a_worker_reaches_the_caller_as_itself() -> None:
+    """The library's errors take their data, not a message, so the builtin pickling could not rebuild
+    them: the pool broke ("terminated abruptly") instead of passing the error on."""
+    from assc_verify.errors import ResourceError
+
+    with pytest.raises(ResourceError, match="samples=99999999999") as info:
+        run_jobs([Job("typed", "T", 1.0), Job("a", "A", 1.0)], _typed, (), workers=2, on_event=lambda *e: None)
+    assert info.value.option == "samples" and info.value.value == 99999999999
+
+
+def test_every_library_error_pickles_with_its_data() -> None:
+    import pickle
+
+    import numpy as np
+
+    import assc_verify.errors as errors
+    from assc_verify.embedded.host import BuildError
+    from assc_verify.simulation.engines import EngineSupportError
+    from assc_verify.simulation.result import DivergenceError
+
+    made = [
+        errors.ParameterError("kappa3", -1.0, "must be positive"),
+        errors.UrdfError("a.urdf", "no robot"),
+        errors.StructureError("a.urdf", "two joints"),
+        errors.ShapeError("M", (2, 2), "(3, 3)"),
+        errors.OptionError("samples", 0, "must be at least 1"),
+        errors.ResourceError("samples", 10**12, "must be at most 1,000,000"),
+        errors.ArgumentTypeError("robot", "ur5", "a Robot"),
+        errors.KinematicsError(0.5, [1.0, 2.0, 3.0], "no solution"),
+        errors.UnreachableError(0.5, [1.0, 2.0, 3.0], "too far"),
+        errors.SingularityError(None, [0.0, 0.0, 0.0], "singular"),
+        errors.JointLimitError(1.0, [0.0, 0.0, 0.0], "beyond the limit"),
+        errors.UserModelError("m.py:f", "no such function"),
+        DivergenceError(1.25, np.arange(3.0)),
+        EngineSupportError("engine", "fast", "cannot run ur5"),
+        BuildError("no C compiler found (cc, gcc or clang)"),
+    ]
+    covered = {type(e) for e in made}
+    every = set()
+    todo = [errors.AsscError]
+    while todo:
+        c = todo.pop()
+        if c.__module__.startswith("assc_verify"):
+            every.add(c)
+        todo += c.__subclasses__()
+    assert every - covered <= {errors.AsscError}, f"not covered here: {every - covered - {errors.AsscError}}"
+    for e in made:
+        back = pickle.loads(pickle.dumps(e))
+        assert type(back) is type(e) and str(back) == str(e)
+        assert {k: str(v) for k, v in vars(back).items()} == {k: str(v) for k, v in vars(e).items()}
