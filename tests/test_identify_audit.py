@@ -228,3 +228,32 @@ def test_pseudo_inertia_against_pinocchio(rng) -> None:
 def test_audit_cli_malformed_file_exit_2(capsys, write_urdf) -> None:
     assert main(["audit", "--urdf", str(write_urdf("<robot name='x'><link></robot>"))]) == 2
     assert "malformed XML" in capsys.readouterr().err
+
+
+def test_the_vectorised_slack_is_the_scalar_one_to_the_last_bit() -> None:
+    """consistency() evaluates the base body's slack on a 2001-point grid at once; the scalar formula
+    point by point must give the same bits (same operations, same order), on 100 perturbed tables."""
+    import dataclasses
+
+    from assc_verify.model.validate import _slack, _slack_many
+
+    rng = np.random.default_rng(7)
+    p0 = PaperParameters()
+    keys = ("kappa1", "kappa3", "kappa4", "kappa5", "kappa6", "kappa7")
+    for _ in range(100):
+        p = dataclasses.replace(p0, **{k: getattr(p0, k) * rng.uniform(0.5, 1.5) for k in keys})
+        grid = np.linspace(0.0, 3.0, 301)
+        np.testing.assert_array_equal(_slack_many(p, grid), [_slack(p, m) for m in grid])
+
+
+def test_a_reused_envelope_solver_gives_what_a_fresh_one_gives() -> None:
+    """closest_table builds its NLP once per table and reuses it for every envelope size: a scaled
+    envelope solved after others must equal the same envelope solved with an empty cache, exactly."""
+    from assc_verify.model import envelope as E
+
+    p = PaperParameters()
+    E.closest_table(p, E.Envelope())
+    after = E.closest_table(p, E.Envelope().scaled(3.0), seed=2)
+    E._SOLVERS.clear()
+    fresh = E.closest_table(p, E.Envelope().scaled(3.0), seed=2)
+    assert after == fresh

@@ -190,12 +190,15 @@ def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]
     from assc_verify.experiment.analysis import largest_stable_period
     from assc_verify.experiment.hardware import Effects
 
+    from assc_verify.experiment.emulate import run_experiment
+
     checks = {}
     for name in ("assc", "asc"):
         c = make_controller(name)
+        run = run_experiment(c).run  # one emulated run replayed through both precisions
         for prec in ("double", "single"):
             checks[f"{name}_{prec}"] = check_codegen(
-                c, prec, Path(out) / f"{name}_{prec}", target=target and prec == "single"
+                c, prec, Path(out) / f"{name}_{prec}", run=run, target=target and prec == "single"
             ).to_dict()
     loop = single_precision_loop(Path(out) / "loop")
     assc = make_controller("assc")

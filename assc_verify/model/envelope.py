@@ -140,6 +140,23 @@ def _kappas(params: PaperParameters, env: Envelope, rotors: bool) -> tuple[ca.SX
     return w, ca.vertcat(*kap), structure, ca.DM(lo), [ca.DM(hi), r]
 
 
+_SOLVERS: dict[tuple[Any, ...], tuple[ca.Function, ca.Function]] = {}
+
+
+def _solver(p: PaperParameters, points: int, rotors: bool) -> tuple[ca.Function, ca.Function]:
+    """The envelope NLP and the function (w) -> (kappa, structure, rotors), built once per table, number
+    of point masses and rotor option: the envelope's size enters only through the bounds, so the bisection
+    of :func:`smallest_envelope` solves one NLP with different bounds instead of building sixteen."""
+    key = (p, points, rotors)
+    if key not in _SOLVERS:
+        w, kap, structure, _, (_, r) = _kappas(p, dataclasses.replace(Envelope(), points=points), rotors)
+        target = ca.DM(p.kappa()[:7])
+        rel = (kap - target) / target
+        solver = ca.nlpsol("envelope", "ipopt", {"x": w, "f": ca.sumsqr(rel), "g": structure}, _OPTS)
+        _SOLVERS[key] = (solver, ca.Function("k", [w], [kap, structure, r]))
+    return _SOLVERS[key]
+
+
 def closest_table(
     params: PaperParameters | None = None,
     envelope: Envelope | None = None,
@@ -155,10 +172,8 @@ def closest_table(
     """
     p = params or PaperParameters()
     env = envelope or Envelope()
-    w, kap, structure, lbw, (ubw, r) = _kappas(p, env, rotors)
-    target = ca.DM(p.kappa()[:7])
-    rel = (kap - target) / target
-    solver = ca.nlpsol("envelope", "ipopt", {"x": w, "f": ca.sumsqr(rel), "g": structure}, _OPTS)
+    _, _, _, lbw, (ubw, _) = _kappas(p, env, rotors)
+    solver, fk = _solver(p, int(env.points), rotors)
     rng = np.random.default_rng(seed)
     best = None
     lo, hi = np.asarray(lbw).ravel(), np.minimum(np.asarray(ubw).ravel(), 0.5)
@@ -169,7 +184,6 @@ def closest_table(
         if best is None or f < best[0]:
             best = (f, np.asarray(sol["x"]).ravel())
     assert best is not None
-    fk = ca.Function("k", [w], [kap, structure, r])
     k_val, s_val, r_val = (np.asarray(v).ravel() for v in fk(best[1]))
     mism = (k_val - p.kappa()[:7]) / p.kappa()[:7]
     ok = bool(np.abs(mism).max() <= feasible_tol and np.abs(s_val).max() <= 1e-9)

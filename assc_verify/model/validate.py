@@ -66,6 +66,19 @@ def _slack(p: Any, m3: float) -> float:
     return float(p.kappa5 - (m2 + m3) * le**2 - 0.5 * (s2xx + s2zz) - 0.5 * m3 * l2**2 - 0.5 * (s3xx + s3zz))
 
 
+def _slack_many(p: Any, m3: np.ndarray) -> np.ndarray:
+    """:func:`_slack` at every forearm mass of ``m3`` at once: the same operations in the same order,
+    element by element (IEEE arithmetic on float64 arrays is that on Python floats), so equal to the last bit."""
+    le, l2 = p.ae, p.a2
+    s3xx, s3zz = 0.5 * (p.kappa7 + p.kappa4), 0.5 * (p.kappa7 - p.kappa4)
+    s2xx, s2zz = 0.5 * (p.kappa6 + p.kappa3) - m3 * l2**2, 0.5 * (p.kappa6 - p.kappa3)
+    h2x = p.kappa1 - m3 * l2
+    ok = s2xx > 0
+    m2 = np.divide(h2x * h2x, s2xx, out=np.full_like(m3, np.inf), where=ok)
+    out = p.kappa5 - (m2 + m3) * le**2 - 0.5 * (s2xx + s2zz) - 0.5 * m3 * l2**2 - 0.5 * (s3xx + s3zz)
+    return np.where(ok, out, -np.inf)
+
+
 def consistency(params: Any, *, tol: float = 1e-12) -> Consistency:
     """Decide strict / boundary / impossible for a kappa table (any object with PaperParameters' fields)."""
     p = params
@@ -78,7 +91,7 @@ def consistency(params: Any, *, tol: float = 1e-12) -> Consistency:
     best, best_m3 = -np.inf, None
     if lo < hi:
         grid = np.linspace(lo, hi, 2001)[1:-1]
-        vals = np.array([_slack(p, m) for m in grid])
+        vals = _slack_many(p, grid)
         k = int(np.argmax(vals))
         a, b = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
         res = minimize_scalar(lambda m: -_slack(p, m), bounds=(a, b), method="bounded", options={"xatol": 1e-15})

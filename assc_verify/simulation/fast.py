@@ -209,15 +209,10 @@ def structure_key(controller: Controller, steps_per_log: int) -> tuple[Any, ...]
     return (type(controller), type(controller.gains), repr(controller.fuzzy), steps_per_log)
 
 
-def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
-    """Build (or reuse) the compiled closed loop for a controller's structure and a number of RK4 steps per log.
-
-    The engine is shared by controllers of the same structure; pass the controller to
-    :meth:`FastEngine.run` so that its own gains are used.
-    """
-    key = structure_key(controller, steps_per_log)
-    if key in _ENGINES:
-        return _ENGINES[key]
+def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, Any, Any]:
+    """The symbolic pieces of the fast engine for one law: (one RK4 step (X, d, P) -> X', the observed
+    signals (X, P) -> obs, the parameter vector P, the state X); :func:`fast_engine` folds and compiles
+    them, ``benchmarks/bench_engines.py`` counts their operations."""
     nw = controller.n_weights
     ng = len(controller.gain_vector())
     X = ca.SX.sym("X", 6 + nw + 1)  # phi, dphi, W, t
@@ -258,6 +253,20 @@ def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
     }
     parts.update(phid=ref[0], dphid=ref[1], ddphid=ref[2])
     observe = ca.Function("observe", [X, P], [ca.vertcat(*[ca.vec(ca.SX(parts[k])) for k in OBS])])
+    return step, observe, P, X
+
+
+def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
+    """Build (or reuse) the compiled closed loop for a controller's structure and a number of RK4 steps per log.
+
+    The engine is shared by controllers of the same structure; pass the controller to
+    :meth:`FastEngine.run` so that its own gains are used.
+    """
+    key = structure_key(controller, steps_per_log)
+    if key in _ENGINES:
+        return _ENGINES[key]
+    step, observe, P, X = step_functions(controller)
+    ng = len(controller.gain_vector())
     # one logging interval: the signals at its start, then steps_per_log RK4 steps
     Xm, dm, Pm = ca.MX.sym("X", X.shape[0]), ca.MX.sym("d", 3), ca.MX.sym("P", P.shape[0])
     folded = step.fold(steps_per_log)
