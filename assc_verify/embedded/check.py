@@ -188,9 +188,8 @@ def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]
     """What the report's embedded rows read: the checks of ASSC's and ASC's C, and the float loop."""
     from assc_verify.control import make_controller
     from assc_verify.experiment.analysis import largest_stable_period
-    from assc_verify.experiment.hardware import Effects
-
     from assc_verify.experiment.emulate import run_experiment
+    from assc_verify.experiment.hardware import Effects
 
     checks = {}
     for name in ("assc", "asc"):
