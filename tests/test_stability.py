@@ -218,3 +218,24 @@ def test_the_search_does_not_depend_on_which_modules_are_imported() -> None:
     plain, after_report = run(""), run("import assc_verify.report.build")
     assert plain == after_report
     assert plain.split()[1] == "_get_local_constants"  # the original is restored
+
+
+def test_the_sampled_radius_figure_draws_the_computed_curve(tmp_path, monkeypatch) -> None:
+    """The figure plots the stability result's curve (no computation of its own): the line it draws
+    is the data it was given."""
+    import matplotlib.pyplot as plt
+
+    from assc_verify.report import figures
+
+    data = {"assc": {"radius_periods": [1e-4, 1e-3, 1e-2], "radius_curve": [0.5, 0.9, 28.5]}}
+    captured = {}
+    original = plt.Figure.savefig
+
+    def keep(fig, *a, **k):  # noqa: ANN001, ANN002, ANN003, ANN202
+        captured["lines"] = [ln.get_xydata().tolist() for ln in fig.axes[0].get_lines()]
+        return original(fig, *a, **k)
+
+    monkeypatch.setattr(plt.Figure, "savefig", keep)
+    out = figures.sampled_radius(data, tmp_path / "r.png")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert captured["lines"][0] == [[1e-4, 0.5], [1e-3, 0.9], [1e-2, 28.5]]

@@ -658,7 +658,7 @@ def stability_section(ctx: ReportContext) -> Section:
     progress("  drawing the stability figures")
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
     if res.sampled is not None:
-        figs["sampled"] = figures.sampled_radius(out / "stability_sampled_radius.png").name
+        figs["sampled"] = figures.sampled_radius(d["sampled"], out / "stability_sampled_radius.png").name
     claims = stability_claims(d)
     c = res.constants
     rows = [

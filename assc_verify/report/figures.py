@@ -315,21 +315,12 @@ def lyapunov_regions(d: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
-def sampled_radius(path: Path) -> Path:
-    """Spectral radius of the linearised sampled loop against the ZOH period, for ASSC and ASC."""
-    from assc_verify.control import make_controller
-    from assc_verify.params import PaperParameters
-    from assc_verify.stability.sampled import spectral_radius
-    from assc_verify.trajectory import sample_trajectory
-
-    pts = sample_trajectory(duration=50.0, rate=4 / 50.0).phi[:4]
-    periods = np.geomspace(5e-5, 2e-2, 25)
+def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
+    """Spectral radius of the linearised sampled loop against the ZOH period, for each law of ``sampled``
+    (the stability result's ``sampled``: name -> its ``radius_periods`` and ``radius_curve``)."""
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    for name in ("assc", "asc"):
-        c = make_controller(name)
-        ax.loglog(
-            periods, [spectral_radius(c, T, PaperParameters(), pts) for T in periods], "o-", ms=3, label=name.upper()
-        )
+    for name, lim in sampled.items():
+        ax.loglog(lim["radius_periods"], lim["radius_curve"], "o-", ms=3, label=name.upper())
     ax.axhline(1.0, color="k", lw=1)
     ax.axvline(0.01, color="r", ls="--", label="0.01 s (paper)")
     ax.set_xlabel("control period [s]")

@@ -38,7 +38,8 @@ from assc_verify.trajectory import sample_trajectory
 
 @dataclass(frozen=True)
 class SampledLimit:
-    """Largest stable ZOH period by both routes [s]."""
+    """Largest stable ZOH period by both routes [s], and the linearised loop's spectral radius against the
+    period (``radius_curve`` at ``radius_periods``, the data of the report's figure)."""
 
     controller: str
     simulation: float
@@ -47,6 +48,8 @@ class SampledLimit:
     horizon: float
     resolution: float
     spectral_radius_at_paper_period: float
+    radius_periods: tuple[float, ...] = ()
+    radius_curve: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -160,5 +163,11 @@ def sampled_limit(name: str, *, horizon: float = 1.0, step: float = 5e-5, paper_
     sim, unstable = simulated_limit(c, horizon=horizon, step=step)
     lin = linearised_limit(c)
     tr = sample_trajectory(duration=50.0, rate=4 / 50.0)
-    rho = spectral_radius(c, paper_period, PaperParameters(), tr.phi[:4])
-    return SampledLimit(name, sim, unstable, lin, horizon, step, rho)
+    pts = tr.phi[:4]
+    rho = spectral_radius(c, paper_period, PaperParameters(), pts)
+    curve = tuple(spectral_radius(c, float(T), PaperParameters(), pts) for T in RADIUS_PERIODS)
+    return SampledLimit(name, sim, unstable, lin, horizon, step, rho, tuple(map(float, RADIUS_PERIODS)), curve)
+
+
+RADIUS_PERIODS = np.geomspace(5e-5, 2e-2, 25)
+"""Control periods of the spectral-radius curve [s]."""
