@@ -120,12 +120,16 @@ def test_a_typed_error_in_a_worker_reaches_the_caller_as_itself() -> None:
 
 
 def test_every_library_error_pickles_with_its_data() -> None:
+    import importlib
     import pickle
+    import pkgutil
 
     import numpy as np
 
+    import assc_verify
     import assc_verify.errors as errors
     from assc_verify.embedded.host import BuildError
+    from assc_verify.embedded.target import ToolchainMissing
     from assc_verify.simulation.engines import EngineSupportError
     from assc_verify.simulation.result import DivergenceError
 
@@ -145,7 +149,10 @@ def test_every_library_error_pickles_with_its_data() -> None:
         DivergenceError(1.25, np.arange(3.0)),
         EngineSupportError("engine", "fast", "cannot run ur5"),
         BuildError("no C compiler found (cc, gcc or clang)"),
+        ToolchainMissing("arm-none-eabi-gcc not installed"),
     ]
+    for mod in pkgutil.walk_packages(assc_verify.__path__, "assc_verify."):  # every error class defined
+        importlib.import_module(mod.name)
     covered = {type(e) for e in made}
     every = set()
     todo = [errors.AsscError]
