@@ -84,6 +84,16 @@ def circle_reference_function() -> ca.Function:
 
 circle_vector = _circle_vector
 
+_REF0: list[ca.Function] = []
+
+
+def _initial_reference() -> ca.Function:
+    """The reference at t = 0, compiled like the loop that carries it on (the loop computes it at every
+    later step itself)."""
+    if not _REF0:
+        _REF0.append(compile_function(circle_reference_function()).function)
+    return _REF0[0]
+
 
 @dataclass(frozen=True)
 class FastEngine:
@@ -144,7 +154,9 @@ class FastEngine:
                 [np.inf if sc.torque_limit is None else sc.torque_limit],
             ]
         )
-        X = np.concatenate([sc.phi0, np.zeros(3), ctrl.initial_weights(), [0.0]])
+        elbow = -1.0 if sc.elbow == "up" else 1.0
+        ref0 = _initial_reference()(0.0, _circle_vector(circ), p_nom.as_vector(), elbow)  # carried from here on
+        X = np.concatenate([sc.phi0, np.zeros(3), ctrl.initial_weights(), [0.0], *(v.full().ravel() for v in ref0)])
         obs_rows = sum(_OBS_SIZE.get(k, 3) for k in OBS)
         r = integrate_blocks(
             self.block.function,
@@ -159,7 +171,7 @@ class FastEngine:
         )
         res = self._result(sc, r.states, r.obs, r.dist, time.perf_counter() - t0, r.diverged_at)
         if r.diverged_at is not None:
-            raise DivergenceError(r.diverged_at, r.bad_state, res)
+            raise DivergenceError(r.diverged_at, r.bad_state[: 6 + self.controller.n_weights], res)  # no t, reference
         return res
 
     def _result(
@@ -215,7 +227,7 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
     them, ``benchmarks/bench_engines.py`` counts their operations."""
     nw = controller.n_weights
     ng = len(controller.gain_vector())
-    X = ca.SX.sym("X", 6 + nw + 1)  # phi, dphi, W, t
+    X = ca.SX.sym("X", 6 + nw + 1 + 9)  # phi, dphi, W, t, and the reference at t (phid, dphid, ddphid)
     d = ca.SX.sym("d", 3)
     h = ca.SX.sym("h")
     g = ca.SX.sym("g", ng)
@@ -229,8 +241,24 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
     ts = ca.SX.sym("t")
     ref_fun = ca.Function("reference", [ts, r, p_nom, elbow], list(_reference(ts, r, p_nom, elbow)))
 
+    n_x = 6 + nw
+    x, t = X[:n_x], X[n_x]
+    carried = (X[n_x + 1 : n_x + 4], X[n_x + 4 : n_x + 7], X[n_x + 7 : n_x + 10])
+    seen: list[tuple[Any, tuple[Any, Any, Any]]] = [(t, carried)]
+
+    def reference(t: Any) -> tuple[Any, Any, Any]:
+        # The reference at a time the step already has: at t it is carried in the state from the previous
+        # step (which computed it at its t + h, the same operations on the same numbers); RK4's second and
+        # third stages are both at t + h/2, and one evaluation serves both.
+        for tt, val in seen:
+            if ca.is_equal(tt, t, 4):
+                return val
+        val = tuple(ref_fun(t, r, p_nom, elbow))
+        seen.append((t, val))
+        return val
+
     def control(x: Any, t: Any) -> tuple[Any, Any, dict[str, Any], tuple[Any, Any, Any]]:
-        ref = tuple(ref_fun(t, r, p_nom, elbow))
+        ref = reference(t)
         tau, dW, extra = controller.law(CASADI, gm, x[0:3], x[3:6], ref, x[6 : 6 + nw], p_nom)
         tau = ca.fmin(ca.fmax(tau, -tau_max), tau_max)
         return tau, dW, extra, ref
@@ -242,10 +270,9 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
         ddphi = ca.solve(M, tau - d - ca.mtimes(C, x[3:6]) - G - F)
         return ca.vertcat(x[3:6], ddphi, dW) if nw else ca.vertcat(x[3:6], ddphi)
 
-    x, t = X[:-1], X[-1]
     x_next = rk4_step(rhs, x, h, t=t)
     P = ca.vertcat(h, g, p_nom, p_b, p_a, t_load, r, elbow, tau_max)
-    step = ca.Function("rk4_step", [X, d, P], [ca.vertcat(x_next, t + h)])
+    step = ca.Function("rk4_step", [X, d, P], [ca.vertcat(x_next, t + h, *reference(t + h))])
     tau, _, extra, ref = control(x, t)
     parts = {
         "tau": tau,
