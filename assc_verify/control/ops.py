@@ -9,6 +9,7 @@ compiles.  Vectors are (n,) arrays for NumPy and (n, 1) SX for CasADi;
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -18,6 +19,13 @@ import numpy as np
 from assc_verify.control.fuzzy import FuzzyGain
 from assc_verify.model import closed_form
 from assc_verify.params import PaperParameters
+
+
+@functools.lru_cache(maxsize=64)
+def _const(values: tuple[float, ...]) -> np.ndarray:
+    arr = np.asarray(values, dtype=float)
+    arr.setflags(write=False)  # shared between calls
+    return arr
 
 
 class NumpyOps:
@@ -32,24 +40,30 @@ class NumpyOps:
     exp = staticmethod(np.exp)
     sign = staticmethod(np.sign)
 
+    # The reference engine calls these some 10^5 times per simulated second, so each takes the shortest
+    # NumPy route to the same numbers (no generic wrappers; the values are those of the generic calls).
     @staticmethod
     def cat(parts: Sequence[Any]) -> Any:
         if all(isinstance(p, np.ndarray) and p.ndim == 1 for p in parts):
             return np.concatenate(parts)
+        if all(isinstance(p, (float, np.floating)) for p in parts):
+            return np.array(parts, dtype=float)
         return np.hstack(parts).astype(float)
 
     @staticmethod
     def roll(x: Any) -> Any:
         """(x2, ..., xn, x1)."""
-        return np.roll(x, -1)
+        return np.concatenate((x[1:], x[:1]))
 
     @staticmethod
     def const(values: Sequence[float]) -> Any:
+        if isinstance(values, tuple):
+            return _const(values)
         return np.asarray(values, dtype=float)
 
     @staticmethod
     def total(x: Any) -> Any:
-        return float(np.sum(x))
+        return float(np.asarray(x).sum())
 
     @staticmethod
     def dot(a: Any, b: Any) -> Any:
@@ -81,7 +95,7 @@ class NumpyOps:
 
     @staticmethod
     def clip(x: Any, lo: float, hi: float) -> Any:
-        return np.clip(x, lo, hi)
+        return x.clip(lo, hi) if isinstance(x, np.ndarray) else np.clip(x, lo, hi)  # the method: no wrapper
 
     @staticmethod
     def fuzzy(gain: FuzzyGain, s_norm: Any, K1: Any, K2: Any) -> Any:
