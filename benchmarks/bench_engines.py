@@ -7,11 +7,11 @@ use (and whether it came from the disk cache), run time, real-time factor; and
 the reference engine's real-time factor over a shorter run.  Target: the 50 s
 ASSC scenario in at most 0.25 s of run time.
 
-It also estimates the floor of the fast engine: the operations of one compiled RK4 step (counted in
-CasADi's instruction list, by kind), each kind priced at this machine's measured cost per operation
-(compiled kernels of independent multiply-adds, divisions and each transcendental function), times the
-steps of the run.  The ratio of the run time to that floor says how much a faster formulation of the
-same arithmetic could still gain.
+It also estimates the floor of the fast engine: the operations of one RK4 step (counted in CasADi's
+instruction list, by kind), each priced at this machine's measured cost of its kind in compiled CasADi
+code (kernels of independent chains of multiply-adds, divisions, sines, cosines, exponentials and
+square roots, less the cost of the call), times the steps of the run.  A ratio near 1 means the time is
+the arithmetic itself: only fewer operations per step would make the run faster.
 """
 
 from __future__ import annotations
@@ -30,45 +30,43 @@ from assc_verify.simulation import Scenario
 from assc_verify.simulation.fast import fast_engine, run_fast, step_functions
 from assc_verify.simulation.reference import run_reference
 
-_KINDS = {
-    "OP_SIN": ca.sin,
-    "OP_COS": ca.cos,
-    "OP_EXP": ca.exp,
-    "OP_SQRT": ca.sqrt,
-    "OP_ATAN2": None,
-    "OP_ACOS": None,
-    "OP_DIV": None,
-}
+_KINDS = {"OP_SIN": ca.sin, "OP_COS": ca.cos, "OP_EXP": ca.exp, "OP_SQRT": ca.sqrt}
 
 
-def _cost_per_op(kind: str, lanes: int = 64, rounds: int = 50, calls: int = 400) -> float:
-    """Seconds per operation of one kind in compiled code (independent lanes, so latency is hidden)."""
+def _per_call(f, x: np.ndarray, calls: int = 300) -> float:  # noqa: ANN001
+    f(x)
+    best = np.inf
+    for _ in range(5):
+        t = time.perf_counter()
+        for _ in range(calls):
+            f(x)
+        best = min(best, (time.perf_counter() - t) / calls)
+    return best
+
+
+def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8) -> float:
+    """Seconds per operation of one kind in compiled CasADi code on this machine: a kernel of ``lanes``
+    independent short chains of ``rounds`` operations (the processor overlaps neighbouring chains, as it
+    overlaps the independent operations of a step), less the cost of calling an empty kernel of that size."""
     x = ca.SX.sym("x", lanes)
     y = x
     for _ in range(rounds):
-        if kind == "OP_ATAN2":
-            y = ca.atan2(y, 1.5)
-        elif kind == "OP_ACOS":
-            y = ca.acos(0.5 * y)
-        elif kind == "OP_DIV":
-            y = 1.0 / (y + 2.0)  # an add per division: priced as one division (slight overestimate)
-        elif kind in _KINDS:
+        if kind in _KINDS:
             y = _KINDS[kind](y)
+        elif kind == "OP_DIV":
+            y = 1.0 / (y + 1.0)  # an addition per division: priced as one division (a slight overestimate)
         else:
-            y = y * 0.999 + 0.001  # two arithmetic operations
-    f = compile_function(ca.Function(f"bench_{kind.lower()}", [x], [y])).function
+            y = y * 0.999 + 0.001  # a multiplication and an addition
     v = np.linspace(0.1, 0.9, lanes)
-    f(v)
-    t = time.perf_counter()
-    for _ in range(calls):
-        f(v)
-    per_call = (time.perf_counter() - t) / calls
+    work = compile_function(ca.Function(f"bench_{kind.lower()}_{rounds}", [x], [y])).function
+    empty = compile_function(ca.Function(f"bench_empty_{lanes}", [x], [2 * x])).function
     ops = lanes * rounds * (2 if kind == "OP_ARITH" else 1)
-    return per_call / ops
+    return max(_per_call(work, v) - _per_call(empty, v), 0.0) / ops
 
 
-def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int]]:
-    """(floor [s], operations per RK4 step, count by kind) for ``steps`` RK4 steps of the law."""
+def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int], dict[str, float]]:
+    """(floor [s], operations per RK4 step, count by kind, cost by kind [s]): the operations of one step of
+    the compiled loop, each priced at this machine's measured cost of its kind, times the steps."""
     step, _, _, _ = step_functions(make_controller(controller_name))
     names = {getattr(ca, k): k for k in dir(ca) if k.startswith("OP_")}
     free = {"OP_INPUT", "OP_OUTPUT", "OP_CONST", "OP_PARAMETER"}
@@ -77,10 +75,12 @@ def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int]
         name = names.get(step.instruction_id(k), "other")
         if name not in free:
             counts[name] = counts.get(name, 0) + 1
-    arith = _cost_per_op("OP_ARITH")
-    priced = {k: _cost_per_op(k) for k in _KINDS if counts.get(k)}
-    per_step = sum(n * priced.get(k, arith) for k, n in counts.items())
-    return per_step * steps, sum(counts.values()), counts
+    cost = {"OP_ARITH": _cost_per_op("OP_ARITH"), "OP_DIV": _cost_per_op("OP_DIV")}
+    cost.update({k: _cost_per_op(k) for k in _KINDS if counts.get(k)})
+    # atan2 and acos (4 and 2 per step) are priced as two sines each; everything else as arithmetic
+    price = {**cost, "OP_ATAN2": 2 * cost.get("OP_SIN", cost["OP_ARITH"]), "OP_ACOS": 2 * cost.get("OP_SIN", 0.0)}
+    per_step = sum(n * price.get(k, cost["OP_ARITH"]) for k, n in counts.items())
+    return per_step * steps, sum(counts.values()), counts, cost
 
 
 def main() -> None:
@@ -115,10 +115,11 @@ def main() -> None:
     print(f"reference engine, {args.reference_duration:g} s: {wr:.2f} s, real-time factor {rtf:.3f}")
     print(f"  (50 s would take about {50 / rtf:.0f} s)")
     steps = int(round(sc.duration / sc.step))
-    floor, ops, counts = _floor(args.controller, steps)
+    floor, ops, counts, cost = _floor(args.controller, steps)
     top = ", ".join(f"{k[3:].lower()} {n}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])[:8])
-    print(f"floor estimate: {ops} operations per RK4 step ({top}, ...) x {steps:,} steps at this machine's "
-          f"measured cost per operation = {floor:.3f} s; the run takes {w / floor:.1f} x the floor")  # fmt: skip
+    costs = ", ".join(f"{k[3:].lower()} {v * 1e9:.2f}" for k, v in cost.items())
+    print(f"floor: {ops} operations per RK4 step ({top}, ...); measured ns per operation: {costs}; "
+          f"priced x {steps:,} steps = {floor:.3f} s; the run takes {w / floor:.2f} x that")  # fmt: skip
     print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run", w, 0.25, "s"))
 
 

@@ -95,6 +95,34 @@ def _initial_reference() -> ca.Function:
     return _REF0[0]
 
 
+def initial_inputs(
+    controller: Controller, scenario: Scenario, params: PaperParameters | None = None, path: CirclePath | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(X(0), P): the compiled loop's state at t = 0 (phi, dphi, weights, t, the reference at t) and its
+    parameter vector (step, gains, nominal, plant before and after the load change, load time, circle,
+    elbow, torque limit)."""
+    sc = scenario
+    p_nom = PaperParameters() if params is None else params
+    circ = paper_circle() if path is None else path
+    elbow = -1.0 if sc.elbow == "up" else 1.0
+    pvals = np.concatenate(
+        [
+            [sc.step],
+            controller.gain_vector(),
+            p_nom.as_vector(),
+            p_nom.as_vector(),
+            loaded(p_nom, sc.load_factor).as_vector(),
+            [sc.load_time],
+            _circle_vector(circ),
+            [elbow],
+            [np.inf if sc.torque_limit is None else sc.torque_limit],
+        ]
+    )
+    ref0 = _initial_reference()(0.0, _circle_vector(circ), p_nom.as_vector(), elbow)  # carried from here on
+    X = np.concatenate([sc.phi0, np.zeros(3), controller.initial_weights(), [0.0], *(v.full().ravel() for v in ref0)])
+    return X, pvals
+
+
 @dataclass(frozen=True)
 class FastEngine:
     """A compiled closed loop for one controller structure and one number of steps per log interval.
@@ -137,26 +165,9 @@ class FastEngine:
                 f"this engine was compiled for {self.controller.name} with {self.steps_per_log} steps per log "
                 "interval and its fuzzy shapes; build one with fast_engine() for this controller",
             )
-        p_nom = PaperParameters() if params is None else params
-        circ = paper_circle() if path is None else path
         t0 = time.perf_counter()
         dist = sc.disturbance_table()
-        pvals = np.concatenate(
-            [
-                [sc.step],
-                ctrl.gain_vector(),
-                p_nom.as_vector(),
-                p_nom.as_vector(),
-                loaded(p_nom, sc.load_factor).as_vector(),
-                [sc.load_time],
-                _circle_vector(circ),
-                [-1.0 if sc.elbow == "up" else 1.0],
-                [np.inf if sc.torque_limit is None else sc.torque_limit],
-            ]
-        )
-        elbow = -1.0 if sc.elbow == "up" else 1.0
-        ref0 = _initial_reference()(0.0, _circle_vector(circ), p_nom.as_vector(), elbow)  # carried from here on
-        X = np.concatenate([sc.phi0, np.zeros(3), ctrl.initial_weights(), [0.0], *(v.full().ravel() for v in ref0)])
+        X, pvals = initial_inputs(ctrl, sc, params, path)
         obs_rows = sum(_OBS_SIZE.get(k, 3) for k in OBS)
         r = integrate_blocks(
             self.block.function,
