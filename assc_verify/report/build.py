@@ -72,8 +72,7 @@ class ReportOptions:
         stability_examples: hypothesis examples per counterexample search.
         sampled_study: compute the sampled-data limit (reference-engine bisections).
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
-            this process, one after another).  The verdicts do not depend on it; the state a hypothesis
-            search shrinks to may (importing the report's modules before the search was seen to change it).
+            this process, one after another).  The numbers do not depend on it.
     """
 
     samples: int = 2000
