@@ -135,6 +135,15 @@ def run_jobs(
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
     q = ctx.Queue()
+    opened: set[str] = set()  # jobs whose start event arrived and whose end event has not
+
+    def relay(kind: str, key: str, msg: str, at: float) -> None:
+        if kind == "start":
+            opened.add(key)
+        elif kind == "end":
+            opened.discard(key)
+        on_event(kind, key, msg, at)
+
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init, initargs=(q,)) as pool:
         start_s = time.perf_counter() - t0
@@ -150,7 +159,7 @@ def run_jobs(
         def drain(timeout: float) -> None:
             try:
                 while True:
-                    on_event(*q.get(timeout=timeout))
+                    relay(*q.get(timeout=timeout))
                     timeout = 0.0
             except _queue.Empty:
                 pass
@@ -165,7 +174,9 @@ def run_jobs(
                     values[j.key], counts = f.result()  # a job's exception surfaces here, as itself
                     add(counts)
                 fill()
-            drain(0.2)  # the last end events
+            deadline = time.perf_counter() + 10.0  # a job's end event may trail its result
+            while opened and time.perf_counter() < deadline:
+                drain(0.05)
         except BaseException:
             # a failed job (or Ctrl-C) ends the report: the other jobs are stopped, not waited for
             procs = list((getattr(pool, "_processes", None) or {}).values())
