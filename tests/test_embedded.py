@@ -219,3 +219,26 @@ def test_check_codegen_reports_the_missing_toolchain_or_the_target(tmp_path, run
         assert res.target is None and "scripts/embedded-check" in res.target_note
     else:
         assert res.target["matches_host"] and res.matches
+
+
+def test_a_kept_input_buffer_follows_its_object(single, steps) -> None:
+    """HostStep keeps the converted buffer of a read-only input it saw at the previous call; a writable
+    array is converted at every call, so changing it in place changes the output.  Two computations that
+    must agree exactly: the step with kept buffers and a fresh HostStep that converts everything."""
+    s = dict(steps[5])
+    frozen = {k: v for k, v in s.items()}
+    for k in ("gains", "model", "path", "drive"):
+        arr = np.array(s[k], dtype=float)
+        arr.setflags(write=False)
+        frozen[k] = arr
+    kept = HostStep(single)
+    kept(**frozen)
+    again = kept(**frozen)  # the read-only inputs come from the kept buffers now
+    fresh = HostStep(single)(**{k: (np.array(v) if isinstance(v, np.ndarray) else v) for k, v in frozen.items()})
+    for n in again:
+        np.testing.assert_array_equal(again[n], fresh[n])
+    writable = {k: (np.array(v, dtype=float) if isinstance(v, np.ndarray) else v) for k, v in frozen.items()}
+    first = kept(**writable)
+    writable["gains"][0] *= 2.0  # in place: must be seen
+    second = kept(**writable)
+    assert any(not np.array_equal(first[n], second[n]) for n in first)

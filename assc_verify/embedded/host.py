@@ -72,20 +72,32 @@ class HostStep:
         self._fn.argtypes = [ctype if n in self._scalar else ptr for n in STEP_INPUTS] + [ptr] * len(STEP_OUTPUTS)
         self._fn.restype = ctypes.c_int
         self._ptr = ptr
+        self._held: dict[str, tuple[Any, Any, Any]] = {}
 
     def __call__(self, **inputs: Any) -> dict[str, Array]:
-        """Outputs (``duty``, ``tau``, ``W_next``, ``v``) for one step, as float64 arrays."""
+        """Outputs (``duty``, ``tau``, ``W_next``, ``v``) for one step, as float64 arrays.
+
+        An immutable input (a tuple or a read-only array, as :func:`constant_inputs` gives) that is the
+        same object as at the previous call is not converted again: its buffer is kept with it.
+        """
         args: list[Any] = []
         keep = []
         for n in STEP_INPUTS:
             if n in self._scalar:
                 args.append(float(np.asarray(inputs[n]).reshape(-1)[0]))
-            else:
-                a = np.ascontiguousarray(np.asarray(inputs[n], dtype=self.dtype).reshape(-1))
-                if a.size == 0:
-                    a = np.zeros(1, dtype=self.dtype)
-                keep.append(a)
-                args.append(a.ctypes.data_as(self._ptr))
+                continue
+            held = self._held.get(n)
+            if held is not None and held[0] is inputs[n]:
+                args.append(held[2])
+                continue
+            a = np.ascontiguousarray(np.asarray(inputs[n], dtype=self.dtype).reshape(-1))
+            if a.size == 0:
+                a = np.zeros(1, dtype=self.dtype)
+            keep.append(a)
+            args.append(a.ctypes.data_as(self._ptr))
+            x = inputs[n]
+            if isinstance(x, tuple) or (isinstance(x, np.ndarray) and not x.flags.writeable):
+                self._held[n] = (x, a, args[-1])  # immutable: its buffer can be kept
         outs = {n: np.zeros(max(self.code.sizes[n], 1), dtype=self.dtype) for n in STEP_OUTPUTS}
         args += [outs[n].ctypes.data_as(self._ptr) for n in STEP_OUTPUTS]
         if self._fn(*args) != 0:  # pragma: no cover - the generated code returns 0
@@ -96,15 +108,22 @@ class HostStep:
 def constant_inputs(
     controller: Controller, loop: Any, drive: Array, params: PaperParameters | None = None
 ) -> dict[str, Any]:
-    """The inputs that stay the same at every step (period, gains, model, path, elbow, drive)."""
+    """The inputs that stay the same at every step (period, gains, model, path, elbow, drive), the
+    arrays read-only (so a step may keep their converted buffers)."""
     p = PaperParameters() if params is None else params
+
+    def frozen(a: Any) -> Array:
+        out = np.array(a, dtype=float)
+        out.setflags(write=False)
+        return out
+
     return {
         "period": loop.period,
-        "gains": controller.gain_vector(),
-        "model": p.as_vector(),
-        "path": circle_vector(paper_circle()),
+        "gains": frozen(controller.gain_vector()),
+        "model": frozen(p.as_vector()),
+        "path": frozen(circle_vector(paper_circle())),
         "elbow": -1.0,
-        "drive": drive,
+        "drive": frozen(drive),
     }
 
 
@@ -269,7 +288,6 @@ def run_with_step(
         q = measured_angles(Tinv @ Xp[0:3], res)
         out = step(q=q, q_prev=q_prev, v_prev=v, t=t, W=W, **const)
         log["phi"][k], log["dphi"][k], cur[k], Ws[k] = Xp[0:3], Xp[3:6], Xp[6:9], W
-        log["phid"][k] = np.asarray(ref(t, const["path"], p.as_vector(), -1.0)[0]).ravel()
         log["duty"][k] = out["duty"]
         log["duty_raw"][k] = out["duty"]  # the C returns the clipped duty only
         log["phi_meas"][k], log["dphi_meas"][k] = T @ q, T @ out["v"]
@@ -279,6 +297,9 @@ def run_with_step(
             div = (k + 1) * lp.period
             n = k + 1
             break
+    # the reference of every period in one call (the same function, point by point)
+    ts = np.arange(n) * lp.period
+    log["phid"][:n] = np.asarray(ref.map(n)(ts[None, :], const["path"], p.as_vector(), -1.0)[0]).T
     signals = {k_: v_[:n] for k_, v_ in log.items() if k_ not in ("phi", "dphi")}
     return ExperimentRun(
         controller=controller.name, hardware=hw, loop=lp, effects=eff, t=np.arange(n) * lp.period,
