@@ -246,3 +246,24 @@ def test_the_divergence_check_reads_rates_not_angles() -> None:
         r = run_fast(make_controller(name), sc)
         assert not r.diverged and np.abs(r.dphi).max() < 0.5 < np.abs(r.phi).max()
     assert run_fast(controller=make_controller("pdg"), scenario=SC).t.size == SC.n_logs  # keywords
+
+
+def test_each_rk4_step_evaluates_the_reference_twice() -> None:
+    """The step carries the reference at t in its state and shares one evaluation between the two
+    t + h/2 stages, so the closed-form IK (one acos each) appears twice in the step, not four times; and
+    the carried reference is what the step hands on (its last nine outputs are the reference at t + h)."""
+    import casadi as ca
+
+    from assc_verify.simulation.fast import circle_reference_function, circle_vector, initial_inputs, step_functions
+
+    c = make_controller("assc")
+    step, _, _, _ = step_functions(c)
+    acos = sum(step.instruction_id(k) == ca.OP_ACOS for k in range(step.n_instructions()))
+    assert acos == 2
+    X0, P = initial_inputs(c, SC)
+    X1 = np.asarray(step(X0, np.zeros(3), P)).ravel()
+    h = SC.step
+    t1 = X1[6 + c.n_weights]
+    ref = circle_reference_function()(t1, circle_vector(paper_circle()), PaperParameters().as_vector(), -1.0)
+    np.testing.assert_allclose(X1[-9:], np.concatenate([np.asarray(v).ravel() for v in ref]), rtol=0, atol=0)
+    assert t1 == h
