@@ -10,7 +10,9 @@
 from __future__ import annotations
 
 import json
+import os
 import time
+from pathlib import Path
 
 import pytest
 
@@ -19,10 +21,16 @@ from assc_verify.report.parallel import Job, run_jobs
 
 
 def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
+    from assc_verify.compiled import _STATS
+
+    _STATS["memory_hits"] += len(job.key)  # what the job "did", summed by the scheduler
+    if job.key.startswith("quiet"):  # no progress line: its end event alone closes it
+        return 0
     progress(f"working on {job.key}")
     if job.key == "boom":
         raise ZeroDivisionError("boom job")
     if job.key == "slow":
+        (Path(str(scale)) / "slow.pid").write_text(str(os.getpid()))
         time.sleep(60.0)
     time.sleep(0.01 * job.cost)
     return scale * len(job.key) + sum(shared.values())
@@ -39,6 +47,8 @@ def test_every_job_runs_once_after_what_it_needs(workers: int) -> None:
     )
     assert values == {"a": 10, "bb": 20, "d": 10, "ccc": 30 + 10 + 20}
     assert pool["workers"] == workers
+    assert pool["cache"]["memory_hits"] == len("a" + "bb" + "ccc" + "d")  # the jobs' counts, summed
+    assert 0.0 <= pool["start_s"] < 10.0 and pool["unended"] == []
     starts = [key for k, key, _ in events if k == "start"]
     ends = [key for k, key, _ in events if k == "end"]
     assert sorted(starts) == sorted(ends) == ["a", "bb", "ccc", "d"]
@@ -56,11 +66,34 @@ def test_a_failing_job_raises_its_own_exception(workers: int) -> None:
         run_jobs([Job("boom", "X", 1.0), Job("a", "A", 1.0)], _toy, (1,), workers=workers, on_event=lambda *e: None)
 
 
-def test_a_failing_job_stops_the_others() -> None:
+def test_a_failing_job_stops_the_others(tmp_path) -> None:
     t0 = time.perf_counter()
     with pytest.raises(ZeroDivisionError, match="boom job"):
-        run_jobs([Job("slow", "S", 9.0), Job("boom", "X", 1.0)], _toy, (1,), workers=2, on_event=lambda *e: None)
-    assert time.perf_counter() - t0 < 30.0  # the 60 s job was terminated, not waited for
+        run_jobs([Job("slow", "S", 9.0), Job("boom", "X", 1.0)], _toy, (tmp_path,), workers=2, on_event=lambda *e: None)
+    assert time.perf_counter() - t0 < 30.0  # the 60 s job was not waited for ...
+    pid = int((tmp_path / "slow.pid").read_text())
+    deadline = time.perf_counter() + 10.0
+    while _running(pid) and time.perf_counter() < deadline:
+        time.sleep(0.05)
+    assert not _running(pid)  # ... and its worker does not sleep on in the background
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+def test_jobs_without_progress_lines_and_no_jobs_at_all() -> None:
+    events: list[tuple[str, str]] = []
+    jobs = [Job("quiet1", "Q1", 1.0), Job("quiet2", "Q2", 1.0)]
+    values, pool = run_jobs(jobs, _toy, (1,), workers=2, on_event=lambda k, key, m, at: events.append((k, key)))
+    assert values == {"quiet1": 0, "quiet2": 0} and pool["unended"] == []
+    assert sorted(events) == [("end", "quiet1"), ("end", "quiet2"), ("start", "quiet1"), ("start", "quiet2")]
+    values, pool = run_jobs([], _toy, (1,), workers=0, on_event=lambda *e: None)  # a report with no jobs
+    assert values == {} and pool["workers"] == 1
 
 
 def _numbers(x):  # noqa: ANN001, ANN202 - everything but the wall times

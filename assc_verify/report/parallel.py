@@ -98,8 +98,9 @@ def run_jobs(
 
     ``runner(job, *args, shared, progress)`` computes a job's value; ``shared`` holds the values of the jobs
     in ``job.needs``.  ``on_event(kind, key, message, wall_clock)`` receives ``start``, ``line`` and ``end``
-    events as they happen.  Returns (values by key, pool facts: kind, workers, start-up seconds, the
-    compiled-code cache counts summed over the jobs).
+    events as they happen.  Returns (values by key, pool facts: kind, workers, start-up seconds, under
+    ``cache`` the compiled-code and simulation counts summed over the jobs, and under ``unended`` the jobs
+    whose end event never arrived, which should be none).
     """
     values: dict[str, Any] = {}
     cache: dict[str, float] = {}
@@ -130,7 +131,7 @@ def run_jobs(
                 _QUEUE = None
             add(counts)
             on_event("end", j.key, "", time.time())
-        return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache}
+        return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache, "unended": []}
 
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
@@ -184,7 +185,8 @@ def run_jobs(
             for proc in procs:
                 proc.terminate()
             raise
-    return values, {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
+    facts = {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
+    return values, {**facts, "unended": sorted(opened)}
 
 
 class _Direct:
