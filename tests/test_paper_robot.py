@@ -131,3 +131,23 @@ def test_the_numerical_packages_read_no_robot_file(tmp_path) -> None:
             (planted / entry).mkdir(exist_ok=True)
     (planted / "simulation" / "bad.py").write_text("rb = model or load_scorbot()\n", encoding="utf-8")
     assert offenders(planted) == ["simulation/bad.py:1: rb = model or load_scorbot()"]
+
+
+def test_the_paper_robot_starts_at_the_circle_and_reads_its_own_table() -> None:
+    """The home pose is the start of eq. (19) on the elbow-up branch: the wrist there (Pinocchio FK) is
+    the circle's first point (the closed-form IK against the URDF's kinematics, 1e-12 m); and the table
+    the pipeline uses is the robot's own unless one is given."""
+    from assc_verify.paper import paper_params
+    from assc_verify.robot import load_robot
+    from assc_verify.trajectory import paper_circle
+
+    robot = scorbot()
+    start = paper_circle().evaluate(np.zeros(1))[0][0]
+    np.testing.assert_allclose(robot.tool_position(robot.home), start, atol=1e-12)
+    assert robot.home[2] != 0.0  # the elbow is bent
+    other = PaperParameters(g=9.7)
+    assert paper_params(robot) is robot.dynamics.params
+    assert paper_params(robot, other) is other
+    assert paper_params(scorbot(params=other)) == other
+    plain = load_robot(default_urdf_path())  # the Scorbot's URDF with its rigid-body model, not eq. (18)
+    assert paper_params(plain) == PaperParameters()
