@@ -86,6 +86,39 @@ def _running(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
+def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
+    """A worker's end event travels by a queue, its result by another pipe: the scheduler waits for the
+    events of every job it saw start.  Here the end events are held back half a second in the worker."""
+    import threading
+
+    from assc_verify.report import parallel
+
+    original = parallel._send
+
+    def late(kind: str, key: str, msg: str) -> None:
+        if kind == "end":
+            threading.Timer(0.5, original, (kind, key, msg)).start()
+        else:
+            original(kind, key, msg)
+
+    monkeypatch.setattr(parallel, "_send", late)  # the forked workers inherit it
+    events: list[tuple[str, str]] = []
+    values, pool = run_jobs(
+        [Job("a", "A", 1.0), Job("bb", "B", 1.0)],
+        _toy,
+        (1,),
+        workers=2,
+        on_event=lambda k, key, m, at: events.append((k, key)),
+    )
+    assert pool["unended"] == [] and {("end", "a"), ("end", "bb")} <= set(events)
+
+
+def test_the_default_workers_are_the_cores_up_to_two() -> None:
+    from assc_verify.report.parallel import default_workers
+
+    assert default_workers() == (2 if (os.cpu_count() or 1) >= 2 else 1)
+
+
 def test_jobs_without_progress_lines_and_no_jobs_at_all() -> None:
     events: list[tuple[str, str]] = []
     jobs = [Job("quiet1", "Q1", 1.0), Job("quiet2", "Q2", 1.0)]
