@@ -280,7 +280,7 @@ def score(module: str) -> dict:
             if result.worker_outcome == WorkerOutcome.NO_TEST:
                 no_test += 1
             elif result.test_outcome == TestOutcome.SURVIVED:
-                key = _changed_lines(result.diff or "")
+                key = tuple(k.strip() for k in _changed_lines(result.diff or ""))  # a file's last line ends bare
                 if key in eq_keys:
                     equivalent += 1
                 else:
