@@ -18,14 +18,14 @@ checked against.
 
 from __future__ import annotations
 
-import collections
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
+from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.params import PaperParameters
@@ -52,20 +52,19 @@ def _quantize(x: np.ndarray, step: float | None) -> np.ndarray:
     return x if step is None else np.round(x / step) * step
 
 
-_TRAJECTORIES: collections.OrderedDict[tuple[Any, ...], tuple[Robot, JointTrajectory]] = collections.OrderedDict()
+_TRAJECTORIES = KeptValues(4)
 
 
-def _reference_samples(duration: float, rate: float, elbow: str, robot: Robot, params: PaperParameters):
+def _reference_samples(
+    duration: float, rate: float, elbow: str, robot: Robot, params: PaperParameters
+) -> JointTrajectory:
     """The reference at every half step, solved once per (duration, rate, elbow, robot, table) and kept:
     the sampled-data bisection runs the same 1.5 s at 40 kHz some twenty times (0.75 s of IK each)."""
     key = (duration, rate, elbow, id(robot), params)
-    if key in _TRAJECTORIES:
-        _TRAJECTORIES.move_to_end(key)
-        return _TRAJECTORIES[key][1]
-    traj = sample_trajectory(duration=duration, rate=rate, elbow=elbow, robot=robot, params=params)
-    _TRAJECTORIES[key] = (robot, traj)  # the entry holds the robot, so its id is not reused meanwhile
-    while len(_TRAJECTORIES) > 4:
-        _TRAJECTORIES.popitem(last=False)
+    traj = _TRAJECTORIES.get(key)
+    if traj is None:
+        traj = sample_trajectory(duration=duration, rate=rate, elbow=elbow, robot=robot, params=params)
+        _TRAJECTORIES.put(key, traj, keep=robot)
     return traj
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import collections
 import dataclasses
 import os
 import time
@@ -13,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify._check import integer, require_type
+from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.metrics import Metrics, compute_metrics
@@ -81,7 +81,7 @@ def _params(p: PaperParameters | None) -> PaperParameters | None:
 RUN_CACHE_SIZE = 32
 """Runs :func:`simulate` keeps per process (about 2.5 MB each for the paper's 50 s scenario)."""
 
-_RUNS: collections.OrderedDict[tuple[Any, ...], tuple[Any, Run]] = collections.OrderedDict()
+_RUNS = KeptValues(RUN_CACHE_SIZE)
 _RUN_STATS = {"runs": 0, "reused": 0}
 
 
@@ -133,24 +133,21 @@ def simulate(
     sc = _scenario(scenario)
     if eng is None:
         eng = get_engine("fast" if isinstance(robot.dynamics, PaperDynamics) else "robot")
-    # a run is a value: the same engine, law (its gains), scenario and robot give the same object; the
-    # entry holds the robot, so its id is not reused while the run is kept
+    # a run is a value: the same engine, law (its gains), scenario and robot give the same object
     # (exact: the reprs of floats round-trip; a NumPy array's repr rounds, so a law or scenario holding
     # one is not cached)
     key = None if path is not None else (eng.name, type(ctrl), repr(ctrl), repr(sc), id(robot))
     if key is not None and ("array(" in key[2] or "array(" in key[3]):
         key = None
-    if key is not None and key in _RUNS:
-        _RUNS.move_to_end(key)
+    kept = None if key is None else _RUNS.get(key)
+    if kept is not None:
         _RUN_STATS["reused"] += 1
-        return _RUNS[key][1]
+        return kept
     res = eng.run(ctrl, sc, robot, path, progress)
     run = Run(res, compute_metrics(res, L2=getattr(ctrl.gains, "L2", 5.0), robot=robot))
     _RUN_STATS["runs"] += 1
     if key is not None:
-        _RUNS[key] = (robot, run)
-        while len(_RUNS) > RUN_CACHE_SIZE:
-            _RUNS.popitem(last=False)
+        _RUNS.put(key, run, keep=robot)
     return run
 
 
