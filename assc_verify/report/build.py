@@ -917,8 +917,9 @@ JOB_COSTS = {
     "model": 3.0,
     "trajectory": 1.0,
 }
-"""Expected wall time of each job on a 2-core machine with a warm cache [s] (``benchmarks/bench_report.py``
-prints the measured ones); they only order the queue, longest first."""
+"""Rough wall time of each job on a 2-core machine with a warm cache [s], as measured when the jobs were
+split (later speed-ups shortened some; ``benchmarks/bench_report.py`` prints the current ones); they only
+order the queue, longest first."""
 
 
 def report_jobs(opts: ReportOptions) -> list[Job]:
@@ -929,7 +930,12 @@ def report_jobs(opts: ReportOptions) -> list[Job]:
     sampled = opts.sampled_study and "stability" in SECTIONS
     extra = [f"sampled.{c}" for c in SAMPLED_CONTROLLERS] if sampled else []
     jobs = [
-        Job(key, f"[{i}/{len(SECTIONS)}] section '{key}'", JOB_COSTS.get(key, 1.0), tuple(extra) * (key == "stability"))
+        Job(
+            key,
+            f"[{i}/{len(SECTIONS)}] section '{key}'",
+            JOB_COSTS.get(key, 1.0),
+            tuple(extra) if key == "stability" else (),
+        )
         for i, key in enumerate(SECTIONS, start=1)
     ]
     jobs += [Job(k, f"job '{k}': bisection of the sampled-data limit", JOB_COSTS.get(k, 1.0)) for k in extra]

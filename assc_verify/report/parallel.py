@@ -62,9 +62,11 @@ def _send(kind: str, key: str, msg: str) -> None:
         _QUEUE.put((kind, key, msg, time.time()))
 
 
-def run_job(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any]) -> tuple[Any, dict]:
-    """Run one job in this process (a worker or the report's own): (value, what it did: compiled functions
-    loaded, compiled or reused, and simulations run or reused)."""
+def run_job(
+    job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any], line: Progress
+) -> tuple[Any, dict]:
+    """Run one job in this process (a worker or the report's own), its progress lines to ``line``: (value,
+    what it did: compiled functions loaded, compiled or reused, and simulations run or reused)."""
     from assc_verify.compiled import cache_stats
     from assc_verify.simulation.run import run_cache_stats
 
@@ -73,7 +75,7 @@ def run_job(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared:
         return {**cache_stats(), "simulations_run": runs["runs"], "simulations_reused": runs["reused"]}
 
     before = counts()
-    value = runner(job, *args, shared, lambda msg: _send("line", job.key, msg))
+    value = runner(job, *args, shared, line)
     after = counts()
     return value, {k: after[k] - before[k] for k in after}
 
@@ -81,7 +83,7 @@ def run_job(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared:
 def _remote(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any]) -> tuple[Any, dict]:
     _send("start", job.key, job.label)
     try:
-        return run_job(job, runner, args, shared)
+        return run_job(job, runner, args, shared, lambda msg: _send("line", job.key, msg))
     finally:
         _send("end", job.key, "")
 
@@ -123,12 +125,11 @@ def run_jobs(
             if j is None:  # pragma: no cover - the report's jobs have no cycles
                 raise RuntimeError(f"jobs wait on each other: {[p.key for p in pending]}")
             on_event("start", j.key, j.label, time.time())
-            global _QUEUE
-            _QUEUE = _Direct(on_event)
-            try:
-                values[j.key], counts = run_job(j, runner, args, {n: values[n] for n in j.needs})
-            finally:
-                _QUEUE = None
+
+            def line(msg: str, key: str = j.key) -> None:
+                on_event("line", key, msg, time.time())
+
+            values[j.key], counts = run_job(j, runner, args, {n: values[n] for n in j.needs}, line)
             add(counts)
             on_event("end", j.key, "", time.time())
         return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache, "unended": []}
@@ -187,16 +188,6 @@ def run_jobs(
             raise
     facts = {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
     return values, {**facts, "unended": sorted(opened)}
-
-
-class _Direct:
-    """The queue of the in-process mode: events go straight to the handler."""
-
-    def __init__(self, on_event: Callable[[str, str, str, float], None]) -> None:
-        self._on_event = on_event
-
-    def put(self, item: tuple[str, str, str, float]) -> None:
-        self._on_event(*item)
 
 
 def default_workers() -> int:
