@@ -249,8 +249,7 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
     tau_max = ca.SX.sym("tau_max")
     gm = controller.gain_map(g)
 
-    ts = ca.SX.sym("t")
-    ref_fun = ca.Function("reference", [ts, r, p_nom, elbow], list(_reference(ts, r, p_nom, elbow)))
+    ref_fun = circle_reference_function()  # the same function X(0)'s reference comes from
 
     n_x = 6 + nw
     x, t = X[:n_x], X[n_x]
