@@ -25,6 +25,7 @@ the reference engine.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -84,15 +85,12 @@ def circle_reference_function() -> ca.Function:
 
 circle_vector = _circle_vector
 
-_REF0: list[ca.Function] = []
 
-
+@functools.lru_cache(maxsize=1)
 def _initial_reference() -> ca.Function:
     """The reference at t = 0, compiled like the loop that carries it on (the loop computes it at every
     later step itself)."""
-    if not _REF0:
-        _REF0.append(compile_function(circle_reference_function()).function)
-    return _REF0[0]
+    return compile_function(circle_reference_function()).function
 
 
 def initial_inputs(
