@@ -77,8 +77,9 @@ def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int]
             counts[name] = counts.get(name, 0) + 1
     cost = {"OP_ARITH": _cost_per_op("OP_ARITH"), "OP_DIV": _cost_per_op("OP_DIV")}
     cost.update({k: _cost_per_op(k) for k in _KINDS if counts.get(k)})
-    # atan2 and acos (4 and 2 per step) are priced as two sines each; everything else as arithmetic
-    price = {**cost, "OP_ATAN2": 2 * cost.get("OP_SIN", cost["OP_ARITH"]), "OP_ACOS": 2 * cost.get("OP_SIN", 0.0)}
+    # atan2 and acos (a few per step) are priced as two sines each; everything else as arithmetic
+    two_sines = 2 * cost.get("OP_SIN", cost["OP_ARITH"])
+    price = {**cost, "OP_ATAN2": two_sines, "OP_ACOS": two_sines}
     per_step = sum(n * price.get(k, cost["OP_ARITH"]) for k, n in counts.items())
     return per_step * steps, sum(counts.values()), counts, cost
 
