@@ -20,7 +20,6 @@ import shutil
 import subprocess
 import tempfile
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -133,15 +132,69 @@ def mapped(f: ca.Function, n: int) -> ca.Function:
     return f.map(n, "thread", 2) if n >= 256 else f.map(n)
 
 
-def sample_columns(a: Any, n: int, k: int) -> np.ndarray:
-    """(n, k) samples, or one (k,) row for all of them, as the (k, n) columns a mapped function takes."""
-    arr = np.asarray(a, dtype=float)
-    return np.broadcast_to(arr if arr.ndim == 2 else arr[None, :], (n, k)).T
+class SampleMap:
+    """A function of one sample, evaluated at n samples directly on NumPy memory.
 
+    Calling a CasADi Function from Python converts each NumPy argument to a DM
+    and each result back, at about 0.1 us per number (measured with CasADi
+    3.8); for 100,000 closed-loop states (58 numbers in and out each) that is
+    0.5 s around 0.05 s of compiled evaluation.  CasADi's
+    ``Function.buffer()`` binds memory instead: an (n, k) C-ordered array holds
+    the k-vectors of n samples back to back, which is exactly the column-major
+    (k, n) input of the mapped function, so nothing is converted.  A buffer is
+    made per call (a few microseconds), so one SampleMap may serve several
+    threads.
 
-def sample_rows(names: Sequence[str], outputs: Sequence[Any]) -> dict[str, np.ndarray]:
-    """A mapped function's outputs by name: (n,) for scalars, (n, k) for vectors."""
-    return {
-        k: (np.asarray(v).ravel() if np.asarray(v).shape[0] == 1 else np.asarray(v).T)
-        for k, v in zip(names, outputs, strict=True)
-    }
+    Args:
+        f: a function of one sample whose inputs are dense column vectors.
+        n: the number of samples.
+
+    Calling it with one argument per input, each (n, k) samples, one (k,) row
+    for all samples, or a number (k = 1: also (n,)), gives one array per output:
+    (n,) for scalars, (n, k) for column vectors, (n, rows, cols) for matrices
+    (structural zeros filled in), the same values as calling ``f.map(n)``;
+    n = 0 gives empty arrays.
+    """
+
+    def __init__(self, f: ca.Function, n: int) -> None:
+        for i in range(f.n_in()):
+            if f.size2_in(i) != 1 or not f.sparsity_in(i).is_dense():
+                raise ValueError(f"SampleMap: input {f.name_in(i)!r} of {f.name()!r} is not a dense column vector")
+        self.n = n
+        self.function = mapped(f, n) if n > 0 else None  # CasADi maps over one sample at least
+        self._k_in = [f.size1_in(i) for i in range(f.n_in())]
+        self._out = [f.sparsity_out(i) for i in range(f.n_out())]
+
+    def __call__(self, *args: Any) -> list[np.ndarray]:
+        n = self.n
+        if len(args) != len(self._k_in):
+            raise TypeError(f"SampleMap: {len(args)} arguments for {len(self._k_in)} inputs")
+        if self.function is None:
+            return [self._shape(np.empty((0, sp.nnz())), sp) for sp in self._out]
+        buf, run = self.function.buffer()
+        inputs = []
+        for i, (a, k) in enumerate(zip(args, self._k_in, strict=True)):
+            arr = np.asarray(a, dtype=float)
+            arr = arr.reshape(-1, 1) if k == 1 else (arr[None, :] if arr.ndim == 1 else arr)
+            arr = np.ascontiguousarray(np.broadcast_to(arr, (n, k)))
+            inputs.append(arr)
+            buf.set_arg(i, memoryview(arr))
+        raw = [np.empty((n, sp.nnz())) for sp in self._out]
+        for i, r in enumerate(raw):
+            buf.set_res(i, memoryview(r))
+        run()  # ``inputs`` and ``raw`` hold the bound memory until here
+        return [self._shape(r, sp) for r, sp in zip(raw, self._out, strict=True)]
+
+    @staticmethod
+    def _shape(raw: np.ndarray, sp: ca.Sparsity) -> np.ndarray:
+        n, rows, cols = raw.shape[0], sp.size1(), sp.size2()
+        if sp.is_dense():
+            dense = raw
+        else:
+            dense = np.zeros((n, rows * cols))
+            dense[:, np.asarray(sp.find(), dtype=int)] = raw
+        if rows * cols == 1:
+            return dense.reshape(n)
+        if cols == 1:
+            return dense
+        return dense.reshape(n, cols, rows).transpose(0, 2, 1)

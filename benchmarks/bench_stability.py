@@ -39,8 +39,22 @@ def main() -> None:
     t = time.perf_counter()
     loop.lyapunov(t_, e, de, W_hat, tau_d, c.W_array)
     dt = time.perf_counter() - t
+    got = loop.lyapunov(t_, e, de, W_hat, tau_d, c.W_array)
+    # cross-check: CasADi's own Python call of the same map (NumPy -> DM -> NumPy), the way it was evaluated
+    # before the library bound NumPy memory to the compiled function
+    m = min(n, 2000)
+    t = time.perf_counter()
+    ref = loop._lean.function.map(m)(
+        t_[:m].reshape(1, -1), e[:m].T, de[:m].T, W_hat[:m].T, tau_d[:m].T, np.tile(c.W_array, (m, 1)).T, -1.0, 0.0
+    )
+    dt_ref = time.perf_counter() - t
+    worst = max(
+        float(np.max(np.abs(np.asarray(r).ravel() - got[k][:m])))
+        for k, r in zip(("L", "dLdt", "s_norm", "Wt_norm"), ref, strict=True)
+    )
     print(f"closed loop build (compile or cache): {build:.2f} s")
     print(f"exact dL/dt: {n} states in {dt:.3f} s")
+    print(f"  against CasADi's own call with conversions ({m / dt_ref:.3g} states/s): largest difference {worst:.1e}")
     print(target_line("exact dL/dt", n / dt, 1_000_000, "states/s", at_least=True))
     tests = Path(__file__).resolve().parents[1] / "tests" / "test_stability.py"
     for profile in args.profiles.split(","):

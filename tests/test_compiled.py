@@ -50,3 +50,46 @@ def test_without_a_compiler_it_falls_back(fresh_cache, monkeypatch) -> None:
     res = compiled.compile_function(f)
     assert not res.compiled and "no C compiler" in res.note
     assert res.function is f
+
+
+def _several_outputs() -> ca.Function:
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y")
+    return ca.Function(
+        "several",
+        [x, y],
+        [ca.sumsqr(x) * y, ca.sin(x) + y, ca.diag(x), ca.horzcat(x, y * x)],  # diag(x): structural zeros
+    )
+
+
+@pytest.mark.parametrize("n", [1, 5, 300])  # 300: the two-thread map
+def test_sample_map_equals_casadis_own_call(n) -> None:
+    """SampleMap (NumPy memory bound to a FunctionBuffer) against CasADi's Python call of f.map(n) with
+    DM conversion: the same compiled operations on the same numbers, so equal to the last bit, with vectors,
+    scalars, matrices and structural zeros, one row for all samples and one number for all samples."""
+    f = _several_outputs()
+    rng = np.random.default_rng(n)
+    X, y = rng.normal(size=(n, 3)), rng.normal(size=n)
+    ref = [np.asarray(v) for v in f.map(n)(X.T, y.reshape(1, -1))]
+    got = compiled.SampleMap(f, n)(X, y)
+    assert np.array_equal(got[0], ref[0].ravel())
+    assert np.array_equal(got[1], ref[1].T)
+    assert np.array_equal(got[2], ref[2].reshape(3, n, 3).transpose(1, 0, 2))
+    assert np.array_equal(got[3], ref[3].reshape(3, n, 2).transpose(1, 0, 2))
+    assert got[2][0, 0, 1] == 0.0 and got[2][0, 1, 1] == X[0, 1]
+    row = compiled.SampleMap(f, n)(X[0], 2.0)
+    assert np.array_equal(row[1], np.broadcast_to(np.sin(X[0]) + 2.0, (n, 3)))
+
+
+def test_sample_map_refuses_what_it_cannot_bind() -> None:
+    """Wrong sample shapes, the wrong number of arguments and matrix inputs are refused, not read past."""
+    f = _several_outputs()
+    m = compiled.SampleMap(f, 4)
+    with pytest.raises(ValueError):
+        m(np.zeros((3, 3)), 1.0)  # 3 samples for 4
+    with pytest.raises(TypeError, match="1 arguments for 2 inputs"):
+        m(np.zeros((4, 3)))
+    A = ca.SX.sym("A", 2, 2)
+    with pytest.raises(ValueError, match="not a dense column vector"):
+        compiled.SampleMap(ca.Function("g", [A], [ca.trace(A)]), 4)
+    empty = compiled.SampleMap(f, 0)(np.zeros((0, 3)), np.zeros(0))
+    assert [a.shape for a in empty] == [(0,), (0, 3), (0, 3, 3), (0, 3, 2)]

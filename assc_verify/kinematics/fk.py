@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify.compiled import mapped
+from assc_verify.compiled import SampleMap
 from assc_verify.errors import StructureError
 from assc_verify.model.closed_form import as_samples
 from assc_verify.model.pinocchio_model import RigidBodyModel
@@ -120,30 +120,30 @@ class CasadiKinematics:
             ["q", "residual", "J", "dq", "ddq"],
         )
 
-    def _mapped(self, f: ca.Function, n: int) -> ca.Function:
-        """``f`` mapped over n samples (two threads for large n), built once per (f, n)."""
+    def _mapped(self, f: ca.Function, n: int) -> SampleMap:
+        """``f`` evaluated at n samples (two threads for large n), built once per (f, n)."""
         cache = self.__dict__.setdefault("_map_cache", {})
         key = (f.name(), n)
         if key not in cache:
-            cache[key] = mapped(f, n)
+            cache[key] = SampleMap(f, n)
         return cache[key]
 
     def position(self, q: ArrayLike) -> Array:
         """p(q), (3,) or (N, 3) [m]."""
         Q, single = as_samples(q, "q", self.nq)
-        out = np.asarray(self._mapped(self.fk, Q.shape[0])(Q.T)).T
+        (out,) = self._mapped(self.fk, Q.shape[0])(Q)
         return out[0] if single else out
 
     def jacobian(self, q: ArrayLike) -> tuple[Array, Array]:
         """(p, J) at N samples: (N, 3) [m] and (N, 3, nq) [m/rad]."""
         Q, _ = as_samples(q, "q", self.nq)
         n = Q.shape[0]
-        P, J = self._mapped(self.fk_jac, n)(Q.T)
-        J = np.asarray(J).reshape(3, n, self.nq).transpose(1, 0, 2)
-        return np.asarray(P).T, J
+        P, J = self._mapped(self.fk_jac, n)(Q)
+        return P, J
 
     def acceleration_bias(self, q: ArrayLike, dq: ArrayLike) -> Array:
         """dJ/dt dq = d(J dq)/dq . dq, (N, 3) [m/s^2]."""
         Q, _ = as_samples(q, "q", self.nq)
         V, _ = as_samples(dq, "dq", self.nq)
-        return np.asarray(self._mapped(self.bias, Q.shape[0])(Q.T, V.T)).T
+        (out,) = self._mapped(self.bias, Q.shape[0])(Q, V)
+        return out

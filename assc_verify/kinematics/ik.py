@@ -213,10 +213,9 @@ class PathIK:
         n = q0.shape[0]
         f = self.kin._mapped(self.refine.function, n)
         with np.errstate(all="ignore"):
-            q, r, J, dq, ddq = f(q0.T, P.T, V.T, A.T)
-        J = np.asarray(J).reshape(3, 3, n, order="F").transpose(2, 0, 1) if n else np.zeros((0, 3, 3))
-        res = np.asarray(r).ravel()
-        return np.asarray(q).T, np.where(np.isfinite(res), res, np.inf), J, np.asarray(dq).T, np.asarray(ddq).T
+            q, res, J, dq, ddq = f(q0, P, V, A)
+        J = J.reshape(n, 3, 3).transpose(0, 2, 1)  # rows of vec(J), which is column-major
+        return q, np.where(np.isfinite(res), res, np.inf), J, dq, ddq
 
     # -------------------------------------------------------------- Newton
     def _newton(self, q0: Array, P: Array, iters: int) -> tuple[Array, Array, int]:
@@ -236,8 +235,7 @@ class PathIK:
         for it in range(1, iters + 1):
             used = it
             with np.errstate(all="ignore"):
-                q_next, r = f(q.T, P.T)
-            q_next, res = np.asarray(q_next).T, np.asarray(r).ravel()
+                q_next, res = f(q, P)
             done = res < self.opts.tol
             if done.all():
                 break

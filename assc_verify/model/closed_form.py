@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from assc_verify._check import float_array
+from assc_verify.compiled import SampleMap
 from assc_verify.errors import ShapeError
 from assc_verify.params import PaperParameters
 
@@ -274,17 +275,12 @@ class SymbolicPaperModel:
         ph, _ = as_samples(phi, "phi")
         dph = np.zeros_like(ph) if dphi is None else as_samples(dphi, "dphi")[0]
         n = ph.shape[0]
-        f = self._mapped(name, n)
-        out = np.asarray(f(ph.T, dph.T, params.as_vector()))
-        rows, cols = getattr(self, name).shape
-        if cols == 1:
-            return out.T.reshape(n, rows)
-        # mapped output is (rows, cols * n), sample-major along columns
-        return out.reshape(rows, n, cols).transpose(1, 0, 2)
+        (out,) = self._mapped(name, n)(ph, dph, params.as_vector())
+        return out
 
-    def _mapped(self, name: str, n: int) -> ca.Function:
+    def _mapped(self, name: str, n: int) -> SampleMap:
         key = (name, n)
         cache = self.__dict__.setdefault("_map_cache", {})
         if key not in cache:
-            cache[key] = self.function(name).map(n)
+            cache[key] = SampleMap(self.function(name), n)
         return cache[key]

@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import compile_function, mapped, sample_columns, sample_rows
+from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
@@ -116,7 +116,7 @@ class ClosedLoop:
         self._compiled = compile_function(self._fn)
         lean = ca.Function("assc_lyapunov", inputs, [L, dLdt, sn, wn])
         self._lean = compile_function(lean)
-        self._maps: dict[tuple[str, int], ca.Function] = {}
+        self._maps: dict[tuple[str, int], SampleMap] = {}
 
     @property
     def compiled(self) -> bool:
@@ -157,17 +157,9 @@ class ClosedLoop:
     ) -> dict[str, Array]:  # fmt: skip
         T = np.atleast_1d(np.asarray(t, dtype=float))
         n = T.size
-
-        def rows(a: Any, k: int) -> Array:
-            return sample_columns(a, n, k)
-
-        Wv = rows(W, 21)
         wm = float(np.linalg.norm(np.asarray(W, dtype=float).reshape(-1, 21)[0])) if Wm is None else Wm
         key = (which, n)
         if key not in self._maps:
-            self._maps[key] = mapped((self._compiled if which == "full" else self._lean).function, n)
-        res = self._maps[key](
-            T.reshape(1, -1), rows(e, 3), rows(de, 3), rows(W_hat, 21), rows(tau_d, 3), Wv,
-            -1.0 if beta is None else float(beta), wm,
-        )  # fmt: skip
-        return sample_rows(names, res)
+            self._maps[key] = SampleMap((self._compiled if which == "full" else self._lean).function, n)
+        res = self._maps[key](T, e, de, W_hat, tau_d, W, -1.0 if beta is None else float(beta), wm)
+        return dict(zip(names, res, strict=True))

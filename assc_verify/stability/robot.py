@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify._check import integer
-from assc_verify.compiled import compile_function, mapped, sample_columns, sample_rows
+from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
@@ -87,7 +87,7 @@ class RobotClosedLoop:
             [L, dLdt, ca.norm_2(s), ca.norm_fro(Wt), psi, h],
         )
         self._f = compile_function(f).function
-        self._maps: dict[int, ca.Function] = {}
+        self._maps: dict[int, SampleMap] = {}
 
     def evaluate(
         self, t: Array, e: Array, de: Array, W_hat: Array, tau_d: Array, W: Array, beta: float | None = None
@@ -95,17 +95,10 @@ class RobotClosedLoop:
         """Outputs at N states: t (N,), e, de, tau_d (N, n), W_hat, W (N, nw) or (nw,); beta None = fuzzy."""
         T = np.atleast_1d(np.asarray(t, dtype=float))
         N = T.size
-
-        def rows(a: Any, k: int) -> Array:
-            return sample_columns(a, N, k)
-
         if N not in self._maps:
-            self._maps[N] = mapped(self._f, N)
-        res = self._maps[N](
-            T.reshape(1, -1), rows(e, self.n), rows(de, self.n), rows(W_hat, self.nw), rows(tau_d, self.n),
-            rows(W, self.nw), -1.0 if beta is None else float(beta),
-        )  # fmt: skip
-        return sample_rows(("L", "dLdt", "s_norm", "Wt_norm", "psi", "h"), res)
+            self._maps[N] = SampleMap(self._f, N)
+        res = self._maps[N](T, e, de, W_hat, tau_d, W, -1.0 if beta is None else float(beta))
+        return dict(zip(("L", "dLdt", "s_norm", "Wt_norm", "psi", "h"), res, strict=True))
 
 
 @dataclass(frozen=True)
