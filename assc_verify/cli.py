@@ -287,6 +287,12 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate-params", help="the paper's kappas: rigid-body fit, identifiability, consistency")
     v.add_argument("--samples", type=_positive_int, default=200, help="regressor samples (default 200)")
     v.add_argument("--seed", type=_nonneg_int, default=0)
+    v.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="processes sharing the envelope fits' IPOPT starts (default: the machine's cores, at most 2)",
+    )
     v.add_argument("--json", action="store_true", help="print one JSON object")
 
     u = sub.add_parser("make-urdf", help="regenerate the Scorbot-ER URDF from the paper's parameters")
@@ -763,7 +769,7 @@ def _cmd_validate_params(args: argparse.Namespace) -> int:
     from assc_verify.model.validate import validate_params
     from assc_verify.report.build import to_jsonable
 
-    d = validate_params(samples=args.samples, seed=args.seed)
+    d = validate_params(samples=args.samples, seed=args.seed, workers=args.workers)
     if args.json:
         print(json.dumps(to_jsonable(d), indent=2))
         return EXIT_OK

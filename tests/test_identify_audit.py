@@ -257,3 +257,48 @@ def test_a_reused_envelope_solver_gives_what_a_fresh_one_gives() -> None:
     E._SOLVERS.clear()
     fresh = E.closest_table(p, E.Envelope().scaled(3.0), seed=2)
     assert after == fresh
+
+
+def test_realisable_agrees_with_the_best_start_and_stops_at_the_first_realisation(monkeypatch) -> None:
+    """realisable() (any start certifies, stopping at the first) against closest_table().feasible (the
+    best of all starts), with the same seeded starts: the same answer where the table cannot be
+    realised (scale 1, every start solved) and where it can (scale 20, one solve in this process)."""
+    from assc_verify.model import envelope as E
+
+    p = PaperParameters()
+    solves: list[int] = []
+    real_start = E._start
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        solves.append(1)
+        return real_start(*args)
+
+    monkeypatch.setattr(E, "_start", counted)
+    for scale, expected in ((1.0, False), (20.0, True)):
+        assert E.closest_table(p, E.Envelope().scaled(scale)).feasible is expected
+        solves.clear()
+        assert E.realisable(p, E.Envelope().scaled(scale)) is expected
+        assert len(solves) == (6 if not expected else 1)
+    assert E.realisable(p, E.Envelope(), starts=0) is False
+
+
+def test_validate_params_gives_the_same_on_one_worker_and_on_two() -> None:
+    """The envelope fits' starts in this process against the same starts shared by two worker processes:
+    the whole result, JSON for JSON (IPOPT is deterministic for a given start)."""
+    import json
+
+    from assc_verify.model.validate import validate_params
+    from assc_verify.report.build import to_jsonable
+
+    one = json.dumps(to_jsonable(validate_params(samples=8, workers=1)), sort_keys=True)
+    two = json.dumps(to_jsonable(validate_params(samples=8, workers=2)), sort_keys=True)
+    assert one == two
+
+
+@pytest.mark.parametrize("workers", [0, 1.5, "2"])
+def test_validate_params_refuses_bad_workers(workers) -> None:
+    from assc_verify.errors import AsscError
+    from assc_verify.model.validate import validate_params
+
+    with pytest.raises(AsscError, match="workers"):
+        validate_params(workers=workers)

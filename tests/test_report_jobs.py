@@ -113,12 +113,6 @@ def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
     assert pool["unended"] == [] and {("end", "a"), ("end", "bb")} <= set(events)
 
 
-def test_the_default_workers_are_the_cores_up_to_two() -> None:
-    from assc_verify.report.parallel import default_workers
-
-    assert default_workers() == (2 if (os.cpu_count() or 1) >= 2 else 1)
-
-
 def test_jobs_without_progress_lines_and_no_jobs_at_all() -> None:
     events: list[tuple[str, str]] = []
     jobs = [Job("quiet1", "Q1", 1.0), Job("quiet2", "Q2", 1.0)]

@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from assc_verify import interrupt
+from assc_verify._workers import WorkerPool
 from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters, Plausible, param_field, validate_bundle
 
@@ -157,6 +158,61 @@ def _solver(p: PaperParameters, points: int, rotors: bool) -> tuple[ca.Function,
     return _SOLVERS[key]
 
 
+def _start(
+    key: tuple[PaperParameters, int, bool], x0: np.ndarray, lbw: np.ndarray, ubw: np.ndarray
+) -> tuple[float, np.ndarray]:
+    """One seeded start of the envelope NLP (in this process or a worker): (objective, solution)."""
+    solver, _ = _solver(*key)
+    sol, _ = interrupt.solve(solver, x0=x0, lbx=lbw, ubx=ubw, lbg=0.0, ubg=0.0)
+    return float(sol["f"]), np.asarray(sol["x"]).ravel()
+
+
+def _certifies(mismatch: np.ndarray, structure: np.ndarray, feasible_tol: float) -> bool:
+    """Whether a solution realises the table: every kappa within ``feasible_tol`` (relative) and eq. (18)'s
+    structural zeros to 1e-9."""
+    return bool(np.abs(mismatch).max() <= feasible_tol and np.abs(structure).max() <= 1e-9)
+
+
+def _starts(p: PaperParameters, env: Envelope, rotors: bool, starts: int, seed: int) -> list[tuple[Any, ...]]:
+    """The arguments of :func:`_start` for each seeded start."""
+    _, _, _, lbw, (ubw, _) = _kappas(p, env, rotors)
+    key = (p, int(env.points), rotors)
+    rng = np.random.default_rng(seed)
+    lb, ub = np.asarray(lbw).ravel(), np.asarray(ubw).ravel()
+    lo, hi = lb, np.minimum(ub, 0.5)
+    return [(key, rng.uniform(lo, hi), lb, ub) for _ in range(starts)]
+
+
+def realisable(
+    params: PaperParameters | None = None,
+    envelope: Envelope | None = None,
+    *,
+    starts: int = 6,
+    seed: int = 0,
+    feasible_tol: float = 1e-6,
+    pool: WorkerPool | None = None,
+) -> bool:
+    """Whether one of the seeded starts of :func:`closest_table` (the same starts) realises the table.
+
+    True is a certificate.  The starts stop at the first realisation, so a realisable envelope costs one or
+    two solves instead of all of them; False means none of the starts reached one, as in
+    :func:`closest_table` (which returns the best start, and is feasible when that one is).
+    """
+    p = params or PaperParameters()
+    env = envelope or Envelope()
+    calls = _starts(p, env, False, starts, seed)
+    if not calls:
+        return False
+    _, fk = _solver(*calls[0][0])
+    kappa = p.kappa()[:7]
+
+    def certifies(result: tuple[float, np.ndarray]) -> bool:
+        k_val, s_val, _ = (np.asarray(v).ravel() for v in fk(result[1]))
+        return _certifies((k_val - kappa) / kappa, s_val, feasible_tol)
+
+    return (pool or WorkerPool(1)).first(_start, calls, certifies) is not None
+
+
 def closest_table(
     params: PaperParameters | None = None,
     envelope: Envelope | None = None,
@@ -165,28 +221,26 @@ def closest_table(
     starts: int = 6,
     seed: int = 0,
     feasible_tol: float = 1e-6,
+    pool: WorkerPool | None = None,
 ) -> EnvelopeFit:
     """The table links inside the envelope come closest to (relative mismatch per kappa).
 
     ``feasible`` is a certificate when True (a realisation was found); False means no start reached one.
+    ``pool``: worker processes that share the starts (the same starts and the same result as without).
     """
     p = params or PaperParameters()
     env = envelope or Envelope()
-    _, _, _, lbw, (ubw, _) = _kappas(p, env, rotors)
-    solver, fk = _solver(p, int(env.points), rotors)
-    rng = np.random.default_rng(seed)
+    calls = _starts(p, env, rotors, starts, seed)
+    _, fk = _solver(p, int(env.points), rotors)
+    solved = (pool or WorkerPool(1)).map(_start, *zip(*calls, strict=True)) if calls else []
     best = None
-    lo, hi = np.asarray(lbw).ravel(), np.minimum(np.asarray(ubw).ravel(), 0.5)
-    for _ in range(starts):
-        x0 = rng.uniform(lo, hi)
-        sol, _ = interrupt.solve(solver, x0=x0, lbx=lbw, ubx=ubw, lbg=0.0, ubg=0.0)
-        f = float(sol["f"])
+    for f, x in solved:  # the first of the smallest objectives, in the order of the starts
         if best is None or f < best[0]:
-            best = (f, np.asarray(sol["x"]).ravel())
+            best = (f, x)
     assert best is not None
     k_val, s_val, r_val = (np.asarray(v).ravel() for v in fk(best[1]))
     mism = (k_val - p.kappa()[:7]) / p.kappa()[:7]
-    ok = bool(np.abs(mism).max() <= feasible_tol and np.abs(s_val).max() <= 1e-9)
+    ok = _certifies(mism, s_val, feasible_tol)
     return EnvelopeFit(
         feasible=ok,
         closest_kappa=k_val.tolist(),
@@ -204,25 +258,27 @@ def smallest_envelope(
     max_scale: float = 64.0,
     steps: int = 12,
     at_scale_one: EnvelopeFit | None = None,
+    pool: WorkerPool | None = None,
 ) -> dict[str, Any]:
     """The smallest common scale of radii and extension at which the table becomes realisable.
 
-    Doubling from 1 until a realisation is found, then bisection (geometric) between the last two scales.
-    A feasible scale carries a certificate (the point masses IPOPT found); an infeasible one only means no
+    Doubling from 1 until a realisation is found, then bisection (geometric) between the last two scales;
+    a scale is realisable when one of the seeded starts realises the table (:func:`realisable`).  A
+    feasible scale carries a certificate (the point masses IPOPT found); an infeasible one only means no
     start converged to a realisation, which is evidence, not proof.  ``at_scale_one``: the fit at the
-    envelope itself, if the caller already has it.
+    envelope itself, if the caller already has it.  ``pool``: worker processes for each fit's starts.
     """
     env = envelope or Envelope()
-    if (at_scale_one or closest_table(params, env)).feasible:
+    if at_scale_one.feasible if at_scale_one is not None else realisable(params, env, pool=pool):
         return {"scale": 1.0, "envelope": dataclasses.asdict(env)}
     lo, hi = 1.0, 2.0
-    while not closest_table(params, env.scaled(hi)).feasible:
+    while not realisable(params, env.scaled(hi), pool=pool):
         lo, hi = hi, 2.0 * hi
         if hi > max_scale:
             return {"scale": None, "envelope": None, "note": f"no realisation found up to {max_scale:g} x the envelope"}
     for _ in range(steps):
         mid = np.sqrt(lo * hi)
-        lo, hi = (lo, mid) if closest_table(params, env.scaled(mid)).feasible else (mid, hi)
+        lo, hi = (lo, mid) if realisable(params, env.scaled(mid), pool=pool) else (mid, hi)
     return {"scale": hi, "envelope": dataclasses.asdict(env.scaled(hi))}
 
 

@@ -162,14 +162,22 @@ def rotor_inertia_range(params: PaperParameters | None = None, gear_ratio: float
 
 
 def validate_params(
-    params: PaperParameters | None = None, *, samples: int = 200, seed: int = 0, robot: Any = None
+    params: PaperParameters | None = None,
+    *,
+    samples: int = 200,
+    seed: int = 0,
+    robot: Any = None,
+    workers: int | None = None,
 ) -> dict[str, Any]:
     """The paper's table judged: regressor fit, physical consistency of the whole family, links inside
     envelopes of the Scorbot's size (with and without rotor inertias), and the rotor inertias allowed.
 
     ``robot``: the robot whose URDF the regressor fit uses (default :func:`assc_verify.paper.scorbot`).
+    ``workers``: processes that share the envelope fits' seeded IPOPT starts (default: the cores, at most
+    2; 1 solves them all in this process); the result does not depend on it.
     """
     from assc_verify._check import integer, require_type
+    from assc_verify._workers import WorkerPool, default_workers
     from assc_verify.model.envelope import Envelope, closest_table, smallest_envelope
     from assc_verify.model.identify import regressor_fit
     from assc_verify.paper import paper_robot
@@ -178,14 +186,17 @@ def validate_params(
         require_type("params", params, PaperParameters)
     integer("samples", samples, 4, 100_000, "the regressor holds 3 x 30 numbers per sample; more adds nothing")
     integer("seed", seed, 0)
+    if workers is not None:
+        integer("workers", workers, 1, 64)
     p = params or PaperParameters()
     robot = paper_robot(robot)
     fit = regressor_fit(robot.rigid_body, p, samples=samples, seed=seed, angle_map=robot.angle_map)
     c = consistency(p)
     env = Envelope()
-    inside = closest_table(p, env, seed=seed)
-    with_rotors = closest_table(p, env, rotors=True, seed=seed)
-    smallest = smallest_envelope(p, env, at_scale_one=inside if seed == 0 else None)
+    with WorkerPool(default_workers() if workers is None else workers) as pool:
+        inside = closest_table(p, env, seed=seed, pool=pool)
+        with_rotors = closest_table(p, env, rotors=True, seed=seed, pool=pool)
+        smallest = smallest_envelope(p, env, at_scale_one=inside if seed == 0 else None, pool=pool)
     return {
         "regressor_residual": fit.residual,
         "rank": fit.rank,

@@ -604,7 +604,7 @@ def parameters_section(ctx: ReportContext) -> Section:
     from assc_verify.model.validate import validate_params
 
     progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
-    v = validate_params(seed=opts.seed, robot=ctx.robot)
+    v = validate_params(seed=opts.seed, robot=ctx.robot, workers=ctx.inner_workers)
     audit = audit_urdf(ctx.robot.source)
     claims = parameter_claims(v)
     base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
@@ -1178,7 +1178,8 @@ def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
 
 def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress, robot: Robot) -> ReportSummary:
     from assc_verify import __version__
-    from assc_verify.report.parallel import default_workers, run_jobs
+    from assc_verify._workers import default_workers
+    from assc_verify.report.parallel import run_jobs
     from assc_verify.report.timing import Timings
 
     t0 = time.perf_counter()

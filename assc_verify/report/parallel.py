@@ -188,9 +188,3 @@ def run_jobs(
             raise
     facts = {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
     return values, {**facts, "unended": sorted(opened)}
-
-
-def default_workers() -> int:
-    """Worker processes of the report by default: the machine's cores, at most 2 (the jobs' critical path
-    leaves a third core idle most of the time)."""
-    return max(1, min(2, os.cpu_count() or 1))

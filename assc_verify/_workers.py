@@ -1,0 +1,91 @@
+"""Worker processes for independent calls that cannot share one process.
+
+IPOPT through CasADi is not safe to call from two threads of one interpreter (two threads solving at
+once crash it), so independent solves go to worker processes.  :class:`WorkerPool` is a
+``concurrent.futures.ProcessPoolExecutor`` started once and reused for many small batches, forked
+where the platform allows it (as the report's jobs and the Dask workers are: a script needs no
+``if __name__ == "__main__":`` guard), with Ctrl-C left to the calling process.  With one worker it
+calls the function in this process, the same way and in the same order.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from types import TracebackType
+from typing import Any
+
+
+def default_workers() -> int:
+    """Worker processes by default: the machine's cores, at most 2 (the report's jobs' critical path and
+    the envelope's starts leave a third core idle most of the time)."""
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class WorkerPool:
+    """``map`` over worker processes; use it as a context manager (the processes end on exit).
+
+    Args:
+        workers: processes; 1 (or fewer) runs everything in this process.
+    """
+
+    def __init__(self, workers: int) -> None:
+        self.workers = max(1, int(workers))
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> WorkerPool:
+        if self.workers > 1:
+            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+            self._pool = ProcessPoolExecutor(
+                self.workers, mp_context=multiprocessing.get_context(method), initializer=_ignore_sigint
+            )
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        if self._pool is not None:
+            if kind is None:
+                self._pool.shutdown(wait=True)
+            else:  # an error or Ctrl-C: stop the workers instead of waiting for their queue
+                procs = list((getattr(self._pool, "_processes", None) or {}).values())
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                for proc in procs:
+                    proc.terminate()
+            self._pool = None
+
+    def map(self, fn: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:
+        """``[fn(*args) for args in zip(*iterables)]``, in that order; a call's exception is raised here."""
+        if self._pool is None:
+            return [fn(*args) for args in zip(*iterables, strict=True)]
+        return list(self._pool.map(fn, *iterables))
+
+    def first(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], accept: Callable[[Any], bool]) -> Any:
+        """The result of the first call (in completion order) that ``accept`` takes, or None if none does.
+
+        At most ``workers`` calls run at a time, in the order given; none is started once one is accepted
+        (calls still running then finish in the background and are dropped).  Which call is accepted can
+        depend on timing; whether one is, does not.
+        """
+        if self._pool is None:
+            for args in calls:
+                out = fn(*args)
+                if accept(out):
+                    return out
+            return None
+        queue = list(calls)
+        running: set[Future[Any]] = set()
+        while queue or running:
+            while queue and len(running) < self.workers:
+                running.add(self._pool.submit(fn, *queue.pop(0)))
+            done, running = wait(running, return_when=FIRST_COMPLETED)
+            for f in done:
+                out = f.result()
+                if accept(out):
+                    return out
+        return None
