@@ -93,3 +93,29 @@ def test_sample_map_refuses_what_it_cannot_bind() -> None:
         compiled.SampleMap(ca.Function("g", [A], [ca.trace(A)]), 4)
     empty = compiled.SampleMap(f, 0)(np.zeros((0, 3)), np.zeros(0))
     assert [a.shape for a in empty] == [(0,), (0, 3), (0, 3, 3), (0, 3, 2)]
+
+
+def test_inlined_min_and_max_give_what_libm_gives(fresh_cache) -> None:
+    """fmax/fmin compiled with the inlined comparisons against CasADi's virtual machine (C's fmax/fmin)
+    on ordered pairs, equal pairs, infinities and NaNs: the same values, and NaN only where both are NaN;
+    the generated code must still contain the helpers the replacement looks for, or the loops would
+    silently go back to library calls."""
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    f = ca.Function("minmax_test", [x, y], [ca.fmax(x, y), ca.fmin(x, y)])
+    gen = ca.CodeGenerator("minmax_gen", {"with_header": False})
+    gen.add(f)
+    source = gen.dump()
+    for call, inline in compiled._LIBM_MINMAX:
+        assert call in source
+        assert call not in compiled.inline_minmax(source) and inline in compiled.inline_minmax(source)
+    c = compiled.compile_function(f)
+    if not c.compiled:
+        pytest.skip(f"no C compiler on this machine: {c.note}")
+    nan, inf = float("nan"), float("inf")
+    values = [-2.0, -0.0, 0.0, 1.5, 1e308, -inf, inf, nan]
+    for a in values:
+        for b in values:
+            got = [float(v) for v in c.function(a, b)]
+            ref = [float(v) for v in f(a, b)]
+            for g, r in zip(got, ref, strict=True):
+                assert (np.isnan(g) and np.isnan(r)) or g == r, (a, b, got, ref)
