@@ -10,7 +10,8 @@ ASSC scenario in at most 0.25 s of run time.
 It also estimates the floor of the fast engine: the operations of one RK4 step (counted in CasADi's
 instruction list, by kind), each priced at this machine's measured cost of its kind in compiled CasADi
 code (kernels of independent chains of multiply-adds, divisions, sines, cosines, exponentials and
-square roots, less the cost of the call), times the steps of the run.  A ratio near 1 means the time is
+square roots, less the cost of the call), times the steps of the run.  The sine and the cosine of one
+value count as one call to sincos, as the compiler emits them.  A ratio near 1 means the time is
 the arithmetic itself: only fewer operations per step would make the run faster.
 """
 
@@ -51,7 +52,9 @@ def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8) -> float:
     x = ca.SX.sym("x", lanes)
     y = x
     for _ in range(rounds):
-        if kind in _KINDS:
+        if kind == "OP_SINCOS":
+            y = ca.sin(y) * 0.5 + ca.cos(y)  # the compiler computes both with one call to sincos
+        elif kind in _KINDS:
             y = _KINDS[kind](y)
         elif kind == "OP_DIV":
             y = 1.0 / (y + 1.0)  # an addition per division: priced as one division (a slight overestimate)
@@ -61,7 +64,10 @@ def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8) -> float:
     work = compile_function(ca.Function(f"bench_{kind.lower()}_{rounds}", [x], [y])).function
     empty = compile_function(ca.Function(f"bench_empty_{lanes}", [x], [2 * x])).function
     ops = lanes * rounds * (2 if kind == "OP_ARITH" else 1)
-    return max(_per_call(work, v) - _per_call(empty, v), 0.0) / ops
+    spent = _per_call(work, v) - _per_call(empty, v)
+    if kind == "OP_SINCOS":  # less its multiplication and addition
+        spent -= lanes * rounds * 2 * _cost_per_op("OP_ARITH", lanes, rounds)
+    return max(spent, 0.0) / ops
 
 
 def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int], dict[str, float]]:
@@ -71,14 +77,24 @@ def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int]
     names = {getattr(ca, k): k for k in dir(ca) if k.startswith("OP_")}
     free = {"OP_INPUT", "OP_OUTPUT", "OP_CONST", "OP_PARAMETER"}
     counts: dict[str, int] = {}
+    writer: dict[int, int] = {}  # work register -> the instruction whose value it holds
+    trig: dict[int, set[str]] = {}  # the value a sine or cosine is taken of -> which of the two
     for k in range(step.n_instructions()):
         name = names.get(step.instruction_id(k), "other")
-        if name not in free:
+        if name in ("OP_SIN", "OP_COS"):
+            trig.setdefault(writer.get(step.instruction_input(k)[0], -1 - k), set()).add(name)
+        elif name not in free:
             counts[name] = counts.get(name, 0) + 1
+        for r in step.instruction_output(k):
+            writer[r] = k
+    # the compiler's sincos pass computes the sine and the cosine of one value with one call, once
+    for kinds in trig.values():
+        key = "OP_SINCOS" if len(kinds) == 2 else next(iter(kinds))
+        counts[key] = counts.get(key, 0) + 1
     cost = {"OP_ARITH": _cost_per_op("OP_ARITH"), "OP_DIV": _cost_per_op("OP_DIV")}
-    cost.update({k: _cost_per_op(k) for k in _KINDS if counts.get(k)})
+    cost.update({k: _cost_per_op(k) for k in (*_KINDS, "OP_SINCOS") if counts.get(k)})
     # atan2 and acos (a few per step) are priced as two sines each; everything else as arithmetic
-    two_sines = 2 * cost.get("OP_SIN", cost["OP_ARITH"])
+    two_sines = 2 * cost.get("OP_SIN", _cost_per_op("OP_SIN"))
     price = {**cost, "OP_ATAN2": two_sines, "OP_ACOS": two_sines}
     per_step = sum(n * price.get(k, cost["OP_ARITH"]) for k, n in counts.items())
     return per_step * steps, sum(counts.values()), counts, cost
