@@ -60,10 +60,12 @@ class WorkerPool:
             self._pool = None
 
     def map(self, fn: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:
-        """``[fn(*args) for args in zip(*iterables)]``, in that order; a call's exception is raised here."""
+        """``[fn(*args) for args in zip(*iterables, strict=True)]``, in that order; a call's exception is
+        raised here, and iterables of different lengths are refused (ValueError) before any call."""
+        calls = list(zip(*iterables, strict=True))
         if self._pool is None:
-            return [fn(*args) for args in zip(*iterables, strict=True)]
-        return list(self._pool.map(fn, *iterables))
+            return [fn(*args) for args in calls]
+        return list(self._pool.map(fn, *zip(*calls, strict=True))) if calls else []
 
     def first(self, fn: Callable[..., Any], calls: Sequence[tuple[Any, ...]], accept: Callable[[Any], bool]) -> Any:
         """The result of the first call (in completion order) that ``accept`` takes, or None if none does.

@@ -59,3 +59,74 @@ def test_first_returns_an_accepted_result_or_none(workers) -> None:
 def test_default_workers_and_fewer_than_one() -> None:
     assert default_workers() == (2 if (os.cpu_count() or 1) >= 2 else 1)
     assert WorkerPool(0).workers == 1
+
+
+def _mark_and_wait(index: int, folder: str, seconds: float) -> int:
+    """Sleep, then leave a file named after the call: which calls ran, and ran to the end."""
+    import pathlib
+    import time
+
+    time.sleep(seconds)
+    (pathlib.Path(folder) / str(index)).write_text("done")
+    return index
+
+
+def test_first_keeps_at_most_workers_calls_and_lets_the_running_one_finish(tmp_path) -> None:
+    """With two workers, call 0 (fast, accepted) and call 1 (slower) are the only calls started, in the
+    order given; call 1 is still running when first() returns and finishes before the pool's exit."""
+    calls = [(0, str(tmp_path), 0.05), *((i, str(tmp_path), 0.5) for i in range(1, 6))]
+    with WorkerPool(2) as pool:
+        assert pool.first(_mark_and_wait, calls, lambda i: i == 0) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["0", "1"]
+
+
+def test_an_error_stops_the_other_calls_instead_of_waiting_for_them(tmp_path) -> None:
+    """Call 0 fails at once while call 1 sleeps for 3 s: the pool's exit terminates call 1 (its file never
+    appears) and takes far less than its 3 s."""
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(OptionError), WorkerPool(2) as pool:
+        pool.map(_fails_or_waits, [3, 1, 2], [str(tmp_path)] * 3)
+    assert time.perf_counter() - t0 < 2.0
+    time.sleep(3.5)
+    assert list(tmp_path.iterdir()) == []
+
+
+def _fails_or_waits(x: int, folder: str) -> int:
+    if x == 3:
+        raise OptionError("x", x, "three is refused")
+    return _mark_and_wait(x, folder, 3.0)
+
+
+_MARK = {"value": 0}
+
+
+def _read_mark(_: int) -> int:
+    return _MARK["value"]
+
+
+def test_workers_are_forked_where_the_platform_can(monkeypatch) -> None:
+    """A value set in this process after import reaches forked workers (a spawned worker imports the
+    module again and sees its initial value)."""
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no fork on this platform")
+    monkeypatch.setitem(_MARK, "value", 42)
+    with WorkerPool(2) as pool:
+        assert pool.map(_read_mark, range(2)) == [42, 42]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_map_refuses_iterables_of_different_lengths(workers) -> None:
+    with pytest.raises(ValueError), WorkerPool(workers) as pool:
+        pool.map(_square, range(3), range(2))
+    with WorkerPool(workers) as pool:
+        assert pool.map(_square, []) == []
+
+
+@pytest.mark.parametrize(("cores", "expected"), [(1, 1), (2, 2), (8, 2), (None, 1)])
+def test_default_workers_by_core_count(monkeypatch, cores, expected) -> None:
+    monkeypatch.setattr(os, "cpu_count", lambda: cores)
+    assert default_workers() == expected

@@ -195,8 +195,9 @@ def realisable(
     """Whether one of the seeded starts of :func:`closest_table` (the same starts) realises the table.
 
     True is a certificate.  The starts stop at the first realisation, so a realisable envelope costs one or
-    two solves instead of all of them; False means none of the starts reached one, as in
-    :func:`closest_table` (which returns the best start, and is feasible when that one is).
+    two solves instead of all of them; False means none of the starts reached one.  :func:`closest_table`
+    judges only the start with the smallest objective; the two answers differ only when that start misses
+    the tolerance and another one meets it, and then this one is right.
     """
     p = params or PaperParameters()
     env = envelope or Envelope()
