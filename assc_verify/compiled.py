@@ -186,6 +186,8 @@ class SampleMap:
         for i in range(f.n_in()):
             if f.size2_in(i) != 1 or not f.sparsity_in(i).is_dense():
                 raise ValueError(f"SampleMap: input {f.name_in(i)!r} of {f.name()!r} is not a dense column vector")
+        if n < 0:
+            raise ValueError(f"SampleMap: {n} samples")
         self.n = n
         self.function = mapped(f, n) if n > 0 else None  # CasADi maps over one sample at least
         self._k_in = [f.size1_in(i) for i in range(f.n_in())]
@@ -201,8 +203,7 @@ class SampleMap:
         inputs = []
         for i, (a, k) in enumerate(zip(args, self._k_in, strict=True)):
             arr = np.asarray(a, dtype=float)
-            arr = arr.reshape(-1, 1) if k == 1 else (arr[None, :] if arr.ndim == 1 else arr)
-            arr = np.ascontiguousarray(np.broadcast_to(arr, (n, k)))
+            arr = np.ascontiguousarray(np.broadcast_to(arr.reshape(-1, 1) if k == 1 else arr, (n, k)))
             inputs.append(arr)
             buf.set_arg(i, memoryview(arr))
         raw = [np.empty((n, sp.nnz())) for sp in self._out]

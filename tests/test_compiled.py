@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -49,7 +52,110 @@ def test_without_a_compiler_it_falls_back(fresh_cache, monkeypatch) -> None:
     f = _function("f_nocc")
     res = compiled.compile_function(f)
     assert not res.compiled and "no C compiler" in res.note
-    assert res.function is f
+    assert res.function is f and not res.cached and res.compile_time_s == 0.0 and res.library is None
+
+
+def _needs_a_compiler() -> None:
+    if compiled._compiler() is None:
+        pytest.skip("no C compiler on this machine")
+
+
+def test_a_compiler_on_the_path_is_used(fresh_cache, monkeypatch) -> None:
+    """With CC unset, cc/gcc/clang on the PATH is found and the function runs compiled; the library's
+    name is the function's name and 20 hex digits of the source's hash."""
+    import re
+    import shutil
+
+    if not any(shutil.which(c) for c in ("cc", "gcc", "clang")):
+        pytest.skip("no C compiler on this machine")
+    monkeypatch.delenv("CC", raising=False)
+    res = compiled.compile_function(_function("f_found"))
+    assert res.compiled and not res.cached and res.note == "" and 0.0 < res.compile_time_s < 120.0
+    assert re.fullmatch(r"f_found_[0-9a-f]{20}\.so", Path(res.library).name)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.compiled = False  # type: ignore[misc]
+
+
+def test_the_cache_folder(monkeypatch, tmp_path) -> None:
+    """$ASSC_VERIFY_CACHE, else $XDG_CACHE_HOME/assc_verify, else ~/.cache/assc_verify."""
+    monkeypatch.setenv("ASSC_VERIFY_CACHE", str(tmp_path / "own"))
+    assert compiled.cache_dir() == tmp_path / "own"
+    monkeypatch.delenv("ASSC_VERIFY_CACHE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert compiled.cache_dir() == tmp_path / "xdg" / "assc_verify"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert compiled.cache_dir() == tmp_path / "home" / ".cache" / "assc_verify"
+
+
+def test_a_nested_cache_folder_is_created_and_reused(monkeypatch, tmp_path) -> None:
+    _needs_a_compiler()
+    monkeypatch.setenv("ASSC_VERIFY_CACHE", str(tmp_path / "a" / "b" / "c"))
+    monkeypatch.setattr(compiled, "_LOADED", {})
+    assert compiled.compile_function(_function("f_nested_1")).compiled
+    assert compiled.compile_function(_function("f_nested_2")).compiled  # the folder exists now
+
+
+def test_a_cache_folder_that_cannot_be_made_falls_back(monkeypatch, tmp_path) -> None:
+    _needs_a_compiler()
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setenv("ASSC_VERIFY_CACHE", str(blocker / "cache"))
+    monkeypatch.setattr(compiled, "_LOADED", {})
+    f = _function("f_blocked")
+    res = compiled.compile_function(f)
+    assert not res.compiled and res.function is f and res.note.startswith("compilation failed")
+
+
+def test_a_failing_compiler_falls_back_and_says_why(fresh_cache, monkeypatch, tmp_path) -> None:
+    """A compiler that fails: the virtual machine instead, with the compiler's own message (text, at most
+    200 characters of it) in the note, and the time it took."""
+    script = tmp_path / "badcc"
+    script.write_text("#!/bin/sh\necho 'boom: this compiler refuses' >&2\n" + "echo " + "x" * 300 + " >&2\nexit 1\n")
+    script.chmod(0o755)
+    monkeypatch.setenv("CC", str(script))
+    f = _function("f_badcc")
+    res = compiled.compile_function(f)
+    assert not res.compiled and not res.cached and res.function is f and res.library is None
+    assert res.note.startswith("compilation failed: boom: this compiler refuses") and "b'" not in res.note
+    assert len(res.note) == len("compilation failed: ") + 200
+    assert 0.0 <= res.compile_time_s < 60.0
+
+
+def test_cache_stats_count_what_happened(fresh_cache, monkeypatch) -> None:
+    """Compiled once, then reused from memory, then (as in a new process) loaded from the disk: one more of
+    each, and the seconds grow by what the calls took."""
+    _needs_a_compiler()
+    before = compiled.cache_stats()
+    compiled.compile_function(_function("f_stats"))
+    compiled.compile_function(_function("f_stats"))
+    monkeypatch.setattr(compiled, "_LOADED", {})
+    compiled.compile_function(_function("f_stats"))
+    after = compiled.cache_stats()
+    assert {k: after[k] - before[k] for k in ("compiled", "memory_hits", "disk_hits")} == {
+        "compiled": 1,
+        "memory_hits": 1,
+        "disk_hits": 1,
+    }
+    assert 0.0 < after["seconds"] - before["seconds"] < 120.0
+
+
+def test_cache_stats_start_at_zero_in_a_new_process() -> None:
+    import subprocess
+    import sys
+
+    code = "from assc_verify import compiled; print(compiled.cache_stats())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == str({"memory_hits": 0, "disk_hits": 0, "compiled": 0, "seconds": 0.0})
+
+
+def test_mapped_uses_two_threads_from_256_samples() -> None:
+    x = ca.SX.sym("x")
+    f = ca.Function("double_it", [x], [2 * x])
+    assert compiled.mapped(f, 255).class_name() == "Map"
+    for n in (256, 1000):
+        big = compiled.mapped(f, n)
+        assert big.class_name() == "ThreadMap" and big.info()["n"] == 2
 
 
 def _several_outputs() -> ca.Function:
@@ -88,9 +194,16 @@ def test_sample_map_refuses_what_it_cannot_bind() -> None:
         m(np.zeros((3, 3)), 1.0)  # 3 samples for 4
     with pytest.raises(TypeError, match="1 arguments for 2 inputs"):
         m(np.zeros((4, 3)))
+    with pytest.raises(TypeError, match="3 arguments for 2 inputs"):
+        m(np.zeros((4, 3)), 1.0, 2.0)
     A = ca.SX.sym("A", 2, 2)
     with pytest.raises(ValueError, match="not a dense column vector"):
         compiled.SampleMap(ca.Function("g", [A], [ca.trace(A)]), 4)
+    Z = ca.SX.sym("Z", 3, 0)
+    with pytest.raises(ValueError, match="not a dense column vector"):
+        compiled.SampleMap(ca.Function("g0", [Z], [ca.SX(1, 1)]), 4)
+    with pytest.raises(ValueError, match="-1 samples"):
+        compiled.SampleMap(f, -1)
     empty = compiled.SampleMap(f, 0)(np.zeros((0, 3)), np.zeros(0))
     assert [a.shape for a in empty] == [(0,), (0, 3), (0, 3, 3), (0, 3, 2)]
 
@@ -119,3 +232,15 @@ def test_inlined_min_and_max_give_what_libm_gives(fresh_cache) -> None:
             ref = [float(v) for v in f(a, b)]
             for g, r in zip(got, ref, strict=True):
                 assert (np.isnan(g) and np.isnan(r)) or g == r, (a, b, got, ref)
+
+
+def test_sample_map_shapes_of_row_and_empty_outputs_and_an_empty_input() -> None:
+    """A 1 x 2 row comes back as (n, 1, 2), a 3 x 0 block as (n, 3, 0), and an input with no entries
+    takes an empty array."""
+    x, e = ca.SX.sym("x", 2), ca.SX.sym("e", 0)
+    f = ca.Function("shapes", [x, e], [x.T, ca.SX(3, 0), ca.sum1(x)])
+    X = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    row, empty, total = compiled.SampleMap(f, 3)(X, np.zeros(0))
+    assert row.shape == (3, 1, 2) and np.array_equal(row[:, 0, :], X)
+    assert empty.shape == (3, 3, 0)
+    assert np.array_equal(total, X.sum(axis=1))
