@@ -114,9 +114,14 @@ def test_a_failing_compiler_falls_back_and_says_why(fresh_cache, monkeypatch, tm
     script.write_text("#!/bin/sh\necho 'boom: this compiler refuses' >&2\n" + "echo " + "x" * 300 + " >&2\nexit 1\n")
     script.chmod(0o755)
     monkeypatch.setenv("CC", str(script))
+    import time
+
     f = _function("f_badcc")
+    t0 = time.perf_counter()
     res = compiled.compile_function(f)
+    wall = time.perf_counter() - t0
     assert not res.compiled and not res.cached and res.function is f and res.library is None
+    assert 0.0 <= res.compile_time_s <= wall
     assert res.note.startswith("compilation failed: boom: this compiler refuses") and "b'" not in res.note
     assert len(res.note) == len("compilation failed: ") + 200
     assert 0.0 <= res.compile_time_s < 60.0
@@ -125,19 +130,22 @@ def test_a_failing_compiler_falls_back_and_says_why(fresh_cache, monkeypatch, tm
 def test_cache_stats_count_what_happened(fresh_cache, monkeypatch) -> None:
     """Compiled once, then reused from memory, then (as in a new process) loaded from the disk: one more of
     each, and the seconds grow by what the calls took."""
+    import time
+
     _needs_a_compiler()
-    before = compiled.cache_stats()
-    compiled.compile_function(_function("f_stats"))
-    compiled.compile_function(_function("f_stats"))
+
+    def step(new_object: bool) -> dict[str, float]:
+        before, t0 = compiled.cache_stats(), time.perf_counter()
+        res = compiled.compile_function(_function("f_stats"))
+        wall, after = time.perf_counter() - t0, compiled.cache_stats()
+        assert res.compiled and (not new_object or 0.0 <= res.compile_time_s <= wall)  # a memory hit keeps its own
+        assert 0.0 < after["seconds"] - before["seconds"] <= wall
+        return {k: after[k] - before[k] for k in ("compiled", "memory_hits", "disk_hits")}
+
+    assert step(True) == {"compiled": 1, "memory_hits": 0, "disk_hits": 0}
+    assert step(False) == {"compiled": 0, "memory_hits": 1, "disk_hits": 0}
     monkeypatch.setattr(compiled, "_LOADED", {})
-    compiled.compile_function(_function("f_stats"))
-    after = compiled.cache_stats()
-    assert {k: after[k] - before[k] for k in ("compiled", "memory_hits", "disk_hits")} == {
-        "compiled": 1,
-        "memory_hits": 1,
-        "disk_hits": 1,
-    }
-    assert 0.0 < after["seconds"] - before["seconds"] < 120.0
+    assert step(True) == {"compiled": 0, "memory_hits": 0, "disk_hits": 1}
 
 
 def test_cache_stats_start_at_zero_in_a_new_process() -> None:
