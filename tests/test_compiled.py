@@ -252,3 +252,28 @@ def test_sample_map_shapes_of_row_and_empty_outputs_and_an_empty_input() -> None
     assert row.shape == (3, 1, 2) and np.array_equal(row[:, 0, :], X)
     assert empty.shape == (3, 3, 0)
     assert np.array_equal(total, X.sum(axis=1))
+
+
+def test_one_sample_map_serves_several_threads() -> None:
+    """Four threads calling one SampleMap (a buffer per call) get the single-threaded results, bit for bit."""
+    import threading
+
+    f = _several_outputs()
+    n = 400
+    rng = np.random.default_rng(3)
+    X, y = rng.normal(size=(n, 3)), rng.normal(size=n)
+    m = compiled.SampleMap(f, n)
+    ref = m(X, y)
+    wrong: list[int] = []
+
+    def work() -> None:
+        for _ in range(50):
+            if not all(np.array_equal(a, b) for a, b in zip(m(X, y), ref, strict=True)):
+                wrong.append(1)
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert wrong == []
