@@ -33,7 +33,8 @@ class WorkerPool:
     """``map`` over worker processes; use it as a context manager (the processes end on exit).
 
     Args:
-        workers: processes; 1 (or fewer) runs everything in this process.
+        workers: processes; 1 (or fewer) runs everything in this process, and so does a daemonic process
+            (a ``multiprocessing.Pool`` worker, say), which may not start processes of its own.
     """
 
     def __init__(self, workers: int) -> None:
@@ -41,7 +42,7 @@ class WorkerPool:
         self._pool: ProcessPoolExecutor | None = None
 
     def __enter__(self) -> WorkerPool:
-        if self.workers > 1:
+        if self.workers > 1 and not multiprocessing.current_process().daemon:
             method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
             self._pool = ProcessPoolExecutor(
                 self.workers, mp_context=multiprocessing.get_context(method), initializer=_ignore_sigint

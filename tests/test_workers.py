@@ -130,3 +130,24 @@ def test_map_refuses_iterables_of_different_lengths(workers) -> None:
 def test_default_workers_by_core_count(monkeypatch, cores, expected) -> None:
     monkeypatch.setattr(os, "cpu_count", lambda: cores)
     assert default_workers() == expected
+
+
+def _pool_inside(q) -> None:  # type: ignore[no-untyped-def]
+    try:
+        with WorkerPool(2) as pool:
+            q.put(pool.map(_pid, range(2)) + [os.getpid()])
+    except BaseException as exc:  # pragma: no cover - the failure this test looks for
+        q.put(repr(exc))
+
+
+def test_a_daemonic_process_runs_the_calls_itself() -> None:
+    """A daemonic process may not start children: there the pool runs the calls in that process."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    q = ctx.Queue()
+    proc = ctx.Process(target=_pool_inside, args=(q,), daemon=True)
+    proc.start()
+    got = q.get(timeout=60)
+    proc.join(timeout=60)
+    assert isinstance(got, list) and got[0] == got[1] == got[2], got
