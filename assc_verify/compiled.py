@@ -172,11 +172,13 @@ class SampleMap:
     threads.
 
     Args:
-        f: a function of one sample whose inputs are dense column vectors.
+        f: a function of one sample whose inputs are dense.
         n: the number of samples.
 
     Calling it with one argument per input, each (n, k) samples, one (k,) row
-    for all samples, or a number (k = 1: also (n,)), gives one array per output:
+    for all samples, or a number (k = 1: also (n,)), for a column-vector input,
+    and (n, rows, cols) samples or one (rows, cols) matrix for a matrix input,
+    gives one array per output:
     (n,) for scalars, (n, k) for column vectors, (n, rows, cols) for matrices
     (structural zeros filled in), the same values as calling ``f.map(n)``;
     n = 0 gives empty arrays.
@@ -184,26 +186,29 @@ class SampleMap:
 
     def __init__(self, f: ca.Function, n: int) -> None:
         for i in range(f.n_in()):
-            if f.size2_in(i) != 1 or not f.sparsity_in(i).is_dense():
-                raise ValueError(f"SampleMap: input {f.name_in(i)!r} of {f.name()!r} is not a dense column vector")
+            if f.size2_in(i) < 1 or not f.sparsity_in(i).is_dense():
+                raise ValueError(f"SampleMap: input {f.name_in(i)!r} of {f.name()!r} is not dense")
         if n < 0:
             raise ValueError(f"SampleMap: {n} samples")
         self.n = n
         self.function = mapped(f, n) if n > 0 else None  # CasADi maps over one sample at least
-        self._k_in = [f.size1_in(i) for i in range(f.n_in())]
+        self._in = [(f.size1_in(i), f.size2_in(i)) for i in range(f.n_in())]
         self._out = [f.sparsity_out(i) for i in range(f.n_out())]
 
     def __call__(self, *args: Any) -> list[np.ndarray]:
         n = self.n
-        if len(args) != len(self._k_in):
-            raise TypeError(f"SampleMap: {len(args)} arguments for {len(self._k_in)} inputs")
+        if len(args) != len(self._in):
+            raise TypeError(f"SampleMap: {len(args)} arguments for {len(self._in)} inputs")
         if self.function is None:
             return [self._shape(np.empty((0, sp.nnz())), sp) for sp in self._out]
         buf, run = self.function.buffer()
         inputs = []
-        for i, (a, k) in enumerate(zip(args, self._k_in, strict=True)):
+        for i, (a, (k, cols)) in enumerate(zip(args, self._in, strict=True)):
             arr = np.asarray(a, dtype=float)
-            arr = np.ascontiguousarray(np.broadcast_to(arr.reshape(-1, 1) if k == 1 else arr, (n, k)))
+            if cols == 1:
+                arr = np.ascontiguousarray(np.broadcast_to(arr.reshape(-1, 1) if k == 1 else arr, (n, k)))
+            else:  # each sample's matrix column by column: (n, cols, rows) in C order
+                arr = np.ascontiguousarray(np.swapaxes(np.broadcast_to(arr, (n, k, cols)), 1, 2))
             inputs.append(arr)
             buf.set_arg(i, memoryview(arr))
         raw = [np.empty((n, sp.nnz())) for sp in self._out]

@@ -204,11 +204,11 @@ def test_sample_map_refuses_what_it_cannot_bind() -> None:
         m(np.zeros((4, 3)))
     with pytest.raises(TypeError, match="3 arguments for 2 inputs"):
         m(np.zeros((4, 3)), 1.0, 2.0)
-    A = ca.SX.sym("A", 2, 2)
-    with pytest.raises(ValueError, match="not a dense column vector"):
+    A = ca.SX.sym("A", ca.Sparsity.diag(2))
+    with pytest.raises(ValueError, match="not dense"):
         compiled.SampleMap(ca.Function("g", [A], [ca.trace(A)]), 4)
     Z = ca.SX.sym("Z", 3, 0)
-    with pytest.raises(ValueError, match="not a dense column vector"):
+    with pytest.raises(ValueError, match="not dense"):
         compiled.SampleMap(ca.Function("g0", [Z], [ca.SX(1, 1)]), 4)
     with pytest.raises(ValueError, match="-1 samples"):
         compiled.SampleMap(f, -1)
@@ -277,3 +277,18 @@ def test_one_sample_map_serves_several_threads() -> None:
     for t in threads:
         t.join()
     assert wrong == []
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_sample_map_takes_matrix_inputs_column_by_column(n) -> None:
+    """A 2 x 3 matrix input, per sample or one for all, against CasADi's own call: equal to the last bit."""
+    A, v = ca.SX.sym("A", 2, 3), ca.SX.sym("v", 3)
+    f = ca.Function("matrix_in", [A, v], [ca.mtimes(A, v), A.T])
+    rng = np.random.default_rng(n)
+    As, vs = rng.normal(size=(n, 2, 3)), rng.normal(size=(n, 3))
+    got_Av, got_At = compiled.SampleMap(f, n)(As, vs)
+    for j in range(n):
+        Av, At = (np.asarray(o) for o in f(As[j], vs[j]))
+        assert np.array_equal(got_Av[j], Av.ravel()) and np.array_equal(got_At[j], At)
+    one = compiled.SampleMap(f, n)(As[0], vs)[1]
+    assert np.array_equal(one, np.broadcast_to(As[0].T, (n, 3, 2)))

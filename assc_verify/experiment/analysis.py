@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import compile_function
+from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
@@ -44,10 +44,10 @@ LINEAR_EFFECTS = ("saturation", "encoder", "pwm")
 OFFSET = 1e-3
 """Tracking error [rad] of the linearisation points: at exactly zero error ||s|| has no derivative."""
 
-_JAC: dict[tuple[Any, ...], tuple[Any, Any]] = {}
+_JAC: dict[tuple[Any, ...], tuple[SampleMap, SampleMap]] = {}
 
 
-def _jacobians(controller: Controller, substeps: int) -> tuple[Any, Any]:
+def _jacobians(controller: Controller, substeps: int) -> tuple[SampleMap, SampleMap]:
     """Compiled Jacobians of the controller's sample and of one plant RK4 step.
 
     One period's Jacobian is their chain-rule product over the ``substeps`` steps, evaluated
@@ -79,7 +79,9 @@ def _jacobians(controller: Controller, substeps: int) -> tuple[Any, Any]:
             [zm, um, dUm, Pm],
             [ca.reshape(zN[N_PLANT:], N_PLANT, n)],
         )
-        _JAC[key] = (compile_function(sj).function, compile_function(pj).function)
+        # evaluated through SampleMap: one period's call moves about 3,000 numbers, which CasADi's Python
+        # call would convert one by one
+        _JAC[key] = (SampleMap(compile_function(sj).function, 1), SampleMap(compile_function(pj).function, 1))
     return _JAC[key]
 
 
@@ -87,12 +89,11 @@ def period_jacobian(controller: Controller, substeps: int, X: Array, P: Array) -
     """d X_next / d X of one control period at state X (plant, then controller state), by the chain rule."""
     sj, pj = _jacobians(controller, substeps)
     n_c = X.size - N_PLANT
-    u, D = sj(X[:N_PLANT], X[N_PLANT:], P)
-    u, D = np.asarray(u).ravel(), np.asarray(D)
+    u, D = (o[0] for o in sj(X[:N_PLANT], X[N_PLANT:], P))
     dXc, du = D[:n_c], D[n_c:]
     A = np.zeros((N_PLANT, X.size))
     A[:, :N_PLANT] = np.eye(N_PLANT)
-    A = np.asarray(pj(np.concatenate([X[:N_PLANT], A.ravel(order="F")]), u, du, P))
+    (A,) = (o[0] for o in pj(np.concatenate([X[:N_PLANT], A.ravel(order="F")]), u, du, P))
     return np.vstack([A, dXc])
 
 
