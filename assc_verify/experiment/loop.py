@@ -40,7 +40,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import CompiledFunction, compile_function
+from assc_verify.compiled import CompiledFunction, SampleMap, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
@@ -449,16 +449,16 @@ def run_loop(
     states = np.full((n, X.size), np.nan)
     obs = np.full((n, nobs), np.nan)
     t0 = time.perf_counter()
+    run_block, run_single = SampleMap(eng.block.function, 1), SampleMap(eng.single.function, 1)  # no conversions
     i, div = 0, None
     while i < n:
         left = n - i
         if left >= BLOCK:
-            Xs, O = eng.block.function(X, P)
+            Xs, O = (out[0] for out in run_block(X, P))
             k = BLOCK
         else:
-            Xs, O = eng.single.function(X, P)
+            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, P))  # one period's column
             k = 1
-        Xs, O = np.asarray(Xs), np.asarray(O)
         states[i] = X
         obs[i : i + k] = O.T
         nxt = Xs.T

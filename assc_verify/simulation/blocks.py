@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from assc_verify.compiled import SampleMap
+
 Array = NDArray[np.float64]
 BLOCK = 100
 """Logging intervals per compiled call."""
@@ -65,14 +67,17 @@ def integrate_blocks(
     n_logs = dist.shape[0]
     states = np.full((n_logs, X.size), np.nan)
     obs = np.full((n_logs, n_obs), np.nan)
+    # through SampleMap: a block's call moves about 7,000 numbers, which CasADi's Python call would convert
+    # one by one (about 8 % of a fast-engine run)
+    run_block, run_single = SampleMap(block, 1), SampleMap(single, 1)
     i = 0
     while i < n_logs:
         if n_logs - i >= BLOCK:
-            Xs, O = block(X, dist[i : i + BLOCK].T, P)
-            Xs, O, k = np.asarray(Xs), np.asarray(O), BLOCK
+            Xs, O = (out[0] for out in run_block(X, dist[i : i + BLOCK].T, P))
+            k = BLOCK
         else:
-            Xs, O = single(X, dist[i].reshape(-1, 1), P)
-            Xs, O, k = np.asarray(Xs), np.asarray(O), 1
+            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, dist[i], P))  # one interval's column
+            k = 1
         obs[i : i + k] = O.T
         states[i] = X
         nxt = Xs.T
