@@ -24,12 +24,21 @@ def fresh_cache(tmp_path, monkeypatch):
     return tmp_path / "cache"
 
 
+def _needs_a_compiler() -> None:
+    """Skip where no C compiler is installed: what these tests check (a compiled library, its cache and its
+    numbers) does not exist there; the library then runs CasADi's virtual machine, which
+    test_without_a_compiler_it_falls_back checks on every machine.  With a compiler, a failed compilation
+    fails the test instead of skipping it."""
+    if compiled._compiler() is None:
+        pytest.skip("needs a C compiler ($CC, or cc, gcc or clang on the PATH); none is installed here")
+
+
 def test_compiled_equals_virtual_machine_and_is_cached(fresh_cache, monkeypatch) -> None:
     """Compiled C against CasADi's virtual machine at 100 points: 1e-15 relative (same operations)."""
+    _needs_a_compiler()
     f = _function("f_test_cache")
     first = compiled.compile_function(f)
-    if not first.compiled:
-        pytest.skip(f"no C compiler on this machine: {first.note}")
+    assert first.compiled, first.note
     assert not first.cached and first.library and first.library.startswith(str(fresh_cache))
     X = np.random.default_rng(0).normal(size=(3, 100))
     assert np.allclose(np.asarray(first.function.map(100)(X)), np.asarray(f.map(100)(X)), rtol=1e-15, atol=0)
@@ -39,11 +48,11 @@ def test_compiled_equals_virtual_machine_and_is_cached(fresh_cache, monkeypatch)
 
 
 def test_a_changed_function_gets_a_new_library(fresh_cache) -> None:
+    _needs_a_compiler()
     a = compiled.compile_function(_function("f_a"))
     x = ca.SX.sym("x", 3)
     b = compiled.compile_function(ca.Function("f_a", [x], [2 * x]))
-    if a.compiled and b.compiled:
-        assert a.library != b.library
+    assert a.compiled and b.compiled and a.library != b.library
 
 
 def test_without_a_compiler_it_falls_back(fresh_cache, monkeypatch) -> None:
@@ -55,20 +64,13 @@ def test_without_a_compiler_it_falls_back(fresh_cache, monkeypatch) -> None:
     assert res.function is f and not res.cached and res.compile_time_s == 0.0 and res.library is None
 
 
-def _needs_a_compiler() -> None:
-    if compiled._compiler() is None:
-        pytest.skip("no C compiler on this machine")
-
-
 def test_a_compiler_on_the_path_is_used(fresh_cache, monkeypatch) -> None:
     """With CC unset, cc/gcc/clang on the PATH is found and the function runs compiled; the library's
     name is the function's name and 20 hex digits of the source's hash."""
     import re
-    import shutil
 
-    if not any(shutil.which(c) for c in ("cc", "gcc", "clang")):
-        pytest.skip("no C compiler on this machine")
     monkeypatch.delenv("CC", raising=False)
+    _needs_a_compiler()
     res = compiled.compile_function(_function("f_found"))
     assert res.compiled and not res.cached and res.note == "" and 0.0 < res.compile_time_s < 120.0
     assert re.fullmatch(r"f_found_[0-9a-f]{20}\.so", Path(res.library).name)
@@ -229,9 +231,9 @@ def test_inlined_min_and_max_give_what_libm_gives(fresh_cache) -> None:
     for call, inline in compiled._LIBM_MINMAX:
         assert call in source
         assert call not in compiled.inline_minmax(source) and inline in compiled.inline_minmax(source)
+    _needs_a_compiler()
     c = compiled.compile_function(f)
-    if not c.compiled:
-        pytest.skip(f"no C compiler on this machine: {c.note}")
+    assert c.compiled, c.note
     nan, inf = float("nan"), float("inf")
     values = [-2.0, -0.0, 0.0, 1.5, 1e308, -inf, inf, nan]
     for a in values:

@@ -111,8 +111,8 @@ def test_workers_are_forked_where_the_platform_can(monkeypatch) -> None:
     module again and sees its initial value)."""
     import multiprocessing
 
-    if "fork" not in multiprocessing.get_all_start_methods():
-        pytest.skip("no fork on this platform")
+    if "fork" not in multiprocessing.get_all_start_methods():  # Windows: WorkerPool spawns, by design
+        pytest.skip("checks forked workers; this platform cannot fork, so the pool spawns them instead")
     monkeypatch.setitem(_MARK, "value", 42)
     with WorkerPool(2) as pool:
         assert pool.map(_read_mark, range(2)) == [42, 42]
