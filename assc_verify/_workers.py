@@ -25,6 +25,21 @@ def default_workers() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
+def start_method() -> str:
+    """``fork`` where the platform has it (the workers inherit what is loaded, and scripts need no
+    ``__main__`` guard), else ``spawn``."""
+    return "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def stop(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool after an error or Ctrl-C: drop its queue and terminate its workers instead of waiting
+    for the calls they are running."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        proc.terminate()
+
+
 def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -43,9 +58,8 @@ class WorkerPool:
 
     def __enter__(self) -> WorkerPool:
         if self.workers > 1 and not multiprocessing.current_process().daemon:
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
             self._pool = ProcessPoolExecutor(
-                self.workers, mp_context=multiprocessing.get_context(method), initializer=_ignore_sigint
+                self.workers, mp_context=multiprocessing.get_context(start_method()), initializer=_ignore_sigint
             )
         return self
 
@@ -53,11 +67,8 @@ class WorkerPool:
         if self._pool is not None:
             if kind is None:
                 self._pool.shutdown(wait=True)
-            else:  # an error or Ctrl-C: stop the workers instead of waiting for their queue
-                procs = list((getattr(self._pool, "_processes", None) or {}).values())
-                self._pool.shutdown(wait=False, cancel_futures=True)
-                for proc in procs:
-                    proc.terminate()
+            else:  # an error or Ctrl-C
+                stop(self._pool)
             self._pool = None
 
     def map(self, fn: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:

@@ -28,6 +28,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from dataclasses import dataclass
 from typing import Any
 
+from assc_verify._workers import start_method, stop
+
 Progress = Callable[[str], None]
 
 
@@ -134,7 +136,7 @@ def run_jobs(
             on_event("end", j.key, "", time.time())
         return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache, "unended": []}
 
-    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    method = start_method()
     ctx = multiprocessing.get_context(method)
     q = ctx.Queue()
     opened: set[str] = set()  # jobs whose start event arrived and whose end event has not
@@ -180,11 +182,7 @@ def run_jobs(
             while opened and time.perf_counter() < deadline:
                 drain(0.05)
         except BaseException:
-            # a failed job (or Ctrl-C) ends the report: the other jobs are stopped, not waited for
-            procs = list((getattr(pool, "_processes", None) or {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
-            for proc in procs:
-                proc.terminate()
+            stop(pool)  # a failed job (or Ctrl-C) ends the report: the other jobs are stopped, not waited for
             raise
     facts = {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
     return values, {**facts, "unended": sorted(opened)}

@@ -7,13 +7,14 @@ behaviour when a worker dies: the nanny replaces it and the scheduler runs its t
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import os
 import signal
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
+
+from assc_verify._workers import start_method
 
 
 @contextmanager
@@ -36,7 +37,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
         # Workers are forked, as a process pool on Linux would be: a script that calls the library
         # without an `if __name__ == "__main__":` guard then works (spawned workers would import the
         # script again, and start clusters of their own).
-        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        method = start_method()
         # The workers leave Ctrl-C to this process (they inherit "ignore" from the fork), which stops
         # the cluster: one line from the command line, not a traceback from every worker.
         main = threading.current_thread() is threading.main_thread()
