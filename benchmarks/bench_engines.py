@@ -45,10 +45,11 @@ def _per_call(f, x: np.ndarray, calls: int = 300) -> float:  # noqa: ANN001
     return best
 
 
-def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8) -> float:
+def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8, arith: float = 0.0) -> float:
     """Seconds per operation of one kind in compiled CasADi code on this machine: a kernel of ``lanes``
     independent short chains of ``rounds`` operations (the processor overlaps neighbouring chains, as it
-    overlaps the independent operations of a step), less the cost of calling an empty kernel of that size."""
+    overlaps the independent operations of a step), less the cost of calling an empty kernel of that size.
+    ``arith``: the cost of one arithmetic operation, which the sincos kernel's own two are priced at."""
     x = ca.SX.sym("x", lanes)
     y = x
     for _ in range(rounds):
@@ -66,7 +67,7 @@ def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8) -> float:
     ops = lanes * rounds * (2 if kind == "OP_ARITH" else 1)
     spent = _per_call(work, v) - _per_call(empty, v)
     if kind == "OP_SINCOS":  # less its multiplication and addition
-        spent -= lanes * rounds * 2 * _cost_per_op("OP_ARITH", lanes, rounds)
+        spent -= lanes * rounds * 2 * arith
     return max(spent, 0.0) / ops
 
 
@@ -92,9 +93,9 @@ def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int]
         key = "OP_SINCOS" if len(kinds) == 2 else next(iter(kinds))
         counts[key] = counts.get(key, 0) + 1
     cost = {"OP_ARITH": _cost_per_op("OP_ARITH"), "OP_DIV": _cost_per_op("OP_DIV")}
-    cost.update({k: _cost_per_op(k) for k in (*_KINDS, "OP_SINCOS") if counts.get(k)})
+    cost.update({k: _cost_per_op(k, arith=cost["OP_ARITH"]) for k in (*_KINDS, "OP_SINCOS") if counts.get(k)})
     # atan2 and acos (a few per step) are priced as two sines each; everything else as arithmetic
-    two_sines = 2 * cost.get("OP_SIN", _cost_per_op("OP_SIN"))
+    two_sines = 2 * (cost["OP_SIN"] if "OP_SIN" in cost else _cost_per_op("OP_SIN"))
     price = {**cost, "OP_ATAN2": two_sines, "OP_ACOS": two_sines}
     per_step = sum(n * price.get(k, cost["OP_ARITH"]) for k, n in counts.items())
     return per_step * steps, sum(counts.values()), counts, cost

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import cache_dir
+from assc_verify.compiled import SampleMap, cache_dir
 from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
@@ -299,7 +299,7 @@ def run_with_step(
             break
     # the reference of every period in one call (the same function, point by point)
     ts = np.arange(n) * lp.period
-    log["phid"][:n] = np.asarray(ref.map(n)(ts[None, :], const["path"], p.as_vector(), -1.0)[0]).T
+    log["phid"][:n] = SampleMap(ref, n)(ts, const["path"], p.as_vector(), -1.0)[0]
     signals = {k_: v_[:n] for k_, v_ in log.items() if k_ not in ("phi", "dphi")}
     return ExperimentRun(
         controller=controller.name, hardware=hw, loop=lp, effects=eff, t=np.arange(n) * lp.period,
