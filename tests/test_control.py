@@ -58,6 +58,26 @@ def test_fuzzy_table_matches_exact_mamdani() -> None:
     assert np.abs(np.asarray(tab(u.reshape(1, -1))).ravel() - _FUZZY.centroid(u)).max() < 1e-4
 
 
+def test_fuzzy_table_finds_its_interval_by_arithmetic() -> None:
+    """The CasADi table (the knot's index from u (n - 1), no search) against the same interpolant with a
+    binary search: equal to the last bit at 2,000 random points and at the ends, and to 1e-15 within a
+    few rounding errors of every knot, where the two may pick neighbouring pieces; and against np.interp
+    (the NumPy engine's table, another formula for the same line) to 1e-15 everywhere."""
+    tab = _FUZZY.casadi_table()
+    u, c = _FUZZY.numpy_table()
+    search = ca.interpolant("search", "linear", [u], c, {"lookup_mode": ["binary"]})
+    x = np.concatenate([np.random.default_rng(3).uniform(0, 1, 2000), [0.0, 1.0]])
+    near = np.concatenate([u + d * np.spacing(u) for d in (-2, -1, 0, 1, 2)]).clip(0.0, 1.0)
+
+    def ev(f: ca.Function, v: np.ndarray) -> np.ndarray:
+        return np.asarray(f(v.reshape(1, -1))).ravel()
+
+    np.testing.assert_array_equal(ev(tab, x), ev(search, x))
+    np.testing.assert_allclose(ev(tab, near), ev(search, near), rtol=0, atol=1e-15)
+    both = np.concatenate([x, near])
+    np.testing.assert_allclose(ev(tab, both), np.interp(both, u, c), rtol=0, atol=1e-15)
+
+
 def test_fuzzy_rejects_bad_shapes() -> None:
     with pytest.raises(ParameterError):
         FuzzyGain(input_peaks=(0.0, 0.5, 1.0))

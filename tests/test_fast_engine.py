@@ -152,13 +152,19 @@ def test_divergence_is_dated_to_the_logging_interval() -> None:
 
 
 def test_compile_time_and_cache_info_are_reported() -> None:
+    from assc_verify.simulation import fast
     from assc_verify.simulation.fast import fast_engine
 
     c = make_controller("pdg")
     eng = fast_engine(c, SC.steps_per_log)
+    fast._TABLES.clear()
     r = run_fast(c, SC)
+    assert r.info["reference_blocks_reused"] == 0
     assert r.compile_time_s == pytest.approx(eng.block.compile_time_s + eng.single.compile_time_s, abs=1e-15)
-    assert r.info == {"compiled": eng.block.compiled, "cached": eng.block.cached, "library": eng.block.library}
+    info = {"compiled": eng.block.compiled, "cached": eng.block.cached, "library": eng.block.library}
+    assert {k: r.info[k] for k in info} == info
+    # the run's one block of reference (51 logging intervals) is kept, and the next run finds it
+    assert run_fast(c, SC).info["reference_blocks_reused"] == 1
     assert r.engine == "fast" and r.controller == "pdg" and r.wall_time_s > 0
 
 
@@ -248,22 +254,84 @@ def test_the_divergence_check_reads_rates_not_angles() -> None:
     assert run_fast(controller=make_controller("pdg"), scenario=SC).t.size == SC.n_logs  # keywords
 
 
-def test_each_rk4_step_evaluates_the_reference_twice() -> None:
-    """The step carries the reference at t in its state and shares one evaluation between the two
-    t + h/2 stages, so the closed-form IK (one acos each) appears twice in the step, not four times; and
-    the carried reference is what the step hands on (its last nine outputs are the reference at t + h)."""
+def test_the_rk4_step_takes_the_reference_from_its_table() -> None:
+    """The step computes no inverse kinematics (no acos): the reference at t comes with the state, the
+    one at t + h/2 and t + h from the table; the step hands on the table's t + h entry, and the table is
+    the closed-form reference at the step's own stage times (two computations: the table's
+    accumulated times against the step's, and its values against the reference function; exactly)."""
     import casadi as ca
 
-    from assc_verify.simulation.fast import circle_reference_function, circle_vector, initial_inputs, step_functions
+    from assc_verify.simulation.fast import (
+        circle_reference_function,
+        circle_vector,
+        initial_inputs,
+        reference_step_function,
+        step_functions,
+    )
 
     c = make_controller("assc")
     step, _, _, _ = step_functions(c)
     acos = sum(step.instruction_id(k) == ca.OP_ACOS for k in range(step.n_instructions()))
-    assert acos == 2
+    assert acos == 0
     X0, P = initial_inputs(c, SC)
-    X1 = np.asarray(step(X0, np.zeros(3), P)).ravel()
-    h = SC.step
-    t1 = X1[6 + c.n_weights]
-    ref = circle_reference_function()(t1, circle_vector(paper_circle()), PaperParameters().as_vector(), -1.0)
-    np.testing.assert_allclose(X1[-9:], np.concatenate([np.asarray(v).ravel() for v in ref]), rtol=0, atol=0)
-    assert t1 == h
+    h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
+    t1, R = (np.asarray(v).ravel() for v in reference_step_function()(0.0, h, r, p, -1.0))
+    X1 = np.asarray(step(X0, np.zeros(3), P, R)).ravel()
+    assert X1[6 + c.n_weights] == t1[0] == h
+    np.testing.assert_array_equal(X1[-9:], R[9:])
+    ref = circle_reference_function()
+    for t, part in ((0.5 * h, R[:9]), (h, R[9:])):
+        np.testing.assert_array_equal(part, np.concatenate([np.asarray(v).ravel() for v in ref(t, r, p, -1.0)]))
+
+
+def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
+    """A run's tables against the reference function at the stage times of the loop, whose clock adds h
+    once per step (t_k + h/2 and t_k + h from t_k), across a block boundary and after the block the run
+    ends in: the same numbers exactly; a second run reuses them; a slice is the interval's columns."""
+    from assc_verify.simulation import fast
+
+    h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
+    steps = SC.steps_per_log * 100
+    fast._TABLES.clear()
+    tab = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 2)
+    assert tab.reused == 0
+    both = np.hstack([tab.block(0), tab.block(1)])  # (18, 2 steps)
+    np.testing.assert_array_equal(tab.intervals(103, 1), both[:, 103 * 50 : 104 * 50])
+    tab.close()
+    t = np.concatenate([[0.0], np.add.accumulate(np.full(2 * steps, h))])  # one addition of h per step
+    k = np.array([0, 1, steps - 1, steps, steps + 1, 2 * steps - 1])
+    ref = circle_reference_function().map(k.size)
+    for row, times in ((slice(0, 9), t[k] + 0.5 * h), (slice(9, 18), t[k] + h)):
+        want = np.vstack([np.asarray(v) for v in ref(times.reshape(1, -1), r, p, 1.0)])
+        np.testing.assert_array_equal(both[row, k], want)
+    again = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 2)
+    assert again.reused == 2 and again.block(1) is tab.block(1)
+    again.close()
+    other = fast.ReferenceTables(h, SC.steps_per_log, r, p, -1.0, 1)  # the other elbow branch: its own table
+    assert other.reused == 0 and not np.array_equal(other.block(0), both[:, :steps])
+    other.close()
+
+
+def test_reference_tables_keep_to_their_budget(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Over the budget, the least recently used scenario's tables are dropped, and a run whose own tables
+    exceed it keeps none."""
+    from assc_verify.simulation import fast
+
+    h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
+    fast._TABLES.clear()
+    one_block = 18 * SC.steps_per_log * 100 * 8
+    monkeypatch.setattr(fast, "TABLE_BUDGET_BYTES", 2 * one_block)
+    for elbow in (1.0, -1.0):
+        t = fast.ReferenceTables(h, SC.steps_per_log, r, p, elbow, 1)
+        t.block(0)
+        t.close()
+    assert len(fast._TABLES) == 2
+    t = fast.ReferenceTables(2 * h, SC.steps_per_log, r, p, 1.0, 1)  # a third scenario: the oldest goes
+    t.block(0)
+    t.close()
+    assert [key[4] for key in fast._TABLES] == [-1.0, 1.0] and fast._TABLES[next(reversed(fast._TABLES))]
+    big = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 3)  # three blocks: more than the budget
+    for b in range(3):
+        big.block(b)
+    big.close()
+    assert sum(tab.nbytes for blocks in fast._TABLES.values() for tab, _ in blocks) <= 2 * one_block

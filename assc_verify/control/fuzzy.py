@@ -97,8 +97,16 @@ class FuzzyGain:
         return self._cache["np_table"]
 
     def casadi_table(self) -> ca.Function:
-        """Linear interpolant of centroid(u) on u in [0, 1] (``table_points`` knots)."""
+        """Linear interpolant of centroid(u) on u in [0, 1] (``table_points`` knots).
+
+        The knots are equally spaced, so the interval of u is found by arithmetic (CasADi's ``exact``
+        lookup: the integer part of u (n - 1)) instead of a binary search of the 2,001 knots, which took
+        a tenth of a compiled closed loop's time.  Both find the same interval, and so the same value,
+        except for u within a rounding error of a knot, where the two neighbouring pieces meet and agree
+        to rounding (tests/test_control.py).
+        """
         if "table" not in self._cache:
             u, c = self.numpy_table()
-            self._cache["table"] = ca.interpolant("fuzzy_centroid", "linear", [u], c)
+            opts = {"lookup_mode": ["exact"]}
+            self._cache["table"] = ca.interpolant("fuzzy_centroid", "linear", [u], c, opts)
         return self._cache["table"]

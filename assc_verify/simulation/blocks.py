@@ -9,6 +9,7 @@ its start.  :func:`integrate_blocks` drives them over the run.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -51,6 +52,7 @@ def integrate_blocks(
     log_interval: float,
     rates: slice,
     divergence_rate: float,
+    extra: Callable[[int, int], Array] | None = None,
 ) -> BlockRun:
     """Run ``len(dist)`` logging intervals from state X; stop at the first state with |rate| > divergence_rate.
 
@@ -63,6 +65,8 @@ def integrate_blocks(
         log_interval: [s].
         rates: where the joint rates sit in the state.
         divergence_rate: [rad/s].
+        extra: for functions with a fourth input: ``extra(i, k)`` is its value for the k logging
+            intervals from interval i (k is ``BLOCK`` or 1).
     """
     n_logs = dist.shape[0]
     states = np.full((n_logs, X.size), np.nan)
@@ -72,12 +76,12 @@ def integrate_blocks(
     run_block, run_single = SampleMap(block, 1), SampleMap(single, 1)
     i = 0
     while i < n_logs:
-        if n_logs - i >= BLOCK:
-            Xs, O = (out[0] for out in run_block(X, dist[i : i + BLOCK].T, P))
-            k = BLOCK
+        k = BLOCK if n_logs - i >= BLOCK else 1
+        more = () if extra is None else (extra(i, k),)
+        if k == BLOCK:
+            Xs, O = (out[0] for out in run_block(X, dist[i : i + BLOCK].T, P, *more))
         else:
-            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, dist[i], P))  # one interval's column
-            k = 1
+            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, dist[i], P, *more))  # one interval's column
         obs[i : i + k] = O.T
         states[i] = X
         nxt = Xs.T

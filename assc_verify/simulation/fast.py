@@ -15,7 +15,11 @@ Differences from the reference engine, which the cross-check measures:
 * plant: eq. (18) in the paper's angles (shown equal to the URDF's rigid-body
   dynamics to ~1e-16 by ``assc-verify crosscheck``) instead of Pinocchio's ABA;
 * reference: the closed-form IK of the circle, differentiated in time by
-  CasADi, instead of the Newton IK;
+  CasADi, instead of the Newton IK.  It does not depend on the state, so it
+  is not computed inside the loop: :class:`ReferenceTables` computes it at
+  every RK4 stage time of the run, by the loop's own time recursion, on a
+  second thread one block ahead of the loop, and keeps the tables of recent
+  scenarios for the runs that share them (other seeds, laws, loads);
 * the fuzzy gain as the same lookup table; RK4 in generated C.
 
 Supported paths: circles (:class:`assc_verify.trajectory.CirclePath`, the
@@ -26,14 +30,17 @@ the reference engine.
 from __future__ import annotations
 
 import functools
+import threading
 import time
+from collections import OrderedDict
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from assc_verify.compiled import CompiledFunction, compile_function
+from assc_verify.compiled import CompiledFunction, SampleMap, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
@@ -91,6 +98,125 @@ def _initial_reference() -> ca.Function:
     """The reference at t = 0, compiled like the loop that carries it on (the loop computes it at every
     later step itself)."""
     return compile_function(circle_reference_function()).function
+
+
+def reference_step_function() -> ca.Function:
+    """(t, h, r, p, elbow) -> (t + h, [phi_d; dphi_d; ddphi_d at t + h/2; the same at t + h]) (18,).
+
+    The reference one RK4 step of the loop needs besides the one at t (which the loop carries from the
+    step before): its stages are at t, t + h/2 (twice) and t + h, and these are the loop's own
+    expressions for those times, so a table built by repeating this step holds the reference at exactly
+    the times the loop reaches.
+    """
+    t, h, r = ca.SX.sym("t"), ca.SX.sym("h"), ca.SX.sym("r", 12)
+    p, e = ca.SX.sym("p", _NP), ca.SX.sym("elbow")
+    ref = circle_reference_function()
+    mid, end = ref(t + 0.5 * h, r, p, e), ref(t + h, r, p, e)
+    return ca.Function("reference_step", [t, h, r, p, e], [t + h, ca.vertcat(*mid, *end)])
+
+
+@functools.lru_cache(maxsize=8)
+def _table_function(steps: int) -> CompiledFunction:
+    """(t0, h, r, p, elbow) -> (t after the steps, the (18, steps) table): ``steps`` reference steps."""
+    one = reference_step_function()
+    acc = one.mapaccum(steps)
+    t0, h, r = ca.MX.sym("t0"), ca.MX.sym("h"), ca.MX.sym("r", 12)
+    p, e = ca.MX.sym("p", _NP), ca.MX.sym("elbow")
+    ts, table = acc(t0, ca.repmat(h, 1, steps), ca.repmat(r, 1, steps), ca.repmat(p, 1, steps), ca.repmat(e, 1, steps))
+    return compile_function(ca.Function(f"reference_table_{steps}", [t0, h, r, p, e], [ts[-1], table]))
+
+
+class ReferenceTables:
+    """The reference at every RK4 stage time of a run, block by block (the compiled loop's input).
+
+    Block b holds, for each of its ``steps_per_log * BLOCK`` steps, the reference at t + h/2 and at
+    t + h (:func:`reference_step_function`), column by column, from the time the block before ended at
+    (block 0 from t = 0, where the run starts).  Asking for block b hands back block b and starts block
+    b + 1 on a second thread, so that it is ready when the loop gets there: the reference is about a
+    third of a step's work, and the loop's critical path is left with the rest.
+
+    Tables are kept for the runs after this one (:data:`TABLE_BUDGET_BYTES` in all, the least recently
+    used scenario dropped first): the reference depends only on the step, the path, the nominal
+    geometry and the elbow branch, so runs of other seeds, laws or loads use the same blocks.
+
+    Args:
+        h: the RK4 step [s].
+        steps_per_log: RK4 steps per logging interval.
+        path: the circle's 12-vector (:func:`circle_vector`).
+        p_nom: the nominal parameters' vector (the geometry a1, ae, a2, a3 is what the IK uses).
+        elbow: -1 (up) or 1 (down).
+        n_blocks: blocks the run needs (the last may be partly used).
+    """
+
+    def __init__(
+        self, h: float, steps_per_log: int, path: np.ndarray, p_nom: np.ndarray, elbow: float, n_blocks: int
+    ) -> None:
+        self._args = (float(h), np.asarray(path, dtype=float), np.asarray(p_nom, dtype=float), float(elbow))
+        self._steps = steps_per_log * BLOCK
+        self._map = SampleMap(_table_function(self._steps).function, 1)
+        self.n_blocks = n_blocks
+        key = (self._args[0], steps_per_log, self._args[1].tobytes(), self._args[2].tobytes(), self._args[3])
+        with _TABLES_LOCK:
+            self._blocks = _TABLES.pop(key, [])  # [(table (18, steps), t at its end)], the blocks computed so far
+            _TABLES[key] = self._blocks  # most recently used last
+        self._key = key
+        self.reused = len(self._blocks)
+        self._pending: Future[tuple[np.ndarray, float]] | None = None
+        self._pool: ThreadPoolExecutor | None = None
+
+    def _compute(self, t0: float) -> tuple[np.ndarray, float]:
+        h, path, p, elbow = self._args
+        t_end, table = self._map(t0, h, path, p, elbow)
+        return table[0], float(t_end[0])
+
+    def _add(self, index: int, block: tuple[np.ndarray, float]) -> None:
+        with _TABLES_LOCK:  # a run on another thread may have added the same block meanwhile
+            if len(self._blocks) == index:
+                self._blocks.append(block)
+
+    def block(self, b: int) -> np.ndarray:
+        """The (18, steps_per_log * BLOCK) table of block b (blocks are asked for in order)."""
+        while len(self._blocks) <= b:
+            nxt = len(self._blocks)
+            if self._pending is not None:  # always the block after the last one kept
+                done, self._pending = self._pending, None
+                self._add(nxt, done.result())
+            else:
+                self._add(nxt, self._compute(0.0 if nxt == 0 else self._blocks[-1][1]))
+        if b + 1 < self.n_blocks and len(self._blocks) == b + 1 and self._pending is None:
+            if self._pool is None:
+                self._pool = ThreadPoolExecutor(1, thread_name_prefix="reference-table")
+            self._pending = self._pool.submit(self._compute, self._blocks[-1][1])
+        return self._blocks[b][0]
+
+    def intervals(self, i: int, k: int) -> np.ndarray:
+        """The table of logging intervals i .. i + k - 1 (within one block): (18, k * steps_per_log), or
+        (18,) for one step."""
+        b, off = divmod(i, BLOCK)
+        per = self._steps // BLOCK
+        tab = self.block(b)
+        part = tab if (off, k) == (0, BLOCK) else tab[:, off * per : (off + k) * per]
+        return part[:, 0] if part.shape[1] == 1 else part  # one step: the (18,) vector of a column input
+
+    def close(self) -> None:
+        """Wait for a block being computed (kept for the next run), stop the thread, apply the budget."""
+        if self._pending is not None:
+            done, self._pending = self._pending, None
+            self._add(len(self._blocks), done.result())
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+        with _TABLES_LOCK:
+            size = sum(tab.nbytes for blocks in _TABLES.values() for tab, _ in blocks)
+            while size > TABLE_BUDGET_BYTES and _TABLES:
+                _, dropped = _TABLES.popitem(last=False)
+                size -= sum(tab.nbytes for tab, _ in dropped)
+
+
+TABLE_BUDGET_BYTES = 128 * 2**20
+"""Bytes of reference tables kept between runs (a 50 s run at the paper's step needs 36 MB)."""
+_TABLES: OrderedDict[tuple[Any, ...], list[tuple[np.ndarray, float]]] = OrderedDict()
+_TABLES_LOCK = threading.Lock()
 
 
 def initial_inputs(
@@ -167,24 +293,43 @@ class FastEngine:
         dist = sc.disturbance_table()
         X, pvals = initial_inputs(ctrl, sc, params, path)
         obs_rows = sum(_OBS_SIZE.get(k, 3) for k in OBS)
-        r = integrate_blocks(
-            self.block.function,
-            self.single.function,
-            X,
-            dist,
-            pvals,
-            obs_rows,
-            sc.log_interval,
-            slice(3, 6),
-            sc.divergence_rate,
+        tables = ReferenceTables(
+            sc.step,
+            sc.steps_per_log,
+            _circle_vector(paper_circle() if path is None else path),
+            (PaperParameters() if params is None else params).as_vector(),
+            -1.0 if sc.elbow == "up" else 1.0,
+            -(-dist.shape[0] // BLOCK),
         )
-        res = self._result(sc, r.states, r.obs, r.dist, time.perf_counter() - t0, r.diverged_at)
+        try:
+            r = integrate_blocks(
+                self.block.function,
+                self.single.function,
+                X,
+                dist,
+                pvals,
+                obs_rows,
+                sc.log_interval,
+                slice(3, 6),
+                sc.divergence_rate,
+                tables.intervals,
+            )
+        finally:
+            tables.close()
+        res = self._result(sc, r.states, r.obs, r.dist, time.perf_counter() - t0, r.diverged_at, tables.reused)
         if r.diverged_at is not None:
             raise DivergenceError(r.diverged_at, r.bad_state[: 6 + self.controller.n_weights], res)  # no t, reference
         return res
 
     def _result(
-        self, sc: Scenario, states: np.ndarray, obs: np.ndarray, dist: np.ndarray, wall: float, div: float | None
+        self,
+        sc: Scenario,
+        states: np.ndarray,
+        obs: np.ndarray,
+        dist: np.ndarray,
+        wall: float,
+        div: float | None,
+        reused: int,
     ) -> SimulationResult:
         nw = self.controller.n_weights
         cols, a = {}, 0
@@ -214,7 +359,12 @@ class FastEngine:
             diverged_at=div,
             wall_time_s=wall,
             compile_time_s=self.block.compile_time_s + self.single.compile_time_s,
-            info={"compiled": self.block.compiled, "cached": self.block.cached, "library": self.block.library},
+            info={
+                "compiled": self.block.compiled,
+                "cached": self.block.cached,
+                "library": self.block.library,
+                "reference_blocks_reused": reused,
+            },
         )
 
 
@@ -231,9 +381,10 @@ def structure_key(controller: Controller, steps_per_log: int) -> tuple[Any, ...]
 
 
 def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, Any, Any]:
-    """The symbolic pieces of the fast engine for one law: (one RK4 step (X, d, P) -> X', the observed
+    """The symbolic pieces of the fast engine for one law: (one RK4 step (X, d, P, R) -> X', the observed
     signals (X, P) -> obs, the parameter vector P, the state X); :func:`fast_engine` folds and compiles
-    them, ``benchmarks/bench_engines.py`` counts their operations."""
+    them, ``benchmarks/bench_engines.py`` counts their operations.  R is the reference the step needs
+    besides the one X carries (:func:`reference_step_function`)."""
     nw = controller.n_weights
     ng = len(controller.gain_vector())
     X = ca.SX.sym("X", 6 + nw + 1 + 9)  # phi, dphi, W, t, and the reference at t (phid, dphid, ddphid)
@@ -247,23 +398,21 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
     tau_max = ca.SX.sym("tau_max")
     gm = controller.gain_map(g)
 
-    ref_fun = circle_reference_function()  # the same function X(0)'s reference comes from
+    R = ca.SX.sym("R", 18)  # the reference at t + h/2 and at t + h (reference_step_function)
 
     n_x = 6 + nw
     x, t = X[:n_x], X[n_x]
     carried = (X[n_x + 1 : n_x + 4], X[n_x + 4 : n_x + 7], X[n_x + 7 : n_x + 10])
-    seen: list[tuple[Any, tuple[Any, Any, Any]]] = [(t, carried)]
+    # The reference at the stage times: at t it is carried in the state from the previous step (its
+    # t + h); at t + h/2 (RK4's second and third stages) and at t + h it is the table's, computed by the
+    # same expressions of t and h outside the loop.
+    known = [(t, carried), (t + 0.5 * h, (R[0:3], R[3:6], R[6:9])), (t + h, (R[9:12], R[12:15], R[15:18]))]
 
     def reference(t: Any) -> tuple[Any, Any, Any]:
-        # The reference at a time the step already has: at t it is carried in the state from the previous
-        # step (which computed it at its t + h, the same operations on the same numbers); RK4's second and
-        # third stages are both at t + h/2, and one evaluation serves both.
-        for tt, val in seen:
+        for tt, val in known:
             if ca.is_equal(tt, t, 4):
                 return val
-        val = tuple(ref_fun(t, r, p_nom, elbow))
-        seen.append((t, val))
-        return val
+        raise AssertionError(f"no reference for the stage time {t}")  # rk4_step's stages are the three
 
     def control(x: Any, t: Any) -> tuple[Any, Any, dict[str, Any], tuple[Any, Any, Any]]:
         ref = reference(t)
@@ -280,7 +429,7 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
 
     x_next = rk4_step(rhs, x, h, t=t)
     P = ca.vertcat(h, g, p_nom, p_b, p_a, t_load, r, elbow, tau_max)
-    step = ca.Function("rk4_step", [X, d, P], [ca.vertcat(x_next, t + h, *reference(t + h))])
+    step = ca.Function("rk4_step", [X, d, P, R], [ca.vertcat(x_next, t + h, *reference(t + h))])
     tau, _, extra, ref = control(x, t)
     parts = {
         "tau": tau,
@@ -304,13 +453,17 @@ def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
     ng = len(controller.gain_vector())
     # one logging interval: the signals at its start, then steps_per_log RK4 steps
     Xm, dm, Pm = ca.MX.sym("X", X.shape[0]), ca.MX.sym("d", 3), ca.MX.sym("P", P.shape[0])
-    folded = step.fold(steps_per_log)
-    Xf = folded(Xm, ca.repmat(dm, 1, steps_per_log), ca.repmat(Pm, 1, steps_per_log))
-    interval = ca.Function(f"{controller.name}_interval_{steps_per_log}", [Xm, dm, Pm], [Xf, observe(Xm, Pm)])
+    Rm = ca.MX.sym("R", 18, steps_per_log)
+    # the steps one after the other, each given the same d and P: a fold would copy them steps_per_log times
+    # per interval (CasADi's fold takes its inputs column by column)
+    Xf = Xm
+    for k in range(steps_per_log):
+        Xf = step(Xf, dm, Pm, Rm[:, k])
+    interval = ca.Function(f"{controller.name}_interval_{steps_per_log}", [Xm, dm, Pm, Rm], [Xf, observe(Xm, Pm)])
     acc = interval.mapaccum(BLOCK)
-    Dm = ca.MX.sym("D", 3, BLOCK)
-    Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK))
-    block_fn = ca.Function(f"{controller.name}_block_{steps_per_log}", [Xm, Dm, Pm], [Xs, Os])
+    Dm, RBm = ca.MX.sym("D", 3, BLOCK), ca.MX.sym("R", 18, steps_per_log * BLOCK)
+    Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
+    block_fn = ca.Function(f"{controller.name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
     eng = FastEngine(controller, steps_per_log, compile_function(block_fn), compile_function(interval), ng)
     _ENGINES[key] = eng
     return eng
