@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -75,11 +76,29 @@ def cache_stats() -> dict[str, float]:
     return dict(_STATS)
 
 
-#: Compiler flags of every compiled function.  ``-fno-semantic-interposition`` lets the compiler inline the
-#: small helpers CasADi's code generator emits as global functions (``casadi_sq``, ``casadi_sign``,
-#: ``casadi_copy``, ...): in a shared library each call to them would otherwise go through the procedure
-#: linkage table, and cannot be inlined.  Same operations, same numbers; the closed loops run 15-20 % faster.
-FLAGS = ("-O2", "-fno-semantic-interposition")
+def _avx() -> bool:
+    """Whether this is an x86-64 processor with AVX (read from Linux's /proc/cpuinfo; elsewhere: no)."""
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return False
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+    return any(line.startswith("flags") and " avx " in f"{line} " for line in text.splitlines())
+
+
+#: Compiler flags of every compiled function.
+#:
+#: * ``-fno-semantic-interposition`` lets the compiler inline the small helpers CasADi's code generator
+#:   emits as global functions (``casadi_sq``, ``casadi_sign``, ``casadi_copy``, ...): in a shared library
+#:   each call to them would otherwise go through the procedure linkage table, and cannot be inlined.
+#:   Same operations, same numbers; the closed loops run 15-20 % faster.
+#: * ``-ffp-contract=off``: no multiplication and addition fused into one rounding, so that the numbers do
+#:   not depend on the instruction set.
+#: * ``-mavx`` where the processor has it: the same scalar operations in AVX's three-operand encoding
+#:   (fewer register copies; about 4 % off a fast-engine run).  It has no fused multiply-add, and the
+#:   flag is part of the cache key, so a library is only loaded where it was compiled for.
+FLAGS = ("-O2", "-fno-semantic-interposition", "-ffp-contract=off", *(("-mavx",) if _avx() else ()))
 
 _LIBM_MINMAX = (
     ("  return fmax(x, y);", "  return (x > y || y != y) ? x : y;"),

@@ -1,18 +1,23 @@
 """Time both simulation engines and their compile step.
 
-    python benchmarks/bench_engines.py [--controller assc] [--reference-duration 2]
+    python benchmarks/bench_engines.py [--controller assc] [--reference-duration 2] [--repeat 5]
 
 Prints, for the paper's 50 s scenario on the fast engine: compile time on first
-use (and whether it came from the disk cache), run time, real-time factor; and
-the reference engine's real-time factor over a shorter run.  Target: the 50 s
-ASSC scenario in at most 0.25 s of run time.
+use (and whether it came from the disk cache); the run time of a scenario's
+first run in a process (its reference tables computed on a second thread, one
+block ahead of the loop) and of later runs (the tables kept and reused, as for
+other seeds, laws and loads); the real-time factor; and the reference engine's
+real-time factor over a shorter run.  Target: the 50 s ASSC scenario in at most
+0.25 s of run time.
 
-It also estimates the floor of the fast engine: the operations of one RK4 step (counted in CasADi's
-instruction list, by kind), each priced at this machine's measured cost of its kind in compiled CasADi
-code (kernels of independent chains of multiply-adds, divisions, sines, cosines, exponentials and
+It also estimates the floor of the fast engine: the operations of one RK4 step of the loop (counted in
+CasADi's instruction list, by kind), each priced at this machine's measured cost of its kind in compiled
+CasADi code (kernels of independent chains of multiply-adds, divisions, sines, cosines, exponentials and
 square roots, less the cost of the call), times the steps of the run.  The sine and the cosine of one
-value count as one call to sincos, as the compiler emits them.  A ratio near 1 means the time is
-the arithmetic itself: only fewer operations per step would make the run faster.
+value count as one call to sincos, as the compiler emits them; the fuzzy table's lookups count as one
+operation each (an underestimate).  A ratio near 1 means the time is the arithmetic itself: only fewer
+operations per step would make the run faster.  The reference table's operations per step are priced
+the same way and printed apart: they run on the second thread, or not at all when the tables are reused.
 """
 
 from __future__ import annotations
@@ -27,8 +32,8 @@ from _targets import target_line
 
 from assc_verify.compiled import cache_dir, compile_function
 from assc_verify.control import make_controller
-from assc_verify.simulation import Scenario
-from assc_verify.simulation.fast import fast_engine, run_fast, step_functions
+from assc_verify.simulation import Scenario, fast
+from assc_verify.simulation.fast import fast_engine, reference_step_function, run_fast, step_functions
 from assc_verify.simulation.reference import run_reference
 
 _KINDS = {"OP_SIN": ca.sin, "OP_COS": ca.cos, "OP_EXP": ca.exp, "OP_SQRT": ca.sqrt}
@@ -71,10 +76,10 @@ def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8, arith: float = 0
     return max(spent, 0.0) / ops
 
 
-def _floor(controller_name: str, steps: int) -> tuple[float, int, dict[str, int], dict[str, float]]:
-    """(floor [s], operations per RK4 step, count by kind, cost by kind [s]): the operations of one step of
-    the compiled loop, each priced at this machine's measured cost of its kind, times the steps."""
-    step, _, _, _ = step_functions(make_controller(controller_name))
+def _floor(step: ca.Function, steps: int) -> tuple[float, int, dict[str, int], dict[str, float]]:
+    """(floor [s], operations per RK4 step, count by kind, cost by kind [s]): the operations of one step
+    (the compiled loop's, or its reference table's), each priced at this machine's measured cost of its
+    kind, times the steps."""
     names = {getattr(ca, k): k for k in dir(ca) if k.startswith("OP_")}
     free = {"OP_INPUT", "OP_OUTPUT", "OP_CONST", "OP_PARAMETER"}
     counts: dict[str, int] = {}
@@ -105,7 +110,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--controller", default="assc")
     ap.add_argument("--reference-duration", type=float, default=2.0)
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     c = make_controller(args.controller)
     sc = Scenario()
@@ -117,14 +122,17 @@ def main() -> None:
     print(
         f"fast engine build: {build:.2f} s (of which C compilation {cc:.2f} s, library from cache: {eng.block.cached})"
     )
-    walls = []
+    first, later = [], []
     for _ in range(args.repeat):
-        r = run_fast(c, sc)
-        walls.append(r.wall_time_s)
-    w = statistics.median(walls)
+        fast._TABLES.clear()  # the scenario's first run in this process: its reference computed alongside
+        first.append(run_fast(c, sc).wall_time_s)
+        r = run_fast(c, sc)  # a later run: the tables reused
+        later.append(r.wall_time_s)
+    w1, w = statistics.median(first), statistics.median(later)
     print(
-        f"fast engine, {sc.duration:g} s at step {sc.step:g} s: median {w:.3f} s over {args.repeat} runs,"
-        f" real-time factor {sc.duration / w:.1f}"
+        f"fast engine, {sc.duration:g} s at step {sc.step:g} s, median over {args.repeat} runs each: the scenario's"
+        f" first run {w1:.3f} s (reference tables computed on a second thread), later runs {w:.3f} s"
+        f" ({r.info['reference_blocks_reused']} blocks of tables reused); real-time factor {sc.duration / w:.1f}"
     )
     t = time.perf_counter()
     run_reference(c, Scenario(duration=args.reference_duration))
@@ -133,12 +141,17 @@ def main() -> None:
     print(f"reference engine, {args.reference_duration:g} s: {wr:.2f} s, real-time factor {rtf:.3f}")
     print(f"  (50 s would take about {50 / rtf:.0f} s)")
     steps = int(round(sc.duration / sc.step))
-    floor, ops, counts, cost = _floor(args.controller, steps)
+    step, _, _, _ = step_functions(c)
+    floor, ops, counts, cost = _floor(step, steps)
     top = ", ".join(f"{k[3:].lower()} {n}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])[:8])
     costs = ", ".join(f"{k[3:].lower()} {v * 1e9:.2f}" for k, v in cost.items())
-    print(f"floor: {ops} operations per RK4 step ({top}, ...); measured ns per operation: {costs}; "
-          f"priced x {steps:,} steps = {floor:.3f} s; the run takes {w / floor:.2f} x that")  # fmt: skip
-    print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run", w, 0.25, "s"))
+    print(f"floor: {ops} operations per RK4 step of the loop ({top}, ...); measured ns per operation: {costs}; "
+          f"priced x {steps:,} steps = {floor:.3f} s; later runs take {w / floor:.2f} x that")  # fmt: skip
+    ref_floor, ref_ops, _, _ = _floor(reference_step_function(), steps)
+    print(f"  the reference table: {ref_ops} operations per step, priced {ref_floor:.3f} s per run, "
+          "on the second thread (first run) or not at all (later runs)")  # fmt: skip
+    print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run, first", w1, 0.25, "s"))
+    print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run, later", w, 0.25, "s"))
 
 
 if __name__ == "__main__":

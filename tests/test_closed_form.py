@@ -79,6 +79,40 @@ def test_numpy_and_casadi_evaluators_agree(sym: SymbolicPaperModel, params: Pape
     assert np.abs(sym.batch("F", phi, dphi, params) - friction(dphi, params)).max() < 1e-15
 
 
+def test_the_fast_engines_angles_are_the_printed_ones_to_rounding(params: PaperParameters, rng) -> None:
+    """Two ways to the ten cosines and sines of eq. (18): each by its own call (as printed) against the
+    double-angle and difference formulas from the sines and cosines of phi2 and phi3 (the fast engine's);
+    then M, C, G of both.  Tolerance 2e-15 for the numbers in [-1, 1] (the printed phi3 - phi2 of angles
+    up to 2 pi is itself rounded by up to 9e-16), 2e-15 relative for M, C, G."""
+    from assc_verify.model.closed_form import identity_angles, printed_angles
+
+    p2, p3 = rng.uniform(-2 * np.pi, 2 * np.pi, (2, 2000))
+    printed = np.array(printed_angles(p2, p3, np.cos, np.sin))
+    derived = np.array(identity_angles(p2, p3, np.cos, np.sin))
+    assert np.abs(printed - derived).max() < 2e-15
+    assert np.array_equal(printed[:4], derived[:4])
+    fast = SymbolicPaperModel(identity_angles)
+    phi, dphi = rng.uniform(-3, 3, (50, 3)), rng.uniform(-3, 3, (50, 3))
+    for name in ("M", "C", "G"):
+        want = _SYM.batch(name, phi, dphi, params)
+        got = fast.batch(name, phi, dphi, params)
+        assert np.abs(got - want).max() <= 2e-15 * np.abs(want).max()
+
+
+def test_a_wrong_identity_is_caught(params: PaperParameters, rng) -> None:
+    """The check above objects to a formula that is wrong (cos 2x = 2 cos^2 x, a sign dropped)."""
+    from assc_verify.model.closed_form import identity_angles, printed_angles
+
+    def wrong(p2, p3, cos, sin):  # noqa: ANN001, ANN202
+        v = list(identity_angles(p2, p3, cos, sin))
+        v[4] = 2 * v[0] * v[0]
+        return tuple(v)
+
+    p2, p3 = rng.uniform(-3, 3, (2, 100))
+    printed, derived = np.array(printed_angles(p2, p3, np.cos, np.sin)), np.array(wrong(p2, p3, np.cos, np.sin))
+    assert np.abs(printed - derived).max() > 0.5
+
+
 def _christoffel_fd(phi: np.ndarray, dphi: np.ndarray, params: PaperParameters, h: float = 1e-6) -> np.ndarray:
     """Christoffel C from central finite differences of M (independent of CasADi)."""
     dM = np.empty((3, 3, 3))  # dM[i, j, k] = dM_ij / dphi_k

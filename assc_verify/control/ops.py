@@ -122,13 +122,19 @@ class NumpyOps:
 
 
 class CasadiOps:
-    """Backend on CasADi SX; the fuzzy gain is a lookup table of the exact Mamdani output."""
+    """Backend on CasADi SX; the fuzzy gain is a lookup table of the exact Mamdani output.
+
+    ``angles`` is how eq. (18)'s cosines and sines are computed (:func:`closed_form.printed_angles`;
+    :data:`CASADI_FAST` takes :func:`closed_form.identity_angles`).
+    """
 
     name = "casadi"
     exp = staticmethod(ca.exp)
     sign = staticmethod(ca.sign)
-    _sym: closed_form.SymbolicPaperModel | None = None
     dynamics: Any = None
+
+    def __init__(self, angles: closed_form.Angles = closed_form.printed_angles) -> None:
+        self.angles = angles
 
     @staticmethod
     def cat(parts: Sequence[Any]) -> Any:
@@ -185,7 +191,7 @@ class CasadiOps:
 
     def with_model(self, dynamics: Any) -> CasadiOps:
         """This backend with ``model`` taken from a dynamics model (``p`` is then its parameter vector)."""
-        ops = CasadiOps()
+        ops = CasadiOps(self.angles)
         ops.dynamics = dynamics
         return ops
 
@@ -193,12 +199,14 @@ class CasadiOps:
         """(M, C, G, F) of eq. (18) as expressions; ``p`` is the (18,) symbolic parameter vector."""
         if self.dynamics is not None:
             return tuple(self.dynamics.casadi_terms(phi, dphi, p))  # type: ignore[return-value]
-        cls = type(self)
-        if cls._sym is None:
-            cls._sym = closed_form.SymbolicPaperModel()
-        s = cls._sym
+        if self.angles not in _SYMBOLIC:
+            _SYMBOLIC[self.angles] = closed_form.SymbolicPaperModel(self.angles)
+        s = _SYMBOLIC[self.angles]
         return tuple(s.function(n)(phi, dphi, p) for n in ("M", "C", "G", "F"))  # type: ignore[return-value]
 
 
+_SYMBOLIC: dict[Any, closed_form.SymbolicPaperModel] = {}  # one model per way of computing the angles
 NUMPY = NumpyOps()
 CASADI = CasadiOps()
+CASADI_FAST = CasadiOps(closed_form.identity_angles)
+"""The fast engine's backend: eq. (18) with two sine-cosine pairs (:func:`closed_form.identity_angles`)."""

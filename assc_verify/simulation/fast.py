@@ -42,7 +42,7 @@ import numpy as np
 
 from assc_verify.compiled import CompiledFunction, SampleMap, compile_function
 from assc_verify.control.laws import Controller
-from assc_verify.control.ops import CASADI
+from assc_verify.control.ops import CASADI_FAST
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
@@ -416,14 +416,14 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
 
     def control(x: Any, t: Any) -> tuple[Any, Any, dict[str, Any], tuple[Any, Any, Any]]:
         ref = reference(t)
-        tau, dW, extra = controller.law(CASADI, gm, x[0:3], x[3:6], ref, x[6 : 6 + nw], p_nom)
+        tau, dW, extra = controller.law(CASADI_FAST, gm, x[0:3], x[3:6], ref, x[6 : 6 + nw], p_nom)
         tau = ca.fmin(ca.fmax(tau, -tau_max), tau_max)
         return tau, dW, extra, ref
 
     def rhs(x: Any, t: Any) -> Any:
         tau, dW, _, _ = control(x, t)
         p = ca.if_else(t >= t_load, p_a, p_b)
-        M, C, G, F = CASADI.model(x[0:3], x[3:6], p)
+        M, C, G, F = CASADI_FAST.model(x[0:3], x[3:6], p)
         ddphi = ca.solve(M, tau - d - ca.mtimes(C, x[3:6]) - G - F)
         return ca.vertcat(x[3:6], ddphi, dW) if nw else ca.vertcat(x[3:6], ddphi)
 
