@@ -84,11 +84,11 @@ def test_the_fast_engines_angles_are_the_printed_ones_to_rounding(params: PaperP
     double-angle and difference formulas from the sines and cosines of phi2 and phi3 (the fast engine's);
     then M, C, G of both.  Tolerance 2e-15 for the numbers in [-1, 1] (the printed phi3 - phi2 of angles
     up to 2 pi is itself rounded by up to 9e-16), 2e-15 relative for M, C, G."""
-    from assc_verify.model.closed_form import identity_angles, printed_angles
+    from assc_verify.model.closed_form import angle_values, identity_angles, printed_angles
 
     p2, p3 = rng.uniform(-2 * np.pi, 2 * np.pi, (2, 2000))
-    printed = np.array(printed_angles(p2, p3, np.cos, np.sin))
-    derived = np.array(identity_angles(p2, p3, np.cos, np.sin))
+    printed = np.array(angle_values(printed_angles, p2, p3, np.cos, np.sin))
+    derived = np.array(angle_values(identity_angles, p2, p3, np.cos, np.sin))
     assert np.abs(printed - derived).max() < 2e-15
     assert np.array_equal(printed[:4], derived[:4])
     fast = SymbolicPaperModel(identity_angles)
@@ -101,16 +101,20 @@ def test_the_fast_engines_angles_are_the_printed_ones_to_rounding(params: PaperP
 
 def test_a_wrong_identity_is_caught(params: PaperParameters, rng) -> None:
     """The check above objects to a formula that is wrong (cos 2x = 2 cos^2 x, a sign dropped)."""
-    from assc_verify.model.closed_form import identity_angles, printed_angles
+    from assc_verify.model.closed_form import angle_values, identity_angles, printed_angles
 
     def wrong(p2, p3, cos, sin):  # noqa: ANN001, ANN202
         v = list(identity_angles(p2, p3, cos, sin))
-        v[4] = 2 * v[0] * v[0]
+        v[4] = lambda: 2 * cos(p2) * cos(p2)
         return tuple(v)
 
     p2, p3 = rng.uniform(-3, 3, (2, 100))
-    printed, derived = np.array(printed_angles(p2, p3, np.cos, np.sin)), np.array(wrong(p2, p3, np.cos, np.sin))
-    assert np.abs(printed - derived).max() > 0.5
+    printed = np.array(angle_values(printed_angles, p2, p3, np.cos, np.sin))
+    assert np.abs(printed - np.array(angle_values(wrong, p2, p3, np.cos, np.sin))).max() > 0.5
+    fast, bad = SymbolicPaperModel(identity_angles), SymbolicPaperModel(wrong)
+    phi = rng.uniform(-3, 3, (20, 3))
+    good = np.abs(fast.batch("M", phi, None, params) - _SYM.batch("M", phi, None, params)).max()
+    assert good < 1e-15 < np.abs(bad.batch("M", phi, None, params) - _SYM.batch("M", phi, None, params)).max()
 
 
 def _christoffel_fd(phi: np.ndarray, dphi: np.ndarray, params: PaperParameters, h: float = 1e-6) -> np.ndarray:

@@ -35,27 +35,38 @@ from assc_verify.params import PaperParameters
 Array = NDArray[np.float64]
 
 
-Angles = Callable[[Any, Any, Callable[[Any], Any], Callable[[Any], Any]], tuple[Any, ...]]
+Angles = Callable[[Any, Any, Callable[[Any], Any], Callable[[Any], Any]], tuple[Callable[[], Any], ...]]
 
 
-def printed_angles(p2: Any, p3: Any, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> tuple[Any, ...]:
-    """The cosines and sines eq. (18) uses, each as printed: (cos, sin) of phi2, phi3, 2 phi2, 2 phi3 and
-    phi3 - phi2."""
+def printed_angles(
+    p2: Any, p3: Any, cos: Callable[[Any], Any], sin: Callable[[Any], Any]
+) -> tuple[Callable[[], Any], ...]:
+    """The cosines and sines eq. (18) uses, as printed: (cos, sin) of phi2, phi3, 2 phi2, 2 phi3 and
+    phi3 - phi2, each computed where the formula uses it (so a symbolic model has the printed graph)."""
     return (
-        *(cos(p2), sin(p2), cos(p3), sin(p3)),
-        *(cos(2.0 * p2), sin(2.0 * p2), cos(2.0 * p3), sin(2.0 * p3), cos(p3 - p2), sin(p3 - p2)),
+        *(lambda: cos(p2), lambda: sin(p2), lambda: cos(p3), lambda: sin(p3)),
+        *(lambda: cos(2.0 * p2), lambda: sin(2.0 * p2), lambda: cos(2.0 * p3), lambda: sin(2.0 * p3)),
+        *(lambda: cos(p3 - p2), lambda: sin(p3 - p2)),
     )
 
 
-def identity_angles(p2: Any, p3: Any, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> tuple[Any, ...]:
+def identity_angles(
+    p2: Any, p3: Any, cos: Callable[[Any], Any], sin: Callable[[Any], Any]
+) -> tuple[Callable[[], Any], ...]:
     """The same ten numbers from the cosines and sines of phi2 and phi3 alone, by the double-angle and
     difference formulas: two sine-cosine pairs instead of five, equal to the printed ones to rounding
     (tests/test_closed_form.py).  The fast engine's plant uses them: the pairs were a sixth of its time."""
     c2, s2, c3, s3 = cos(p2), sin(p2), cos(p3), sin(p3)
-    return (
+    values = (
         *(c2, s2, c3, s3),
         *(c2 * c2 - s2 * s2, 2.0 * (s2 * c2), c3 * c3 - s3 * s3, 2.0 * (s3 * c3), c3 * c2 + s3 * s2, s3 * c2 - c3 * s2),
     )
+    return tuple((lambda v=v: v) for v in values)
+
+
+def angle_values(angles: Angles, p2: Any, p3: Any, cos: Callable[[Any], Any], sin: Callable[[Any], Any]) -> tuple:
+    """The ten numbers of :func:`printed_angles` or :func:`identity_angles` (for tests and notebooks)."""
+    return tuple(f() for f in angles(p2, p3, cos, sin))
 
 
 def _eq18_entries(
@@ -75,7 +86,7 @@ def _eq18_entries(
         P: anything with the attributes of :class:`PaperParameters`.
         cos, sin, sign: the backend's functions.
         angles: how the cosines and sines are computed (:func:`printed_angles`, or
-            :func:`identity_angles`).
+            :func:`identity_angles`): ten functions of no argument, called where the formula uses them.
 
     Returns:
         ``{"M": 3x3 nested list, "C": 3x3, "G": 3, "F": 3}``.
@@ -86,26 +97,26 @@ def _eq18_entries(
     le, l2, g = P.ae, P.a2, P.g
     k = [None] + [getattr(P, f"kappa{i}") for i in range(1, 14)]
     zero = 0.0 * p2
-    m111 = 2.0 * k[1] * le * c2
-    m112 = 2.0 * k[2] * (le + l2 * c2) * c3
-    m113 = 0.5 * k[3] * c22
-    m114 = 0.5 * k[4] * c33 + k[5]
+    m111 = 2.0 * k[1] * le * c2()
+    m112 = 2.0 * k[2] * (le + l2 * c2()) * c3()
+    m113 = 0.5 * k[3] * c22()
+    m114 = 0.5 * k[4] * c33() + k[5]
     m11 = m111 + m112 + m113 + m114
-    m23 = l2 * k[2] * c32
+    m23 = l2 * k[2] * c32()
     M = [
         [m11, zero, zero],
         [zero, k[6] + zero, m23],
         [zero, m23, k[7] + zero],
     ]
-    chi1 = -(k[1] * le * s2 + k[2] * l2 * s2 * c3 + 0.5 * k[3] * s22)
-    chi2 = -(k[2] * (le + l2 * c2) * s3 + 0.5 * k[4] * s33)
-    chi3 = l2 * k[2] * s32
+    chi1 = -(k[1] * le * s2() + k[2] * l2 * s2() * c3() + 0.5 * k[3] * s22())
+    chi2 = -(k[2] * (le + l2 * c2()) * s3() + 0.5 * k[4] * s33())
+    chi3 = l2 * k[2] * s32()
     C = [
         [chi1 * d2 + chi2 * d3, chi1 * d1, chi2 * d1],
         [-chi1 * d1, zero, -chi3 * d3],
         [-chi2 * d1, chi3 * d2, zero],
     ]
-    G = [zero, k[1] * g * c2, k[2] * g * c3]
+    G = [zero, k[1] * g * c2(), k[2] * g * c3()]
     F = [
         k[8] * d1 + k[11] * sign(d1),
         k[9] * d2 + k[12] * sign(d2),
