@@ -76,15 +76,15 @@ def cache_stats() -> dict[str, float]:
     return dict(_STATS)
 
 
-def _avx() -> bool:
+def _avx(cpuinfo: Path = Path("/proc/cpuinfo"), machine: str | None = None) -> bool:
     """Whether this is an x86-64 processor with AVX (read from Linux's /proc/cpuinfo; elsewhere: no)."""
-    if platform.machine().lower() not in ("x86_64", "amd64"):
+    if (platform.machine() if machine is None else machine).lower() not in ("x86_64", "amd64"):
         return False
     try:
-        text = Path("/proc/cpuinfo").read_text()
+        text = cpuinfo.read_text()
     except OSError:
         return False
-    return any(line.startswith("flags") and " avx " in f"{line} " for line in text.splitlines())
+    return any(line.startswith("flags") and "avx" in line.split(":", 1)[-1].split() for line in text.splitlines())
 
 
 #: Compiler flags of every compiled function.
