@@ -119,6 +119,9 @@ def test_elbow_down_is_the_other_branch() -> None:
     up = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="up"))
     down = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="down"))
     assert np.all(up.phid[:, 2] < up.phid[:, 1]) and np.all(down.phid[:, 2] > down.phid[:, 1])
+    built = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="".join(["u", "p"])))  # not interned
+    np.testing.assert_array_equal(built.phid, up.phid)
+    np.testing.assert_array_equal(built.phi, up.phi)
     kin = CasadiKinematics(load_scorbot())
     p_up = kin.position(SCORBOT_ANGLE_MAP.q_from_phi(up.phid))
     p_down = kin.position(SCORBOT_ANGLE_MAP.q_from_phi(down.phid))
@@ -304,6 +307,9 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
     for row, times in ((slice(0, 9), t[k] + 0.5 * h), (slice(9, 18), t[k] + h)):
         want = np.vstack([np.asarray(v) for v in ref(times.reshape(1, -1), r, p, 1.0)])
         np.testing.assert_array_equal(both[row, k], want)
+    fresh = fast.ReferenceTables(2 * h, SC.steps_per_log, r, p, 1.0, 2)  # asked for block 1 first
+    assert fresh.block(1).shape == (18, steps) and fresh.intervals(0, 100).shape == (18, steps)
+    fresh.close()
     again = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 2)
     assert again.reused == 2 and again.block(1) is tab.block(1)
     again.close()

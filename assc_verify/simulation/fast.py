@@ -1,9 +1,10 @@
 """The fast engine: the whole closed loop compiled to C with CasADi.
 
-One RK4 step of plant, reference, control law and weight update is a CasADi
-SX function; ``fold`` repeats it over a logging interval, ``mapaccum`` over a
-block of intervals, and :func:`assc_verify.compiled.compile_function` turns
-the block into a cached shared library.  Every number is an input of the
+One RK4 step of plant, control law and weight update is a CasADi SX
+function; a logging interval chains its steps, ``mapaccum`` repeats the
+interval over a block of intervals, and
+:func:`assc_verify.compiled.compile_function` turns the block into a cached
+shared library.  Every number is an input of the
 compiled code, none is baked in: gains, the nominal and the plant's kappas
 before and after the load change, its time, the step size, the path's
 parameters, the elbow branch, the torque limit and the disturbance sequence.
@@ -13,7 +14,10 @@ logging interval and the block length.
 Differences from the reference engine, which the cross-check measures:
 
 * plant: eq. (18) in the paper's angles (shown equal to the URDF's rigid-body
-  dynamics to ~1e-16 by ``assc-verify crosscheck``) instead of Pinocchio's ABA;
+  dynamics to ~1e-16 by ``assc-verify crosscheck``) instead of Pinocchio's ABA,
+  its cosines and sines of 2 phi2, 2 phi3 and phi3 - phi2 from those of phi2
+  and phi3 (:func:`assc_verify.model.closed_form.identity_angles`, equal to
+  the printed ones to rounding);
 * reference: the closed-form IK of the circle, differentiated in time by
   CasADi, instead of the Newton IK.  It does not depend on the state, so it
   is not computed inside the loop: :class:`ReferenceTables` computes it at
@@ -219,6 +223,11 @@ _TABLES: OrderedDict[tuple[Any, ...], list[tuple[np.ndarray, float]]] = OrderedD
 _TABLES_LOCK = threading.Lock()
 
 
+def _elbow_sign(scenario: Scenario) -> float:
+    """The closed-form IK's branch: -1 for the elbow up (the paper's), 1 for down."""
+    return -1.0 if scenario.elbow == "up" else 1.0
+
+
 def initial_inputs(
     controller: Controller, scenario: Scenario, params: PaperParameters | None = None, path: CirclePath | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -228,7 +237,7 @@ def initial_inputs(
     sc = scenario
     p_nom = PaperParameters() if params is None else params
     circ = paper_circle() if path is None else path
-    elbow = -1.0 if sc.elbow == "up" else 1.0
+    elbow = _elbow_sign(sc)
     pvals = np.concatenate(
         [
             [sc.step],
@@ -298,7 +307,7 @@ class FastEngine:
             sc.steps_per_log,
             _circle_vector(paper_circle() if path is None else path),
             (PaperParameters() if params is None else params).as_vector(),
-            -1.0 if sc.elbow == "up" else 1.0,
+            _elbow_sign(sc),
             -(-dist.shape[0] // BLOCK),
         )
         try:
