@@ -120,6 +120,41 @@ def inline_minmax(source: str) -> str:
     return source
 
 
+_INTERPN_HEAD = (
+    "void casadi_interpn(casadi_real* res, casadi_int ndim, const casadi_real* grid, const casadi_int* offset, "
+    "const casadi_real* values, const casadi_real* x, const casadi_int* lookup_mode, casadi_int m, "
+    "casadi_int* iw, casadi_real* w) {\n"
+)
+_INTERP1 = """  if (ndim == 1 && m == 1) {
+    /* one dimension, one output: the general loop below, unrolled (the same operations in the same order) */
+    casadi_real xi, a, r;
+    const casadi_real* g;
+    casadi_int j;
+    xi = x ? x[0] : 0;
+    g = grid + offset[0];
+    j = casadi_low(xi, g, offset[1] - offset[0], lookup_mode[0]);
+    a = (xi - g[j]) / (g[j + 1] - g[j]);
+    r = 0;
+    r += (1 - a) * values[j];
+    r += a * values[j + 1];
+    res[0] = r;
+    return;
+  }
+"""
+
+
+def specialise_interpolation(source: str) -> str:
+    """CasADi's n-dimensional ``casadi_interpn`` with a path for one dimension and one output.
+
+    The general routine finds the interval, clears a corner index, then visits the 2^n corners with a
+    weight each; for a one-dimensional table (the fuzzy gain's) that is three helper calls and two loops
+    around two multiply-adds, and it took a fifth of a fast-engine run.  The added path performs the
+    loop's own operations for n = 1 in its order: the weight (x - g_j) / (g_(j+1) - g_j), then
+    0 + (1 - a) v_j, then + a v_(j+1).  Code without the routine is returned unchanged.
+    """
+    return source.replace(_INTERPN_HEAD, _INTERPN_HEAD + _INTERP1)
+
+
 def compile_function(f: ca.Function, *, flags: tuple[str, ...] = FLAGS) -> CompiledFunction:
     """Compile ``f`` to a shared library (cached) and load it.
 
@@ -133,7 +168,7 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = FLAGS) -> Compi
     t0 = time.perf_counter()
     gen = ca.CodeGenerator(f"{f.name()}_gen", {"with_header": False})
     gen.add(f)
-    source = inline_minmax(gen.dump())
+    source = specialise_interpolation(inline_minmax(gen.dump()))
     cc = _compiler()
     key = hashlib.sha256((source + repr(flags) + (cc or "")).encode()).hexdigest()[:20]
     if key in _LOADED:

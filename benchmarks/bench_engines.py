@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 from _targets import target_line
 
-from assc_verify.compiled import cache_dir, compile_function
+from assc_verify.compiled import FLAGS, cache_dir, compile_function
 from assc_verify.control import make_controller
 from assc_verify.simulation import Scenario, fast
 from assc_verify.simulation.fast import fast_engine, reference_step_function, run_fast, step_functions
@@ -67,8 +67,11 @@ def _cost_per_op(kind: str, lanes: int = 4096, rounds: int = 8, arith: float = 0
         else:
             y = y * 0.999 + 0.001  # a multiplication and an addition
     v = np.linspace(0.1, 0.9, lanes)
-    work = compile_function(ca.Function(f"bench_{kind.lower()}_{rounds}", [x], [y])).function
-    empty = compile_function(ca.Function(f"bench_empty_{lanes}", [x], [2 * x])).function
+    # one operation at a time, as in the straight-line code of a step: the lanes would otherwise be
+    # computed four to a vector instruction, which the step's code cannot do
+    flags = (*FLAGS, "-fno-tree-vectorize")
+    work = compile_function(ca.Function(f"bench_{kind.lower()}_{rounds}", [x], [y]), flags=flags).function
+    empty = compile_function(ca.Function(f"bench_empty_{lanes}", [x], [2 * x]), flags=flags).function
     ops = lanes * rounds * (2 if kind == "OP_ARITH" else 1)
     spent = _per_call(work, v) - _per_call(empty, v)
     if kind == "OP_SINCOS":  # less its multiplication and addition

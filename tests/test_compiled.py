@@ -308,3 +308,37 @@ def test_avx_is_read_from_the_processors_flags(tmp_path) -> None:
     assert not compiled._avx(tmp_path / "missing", "x86_64")
     assert "-ffp-contract=off" in compiled.FLAGS
     assert ("-mavx" in compiled.FLAGS) == compiled._avx()
+
+
+def test_the_one_dimensional_interpolation_gives_what_the_general_one_gives(fresh_cache) -> None:
+    """A compiled table lookup with the one-dimensional path against CasADi's virtual machine (the
+    general routine), for the exact and the binary interval search, at random points, at and next to
+    every knot, at both ends and beyond them (extrapolated): the same numbers to the last bit; a
+    two-dimensional table still takes the general routine; and the generated code must still contain the
+    routine the path is added to, or the fast engine would silently go back to it."""
+    rng = np.random.default_rng(5)
+    u = np.linspace(0.0, 1.0, 201)
+    c = np.cumsum(rng.uniform(-1, 1, u.size))
+    x = ca.SX.sym("x")
+    for mode in ("exact", "binary"):
+        table = ca.interpolant(f"table_{mode}", "linear", [u], c, {"lookup_mode": [mode]})
+        f = ca.Function(f"interp1_test_{mode}", [x], [table(x) * 1.0])
+        gen = ca.CodeGenerator(f"interp1_{mode}_gen", {"with_header": False})
+        gen.add(f)
+        source = gen.dump()
+        assert compiled._INTERPN_HEAD in source and compiled._INTERP1 in compiled.specialise_interpolation(source)
+        _needs_a_compiler()
+        cf = compiled.compile_function(f)
+        assert cf.compiled, cf.note
+        near = np.concatenate([u + d * np.spacing(u) for d in (-1, 0, 1)])
+        pts = np.concatenate([rng.uniform(0, 1, 500), near, [-0.3, 1.7, 0.0, 1.0]])
+        got = np.array([float(cf.function(p)) for p in pts])
+        want = np.array([float(f(p)) for p in pts])
+        np.testing.assert_array_equal(got, want)
+    v = np.linspace(0.0, 1.0, 5)
+    two = ca.interpolant("table_2d", "linear", [v, v], rng.uniform(size=25))
+    y = ca.SX.sym("y", 2)
+    f2 = ca.Function("interp2_test", [y], [two(y)])
+    c2 = compiled.compile_function(f2)
+    for p in rng.uniform(0, 1, (50, 2)):
+        assert float(c2.function(p)) == float(f2(p))
