@@ -84,7 +84,7 @@ def _avx(cpuinfo: Path = Path("/proc/cpuinfo"), machine: str | None = None) -> b
         text = cpuinfo.read_text()
     except OSError:
         return False
-    return any(line.startswith("flags") and "avx" in line.split(":", 1)[-1].split() for line in text.splitlines())
+    return any(line.startswith("flags") and "avx" in line.partition(":")[2].split() for line in text.splitlines())
 
 
 #: Compiler flags of every compiled function.

@@ -298,7 +298,8 @@ def test_sample_map_takes_matrix_inputs_column_by_column(n) -> None:
 
 def test_avx_is_read_from_the_processors_flags(tmp_path) -> None:
     """-mavx only where an x86-64 processor lists the avx flag (not avx2 or avx512f alone, not another
-    field, not another architecture, not a missing file); no fused multiply-add on any machine."""
+    field, not a line without its colon, not another architecture, not a missing file); no fused
+    multiply-add on any machine."""
     info = tmp_path / "cpuinfo"
     info.write_text("processor\t: 0\nflags\t\t: fpu sse2 avx avx2\n")
     assert compiled._avx(info, "x86_64") and compiled._avx(info, "AMD64")
@@ -306,6 +307,8 @@ def test_avx_is_read_from_the_processors_flags(tmp_path) -> None:
     info.write_text("processor\t: 0\nflags\t\t: fpu sse2 avx2 avx512f\nmodel name\t: avx\n")
     assert not compiled._avx(info, "x86_64")
     assert not compiled._avx(tmp_path / "missing", "x86_64")
+    info.write_text("flags avx\n")  # no field separator: not a list of flags
+    assert not compiled._avx(info, "x86_64")
     assert "-ffp-contract=off" in compiled.FLAGS
     assert ("-mavx" in compiled.FLAGS) == compiled._avx()
 
