@@ -163,9 +163,8 @@ class ReferenceTables:
         with _TABLES_LOCK:
             self._blocks = _TABLES.pop(key, [])  # [(table (18, steps), t at its end)], the blocks computed so far
             _TABLES[key] = self._blocks  # most recently used last
-        self._key = key
         self.reused = len(self._blocks)
-        self._pending: Future[tuple[np.ndarray, float]] | None = None
+        self._pending: tuple[int, Future[tuple[np.ndarray, float]]] | None = None  # (block index, its future)
         self._pool: ThreadPoolExecutor | None = None
 
     def _compute(self, t0: float) -> tuple[np.ndarray, float]:
@@ -182,15 +181,15 @@ class ReferenceTables:
         """The (18, steps_per_log * BLOCK) table of block b (blocks are asked for in order)."""
         while len(self._blocks) <= b:
             nxt = len(self._blocks)
-            if self._pending is not None:  # always the block after the last one kept
-                done, self._pending = self._pending, None
-                self._add(nxt, done.result())
+            if self._pending is not None:
+                (index, done), self._pending = self._pending, None
+                self._add(index, done.result())
             else:
                 self._add(nxt, self._compute(0.0 if nxt == 0 else self._blocks[-1][1]))
         if b + 1 < self.n_blocks and len(self._blocks) == b + 1 and self._pending is None:
             if self._pool is None:
                 self._pool = ThreadPoolExecutor(1, thread_name_prefix="reference-table")
-            self._pending = self._pool.submit(self._compute, self._blocks[-1][1])
+            self._pending = (b + 1, self._pool.submit(self._compute, self._blocks[-1][1]))
         return self._blocks[b][0]
 
     def intervals(self, i: int, k: int) -> np.ndarray:
@@ -205,8 +204,8 @@ class ReferenceTables:
     def close(self) -> None:
         """Wait for a block being computed (kept for the next run), stop the thread, apply the budget."""
         if self._pending is not None:
-            done, self._pending = self._pending, None
-            self._add(len(self._blocks), done.result())
+            (index, done), self._pending = self._pending, None
+            self._add(index, done.result())
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
