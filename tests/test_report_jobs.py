@@ -29,8 +29,10 @@ def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
     progress(f"working on {job.key}")
     if job.key == "boom":
         raise ZeroDivisionError("boom job")
-    if job.key == "slow":
-        (Path(str(scale)) / "slow.pid").write_text(str(os.getpid()))
+    if job.key == "slow":  # its pid, written whole (a worker stopped halfway through a write leaves no file)
+        tmp = Path(str(scale)) / "slow.pid.tmp"
+        tmp.write_text(str(os.getpid()))
+        os.replace(tmp, tmp.with_suffix(""))
         time.sleep(60.0)
     time.sleep(0.01 * job.cost)
     return scale * len(job.key) + sum(shared.values())
@@ -71,7 +73,10 @@ def test_a_failing_job_stops_the_others(tmp_path) -> None:
     with pytest.raises(ZeroDivisionError, match="boom job"):
         run_jobs([Job("slow", "S", 9.0), Job("boom", "X", 1.0)], _toy, (tmp_path,), workers=2, on_event=lambda *e: None)
     assert time.perf_counter() - t0 < 30.0  # the 60 s job was not waited for ...
-    pid = int((tmp_path / "slow.pid").read_text())
+    pid_file = tmp_path / "slow.pid"
+    if not pid_file.exists():  # on a loaded machine the failure can stop the slow job before it begins
+        return
+    pid = int(pid_file.read_text())
     deadline = time.perf_counter() + 10.0
     while _running(pid) and time.perf_counter() < deadline:
         time.sleep(0.05)
