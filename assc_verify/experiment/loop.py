@@ -47,7 +47,7 @@ from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
 from assc_verify.integrate import rk4_step
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
-from assc_verify.simulation.fast import circle_reference_function, circle_vector, structure_key
+from assc_verify.simulation.fast import circle_reference_function, circle_vector, elbow_sign, structure_key
 from assc_verify.trajectory import CirclePath, paper_circle
 
 Array = NDArray[np.float64]
@@ -411,7 +411,7 @@ def loop_parameters(
             params.as_vector(),
             params.as_vector(),
             circle_vector(circ),
-            [-1.0 if elbow == "up" else 1.0],
+            [elbow_sign(elbow)],
             drive,
         ]
     )

@@ -66,7 +66,7 @@ def _circle_vector(path: CirclePath) -> np.ndarray:
     return np.concatenate([path.centre, [path.radius, 2 * np.pi / path.period], path.u, path.w, [path.phase]])
 
 
-def _reference(t: Any, r: Any, p: Any, elbow_sign: Any) -> tuple[Any, Any, Any]:
+def _reference(t: Any, r: Any, p: Any, branch: Any) -> tuple[Any, Any, Any]:
     """phi_d, dphi_d, ddphi_d of a circle by the closed-form IK, differentiated in t by CasADi."""
     c, R, om, u, w, ph = r[0:3], r[3], r[4], r[5:8], r[8:11], r[11]
     th = om * t + ph
@@ -75,7 +75,7 @@ def _reference(t: Any, r: Any, p: Any, elbow_sign: Any) -> tuple[Any, Any, Any]:
     rr = ca.sqrt(pos[0] ** 2 + pos[1] ** 2) - ae
     hh = pos[2] - a1
     c3 = (rr**2 + hh**2 - a2**2 - a3**2) / (2 * a2 * a3)
-    q3 = elbow_sign * ca.acos(c3)
+    q3 = branch * ca.acos(c3)
     q2 = ca.atan2(hh, rr) - ca.atan2(a3 * ca.sin(q3), a2 + a3 * ca.cos(q3))
     q1 = ca.atan2(pos[1], pos[0])
     phi = ca.mtimes(ca.DM(SCORBOT_ANGLE_MAP.T), ca.vertcat(q1, q2, q3))
@@ -222,9 +222,10 @@ _TABLES: OrderedDict[tuple[Any, ...], list[tuple[np.ndarray, float]]] = OrderedD
 _TABLES_LOCK = threading.Lock()
 
 
-def _elbow_sign(scenario: Scenario) -> float:
-    """The closed-form IK's branch: -1 for the elbow up (the paper's), 1 for down."""
-    return -1.0 if scenario.elbow == "up" else 1.0
+def elbow_sign(elbow: str) -> float:
+    """The closed-form IK's branch as the compiled loops take it: -1 for the elbow ``"up"`` (the paper's),
+    1 for ``"down"``."""
+    return -1.0 if elbow == "up" else 1.0
 
 
 def initial_inputs(
@@ -236,7 +237,7 @@ def initial_inputs(
     sc = scenario
     p_nom = PaperParameters() if params is None else params
     circ = paper_circle() if path is None else path
-    elbow = _elbow_sign(sc)
+    elbow = elbow_sign(sc.elbow)
     pvals = np.concatenate(
         [
             [sc.step],
@@ -306,7 +307,7 @@ class FastEngine:
             sc.steps_per_log,
             _circle_vector(paper_circle() if path is None else path),
             (PaperParameters() if params is None else params).as_vector(),
-            _elbow_sign(sc),
+            elbow_sign(sc.elbow),
             -(-dist.shape[0] // BLOCK),
         )
         try:
