@@ -58,11 +58,20 @@ def integer(name: str, value: Any, minimum: int | None = None, maximum: int | No
 
 
 def float_array(name: str, value: Any, expected: str = "an array of numbers") -> NDArray[np.float64]:
-    """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged or non-numeric input)."""
+    """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged, complex or non-numeric input).
+
+    A complex input is refused rather than cast: NumPy's cast would drop the imaginary part with a warning only.
+    """
     if isinstance(value, (str, bytes)) or value is None:
         raise ArgumentTypeError(name, value, expected)
     try:
-        return np.asarray(value, dtype=float)
+        raw = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(name, value, expected) from None
+    if raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(isinstance(v, complex) for v in raw.ravel())):
+        raise ArgumentTypeError(name, value, f"{expected} (real: complex values are refused)")
+    try:
+        return np.asarray(raw, dtype=float)
     except (TypeError, ValueError):
         raise ArgumentTypeError(name, value, expected) from None
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import threading
+import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from types import TracebackType
@@ -40,8 +42,21 @@ def stop(pool: ProcessPoolExecutor) -> None:
         proc.terminate()
 
 
-def _ignore_sigint() -> None:
+def worker_init() -> None:
+    """What every worker process of the library runs first: Ctrl-C is left to the calling process, SIGTERM
+    ends the worker at once (the pool's own stop sends it), and the worker ends itself within a fraction of a
+    second if the calling process dies without stopping it (killed with SIGKILL, say), instead of running
+    its call to the end as an orphan."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.2)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="assc-verify-parent-watch", daemon=True).start()
 
 
 class WorkerPool:
@@ -59,7 +74,7 @@ class WorkerPool:
     def __enter__(self) -> WorkerPool:
         if self.workers > 1 and not multiprocessing.current_process().daemon:
             self._pool = ProcessPoolExecutor(
-                self.workers, mp_context=multiprocessing.get_context(start_method()), initializer=_ignore_sigint
+                self.workers, mp_context=multiprocessing.get_context(start_method()), initializer=worker_init
             )
         return self
 

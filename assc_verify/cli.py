@@ -13,15 +13,17 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from assc_verify.errors import AsscError, OptionError
+from assc_verify.errors import AsscError, OptionError, Terminated
 
 EXIT_OK, EXIT_FINDING, EXIT_BAD_INPUT = 0, 1, 2
-EXIT_INTERNAL, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_PIPE = 70, 74, 130, 141
+EXIT_INTERNAL, EXIT_OUTPUT, EXIT_INTERRUPTED, EXIT_PIPE, EXIT_TERMINATED = 70, 74, 130, 141, 143
 # library parameter names whose command-line option has another name
 _ALIASES = {
     "control_period": "sample_time",
@@ -38,7 +40,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports bad arguments in one line (exit 2)."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {_cut(message)} (see {self.prog} --help)\n")
 
 
 def _nonneg_int(text: str) -> int:
@@ -806,13 +808,10 @@ def _cmd_make_urdf(args: argparse.Namespace) -> int:
 
     xml = scorbot_urdf_xml()
     if args.check:
+        from assc_verify.files import read_user_text
+
         target = Path(args.out) if args.out else default_urdf_path()
-        try:
-            current = target.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise OptionError("--out", str(target), f"cannot be read ({exc.strerror or exc})") from exc
-        except UnicodeDecodeError:
-            raise OptionError("--out", str(target), "is not a text file (not UTF-8)") from None
+        current = read_user_text(target, "--out")
         if current != xml:
             print(
                 f"{target} differs from what the generator writes; regenerate with assc-verify make-urdf --out {target}"
@@ -946,8 +945,28 @@ def _cli_option(parser: argparse.ArgumentParser, command: str, name: str) -> str
     return name
 
 
+_LINE_CHARS = 600
+"""Longest error line [characters]; a library message quotes each value cut already (errors.shown), this
+catches what argparse or a dependency quotes whole."""
+
+
+def _cut(text: str) -> str:
+    return text if len(text) <= _LINE_CHARS else f"{text[: _LINE_CHARS - 40]}... ({len(text):,} characters)"
+
+
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    return _cut(" ".join(str(text).split()))
+
+
+_PATH_OPTIONS = ("out", "plot", "robustness", "urdf", "model", "scheduler")
+"""Options that name a file, folder or address: an empty value is refused rather than read as the default."""
+
+
+def _refuse_empty_paths(args: argparse.Namespace) -> None:
+    for name in _PATH_OPTIONS:
+        value = getattr(args, name, None)
+        if isinstance(value, str) and not value.strip():
+            raise OptionError(f"--{name}", value, "is empty; give a path (or leave the option out for the default)")
 
 
 def _stdout_to_devnull() -> None:
@@ -971,6 +990,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # bad arguments (one line, exit 2) or --help (exit 0)
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
     command = args.command or "assc-verify"
+    restore = _on_sigterm_raise()
     try:
         code = _run(parser, args)
         sys.stdout.flush()
@@ -983,6 +1003,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             exc = exc.renamed(_cli_option(parser, command, exc.option))
         print(f"assc-verify {command}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Terminated:
+        print(f"assc-verify {command}: terminated (SIGTERM); nothing was written", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print(f"assc-verify {command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
@@ -999,6 +1022,29 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERNAL
+    finally:
+        restore()
+
+
+def _on_sigterm_raise() -> Callable[[], None]:
+    """SIGTERM raises :class:`Terminated` in this process while a command runs, so that it cleans up as after
+    Ctrl-C (workers stopped, staging folders removed); returns what restores the previous handler.
+
+    A process forked meanwhile (a worker) inherits the handler; there it does what SIGTERM does by default.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    me = os.getpid()
+
+    def handler(signum: int, frame: Any) -> None:
+        if os.getpid() != me:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    return lambda: signal.signal(signal.SIGTERM, previous)
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
@@ -1010,6 +1056,7 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
+    _refuse_empty_paths(args)
     return _COMMANDS[args.command](args)
 
 

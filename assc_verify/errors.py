@@ -10,6 +10,19 @@ from __future__ import annotations
 
 from typing import Any
 
+SHOWN_CHARS = 80
+"""Longest rendering of a user's value in a message [characters]; longer ones are cut in the middle."""
+
+
+def shown(value: Any, quote: bool = True) -> str:
+    """``repr(value)`` (or ``str`` with ``quote=False``) cut to :data:`SHOWN_CHARS`, so that a 100,000-character
+    argument does not come back whole in the one line of an error."""
+    text = repr(value) if quote else str(value)
+    if len(text) <= SHOWN_CHARS:
+        return text
+    half = (SHOWN_CHARS - 5) // 2
+    return f"{text[:half]}...{text[-half:]} ({len(text):,} characters)"
+
 
 class AsscError(Exception):
     """Base class of every error raised by assc_verify.
@@ -50,7 +63,7 @@ class ParameterError(AsscError, ValueError):
         self.name = name
         self.value = value
         self.reason = reason
-        super().__init__(f"parameter {name}={value!r}: {reason}")
+        super().__init__(f"parameter {name}={shown(value)}: {reason}")
 
 
 class UrdfError(AsscError, ValueError):
@@ -64,7 +77,7 @@ class UrdfError(AsscError, ValueError):
     def __init__(self, path: str, reason: str) -> None:
         self.path = path
         self.reason = reason
-        super().__init__(f"URDF {path}: {reason}")
+        super().__init__(f"URDF {shown(path, quote=False)}: {reason}")
 
 
 class StructureError(UrdfError):
@@ -105,7 +118,7 @@ class OptionError(AsscError, ValueError):
         self.option = option
         self.value = value
         self.reason = reason
-        super().__init__(f"{option}={value!r}: {reason}")
+        super().__init__(f"{option}={shown(value)}: {reason}")
 
     def renamed(self, option: str) -> OptionError:
         """The same error (same class, value and reason) under another name for the option."""
@@ -131,9 +144,7 @@ class ArgumentTypeError(AsscError, TypeError):
         self.name = name
         self.value = value
         self.expected = expected
-        shown = repr(value)
-        shown = shown if len(shown) <= 60 else shown[:57] + "..."
-        super().__init__(f"{name}={shown} ({type(value).__name__}): expected {expected}")
+        super().__init__(f"{name}={shown(value)} ({type(value).__name__}): expected {expected}")
 
 
 class KinematicsError(AsscError, ValueError):
@@ -178,4 +189,12 @@ class UserModelError(AsscError, ValueError):
     def __init__(self, spec: str, reason: str) -> None:
         self.spec = spec
         self.reason = reason
-        super().__init__(f"model {spec}: {reason}")
+        super().__init__(f"model {shown(spec, quote=False)}: {reason}")
+
+
+class Terminated(KeyboardInterrupt):
+    """The process was asked to stop (SIGTERM).
+
+    It is an interrupt, so everything that cleans up after Ctrl-C (worker pools stopped, staging folders
+    removed, a solver asked to return) does the same for it; the command line exits with 143 (128 + 15).
+    """

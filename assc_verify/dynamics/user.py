@@ -27,6 +27,19 @@ from assc_verify.errors import UserModelError
 from assc_verify.model.angle_map import AngleMap
 
 
+def user_failure(spec: str, doing: str, exc: BaseException) -> UserModelError:
+    """What the user's code raising ``exc`` while ``doing`` something means: bad input naming the module.
+
+    Every exception counts, ``SystemExit`` and ``KeyboardInterrupt`` included: user code must not choose the
+    command's exit code (a ``sys.exit(0)`` at import would otherwise read as success to a script).
+    """
+    if isinstance(exc, SystemExit):
+        what = f"called sys.exit({exc.code!r})"
+    else:
+        what = f"raised {type(exc).__name__}" + (f": {exc}" if str(exc) else "")
+    return UserModelError(spec, f"{doing} {what}")
+
+
 def _import(spec: str, path: Path) -> Any:
     """Execute the user's file with its folder first on sys.path.
 
@@ -50,8 +63,8 @@ def _import(spec: str, path: Path) -> Any:
     sys.path.insert(0, folder)
     try:
         module_spec.loader.exec_module(module)
-    except Exception as exc:  # noqa: BLE001 - any failure of the user's module is bad input, reported in one line
-        raise UserModelError(spec, f"importing {path.name} failed: {type(exc).__name__}: {exc}") from exc
+    except BaseException as exc:  # noqa: BLE001 - see user_failure
+        raise user_failure(spec, f"importing {path.name}", exc) from exc
     finally:
         # the entry inserted above, wherever the module's own code moved it (it may insert paths itself)
         sys.path.remove(folder)
@@ -88,18 +101,21 @@ class UserModel:
         n = self.n
         try:
             out = self.function(phi.copy(), dphi.copy())
-        except Exception as exc:  # noqa: BLE001 - the user's function failing is bad input
-            raise UserModelError(
-                self.spec, f"calling it at phi={phi.tolist()} raised {type(exc).__name__}: {exc}"
-            ) from exc
+        except BaseException as exc:  # noqa: BLE001 - see user_failure
+            raise user_failure(self.spec, f"calling it at phi={phi.tolist()}", exc) from exc
         if not isinstance(out, (tuple, list)) or len(out) not in (3, 4):
             raise UserModelError(self.spec, f"must return (M, C, G) or (M, C, G, F), got {type(out).__name__}")
         shapes = ((n, n), (n, n), (n,), (n,))
         arrays = []
         for label, value, shape in zip("MCGF", out, shapes, strict=False):
             try:
-                a = np.asarray(value, dtype=float)
-            except (TypeError, ValueError):
+                raw = np.asarray(value)
+                if raw.dtype.kind == "c":
+                    raise UserModelError(self.spec, f"{label} is complex at phi={phi.tolist()}; it must be real")
+                a = np.asarray(raw, dtype=float)
+            except (TypeError, ValueError) as exc:
+                if isinstance(exc, UserModelError):
+                    raise
                 raise UserModelError(self.spec, f"{label} is not numeric") from None
             if a.shape != shape:
                 raise UserModelError(self.spec, f"{label} has shape {a.shape}, expected {shape} for {n} joints")

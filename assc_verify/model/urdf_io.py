@@ -17,7 +17,8 @@ import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from pathlib import Path
 
-from assc_verify.errors import UrdfError
+from assc_verify.errors import OptionError, UrdfError
+from assc_verify.files import read_user_text
 from assc_verify.model.realisation import LinkInertial, kappas_from_links, realise
 from assc_verify.params import JointLimits, PaperParameters, RealisationChoices
 
@@ -171,9 +172,9 @@ def check_urdf_file(path: str | os.PathLike[str], *, require_name: bool = True) 
     if not p.is_file():
         raise UrdfError(str(path), "not a regular file")
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UrdfError(str(path), f"cannot be read ({exc.__class__.__name__}: {exc})") from exc
+        text = read_user_text(p, "urdf")
+    except OptionError as exc:
+        raise UrdfError(str(path), exc.reason) from None
     try:
         root = ET.fromstring(text)
     except ET.ParseError as exc:

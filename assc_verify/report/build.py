@@ -1083,10 +1083,16 @@ def staged_dir(out: str | Path, option: str = "out") -> Iterator[Path]:
     An exception or an interrupt inside the block removes the staging folder and leaves ``out``
     as it was (an older complete report, or nothing), so a report is never a mix of two runs.
     """
+    if not isinstance(out, (str, Path)) or str(out).strip() == "":
+        raise OptionError(option, out, "must be a folder path (an empty path is refused)")
     target = Path(out)
     if target.exists() and not target.is_dir():
         raise OptionError(option, str(out), "exists and is not a directory")
+    if target.name in ("", ".", "..") or target.resolve() == Path.cwd().resolve():
+        raise OptionError(option, str(out), "names the working folder (or its parent), which cannot be replaced")
     parent = prepare_out_dir(target.parent if str(target.parent) else ".", option)
+    if target.exists():
+        _check_replaceable(target, option)
     stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=parent))
     umask = os.umask(0)
     os.umask(umask)
@@ -1097,12 +1103,30 @@ def staged_dir(out: str | Path, option: str = "out") -> Iterator[Path]:
         shutil.rmtree(stage, ignore_errors=True)
         raise
     old = None
-    if target.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=parent))
-        target.rename(old / target.name)
-    stage.rename(target)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
+    try:
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=parent))
+            target.rename(old / target.name)
+        stage.rename(target)
+    except OSError as exc:  # the checks above make this rare (a folder changed meanwhile): undo, leave nothing
+        if old is not None and (old / target.name).exists() and not target.exists():
+            (old / target.name).rename(target)
+        shutil.rmtree(stage, ignore_errors=True)
+        raise OptionError(option, str(out), f"cannot be replaced ({exc.strerror or exc})") from exc
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _check_replaceable(target: Path, option: str) -> None:
+    """Refuse, before any work, an existing folder whose entry cannot be moved (a mount point, a folder in a
+    read-only or sticky parent): a complete report could not take its place at the end."""
+    probe = target.with_name(f".{target.name}.probe-{os.getpid()}")
+    try:
+        target.rename(probe)
+    except OSError as exc:
+        raise OptionError(option, str(target), f"cannot be replaced ({exc.strerror or exc})") from exc
+    probe.rename(target)
 
 
 def write_report(

@@ -28,7 +28,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from dataclasses import dataclass
 from typing import Any
 
-from assc_verify._workers import start_method, stop
+from assc_verify._workers import start_method, stop, worker_init
 
 Progress = Callable[[str], None]
 
@@ -55,6 +55,7 @@ _QUEUE: Any = None
 
 def _init(q: Any) -> None:
     global _QUEUE
+    worker_init()
     _QUEUE = q
     os.environ.setdefault("OMP_NUM_THREADS", "1")
 

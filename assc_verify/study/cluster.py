@@ -16,6 +16,56 @@ from typing import Any
 
 from assc_verify._workers import start_method
 
+SCHEDULER_TIMEOUT_S = 10.0
+"""How long a scheduler may take to answer the first call [s]: a scheduler on a network answers within a
+fraction of a second; a server that accepts and never answers is refused after this."""
+SCHEDULER_SCHEMES = ("tcp", "tls")
+"""The address schemes of a ``dask scheduler`` that the sweep can reach from another machine."""
+
+
+def check_scheduler(address: str) -> None:
+    """Refuse, in one line, a scheduler address that is malformed, of an unknown scheme, unreachable, or whose
+    far end does not answer Dask's identity call within :data:`SCHEDULER_TIMEOUT_S` (a server that never
+    answers, or answers something else: Dask's own reader would otherwise wait for ever or try to allocate
+    whatever length the bytes spell).
+
+    Raises:
+        OptionError: malformed or of another scheme.
+        ResourceError: no Dask scheduler answers there.
+    """
+    import asyncio
+
+    from distributed.comm import connect, parse_address
+
+    from assc_verify.errors import OptionError, ResourceError
+
+    if not isinstance(address, str) or "://" not in address:
+        raise OptionError("scheduler", address, "expected tcp://HOST:PORT (the address 'dask scheduler' prints)")
+    scheme, _ = parse_address(address)
+    if scheme not in SCHEDULER_SCHEMES:
+        raise OptionError(
+            "scheduler", address, f"unknown scheme {scheme!r}; expected {' or '.join(SCHEDULER_SCHEMES)}://HOST:PORT"
+        )
+
+    async def identity() -> Any:
+        comm = await connect(address, timeout=SCHEDULER_TIMEOUT_S)
+        try:
+            await comm.write({"op": "identity"})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    try:
+        answer = asyncio.run(asyncio.wait_for(identity(), SCHEDULER_TIMEOUT_S))
+    except (asyncio.TimeoutError, TimeoutError):
+        raise ResourceError(
+            "scheduler", address, f"did not answer within {SCHEDULER_TIMEOUT_S:g} s (is it a Dask scheduler?)"
+        ) from None
+    except Exception as exc:  # noqa: BLE001 - refused, reset, or bytes that are not Dask's protocol
+        raise ResourceError("scheduler", address, f"no Dask scheduler answers there ({type(exc).__name__})") from None
+    if not isinstance(answer, dict) or answer.get("type") != "Scheduler":
+        raise ResourceError("scheduler", address, "answered, but not as a Dask scheduler")
+
 
 @contextmanager
 def dask_client(workers: int | None = None, scheduler: str | None = None) -> Iterator[tuple[Any, str]]:
@@ -56,12 +106,13 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
                 signal.signal(signal.SIGINT, previous)
         client, where = Client(cluster), "local"
     else:
+        check_scheduler(scheduler)
         try:
-            client = Client(scheduler, timeout="10s")
-        except OSError as exc:
+            client = Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+        except Exception as exc:  # noqa: BLE001 - whatever the far end did, it is not a scheduler we can use
             from assc_verify.errors import ResourceError
 
-            raise ResourceError("scheduler", scheduler, f"cannot connect: {exc}") from exc
+            raise ResourceError("scheduler", scheduler, f"cannot connect: {type(exc).__name__}: {exc}") from exc
         where = scheduler
     try:
         yield client, where

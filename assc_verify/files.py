@@ -1,0 +1,58 @@
+"""Reading the files a user names: regular files only, of a bounded size, as UTF-8 text.
+
+A path the user gives may be a device (``/dev/zero`` never ends), a FIFO (opening it blocks until a
+writer comes), a folder or a file larger than anything the library reads.  Every user-named input goes
+through :func:`read_user_text`, which refuses each of these before reading a byte, so that no command
+can hang or fill the memory on what it was pointed at.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+from assc_verify.errors import OptionError
+
+MAX_INPUT_BYTES = 64 * 2**20
+"""Largest file the library reads [bytes]: far above any URDF, model or stored result it writes (the
+largest shipped URDFs are a few MB), far below what would strain the machine's memory."""
+
+
+def read_user_text(path: str | os.PathLike[str], option: str, max_bytes: int = MAX_INPUT_BYTES) -> str:
+    """The text of a regular UTF-8 file of at most ``max_bytes`` bytes.
+
+    Args:
+        path: the file.
+        option: the option or argument that named it, for the message (``"--out"``, ``"urdf"``).
+        max_bytes: the size limit [bytes].
+
+    Raises:
+        OptionError: no such file, not a regular file (folder, device, FIFO, socket), too large,
+            unreadable or not UTF-8; the message says which.
+    """
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be read ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file (a device, FIFO or socket)"
+        raise OptionError(option, str(path), f"is {kind}")
+    if st.st_size > max_bytes:
+        raise OptionError(option, str(path), f"is {st.st_size:,} bytes; at most {max_bytes:,} are read")
+    try:
+        # O_NONBLOCK: should the path have been swapped for a FIFO since the stat, opening it does not block
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                raise OptionError(option, str(path), "is not a regular file")
+            data = f.read(max_bytes + 1)
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be read ({exc.strerror or exc})") from None
+    if len(data) > max_bytes:
+        raise OptionError(option, str(path), f"is larger than {max_bytes:,} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise OptionError(option, str(path), "is not a text file (not UTF-8)") from None
