@@ -1004,7 +1004,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"assc-verify {command}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Terminated:
-        print(f"assc-verify {command}: terminated (SIGTERM); nothing was written", file=sys.stderr)
+        print(f"assc-verify {command}: terminated (SIGTERM)", file=sys.stderr)
         return EXIT_TERMINATED
     except KeyboardInterrupt:
         print(f"assc-verify {command}: interrupted", file=sys.stderr)

@@ -1,0 +1,83 @@
+"""SIGTERM to a command that runs worker processes: exit 143, one line, no process of the run left alive and
+no staging folder left behind.
+
+Each test starts the command, waits until its worker processes exist (read from /proc through psutil, which
+Dask brings), sends SIGTERM to the command alone (as ``kill PID`` would, not to its process group), and checks
+every process that descended from it, the ones started later included, through their pids recorded while it ran.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+ENV = {**os.environ, "MPLBACKEND": "Agg"}
+CASES = {
+    "report": (["report", "--out", "rep", "--quiet"], 2),
+    "validate-params": (["validate-params", "--json"], 2),
+    "robustness": (["robustness", "--claims", "sim.*", "--samples", "64", "--out", "rob"], 2),
+}
+
+
+def _descendants(pid: int) -> set[int]:
+    try:
+        return {p.pid for p in psutil.Process(pid).children(recursive=True)}
+    except psutil.NoSuchProcess:
+        return set()
+
+
+def _alive(pids: set[int]) -> list[str]:
+    alive = []
+    for p in pids:
+        try:
+            proc = psutil.Process(p)
+            if proc.status() != psutil.STATUS_ZOMBIE:
+                alive.append(f"{p} ({' '.join(proc.cmdline())[:80]})")
+        except psutil.NoSuchProcess:
+            pass
+    return alive
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads the process tree from /proc")
+@pytest.mark.parametrize("command", list(CASES))
+def test_sigterm_leaves_no_process_and_no_staging_folder(command: str, tmp_path: Path) -> None:
+    argv, workers = CASES[command]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assc_verify.cli", *argv],
+        cwd=tmp_path,
+        env=ENV,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen: set[int] = set()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        seen |= _descendants(proc.pid)
+        if len(seen) >= workers:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, f"{command} ended before its workers started"
+    assert len(seen) >= workers, f"{command} started {len(seen)} worker processes in 120 s"
+    t_end = time.monotonic() + 1.0  # let the run get going (workers busy with their jobs)
+    while time.monotonic() < t_end:
+        seen |= _descendants(proc.pid)
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert "terminated" in err and "Traceback" not in err, err
+    deadline = time.monotonic() + 5.0
+    while _alive(seen) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(seen), f"still running 5 s after the command ended: {_alive(seen)}"
+    left = [p.name for p in tmp_path.rglob(".*") if ".partial-" in p.name or ".old-" in p.name]
+    assert not left, f"staging folders left: {left}"
+    assert not (tmp_path / "rep").exists(), "an interrupted report must not appear"
