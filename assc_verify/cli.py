@@ -538,14 +538,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     robot = None
     if args.robot is not None or args.urdf is not None:
+        from assc_verify.paper import is_library_urdf
         from assc_verify.robot import load_robot
 
         if args.robot is not None and args.urdf is not None:
             raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
-        robot = load_robot(args.robot if args.robot is not None else args.urdf)
-        if args.engine not in (None, "robot"):
+        named = args.robot if args.robot is not None else args.urdf
+        # the library's own Scorbot URDF, however it is named, is the paper's robot: the default run
+        robot = None if is_library_urdf(named) else load_robot(named)
+        if robot is not None and args.engine not in (None, "robot"):
             raise OptionError("engine", args.engine, f"runs the paper's robot only; {robot.name} runs on 'robot'")
-        if args.plot is not None:
+        if robot is not None and args.plot is not None:
             raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
     if args.plot is not None:
         from assc_verify.report.build import prepare_out_dir
@@ -560,11 +563,24 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if long_run and not args.json:
         where = f" ({robot.describe()})" if robot is not None else ""
         print(f"simulating {ctrl.name} for {args.duration:g} s on the {engine} engine{where} ...", file=sys.stderr)
+    from assc_verify.model.audit import inconsistent_links
+    from assc_verify.model.urdf_io import default_urdf_path
+
+    bad = inconsistent_links(robot.source if robot is not None else default_urdf_path())
+    if bad:  # documented: the run goes ahead, with this warning and a flag in the JSON
+        listed = "; ".join(f"{a.name}: {a.verdict.removeprefix('inconsistent: ')}" for a in bad)
+        print(
+            f"warning: {len(bad)} link(s) of {robot.name if robot else 'the robot'} are not physically consistent "
+            f"({listed}); the run uses them as given (assc-verify audit says more)",
+            file=sys.stderr,
+        )
     if robot is not None:
         run = simulate(ctrl, sc, engine="robot", robot=robot)
     else:
         run = simulate(ctrl, sc, engine=engine, progress=_progress if engine == "reference" else None)
     s = run.summary()
+    s["physically_consistent"] = not bad
+    s["inconsistent_links"] = [{"name": a.name, "verdict": a.verdict} for a in bad]
     if args.plot is not None:
         from assc_verify.report import figures
 
@@ -653,16 +669,16 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 
 
 def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
+    from assc_verify.paper import named_robot
     from assc_verify.report.build import to_jsonable
-    from assc_verify.robot import load_robot
-    from assc_verify.simulation.robot_engine import fourier_reference, workspace_circle
+    from assc_verify.simulation.robot_engine import default_path, fourier_reference
     from assc_verify.stability.robot import robot_stability
 
-    robot = load_robot(args.robot)
+    robot = named_robot(args.robot)
     if not args.json:
         print(f"{robot.describe()}: compiling the n-joint Lyapunov derivative ...", file=sys.stderr)
     res = robot_stability(
-        robot, fourier_reference(robot, workspace_circle(robot)), domain=dom, samples=args.samples, seed=args.seed
+        robot, fourier_reference(robot, default_path(robot)), domain=dom, samples=args.samples, seed=args.seed
     )
     d = res.to_dict()
     if args.json:

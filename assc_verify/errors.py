@@ -192,6 +192,22 @@ class UserModelError(AsscError, ValueError):
         super().__init__(f"model {shown(spec, quote=False)}: {reason}")
 
 
+class EngineRefusedError(AsscError, ValueError):
+    """An independent engine (MuJoCo) refuses a model the library itself accepts.
+
+    Attributes:
+        engine: the engine's name.
+        robot: the robot's name.
+        reason: the engine's own message and what it requires.
+    """
+
+    def __init__(self, engine: str, robot: str, reason: str) -> None:
+        self.engine = engine
+        self.robot = robot
+        self.reason = reason
+        super().__init__(f"{engine} refuses {shown(robot, quote=False)}: {reason}")
+
+
 class Terminated(KeyboardInterrupt):
     """The process was asked to stop (SIGTERM).
 

@@ -34,11 +34,13 @@ def read_user_text(path: str | os.PathLike[str], option: str, max_bytes: int = M
     p = Path(path)
     try:
         st = os.stat(p)
-    except OSError as exc:
+    except FileNotFoundError:
+        raise OptionError(option, str(path), "no such file") from None
+    except OSError as exc:  # a name too long, a loop of links, a folder without permission...
         raise OptionError(option, str(path), f"cannot be read ({exc.strerror or exc})") from None
     if not stat.S_ISREG(st.st_mode):
-        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file (a device, FIFO or socket)"
-        raise OptionError(option, str(path), f"is {kind}")
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "a device, FIFO or socket"
+        raise OptionError(option, str(path), f"is not a regular file ({kind})")
     if st.st_size > max_bytes:
         raise OptionError(option, str(path), f"is {st.st_size:,} bytes; at most {max_bytes:,} are read")
     try:

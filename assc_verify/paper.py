@@ -87,7 +87,44 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
     robot.rigid_body.require_paper_structure()
     # home: the start of eq. (19)'s circle on the elbow-up branch (docs/assumptions.md, "Trajectory")
     start = paper_circle().evaluate(np.zeros(1))[0][0]
-    return dataclasses.replace(robot, home=ScorbotClosedFormIK(p).solve(start, "up"))
+    return dataclasses.replace(robot, home=ScorbotClosedFormIK(p).solve(start, "up"), task=paper_circle())
 
 
-__all__ = ["scorbot", "paper_robot", "paper_params", "PaperDynamics", "SCORBOT_ANGLE_MAP"]
+def is_library_urdf(robot: str | os.PathLike[str]) -> bool:
+    """Whether a robot name or URDF path names the library's own Scorbot-ER URDF (the same file, or a file with
+    the same text as the generator writes): such a robot is the paper's robot, however it is named, and runs
+    as :func:`scorbot` does (eq. 18 along eq. 19), not as a generic URDF.
+
+    Raises:
+        OptionError: neither a URDF file nor a known robot name.
+    """
+    from pathlib import Path
+
+    from assc_verify.files import read_user_text
+    from assc_verify.model.urdf_io import default_urdf_path, scorbot_urdf_xml
+    from assc_verify.robot import resolve_urdf
+
+    _, path = resolve_urdf(robot)
+    if Path(path).resolve() == Path(default_urdf_path()).resolve():
+        return True
+    try:
+        return read_user_text(path, "robot") == scorbot_urdf_xml()
+    except Exception:  # noqa: BLE001 - an unreadable file is not the library's; loading it says why
+        return False
+
+
+def named_robot(robot: str | os.PathLike[str]) -> Robot:
+    """A robot by name or URDF path: :func:`scorbot` for the library's own URDF (:func:`is_library_urdf`),
+    else :func:`~assc_verify.robot.load_robot`."""
+    return scorbot() if is_library_urdf(robot) else load_robot(robot)
+
+
+__all__ = [
+    "scorbot",
+    "named_robot",
+    "is_library_urdf",
+    "paper_robot",
+    "paper_params",
+    "PaperDynamics",
+    "SCORBOT_ANGLE_MAP",
+]

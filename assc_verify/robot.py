@@ -25,6 +25,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -68,6 +69,9 @@ class Robot:
         dynamics: the nominal dynamics model (in phi).
         home: a home pose q [rad], (n,) (the tasks start near it; the redundant IK stays close to it).
         notes: what was decided while loading (locked joints, defaults).
+        task: the workspace path the commands follow on this robot by default (the paper's circle, eq. 19,
+            for the paper's robot); None: the paper's circle moved to the tool at the home pose
+            (:func:`assc_verify.simulation.robot_engine.default_path`).
     """
 
     name: str
@@ -83,6 +87,7 @@ class Robot:
     dynamics: DynamicsModel
     home: Array = field(default_factory=lambda: np.zeros(0))
     notes: tuple[str, ...] = field(default=())
+    task: Any = None
 
     @property
     def n(self) -> int:
@@ -123,6 +128,20 @@ def resolve_urdf(robot: str | os.PathLike[str]) -> tuple[str, Path]:
             raise OptionError("robot", text, "no such URDF file")
         return path.stem, path
     return text, robot_urdf(ALIASES.get(text, text))
+
+
+def _mimic_joints(path: Path) -> dict[str, str]:
+    """Joints of the URDF coupled to another by ``<mimic>``: name -> the joint it follows."""
+    import xml.etree.ElementTree as ET
+
+    from assc_verify.files import read_user_text
+
+    root = ET.fromstring(read_user_text(path, "robot"))
+    return {
+        j.get("name", ""): (j.find("mimic").get("joint", "?") if j.find("mimic") is not None else "?")
+        for j in root.iter("joint")
+        if j.find("mimic") is not None
+    }
 
 
 def _tool_frame(model: pin.Model, requested: str | None) -> str:
@@ -171,6 +190,7 @@ def load_robot(
         if not m.existJointName(j):
             raise OptionError("locked", j, f"no such joint in {path.name}")
     notes: list[str] = list(full.notes)
+    mimics = _mimic_joints(path)
     lock_ids, q_ref = [], pin.neutral(m)
     values: dict[str, float] = {}
     for i in range(1, m.njoints):
@@ -178,7 +198,7 @@ def load_robot(
         revolute = (
             jm.shortname().startswith("JointModelR") and jm.nq == 1 and not jm.shortname().startswith("JointModelRUB")
         )
-        if jn in given or not revolute:
+        if jn in given or not revolute or jn in mimics:
             if jm.nq != 1:
                 raise StructureError(
                     str(path), f"joint {jn} has {jm.nq} configuration coordinates; it cannot be locked at one value"
@@ -187,7 +207,9 @@ def load_robot(
             q_ref[jm.idx_q] = value
             lock_ids.append(i)
             values[jn] = value
-            if jn not in given:
+            if jn not in given and jn in mimics:
+                notes.append(f"joint {jn} mimics {mimics[jn]}; coupled joints are not modelled, so it is locked at 0")
+            elif jn not in given:
                 notes.append(f"joint {jn} ({jm.shortname()}) is not 1-DoF revolute; locked at {value:g}")
     reduced = pin.buildReducedModel(m, lock_ids, q_ref) if lock_ids else m
     joint_axes(reduced, str(path))

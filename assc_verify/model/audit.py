@@ -201,6 +201,18 @@ def _links_xml(root: ET.Element) -> list[tuple[str, float, np.ndarray, np.ndarra
     return out
 
 
+def inconsistent_links(path: str | Path) -> list[LinkAudit]:
+    """The declared links of a URDF that no rigid body can have (negative mass, zero mass with rotational
+    inertia, a broken triangle inequality, an indefinite pseudo-inertia), by the audit's own test.
+
+    Raises:
+        UrdfError: the file is missing, unreadable or not a URDF.
+    """
+    root = ET.fromstring(check_urdf_file(Path(path), require_name=False))
+    audits = (audit_link(*link) for link in _links_xml(root))
+    return [a for a in audits if not a.physically_consistent]
+
+
 def skew_residual(
     Mdot: np.ndarray, C: np.ndarray, M: np.ndarray, dq: np.ndarray, rtol: float = 1e-9
 ) -> tuple[float, bool]:

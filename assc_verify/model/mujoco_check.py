@@ -128,6 +128,7 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
     Raises:
         OptionError: MuJoCo not installed (``pip install -e ".[mujoco]"``), bad samples/seed,
             or MuJoCo's model has other joints than the robot's.
+        EngineRefusedError: MuJoCo's compiler refuses the model (a body's inertia it cannot represent).
     """
     integer("samples", samples, 1, 1_000_000)
     integer("seed", seed, 0)
@@ -137,7 +138,17 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
         import mujoco
     except ImportError:
         raise OptionError("engine", "mujoco", 'is not installed; pip install -e ".[mujoco]"') from None
-    m = mujoco.MjModel.from_xml_string(mujoco_urdf_text(robot))
+    try:
+        m = mujoco.MjModel.from_xml_string(mujoco_urdf_text(robot))
+    except ValueError as exc:  # MuJoCo's compiler checks each body's inertia and says which body it refuses
+        from assc_verify.errors import EngineRefusedError
+
+        raise EngineRefusedError(
+            "MuJoCo",
+            robot.name,
+            f"{' '.join(str(exc).split())} (MuJoCo compiles a body only with positive mass and positive principal "
+            "inertias that satisfy the triangle inequality, or with neither; `assc-verify audit` names the links)",
+        ) from None
     m.opt.gravity[:] = np.array(robot.rigid_body.model.gravity.linear)
     d = mujoco.MjData(m)
     names = [m.joint(i).name for i in range(m.njnt)]

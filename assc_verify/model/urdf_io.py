@@ -166,13 +166,8 @@ def check_urdf_file(path: str | os.PathLike[str], *, require_name: bool = True) 
     Raises:
         UrdfError: missing, unreadable, not XML, or not a URDF.
     """
-    p = Path(path)
-    if not p.exists():
-        raise UrdfError(str(path), "no such file")
-    if not p.is_file():
-        raise UrdfError(str(path), "not a regular file")
     try:
-        text = read_user_text(p, "urdf")
+        text = read_user_text(Path(path), "urdf")
     except OptionError as exc:
         raise UrdfError(str(path), exc.reason) from None
     try:

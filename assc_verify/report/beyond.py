@@ -87,7 +87,12 @@ def _model_check(robot: Any, samples: int, seed: int) -> dict[str, Any]:
     from assc_verify.model import mujoco_check
 
     if mujoco_check.available():
-        out["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=seed).to_dict()
+        from assc_verify.errors import EngineRefusedError
+
+        try:
+            out["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=seed).to_dict()
+        except EngineRefusedError as exc:  # a finding about the model, said in the section
+            out["mujoco_refused"] = str(exc)
     return out
 
 
@@ -97,7 +102,7 @@ def robot_section(
     """Everything the report says about one robot: markdown, claims, results, figures."""
     from assc_verify.report import figures
     from assc_verify.report.build import _table
-    from assc_verify.simulation.robot_engine import fourier_reference, workspace_circle
+    from assc_verify.simulation.robot_engine import default_path, fourier_reference
     from assc_verify.simulation.run import simulate
     from assc_verify.simulation.scenario import Scenario
     from assc_verify.stability.robot import robot_stability
@@ -105,7 +110,7 @@ def robot_section(
     t0 = time.perf_counter()
     progress(f"  {robot.describe()}")
     model = _model_check(robot, 200, seed)
-    circle = workspace_circle(robot)
+    circle = default_path(robot)
     ref = fourier_reference(robot, circle)
     load_time = 30.0 if duration > 30.0 else duration / 2
     sc = Scenario(duration=duration, load_time=load_time, seed=seed, convergence_time=min(10.0, duration / 2))
@@ -219,6 +224,8 @@ def robot_section(
         f" MuJoCo's M and bias forces agree with Pinocchio to {max(mj['max_rel'].values()):.1e} and with the "
         f"recursion to {max(mj['max_rel_model'].values()):.1e}."
         if mj
+        else f" {model['mujoco_refused']}."
+        if "mujoco_refused" in model
         else ' MuJoCo is not installed (`pip install -e ".[mujoco]"`).'
     )
     locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
@@ -287,12 +294,12 @@ def write_robot_report(
     Returns:
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
+    from assc_verify.paper import named_robot
     from assc_verify.report.build import _table, staged_dir, to_jsonable
-    from assc_verify.robot import load_robot
 
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
-    loaded = [load_robot(r) for r in robots]  # bad names are refused before anything is written
+    loaded = [named_robot(r) for r in robots]  # bad names are refused before anything is written
     final = Path(out)
     with staged_dir(final) as stage:
         sections = []

@@ -39,9 +39,10 @@ from numpy.typing import NDArray
 from assc_verify.compiled import compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
-from assc_verify.errors import KinematicsError, OptionError
+from assc_verify.errors import KinematicsError, OptionError, SingularityError, StructureError
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.fk import CasadiKinematics
+from assc_verify.kinematics.ik import IKOptions
 from assc_verify.simulation.blocks import BLOCK, integrate_blocks
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
@@ -108,6 +109,13 @@ def casadi_reference(t: Any, r: Any, n: int, harmonics: int) -> tuple[Any, Any, 
     return q, dq, ddq
 
 
+def default_path(robot: Any) -> CirclePath:
+    """The path a robot follows by default: its own task (:attr:`Robot.task`, the paper's circle on the paper's
+    robot), else :func:`workspace_circle`."""
+    task = getattr(robot, "task", None)
+    return task if task is not None else workspace_circle(robot)
+
+
 def workspace_circle(robot: Any, radius: float = 0.05, period: float = 50.0, normal: Any = None) -> CirclePath:
     """The paper's circle (radius 0.05 m, period 50 s) moved to the robot: centred on its tool at the home pose.
 
@@ -115,12 +123,26 @@ def workspace_circle(robot: Any, radius: float = 0.05, period: float = 50.0, nor
     (the eigenvector of J J^T with the smallest eigenvalue, J the position Jacobian), so the circle
     lies where the arm is most mobile (in the plane of a planar arm).
     """
-    if normal is None:
-        kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
-        _, J = kin.jacobian(np.asarray(robot.home, dtype=float)[None])
-        w, V = np.linalg.eigh(J[0] @ J[0].T)
-        normal = V[:, 0]
     centre = robot.tool_position(robot.home)
+    if robot.n < 2:
+        raise StructureError(
+            robot.source,
+            f"{robot.name} has {robot.n} moving joint; a circle needs at least 2 (its tool moves on an arc)",
+        )
+    kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
+    _, J = kin.jacobian(np.asarray(robot.home, dtype=float)[None])
+    w, V = np.linalg.eigh(J[0] @ J[0].T)
+    sv = np.sqrt(np.clip(w, 0.0, None))
+    threshold = IKOptions().sigma_tol  # the singularity threshold of the paper's trajectory
+    if sv[-2] < threshold:  # the circle's plane needs two directions of motion
+        raise SingularityError(
+            None,
+            centre,
+            f"{robot.name} is singular at its home pose (the tool's position Jacobian has singular values "
+            f"{', '.join(f'{x:.3g}' for x in sv[::-1])} m/rad; the circle needs two above {threshold:g})",
+        )
+    if normal is None:
+        normal = V[:, 0]
     return CirclePath.in_plane(centre, radius, period, normal)
 
 
@@ -159,7 +181,11 @@ def fourier_reference(
             q = np.asarray(q_next).ravel()
             if float(res) < tol * 1e-2:
                 break
-        if float(res) > tol:
+        if not np.all(np.isfinite(q)):
+            raise SingularityError(
+                float(ts[i % samples]), target, f"the IK diverged on {robot.name}: the path meets a singularity"
+            )
+        if not float(res) <= tol:
             raise KinematicsError(float(ts[i % samples]), target, f"IK residual {float(res):.3g} m on {robot.name}")
         if i < samples:
             Q[i] = q
@@ -356,7 +382,7 @@ def run_robot(
     """
     if scenario.control_period is not None or scenario.quantization is not None:
         raise OptionError("scenario", "sampled-data/quantised", "the robot engine runs continuous control only")
-    ref = fourier_reference(robot, path or workspace_circle(robot))
+    ref = fourier_reference(robot, path or default_path(robot))
     eng = robot_engine(controller, robot, scenario.steps_per_log)
     start = ref.numpy(np.zeros(1))[0][0] + q0_offset if q0 is None else np.asarray(q0, dtype=float)
     return eng.run(controller, scenario, ref, start)

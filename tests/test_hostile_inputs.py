@@ -1,0 +1,385 @@
+"""What a careless script or a hostile user gives the commands and the API, class by class: user code that
+exits or interrupts, complex numbers, devices and FIFOs, robots the commands cannot follow, schedulers that
+do not answer, empty paths and huge values.  Each case checks the exit code the README's table gives, one
+line on stderr that names the cause, and (for the API) the typed error.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assc_verify.cli import main
+from assc_verify.errors import ArgumentTypeError, AsscError, OptionError, UserModelError
+from assc_verify.model.urdf_io import library_urdf
+
+REPO = Path(__file__).resolve().parents[1]
+TWO_LINK_MODEL = REPO / "docs" / "examples" / "two_link"
+
+
+def _run(capsys, argv: list[str]) -> tuple[int, str, str]:
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _one_line(err: str) -> str:
+    """The error line: the last line on stderr, the only one that says "error:" (progress lines may precede it)."""
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert lines and sum("error:" in ln for ln in lines) == 1 and "error:" in lines[-1], err
+    assert "Traceback" not in err
+    return lines[-1]
+
+
+# ---------------------------------------------------------------- user code
+
+
+def _user_module(tmp_path: Path, body: str, name: str = "m.py") -> Path:
+    (tmp_path / "parameters.py").write_text((TWO_LINK_MODEL / "parameters.py").read_text())
+    (tmp_path / "tl.py").write_text((TWO_LINK_MODEL / "two_link_planar.py").read_text())
+    path = tmp_path / name
+    path.write_text(body)
+    return path
+
+
+USER_CODE = {
+    "exit 0 at import": ("import sys\nsys.exit(0)\n", "importing m.py called sys.exit(0)"),
+    "exit 3 in the call": ("import sys\ndef f(q, dq):\n    sys.exit(3)\n", "called sys.exit(3)"),
+    "Ctrl-C raised at import": ("raise KeyboardInterrupt\n", "importing m.py raised KeyboardInterrupt"),
+    "Ctrl-C raised in the call": ("def f(q, dq):\n    raise KeyboardInterrupt\n", "raised KeyboardInterrupt"),
+    "complex M": (
+        "import numpy as np\nfrom tl import dynamics\ndef f(q, dq):\n    M, C, G = dynamics(q, dq)\n"
+        "    return M + 1j * np.eye(2), C, G\n",
+        "M is complex",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(USER_CODE))
+def test_user_code_does_not_choose_the_exit_code(capsys, tmp_path: Path, case: str) -> None:
+    """A user's module that exits, raises KeyboardInterrupt or returns complex matrices is bad input (exit 2)
+    naming the module, never exit 0 (which a script would read as agreement), 3 or 130."""
+    body, said = USER_CODE[case]
+    path = _user_module(tmp_path, body)
+    urdf = str(library_urdf("two_link_planar.urdf"))
+    code, out, err = _run(capsys, ["crosscheck", "--urdf", urdf, "--model", f"{path}:f", "--samples", "5"])
+    assert code == 2 and out == ""
+    line = _one_line(err)
+    assert said in line and "m.py:f" in line
+
+
+def test_the_api_refuses_user_code_that_exits(tmp_path: Path) -> None:
+    from assc_verify.dynamics.user import load_user_model
+
+    path = _user_module(tmp_path, "import sys\nsys.exit(0)\n")
+    with pytest.raises(UserModelError, match="sys.exit"):
+        load_user_model(f"{path}:f", n=2)
+
+
+@pytest.mark.parametrize(
+    "value",
+    [np.array([0.1, 0.2, 0.3]) + 1e-3j, [0.1, 0.2, 0.3j], np.zeros((2, 3), dtype=complex)],
+    ids=["complex array", "list with a complex", "complex zeros"],
+)
+def test_complex_arrays_are_refused_not_truncated(value) -> None:
+    from assc_verify.model import SCORBOT_ANGLE_MAP, mass_matrix
+
+    with pytest.raises(ArgumentTypeError, match="complex"):
+        mass_matrix(value)
+    with pytest.raises(ArgumentTypeError, match="complex"):
+        SCORBOT_ANGLE_MAP.phi_from_q(value)
+
+
+# ---------------------------------------------------------------- files that are not files
+
+
+def test_make_urdf_check_refuses_a_device(capsys) -> None:
+    code, out, err = _run(capsys, ["make-urdf", "--check", "--out", "/dev/zero"])
+    assert code == 2 and "not a regular file" in _one_line(err)
+
+
+def test_make_urdf_check_and_audit_refuse_a_fifo_without_blocking(capsys, tmp_path: Path) -> None:
+    fifo = tmp_path / "pipe.urdf"
+    os.mkfifo(fifo)
+    t0 = time.perf_counter()
+    for argv in (["make-urdf", "--check", "--out", str(fifo)], ["audit", "--urdf", str(fifo)]):
+        code, _, err = _run(capsys, argv)
+        assert code == 2 and "not a regular file" in _one_line(err)
+    assert time.perf_counter() - t0 < 5.0
+
+
+def test_a_file_past_the_size_limit_is_refused_before_it_is_read(tmp_path: Path) -> None:
+    from assc_verify.files import read_user_text
+
+    big = tmp_path / "big.urdf"
+    big.write_bytes(b" " * 2000)
+    with pytest.raises(OptionError, match="at most 1,000 are read"):
+        read_user_text(big, "urdf", max_bytes=1000)
+    assert read_user_text(big, "urdf", max_bytes=2000) == " " * 2000
+
+
+# ---------------------------------------------------------------- robots the commands cannot follow
+
+ONE_JOINT = """<robot name="one">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.1 0 0"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="3"/></joint>
+  <link name="tool"/>
+  <joint name="jt" type="fixed"><parent link="l1"/><child link="tool"/><origin xyz="0.2 0 0"/></joint>
+</robot>
+"""
+
+
+def _link(name: str, ixx: str = "0.01") -> str:
+    return (
+        f'<link name="{name}"><inertial><origin xyz="0 0 0.1"/><mass value="1"/>'
+        f'<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+    )
+
+
+def _joint(name: str, parent: str, child: str, axis: str, extra: str = "", rpy: str = "0 0 0") -> str:
+    z = "0" if parent == "base" else "0.2"
+    return (
+        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="0 0 {z}" rpy="{rpy}"/><axis xyz="{axis}"/>'
+        f'<limit lower="-3" upper="3" effort="10" velocity="3"/>{extra}</joint>'
+    )
+
+
+def _arm(name: str, j3_extra: str = "", rpy: str = "0 0 0") -> str:
+    """Three links straight up (singular at q = 0) unless ``rpy`` bends the shoulder."""
+    return "\n".join(
+        [
+            f'<robot name="{name}">',
+            '<link name="base"/>',
+            _link("l1"),
+            _link("l2"),
+            _link("l3"),
+            _joint("j1", "base", "l1", "0 0 1"),
+            _joint("j2", "l1", "l2", "0 1 0", rpy=rpy),
+            _joint("j3", "l2", "l3", "0 1 0", j3_extra),
+            '<link name="tool"/>',
+            '<joint name="jt" type="fixed"><parent link="l3"/><child link="tool"/><origin xyz="0 0 0.2"/></joint>',
+            "</robot>",
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", "--controller", "assc", "--duration", "0.2", "--urdf"],
+        ["stability", "--samples", "20", "--robot"],
+    ],
+    ids=["simulate", "stability"],
+)
+def test_a_one_joint_robot_is_bad_input(capsys, write_urdf, argv: list[str]) -> None:
+    path = write_urdf(ONE_JOINT, "one.urdf")
+    code, _, err = _run(capsys, [*argv, str(path)])
+    assert code == 2 and "a circle needs at least 2" in _one_line(err)
+
+
+def test_report_robot_on_a_one_joint_robot_writes_nothing(capsys, write_urdf, tmp_path: Path) -> None:
+    path = write_urdf(ONE_JOINT, "one.urdf")
+    out = tmp_path / "beyond"
+    code, _, err = _run(capsys, ["report", "--robot", str(path), "--duration", "0.2", "--out", str(out)])
+    assert code == 2 and "a circle needs at least 2" in err.splitlines()[-1]
+    assert not out.exists() and not [p for p in tmp_path.iterdir() if ".partial-" in p.name]
+
+
+def test_a_straight_arm_at_home_names_the_singularity(capsys, write_urdf) -> None:
+    path = write_urdf(_arm("straight"), "straight.urdf")
+    code, _, err = _run(capsys, ["simulate", "--controller", "assc", "--duration", "0.2", "--urdf", str(path)])
+    line = _one_line(err)
+    assert code == 2 and "singular at its home pose" in line and "point (0, 0, 0.6) m" in line
+
+
+def test_a_mimic_joint_is_locked_and_said(write_urdf) -> None:
+    from assc_verify.robot import load_robot
+
+    path = write_urdf(_arm("mimic", '<mimic joint="j2" multiplier="1"/>', rpy="0 0.7 0"), "mimic.urdf")
+    robot = load_robot(path)
+    assert robot.joint_names == ("j1", "j2") and robot.locked == {"j3": 0.0}
+    assert any("j3 mimics j2" in n for n in robot.notes)
+
+
+def test_an_ik_that_fails_says_when_where_and_why() -> None:
+    """A path the Newton IK cannot follow is a KinematicsError with the time, the point and the reason (a NaN
+    included), not a NaN that a later shape check reports."""
+    from assc_verify.errors import KinematicsError
+    from assc_verify.paper import scorbot
+    from assc_verify.simulation.robot_engine import fourier_reference
+    from assc_verify.trajectory import CirclePath
+
+    path = CirclePath(np.array([1.0, 0.0, 0.4]), 0.05, 50.0, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]))
+    with pytest.raises(KinematicsError, match="IK residual") as info:
+        fourier_reference(scorbot(), path)
+    assert info.value.t == 0.0 and len(info.value.point) == 3
+
+
+def test_the_library_urdf_by_path_is_the_papers_robot(capsys) -> None:
+    """The library's own URDF given as a path runs what the default runs: the same engine, the same numbers."""
+    urdf = str(library_urdf("scorbot_er.urdf"))
+    runs = []
+    for extra in ([], ["--urdf", urdf], ["--robot", urdf]):
+        code, out, _ = _run(capsys, ["simulate", "--controller", "assc", "--duration", "1", "--json", *extra])
+        assert code == 0
+        runs.append(json.loads(out))
+    for key in ("engine", "rms_error", "peak_torque", "final_weight_norm"):
+        assert runs[0][key] == runs[1][key] == runs[2][key], key
+
+
+def _two_link_with(tmp_path: Path, old: str, new: str) -> Path:
+    text = library_urdf("two_link_planar.urdf").read_text()
+    assert old in text
+    folder = tmp_path / "bad"
+    folder.mkdir()
+    path = folder / "two_link_planar.urdf"  # the stem keeps the two-link arm's home pose
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+NEGATIVE_IXX = (
+    'ixx="1e-4" ixy="0" ixz="0" iyy="0.010666666666666668"',
+    'ixx="-1e-4" ixy="0" ixz="0" iyy="0.010666666666666668"',
+)
+
+
+def test_an_inconsistent_link_runs_with_a_warning_and_a_flag(capsys, tmp_path: Path) -> None:
+    path = _two_link_with(tmp_path, *NEGATIVE_IXX)
+    argv = ["simulate", "--controller", "assc", "--duration", "0.3", "--json"]
+    code, out, err = _run(capsys, [*argv, "--urdf", str(path)])
+    assert code == 0
+    d = json.loads(out)
+    assert d["physically_consistent"] is False and [x["name"] for x in d["inconsistent_links"]] == ["link2"]
+    assert "warning: 1 link(s)" in err and "link2" in err
+    code, out, err = _run(capsys, argv)
+    assert json.loads(out)["physically_consistent"] is True and "warning" not in err
+
+
+def test_mujoco_refusing_a_model_is_bad_input_with_its_reason(capsys, tmp_path: Path) -> None:
+    pytest.importorskip("mujoco", reason="MuJoCo is the test extra's third engine")
+    path = _two_link_with(tmp_path, *NEGATIVE_IXX)
+    code, _, err = _run(capsys, ["crosscheck", "--engine", "mujoco", "--urdf", str(path), "--samples", "5"])
+    line = _one_line(err)
+    assert code == 2 and "MuJoCo refuses" in line and "link2" in line and "positive principal" in line
+
+
+# ---------------------------------------------------------------- schedulers that do not answer
+
+
+class _Server:
+    """A loopback server that accepts and then says nothing, or says garbage."""
+
+    def __init__(self, garbage: bool) -> None:
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen()
+        self.address = f"tcp://127.0.0.1:{self.sock.getsockname()[1]}"
+        self.garbage = garbage
+        self.conns: list[socket.socket] = []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                c, _ = self.sock.accept()
+            except OSError:
+                return
+            self.conns.append(c)
+            if self.garbage:
+                c.sendall(b"\xff" * 64)
+
+    def close(self) -> None:
+        for c in self.conns:
+            c.close()
+        self.sock.close()
+
+
+@pytest.mark.parametrize(("garbage", "said"), [(False, "did not answer within"), (True, "no Dask scheduler answers")])
+def test_a_scheduler_that_does_not_answer_is_refused(monkeypatch, garbage: bool, said: str) -> None:
+    from assc_verify.errors import ResourceError
+    from assc_verify.study import cluster
+
+    monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT_S", 1.0)
+    server = _Server(garbage)
+    try:
+        t0 = time.perf_counter()
+        with pytest.raises(ResourceError, match=said):
+            cluster.check_scheduler(server.address)
+        assert time.perf_counter() - t0 < 5.0
+    finally:
+        server.close()
+
+
+def test_a_scheduler_of_an_unknown_scheme_is_bad_input(capsys) -> None:
+    code, _, err = _run(
+        capsys, ["robustness", "--claims", "model.*", "--samples", "2", "--scheduler", "bogus://127.0.0.1:1"]
+    )
+    assert code == 2 and "unknown scheme 'bogus'" in _one_line(err)
+
+
+# ---------------------------------------------------------------- output conventions
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["report", "--out", ""], ["codegen", "--out", " "], ["robustness", "--out", ""], ["simulate", "--plot", ""]],
+    ids=["report", "codegen", "robustness", "simulate-plot"],
+)
+def test_an_empty_path_is_refused(capsys, argv: list[str], tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run(capsys, [*argv, *(["--controller", "assc"] if argv[0] == "simulate" else [])])
+    assert code == 2 and "is empty" in _one_line(err)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_report_folder_that_cannot_be_replaced_is_refused_before_any_work(tmp_path: Path, monkeypatch) -> None:
+    from assc_verify.report import build
+
+    out = tmp_path / "rep"
+    out.mkdir()
+    real = Path.rename
+
+    def refuse(self: Path, target: Path) -> Path:
+        if self == out:
+            raise OSError(16, "Device or resource busy")
+        return real(self, target)
+
+    monkeypatch.setattr(Path, "rename", refuse)
+    with pytest.raises(OptionError, match="cannot be replaced"):
+        with build.staged_dir(out):
+            raise AssertionError("the block must not run")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
+
+
+def test_the_working_folder_is_not_a_report_folder(tmp_path: Path, monkeypatch) -> None:
+    from assc_verify.report import build
+
+    monkeypatch.chdir(tmp_path)
+    for out in (".", str(tmp_path)):
+        with pytest.raises(OptionError, match="working folder"):
+            with build.staged_dir(out):
+                pass
+
+
+def test_huge_values_are_cut_in_the_message(capsys) -> None:
+    value = "x" * 100_000
+    for argv in (["simulate", "--controller", value], ["audit", "--urdf", value], ["robustness", "--claims", value]):
+        code, _, err = _run(capsys, argv)
+        assert code == 2 and len(err) < 1000, (argv[0], len(err))
+
+
+def test_messages_quote_long_values_cut() -> None:
+    err = OptionError("samples", "9" * 10_000, "must be small")
+    assert len(str(err)) < 200 and "10,002 characters" in str(err)  # the repr's two quotes count
+    assert isinstance(err, AsscError)
