@@ -16,6 +16,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -721,7 +722,11 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from assc_verify.study.sweep import sweep
 
     if args.list:
-        for a in assumptions(printing_precision=args.printing_precision, include_numerical=True):
+        table = assumptions(printing_precision=args.printing_precision, include_numerical=True)
+        if args.json:
+            print(json.dumps([{**a.to_dict(), "swept": a.swept} for a in table], indent=2))
+            return EXIT_OK
+        for a in table:
             swept = "" if a.swept else "  (numerical setting, not swept)"
             print(f"{a.name:32} {a.default:<10g} [{a.low:g}, {a.high:g}] {a.scale:6} {a.unit:10} {a.reason}{swept}")
         return EXIT_OK
@@ -997,6 +1002,8 @@ def _stdout_to_devnull() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``assc-verify`` console script."""
+    if sys.stderr is None:  # started with standard error closed (2>&-): print() would send its lines to stdout
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115 - for the life of the process
     if sys.stdout is None:  # started with standard output closed (>&-): every result would be lost
         print("assc-verify: error: standard output is closed; nothing could be printed", file=sys.stderr)
         return EXIT_OUTPUT
@@ -1007,6 +1014,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
     command = args.command or "assc-verify"
     restore = _on_sigterm_raise()
+    shown_warning = warnings.showwarning
+
+    def one_line_warning(message: Any, category: Any, *_: Any, **__: Any) -> None:
+        if issubclass(category, UserWarning) and category.__module__.startswith("assc_verify"):
+            print(f"assc-verify {command}: warning: {_one_line(str(message))}", file=sys.stderr)
+        else:
+            shown_warning(message, category, *_, **__)
+
+    warnings.showwarning = one_line_warning
     try:
         code = _run(parser, args)
         sys.stdout.flush()
@@ -1040,6 +1056,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERNAL
     finally:
         restore()
+        warnings.showwarning = shown_warning
 
 
 def _on_sigterm_raise() -> Callable[[], None]:

@@ -66,6 +66,11 @@ class ParameterError(AsscError, ValueError):
         super().__init__(f"parameter {name}={shown(value)}: {reason}")
 
 
+class InfeasibleError(ParameterError):
+    """The parameters admit no physical rigid bodies (a negative mass or second moment): a finding about the
+    values, which a sweep judges and counts at that point rather than stopping."""
+
+
 class UrdfError(AsscError, ValueError):
     """A URDF file cannot be read or parsed.
 

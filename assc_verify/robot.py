@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from assc_verify._check import real_number
 from assc_verify.dynamics import DynamicsModel
 from assc_verify.errors import OptionError, StructureError
 from assc_verify.model.angle_map import AngleMap
@@ -185,7 +186,11 @@ def load_robot(
     full = RigidBodyModel.from_urdf(path)
     full.set_gravity(gravity)
     m = full.model
-    given = dict(locked or {})
+    if locked is not None and not isinstance(locked, dict):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("locked", locked, "a dict joint name -> value")
+    given = {j: real_number(f"locked[{j!r}]", v) for j, v in (locked or {}).items()}
     for j in given:
         if not m.existJointName(j):
             raise OptionError("locked", j, f"no such joint in {path.name}")

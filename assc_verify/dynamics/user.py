@@ -155,6 +155,10 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
     """
     if not isinstance(spec, str) or ":" not in spec:
         raise UserModelError(str(spec), "expected MODULE.py:NAME (a Python file, a colon, a function name)")
+    if n is not None:
+        from assc_verify._check import integer
+
+        n = integer("n", n, 1, 1000, "joints of a closed form")
     file, _, fname = spec.rpartition(":")
     path = Path(os.path.expanduser(file))
     if not file or not fname.isidentifier():

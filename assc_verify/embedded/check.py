@@ -15,6 +15,7 @@ import numpy as np
 from assc_verify.control.laws import Controller
 from assc_verify.embedded.host import HostStep, c_outputs, equivalence, recorded_inputs, run_with_step
 from assc_verify.embedded.target import missing_tools, run_on_target
+from assc_verify.errors import OptionError
 from assc_verify.experiment.hardware import Hardware
 
 DOUBLE_RTOL = 1e-12
@@ -106,8 +107,13 @@ def check_codegen(
             the toolchain is missing).
         target_steps: recorded steps replayed on the target (spread over the run).
     """
+    from assc_verify._check import integer, require_type
     from assc_verify.experiment.emulate import run_experiment
 
+    require_type("controller", controller, Controller, "a Controller (assc_verify.control.make_controller('assc'))")
+    if precision not in ("single", "double"):
+        raise OptionError("precision", precision, "must be 'single' or 'double'")
+    target_steps = integer("target_steps", target_steps, 1, 100_000, "steps replayed on the emulated target")
     run = run if run is not None else run_experiment(controller).run
     eq, code, host = equivalence(controller, precision, run, out)
     duty_atol = 0.0 if precision == "double" else pwm_step(run.hardware)

@@ -64,8 +64,9 @@ class AngleMap:
             raise ParameterError("T", self.T, "must be a finite square matrix") from None
         if T.ndim != 2 or T.shape[0] != T.shape[1] or T.shape[0] < 1 or not np.all(np.isfinite(T)):
             raise ParameterError("T", self.T, "must be a finite square matrix")
-        if abs(np.linalg.det(T)) < 1e-12:
-            raise ParameterError("T", self.T, "must be invertible")
+        # invertibility relative to the matrix's own scale: 1e-5 I is as invertible as I
+        if np.linalg.cond(T) > 1e12:
+            raise ParameterError("T", self.T, f"must be invertible (its condition number is {np.linalg.cond(T):.3g})")
         object.__setattr__(self, "T", T)
         object.__setattr__(self, "_Tinv", np.linalg.inv(T))
 

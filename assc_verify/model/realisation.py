@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.errors import ParameterError
+from assc_verify.errors import InfeasibleError
 from assc_verify.params import PaperParameters, RealisationChoices
 
 Array = NDArray[np.float64]
@@ -164,7 +164,7 @@ def realise(
         (link1, link2, link3).
 
     Raises:
-        ParameterError: the kappas and choices admit no physical links
+        InfeasibleError: the kappas and choices admit no physical links
             (a negative mass, a negative second moment or a negative I1),
             naming the quantity.
     """
@@ -174,7 +174,7 @@ def realise(
     m3 = p.kappa2 / c.lc3
     m2 = (p.kappa1 - m3 * l2) / c.lc2
     if m2 <= 0.0:
-        raise ParameterError("kappa1", p.kappa1, f"leaves link 2 mass {m2:.6g} kg <= 0 with lc2={c.lc2}, lc3={c.lc3}")
+        raise InfeasibleError("kappa1", p.kappa1, f"leaves link 2 mass {m2:.6g} kg <= 0 with lc2={c.lc2}, lc3={c.lc3}")
     s3zz = 0.5 * (p.kappa7 - p.kappa4)
     s3xx = 0.5 * (p.kappa7 + p.kappa4)
     s2zz = 0.5 * (p.kappa6 - p.kappa3)
@@ -184,17 +184,17 @@ def realise(
         ("S2zz", s2zz, "kappa6 - kappa3"),
     ):
         if value < 0.0:
-            raise ParameterError(name, value, f"a second moment must be >= 0 (it is ({source})/2)")
+            raise InfeasibleError(name, value, f"a second moment must be >= 0 (it is ({source})/2)")
     s3xx_c = s3xx - m3 * c.lc3**2
     s2xx_c = s2xx - m2 * c.lc2**2
     for name, value in (("S3xx_c", s3xx_c), ("S2xx_c", s2xx_c)):
         if value < 0.0:
-            raise ParameterError(name, value, "central second moment along the link must be >= 0; choose another lc")
+            raise InfeasibleError(name, value, "central second moment along the link must be >= 0; choose another lc")
     I1 = p.kappa5 - (
         (m2 + m3) * p.ae**2 + 0.5 * (s2xx + s2zz) + c.sigma_yy2 + 0.5 * m3 * l2**2 + 0.5 * (s3xx + s3zz) + c.sigma_yy3
     )
     if I1 < 0.0:
-        raise ParameterError("kappa5", p.kappa5, f"leaves the base body a yaw inertia I1={I1:.6g} kg m^2 < 0")
+        raise InfeasibleError("kappa5", p.kappa5, f"leaves the base body a yaw inertia I1={I1:.6g} kg m^2 < 0")
     link1 = LinkInertial("body", c.m1, np.array([0.0, 0.0, c.c1z]), np.diag([I1, I1, I1]))
     link2 = LinkInertial(
         "upper_arm", m2, np.array([c.lc2, 0.0, 0.0]), _inertia_from_central_moments(s2xx_c, c.sigma_yy2, s2zz)

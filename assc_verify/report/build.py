@@ -1174,15 +1174,18 @@ def read_robustness(folder: Path | None) -> dict[str, Any] | None:
     """
     if folder is None:
         return None
+    from assc_verify.files import read_user_text
+    from assc_verify.study.sweep import check_sweep_json
+
     path = Path(folder) / "robustness.json"
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise OptionError(
-            "robustness", str(folder), f"no readable robustness.json there ({exc.__class__.__name__})"
-        ) from None
-    if not isinstance(data, dict) or not isinstance(data.get("claims"), list) or "design" not in data:
-        raise OptionError("robustness", str(folder), "robustness.json is not the output of 'assc-verify robustness'")
+        data = json.loads(read_user_text(path, "robustness"))
+    except (OptionError, json.JSONDecodeError, RecursionError) as exc:
+        why = exc.reason if isinstance(exc, OptionError) else f"not JSON ({exc.__class__.__name__})"
+        raise OptionError("robustness", str(folder), f"no readable robustness.json there: {why}") from None
+    why = check_sweep_json(data)
+    if why is not None:
+        raise OptionError("robustness", str(folder), f"robustness.json: {why}")
     return data
 
 

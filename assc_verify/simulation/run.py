@@ -129,6 +129,10 @@ def simulate(
     if robot is None:  # resolved once here; the engines and the metrics take it from here
         robot = scorbot(params=_params(params))
     require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
+    if path is not None and not (callable(getattr(path, "evaluate", None)) and hasattr(path, "period")):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
     ctrl = _controller(controller)
     sc = _scenario(scenario)
     if eng is None:

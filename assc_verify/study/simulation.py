@@ -104,7 +104,18 @@ def simulation_evidence(
         workers: processes for the seeded runs (1: in this process, as a sweep's task does).
         controllers: also run these on the scenario's seed (the report's comparison table runs all).
     """
+    from assc_verify._check import integer
     from assc_verify.simulation.metrics import approximation_error, settling_time
+
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("seeds", seeds, "a sequence of disturbance seeds")
+    seeds = tuple(integer("seeds", s, 0) for s in seeds)
+    if not seeds:
+        from assc_verify.errors import OptionError
+
+        raise OptionError("seeds", seeds, "give at least one disturbance seed (the claims compare means over them)")
     from assc_verify.simulation.run import batch, compare_engines, simulate, step_study
 
     inputs = inputs or Inputs()

@@ -20,6 +20,7 @@ threshold on one assumption that best separates its verdicts.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import math
 import os
@@ -35,9 +36,9 @@ from typing import Any
 import numpy as np
 
 from assc_verify._check import integer
-from assc_verify.errors import OptionError
+from assc_verify.errors import AsscError, InfeasibleError, OptionError
 from assc_verify.study.assumptions import Assumption, Inputs
-from assc_verify.study.claims import CONFIRMED, VERDICTS
+from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, VERDICTS
 from assc_verify.study.registry import ClaimGroup, select
 
 METHODS = ("sobol", "lhs")
@@ -125,14 +126,34 @@ def task_key(group: str, values: Mapping[str, float], seed: int, settings: Mappi
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
-def evaluate(judge: Callable[..., Any], values: Mapping[str, float], seed: int, settings: Mapping[str, Any]) -> dict:
-    """One task: the claims ``judge`` gives at these values, as verdicts and margins (runs in a worker)."""
+def evaluate(
+    judge: Callable[..., Any],
+    values: Mapping[str, float],
+    seed: int,
+    settings: Mapping[str, Any],
+    claim_ids: Sequence[str] = (),
+) -> dict:
+    """One task: the claims ``judge`` gives at these values, as verdicts and margins (runs in a worker).
+
+    Values that no rigid body realises (:class:`~assc_verify.errors.InfeasibleError`, e.g. printed kappas
+    moved past the feasibility boundary) are a finding about the point, not an error of the sweep: each of
+    ``claim_ids`` is "not checkable" there, and the result says why under ``infeasible``.
+    """
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         # A Dask worker's own threads draw from the global `random` (heartbeat jitter) while hypothesis
         # builds an example, which hypothesis takes for a strategy using `random`; the searches do not.
         warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
-        claims = judge(Inputs(dict(values)), seed=seed, **dict(settings))
+        try:
+            claims = judge(Inputs(dict(values)), seed=seed, **dict(settings))
+        except InfeasibleError as exc:
+            if not claim_ids:
+                raise
+            return {
+                "claims": {cid: {"verdict": NOT_CHECKABLE, "margin": None} for cid in claim_ids},
+                "wall_s": time.perf_counter() - t0,
+                "infeasible": str(exc),
+            }
     return {
         "claims": {
             c.id: {"verdict": c.verdict, "margin": None if c.margin is None else float(c.margin)} for c in claims
@@ -153,10 +174,103 @@ def _warm(group_names: Sequence[str]) -> float:
     return time.perf_counter() - t0
 
 
-def _store(path: Path, result: dict) -> None:
+class StoredResultWarning(UserWarning):
+    """A stored task result failed its check (schema or checksum) and was computed again."""
+
+
+def _digest(key: str, result: dict) -> str:
+    """The checksum a stored result carries: SHA-256 of its task key and its content (canonical JSON)."""
+    return hashlib.sha256(json.dumps({"key": key, "result": result}, sort_keys=True).encode()).hexdigest()
+
+
+def _store(path: Path, key: str, result: dict) -> None:
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(result, sort_keys=True), encoding="utf-8")
+    record = {"key": key, "sha256": _digest(key, result), "result": result}
+    tmp.write_text(json.dumps(record, sort_keys=True), encoding="utf-8")
     os.replace(tmp, path)
+
+
+def _check_result(result: Any, claim_ids: Sequence[str]) -> str | None:
+    """Why a task result does not have the shape :func:`evaluate` gives its group (None if it does)."""
+    if not isinstance(result, dict) or not {"claims", "wall_s"} <= set(result) <= {"claims", "wall_s", "infeasible"}:
+        return "not a task result (expected the keys claims and wall_s)"
+    if not isinstance(result.get("infeasible", ""), str):
+        return "its infeasibility note is not text"
+    wall = result["wall_s"]
+    if isinstance(wall, bool) or not isinstance(wall, (int, float)) or not math.isfinite(wall) or wall < 0:
+        return f"wall_s is {wall!r}, not a time in seconds"
+    claims = result["claims"]
+    if not isinstance(claims, dict) or set(claims) != set(claim_ids):
+        return "its claims are not the group's claims"
+    for cid, c in claims.items():
+        if not isinstance(c, dict) or set(c) != {"verdict", "margin"} or c["verdict"] not in VERDICTS:
+            return f"claim {cid} has no known verdict"
+        m = c["margin"]
+        if m is not None and (isinstance(m, bool) or not isinstance(m, (int, float)) or not math.isfinite(m)):
+            return f"claim {cid}'s margin is {m!r}, not a finite number"
+    return None
+
+
+def check_sweep_json(data: Any) -> str | None:
+    """Why a ``robustness.json`` is not one :meth:`SweepResult.to_dict` wrote, in what the report reads of it
+    (None if it is): the design's method, samples, seed and assumptions, and per claim its id, group,
+    default verdict, shares, robustness, summary and figure (a file name in the sweep's folder, or null)."""
+    if (
+        not isinstance(data, dict)
+        or not isinstance(data.get("design"), dict)
+        or not isinstance(data.get("claims"), list)
+    ):
+        return "not the output of 'assc-verify robustness' (no design and claims)"
+    d = data["design"]
+    if not isinstance(d.get("method"), str) or not isinstance(d.get("assumptions"), list):
+        return "its design has no method or assumptions"
+    for k in ("samples", "seed"):
+        if isinstance(d.get(k), bool) or not isinstance(d.get(k), int) or d[k] < 0:
+            return f"its design's {k} is {d.get(k)!r}, not a whole number"
+    for i, c in enumerate(data["claims"]):
+        if not isinstance(c, dict):
+            return f"claims[{i}] is {c!r}, not a claim"
+        if not isinstance(c.get("id"), str) or not isinstance(c.get("group"), str):
+            return f"claims[{i}] has no id or group"
+        if c.get("default_verdict") not in VERDICTS:
+            return f"claim {c['id']}'s default verdict {c.get('default_verdict')!r} is not a verdict"
+        if not isinstance(c.get("robust"), bool) or not isinstance(c.get("summary"), str):
+            return f"claim {c['id']} has no robust flag or summary"
+        shares = c.get("shares")
+        if not isinstance(shares, dict) or any(
+            k not in VERDICTS or isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v <= 1
+            for k, v in shares.items()
+        ):
+            return f"claim {c['id']}'s shares are not fractions of verdicts"
+        fig = c.get("figure")
+        if fig is not None and (not isinstance(fig, str) or Path(fig).name != fig or fig.startswith(".")):
+            return f"claim {c['id']}'s figure {fig!r} is not a file name in the sweep's folder"
+    return None
+
+
+def load_stored(path: Path, key: str, claim_ids: Sequence[str]) -> tuple[dict | None, str | None]:
+    """A stored task result, verified before use: (result, None), or (None, why it was refused).
+
+    A file is used only if it is a regular UTF-8 JSON file holding this task's key, a result of the group's
+    shape (:func:`_check_result`) and the checksum of both (:func:`_digest`); anything else (a torn or edited
+    file, another task's result, a result of another version's shape) is refused and the task computed again.
+    """
+    from assc_verify.files import read_user_text
+
+    try:
+        record = json.loads(read_user_text(path, "points"))
+    except (AsscError, json.JSONDecodeError, RecursionError) as exc:
+        return None, f"unreadable ({exc.__class__.__name__})"
+    if not isinstance(record, dict) or set(record) != {"key", "sha256", "result"}:
+        return None, "not a stored task result"
+    if record["key"] != key:
+        return None, "stored under another task's key"
+    why = _check_result(record["result"], claim_ids)
+    if why is not None:
+        return None, why
+    if record["sha256"] != _digest(key, record["result"]):
+        return None, "its checksum does not match its content (edited or corrupted)"
+    return record["result"], None
 
 
 # ----------------------------------------------------------------------------- analysis
@@ -328,6 +442,8 @@ class SweepResult:
     results: dict[str, list[dict]] = field(repr=False, default_factory=dict)
     defaults: dict[str, dict] = field(repr=False, default_factory=dict)
     task_seconds: dict[str, list[float]] = field(repr=False, default_factory=dict)
+    points_rejected: dict[str, str] = field(default_factory=dict)
+    """Stored results that failed their check (file name -> why) and were computed again."""
 
     def claim(self, cid: str) -> ClaimRobustness:
         for c in self.claims:
@@ -359,6 +475,7 @@ class SweepResult:
             "wall_time_s": self.wall_time_s,
             "points_computed": self.points_computed,
             "points_from_cache": self.points_from_cache,
+            "points_rejected": dict(self.points_rejected),
             "groups": self.groups,
             "claims": [c.to_dict() for c in self.claims],
         }
@@ -366,13 +483,43 @@ class SweepResult:
 
 def _parse_ranges(ranges: Mapping[str, Any] | None, table: dict[str, Assumption]) -> dict[str, Assumption]:
     out = dict(table)
+    if ranges is not None and not isinstance(ranges, Mapping):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("ranges", ranges, "a mapping name -> (low, high[, scale])")
     for name, rng in (ranges or {}).items():
         if name not in table:
             raise OptionError("range", name, f"unknown assumption; known: {', '.join(sorted(table))}")
         if not isinstance(rng, (tuple, list)) or len(rng) not in (2, 3):
             raise OptionError("range", rng, f"{name}: give (low, high) or (low, high, scale)")
-        out[name] = table[name].with_range(*rng)
+        try:
+            ranged = table[name].with_range(*rng)
+        except (AsscError, TypeError, ValueError) as exc:
+            reason = getattr(exc, "reason", str(exc))
+            raise OptionError("range", f"{name}={':'.join(map(str, rng))}", reason) from None
+        out[name] = _valid_range(ranged)
     return out
+
+
+def _valid_range(a: Assumption) -> Assumption:
+    """``a`` if every value of its range is one its bundle accepts: both ends are built into the bundle (the
+    bundles' checks are bounds, so the ends decide), before any task runs.
+
+    Raises:
+        OptionError: under ``range``, naming the range and the end the bundle refuses, with its reason.
+    """
+    prefix = a.name.split(".", 1)[0]
+    if not np.all(np.isfinite(a.value_at(np.linspace(0.0, 1.0, 9)))):
+        raise OptionError("range", f"{a.name}={a.low:g}:{a.high:g}", "is too wide: its values overflow a double")
+    for end in (a.low, a.high):
+        try:
+            Inputs({a.name: end})._bundle(prefix)
+        except AsscError as exc:
+            reason = getattr(exc, "reason", str(exc))
+            raise OptionError(
+                "range", f"{a.name}={a.low:g}:{a.high:g}", f"{a.name} = {end:g} is not a value it may take ({reason})"
+            ) from None
+    return a
 
 
 def sweep(
@@ -428,9 +575,24 @@ def sweep(
     names = list(dict.fromkeys(n for n in names if table[n].swept))
     design = make_design([table[n] for n in names], samples, seed, method)
     group_settings = {g.name: dict(g.settings) for g, _ in chosen.values()}
+    if settings is not None and not isinstance(settings, Mapping):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("settings", settings, "a mapping group -> {keyword: value}")
     for gname, extra in (settings or {}).items():
         if gname not in group_settings:
             raise OptionError("settings", gname, f"not a selected group; selected: {', '.join(group_settings)}")
+        if not isinstance(extra, Mapping):
+            raise OptionError("settings", gname, "give a mapping of the judge's keywords")
+        judge = chosen[gname][0].judge
+        accepted = set(inspect.signature(judge).parameters) - {"inputs", "seed"}
+        unknown = sorted(set(extra) - accepted)
+        if unknown:
+            raise OptionError(
+                "settings",
+                f"{gname}.{unknown[0]}",
+                f"not a setting of {gname}; its settings: {', '.join(sorted(accepted))}",
+            )
         group_settings[gname].update(extra)
 
     store = None
@@ -447,14 +609,24 @@ def sweep(
             tasks.append((g.name, i, {k: v for k, v in point.items() if k in own}, g))
     keys = [task_key(gn, vals, seed, group_settings[gn]) for gn, _, vals, _ in tasks]
     results: dict[str, dict] = {}
+    rejected: dict[str, str] = {}  # stored file -> why it was not used
     if store is not None:
-        for k in keys:
+        for k, (_gn, _i, _vals, g) in zip(keys, tasks, strict=True):
             f = store / f"{k}.json"
-            if f.exists():
-                try:
-                    results[k] = json.loads(f.read_text(encoding="utf-8"))
-                except (OSError, json.JSONDecodeError):  # a torn file is computed again
-                    pass
+            if f.exists() or f.is_symlink():
+                stored, why = load_stored(f, k, g.claim_ids)
+                if stored is not None:
+                    results[k] = stored
+                else:
+                    rejected[f.name] = str(why)
+        if rejected:
+            first = next(iter(rejected.items()))
+            warnings.warn(
+                f"{len(rejected)} stored result(s) in {store} failed their check and are computed again "
+                f"(first: {first[0]}: {first[1]})",
+                StoredResultWarning,
+                stacklevel=2,
+            )
     from_cache = len(results)
     todo = [(k, t) for k, t in zip(keys, tasks, strict=True) if k not in results]
     t0 = time.perf_counter()
@@ -463,7 +635,7 @@ def sweep(
         _warm([t[0] for _, t in todo])
         bar = _bar(len(todo), progress)
         for k, (gn, _i, vals, g) in todo:
-            _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn]))
+            _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn], g.claim_ids))
             bar.update(1)
         bar.close()
     elif todo:
@@ -510,6 +682,7 @@ def sweep(
         by_group,
         defaults,
         seconds,
+        rejected,
     )
     if figures and out is not None:
         for c in res.claims:
@@ -544,7 +717,7 @@ def _record(results: dict[str, dict], store: Path | None, key: str, result: dict
     """Keep a task's result, and store it (atomically) where the sweep has a folder."""
     results[key] = result
     if store is not None:
-        _store(store / f"{key}.json", result)
+        _store(store / f"{key}.json", key, result)
 
 
 def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, progress, on_start) -> tuple[int, str]:
@@ -558,7 +731,9 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
         by_key = {}
         futures = []
         for k, (gn, _i, vals, g) in todo:
-            fut = client.submit(evaluate, g.judge, vals, seed, group_settings[gn], key=f"assc-verify-{k}", retries=3)
+            fut = client.submit(
+                evaluate, g.judge, vals, seed, group_settings[gn], g.claim_ids, key=f"assc-verify-{k}", retries=3
+            )
             by_key[fut.key] = k
             futures.append(fut)
         if on_start is not None:
