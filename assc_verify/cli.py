@@ -1023,6 +1023,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             shown_warning(message, category, *_, **__)
 
     warnings.showwarning = one_line_warning
+    quiet = bool(getattr(args, "quiet", False))
+    stop_listening = _announce_compilations() if not quiet else (lambda: None)
     try:
         code = _run(parser, args)
         sys.stdout.flush()
@@ -1056,7 +1058,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERNAL
     finally:
         restore()
+        stop_listening()
         warnings.showwarning = shown_warning
+
+
+def _announce_compilations() -> Callable[[], None]:
+    """A line on stderr before each long compilation (a first use of a large closed loop), with its estimate."""
+    from assc_verify.compiled import on_compile
+
+    def say(name: str, size: int, seconds: float, folder: Path) -> None:
+        if seconds >= 5.0:
+            print(
+                f"compiling {name} ({size / 1e6:.1f} MB of C, first use): about {seconds:.0f} s on a 2-core machine; "
+                f"cached afterwards in {folder}",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    return on_compile(say)
 
 
 def _on_sigterm_raise() -> Callable[[], None]:

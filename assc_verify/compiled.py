@@ -21,6 +21,7 @@ import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -68,6 +69,22 @@ def _compiler() -> str | None:
 
 _LOADED: dict[str, CompiledFunction] = {}
 _STATS = {"memory_hits": 0, "disk_hits": 0, "compiled": 0, "seconds": 0.0}
+
+COMPILE_SECONDS_PER_BYTE = 5.6e-6
+"""The C compiler's time per byte of generated source [s/byte], measured with :data:`FLAGS` on a 2-core
+machine: 1.6 s for the two-link arm's 0.27 MB closed-loop block, 9.4 s for the UR5's 1.7 MB (about 170 s for
+a 12-joint chain's 29 MB).  Only the announcement's estimate uses it."""
+
+CompileListener = Callable[[str, int, float, Path], None]
+_LISTENERS: list[CompileListener] = []
+
+
+def on_compile(listener: CompileListener) -> Callable[[], None]:
+    """Call ``listener(name, source_bytes, estimated_seconds, cache_folder)`` before each compilation that the
+    cache cannot spare (a first use), so that a command can say what it is waiting for; returns what removes
+    the listener.  Numerical code never prints: the command line registers the printer."""
+    _LISTENERS.append(listener)
+    return lambda: _LISTENERS.remove(listener) if listener in _LISTENERS else None
 
 
 def cache_stats() -> dict[str, float]:
@@ -181,6 +198,8 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = FLAGS) -> Compi
     lib = folder / f"{f.name()}_{key}.so"
     cached = lib.is_file()
     if not cached:
+        for listener in list(_LISTENERS):
+            listener(f.name(), len(source), len(source) * COMPILE_SECONDS_PER_BYTE, folder)
         try:
             folder.mkdir(parents=True, exist_ok=True)
             with tempfile.TemporaryDirectory(dir=folder) as tmp:

@@ -156,21 +156,27 @@ def generate_c(controller: Controller, precision: str = "single", out: str | Pat
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OptionError("out", str(out), f"cannot be created ({exc.strerror or exc})") from exc
-    f = controller_step_function(controller)
     name = f"{controller.name}_step_{precision}"
+    c_path, h_path = folder / f"{name}.c", folder / f"{name}.h"
+    api_h, api_c = folder / f"{name}_api.h", folder / f"{name}_api.c"
+    for p in (c_path, h_path, api_c, api_h):  # each is (over)written: a folder or device there is refused first
+        if (p.exists() or p.is_symlink()) and not p.is_file():
+            raise OptionError("out", str(out), f"{p.name} there is not a regular file; it cannot be overwritten")
+    f = controller_step_function(controller)
     gen = ca.CodeGenerator(f"{name}.c", {"with_header": True, "casadi_real": ctype, "casadi_int": "int"})
     gen.add(f)
-    gen.generate(str(folder) + "/")
-    c_path, h_path = folder / f"{name}.c", folder / f"{name}.h"
-    src = c_path.read_text()
-    hdr = h_path.read_text()
-    if precision == "single":
-        c_path.write_text(_single(src))
-        h_path.write_text(hdr)
-    header, source = _wrapper(name, ctype, f, controller)
-    api_h, api_c = folder / f"{name}_api.h", folder / f"{name}_api.c"
-    api_h.write_text(header)
-    api_c.write_text(source)
+    try:
+        gen.generate(str(folder) + "/")
+        src = c_path.read_text()
+        hdr = h_path.read_text()
+        if precision == "single":
+            c_path.write_text(_single(src))
+            h_path.write_text(hdr)
+        header, source = _wrapper(name, ctype, f, controller)
+        api_h.write_text(header)
+        api_c.write_text(source)
+    except (OSError, RuntimeError) as exc:  # CasADi reports a file it cannot open as a RuntimeError
+        raise OptionError("out", str(out), f"cannot be written ({' '.join(str(exc).split())[:200]})") from exc
     sizes = {f.name_in(i): f.numel_in(i) for i in range(f.n_in())}
     sizes.update({f.name_out(i): f.numel_out(i) for i in range(f.n_out())})
     if tuple(f.name_in()) != STEP_INPUTS or tuple(f.name_out()) != STEP_OUTPUTS:  # pragma: no cover
