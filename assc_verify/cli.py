@@ -927,6 +927,16 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
         errs = ", ".join(f"{k} {v:.1e}" for k, v in d["host_rel_error"].items())
         print(f"  host build against the library along {d['steps_checked']} steps: {errs}; "
               f"{'matches' if d['host_matches'] else 'DOES NOT MATCH'}")  # fmt: skip
+        flips = d["rate_sign_flips"]
+        if not d["host_matches"] and flips.get("steps"):
+            w = ", ".join(f"{k} {v:.1e}" for k, v in flips["rel_error_without"].items())
+            print(
+                f"  why: at {flips['steps']} steps a joint rate in the paper's angles has another sign in single "
+                f"precision ({flips['double_rate_exactly_zero']} of them exactly 0 in double: phi3 = q2 + q3 with "
+                "the two motors moving by opposite counts), so the friction term kappa11..13 sgn(dphi) of eq. (18) "
+                f"switches by 2 kappa; without those steps: {w} "
+                f"({'within' if flips['explains_mismatch'] else 'still outside'} the tolerances)"
+            )
         t = d["target"]
         if t:
             lo, hi = t["time_per_step_s"]

@@ -383,3 +383,22 @@ def test_messages_quote_long_values_cut() -> None:
     err = OptionError("samples", "9" * 10_000, "must be small")
     assert len(str(err)) < 200 and "10,002 characters" in str(err)  # the repr's two quotes count
     assert isinstance(err, AsscError)
+
+
+# ---------------------------------------------------------------- numbers that need a word
+
+
+def test_single_precision_mismatch_of_ctc_is_the_friction_sign_and_said(tmp_path: Path) -> None:
+    """Two computations: the single-precision C and the library's double-precision law along the emulated
+    experiment.  Their torque differs by 3 % of its scale only at the steps where a joint rate in the paper's
+    angles has another sign in the two (most of them exactly 0 in double); over the other steps the torque
+    agrees to the single-precision tolerance (1e-4 of its scale)."""
+    from assc_verify.control import make_controller
+    from assc_verify.embedded.check import SINGLE_RTOL, check_codegen
+
+    res = check_codegen(make_controller("ctc"), "single", tmp_path / "c", target=False)
+    flips = res.rate_sign_flips
+    assert res.host_rel_error["tau"] > 100 * SINGLE_RTOL  # the mismatch this explains
+    assert flips["steps"] > 0 and flips["double_rate_exactly_zero"] > flips["steps"] / 2
+    assert flips["rel_error_without"]["tau"] < SINGLE_RTOL
+    assert res.to_dict()["rate_sign_flips"] == flips

@@ -66,6 +66,10 @@ class CodegenCheck:
     target: dict[str, Any] | None = None
     target_note: str = ""
     extras: dict[str, Any] = field(default_factory=dict)
+    rate_sign_flips: dict[str, Any] = field(default_factory=dict)
+    """Steps where a joint rate's sign differs between the C and the library (:func:`rate_sign_flips`), how
+    many of them have a double-precision rate of exactly 0, the error over the other steps, and whether the
+    flips alone explain a mismatch (the check passes without them)."""
 
     @property
     def host_max_rel_error(self) -> float:
@@ -86,6 +90,7 @@ class CodegenCheck:
             "steps_checked": self.steps,
             "target": self.target,
             "target_note": self.target_note,
+            "rate_sign_flips": self.rate_sign_flips,
             "matches": self.matches,
         }
 
@@ -120,6 +125,14 @@ def check_codegen(
     rtol = DOUBLE_RTOL if precision == "double" else SINGLE_RTOL
     ok = all(v <= (duty_atol + 1e-12 if k == "duty" else rtol) for k, v in eq.rel_error.items())
     res = CodegenCheck(controller.name, precision, [str(p) for p in code.files], eq.rel_error, ok, eq.steps)
+    res.rate_sign_flips = dict(eq.sign_flips)
+    res.rate_sign_flips["explains_mismatch"] = bool(
+        not ok
+        and eq.sign_flips.get("steps", 0) > 0
+        and all(
+            v <= (duty_atol + 1e-12 if k == "duty" else rtol) for k, v in eq.sign_flips["rel_error_without"].items()
+        )
+    )
     if target and precision == "single":
         missing = missing_tools()
         if missing:

@@ -14,7 +14,7 @@ import hashlib
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -196,10 +196,34 @@ class Equivalence:
     precision: str
     steps: int
     rel_error: dict[str, float]
+    sign_flips: dict[str, Any] = field(default_factory=dict)
 
     @property
     def max_rel_error(self) -> float:
         return max(self.rel_error.values())
+
+
+def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, Any]:
+    """Where the C's joint rates (in the paper's angles, dphi = T v) have another sign than the library's.
+
+    The laws with the model's friction (eq. 18: kappa8..10 dphi + kappa11..13 sgn(dphi)) switch their torque
+    by 2 kappa11..13 where the sign of a rate differs.  In the paper's angles phi3 = q2 + q3: when the shoulder
+    and the elbow motor move by opposite counts, the double-precision rate of phi3 is exactly 0 and the
+    single-precision one a rounding residue of either sign.  Returns the steps with such a flip, how many of
+    them have a double rate of exactly 0, and each output's relative error over the other steps.
+    """
+    T = SCORBOT_ANGLE_MAP.T
+    r_ref, r_got = ref["v"] @ T.T, got["v"] @ T.T
+    flip = (np.sign(r_ref) != np.sign(r_got)).any(axis=1)
+    keep = ~flip
+    without = {
+        k: float(np.abs(got[k][keep] - ref[k][keep]).max() / max(float(np.abs(ref[k]).max()), 1e-300))
+        if keep.any() and ref[k].size
+        else 0.0
+        for k in STEP_OUTPUTS
+    }
+    exact_zero = int((flip & (r_ref == 0.0).any(axis=1)).sum())
+    return {"steps": int(flip.sum()), "double_rate_exactly_zero": exact_zero, "rel_error_without": without}
 
 
 def equivalence(
@@ -211,7 +235,7 @@ def equivalence(
     steps = recorded_inputs(controller, run)[::every]
     ref = reference_outputs(code, steps)
     got = c_outputs(host, steps)
-    return Equivalence(precision, len(steps), relative_errors(got, ref)), code, host
+    return Equivalence(precision, len(steps), relative_errors(got, ref), rate_sign_flips(got, ref)), code, host
 
 
 _PLANT: dict[tuple[Any, ...], Any] = {}
