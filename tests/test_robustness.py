@@ -79,8 +79,9 @@ def test_a_range_that_excludes_the_default_is_refused() -> None:
         Plausible(0.0, 1.0, "log", "r").check("x", 0.5)
     with pytest.raises(ParameterError, match="low < high"):
         Plausible(1.0, 1.0, "linear", "r").check("x", 1.0)
-    with pytest.raises(ParameterError, match="outside its plausible range"):
+    with pytest.raises(OptionError, match="outside its plausible range") as info:  # named as the range option
         sweep("sim.chattering", samples=4, serial=True, ranges={"asc.beta0": (0.6, 1.0)}, progress=False)
+    assert info.value.option == "range"
 
 
 def test_bad_sweep_options_are_refused_by_name() -> None:
@@ -182,7 +183,10 @@ def test_a_resumed_sweep_recomputes_nothing(double_group, tmp_path: Path) -> Non
     stored = sorted((tmp_path / "points").glob("*.json"))
     stored[0].unlink()  # an interrupted sweep: one task missing
     stored[1].write_text("{torn")  # and one torn file
-    third = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
+    from assc_verify.study.sweep import StoredResultWarning
+
+    with pytest.warns(StoredResultWarning, match="1 stored result"):  # the torn one; the missing one is no lie
+        third = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
     assert third.points_computed == 2 and third.verdict_table() == first.verdict_table()
     other = sweep("double.*", samples=8, seed=2, serial=True, out=tmp_path, progress=False)
     assert other.points_computed == 9  # another design is another set of tasks
@@ -281,3 +285,156 @@ def test_a_running_cluster_is_used_through_its_scheduler_address(double_group) -
         remote = sweep("double.*", scheduler=c.scheduler_address, **kw)
     assert remote.scheduler == c.scheduler_address and remote.workers == 1
     assert remote.verdict_table() == serial.verdict_table() and _margins(remote) == _margins(serial)
+
+
+# ----------------------------------------------------------------------------- stored results and inputs that lie
+
+LIES = {
+    "empty object": "{}",
+    "a list": "[]",
+    "claims emptied": None,  # built from the real record below
+    "unknown verdict": None,
+    "string wall_s": None,
+    "verdict edited": None,
+    "another task's record": None,
+    "not UTF-8": b"\xff\xfe\x00garbage",
+}
+
+
+def _lie(record: dict, other: dict, case: str) -> str | bytes:
+    r = json.loads(json.dumps(record))
+    res = r["result"]
+    if case == "claims emptied":
+        res["claims"] = {}
+    elif case == "unknown verdict":
+        next(iter(res["claims"].values()))["verdict"] = "probably"
+    elif case == "string wall_s":
+        res["wall_s"] = "fast"
+    elif case == "verdict edited":  # a valid shape, but not what was computed: the checksum says so
+        c = next(iter(res["claims"].values()))
+        c["verdict"] = REFUTED if c["verdict"] == CONFIRMED else CONFIRMED
+    elif case == "another task's record":
+        return json.dumps(other)
+    else:
+        return LIES[case]  # type: ignore[return-value]
+    return json.dumps(r)
+
+
+@pytest.mark.parametrize("case", list(LIES))
+def test_a_stored_result_that_lies_is_computed_again_with_a_warning(double_group, tmp_path: Path, case: str) -> None:
+    """Two computations: a fresh sweep and a sweep over a folder whose stored result was replaced; the
+    verdicts must be equal, the replaced file refused (a warning naming it) and computed again."""
+    from assc_verify.study.sweep import StoredResultWarning
+
+    first = sweep("double.*", samples=4, seed=1, serial=True, out=tmp_path, progress=False, figures=False)
+    files = sorted((tmp_path / "points").glob("*.json"))
+    records = [json.loads(f.read_text()) for f in files]
+    text = _lie(records[0], records[1], case)
+    (files[0].write_bytes if isinstance(text, bytes) else files[0].write_text)(text)
+    with pytest.warns(StoredResultWarning, match="failed their check"):
+        again = sweep("double.*", samples=4, seed=1, serial=True, out=tmp_path, progress=False, figures=False)
+    assert again.points_computed == 1 and again.points_from_cache == 4
+    assert list(again.points_rejected) == [files[0].name]
+    assert again.verdict_table() == first.verdict_table()
+    assert again.to_dict()["points_rejected"] == again.points_rejected
+
+
+def test_the_cli_says_in_one_line_that_stored_results_were_recomputed(double_group, tmp_path: Path, capsys) -> None:
+    from assc_verify.cli import main
+
+    argv = ["robustness", "--claims", "double.*", "--samples", "4", "--serial", "--out", str(tmp_path), "--json"]
+    assert main(argv) == 0
+    capsys.readouterr()
+    next((tmp_path / "points").glob("*.json")).write_text("{}")
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["points_computed"] == 1
+    warning = [ln for ln in err.splitlines() if "warning:" in ln]
+    assert len(warning) == 1 and "1 stored result(s)" in warning[0] and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        '{"claims": [1, "x", null], "design": {}}',
+        '{"claims": [], "design": {"method": "sobol", "samples": -1, "seed": 0, "assumptions": []}}',
+        b"\xff\xfe not UTF-8",
+        "[]",
+        '{"design": {"method": "sobol", "samples": 4, "seed": 0, "assumptions": []}, "claims": [{"id": "sim.x",'
+        ' "group": "sim", "default_verdict": "confirmed", "robust": true, "summary": "", "shares": {},'
+        ' "figure": "../../etc/passwd"}]}',
+    ],
+    ids=["claims of the wrong type", "negative samples", "not UTF-8", "a list", "a figure outside the folder"],
+)
+def test_report_refuses_a_bad_robustness_json_before_any_job(tmp_path: Path, capsys, content) -> None:
+    from assc_verify.cli import main
+
+    sweep_dir = tmp_path / "sweep"
+    sweep_dir.mkdir()
+    target = sweep_dir / "robustness.json"
+    (target.write_bytes if isinstance(content, bytes) else target.write_text)(content)
+    t0 = time.perf_counter()
+    code = main(["report", "--robustness", str(sweep_dir), "--out", str(tmp_path / "rep"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "--robustness" in err and len(err.strip().splitlines()) == 1
+    assert time.perf_counter() - t0 < 10.0 and not (tmp_path / "rep").exists()
+
+
+@pytest.mark.parametrize(
+    ("rng", "said"),
+    [
+        ({"model.g": (-10.0, 10.0)}, "model.g = -10 is not a value it may take"),
+        ({"model.g": (-1e308, 1e308)}, "overflow a double"),
+        ({"asc.beta0": (0.0, 1.0, "log")}, "log-scale range needs low > 0"),
+        ({"asc.beta0": ("a", 1.0)}, "asc.beta0"),
+    ],
+    ids=["negative gravity", "huge", "log from zero", "text"],
+)
+def test_a_range_outside_the_values_validity_is_refused_before_the_sweep(rng: dict, said: str) -> None:
+    with pytest.raises(OptionError, match=said) as info:
+        sweep("sim.*", samples=2, serial=True, progress=False, ranges=rng)
+    assert info.value.option == "range"
+
+
+def test_the_range_option_is_named_on_the_command_line(capsys) -> None:
+    from assc_verify.cli import main
+
+    assert main(["robustness", "--claims", "sim.*", "--samples", "2", "--serial", "--range", "model.g=-1:10"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("assc-verify robustness: error: --range=") and "model.g = -1" in err
+
+
+def test_printing_precision_points_past_feasibility_are_judged_not_checkable(tmp_path: Path) -> None:
+    """kappa4 = kappa7 sits on the boundary of the realisable kappas: points where the printing precision
+    moves kappa4 above kappa7 have no rigid body; the sweep judges them (not checkable) and counts them."""
+    res = sweep("model.*", samples=8, serial=True, progress=False, figures=False, printing_precision=True)
+    rows = res.results["model"]
+    infeasible = [r for r in rows if "infeasible" in r]
+    assert infeasible and all("second moment" in r["infeasible"] or "mass" in r["infeasible"] for r in infeasible)
+    assert all(c["verdict"] == "not checkable" for r in infeasible for c in r["claims"].values())
+    assert len(infeasible) < len(rows) or all("kappa" in r["infeasible"] for r in infeasible)
+
+
+def test_robustness_list_json_is_json(capsys) -> None:
+    from assc_verify.cli import main
+
+    assert main(["robustness", "--list", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {"name", "low", "high", "default", "unit", "swept"} <= set(rows[0])
+    assert any(r["name"] == "asc.beta0" for r in rows)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error"),
+    [
+        ({"ranges": [("asc.beta0", 0.1, 1.0)]}, "ranges"),
+        ({"settings": {"model": {"bogus": 1}}}, "settings"),
+        ({"settings": {"model": 3}}, "settings"),
+    ],
+    ids=["ranges as a list", "unknown setting", "settings not a mapping"],
+)
+def test_sweep_arguments_of_the_wrong_kind_are_typed_errors(kwargs: dict, error: str) -> None:
+    from assc_verify.errors import AsscError
+
+    with pytest.raises(AsscError, match=error):
+        sweep("model.*", samples=2, serial=True, progress=False, **kwargs)

@@ -509,7 +509,9 @@ def _valid_range(a: Assumption) -> Assumption:
         OptionError: under ``range``, naming the range and the end the bundle refuses, with its reason.
     """
     prefix = a.name.split(".", 1)[0]
-    if not np.all(np.isfinite(a.value_at(np.linspace(0.0, 1.0, 9)))):
+    with np.errstate(all="ignore"):  # an overflow is the finding here, not a warning
+        values = a.value_at(np.linspace(0.0, 1.0, 9))
+    if not np.all(np.isfinite(values)):
         raise OptionError("range", f"{a.name}={a.low:g}:{a.high:g}", "is too wide: its values overflow a double")
     for end in (a.low, a.high):
         try:
