@@ -9,8 +9,11 @@ from __future__ import annotations
 import json
 import os
 import socket
+import subprocess
+import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -402,3 +405,94 @@ def test_single_precision_mismatch_of_ctc_is_the_friction_sign_and_said(tmp_path
     assert flips["steps"] > 0 and flips["double_rate_exactly_zero"] > flips["steps"] / 2
     assert flips["rel_error_without"]["tau"] < SINGLE_RTOL
     assert res.to_dict()["rate_sign_flips"] == flips
+
+
+def _closed_stderr(argv: list[str]) -> subprocess.CompletedProcess[str]:
+    """The command run with its standard error closed (``2>&-``)."""
+    return subprocess.run(
+        [sys.executable, "-m", "assc_verify.cli", *argv],
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+        preexec_fn=lambda: os.close(2),
+    )
+
+
+def test_with_stderr_closed_stdout_holds_only_the_result() -> None:
+    """``2>&-``: the progress and error lines go nowhere, never into stdout."""
+    ok = _closed_stderr(["simulate", "--controller", "assc", "--duration", "21", "--json"])  # 21 s: progress shown
+    assert ok.returncode == 0 and json.loads(ok.stdout)["duration_s"] == 21.0
+    bad = _closed_stderr(["robustness", "--claims", "no.such", "--json"])
+    assert bad.returncode == 2 and bad.stdout == ""
+
+
+def test_codegen_refuses_an_output_whose_file_name_is_a_folder(capsys, tmp_path: Path) -> None:
+    (tmp_path / "assc_step_single.c").mkdir()
+    code, _, err = _run(capsys, ["codegen", "--out", str(tmp_path), "--no-target"])
+    assert code == 2 and "assc_step_single.c there is not a regular file" in _one_line(err)
+
+
+def test_a_first_compilation_is_announced_with_its_estimate(tmp_path: Path, monkeypatch) -> None:
+    import casadi as ca
+
+    from assc_verify import compiled
+
+    monkeypatch.setenv("ASSC_VERIFY_CACHE", str(tmp_path))
+    heard: list[tuple[str, int, float]] = []
+    stop = compiled.on_compile(lambda name, size, seconds, folder: heard.append((name, size, seconds)))
+    try:
+        x = ca.SX.sym("x")
+        f = ca.Function("announced_once", [x], [ca.sin(x) * 3.0])
+        compiled.compile_function(f)
+        compiled._LOADED.clear()  # a new process: the library is on disk now
+        compiled.compile_function(f)
+    finally:
+        stop()
+    assert len(heard) == 1 and heard[0][0] == "announced_once"
+    assert heard[0][2] == pytest.approx(heard[0][1] * compiled.COMPILE_SECONDS_PER_BYTE)
+
+
+def _api_cases() -> dict[str, tuple[Callable[[], object], str]]:
+    from assc_verify.control import make_controller
+    from assc_verify.dynamics.user import load_user_model
+    from assc_verify.embedded.check import check_codegen
+    from assc_verify.robot import load_robot
+    from assc_verify.simulation.run import simulate
+    from assc_verify.study.simulation import judge_simulation
+
+    model = f"{TWO_LINK_MODEL / 'two_link_planar.py'}:dynamics"
+    return {
+        "check_codegen of a name": (lambda: check_codegen("assc"), "controller"),  # type: ignore[arg-type]
+        "target_steps=0": (lambda: check_codegen(make_controller("assc"), target_steps=0), "target_steps"),
+        "load_user_model n='2'": (lambda: load_user_model(model, n="2"), "n="),  # type: ignore[arg-type]
+        "simulate path=123": (lambda: simulate("assc", path=123), "path"),
+        "judge_simulation seeds=()": (lambda: judge_simulation(seeds=()), "seeds"),
+        "locked at NaN": (lambda: load_robot("ur5", locked={"shoulder_pan_joint": np.nan}), "locked"),
+    }
+
+
+API_CASES = (
+    "check_codegen of a name",
+    "target_steps=0",
+    "load_user_model n='2'",
+    "simulate path=123",
+    "judge_simulation seeds=()",
+    "locked at NaN",
+)
+
+
+@pytest.mark.parametrize("case", API_CASES)
+def test_the_api_refuses_bad_arguments_with_typed_errors(case: str) -> None:
+    call, named = _api_cases()[case]
+    with pytest.raises(AsscError, match=named):
+        call()
+
+
+def test_angle_map_invertibility_is_relative_to_its_scale() -> None:
+    from assc_verify.errors import ParameterError
+    from assc_verify.model.angle_map import AngleMap
+
+    small = AngleMap(1e-5 * np.eye(3))  # as invertible as the identity
+    assert np.allclose(small.q_from_phi(small.phi_from_q([1.0, 2.0, 3.0])), [1.0, 2.0, 3.0])
+    with pytest.raises(ParameterError, match="condition number"):
+        AngleMap(np.array([[1.0, 1.0, 0.0], [1.0, 1.0 + 1e-14, 0.0], [0.0, 0.0, 1.0]]))
