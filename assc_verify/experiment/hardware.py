@@ -268,7 +268,9 @@ class ExperimentSetup:
         "assumed",
         "as the simulation; docs/assumptions.md#experiment-hardware",
         "length of the emulated experiment",
-        plausible=Plausible(20.0, 100.0, "log", "two to ten periods of the 10 s circle", swept=False),
+        plausible=Plausible(
+            20.0, 100.0, "log", "from 0.4 to 2 periods of the 50 s circle (the paper runs one)", swept=False
+        ),
     )
     convergence_time: float = param_field(
         10.0,
@@ -276,7 +278,9 @@ class ExperimentSetup:
         "assumed",
         "as the simulation; docs/assumptions.md#experiment-hardware",
         "errors 'after convergence' from",
-        plausible=Plausible(5.0, 20.0, "linear", "one to two periods of the 10 s circle"),
+        plausible=Plausible(
+            5.0, 20.0, "linear", "half to twice the simulation's 10 s window, a tenth to two fifths of the 50 s circle"
+        ),
     )
     warm_start: str = "sim"
     seed: int = 0
