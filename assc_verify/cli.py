@@ -985,7 +985,7 @@ def _cut(text: str) -> str:
     return text if len(text) <= _LINE_CHARS else f"{text[: _LINE_CHARS - 40]}... ({len(text):,} characters)"
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return _cut(" ".join(str(text).split()))
 
 
@@ -1106,7 +1106,11 @@ def _on_sigterm_raise() -> Callable[[], None]:
         raise Terminated()
 
     previous = signal.signal(signal.SIGTERM, handler)
-    return lambda: signal.signal(signal.SIGTERM, previous)
+
+    def restore() -> None:
+        signal.signal(signal.SIGTERM, previous)
+
+    return restore
 
 
 def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:

@@ -283,10 +283,10 @@ class SampleMap:
             else:  # each sample's matrix column by column: (n, cols, rows) in C order
                 arr = np.ascontiguousarray(np.swapaxes(np.broadcast_to(arr, (n, k, cols)), 1, 2))
             inputs.append(arr)
-            buf.set_arg(i, memoryview(arr))
+            buf.set_arg(i, memoryview(arr))  # type: ignore[call-arg,arg-type]  # CasADi's stub omits the size
         raw = [np.empty((n, sp.nnz())) for sp in self._out]
         for i, r in enumerate(raw):
-            buf.set_res(i, memoryview(r))
+            buf.set_res(i, memoryview(r))  # type: ignore[call-arg,arg-type]  # CasADi's stub omits the size
         run()  # ``inputs`` and ``raw`` hold the bound memory until here
         return [self._shape(r, sp) for r, sp in zip(raw, self._out, strict=True)]
 

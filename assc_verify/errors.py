@@ -37,6 +37,8 @@ class AsscError(Exception):
         self._raised_with = (args, kwargs)
         return self
 
+    _raised_with: tuple[tuple[Any, ...], dict[str, Any]]
+
     def __reduce__(self) -> tuple[Any, ...]:
         args, kwargs = getattr(self, "_raised_with", (self.args, {}))
         state = {k: v for k, v in self.__dict__.items() if k != "_raised_with"}
@@ -128,6 +130,7 @@ class OptionError(AsscError, ValueError):
     def renamed(self, option: str) -> OptionError:
         """The same error (same class, value and reason) under another name for the option."""
         err = OptionError.__new__(type(self))
+        assert isinstance(err, OptionError)  # __new__ of an OptionError subclass
         OptionError.__init__(err, option, self.value, self.reason)
         return err
 

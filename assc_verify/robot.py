@@ -138,11 +138,12 @@ def _mimic_joints(path: Path) -> dict[str, str]:
     from assc_verify.files import read_user_text
 
     root = ET.fromstring(read_user_text(path, "robot"))
-    return {
-        j.get("name", ""): (j.find("mimic").get("joint", "?") if j.find("mimic") is not None else "?")
-        for j in root.iter("joint")
-        if j.find("mimic") is not None
-    }
+    out = {}
+    for j in root.iter("joint"):
+        mimic = j.find("mimic")
+        if mimic is not None:
+            out[j.get("name", "")] = mimic.get("joint", "?")
+    return out
 
 
 def _tool_frame(model: pin.Model, requested: str | None) -> str:

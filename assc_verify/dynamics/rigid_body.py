@@ -29,6 +29,7 @@ every engine.  Where adam loads a robot (the UR5), the tests compare it too.
 from __future__ import annotations
 
 from functools import cached_property
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -102,7 +103,7 @@ class CasadiRigidBody:
         self.dq = ca.SX.sym("dq", self.n)
         self.theta = ca.SX.sym("theta", 10 * self.n)
 
-    def rnea(self, q: ca.SX, dq: ca.SX, ddq: ca.SX, theta: ca.SX, gravity: bool = True) -> ca.SX:
+    def rnea(self, q: ca.SX, dq: ca.SX, ddq: ca.SX | ca.DM, theta: ca.SX, gravity: bool = True) -> ca.SX:
         """tau = M(q) ddq + C(q, dq) dq + G(q) (G only with ``gravity``), (n,) SX."""
         n = self.n
         w, v = ca.SX.zeros(3), ca.SX.zeros(3)
@@ -135,7 +136,7 @@ class CasadiRigidBody:
             frames.append((R, p, a))
             forces.append([f, nn])
             w, v, dw, dv = w_i, v_i, dw_i, dv_i
-        tau = [None] * n
+        tau: list[Any] = [None] * n
         for i in reversed(range(n)):
             R, p, a = frames[i]
             f, nn = forces[i]
@@ -181,7 +182,7 @@ class CasadiRigidBody:
         for k in range(n):
             row = []
             for j in range(n):
-                acc = 0
+                acc: Any = 0  # then an SX
                 for i in range(n):
                     acc = acc + 0.5 * (dM[j][k, i] + dM[i][k, j] - dM[j][i, k]) * self.dq[i]
                 row.append(acc)

@@ -157,7 +157,7 @@ def motor_step_response(
     n = int(round(duration / h))
     traj = np.asarray(rk.mapaccum(n)(ca.DM.zeros(2), ca.DM.ones(1, n) * voltage)).T
     traj = np.vstack([np.zeros((1, 2)), traj])
-    return np.arange(n + 1) * h, traj[:, 0], traj[:, 1]
+    return np.arange(n + 1, dtype=float) * h, traj[:, 0], traj[:, 1]
 
 
 def energy_residual(run: ExperimentRun) -> float:
@@ -483,7 +483,7 @@ def run_loop(
         hardware=hardware,
         loop=loop,
         effects=effects,
-        t=np.arange(states.shape[0]) * loop.period,
+        t=np.arange(states.shape[0], dtype=float) * loop.period,
         phi=states[:, 0:3],
         dphi=states[:, 3:6],
         current=states[:, 6:9],

@@ -245,7 +245,7 @@ class PathIK:
             q = np.where(move[:, None], q_next, q)
         return q, np.where(np.isfinite(res), res, np.inf), used
 
-    def _on_branch(self, q: Array) -> Array:
+    def _on_branch(self, q: Array) -> NDArray[np.bool_]:
         return np.sign(q[:, -1]) == self.opts.elbow_sign
 
     def _sigma_min(self, q: Array) -> Array:
@@ -346,7 +346,7 @@ class PathIK:
         seeds = hermite(T, T[idx], coarse, dcoarse)
         q, res, J, dq, ddq = self._refine(seeds, P, V, A)
         redo = np.flatnonzero((res >= opts.tol) | ~self._on_branch(q))
-        for k in redo:  # rare: seed too far off; redo in order from the neighbour
+        for k in map(int, redo):  # rare: seed too far off; redo in order from the neighbour
             prev = q[k - 1] if k > 0 else seeds[k]
             qk, rk, _ = self._newton(prev[None], P[k][None], opts.max_iter)
             if rk[0] >= opts.tol:

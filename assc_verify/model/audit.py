@@ -193,8 +193,8 @@ def _links_xml(root: ET.Element) -> list[tuple[str, float, np.ndarray, np.ndarra
         attrs = origin.attrib if origin is not None else {}
         xyz = [float(v) for v in attrs.get("xyz", "0 0 0").split()]
         rpy = [float(v) for v in attrs.get("rpy", "0 0 0").split()]
-        mass = float(inert.find("mass").get("value"))  # type: ignore[union-attr]
-        a = {k: float(inert.find("inertia").get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}  # type: ignore[union-attr]
+        mass = float(inert.find("mass").get("value"))  # type: ignore[union-attr,arg-type]
+        a = {k: float(inert.find("inertia").get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}  # type: ignore[union-attr,arg-type]
         I = np.array([[a["ixx"], a["ixy"], a["ixz"]], [a["ixy"], a["iyy"], a["iyz"]], [a["ixz"], a["iyz"], a["izz"]]])
         R = pin.rpy.rpyToMatrix(np.array(rpy))
         out.append((str(link.get("name")), mass, np.array(xyz), R @ I @ R.T))

@@ -86,7 +86,7 @@ class Property1Result:
 
 
 def _solve(x: ca.SX, f: ca.SX, g: ca.SX, x0: Array, lbx: Array, ubx: Array, lbg: Array, ubg: Array) -> Array | None:
-    solver = ca.nlpsol("p1", "ipopt", {"x": x, "f": f, "g": g}, _IPOPT_OPTIONS)
+    solver = ca.nlpsol("p1", "ipopt", {"x": x, "f": f, "g": g}, _IPOPT_OPTIONS)  # type: ignore[arg-type]
     sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
     if not solver.stats().get("success", False):
         return None
@@ -241,7 +241,7 @@ def property1_bounds(
         if sol is not None:
             dc = sol[2:5]
             if unit:
-                dc = dc / max(np.linalg.norm(dc), 1e-300)
+                dc = dc / max(float(np.linalg.norm(dc)), 1e-300)
             else:
                 dc = angle_map.phi_from_q(dc)
             cand = float(np.linalg.norm(coriolis_matrix(_phi_of(sol[None, :2], angle_map)[0], dc, p), 2))
@@ -315,4 +315,9 @@ def eigen_landscape(
     g2, g3 = np.meshgrid(a2, a3, indexing="ij")
     phi = _phi_of(np.column_stack([g2.ravel(), g3.ravel()]), angle_map)
     eig = np.linalg.eigvalsh(mass_matrix(phi, p))
-    return EigenLandscape(a2, a3, eig[:, 0].reshape(grid, grid), eig[:, -1].reshape(grid, grid))
+    return EigenLandscape(
+        a2,
+        a3,
+        np.asarray(eig[:, 0].reshape(grid, grid), dtype=float),
+        np.asarray(eig[:, -1].reshape(grid, grid), dtype=float),
+    )

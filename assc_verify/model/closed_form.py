@@ -18,7 +18,7 @@ Units: phi [rad], dphi [rad/s], M [kg m^2], C [kg m^2/s], G, F, tau [N m].
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from functools import cached_property
 from types import SimpleNamespace
 from typing import Any
@@ -70,8 +70,8 @@ def angle_values(angles: Angles, p2: Any, p3: Any, cos: Callable[[Any], Any], si
 
 
 def _eq18_entries(
-    phi: Sequence[Any],
-    dphi: Sequence[Any],
+    phi: Any,
+    dphi: Any,
     P: Any,
     cos: Callable[[Any], Any],
     sin: Callable[[Any], Any],
@@ -264,7 +264,7 @@ class SymbolicPaperModel:
         for kk in range(3):
             row = []
             for j in range(3):
-                acc = 0
+                acc: Any = 0  # then an SX
                 for i in range(3):
                     c = 0.5 * (dM[j][kk, i] + dM[i][kk, j] - dM[j][i, kk])
                     acc = acc + c * self.dphi[i]

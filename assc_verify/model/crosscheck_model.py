@@ -86,7 +86,7 @@ def sampled_property1(M: Array, C: Array, G: Array, dphi: Array, C2: Array, vlim
     cC = np.where(speed > 0, normC / np.where(speed > 0, speed, 1.0), 0.0)
     normG = np.linalg.norm(G, axis=1)
 
-    def ext(values: Array, arg: int, with_rate: bool) -> Extremum:
+    def ext(values: NDArray[np.floating[Any]], arg: int, with_rate: bool) -> Extremum:
         return Extremum(float(values[arg]), phi[arg].tolist(), dphi[arg].tolist() if with_rate else None, False)
 
     return Property1Result(
@@ -111,7 +111,7 @@ def structure_fit(urdf: RigidBodyModel, tau: Array, q: Array, dq: Array, ddq: Ar
     sv = np.linalg.svd(Y, compute_uv=False)
     rank = int(np.sum(sv > max(Y.shape) * np.finfo(float).eps * sv[0]))
     return {
-        "regressor_residual": float(np.linalg.norm(Y @ theta - t) / max(np.linalg.norm(t), 1e-300)),
+        "regressor_residual": float(np.linalg.norm(Y @ theta - t) / max(float(np.linalg.norm(t)), 1e-300)),
         "regressor_rank": rank,
         "regressor_parameters": int(Y.shape[1]),
         "regressor_samples": int(q.shape[0]),

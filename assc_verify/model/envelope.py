@@ -94,7 +94,7 @@ class EnvelopeFit:
         return dataclasses.asdict(self)
 
 
-def _kappas(params: PaperParameters, env: Envelope, rotors: bool) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX, list[ca.SX]]:
+def _kappas(params: PaperParameters, env: Envelope, rotors: bool) -> tuple[ca.SX, ca.SX, ca.SX, ca.DM, list[Any]]:
     k = int(env.points)
     le, l2 = params.ae, params.a2
     w = ca.SX.sym("w", 3 * k * 4 + (3 if rotors else 0))
@@ -153,7 +153,7 @@ def _solver(p: PaperParameters, points: int, rotors: bool) -> tuple[ca.Function,
         w, kap, structure, _, (_, r) = _kappas(p, dataclasses.replace(Envelope(), points=points), rotors)
         target = ca.DM(p.kappa()[:7])
         rel = (kap - target) / target
-        solver = ca.nlpsol("envelope", "ipopt", {"x": w, "f": ca.sumsqr(rel), "g": structure}, _OPTS)
+        solver = ca.nlpsol("envelope", "ipopt", {"x": w, "f": ca.sumsqr(rel), "g": structure}, _OPTS)  # type: ignore[arg-type]
         _SOLVERS[key] = (solver, ca.Function("k", [w], [kap, structure, r]))
     return _SOLVERS[key]
 

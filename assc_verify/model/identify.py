@@ -110,7 +110,7 @@ def regressor_fit(
     Y = np.vstack([pin.computeJointTorqueRegressor(m, d, q[k], dq[k], ddq[k]) for k in range(samples)])
     t = tau.reshape(-1)
     theta, *_ = np.linalg.lstsq(Y, t, rcond=None)
-    residual = float(np.linalg.norm(Y @ theta - t) / max(np.linalg.norm(t), 1e-300))
+    residual = float(np.linalg.norm(Y @ theta - t) / max(float(np.linalg.norm(t)), 1e-300))
     sv = np.linalg.svd(Y, compute_uv=False)
     tol = max(Y.shape) * np.finfo(float).eps * sv[0]
     rank = int(np.sum(sv > tol))

@@ -78,7 +78,7 @@ def _model_check(robot: Any, samples: int, seed: int) -> dict[str, Any]:
     def rel(a: np.ndarray, b: np.ndarray) -> float:
         return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
 
-    out = {
+    out: dict[str, Any] = {
         "samples": samples,
         "M": rel(np.stack([r.M for r in rows]), rb.mass_matrix(q)),
         "C": rel(np.stack([r.C for r in rows]), rb.coriolis_matrix(q, dq)),
@@ -100,6 +100,7 @@ def robot_section(
     robot: Any, out: Path, *, duration: float = 50.0, samples: int = 4000, seed: int = 0, progress: Progress
 ) -> dict[str, Any]:
     """Everything the report says about one robot: markdown, claims, results, figures."""
+    from assc_verify.control.laws import ASSC
     from assc_verify.report import figures
     from assc_verify.report.build import _table
     from assc_verify.simulation.robot_engine import default_path, fourier_reference
@@ -127,7 +128,7 @@ def robot_section(
         progress(f"  {robot.name}: {label}, {duration:g} s on the robot engine (compiled on first use)")
         runs[label] = simulate(ctrl, sc, robot=robot, path=circle)
     progress(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({samples} states)")
-    stab = robot_stability(robot, ref, make_controller("assc"), scenario=sc, samples=samples, seed=seed)
+    stab = robot_stability(robot, ref, ASSC(), scenario=sc, samples=samples, seed=seed)
     stem = robot.name.replace("/", "_")
     fig_e = figures.robot_error_norms(runs, out / f"{stem}_errors.png", f"{robot.name}: tracking error").name
     from assc_verify.kinematics.fk import CasadiKinematics

@@ -314,7 +314,8 @@ def _mujoco_paragraph(ctx: ReportContext) -> tuple[str, dict[str, Any]]:
             "left out.",
             {"installed": False},
         )
-    rows, results = [], {"installed": True}
+    rows: list[list[Any]] = []
+    results: dict[str, Any] = {"installed": True}
     for name in MUJOCO_ROBOTS:
         if name == "scorbot":
             robot = ctx.robot
@@ -1183,9 +1184,9 @@ def read_robustness(folder: Path | None) -> dict[str, Any] | None:
     except (OptionError, json.JSONDecodeError, RecursionError) as exc:
         why = exc.reason if isinstance(exc, OptionError) else f"not JSON ({exc.__class__.__name__})"
         raise OptionError("robustness", str(folder), f"no readable robustness.json there: {why}") from None
-    why = check_sweep_json(data)
-    if why is not None:
-        raise OptionError("robustness", str(folder), f"robustness.json: {why}")
+    bad = check_sweep_json(data)
+    if bad is not None:
+        raise OptionError("robustness", str(folder), f"robustness.json: {bad}")
     return data
 
 
@@ -1232,7 +1233,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
 
     timer.progress("writing report.md and results.json")
     sweep = read_robustness(opts.robustness)
-    if sweep is not None:  # the verdict maps sit beside the report's own figures
+    if sweep is not None and opts.robustness is not None:  # the verdict maps sit beside the report's own figures
         for c in sweep["claims"]:
             fig = c.get("figure")
             if fig and (Path(opts.robustness) / fig).is_file():

@@ -326,7 +326,7 @@ class FastEngine:
         finally:
             tables.close()
         res = self._result(sc, r.states, r.obs, r.dist, time.perf_counter() - t0, r.diverged_at, tables.reused)
-        if r.diverged_at is not None:
+        if r.diverged_at is not None and r.bad_state is not None:
             raise DivergenceError(r.diverged_at, r.bad_state[: 6 + self.controller.n_weights], res)  # no t, reference
         return res
 
@@ -354,7 +354,7 @@ class FastEngine:
             controller=self.controller.name,
             engine="fast",
             scenario=sc,
-            t=np.arange(n) * sc.log_interval,
+            t=np.arange(n, dtype=float) * sc.log_interval,
             phi=states[:, 0:3],
             dphi=states[:, 3:6],
             phid=cols["phid"],

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -153,7 +153,7 @@ def run_reference(
             controller=controller.name,
             engine="reference",
             scenario=sc,
-            t=np.arange(upto) * sc.log_interval,
+            t=np.arange(upto, dtype=float) * sc.log_interval,
             phi=logs["phi"][idx],
             dphi=logs["dphi"][idx],
             phid=traj.phi[k],
@@ -202,7 +202,7 @@ def run_reference(
             W = W + h / 6 * (a1[2] + 2 * a2[2] + 2 * a3[2] + a4[2])
         else:
             # torque held: RK4 on (q, dq) only; weights jump at the sampling instants
-            def fp(k_half: int, q_: np.ndarray, dq_: np.ndarray, tau_: np.ndarray = held):  # type: ignore[no-untyped-def]
+            def fp(k_half: int, q_: np.ndarray, dq_: np.ndarray, tau_: Any = held):  # type: ignore[no-untyped-def]
                 return dq_, accel(k_half, q_, dq_, tau_)
 
             a1 = fp(k2, q, dq)

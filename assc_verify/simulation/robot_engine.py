@@ -247,7 +247,7 @@ class RobotEngine:
             controller=controller.name,
             engine="robot",
             scenario=sc,
-            t=np.arange(N) * sc.log_interval,
+            t=np.arange(N, dtype=float) * sc.log_interval,
             phi=states[:, 0:n],
             dphi=states[:, n : 2 * n],
             phid=cols["phid"],

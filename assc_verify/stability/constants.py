@@ -182,7 +182,7 @@ def uub_constants(
     # directions above fit_rcond (its residual is within a fraction of a percent of the best one).
     sv = np.linalg.svd(H, compute_uv=False)
     Wmat, *_ = np.linalg.lstsq(H, Psi, rcond=dom.fit_rcond)  # (7, 3)
-    W = Wmat.reshape(-1, order="F")
+    W = np.asarray(Wmat.reshape(-1, order="F"), dtype=float)
     resid = np.linalg.norm(Psi - H @ Wmat, axis=1)
     eps_sample = float(resid.max())
 

@@ -184,7 +184,7 @@ def robot_stability(
     base = cl.evaluate(t, e, de, z, np.zeros((N, n)), z, beta=0.0)
     H, Psi = base["h"], base["psi"]
     Wmat, *_ = np.linalg.lstsq(H, Psi, rcond=dom.fit_rcond)
-    W = Wmat.reshape(-1, order="F")
+    W = np.asarray(Wmat.reshape(-1, order="F"), dtype=float)
     eps_m = float(np.linalg.norm(Psi - H @ Wmat, axis=1).max())
     b_d = disturbance_bound(sc, n)
     Wm = float(np.linalg.norm(W))
@@ -250,7 +250,7 @@ def _refine(
     des: Array,
     taud: Array,
     dLdt: Array,
-    outside: Array,
+    outside: NDArray[np.bool_],
     beta: float | None,
     box: tuple[float, float, float],
     eta1: float,

@@ -105,7 +105,7 @@ def _decode(loop: ClosedLoop, c: UUBConstants, x: tuple, amplitude: float) -> tu
 
 def _evaluate(loop: ClosedLoop, c: UUBConstants, x: tuple, beta: float | None, amplitude: float) -> dict[str, Any]:
     t, e, de, W_hat, tau_d = _decode(loop, c, x, amplitude)
-    r = loop.lyapunov(np.array([t]), e[None], de[None], W_hat[None], tau_d[None], c.W_array, beta)
+    r: dict[str, Any] = loop.lyapunov(np.array([t]), e[None], de[None], W_hat[None], tau_d[None], c.W_array, beta)
     r["state"] = (t, e, de, W_hat, tau_d)
     return r
 
@@ -251,6 +251,7 @@ def derivation_checks(loop: ClosedLoop, c: UUBConstants, *, n: int = 2000, seed:
     t, e, de = dom.sample(n, rng)
     d = rng.normal(size=(n, 21))
     Wt = d / np.linalg.norm(d, axis=1, keepdims=True) * rng.uniform(0, 2 * c.Wm, (n, 1))
+    assert c.W_array is not None  # set by UUBConstants itself
     W_hat = c.W_array[None] - Wt
     tau_d = rng.uniform(-0.5, 0.5, (n, 3))
     r = loop.evaluate(t, e, de, W_hat, tau_d, c.W_array, beta=c.beta_proof, Wm=c.Wm)

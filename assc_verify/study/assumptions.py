@@ -12,7 +12,7 @@ bundles (a scenario, a controller, a stability domain, ...) that the claim funct
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,7 +29,7 @@ from assc_verify.params import (
 )
 
 
-def _bundles() -> dict[str, Callable[..., Any]]:
+def _bundles() -> dict[str, Any]:
     """Prefix -> the frozen dataclass of that bundle (imported here: control and stability import params)."""
     from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
     from assc_verify.experiment.hardware import ExperimentSetup, Hardware
