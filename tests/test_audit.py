@@ -240,3 +240,13 @@ def test_audit_results_are_immutable_and_take_keywords(write_urdf) -> None:
             setattr(obj, name, getattr(obj, name))
     with pytest.raises(OptionError, match="seed"):
         audit_urdf(write_urdf(_robot()), seed=-1)
+
+
+def test_an_empty_path_is_refused_as_empty() -> None:
+    """The audit names an empty path as such, before any file is looked for."""
+    from assc_verify.errors import UrdfError
+    from assc_verify.model.audit import audit_urdf
+
+    with pytest.raises(UrdfError) as info:
+        audit_urdf("")
+    assert info.value.reason == "empty path"

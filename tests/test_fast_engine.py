@@ -341,3 +341,17 @@ def test_reference_tables_keep_to_their_budget(monkeypatch: pytest.MonkeyPatch) 
         big.block(b)
     big.close()
     assert sum(tab.nbytes for blocks in fast._TABLES.values() for tab, _ in blocks) <= 2 * one_block
+
+
+@pytest.mark.parametrize("name", ["assc", "asc"])
+def test_a_load_change_at_t0_is_a_run_with_the_loaded_plant_from_the_start(name: str) -> None:
+    """Two computations: a load change at t = 0 (kappa1..7 doubled from the first RK4 stage on) and a run
+    whose plant has the doubled kappas from the start and no load change.  ASSC and ASC do not read the
+    nominal model in their law, so the plants are the same at every stage and the arrays equal bit for bit;
+    a plant that switched one stage late would move the run by about 1e-4 rad."""
+    p = PaperParameters()
+    doubled = dataclasses.replace(p, **{f"kappa{i}": 2.0 * getattr(p, f"kappa{i}") for i in range(1, 8)})
+    at0 = run_fast(make_controller(name), Scenario(duration=1.0, load_time=0.0, load_factor=2.0), params=p)
+    loaded = run_fast(make_controller(name), Scenario(duration=1.0, load_time=1e12), params=doubled)
+    np.testing.assert_array_equal(at0.phi, loaded.phi)
+    np.testing.assert_array_equal(at0.tau, loaded.tau)
