@@ -262,6 +262,25 @@ def _equivalents() -> dict[str, list[dict]]:
         return tomllib.load(fh)
 
 
+def occurrence(source_lines: list[str], line: int) -> int:
+    """Which line with the same (stripped) text as line ``line`` (1-based) it is: 1 for the first such line."""
+    text = source_lines[line - 1].strip()
+    return sum(1 for ln in source_lines[:line] if ln.strip() == text)
+
+
+def matches(entry: dict, before: str, after: str, operator: str, nth: int) -> bool:
+    """Whether an equivalent-mutant entry covers a surviving mutant: the same changed text before and after,
+    the entry's ``operator`` (Cosmic Ray's name, e.g. ``core/ReplaceComparisonOperator_Eq_LtE``) where it
+    names one, and, where the text stands on several lines of the module, one of the entry's
+    ``occurrences`` (1-based among those lines; the hygiene test requires them there), so that an entry
+    written for one line never covers a different mutant on another."""
+    if (entry["before"].strip(), entry["after"].strip()) != (before, after):
+        return False
+    if "operator" in entry and entry["operator"] != operator:
+        return False
+    return "occurrences" not in entry or nth in entry["occurrences"]
+
+
 def score(module: str) -> dict:
     """Counts and the adjusted score (killed / (completed - equivalent)) of one module's session."""
     from cosmic_ray.work_db import WorkDB, use_db
@@ -271,7 +290,7 @@ def score(module: str) -> dict:
     if not db_path.exists():
         return {"module": module, "mutants": None}
     eq = _equivalents().get(_short(module), [])
-    eq_keys = {(e["before"].strip(), e["after"].strip()) for e in eq}
+    source = (REPO / module).read_text(encoding="utf-8").splitlines() if (REPO / module).exists() else []
     killed = survived = equivalent = no_test = 0
     survivors = []
     with use_db(str(db_path), WorkDB.Mode.open) as db:
@@ -280,12 +299,13 @@ def score(module: str) -> dict:
             if result.worker_outcome == WorkerOutcome.NO_TEST:
                 no_test += 1
             elif result.test_outcome == TestOutcome.SURVIVED:
-                key = tuple(k.strip() for k in _changed_lines(result.diff or ""))  # a file's last line ends bare
-                if key in eq_keys:
+                before, after = (k.strip() for k in _changed_lines(result.diff or ""))  # a last line ends bare
+                m = item.mutations[0]
+                nth = occurrence(source, m.start_pos[0]) if 0 < m.start_pos[0] <= len(source) else 0
+                if any(matches(e, before, after, m.operator_name, nth) for e in eq):
                     equivalent += 1
                 else:
                     survived += 1
-                    m = item.mutations[0]
                     survivors.append(f"# {m.operator_name} line {m.start_pos[0]}\n{result.diff}\n")
             else:  # killed, timed out, or incompetent (the mutant cannot even be imported)
                 killed += 1

@@ -143,7 +143,33 @@ def test_equivalent_mutants_name_lines_that_exist() -> None:
         modules = {Path(m).stem: REPO / m for m in tomllib.load(fh)["tool"]["assc-verify"]["mutation"]["modules"]}
     for stem, entries in table.items():
         assert stem in modules, stem
-        lines = {ln.strip() for ln in modules[stem].read_text(encoding="utf-8").splitlines()}
+        source = [ln.strip() for ln in modules[stem].read_text(encoding="utf-8").splitlines()]
+        lines = set(source)
         for e in entries:
             assert e["reason"].strip() and e["after"].strip() != e["before"].strip()
             assert e["before"].strip() in lines, f"{stem}: {e['before']!r} is no longer in the module"
+            count = source.count(e["before"].strip())
+            if count > 1:  # the entry must say which of the lines it covers
+                assert set(e.get("occurrences", ())) and set(e["occurrences"]) <= set(range(1, count + 1)), (
+                    f"{stem}: {e['before']!r} stands on {count} lines; name them with occurrences = [...]"
+                )
+
+
+def test_an_equivalent_entry_covers_only_its_own_line_and_operator() -> None:
+    """The mutation score's matching: an entry written for one of two identical lines does not cover the
+    same mutation of the other line, nor another operator's mutant with the same text."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("mutation_script", REPO / "scripts" / "mutation.py")
+    assert spec is not None and spec.loader is not None
+    mutation = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mutation)
+    source = ["x = 1", "if cols == 1:", "    pass", "if cols == 1:"]
+    assert [mutation.occurrence(source, k) for k in (2, 4)] == [1, 2]
+    entry = {"before": "if cols == 1:", "after": "if cols <= 1:", "occurrences": [1], "reason": "r"}
+    assert mutation.matches(entry, "if cols == 1:", "if cols <= 1:", "core/Op", 1)
+    assert not mutation.matches(entry, "if cols == 1:", "if cols <= 1:", "core/Op", 2)
+    assert not mutation.matches(entry, "if cols == 1:", "if cols < 1:", "core/Op", 1)
+    narrow = {**entry, "operator": "core/ReplaceComparisonOperator_Eq_LtE"}
+    assert mutation.matches(narrow, "if cols == 1:", "if cols <= 1:", "core/ReplaceComparisonOperator_Eq_LtE", 1)
+    assert not mutation.matches(narrow, "if cols == 1:", "if cols <= 1:", "core/NumberReplacer", 1)

@@ -135,3 +135,33 @@ def test_each_controller_tracks(name: str) -> None:
 
 def test_every_controller_has_a_bound() -> None:
     assert set(BOUNDS) == set(CONTROLLERS)
+
+
+def test_psi_of_eq4_closes_the_sliding_dynamics() -> None:
+    """Two computations of M ds/dt: from the plant (ddphi = M^-1 (tau - tau_d - C dphi - G - F), then
+    ds/dt = ddphi_d - ddphi + L2 dz) and from eq. (4), -C s - tau + psi + tau_d, with the library's psi.
+    They agree to rounding (1e-12 relative) at a random state for any z, because s = de + L2 z; a psi with
+    another sign on L2 z or L2 dz does not."""
+    from assc_verify.control.laws import psi
+
+    L2 = 5.0
+    M, C = mass_matrix(PHI, P), coriolis_matrix(PHI, DPHI, P)
+    G, F = gravity(PHI, P), friction(DPHI, P)
+    z, dz = RNG.normal(size=3), RNG.normal(size=3)
+    tau, tau_d = RNG.normal(size=3), RNG.normal(scale=0.1, size=3)
+    de = DPHID - DPHI
+    s = de + L2 * z
+    ddphi = np.linalg.solve(M, tau - tau_d - C @ DPHI - G - F)
+    lhs = M @ (DDPHID - ddphi + L2 * dz)
+    rhs = -C @ s - tau + psi(np.dot, M, C, G, F, DPHID, DDPHID, z, dz, L2) + tau_d
+    np.testing.assert_allclose(lhs, rhs, rtol=1e-12, atol=1e-12 * np.abs(lhs).max())
+
+
+@pytest.mark.parametrize(("kwargs", "named"), [({"gains": "fast"}, "gains="), ({"fuzzy": 3}, "fuzzy=")])
+def test_a_controller_built_with_a_wrong_part_names_it(kwargs: dict, named: str) -> None:
+    from assc_verify.control.laws import ASSC
+    from assc_verify.errors import ArgumentTypeError
+
+    with pytest.raises(ArgumentTypeError) as info:
+        ASSC(**kwargs)
+    assert str(info.value).startswith(named) and info.value.name == named[:-1]
