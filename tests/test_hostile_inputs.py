@@ -496,3 +496,30 @@ def test_angle_map_invertibility_is_relative_to_its_scale() -> None:
     assert np.allclose(small.q_from_phi(small.phi_from_q([1.0, 2.0, 3.0])), [1.0, 2.0, 3.0])
     with pytest.raises(ParameterError, match="condition number"):
         AngleMap(np.array([[1.0, 1.0, 0.0], [1.0, 1.0 + 1e-14, 0.0], [0.0, 0.0, 1.0]]))
+
+
+def test_a_line_through_the_base_axis_is_a_singularity_with_its_time_and_point() -> None:
+    from assc_verify.errors import SingularityError
+    from assc_verify.trajectory import LinePath, sample_trajectory
+
+    line = LinePath(np.array([0.3, 0.0, 0.45]), np.array([0.0, 0.0, 0.45]), 10.0)
+    with pytest.raises(SingularityError) as info:
+        sample_trajectory(line)
+    assert info.value.t is not None and np.allclose(info.value.point, [0.0, 0.0, 0.45], atol=1e-6)
+
+
+def test_report_into_a_folder_it_cannot_write_is_bad_input_not_an_interrupt(capsys, tmp_path: Path, monkeypatch):
+    """A read-only place (simulated: root ignores permission bits) is exit 2, "cannot be written", before any
+    job starts, and leaves nothing behind."""
+    real = Path.write_text
+
+    def read_only(self: Path, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if self.name == ".write_probe":
+            raise PermissionError(13, "Permission denied", str(self))
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", read_only)
+    code, _, err = _run(capsys, ["report", "--out", str(tmp_path / "ro" / "rep"), "--quiet"])
+    line = _one_line(err)
+    assert code == 2 and "cannot be written" in line and "interrupted" not in line
+    assert not (tmp_path / "ro" / "rep").exists()

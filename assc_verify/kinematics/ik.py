@@ -359,6 +359,13 @@ class PathIK:
             q[sel], res[sel], J[sel], dq[sel], ddq[sel] = self._refine(q[sel], P[sel], V[sel], A[sel])
         iters = 2 + int(redo.size > 0) * 2
 
+        # a sample without a finite solution: Newton diverged next to a singularity (the base axis, say)
+        nonfinite = ~(np.isfinite(q).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
+        if nonfinite.any():
+            k = int(np.argmax(nonfinite))
+            raise SingularityError(
+                float(T[k]), P[k], "the IK has no finite solution there (Newton diverged next to a singularity)"
+            )
         # singularity margin (J from the fused pass)
         sigma = smallest_singular_values(J)
         k = int(np.argmin(sigma))
