@@ -211,6 +211,8 @@ def test_every_library_error_pickles_with_its_data() -> None:
         errors.SingularityError(None, [0.0, 0.0, 0.0], "singular"),
         errors.JointLimitError(1.0, [0.0, 0.0, 0.0], "beyond the limit"),
         errors.UserModelError("m.py:f", "no such function"),
+        errors.InfeasibleError("S3zz", -2.4e-4, "a second moment must be >= 0"),
+        errors.EngineRefusedError("MuJoCo", "two_link_planar", "inertia must have positive eigenvalues"),
         DivergenceError(1.25, np.arange(3.0)),
         EngineSupportError("engine", "fast", "cannot run ur5"),
         BuildError("no C compiler found (cc, gcc or clang)"),

@@ -99,7 +99,9 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=":0",  # any free port: two sweeps at once do not collide
-                    silence_logs=logging.ERROR,
+                    # the workers' log says nothing the sweep does not report itself, and when the command is
+                    # stopped (Ctrl-C, SIGTERM) their heartbeats to the closing scheduler would log tracebacks
+                    silence_logs=logging.CRITICAL,
                 )
         finally:
             if main:
