@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from assc_verify._check import real_number
+from assc_verify._check import finite_array, real_number
 from assc_verify.dynamics import DynamicsModel
 from assc_verify.errors import OptionError, StructureError
 from assc_verify.model.angle_map import AngleMap
@@ -105,7 +105,7 @@ class Robot:
         m = self.rigid_body.model
         d = m.createData()
         fid = m.getFrameId(self.tool_frame)
-        pin.framesForwardKinematics(m, d, np.asarray(q, dtype=float))
+        pin.framesForwardKinematics(m, d, finite_array("q", q, last=self.n))
         return np.array(d.oMf[fid].translation)
 
     def describe(self) -> str:

@@ -14,6 +14,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
 from assc_verify.model import closed_form
 from assc_verify.params import PaperParameters
@@ -37,7 +38,8 @@ class PaperDynamics:
         return SimpleNamespace(**{n: theta[i] for i, n in enumerate(_NAMES)})
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
-        th = self.nominal if theta is None else np.asarray(theta, dtype=float)
+        th = self.nominal if theta is None else float_array("theta", theta)
+        x, dx = float_array("x", x), float_array("dx", dx)
         e = closed_form._eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
         return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
 

@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
+from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
 from assc_verify.dynamics.rigid_body import PARAMETER_NAMES, CasadiRigidBody
 
@@ -37,8 +38,8 @@ class UrdfDynamics:
         self._terms = ca.Function("terms", [b.q, b.dq, b.theta], [b.M, b.C, b.G, F], ["q", "dq", "theta"], list("MCGF"))
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
-        th = self.nominal if theta is None else theta
-        M, C, G, F = self._terms(x, dx, th)
+        th = self.nominal if theta is None else float_array("theta", theta)
+        M, C, G, F = self._terms(float_array("x", x), float_array("dx", dx), th)
         return Terms(np.array(M), np.array(C), np.array(G).ravel(), np.array(F).ravel())
 
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:

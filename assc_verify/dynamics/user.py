@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
 from assc_verify.errors import UserModelError
 from assc_verify.model.angle_map import AngleMap
@@ -125,7 +126,7 @@ class UserModel:
         return tuple(arrays)
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
-        out = self._call(np.asarray(x, dtype=float), np.asarray(dx, dtype=float))
+        out = self._call(float_array("phi", x), float_array("dphi", dx))
         F = out[3] if len(out) == 4 else np.zeros(self.n)
         return Terms(out[0], out[1], out[2], F)
 
