@@ -40,6 +40,14 @@ def stop(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         proc.terminate()
+    for proc in procs:
+        proc.join(timeout=5.0)
+    # The pool's manager thread ends once its workers are gone and then closes its wake-up pipe; if the
+    # interpreter exits meanwhile, concurrent.futures' exit handler writes to that pipe as it closes (EBADF
+    # and a traceback on stderr). Waiting for the thread here closes the race.
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=5.0)
 
 
 def worker_init() -> None:
