@@ -11,6 +11,7 @@ import os
 import signal
 import threading
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from typing import Any
 
@@ -55,8 +56,12 @@ def check_scheduler(address: str) -> None:
         finally:
             comm.abort()
 
+    def probe() -> Any:  # on a thread of its own: the caller may be inside an event loop (a notebook)
+        return asyncio.run(asyncio.wait_for(identity(), SCHEDULER_TIMEOUT_S))
+
     try:
-        answer = asyncio.run(asyncio.wait_for(identity(), SCHEDULER_TIMEOUT_S))
+        with ThreadPoolExecutor(1) as pool:
+            answer = pool.submit(probe).result()
     except (asyncio.TimeoutError, TimeoutError):
         raise ResourceError(
             "scheduler", address, f"did not answer within {SCHEDULER_TIMEOUT_S:g} s (is it a Dask scheduler?)"
