@@ -4,9 +4,11 @@ The CLI and the report turn a name or a file into a :class:`Robot` with
 :func:`load_robot` and hand it down; the numerical modules take the value and
 never read files or pick a robot themselves.
 
-* **Which joints move.** Every 1-DoF revolute joint moves unless the caller
-  locks it; every other joint (a Panda's prismatic fingers, a continuous
-  joint, a mimic joint) is locked at its stated value, 0 by default.
+* **Which joints move.** Every revolute joint moves unless the caller locks
+  it, and so does every continuous joint: a revolute joint without limits
+  (:func:`assc_verify.model.pinocchio_model.revolute_copies`, one angle each);
+  every other joint (a Panda's prismatic fingers, a mimic joint) is locked at
+  its stated value, 0 by default.
   Locking is Pinocchio's ``buildReducedModel``: the locked bodies are merged
   into their parents at that configuration.  The moving joints must form a
   serial chain from the base.
@@ -48,9 +50,12 @@ HOME_POSES = {
     "ur10_robot": (0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0),
     "panda": (0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4),
     "two_link_planar": (np.pi / 4, -np.pi / 2),
+    "kinova": (4.80, 2.92, 1.00, 4.20, 1.44, 1.32),
 }
 """Home poses (assumed: the tool in front of the base, elbow bent, wrist away from singularity) by file stem;
-other robots default to the middle of their joint limits (zero where the limits are missing or symmetric)."""
+other robots default to the middle of their joint limits (zero where the limits are missing or symmetric).
+The Kinova Jaco 2 (six joints) takes the arm's documented home position; the middle of its limits holds it
+straight up, where the circle's inverse kinematics does not converge."""
 
 
 @dataclass(frozen=True)

@@ -209,11 +209,18 @@ def _one_joint(joint: str, name: str = ' name="one"') -> str:
     return f'<robot{name}><link name="base"/>' + _link("arm", "1.0", "0.1 0 0", DIAG) + joint + "</robot>"
 
 
-def test_a_continuous_joint_skips_the_skew_check_and_a_fixed_robot_has_none(write_urdf) -> None:
+def test_a_floating_joint_skips_the_skew_check_a_continuous_one_is_checked_and_a_fixed_robot_has_none(
+    write_urdf,
+) -> None:
     cont = audit_urdf(write_urdf(_one_joint(
         '<joint name="j" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/></joint>'
     )))  # fmt: skip
-    assert cont.skew_max_abs is None and any("nq != nv" in n for n in cont.notes) and cont.nv == 1
+    # a continuous joint is a revolute joint without limits: one angle, so the skew-symmetry check runs
+    assert cont.skew_holds is True and cont.nv == 1 and not any("nq != nv" in n for n in cont.notes)
+    free = audit_urdf(write_urdf(_one_joint(
+        '<joint name="j" type="floating"><parent link="base"/><child link="arm"/></joint>'
+    )))  # fmt: skip
+    assert free.skew_max_abs is None and any("nq != nv" in n for n in free.notes) and free.nv == 6
     fixed = audit_urdf(
         write_urdf(_one_joint('<joint name="j" type="fixed"><parent link="base"/><child link="arm"/></joint>'))
     )

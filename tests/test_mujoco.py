@@ -24,7 +24,7 @@ from assc_verify.paper import scorbot  # noqa: E402
 from assc_verify.robot import load_robot  # noqa: E402
 
 
-@pytest.mark.parametrize("name", ["scorbot", "two_link", "ur5", "panda", "ur5_locked"])
+@pytest.mark.parametrize("name", ["scorbot", "two_link", "ur5", "panda", "ur5_locked", "kinova"])
 def test_mujoco_agrees(name: str) -> None:
     robot = {
         "scorbot": scorbot,
@@ -33,6 +33,8 @@ def test_mujoco_agrees(name: str) -> None:
         "panda": lambda: load_robot("panda"),
         # a joint locked at 1 rad: the lock is folded into the fixed joint's origin for MuJoCo
         "ur5_locked": lambda: load_robot("ur5", locked={"wrist_2_joint": 1.0}),
+        # three continuous joints, which the library models as revolute joints without limits
+        "kinova": lambda: load_robot("kinova"),
     }[name]()
     res = mujoco_check.mujoco_crosscheck(robot, samples=60, seed=2)
     assert res.agree, (res.max_rel, res.max_rel_model)

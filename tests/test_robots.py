@@ -256,3 +256,35 @@ def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
     assert paper.source == urdf.source and paper.joint_names == urdf.joint_names
     assert robot_engine(c, paper, 50) is not robot_engine(c, urdf, 50)
     assert robot_engine(c, paper, 50) is robot_engine(c, scorbot(), 50)
+
+
+def test_a_continuous_joint_is_a_revolute_joint_without_limits() -> None:
+    """Two computations of the Kinova Jaco 2's dynamics (three continuous joints): Pinocchio on the URDF as
+    written (a continuous joint as the cosine and sine of its angle, nq = 9 for nv = 6) and the library's
+    revolute copy (one angle per joint).  M, the bias forces and G agree to 1e-12 relative at random states;
+    the copy has no position limits, and the robot simulates and cross-checks against MuJoCo."""
+    import pinocchio as pin
+
+    robot = load_robot("kinova")
+    assert robot.n == 6 and sum("is continuous" in n for n in robot.notes) == 3
+    original = pin.buildModelFromUrdf(robot.source)
+    assert (original.nq, original.nv) == (9, 6)
+    copy = robot.pinocchio_model
+    d0, d1 = original.createData(), copy.createData()
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        th, dq, ddq = rng.uniform(-np.pi, np.pi, 6), rng.uniform(-2, 2, 6), rng.uniform(-5, 5, 6)
+        q0 = []
+        for i in range(1, original.njoints):
+            a = th[original.joints[i].idx_v]
+            q0 += [np.cos(a), np.sin(a)] if original.joints[i].nq == 2 else [a]
+        q0 = np.array(q0)
+        for f in (pin.crba, pin.computeGeneralizedGravity):
+            a, b = f(original, d0, q0), f(copy, d1, th)
+            assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max()
+        a, b = pin.rnea(original, d0, q0, dq, ddq), pin.rnea(copy, d1, th, dq, ddq)
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max()
+    continuous = [i for i, n in enumerate(robot.joint_names) if f"joint {n} is continuous" in " ".join(robot.notes)]
+    assert continuous and np.all(robot.lower[continuous] <= -1e15) and np.all(robot.upper[continuous] >= 1e15)
+    run = simulate("ctc", Scenario(duration=0.5, load_time=0.25, convergence_time=0.25), robot=robot)
+    assert run.result.phi.shape[1] == 6 and not run.result.diverged

@@ -49,8 +49,8 @@ def joint_axes(model: pin.Model, source: str = "<model>") -> list[Array]:
     """The unit rotation axis of each joint, in its own frame; the chain must be serial and revolute.
 
     Raises:
-        StructureError: a joint that is not a 1-DoF revolute joint (a continuous
-            joint has two configuration coordinates in Pinocchio), or a branch.
+        StructureError: a joint that is not a 1-DoF revolute joint (a continuous joint reaches here as its
+            revolute copy, :func:`assc_verify.model.pinocchio_model.revolute_copies`), or a branch.
     """
     axes = []
     for i in range(1, model.njoints):

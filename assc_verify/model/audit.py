@@ -271,7 +271,7 @@ def audit_urdf(path: str | Path, *, robot: str | None = None, samples: int = 50,
                 dq = rng.uniform(-1.0, 1.0, (samples, rb.nv))
                 skew, holds = skew_residual(rb.mass_matrix_dot(q, dq), rb.coriolis_matrix(q, dq), rb.mass_matrix(q), dq)
             else:
-                notes.append("joints with nq != nv (continuous or spherical): skew-symmetry check skipped")
+                notes.append("joints with nq != nv (floating or planar): skew-symmetry check skipped")
     except UrdfError as exc:
         parsers["pinocchio"] = f"rejected: {exc.reason[:200]}"
     if not root.get("name"):

@@ -44,6 +44,35 @@ class JointInfo:
     nv: int
 
 
+UNBOUNDED = 1e16
+"""The joint limit [rad] a continuous joint's revolute copy gets: what shipped URDFs write for "unbounded"."""
+
+
+def revolute_copies(root: ET.Element) -> tuple[str, list[str]]:
+    """The URDF with each continuous joint as a revolute joint without limits (+/- :data:`UNBOUNDED`, its
+    effort and velocity limits kept), and the names of those joints.
+
+    A continuous joint is a revolute joint whose angle is not bounded.  Pinocchio models it by the angle's
+    cosine and sine (two configuration coordinates for one degree of freedom); as a revolute copy it has one
+    angle, as every joint of the library's chains, and the same dynamics.
+    """
+    import copy
+
+    tree = copy.deepcopy(root)
+    names = []
+    for joint in tree.iter("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        names.append(joint.get("name", "?"))
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ET.SubElement(joint, "limit", {"effort": "0", "velocity": "0"})
+        limit.set("lower", f"{-UNBOUNDED:g}")
+        limit.set("upper", f"{UNBOUNDED:g}")
+    return ET.tostring(tree, encoding="unicode"), names
+
+
 class RigidBodyModel:
     """A Pinocchio model and data built from a URDF.
 
@@ -82,10 +111,13 @@ class RigidBodyModel:
                 the message carries the parser's own words.
         """
         text = check_urdf_file(path)
-        notes = unmodelled_tags(ET.fromstring(text))
+        root = ET.fromstring(text)
+        notes = unmodelled_tags(root)
+        xml, continuous = revolute_copies(root)
+        notes += [f"joint {j} is continuous: modelled as a revolute joint without limits" for j in continuous]
         with captured_c_stderr() as err:
             try:
-                model = pin.buildModelFromUrdf(str(path))
+                model = pin.buildModelFromUrdf(str(path)) if not continuous else pin.buildModelFromXML(xml)
             except (ValueError, RuntimeError) as exc:
                 failure: Exception | None = exc
             else:
