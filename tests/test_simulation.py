@@ -142,3 +142,29 @@ def test_simulate_cli_divergence_exit_1_and_bad_input_exit_2(capsys, tmp_path) -
     assert len(err.strip().splitlines()) == 2
     assert main(["simulate", "--controller", "pdg", "--duration", "0.5", "--plot", str(tmp_path / "p")]) == 0
     assert (tmp_path / "p" / "pdg_tracking_errors.png").is_file()
+
+
+def test_simulate_plot_draws_the_approximation_error_with_the_runs_own_gain(tmp_path, monkeypatch) -> None:
+    """Two computations of ||psi - psi_hat|| for an ASSC run with Lambda_2 = 3: the one the run's figure
+    draws and approximation_error with L2 = 3 directly; equal to the last bit (and unequal to L2 = 5's)."""
+    import dataclasses
+
+    from assc_verify.control import make_controller
+    from assc_verify.report import figures
+    from assc_verify.simulation.metrics import approximation_error
+    from assc_verify.simulation.run import simulate
+
+    ctrl = make_controller("assc")
+    ctrl = dataclasses.replace(ctrl, gains=dataclasses.replace(ctrl.gains, L2=3.0))
+    run = simulate(ctrl, Scenario(duration=0.5, load_time=0.25, convergence_time=0.25))
+    assert run.surface_gain == 3.0 and make_controller("ctc").surface_gain is None
+    drawn = {}
+
+    def approximation(run, err, path, title):  # type: ignore[no-untyped-def]
+        drawn["err"] = err
+        return path
+
+    monkeypatch.setattr(figures, "approximation", approximation)
+    figures.run_figures(run, tmp_path)
+    np.testing.assert_array_equal(drawn["err"], approximation_error(run.result, L2=3.0))
+    assert not np.array_equal(drawn["err"], approximation_error(run.result, L2=5.0))

@@ -27,6 +27,10 @@ CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)
 """RBF centres c_j (paper Sec. 3.1), broadcast over the input: centre j is c_j times a vector of ones."""
 
 
+ADAPTIVE_SIGNALS = ("s", "beta", "psi_hat", "z", "dz")
+"""The signals the adaptive laws (ASSC, ASC) return: s, the switching gain, psi_hat, z and dz."""
+
+
 def rbf(ops: Any, x: Any, centres: Any, width: Any) -> Any:
     """Gaussian activations, eq. (6): phi_j = exp(-||x - c_j 1||^2 / b^2), (m,) in (0, 1].
 
@@ -224,6 +228,10 @@ class Controller:
     n_weights: ClassVar[int] = 0
     weights_per_joint: ClassVar[int] = 0
     description: ClassVar[str] = ""
+    signals: ClassVar[tuple[str, ...]] = ()
+    """The named signals of :meth:`law` that the engines log (``SimulationResult.signals``)."""
+    surface_gain_field: ClassVar[str | None] = None
+    """The gain field that is Lambda_2 of the law's sliding surface s = de + Lambda_2 z (eq. 3), if it has one."""
     gains: Any = None
     fuzzy: FuzzyGain = field(default_factory=FuzzyGain)
 
@@ -238,6 +246,13 @@ class Controller:
             from assc_verify.errors import ArgumentTypeError
 
             raise ArgumentTypeError("fuzzy", self.fuzzy, "a FuzzyGain")
+
+    @property
+    def surface_gain(self) -> float | None:
+        """Lambda_2 of the law's sliding surface [1/s] (its own gains), or None for a law without one; psi of
+        eq. (4) and the approximation error are computed with it."""
+        field_name = self.surface_gain_field
+        return None if field_name is None else float(getattr(self.gains, field_name))
 
     def gain_vector(self) -> Array:
         """The gains as a vector, in field order (the fast engine's input)."""
@@ -271,6 +286,8 @@ class ASSC(Controller):
     """Adaptive synchronous sliding control, eqs. (2), (3), (7), (9), (11), with the fuzzy beta."""
 
     name: ClassVar[str] = "assc"
+    signals: ClassVar[tuple[str, ...]] = ADAPTIVE_SIGNALS
+    surface_gain_field: ClassVar[str | None] = "L2"
     n_weights: ClassVar[int] = 7 * 3
     weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive synchronous sliding control (the paper's)"
@@ -298,6 +315,8 @@ class ASC(Controller):
     """Adaptive sliding control of Liu 2017: one RBF network per joint, constant switching gain."""
 
     name: ClassVar[str] = "asc"
+    signals: ClassVar[tuple[str, ...]] = ADAPTIVE_SIGNALS
+    surface_gain_field: ClassVar[str | None] = "L2"
     n_weights: ClassVar[int] = 7 * 3
     weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive sliding control (Liu 2017, the paper's comparison)"
@@ -357,6 +376,8 @@ class SMC(Controller):
     """Boundary-layer sliding mode: tau = M a_r + C v_r + G + F + K s + eta sat(s / phi_b)."""
 
     name: ClassVar[str] = "smc"
+    signals: ClassVar[tuple[str, ...]] = ("s",)
+    surface_gain_field: ClassVar[str | None] = "L2"
     description: ClassVar[str] = "boundary-layer sliding mode with the nominal model"
     gains: SMCGains = field(default_factory=SMCGains)
 

@@ -277,8 +277,7 @@ def run_figures(run: Run, folder: Path) -> list[Path]:
     ]
     if run.result.W.shape[1]:
         out.append(weights(run, folder / f"{name}_weights.png", f"Weights of {name.upper()}"))
-        L2 = run.result.info.get("L2", 5.0)
-        err = approximation_error(run.result, L2=L2)
+        err = None if run.surface_gain is None else approximation_error(run.result, L2=run.surface_gain)
         if err is not None:
             out.append(
                 approximation(

@@ -346,9 +346,7 @@ class FastEngine:
             n = _OBS_SIZE.get(key, 3)
             cols[key] = obs[:, a : a + n] if n > 1 else obs[:, a]
             a += n
-        signals = {k: cols[k] for k in ("s", "beta", "psi_hat", "z", "dz")} if nw else {}
-        if self.controller.name == "smc":
-            signals = {"s": cols["s"]}
+        signals = {k: cols[k] for k in self.controller.signals}
         n = states.shape[0]
         return SimulationResult(
             controller=self.controller.name,

@@ -129,7 +129,7 @@ def compute_metrics(
     res: SimulationResult,
     *,
     params: PaperParameters | None = None,
-    L2: float | None = None,
+    L2: float | None = 5.0,
     robot: Any = None,
 ) -> Metrics:
     """All metrics of a run (see the module docstring).
@@ -137,7 +137,9 @@ def compute_metrics(
     Args:
         res: the run.
         params: the plant's eq. (18) table for psi (default the robot's).
-        L2: the gain L2 of eq. (4) [1/s] (default 5).
+        L2: the gain Lambda_2 of eq. (4) [1/s]: the law's own (:attr:`~assc_verify.control.laws.Controller.
+            surface_gain`, as :func:`~assc_verify.simulation.run.simulate` passes it), default the paper's 5;
+            None for a law without a sliding surface, which has no psi.
         robot: the robot that ran (default :func:`assc_verify.paper.scorbot`): its kinematics for the
             Cartesian errors and its dynamics model for psi.
     """
@@ -173,8 +175,7 @@ def compute_metrics(
         n_a = max(tau_a.shape[0], 1)
         # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
         hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
-    gain_L2 = L2 if L2 is not None else 5.0
-    psi = psi_true(res, params, gain_L2, robot)
+    psi = psi_true(res, params, L2, robot) if L2 is not None else None
     approx = None
     if psi is not None and "psi_hat" in res.signals:
         approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)

@@ -240,9 +240,7 @@ class RobotEngine:
         for key, size in _obs_layout(n):
             cols[key] = obs[:, a : a + size] if size > 1 else obs[:, a]
             a += size
-        signals = {k: cols[k] for k in ("s", "beta", "psi_hat", "z", "dz")} if nw else {}
-        if controller.name == "smc":
-            signals = {"s": cols["s"]}
+        signals = {k: cols[k] for k in controller.signals}
         return SimulationResult(
             controller=controller.name,
             engine="robot",

@@ -29,6 +29,8 @@ class Run:
 
     result: SimulationResult
     metrics: Metrics
+    surface_gain: float | None = None
+    """Lambda_2 of the law's sliding surface [1/s] (the run's own gain), None for a law without one."""
 
     def summary(self) -> dict[str, Any]:
         """The figures of ``assc-verify simulate --json``."""
@@ -148,7 +150,7 @@ def simulate(
         _RUN_STATS["reused"] += 1
         return kept
     res = eng.run(ctrl, sc, robot, path, progress)
-    run = Run(res, compute_metrics(res, L2=getattr(ctrl.gains, "L2", 5.0), robot=robot))
+    run = Run(res, compute_metrics(res, L2=ctrl.surface_gain, robot=robot), ctrl.surface_gain)
     _RUN_STATS["runs"] += 1
     if key is not None:
         _RUNS.put(key, run, keep=robot)
