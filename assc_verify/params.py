@@ -177,10 +177,6 @@ class PaperParameters:
         """Names of the fields in the order of :meth:`as_vector`."""
         return tuple(f.name for f in dataclasses.fields(cls))
 
-    def with_kappa(self, **changes: float) -> PaperParameters:
-        """A copy with some fields changed, validated again."""
-        return dataclasses.replace(self, **changes)
-
 
 @dataclass(frozen=True)
 class JointLimits:

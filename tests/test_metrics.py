@@ -266,6 +266,7 @@ def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
     plant, reference = wrist_paths(res)
     plant2, reference2 = wrist_paths(res, scorbot(default_urdf_path()))  # a second Robot read from the file
     np.testing.assert_array_equal(plant, plant2)
+    np.testing.assert_array_equal(reference, reference2)
     with pytest.raises(ArgumentTypeError, match="robot"):
         wrist_paths(res, "scorbot")
     np.testing.assert_allclose(reference, TRAJ.p, atol=1e-12)  # the reference's wrist is the circle itself

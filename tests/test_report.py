@@ -12,7 +12,7 @@ from assc_verify.model.crosscheck import crosscheck
 from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.params import PROVENANCES, PaperParameters
 from assc_verify.report import REFUTED, VERDICTS, ReportOptions, write_report
-from assc_verify.report.claims import CONFIRMED, model_claims
+from assc_verify.study.claims import CONFIRMED, model_claims
 
 
 @pytest.fixture(scope="module")
@@ -138,7 +138,7 @@ def test_coriolis_bound_verdict_comes_from_c_C() -> None:
 def test_trajectory_verdict_follows_the_ik() -> None:
     """The IK row is confirmed only if the path stays inside the limits with a tiny FK residual."""
     from assc_verify.kinematics import IKOptions
-    from assc_verify.report.claims import trajectory_claims
+    from assc_verify.study.claims import trajectory_claims
     from assc_verify.trajectory import sample_trajectory
 
     good = sample_trajectory(duration=50.0, rate=5.0)

@@ -117,7 +117,7 @@ class NumpyOps:
         """(M, C, G, F) of eq. (18) at one state (the printed formulas, without per-call validation)."""
         if self.dynamics is not None:
             return tuple(self.dynamics.numpy_terms(phi, dphi, p))  # type: ignore[return-value]
-        e = closed_form._eq18_entries(phi, dphi, p, np.cos, np.sin, np.sign)
+        e = closed_form.eq18_entries(phi, dphi, p, np.cos, np.sin, np.sign)
         return np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"])
 
 

@@ -1,7 +1,7 @@
 """The paper's eq. (18) behind the :class:`~assc_verify.dynamics.DynamicsModel` interface.
 
 The formulas themselves are written once, in
-:func:`assc_verify.model.closed_form._eq18_entries`; this adapter only gives
+:func:`assc_verify.model.closed_form.eq18_entries`; this adapter only gives
 them the common interface (coordinates: the paper's absolute angles phi;
 parameters: the (18,) vector :meth:`PaperParameters.as_vector`).
 """
@@ -40,11 +40,11 @@ class PaperDynamics:
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
         th = self.nominal if theta is None else float_array("theta", theta)
         x, dx = float_array("x", x), float_array("dx", dx)
-        e = closed_form._eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
+        e = closed_form.eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
         return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
 
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
-        e = closed_form._eq18_entries(
+        e = closed_form.eq18_entries(
             [x[i] for i in range(3)], [dx[i] for i in range(3)], self._namespace(theta), ca.cos, ca.sin, ca.sign
         )
         return Terms(

@@ -168,12 +168,12 @@ def check_codegen(
 
 def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
     """Per-joint max error after convergence and the norm statistics the experiment's rules read."""
-    from assc_verify.experiment.emulate import _measure
+    from assc_verify.experiment.emulate import measure_run
     from assc_verify.experiment.hardware import ExperimentSetup
     from assc_verify.study.experiment import norm_stats
 
     n = norm_stats(run, convergence_time)
-    per_joint = _measure(run, ExperimentSetup(convergence_time=convergence_time))["max_error_after_convergence"]
+    per_joint = measure_run(run, ExperimentSetup(convergence_time=convergence_time))["max_error_after_convergence"]
     return {"max_after": per_joint, "rms": n["rms"], "max_norm_after": n["max_after"]}
 
 

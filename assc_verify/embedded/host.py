@@ -190,17 +190,13 @@ class Equivalence:
         precision: of the C.
         steps: control steps compared.
         rel_error: output -> max |C - library| / max |library| over the steps.
-        max_rel_error: the largest of those.
+        sign_flips: the steps where a joint rate's sign differs (:func:`rate_sign_flips`).
     """
 
     precision: str
     steps: int
     rel_error: dict[str, float]
     sign_flips: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def max_rel_error(self) -> float:
-        return max(self.rel_error.values())
 
 
 def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, Any]:

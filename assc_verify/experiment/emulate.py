@@ -96,7 +96,10 @@ class Experiment:
         }
 
 
-def _measure(run: ExperimentRun, setup: ExperimentSetup) -> dict[str, Any]:
+def measure_run(run: ExperimentRun, setup: ExperimentSetup) -> dict[str, Any]:
+    """The numbers of an emulated run that the experiment's summary and claims read, per joint: the largest
+    error after the convergence time [rad] (None if the run does not reach it), the RMS error before it and
+    overall [rad], the peak duty and the share of periods with a saturated duty."""
     e = np.abs(run.e)
     after = run.t >= setup.convergence_time - 1e-9
     before = ~after
@@ -168,5 +171,5 @@ def run_experiment(
         phi0=setup.phi0,
         params=params,
     )
-    m = _measure(run, setup)
+    m = measure_run(run, setup)
     return Experiment(run=run, setup=setup, wall_time_s=time.perf_counter() - t0, **m)

@@ -190,13 +190,6 @@ def measured_angles(q: Array, resolution: float) -> Array:
     return q if resolution == 0 else resolution * np.floor(q / resolution)
 
 
-def plant_step_function() -> ca.Function:
-    """(x, V, tau_ideal, p, a, h) -> x after one RK4 step: the plant alone, for its own checks."""
-    x, V, ti = ca.SX.sym("x", N_PLANT), ca.SX.sym("V", 3), ca.SX.sym("tau", 3)
-    p, a, h = ca.SX.sym("p", 18), ca.SX.sym("a", N_HW), ca.SX.sym("h")
-    return ca.Function("plant_rk4", [x, V, ti, p, a, h], [_rk4(x, V, ti, p, a, h)])
-
-
 @dataclass(frozen=True)
 class ExperimentEngine:
     """The compiled digital loop for one controller structure and one number of RK4 steps per period."""

@@ -79,7 +79,7 @@ class CasadiKinematics:
         p = p + ca.mtimes(R, ca.DM(fr.placement.translation))
         J = ca.jacobian(p, q)
         bias = ca.jtimes(ca.mtimes(J, dq), q, dq)
-        self._q, self._dq, self._p, self._J = q, dq, p, J
+        self._q, self._p, self._J = q, p, J
         self.fk = ca.Function("fk", [q], [p], ["q"], ["p"])
         self.fk_jac = ca.Function("fk_jac", [q], [p, J], ["q"], ["p", "J"])
         self.bias = ca.Function("bias", [q, dq], [bias], ["q", "dq"], ["dJdq"])
@@ -120,7 +120,7 @@ class CasadiKinematics:
             ["q", "residual", "J", "dq", "ddq"],
         )
 
-    def _mapped(self, f: ca.Function, n: int) -> SampleMap:
+    def sample_map(self, f: ca.Function, n: int) -> SampleMap:
         """``f`` evaluated at n samples (two threads for large n), built once per (f, n)."""
         cache = self.__dict__.setdefault("_map_cache", {})
         key = (f.name(), n)
@@ -131,19 +131,12 @@ class CasadiKinematics:
     def position(self, q: ArrayLike) -> Array:
         """p(q), (3,) or (N, 3) [m]."""
         Q, single = as_samples(q, "q", self.nq)
-        (out,) = self._mapped(self.fk, Q.shape[0])(Q)
+        (out,) = self.sample_map(self.fk, Q.shape[0])(Q)
         return out[0] if single else out
 
     def jacobian(self, q: ArrayLike) -> tuple[Array, Array]:
         """(p, J) at N samples: (N, 3) [m] and (N, 3, nq) [m/rad]."""
         Q, _ = as_samples(q, "q", self.nq)
         n = Q.shape[0]
-        P, J = self._mapped(self.fk_jac, n)(Q)
+        P, J = self.sample_map(self.fk_jac, n)(Q)
         return P, J
-
-    def acceleration_bias(self, q: ArrayLike, dq: ArrayLike) -> Array:
-        """dJ/dt dq = d(J dq)/dq . dq, (N, 3) [m/s^2]."""
-        Q, _ = as_samples(q, "q", self.nq)
-        V, _ = as_samples(dq, "dq", self.nq)
-        (out,) = self._mapped(self.bias, Q.shape[0])(Q, V)
-        return out

@@ -211,7 +211,7 @@ class PathIK:
     def _refine(self, q0: Array, P: Array, V: Array, A: Array) -> tuple[Array, Array, Array, Array, Array]:
         """The fused compiled pass: (q, residual, J (N, 3, 3), dq, ddq) from seeds q0."""
         n = q0.shape[0]
-        f = self.kin._mapped(self.refine.function, n)
+        f = self.kin.sample_map(self.refine.function, n)
         with np.errstate(all="ignore"):
             q, res, J, dq, ddq = f(q0, P, V, A)
         J = J.reshape(n, 3, 3).transpose(0, 2, 1)  # rows of vec(J), which is column-major
@@ -228,7 +228,7 @@ class PathIK:
             q (N, 3), residual |FK(q) - P| (N,) [m], iterations used.
         """
         n = P.shape[0]
-        f = self.kin._mapped(self.step, n)
+        f = self.kin.sample_map(self.step, n)
         q = q0.copy()
         res = np.full(n, np.inf)
         used = 0

@@ -4,7 +4,7 @@
 
 phi2 is the upper arm's elevation above the horizontal and phi3 the
 forearm's (absolute angles, see docs/assumptions.md).  The formulas are written
-once, in :func:`_eq18_entries`, over an abstract ``cos``/``sin``/``sign``;
+once, in :func:`eq18_entries`, over an abstract ``cos``/``sin``/``sign``;
 two evaluators use them:
 
 * NumPy functions :func:`mass_matrix`, :func:`coriolis_matrix`,
@@ -69,7 +69,7 @@ def angle_values(angles: Angles, p2: Any, p3: Any, cos: Callable[[Any], Any], si
     return tuple(f() for f in angles(p2, p3, cos, sin))
 
 
-def _eq18_entries(
+def eq18_entries(
     phi: Any,
     dphi: Any,
     P: Any,
@@ -152,10 +152,10 @@ def _numpy_entries(phi: ArrayLike, dphi: ArrayLike | None, params: PaperParamete
     if dphi is None:
         dph = np.zeros_like(ph)
     else:
-        dph, single_d = as_samples(dphi, "dphi")
+        dph, _ = as_samples(dphi, "dphi")
         if dph.shape != ph.shape:
             raise ShapeError("dphi", np.shape(dphi), f"the shape of phi, {np.shape(phi)}")
-    entries = _eq18_entries(ph.T, dph.T, params, np.cos, np.sin, np.sign)
+    entries = eq18_entries(ph.T, dph.T, params, np.cos, np.sin, np.sign)
     return entries, single
 
 
@@ -232,7 +232,7 @@ class SymbolicPaperModel:
         self.dphi = ca.SX.sym("dphi", 3)
         self.p = ca.SX.sym("p", len(PaperParameters.field_names()))
         P = SimpleNamespace(**{n: self.p[i] for i, n in enumerate(PaperParameters.field_names())})
-        e = _eq18_entries(
+        e = eq18_entries(
             [self.phi[i] for i in range(3)],
             [self.dphi[i] for i in range(3)],
             P,

@@ -27,7 +27,6 @@ import numpy as np
 
 from assc_verify import interrupt
 from assc_verify._workers import WorkerPool
-from assc_verify.errors import OptionError
 from assc_verify.params import PaperParameters, Plausible, param_field, validate_bundle
 
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 3000, "ipopt.tol": 1e-12}
@@ -281,8 +280,3 @@ def smallest_envelope(
         mid = np.sqrt(lo * hi)
         lo, hi = (lo, mid) if realisable(params, env.scaled(mid), pool=pool) else (mid, hi)
     return {"scale": hi, "envelope": dataclasses.asdict(env.scaled(hi))}
-
-
-def check_envelope(envelope: Envelope) -> None:
-    if envelope.points < 1:
-        raise OptionError("points", envelope.points, "at least one point mass per link")

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
-from assc_verify.model.closed_form import _eq18_entries
+from assc_verify.model.closed_form import eq18_entries
 from assc_verify.model.crosscheck import sample_box
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.params import PaperParameters
@@ -46,8 +46,8 @@ def closed_form_torque(phi: Array, dphi: Array, ddphi: Array, params: Any, gravi
     ``gravity_params`` (default ``params``) lets G use other kappas than M and C: a closed form that no
     rigid body can produce, for showing that the fit objects.
     """
-    e = _eq18_entries(phi.T, dphi.T, params, np.cos, np.sin, np.sign)
-    eg = e if gravity_params is None else _eq18_entries(phi.T, dphi.T, gravity_params, np.cos, np.sin, np.sign)
+    e = eq18_entries(phi.T, dphi.T, params, np.cos, np.sin, np.sign)
+    eg = e if gravity_params is None else eq18_entries(phi.T, dphi.T, gravity_params, np.cos, np.sin, np.sign)
     M = np.moveaxis(np.array(e["M"], dtype=float), -1, 0)
     C = np.moveaxis(np.array(e["C"], dtype=float), -1, 0)
     G = np.array(eg["G"], dtype=float).T

@@ -102,7 +102,7 @@ def robot_section(
     """Everything the report says about one robot: markdown, claims, results, figures."""
     from assc_verify.control.laws import ASSC
     from assc_verify.report import figures
-    from assc_verify.report.build import _table
+    from assc_verify.report.build import markdown_table
     from assc_verify.simulation.robot_engine import default_path, fourier_reference
     from assc_verify.simulation.run import simulate
     from assc_verify.simulation.scenario import Scenario
@@ -247,7 +247,7 @@ G {model["G"]:.1e} (largest error relative to the term's largest entry).{mj_line
 and inertias x{sc.load_factor:g} at {load_time:g} s; errors after {sc.convergence_time:g} s; gain scale
 rho = lambda_min(M(home)) / (K h) = {rho:.3g}):
 
-{_table(RUN_HEADER, rows)}
+{markdown_table(RUN_HEADER, rows)}
 
 ![errors]({fig_e})
 
@@ -296,7 +296,7 @@ def write_robot_report(
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
     from assc_verify.paper import named_robot
-    from assc_verify.report.build import _table, staged_dir, to_jsonable
+    from assc_verify.report.build import markdown_table, staged_dir, to_jsonable
 
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
@@ -309,7 +309,7 @@ def write_robot_report(
             sections.append(robot_section(robot, stage, duration=duration, samples=samples, seed=seed, progress=say))
         claims = [c for s in sections for c in s["claims"]]
         verdicts = {v: sum(c.verdict == v for c in claims) for v in (CONFIRMED, REFUTED)}
-        table = _table(
+        table = markdown_table(
             ["claim", "where", "verdict", "evidence"], [[c.id, c.where, f"**{c.verdict}**", c.evidence] for c in claims]
         )
         md = f"""# Beyond the paper: ASSC on {", ".join(r.name for r in loaded)}

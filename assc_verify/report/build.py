@@ -157,7 +157,8 @@ def _value(v: Any) -> str:
     return v if isinstance(v, str) else _g(v, 6)
 
 
-def _table(header: list[str], rows: list[list[Any]]) -> str:
+def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
+    """A Markdown table of these rows under this header (each cell formatted as the report's numbers are)."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(_cell(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
@@ -237,7 +238,7 @@ abs(dq_i), abs(ddq_i)/10 <= {cc.velocity_limit[0]:g}. A term agrees when its lar
 {cc.tolerance.rtol:g} of its largest magnitude (rounding is ~1e-16; a 1 % inertial or 1 mm geometric change
 gives ~1e-4 or more).
 
-{_table(["term", "max abs error", "max rel error", "scale", "agrees"], term_rows)}
+{markdown_table(["term", "max abs error", "max rel error", "scale", "agrees"], term_rows)}
 
 Verdict of the comparison: **{"all terms agree" if cc.agree else "disagree: " + ", ".join(cc.disagreeing)}**
 (wall time {cc.wall_time_s:.2f} s).
@@ -264,7 +265,7 @@ of the URDF's potential energy: {cc.gravity.matches_urdf_potential}.
 **Property 1** over the joint box (grid {p1.grid}x{p1.grid} over (q2, q3), refined by IPOPT; eq. (18)
 does not depend on phi1; "where" is phi in rad):
 
-{_table(["constant", "value", "unit", "where (phi)"], p1_rows)}
+{markdown_table(["constant", "value", "unit", "where (phi)"], p1_rows)}
 
 C is linear in dphi, so a constant b_C exists only on a bounded velocity set; the velocity box used here
 is the URDF's rate limit (assumed).
@@ -278,7 +279,7 @@ S2zz = (kappa6 - kappa3)/2 = {s2zz:.3g} and S3zz = (kappa7 - kappa4)/2 = {s3zz:.
 the upper arm and forearm in the plane of the link axis and the pitch axis. Such links are physically possible
 only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue zero):
 
-{_table(LINK_HEADER, link_rows)}
+{markdown_table(LINK_HEADER, link_rows)}
 """
     return Section(
         key="model",
@@ -341,7 +342,7 @@ before import, fixed-joint bodies are fused (`fusestatic`), inertias are taken a
 At 200 random states each, largest error relative to each term's largest entry (agreement: all below
 {mujoco_check.RTOL:g}):
 
-{_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
+{markdown_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
 """
     return md.strip(), results
 
@@ -523,7 +524,7 @@ ASSC uses the paper's gains and the assumed adaptation gain F = {assc_gains.F:g}
 constant switching gain beta0 = K2 = 0.5 N m (assumed).
 
 {
-        _table(
+        markdown_table(
             [
                 "controller",
                 "law",
@@ -552,7 +553,7 @@ reference) over 1 s; computed torque without disturbance is smooth and must agre
 laws to the integration error:
 
 {
-        _table(
+        markdown_table(
             [
                 "controller",
                 "max abs(phi_fast - phi_ref) [rad]",
@@ -567,7 +568,7 @@ laws to the integration error:
 Compile time of a fast engine on first use: up to {fast_compile:.2f} s (then cached on disk). Step-size study
 (step h against h/2 on the full scenario, largest relative difference of the headline metrics; target 5 %):
 
-{_table(["controller", "h [s]", *HEADLINE], step_rows)}
+{markdown_table(["controller", "h [s]", *HEADLINE], step_rows)}
 
 ASSC's metrics agree with half the step to well within 5 %. ASC's post-convergence errors do not: they are the
 discrete-time chattering of its sgn term (beta0 = 0.5 N m covers the disturbance bound per joint, so in continuous
@@ -618,14 +619,14 @@ Pinocchio's joint-torque regressor of the URDF's structure, stacked at seeded ra
 closed form's torques: relative residual {v["regressor_residual"]:.2e}; numerical rank {v["rank"]} of
 {v["n_parameters"]} (base parameters by QR with column pivoting). The non-zero base parameters and their values:
 
-{_table(["base parameter (body moved by joint . parameter)", "value"], base_rows)}
+{markdown_table(["base parameter (body moved by joint . parameter)", "value"], base_rows)}
 
 Consistency of the whole family of realisations (analytic reduction to one free mass, then a scan and a bounded
 search): **{c["outcome"]}**: {c["meaning"]}. S2zz = {c["S2zz"]:.3g}, S3zz = {c["S3zz"]:.3g} kg m^2.
 
 Audit of the library's URDF (each declared link):
 
-{_table(["link", "mass [kg]", "min eig pseudo-inertia", "verdict"], link_rows)}
+{markdown_table(["link", "mass [kg]", "min eig pseudo-inertia", "verdict"], link_rows)}
 
 Links inside boxes of the Scorbot's size (point masses, CasADi/IPOPT, several starts): realisable:
 **{v["envelope_feasible"]}**; closest table's relative mismatch per kappa1..7:
@@ -679,7 +680,7 @@ eq. 18 model, the ASSC law the simulations run, the ideal weights), not from the
 Operating domain (assumed): the reference's 50 s with abs(e_i) <= {c.domain["e_max"]:g} rad and
 abs(de_i) <= {c.domain["de_max"]:g} rad/s.
 
-{_table(["quantity", "value", "how"], rows)}
+{markdown_table(["quantity", "value", "how"], rows)}
 
 Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt and shrunk to a minimal example
 (total {res.wall_time_s:.0f} s with the sampled-data study).
@@ -799,7 +800,7 @@ ASSC, emulated at the paper's period: max error after {tc:g} s {errs(summary["ma
 **Each actuator effect switched off in turn** (at {ev["period"]:g} s; radius: of the linearised period, stable below 1;
 errors after {tc:g} s per joint [rad]; clipped: share of the instants whose duty was clipped):
 
-{_table(["switched off", "radius", "max error after convergence", "clipped"], effect_rows)}
+{markdown_table(["switched off", "radius", "max error after convergence", "clipped"], effect_rows)}
 
 **What it would take.** The largest stable period with the paper's K = 25 is {ev["largest_stable_period"] * 1e3:.3g} ms
 with the motors ({ev["largest_stable_period_ideal"] * 1e3:.3g} ms with an ideal torque source). Against K it is
@@ -880,8 +881,8 @@ host's single-precision ones to {TARGET_RTOL:g} of each output's scale (libm dif
 duty to one PWM level. Instructions are counted exactly from QEMU's one-instruction-per-block trace; time at 168
 MHz takes 1 to 2 cycles per instruction plus 13 for each vdiv/vsqrt.
 {note}
-{_table(["law, precision", "host rel. error", "duty diff.", "instructions", "time [us]", "code [B]", "stack [B]",
-         "target = host"], rows)}
+{markdown_table(["law, precision", "host rel. error", "duty diff.", "instructions", "time [us]", "code [B]",
+                 "stack [B]", "target = host"], rows)}
 """  # fmt: skip
     if "budget" in figs:
         md += f"\n![budget]({figs['budget']})\n"
@@ -1271,7 +1272,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "",
         "## Claims",
         "",
-        _table(["id", "claim", "where", "verdict", "evidence", "figure", "robustness"], claim_rows),
+        markdown_table(["id", "claim", "where", "verdict", "evidence", "figure", "robustness"], claim_rows),
         "",
     ]
     for i, s in enumerate(sections, start=1):
@@ -1281,7 +1282,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "",
         "Every number the checks use, with its unit and provenance (paper, liu2017, manual, assumed).",
         "",
-        _table(["group", "name", "value", "unit", "provenance", "source", "description"], param_rows),
+        markdown_table(["group", "name", "value", "unit", "provenance", "source", "description"], param_rows),
         "",
         "## Assumed values",
         "",

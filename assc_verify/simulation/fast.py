@@ -270,7 +270,6 @@ class FastEngine:
     steps_per_log: int
     block: CompiledFunction
     single: CompiledFunction
-    n_gains: int
 
     def run(
         self,
@@ -457,7 +456,6 @@ def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
     if key in _ENGINES:
         return _ENGINES[key]
     step, observe, P, X = step_functions(controller)
-    ng = len(controller.gain_vector())
     # one logging interval: the signals at its start, then steps_per_log RK4 steps
     Xm, dm, Pm = ca.MX.sym("X", X.shape[0]), ca.MX.sym("d", 3), ca.MX.sym("P", P.shape[0])
     Rm = ca.MX.sym("R", 18, steps_per_log)
@@ -471,7 +469,7 @@ def fast_engine(controller: Controller, steps_per_log: int) -> FastEngine:
     Dm, RBm = ca.MX.sym("D", 3, BLOCK), ca.MX.sym("R", 18, steps_per_log * BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
     block_fn = ca.Function(f"{controller.name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
-    eng = FastEngine(controller, steps_per_log, compile_function(block_fn), compile_function(interval), ng)
+    eng = FastEngine(controller, steps_per_log, compile_function(block_fn), compile_function(interval))
     _ENGINES[key] = eng
     return eng
 

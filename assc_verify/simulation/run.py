@@ -19,7 +19,6 @@ from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
 
-ENGINES = ("fast", "reference")
 Progress = Callable[[str], None]
 
 
@@ -90,11 +89,6 @@ _RUN_STATS = {"runs": 0, "reused": 0}
 def run_cache_stats() -> dict[str, int]:
     """Runs :func:`simulate` computed in this process and runs it handed back from its cache."""
     return dict(_RUN_STATS)
-
-
-def clear_run_cache() -> None:
-    """Forget the runs :func:`simulate` keeps."""
-    _RUNS.clear()
 
 
 def simulate(

@@ -21,7 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
 
-from assc_verify.control.laws import ASSC
 from assc_verify.errors import OptionError
 from assc_verify.params import Plausible, param_field, validate_bundle
 from assc_verify.simulation.scenario import Scenario
@@ -233,7 +232,3 @@ def uub_constants(
         search_found=[float(v) for v in found],
         W_array=W,
     )
-
-
-def default_controller() -> ASSC:
-    return ASSC()

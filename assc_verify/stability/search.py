@@ -25,8 +25,6 @@ from hypothesis.errors import NoSuchExample
 from assc_verify.stability.constants import Domain, UUBConstants
 from assc_verify.stability.lyapunov import ClosedLoop
 
-REGIONS = ("paper", "corrected")
-
 
 @dataclass(frozen=True)
 class Counterexample:

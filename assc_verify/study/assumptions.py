@@ -92,13 +92,6 @@ class Assumption:
             return np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
         return self.low + u * (self.high - self.low)
 
-    def position_of(self, value: Any) -> Any:
-        """Inverse of :meth:`value_at`: where ``value`` lies in the range, 0 at low and 1 at high."""
-        v = np.asarray(value, dtype=float)
-        if self.scale == "log":
-            return (np.log(v) - np.log(self.low)) / (np.log(self.high) - np.log(self.low))
-        return (v - self.low) / (self.high - self.low)
-
     def with_range(self, low: float, high: float, scale: str | None = None) -> Assumption:
         """The same assumption over another range; refused if the range excludes the default."""
         return dataclasses.replace(self, low=float(low), high=float(high), scale=scale or self.scale)

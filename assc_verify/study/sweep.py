@@ -162,7 +162,7 @@ def evaluate(
     }
 
 
-def _warm(group_names: Sequence[str]) -> float:
+def warm_up(group_names: Sequence[str]) -> float:
     """Load the compiled closed loops in this process, so that compilation stays out of the tasks' timing."""
     t0 = time.perf_counter()
     if "sim" in group_names:
@@ -634,7 +634,7 @@ def sweep(
     t0 = time.perf_counter()
     used_workers, where = 1, "serial"
     if todo and serial:
-        _warm([t[0] for _, t in todo])
+        warm_up([t[0] for _, t in todo])
         bar = _bar(len(todo), progress)
         for k, (gn, _i, vals, g) in todo:
             _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn], g.claim_ids))
@@ -728,7 +728,7 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
     from assc_verify.study.cluster import dask_client
 
     with dask_client(workers, scheduler) as (client, where):
-        client.run(_warm, sorted({t[0] for _, t in todo}))
+        client.run(warm_up, sorted({t[0] for _, t in todo}))
         used = len(client.nthreads())
         by_key = {}
         futures = []

@@ -1,0 +1,53 @@
+"""Names vulture cannot see being used (``vulture assc_verify tests scripts benchmarks tests/vulture_whitelist.py``).
+
+- Result fields of frozen dataclasses: read through ``dataclasses.asdict`` / ``to_dict`` into the JSON outputs.
+- The symbolic model's terms that the cross-check evaluates by name (``SymbolicPaperModel.batch("dGdphi", ...)``).
+- The parameters of ``__exit__`` that the context-manager protocol passes.
+"""
+
+# ruff: noqa: B018, F821
+
+# result fields serialised by dataclasses.asdict / to_dict
+_.singular_values  # identify.Identification
+_.objective  # envelope.Envelope
+_.rotor_reflected  # envelope.Envelope
+_.S2zz  # validate
+_.S3zz
+_.best_slack
+_.m3_interval
+_.kappa8  # params.PaperParameters: eq. (18)'s friction, read by name in the closed form
+_.kappa9
+_.kappa10
+_.kappa11
+_.kappa12
+_.kappa13
+_.max_rate_difference  # run.EngineCheck
+_.wall_fast
+_.wall_reference
+_.metrics_h  # run.StepStudy
+_.metrics_h2
+_.worst_dLdt_proof  # stability.robot.RobotStability
+_.worst_dLdt_fuzzy
+_.worst_state
+_.simulation_unstable_at  # stability.sampled
+_.spectral_radius_at_paper_period
+_.radius_periods
+_.radius_curve
+_.equation  # stability.search
+_.max_diff_printed
+_.max_diff_corrected
+_.correct_form
+_.task_seconds  # study.sweep.SweepResult
+_.newton_iterations  # kinematics.ik.IKSolution
+TERMS  # model.crosscheck: the term names, documented for users
+
+# evaluated by name through SymbolicPaperModel.batch
+_.christoffel_C
+_.alternative_C
+_.dGdphi
+
+# the context-manager protocol
+tb
+
+# pytest fixtures, requested by name as test arguments
+double_group
