@@ -93,7 +93,7 @@ def test_structure_six_joint_robot(write_urdf) -> None:
     ("old", "new", "message"),
     [
         ('<joint name="elbow" type="revolute">', '<joint name="elbow" type="prismatic">', "elbow"),
-        ('<joint name="elbow" type="revolute">', '<joint name="elbow" type="continuous">', "nq="),
+        ('<joint name="elbow" type="revolute">', '<joint name="elbow" type="floating">', "nq="),
         ('<joint name="elbow" type="revolute">', '<joint name="elbow" type="fixed">', "2 joints"),
         (
             '<parent link="upper_arm"/>\n    <child link="forearm"/>',
@@ -106,3 +106,16 @@ def test_structure_mismatch(write_urdf, urdf_text: str, old: str, new: str, mess
     path = write_urdf(_replace_once(urdf_text, old, new))
     with pytest.raises(StructureError, match=message):
         load_scorbot(path)
+
+
+def test_a_continuous_elbow_is_the_same_revolute_joint_without_limits(write_urdf, urdf_text: str) -> None:
+    """A continuous joint is a revolute joint whose angle is unbounded: the Scorbot with a continuous elbow has
+    the paper's structure and the same mass matrix (two computations: the file as given and with the elbow
+    continuous; equal to the last bit at a random configuration), and no limits on the elbow."""
+    path = write_urdf(
+        _replace_once(urdf_text, '<joint name="elbow" type="revolute">', '<joint name="elbow" type="continuous">')
+    )
+    cont, rev = load_scorbot(path), load_scorbot()
+    q = np.array([0.3, -0.7, 1.1])
+    np.testing.assert_array_equal(cont.mass_matrix(q), rev.mass_matrix(q))
+    assert cont.upper[2] >= 1e15 and cont.lower[2] <= -1e15 and any("elbow is continuous" in n for n in cont.notes)
