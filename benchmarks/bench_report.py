@@ -29,7 +29,7 @@ def _pools() -> None:
     from concurrent.futures import ProcessPoolExecutor
     from multiprocessing import get_context
 
-    from assc_verify.study.cluster import dask_client
+    from assc_verify.cluster import dask_client
 
     t0 = time.perf_counter()
     with ProcessPoolExecutor(2, mp_context=get_context("fork")) as pool:

@@ -242,3 +242,20 @@ def test_a_kept_input_buffer_follows_its_object(single, steps) -> None:
     writable["gains"][0] *= 2.0  # in place: must be seen
     second = kept(**writable)
     assert any(not np.array_equal(first[n], second[n]) for n in first)
+
+
+def test_the_loop_verdicts_are_the_experiment_claims_rules() -> None:
+    """The single-precision loop is judged by the experiment's own rules: the same numbers give the same
+    verdicts in both precisions; a single-precision error past the paper's bound changes one."""
+    from assc_verify.study.embedded import loop_verdicts
+
+    a = {"max_after": [1e-3, 1e-3, 1e-2], "rms": 0.01, "max_norm_after": 0.01}
+    b = {"max_after": [1e-2, 1e-2, 1e-1], "rms": 0.05, "max_norm_after": 0.1}
+    same = loop_verdicts({"numbers": {"assc_double": a, "assc_single": a, "asc_double": b, "asc_single": b}})
+    assert same["same_verdicts"] and same["verdicts"]["double"] == {
+        "exp.error_bounds": True,
+        "exp.assc_tracks_better": True,
+    }
+    worse = dict(a, max_after=[1e-3, 1e-3, 0.05])
+    moved = loop_verdicts({"numbers": {"assc_double": a, "assc_single": worse, "asc_double": b, "asc_single": b}})
+    assert not moved["same_verdicts"] and moved["verdicts"]["single"]["exp.error_bounds"] is False

@@ -168,9 +168,8 @@ def check_codegen(
 
 def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
     """Per-joint max error after convergence and the norm statistics the experiment's rules read."""
-    from assc_verify.experiment.emulate import measure_run
+    from assc_verify.experiment.emulate import measure_run, norm_stats
     from assc_verify.experiment.hardware import ExperimentSetup
-    from assc_verify.study.experiment import norm_stats
 
     n = norm_stats(run, convergence_time)
     per_joint = measure_run(run, ExperimentSetup(convergence_time=convergence_time))["max_error_after_convergence"]
@@ -178,11 +177,12 @@ def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
 
 
 def single_precision_loop(out: str | Path, controllers: tuple[str, ...] = ("assc", "asc")) -> dict[str, Any]:
-    """The experiment rerun with the generated C in the loop, double and single: do its verdicts move?"""
+    """The experiment rerun with the generated C in the loop, double and single: the numbers its claims read
+    (``numbers``: ``<law>_<precision>`` -> max error after convergence per joint, RMS and max ||e||); whether
+    the verdicts move is judged by the claims layer (:func:`assc_verify.study.embedded.loop_verdicts`)."""
     from assc_verify.control import make_controller
     from assc_verify.embedded.codegen import generate_c
     from assc_verify.experiment.emulate import warm_start_weights
-    from assc_verify.study.experiment import bounds_hold, tracks_better
 
     nums: dict[str, dict[str, Any]] = {}
     for name in controllers:
@@ -191,16 +191,7 @@ def single_precision_loop(out: str | Path, controllers: tuple[str, ...] = ("assc
         for prec in ("double", "single"):
             step = HostStep(generate_c(c, prec, Path(out) / f"{name}_{prec}"))
             nums[f"{name}_{prec}"] = _exp_numbers(run_with_step(c, step, W0=W0))
-    verdicts = {}
-    for prec in ("double", "single"):
-        a, b = nums[f"assc_{prec}"], nums[f"asc_{prec}"]
-        verdicts[prec] = {  # the experiment claims' own rules
-            "exp.error_bounds": bounds_hold(a["max_after"]),
-            "exp.assc_tracks_better": tracks_better(
-                {"rms": a["rms"], "max_after": a["max_norm_after"]}, {"rms": b["rms"], "max_after": b["max_norm_after"]}
-            ),
-        }
-    return {"numbers": nums, "verdicts": verdicts, "same_verdicts": verdicts["double"] == verdicts["single"]}
+    return {"numbers": nums}
 
 
 def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]:

@@ -96,6 +96,18 @@ class Experiment:
         }
 
 
+def norm_stats(r: Any, convergence_time: float) -> dict[str, float]:
+    """RMS of ||e|| over a run, its max after ``convergence_time`` (inf if it diverged) and its RMS before."""
+    en = np.linalg.norm(r.e, axis=1)
+    after = r.t >= convergence_time - 1e-9
+    before = ~after
+    return {
+        "rms": float(np.sqrt(np.mean(en**2))),
+        "max_after": float(en[after].max()) if after.any() and not r.diverged else float("inf"),
+        "rms_before": float(np.sqrt(np.mean(en[before] ** 2))) if before.any() else float("nan"),
+    }
+
+
 def measure_run(run: ExperimentRun, setup: ExperimentSetup) -> dict[str, Any]:
     """The numbers of an emulated run that the experiment's summary and claims read, per joint: the largest
     error after the convergence time [rad] (None if the run does not reach it), the RMS error before it and

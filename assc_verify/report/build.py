@@ -834,7 +834,7 @@ def embedded_section(ctx: ReportContext) -> Section:
     out, progress = ctx.out, ctx.progress
     from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL, embedded_evidence
     from assc_verify.embedded.target import missing_tools
-    from assc_verify.study.embedded import embedded_claims
+    from assc_verify.study.embedded import embedded_claims, loop_verdicts
 
     missing = missing_tools()
     progress(
@@ -843,6 +843,7 @@ def embedded_section(ctx: ReportContext) -> Section:
         + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
     )
     ev = embedded_evidence(out / "embedded")
+    ev["loop"] = loop_verdicts(ev["loop"])  # judged by the experiment claims' rules
     figs = {}
     if any(v.get("target") for v in ev["checks"].values()):
         figs["budget"] = figures.embedded_budget(ev, out / "embedded_budget.png").name

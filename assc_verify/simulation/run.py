@@ -271,7 +271,7 @@ def batch(
     if n <= 1 or len(jobs) <= 1:
         out = [_batch_worker(j) for j in jobs]
     else:  # the same machinery as the robustness sweep: Dask, one single-threaded worker process per core
-        from assc_verify.study.cluster import dask_client
+        from assc_verify.cluster import dask_client
 
         with dask_client(n) as (client, _where):
             t0 = time.perf_counter()

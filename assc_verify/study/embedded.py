@@ -10,8 +10,26 @@ from __future__ import annotations
 from typing import Any
 
 from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED, Claim
+from assc_verify.study.experiment import bounds_hold, tracks_better
 
 CLAIM_IDS = ("emb.stm32_budget", "emb.single_precision")
+
+
+def loop_verdicts(loop: dict[str, Any]) -> dict[str, Any]:
+    """The experiment's verdicts (error bounds, ASSC better than ASC) with the double- and with the single-
+    precision C in the loop, by the experiment claims' own rules, and whether they are the same: ``loop``
+    (:func:`assc_verify.embedded.check.single_precision_loop`) with ``verdicts`` and ``same_verdicts``."""
+    nums = loop["numbers"]
+    verdicts = {}
+    for prec in ("double", "single"):
+        a, b = nums[f"assc_{prec}"], nums[f"asc_{prec}"]
+        verdicts[prec] = {
+            "exp.error_bounds": bounds_hold(a["max_after"]),
+            "exp.assc_tracks_better": tracks_better(
+                {"rms": a["rms"], "max_after": a["max_norm_after"]}, {"rms": b["rms"], "max_after": b["max_norm_after"]}
+            ),
+        }
+    return {**loop, "verdicts": verdicts, "same_verdicts": verdicts["double"] == verdicts["single"]}
 
 
 def _us(x: float) -> str:

@@ -39,18 +39,6 @@ class ExperimentStudy:
     extras: dict[str, Any] = field(default_factory=dict)
 
 
-def norm_stats(r: Any, convergence_time: float) -> dict[str, float]:
-    """RMS of ||e|| over a run, its max after ``convergence_time`` (inf if it diverged) and its RMS before."""
-    en = np.linalg.norm(r.e, axis=1)
-    after = r.t >= convergence_time - 1e-9
-    before = ~after
-    return {
-        "rms": float(np.sqrt(np.mean(en**2))),
-        "max_after": float(en[after].max()) if after.any() and not r.diverged else float("inf"),
-        "rms_before": float(np.sqrt(np.mean(en[before] ** 2))) if before.any() else float("nan"),
-    }
-
-
 def bounds_hold(max_after: list[float] | None, bounds: Any = PAPER_BOUNDS) -> bool:
     """The rule of ``exp.error_bounds``: every joint's max error after convergence within its bound."""
     return max_after is not None and bool(np.all(np.asarray(max_after) <= np.asarray(bounds)))
@@ -72,7 +60,7 @@ def experiment_evidence(inputs: Inputs | None = None, *, seed: int = 0, extras: 
     """
     from assc_verify.control import make_controller
     from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation
-    from assc_verify.experiment.emulate import run_experiment
+    from assc_verify.experiment.emulate import norm_stats, run_experiment
     from assc_verify.experiment.hardware import Effects
 
     inputs = inputs or Inputs()

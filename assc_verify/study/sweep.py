@@ -725,7 +725,7 @@ def _record(results: dict[str, dict], store: Path | None, key: str, result: dict
 def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, progress, on_start) -> tuple[int, str]:
     from dask.distributed import as_completed
 
-    from assc_verify.study.cluster import dask_client
+    from assc_verify.cluster import dask_client
 
     with dask_client(workers, scheduler) as (client, where):
         client.run(warm_up, sorted({t[0] for _, t in todo}))
