@@ -310,8 +310,8 @@ class _Server:
 
 @pytest.mark.parametrize(("garbage", "said"), [(False, "did not answer within"), (True, "no Dask scheduler answers")])
 def test_a_scheduler_that_does_not_answer_is_refused(monkeypatch, garbage: bool, said: str) -> None:
-    from assc_verify.errors import ResourceError
     from assc_verify import cluster
+    from assc_verify.errors import ResourceError
 
     monkeypatch.setattr(cluster, "SCHEDULER_TIMEOUT_S", 1.0)
     server = _Server(garbage)
