@@ -544,10 +544,43 @@ def crosscheck(
     u = urdf_side(urdf, q, dq, ddq, amap, h)
     pairs = term_pairs(amap, dphi, M_p, C_p, G_p, F_p, Mdot_p, tau_p, u)
     terms = {k: compare_term(k, a, b, phi, dphi, tol) for k, (a, b) in pairs.items()}
-    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
-    symmetry = {"paper": asym_p, "urdf": asym_u}
-    min_eig = {"paper": eig_p, "urdf": eig_u}
     p1 = property1_bounds(p, lo, hi, vlim, grid=property1_grid, angle_map=amap, symbolic=sym)
+    return compared(
+        urdf, samples, seed, tol, tol, lo, hi, vlim, pairs, terms, M_p, C_p, Mdot_p, Mdot_p_fd, Cchr_p, u, rng,
+        lambda: gravity_check(p, urdf, amap, sym, lo, hi, rng, tol), p1, t0,
+    )  # fmt: skip
+
+
+def compared(
+    urdf: RigidBodyModel,
+    samples: int,
+    seed: int,
+    tol: Tolerance,
+    tol_model: Tolerance,
+    lo: Array,
+    hi: Array,
+    vlim: Array,
+    pairs: dict[str, tuple[Array, Array]],
+    terms: dict[str, TermComparison],
+    M_p: Array,
+    C_p: Array,
+    Mdot_p: Array,
+    Mdot_p_fd: Array,
+    Cchr_p: Array,
+    u: Any,
+    rng: np.random.Generator,
+    gravity: Callable[[], GravityCheck],
+    property1: Property1Result,
+    t0: float,
+    extra: dict[str, Any] | None = None,
+) -> CrossCheckResult:
+    """The cross-check's result from both sides' terms: the paper's eq. (18) and a user's closed form alike.
+
+    The model side's own checks (skew-symmetry, Christoffel) are judged at ``tol_model`` (a user model's
+    derivatives are differences, so their tolerance is looser), the URDF side's at ``tol``; the random
+    vectors of the skew checks are drawn from ``rng`` in this order, before ``gravity()`` draws its own.
+    """
+    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
     return CrossCheckResult(
         urdf=urdf.source,
         samples=int(samples),
@@ -557,16 +590,17 @@ def crosscheck(
         q_upper=hi.tolist(),
         velocity_limit=vlim.tolist(),
         terms=terms,
-        symmetry=symmetry,
-        min_eigenvalue=min_eig,
-        skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol, rng),
+        symmetry={"paper": asym_p, "urdf": asym_u},
+        min_eigenvalue={"paper": eig_p, "urdf": eig_u},
+        skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol_model, rng),
         skew_urdf=skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng),
-        christoffel_paper=christoffel_check(C_p, Cchr_p, tol),
+        christoffel_paper=christoffel_check(C_p, Cchr_p, tol_model),
         christoffel_urdf=christoffel_check(u.C, u.Cchr, tol),
-        gravity=gravity_check(p, urdf, amap, sym, lo, hi, rng, tol),
-        property1=p1,
+        gravity=gravity(),
+        property1=property1,
         wall_time_s=time.perf_counter() - t0,
         sample_errors={k: sample_errors(a, b) for k, (a, b) in pairs.items()},
+        extra=extra or {},
     )
 
 

@@ -45,14 +45,11 @@ from assc_verify.model.crosscheck import (
     MAX_SAMPLES,
     CrossCheckResult,
     Tolerance,
-    christoffel_check,
     christoffel_from_jacobian,
     compare_term,
+    compared,
     draw_samples,
     gravity_check,
-    inertia_properties,
-    sample_errors,
-    skew_check,
     term_pairs,
     urdf_side,
 )
@@ -180,7 +177,6 @@ def crosscheck_model(
     u = urdf_side(urdf, q, dq, ddq, amap, h)
     pairs = term_pairs(amap, dphi, M_p, C_p, G_p, F_p, Mdot_p, tau_p, u)
     terms = {k: compare_term(k, a, b, phi, dphi, tol_d if k == "dMdt" else tol) for k, (a, b) in pairs.items()}
-    (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
 
     def dG(x: Array) -> Array:
         return np.stack([_d2(Gf, x, np.broadcast_to(eye[k], x.shape)) for k in range(n)], axis=-1)
@@ -198,24 +194,7 @@ def crosscheck_model(
         "property1_method": f"extremes over the {samples} samples (grid 0)",
         **fit,
     }
-    return CrossCheckResult(
-        urdf=urdf.source,
-        samples=int(samples),
-        seed=int(seed),
-        tolerance=tol,
-        q_lower=lo.tolist(),
-        q_upper=hi.tolist(),
-        velocity_limit=vlim.tolist(),
-        terms=terms,
-        symmetry={"paper": asym_p, "urdf": asym_u},
-        min_eigenvalue={"paper": eig_p, "urdf": eig_u},
-        skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol_d, rng),
-        skew_urdf=skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng),
-        christoffel_paper=christoffel_check(C_p, Cchr_p, tol_d),
-        christoffel_urdf=christoffel_check(u.C, u.Cchr, tol),
-        gravity=grav,
-        property1=sampled_property1(M_p, C_p, G_p, dphi, C2_p, vlim, phi),
-        wall_time_s=time.perf_counter() - t0,
-        sample_errors={k: sample_errors(a, b) for k, (a, b) in pairs.items()},
-        extra=extra,
-    )
+    return compared(
+        urdf, samples, seed, tol, tol_d, lo, hi, vlim, pairs, terms, M_p, C_p, Mdot_p, Mdot_p_fd, Cchr_p, u, rng,
+        lambda: grav, sampled_property1(M_p, C_p, G_p, dphi, C2_p, vlim, phi), t0, extra,
+    )  # fmt: skip
