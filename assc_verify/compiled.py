@@ -21,6 +21,7 @@ import shutil
 import subprocess
 import tempfile
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -197,6 +198,15 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = FLAGS) -> Compi
     folder = cache_dir()
     lib = folder / f"{f.name()}_{key}.so"
     cached = lib.is_file()
+    if cached:
+        loaded, why = _load_verified(f, lib)
+        if loaded is not None:
+            return _keep(key, CompiledFunction(loaded, True, True, time.perf_counter() - t0, str(lib)), cached=True)
+        if why != NO_CHECKSUM:  # a library of an older version has none: compiled again without a word
+            warnings.warn(
+                f"compiled-code cache: {lib.name} {why}; compiling it again", CompiledCacheWarning, stacklevel=2
+            )
+        cached = False
     if not cached:
         for listener in list(_LISTENERS):
             listener(f.name(), len(source), len(source) * COMPILE_SECONDS_PER_BYTE, folder)
@@ -212,14 +222,62 @@ def compile_function(f: ca.Function, *, flags: tuple[str, ...] = FLAGS) -> Compi
                     capture_output=True,
                     text=True,
                 )
+                digest = Path(tmp) / (lib.name + ".sha256")
+                digest.write_text(_file_digest(out))
+                os.replace(digest, _digest_path(lib))  # the checksum first: a library never stands unverifiable
                 os.replace(out, lib)  # atomic: concurrent runs never load a half-written file
         except (OSError, subprocess.CalledProcessError) as exc:
             detail = getattr(exc, "stderr", "") or str(exc)
             return CompiledFunction(
                 f, False, False, time.perf_counter() - t0, None, f"compilation failed: {detail[:200]}"
             )
-    ext = ca.external(f.name(), str(lib))
-    res = CompiledFunction(ext, True, cached, time.perf_counter() - t0, str(lib))
+    ext, why = _load_verified(f, lib)
+    if ext is None:  # pragma: no cover - a library compiled a moment ago that does not load is a bug
+        raise RuntimeError(f"the library just compiled for {f.name()} {why}")
+    return _keep(key, CompiledFunction(ext, True, False, time.perf_counter() - t0, str(lib)), cached=False)
+
+
+NO_CHECKSUM = "has no readable checksum beside it"
+
+
+class CompiledCacheWarning(UserWarning):
+    """A library in the compiled-code cache failed its check (checksum, loading or signature); it is compiled
+    again."""
+
+
+def _digest_path(lib: Path) -> Path:
+    return lib.with_name(lib.name + ".sha256")
+
+
+def _file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _load_verified(f: ca.Function, lib: Path) -> tuple[ca.Function | None, str]:
+    """The cached library of ``f`` loaded, if it is what was compiled: its SHA-256 is the one written beside it
+    when it was compiled, it loads, and it has ``f``'s inputs and outputs (names and sparsity patterns).
+    Otherwise (None, why): a truncated, replaced or foreign file is never run."""
+    try:
+        expected = _digest_path(lib).read_text(encoding="ascii").strip()
+        actual = _file_digest(lib)
+    except (OSError, UnicodeDecodeError):
+        return None, NO_CHECKSUM
+    if expected != actual:
+        return None, "does not match its checksum (changed since it was compiled)"
+    try:
+        ext = ca.external(f.name(), str(lib))
+    except RuntimeError as exc:
+        return None, f"does not load ({' '.join(str(exc).split())[:120]})"
+    same = (
+        ext.name_in() == f.name_in()
+        and ext.name_out() == f.name_out()
+        and all(ext.sparsity_in(i) == f.sparsity_in(i) for i in range(f.n_in()))
+        and all(ext.sparsity_out(i) == f.sparsity_out(i) for i in range(f.n_out()))
+    )
+    return (ext, "") if same else (None, "has other inputs or outputs than the function")
+
+
+def _keep(key: str, res: CompiledFunction, *, cached: bool) -> CompiledFunction:
     _LOADED[key] = res
     _STATS["disk_hits" if cached else "compiled"] += 1
     _STATS["seconds"] += res.compile_time_s

@@ -345,3 +345,61 @@ def test_the_one_dimensional_interpolation_gives_what_the_general_one_gives(fres
     c2 = compiled.compile_function(f2)
     for p in rng.uniform(0, 1, (50, 2)):
         assert float(c2.function(p)) == float(f2(p))
+
+
+_PROBE = """
+import warnings
+import casadi as ca
+from assc_verify import compiled
+x = ca.SX.sym("x", 2)
+f = ca.Function("probe_fn", [x], [ca.sin(x) * 2], ["x"], ["y"])
+with warnings.catch_warnings(record=True) as w:
+    warnings.simplefilter("always")
+    c = compiled.compile_function(f)
+print(c.cached, "|".join(str(m.message) for m in w), list(map(float, c.function(ca.DM([1.0, 2.0])).full().ravel())))
+"""
+
+
+def _probe(cache: Path) -> tuple[bool, str, list[float]]:
+    """compile_function in a fresh process (a library loaded in this one must not be rewritten under it)."""
+    import os
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", _PROBE], env={**os.environ, "ASSC_VERIFY_CACHE": str(cache)},
+        capture_output=True, text=True, check=True,
+    ).stdout.strip()  # fmt: skip
+    cached, said, values = out.split(" ", 1)[0], *out.split(" ", 1)[1].rsplit(" [", 1)
+    return cached == "True", said.strip(), [float(v) for v in values.rstrip("]").split(",")]
+
+
+@pytest.mark.parametrize("lie", ["a changed byte", "garbage with its own checksum", "no checksum"])
+def test_a_cached_library_that_lies_is_compiled_again(tmp_path: Path, lie: str) -> None:
+    """Two computations of the probe function, sin(x) * 2 at (1, 2): from its library and by NumPy; a library
+    whose bytes changed (checksum), that does not load, or that has no checksum is never run: it is compiled
+    again (with a warning for the first two) and gives the same numbers."""
+    _needs_a_compiler()
+    expected = list(2.0 * np.sin([1.0, 2.0]))
+    cached, said, values = _probe(tmp_path)
+    assert not cached and said == "" and np.allclose(values, expected, rtol=1e-15)
+    assert _probe(tmp_path)[0]  # the second process takes the verified library
+    (lib,) = tmp_path.glob("probe_fn_*.so")
+    if lie == "a changed byte":
+        data = bytearray(lib.read_bytes())
+        data[len(data) // 2] ^= 0xFF
+        lib.write_bytes(bytes(data))
+        why = "does not match its checksum"
+    elif lie == "garbage with its own checksum":
+        import hashlib
+
+        lib.write_bytes(b"not a shared library")
+        (tmp_path / (lib.name + ".sha256")).write_text(hashlib.sha256(b"not a shared library").hexdigest())
+        why = "does not load"
+    else:
+        (tmp_path / (lib.name + ".sha256")).unlink()
+        why = ""
+    cached, said, values = _probe(tmp_path)
+    assert not cached and np.allclose(values, expected, rtol=1e-15)
+    assert (why in said and "compiling it again" in said) if why else said == ""
+    assert _probe(tmp_path)[0]  # and the library compiled again is taken from then on
