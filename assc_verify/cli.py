@@ -11,6 +11,7 @@ cannot be written (a full disk, a closed standard output), 130 interrupted,
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import signal
@@ -471,19 +472,21 @@ def _print_crosscheck(res: Any) -> None:
 def _cmd_trajectory(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from assc_verify.files import write_user_text
     from assc_verify.trajectory import sample_trajectory
 
     if args.out is not None:
         out = Path(args.out)
         if out.is_dir():
             raise OptionError("--out", args.out, "is a directory; give a file name")
+        if out.exists() and not (out.is_file() or out.is_char_device()):
+            raise OptionError("--out", args.out, "is a FIFO or socket, not a file")  # before the IK runs
     traj = sample_trajectory(duration=args.duration, rate=args.rate, elbow=args.elbow)
     if args.out is not None:
         header, data = traj.csv_rows()
-        try:
-            np.savetxt(args.out, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
-        except OSError as exc:
-            raise OptionError("--out", args.out, f"cannot be written ({exc.strerror or exc})") from exc
+        text = io.StringIO()
+        np.savetxt(text, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+        write_user_text(args.out, text.getvalue(), "--out")
     s = traj.summary()
     if args.json:
         s["csv"] = args.out
@@ -497,6 +500,22 @@ def _cmd_trajectory(args: argparse.Namespace) -> int:
         print(f"  |dphi| max {_fmt_phi(s['dphi_max_abs'])} rad/s, |ddphi| max {_fmt_phi(s['ddphi_max_abs'])} rad/s^2")
         print(f"  wall time {s['wall_time_s']:.3f} s" + (f"; wrote {args.out}" if args.out else ""))
     return EXIT_OK
+
+
+def _warn_if_inconsistent(source: Any, robot: Any) -> list[Any]:
+    """The URDF's links that no rigid body can have (the audit's test), said in one warning line on stderr:
+    the commands run with them as given (documented), and the JSON of ``simulate`` flags them."""
+    from assc_verify.model.audit import inconsistent_links
+
+    bad = inconsistent_links(source)
+    if bad:
+        listed = "; ".join(f"{a.name}: {a.verdict.removeprefix('inconsistent: ')}" for a in bad)
+        print(
+            f"warning: {len(bad)} link(s) of {robot.name if robot else 'the robot'} are not physically consistent "
+            f"({listed}); the run uses them as given (assc-verify audit says more)",
+            file=sys.stderr,
+        )
+    return bad
 
 
 def _load_change(text: str | None, duration: float) -> tuple[float, float]:
@@ -564,17 +583,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if long_run and not args.json:
         where = f" ({robot.describe()})" if robot is not None else ""
         print(f"simulating {ctrl.name} for {args.duration:g} s on the {engine} engine{where} ...", file=sys.stderr)
-    from assc_verify.model.audit import inconsistent_links
     from assc_verify.model.urdf_io import default_urdf_path
 
-    bad = inconsistent_links(robot.source if robot is not None else default_urdf_path())
-    if bad:  # documented: the run goes ahead, with this warning and a flag in the JSON
-        listed = "; ".join(f"{a.name}: {a.verdict.removeprefix('inconsistent: ')}" for a in bad)
-        print(
-            f"warning: {len(bad)} link(s) of {robot.name if robot else 'the robot'} are not physically consistent "
-            f"({listed}); the run uses them as given (assc-verify audit says more)",
-            file=sys.stderr,
-        )
+    bad = _warn_if_inconsistent(robot.source if robot is not None else default_urdf_path(), robot)
     if robot is not None:
         run = simulate(ctrl, sc, engine="robot", robot=robot)
     else:
@@ -676,6 +687,7 @@ def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
     from assc_verify.stability.robot import robot_stability
 
     robot = named_robot(args.robot)
+    _warn_if_inconsistent(robot.source, robot)
     if not args.json:
         print(f"{robot.describe()}: compiling the n-joint Lyapunov derivative ...", file=sys.stderr)
     res = robot_stability(
@@ -843,10 +855,9 @@ def _cmd_make_urdf(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(xml)
         return EXIT_OK
-    try:
-        Path(args.out).write_text(xml, encoding="utf-8")
-    except OSError as exc:
-        raise OptionError("--out", args.out, f"cannot be written ({exc.strerror or exc})") from exc
+    from assc_verify.files import write_user_text
+
+    write_user_text(args.out, xml, "--out")
     print(f"wrote {args.out}")
     return EXIT_OK
 

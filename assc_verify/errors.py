@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-SHOWN_CHARS = 80
+SHOWN_CHARS = 200
 """Longest rendering of a user's value in a message [characters]; longer ones are cut in the middle."""
 
 

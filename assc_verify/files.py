@@ -58,3 +58,29 @@ def read_user_text(path: str | os.PathLike[str], option: str, max_bytes: int = M
         return data.decode("utf-8")
     except UnicodeDecodeError:
         raise OptionError(option, str(path), "is not a text file (not UTF-8)") from None
+
+
+def write_user_text(path: str | os.PathLike[str], text: str, option: str) -> None:
+    """Write ``text`` to a file the user named, replacing a regular file there.
+
+    A folder, a FIFO (opening it would block until a reader comes) or a socket at ``path`` is refused before
+    anything is written; a character device (``/dev/null``) is written to as a file is.
+
+    Raises:
+        OptionError: under ``option``: not a place a file can be written, or the write failed.
+    """
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None
+    if st is not None and not (stat.S_ISREG(st.st_mode) or stat.S_ISCHR(st.st_mode)):
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "a FIFO or socket"
+        raise OptionError(option, str(path), f"is {kind}, not a file")
+    try:
+        with open(p, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None

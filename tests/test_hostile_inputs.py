@@ -384,7 +384,7 @@ def test_huge_values_are_cut_in_the_message(capsys) -> None:
 
 def test_messages_quote_long_values_cut() -> None:
     err = OptionError("samples", "9" * 10_000, "must be small")
-    assert len(str(err)) < 200 and "10,002 characters" in str(err)  # the repr's two quotes count
+    assert len(str(err)) < 300 and "10,002 characters" in str(err)  # the repr's two quotes count
     assert isinstance(err, AsscError)
 
 
@@ -523,3 +523,53 @@ def test_report_into_a_folder_it_cannot_write_is_bad_input_not_an_interrupt(caps
     line = _one_line(err)
     assert code == 2 and "cannot be written" in line and "interrupted" not in line
     assert not (tmp_path / "ro" / "rep").exists()
+
+
+def test_a_user_object_that_exits_while_it_is_converted_is_bad_input(capsys, tmp_path: Path) -> None:
+    """The user's code also runs when the library converts what it returned (its ``__array__``) or reads its
+    ANGLE_MAP: there too it does not choose the exit code, and a complex ANGLE_MAP is refused."""
+    body = (
+        "import sys\nimport numpy as np\nfrom tl import dynamics\n"
+        "class Exits:\n    def __array__(self, *a, **k):\n        sys.exit(0)\n"
+        "def f(q, dq):\n    M, C, G = dynamics(q, dq)\n    return Exits(), C, G\n"
+    )
+    path = _user_module(tmp_path, body)
+    urdf = str(library_urdf("two_link_planar.urdf"))
+    code, out, err = _run(capsys, ["crosscheck", "--urdf", urdf, "--model", f"{path}:f", "--samples", "5"])
+    assert code == 2 and out == "" and "converting its M called sys.exit(0)" in _one_line(err)
+    cplx = _user_module(
+        tmp_path, "import numpy as np\nfrom tl import dynamics as f\nANGLE_MAP = np.eye(2) + 0j\n", "c.py"
+    )
+    code, _, err = _run(capsys, ["crosscheck", "--urdf", urdf, "--model", f"{cplx}:f", "--samples", "5"])
+    assert code == 2 and "ANGLE_MAP" in _one_line(err) and "complex" in _one_line(err)
+
+
+@pytest.mark.parametrize(
+    "argv", [["make-urdf", "--out"], ["trajectory", "--duration", "1", "--out"]], ids=["make-urdf", "trajectory"]
+)
+def test_an_output_that_is_a_fifo_is_refused_without_blocking(capsys, tmp_path: Path, argv: list[str]) -> None:
+    fifo = tmp_path / "out"
+    os.mkfifo(fifo)
+    t0 = time.perf_counter()
+    code, _, err = _run(capsys, [*argv, str(fifo)])
+    assert code == 2 and "is a FIFO or socket, not a file" in _one_line(err) and time.perf_counter() - t0 < 30
+
+
+def test_an_output_may_be_a_character_device(capsys) -> None:
+    code, out, _ = _run(capsys, ["make-urdf", "--out", os.devnull])
+    assert code == 0 and out.strip() == f"wrote {os.devnull}"
+
+
+def test_inconsistent_links_are_said_by_stability_and_report_robot(capsys, tmp_path: Path) -> None:
+    path = _two_link_with(tmp_path, *NEGATIVE_IXX)
+    code, _, err = _run(capsys, ["stability", "--robot", str(path), "--samples", "40", "--json"])
+    assert code == 0 and "warning: 1 link(s)" in err and "link2" in err
+    out = tmp_path / "beyond"
+    code, _, err = _run(capsys, ["report", "--robot", str(path), "--duration", "1", "--out", str(out), "--quiet"])
+    assert code == 0
+    assert (
+        "Links that no rigid body can have" in (out / "report.md").read_text()
+        and "link2" in err + (out / "report.md").read_text()
+    )
+    results = json.loads((out / "results.json").read_text())
+    assert "link2" in json.dumps(results)

@@ -24,7 +24,7 @@ import numpy as np
 
 from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
-from assc_verify.errors import UserModelError
+from assc_verify.errors import AsscError, UserModelError
 from assc_verify.model.angle_map import AngleMap
 
 
@@ -110,14 +110,16 @@ class UserModel:
         arrays = []
         for label, value, shape in zip("MCGF", out, shapes, strict=False):
             try:
-                raw = np.asarray(value)
+                raw = np.asarray(value)  # may run the user's own __array__
                 if raw.dtype.kind == "c":
                     raise UserModelError(self.spec, f"{label} is complex at phi={phi.tolist()}; it must be real")
                 a = np.asarray(raw, dtype=float)
-            except (TypeError, ValueError) as exc:
-                if isinstance(exc, UserModelError):
-                    raise
+            except UserModelError:
+                raise
+            except (TypeError, ValueError):
                 raise UserModelError(self.spec, f"{label} is not numeric") from None
+            except BaseException as exc:  # noqa: BLE001 - see user_failure
+                raise user_failure(self.spec, f"converting its {label}", exc) from exc
             if a.shape != shape:
                 raise UserModelError(self.spec, f"{label} has shape {a.shape}, expected {shape} for {n} joints")
             if not np.all(np.isfinite(a)):
@@ -177,9 +179,12 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
     amap = None
     if T is not None:
         try:
-            amap = AngleMap(np.asarray(T, dtype=float))
-        except Exception as exc:  # noqa: BLE001 - a malformed ANGLE_MAP is bad input
-            raise UserModelError(spec, f"ANGLE_MAP is not an invertible square matrix ({exc})") from None
+            amap = AngleMap(T)
+        except AsscError as exc:  # a malformed ANGLE_MAP is bad input
+            reason = f"ANGLE_MAP is not an invertible square matrix of real numbers ({exc})"
+            raise UserModelError(spec, reason) from None
+        except BaseException as exc:  # noqa: BLE001 - see user_failure (its __array__ is the user's code)
+            raise user_failure(spec, "reading its ANGLE_MAP", exc) from exc
         if n is not None and amap.n != n:
             raise UserModelError(spec, f"ANGLE_MAP is {amap.n}x{amap.n}; the URDF has {n} joints")
         n = amap.n

@@ -58,6 +58,8 @@ class AngleMap:
     T: Array = field(default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
 
     def __post_init__(self) -> None:
+        if np.iscomplexobj(self.T):
+            raise ParameterError("T", self.T, "must be a real matrix (complex entries are refused)")
         try:
             T = np.asarray(self.T, dtype=float)
         except (TypeError, ValueError):

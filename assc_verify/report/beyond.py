@@ -101,6 +101,7 @@ def robot_section(
 ) -> dict[str, Any]:
     """Everything the report says about one robot: markdown, claims, results, figures."""
     from assc_verify.control.laws import ASSC
+    from assc_verify.model.audit import inconsistent_links
     from assc_verify.report import figures
     from assc_verify.report.build import markdown_table
     from assc_verify.simulation.robot_engine import default_path, fourier_reference
@@ -231,10 +232,18 @@ def robot_section(
     )
     locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
     joints = ", ".join(robot.joint_names)
+    bad = inconsistent_links(robot.source)
+    consistency = (
+        " Links that no rigid body can have (the audit's test), used as given: "
+        + "; ".join(f"{a.name} ({a.verdict.removeprefix('inconsistent: ')})" for a in bad)
+        + "."
+        if bad
+        else ""
+    )
     md = f"""
 ## {robot.name} ({robot.n} joints)
 
-Joints {joints}; tool frame {robot.tool_frame}; locked joints: {locked}.
+Joints {joints}; tool frame {robot.tool_frame}; locked joints: {locked}.{consistency}
 Home pose q = {np.round(robot.home, 4).tolist()} rad; the circle's
 centre is the tool there, ({", ".join(f"{c:.4f}" for c in circle.centre)}) m, radius {circle.radius:g} m, period
 {circle.period:g} s, in the plane where the tool moves most freely. The IK is solved at 256 points and held as a
@@ -269,6 +278,7 @@ Of {stab.outside} random states outside the bounds, {stab.increasing_proof} have
             "n": robot.n,
             "source": robot.source,
             "locked": robot.locked,
+            "inconsistent_links": [{"name": a.name, "verdict": a.verdict} for a in bad],
             "home": robot.home.tolist(),
             "circle": {"centre": circle.centre.tolist(), "radius": circle.radius, "period": circle.period},
             "reference_task_error_m": ref.task_error,
