@@ -55,6 +55,7 @@ OPTIONS: dict[str, dict[str, st.SearchStrategy[str | None]]] = {
     },
     "simulate": {
         "--controller": st.sampled_from(["assc", "asc", "ctc", "pdg", "smc", "ASSC", "", "mpc"]),
+        "--robot": st.sampled_from(["nope", "", "/dev/zero", "x" * 3000]),  # only names it must refuse
         "--duration": _floats("0.05", "0.1", "0.3", "0.0003", "0.015"),
         "--step": _floats("2e-4", "5e-3", "1e-9", "3e-4", "0.01"),
         "--log-interval": _floats("0.01", "0.05", "0.0003", "100"),
@@ -78,7 +79,42 @@ OPTIONS: dict[str, dict[str, st.SearchStrategy[str | None]]] = {
         "--json": FLAG,
     },
     "make-urdf": {"--check": FLAG},
+    # the commands added since the first sweep: only values they must refuse (a valid sweep, experiment,
+    # code generation or report takes seconds to minutes); at least one of these is always given
+    "robustness": {
+        "--samples": st.sampled_from(["0", "1", "-1", "2.5", "abc", "", "99999999999"]),
+        "--range": st.sampled_from(
+            ["g=-1:1", "model.g=-10:10", "asc.beta0=0:1:log", "x", "asc.beta0=a:b", "model.g=-1e308:1e308", "="]
+        ),
+        "--scheduler": st.sampled_from(["bogus://127.0.0.1:1", "", "localhost", "tcp://"]),
+        "--claims": st.sampled_from(["no.such", "", ",", "x" * 5000]),
+        "--out": st.sampled_from(["", " "]),
+        "--method": st.sampled_from(["grid", ""]),
+    },
+    "experiment": {
+        "--controller": st.sampled_from(["mpc", "", "ASSC"]),
+        "--period": st.sampled_from(["0", "-0.01", "nan", "inf", "abc", "1e-12"]),
+        "--counts": st.sampled_from(["0", "-1", "2.5", "abc"]),
+        "--without": st.sampled_from(["bogus", "rotor", "back_emf,,nothing"]),
+        "--warm-start": st.sampled_from(["hot", ""]),
+        "--supply": st.sampled_from(["0", "-5", "nan", "inf"]),
+    },
+    "codegen": {
+        "--controller": st.sampled_from(["mpc", "", "ASSC"]),
+        "--precision": st.sampled_from(["half", ""]),
+        "--out": st.sampled_from(["", "/dev/null/x"]),
+    },
+    "report": {
+        "--out": st.sampled_from(["", " ", "/dev/null"]),
+        "--robustness": st.sampled_from(["", "/nonexistent/sweep", "/dev"]),
+        "--urdf": st.sampled_from(["", "/dev/zero", "/nonexistent.urdf"]),
+        "--samples": st.sampled_from(["0", "-1", "abc"]),
+        "--workers": st.sampled_from(["0", "-1", "x"]),
+        "--robot": st.sampled_from(["nope", "", "/dev/zero"]),
+    },
 }
+REFUSAL_ONLY = ("stability", "validate-params", "robustness", "experiment", "codegen", "report")
+"""Commands whose fuzzed values are all invalid: every run is refused in one line, before any work."""
 
 # commands weighted by how much there is to try in each
 COMMANDS = [*OPTIONS, "simulate", "simulate", "trajectory", "crosscheck-urdf", "crosscheck-urdf", "audit-urdf"]
@@ -126,7 +162,7 @@ def argument_lists(draw: st.DrawFn, urdf_dir: Path) -> list[str]:
     chosen = draw(st.lists(st.sampled_from(sorted(options)), unique=True, max_size=len(options)))
     if command == "simulate" and "--controller" not in chosen:
         chosen.append("--controller")
-    if command in ("stability", "validate-params") and not chosen:
+    if command in REFUSAL_ONLY and not chosen:
         chosen.append(draw(st.sampled_from(sorted(options))))
     if command == "audit" and "--urdf" not in argv and "--robot" not in chosen:
         chosen.append("--robot")
@@ -158,6 +194,9 @@ def test_the_command_line_never_tracebacks(urdf_dir: Path, data: st.DataObject) 
     assert code in (0, 1, 2, 130), (code, err)
     if code == 2:
         assert len(err.strip().splitlines()) == 1, err
+        assert len(err) < 1000, "a value quoted whole"
+    if argv[0] in REFUSAL_ONLY:
+        assert code == 2, (argv, code, err)
     if "--json" in argv and code in (0, 1):
         assert isinstance(json.loads(out), dict)
 

@@ -31,7 +31,7 @@ def test_logged_signals_are_the_law_at_the_logged_state(name: str) -> None:
     c = make_controller(name)
     r = run_fast(c, SC)
     p = PaperParameters()
-    g = c.gain_map(c.gain_vector())
+    g = c.gain_values(c.gain_vector())
     assert set(r.signals) == set(SIGNALS.get(name, ()))
     for k in range(0, r.t.size, 7):
         ref = (r.phid[k], r.dphid[k], r.ddphid[k])
@@ -89,7 +89,7 @@ def test_the_torque_limit_clips_the_law() -> None:
     r = run_fast(c, dataclasses.replace(SC, torque_limit=0.2))
     assert np.abs(r.tau).max() <= 0.2 + 1e-15
     p = PaperParameters()
-    g = c.gain_map(c.gain_vector())
+    g = c.gain_values(c.gain_vector())
     k = 3
     tau, _, _ = c.law(NUMPY, g, r.phi[k], r.dphi[k], (r.phid[k], r.dphid[k], r.ddphid[k]), r.W[k], p)
     np.testing.assert_allclose(r.tau[k], np.clip(tau, -0.2, 0.2), rtol=1e-9)

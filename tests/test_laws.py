@@ -29,7 +29,7 @@ W = 0.05 * RNG.normal(size=(7, 3))
 def _law(name: str, W_flat=None):
     c = make_controller(name)
     Wf = np.zeros(c.n_weights) if W_flat is None else W_flat
-    return c, c.law(NUMPY, c.gain_map(c.gain_vector()), PHI, DPHI, (PHID, DPHID, DDPHID), Wf, P)
+    return c, c.law(NUMPY, c.gain_values(c.gain_vector()), PHI, DPHI, (PHID, DPHID, DDPHID), Wf, P)
 
 
 def _model():
@@ -95,7 +95,7 @@ def test_smc_saturation_is_linear_inside_the_boundary_layer() -> None:
     c = make_controller("smc")
     g = c.gains
     phid = PHI + 1e-4 * np.array([1.0, -2.0, 0.5])
-    tau, _, extra = c.law(NUMPY, c.gain_map(c.gain_vector()), PHI, DPHI, (phid, DPHI, DDPHID), np.zeros(0), P)
+    tau, _, extra = c.law(NUMPY, c.gain_values(c.gain_vector()), PHI, DPHI, (phid, DPHI, DDPHID), np.zeros(0), P)
     s = extra["s"]
     assert np.all(np.abs(s) < g.phi_b)
     M, C, G, F = _model()
@@ -109,7 +109,7 @@ def test_on_the_sliding_surface_the_switching_term_vanishes(name: str) -> None:
     """At e = de = 0 (s = 0 exactly) the law is the network's estimate alone: sgn(0) = 0, nothing infinite."""
     c = make_controller(name)
     Wf = W.reshape(-1, order="F")
-    tau, _, extra = c.law(NUMPY, c.gain_map(c.gain_vector()), PHID, DPHID, (PHID, DPHID, DDPHID), Wf, P)
+    tau, _, extra = c.law(NUMPY, c.gain_values(c.gain_vector()), PHID, DPHID, (PHID, DPHID, DDPHID), Wf, P)
     assert np.all(extra["s"] == 0.0)
     np.testing.assert_array_equal(tau, extra["psi_hat"])
 

@@ -52,7 +52,7 @@ def ref():
 def _by_hand(k: int, ref, beta_const: float | None):
     phid, dphid, ddphid = ref[k]
     phi, dphi = phid - E[k], dphid - DE[k]
-    g = C.gain_map(C.gain_vector())
+    g = C.gain_values(C.gain_vector())
     tau, dW, ex = C.law(NUMPY, g, phi, dphi, (phid, dphid, ddphid), W_HAT[k], P)
     s, z, dz = ex["s"], ex["z"], ex["dz"]
     beta = ex["beta"] if beta_const is None else beta_const

@@ -55,7 +55,7 @@ def test_n_joint_laws_agree_numpy_casadi(name: str, n: int, two_link, ur5) -> No
     ref = tuple(rng.uniform(-1, 1, n) for _ in range(3))
     W = rng.uniform(-1, 1, c.weight_count(n))
     theta = robot.dynamics.nominal
-    g = c.gain_map(c.gain_vector())
+    g = c.gain_values(c.gain_vector())
     out_np = c.law(NUMPY.with_model(robot.dynamics), g, phi, dphi, ref, W, theta)
     assert isinstance(out_np, LawOutput) and np.shape(out_np.command) == (n,)
     out_ca = c.law(
@@ -80,7 +80,7 @@ def test_assc_synchronises_around_the_ring_of_n_joints() -> None:
     c = make_controller("assc")
     e = np.arange(1.0, 7.0)
     ref = (e, np.zeros(6), np.zeros(6))
-    out = c.law(NUMPY, c.gain_map(c.gain_vector()), np.zeros(6), np.zeros(6), ref, c.initial_weights(6), None)
+    out = c.law(NUMPY, c.gain_values(c.gain_vector()), np.zeros(6), np.zeros(6), ref, c.initial_weights(6), None)
     np.testing.assert_allclose(out.signals["z"], e + c.gains.L1 * (e - np.roll(e, -1)))
 
 
@@ -94,7 +94,7 @@ def test_robot_engine_against_a_numpy_loop(two_link) -> None:
     d = m.createData()
     theta = two_link.dynamics.nominal
     ops = NUMPY.with_model(two_link.dynamics)
-    g = c.gain_map(c.gain_vector())
+    g = c.gain_values(c.gain_vector())
     model_loaded = pin.Model(m)
     for i in range(1, model_loaded.njoints):
         model_loaded.inertias[i] = pin.Inertia.FromDynamicParameters(2.0 * m.inertias[i].toDynamicParameters())

@@ -34,7 +34,7 @@ _ASSC = make_controller("assc")
 
 def _L(phi, dphi, W_hat, t, c=_ASSC) -> float:
     phid, dphid, ddphid = _reference(t)
-    _, _, ex = c.law(NUMPY, c.gain_map(c.gain_vector()), phi, dphi, (phid, dphid, ddphid), W_hat, PaperParameters())
+    _, _, ex = c.law(NUMPY, c.gain_values(c.gain_vector()), phi, dphi, (phid, dphid, ddphid), W_hat, PaperParameters())
     s = ex["s"]
     Wt = _C.W_array - W_hat
     return 0.5 * s @ mass_matrix(phi) @ s + 0.5 * Wt @ Wt / c.gains.F
@@ -57,7 +57,7 @@ def test_exact_dLdt_against_finite_differences_along_the_flow() -> None:
 
     def flow(t, phi, dphi, W):
         ref = _reference(t)
-        tau, dW, _ = c.law(NUMPY, c.gain_map(c.gain_vector()), phi, dphi, ref, W, p)
+        tau, dW, _ = c.law(NUMPY, c.gain_values(c.gain_vector()), phi, dphi, ref, W, p)
         M = mass_matrix(phi)
         ddphi = np.linalg.solve(M, tau - tau_d - coriolis_matrix(phi, dphi) @ dphi - gravity(phi) - friction(dphi))
         return dphi, ddphi, dW

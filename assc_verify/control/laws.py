@@ -258,9 +258,15 @@ class Controller:
         """The gains as a vector, in field order (the fast engine's input)."""
         return np.array([getattr(self.gains, f.name) for f in dataclasses.fields(self.gains)], dtype=float)
 
-    def gain_map(self, values: Any) -> dict[str, Any]:
-        """Field name -> value from a vector (NumPy floats or CasADi symbols)."""
-        return {f.name: values[i] for i, f in enumerate(dataclasses.fields(self.gains))}
+    def gain_values(self, values: Any) -> Any:
+        """The controller's gain bundle holding ``values`` in field order (NumPy floats or CasADi symbols), read
+        by attribute as the laws read it (``g.L2``): an instance of the gains class built without its checks,
+        which symbols could not pass."""
+        cls = type(self.gains)
+        view = object.__new__(cls)
+        for i, f in enumerate(dataclasses.fields(cls)):
+            object.__setattr__(view, f.name, values[i])
+        return view
 
     def weight_count(self, n: int = 3) -> int:
         """Adaptive weights for n joints (``n_weights`` is the paper's n = 3)."""
@@ -271,12 +277,13 @@ class Controller:
         return np.zeros(self.weight_count(n))
 
     def law(
-        self, ops: Any, g: dict[str, Any], phi: Any, dphi: Any, ref: tuple[Any, Any, Any], W: Any, p_nominal: Any
+        self, ops: Any, g: Any, phi: Any, dphi: Any, ref: tuple[Any, Any, Any], W: Any, p_nominal: Any
     ) -> LawOutput:
         """The command, the weight derivative and the named signals at one state, for n = len(phi) joints.
 
         ``ops`` is the backend (:mod:`assc_verify.control.ops`); it also carries the nominal dynamics
-        model the model-based laws use (``ops.model``).
+        model the model-based laws use (``ops.model``).  ``g`` is the gain bundle, read by attribute
+        (:meth:`gain_values`: numbers, or the compiled loops' symbols).
         """
         raise NotImplementedError
 
@@ -296,17 +303,17 @@ class ASSC(Controller):
     def law(self, ops, g, phi, dphi, ref, W, p_nominal):  # type: ignore[no-untyped-def]
         phid, dphid, ddphid = ref
         e, de = phid - phi, dphid - dphi
-        z = e + g["L1"] * _sync(ops, e)  # eq. (2)
-        dz = de + g["L1"] * _sync(ops, de)
-        s = de + g["L2"] * z  # eq. (3)
+        z = e + g.L1 * _sync(ops, e)  # eq. (2)
+        dz = de + g.L1 * _sync(ops, de)
+        s = de + g.L2 * z  # eq. (3)
         x = ops.cat([z, dz, phid, dphid, ddphid])
-        h = rbf(ops, x, CENTRES, g["b"])
+        h = rbf(ops, x, CENTRES, g.b)
         Wm = ops.reshape(W, (len(CENTRES), phi.shape[0]))
         psi_hat = ops.mtv(Wm, h)  # eq. (7)
         s_norm = ops.sqrt(ops.dot(s, s))
-        beta = ops.fuzzy(self.fuzzy, s_norm, g["K1"], g["K2"])
-        tau = psi_hat + g["K"] * s + beta * ops.sign(s)  # eq. (9)
-        dW = g["F"] * ops.outer(h, s) - g["k"] * g["F"] * s_norm * Wm  # eq. (11)
+        beta = ops.fuzzy(self.fuzzy, s_norm, g.K1, g.K2)
+        tau = psi_hat + g.K * s + beta * ops.sign(s)  # eq. (9)
+        dW = g.F * ops.outer(h, s) - g.k * g.F * s_norm * Wm  # eq. (11)
         return LawOutput(tau, ops.flat(dW), {"s": s, "beta": beta, "psi_hat": psi_hat, "z": z, "dz": dz})
 
 
@@ -325,19 +332,19 @@ class ASC(Controller):
     def law(self, ops, g, phi, dphi, ref, W, p_nominal):  # type: ignore[no-untyped-def]
         phid, dphid, ddphid = ref
         e, de = phid - phi, dphid - dphi
-        s = de + g["L2"] * e
+        s = de + g.L2 * e
         s_norm = ops.sqrt(ops.dot(s, s))
         n = phi.shape[0]
         Wm = ops.reshape(W, (len(CENTRES), n))
         f_hat, cols = [], []
         for i in range(n):
-            h = rbf(ops, ops.cat([e[i], de[i], phid[i], dphid[i], ddphid[i]]), CENTRES, g["b"])
+            h = rbf(ops, ops.cat([e[i], de[i], phid[i], dphid[i], ddphid[i]]), CENTRES, g.b)
             wi = Wm[:, i]
             f_hat.append(ops.dot(wi, h))
-            cols.append(g["F"] * h * s[i] - g["k"] * g["F"] * s_norm * wi)
+            cols.append(g.F * h * s[i] - g.k * g.F * s_norm * wi)
         psi_hat = ops.cat(f_hat)
-        tau = psi_hat + g["K"] * s + g["beta0"] * ops.sign(s)
-        return LawOutput(tau, ops.cat(cols), {"s": s, "beta": g["beta0"], "psi_hat": psi_hat, "z": e, "dz": de})
+        tau = psi_hat + g.K * s + g.beta0 * ops.sign(s)
+        return LawOutput(tau, ops.cat(cols), {"s": s, "beta": g.beta0, "psi_hat": psi_hat, "z": e, "dz": de})
 
 
 @dataclass(frozen=True)
@@ -352,7 +359,7 @@ class CTC(Controller):
         phid, dphid, ddphid = ref
         e, de = phid - phi, dphid - dphi
         M, C, G, F = ops.model(phi, dphi, p_nominal)
-        tau = ops.mv(M, ddphid + g["Kd"] * de + g["Kp"] * e) + ops.mv(C, dphi) + G + F
+        tau = ops.mv(M, ddphid + g.Kd * de + g.Kp * e) + ops.mv(C, dphi) + G + F
         return LawOutput(tau, W, {})
 
 
@@ -368,7 +375,7 @@ class PDG(Controller):
         phid, dphid, _ = ref
         e, de = phid - phi, dphid - dphi
         _, _, G, _ = ops.model(phi, dphi, p_nominal)
-        return LawOutput(g["Kp"] * e + g["Kd"] * de + G, W, {})
+        return LawOutput(g.Kp * e + g.Kd * de + G, W, {})
 
 
 @dataclass(frozen=True)
@@ -384,10 +391,10 @@ class SMC(Controller):
     def law(self, ops, g, phi, dphi, ref, W, p_nominal):  # type: ignore[no-untyped-def]
         phid, dphid, ddphid = ref
         e, de = phid - phi, dphid - dphi
-        s = de + g["L2"] * e
+        s = de + g.L2 * e
         M, C, G, F = ops.model(phi, dphi, p_nominal)
-        tau = ops.mv(M, ddphid + g["L2"] * de) + ops.mv(C, dphid + g["L2"] * e) + G + F
-        tau = tau + g["K"] * s + g["eta"] * ops.clip(s / g["phi_b"], -1.0, 1.0)
+        tau = ops.mv(M, ddphid + g.L2 * de) + ops.mv(C, dphid + g.L2 * e) + G + F
+        tau = tau + g.K * s + g.eta * ops.clip(s / g.phi_b, -1.0, 1.0)
         return LawOutput(tau, W, {"s": s})
 
 

@@ -232,7 +232,7 @@ def _control(
     v_new = v_prev + alpha * (v_raw - v_prev)
     phi_meas, dphi_meas = ca.mtimes(T, q_meas), ca.mtimes(T, v_new)
     ref = tuple(circle_reference_function()(t, r, p_nom, elbow))
-    tau, dW, extra = controller.law(CASADI, controller.gain_map(g), phi_meas, dphi_meas, ref, W, p_nom)
+    tau, dW, extra = controller.law(CASADI, controller.gain_values(g), phi_meas, dphi_meas, ref, W, p_nom)
     tau_q = ca.mtimes(T.T, tau)
     V_cmd = R * tau_q / (eta * N * kt) + model_map * ke * N * v_new
     duty_raw = V_cmd / (Vs - Vd)

@@ -402,7 +402,7 @@ def step_functions(controller: Controller) -> tuple[ca.Function, ca.Function, An
     r = ca.SX.sym("r", 12)
     elbow = ca.SX.sym("elbow")
     tau_max = ca.SX.sym("tau_max")
-    gm = controller.gain_map(g)
+    gm = controller.gain_values(g)
 
     R = ca.SX.sym("R", 18)  # the reference at t + h/2 and at t + h (reference_step_function)
 

@@ -104,7 +104,7 @@ def run_reference(
     d0, d1 = m0.createData(), m1.createData()
     damping, coulomb = rb.damping, rb.friction
     dist = sc.disturbance_table()
-    g = controller.gain_map(controller.gain_vector())
+    g = controller.gain_values(controller.gain_vector())
     n_logs, spl = sc.n_logs, sc.steps_per_log
     n_steps = (n_logs - 1) * spl
     hold_steps = None if sc.control_period is None else int(round(sc.control_period / h))

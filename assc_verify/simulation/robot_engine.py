@@ -310,7 +310,7 @@ def robot_engine(controller: Controller, robot: Any, steps_per_log: int, harmoni
     th_nom, th_b, th_a = ca.SX.sym("th_nom", nth), ca.SX.sym("th_b", nth), ca.SX.sym("th_a", nth)
     t_load = ca.SX.sym("t_load")
     r = ca.SX.sym("r", 2 + n + 2 * harmonics * n)
-    gm = controller.gain_map(g)
+    gm = controller.gain_values(g)
     ops = CASADI.with_model(model)
     T = ca.DM(robot.angle_map.T)
 

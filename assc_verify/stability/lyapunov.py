@@ -70,7 +70,7 @@ class ClosedLoop:
         ref = circle_reference_function()(t, ca.DM(circle_vector(paper_circle())), p, -1.0)
         phid, dphid, ddphid = ref
         phi, dphi = phid - e, dphid - de
-        gm = c.gain_map(ca.DM(c.gain_vector()))
+        gm = c.gain_values(ca.DM(c.gain_vector()))
         tau_f, dW, ex = c.law(CASADI, gm, phi, dphi, (phid, dphid, ddphid), What, p)
         s, z, dz, beta_f = ex["s"], ex["z"], ex["dz"], ex["beta"]
         beta = ca.if_else(beta_c >= 0, beta_c, beta_f)

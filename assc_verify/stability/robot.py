@@ -59,7 +59,13 @@ class RobotClosedLoop:
         phi, dphi = phid - e, dphid - de
         g = c.gains
         out = c.law(
-            CASADI.with_model(model), c.gain_map(ca.DM(c.gain_vector())), phi, dphi, (phid, dphid, ddphid), What, theta
+            CASADI.with_model(model),
+            c.gain_values(ca.DM(c.gain_vector())),
+            phi,
+            dphi,
+            (phid, dphid, ddphid),
+            What,
+            theta,
         )
         s, z, dz, beta_f = out.signals["s"], out.signals["z"], out.signals["dz"], out.signals["beta"]
         beta = ca.if_else(beta_c >= 0, beta_c, beta_f)

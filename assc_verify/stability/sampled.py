@@ -102,17 +102,21 @@ def _sampled_map(controller: Controller, params: PaperParameters, substeps: int 
     p = ca.DM(params.as_vector())
     zero = ca.DM.zeros(3)
     ref = (ph_d, zero, zero)
-    g = controller.gain_map(ca.DM(controller.gain_vector()))
+    g = controller.gain_values(ca.DM(controller.gain_vector()))
     phi, dphi = x[0:3], x[3:6]
     _, _, extra = controller.law(CASADI, g, phi, dphi, ref, ca.DM.zeros(controller.n_weights), p)
     M, C, G, F = CASADI.model(phi, dphi, p)
-    L2 = g.get("L2", 5.0)
+    L2 = controller.surface_gain
+    if L2 is None:
+        from assc_verify.errors import OptionError
+
+        raise OptionError("controller", controller.name, "has no sliding surface; the linearised limit is for its laws")
     z = extra.get("z", ref[0] - phi)
     dz = extra.get("dz", -dphi)
     s = extra.get("s", -dphi + L2 * (ref[0] - phi))
     viscous = ca.DM(params.kappa()[7:10]) * dphi
     psi = ca.mtimes(M, L2 * dz) + ca.mtimes(C, L2 * z) + G + viscous
-    u = psi + g["K"] * s
+    u = psi + g.K * s
 
     def f(xx: Any) -> Any:
         ph, dph = xx[0:3], xx[3:6]
