@@ -28,7 +28,9 @@ atan2, elbow from the cosine rule), written independently of the CasADi route.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -81,8 +83,8 @@ class IKOptions:
 
     @property
     def elbow_sign(self) -> float:
-        """Sign of q3 on the branch: -1 for up, +1 for down."""
-        return -1.0 if self.elbow == "up" else 1.0
+        """Sign of q3 on the branch: -1 for up, +1 for down (:func:`elbow_sign`)."""
+        return elbow_sign(self.elbow)
 
 
 @dataclass(frozen=True)
@@ -127,6 +129,52 @@ def _wrap(q: Array) -> Array:
     return (q + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def elbow_sign(elbow: str) -> float:
+    """The branch of the closed-form IK as a sign of q3: -1 for the elbow ``"up"`` (the paper's), +1 for
+    ``"down"`` (the one place this convention is written; the compiled loops take the number)."""
+    return -1.0 if elbow == "up" else 1.0
+
+
+@dataclass(frozen=True)
+class _IKOps:
+    """The operations of the closed-form IK in one backend (NumPy or CasADi)."""
+
+    hypot: Any
+    atan2: Any
+    acos: Any
+    cos: Any
+    sin: Any
+
+
+NUMPY_IK = _IKOps(np.hypot, np.arctan2, lambda c: np.arccos(np.clip(c, -1.0, 1.0)), np.cos, np.sin)
+"""NumPy: the cosine is clipped into [-1, 1] (a reachable point on the reach boundary rounds past it)."""
+CASADI_IK = _IKOps(lambda x, y: ca.sqrt(x**2 + y**2), ca.atan2, ca.acos, ca.cos, ca.sin)
+"""CasADi: the expressions the compiled loops differentiate in time (no clip: its derivative is zero)."""
+
+
+def cos_elbow_rule(r: Any, h: Any, a2: Any, a3: Any) -> Any:
+    """cos q3 by the cosine rule from the wrist point's distance r from the base axis beyond the shoulder
+    offset and its height h above the shoulder [m]; outside [-1, 1] out of reach."""
+    return (r**2 + h**2 - a2**2 - a3**2) / (2.0 * a2 * a3)
+
+
+def closed_form_angles(
+    x: Any, y: Any, z: Any, ae: Any, a1: Any, a2: Any, a3: Any, branch: Any, ops: _IKOps
+) -> tuple[Any, Any, Any]:
+    """(q1, q2, q3) of the Scorbot-ER's wrist point, the textbook two-link solution in either backend.
+
+    q1 = atan2(y, x); with r = sqrt(x^2 + y^2) - ae and h = z - a1 measured from the shoulder,
+    q3 = branch * acos(cos q3) (branch -1 for the elbow up, :func:`elbow_sign`), and
+    q2 = atan2(h, r) - atan2(a3 sin q3, a2 + a3 cos q3).
+    """
+    r = ops.hypot(x, y) - ae
+    h = z - a1
+    q3 = branch * ops.acos(cos_elbow_rule(r, h, a2, a3))
+    q2 = ops.atan2(h, r) - ops.atan2(a3 * ops.sin(q3), a2 + a3 * ops.cos(q3))
+    q1 = ops.atan2(y, x)
+    return q1, q2, q3
+
+
 class ScorbotClosedFormIK:
     """Closed-form IK of the Scorbot-ER wrist point (independent check of :class:`PathIK`).
 
@@ -145,8 +193,7 @@ class ScorbotClosedFormIK:
         P, _ = as_samples(p, "p")
         g = self.p
         r = np.hypot(P[:, 0], P[:, 1]) - g.ae
-        h = P[:, 2] - g.a1
-        return (r**2 + h**2 - g.a2**2 - g.a3**2) / (2.0 * g.a2 * g.a3)
+        return cos_elbow_rule(r, P[:, 2] - g.a1, g.a2, g.a3)  # type: ignore[no-any-return]
 
     def reach_reason(self, p: ArrayLike) -> str | None:
         """Why a point is out of reach, or None if it is within reach."""
@@ -174,11 +221,7 @@ class ScorbotClosedFormIK:
         if bad.size:
             k = int(bad[0])
             raise UnreachableError(None, P[k], self.reach_reason(P[k]) or "out of reach")
-        q3 = (-1.0 if elbow == "up" else 1.0) * np.arccos(np.clip(c3, -1.0, 1.0))
-        r = np.hypot(P[:, 0], P[:, 1]) - g.ae
-        h = P[:, 2] - g.a1
-        q2 = np.arctan2(h, r) - np.arctan2(g.a3 * np.sin(q3), g.a2 + g.a3 * np.cos(q3))
-        q1 = np.arctan2(P[:, 1], P[:, 0])
+        q1, q2, q3 = closed_form_angles(P[:, 0], P[:, 1], P[:, 2], g.ae, g.a1, g.a2, g.a3, elbow_sign(elbow), NUMPY_IK)
         out = np.column_stack([q1, q2, q3])
         return out[0] if single else out
 

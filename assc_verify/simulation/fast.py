@@ -49,6 +49,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI_FAST
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
+from assc_verify.kinematics.ik import CASADI_IK, closed_form_angles, elbow_sign
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
 from assc_verify.simulation.blocks import BLOCK, integrate_blocks
@@ -72,12 +73,7 @@ def _reference(t: Any, r: Any, p: Any, branch: Any) -> tuple[Any, Any, Any]:
     th = om * t + ph
     pos = c + R * (ca.cos(th) * u + ca.sin(th) * w)
     a1, ae, a2, a3 = p[_IDX["a1"]], p[_IDX["ae"]], p[_IDX["a2"]], p[_IDX["a3"]]
-    rr = ca.sqrt(pos[0] ** 2 + pos[1] ** 2) - ae
-    hh = pos[2] - a1
-    c3 = (rr**2 + hh**2 - a2**2 - a3**2) / (2 * a2 * a3)
-    q3 = branch * ca.acos(c3)
-    q2 = ca.atan2(hh, rr) - ca.atan2(a3 * ca.sin(q3), a2 + a3 * ca.cos(q3))
-    q1 = ca.atan2(pos[1], pos[0])
+    q1, q2, q3 = closed_form_angles(pos[0], pos[1], pos[2], ae, a1, a2, a3, branch, CASADI_IK)
     phi = ca.mtimes(ca.DM(SCORBOT_ANGLE_MAP.T), ca.vertcat(q1, q2, q3))
     dphi = ca.jacobian(phi, t)
     ddphi = ca.jacobian(dphi, t)
@@ -220,12 +216,6 @@ TABLE_BUDGET_BYTES = 128 * 2**20
 """Bytes of reference tables kept between runs (a 50 s run at the paper's step needs 36 MB)."""
 _TABLES: OrderedDict[tuple[Any, ...], list[tuple[np.ndarray, float]]] = OrderedDict()
 _TABLES_LOCK = threading.Lock()
-
-
-def elbow_sign(elbow: str) -> float:
-    """The closed-form IK's branch as the compiled loops take it: -1 for the elbow ``"up"`` (the paper's),
-    1 for ``"down"``."""
-    return -1.0 if elbow == "up" else 1.0
 
 
 def initial_inputs(
