@@ -579,6 +579,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     engine = "reference" if needs_reference and requested == "fast" else requested
     if engine != requested:
         print("sampled-data control and quantisation run on the reference engine", file=sys.stderr)
+    if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
+        from assc_verify.simulation.robot_engine import default_path
+
+        default_path(robot)
     long_run = engine == "reference" or args.duration > 20 or robot is not None
     if long_run and not args.json:
         where = f" ({robot.describe()})" if robot is not None else ""
@@ -687,12 +691,11 @@ def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
     from assc_verify.stability.robot import robot_stability
 
     robot = named_robot(args.robot)
+    reference = fourier_reference(robot, default_path(robot))  # a path it cannot follow is refused first
     _warn_if_inconsistent(robot.source, robot)
     if not args.json:
         print(f"{robot.describe()}: compiling the n-joint Lyapunov derivative ...", file=sys.stderr)
-    res = robot_stability(
-        robot, fourier_reference(robot, default_path(robot)), domain=dom, samples=args.samples, seed=args.seed
-    )
+    res = robot_stability(robot, reference, domain=dom, samples=args.samples, seed=args.seed)
     d = res.to_dict()
     if args.json:
         print(json.dumps(to_jsonable(d), indent=2))
@@ -923,8 +926,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 def _cmd_codegen(args: argparse.Namespace) -> int:
     from assc_verify.control import make_controller
     from assc_verify.embedded.check import check_codegen
+    from assc_verify.report.build import prepare_out_dir
 
     ctrl = make_controller(args.controller)
+    prepare_out_dir(args.out, option="out")  # a folder that cannot be written is refused before any work
     if not args.json:
         print(f"generating {args.precision}-precision C for {ctrl.name} and checking it ...", file=sys.stderr)
     res = check_codegen(ctrl, args.precision, args.out, target=not args.no_target)

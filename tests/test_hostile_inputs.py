@@ -189,6 +189,7 @@ def test_a_one_joint_robot_is_bad_input(capsys, write_urdf, argv: list[str]) -> 
     path = write_urdf(ONE_JOINT, "one.urdf")
     code, _, err = _run(capsys, [*argv, str(path)])
     assert code == 2 and "a circle needs at least 2" in _one_line(err)
+    assert len(err.strip().splitlines()) == 1, "refused before any progress line"
 
 
 def test_report_robot_on_a_one_joint_robot_writes_nothing(capsys, write_urdf, tmp_path: Path) -> None:
@@ -203,6 +204,7 @@ def test_a_straight_arm_at_home_names_the_singularity(capsys, write_urdf) -> Non
     path = write_urdf(_arm("straight"), "straight.urdf")
     code, _, err = _run(capsys, ["simulate", "--controller", "assc", "--duration", "0.2", "--urdf", str(path)])
     line = _one_line(err)
+    assert len(err.strip().splitlines()) == 1, "refused before any progress line"
     assert code == 2 and "singular at its home pose" in line and "point (0, 0, 0.6) m" in line
 
 
