@@ -94,7 +94,7 @@ OPTIONS: dict[str, dict[str, st.SearchStrategy[str | None]]] = {
     "experiment": {
         "--controller": st.sampled_from(["mpc", "", "ASSC"]),
         "--period": st.sampled_from(["0", "-0.01", "nan", "inf", "abc", "1e-12"]),
-        "--counts": st.sampled_from(["0", "-1", "2.5", "abc"]),
+        "--counts": st.sampled_from(["0", "-1", "nan", "abc"]),  # a float: the sweep varies it continuously
         "--without": st.sampled_from(["bogus", "rotor", "back_emf,,nothing"]),
         "--warm-start": st.sampled_from(["hot", ""]),
         "--supply": st.sampled_from(["0", "-5", "nan", "inf"]),
