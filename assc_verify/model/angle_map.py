@@ -58,11 +58,14 @@ class AngleMap:
     T: Array = field(default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
 
     def __post_init__(self) -> None:
-        if np.iscomplexobj(self.T):
-            raise ParameterError("T", self.T, "must be a real matrix (complex entries are refused)")
         try:
-            T = np.asarray(self.T, dtype=float)
-        except (TypeError, ValueError):
+            raw = np.asarray(self.T)
+            if raw.dtype.kind == "c":
+                raise ParameterError("T", self.T, "must be a real matrix (complex entries are refused)")
+            T = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, ParameterError):
+                raise
             raise ParameterError("T", self.T, "must be a finite square matrix") from None
         if T.ndim != 2 or T.shape[0] != T.shape[1] or T.shape[0] < 1 or not np.all(np.isfinite(T)):
             raise ParameterError("T", self.T, "must be a finite square matrix")
