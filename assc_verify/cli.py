@@ -472,15 +472,13 @@ def _print_crosscheck(res: Any) -> None:
 def _cmd_trajectory(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from assc_verify.files import write_user_text
+    from assc_verify.files import check_output_path, write_user_text
     from assc_verify.trajectory import sample_trajectory
 
     if args.out is not None:
-        out = Path(args.out)
-        if out.is_dir():
+        if Path(args.out).is_dir():
             raise OptionError("--out", args.out, "is a directory; give a file name")
-        if out.exists() and not (out.is_file() or out.is_char_device()):
-            raise OptionError("--out", args.out, "is a FIFO or socket, not a file")  # before the IK runs
+        check_output_path(args.out, "--out")  # before the IK runs
     traj = sample_trajectory(duration=args.duration, rate=args.rate, elbow=args.elbow)
     if args.out is not None:
         header, data = traj.csv_rows()

@@ -60,27 +60,34 @@ def read_user_text(path: str | os.PathLike[str], option: str, max_bytes: int = M
         raise OptionError(option, str(path), "is not a text file (not UTF-8)") from None
 
 
-def write_user_text(path: str | os.PathLike[str], text: str, option: str) -> None:
-    """Write ``text`` to a file the user named, replacing a regular file there.
+def check_output_path(path: str | os.PathLike[str], option: str) -> None:
+    """Refuse, before any work, a place a file cannot be written to as a file: a folder, a FIFO (opening it
+    would block until a reader comes) or a socket.  A missing file, a regular one (replaced) and a character
+    device (``/dev/null``) are accepted.
 
-    A folder, a FIFO (opening it would block until a reader comes) or a socket at ``path`` is refused before
-    anything is written; a character device (``/dev/null``) is written to as a file is.
+    Raises:
+        OptionError: under ``option``.
+    """
+    try:
+        st = os.stat(Path(path))
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISCHR(st.st_mode)):
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "a FIFO or socket"
+        raise OptionError(option, str(path), f"is {kind}, not a file")
+
+
+def write_user_text(path: str | os.PathLike[str], text: str, option: str) -> None:
+    """Write ``text`` to a file the user named (:func:`check_output_path` first), replacing a regular file.
 
     Raises:
         OptionError: under ``option``: not a place a file can be written, or the write failed.
     """
-    p = Path(path)
+    check_output_path(path, option)
     try:
-        st = os.stat(p)
-    except FileNotFoundError:
-        st = None
-    except OSError as exc:
-        raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None
-    if st is not None and not (stat.S_ISREG(st.st_mode) or stat.S_ISCHR(st.st_mode)):
-        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "a FIFO or socket"
-        raise OptionError(option, str(path), f"is {kind}, not a file")
-    try:
-        with open(p, "w", encoding="utf-8") as f:
+        with open(Path(path), "w", encoding="utf-8") as f:
             f.write(text)
     except OSError as exc:
         raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None
