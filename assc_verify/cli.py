@@ -569,7 +569,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if robot is not None and args.plot is not None:
             raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
     if args.plot is not None:
-        from assc_verify.report.build import prepare_out_dir
+        from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
     requested = args.engine or ("robot" if robot is not None else "fast")
@@ -876,7 +876,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     effects = Effects().without(*off)
     setup = ExperimentSetup(duration=args.duration, warm_start=args.warm_start, seed=args.seed)
     if args.plot is not None:
-        from assc_verify.report.build import prepare_out_dir
+        from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
     if not args.json:
@@ -924,7 +924,7 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
 def _cmd_codegen(args: argparse.Namespace) -> int:
     from assc_verify.control import make_controller
     from assc_verify.embedded.check import check_codegen
-    from assc_verify.report.build import prepare_out_dir
+    from assc_verify.files import prepare_out_dir
 
     ctrl = make_controller(args.controller)
     prepare_out_dir(args.out, option="out")  # a folder that cannot be written is refused before any work

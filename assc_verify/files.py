@@ -1,4 +1,5 @@
-"""Reading the files a user names: regular files only, of a bounded size, as UTF-8 text.
+"""The files and folders a user names: reading them (regular files only, of a bounded size, as UTF-8 text),
+writing them, and the output folders that are built beside their place and moved into it when complete.
 
 A path the user gives may be a device (``/dev/zero`` never ends), a FIFO (opening it blocks until a
 writer comes), a folder or a file larger than anything the library reads.  Every user-named input goes
@@ -8,8 +9,12 @@ can hang or fill the memory on what it was pointed at.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
 import stat
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from assc_verify.errors import OptionError
@@ -91,3 +96,73 @@ def write_user_text(path: str | os.PathLike[str], text: str, option: str) -> Non
             f.write(text)
     except OSError as exc:
         raise OptionError(option, str(path), f"cannot be written ({exc.strerror or exc})") from None
+
+
+def prepare_out_dir(out: str | os.PathLike[str], option: str = "out") -> Path:
+    """Create the output folder, or raise :class:`OptionError` naming it (under ``option``)."""
+    if not isinstance(out, (str, os.PathLike)) or str(out) == "":
+        raise OptionError(option, out, "must be a folder path")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise OptionError(option, str(out), "exists and is not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write_probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise OptionError(option, str(out), f"cannot be written ({exc.strerror or exc})") from exc
+    return path
+
+
+@contextlib.contextmanager
+def staged_dir(out: str | Path, option: str = "out") -> Iterator[Path]:
+    """A fresh folder beside ``out`` to build into; moved into place as ``out`` only if the block completes.
+
+    An exception or an interrupt inside the block removes the staging folder and leaves ``out``
+    as it was (an older complete report, or nothing), so a report is never a mix of two runs.
+    """
+    if not isinstance(out, (str, Path)) or str(out).strip() == "":
+        raise OptionError(option, out, "must be a folder path (an empty path is refused)")
+    target = Path(out)
+    if target.exists() and not target.is_dir():
+        raise OptionError(option, str(out), "exists and is not a directory")
+    if target.name in ("", ".", "..") or target.resolve() == Path.cwd().resolve():
+        raise OptionError(option, str(out), "names the working folder (or its parent), which cannot be replaced")
+    parent = prepare_out_dir(target.parent if str(target.parent) else ".", option)
+    if target.exists():
+        _check_replaceable(target, option)
+    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(stage, 0o777 & ~umask)  # mkdtemp's 0700 would make the report private
+    try:
+        yield stage
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    old = None
+    try:
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=parent))
+            target.rename(old / target.name)
+        stage.rename(target)
+    except OSError as exc:  # the checks above make this rare (a folder changed meanwhile): undo, leave nothing
+        if old is not None and (old / target.name).exists() and not target.exists():
+            (old / target.name).rename(target)
+        shutil.rmtree(stage, ignore_errors=True)
+        raise OptionError(option, str(out), f"cannot be replaced ({exc.strerror or exc})") from exc
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _check_replaceable(target: Path, option: str) -> None:
+    """Refuse, before any work, an existing folder whose entry cannot be moved (a mount point, a folder in a
+    read-only or sticky parent): a complete report could not take its place at the end."""
+    probe = target.with_name(f".{target.name}.probe-{os.getpid()}")
+    try:
+        target.rename(probe)
+    except OSError as exc:
+        raise OptionError(option, str(target), f"cannot be replaced ({exc.strerror or exc})") from exc
+    probe.rename(target)

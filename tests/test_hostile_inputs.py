@@ -349,7 +349,7 @@ def test_an_empty_path_is_refused(capsys, argv: list[str], tmp_path: Path, monke
 
 
 def test_a_report_folder_that_cannot_be_replaced_is_refused_before_any_work(tmp_path: Path, monkeypatch) -> None:
-    from assc_verify.report import build
+    from assc_verify import files
 
     out = tmp_path / "rep"
     out.mkdir()
@@ -362,18 +362,18 @@ def test_a_report_folder_that_cannot_be_replaced_is_refused_before_any_work(tmp_
 
     monkeypatch.setattr(Path, "rename", refuse)
     with pytest.raises(OptionError, match="cannot be replaced"):
-        with build.staged_dir(out):
+        with files.staged_dir(out):
             raise AssertionError("the block must not run")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
 
 
 def test_the_working_folder_is_not_a_report_folder(tmp_path: Path, monkeypatch) -> None:
-    from assc_verify.report import build
+    from assc_verify import files
 
     monkeypatch.chdir(tmp_path)
     for out in (".", str(tmp_path)):
         with pytest.raises(OptionError, match="working folder"):
-            with build.staged_dir(out):
+            with files.staged_dir(out):
                 pass
 
 
@@ -575,3 +575,26 @@ def test_inconsistent_links_are_said_by_stability_and_report_robot(capsys, tmp_p
     )
     results = json.loads((out / "results.json").read_text())
     assert "link2" in json.dumps(results)
+
+
+def test_a_sweep_folder_that_is_a_file_is_bad_input(capsys, tmp_path: Path) -> None:
+    (tmp_path / "afile").write_text("x")
+    argv = ["robustness", "--claims", "model.*", "--samples", "2", "--serial", "--out", str(tmp_path / "afile")]
+    code, _, err = _run(capsys, argv)
+    assert code == 2 and "--out=" in _one_line(err) and "not a directory" in _one_line(err)
+
+
+def test_a_stored_result_that_cannot_be_written_is_used_and_said(tmp_path: Path) -> None:
+    """A folder squatting a task's file: the sweep still gives the result (the same as a sweep without a
+    folder), warns that it could not keep it, and does not crash."""
+    from assc_verify.study import sweep
+    from assc_verify.study.sweep import StoredResultWarning
+
+    kw = dict(samples=2, seed=0, serial=True, progress=False, figures=False, settings={"model": {"samples": 100}})
+    first = sweep("model.M_spd", out=tmp_path, **kw)
+    (victim,) = sorted((tmp_path / "points").glob("*.json"))[:1]
+    victim.unlink()
+    victim.mkdir()
+    with pytest.warns(StoredResultWarning, match="cannot be stored"):
+        again = sweep("model.M_spd", out=tmp_path, **kw)
+    assert again.verdict_table() == first.verdict_table() == sweep("model.M_spd", **kw).verdict_table()

@@ -305,8 +305,9 @@ def write_robot_report(
     Returns:
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
+    from assc_verify.files import staged_dir
     from assc_verify.paper import named_robot
-    from assc_verify.report.build import markdown_table, staged_dir, to_jsonable
+    from assc_verify.report.build import markdown_table, to_jsonable
 
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()

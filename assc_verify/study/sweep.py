@@ -19,6 +19,7 @@ threshold on one assumption that best separates its verdicts.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import inspect
 import json
@@ -184,10 +185,21 @@ def _digest(key: str, result: dict) -> str:
 
 
 def _store(path: Path, key: str, result: dict) -> None:
+    """Keep a task's result on disk (atomically); where it cannot be (a folder squats its name, the disk is
+    full), the sweep goes on with the result in memory and says so once per file."""
     tmp = path.with_suffix(".tmp")
     record = {"key": key, "sha256": _digest(key, result), "result": result}
-    tmp.write_text(json.dumps(record, sort_keys=True), encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(json.dumps(record, sort_keys=True), encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        warnings.warn(
+            f"the result of task {key} cannot be stored ({exc.strerror or exc}); it is used without being kept",
+            StoredResultWarning,
+            stacklevel=2,
+        )
 
 
 def _check_result(result: Any, claim_ids: Sequence[str]) -> str | None:
@@ -599,8 +611,10 @@ def sweep(
 
     store = None
     if out is not None:
-        store = Path(out) / "points"
-        store.mkdir(parents=True, exist_ok=True)
+        from assc_verify.files import prepare_out_dir
+
+        prepare_out_dir(out, option="out")  # a file there, or a folder that cannot be written: bad input
+        store = prepare_out_dir(Path(out) / "points", option="out")
 
     tasks: list[tuple[str, int, dict[str, float], ClaimGroup]] = []  # (group, point index or -1, values, group)
     points = design.points()
