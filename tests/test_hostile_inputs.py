@@ -598,3 +598,16 @@ def test_a_stored_result_that_cannot_be_written_is_used_and_said(tmp_path: Path)
     with pytest.warns(StoredResultWarning, match="cannot be stored"):
         again = sweep("model.M_spd", out=tmp_path, **kw)
     assert again.verdict_table() == first.verdict_table() == sweep("model.M_spd", **kw).verdict_table()
+
+
+@pytest.mark.parametrize("kind", ["folder", "missing", "fifo"])
+def test_a_model_path_that_is_not_a_python_file_says_what_it_is(capsys, tmp_path: Path, kind: str) -> None:
+    target = tmp_path / "m.py"
+    if kind == "folder":
+        target.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(target)
+    said = {"folder": "is a folder", "missing": "does not exist", "fifo": "is not a regular file"}[kind]
+    urdf = str(library_urdf("two_link_planar.urdf"))
+    code, _, err = _run(capsys, ["crosscheck", "--urdf", urdf, "--model", f"{target}:f"])
+    assert code == 2 and said in _one_line(err)

@@ -167,7 +167,8 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
     if not file or not fname.isidentifier():
         raise UserModelError(spec, "expected MODULE.py:NAME (a Python file, a colon, a function name)")
     if not path.is_file():
-        raise UserModelError(spec, f"no such file {file}")
+        what = "is a folder" if path.is_dir() else "is not a regular file" if path.exists() else "does not exist"
+        raise UserModelError(spec, f"{file} {what}; expected a Python file")
     module = _import(spec, path)
     function = getattr(module, fname, None)
     if function is None or not callable(function):
