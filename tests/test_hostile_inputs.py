@@ -595,8 +595,11 @@ def test_a_stored_result_that_cannot_be_written_is_used_and_said(tmp_path: Path)
     (victim,) = sorted((tmp_path / "points").glob("*.json"))[:1]
     victim.unlink()
     victim.mkdir()
-    with pytest.warns(StoredResultWarning, match="cannot be stored"):
+    with pytest.warns(StoredResultWarning) as said:
         again = sweep("model.M_spd", out=tmp_path, **kw)
+    messages = [str(w.message) for w in said]
+    assert any("failed their check" in m for m in messages)  # the folder is not a stored result
+    assert any("cannot be stored" in m for m in messages)  # and the new one cannot take its place
     assert again.verdict_table() == first.verdict_table() == sweep("model.M_spd", **kw).verdict_table()
 
 
