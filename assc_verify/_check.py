@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.errors import ArgumentTypeError, OptionError, ShapeError
+from assc_verify.errors import ArgumentTypeError, ComplexArrayError, OptionError, ShapeError
 
 
 def require_type(name: str, value: Any, types: type | tuple[type, ...], expected: str | None = None) -> None:
@@ -58,7 +58,8 @@ def integer(name: str, value: Any, minimum: int | None = None, maximum: int | No
 
 
 def float_array(name: str, value: Any, expected: str = "an array of numbers") -> NDArray[np.float64]:
-    """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged, complex or non-numeric input).
+    """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged or non-numeric input) or
+    :class:`ComplexArrayError` (complex input).
 
     A complex input is refused rather than cast: NumPy's cast would drop the imaginary part with a warning only.
     """
@@ -69,7 +70,7 @@ def float_array(name: str, value: Any, expected: str = "an array of numbers") ->
     except (TypeError, ValueError):
         raise ArgumentTypeError(name, value, expected) from None
     if raw.dtype.kind == "c" or (raw.dtype.kind == "O" and any(isinstance(v, complex) for v in raw.ravel())):
-        raise ArgumentTypeError(name, value, f"{expected} (real: complex values are refused)")
+        raise ComplexArrayError(name, value)
     try:
         return np.asarray(raw, dtype=float)
     except (TypeError, ValueError):

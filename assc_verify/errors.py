@@ -155,6 +155,14 @@ class ArgumentTypeError(AsscError, TypeError):
         super().__init__(f"{name}={shown(value)} ({type(value).__name__}): expected {expected}")
 
 
+class ComplexArrayError(ArgumentTypeError):
+    """An array argument holds complex numbers where the library computes with real ones (NumPy's cast would
+    drop the imaginary part with a warning only)."""
+
+    def __init__(self, name: str, value: Any) -> None:
+        super().__init__(name, value, "real numbers (complex values are refused)")
+
+
 class KinematicsError(AsscError, ValueError):
     """A Cartesian point or path the inverse kinematics cannot follow.
 

@@ -272,7 +272,9 @@ def test_an_inconsistent_link_runs_with_a_warning_and_a_flag(capsys, tmp_path: P
 
 
 def test_mujoco_refusing_a_model_is_bad_input_with_its_reason(capsys, tmp_path: Path) -> None:
-    pytest.importorskip("mujoco", reason="MuJoCo is the test extra's third engine")
+    pytest.importorskip(
+        "mujoco", reason='MuJoCo is an optional extra (pip install -e ".[mujoco]"); the test extra installs it'
+    )
     path = _two_link_with(tmp_path, *NEGATIVE_IXX)
     code, _, err = _run(capsys, ["crosscheck", "--engine", "mujoco", "--urdf", str(path), "--samples", "5"])
     line = _one_line(err)

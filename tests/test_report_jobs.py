@@ -211,6 +211,7 @@ def test_every_library_error_pickles_with_its_data() -> None:
         errors.SingularityError(None, [0.0, 0.0, 0.0], "singular"),
         errors.JointLimitError(1.0, [0.0, 0.0, 0.0], "beyond the limit"),
         errors.UserModelError("m.py:f", "no such function"),
+        errors.ComplexArrayError("phi", [1j]),
         errors.InfeasibleError("S3zz", -2.4e-4, "a second moment must be >= 0"),
         errors.EngineRefusedError("MuJoCo", "two_link_planar", "inertia must have positive eigenvalues"),
         DivergenceError(1.25, np.arange(3.0)),

@@ -24,7 +24,7 @@ import numpy as np
 
 from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
-from assc_verify.errors import AsscError, UserModelError
+from assc_verify.errors import ArgumentTypeError, AsscError, ComplexArrayError, UserModelError
 from assc_verify.model.angle_map import AngleMap
 
 
@@ -110,13 +110,10 @@ class UserModel:
         arrays = []
         for label, value, shape in zip("MCGF", out, shapes, strict=False):
             try:
-                raw = np.asarray(value)  # may run the user's own __array__
-                if raw.dtype.kind == "c":
-                    raise UserModelError(self.spec, f"{label} is complex at phi={phi.tolist()}; it must be real")
-                a = np.asarray(raw, dtype=float)
-            except UserModelError:
-                raise
-            except (TypeError, ValueError):
+                a = float_array(label, value)  # may run the user's own __array__
+            except ComplexArrayError:
+                raise UserModelError(self.spec, f"{label} is complex at phi={phi.tolist()}; it must be real") from None
+            except ArgumentTypeError:
                 raise UserModelError(self.spec, f"{label} is not numeric") from None
             except BaseException as exc:  # noqa: BLE001 - see user_failure
                 raise user_failure(self.spec, f"converting its {label}", exc) from exc

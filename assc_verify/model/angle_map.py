@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify._check import finite_array
-from assc_verify.errors import ParameterError, ShapeError
+from assc_verify._check import finite_array, float_array
+from assc_verify.errors import ArgumentTypeError, ComplexArrayError, ParameterError, ShapeError
 
 Array = NDArray[np.float64]
 
@@ -59,13 +59,10 @@ class AngleMap:
 
     def __post_init__(self) -> None:
         try:
-            raw = np.asarray(self.T)
-            if raw.dtype.kind == "c":
-                raise ParameterError("T", self.T, "must be a real matrix (complex entries are refused)")
-            T = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, ParameterError):
-                raise
+            T = float_array("T", self.T)
+        except ComplexArrayError:
+            raise ParameterError("T", self.T, "must be a real matrix (complex entries are refused)") from None
+        except ArgumentTypeError:
             raise ParameterError("T", self.T, "must be a finite square matrix") from None
         if T.ndim != 2 or T.shape[0] != T.shape[1] or T.shape[0] < 1 or not np.all(np.isfinite(T)):
             raise ParameterError("T", self.T, "must be a finite square matrix")
