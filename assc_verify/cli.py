@@ -172,7 +172,8 @@ def _parser() -> argparse.ArgumentParser:
         "--engine",
         choices=("fast", "reference", "robot"),
         default=None,
-        help="fast (default for the paper's robot), reference, or robot (any robot; the default with --robot/--urdf)",
+        help="fast (default: the compiled engine, any robot), reference (the paper's robot: NumPy law, Pinocchio's "
+        "ABA), or robot (the compiled engine with the Fourier series of the Newton IK on every robot)",
     )
     m.add_argument(
         "--robot",
@@ -564,21 +565,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         named = args.robot if args.robot is not None else args.urdf
         # the library's own Scorbot URDF, however it is named, is the paper's robot: the default run
         robot = None if is_library_urdf(named) else load_robot(named)
-        if robot is not None and args.engine not in (None, "robot"):
-            raise OptionError("engine", args.engine, f"runs the paper's robot only; {robot.name} runs on 'robot'")
         if robot is not None and args.plot is not None:
             raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
     if args.plot is not None:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
-    requested = args.engine or ("robot" if robot is not None else "fast")
+    requested = args.engine or "fast"
     needs_reference = args.sample_time is not None or args.quantization is not None
     engine = "reference" if needs_reference and requested == "fast" else requested
     if engine != requested:
         print("sampled-data control and quantisation run on the reference engine", file=sys.stderr)
     if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
-        from assc_verify.simulation.robot_engine import default_path
+        from assc_verify.kinematics.references import default_path
 
         default_path(robot)
     long_run = engine == "reference" or args.duration > 20 or robot is not None
@@ -588,10 +587,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from assc_verify.model.urdf_io import default_urdf_path
 
     bad = _warn_if_inconsistent(robot.source if robot is not None else default_urdf_path(), robot)
-    if robot is not None:
-        run = simulate(ctrl, sc, engine="robot", robot=robot)
-    else:
-        run = simulate(ctrl, sc, engine=engine, progress=_progress if engine == "reference" else None)
+    run = simulate(ctrl, sc, engine=engine, robot=robot, progress=_progress if engine == "reference" else None)
     s = run.summary()
     s["physically_consistent"] = not bad
     s["inconsistent_links"] = [{"name": a.name, "verdict": a.verdict} for a in bad]
@@ -683,9 +679,9 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 
 
 def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
+    from assc_verify.kinematics.references import default_path, fourier_reference
     from assc_verify.paper import named_robot
     from assc_verify.report.build import to_jsonable
-    from assc_verify.simulation.robot_engine import default_path, fourier_reference
     from assc_verify.stability.robot import robot_stability
 
     robot = named_robot(args.robot)

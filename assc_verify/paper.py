@@ -87,7 +87,20 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
     robot.rigid_body.require_paper_structure()
     # home: the start of eq. (19)'s circle on the elbow-up branch (docs/assumptions.md, "Trajectory")
     start = paper_circle().evaluate(np.zeros(1))[0][0]
-    return dataclasses.replace(robot, home=ScorbotClosedFormIK(p).solve(start, "up"), task=paper_circle())
+    return dataclasses.replace(
+        robot,
+        home=ScorbotClosedFormIK(p).solve(start, "up"),
+        task=paper_circle(),
+        reference=functools.partial(_closed_form_reference, p),
+    )
+
+
+def _closed_form_reference(params: PaperParameters, path: object, elbow: str) -> object:
+    """A circle's joint reference through the closed-form IK (:class:`CircleIK`), None for another path."""
+    from assc_verify.kinematics.references import CircleIK
+    from assc_verify.trajectory import CirclePath
+
+    return CircleIK(path, params, elbow) if isinstance(path, CirclePath) else None
 
 
 def is_library_urdf(robot: str | os.PathLike[str]) -> bool:

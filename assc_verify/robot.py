@@ -77,7 +77,12 @@ class Robot:
         notes: what was decided while loading (locked joints, defaults).
         task: the workspace path the commands follow on this robot by default (the paper's circle, eq. 19,
             for the paper's robot); None: the paper's circle moved to the tool at the home pose
-            (:func:`assc_verify.simulation.robot_engine.default_path`).
+            (:func:`assc_verify.kinematics.references.default_path`); a robot with a task starts its runs at
+            the scenario's phi(0), any other 0.05 rad from its reference.
+        reference: (path, elbow) -> the joint reference of a path through a closed-form IK
+            (:class:`~assc_verify.kinematics.references.ReferenceSource`), or None where it has none for
+            that path; None: the robot has no closed form, and the engines take the Fourier series of its
+            Newton IK (:func:`~assc_verify.kinematics.references.fourier_reference`).
     """
 
     name: str
@@ -94,6 +99,7 @@ class Robot:
     home: Array = field(default_factory=lambda: np.zeros(0))
     notes: tuple[str, ...] = field(default=())
     task: Any = None
+    reference: Any = None
 
     @property
     def n(self) -> int:

@@ -32,9 +32,12 @@ from _targets import target_line
 
 from assc_verify.compiled import FLAGS, cache_dir, compile_function
 from assc_verify.control import make_controller
-from assc_verify.simulation import Scenario, fast
-from assc_verify.simulation.fast import fast_engine, reference_step_function, run_fast, step_functions
+from assc_verify.kinematics.references import CircleIK
+from assc_verify.paper import scorbot
+from assc_verify.simulation import Scenario, tables
+from assc_verify.simulation.compiled_engine import compiled_engine, run_compiled, step_functions
 from assc_verify.simulation.reference import run_reference
+from assc_verify.simulation.tables import reference_step_function
 
 _KINDS = {"OP_SIN": ca.sin, "OP_COS": ca.cos, "OP_EXP": ca.exp, "OP_SQRT": ca.sqrt}
 
@@ -118,7 +121,8 @@ def main() -> None:
     c = make_controller(args.controller)
     sc = Scenario()
     t = time.perf_counter()
-    eng = fast_engine(c, sc.steps_per_log)
+    robot = scorbot()
+    eng = compiled_engine(c, robot.dynamics, sc.steps_per_log)
     build = time.perf_counter() - t
     print(f"compiled-code cache: {cache_dir()}")
     cc = eng.block.compile_time_s + eng.single.compile_time_s
@@ -127,9 +131,9 @@ def main() -> None:
     )
     first, later = [], []
     for _ in range(args.repeat):
-        fast._TABLES.clear()  # the scenario's first run in this process: its reference computed alongside
-        first.append(run_fast(c, sc).wall_time_s)
-        r = run_fast(c, sc)  # a later run: the tables reused
+        tables._TABLES.clear()  # the scenario's first run in this process: its reference computed alongside
+        first.append(run_compiled(c, sc, robot).wall_time_s)
+        r = run_compiled(c, sc, robot)  # a later run: the tables reused
         later.append(r.wall_time_s)
     w1, w = statistics.median(first), statistics.median(later)
     print(
@@ -144,13 +148,15 @@ def main() -> None:
     print(f"reference engine, {args.reference_duration:g} s: {wr:.2f} s, real-time factor {rtf:.3f}")
     print(f"  (50 s would take about {50 / rtf:.0f} s)")
     steps = int(round(sc.duration / sc.step))
-    step, _, _, _ = step_functions(c)
+    step, _, _, _ = step_functions(c, robot.dynamics)
     floor, ops, counts, cost = _floor(step, steps)
     top = ", ".join(f"{k[3:].lower()} {n}" for k, n in sorted(counts.items(), key=lambda kv: -kv[1])[:8])
     costs = ", ".join(f"{k[3:].lower()} {v * 1e9:.2f}" for k, v in cost.items())
     print(f"floor: {ops} operations per RK4 step of the loop ({top}, ...); measured ns per operation: {costs}; "
           f"priced x {steps:,} steps = {floor:.3f} s; later runs take {w / floor:.2f} x that")  # fmt: skip
-    ref_floor, ref_ops, _, _ = _floor(reference_step_function(), steps)
+    ref_floor, ref_ops, _, _ = _floor(
+        reference_step_function(CircleIK(robot.task, robot.dynamics.params).function()), steps
+    )
     print(f"  the reference table: {ref_ops} operations per step, priced {ref_floor:.3f} s per run, "
           "on the second thread (first run) or not at all (later runs)")  # fmt: skip
     print(target_line(f"fast engine, {sc.duration:g} s {args.controller} run, first", w1, 0.25, "s"))

@@ -1,8 +1,8 @@
-"""Other robots: the robot engine on the UR5 and a user model's cross-check against the UR5 URDF.
+"""Other robots: the compiled engine on the UR5 and a user model's cross-check against the UR5 URDF.
 
 Prints, against the targets:
 
-* build and run time of a 10 s ASSC loop on the UR5 (6 joints) in the robot
+* build and run time of a 10 s ASSC loop on the UR5 (6 joints) in the compiled
   engine; target: the run under 3 s once compiled (the compiled library is
   cached on disk, so only the first build on a machine pays the compiler);
 * the cross-check of a user's closed form (``benchmarks/models/ur5_closed_form.py``,
@@ -22,7 +22,8 @@ from assc_verify.control.laws import make_controller
 from assc_verify.dynamics.user import load_user_model
 from assc_verify.model.crosscheck_model import crosscheck_model
 from assc_verify.robot import load_robot
-from assc_verify.simulation.robot_engine import fourier_reference, robot_engine, run_robot, workspace_circle
+from assc_verify.kinematics.references import fourier_reference, workspace_circle
+from assc_verify.simulation.compiled_engine import compiled_engine, run_compiled
 from assc_verify.simulation.scenario import Scenario
 
 RUN_TARGET_S = 3.0
@@ -41,18 +42,18 @@ def main() -> None:
     sc = Scenario(duration=10.0, load_time=5.0)
     ctrl = make_controller("assc")
     t0 = time.perf_counter()
-    eng = robot_engine(ctrl, ur5, sc.steps_per_log)
+    eng = compiled_engine(ctrl, ur5.dynamics, sc.steps_per_log)
     t_build = time.perf_counter() - t0
-    cached = eng.compiled.get("cached")
+    cached = eng.block.cached
     runs = []
     for _ in range(3):
         t0 = time.perf_counter()
-        res = run_robot(ctrl, sc, ur5)
+        res = run_compiled(ctrl, sc, ur5)
         runs.append(time.perf_counter() - t0)
     best = min(runs)
     print(f"UR5 loaded in {t_load:.2f} s; IK of the circle (256 points) and its Fourier series in {t_ref:.2f} s")
     print(
-        f"robot engine, ASSC, 6 joints, 10 s at step {sc.step:g} s: build {t_build:.1f} s "
+        f"compiled engine, ASSC, 6 joints, 10 s at step {sc.step:g} s: build {t_build:.1f} s "
         f"({'compiled library from the cache' if cached else 'code generation and C compilation'}); "
         f"run {best:.2f} s (best of 3, reference included; integration alone {res.wall_time_s:.2f} s), "
         f"target < {RUN_TARGET_S:g} s: {'met' if best < RUN_TARGET_S else 'MISSED'} "

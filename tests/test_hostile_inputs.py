@@ -221,8 +221,8 @@ def test_an_ik_that_fails_says_when_where_and_why() -> None:
     """A path the Newton IK cannot follow is a KinematicsError with the time, the point and the reason (a NaN
     included), not a NaN that a later shape check reports."""
     from assc_verify.errors import KinematicsError
+    from assc_verify.kinematics.references import fourier_reference
     from assc_verify.paper import scorbot
-    from assc_verify.simulation.robot_engine import fourier_reference
     from assc_verify.trajectory import CirclePath
 
     path = CirclePath(np.array([1.0, 0.0, 0.4]), 0.05, 50.0, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]))

@@ -26,10 +26,10 @@ from assc_verify.control.laws import LawOutput, make_controller
 from assc_verify.control.ops import CASADI, NUMPY
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
+from assc_verify.kinematics.references import fourier_reference, workspace_circle
 from assc_verify.model.urdf_io import library_urdf
 from assc_verify.robot import load_robot
 from assc_verify.simulation.engines import ENGINES, EngineSupportError, get_engine
-from assc_verify.simulation.robot_engine import fourier_reference, workspace_circle
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
 

@@ -22,7 +22,7 @@ _ETA1_FUZZY = corrected_eta1(_C, _C.beta_range[0])
 
 
 def _reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from assc_verify.simulation.fast import circle_reference_function, circle_vector
+    from assc_verify.kinematics.references import circle_reference_function, circle_vector
 
     f = circle_reference_function()
     out = f(t, circle_vector(paper_circle()), PaperParameters().as_vector(), -1.0)

@@ -42,12 +42,15 @@ class DynamicsModel(Protocol):
         n: number of coordinates.
         parameter_names: names of the entries of the parameter vector.
         nominal: the nominal parameter vector.
+        structure: what the CasADi terms are built from besides the state and theta (models with equal
+            structures give the same expressions, so the compiled engine builds their loop once).
     """
 
     name: str
     n: int
     parameter_names: tuple[str, ...]
     nominal: Array
+    structure: tuple[Any, ...]
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
         """(M, C, G, F) at one state, as float arrays."""

@@ -3,15 +3,19 @@
 The formulas themselves are written once, in
 :func:`assc_verify.model.closed_form.eq18_entries`; this adapter only gives
 them the common interface (coordinates: the paper's absolute angles phi;
-parameters: the (18,) vector :meth:`PaperParameters.as_vector`).
+parameters: the (18,) vector :meth:`PaperParameters.as_vector`).  Its CasADi
+terms take the cosines and sines of 2 phi2, 2 phi3 and phi3 - phi2 from those
+of phi2 and phi3 (:func:`assc_verify.model.closed_form.identity_angles`:
+two sine-cosine pairs instead of seven, equal to the printed ones to
+rounding), which is what makes the compiled engine fast on this model.
 """
 
 from __future__ import annotations
 
+import functools
 from types import SimpleNamespace
 from typing import Any
 
-import casadi as ca
 import numpy as np
 
 from assc_verify._check import float_array
@@ -23,12 +27,18 @@ _NAMES = tuple(PaperParameters.field_names())
 _KAPPAS = tuple(_NAMES.index(f"kappa{i}") for i in range(1, 8))
 
 
+@functools.lru_cache(maxsize=1)
+def _symbolic() -> closed_form.SymbolicPaperModel:
+    return closed_form.SymbolicPaperModel(closed_form.identity_angles)
+
+
 class PaperDynamics:
     """Eq. (18) for the Scorbot-ER, in the paper's angles phi (3 coordinates)."""
 
     name = "eq18"
     n = 3
     parameter_names = _NAMES
+    structure: tuple[str, ...] = ("eq18", "identity angles")
 
     def __init__(self, params: PaperParameters | None = None) -> None:
         self.params = params or PaperParameters()
@@ -44,15 +54,8 @@ class PaperDynamics:
         return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
 
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
-        e = closed_form.eq18_entries(
-            [x[i] for i in range(3)], [dx[i] for i in range(3)], self._namespace(theta), ca.cos, ca.sin, ca.sign
-        )
-        return Terms(
-            ca.vertcat(*[ca.horzcat(*row) for row in e["M"]]),
-            ca.vertcat(*[ca.horzcat(*row) for row in e["C"]]),
-            ca.vertcat(*e["G"]),
-            ca.vertcat(*e["F"]),
-        )
+        s = _symbolic()
+        return Terms(*(s.function(k)(x, dx, theta) for k in ("M", "C", "G", "F")))
 
     def loaded(self, theta: Array, factor: float) -> Array:
         """kappa1..kappa7 times ``factor`` (as :func:`assc_verify.simulation.scenario.loaded`)."""

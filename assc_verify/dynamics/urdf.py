@@ -33,6 +33,16 @@ class UrdfDynamics:
         self.nominal = self.body.nominal.copy()
         self.damping = np.array(model.damping, dtype=float)
         self.friction = np.array(model.friction, dtype=float)
+        self.structure = (
+            "rigid body",
+            source,
+            tuple(names),
+            b"".join(np.asarray(a, dtype=float).tobytes() for a in self.body.axes),
+            b"".join(model.jointPlacements[i].homogeneous.tobytes() for i in range(1, model.njoints)),
+            tuple(model.gravity.linear),
+            self.damping.tobytes(),
+            self.friction.tobytes(),
+        )
         b = self.body
         F = ca.DM(self.damping) * b.dq + ca.DM(self.friction) * ca.sign(b.dq)
         self._terms = ca.Function("terms", [b.q, b.dq, b.theta], [b.M, b.C, b.G, F], ["q", "dq", "theta"], list("MCGF"))

@@ -95,6 +95,7 @@ class UserModel:
         self.angle_map = angle_map
         self.n = n
         self.nominal = np.zeros(0)
+        self.structure = ("user", spec)  # NumPy only: no CasADi terms to compile
         out = self._call(np.zeros(n), np.zeros(n))
         self.has_friction = len(out) == 4
 

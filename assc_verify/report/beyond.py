@@ -101,10 +101,10 @@ def robot_section(
 ) -> dict[str, Any]:
     """Everything the report says about one robot: markdown, claims, results, figures."""
     from assc_verify.control.laws import ASSC
+    from assc_verify.kinematics.references import default_path, fourier_reference
     from assc_verify.model.audit import inconsistent_links
     from assc_verify.report import figures
     from assc_verify.report.build import markdown_table
-    from assc_verify.simulation.robot_engine import default_path, fourier_reference
     from assc_verify.simulation.run import simulate
     from assc_verify.simulation.scenario import Scenario
     from assc_verify.stability.robot import robot_stability

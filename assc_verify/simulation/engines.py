@@ -4,13 +4,18 @@ Every engine is called as ``engine.run(controller, scenario, robot, path)``
 and returns a :class:`~assc_verify.simulation.result.SimulationResult` whose
 ``diverged`` / ``diverged_at`` carry a divergence as a status.
 
-======== ============================================================= ===================================
-name     what runs                                                     robots
-======== ============================================================= ===================================
-fast     eq. (18) compiled with the closed-form IK of a circle         the paper's (eq. 18, three joints)
-reference NumPy law, Pinocchio's ABA, Newton IK; sampled data, encoder the paper's
-robot    the robot's CasADi dynamics model, Fourier series of its IK   any robot with a CasADi model
-======== ============================================================= ===================================
+========= ============================================================ ===================================
+name      what runs                                                    robots
+========= ============================================================ ===================================
+fast      the compiled engine (:mod:`~assc_verify.simulation.compiled_engine`): the robot's CasADi
+          model, its closed-form IK where it has one (the paper's       any robot with a CasADi model
+          circle on the paper's robot), else the Fourier series of its
+          Newton IK
+reference NumPy law, Pinocchio's ABA, Newton IK; sampled data, encoder  the paper's
+robot     the compiled engine with the Fourier series of the Newton IK  any robot with a CasADi model
+          on every robot (on the paper's robot, a check of its closed
+          form)
+========= ============================================================ ===================================
 """
 
 from __future__ import annotations
@@ -65,7 +70,7 @@ class Engine:
 def _paper_only(robot: Any) -> str | None:
     if isinstance(robot.dynamics, PaperDynamics) and robot.n == 3:
         return None
-    return "it runs eq. (18), the paper's three-joint model; use the 'robot' engine"
+    return "it runs eq. (18), the paper's three-joint model; use the 'fast' engine"
 
 
 def _casadi_model(robot: Any) -> str | None:
@@ -77,19 +82,19 @@ def _casadi_model(robot: Any) -> str | None:
 
 
 def partial_on_divergence(call: Callable[[], SimulationResult]) -> SimulationResult:
-    """The paper's engines raise on divergence with the logged part attached; hand the part back."""
+    """The reference engine raises on divergence with the logged part attached; hand the part back."""
     try:
         return call()
     except DivergenceError as exc:
-        if exc.partial is None:  # pragma: no cover - both engines attach it
+        if exc.partial is None:  # pragma: no cover - the engine attaches it
             raise
         return exc.partial
 
 
 def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
-    from assc_verify.simulation.fast import run_fast
+    from assc_verify.simulation.compiled_engine import run_compiled
 
-    return partial_on_divergence(lambda: run_fast(controller, scenario, params=robot.dynamics.params, path=path))
+    return run_compiled(controller, scenario, robot, path)
 
 
 def _run_reference(
@@ -105,23 +110,26 @@ def _run_reference(
 
 
 def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
-    from assc_verify.simulation.robot_engine import run_robot
+    from assc_verify.simulation.compiled_engine import run_compiled
 
-    if isinstance(robot.dynamics, PaperDynamics) and path is None:
-        # the paper's robot on the generic engine runs the paper's scenario: eq. (19)'s circle, phi(0) = phi0
-        from assc_verify.trajectory import paper_circle
-
-        return run_robot(controller, scenario, robot, paper_circle(), q0=robot.angle_map.q_from_phi(scenario.phi0))
-    return run_robot(controller, scenario, robot, path)
+    return run_compiled(controller, scenario, robot, path, reference="fourier", engine="robot")
 
 
 ENGINES: dict[str, Engine] = {
     e.name: e
     for e in (
-        Engine("fast", "eq. (18) compiled, closed-form IK of a circle (the paper's robot)", _paper_only, _run_fast),
+        Engine(
+            "fast",
+            "the robot's CasADi model compiled; its closed-form IK where it has one, else the Fourier series of its IK",
+            _casadi_model,
+            _run_fast,
+        ),
         Engine("reference", "NumPy law, Pinocchio ABA, Newton IK (the paper's robot)", _paper_only, _run_reference),
         Engine(
-            "robot", "any robot's CasADi dynamics model, Fourier series of its IK, compiled", _casadi_model, _run_robot
+            "robot",
+            "the compiled engine with the Fourier series of the Newton IK on every robot",
+            _casadi_model,
+            _run_robot,
         ),
     )
 }

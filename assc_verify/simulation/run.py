@@ -106,8 +106,8 @@ def simulate(
     Args:
         controller: a name of :data:`assc_verify.control.CONTROLLERS` or a controller.
         scenario: default the paper's.
-        engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"`` for the
-            paper's robot, ``"robot"`` for any other).
+        engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
+            engine).
         params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
         progress: progress lines (reference engine).
         robot: a :class:`~assc_verify.robot.Robot` (default the paper's Scorbot-ER).
@@ -116,7 +116,6 @@ def simulate(
     Raises:
         OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
-    from assc_verify.dynamics.paper import PaperDynamics
     from assc_verify.paper import scorbot
     from assc_verify.robot import Robot
     from assc_verify.simulation.engines import get_engine
@@ -132,7 +131,7 @@ def simulate(
     ctrl = _controller(controller)
     sc = _scenario(scenario)
     if eng is None:
-        eng = get_engine("fast" if isinstance(robot.dynamics, PaperDynamics) else "robot")
+        eng = get_engine("fast")
     # a run is a value: the same engine, law (its gains), scenario and robot give the same object
     # (exact: the reprs of floats round-trip; a NumPy array's repr rounds, so a law or scenario holding
     # one is not cached)

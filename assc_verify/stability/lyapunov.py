@@ -33,9 +33,9 @@ from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
+from assc_verify.kinematics.references import circle_reference_function, circle_vector
 from assc_verify.model.closed_form import SymbolicPaperModel
 from assc_verify.params import PaperParameters
-from assc_verify.simulation.fast import circle_reference_function, circle_vector
 from assc_verify.trajectory import paper_circle
 
 Array = NDArray[np.float64]

@@ -3,7 +3,7 @@
 The same quantities as for the Scorbot (:mod:`assc_verify.stability.lyapunov`,
 :mod:`assc_verify.stability.constants`), built from the robot's own dynamics
 model and the n-joint ASSC law along the robot's reference
-(:class:`~assc_verify.simulation.robot_engine.FourierReference`):
+(:class:`~assc_verify.kinematics.references.FourierReference`):
 
 * L = s^T M s / 2 + ||W~||_F^2 / (2F) and its exact derivative along the closed loop
   (dM/dt by CasADi's directional derivative), at batches of states;
@@ -33,7 +33,7 @@ from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
-from assc_verify.simulation.robot_engine import HARMONICS, FourierReference, casadi_reference
+from assc_verify.kinematics.references import HARMONICS, FourierReference, casadi_reference
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.constants import Domain, disturbance_bound
 
