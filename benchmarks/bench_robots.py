@@ -20,9 +20,9 @@ from pathlib import Path
 
 from assc_verify.control.laws import make_controller
 from assc_verify.dynamics.user import load_user_model
+from assc_verify.kinematics.references import fourier_reference, workspace_circle
 from assc_verify.model.crosscheck_model import crosscheck_model
 from assc_verify.robot import load_robot
-from assc_verify.kinematics.references import fourier_reference, workspace_circle
 from assc_verify.simulation.compiled_engine import compiled_engine, run_compiled
 from assc_verify.simulation.scenario import Scenario
 

@@ -44,9 +44,10 @@ from assc_verify.experiment.loop import (
     motor_step_response,
     run_loop,
 )
+from assc_verify.kinematics.references import circle_vector
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
-from assc_verify.simulation.fast import circle_vector, run_fast
+from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
 from assc_verify.study.experiment import experiment_claims
@@ -175,7 +176,7 @@ def test_linear_torque_map_leaves_out_the_back_emf_term() -> None:
 @pytest.mark.parametrize("name", ["assc", "asc", "pdg"])
 def test_ideal_actuator_converges_to_the_continuous_simulation(name: str) -> None:
     ctrl = make_controller(name)
-    sim = run_fast(ctrl, Scenario(duration=3.0, disturbance="none"))
+    sim = simulate(ctrl, Scenario(duration=3.0, disturbance="none")).result
     gaps = []
     for T in (2e-4, 1e-4):
         r = run_loop(
@@ -205,7 +206,7 @@ def test_energy_check_objects_to_a_motor_without_back_emf() -> None:
 def test_warm_start_uses_the_simulations_last_weights() -> None:
     ctrl = make_controller("assc")
     W = warm_start_weights(ctrl, 0)
-    sim = run_fast(ctrl, Scenario(seed=0))
+    sim = simulate(ctrl, Scenario(seed=0)).result
     assert np.array_equal(W, sim.W[-1]) and np.linalg.norm(W) > 0.01
     warm = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1))
     zero = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1, warm_start="zero"))

@@ -1,4 +1,4 @@
-"""The compiled fast engine read back: every logged signal against the NumPy law at the logged state.
+"""The compiled engine on the paper's robot read back: every logged signal against the NumPy law at the logged state.
 
 Two computations that must agree: the signals the compiled closed loop logs (torque, s, beta,
 psi_hat, z, dz, the reference) and the same law evaluated by NumPy at the logged state and
@@ -15,10 +15,19 @@ import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
+from assc_verify.kinematics.references import CircleIK, circle_reference_function, circle_vector
+from assc_verify.paper import scorbot
 from assc_verify.params import PaperParameters
 from assc_verify.simulation import Scenario
-from assc_verify.simulation.fast import OBS, circle_reference_function, circle_vector, run_fast
+from assc_verify.simulation.compiled_engine import OBS, compiled_engine, run_compiled
+from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import CirclePath, paper_circle, sample_trajectory
+
+
+def run_fast(controller, scenario=None, *, params=None, path=None) -> SimulationResult:  # noqa: ANN001
+    """The compiled engine on the paper's robot (with the parameter table ``params``)."""
+    return run_compiled(controller, scenario or Scenario(), scorbot(params=params), path)
+
 
 SC = Scenario(duration=0.5)
 SIGNALS = {"assc": ("s", "beta", "psi_hat", "z", "dz"), "asc": ("s", "beta", "psi_hat", "z", "dz"), "smc": ("s",)}
@@ -142,25 +151,21 @@ def test_runs_across_block_boundaries_are_continuous(duration: float) -> None:
 
 
 def test_divergence_is_dated_to_the_logging_interval() -> None:
-    """The partial result ends at the last finite state before the reported time."""
-    from assc_verify.simulation import DivergenceError
-
-    with pytest.raises(DivergenceError) as info:
-        run_fast(make_controller("assc"), Scenario(duration=2.0, step=1e-3))
-    part = info.value.partial
-    assert part is not None and part.diverged and part.diverged_at == info.value.t
-    assert part.t[-1] == pytest.approx(info.value.t - 0.01, abs=1e-12)
+    """The result ends at the last finite state before the reported time; the state past the rate is kept."""
+    part = run_fast(make_controller("assc"), Scenario(duration=2.0, step=1e-3))
+    assert part.diverged and part.diverged_at is not None and part.diverged_at < 2.0
+    assert part.t[-1] == pytest.approx(part.diverged_at - 0.01, abs=1e-12)
     assert np.all(np.isfinite(part.phi)) and np.abs(part.dphi).max() <= 1e3
-    assert not np.all(np.isfinite(info.value.state)) or np.abs(info.value.state[3:6]).max() > 1e3
+    bad = part.info["divergent_state"]
+    assert bad.shape == (6 + 21,) and (not np.all(np.isfinite(bad)) or np.abs(bad[3:6]).max() > 1e3)
 
 
 def test_compile_time_and_cache_info_are_reported() -> None:
-    from assc_verify.simulation import fast
-    from assc_verify.simulation.fast import fast_engine
+    from assc_verify.simulation import tables
 
     c = make_controller("pdg")
-    eng = fast_engine(c, SC.steps_per_log)
-    fast._TABLES.clear()
+    eng = compiled_engine(c, scorbot().dynamics, SC.steps_per_log)
+    tables._TABLES.clear()
     r = run_fast(c, SC)
     assert r.info["reference_blocks_reused"] == 0
     assert r.compile_time_s == pytest.approx(eng.block.compile_time_s + eng.single.compile_time_s, abs=1e-15)
@@ -174,13 +179,9 @@ def test_compile_time_and_cache_info_are_reported() -> None:
 def test_a_run_that_ends_before_its_divergence_does_not_diverge() -> None:
     """The state after the last logged interval is outside the run: a run one interval shorter than
     the time a longer run diverges at ends normally."""
-    from assc_verify.simulation import DivergenceError
-
     sc = Scenario(duration=1.0, step=1e-3, log_interval=1e-3)  # RK4 unstable: diverges within a few ms
-    with pytest.raises(DivergenceError) as info:
-        run_fast(make_controller("assc"), sc)
-    t_div = info.value.t
-    assert t_div >= 0.002
+    t_div = run_fast(make_controller("assc"), sc).diverged_at
+    assert t_div is not None and t_div >= 0.002
     short = dataclasses.replace(sc, duration=round(t_div - 1e-3, 3))
     r = run_fast(make_controller("assc"), short)
     assert not r.diverged and r.t[-1] == pytest.approx(t_div - 1e-3, abs=1e-9)
@@ -191,32 +192,29 @@ def test_the_divergence_rate_is_the_threshold_on_the_rates() -> None:
     logging time whose state exceeds the rate; every state before it is below the rate."""
     import time
 
-    from assc_verify.simulation import DivergenceError
-
     free = run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none"))
     top = float(np.abs(free.dphi).max())
     rate = 0.99 * top  # crossed a few logging intervals into the run, not at its first
     t0 = time.perf_counter()
-    with pytest.raises(DivergenceError) as info:
-        run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none", divergence_rate=rate))
+    part = run_fast(make_controller("pdg"), Scenario(duration=3.0, disturbance="none", divergence_rate=rate))
     elapsed = time.perf_counter() - t0
-    part = info.value.partial
+    assert part.diverged
     assert 0 < part.wall_time_s <= elapsed  # the stopped run's own time
     first = int(np.argmax(np.abs(free.dphi).max(axis=1) > rate))  # the first logged state past the rate
     assert first >= 3
-    assert info.value.t == pytest.approx(free.t[first], abs=1e-12)
+    assert part.diverged_at == pytest.approx(free.t[first], abs=1e-12)
     assert np.abs(part.dphi).max() <= rate and part.t.size == first
 
 
 def test_wall_time_is_the_runs_own_and_the_engine_takes_keywords() -> None:
     import time
 
-    from assc_verify.simulation.fast import fast_engine
-
     c = make_controller("pdg")
-    eng = fast_engine(c, SC.steps_per_log)
+    robot = scorbot()
+    eng = compiled_engine(c, robot.dynamics, SC.steps_per_log)
     t0 = time.perf_counter()
-    r = eng.run(scenario=SC, controller=c, params=PaperParameters(), path=paper_circle())
+    source = CircleIK(paper_circle(), PaperParameters())
+    r = eng.run(scenario=SC, controller=c, model=robot.dynamics, reference=source, phi0=np.asarray(SC.phi0))
     assert 0 < r.wall_time_s <= time.perf_counter() - t0
     with pytest.raises(dataclasses.FrozenInstanceError):
         eng.steps_per_log = 2  # type: ignore[misc]
@@ -226,8 +224,6 @@ def test_wall_time_is_the_runs_own_and_the_engine_takes_keywords() -> None:
 def test_every_joints_rate_is_watched(joint: int, offset: float) -> None:
     """With a large initial error on one joint, that joint is the fastest; a divergence rate between
     its largest |dphi| and the other joints' stops the run, so the check reads that joint's rate."""
-    from assc_verify.simulation import DivergenceError
-
     phi0 = [0.01, 0.01, 0.01]
     phi0[joint] += offset
     sc = Scenario(duration=2.0, disturbance="none", phi0=tuple(phi0))
@@ -235,9 +231,9 @@ def test_every_joints_rate_is_watched(joint: int, offset: float) -> None:
     peaks = np.abs(free.dphi).max(axis=0)
     others = max(peaks[k] for k in range(3) if k != joint)
     assert peaks[joint] > 1.1 * others  # the precondition: this joint alone is the fastest
-    with pytest.raises(DivergenceError) as info:
-        run_fast(make_controller("pdg"), dataclasses.replace(sc, divergence_rate=0.5 * (peaks[joint] + others)))
-    assert info.value.state.shape == (6,)  # phi and dphi of the plant (PD+G has no weights)
+    stopped = run_fast(make_controller("pdg"), dataclasses.replace(sc, divergence_rate=0.5 * (peaks[joint] + others)))
+    assert stopped.diverged
+    assert stopped.info["divergent_state"].shape == (6,)  # phi and dphi of the plant (PD+G has no weights)
 
 
 def test_the_fuzzy_gain_is_one_column_and_the_sliding_variable_three() -> None:
@@ -254,7 +250,7 @@ def test_the_divergence_check_reads_rates_not_angles() -> None:
     for name in ("pdg", "ctc"):
         r = run_fast(make_controller(name), sc)
         assert not r.diverged and np.abs(r.dphi).max() < 0.5 < np.abs(r.phi).max()
-    assert run_fast(controller=make_controller("pdg"), scenario=SC).t.size == SC.n_logs  # keywords
+    assert run_compiled(controller=make_controller("pdg"), scenario=SC, robot=scorbot()).t.size == SC.n_logs
 
 
 def test_the_rk4_step_takes_the_reference_from_its_table() -> None:
@@ -264,21 +260,19 @@ def test_the_rk4_step_takes_the_reference_from_its_table() -> None:
     accumulated times against the step's, and its values against the reference function; exactly)."""
     import casadi as ca
 
-    from assc_verify.simulation.fast import (
-        circle_reference_function,
-        circle_vector,
-        initial_inputs,
-        reference_step_function,
-        step_functions,
-    )
+    from assc_verify.simulation.compiled_engine import step_functions
+    from assc_verify.simulation.tables import reference_step_function
 
     c = make_controller("assc")
-    step, _, _, _ = step_functions(c)
+    robot = scorbot()
+    step, _, _, _ = step_functions(c, robot.dynamics)
     acos = sum(step.instruction_id(k) == ca.OP_ACOS for k in range(step.n_instructions()))
     assert acos == 0
-    X0, P = initial_inputs(c, SC)
+    source = CircleIK(paper_circle(), PaperParameters(), "up")
+    eng = compiled_engine(c, robot.dynamics, SC.steps_per_log)
+    X0, P = eng.inputs(c, SC, robot.dynamics, source, np.asarray(SC.phi0))
     h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
-    t1, R = (np.asarray(v).ravel() for v in reference_step_function()(0.0, h, r, p, -1.0))
+    t1, R = (np.asarray(v).ravel() for v in reference_step_function(source.function())(0.0, h, source.vector()))
     X1 = np.asarray(step(X0, np.zeros(3), P, R)).ravel()
     assert X1[6 + c.n_weights] == t1[0] == h
     np.testing.assert_array_equal(X1[-9:], R[9:])
@@ -291,12 +285,13 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
     """A run's tables against the reference function at the stage times of the loop, whose clock adds h
     once per step (t_k + h/2 and t_k + h from t_k), across a block boundary and after the block the run
     ends in: the same numbers exactly; a second run reuses them; a slice is the interval's columns."""
-    from assc_verify.simulation import fast
+    from assc_verify.simulation import tables as fast
 
     h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
+    down, up = CircleIK(paper_circle(), PaperParameters(), "down"), CircleIK(paper_circle(), PaperParameters(), "up")
     steps = SC.steps_per_log * 100
     fast._TABLES.clear()
-    tab = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 2)
+    tab = fast.ReferenceTables(down, h, SC.steps_per_log, 2)
     assert tab.reused == 0
     both = np.hstack([tab.block(0), tab.block(1)])  # (18, 2 steps)
     np.testing.assert_array_equal(tab.intervals(103, 1), both[:, 103 * 50 : 104 * 50])
@@ -307,13 +302,13 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
     for row, times in ((slice(0, 9), t[k] + 0.5 * h), (slice(9, 18), t[k] + h)):
         want = np.vstack([np.asarray(v) for v in ref(times.reshape(1, -1), r, p, 1.0)])
         np.testing.assert_array_equal(both[row, k], want)
-    fresh = fast.ReferenceTables(2 * h, SC.steps_per_log, r, p, 1.0, 2)  # asked for block 1 first
+    fresh = fast.ReferenceTables(down, 2 * h, SC.steps_per_log, 2)  # asked for block 1 first
     assert fresh.block(1).shape == (18, steps) and fresh.intervals(0, 100).shape == (18, steps)
     fresh.close()
-    again = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 2)
+    again = fast.ReferenceTables(down, h, SC.steps_per_log, 2)
     assert again.reused == 2 and again.block(1) is tab.block(1)
     again.close()
-    other = fast.ReferenceTables(h, SC.steps_per_log, r, p, -1.0, 1)  # the other elbow branch: its own table
+    other = fast.ReferenceTables(up, h, SC.steps_per_log, 1)  # the other elbow branch: its own table
     assert other.reused == 0 and not np.array_equal(other.block(0), both[:, :steps])
     other.close()
 
@@ -321,22 +316,24 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
 def test_reference_tables_keep_to_their_budget(monkeypatch: pytest.MonkeyPatch) -> None:
     """Over the budget, the least recently used scenario's tables are dropped, and a run whose own tables
     exceed it keeps none."""
-    from assc_verify.simulation import fast
+    from assc_verify.simulation import tables as fast
 
-    h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
+    h = SC.step
+    branch = {e: CircleIK(paper_circle(), PaperParameters(), e) for e in ("down", "up")}
     fast._TABLES.clear()
     one_block = 18 * SC.steps_per_log * 100 * 8
     monkeypatch.setattr(fast, "TABLE_BUDGET_BYTES", 2 * one_block)
-    for elbow in (1.0, -1.0):
-        t = fast.ReferenceTables(h, SC.steps_per_log, r, p, elbow, 1)
+    for elbow in ("down", "up"):
+        t = fast.ReferenceTables(branch[elbow], h, SC.steps_per_log, 1)
         t.block(0)
         t.close()
     assert len(fast._TABLES) == 2
-    t = fast.ReferenceTables(2 * h, SC.steps_per_log, r, p, 1.0, 1)  # a third scenario: the oldest goes
+    t = fast.ReferenceTables(branch["down"], 2 * h, SC.steps_per_log, 1)  # a third scenario: the oldest goes
     t.block(0)
     t.close()
-    assert [key[4] for key in fast._TABLES] == [-1.0, 1.0] and fast._TABLES[next(reversed(fast._TABLES))]
-    big = fast.ReferenceTables(h, SC.steps_per_log, r, p, 1.0, 3)  # three blocks: more than the budget
+    elbows = [np.frombuffer(key[3])[-1] for key in fast._TABLES]  # the elbow sign ends the source's vector
+    assert elbows == [-1.0, 1.0] and fast._TABLES[next(reversed(fast._TABLES))]
+    big = fast.ReferenceTables(branch["down"], h, SC.steps_per_log, 3)  # three blocks: more than the budget
     for b in range(3):
         big.block(b)
     big.close()

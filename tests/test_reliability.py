@@ -35,7 +35,7 @@ from assc_verify.errors import (
 from assc_verify.model.audit import audit_link, audit_urdf, robot_names, robot_urdf, skew_residual
 from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.simulation import Scenario
-from assc_verify.simulation import fast as fast_mod
+from assc_verify.simulation import compiled_engine as fast_mod
 from assc_verify.simulation.run import simulate
 
 REPO = Path(__file__).resolve().parents[1]
@@ -112,9 +112,20 @@ def test_gain_change_matches_a_fresh_process() -> None:
 
 
 def test_an_engine_refuses_a_controller_of_another_structure() -> None:
-    eng = fast_mod.fast_engine(make_controller("assc"), SHORT.steps_per_log)
+    from assc_verify.paper import scorbot
+
+    robot = scorbot()
+    eng = fast_mod.compiled_engine(make_controller("assc"), robot.dynamics, SHORT.steps_per_log)
+    source = fast_mod.reference_source(robot, None)
+    phi0 = np.asarray(SHORT.phi0)
     with pytest.raises(OptionError, match="compiled for assc"):
-        eng.run(SHORT, controller=make_controller("asc"))
+        eng.run(make_controller("asc"), SHORT, robot.dynamics, source, phi0)
+    from assc_verify.model.urdf_io import library_urdf
+    from assc_verify.robot import load_robot
+
+    two_link = load_robot(library_urdf("two_link_planar.urdf"))
+    with pytest.raises(OptionError, match="compiled for assc on a 3-joint eq18 model"):
+        eng.run(make_controller("assc"), SHORT, two_link.dynamics, source, phi0)
 
 
 # ---------------------------------------------------------------- 1. the audit's verdicts

@@ -123,7 +123,7 @@ def test_assc_runs_on_six_joints(ur5) -> None:
     r = run.result
     assert not r.diverged and r.phi.shape[1] == 6 and r.W.shape[1] == 42
     assert np.linalg.norm(r.e[-1]) < 1e-2 < np.linalg.norm(r.e[0])
-    assert run.summary()["engine"] == "robot"
+    assert run.summary()["engine"] == "fast"
 
 
 def test_divergence_is_a_status_not_an_exception(two_link) -> None:
@@ -140,15 +140,16 @@ def test_engine_registry_refuses(two_link, tmp_path) -> None:
     with pytest.raises(OptionError, match="unknown; choose one of fast, reference, robot"):
         get_engine("warp")
     with pytest.raises(EngineSupportError, match="eq. \\(18\\)"):
-        get_engine("fast").run(make_controller("assc"), Scenario(duration=0.1), two_link)
+        get_engine("reference").run(make_controller("assc"), Scenario(duration=0.1), two_link)
     from assc_verify.dynamics.user import load_user_model
 
     user = load_user_model(
         f"{library_urdf('two_link_planar.urdf').parents[1] / 'docs/examples/two_link/two_link_planar.py'}:dynamics", 2
     )
     robot = dataclasses.replace(two_link, dynamics=user)
-    with pytest.raises(EngineSupportError, match="CasADi"):
-        get_engine("robot").run(make_controller("assc"), Scenario(duration=0.1), robot)
+    for name in ("fast", "robot"):
+        with pytest.raises(EngineSupportError, match="CasADi"):
+            get_engine(name).run(make_controller("assc"), Scenario(duration=0.1), robot)
 
 
 def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
@@ -188,9 +189,9 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     paper_keys = set(json.loads(capsys.readouterr().out))
     assert main(["simulate", "--urdf", urdf, "--controller", "asc", "--duration", "2", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert set(d) == paper_keys and d["engine"] == "robot"
+    assert set(d) == paper_keys and d["engine"] == "fast"
     assert main(["simulate", "--robot", "no_such_robot", "--controller", "assc"]) == 2
-    assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "fast"]) == 2
+    assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "reference"]) == 2
     assert main(["stability", "--robot", urdf, "--samples", "200", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["n"] == 2 and "decrease_holds_fuzzy" in s
@@ -249,13 +250,13 @@ def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
 def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
     """The Scorbot's URDF with eq. (18) in phi and with its rigid-body model in q are two loops, not one."""
     from assc_verify.paper import scorbot
-    from assc_verify.simulation.robot_engine import robot_engine
+    from assc_verify.simulation.compiled_engine import compiled_engine
 
     c = make_controller("assc")
     paper, urdf = scorbot(), load_robot(library_urdf("scorbot_er.urdf"))
     assert paper.source == urdf.source and paper.joint_names == urdf.joint_names
-    assert robot_engine(c, paper, 50) is not robot_engine(c, urdf, 50)
-    assert robot_engine(c, paper, 50) is robot_engine(c, scorbot(), 50)
+    assert compiled_engine(c, paper.dynamics, 50) is not compiled_engine(c, urdf.dynamics, 50)
+    assert compiled_engine(c, paper.dynamics, 50) is compiled_engine(c, scorbot().dynamics, 50)
 
 
 def test_a_continuous_joint_is_a_revolute_joint_without_limits() -> None:

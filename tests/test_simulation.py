@@ -11,8 +11,9 @@ from assc_verify.cli import main
 from assc_verify.control import make_controller
 from assc_verify.control.laws import CTCGains
 from assc_verify.errors import OptionError
-from assc_verify.simulation import DivergenceError, Scenario
-from assc_verify.simulation.fast import run_fast
+from assc_verify.paper import scorbot
+from assc_verify.simulation import Scenario
+from assc_verify.simulation.compiled_engine import run_compiled
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.run import compare_engines, simulate
 
@@ -25,7 +26,7 @@ def test_rk4_on_a_linear_system_with_a_known_solution() -> None:
     g = CTCGains(Kp=4.0, Kd=4.0)  # critically damped, omega = 2 rad/s: e(t) = (e0 + (de0 + 2 e0) t) exp(-2 t)
     c = make_controller("ctc", gains=g)
     sc = Scenario(duration=3.0, step=1e-3, **QUIET)
-    r = run_fast(c, sc)
+    r = run_compiled(c, sc, scorbot())
     e0, de0 = r.e[0], r.dphid[0] - r.dphi[0]
     t = r.t[:, None]
     analytic = (e0 + (de0 + 2 * e0) * t) * np.exp(-2 * t)
@@ -86,14 +87,13 @@ def test_divergent_run_is_reported() -> None:
     """ASSC with K = 25 at a step beyond RK4's stability limit (~2.8e-4 s) diverges and says so."""
     res = simulate("assc", Scenario(duration=1.0, step=1e-3))
     assert res.result.diverged and res.result.diverged_at is not None and res.result.diverged_at < 1.0
-    with pytest.raises(DivergenceError) as info:
-        run_fast(make_controller("assc"), Scenario(duration=1.0, step=1e-3))
-    assert info.value.t < 1.0 and info.value.state.shape[0] >= 6
+    bad = res.result.info["divergent_state"]  # the first logged state past the divergence rate
+    assert bad.shape == (6 + 21,) and (not np.all(np.isfinite(bad)) or np.abs(bad[3:6]).max() > 1e3)
 
 
 def test_sampled_data_mode_runs_on_the_reference_engine() -> None:
     with pytest.raises(OptionError, match="reference engine"):
-        run_fast(make_controller("pdg"), Scenario(duration=0.1, control_period=1e-3))
+        run_compiled(make_controller("pdg"), Scenario(duration=0.1, control_period=1e-3), scorbot())
     r = run_reference(make_controller("pdg"), Scenario(duration=0.2, control_period=1e-3))
     k = np.flatnonzero(r.t <= 0.2)
     assert np.all(np.isfinite(r.tau[k]))

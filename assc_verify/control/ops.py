@@ -2,7 +2,7 @@
 
 Each control law in :mod:`assc_verify.control.laws` is written once against
 this interface; :data:`NUMPY` evaluates it on arrays (the reference engine,
-the tests), :data:`CASADI` builds symbolic expressions that the fast engine
+the tests), :data:`CASADI` builds symbolic expressions that the compiled engine
 compiles.  Vectors are (n,) arrays for NumPy and (n, 1) SX for CasADi;
 ``reshape`` is column-major in both.
 """
@@ -124,17 +124,14 @@ class NumpyOps:
 class CasadiOps:
     """Backend on CasADi SX; the fuzzy gain is a lookup table of the exact Mamdani output.
 
-    ``angles`` is how eq. (18)'s cosines and sines are computed (:func:`closed_form.printed_angles`;
-    :data:`CASADI_FAST` takes :func:`closed_form.identity_angles`).
+    :meth:`with_model` gives a backend whose ``model`` is a dynamics model's CasADi terms (the compiled
+    engine's); without one, ``model`` is eq. (18) as printed (:class:`closed_form.SymbolicPaperModel`).
     """
 
     name = "casadi"
     exp = staticmethod(ca.exp)
     sign = staticmethod(ca.sign)
     dynamics: Any = None
-
-    def __init__(self, angles: closed_form.Angles = closed_form.printed_angles) -> None:
-        self.angles = angles
 
     @staticmethod
     def cat(parts: Sequence[Any]) -> Any:
@@ -191,7 +188,7 @@ class CasadiOps:
 
     def with_model(self, dynamics: Any) -> CasadiOps:
         """This backend with ``model`` taken from a dynamics model (``p`` is then its parameter vector)."""
-        ops = CasadiOps(self.angles)
+        ops = CasadiOps()
         ops.dynamics = dynamics
         return ops
 
@@ -199,14 +196,14 @@ class CasadiOps:
         """(M, C, G, F) of eq. (18) as expressions; ``p`` is the (18,) symbolic parameter vector."""
         if self.dynamics is not None:
             return tuple(self.dynamics.casadi_terms(phi, dphi, p))  # type: ignore[return-value]
-        if self.angles not in _SYMBOLIC:
-            _SYMBOLIC[self.angles] = closed_form.SymbolicPaperModel(self.angles)
-        s = _SYMBOLIC[self.angles]
+        s = _symbolic()
         return tuple(s.function(n)(phi, dphi, p) for n in ("M", "C", "G", "F"))  # type: ignore[return-value]
 
 
-_SYMBOLIC: dict[Any, closed_form.SymbolicPaperModel] = {}  # one model per way of computing the angles
+@functools.lru_cache(maxsize=1)
+def _symbolic() -> closed_form.SymbolicPaperModel:
+    return closed_form.SymbolicPaperModel()
+
+
 NUMPY = NumpyOps()
 CASADI = CasadiOps()
-CASADI_FAST = CasadiOps(closed_form.identity_angles)
-"""The fast engine's backend: eq. (18) with two sine-cosine pairs (:func:`closed_form.identity_angles`)."""

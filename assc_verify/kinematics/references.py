@@ -49,8 +49,11 @@ class ReferenceSource(Protocol):
             equal structures share their compiled tables).
     """
 
-    n: int
-    structure: tuple[Any, ...]
+    @property
+    def n(self) -> int: ...
+
+    @property
+    def structure(self) -> tuple[Any, ...]: ...
 
     def vector(self) -> Array:
         """The numbers of this reference: the second input of :meth:`function`."""
@@ -121,7 +124,7 @@ class CircleIK:
     def function(self) -> ca.Function:
         f = circle_reference_function()
         t, r = ca.SX.sym("t"), ca.SX.sym("r", 12 + _NP + 1)
-        return ca.Function("circle_ik", [t, r], f(t, r[:12], r[12 : 12 + _NP], r[12 + _NP]))
+        return ca.Function("circle_ik", [t, r], list(f(t, r[:12], r[12 : 12 + _NP], r[12 + _NP])))
 
 
 # ---------------------------------------------------------------------------------------------------------------

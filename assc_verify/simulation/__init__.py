@@ -1,4 +1,4 @@
-"""Closed-loop simulation: scenario, reference and fast engines, metrics."""
+"""Closed-loop simulation: scenario, the compiled and the reference engines, metrics."""
 
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import DISTURBANCES, Scenario

@@ -1,6 +1,6 @@
 """Stepping a compiled closed loop through a run, block by block, and stopping where it diverges.
 
-Both compiled engines (the paper's fast engine and the robot engine) build two
+The compiled engine (:mod:`assc_verify.simulation.compiled_engine`) builds two
 functions of the same form: ``block(X, D, P) -> (Xs, O)`` for ``BLOCK``
 logging intervals at once (``mapaccum``) and ``single(X, d, P)`` for one, where
 ``Xs[:, j]`` is the state after interval j and ``O[:, j]`` the logged signals at

@@ -19,7 +19,8 @@ What runs:
   Newton IK;
 * **law**: the controller's :meth:`~assc_verify.control.Controller.law` for n joints, with the robot's own
   dynamics model as the nominal model of the model-based laws; the torque saturated at the scenario's limit;
-* **divergence** is a status of the result (``diverged``, ``diverged_at``), never an exception.
+* **divergence** is a status of the result (``diverged``, ``diverged_at``; the first state past the divergence
+  rate in ``info["divergent_state"]``), never an exception.
 
 The independent second engine is the reference engine (:mod:`assc_verify.simulation.reference`: Pinocchio's
 ABA, the Newton IK, the NumPy law); the cross-check measures their difference.
@@ -150,6 +151,30 @@ class CompiledEngine:
     steps_per_log: int
     block: CompiledFunction
     single: CompiledFunction
+    key: tuple[Any, ...]
+
+    def inputs(
+        self, controller: Controller, scenario: Scenario, model: Any, reference: ReferenceSource, phi0: Array
+    ) -> tuple[Array, Array]:
+        """(X(0), P): the loop's state at t = 0 (phi, dphi, weights, t, the reference at t) and its parameter
+        vector (step, gains, nominal theta, the plant's before and after the load change, load time, torque
+        limit); see :func:`step_functions`."""
+        sc = scenario
+        th_b = np.asarray(model.nominal, dtype=float)
+        P = np.concatenate(
+            [
+                [sc.step],
+                controller.gain_vector(),
+                th_b,
+                th_b,
+                model.loaded(th_b, sc.load_factor),
+                [sc.load_time],
+                [np.inf if sc.torque_limit is None else sc.torque_limit],
+            ]
+        )
+        n = self.n
+        X = np.concatenate([phi0, np.zeros(n), controller.initial_weights(n), [0.0], initial_reference(reference)])
+        return X, P
 
     def run(
         self,
@@ -162,24 +187,24 @@ class CompiledEngine:
         engine: str = "fast",
         robot_name: str = "",
     ) -> SimulationResult:
-        """Simulate ``scenario`` from rest at ``phi0`` [rad] (the model's coordinates) along ``reference``."""
+        """Simulate ``scenario`` from rest at ``phi0`` [rad] (the model's coordinates) along ``reference``.
+
+        Raises:
+            OptionError: a controller or a model of another structure than the engine was compiled for.
+        """
         sc, n = scenario, self.n
+        if engine_key(controller, model, sc.steps_per_log) != self.key:
+            raise OptionError(
+                "controller",
+                controller.name,
+                f"this engine was compiled for {self.controller.name} on a {self.n}-joint {self.key[-1][0]} model "
+                f"with {self.steps_per_log} steps per log interval; build one with compiled_engine() for "
+                f"{controller.name} on {model.name}",
+            )
         nw = controller.weight_count(n)
         t0 = time.perf_counter()
-        th_b = np.asarray(model.nominal, dtype=float)
         dist = sc.disturbance_table(n)
-        P = np.concatenate(
-            [
-                [sc.step],
-                controller.gain_vector(),
-                th_b,
-                th_b,
-                model.loaded(th_b, sc.load_factor),
-                [sc.load_time],
-                [np.inf if sc.torque_limit is None else sc.torque_limit],
-            ]
-        )
-        X = np.concatenate([phi0, np.zeros(n), controller.initial_weights(n), [0.0], initial_reference(reference)])
+        X, P = self.inputs(controller, sc, model, reference, phi0)
         tables = ReferenceTables(reference, sc.step, sc.steps_per_log, -(-dist.shape[0] // BLOCK))
         try:
             r = integrate_blocks(
@@ -208,6 +233,8 @@ class CompiledEngine:
             "note": self.block.note,
             "reference_blocks_reused": tables.reused,
         }
+        if r.bad_state is not None:  # the first logged state past the divergence rate: phi, dphi, W
+            info["divergent_state"] = r.bad_state[: 2 * n + nw]
         task_error = getattr(reference, "task_error", None)
         if task_error is not None:
             info["task_error_m"] = task_error
@@ -236,9 +263,14 @@ class CompiledEngine:
 _ENGINES: dict[tuple[Any, ...], CompiledEngine] = {}
 
 
+def engine_key(controller: Controller, model: Any, steps_per_log: int) -> tuple[Any, ...]:
+    """What a compiled loop is built from: the controller's structure (:func:`structure_key`) and the model's."""
+    return (*structure_key(controller, steps_per_log), model.structure)
+
+
 def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> CompiledEngine:
     """Build (or reuse) the compiled closed loop of a controller structure on a dynamics model's structure."""
-    key = (*structure_key(controller, steps_per_log), model.structure)
+    key = engine_key(controller, model, steps_per_log)
     if key in _ENGINES:
         return _ENGINES[key]
     n = model.n
@@ -257,7 +289,7 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     Dm, RBm = ca.MX.sym("D", n, BLOCK), ca.MX.sym("R", 6 * n, steps_per_log * BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
     block_fn = ca.Function(f"{name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
-    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), compile_function(interval))
+    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), compile_function(interval), key)
     _ENGINES[key] = eng
     return eng
 
