@@ -235,7 +235,7 @@ def test_a_block_run_is_a_value() -> None:
     """The logged part of a run cannot be changed after the fact."""
     from assc_verify.simulation.blocks import BlockRun
 
-    r = BlockRun(np.zeros((1, 2)), np.zeros((1, 1)), np.zeros((1, 1)), None, None)
+    r = BlockRun(np.zeros((1, 2)), np.zeros((1, 1)), None, None)
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.diverged_at = 1.0  # type: ignore[misc]
 

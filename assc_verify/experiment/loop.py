@@ -40,7 +40,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.compiled import CompiledFunction, SampleMap, compile_function
+from assc_verify.compiled import CompiledFunction, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
@@ -49,12 +49,11 @@ from assc_verify.kinematics.ik import elbow_sign
 from assc_verify.kinematics.references import circle_reference_function, circle_vector
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
+from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.compiled_engine import structure_key
 from assc_verify.trajectory import CirclePath, paper_circle
 
 Array = NDArray[np.float64]
-BLOCK = 100
-"""Control periods per compiled call."""
 N_PLANT = 18
 """phi, dphi, current (3 each), then per motor the energies in, lost in R, delivered to the shaft."""
 N_HW = 20
@@ -440,39 +439,22 @@ def run_loop(
     Xp = np.concatenate([phi_init, np.zeros(3 + 3 + 9)])
     Xc = np.concatenate([W_init, q0, np.zeros(3 + 3 + 3), [0.0]])
     X = np.concatenate([Xp, Xc])
-    nobs = sum(m for _, m in OBS)
-    states = np.full((n, X.size), np.nan)
-    obs = np.full((n, nobs), np.nan)
     t0 = time.perf_counter()
-    run_block, run_single = SampleMap(eng.block.function, 1), SampleMap(eng.single.function, 1)  # no conversions
-    i, div = 0, None
-    while i < n:
-        left = n - i
-        if left >= BLOCK:
-            Xs, O = (out[0] for out in run_block(X, P))
-            k = BLOCK
-        else:
-            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, P))  # one period's column
-            k = 1
-        states[i] = X
-        obs[i : i + k] = O.T
-        nxt = Xs.T
-        end = min(i + k, n - 1)
-        states[i + 1 : end + 1] = nxt[: end - i]
-        bad = ~np.all(np.isfinite(nxt[:, :N_PLANT]), axis=1) | (np.abs(nxt[:, 3:6]).max(axis=1) > divergence_rate)
-        if bad[: end - i].any():
-            j = int(np.argmax(bad))
-            div = (i + j + 1) * loop.period
-            n = i + j + 1
-            states, obs = states[:n], obs[:n]
-            break
-        X = nxt[k - 1]
-        i += k
+    r = integrate_blocks(
+        eng.block.function,
+        eng.single.function,
+        X,
+        n,
+        lambda i, k: (P,),
+        sum(m for _, m in OBS),
+        loop.period,
+        slice(3, 6),
+        divergence_rate,
+        finite=slice(0, N_PLANT),
+    )
+    states, obs, div = r.states, r.obs, r.diverged_at
     wall = time.perf_counter() - t0
-    cols, c = {}, 0
-    for key, m in OBS:
-        cols[key] = obs[:, c : c + m] if m > 1 else obs[:, c]
-        c += m
+    cols = channels(obs, OBS)
     return ExperimentRun(
         controller=controller.name,
         hardware=hardware,

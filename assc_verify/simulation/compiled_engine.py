@@ -42,7 +42,7 @@ from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.references import ReferenceSource, default_path, fourier_reference
-from assc_verify.simulation.blocks import BLOCK, integrate_blocks
+from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.simulation.tables import ReferenceTables, initial_reference
@@ -207,24 +207,24 @@ class CompiledEngine:
         X, P = self.inputs(controller, sc, model, reference, phi0)
         tables = ReferenceTables(reference, sc.step, sc.steps_per_log, -(-dist.shape[0] // BLOCK))
         try:
+
+            def inputs(i: int, k: int) -> tuple[Any, ...]:
+                return (dist[i : i + k].T if k > 1 else dist[i], P, tables.intervals(i, k))
+
             r = integrate_blocks(
                 self.block.function,
                 self.single.function,
                 X,
-                dist,
-                P,
+                dist.shape[0],
+                inputs,
                 sum(size for _, size in obs_layout(n)),
                 sc.log_interval,
                 slice(n, 2 * n),
                 sc.divergence_rate,
-                tables.intervals,
             )
         finally:
             tables.close()
-        cols, a = {}, 0
-        for key, size in obs_layout(n):
-            cols[key] = r.obs[:, a : a + size] if size > 1 else r.obs[:, a]
-            a += size
+        cols = channels(r.obs, obs_layout(n))
         info: dict[str, Any] = {
             "robot": robot_name,
             "compiled": self.block.compiled,
@@ -249,7 +249,7 @@ class CompiledEngine:
             dphid=cols["dphid"],
             ddphid=cols["ddphid"],
             tau=cols["tau"],
-            tau_d=r.dist,
+            tau_d=dist[: r.states.shape[0]],
             W=r.states[:, 2 * n : 2 * n + nw],
             signals={k: cols[k] for k in controller.signals},
             diverged=r.diverged_at is not None,
