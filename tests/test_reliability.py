@@ -116,7 +116,9 @@ def test_an_engine_refuses_a_controller_of_another_structure() -> None:
 
     robot = scorbot()
     eng = fast_mod.compiled_engine(make_controller("assc"), robot.dynamics, SHORT.steps_per_log)
-    source = fast_mod.reference_source(robot, None)
+    from assc_verify.kinematics.references import reference_source
+
+    source = reference_source(robot, None)
     phi0 = np.asarray(SHORT.phi0)
     with pytest.raises(OptionError, match="compiled for assc"):
         eng.run(make_controller("asc"), SHORT, robot.dynamics, source, phi0)

@@ -154,12 +154,13 @@ def test_engine_registry_refuses(two_link, tmp_path) -> None:
 
 def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
     """dL/dt (exact, CasADi) against the central difference of L along a disturbance-free run (1 % median)."""
-    from assc_verify.stability.robot import RobotClosedLoop
+    from assc_verify.control.laws import ASSC
+    from assc_verify.stability.lyapunov import ClosedLoop
 
     sc = Scenario(duration=4.0, disturbance="none", load_time=100.0, log_interval=0.001, step=2e-4)
     run = simulate("assc", sc, robot=two_link).result
     ref = fourier_reference(two_link, workspace_circle(two_link))
-    cl = RobotClosedLoop(two_link, ref)
+    cl = ClosedLoop(ASSC(), two_link, ref)
     Wid = np.full(14, 0.3)
     k = slice(500, None)
     out = cl.evaluate(run.t[k], run.e[k], run.dphid[k] - run.dphi[k], run.W[k], np.zeros((run.t[k].size, 2)), Wid)

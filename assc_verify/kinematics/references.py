@@ -297,3 +297,22 @@ def fourier_reference(
     qm, _, _ = ref.numpy(tm)
     err = float(np.abs(kin.position(qm) - path.evaluate(tm)[0]).max())
     return FourierReference(path.period, 0.0, a0, a, b, err, path, robot.angle_map)
+
+
+REFERENCES = ("auto", "fourier")
+"""How :func:`reference_source` takes the joint reference: ``auto``, the robot's closed-form IK where it has one for
+the path (:attr:`Robot.reference`), else the Fourier series of its Newton IK; ``fourier``, always the latter."""
+
+
+def reference_source(robot: Any, path: Any, elbow: str = "up", kind: str = "auto") -> ReferenceSource:
+    """The joint reference of ``path`` (default the robot's own, :func:`default_path`) on ``robot``.
+
+    Raises:
+        OptionError: ``kind`` not in :data:`REFERENCES`.
+        KinematicsError, SingularityError: a path the robot's IK cannot follow.
+    """
+    if kind not in REFERENCES:
+        raise OptionError("reference", kind, f"unknown; choose one of {', '.join(REFERENCES)}")
+    path = default_path(robot) if path is None else path
+    source = robot.reference(path, elbow) if kind == "auto" and robot.reference is not None else None
+    return source if source is not None else fourier_reference(robot, path)

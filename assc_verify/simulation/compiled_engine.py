@@ -41,7 +41,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
-from assc_verify.kinematics.references import ReferenceSource, default_path, fourier_reference
+from assc_verify.kinematics.references import ReferenceSource, reference_source
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
@@ -294,25 +294,6 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     return eng
 
 
-REFERENCES = ("auto", "fourier")
-"""How :func:`run_compiled` takes the joint reference: ``auto``, the robot's closed-form IK where it has one for
-the path (:attr:`Robot.reference`), else the Fourier series of its Newton IK; ``fourier``, always the latter."""
-
-
-def reference_source(robot: Any, path: Any, elbow: str = "up", kind: str = "auto") -> ReferenceSource:
-    """The joint reference of ``path`` (default the robot's own, :func:`default_path`) on ``robot``.
-
-    Raises:
-        OptionError: ``kind`` not in :data:`REFERENCES`.
-        KinematicsError, SingularityError: a path the robot's IK cannot follow.
-    """
-    if kind not in REFERENCES:
-        raise OptionError("reference", kind, f"unknown; choose one of {', '.join(REFERENCES)}")
-    path = default_path(robot) if path is None else path
-    source = robot.reference(path, elbow) if kind == "auto" and robot.reference is not None else None
-    return source if source is not None else fourier_reference(robot, path)
-
-
 def initial_angles(robot: Any, scenario: Scenario, reference: ReferenceSource, q0: Any = None) -> Array:
     """phi(0) [rad] of a run: from ``q0`` [rad] if given; the scenario's phi(0) on a robot with a task of its own
     (the paper's start, far from the reference); else the reference's start plus :data:`Q0_OFFSET`."""
@@ -343,8 +324,9 @@ def run_compiled(
         controller: its gains and initial weights are used.
         scenario: the run (continuous control: sampled data and quantisation run on the reference engine).
         robot: a :class:`~assc_verify.robot.Robot` with a CasADi dynamics model.
-        path: a periodic workspace path (default the robot's own, :func:`default_path`).
-        reference: a kind of :data:`REFERENCES`.
+        path: a periodic workspace path (default the robot's own,
+            :func:`~assc_verify.kinematics.references.default_path`).
+        reference: a kind of :data:`~assc_verify.kinematics.references.REFERENCES`.
         q0: the initial joint angles [rad] (default: :func:`initial_angles`).
         engine: the name the result carries.
 

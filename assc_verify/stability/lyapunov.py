@@ -1,8 +1,9 @@
 """The Lyapunov function (12) and its exact derivative along the true closed loop.
 
-At a state (t, e, de, W_hat, tau_d) the library computes, with the real model
-(eq. 18), the real ASSC law (the same code the simulations run) and the ideal
-weights W:
+At a state (t, e, de, W_hat, tau_d) the library computes, with the robot's
+dynamics model (eq. 18 on the paper's robot; any robot's CasADi model), the
+real ASSC law for its n joints (the same code the simulations run) and the
+ideal weights W:
 
     phi = phi_d(t) - e,   dphi = dphi_d(t) - de
     tau = W_hat^T h(x) + K s + beta sgn(s)                       (9)
@@ -33,10 +34,7 @@ from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI
-from assc_verify.kinematics.references import circle_reference_function, circle_vector
-from assc_verify.model.closed_form import SymbolicPaperModel
-from assc_verify.params import PaperParameters
-from assc_verify.trajectory import paper_circle
+from assc_verify.kinematics.references import reference_source
 
 Array = NDArray[np.float64]
 OUTPUTS = (
@@ -48,44 +46,60 @@ OUTPUTS = (
 
 @dataclass
 class ClosedLoop:
-    """The exact closed-loop quantities of ASSC at batches of states.
+    """The exact closed-loop quantities of n-joint ASSC on a robot, at batches of states.
 
     Args:
         controller: the ASSC controller (gains, fuzzy shapes).
-        params: the plant's eq. (18) parameters (and the nominal ones).
+        robot: the plant and the nominal model: its dynamics model with its nominal parameters (default the
+            paper's robot, :func:`assc_verify.paper.scorbot`, eq. 18).
+        reference: the joint reference (default the robot's own path through
+            :func:`~assc_verify.kinematics.references.reference_source`: eq. (19) by the closed-form IK on the
+            paper's robot).
     """
 
     controller: ASSC = field(default_factory=ASSC)
-    params: PaperParameters = field(default_factory=PaperParameters)
+    robot: Any = None
+    reference: Any = None
 
     def __post_init__(self) -> None:
+        from assc_verify.paper import paper_robot
+
+        self.robot = robot = paper_robot(self.robot)
+        if self.reference is None:
+            self.reference = reference_source(robot, None)
         c = self.controller
         g = c.gains
+        n = self.n = robot.n
+        nw = self.nw = c.weight_count(n)
+        m = len(CENTRES)
+        model = robot.dynamics
+        theta = ca.DM(model.nominal)
         t = ca.SX.sym("t")
-        e, de, tau_d = ca.SX.sym("e", 3), ca.SX.sym("de", 3), ca.SX.sym("tau_d", 3)
-        What, Wid = ca.SX.sym("W_hat", 21), ca.SX.sym("W", 21)
+        e, de, tau_d = ca.SX.sym("e", n), ca.SX.sym("de", n), ca.SX.sym("tau_d", n)
+        What, Wid = ca.SX.sym("W_hat", nw), ca.SX.sym("W", nw)
         beta_c = ca.SX.sym("beta_c")  # < 0: use the fuzzy gain
         Wm = ca.SX.sym("Wm")
-        p = ca.DM(self.params.as_vector())
-        ref = circle_reference_function()(t, ca.DM(circle_vector(paper_circle())), p, -1.0)
-        phid, dphid, ddphid = ref
+        phid, dphid, ddphid = self.reference.function()(t, ca.DM(self.reference.vector()))
         phi, dphi = phid - e, dphid - de
         gm = c.gain_values(ca.DM(c.gain_vector()))
-        tau_f, dW, ex = c.law(CASADI, gm, phi, dphi, (phid, dphid, ddphid), What, p)
+        law = c.law(CASADI.with_model(model), gm, phi, dphi, (phid, dphid, ddphid), What, theta)
+        ex = law.signals
         s, z, dz, beta_f = ex["s"], ex["z"], ex["dz"], ex["beta"]
         beta = ca.if_else(beta_c >= 0, beta_c, beta_f)
-        tau = tau_f + (beta - beta_f) * ca.sign(s)
-        M, C, G, F = CASADI.model(phi, dphi, p)
+        tau = law.command + (beta - beta_f) * ca.sign(s)
+        M, C, G, F = model.casadi_terms(phi, dphi, theta)
         ddphi = ca.solve(M, tau - tau_d - ca.mtimes(C, dphi) - G - F)
         sdot = ddphid - ddphi + g.L2 * dz
-        Mdot = SymbolicPaperModel().function("dMdt")(phi, dphi, p)
+        xs, vs = ca.SX.sym("x", n), ca.SX.sym("v", n)
+        Ms = model.casadi_terms(xs, vs, theta).M  # dM/dt = sum_k dM/dphi_k dphi_k, by CasADi's jtimes
+        Mdot = ca.Function("Mdot", [xs, vs], [ca.horzcat(*[ca.jtimes(Ms[:, j], xs, vs) for j in range(n)])])(phi, dphi)
         x = ca.vertcat(z, dz, phid, dphid, ddphid)
         h = rbf(CASADI, x, CENTRES, g.b)
         psi = eq4_psi(ca.mtimes, M, C, G, F, dphid, ddphid, z, dz, g.L2)
-        Wm_hat, Wm_id = ca.reshape(What, 7, 3), ca.reshape(Wid, 7, 3)
+        Wm_hat, Wm_id = ca.reshape(What, m, n), ca.reshape(Wid, m, n)
         Wt = Wm_id - Wm_hat
         eps = psi - ca.mtimes(Wm_id.T, h)
-        dWm = ca.reshape(dW, 7, 3)
+        dWm = ca.reshape(law.weight_rate, m, n)
         L = 0.5 * ca.mtimes([s.T, M, s]) + 0.5 * ca.sumsqr(Wt) / g.F
         dLdt = ca.mtimes([s.T, M, sdot]) + 0.5 * ca.mtimes([s.T, Mdot, s]) - ca.dot(Wt, dWm) / g.F
         sn = ca.norm_2(s)
@@ -103,8 +117,8 @@ class ClosedLoop:
             "h": h,
             "Msdot": ca.mtimes(M, sdot),
             "eq4_rhs": -ca.mtimes(C, s) - tau + psi + tau_d,
-            "eq10_printed": ca.mtimes(-K * ca.DM.eye(3) + C, s) + ca.mtimes(Wt.T, h) + last,
-            "eq10_corrected": -ca.mtimes(K * ca.DM.eye(3) + C, s) + ca.mtimes(Wt.T, h) + last,
+            "eq10_printed": ca.mtimes(-K * ca.DM.eye(n) + C, s) + ca.mtimes(Wt.T, h) + last,
+            "eq10_corrected": -ca.mtimes(K * ca.DM.eye(n) + C, s) + ca.mtimes(Wt.T, h) + last,
             "eq14_corrected": -K * ca.dot(s, s) + g.k * sn * ca.dot(Wt, Wm_id - Wt) + ca.dot(s, last),
             "eq14_last_term": last,
             "eq15_bound": -K * sn**2 + g.k * sn * wn * (Wm - wn),
@@ -112,9 +126,10 @@ class ClosedLoop:
             "beta": beta,
         }
         inputs = [t, e, de, What, tau_d, Wid, beta_c, Wm]
-        self._fn = ca.Function("assc_closed_loop", inputs, [out[k] for k in OUTPUTS])
+        name = "assc_closed_loop" if n == 3 else f"assc_{n}dof_closed_loop"
+        self._fn = ca.Function(name, inputs, [out[k] for k in OUTPUTS])
         self._compiled = compile_function(self._fn)
-        lean = ca.Function("assc_lyapunov", inputs, [L, dLdt, sn, wn])
+        lean = ca.Function(name.replace("closed_loop", "lyapunov"), inputs, [L, dLdt, sn, wn])
         self._lean = compile_function(lean)
         self._maps: dict[tuple[str, int], SampleMap] = {}
 
@@ -136,8 +151,9 @@ class ClosedLoop:
         """Every output at N states.
 
         Args:
-            t: (N,) [s]; e, de: (N, 3) [rad, rad/s]; W_hat, W: (N, 21) or (21,) (column-major 7 x 3);
-            tau_d: (N, 3) [N m]; beta: constant switching gain [N m], None for the fuzzy gain;
+            t: (N,) [s]; e, de: (N, n) [rad, rad/s]; W_hat, W: (N, nw) or (nw,) (column-major, one column of
+            the centres' weights per joint); tau_d: (N, n) [N m]; beta: constant switching gain [N m], None for
+            the fuzzy gain;
             Wm: the bound ||W||_F used by eq. (15) (default ||W||_F).
 
         Returns:
@@ -157,7 +173,7 @@ class ClosedLoop:
     ) -> dict[str, Array]:  # fmt: skip
         T = np.atleast_1d(np.asarray(t, dtype=float))
         n = T.size
-        wm = float(np.linalg.norm(np.asarray(W, dtype=float).reshape(-1, 21)[0])) if Wm is None else Wm
+        wm = float(np.linalg.norm(np.asarray(W, dtype=float).reshape(-1, self.nw)[0])) if Wm is None else Wm
         key = (which, n)
         if key not in self._maps:
             self._maps[key] = SampleMap((self._compiled if which == "full" else self._lean).function, n)

@@ -1,12 +1,9 @@
 """The UUB argument of Sec. 2.4 on another robot: the constants and a search for a counterexample, n joints.
 
-The same quantities as for the Scorbot (:mod:`assc_verify.stability.lyapunov`,
-:mod:`assc_verify.stability.constants`), built from the robot's own dynamics
-model and the n-joint ASSC law along the robot's reference
-(:class:`~assc_verify.kinematics.references.FourierReference`):
+The same quantities as for the Scorbot (:mod:`assc_verify.stability.constants`), from the one closed loop
+(:class:`~assc_verify.stability.lyapunov.ClosedLoop`: L = s^T M s / 2 + ||W~||_F^2 / (2F) and its exact
+derivative, built from the robot's own dynamics model and the n-joint ASSC law along the robot's reference):
 
-* L = s^T M s / 2 + ||W~||_F^2 / (2F) and its exact derivative along the closed loop
-  (dM/dt by CasADi's directional derivative), at batches of states;
 * the ideal weights W by least squares of psi (eq. 4) on h(x) over the
   operating domain (the same :class:`~assc_verify.stability.constants.Domain`),
   Wm = ||W||_F, eps_m the largest residual on the sample, b_d = a sqrt(n),
@@ -24,87 +21,17 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify._check import integer
-from assc_verify.compiled import SampleMap, compile_function
-from assc_verify.control.laws import ASSC, CENTRES, rbf
-from assc_verify.control.laws import psi as eq4_psi
-from assc_verify.control.ops import CASADI
-from assc_verify.kinematics.references import HARMONICS, FourierReference, casadi_reference
+from assc_verify.control.laws import ASSC
+from assc_verify.kinematics.references import FourierReference
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.constants import Domain, disturbance_bound
+from assc_verify.stability.lyapunov import ClosedLoop
 
 Array = NDArray[np.float64]
-
-
-class RobotClosedLoop:
-    """L, dL/dt, ||s||, ||W~||, psi and h of n-joint ASSC on a robot, at batches of states."""
-
-    def __init__(self, robot: Any, reference: FourierReference, controller: ASSC | None = None) -> None:
-        self.robot, self.reference = robot, reference
-        self.controller = c = controller or ASSC()
-        n, nw = robot.n, c.weight_count(robot.n)
-        self.n, self.nw = n, nw
-        model = robot.dynamics
-        theta = ca.DM(model.nominal)
-        T = ca.DM(robot.angle_map.T)
-        t = ca.SX.sym("t")
-        e, de, tau_d = ca.SX.sym("e", n), ca.SX.sym("de", n), ca.SX.sym("tau_d", n)
-        What, Wid, beta_c = ca.SX.sym("W_hat", nw), ca.SX.sym("W", nw), ca.SX.sym("beta_c")
-        q, dq, ddq = casadi_reference(t, ca.DM(reference.vector()), n, HARMONICS)
-        phid, dphid, ddphid = ca.mtimes(T, q), ca.mtimes(T, dq), ca.mtimes(T, ddq)
-        phi, dphi = phid - e, dphid - de
-        g = c.gains
-        out = c.law(
-            CASADI.with_model(model),
-            c.gain_values(ca.DM(c.gain_vector())),
-            phi,
-            dphi,
-            (phid, dphid, ddphid),
-            What,
-            theta,
-        )
-        s, z, dz, beta_f = out.signals["s"], out.signals["z"], out.signals["dz"], out.signals["beta"]
-        beta = ca.if_else(beta_c >= 0, beta_c, beta_f)
-        tau = out.command + (beta - beta_f) * ca.sign(s)
-        M, C, G, F = model.casadi_terms(phi, dphi, theta)
-        ddphi = ca.solve(M, tau - tau_d - ca.mtimes(C, dphi) - G - F)
-        sdot = ddphid - ddphi + g.L2 * dz
-        xs, vs = ca.SX.sym("x", n), ca.SX.sym("v", n)
-        Ms = model.casadi_terms(xs, vs, theta).M
-        Mdot_f = ca.Function("Mdot", [xs, vs], [ca.horzcat(*[ca.jtimes(Ms[:, j], xs, vs) for j in range(n)])])
-        Mdot = Mdot_f(phi, dphi)
-        h = rbf(CASADI, ca.vertcat(z, dz, phid, dphid, ddphid), CENTRES, g.b)
-        psi = eq4_psi(ca.mtimes, M, C, G, F, dphid, ddphid, z, dz, g.L2)
-        m = len(CENTRES)
-        Wt = ca.reshape(Wid, m, n) - ca.reshape(What, m, n)
-        L = 0.5 * ca.mtimes([s.T, M, s]) + 0.5 * ca.sumsqr(Wt) / g.F
-        dLdt = (
-            ca.mtimes([s.T, M, sdot])
-            + 0.5 * ca.mtimes([s.T, Mdot, s])
-            - ca.dot(Wt, ca.reshape(out.weight_rate, m, n)) / g.F
-        )
-        f = ca.Function(
-            f"assc_{n}dof_lyapunov",
-            [t, e, de, What, tau_d, Wid, beta_c],
-            [L, dLdt, ca.norm_2(s), ca.norm_fro(Wt), psi, h],
-        )
-        self._f = compile_function(f).function
-        self._maps: dict[int, SampleMap] = {}
-
-    def evaluate(
-        self, t: Array, e: Array, de: Array, W_hat: Array, tau_d: Array, W: Array, beta: float | None = None
-    ) -> dict[str, Array]:
-        """Outputs at N states: t (N,), e, de, tau_d (N, n), W_hat, W (N, nw) or (nw,); beta None = fuzzy."""
-        T = np.atleast_1d(np.asarray(t, dtype=float))
-        N = T.size
-        if N not in self._maps:
-            self._maps[N] = SampleMap(self._f, N)
-        res = self._maps[N](T, e, de, W_hat, tau_d, W, -1.0 if beta is None else float(beta))
-        return dict(zip(("L", "dLdt", "s_norm", "Wt_norm", "psi", "h"), res, strict=True))
 
 
 @dataclass(frozen=True)
@@ -178,7 +105,7 @@ def robot_stability(
     """Constants and counterexample search (module docstring) for n-joint ASSC on ``robot``."""
     integer("samples", samples, 10, 10_000_000)
     integer("seed", seed, 0)
-    cl = RobotClosedLoop(robot, reference, controller)
+    cl = ClosedLoop(controller or ASSC(), robot, reference)
     c, g, n, nw = cl.controller, cl.controller.gains, cl.n, cl.nw
     dom, sc = domain or Domain(), scenario or Scenario()
     rng = np.random.default_rng(seed)
@@ -248,7 +175,7 @@ def robot_stability(
 
 
 def _refine(
-    cl: RobotClosedLoop,
+    cl: ClosedLoop,
     W: Array,
     d: Array,
     ts: Array,
