@@ -84,9 +84,9 @@ def test_the_basis_condition_is_that_of_the_activations(loop: ClosedLoop, consts
 
 
 def test_disturbance_bound_per_scenario() -> None:
-    assert disturbance_bound(Scenario()) == pytest.approx(0.5 * np.sqrt(3))
-    assert disturbance_bound(Scenario(disturbance_amplitude=0.2)) == pytest.approx(0.2 * np.sqrt(3))
-    assert disturbance_bound(Scenario(disturbance="none")) == 0.0
+    assert disturbance_bound(Scenario(), 3) == pytest.approx(0.5 * np.sqrt(3))
+    assert disturbance_bound(Scenario(disturbance_amplitude=0.2), 3) == pytest.approx(0.2 * np.sqrt(3))
+    assert disturbance_bound(Scenario(disturbance="none"), 3) == 0.0
 
 
 # ---------------------------------------------------------------- the fuzzy gain
@@ -296,7 +296,7 @@ def test_the_loop_and_domain_passed_in_are_the_ones_used() -> None:
 def test_a_disturbance_name_built_at_run_time_is_recognised() -> None:
     """Names from the command line are new string objects; the comparison must be by value."""
     name = "".join(["no", "ne"])
-    assert disturbance_bound(Scenario(disturbance=name)) == 0.0
+    assert disturbance_bound(Scenario(disturbance=name), 3) == 0.0
 
 
 def test_constants_from_a_dictionary_without_the_search_read_as_no_search(consts) -> None:

@@ -83,23 +83,24 @@ class Domain:
             if not 0 < v <= top:
                 raise OptionError(name, v, f"must be in (0, {top:g}] {unit} ({why})")
 
-    def sample(self, n: int, rng: np.random.Generator) -> tuple[Array, Array, Array]:
-        """n points (t, e, de) uniformly in the domain."""
+    def sample(self, n: int, rng: np.random.Generator, joints: int = 3) -> tuple[Array, Array, Array]:
+        """n points (t, e, de) uniformly in the domain of a robot with ``joints`` joints."""
         t = rng.uniform(0.0, self.t_max, n)
-        e = rng.uniform(-self.e_max, self.e_max, (n, 3))
-        de = rng.uniform(-self.de_max, self.de_max, (n, 3))
+        e = rng.uniform(-self.e_max, self.e_max, (n, joints))
+        de = rng.uniform(-self.de_max, self.de_max, (n, joints))
         return t, e, de
 
-    def bounds(self) -> tuple[Array, Array]:
-        """Lower and upper ends of (t, e1..e3, de1..de3), two 7-vectors: the box the local search keeps to."""
-        lo = np.concatenate([[0.0], -self.e_max * np.ones(3), -self.de_max * np.ones(3)])
-        hi = np.concatenate([[self.t_max], self.e_max * np.ones(3), self.de_max * np.ones(3)])
+    def bounds(self, joints: int = 3) -> tuple[Array, Array]:
+        """Lower and upper ends of (t, e, de), two (2 joints + 1)-vectors: the box the local search keeps to."""
+        lo = np.concatenate([[0.0], -self.e_max * np.ones(joints), -self.de_max * np.ones(joints)])
+        hi = np.concatenate([[self.t_max], self.e_max * np.ones(joints), self.de_max * np.ones(joints)])
         return lo, hi
 
     def clip(self, y: Array) -> tuple[float, Array, Array]:
-        """(t, e, de) from a 7-vector, clipped into the domain."""
+        """(t, e, de) from a (2 joints + 1)-vector, clipped into the domain."""
+        j = (len(y) - 1) // 2
         t = float(np.clip(y[0], 0.0, self.t_max))
-        return t, np.clip(y[1:4], -self.e_max, self.e_max), np.clip(y[4:7], -self.de_max, self.de_max)
+        return t, np.clip(y[1 : 1 + j], -self.e_max, self.e_max), np.clip(y[1 + j :], -self.de_max, self.de_max)
 
 
 @dataclass(frozen=True)
@@ -147,8 +148,8 @@ class UUBConstants:
         return Domain(**self.domain)
 
 
-def disturbance_bound(scenario: Scenario, n: int = 3) -> float:
-    """b_d with ||tau_d|| <= b_d (2-norm over the n joints, three for the paper's) for the scenario's model [N m]."""
+def disturbance_bound(scenario: Scenario, n: int) -> float:
+    """b_d with ||tau_d|| <= b_d (2-norm over the n joints) for the scenario's model [N m]."""
     if scenario.disturbance == "none":
         return 0.0
     return float(scenario.disturbance_amplitude * np.sqrt(float(n)))
@@ -171,29 +172,29 @@ def uub_constants(
     dom = domain or Domain()
     sc = scenario or Scenario()
     rng = np.random.default_rng(seed)
-    n = int(dom.samples)
-    t, e, de = dom.sample(n, rng)
-    zeros21 = np.zeros(21)
-    out = cl.evaluate(t, e, de, zeros21, np.zeros((n, 3)), zeros21, beta=0.0, Wm=0.0)
+    n, joints = int(dom.samples), cl.n
+    t, e, de = dom.sample(n, rng, joints)
+    no_weights = np.zeros(cl.nw)
+    out = cl.evaluate(t, e, de, no_weights, np.zeros((n, joints)), no_weights, beta=0.0, Wm=0.0)
     H, Psi = out["h"], out["psi"]
     # The broadcast-centre activations are nearly collinear over the domain (cond(H) ~ 1e16): the plain
     # least-squares W is huge and cancels itself. The ideal W is the minimum-norm fit on the singular
     # directions above fit_rcond (its residual is within a fraction of a percent of the best one).
     sv = np.linalg.svd(H, compute_uv=False)
-    Wmat, *_ = np.linalg.lstsq(H, Psi, rcond=dom.fit_rcond)  # (7, 3)
+    Wmat, *_ = np.linalg.lstsq(H, Psi, rcond=dom.fit_rcond)  # (centres, joints)
     W = np.asarray(Wmat.reshape(-1, order="F"), dtype=float)
     resid = np.linalg.norm(Psi - H @ Wmat, axis=1)
     eps_sample = float(resid.max())
 
     def neg_eps(y: Array) -> float:
         tt, ee, dd = dom.clip(y)
-        r = cl.evaluate(np.array([tt]), ee[None], dd[None], zeros21, np.zeros((1, 3)), W, beta=0.0)
+        r = cl.evaluate(np.array([tt]), ee[None], dd[None], no_weights, np.zeros((1, joints)), W, beta=0.0)
         return -float(np.linalg.norm(r["eps"]))
 
     best = eps_sample
     k = int(np.argmax(resid))
     best_at = (float(t[k]), e[k], de[k])
-    lo, hi = dom.bounds()
+    lo, hi = dom.bounds(joints)
     starts = np.argsort(resid)[::-1][:search_starts]  # the worst samples first
     found = []
     for idx in starts:
@@ -205,7 +206,7 @@ def uub_constants(
             best = val
             tt, ee, dd = dom.clip(sol.x)
             best_at = (tt, ee, dd)
-    b_d = disturbance_bound(sc)
+    b_d = disturbance_bound(sc, joints)
     g = cl.controller.gains
     lam = float(g.K)  # K = K I
     Wm = float(np.linalg.norm(W))

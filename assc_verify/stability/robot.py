@@ -4,20 +4,22 @@ The same quantities as for the Scorbot (:mod:`assc_verify.stability.constants`),
 (:class:`~assc_verify.stability.lyapunov.ClosedLoop`: L = s^T M s / 2 + ||W~||_F^2 / (2F) and its exact
 derivative, built from the robot's own dynamics model and the n-joint ASSC law along the robot's reference):
 
-* the ideal weights W by least squares of psi (eq. 4) on h(x) over the
-  operating domain (the same :class:`~assc_verify.stability.constants.Domain`),
-  Wm = ||W||_F, eps_m the largest residual on the sample, b_d = a sqrt(n),
+* the constants by :func:`~assc_verify.stability.constants.uub_constants`, the paper's own computation
+  for n joints: the ideal weights W by least squares of psi (eq. 4) on h(x) over the operating domain
+  (:class:`~assc_verify.stability.constants.Domain`, its time span the reference's period), Wm = ||W||_F,
+  eps_m the largest residual on the sample and after a bounded local search, b_d = a sqrt(n),
   beta = eps_m + b_d, eta1 = k Wm^2 / (4K), eta2 = Wm;
 * the claim "dL/dt < 0 outside the bounds" tried at random states outside
   them (||s|| > eta1 or ||W~|| > eta2), with the proof's constant beta and with
   the fuzzy beta the controller runs.
 
-Unlike the Scorbot's constants, eps_m here is the largest residual on the
-sample only (no local search), so it bounds the true eps_m from below.
+The counterexample search of the paper's robot (:func:`~assc_verify.stability.search.find_counterexample`)
+takes the same closed loop and constants on any robot.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -28,7 +30,7 @@ from assc_verify._check import integer
 from assc_verify.control.laws import ASSC
 from assc_verify.kinematics.references import FourierReference
 from assc_verify.simulation.scenario import Scenario
-from assc_verify.stability.constants import Domain, disturbance_bound
+from assc_verify.stability.constants import Domain, uub_constants
 from assc_verify.stability.lyapunov import ClosedLoop
 
 Array = NDArray[np.float64]
@@ -107,22 +109,12 @@ def robot_stability(
     integer("seed", seed, 0)
     cl = ClosedLoop(controller or ASSC(), robot, reference)
     c, g, n, nw = cl.controller, cl.controller.gains, cl.n, cl.nw
-    dom, sc = domain or Domain(), scenario or Scenario()
-    rng = np.random.default_rng(seed)
-    N = int(dom.samples)
-    t = rng.uniform(0.0, reference.period, N)
-    e = rng.uniform(-dom.e_max, dom.e_max, (N, n))
-    de = rng.uniform(-dom.de_max, dom.de_max, (N, n))
-    z = np.zeros(nw)
-    base = cl.evaluate(t, e, de, z, np.zeros((N, n)), z, beta=0.0)
-    H, Psi = base["h"], base["psi"]
-    Wmat, *_ = np.linalg.lstsq(H, Psi, rcond=dom.fit_rcond)
-    W = np.asarray(Wmat.reshape(-1, order="F"), dtype=float)
-    eps_m = float(np.linalg.norm(Psi - H @ Wmat, axis=1).max())
-    b_d = disturbance_bound(sc, n)
-    Wm = float(np.linalg.norm(W))
-    beta_proof = eps_m + b_d
-    eta1, eta2 = g.k * Wm**2 / (4.0 * g.K), Wm
+    dom, sc = dataclasses.replace(domain or Domain(), t_max=reference.period), scenario or Scenario()
+    consts = uub_constants(cl, dom, sc, seed=seed)
+    W, eps_m, b_d, Wm = consts.W_array, consts.eps_m, consts.b_d, consts.Wm
+    beta_proof, eta1, eta2 = consts.beta_proof, consts.eta1, consts.eta2
+    assert W is not None  # set by uub_constants
+    rng = np.random.default_rng([seed, 1])  # the search's own draws, apart from the fit's
     beta_range = c.fuzzy.beta_range(g.K2)
     # the search: states in the domain, weight errors up to 3 eta2 in random directions, disturbances in the box
     ts = rng.uniform(0.0, reference.period, samples)

@@ -63,22 +63,23 @@ def _direction(n: int) -> st.SearchStrategy:
 
 
 def _state_strategy(
-    dom: Domain, c: UUBConstants, amplitude: float, s_lo: float, s_hi: float, s_zero: bool
+    dom: Domain, c: UUBConstants, joints: int, amplitude: float, s_lo: float, s_hi: float, s_zero: bool
 ) -> st.SearchStrategy:
-    """(t, e, s, W~, tau_d) in the proof's coordinates; tau_d free in the box or aligned with sgn(s).
+    """(t, e, s, W~, tau_d) of a ``joints``-joint robot in the proof's coordinates; tau_d free in the box or
+    aligned with sgn(s).
 
     ||s|| is drawn log-uniformly from s_lo (the threshold of the region searched) to s_hi.
     """
     return st.tuples(
         st.floats(0.0, dom.t_max),
-        _direction(3),
+        _direction(joints),
         _magnitude(1e-9, dom.e_max),
-        _direction(3),
+        _direction(joints),
         _magnitude(s_lo, s_hi, zero=s_zero),
-        _direction(21),
+        _direction(len(c.W)),
         _magnitude(1e-9, 3.0 * max(c.Wm, 1e-9)),
         st.booleans(),
-        st.tuples(*[st.floats(-1.0, 1.0)] * 3),
+        st.tuples(*[st.floats(-1.0, 1.0)] * joints),
     )
 
 
@@ -195,14 +196,15 @@ def find_counterexample(
     # on hypothesis's internals (its outcome was seen to change with the process's import history), so
     # that state is tried first, explicitly: the verdict does not rest on luck.
     w_corner = min(w_hi, 2.0 * c.eta2)  # well inside the claimed region ||W~||_F > eta2
-    corner = (0.0, [0.0] * 3, 1e-9, [1.0, 0.0, 0.0], 0.0, [1.0] + [0.0] * 20, w_corner, False, (0.0, 0.0, 0.0))
+    j, nw = loop.n, len(c.W)
+    corner = (0.0, [0.0] * j, 1e-9, [1.0] + [0.0] * (j - 1), 0.0, [1.0] + [0.0] * (nw - 1), w_corner, False, (0.0,) * j)
     if region == "paper" and w_corner > c.eta2 and fails(corner):
         x = corner
     else:
         try:
             s_hi = max(10.0 * th, 1.0)
             s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
-            strategy = _state_strategy(dom, c, amplitude, s_lo, s_hi, s_zero=region == "paper")
+            strategy = _state_strategy(dom, c, loop.n, amplitude, s_lo, s_hi, s_zero=region == "paper")
             with _without_local_constants():
                 x = find(strategy, fails, settings=cfg, random=random.Random(seed))
         except NoSuchExample:
@@ -246,12 +248,12 @@ def derivation_checks(loop: ClosedLoop, c: UUBConstants, *, n: int = 2000, seed:
     """
     rng = np.random.default_rng(seed)
     dom = c.domain_spec()
-    t, e, de = dom.sample(n, rng)
-    d = rng.normal(size=(n, 21))
+    t, e, de = dom.sample(n, rng, loop.n)
+    d = rng.normal(size=(n, loop.nw))
     Wt = d / np.linalg.norm(d, axis=1, keepdims=True) * rng.uniform(0, 2 * c.Wm, (n, 1))
     assert c.W_array is not None  # set by UUBConstants itself
     W_hat = c.W_array[None] - Wt
-    tau_d = rng.uniform(-0.5, 0.5, (n, 3))
+    tau_d = rng.uniform(-0.5, 0.5, (n, loop.n))
     r = loop.evaluate(t, e, de, W_hat, tau_d, c.W_array, beta=c.beta_proof, Wm=c.Wm)
     rf = loop.evaluate(t, e, de, W_hat, tau_d, c.W_array, beta=None, Wm=c.Wm)
 
@@ -263,7 +265,7 @@ def derivation_checks(loop: ClosedLoop, c: UUBConstants, *, n: int = 2000, seed:
     ok10p, d10p = close(r["Msdot"], r["eq10_printed"])
     ok10c, d10c = close(r["Msdot"], r["eq10_corrected"])
     ok14c, d14c = close(r["dLdt"], r["eq14_corrected"])
-    last_is_vector = r["eq14_last_term"].ndim == 2 and r["eq14_last_term"].shape[1] == 3
+    last_is_vector = r["eq14_last_term"].ndim == 2 and r["eq14_last_term"].shape[1] == loop.n
     viol = r["dLdt"] > r["eq15_bound"] + 1e-12 * np.maximum(1.0, np.abs(r["eq15_bound"]))
     viol_f = rf["dLdt"] > rf["eq15_bound"] + 1e-12 * np.maximum(1.0, np.abs(rf["eq15_bound"]))
     ok15e, d15e = close(r["eq15_bound"], r["eq15_equality"])
