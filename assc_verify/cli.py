@@ -571,10 +571,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
-    requested = args.engine or "fast"
-    needs_reference = args.sample_time is not None or args.quantization is not None
-    engine = "reference" if needs_reference and requested == "fast" else requested
-    if engine != requested:
+    from assc_verify.simulation.engines import engine_for
+
+    engine = engine_for(args.engine, sc).name  # the library's choice, said before the run starts
+    if engine != (args.engine or "fast"):
         print("sampled-data control and quantisation run on the reference engine", file=sys.stderr)
     if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
         from assc_verify.kinematics.references import default_path
@@ -587,7 +587,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from assc_verify.model.urdf_io import default_urdf_path
 
     bad = _warn_if_inconsistent(robot.source if robot is not None else default_urdf_path(), robot)
-    run = simulate(ctrl, sc, engine=engine, robot=robot, progress=_progress if engine == "reference" else None)
+    run = simulate(ctrl, sc, engine=args.engine, robot=robot, progress=_progress if engine == "reference" else None)
     s = run.summary()
     s["physically_consistent"] = not bad
     s["inconsistent_links"] = [{"name": a.name, "verdict": a.verdict} for a in bad]

@@ -125,7 +125,7 @@ def main() -> None:
     eng = compiled_engine(c, robot.dynamics, sc.steps_per_log)
     build = time.perf_counter() - t
     print(f"compiled-code cache: {cache_dir()}")
-    cc = eng.block.compile_time_s + eng.single.compile_time_s
+    cc = eng.block.compile_time_s
     print(
         f"fast engine build: {build:.2f} s (of which C compilation {cc:.2f} s, library from cache: {eng.block.cached})"
     )

@@ -139,8 +139,8 @@ def test_elbow_down_is_the_other_branch() -> None:
 
 @pytest.mark.parametrize("duration", [0.99, 1.0, 1.01, 2.5])
 def test_runs_across_block_boundaries_are_continuous(duration: float) -> None:
-    """The engine integrates in compiled blocks of 100 logging intervals and single intervals for the
-    rest: a run of any length equals the start of a longer run, sample by sample (to rounding)."""
+    """The engine integrates in compiled blocks of 100 logging intervals, the last one padded past the run's
+    end: a run of any length equals the start of a longer run, sample by sample (to rounding)."""
     long = run_fast(make_controller("assc"), Scenario(duration=2.5))
     part = run_fast(make_controller("assc"), Scenario(duration=duration))
     n = part.t.size
@@ -168,7 +168,7 @@ def test_compile_time_and_cache_info_are_reported() -> None:
     tables._TABLES.clear()
     r = run_fast(c, SC)
     assert r.info["reference_blocks_reused"] == 0
-    assert r.compile_time_s == pytest.approx(eng.block.compile_time_s + eng.single.compile_time_s, abs=1e-15)
+    assert r.compile_time_s == eng.block.compile_time_s
     info = {"compiled": eng.block.compiled, "cached": eng.block.cached, "library": eng.block.library}
     assert {k: r.info[k] for k in info} == info
     # the run's one block of reference (51 logging intervals) is kept, and the next run finds it
@@ -284,7 +284,7 @@ def test_the_rk4_step_takes_the_reference_from_its_table() -> None:
 def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
     """A run's tables against the reference function at the stage times of the loop, whose clock adds h
     once per step (t_k + h/2 and t_k + h from t_k), across a block boundary and after the block the run
-    ends in: the same numbers exactly; a second run reuses them; a slice is the interval's columns."""
+    ends in: the same numbers exactly; a second run reuses them."""
     from assc_verify.simulation import tables as fast
 
     h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
@@ -294,7 +294,6 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
     tab = fast.ReferenceTables(down, h, SC.steps_per_log, 2)
     assert tab.reused == 0
     both = np.hstack([tab.block(0), tab.block(1)])  # (18, 2 steps)
-    np.testing.assert_array_equal(tab.intervals(103, 1), both[:, 103 * 50 : 104 * 50])
     tab.close()
     t = np.concatenate([[0.0], np.add.accumulate(np.full(2 * steps, h))])  # one addition of h per step
     k = np.array([0, 1, steps - 1, steps, steps + 1, 2 * steps - 1])
@@ -303,7 +302,7 @@ def test_reference_tables_follow_the_loops_clock_block_after_block() -> None:
         want = np.vstack([np.asarray(v) for v in ref(times.reshape(1, -1), r, p, 1.0)])
         np.testing.assert_array_equal(both[row, k], want)
     fresh = fast.ReferenceTables(down, 2 * h, SC.steps_per_log, 2)  # asked for block 1 first
-    assert fresh.block(1).shape == (18, steps) and fresh.intervals(0, 100).shape == (18, steps)
+    assert fresh.block(1).shape == (18, steps) and fresh.block(0).shape == (18, steps)
     fresh.close()
     again = fast.ReferenceTables(down, h, SC.steps_per_log, 2)
     assert again.reused == 2 and again.block(1) is tab.block(1)

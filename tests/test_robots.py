@@ -139,8 +139,6 @@ def test_engine_registry_refuses(two_link, tmp_path) -> None:
     assert set(ENGINES) == {"fast", "reference", "robot"}
     with pytest.raises(OptionError, match="unknown; choose one of fast, reference, robot"):
         get_engine("warp")
-    with pytest.raises(EngineSupportError, match="eq. \\(18\\)"):
-        get_engine("reference").run(make_controller("assc"), Scenario(duration=0.1), two_link)
     from assc_verify.dynamics.user import load_user_model
 
     user = load_user_model(
@@ -192,7 +190,7 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     d = json.loads(capsys.readouterr().out)
     assert set(d) == paper_keys and d["engine"] == "fast"
     assert main(["simulate", "--robot", "no_such_robot", "--controller", "assc"]) == 2
-    assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "reference"]) == 2
+    assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "warp"]) == 2
     assert main(["stability", "--robot", urdf, "--samples", "200", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["n"] == 2 and "decrease_holds_fuzzy" in s
@@ -290,3 +288,53 @@ def test_a_continuous_joint_is_a_revolute_joint_without_limits() -> None:
     assert continuous and np.all(robot.lower[continuous] <= -1e15) and np.all(robot.upper[continuous] >= 1e15)
     run = simulate("ctc", Scenario(duration=0.5, load_time=0.25, convergence_time=0.25), robot=robot)
     assert run.result.phi.shape[1] == 6 and not run.result.diverged
+
+
+def test_the_engine_is_decided_in_one_place() -> None:
+    """engine_for: the compiled engine by default and for any robot; sampled-data control or quantisation takes the
+    reference engine (the compiled one refuses them itself); an unknown name is refused with the known ones."""
+    from assc_verify.paper import scorbot
+    from assc_verify.simulation.compiled_engine import run_compiled
+    from assc_verify.simulation.engines import engine_for
+
+    plain, sampled = Scenario(duration=0.1), Scenario(duration=0.1, control_period=1e-3)
+    assert engine_for(None, plain).name == "fast" and engine_for("robot", plain).name == "robot"
+    assert engine_for(None, sampled).name == "reference" and engine_for("fast", sampled).name == "reference"
+    assert engine_for(None, Scenario(duration=0.1, quantization=1e-3)).name == "reference"
+    with pytest.raises(OptionError, match="choose one of fast, reference, robot"):
+        engine_for("warp", plain)
+    with pytest.raises(OptionError, match="reference engine"):
+        run_compiled(make_controller("pdg"), sampled, scorbot())
+    assert simulate("pdg", sampled).result.engine == "reference"
+
+
+@pytest.mark.parametrize(
+    ("name", "disturbance", "tol"), [("ctc", "none", 1e-12), ("pdg", "none", 1e-12), ("assc", "sine", 1e-5)]
+)
+def test_the_reference_engine_runs_another_robot_as_the_compiled_one_does(
+    two_link, name: str, disturbance: str, tol: float
+) -> None:
+    """Two engines on the two-link arm, 1 s with a load change: the compiled loop (CasADi recursion, generated C)
+    against the reference engine (Pinocchio's ABA, the NumPy law, RK4 in Python).  Smooth laws agree to rounding
+    (1e-12 rad); ASSC's switching term to the integration error of its discontinuity (1e-5 rad).  The load time
+    0.50005 s is off the grid of RK4 stages: the compiled clock adds h once per step and drifts from k h by
+    ~1e-14 s, so a load change on the grid may fall one stage apart in the two engines (about 3e-5 rad)."""
+    sc = Scenario(duration=1.0, disturbance=disturbance, load_time=0.50005)
+    a = simulate(name, sc, robot=two_link).result
+    b = simulate(name, sc, robot=two_link, engine="reference").result
+    assert (a.engine, b.engine) == ("fast", "reference") and a.phi.shape == b.phi.shape == (101, 2)
+    assert np.abs(a.phid - b.phid).max() < 1e-12  # one Fourier series, evaluated by CasADi and by NumPy
+    assert np.abs(a.phi - b.phi).max() < tol
+    assert not a.diverged and not b.diverged
+
+
+def test_the_reference_engine_follows_a_path_given_to_it(two_link) -> None:
+    """The path passed in is the one followed: the compiled and the reference engines agree on its reference."""
+    from assc_verify.kinematics.references import workspace_circle
+
+    path = workspace_circle(two_link, radius=0.03, period=20.0)
+    sc = Scenario(duration=0.2, disturbance="none")
+    a = simulate("pdg", sc, robot=two_link, path=path).result
+    b = simulate("pdg", sc, robot=two_link, path=path, engine="reference").result
+    default = simulate("pdg", sc, robot=two_link, engine="reference").result
+    assert np.abs(a.phid - b.phid).max() < 1e-12 and np.abs(b.phid - default.phid).max() > 1e-4

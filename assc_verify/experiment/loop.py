@@ -198,7 +198,6 @@ class ExperimentEngine:
     controller: Controller
     substeps: int
     block: CompiledFunction
-    single: CompiledFunction
     period: ca.Function
     n_ctrl: int
     sample: ca.Function
@@ -208,7 +207,7 @@ class ExperimentEngine:
 
     @property
     def compile_time_s(self) -> float:
-        return self.block.compile_time_s + self.single.compile_time_s
+        return self.block.compile_time_s
 
 
 _ENGINES: dict[tuple[Any, ...], ExperimentEngine] = {}
@@ -336,9 +335,7 @@ def experiment_engine(controller: Controller, substeps: int) -> ExperimentEngine
     acc = per.mapaccum(BLOCK)
     Xs, Os = acc(X, ca.repmat(Pm, 1, BLOCK))
     block_fn = ca.Function(f"{name}_block", [X, Pm], [Xs, Os])
-    eng = ExperimentEngine(
-        controller, substeps, compile_function(block_fn), compile_function(per), per, n_ctrl, sample, step
-    )
+    eng = ExperimentEngine(controller, substeps, compile_function(block_fn), per, n_ctrl, sample, step)
     _ENGINES[key] = eng
     return eng
 
@@ -442,10 +439,9 @@ def run_loop(
     t0 = time.perf_counter()
     r = integrate_blocks(
         eng.block.function,
-        eng.single.function,
         X,
         n,
-        lambda i, k: (P,),
+        lambda i: (P,),
         sum(m for _, m in OBS),
         loop.period,
         slice(3, 6),

@@ -1,12 +1,11 @@
 """Stepping a compiled closed loop through a run, block by block, and stopping where it diverges.
 
-The compiled engine (:mod:`assc_verify.simulation.compiled_engine`) builds two
-functions of the same form, and so does the emulated experiment's digital loop
+The compiled engine (:mod:`assc_verify.simulation.compiled_engine`) builds
+a function of one form, and so does the emulated experiment's digital loop
 (:mod:`assc_verify.experiment.loop`): ``block(X, ...) -> (Xs, O)`` for ``BLOCK``
-logging intervals at once (``mapaccum``) and ``single(X, ...)`` for one, where
-``Xs[:, j]`` is the state after interval j and ``O[:, j]`` the logged signals at
-its start.  :func:`integrate_blocks` drives either over a run: it is the one
-loop of every compiled run.
+logging intervals at once (``mapaccum``), where ``Xs[:, j]`` is the state after
+interval j and ``O[:, j]`` the logged signals at its start.  :func:`integrate_blocks`
+drives either over a run: it is the one loop of every compiled run.
 """
 
 from __future__ import annotations
@@ -44,10 +43,9 @@ class BlockRun:
 
 def integrate_blocks(
     block: Any,
-    single: Any,
     X: Array,
     n_logs: int,
-    inputs: Callable[[int, int], tuple[Any, ...]],
+    inputs: Callable[[int], tuple[Any, ...]],
     n_obs: int,
     log_interval: float,
     rates: slice,
@@ -56,12 +54,15 @@ def integrate_blocks(
 ) -> BlockRun:
     """Run ``n_logs`` logging intervals from state X; stop at the first state with |rate| > divergence_rate.
 
+    The last block may reach past the run's end: its inputs are padded by ``inputs`` and what it computes
+    there is dropped (one compiled function per loop, not a second one for single intervals).
+
     Args:
-        block, single: the compiled functions (module docstring), called as ``f(X, *inputs(i, k))``.
+        block: the compiled function (module docstring), called as ``block(X, *inputs(i))``.
         X: initial state (its last entry a clock: the time, or a count of periods).
         n_logs: logging intervals (the logged samples: the state at the start of each).
-        inputs: ``inputs(i, k)`` gives the functions' inputs after X for the k logging intervals from
-            interval i (k is ``BLOCK`` or 1; for one interval, columns as vectors).
+        inputs: ``inputs(i)`` gives the block's inputs after X for the ``BLOCK`` logging intervals from
+            interval i (padded past ``n_logs``).
         n_obs: rows of the logged signals.
         log_interval: [s].
         rates: where the joint rates sit in the state.
@@ -72,17 +73,14 @@ def integrate_blocks(
     obs = np.full((n_logs, n_obs), np.nan)
     # through SampleMap: a block's call moves about 7,000 numbers, which CasADi's Python call would convert
     # one by one (about 8 % of a compiled run)
-    run_block, run_single = SampleMap(block, 1), SampleMap(single, 1)
+    run_block = SampleMap(block, 1)
     i = 0
     while i < n_logs:
-        k = BLOCK if n_logs - i >= BLOCK else 1
-        if k == BLOCK:
-            Xs, O = (out[0] for out in run_block(X, *inputs(i, k)))
-        else:
-            Xs, O = (out[0].reshape(-1, 1) for out in run_single(X, *inputs(i, k)))  # one interval's column
-        obs[i : i + k] = O.T
+        k = min(BLOCK, n_logs - i)
+        Xs, O = (out[0] for out in run_block(X, *inputs(i)))
+        obs[i : i + k] = O.T[:k]
         states[i] = X
-        nxt = Xs.T
+        nxt = Xs.T[:k]
         end = min(i + k, n_logs - 1)
         states[i + 1 : end + 1] = nxt[: end - i]
         bad = ~np.all(np.isfinite(nxt[:, finite]), axis=1) | (np.abs(nxt[:, rates]).max(axis=1) > divergence_rate)

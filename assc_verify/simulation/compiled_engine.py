@@ -150,7 +150,6 @@ class CompiledEngine:
     n: int
     steps_per_log: int
     block: CompiledFunction
-    single: CompiledFunction
     key: tuple[Any, ...]
 
     def inputs(
@@ -207,13 +206,13 @@ class CompiledEngine:
         X, P = self.inputs(controller, sc, model, reference, phi0)
         tables = ReferenceTables(reference, sc.step, sc.steps_per_log, -(-dist.shape[0] // BLOCK))
         try:
+            padded = np.vstack([dist, np.zeros((-dist.shape[0] % BLOCK, n))])  # the last block's tail
 
-            def inputs(i: int, k: int) -> tuple[Any, ...]:
-                return (dist[i : i + k].T if k > 1 else dist[i], P, tables.intervals(i, k))
+            def inputs(i: int) -> tuple[Any, ...]:
+                return (padded[i : i + BLOCK].T, P, tables.block(i // BLOCK))
 
             r = integrate_blocks(
                 self.block.function,
-                self.single.function,
                 X,
                 dist.shape[0],
                 inputs,
@@ -255,7 +254,7 @@ class CompiledEngine:
             diverged=r.diverged_at is not None,
             diverged_at=r.diverged_at,
             wall_time_s=time.perf_counter() - t0,
-            compile_time_s=self.block.compile_time_s + self.single.compile_time_s,
+            compile_time_s=self.block.compile_time_s,
             info=info,
         )
 
@@ -289,14 +288,15 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     Dm, RBm = ca.MX.sym("D", n, BLOCK), ca.MX.sym("R", 6 * n, steps_per_log * BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
     block_fn = ca.Function(f"{name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
-    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), compile_function(interval), key)
+    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), key)
     _ENGINES[key] = eng
     return eng
 
 
-def initial_angles(robot: Any, scenario: Scenario, reference: ReferenceSource, q0: Any = None) -> Array:
+def initial_angles(robot: Any, scenario: Scenario, phid0: Array, q0: Any = None) -> Array:
     """phi(0) [rad] of a run: from ``q0`` [rad] if given; the scenario's phi(0) on a robot with a task of its own
-    (the paper's start, far from the reference); else the reference's start plus :data:`Q0_OFFSET`."""
+    (the paper's start, far from the reference); else the reference's start ``phid0`` [rad] plus
+    :data:`Q0_OFFSET` on every joint.  Both engines start their runs here."""
     amap = robot.angle_map
     if q0 is not None:
         return amap.phi_from_q(np.asarray(q0, dtype=float))
@@ -305,7 +305,7 @@ def initial_angles(robot: Any, scenario: Scenario, reference: ReferenceSource, q
         if phi0.shape != (robot.n,):
             raise OptionError("phi0", scenario.phi0, f"must be {robot.n} angles for {robot.name}")
         return phi0
-    return amap.phi_from_q(amap.q_from_phi(initial_reference(reference)[: robot.n]) + Q0_OFFSET)
+    return amap.phi_from_q(amap.q_from_phi(np.asarray(phid0, dtype=float)) + Q0_OFFSET)
 
 
 def run_compiled(
@@ -340,5 +340,5 @@ def run_compiled(
         raise OptionError("quantization", sc.quantization, "encoder quantisation runs on the reference engine")
     source = reference_source(robot, path, sc.elbow, reference)
     eng = compiled_engine(controller, robot.dynamics, sc.steps_per_log)
-    phi0 = initial_angles(robot, sc, source, q0)
+    phi0 = initial_angles(robot, sc, initial_reference(source)[: robot.n], q0)
     return eng.run(controller, sc, robot.dynamics, source, phi0, engine=engine, robot_name=robot.name)

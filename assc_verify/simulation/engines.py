@@ -11,7 +11,7 @@ fast      the compiled engine (:mod:`~assc_verify.simulation.compiled_engine`): 
           model, its closed-form IK where it has one (the paper's       any robot with a CasADi model
           circle on the paper's robot), else the Fourier series of its
           Newton IK
-reference NumPy law, Pinocchio's ABA, Newton IK; sampled data, encoder  the paper's
+reference NumPy law, Pinocchio's ABA, Newton IK; sampled data, encoder  any robot
 robot     the compiled engine with the Fourier series of the Newton IK  any robot with a CasADi model
           on every robot (on the paper's robot, a check of its closed
           form)
@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from assc_verify.control.laws import Controller
-from assc_verify.dynamics.paper import PaperDynamics
 from assc_verify.errors import OptionError
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario
@@ -67,10 +66,8 @@ class Engine:
         return self.runner(controller, scenario, robot, path, progress)
 
 
-def _paper_only(robot: Any) -> str | None:
-    if isinstance(robot.dynamics, PaperDynamics) and robot.n == 3:
-        return None
-    return "it runs eq. (18), the paper's three-joint model; use the 'fast' engine"
+def _any_robot(robot: Any) -> str | None:
+    return None
 
 
 def _casadi_model(robot: Any) -> str | None:
@@ -102,11 +99,7 @@ def _run_reference(
 ) -> SimulationResult:
     from assc_verify.simulation.reference import run_reference
 
-    if path is not None:
-        raise EngineSupportError("path", type(path).__name__, "the reference engine runs the paper's circle only")
-    return partial_on_divergence(
-        lambda: run_reference(controller, scenario, params=robot.dynamics.params, robot=robot, progress=progress)
-    )
+    return partial_on_divergence(lambda: run_reference(controller, scenario, robot=robot, path=path, progress=progress))
 
 
 def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
@@ -124,7 +117,7 @@ ENGINES: dict[str, Engine] = {
             _casadi_model,
             _run_fast,
         ),
-        Engine("reference", "NumPy law, Pinocchio ABA, Newton IK (the paper's robot)", _paper_only, _run_reference),
+        Engine("reference", "NumPy law, Pinocchio ABA, Newton IK (any robot)", _any_robot, _run_reference),
         Engine(
             "robot",
             "the compiled engine with the Fourier series of the Newton IK on every robot",
@@ -145,3 +138,17 @@ def get_engine(name: str) -> Engine:
     if not isinstance(name, str) or name not in ENGINES:
         raise OptionError("engine", name, f"unknown; choose one of {', '.join(ENGINES)}")
     return ENGINES[name]
+
+
+def engine_for(name: str | None, scenario: Scenario) -> Engine:
+    """The engine a run takes, decided once: ``name`` (a key of :data:`ENGINES`), or by default the compiled
+    engine (``fast``); a scenario with sampled-data control or encoder quantisation takes the reference
+    engine instead of the compiled one, which runs continuous control only.
+
+    Raises:
+        OptionError: unknown name.
+    """
+    eng = get_engine("fast" if name is None else name)
+    if eng.name == "fast" and (scenario.control_period is not None or scenario.quantization is not None):
+        return get_engine("reference")
+    return eng

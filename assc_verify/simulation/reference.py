@@ -68,12 +68,42 @@ def _reference_samples(
     return traj
 
 
+def _joint_reference(robot: Robot, sc: Scenario, path: Any, params: PaperParameters | None) -> Any:
+    """phi_d, dphi_d, ddphi_d at every half step of the run (attributes ``phi``, ``dphi``, ``ddphi``).
+
+    On a robot with a closed-form IK of its own (the paper's), the Newton IK of the path with exact rates
+    (:func:`assc_verify.trajectory.sample_trajectory`, independent of the closed form the compiled engine
+    tabulates); on any other robot, the Fourier series of its Newton IK
+    (:func:`~assc_verify.kinematics.references.fourier_reference`), evaluated in NumPy.
+    """
+    from assc_verify.paper import paper_params
+
+    if robot.reference is not None:
+        if path is None:
+            return _reference_samples(sc.duration, 2.0 / sc.step, sc.elbow, robot, paper_params(robot, params))
+        return sample_trajectory(
+            path, duration=sc.duration, rate=2.0 / sc.step, elbow=sc.elbow, robot=robot, params=params
+        )
+    from types import SimpleNamespace
+
+    from assc_verify.kinematics.references import default_path, fourier_reference
+
+    ref = fourier_reference(robot, default_path(robot) if path is None else path)
+    t = np.arange(2 * (sc.n_logs - 1) * sc.steps_per_log + 1, dtype=float) * (0.5 * sc.step)
+    amap = robot.angle_map
+    q, dq, ddq = ref.numpy(t)
+    return SimpleNamespace(
+        phi=amap.phi_from_q(q), dphi=amap.phi_from_q(dq), ddphi=amap.phi_from_q(ddq), n_samples=t.size, source=ref
+    )
+
+
 def run_reference(
     controller: Controller,
     scenario: Scenario | None = None,
     *,
     params: PaperParameters | None = None,
     robot: Robot | None = None,
+    path: Any = None,
     progress: Progress | None = None,
 ) -> SimulationResult:
     """Simulate one run with the reference engine.
@@ -81,29 +111,40 @@ def run_reference(
     Args:
         controller: the law (see :data:`assc_verify.control.CONTROLLERS`).
         scenario: the run (default: the paper's).
-        params: the nominal eq. (18) parameters the model-based laws use (default: the robot's table).
-        robot: the plant: its URDF model and angle map (default :func:`assc_verify.paper.scorbot`).
+        params: the nominal eq. (18) parameters the model-based laws use on the paper's robot (default: the
+            robot's table).
+        robot: the plant: its URDF model and angle map (default :func:`assc_verify.paper.scorbot`); any
+            fixed-base serial robot (the model-based laws take its dynamics model as their nominal model).
+        path: a periodic workspace path (default the robot's own,
+            :func:`~assc_verify.kinematics.references.default_path`).
         progress: called now and then with a line of progress.
 
     Raises:
         DivergenceError: with the time, the state and the logged part of the run.
     """
+    from assc_verify.dynamics.paper import PaperDynamics
     from assc_verify.paper import paper_params, paper_robot
+    from assc_verify.simulation.compiled_engine import initial_angles
 
     sc = scenario or Scenario()
     robot = paper_robot(robot)
-    p_nom = paper_params(robot, params)
+    n = robot.n
+    p_nom: Any
+    if isinstance(robot.dynamics, PaperDynamics):  # eq. (18) evaluated directly: the per-step path
+        ops, p_nom = NUMPY, paper_params(robot, params)
+    else:
+        ops, p_nom = NUMPY.with_model(robot.dynamics), np.asarray(robot.dynamics.nominal, dtype=float)
     rb = robot.rigid_body
     T = robot.angle_map.T
     Tinv = robot.angle_map.T_inv
     h = sc.step
     t_start = time.perf_counter()
-    traj = _reference_samples(sc.duration, 2.0 / h, sc.elbow, robot, p_nom)
+    traj = _joint_reference(robot, sc, path, params)
     m0 = rb.model
     m1 = loaded_model(m0, sc.load_factor)
     d0, d1 = m0.createData(), m1.createData()
     damping, coulomb = rb.damping, rb.friction
-    dist = sc.disturbance_table()
+    dist = sc.disturbance_table(n)
     g = controller.gain_values(controller.gain_vector())
     n_logs, spl = sc.n_logs, sc.steps_per_log
     n_steps = (n_logs - 1) * spl
@@ -113,7 +154,7 @@ def run_reference(
     def law(k_half: int, q: np.ndarray, dq: np.ndarray, W: np.ndarray):  # type: ignore[no-untyped-def]
         phi = _quantize(T @ q, sc.quantization)
         ref = (traj.phi[k_half], traj.dphi[k_half], traj.ddphi[k_half])
-        tau, dW, extra = controller.law(NUMPY, g, phi, T @ dq, ref, W, p_nom)
+        tau, dW, extra = controller.law(ops, g, phi, T @ dq, ref, W, p_nom)
         if lim is not None:
             tau = np.clip(tau, -lim, lim)
         return np.asarray(tau, dtype=float), np.asarray(dW, dtype=float), extra
@@ -128,11 +169,11 @@ def run_reference(
             return pin.aba(m1, d1, q, dq, tau_q)
         return pin.aba(m0, d0, q, dq, tau_q)
 
-    nw = controller.n_weights
-    q = Tinv @ np.asarray(sc.phi0, dtype=float)
-    dq = np.zeros(3)
-    W = controller.initial_weights()
-    logs = {k: np.full((n_logs, 3), np.nan) for k in ("phi", "dphi", "tau")}
+    nw = controller.weight_count(n)
+    q = Tinv @ initial_angles(robot, sc, traj.phi[0])
+    dq = np.zeros(n)
+    W = controller.initial_weights(n)
+    logs = {k: np.full((n_logs, n), np.nan) for k in ("phi", "dphi", "tau")}
     W_log = np.full((n_logs, nw), np.nan)
     sig: dict[str, np.ndarray] = {}
     held = None
@@ -166,7 +207,7 @@ def run_reference(
             diverged=diverged_at is not None,
             diverged_at=diverged_at,
             wall_time_s=time.perf_counter() - t_start,
-            info={"steps": n_steps, "reference_samples": traj.n_samples},
+            info={"steps": n_steps, "reference_samples": traj.n_samples, "robot": robot.name},
         )
 
     report_every = max(1, int(round(5.0 / h)))

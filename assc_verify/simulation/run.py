@@ -107,20 +107,21 @@ def simulate(
         controller: a name of :data:`assc_verify.control.CONTROLLERS` or a controller.
         scenario: default the paper's.
         engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
-            engine).
+            engine; sampled-data control and quantisation run on the reference engine,
+            :func:`~assc_verify.simulation.engines.engine_for`).
         params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
         progress: progress lines (reference engine).
         robot: a :class:`~assc_verify.robot.Robot` (default the paper's Scorbot-ER).
-        path: a workspace path for the ``robot`` engine (default its circle, :func:`workspace_circle`).
+        path: a periodic workspace path for the compiled engines (default the robot's own,
+            :func:`~assc_verify.kinematics.references.default_path`).
 
     Raises:
         OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
     from assc_verify.paper import scorbot
     from assc_verify.robot import Robot
-    from assc_verify.simulation.engines import get_engine
+    from assc_verify.simulation.engines import engine_for
 
-    eng = None if engine is None else get_engine(engine)
     if robot is None:  # resolved once here; the engines and the metrics take it from here
         robot = scorbot(params=_params(params))
     require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
@@ -130,8 +131,7 @@ def simulate(
         raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
     ctrl = _controller(controller)
     sc = _scenario(scenario)
-    if eng is None:
-        eng = get_engine("fast")
+    eng = engine_for(engine, sc)
     # a run is a value: the same engine, law (its gains), scenario and robot give the same object
     # (exact: the reprs of floats round-trip; a NumPy array's repr rounds, so a law or scenario holding
     # one is not cached)

@@ -130,15 +130,6 @@ class ReferenceTables:
             self._pending = (b + 1, self._pool.submit(self._compute, self._blocks[-1][1]))
         return self._blocks[b][0]
 
-    def intervals(self, i: int, k: int) -> np.ndarray:
-        """The table of logging intervals i .. i + k - 1 (within one block): (6n, k * steps_per_log), or
-        (6n,) for one step."""
-        b, off = divmod(i, BLOCK)
-        per = self._steps // BLOCK
-        tab = self.block(b)
-        part = tab if (off, k) == (0, BLOCK) else tab[:, off * per : (off + k) * per]
-        return part[:, 0] if part.shape[1] == 1 else part  # one step: the (6n,) vector of a column input
-
     def close(self) -> None:
         """Wait for a block being computed (kept for the next run), stop the thread, apply the budget."""
         if self._pending is not None:
