@@ -88,11 +88,15 @@ class WorkerPool:
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
         if self._pool is not None:
-            if kind is None:
-                self._pool.shutdown(wait=True)
-            else:  # an error or Ctrl-C
-                stop(self._pool)
-            self._pool = None
+            pool, self._pool = self._pool, None
+            if kind is not None:  # an error or Ctrl-C
+                stop(pool)
+                return
+            try:
+                pool.shutdown(wait=True)
+            except BaseException:  # Ctrl-C or SIGTERM while waiting for the workers: stop them as above
+                stop(pool)
+                raise
 
     def map(self, fn: Callable[..., Any], *iterables: Iterable[Any]) -> list[Any]:
         """``[fn(*args) for args in zip(*iterables, strict=True)]``, in that order; a call's exception is

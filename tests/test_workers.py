@@ -151,3 +151,30 @@ def test_a_daemonic_process_runs_the_calls_itself() -> None:
     got = q.get(timeout=60)
     proc.join(timeout=60)
     assert isinstance(got, list) and got[0] == got[1] == got[2], got
+
+
+def test_an_interrupt_while_the_pool_waits_for_a_running_call_stops_its_workers(tmp_path) -> None:
+    """first() returns while call 1 (10 s) still runs, so the pool's exit waits for it; Ctrl-C during that
+    wait (SIGALRM raising KeyboardInterrupt after 0.3 s) terminates the workers instead of leaving them and
+    the pool's manager thread to the interpreter's exit (call 1's file never appears; the workers are gone)."""
+    import signal
+    import time
+
+    def interrupt(*_: object) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(KeyboardInterrupt), WorkerPool(2) as pool:
+            calls = [(0, str(tmp_path), 0.0), (1, str(tmp_path), 10.0)]
+            assert pool.first(_mark_and_wait, calls, lambda i: i == 0) == 0
+            assert pool._pool is not None
+            procs = list(pool._pool._processes.values())
+            signal.setitimer(signal.ITIMER_REAL, 0.3)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+    assert time.perf_counter() - t0 < 8.0
+    assert procs and not any(p.is_alive() for p in procs)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["0"]
