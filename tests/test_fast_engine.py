@@ -137,16 +137,20 @@ def test_elbow_down_is_the_other_branch() -> None:
     np.testing.assert_allclose(p_up, p_down, atol=1e-12)
 
 
-@pytest.mark.parametrize("duration", [0.99, 1.0, 1.01, 2.5])
+@pytest.mark.parametrize("duration", [0.99, 1.0, 1.01, 2.0, 2.5])
 def test_runs_across_block_boundaries_are_continuous(duration: float) -> None:
     """The engine integrates in compiled blocks of 100 logging intervals, the last one padded past the run's
-    end: a run of any length equals the start of a longer run, sample by sample (to rounding)."""
+    end, and a last sample alone (1.0 s, 2.0 s: 101 and 201 samples) is observed without a block: a run of
+    any length equals the start of a longer run, sample by sample, bit for bit (the same intervals are the
+    same computations; the observation of a last sample is the block's expression evaluated by CasADi)."""
     long = run_fast(make_controller("assc"), Scenario(duration=2.5))
     part = run_fast(make_controller("assc"), Scenario(duration=duration))
     n = part.t.size
     assert n == round(duration / 0.01) + 1
-    np.testing.assert_allclose(part.phi, long.phi[:n], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(part.tau, long.tau[:n], rtol=0, atol=1e-10)
+    for key in ("phi", "dphi", "tau", "W", "phid", "ddphid"):
+        np.testing.assert_array_equal(getattr(part, key), getattr(long, key)[:n], err_msg=key)
+    for key, value in part.signals.items():
+        np.testing.assert_array_equal(value, long.signals[key][:n], err_msg=key)
     np.testing.assert_allclose(part.t, long.t[:n], rtol=0, atol=1e-12)
 
 

@@ -204,6 +204,8 @@ class ExperimentEngine:
     """(Xp, Xc, P) -> (Xc_next, V, tau_ideal): the controller's part of a period (SX)."""
     plant_step: ca.Function
     """(x, V, tau_ideal, P) -> x after one RK4 step of the plant (SX)."""
+    observe: ca.Function
+    """(Xp, Xc, P) -> the signals logged at a control instant (SX; for a run's last instant)."""
 
     @property
     def compile_time_s(self) -> float:
@@ -335,7 +337,7 @@ def experiment_engine(controller: Controller, substeps: int) -> ExperimentEngine
     acc = per.mapaccum(BLOCK)
     Xs, Os = acc(X, ca.repmat(Pm, 1, BLOCK))
     block_fn = ca.Function(f"{name}_block", [X, Pm], [Xs, Os])
-    eng = ExperimentEngine(controller, substeps, compile_function(block_fn), per, n_ctrl, sample, step)
+    eng = ExperimentEngine(controller, substeps, compile_function(block_fn), per, n_ctrl, sample, step, observe)
     _ENGINES[key] = eng
     return eng
 
@@ -447,6 +449,7 @@ def run_loop(
         slice(3, 6),
         divergence_rate,
         finite=slice(0, N_PLANT),
+        observe_last=lambda x: np.asarray(eng.observe(x[:N_PLANT], x[N_PLANT:], P)).ravel(),
     )
     states, obs, div = r.states, r.obs, r.diverged_at
     wall = time.perf_counter() - t0

@@ -51,6 +51,7 @@ def integrate_blocks(
     rates: slice,
     divergence_rate: float,
     finite: slice = slice(None),
+    observe_last: Callable[[Array], Array] | None = None,
 ) -> BlockRun:
     """Run ``n_logs`` logging intervals from state X; stop at the first state with |rate| > divergence_rate.
 
@@ -68,6 +69,8 @@ def integrate_blocks(
         rates: where the joint rates sit in the state.
         divergence_rate: [rad/s].
         finite: the part of the state that must stay finite (default all of it).
+        observe_last: the logged signals at a state, (n_obs,): where only the run's last sample is left
+            (the state after it lies outside the run), its signals come from this instead of a whole block.
     """
     states = np.full((n_logs, X.size), np.nan)
     obs = np.full((n_logs, n_obs), np.nan)
@@ -77,6 +80,9 @@ def integrate_blocks(
     i = 0
     while i < n_logs:
         k = min(BLOCK, n_logs - i)
+        if k == 1 and observe_last is not None:
+            states[i], obs[i] = X, observe_last(X)
+            break
         Xs, O = (out[0] for out in run_block(X, *inputs(i)))
         obs[i : i + k] = O.T[:k]
         states[i] = X

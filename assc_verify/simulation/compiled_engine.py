@@ -151,6 +151,8 @@ class CompiledEngine:
     steps_per_log: int
     block: CompiledFunction
     key: tuple[Any, ...]
+    observe: ca.Function
+    """(X, P) -> the logged signals at a state (evaluated by CasADi, for a run's last sample)."""
 
     def inputs(
         self, controller: Controller, scenario: Scenario, model: Any, reference: ReferenceSource, phi0: Array
@@ -220,6 +222,7 @@ class CompiledEngine:
                 sc.log_interval,
                 slice(n, 2 * n),
                 sc.divergence_rate,
+                observe_last=lambda x: np.asarray(self.observe(x, P)).ravel(),
             )
         finally:
             tables.close()
@@ -288,7 +291,7 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     Dm, RBm = ca.MX.sym("D", n, BLOCK), ca.MX.sym("R", 6 * n, steps_per_log * BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
     block_fn = ca.Function(f"{name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
-    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), key)
+    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), key, observe)
     _ENGINES[key] = eng
     return eng
 
