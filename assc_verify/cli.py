@@ -539,7 +539,6 @@ def _load_change(text: str | None, duration: float) -> tuple[float, float]:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from assc_verify.control import make_controller
     from assc_verify.simulation import Scenario
-    from assc_verify.simulation.run import simulate
 
     ctrl = make_controller(args.controller)
     t_load, factor = _load_change(args.load_change, args.duration)
@@ -555,25 +554,21 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         torque_limit=args.torque_limit,
         quantization=args.quantization,
     )
-    robot = None
-    if args.robot is not None or args.urdf is not None:
-        from assc_verify.paper import is_library_urdf
-        from assc_verify.robot import load_robot
+    if args.robot is not None and args.urdf is not None:
+        raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
+    from assc_verify.simulation.run import execute, plan
 
-        if args.robot is not None and args.urdf is not None:
-            raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
-        named = args.robot if args.robot is not None else args.urdf
-        # the library's own Scorbot URDF, however it is named, is the paper's robot: the default run
-        robot = None if is_library_urdf(named) else load_robot(named)
-        if robot is not None and args.plot is not None:
-            raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
+    # the inputs resolved once, by the library: the library's own Scorbot URDF, however it is named, is the
+    # paper's robot; the engine is the library's choice, said before the run starts
+    run_plan = plan(ctrl, sc, engine=args.engine, robot=args.robot if args.robot is not None else args.urdf)
+    robot = None if run_plan.robot.task is not None else run_plan.robot  # another robot than the paper's
+    if robot is not None and args.plot is not None:
+        raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
     if args.plot is not None:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
-    from assc_verify.simulation.engines import engine_for
-
-    engine = engine_for(args.engine, sc).name  # the library's choice, said before the run starts
+    engine = run_plan.engine.name
     if engine != (args.engine or "fast"):
         print("sampled-data control and quantisation run on the reference engine", file=sys.stderr)
     if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
@@ -584,10 +579,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if long_run and not args.json:
         where = f" ({robot.describe()})" if robot is not None else ""
         print(f"simulating {ctrl.name} for {args.duration:g} s on the {engine} engine{where} ...", file=sys.stderr)
-    from assc_verify.model.urdf_io import default_urdf_path
-
-    bad = _warn_if_inconsistent(robot.source if robot is not None else default_urdf_path(), robot)
-    run = simulate(ctrl, sc, engine=args.engine, robot=robot, progress=_progress if engine == "reference" else None)
+    bad = _warn_if_inconsistent(run_plan.robot.source, robot)
+    run = execute(run_plan, progress=_progress if engine == "reference" else None)
     s = run.summary()
     s["physically_consistent"] = not bad
     s["inconsistent_links"] = [{"name": a.name, "verdict": a.verdict} for a in bad]

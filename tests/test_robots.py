@@ -30,7 +30,7 @@ from assc_verify.kinematics.references import fourier_reference, workspace_circl
 from assc_verify.model.urdf_io import library_urdf
 from assc_verify.robot import load_robot
 from assc_verify.simulation.engines import ENGINES, EngineSupportError, get_engine
-from assc_verify.simulation.run import simulate
+from assc_verify.simulation.run import plan, simulate
 from assc_verify.simulation.scenario import Scenario
 
 
@@ -147,7 +147,7 @@ def test_engine_registry_refuses(two_link, tmp_path) -> None:
     robot = dataclasses.replace(two_link, dynamics=user)
     for name in ("fast", "robot"):
         with pytest.raises(EngineSupportError, match="CasADi"):
-            get_engine(name).run(make_controller("assc"), Scenario(duration=0.1), robot)
+            get_engine(name).run(plan("assc", Scenario(duration=0.1), robot=robot))
 
 
 def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
@@ -240,10 +240,13 @@ def test_a_block_run_is_a_value() -> None:
 
 
 def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
+    """A robot is a Robot, a name or a URDF path: anything else is refused naming the argument, and a name is
+    resolved (the UR5's six joints)."""
     from assc_verify.errors import ArgumentTypeError
 
-    with pytest.raises(ArgumentTypeError, match="load_robot"):
-        simulate("assc", Scenario(duration=0.1), robot="ur5")
+    with pytest.raises(ArgumentTypeError, match="a Robot, a robot name or URDF path"):
+        simulate("assc", Scenario(duration=0.1), robot={"name": "ur5"})
+    assert plan("assc", Scenario(duration=0.1), robot="ur5").robot.n == 6
 
 
 def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
@@ -338,3 +341,25 @@ def test_the_reference_engine_follows_a_path_given_to_it(two_link) -> None:
     b = simulate("pdg", sc, robot=two_link, path=path, engine="reference").result
     default = simulate("pdg", sc, robot=two_link, engine="reference").result
     assert np.abs(a.phid - b.phid).max() < 1e-12 and np.abs(b.phid - default.phid).max() > 1e-4
+
+
+def test_a_run_plan_resolves_every_input_once() -> None:
+    """plan(): a controller name, a robot name or URDF path (the library's own Scorbot URDF is the paper's robot,
+    the same value as the default), the engine and the scenario, resolved before any engine runs; a wrong type
+    is refused naming the argument; executing a plan gives the run simulate() gives."""
+    from assc_verify.errors import ArgumentTypeError
+    from assc_verify.paper import scorbot
+    from assc_verify.simulation.run import execute
+
+    default = plan("pdg")
+    assert default.robot is scorbot() and default.engine.name == "fast" and default.scenario == Scenario()
+    assert default.controller.name == "pdg" and default.path is None
+    assert plan("pdg", robot=library_urdf("scorbot_er.urdf")).robot is scorbot()
+    other = plan("assc", Scenario(duration=0.1, control_period=1e-3), robot=str(library_urdf("two_link_planar.urdf")))
+    assert other.robot.n == 2 and other.robot.task is None and other.engine.name == "reference"
+    with pytest.raises(ArgumentTypeError, match="robot"):
+        plan("pdg", robot=3.0)
+    with pytest.raises(OptionError, match="no_such_robot"):
+        plan("pdg", robot="no_such_robot")
+    sc = Scenario(duration=0.2)
+    assert execute(plan("pdg", sc)) is simulate("pdg", sc)  # the same run, kept once

@@ -1,8 +1,9 @@
 """The simulation engines, chosen by name from one registry with one signature.
 
-Every engine is called as ``engine.run(controller, scenario, robot, path)``
-and returns a :class:`~assc_verify.simulation.result.SimulationResult` whose
-``diverged`` / ``diverged_at`` carry a divergence as a status.
+A run's inputs are resolved once into a :class:`RunPlan`
+(:func:`assc_verify.simulation.run.plan`); every engine is called as ``engine.run(plan)`` and returns a
+:class:`~assc_verify.simulation.result.SimulationResult` whose ``diverged`` / ``diverged_at`` carry a
+divergence as a status.
 
 ========= ============================================================ ===================================
 name      what runs                                                    robots
@@ -35,6 +36,29 @@ class EngineSupportError(OptionError):
 
 
 @dataclass(frozen=True)
+class RunPlan:
+    """One run with its inputs resolved (build it with :func:`assc_verify.simulation.run.plan`).
+
+    Attributes:
+        controller: the law, its gains and initial weights.
+        scenario: the run.
+        robot: the :class:`~assc_verify.robot.Robot` (plant, model, angle map, task).
+        engine: the engine that runs it (:func:`engine_for`).
+        path: a periodic workspace path, or None for the robot's own.
+    """
+
+    controller: Controller
+    scenario: Scenario
+    robot: Any
+    engine: Engine
+    path: Any = None
+
+    def run(self, progress: Any = None) -> SimulationResult:
+        """``engine.run(self)``: the run; a divergent one comes back with ``diverged`` set."""
+        return self.engine.run(self, progress)
+
+
+@dataclass(frozen=True)
 class Engine:
     """A registered engine.
 
@@ -42,28 +66,26 @@ class Engine:
         name: registry key.
         description: one line.
         why_not: robot -> None when supported, else the reason.
-        runner: (controller, scenario, robot, path, progress) -> SimulationResult.
+        runner: (plan, progress) -> SimulationResult.
     """
 
     name: str
     description: str
     why_not: Callable[[Any], str | None]
-    runner: Callable[[Controller, Scenario, Any, Any, Any], SimulationResult]
+    runner: Callable[[RunPlan, Any], SimulationResult]
 
-    def run(
-        self, controller: Controller, scenario: Scenario, robot: Any, path: Any = None, progress: Any = None
-    ) -> SimulationResult:
-        """Run one scenario; a divergent run comes back with ``diverged`` set.
+    def run(self, plan: RunPlan, progress: Any = None) -> SimulationResult:
+        """Run a plan; a divergent run comes back with ``diverged`` set.
 
         ``progress`` (a callable taking one line) receives the engine's progress lines, where it has any.
 
         Raises:
-            EngineSupportError: the engine does not support this robot.
+            EngineSupportError: the engine does not support the plan's robot.
         """
-        reason = self.why_not(robot)
+        reason = self.why_not(plan.robot)
         if reason is not None:
-            raise EngineSupportError("engine", self.name, f"cannot run {robot.name}: {reason}")
-        return self.runner(controller, scenario, robot, path, progress)
+            raise EngineSupportError("engine", self.name, f"cannot run {plan.robot.name}: {reason}")
+        return self.runner(plan, progress)
 
 
 def _any_robot(robot: Any) -> str | None:
@@ -88,24 +110,24 @@ def partial_on_divergence(call: Callable[[], SimulationResult]) -> SimulationRes
         return exc.partial
 
 
-def _run_fast(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
+def _run_fast(plan: RunPlan, progress: Any) -> SimulationResult:
     from assc_verify.simulation.compiled_engine import run_compiled
 
-    return run_compiled(controller, scenario, robot, path)
+    return run_compiled(plan.controller, plan.scenario, plan.robot, plan.path)
 
 
-def _run_reference(
-    controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any
-) -> SimulationResult:
+def _run_reference(plan: RunPlan, progress: Any) -> SimulationResult:
     from assc_verify.simulation.reference import run_reference
 
-    return partial_on_divergence(lambda: run_reference(controller, scenario, robot=robot, path=path, progress=progress))
+    return partial_on_divergence(
+        lambda: run_reference(plan.controller, plan.scenario, robot=plan.robot, path=plan.path, progress=progress)
+    )
 
 
-def _run_robot(controller: Controller, scenario: Scenario, robot: Any, path: Any, progress: Any) -> SimulationResult:
+def _run_robot(plan: RunPlan, progress: Any) -> SimulationResult:
     from assc_verify.simulation.compiled_engine import run_compiled
 
-    return run_compiled(controller, scenario, robot, path, reference="fourier", engine="robot")
+    return run_compiled(plan.controller, plan.scenario, plan.robot, plan.path, reference="fourier", engine="robot")
 
 
 ENGINES: dict[str, Engine] = {

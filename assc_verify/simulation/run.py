@@ -15,6 +15,7 @@ from assc_verify._check import integer, require_type
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.params import PaperParameters
+from assc_verify.simulation.engines import RunPlan
 from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.scenario import Scenario
@@ -91,6 +92,52 @@ def run_cache_stats() -> dict[str, int]:
     return dict(_RUN_STATS)
 
 
+def plan(
+    controller: str | Controller,
+    scenario: Scenario | None = None,
+    *,
+    engine: str | None = None,
+    params: PaperParameters | None = None,
+    robot: Any = None,
+    path: Any = None,
+) -> RunPlan:
+    """Resolve a run's inputs once, here: the law, the scenario, the robot, the engine and the path.
+
+    Args:
+        controller: a name of :data:`assc_verify.control.CONTROLLERS` or a controller.
+        scenario: default the paper's.
+        engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
+            engine; sampled-data control and quantisation run on the reference engine,
+            :func:`~assc_verify.simulation.engines.engine_for`).
+        params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
+        robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
+            (:func:`assc_verify.paper.named_robot`: the library's own Scorbot URDF is the paper's robot), or None
+            for the paper's Scorbot-ER.
+        path: a periodic workspace path (default the robot's own,
+            :func:`~assc_verify.kinematics.references.default_path`).
+
+    Raises:
+        OptionError: unknown engine or robot; ArgumentTypeError: an input of the wrong type.
+    """
+    import os
+
+    from assc_verify.paper import named_robot, scorbot
+    from assc_verify.robot import Robot
+    from assc_verify.simulation.engines import engine_for
+
+    if robot is None:
+        robot = scorbot(params=_params(params))
+    elif isinstance(robot, (str, os.PathLike)):
+        robot = named_robot(robot)
+    require_type("robot", robot, Robot, "a Robot, a robot name or URDF path, or None for the paper's")
+    if path is not None and not (callable(getattr(path, "evaluate", None)) and hasattr(path, "period")):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
+    sc = _scenario(scenario)
+    return RunPlan(_controller(controller), sc, robot, engine_for(engine, sc), path)
+
+
 def simulate(
     controller: str | Controller,
     scenario: Scenario | None = None,
@@ -103,46 +150,29 @@ def simulate(
 ) -> Run:
     """Simulate one scenario and compute its metrics.  A divergent run is returned with ``diverged`` set.
 
-    Args:
-        controller: a name of :data:`assc_verify.control.CONTROLLERS` or a controller.
-        scenario: default the paper's.
-        engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
-            engine; sampled-data control and quantisation run on the reference engine,
-            :func:`~assc_verify.simulation.engines.engine_for`).
-        params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
-        progress: progress lines (reference engine).
-        robot: a :class:`~assc_verify.robot.Robot` (default the paper's Scorbot-ER).
-        path: a periodic workspace path for the compiled engines (default the robot's own,
-            :func:`~assc_verify.kinematics.references.default_path`).
+    The inputs are those of :func:`plan`; ``progress`` receives progress lines (reference engine).
 
     Raises:
         OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
-    from assc_verify.paper import scorbot
-    from assc_verify.robot import Robot
-    from assc_verify.simulation.engines import engine_for
+    return execute(plan(controller, scenario, engine=engine, params=params, robot=robot, path=path), progress)
 
-    if robot is None:  # resolved once here; the engines and the metrics take it from here
-        robot = scorbot(params=_params(params))
-    require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
-    if path is not None and not (callable(getattr(path, "evaluate", None)) and hasattr(path, "period")):
-        from assc_verify.errors import ArgumentTypeError
 
-        raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
-    ctrl = _controller(controller)
-    sc = _scenario(scenario)
-    eng = engine_for(engine, sc)
+def execute(p: RunPlan, progress: Progress | None = None) -> Run:
+    """Run a plan and measure it (:func:`~assc_verify.simulation.metrics.compute_metrics` with the law's own
+    sliding-surface gain); a run already computed for the same plan in this process is handed back."""
+    ctrl, sc, robot = p.controller, p.scenario, p.robot
     # a run is a value: the same engine, law (its gains), scenario and robot give the same object
     # (exact: the reprs of floats round-trip; a NumPy array's repr rounds, so a law or scenario holding
     # one is not cached)
-    key = None if path is not None else (eng.name, type(ctrl), repr(ctrl), repr(sc), id(robot))
+    key = None if p.path is not None else (p.engine.name, type(ctrl), repr(ctrl), repr(sc), id(robot))
     if key is not None and ("array(" in key[2] or "array(" in key[3]):
         key = None
     kept = None if key is None else _RUNS.get(key)
     if kept is not None:
         _RUN_STATS["reused"] += 1
         return kept
-    res = eng.run(ctrl, sc, robot, path, progress)
+    res = p.run(progress)
     run = Run(res, compute_metrics(res, L2=ctrl.surface_gain, robot=robot), ctrl.surface_gain)
     _RUN_STATS["runs"] += 1
     if key is not None:
