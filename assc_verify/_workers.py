@@ -41,7 +41,11 @@ def stop(pool: ProcessPoolExecutor) -> None:
     for proc in procs:
         proc.terminate()
     for proc in procs:
-        proc.join(timeout=5.0)
+        proc.join(timeout=2.0)
+    for proc in procs:  # one still starting (its SIGTERM handler not yet the default) is killed
+        if proc.is_alive():
+            proc.kill()
+            proc.join(timeout=2.0)
     # The pool's manager thread ends once its workers are gone and then closes its wake-up pipe; if the
     # interpreter exits meanwhile, concurrent.futures' exit handler writes to that pipe as it closes (EBADF
     # and a traceback on stderr). Waiting for the thread here closes the race.
