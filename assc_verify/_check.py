@@ -85,3 +85,25 @@ def finite_array(name: str, value: Any, last: int | None = None) -> NDArray[np.f
     if not np.all(np.isfinite(arr)):
         raise OptionError(name, "non-finite entries", "must contain finite numbers only (no NaN or inf)")
     return arr
+
+
+def as_samples(x: Any, name: str, width: int = 3) -> tuple[NDArray[np.float64], bool]:
+    """Validate ``x`` as one vector (width,) or samples (N, width).
+
+    Returns:
+        The array as (N, width) float64 and whether the input was one vector.
+
+    Raises:
+        ShapeError: wrong shape.
+        ValueError (ShapeError): non-finite entries.
+    """
+    a = float_array(name, x, f"an array of numbers, ({width},) or (N, {width})")
+    single = a.ndim == 1
+    if single:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != width:
+        raise ShapeError(name, np.shape(x), f"({width},) or (N, {width})")
+    if not np.all(np.isfinite(a)):
+        bad = np.argwhere(~np.isfinite(a))[0]
+        raise ShapeError(name, np.shape(x), f"finite values (entry {tuple(int(i) for i in bad)} is {a[tuple(bad)]})")
+    return a, single

@@ -391,8 +391,8 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
 
 def _crosscheck_mujoco(args: argparse.Namespace) -> int:
     from assc_verify.model.mujoco_check import mujoco_crosscheck
-    from assc_verify.paper import scorbot
     from assc_verify.robot import load_robot
+    from assc_verify.robots.scorbot.robot import scorbot
 
     if args.model is not None:
         raise OptionError("model", args.model, "is for --engine pinocchio")
@@ -673,8 +673,8 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 
 def _stability_robot(args: argparse.Namespace, dom: Any) -> int:
     from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.paper import named_robot
     from assc_verify.report.build import to_jsonable
+    from assc_verify.robots.scorbot.robot import named_robot
     from assc_verify.stability.robot import robot_stability
 
     robot = named_robot(args.robot)

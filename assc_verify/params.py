@@ -243,7 +243,7 @@ class RealisationChoices:
     """The free choices that pick one rigid-body realisation of kappa1..kappa7.
 
     The kappas fix only some combinations of the links' masses, centres of
-    mass and inertias (see :mod:`assc_verify.model.realisation`).  These are
+    mass and inertias (see :mod:`assc_verify.robots.scorbot.realisation`).  These are
     the remaining degrees of freedom.  None of them changes the dynamics the
     URDF produces, so each is ``assumed``.
     """

@@ -16,7 +16,7 @@ never read files or pick a robot themselves.
   hangs from the last moving joint (``tool0`` on the UR5).
 * **Angle map.** The coordinates the dynamics model is written in, phi = T q
   (:class:`AngleMap`); the identity unless the model says otherwise (the
-  Scorbot's absolute angles are one instance, :func:`assc_verify.paper.scorbot`).
+  Scorbot's absolute angles are one instance, :func:`assc_verify.robots.scorbot.robot.scorbot`).
 * **Dynamics model.** By default the URDF's rigid-body model in CasADi
   (:class:`assc_verify.dynamics.urdf.UrdfDynamics`); the paper's robot
   carries eq. (18) instead.

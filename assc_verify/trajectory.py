@@ -28,9 +28,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from assc_verify._check import float_array, positive_number, real_number
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
-from assc_verify.kinematics.ik import IKOptions, PathIK, ScorbotClosedFormIK
+from assc_verify.kinematics.ik import IKOptions, PathIK
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
 
 if TYPE_CHECKING:
     from assc_verify.robot import Robot
@@ -274,7 +275,7 @@ def sample_trajectory(
         duration: [s].
         rate: samples per second [Hz].
         elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.
-        robot: the paper's robot (default :func:`assc_verify.paper.scorbot`): its URDF model, tool frame
+        robot: the paper's robot (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its URDF model, tool frame
             and angle map phi = T q.
         options: IK settings.
         params: geometry for the closed-form reach test (default: the robot's eq. (18) table).
@@ -287,7 +288,7 @@ def sample_trajectory(
     t0 = time.perf_counter()
     if path is not None and not callable(getattr(path, "evaluate", None)):
         raise ArgumentTypeError("path", path, "a path with evaluate(t) -> (p, dp, ddp), e.g. CirclePath")
-    from assc_verify.paper import paper_params, paper_robot
+    from assc_verify.robots.scorbot.robot import paper_params, paper_robot
 
     robot = paper_robot(robot)
     if elbow not in ("up", "down"):

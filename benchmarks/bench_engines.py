@@ -32,8 +32,8 @@ from _targets import target_line
 
 from assc_verify.compiled import FLAGS, cache_dir, compile_function
 from assc_verify.control import make_controller
-from assc_verify.kinematics.references import CircleIK
-from assc_verify.paper import scorbot
+from assc_verify.robots.scorbot.reference import CircleIK
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario, tables
 from assc_verify.simulation.compiled_engine import compiled_engine, run_compiled, step_functions
 from assc_verify.simulation.reference import run_reference

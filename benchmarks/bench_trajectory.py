@@ -16,7 +16,7 @@ import time
 from _targets import target_line
 
 from assc_verify.compiled import cache_dir
-from assc_verify.paper import scorbot
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.trajectory import sample_trajectory
 
 

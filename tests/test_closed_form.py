@@ -9,14 +9,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import ShapeError
-from assc_verify.model.closed_form import (
+from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import (
     SymbolicPaperModel,
     coriolis_matrix,
     friction,
     gravity,
     mass_matrix,
 )
-from assc_verify.params import PaperParameters
 
 angle = st.floats(-np.pi, np.pi, allow_nan=False)
 rate = st.floats(-5.0, 5.0, allow_nan=False)
@@ -84,7 +84,7 @@ def test_the_fast_engines_angles_are_the_printed_ones_to_rounding(params: PaperP
     double-angle and difference formulas from the sines and cosines of phi2 and phi3 (the fast engine's);
     then M, C, G of both.  Tolerance 2e-15 for the numbers in [-1, 1] (the printed phi3 - phi2 of angles
     up to 2 pi is itself rounded by up to 9e-16), 2e-15 relative for M, C, G."""
-    from assc_verify.model.closed_form import angle_values, identity_angles, printed_angles
+    from assc_verify.robots.scorbot.closed_form import angle_values, identity_angles, printed_angles
 
     p2, p3 = rng.uniform(-2 * np.pi, 2 * np.pi, (2, 2000))
     printed = np.array(angle_values(printed_angles, p2, p3, np.cos, np.sin))
@@ -101,7 +101,7 @@ def test_the_fast_engines_angles_are_the_printed_ones_to_rounding(params: PaperP
 
 def test_a_wrong_identity_is_caught(params: PaperParameters, rng) -> None:
     """The check above objects to a formula that is wrong (cos 2x = 2 cos^2 x, a sign dropped)."""
-    from assc_verify.model.closed_form import angle_values, identity_angles, printed_angles
+    from assc_verify.robots.scorbot.closed_form import angle_values, identity_angles, printed_angles
 
     def wrong(p2, p3, cos, sin):  # noqa: ANN001, ANN202
         v = list(identity_angles(p2, p3, cos, sin))
@@ -190,7 +190,7 @@ def test_alternative_factorisation_breaks_property2(sym: SymbolicPaperModel, par
 )  # fmt: skip
 def test_inputs_of_the_wrong_shape_are_refused(phi, dphi) -> None:
     from assc_verify.errors import ShapeError
-    from assc_verify.model.closed_form import coriolis_matrix, mass_matrix
+    from assc_verify.robots.scorbot.closed_form import coriolis_matrix, mass_matrix
 
     with pytest.raises(ShapeError):
         mass_matrix(phi) if dphi is None else coriolis_matrix(phi, dphi)
@@ -198,7 +198,7 @@ def test_inputs_of_the_wrong_shape_are_refused(phi, dphi) -> None:
 
 def test_the_first_non_finite_entry_is_named() -> None:
     from assc_verify.errors import ShapeError
-    from assc_verify.model.closed_form import mass_matrix
+    from assc_verify.robots.scorbot.closed_form import mass_matrix
 
     phi = np.zeros((3, 3))
     phi[1, 2], phi[2, 0] = np.nan, np.inf

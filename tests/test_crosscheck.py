@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP as AMAP
-from assc_verify.model.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.model.crosscheck import (
     Tolerance,
     christoffel_check,
@@ -24,6 +23,7 @@ from assc_verify.model.crosscheck import (
 )
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 
 _MODEL = load_scorbot()
 _PARAMS = PaperParameters()
@@ -295,7 +295,7 @@ def test_swapping_two_kappas_is_caught(distinct_urdf, a: int, b: int, terms: set
 @pytest.mark.parametrize("fn", ["mass_matrix", "coriolis_matrix", "gravity", "friction"])
 def test_each_term_uses_the_parameters_it_is_given(fn: str) -> None:
     """Each closed-form term with the distinct table differs from the same term with the paper's."""
-    from assc_verify.model import closed_form
+    from assc_verify.robots.scorbot import closed_form
 
     phi, dphi = np.array([0.3, 0.7, -0.4]), np.array([0.5, -1.1, 0.8])
     f = getattr(closed_form, fn)

@@ -18,7 +18,6 @@ import pytest
 
 from assc_verify.errors import OptionError, ResourceError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
-from assc_verify.model.closed_form import SymbolicPaperModel
 from assc_verify.model.crosscheck import (
     CrossCheckResult,
     Tolerance,
@@ -34,6 +33,7 @@ from assc_verify.model.crosscheck import (
 )
 from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.params import JointLimits, PaperParameters
+from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
 
 
 @pytest.fixture(scope="module")

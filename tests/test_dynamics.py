@@ -17,12 +17,12 @@ import pinocchio as pin
 import pytest
 
 from assc_verify.dynamics import DynamicsModel
-from assc_verify.dynamics.paper import PaperDynamics
 from assc_verify.errors import OptionError, StructureError
-from assc_verify.model import closed_form
-from assc_verify.paper import scorbot
 from assc_verify.params import PaperParameters
 from assc_verify.robot import load_robot
+from assc_verify.robots.scorbot import closed_form
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
+from assc_verify.robots.scorbot.robot import scorbot
 
 from conftest import REPO
 

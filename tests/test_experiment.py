@@ -44,9 +44,9 @@ from assc_verify.experiment.loop import (
     motor_step_response,
     run_loop,
 )
-from assc_verify.kinematics.references import circle_vector
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.reference import circle_vector
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED

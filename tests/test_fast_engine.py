@@ -15,9 +15,9 @@ import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.kinematics.references import CircleIK, circle_reference_function, circle_vector
-from assc_verify.paper import scorbot
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.reference import CircleIK, circle_reference_function, circle_vector
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.compiled_engine import OBS, compiled_engine, run_compiled
 from assc_verify.simulation.result import SimulationResult

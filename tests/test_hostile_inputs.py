@@ -92,7 +92,8 @@ def test_the_api_refuses_user_code_that_exits(tmp_path: Path) -> None:
     ids=["complex array", "list with a complex", "complex zeros"],
 )
 def test_complex_arrays_are_refused_not_truncated(value) -> None:
-    from assc_verify.model import SCORBOT_ANGLE_MAP, mass_matrix
+    from assc_verify.model import SCORBOT_ANGLE_MAP
+    from assc_verify.robots.scorbot.closed_form import mass_matrix
 
     with pytest.raises(ArgumentTypeError, match="complex"):
         mass_matrix(value)
@@ -222,7 +223,7 @@ def test_an_ik_that_fails_says_when_where_and_why() -> None:
     included), not a NaN that a later shape check reports."""
     from assc_verify.errors import KinematicsError
     from assc_verify.kinematics.references import fourier_reference
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.trajectory import CirclePath
 
     path = CirclePath(np.array([1.0, 0.0, 0.4]), 0.05, 50.0, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]))

@@ -113,8 +113,8 @@ def test_audit_cli(capsys) -> None:
     ],
 )
 def test_consistency_outcomes(changes: dict, outcome: str) -> None:
-    from assc_verify.model.realisation import realise
     from assc_verify.model.validate import consistency
+    from assc_verify.robots.scorbot.realisation import realise
 
     p = dataclasses.replace(PaperParameters(), **changes)
     c = consistency(p)
@@ -170,7 +170,7 @@ def test_envelope_admits_a_table_that_fits_in_the_box() -> None:
     """A table generated (by the independent forward map of realisation.py) from links inside the boxes is
     found realisable inside them."""
     from assc_verify.model.envelope import Envelope, closest_table
-    from assc_verify.model.realisation import LinkInertial, kappas_from_links
+    from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links
 
     p = PaperParameters()
     body = LinkInertial("b", 1.0, np.zeros(3), np.diag([1e-3, 1e-3, 1e-3]))
@@ -214,7 +214,7 @@ def test_pseudo_inertia_against_pinocchio(rng) -> None:
     """The library's pseudo-inertia (realisation.py) against Pinocchio's PseudoInertia: 1e-15 absolute."""
     import pinocchio as pin
 
-    from assc_verify.model.realisation import LinkInertial
+    from assc_verify.robots.scorbot.realisation import LinkInertial
 
     for _ in range(10):
         A = rng.normal(size=(3, 3)) * 1e-2

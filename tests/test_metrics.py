@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.metrics import approximation_error, compute_metrics, psi_true, settling_time
 from assc_verify.simulation.result import SimulationResult
@@ -260,7 +260,7 @@ def test_compute_metrics_defaults(res) -> None:
 def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
     from assc_verify.errors import ArgumentTypeError
     from assc_verify.model.urdf_io import default_urdf_path
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.metrics import wrist_paths
 
     plant, reference = wrist_paths(res)

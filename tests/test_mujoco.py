@@ -20,8 +20,8 @@ pytest.importorskip(
 from assc_verify.cli import main  # noqa: E402
 from assc_verify.model import mujoco_check  # noqa: E402
 from assc_verify.model.urdf_io import library_urdf  # noqa: E402
-from assc_verify.paper import scorbot  # noqa: E402
 from assc_verify.robot import load_robot  # noqa: E402
+from assc_verify.robots.scorbot.robot import scorbot  # noqa: E402
 
 
 @pytest.mark.parametrize("name", ["scorbot", "two_link", "ur5", "panda", "ur5_locked", "kinova"])

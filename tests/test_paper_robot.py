@@ -1,6 +1,6 @@
 """The paper's robot is resolved once, at the edge, and the numerical modules use the one they are given.
 
-* ``assc_verify.paper.scorbot()`` is built once per process and parameter table (identity checks);
+* ``assc_verify.robots.scorbot.robot.scorbot()`` is built once per process and parameter table (identity checks);
 * with a Robot passed in, simulate, both paper engines, the trajectory, the metrics and the parameter
   validation read no URDF (a file read raises inside the test);
 * the Robot passed in is the plant that runs: a URDF with twice the joint damping gives another run on the
@@ -24,8 +24,8 @@ import assc_verify
 from assc_verify.errors import ArgumentTypeError
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.model.urdf_io import default_urdf_path
-from assc_verify.paper import paper_robot, scorbot
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.robot import paper_robot, scorbot
 from assc_verify.simulation.scenario import Scenario
 
 SHORT = Scenario(duration=0.05)
@@ -137,8 +137,8 @@ def test_the_paper_robot_starts_at_the_circle_and_reads_its_own_table() -> None:
     """The home pose is the start of eq. (19) on the elbow-up branch: the wrist there (Pinocchio FK) is
     the circle's first point (the closed-form IK against the URDF's kinematics, 1e-12 m); and the table
     the pipeline uses is the robot's own unless one is given."""
-    from assc_verify.paper import paper_params
     from assc_verify.robot import load_robot
+    from assc_verify.robots.scorbot.robot import paper_params
     from assc_verify.trajectory import paper_circle
 
     robot = scorbot()

@@ -112,7 +112,7 @@ def test_gain_change_matches_a_fresh_process() -> None:
 
 
 def test_an_engine_refuses_a_controller_of_another_structure() -> None:
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
 
     robot = scorbot()
     eng = fast_mod.compiled_engine(make_controller("assc"), robot.dynamics, SHORT.steps_per_log)
@@ -530,8 +530,8 @@ def test_help_says_outputs_are_overwritten() -> None:
 
 def _api_cases():
     from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
-    from assc_verify.model.closed_form import mass_matrix
     from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.closed_form import mass_matrix
     from assc_verify.simulation.run import batch, compare_engines
     from assc_verify.stability import analyse
     from assc_verify.trajectory import CirclePath, sample_trajectory

@@ -251,7 +251,7 @@ def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
 
 def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
     """The Scorbot's URDF with eq. (18) in phi and with its rigid-body model in q are two loops, not one."""
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.compiled_engine import compiled_engine
 
     c = make_controller("assc")
@@ -296,7 +296,7 @@ def test_a_continuous_joint_is_a_revolute_joint_without_limits() -> None:
 def test_the_engine_is_decided_in_one_place() -> None:
     """engine_for: the compiled engine by default and for any robot; sampled-data control or quantisation takes the
     reference engine (the compiled one refuses them itself); an unknown name is refused with the known ones."""
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.compiled_engine import run_compiled
     from assc_verify.simulation.engines import engine_for
 
@@ -348,7 +348,7 @@ def test_a_run_plan_resolves_every_input_once() -> None:
     the same value as the default), the engine and the scenario, resolved before any engine runs; a wrong type
     is refused naming the argument; executing a plan gives the run simulate() gives."""
     from assc_verify.errors import ArgumentTypeError
-    from assc_verify.paper import scorbot
+    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.run import execute
 
     default = plan("pdg")

@@ -11,7 +11,7 @@ from assc_verify.cli import main
 from assc_verify.control import make_controller
 from assc_verify.control.laws import CTCGains
 from assc_verify.errors import OptionError
-from assc_verify.paper import scorbot
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.compiled_engine import run_compiled
 from assc_verify.simulation.reference import run_reference

@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 
 from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.stability import ClosedLoop, corrected_eta1, derivation_checks, find_counterexample, uub_constants
 from assc_verify.stability.sampled import linearised_limit, spectral_radius
 from assc_verify.trajectory import paper_circle
@@ -22,7 +22,7 @@ _ETA1_FUZZY = corrected_eta1(_C, _C.beta_range[0])
 
 
 def _reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    from assc_verify.kinematics.references import circle_reference_function, circle_vector
+    from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
 
     f = circle_reference_function()
     out = f(t, circle_vector(paper_circle()), PaperParameters().as_vector(), -1.0)

@@ -51,3 +51,6 @@ tb
 
 # pytest fixtures, requested by name as test arguments
 double_group
+
+# a package's module-level __getattr__ (PEP 562): the lazy names of assc_verify.robots.scorbot
+__getattr__

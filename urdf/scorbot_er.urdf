@@ -4,7 +4,7 @@
      assc-verify make-urdf (see README.md). Do not edit by hand.
      Geometry (paper, Sec. 3): a1=0.35 m, ae=0.025 m, a2=0.222 m, a3=0.222 m.
      The inertials reproduce kappa1=0.006, kappa2=0.002, kappa3=0.011, kappa4=0.006, kappa5=0.011, kappa6=0.011, kappa7=0.006
-     (paper, after eq. 18) through the map in assc_verify/model/realisation.py.
+     (paper, after eq. 18) through the map in assc_verify/robots/scorbot/realisation.py.
      Joint angles q are relative; the paper's absolute angles are phi = T q with
      phi3 = q2 + q3 (assc_verify/model/angle_map.py).
      dynamics damping/friction: kappa8..kappa13, acting on the paper's absolute rates dphi.

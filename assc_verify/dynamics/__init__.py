@@ -6,7 +6,7 @@ for two backends: NumPy (one state, float arrays) and CasADi (SX
 expressions, which the compiled engine and the exact Lyapunov derivative
 use).  Implementations:
 
-* :class:`assc_verify.dynamics.paper.PaperDynamics` - the paper's eq. (18)
+* :class:`assc_verify.robots.scorbot.dynamics.PaperDynamics` - the paper's eq. (18)
   for the Scorbot-ER, in its absolute angles phi;
 * :class:`assc_verify.dynamics.urdf.UrdfDynamics` - the rigid-body model of
   any serial revolute URDF (Pinocchio's reading), in its joint angles q;

@@ -26,9 +26,9 @@ from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
 from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, ExperimentRun, hardware_vector
-from assc_verify.kinematics.references import circle_vector
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.reference import circle_vector
 from assc_verify.simulation.compiled_engine import structure_key
 from assc_verify.trajectory import paper_circle
 
@@ -296,7 +296,7 @@ def run_with_step(
     v = np.zeros(3)
     W = np.zeros(controller.n_weights) if W0 is None else np.asarray(W0, dtype=float)
     const = constant_inputs(controller, lp, a, p)
-    from assc_verify.kinematics.references import circle_reference_function
+    from assc_verify.robots.scorbot.reference import circle_reference_function
 
     ref = circle_reference_function()
     log = {k: np.full((n, 3), np.nan) for k in ("phi", "dphi", "phid", "duty", "duty_raw", "phi_meas", "dphi_meas")}

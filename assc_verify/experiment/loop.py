@@ -46,9 +46,9 @@ from assc_verify.control.ops import CASADI
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.ik import elbow_sign
-from assc_verify.kinematics.references import circle_reference_function, circle_vector
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.compiled_engine import structure_key
 from assc_verify.trajectory import CirclePath, paper_circle

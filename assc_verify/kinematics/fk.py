@@ -16,9 +16,9 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from assc_verify._check import as_samples
 from assc_verify.compiled import SampleMap
 from assc_verify.errors import StructureError
-from assc_verify.model.closed_form import as_samples
 from assc_verify.model.pinocchio_model import RigidBodyModel
 
 Array = NDArray[np.float64]

@@ -4,8 +4,8 @@ A reference source (:class:`ReferenceSource`) gives phi_d(t), dphi_d(t) and ddph
 model's coordinates as a CasADi function of t and a vector of numbers (the path, the geometry), so that
 one compiled table serves every path of its kind.  Two sources:
 
-* :class:`CircleIK` - a circle through the paper's robot's closed-form IK
-  (:func:`assc_verify.kinematics.ik.closed_form_angles`), differentiated in t by CasADi: exact;
+* a robot's own closed-form IK, where it has one (:attr:`assc_verify.robot.Robot.reference`: the paper's
+  circle on the paper's robot, :class:`assc_verify.robots.scorbot.reference.CircleIK`), exact;
 * :class:`FourierReference` - any robot, any periodic workspace path: the CasADi inverse kinematics solved
   at ``samples`` points of one period and represented by its Fourier series, so that q_d, dq_d and ddq_d
   are exact derivatives of one smooth periodic function; the fit is checked by the forward kinematics
@@ -30,9 +30,8 @@ from numpy.typing import NDArray
 
 from assc_verify.errors import KinematicsError, OptionError, SingularityError, StructureError
 from assc_verify.kinematics.fk import CasadiKinematics
-from assc_verify.kinematics.ik import CASADI_IK, IKOptions, closed_form_angles, elbow_sign
+from assc_verify.kinematics.ik import IKOptions
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.params import PaperParameters
 from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
@@ -62,69 +61,6 @@ class ReferenceSource(Protocol):
     def function(self) -> ca.Function:
         """(t, r) -> (phi_d, dphi_d, ddphi_d), (n, 1) each, as an SX function."""
         ...
-
-
-# ---------------------------------------------------------------------------------------------------------------
-# a circle through the closed-form IK of the paper's robot
-# ---------------------------------------------------------------------------------------------------------------
-
-_NP = len(PaperParameters.field_names())
-_IDX = {n: i for i, n in enumerate(PaperParameters.field_names())}
-
-
-def circle_vector(path: CirclePath) -> np.ndarray:
-    """A circle as the 12 numbers (centre, radius, omega, u, w, phase) of :func:`circle_reference_function`."""
-    return np.concatenate([path.centre, [path.radius, 2 * np.pi / path.period], path.u, path.w, [path.phase]])
-
-
-def _circle_reference(t: Any, r: Any, p: Any, branch: Any, T: np.ndarray) -> tuple[Any, Any, Any]:
-    c, R, om, u, w, ph = r[0:3], r[3], r[4], r[5:8], r[8:11], r[11]
-    th = om * t + ph
-    pos = c + R * (ca.cos(th) * u + ca.sin(th) * w)
-    a1, ae, a2, a3 = p[_IDX["a1"]], p[_IDX["ae"]], p[_IDX["a2"]], p[_IDX["a3"]]
-    q1, q2, q3 = closed_form_angles(pos[0], pos[1], pos[2], ae, a1, a2, a3, branch, CASADI_IK)
-    phi = ca.mtimes(ca.DM(T), ca.vertcat(q1, q2, q3))
-    dphi = ca.jacobian(phi, t)
-    ddphi = ca.jacobian(dphi, t)
-    return phi, dphi, ddphi
-
-
-def circle_reference_function() -> ca.Function:
-    """(t, r, p, elbow_sign) -> (phi_d, dphi_d, ddphi_d): closed-form IK of a circle, exact time derivatives.
-
-    ``r`` is the 12-vector of :func:`circle_vector`, ``p`` the eq. (18) parameter vector (its geometry a1, ae,
-    a2, a3 is what the IK uses), phi the paper's angles.
-    """
-    from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
-
-    ts, r = ca.SX.sym("t"), ca.SX.sym("r", 12)
-    p, e = ca.SX.sym("p", _NP), ca.SX.sym("elbow")
-    return ca.Function("reference", [ts, r, p, e], list(_circle_reference(ts, r, p, e, SCORBOT_ANGLE_MAP.T)))
-
-
-@dataclass(frozen=True)
-class CircleIK:
-    """A circle on the paper's robot through its closed-form IK (:func:`circle_reference_function`).
-
-    Attributes:
-        path: the circle.
-        params: the eq. (18) table whose geometry (a1, ae, a2, a3) the IK uses.
-        elbow: "up" or "down".
-    """
-
-    path: CirclePath
-    params: PaperParameters
-    elbow: str = "up"
-    n: int = 3
-    structure: tuple[Any, ...] = ("circle_ik",)
-
-    def vector(self) -> Array:
-        return np.concatenate([circle_vector(self.path), self.params.as_vector(), [elbow_sign(self.elbow)]])
-
-    def function(self) -> ca.Function:
-        f = circle_reference_function()
-        t, r = ca.SX.sym("t"), ca.SX.sym("r", 12 + _NP + 1)
-        return ca.Function("circle_ik", [t, r], list(f(t, r[:12], r[12 : 12 + _NP], r[12 + _NP])))
 
 
 # ---------------------------------------------------------------------------------------------------------------

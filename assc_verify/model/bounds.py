@@ -31,8 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
-from assc_verify.model.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 
 Array = NDArray[np.float64]
 

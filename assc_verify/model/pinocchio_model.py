@@ -25,9 +25,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from assc_verify._check import as_samples
 from assc_verify.errors import ShapeError, StructureError, UrdfError
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.model.closed_form import as_samples
 from assc_verify.model.urdf_io import captured_c_stderr, check_urdf_file, unmodelled_tags
 
 Array = NDArray[np.float64]

@@ -1,7 +1,7 @@
 """Can the paper's kappas be realised by physical links?  Strictly, only on the boundary, or not at all?
 
 The family of links that reproduce kappa1..kappa7 (the map in
-:mod:`assc_verify.model.realisation`, with eq. 18's structural zeros) is
+:mod:`assc_verify.robots.scorbot.realisation`, with eq. 18's structural zeros) is
 
     S3zz = (kappa7 - kappa4)/2,  S3xx = (kappa7 + kappa4)/2,  h3x = kappa2,
     S2zz = (kappa6 - kappa3)/2,  S2xx = (kappa6 + kappa3)/2 - m3 l2^2,  h2x = kappa1 - m3 l2,
@@ -172,7 +172,7 @@ def validate_params(
     """The paper's table judged: regressor fit, physical consistency of the whole family, links inside
     envelopes of the Scorbot's size (with and without rotor inertias), and the rotor inertias allowed.
 
-    ``robot``: the robot whose URDF the regressor fit uses (default :func:`assc_verify.paper.scorbot`).
+    ``robot``: the robot whose URDF the regressor fit uses (default :func:`assc_verify.robots.scorbot.robot.scorbot`).
     ``workers``: processes that share the envelope fits' seeded IPOPT starts (default: the cores, at most
     2; 1 solves them all in this process); the result does not depend on it.
     """
@@ -180,7 +180,7 @@ def validate_params(
     from assc_verify._workers import WorkerPool, default_workers
     from assc_verify.model.envelope import Envelope, closest_table, smallest_envelope
     from assc_verify.model.identify import regressor_fit
-    from assc_verify.paper import paper_robot
+    from assc_verify.robots.scorbot.robot import paper_robot
 
     if params is not None:
         require_type("params", params, PaperParameters)

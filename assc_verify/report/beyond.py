@@ -306,8 +306,8 @@ def write_robot_report(
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
     from assc_verify.files import staged_dir
-    from assc_verify.paper import named_robot
     from assc_verify.report.build import markdown_table, to_jsonable
+    from assc_verify.robots.scorbot.robot import named_robot
 
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()

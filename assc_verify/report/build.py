@@ -26,15 +26,15 @@ import numpy as np
 from assc_verify._check import require_type
 from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.files import staged_dir
-from assc_verify.kinematics import ScorbotClosedFormIK
 from assc_verify.model.bounds import eigen_landscape
 from assc_verify.model.crosscheck import crosscheck, skew_along_path
-from assc_verify.model.realisation import realise
-from assc_verify.paper import scorbot
 from assc_verify.params import JointLimits, PaperParameters, RealisationChoices, assumed_rows, parameter_rows
 from assc_verify.report import figures
 from assc_verify.report.parallel import Job
 from assc_verify.robot import Robot
+from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.robots.scorbot.realisation import realise
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.study.claims import (
     VERDICTS,
     Claim,
@@ -107,7 +107,7 @@ class ReportContext:
         out: the folder the section writes its figures to.
         opts: the report's options.
         progress: called with one line per step.
-        robot: the paper's robot (:func:`assc_verify.paper.scorbot` of ``opts.urdf``).
+        robot: the paper's robot (:func:`assc_verify.robots.scorbot.robot.scorbot` of ``opts.urdf``).
         shared: values of other jobs this section reads (the stability section: ``sampled.assc`` and
             ``sampled.asc``, the sampled-data limits computed beside the other sections).
         inner_workers: worker processes a section may start itself (1 while the report's jobs already
@@ -271,7 +271,7 @@ is the URDF's rate limit (assumed).
 ![landscape]({figs["landscape"]})
 
 **The URDF's realisation of the kappas.** The map from link masses, centres of mass and inertias to the
-kappas is in `assc_verify/model/realisation.py`; the free choices are listed as assumed below. The paper's
+kappas is in `assc_verify/robots/scorbot/realisation.py`; the free choices are listed as assumed below. The paper's
 table forces the second moment of each arm link across its plane to vanish:
 S2zz = (kappa6 - kappa3)/2 = {s2zz:.3g} and S3zz = (kappa7 - kappa4)/2 = {s3zz:.3g} kg m^2, i.e. all mass of
 the upper arm and forearm in the plane of the link axis and the pitch axis. Such links are physically possible

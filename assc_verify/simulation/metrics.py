@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.laws import psi
-from assc_verify.model.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import pinocchio_fk_residual
 
@@ -107,7 +107,7 @@ def psi_true(
     """
     if "z" not in res.signals or "dz" not in res.signals:
         return None
-    from assc_verify.dynamics.paper import PaperDynamics
+    from assc_verify.robots.scorbot.dynamics import PaperDynamics
 
     if robot is not None and not isinstance(robot.dynamics, PaperDynamics):
         return _psi_robot(res, robot, L2)
@@ -140,10 +140,10 @@ def compute_metrics(
         L2: the gain Lambda_2 of eq. (4) [1/s]: the law's own (:attr:`~assc_verify.control.laws.Controller.
             surface_gain`, as :func:`~assc_verify.simulation.run.simulate` passes it), default the paper's 5;
             None for a law without a sliding surface, which has no psi.
-        robot: the robot that ran (default :func:`assc_verify.paper.scorbot`): its kinematics for the
+        robot: the robot that ran (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its kinematics for the
             Cartesian errors and its dynamics model for psi.
     """
-    from assc_verify.paper import paper_robot
+    from assc_verify.robots.scorbot.robot import paper_robot
 
     robot = paper_robot(robot)
     sc = res.scenario
@@ -214,10 +214,10 @@ def compute_metrics(
 def wrist_paths(res: SimulationResult, robot: Any = None) -> tuple[Array, Array]:
     """Tool point of the plant and of the reference along a run, (N, 3) each [m] (CasADi FK).
 
-    ``robot``: the robot that ran (default :func:`assc_verify.paper.scorbot`, whose tool is the wrist).
+    ``robot``: the robot that ran (default :func:`assc_verify.robots.scorbot.robot.scorbot`, whose tool is the wrist).
     """
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.paper import paper_robot
+    from assc_verify.robots.scorbot.robot import paper_robot
 
     robot = paper_robot(robot)
     kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)

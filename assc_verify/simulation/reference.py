@@ -76,7 +76,7 @@ def _joint_reference(robot: Robot, sc: Scenario, path: Any, params: PaperParamet
     tabulates); on any other robot, the Fourier series of its Newton IK
     (:func:`~assc_verify.kinematics.references.fourier_reference`), evaluated in NumPy.
     """
-    from assc_verify.paper import paper_params
+    from assc_verify.robots.scorbot.robot import paper_params
 
     if robot.reference is not None:
         if path is None:
@@ -113,7 +113,7 @@ def run_reference(
         scenario: the run (default: the paper's).
         params: the nominal eq. (18) parameters the model-based laws use on the paper's robot (default: the
             robot's table).
-        robot: the plant: its URDF model and angle map (default :func:`assc_verify.paper.scorbot`); any
+        robot: the plant: its URDF model and angle map (default :func:`assc_verify.robots.scorbot.robot.scorbot`); any
             fixed-base serial robot (the model-based laws take its dynamics model as their nominal model).
         path: a periodic workspace path (default the robot's own,
             :func:`~assc_verify.kinematics.references.default_path`).
@@ -122,8 +122,8 @@ def run_reference(
     Raises:
         DivergenceError: with the time, the state and the logged part of the run.
     """
-    from assc_verify.dynamics.paper import PaperDynamics
-    from assc_verify.paper import paper_params, paper_robot
+    from assc_verify.robots.scorbot.dynamics import PaperDynamics
+    from assc_verify.robots.scorbot.robot import paper_params, paper_robot
     from assc_verify.simulation.compiled_engine import initial_angles
 
     sc = scenario or Scenario()

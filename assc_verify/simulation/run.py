@@ -111,8 +111,8 @@ def plan(
             :func:`~assc_verify.simulation.engines.engine_for`).
         params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
         robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
-            (:func:`assc_verify.paper.named_robot`: the library's own Scorbot URDF is the paper's robot), or None
-            for the paper's Scorbot-ER.
+            (:func:`assc_verify.robots.scorbot.robot.named_robot`: the library's own Scorbot URDF is the paper's
+            robot), or None for the paper's Scorbot-ER.
         path: a periodic workspace path (default the robot's own,
             :func:`~assc_verify.kinematics.references.default_path`).
 
@@ -121,8 +121,8 @@ def plan(
     """
     import os
 
-    from assc_verify.paper import named_robot, scorbot
     from assc_verify.robot import Robot
+    from assc_verify.robots.scorbot.robot import named_robot, scorbot
     from assc_verify.simulation.engines import engine_for
 
     if robot is None:

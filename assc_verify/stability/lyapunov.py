@@ -51,7 +51,7 @@ class ClosedLoop:
     Args:
         controller: the ASSC controller (gains, fuzzy shapes).
         robot: the plant and the nominal model: its dynamics model with its nominal parameters (default the
-            paper's robot, :func:`assc_verify.paper.scorbot`, eq. 18).
+            paper's robot, :func:`assc_verify.robots.scorbot.robot.scorbot`, eq. 18).
         reference: the joint reference (default the robot's own path through
             :func:`~assc_verify.kinematics.references.reference_source`: eq. (19) by the closed-form IK on the
             paper's robot).
@@ -62,7 +62,7 @@ class ClosedLoop:
     reference: Any = None
 
     def __post_init__(self) -> None:
-        from assc_verify.paper import paper_robot
+        from assc_verify.robots.scorbot.robot import paper_robot
 
         self.robot = robot = paper_robot(self.robot)
         if self.reference is None:

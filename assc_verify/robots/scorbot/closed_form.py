@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from assc_verify._check import float_array
+from assc_verify._check import as_samples
 from assc_verify.compiled import SampleMap
 from assc_verify.errors import ShapeError
 from assc_verify.params import PaperParameters
@@ -123,28 +123,6 @@ def eq18_entries(
         k[10] * d3 + k[13] * sign(d3),
     ]
     return {"M": M, "C": C, "G": G, "F": F}
-
-
-def as_samples(x: ArrayLike, name: str, width: int = 3) -> tuple[Array, bool]:
-    """Validate ``x`` as one vector (width,) or samples (N, width).
-
-    Returns:
-        The array as (N, width) float64 and whether the input was one vector.
-
-    Raises:
-        ShapeError: wrong shape.
-        ValueError (ShapeError): non-finite entries.
-    """
-    a = float_array(name, x, f"an array of numbers, ({width},) or (N, {width})")
-    single = a.ndim == 1
-    if single:
-        a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != width:
-        raise ShapeError(name, np.shape(x), f"({width},) or (N, {width})")
-    if not np.all(np.isfinite(a)):
-        bad = np.argwhere(~np.isfinite(a))[0]
-        raise ShapeError(name, np.shape(x), f"finite values (entry {tuple(int(i) for i in bad)} is {a[tuple(bad)]})")
-    return a, single
 
 
 def _numpy_entries(phi: ArrayLike, dphi: ArrayLike | None, params: PaperParameters) -> tuple[dict[str, Any], bool]:

@@ -1,11 +1,11 @@
 """The paper's eq. (18) behind the :class:`~assc_verify.dynamics.DynamicsModel` interface.
 
 The formulas themselves are written once, in
-:func:`assc_verify.model.closed_form.eq18_entries`; this adapter only gives
+:func:`assc_verify.robots.scorbot.closed_form.eq18_entries`; this adapter only gives
 them the common interface (coordinates: the paper's absolute angles phi;
 parameters: the (18,) vector :meth:`PaperParameters.as_vector`).  Its CasADi
 terms take the cosines and sines of 2 phi2, 2 phi3 and phi3 - phi2 from those
-of phi2 and phi3 (:func:`assc_verify.model.closed_form.identity_angles`:
+of phi2 and phi3 (:func:`assc_verify.robots.scorbot.closed_form.identity_angles`:
 two sine-cosine pairs instead of seven, equal to the printed ones to
 rounding), which is what makes the compiled engine fast on this model.
 """
@@ -20,8 +20,8 @@ import numpy as np
 
 from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
-from assc_verify.model import closed_form
 from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot import closed_form
 
 _NAMES = tuple(PaperParameters.field_names())
 _KAPPAS = tuple(_NAMES.index(f"kappa{i}") for i in range(1, 8))

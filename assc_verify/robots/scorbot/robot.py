@@ -1,7 +1,7 @@
 """The paper's robot: the Scorbot-ER, its closed form (eq. 18), its angle map and its URDF, in one place.
 
-* the closed form: :mod:`assc_verify.model.closed_form` (behind the common
-  interface as :class:`assc_verify.dynamics.paper.PaperDynamics`);
+* the closed form: :mod:`assc_verify.robots.scorbot.closed_form` (behind the common
+  interface as :class:`assc_verify.robots.scorbot.dynamics.PaperDynamics`);
 * the angle map phi = T q: :data:`assc_verify.model.angle_map.SCORBOT_ANGLE_MAP`;
 * the URDF generated from the paper's table: :mod:`assc_verify.model.urdf_io`
   (``urdf/scorbot_er.urdf``);
@@ -17,10 +17,10 @@ import os
 
 import numpy as np
 
-from assc_verify.dynamics.paper import PaperDynamics
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.params import PaperParameters
 from assc_verify.robot import Robot, load_robot
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 
 
 def scorbot(path: str | os.PathLike[str] | None = None, params: PaperParameters | None = None) -> Robot:
@@ -59,7 +59,9 @@ def paper_robot(robot: Robot | None) -> Robot:
     if not isinstance(robot, Robot):
         from assc_verify.errors import ArgumentTypeError
 
-        raise ArgumentTypeError("robot", robot, "a Robot (assc_verify.robot.load_robot or assc_verify.paper.scorbot)")
+        raise ArgumentTypeError(
+            "robot", robot, "a Robot (assc_verify.robot.load_robot or assc_verify.robots.scorbot.robot.scorbot)"
+        )
     return robot
 
 
@@ -73,8 +75,8 @@ def paper_params(robot: Robot, params: PaperParameters | None = None) -> PaperPa
 def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) -> Robot:
     import dataclasses
 
-    from assc_verify.kinematics.ik import ScorbotClosedFormIK
     from assc_verify.model.urdf_io import default_urdf_path
+    from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
     from assc_verify.trajectory import paper_circle
 
     p = params or PaperParameters()
@@ -97,7 +99,7 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
 
 def _closed_form_reference(params: PaperParameters, path: object, elbow: str) -> object:
     """A circle's joint reference through the closed-form IK (:class:`CircleIK`), None for another path."""
-    from assc_verify.kinematics.references import CircleIK
+    from assc_verify.robots.scorbot.reference import CircleIK
     from assc_verify.trajectory import CirclePath
 
     return CircleIK(path, params, elbow) if isinstance(path, CirclePath) else None

@@ -1,0 +1,43 @@
+"""The paper's robot, the Scorbot-ER, as a plug-in: everything specific to it, in one package.
+
+======================  ===========================================================================
+module                  what it holds
+======================  ===========================================================================
+``robot``               :func:`scorbot` (the robot assembled: its URDF, eq. 18, its angle map, its task),
+                        :func:`named_robot`, :func:`is_library_urdf`, :func:`paper_robot`
+``closed_form``         eq. (18) as printed: M, C, G, F and their symbolic form with its derivatives
+``dynamics``            eq. (18) as a :class:`~assc_verify.dynamics.DynamicsModel` (with the sine-cosine
+                        identities that make the compiled engine fast)
+``realisation``         the parameter table realised as link masses, centres and inertias
+``ik``                  the closed-form IK of the wrist point (NumPy and CasADi)
+``reference``           the paper's circle (eq. 19) through that IK, the robot's joint reference
+======================  ===========================================================================
+
+The names below are imported from their modules on first use (the modules import each other's layers, so
+nothing is loaded here eagerly).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "scorbot": "robot",
+    "named_robot": "robot",
+    "is_library_urdf": "robot",
+    "paper_robot": "robot",
+    "paper_params": "robot",
+    "PaperDynamics": "dynamics",
+    "ScorbotClosedFormIK": "ik",
+    "CircleIK": "reference",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = sorted(_EXPORTS)
