@@ -118,6 +118,31 @@ def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
     assert pool["unended"] == [] and {("end", "a"), ("end", "bb")} <= set(events)
 
 
+def test_a_start_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
+    """The same with every event held back half a second, the start events too: a job whose start has not
+    arrived when its result has is still waited for (the scheduler waits for every job it submitted)."""
+    import threading
+
+    from assc_verify.report import parallel
+
+    original = parallel._send
+
+    def late(kind: str, key: str, msg: str) -> None:
+        threading.Timer(0.5, original, (kind, key, msg)).start()
+
+    monkeypatch.setattr(parallel, "_send", late)  # the forked workers inherit it
+    events: list[tuple[str, str]] = []
+    values, pool = run_jobs(
+        [Job("a", "A", 1.0), Job("bb", "B", 1.0)],
+        _toy,
+        (1,),
+        workers=2,
+        on_event=lambda k, key, m, at: events.append((k, key)),
+    )
+    ends = sorted(e for e in events if e[0] in ("start", "end"))
+    assert pool["unended"] == [] and ends == [("end", "a"), ("end", "bb"), ("start", "a"), ("start", "bb")]
+
+
 def test_jobs_without_progress_lines_and_no_jobs_at_all() -> None:
     events: list[tuple[str, str]] = []
     jobs = [Job("quiet1", "Q1", 1.0), Job("quiet2", "Q2", 1.0)]

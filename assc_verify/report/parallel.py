@@ -140,13 +140,12 @@ def run_jobs(
     method = start_method()
     ctx = multiprocessing.get_context(method)
     q = ctx.Queue()
-    opened: set[str] = set()  # jobs whose start event arrived and whose end event has not
+    submitted: set[str] = set()
+    ended: set[str] = set()  # jobs whose end event arrived
 
     def relay(kind: str, key: str, msg: str, at: float) -> None:
-        if kind == "start":
-            opened.add(key)
-        elif kind == "end":
-            opened.discard(key)
+        if kind == "end":
+            ended.add(key)
         on_event(kind, key, msg, at)
 
     t0 = time.perf_counter()
@@ -160,6 +159,7 @@ def run_jobs(
                 if j is None:
                     return
                 running[pool.submit(_remote, j, runner, args, {n: values[n] for n in j.needs})] = j
+                submitted.add(j.key)
 
         def drain(timeout: float) -> None:
             try:
@@ -179,11 +179,13 @@ def run_jobs(
                     values[j.key], counts = f.result()  # a job's exception surfaces here, as itself
                     add(counts)
                 fill()
-            deadline = time.perf_counter() + 10.0  # a job's end event may trail its result
-            while opened and time.perf_counter() < deadline:
+            # a job's events may trail its result (a worker's queue is flushed by a thread of its own): wait
+            # for the end event of every job that ran, its start event included, not only of those started
+            deadline = time.perf_counter() + 10.0
+            while submitted - ended and time.perf_counter() < deadline:
                 drain(0.05)
         except BaseException:
             stop(pool)  # a failed job (or Ctrl-C) ends the report: the other jobs are stopped, not waited for
             raise
     facts = {"pool": f"process pool ({method})", "workers": workers, "start_s": start_s, "cache": cache}
-    return values, {**facts, "unended": sorted(opened)}
+    return values, {**facts, "unended": sorted(submitted - ended)}
