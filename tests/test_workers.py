@@ -175,6 +175,9 @@ def test_an_interrupt_while_the_pool_waits_for_a_running_call_stops_its_workers(
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         signal.signal(signal.SIGALRM, previous)
-    assert time.perf_counter() - t0 < 8.0
+    assert time.perf_counter() - t0 < 8.0  # the exit did not wait for call 1's 10 s
+    deadline = time.monotonic() + 10.0  # a forked copy of a large test process can take a while to go
+    while any(p.is_alive() for p in procs) and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert procs and not any(p.is_alive() for p in procs)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["0"]
