@@ -8,7 +8,7 @@ from assc_verify.errors import (
     StructureError,
     UrdfError,
 )
-from assc_verify.params import JointLimits, PaperParameters, RealisationChoices
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 
 __version__ = "0.1.0"
 

@@ -30,8 +30,8 @@ from assc_verify._check import float_array, positive_number, real_number
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK
 from assc_verify.model.pinocchio_model import RigidBodyModel
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.robots.scorbot.params import PaperParameters
 
 if TYPE_CHECKING:
     from assc_verify.robot import Robot

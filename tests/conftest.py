@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, settings
 
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
 from assc_verify.model.urdf_io import default_urdf_path
-from assc_verify.params import JointLimits, PaperParameters
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 
 settings.register_profile(
     "ci", max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]

@@ -9,7 +9,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import ShapeError
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import (
     SymbolicPaperModel,
     coriolis_matrix,
@@ -17,6 +16,7 @@ from assc_verify.robots.scorbot.closed_form import (
     gravity,
     mass_matrix,
 )
+from assc_verify.robots.scorbot.params import PaperParameters
 
 angle = st.floats(-np.pi, np.pi, allow_nan=False)
 rate = st.floats(-5.0, 5.0, allow_nan=False)

@@ -12,7 +12,7 @@ from assc_verify.control import CONTROLLERS, FuzzyGain, make_controller, rbf
 from assc_verify.control.laws import CENTRES
 from assc_verify.control.ops import CASADI, NUMPY
 from assc_verify.errors import OptionError, ParameterError
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 _FUZZY = FuzzyGain()
 x15 = st.lists(st.floats(-50, 50), min_size=15, max_size=15).map(np.array)

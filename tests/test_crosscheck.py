@@ -22,8 +22,8 @@ from assc_verify.model.crosscheck import (
     skew_check,
 )
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 
 _MODEL = load_scorbot()
 _PARAMS = PaperParameters()

@@ -32,8 +32,8 @@ from assc_verify.model.crosscheck import (
     skew_check,
 )
 from assc_verify.model.pinocchio_model import load_scorbot
-from assc_verify.params import JointLimits, PaperParameters
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 
 
 @pytest.fixture(scope="module")

@@ -18,10 +18,10 @@ import pytest
 
 from assc_verify.dynamics import DynamicsModel
 from assc_verify.errors import OptionError, StructureError
-from assc_verify.params import PaperParameters
 from assc_verify.robot import load_robot
 from assc_verify.robots.scorbot import closed_form
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.robot import scorbot
 
 from conftest import REPO

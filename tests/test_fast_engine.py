@@ -15,7 +15,7 @@ import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import CircleIK, circle_reference_function, circle_vector
 from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario

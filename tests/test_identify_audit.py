@@ -12,7 +12,7 @@ from assc_verify.cli import main
 from assc_verify.errors import OptionError, UrdfError
 from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf
 from assc_verify.model.identify import regressor_fit
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 
 def test_paper_table_is_a_rigid_body_of_this_structure(scorbot) -> None:
@@ -120,7 +120,7 @@ def test_consistency_outcomes(changes: dict, outcome: str) -> None:
     c = consistency(p)
     assert c.outcome == outcome
     if outcome != "impossible":  # an independent check: the realisation at the reported m3 is physical
-        from assc_verify.params import RealisationChoices
+        from assc_verify.robots.scorbot.params import RealisationChoices
 
         m3 = c.best_m3
         links = realise(p, RealisationChoices(lc3=p.kappa2 / m3, lc2=0.05, sigma_yy2=1e-6, sigma_yy3=1e-6))

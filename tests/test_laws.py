@@ -13,8 +13,8 @@ import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import simulate
 

@@ -13,8 +13,8 @@ import pytest
 
 from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.stability import ClosedLoop
 from assc_verify.trajectory import paper_circle, sample_trajectory
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.metrics import approximation_error, compute_metrics, psi_true, settling_time
 from assc_verify.simulation.result import SimulationResult

@@ -8,14 +8,8 @@ import math
 import pytest
 
 from assc_verify.errors import ParameterError
-from assc_verify.params import (
-    PROVENANCES,
-    JointLimits,
-    PaperParameters,
-    RealisationChoices,
-    assumed_rows,
-    parameter_rows,
-)
+from assc_verify.params import PROVENANCES, assumed_rows, parameter_rows
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 
 BUNDLES = [PaperParameters(), JointLimits(), RealisationChoices()]
 

@@ -9,7 +9,7 @@ import pytest
 import yourdfpy
 
 from assc_verify.errors import ParameterError
-from assc_verify.params import PaperParameters, RealisationChoices
+from assc_verify.robots.scorbot.params import PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links, realise, structure_residual
 
 

@@ -17,8 +17,8 @@ import casadi as ca
 import numpy as np
 
 from assc_verify.control.fuzzy import FuzzyGain
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot import closed_form
+from assc_verify.robots.scorbot.params import PaperParameters
 
 
 @functools.lru_cache(maxsize=64)

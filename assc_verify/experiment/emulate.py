@@ -14,7 +14,7 @@ from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import ResourceError
 from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import ExperimentRun, run_loop
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 MAX_PERIODS = 2_000_000

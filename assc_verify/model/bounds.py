@@ -31,8 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 
@@ -126,7 +126,7 @@ def property1_bounds(
     Raises:
         OptionError: grid too small, empty box or non-positive velocity.
     """
-    from assc_verify.params import JointLimits
+    from assc_verify.robots.scorbot.params import JointLimits
 
     p = params or PaperParameters()
     lim = JointLimits()
@@ -303,7 +303,7 @@ def eigen_landscape(
     angle_map: AngleMap = SCORBOT_ANGLE_MAP,
 ) -> EigenLandscape:
     """lambda_min(M) and lambda_max(M) of eq. (18) on a grid over the joint box."""
-    from assc_verify.params import JointLimits
+    from assc_verify.robots.scorbot.params import JointLimits
 
     p = params or PaperParameters()
     lim = JointLimits()

@@ -27,7 +27,8 @@ import numpy as np
 
 from assc_verify import interrupt
 from assc_verify._workers import WorkerPool
-from assc_verify.params import PaperParameters, Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.robots.scorbot.params import PaperParameters
 
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 3000, "ipopt.tol": 1e-12}
 

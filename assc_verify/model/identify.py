@@ -33,8 +33,8 @@ from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
 from assc_verify.model.crosscheck import sample_box
 from assc_verify.model.pinocchio_model import RigidBodyModel
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import eq18_entries
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 _PARAM_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")

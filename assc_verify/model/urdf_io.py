@@ -19,7 +19,7 @@ from pathlib import Path
 
 from assc_verify.errors import OptionError, UrdfError
 from assc_verify.files import read_user_text
-from assc_verify.params import JointLimits, PaperParameters, RealisationChoices
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links, realise
 
 URDF_NAME = "scorbot_er.urdf"

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 GEAR_RATIO = 127.7
 """Scorbot-ER gearboxes (paper Sec. 3.2)."""

@@ -28,11 +28,12 @@ from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.files import staged_dir
 from assc_verify.model.bounds import eigen_landscape
 from assc_verify.model.crosscheck import crosscheck, skew_along_path
-from assc_verify.params import JointLimits, PaperParameters, RealisationChoices, assumed_rows, parameter_rows
+from assc_verify.params import assumed_rows, parameter_rows
 from assc_verify.report import figures
 from assc_verify.report.parallel import Job
 from assc_verify.robot import Robot
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import realise
 from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.study.claims import (

@@ -1,7 +1,8 @@
 """Robots as plug-ins: each package here holds everything specific to one robot the library knows by name.
 
-:mod:`assc_verify.robots.scorbot` is the paper's Scorbot-ER: its closed form (eq. 18) and the dynamics model
-built on it, the realisation of its parameter table as links, its closed-form IK and the paper's circle through
-it, and the robot assembled from them (:func:`~assc_verify.robots.scorbot.robot.scorbot`).  The algorithms
-(engines, stability, checks) take a :class:`~assc_verify.robot.Robot` and never name one of these packages.
+:mod:`assc_verify.robots.scorbot` is the paper's Scorbot-ER: its parameter table, its closed form (eq. 18)
+and the dynamics model built on it, the realisation of the table as links, its closed-form IK and the
+paper's circle through it, and the robot assembled from them
+(:func:`~assc_verify.robots.scorbot.robot.scorbot`).  The engines and the stability code take a
+:class:`~assc_verify.robot.Robot` and never name one of these packages.
 """

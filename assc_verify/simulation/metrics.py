@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.laws import psi
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import pinocchio_fk_residual
 

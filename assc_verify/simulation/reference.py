@@ -28,7 +28,7 @@ import pinocchio as pin
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import JointTrajectory, sample_trajectory

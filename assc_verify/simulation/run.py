@@ -14,7 +14,7 @@ import numpy as np
 from assc_verify._check import integer, require_type
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller, make_controller
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.engines import RunPlan
 from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult

@@ -18,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError, ResourceError
-from assc_verify.params import PaperParameters, Plausible, param_field
+from assc_verify.params import Plausible, param_field
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 DISTURBANCES = ("uniform", "sine", "none")

@@ -29,7 +29,7 @@ import numpy as np
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.result import DivergenceError
 from assc_verify.simulation.scenario import Scenario

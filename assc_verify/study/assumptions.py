@@ -20,13 +20,8 @@ import numpy as np
 
 from assc_verify._check import real_number
 from assc_verify.errors import OptionError
-from assc_verify.params import (
-    JointLimits,
-    PaperParameters,
-    Plausible,
-    RealisationChoices,
-    printed_precision,
-)
+from assc_verify.params import Plausible, printed_precision
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 
 
 def _bundles() -> dict[str, Any]:

@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 from assc_verify._check import as_samples
 from assc_verify.compiled import SampleMap
 from assc_verify.errors import ShapeError
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 

@@ -20,8 +20,8 @@ import numpy as np
 
 from assc_verify._check import float_array
 from assc_verify.dynamics import Array, Terms
-from assc_verify.params import PaperParameters
 from assc_verify.robots.scorbot import closed_form
+from assc_verify.robots.scorbot.params import PaperParameters
 
 _NAMES = tuple(PaperParameters.field_names())
 _KAPPAS = tuple(_NAMES.index(f"kappa{i}") for i in range(1, 8))

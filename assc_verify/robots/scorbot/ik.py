@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from assc_verify._check import as_samples
 from assc_verify.errors import OptionError, UnreachableError
 from assc_verify.kinematics.ik import ELBOWS, REACH_TOL, elbow_sign
-from assc_verify.params import PaperParameters
+from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 

@@ -42,7 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import InfeasibleError
-from assc_verify.params import PaperParameters, RealisationChoices
+from assc_verify.robots.scorbot.params import PaperParameters, RealisationChoices
 
 Array = NDArray[np.float64]
 

@@ -5,7 +5,7 @@
 * the angle map phi = T q: :data:`assc_verify.model.angle_map.SCORBOT_ANGLE_MAP`;
 * the URDF generated from the paper's table: :mod:`assc_verify.model.urdf_io`
   (``urdf/scorbot_er.urdf``);
-* the parameter table: :class:`assc_verify.params.PaperParameters`.
+* the parameter table: :class:`assc_verify.robots.scorbot.params.PaperParameters`.
 
 :func:`scorbot` gathers them into a :class:`assc_verify.robot.Robot`.
 """
@@ -18,9 +18,9 @@ import os
 import numpy as np
 
 from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
-from assc_verify.params import PaperParameters
 from assc_verify.robot import Robot, load_robot
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
+from assc_verify.robots.scorbot.params import PaperParameters
 
 
 def scorbot(path: str | os.PathLike[str] | None = None, params: PaperParameters | None = None) -> Robot:
