@@ -8,7 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import ParameterError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
+from assc_verify.model.angle_map import AngleMap
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import mass_matrix
 
 vec = st.tuples(*[st.floats(-10, 10, allow_nan=False)] * 3).map(np.array)

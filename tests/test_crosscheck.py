@@ -10,7 +10,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import OptionError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP as AMAP
 from assc_verify.model.crosscheck import (
     Tolerance,
     christoffel_check,
@@ -22,6 +21,7 @@ from assc_verify.model.crosscheck import (
     skew_check,
 )
 from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as AMAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
 

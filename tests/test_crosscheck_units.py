@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 
 from assc_verify.errors import OptionError, ResourceError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.model.crosscheck import (
     CrossCheckResult,
     Tolerance,
@@ -32,6 +31,7 @@ from assc_verify.model.crosscheck import (
     skew_check,
 )
 from assc_verify.model.pinocchio_model import load_scorbot
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 

@@ -44,7 +44,7 @@ from assc_verify.experiment.loop import (
     motor_step_response,
     run_loop,
 )
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_vector
 from assc_verify.simulation.run import simulate

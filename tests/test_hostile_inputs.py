@@ -92,7 +92,7 @@ def test_the_api_refuses_user_code_that_exits(tmp_path: Path) -> None:
     ids=["complex array", "list with a complex", "complex zeros"],
 )
 def test_complex_arrays_are_refused_not_truncated(value) -> None:
-    from assc_verify.model import SCORBOT_ANGLE_MAP
+    from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
     from assc_verify.robots.scorbot.closed_form import mass_matrix
 
     with pytest.raises(ArgumentTypeError, match="complex"):

@@ -529,8 +529,8 @@ def test_help_says_outputs_are_overwritten() -> None:
 
 
 def _api_cases():
-    from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
     from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
     from assc_verify.robots.scorbot.closed_form import mass_matrix
     from assc_verify.simulation.run import batch, compare_engines
     from assc_verify.stability import analyse
@@ -580,7 +580,7 @@ def test_public_functions_check_their_arguments(case: str) -> None:
 
 def test_tau_phi_from_q_inverts_tau_q_from_phi(rng) -> None:
     """Two routes that must agree to rounding (1e-15): tau_q = T^T tau_phi and back with T^-T."""
-    from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP as amap
+    from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as amap
 
     tau = rng.normal(size=(20, 3))
     np.testing.assert_allclose(amap.tau_phi_from_q(amap.tau_q_from_phi(tau)), tau, atol=1e-15)

@@ -149,7 +149,7 @@ def test_the_papers_closed_form_as_a_user_model_agrees_with_the_papers_crosschec
     f = tmp_path / "eq18.py"
     f.write_text(
         "from assc_verify.robots.scorbot import closed_form as cf\n"
-        "from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP\n"
+        "from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP\n"
         "ANGLE_MAP = SCORBOT_ANGLE_MAP.T\n"
         "def eq18(phi, dphi):\n"
         "    return cf.mass_matrix(phi), cf.coriolis_matrix(phi, dphi), cf.gravity(phi), cf.friction(dphi)\n"

@@ -6,7 +6,7 @@
      The inertials reproduce kappa1=0.006, kappa2=0.002, kappa3=0.011, kappa4=0.006, kappa5=0.011, kappa6=0.011, kappa7=0.006
      (paper, after eq. 18) through the map in assc_verify/robots/scorbot/realisation.py.
      Joint angles q are relative; the paper's absolute angles are phi = T q with
-     phi3 = q2 + q3 (assc_verify/model/angle_map.py).
+     phi3 = q2 + q3 (assc_verify/robots/scorbot/angles.py).
      dynamics damping/friction: kappa8..kappa13, acting on the paper's absolute rates dphi.
      Limits: ranges from the Scorbot-ER specification table; velocity and effort assumed. -->
 <robot name="scorbot_er">

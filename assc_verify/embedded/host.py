@@ -26,7 +26,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
 from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, ExperimentRun, hardware_vector
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_vector
 from assc_verify.simulation.compiled_engine import structure_key

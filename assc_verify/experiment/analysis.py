@@ -32,7 +32,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import N_PLANT, experiment_engine, hardware_vector, loop_parameters, run_loop
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
 from assc_verify.simulation.compiled_engine import structure_key

@@ -46,7 +46,7 @@ from assc_verify.control.ops import CASADI
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.ik import elbow_sign
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks

@@ -1,12 +1,4 @@
-"""The one place where the paper's absolute angles phi meet the URDF's joint angles q.
-
-The paper measures phi2 (upper arm) and phi3 (forearm) from the horizontal;
-the URDF's elbow joint q3 is the forearm's angle relative to the upper arm.
-With the URDF's zero pose (arm straight and horizontal) the map is linear:
-
-    phi = T q,   T = [[1, 0, 0],
-                      [0, 1, 0],
-                      [0, 1, 1]]         (phi1 = q1, phi2 = q2, phi3 = q2 + q3)
+"""Constant linear maps phi = T q between a dynamics model's coordinates and a URDF's joint angles.
 
 Rates map the same way (dphi = T dq, ddphi = T ddq).  Torques, inertia and
 Coriolis matrices follow from virtual work, tau_q^T dq = tau_phi^T dphi:
@@ -15,11 +7,13 @@ Coriolis matrices follow from virtual work, tau_q^T dq = tau_phi^T dphi:
 
 and, since T is constant, dM_q/dt = T^T dM_phi/dt T and the Christoffel
 symbols transform as a tensor (the Christoffel C of M_q is T^T C_phi T).
+The paper's robot's map (absolute angles) is
+:data:`assc_verify.robots.scorbot.angles.SCORBOT_ANGLE_MAP`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -50,12 +44,11 @@ def _matrices(name: str, x: ArrayLike, n: int) -> Array:
 class AngleMap:
     """A constant linear map phi = T q between two sets of n joint coordinates.
 
-    The default T is the Scorbot-ER's (n = 3); :meth:`identity` gives the map
-    of a model written in the URDF's own joint angles.  Vectors may be (n,) or
-    (N, n); matrices (n, n) or (N, n, n).
+    :meth:`identity` gives the map of a model written in the URDF's own joint angles.  Vectors may be (n,)
+    or (N, n); matrices (n, n) or (N, n, n).
     """
 
-    T: Array = field(default_factory=lambda: np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]))
+    T: Array
 
     def __post_init__(self) -> None:
         try:
@@ -113,7 +106,3 @@ class AngleMap:
     def matrix_phi_from_q(self, A_q: ArrayLike) -> Array:
         """A_phi = T^-T A_q T^-1."""
         return self.T_inv.T @ _matrices("A_q", A_q, self.n) @ self.T_inv
-
-
-SCORBOT_ANGLE_MAP = AngleMap()
-"""The Scorbot-ER map (docs/assumptions.md, "Angles"): phi3 = q2 + q3."""

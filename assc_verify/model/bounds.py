@@ -30,7 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from assc_verify.errors import OptionError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
+from assc_verify.model.angle_map import AngleMap
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
 

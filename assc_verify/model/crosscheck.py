@@ -41,9 +41,10 @@ from numpy.typing import NDArray
 
 from assc_verify._check import integer, require_type
 from assc_verify.errors import OptionError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
+from assc_verify.model.angle_map import AngleMap
 from assc_verify.model.bounds import Property1Result, property1_bounds
 from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 

@@ -30,9 +30,10 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP, AngleMap
+from assc_verify.model.angle_map import AngleMap
 from assc_verify.model.crosscheck import sample_box
 from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import eq18_entries
 from assc_verify.robots.scorbot.params import PaperParameters
 

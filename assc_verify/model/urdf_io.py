@@ -98,7 +98,7 @@ def scorbot_urdf_xml(
         f"     The inertials reproduce {kap}\n"
         "     (paper, after eq. 18) through the map in assc_verify/robots/scorbot/realisation.py.\n"
         "     Joint angles q are relative; the paper's absolute angles are phi = T q with\n"
-        "     phi3 = q2 + q3 (assc_verify/model/angle_map.py).\n"
+        "     phi3 = q2 + q3 (assc_verify/robots/scorbot/angles.py).\n"
         "     dynamics damping/friction: kappa8..kappa13, acting on the paper's absolute rates dphi.\n"
         "     Limits: ranges from the Scorbot-ER specification table; velocity and effort assumed. -->\n"
         '<robot name="scorbot_er">\n'

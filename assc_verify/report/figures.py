@@ -15,9 +15,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP  # noqa: E402
 from assc_verify.model.bounds import EigenLandscape, Property1Result  # noqa: E402
 from assc_verify.model.crosscheck import CrossCheckResult, SkewPath  # noqa: E402
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP  # noqa: E402
 from assc_verify.simulation.run import Run  # noqa: E402
 from assc_verify.trajectory import JointTrajectory  # noqa: E402
 

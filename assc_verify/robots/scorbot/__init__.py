@@ -5,6 +5,7 @@ module                  what it holds
 ======================  ===========================================================================
 ``robot``               :func:`scorbot` (the robot assembled: its URDF, eq. 18, its angle map, its task),
                         :func:`named_robot`, :func:`is_library_urdf`, :func:`paper_robot`
+``angles``              the map phi = T q between the paper's absolute angles and the URDF's joint angles
 ``params``              the parameter table (eq. 18, Sec. 3), the joint limits, the realisation's choices
 ``closed_form``         eq. (18) as printed: M, C, G, F and their symbolic form with its derivatives
 ``dynamics``            eq. (18) as a :class:`~assc_verify.dynamics.DynamicsModel` (with the sine-cosine
@@ -29,6 +30,7 @@ _EXPORTS = {
     "is_library_urdf": "robot",
     "paper_robot": "robot",
     "paper_params": "robot",
+    "SCORBOT_ANGLE_MAP": "angles",
     "PaperDynamics": "dynamics",
     "PaperParameters": "params",
     "JointLimits": "params",

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.kinematics.ik import elbow_sign
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.ik import CASADI_IK, closed_form_angles
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.trajectory import CirclePath

@@ -17,8 +17,8 @@ import os
 
 import numpy as np
 
-from assc_verify.model.angle_map import SCORBOT_ANGLE_MAP
 from assc_verify.robot import Robot, load_robot
+from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 
