@@ -91,9 +91,9 @@ def _running(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
-    """A worker's end event travels by a queue, its result by another pipe: the scheduler waits for the
-    events of every job it saw start.  Here the end events are held back half a second in the worker."""
+def _events_held_back(monkeypatch, kinds: tuple[str, ...]) -> tuple[list[tuple[str, str]], dict]:
+    """Two jobs on two workers whose events of ``kinds`` are held back half a second in the worker: the events
+    that arrived and the pool's facts."""
     import threading
 
     from assc_verify.report import parallel
@@ -101,44 +101,35 @@ def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
     original = parallel._send
 
     def late(kind: str, key: str, msg: str) -> None:
-        if kind == "end":
+        if kind in kinds:
             threading.Timer(0.5, original, (kind, key, msg)).start()
         else:
             original(kind, key, msg)
 
     monkeypatch.setattr(parallel, "_send", late)  # the forked workers inherit it
     events: list[tuple[str, str]] = []
-    values, pool = run_jobs(
+    _, pool = run_jobs(
         [Job("a", "A", 1.0), Job("bb", "B", 1.0)],
         _toy,
         (1,),
         workers=2,
         on_event=lambda k, key, m, at: events.append((k, key)),
     )
+    return events, pool
+
+
+def test_an_end_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
+    """A worker's end event travels by a queue, its result by another pipe: the scheduler waits for the
+    events of every job it submitted.  Here the end events are held back half a second in the worker."""
+    events, pool = _events_held_back(monkeypatch, ("end",))
     assert pool["unended"] == [] and {("end", "a"), ("end", "bb")} <= set(events)
 
 
 def test_a_start_event_that_trails_its_result_is_waited_for(monkeypatch) -> None:
-    """The same with every event held back half a second, the start events too: a job whose start has not
-    arrived when its result has is still waited for (the scheduler waits for every job it submitted)."""
-    import threading
-
-    from assc_verify.report import parallel
-
-    original = parallel._send
-
-    def late(kind: str, key: str, msg: str) -> None:
-        threading.Timer(0.5, original, (kind, key, msg)).start()
-
-    monkeypatch.setattr(parallel, "_send", late)  # the forked workers inherit it
-    events: list[tuple[str, str]] = []
-    values, pool = run_jobs(
-        [Job("a", "A", 1.0), Job("bb", "B", 1.0)],
-        _toy,
-        (1,),
-        workers=2,
-        on_event=lambda k, key, m, at: events.append((k, key)),
-    )
+    """The same with every event held back, the start events too: a job whose start has not arrived when its
+    result has is still waited for (the scheduler waits for every job it submitted, not only those it saw
+    start)."""
+    events, pool = _events_held_back(monkeypatch, ("start", "line", "end"))
     ends = sorted(e for e in events if e[0] in ("start", "end"))
     assert pool["unended"] == [] and ends == [("end", "a"), ("end", "bb"), ("start", "a"), ("start", "bb")]
 
