@@ -358,7 +358,8 @@ def _fmt_phi(x: list[float]) -> str:
 
 def _cmd_crosscheck(args: argparse.Namespace) -> int:
     from assc_verify.model.crosscheck import crosscheck
-    from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
+    from assc_verify.model.pinocchio_model import RigidBodyModel
+    from assc_verify.robots.scorbot.urdf import load_scorbot
 
     if args.engine == "mujoco":
         return _crosscheck_mujoco(args)
@@ -417,7 +418,7 @@ def _crosscheck_mujoco(args: argparse.Namespace) -> int:
 
 
 def _scorbot_path() -> Path:
-    from assc_verify.model.urdf_io import default_urdf_path
+    from assc_verify.robots.scorbot.urdf import default_urdf_path
 
     return default_urdf_path()
 
@@ -827,7 +828,7 @@ def _cmd_validate_params(args: argparse.Namespace) -> int:
 
 
 def _cmd_make_urdf(args: argparse.Namespace) -> int:
-    from assc_verify.model.urdf_io import default_urdf_path, scorbot_urdf_xml
+    from assc_verify.robots.scorbot.urdf import default_urdf_path, scorbot_urdf_xml
 
     xml = scorbot_urdf_xml()
     if args.check:

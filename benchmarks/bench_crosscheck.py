@@ -18,7 +18,7 @@ from _targets import target_line
 
 from assc_verify.model.bounds import property1_bounds
 from assc_verify.model.crosscheck import crosscheck
-from assc_verify.model.pinocchio_model import load_scorbot
+from assc_verify.robots.scorbot.urdf import load_scorbot
 
 
 def main() -> None:

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
-from assc_verify.model.urdf_io import default_urdf_path
+from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
+from assc_verify.robots.scorbot.urdf import default_urdf_path, load_scorbot
 
 settings.register_profile(
     "ci", max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]

@@ -28,7 +28,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from assc_verify.cli import main
-from assc_verify.model.urdf_io import default_urdf_path
+from assc_verify.robots.scorbot.urdf import default_urdf_path
 
 EXAMPLES = 3000 if os.environ.get("HYPOTHESIS_PROFILE") == "thorough" else 300
 

@@ -20,10 +20,11 @@ from assc_verify.model.crosscheck import (
     line_integrals,
     skew_check,
 )
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
+from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as AMAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.urdf import load_scorbot
 
 _MODEL = load_scorbot()
 _PARAMS = PaperParameters()
@@ -261,7 +262,7 @@ _DISTINCT = dataclasses.replace(
 
 @pytest.fixture(scope="module")
 def distinct_urdf(tmp_path_factory) -> RigidBodyModel:
-    from assc_verify.model.urdf_io import scorbot_urdf_xml
+    from assc_verify.robots.scorbot.urdf import scorbot_urdf_xml
 
     path = tmp_path_factory.mktemp("distinct") / "distinct.urdf"
     path.write_text(scorbot_urdf_xml(_DISTINCT), encoding="utf-8")

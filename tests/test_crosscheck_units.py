@@ -30,10 +30,10 @@ from assc_verify.model.crosscheck import (
     skew_along_path,
     skew_check,
 )
-from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
+from assc_verify.robots.scorbot.urdf import load_scorbot
 
 
 @pytest.fixture(scope="module")

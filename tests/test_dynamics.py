@@ -32,7 +32,7 @@ ROBOTS = ["ur5", "panda", "scorbot", "two_link"]
 
 def _robot(name: str):
     if name == "scorbot":
-        from assc_verify.model.urdf_io import default_urdf_path
+        from assc_verify.robots.scorbot.urdf import default_urdf_path
 
         return load_robot(default_urdf_path())
     if name == "two_link":

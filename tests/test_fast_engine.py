@@ -122,8 +122,8 @@ def test_elbow_down_is_the_other_branch() -> None:
     """The elbow option picks the IK branch: up has phi3 < phi2 (the paper's), down phi3 > phi2,
     and both put the wrist on the same point (the closed-form IK's two solutions)."""
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.model.pinocchio_model import load_scorbot
     from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
+    from assc_verify.robots.scorbot.urdf import load_scorbot
 
     up = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="up"))
     down = run_fast(make_controller("ctc"), Scenario(duration=0.1, elbow="down"))

@@ -11,9 +11,10 @@ from hypothesis import strategies as st
 
 from assc_verify.errors import JointLimitError, SingularityError, StructureError, UnreachableError
 from assc_verify.kinematics import CasadiKinematics, IKOptions, PathIK
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
-from assc_verify.model.urdf_io import default_urdf_path, example_robot_data_dir
+from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.robots.scorbot.urdf import default_urdf_path, load_scorbot
 from assc_verify.trajectory import CallablePath, LinePath, sample_trajectory
 
 _MODEL = load_scorbot()

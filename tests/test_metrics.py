@@ -259,8 +259,8 @@ def test_compute_metrics_defaults(res) -> None:
 
 def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
     from assc_verify.errors import ArgumentTypeError
-    from assc_verify.model.urdf_io import default_urdf_path
     from assc_verify.robots.scorbot.robot import scorbot
+    from assc_verify.robots.scorbot.urdf import default_urdf_path
     from assc_verify.simulation.metrics import wrist_paths
 
     plant, reference = wrist_paths(res)

@@ -23,9 +23,9 @@ import pytest
 import assc_verify
 from assc_verify.errors import ArgumentTypeError
 from assc_verify.model.pinocchio_model import RigidBodyModel
-from assc_verify.model.urdf_io import default_urdf_path
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.robot import paper_robot, scorbot
+from assc_verify.robots.scorbot.urdf import default_urdf_path
 from assc_verify.simulation.scenario import Scenario
 
 SHORT = Scenario(duration=0.05)

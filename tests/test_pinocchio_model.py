@@ -8,8 +8,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import ShapeError
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
+from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.urdf import load_scorbot
 
 _MODEL = load_scorbot()
 _BOX = zip(_MODEL.lower, _MODEL.upper, strict=True)

@@ -241,7 +241,7 @@ def test_mimic_joint_is_refused_by_the_papers_model_and_noted_by_the_audit(urdf_
         '<joint name="elbow" type="revolute">', '<joint name="elbow" type="revolute">\n    <mimic joint="shoulder"/>'
     )
     path = write_urdf(text)
-    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.robots.scorbot.urdf import load_scorbot
 
     with pytest.raises(StructureError, match="mimic"):
         load_scorbot(path)

@@ -9,10 +9,10 @@ import re
 import pytest
 
 from assc_verify.model.crosscheck import crosscheck
-from assc_verify.model.pinocchio_model import load_scorbot
 from assc_verify.params import PROVENANCES
 from assc_verify.report import REFUTED, VERDICTS, ReportOptions, write_report
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.urdf import load_scorbot
 from assc_verify.study.claims import CONFIRMED, model_claims
 
 

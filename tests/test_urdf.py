@@ -10,9 +10,10 @@ import pytest
 import yourdfpy
 
 from assc_verify.errors import StructureError, UrdfError
-from assc_verify.model.pinocchio_model import RigidBodyModel, load_scorbot
-from assc_verify.model.urdf_io import example_robot_data_dir, scorbot_urdf_xml
+from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
+from assc_verify.robots.scorbot.urdf import load_scorbot, scorbot_urdf_xml
 
 from conftest import REPO
 

@@ -144,7 +144,7 @@ def test_angle_map_of_absolute_angles(two_link, tmp_path) -> None:
 def test_the_papers_closed_form_as_a_user_model_agrees_with_the_papers_crosscheck(tmp_path) -> None:
     """Eq. (18) written as a user would (through ANGLE_MAP) gives the paper cross-check's per-term errors (1e-9)."""
     from assc_verify.model.crosscheck import crosscheck
-    from assc_verify.model.pinocchio_model import load_scorbot
+    from assc_verify.robots.scorbot.urdf import load_scorbot
 
     f = tmp_path / "eq18.py"
     f.write_text(

@@ -310,24 +310,4 @@ class RigidBodyModel:
         return out[0] if single else out
 
 
-def load_scorbot(path: str | os.PathLike[str] | None = None) -> RigidBodyModel:
-    """Load the Scorbot-ER URDF (default: the library's) and check its structure.
-
-    Raises:
-        UrdfError: bad file.
-        StructureError: not three revolute joints in series.
-    """
-    from assc_verify.model.urdf_io import default_urdf_path
-
-    if path is not None and not isinstance(path, (str, os.PathLike)):
-        from assc_verify.errors import ArgumentTypeError
-
-        raise ArgumentTypeError("path", path, "a URDF file path (str or Path), or None for the library's")
-    if path is not None and str(path) == "":
-        raise UrdfError("''", "empty path")
-    model = RigidBodyModel.from_urdf(path if path is not None else default_urdf_path())
-    model.require_paper_structure()
-    return model
-
-
-__all__ = ["JointInfo", "RigidBodyModel", "load_scorbot", "UrdfError", "StructureError"]
+__all__ = ["JointInfo", "RigidBodyModel", "UrdfError", "StructureError"]

@@ -41,8 +41,7 @@ CLAIM_IDS = (
 
 def realised_model(inputs: Inputs | None = None):
     """The Pinocchio model of the URDF realised from the inputs."""
-    from assc_verify.model.pinocchio_model import load_scorbot
-    from assc_verify.model.urdf_io import scorbot_urdf_xml
+    from assc_verify.robots.scorbot.urdf import load_scorbot, scorbot_urdf_xml
 
     inputs = inputs or Inputs()
     xml = scorbot_urdf_xml(inputs.paper(), inputs.realisation(), inputs.joint_limits())

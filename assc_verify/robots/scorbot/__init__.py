@@ -11,6 +11,7 @@ module                  what it holds
 ``dynamics``            eq. (18) as a :class:`~assc_verify.dynamics.DynamicsModel` (with the sine-cosine
                         identities that make the compiled engine fast)
 ``realisation``         the parameter table realised as link masses, centres and inertias
+``urdf``                its URDF generated from the table (``urdf/scorbot_er.urdf``), found and loaded
 ``ik``                  the closed-form IK of the wrist point (NumPy and CasADi)
 ``reference``           the paper's circle (eq. 19) through that IK, the robot's joint reference
 ======================  ===========================================================================
@@ -36,6 +37,8 @@ _EXPORTS = {
     "JointLimits": "params",
     "RealisationChoices": "params",
     "ScorbotClosedFormIK": "ik",
+    "load_scorbot": "urdf",
+    "scorbot_urdf_xml": "urdf",
     "CircleIK": "reference",
 }
 

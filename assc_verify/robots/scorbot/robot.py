@@ -75,8 +75,8 @@ def paper_params(robot: Robot, params: PaperParameters | None = None) -> PaperPa
 def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) -> Robot:
     import dataclasses
 
-    from assc_verify.model.urdf_io import default_urdf_path
     from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+    from assc_verify.robots.scorbot.urdf import default_urdf_path
     from assc_verify.trajectory import paper_circle
 
     p = params or PaperParameters()
@@ -116,8 +116,8 @@ def is_library_urdf(robot: str | os.PathLike[str]) -> bool:
     from pathlib import Path
 
     from assc_verify.files import read_user_text
-    from assc_verify.model.urdf_io import default_urdf_path, scorbot_urdf_xml
     from assc_verify.robot import resolve_urdf
+    from assc_verify.robots.scorbot.urdf import default_urdf_path, scorbot_urdf_xml
 
     _, path = resolve_urdf(robot)
     if Path(path).resolve() == Path(default_urdf_path()).resolve():
