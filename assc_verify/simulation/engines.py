@@ -110,10 +110,15 @@ def partial_on_divergence(call: Callable[[], SimulationResult]) -> SimulationRes
         return exc.partial
 
 
-def _run_fast(plan: RunPlan, progress: Any) -> SimulationResult:
-    from assc_verify.simulation.compiled_engine import run_compiled
+def _compiled(name: str, reference: str) -> Callable[[RunPlan, Any], SimulationResult]:
+    """The runner of a registry entry for the compiled engine: its reference kind and the name it reports."""
 
-    return run_compiled(plan.controller, plan.scenario, plan.robot, plan.path)
+    def run(plan: RunPlan, progress: Any) -> SimulationResult:
+        from assc_verify.simulation.compiled_engine import run_compiled
+
+        return run_compiled(plan.controller, plan.scenario, plan.robot, plan.path, reference=reference, engine=name)
+
+    return run
 
 
 def _run_reference(plan: RunPlan, progress: Any) -> SimulationResult:
@@ -124,12 +129,6 @@ def _run_reference(plan: RunPlan, progress: Any) -> SimulationResult:
     )
 
 
-def _run_robot(plan: RunPlan, progress: Any) -> SimulationResult:
-    from assc_verify.simulation.compiled_engine import run_compiled
-
-    return run_compiled(plan.controller, plan.scenario, plan.robot, plan.path, reference="fourier", engine="robot")
-
-
 ENGINES: dict[str, Engine] = {
     e.name: e
     for e in (
@@ -137,14 +136,14 @@ ENGINES: dict[str, Engine] = {
             "fast",
             "the robot's CasADi model compiled; its closed-form IK where it has one, else the Fourier series of its IK",
             _casadi_model,
-            _run_fast,
+            _compiled("fast", "auto"),
         ),
         Engine("reference", "NumPy law, Pinocchio ABA, Newton IK (any robot)", _any_robot, _run_reference),
         Engine(
             "robot",
             "the compiled engine with the Fourier series of the Newton IK on every robot",
             _casadi_model,
-            _run_robot,
+            _compiled("robot", "fourier"),
         ),
     )
 }
