@@ -50,13 +50,13 @@ ASSC = make_controller("assc")
 
 
 @pytest.fixture(scope="module")
-def run():
-    return run_experiment(ASSC, setup=ExperimentSetup(duration=3.0)).run
+def experiment():
+    return run_experiment(ASSC, setup=ExperimentSetup(duration=3.0))
 
 
 @pytest.fixture(scope="module")
-def steps(run):
-    return recorded_inputs(ASSC, run)
+def steps(experiment):
+    return recorded_inputs(ASSC, experiment)
 
 
 @pytest.fixture(scope="module")
@@ -67,9 +67,9 @@ def single(tmp_path_factory):
 @pytest.mark.parametrize("name", ["assc", "asc"])
 def test_double_precision_c_equals_the_library(name: str, tmp_path) -> None:
     ctrl = make_controller(name)
-    r = run_experiment(ctrl, setup=ExperimentSetup(duration=3.0)).run
+    ex = run_experiment(ctrl, setup=ExperimentSetup(duration=3.0))
     code = generate_c(ctrl, "double", tmp_path)
-    st = recorded_inputs(ctrl, r)
+    st = recorded_inputs(ctrl, ex)
     err = relative_errors(c_outputs(HostStep(code), st), reference_outputs(code, st))
     assert max(err.values()) <= DOUBLE_RTOL, err
 
@@ -118,6 +118,11 @@ def test_the_double_c_in_a_python_loop_reproduces_the_compiled_emulation(tmp_pat
     got = run_with_step(ASSC, HostStep(generate_c(ASSC, "double", tmp_path)), duration=3.0, W0=W0)
     assert np.abs(got.phi - ref.phi).max() <= 1e-12
     assert np.abs(got.signals["duty"] - ref.signals["duty"]).max() <= 1e-12
+    # one result type: the same fields, the reference and the law's torque among them
+    assert got.engine == ref.engine == "experiment" and np.array_equal(got.t, ref.t)
+    for k in ("phid", "dphid", "ddphid", "tau"):
+        assert np.abs(getattr(got, k) - getattr(ref, k)).max() <= 1e-12, k
+    assert np.array_equal(got.signals["counts"], ref.signals["counts"])
 
 
 def test_output_comparison_objects_to_a_difference() -> None:
@@ -213,8 +218,8 @@ def test_target_check_fails_when_the_target_computes_something_else(single, step
     assert not ok
 
 
-def test_check_codegen_reports_the_missing_toolchain_or_the_target(tmp_path, run) -> None:
-    res = check_codegen(ASSC, "single", tmp_path, run=run, target_steps=3)
+def test_check_codegen_reports_the_missing_toolchain_or_the_target(tmp_path, experiment) -> None:
+    res = check_codegen(ASSC, "single", tmp_path, experiment=experiment, target_steps=3)
     if missing_tools():
         assert res.target is None and "scripts/embedded-check" in res.target_note
     else:

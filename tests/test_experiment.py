@@ -39,14 +39,15 @@ from assc_verify.experiment.loop import (
     N_PLANT,
     energy_residual,
     experiment_engine,
+    experiment_scenario,
     hardware_vector,
     measured_angles,
     motor_step_response,
-    run_loop,
 )
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_vector
+from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
@@ -116,6 +117,36 @@ def test_encoder_reading_is_exact_to_the_count(default_run) -> None:
     assert np.array_equal(np.round(counts), np.floor(q_true / res + 1e-9))
     assert np.allclose(measured_angles(q_true, res), q_meas, atol=1e-12)
     assert np.array_equal(measured_angles(q_true, 0.0), q_true)
+    # the counts channel: the encoder's reading in counts, the same integers as the floor of the true angle
+    assert np.array_equal(r.signals["counts"], np.floor(q_true / res + 1e-9))
+
+
+def test_the_experiment_returns_the_simulations_result_type(default_run) -> None:
+    """One result type: the experiment's run is a SimulationResult of engine "experiment", logged once per
+    period, whose scenario says what ran (no disturbance, no load change); its hardware's channels are
+    named signals; an encoder switched off logs no counts."""
+    r = default_run.run
+    assert isinstance(r, SimulationResult) and r.engine == "experiment"
+    sc = r.scenario
+    assert sc.log_interval == 0.01 and sc.disturbance == "none" and sc.load_factor == 1.0
+    assert sc.step == pytest.approx(0.01 / DigitalLoop().substeps) and sc.n_logs == r.t.size == 5001
+    assert np.array_equal(r.t, np.arange(5001) * 0.01) and np.all(r.tau_d == 0)
+    for k, cols in (("duty", 3), ("duty_raw", 3), ("counts", 3), ("current", 3), ("energy", 9), ("phi_meas", 3)):
+        assert r.signals[k].shape == (5001, cols), k
+    off = run_experiment("asc", setup=ExperimentSetup(duration=0.5), effects=Effects().without("encoder")).run
+    assert "counts" not in off.signals and off.signals["duty"].shape == (51, 3)
+
+
+def test_the_experiment_refuses_a_run_shorter_than_a_period_and_a_loop_built_for_another_law() -> None:
+    with pytest.raises(OptionError, match="duration.*shorter than one control period"):
+        experiment_scenario(0.004, DigitalLoop())
+    lp = DigitalLoop(substeps=4)
+    eng = experiment_engine(make_controller("pdg"), 4)
+    with pytest.raises(OptionError, match="compiled for pdg"):
+        eng.run(make_controller("asc"), experiment_scenario(0.1, lp), hardware=HW, loop=lp, effects=Effects())
+    with pytest.raises(OptionError, match="4 RK4 steps"):
+        eng.run(make_controller("pdg"), experiment_scenario(0.1, DigitalLoop()), hardware=HW,
+                loop=DigitalLoop(), effects=Effects())  # fmt: skip
 
 
 def test_velocity_is_the_difference_of_readings(default_run) -> None:
@@ -179,12 +210,9 @@ def test_ideal_actuator_converges_to_the_continuous_simulation(name: str) -> Non
     sim = simulate(ctrl, Scenario(duration=3.0, disturbance="none")).result
     gaps = []
     for T in (2e-4, 1e-4):
-        r = run_loop(
-            ctrl,
-            hardware=HW,
-            loop=DigitalLoop(period=T, substeps=4),
-            effects=Effects(ideal=True, encoder=False),
-            duration=3.0,
+        lp = DigitalLoop(period=T, substeps=4)
+        r = experiment_engine(ctrl, lp.substeps).run(
+            ctrl, experiment_scenario(3.0, lp), hardware=HW, loop=lp, effects=Effects(ideal=True, encoder=False)
         )
         idx = np.searchsorted(r.t, sim.t - 1e-12)
         gaps.append(np.abs(r.phi[idx] - sim.phi).max())
@@ -193,14 +221,15 @@ def test_ideal_actuator_converges_to_the_continuous_simulation(name: str) -> Non
 
 
 def test_energy_balances_along_a_run(default_run) -> None:
-    assert energy_residual(default_run.run) < 1e-4
-    assert default_run.run.energy[-1, 0:3].min() > 0  # the motors drew energy
+    ex = default_run
+    assert energy_residual(ex.run, ex.hardware, ex.effects) < 1e-4
+    assert ex.run.signals["energy"][-1, 0:3].min() > 0  # the motors drew energy
 
 
 def test_energy_check_objects_to_a_motor_without_back_emf() -> None:
     """A motor that makes torque but has no back-EMF creates energy; the balance must say so."""
     ex = run_experiment("assc", setup=ExperimentSetup(duration=5.0), effects=Effects().without("back_emf"))
-    assert energy_residual(ex.run) > 1e-3
+    assert energy_residual(ex.run, ex.hardware, ex.effects) > 1e-3
 
 
 def test_warm_start_uses_the_simulations_last_weights() -> None:

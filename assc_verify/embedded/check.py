@@ -100,28 +100,31 @@ def check_codegen(
     precision: str = "single",
     out: str | Path = "codegen",
     *,
-    run: Any = None,
+    experiment: Any = None,
     target: bool = True,
     target_steps: int = 51,
 ) -> CodegenCheck:
     """Generate, build on the host, compare with the library along an emulated run; on the target if possible.
 
     Args:
-        run: the emulated experiment whose recorded inputs are replayed (default the paper's, 5001 steps).
+        experiment: the emulated experiment (:class:`~assc_verify.experiment.emulate.Experiment`) whose recorded
+            inputs are replayed (default the paper's, 5001 steps).
         target: also cross-compile and run under QEMU (single precision only; skipped with a note when
             the toolchain is missing).
         target_steps: recorded steps replayed on the target (spread over the run).
     """
     from assc_verify._check import integer, require_type
-    from assc_verify.experiment.emulate import run_experiment
+    from assc_verify.experiment.emulate import Experiment, run_experiment
 
     require_type("controller", controller, Controller, "a Controller (assc_verify.control.make_controller('assc'))")
     if precision not in ("single", "double"):
         raise OptionError("precision", precision, "must be 'single' or 'double'")
     target_steps = integer("target_steps", target_steps, 1, 100_000, "steps replayed on the emulated target")
-    run = run if run is not None else run_experiment(controller).run
-    eq, code, host = equivalence(controller, precision, run, out)
-    duty_atol = 0.0 if precision == "double" else pwm_step(run.hardware)
+    if experiment is None:
+        experiment = run_experiment(controller)
+    require_type("experiment", experiment, Experiment, "an Experiment (assc_verify.experiment.run_experiment)")
+    eq, code, host = equivalence(controller, precision, experiment, out)
+    duty_atol = 0.0 if precision == "double" else pwm_step(experiment.hardware)
     rtol = DOUBLE_RTOL if precision == "double" else SINGLE_RTOL
     ok = all(v <= (duty_atol + 1e-12 if k == "duty" else rtol) for k, v in eq.rel_error.items())
     res = CodegenCheck(controller.name, precision, [str(p) for p in code.files], eq.rel_error, ok, eq.steps)
@@ -140,11 +143,11 @@ def check_codegen(
                 f"target check skipped: {', '.join(missing)} not installed (scripts/embedded-check --install)"
             )
         else:
-            steps = recorded_inputs(controller, run)
+            steps = recorded_inputs(controller, experiment)
             pick = steps[:: max(1, len(steps) // max(target_steps - 1, 1))][:target_steps]
             tr = run_on_target(code, pick, Path(out) / "target")
             host_out = c_outputs(host, pick)
-            agree, worst = compare_outputs(tr.outputs, host_out, TARGET_RTOL, pwm_step(run.hardware))
+            agree, worst = compare_outputs(tr.outputs, host_out, TARGET_RTOL, pwm_step(experiment.hardware))
             res.target = {
                 "machine": tr.machine,
                 "instructions_per_step": tr.instructions_per_step,
@@ -169,10 +172,11 @@ def check_codegen(
 def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
     """Per-joint max error after convergence and the norm statistics the experiment's rules read."""
     from assc_verify.experiment.emulate import measure_run, norm_stats
-    from assc_verify.experiment.hardware import ExperimentSetup
+    from assc_verify.experiment.hardware import Effects, ExperimentSetup
 
     n = norm_stats(run, convergence_time)
-    per_joint = measure_run(run, ExperimentSetup(convergence_time=convergence_time))["max_error_after_convergence"]
+    setup = ExperimentSetup(convergence_time=convergence_time)
+    per_joint = measure_run(run, setup, Effects())["max_error_after_convergence"]
     return {"max_after": per_joint, "rms": n["rms"], "max_norm_after": n["max_after"]}
 
 
@@ -204,10 +208,10 @@ def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]
     checks = {}
     for name in ("assc", "asc"):
         c = make_controller(name)
-        run = run_experiment(c).run  # one emulated run replayed through both precisions
+        ex = run_experiment(c)  # one emulated run replayed through both precisions
         for prec in ("double", "single"):
             checks[f"{name}_{prec}"] = check_codegen(
-                c, prec, Path(out) / f"{name}_{prec}", run=run, target=target and prec == "single"
+                c, prec, Path(out) / f"{name}_{prec}", experiment=ex, target=target and prec == "single"
             ).to_dict()
     loop = single_precision_loop(Path(out) / "loop")
     assc = make_controller("assc")

@@ -25,11 +25,13 @@ from assc_verify.compiled import SampleMap, cache_dir
 from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
-from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, ExperimentRun, hardware_vector
+from assc_verify.experiment.emulate import Experiment
+from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, hardware_vector
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_vector
 from assc_verify.simulation.compiled_engine import structure_key
+from assc_verify.simulation.result import SimulationResult, assemble
 from assc_verify.trajectory import paper_circle
 
 Array = NDArray[np.float64]
@@ -128,12 +130,14 @@ def constant_inputs(
     }
 
 
-def recorded_inputs(controller: Controller, run: ExperimentRun) -> list[dict[str, Any]]:
-    """The inputs of every control step of an emulated run, as the microcontroller saw them."""
+def recorded_inputs(controller: Controller, experiment: Experiment) -> list[dict[str, Any]]:
+    """The inputs of every control step of an emulated experiment, as the microcontroller saw them."""
     Tinv = SCORBOT_ANGLE_MAP.T_inv
+    run = experiment.run
     q = run.signals["phi_meas"] @ Tinv.T
     v = run.signals["dphi_meas"] @ Tinv.T
-    const = constant_inputs(controller, run.loop, hardware_vector(run.hardware, run.loop, run.effects))
+    loop = experiment.loop
+    const = constant_inputs(controller, loop, hardware_vector(experiment.hardware, loop, experiment.effects))
     steps = []
     for k in range(run.t.size):
         steps.append(
@@ -224,12 +228,12 @@ def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, A
 
 
 def equivalence(
-    controller: Controller, precision: str, run: ExperimentRun, out: str | Path, *, every: int = 1
+    controller: Controller, precision: str, experiment: Experiment, out: str | Path, *, every: int = 1
 ) -> tuple[Equivalence, GeneratedCode, HostStep]:
-    """Generate, build and compare along the recorded steps of ``run`` (every ``every``-th step)."""
+    """Generate, build and compare along the recorded steps of ``experiment`` (every ``every``-th step)."""
     code = generate_c(controller, precision, out)
     host = HostStep(code)
-    steps = recorded_inputs(controller, run)[::every]
+    steps = recorded_inputs(controller, experiment)[::every]
     ref = reference_outputs(code, steps)
     got = c_outputs(host, steps)
     return Equivalence(precision, len(steps), relative_errors(got, ref), rate_sign_flips(got, ref)), code, host
@@ -265,18 +269,19 @@ def run_with_step(
     W0: Array | None = None,
     hardware: Any = None,
     loop: Any = None,
-) -> ExperimentRun:
+) -> SimulationResult:
     """The emulated experiment with an external control step in the loop (the generated C, say).
 
-    The plant, encoder and timing are those of :func:`assc_verify.experiment.loop.run_loop` (all
+    The plant, encoder and timing are those of :meth:`assc_verify.experiment.loop.ExperimentEngine.run` (all
     actuator effects on, no delay); ``step(**inputs)`` replaces the compiled law.  With the
-    double-precision C it reproduces :func:`run_loop` (tested), so a difference with the
-    single-precision C is the precision's.
+    double-precision C it reproduces the compiled loop (tested), so a difference with the
+    single-precision C is the precision's.  The result is the experiment's (engine ``"experiment"``); its
+    ``duty_raw`` is the clipped duty (the C returns no other) and it logs no energies.
     """
     import time as _time
 
     from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
-    from assc_verify.experiment.loop import N_PLANT, loop_parameters, measured_angles
+    from assc_verify.experiment.loop import N_PLANT, experiment_scenario, loop_parameters, measured_angles
 
     hw = Hardware() if hardware is None else hardware
     lp = DigitalLoop() if loop is None else loop
@@ -289,8 +294,9 @@ def run_with_step(
     P = loop_parameters(controller, lp, a, p)
     plant = _plant_period(controller, lp.substeps)
     Tinv, T = SCORBOT_ANGLE_MAP.T_inv, SCORBOT_ANGLE_MAP.T
-    n = int(np.floor(duration / lp.period + 1e-9)) + 1
-    phi0 = np.array([0.01, 0.01, 0.01])
+    scenario = experiment_scenario(duration, lp)
+    n = scenario.n_logs
+    phi0 = np.array(scenario.phi0, dtype=float)
     Xp = np.concatenate([phi0, np.zeros(N_PLANT - 3)])
     q_prev = measured_angles(Tinv @ phi0, res)
     v = np.zeros(3)
@@ -299,7 +305,8 @@ def run_with_step(
     from assc_verify.robots.scorbot.reference import circle_reference_function
 
     ref = circle_reference_function()
-    log = {k: np.full((n, 3), np.nan) for k in ("phi", "dphi", "phid", "duty", "duty_raw", "phi_meas", "dphi_meas")}
+    names = ("phi", "dphi", "phid", "dphid", "ddphid", "tau", "duty", "duty_raw", "phi_meas", "dphi_meas")
+    log = {k: np.full((n, 3), np.nan) for k in names}
     Ws = np.full((n, W.size), np.nan)
     cur = np.full((n, 3), np.nan)
     t0 = _time.perf_counter()
@@ -309,22 +316,31 @@ def run_with_step(
         q = measured_angles(Tinv @ Xp[0:3], res)
         out = step(q=q, q_prev=q_prev, v_prev=v, t=t, W=W, **const)
         log["phi"][k], log["dphi"][k], cur[k], Ws[k] = Xp[0:3], Xp[3:6], Xp[6:9], W
-        log["duty"][k] = out["duty"]
+        log["duty"][k], log["tau"][k] = out["duty"], out["tau"]
         log["duty_raw"][k] = out["duty"]  # the C returns the clipped duty only
         log["phi_meas"][k], log["dphi_meas"][k] = T @ q, T @ out["v"]
         Xp = np.asarray(plant(Xp, out["duty"] * v_eff, np.zeros(3), P)).ravel()
         q_prev, v, W = q, out["v"], out["W_next"]
-        if not np.all(np.isfinite(Xp)) or np.abs(Xp[3:6]).max() > 1e3:
+        if not np.all(np.isfinite(Xp)) or np.abs(Xp[3:6]).max() > scenario.divergence_rate:
             div = (k + 1) * lp.period
             n = k + 1
             break
     # the reference of every period in one call (the same function, point by point)
     ts = np.arange(n) * lp.period
-    log["phid"][:n] = SampleMap(ref, n)(ts, const["path"], p.as_vector(), -1.0)[0]
-    signals = {k_: v_[:n] for k_, v_ in log.items() if k_ not in ("phi", "dphi")}
-    return ExperimentRun(
-        controller=controller.name, hardware=hw, loop=lp, effects=eff, t=np.arange(n) * lp.period,
-        phi=log["phi"][:n], dphi=log["dphi"][:n], current=cur[:n], energy=np.zeros((n, 9)), W=Ws[:n],
-        signals=signals, diverged=div is not None, diverged_at=div, wall_time_s=_time.perf_counter() - t0,
-        compile_time_s=0.0, info={"step": getattr(step, "code", None) and step.code.name},
-    )  # fmt: skip
+    log["phid"][:n], log["dphid"][:n], log["ddphid"][:n] = SampleMap(ref, n)(ts, const["path"], p.as_vector(), -1.0)
+    log["current"] = cur
+    if res > 0:  # the encoder's counts, as the compiled loop logs them
+        log["counts"] = np.rint(log["phi_meas"] @ Tinv.T / res)
+    return assemble(
+        controller.name,
+        "experiment",
+        scenario,
+        phi=log["phi"][:n],
+        dphi=log["dphi"][:n],
+        W=Ws[:n],
+        tau_d=np.zeros((n, 3)),
+        channels={k_: v_[:n] for k_, v_ in log.items() if k_ not in ("phi", "dphi")},
+        diverged_at=div,
+        wall_time_s=_time.perf_counter() - t0,
+        info={"step": getattr(step, "code", None) and step.code.name},
+    )

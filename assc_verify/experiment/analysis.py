@@ -31,7 +31,13 @@ from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
-from assc_verify.experiment.loop import N_PLANT, experiment_engine, hardware_vector, loop_parameters, run_loop
+from assc_verify.experiment.loop import (
+    N_PLANT,
+    experiment_engine,
+    experiment_scenario,
+    hardware_vector,
+    loop_parameters,
+)
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
@@ -169,7 +175,9 @@ def stable_by_simulation(
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
     Wop = warm_start_weights(controller, 0) if W is None else W
-    run = run_loop(controller, hardware=hardware or Hardware(), loop=lp, effects=eff, duration=duration, W0=Wop)
+    run = experiment_engine(controller, lp.substeps).run(
+        controller, experiment_scenario(duration, lp), hardware=hardware or Hardware(), loop=lp, effects=eff, W0=Wop
+    )
     if run.diverged:
         return False, float("inf")
     e = np.abs(run.e)

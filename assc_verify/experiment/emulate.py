@@ -13,8 +13,9 @@ from assc_verify._check import require_type
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import ResourceError
 from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
-from assc_verify.experiment.loop import ExperimentRun, run_loop
+from assc_verify.experiment.loop import experiment_engine, experiment_scenario
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.simulation.result import SimulationResult
 
 Array = NDArray[np.float64]
 MAX_PERIODS = 2_000_000
@@ -49,8 +50,10 @@ class Experiment:
     """An emulated experiment and its numbers.
 
     Attributes:
-        run: the logged run (:class:`~assc_verify.experiment.loop.ExperimentRun`).
-        setup: what ran (duration, warm start, seed).
+        run: the logged run (a :class:`~assc_verify.simulation.SimulationResult`, engine ``"experiment"``;
+            the hardware's channels are among its signals).
+        setup: what ran (duration, warm start, seed); hardware, loop, effects: the rig, the digital loop
+            and the effects switched on.
         max_error_after_convergence: per joint max |phi_d - phi| from ``setup.convergence_time`` on
             [rad], or None when the run ends before it (or diverged before it).
         rms_error: per joint RMS of the error over the whole run [rad].
@@ -58,8 +61,11 @@ class Experiment:
         saturated_fraction: per joint share of control instants whose duty had to be clipped.
     """
 
-    run: ExperimentRun
+    run: SimulationResult
     setup: ExperimentSetup
+    hardware: Hardware
+    loop: DigitalLoop
+    effects: Effects
     max_error_after_convergence: list[float] | None
     rms_error: list[float]
     rms_error_before_convergence: list[float]
@@ -69,7 +75,7 @@ class Experiment:
 
     def summary(self) -> dict[str, Any]:
         """The figures of ``assc-verify experiment --json``."""
-        r, hw, lp = self.run, self.run.hardware, self.run.loop
+        r, hw, lp = self.run, self.hardware, self.loop
         return {
             "controller": r.controller,
             "period_s": lp.period,
@@ -82,7 +88,7 @@ class Experiment:
             "rms_error_before_convergence": self.rms_error_before_convergence,
             "peak_duty": self.peak_duty,
             "saturated_fraction": self.saturated_fraction,
-            "quantisation_step_rad": hw.joint_resolution if r.effects.encoder else 0.0,
+            "quantisation_step_rad": hw.joint_resolution if self.effects.encoder else 0.0,
             "warm_start": self.setup.warm_start,
             "seed": self.setup.seed,
             "delay": lp.delay,
@@ -90,7 +96,7 @@ class Experiment:
             "velocity_filter_hz": lp.velocity_filter_hz,
             "counts_per_motor_rev": hw.encoder_counts,
             "supply_v": hw.supply_voltage,
-            "effects_off": [k for k, v in vars(r.effects).items() if k != "ideal" and not v],
+            "effects_off": [k for k, v in vars(self.effects).items() if k != "ideal" and not v],
             "wall_time_s": self.wall_time_s,
             "compile_time_s": r.compile_time_s,
         }
@@ -108,7 +114,7 @@ def norm_stats(r: Any, convergence_time: float) -> dict[str, float]:
     }
 
 
-def measure_run(run: ExperimentRun, setup: ExperimentSetup) -> dict[str, Any]:
+def measure_run(run: SimulationResult, setup: ExperimentSetup, effects: Effects) -> dict[str, Any]:
     """The numbers of an emulated run that the experiment's summary and claims read, per joint: the largest
     error after the convergence time [rad] (None if the run does not reach it), the RMS error before it and
     overall [rad], the peak duty and the share of periods with a saturated duty."""
@@ -125,7 +131,7 @@ def measure_run(run: ExperimentRun, setup: ExperimentSetup) -> dict[str, Any]:
         else [float("nan")] * 3,
         "peak_duty": [float(x) for x in np.abs(run.signals["duty"]).max(axis=0)],
         "saturated_fraction": [float(x) for x in (raw > 1.0).mean(axis=0)]
-        if run.effects.saturation and not run.effects.ideal
+        if effects.saturation and not effects.ideal
         else [0.0, 0.0, 0.0],
     }
 
@@ -173,15 +179,13 @@ def run_experiment(
         )
     t0 = time.perf_counter()
     W0 = warm_start_weights(ctrl, setup.seed, params) if setup.warm_start == "sim" else None
-    run = run_loop(
-        ctrl,
-        hardware=hardware,
-        loop=loop,
-        effects=effects,
-        duration=setup.duration,
-        W0=W0,
-        phi0=setup.phi0,
-        params=params,
+    scenario = experiment_scenario(
+        setup.duration, loop, phi0=setup.phi0, convergence_time=setup.convergence_time, seed=setup.seed
     )
-    m = measure_run(run, setup)
-    return Experiment(run=run, setup=setup, wall_time_s=time.perf_counter() - t0, **m)
+    run = experiment_engine(ctrl, loop.substeps).run(
+        ctrl, scenario, hardware=hardware, loop=loop, effects=effects, W0=W0, params=params
+    )
+    m = measure_run(run, setup, effects)
+    return Experiment(
+        run=run, setup=setup, hardware=hardware, loop=loop, effects=effects, wall_time_s=time.perf_counter() - t0, **m
+    )

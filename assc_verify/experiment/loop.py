@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 from assc_verify.compiled import CompiledFunction, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
+from assc_verify.errors import OptionError
 from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.ik import elbow_sign
@@ -51,6 +52,8 @@ from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.compiled_engine import structure_key
+from assc_verify.simulation.result import SimulationResult, assemble
+from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import CirclePath, paper_circle
 
 Array = NDArray[np.float64]
@@ -161,17 +164,17 @@ def motor_step_response(
     return np.arange(n + 1, dtype=float) * h, traj[:, 0], traj[:, 1]
 
 
-def energy_residual(run: ExperimentRun) -> float:
+def energy_residual(run: SimulationResult, hardware: Hardware, effects: Effects) -> float:
     """Largest |E_in - E_R - E_mech - (E_L(t) - E_L(0))| over the run and the motors, over the largest E_in [1].
 
     E_in = integral of V i, E_R of R i^2, E_mech of k_t i N dq (the shaft's power) and E_L = L i^2 / 2
     the energy in the inductance, with the run's hardware numbers.  Zero to integration accuracy for a
     consistent motor model; a motor model whose circuit and torque disagree leaves a residual.
     """
-    E = run.energy
+    E, cur = run.signals["energy"], run.signals["current"]
     e_in, e_r, e_mech = E[:, 0:3], E[:, 3:6], E[:, 6:9]
-    L = run.hardware.inductance if run.effects.inductance else 0.0
-    e_l = 0.5 * L * (run.current**2 - run.current[0] ** 2)
+    L = hardware.inductance if effects.inductance else 0.0
+    e_l = 0.5 * L * (cur**2 - cur[0] ** 2)
     res = np.abs(e_in - e_r - e_mech - e_l)
     return float(res.max() / max(np.abs(e_in).max(), 1e-300))
 
@@ -210,6 +213,81 @@ class ExperimentEngine:
     @property
     def compile_time_s(self) -> float:
         return self.block.compile_time_s
+
+    def run(
+        self,
+        controller: Controller,
+        scenario: Scenario,
+        *,
+        hardware: Hardware,
+        loop: DigitalLoop,
+        effects: Effects,
+        W0: Array | None = None,
+        params: PaperParameters | None = None,
+        path: CirclePath | None = None,
+    ) -> SimulationResult:
+        """One emulated run of ``scenario`` (:func:`experiment_scenario`): the state (phi, dphi, weights) and
+        the channels once per control period, the hardware's among the signals (``phi_meas``, ``dphi_meas``,
+        ``duty``, ``duty_raw``, ``current`` [A], ``energy`` [J], and with the encoder on ``counts``).
+
+        Args:
+            controller: a controller of the structure this loop was compiled for (its gains are used).
+            hardware, loop, effects: the rig's numbers, the digital loop and the effects switched on.
+            W0: initial weights (default zero); params: eq. (18) parameters of plant and nominal model;
+            path: the circle (default the paper's).
+        """
+        if loop.substeps != self.substeps or structure_key(controller, loop.substeps) != structure_key(
+            self.controller, self.substeps
+        ):
+            raise OptionError(
+                "controller",
+                controller.name,
+                f"this loop was compiled for {self.controller.name} with {self.substeps} RK4 steps per period; build "
+                f"one with experiment_engine() for {controller.name} with {loop.substeps}",
+            )
+        p = PaperParameters() if params is None else params
+        circ = paper_circle() if path is None else path
+        nw = controller.n_weights
+        W_init = np.zeros(nw) if W0 is None else np.asarray(W0, dtype=float)
+        a = hardware_vector(hardware, loop, effects)
+        P = loop_parameters(controller, loop, a, p, circ, scenario.elbow)
+        phi_init = np.asarray(scenario.phi0, dtype=float)
+        q0 = measured_angles(_TINV @ phi_init, a[11])
+        Xp = np.concatenate([phi_init, np.zeros(3 + 3 + 9)])
+        Xc = np.concatenate([W_init, q0, np.zeros(3 + 3 + 3), [0.0]])
+        X = np.concatenate([Xp, Xc])
+        t0 = time.perf_counter()
+        r = integrate_blocks(
+            self.block.function,
+            X,
+            scenario.n_logs,
+            lambda i: (P,),
+            sum(m for _, m in OBS),
+            loop.period,
+            slice(3, 6),
+            scenario.divergence_rate,
+            finite=slice(0, N_PLANT),
+            observe_last=lambda x: np.asarray(self.observe(x[:N_PLANT], x[N_PLANT:], P)).ravel(),
+        )
+        wall = time.perf_counter() - t0
+        cols = channels(r.obs, OBS)
+        cols["current"], cols["energy"] = r.states[:, 6:9], r.states[:, 9:N_PLANT]
+        if a[11] > 0:  # the encoder is on: its reading in counts of the motor's encoder, per joint
+            cols["counts"] = np.rint(cols["phi_meas"] @ _TINV.T / a[11])
+        return assemble(
+            controller.name,
+            "experiment",
+            scenario,
+            phi=r.states[:, 0:3],
+            dphi=r.states[:, 3:6],
+            W=r.states[:, N_PLANT : N_PLANT + nw],
+            tau_d=np.zeros((r.states.shape[0], 3)),
+            channels=cols,
+            diverged_at=r.diverged_at,
+            wall_time_s=wall,
+            compile_time_s=self.compile_time_s,
+            info={"compiled": self.block.compiled, "library": self.block.library},
+        )
 
 
 _ENGINES: dict[tuple[Any, ...], ExperimentEngine] = {}
@@ -342,51 +420,6 @@ def experiment_engine(controller: Controller, substeps: int) -> ExperimentEngine
     return eng
 
 
-@dataclass(frozen=True)
-class ExperimentRun:
-    """One emulated experiment, logged once per control period.
-
-    Attributes:
-        t: control instants [s] (N,).
-        phi, dphi: the true joint state there [rad, rad/s] (N, 3); phi_meas, dphi_meas what the
-            controller read.
-        phid, dphid, ddphid: the reference.
-        tau: the law's command tau_phi [N m]; duty: the duty applied over the next period;
-            duty_raw: before clipping and rounding; current: armature currents [A] (N, 3).
-        W: weights (N, n_w).  energy: (N, 9) integrated electrical input, resistive loss and
-            shaft output of motors 1-3 [J].
-        diverged, diverged_at: the run left the bounded region (|dphi| > 1e3 rad/s or not finite).
-    """
-
-    controller: str
-    hardware: Hardware
-    loop: DigitalLoop
-    effects: Effects
-    t: Array
-    phi: Array
-    dphi: Array
-    current: Array
-    energy: Array
-    W: Array
-    signals: dict[str, Array]
-    diverged: bool
-    diverged_at: float | None
-    wall_time_s: float
-    compile_time_s: float
-    info: dict[str, Any] = field(default_factory=dict)
-
-    def __getattr__(self, name: str) -> Array:
-        sig = self.__dict__.get("signals", {})
-        if name in sig:
-            return sig[name]
-        raise AttributeError(name)
-
-    @property
-    def e(self) -> Array:
-        """Tracking error phi_d - phi of the true angles (N, 3) [rad]."""
-        return self.signals["phid"] - self.phi
-
-
 def loop_parameters(
     controller: Controller,
     loop: DigitalLoop,
@@ -410,65 +443,33 @@ def loop_parameters(
     )
 
 
-def run_loop(
-    controller: Controller,
-    *,
-    hardware: Hardware,
-    loop: DigitalLoop,
-    effects: Effects,
+def experiment_scenario(
     duration: float,
-    W0: Array | None = None,
+    loop: DigitalLoop,
+    *,
     phi0: tuple[float, float, float] = (0.01, 0.01, 0.01),
-    params: PaperParameters | None = None,
-    path: CirclePath | None = None,
-    elbow: str = "up",
+    convergence_time: float = 10.0,
+    seed: int = 0,
     divergence_rate: float = 1e3,
-) -> ExperimentRun:
-    """Run the compiled loop for ``duration`` seconds (a whole number of periods is taken)."""
-    eng = experiment_engine(controller, loop.substeps)
-    p = PaperParameters() if params is None else params
-    circ = paper_circle() if path is None else path
-    n = int(math.floor(duration / loop.period + 1e-9)) + 1
-    nw = controller.n_weights
-    W_init = np.zeros(nw) if W0 is None else np.asarray(W0, dtype=float)
-    a = hardware_vector(hardware, loop, effects)
-    P = loop_parameters(controller, loop, a, p, circ, elbow)
-    phi_init = np.asarray(phi0, dtype=float)
-    q0 = measured_angles(_TINV @ phi_init, a[11])
-    Xp = np.concatenate([phi_init, np.zeros(3 + 3 + 9)])
-    Xc = np.concatenate([W_init, q0, np.zeros(3 + 3 + 3), [0.0]])
-    X = np.concatenate([Xp, Xc])
-    t0 = time.perf_counter()
-    r = integrate_blocks(
-        eng.block.function,
-        X,
-        n,
-        lambda i: (P,),
-        sum(m for _, m in OBS),
-        loop.period,
-        slice(3, 6),
-        divergence_rate,
-        finite=slice(0, N_PLANT),
-        observe_last=lambda x: np.asarray(eng.observe(x[:N_PLANT], x[N_PLANT:], P)).ravel(),
-    )
-    states, obs, div = r.states, r.obs, r.diverged_at
-    wall = time.perf_counter() - t0
-    cols = channels(obs, OBS)
-    return ExperimentRun(
-        controller=controller.name,
-        hardware=hardware,
-        loop=loop,
-        effects=effects,
-        t=np.arange(states.shape[0], dtype=float) * loop.period,
-        phi=states[:, 0:3],
-        dphi=states[:, 3:6],
-        current=states[:, 6:9],
-        energy=states[:, 9:18],
-        W=states[:, N_PLANT : N_PLANT + nw],
-        signals=cols,
-        diverged=div is not None,
-        diverged_at=div,
-        wall_time_s=wall,
-        compile_time_s=eng.compile_time_s,
-        info={"compiled": eng.block.compiled, "library": eng.block.library},
+) -> Scenario:
+    """The scenario an emulated experiment runs: logged once per control period, the plant's RK4 step, no
+    disturbance and no load change (the rig's plant is the nominal model), a whole number of periods.
+
+    Raises:
+        OptionError: ``duration`` shorter than one control period.
+    """
+    periods = int(math.floor(duration / loop.period + 1e-9))
+    if periods < 1:
+        raise OptionError("duration", duration, f"is shorter than one control period ({loop.period:g} s)")
+    return Scenario(
+        duration=periods * loop.period,
+        step=loop.step,
+        log_interval=loop.period,
+        disturbance="none",
+        load_factor=1.0,
+        convergence_time=convergence_time,
+        seed=seed,
+        control_period=loop.period,
+        divergence_rate=divergence_rate,
+        phi0=phi0,
     )

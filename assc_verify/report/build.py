@@ -718,7 +718,7 @@ def experiment_section(ctx: ReportContext) -> Section:
 
     def wrist(e: Any) -> tuple[Any, Any]:
         r = e.run
-        return kin.position(amap.q_from_phi(r.phi)), kin.position(amap.q_from_phi(r.signals["phid"]))
+        return kin.position(amap.q_from_phi(r.phi)), kin.position(amap.q_from_phi(r.phid))
 
     tc = ev["convergence_time"]
     figs = {
@@ -763,7 +763,7 @@ def experiment_section(ctx: ReportContext) -> Section:
     vs_K = ", ".join(f"{'>= ' if tk >= 0.05 else ''}{tk * 1e3:.3g} ms at K = {k:g}" for k, tk in ex["period_vs_K"])
     vs_J = ", ".join(f"{tj * 1e3:.3g} ms at {j:g} kg m^2" for j, tj in ex["period_vs_Jm"])
     grid_text = ", ".join(f"{k:g}" for k in m.gains)
-    hw = runs["assc"].run.hardware
+    hw = runs["assc"].hardware
     summary = runs["assc"].summary()
     md = f"""
 The experiment is emulated: each joint's DC motor (armature R = {hw.resistance:g} ohm, L = {hw.inductance * 1e3:g} mH,

@@ -43,7 +43,7 @@ from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.references import ReferenceSource, reference_source
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
-from assc_verify.simulation.result import SimulationResult
+from assc_verify.simulation.result import SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.simulation.tables import ReferenceTables, initial_reference
 
@@ -240,21 +240,16 @@ class CompiledEngine:
         task_error = getattr(reference, "task_error", None)
         if task_error is not None:
             info["task_error_m"] = task_error
-        return SimulationResult(
-            controller=controller.name,
-            engine=engine,
-            scenario=sc,
-            t=np.arange(r.states.shape[0], dtype=float) * sc.log_interval,
+        return assemble(
+            controller.name,
+            engine,
+            sc,
             phi=r.states[:, 0:n],
             dphi=r.states[:, n : 2 * n],
-            phid=cols["phid"],
-            dphid=cols["dphid"],
-            ddphid=cols["ddphid"],
-            tau=cols["tau"],
-            tau_d=dist[: r.states.shape[0]],
             W=r.states[:, 2 * n : 2 * n + nw],
-            signals={k: cols[k] for k in controller.signals},
-            diverged=r.diverged_at is not None,
+            tau_d=dist,
+            channels=cols,
+            signals=controller.signals,
             diverged_at=r.diverged_at,
             wall_time_s=time.perf_counter() - t0,
             compile_time_s=self.block.compile_time_s,

@@ -29,7 +29,7 @@ from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.simulation.result import DivergenceError, SimulationResult
+from assc_verify.simulation.result import DivergenceError, SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import JointTrajectory, sample_trajectory
 
@@ -190,21 +190,17 @@ def run_reference(
     def result(upto: int, diverged_at: float | None) -> SimulationResult:
         idx = slice(0, upto)
         k = np.arange(upto) * 2 * spl
-        return SimulationResult(
-            controller=controller.name,
-            engine="reference",
-            scenario=sc,
-            t=np.arange(upto, dtype=float) * sc.log_interval,
+        sigs = {key: (v[idx, 0] if v.shape[1] == 1 else v[idx]) for key, v in sig.items()}
+        ref = {"phid": traj.phi[k], "dphid": traj.dphi[k], "ddphid": traj.ddphi[k], "tau": logs["tau"][idx]}
+        return assemble(
+            controller.name,
+            "reference",
+            sc,
             phi=logs["phi"][idx],
             dphi=logs["dphi"][idx],
-            phid=traj.phi[k],
-            dphid=traj.dphi[k],
-            ddphid=traj.ddphi[k],
-            tau=logs["tau"][idx],
-            tau_d=dist[idx],
             W=W_log[idx],
-            signals={key: (v[idx, 0] if v.shape[1] == 1 else v[idx]) for key, v in sig.items()},
-            diverged=diverged_at is not None,
+            tau_d=dist,
+            channels={**ref, **sigs},
             diverged_at=diverged_at,
             wall_time_s=time.perf_counter() - t_start,
             info={"steps": n_steps, "reference_samples": traj.n_samples, "robot": robot.name},

@@ -1,7 +1,14 @@
-"""What a closed-loop run returns, and the error raised when one diverges."""
+"""What a closed-loop run returns, and the error raised when one diverges.
+
+Every engine (the compiled engine, the reference engine, the emulated experiment and the experiment with an
+external control step) returns a :class:`SimulationResult`, and every one of them builds it through
+:func:`assemble`: the fixed channels (reference and torque) are taken by name from the engine's logged
+channels, the rest become named signals, and the clock is the scenario's logging interval.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -44,7 +51,9 @@ class SimulationResult:
         tau: control torque tau_phi [N m] (after limits, as applied).
         tau_d: disturbance [N m].
         W: adaptive weights, flattened column-major (N, n_w); n_w = 0 for fixed laws.
-        signals: extra logged signals of the law (``s``, ``beta``, ``psi_hat``, ``z``, ``dz``).
+        signals: extra logged signals of the law (``s``, ``beta``, ``psi_hat``, ``z``, ``dz``); the emulated
+            experiment adds its hardware's channels (``phi_meas``, ``dphi_meas``, ``duty``, ``duty_raw``,
+            ``counts``, ``current``, ``energy``).
         diverged: the run stopped early; diverged_at is then its time [s].
         wall_time_s: integration time [s]; compile_time_s: code generation/compilation in this call [s].
     """
@@ -78,3 +87,61 @@ class SimulationResult:
         """Simulated seconds per wall-clock second."""
         span = float(self.t[-1] - self.t[0]) if self.t.size > 1 else 0.0
         return span / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+
+FIXED_CHANNELS = ("phid", "dphid", "ddphid", "tau")
+"""The logged channels a result holds as fields, not as signals."""
+
+
+def assemble(
+    controller: str,
+    engine: str,
+    scenario: Scenario,
+    *,
+    phi: Array,
+    dphi: Array,
+    W: Array,
+    tau_d: Array,
+    channels: Mapping[str, Array],
+    diverged_at: float | None,
+    wall_time_s: float,
+    compile_time_s: float = 0.0,
+    signals: Iterable[str] | None = None,
+    info: dict[str, Any] | None = None,
+) -> SimulationResult:
+    """A run's result from what its engine logged: the one place a :class:`SimulationResult` is built.
+
+    Args:
+        controller, engine: names.
+        scenario: what ran; the log times are ``k * scenario.log_interval`` for the N logged rows of ``phi``.
+        phi, dphi, W, tau_d: (N, n), (N, n), (N, n_w), (N, n) logged state and disturbance.
+        channels: the engine's logged channels by name, N rows each; must hold :data:`FIXED_CHANNELS`.
+        diverged_at: time the run left the bounded region [s], or None.
+        signals: which of the other channels the result keeps as signals (default: all of them).
+        info: engine-specific facts (compiled library, robot, divergent state).
+    """
+    n_logs = phi.shape[0]
+    missing = [k for k in FIXED_CHANNELS if k not in channels]
+    if missing:
+        raise ValueError(f"an engine's channels lack {', '.join(missing)}")  # an engine's bug, not the user's
+    keep = [k for k in channels if k not in FIXED_CHANNELS] if signals is None else list(signals)
+    return SimulationResult(
+        controller=controller,
+        engine=engine,
+        scenario=scenario,
+        t=np.arange(n_logs, dtype=float) * scenario.log_interval,
+        phi=phi,
+        dphi=dphi,
+        phid=channels["phid"][:n_logs],
+        dphid=channels["dphid"][:n_logs],
+        ddphid=channels["ddphid"][:n_logs],
+        tau=channels["tau"][:n_logs],
+        tau_d=tau_d[:n_logs],
+        W=W,
+        signals={k: channels[k][:n_logs] for k in keep},
+        diverged=diverged_at is not None,
+        diverged_at=diverged_at,
+        wall_time_s=wall_time_s,
+        compile_time_s=compile_time_s,
+        info={} if info is None else info,
+    )

@@ -95,7 +95,7 @@ def eq18_entries(
     d1, d2, d3 = dphi
     c2, s2, c3, s3, c22, s22, c33, s33, c32, s32 = angles(p2, p3, cos, sin)
     le, l2, g = P.ae, P.a2, P.g
-    k = [None] + [getattr(P, f"kappa{i}") for i in range(1, 14)]
+    k: list[Any] = [None] + [getattr(P, f"kappa{i}") for i in range(1, 14)]  # k[i] is kappa_i
     zero = 0.0 * p2
     m111 = 2.0 * k[1] * le * c2()
     m112 = 2.0 * k[2] * (le + l2 * c2()) * c3()
