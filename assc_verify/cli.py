@@ -367,7 +367,6 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
         raise OptionError("robot", args.robot, "is for --engine mujoco; give the Scorbot's URDF with --urdf")
     if args.model is not None:
         from assc_verify.dynamics.user import load_user_model
-        from assc_verify.model.crosscheck_model import crosscheck_model
 
         if args.urdf is None:
             raise OptionError("model", args.model, "needs --urdf, the robot the closed form describes")
@@ -375,18 +374,20 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
         user = load_user_model(args.model, model.nv)
         for note in model.notes:
             print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
-        res = crosscheck_model(model, user, samples=args.samples, seed=args.seed)
+        res = crosscheck(model, user, samples=args.samples, seed=args.seed)
     else:
         model = load_scorbot(args.urdf)
         for note in model.notes:
             print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
-        res = crosscheck(model, samples=args.samples, seed=args.seed)
+        from assc_verify.robots.scorbot.eq18_check import Eq18Model
+
+        res = crosscheck(model, Eq18Model(), samples=args.samples, seed=args.seed)
     if args.json:
         from assc_verify.report.build import to_jsonable
 
         print(json.dumps(to_jsonable(res.to_dict()), indent=2))
     else:
-        _print_crosscheck(res)
+        _print_crosscheck(res, "model" if args.model is not None else "paper")
     return EXIT_OK if res.agree else EXIT_FINDING
 
 
@@ -423,10 +424,10 @@ def _scorbot_path() -> Path:
     return default_urdf_path()
 
 
-def _print_crosscheck(res: Any) -> None:
+def _print_crosscheck(res: Any, side: str) -> None:
+    """The cross-check as text; ``side`` names the closed form's column ("paper" for eq. (18), "model")."""
     t = res.tolerance
-    side = "model" if "model" in res.extra else "paper"
-    print(f"Cross-check of {res.extra.get('model', 'eq. (18)')} against {res.urdf}")
+    print(f"Cross-check of {res.extra['model']} against {res.urdf}")
     print(f"  {res.samples} samples, seed {res.seed}; a term agrees when max error <= {t.rtol:g} x its scale")
     print(f"  {'term':<6}{'max abs err':>14}{'max rel err':>14}  agrees")
     for name, term in res.terms.items():

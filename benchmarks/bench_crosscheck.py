@@ -18,6 +18,7 @@ from _targets import target_line
 
 from assc_verify.model.bounds import property1_bounds
 from assc_verify.model.crosscheck import crosscheck
+from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.urdf import load_scorbot
 
 
@@ -30,12 +31,12 @@ def main() -> None:
     t = time.perf_counter()
     model = load_scorbot()
     load_s = time.perf_counter() - t
-    crosscheck(model, samples=100)  # warm-up (CasADi graphs, imports)
+    crosscheck(model, Eq18Model(), samples=100)  # warm-up (CasADi graphs, imports)
 
     times = []
     for i in range(args.repeat):
         t = time.perf_counter()
-        res = crosscheck(model, samples=args.samples, seed=i)
+        res = crosscheck(model, Eq18Model(), samples=args.samples, seed=i)
         times.append(time.perf_counter() - t)
     p1 = []
     for _ in range(args.repeat):

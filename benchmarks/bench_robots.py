@@ -21,7 +21,7 @@ from pathlib import Path
 from assc_verify.control.laws import make_controller
 from assc_verify.dynamics.user import load_user_model
 from assc_verify.kinematics.references import fourier_reference, workspace_circle
-from assc_verify.model.crosscheck_model import crosscheck_model
+from assc_verify.model.crosscheck import crosscheck
 from assc_verify.robot import load_robot
 from assc_verify.simulation.compiled_engine import compiled_engine, run_compiled
 from assc_verify.simulation.scenario import Scenario
@@ -69,7 +69,7 @@ def main() -> None:
         return model_fn(q, dq)
 
     user.function = counted
-    cc = crosscheck_model(ur5.rigid_body, user, samples=args.samples)
+    cc = crosscheck(ur5.rigid_body, user, samples=args.samples)
     t_cc = time.perf_counter() - t0
     q = ur5.home
     t0 = time.perf_counter()

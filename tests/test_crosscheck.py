@@ -23,6 +23,7 @@ from assc_verify.model.crosscheck import (
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as AMAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
+from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.urdf import load_scorbot
 
@@ -36,7 +37,7 @@ v_st = st.tuples(*[st.floats(-2.0, 2.0)] * 3).map(np.array)
 
 @pytest.fixture(scope="module")
 def result():
-    return crosscheck(_MODEL, _PARAMS, samples=400, seed=3)
+    return crosscheck(_MODEL, Eq18Model(_PARAMS), samples=400, seed=3)
 
 
 def test_paper_and_urdf_agree(result) -> None:
@@ -72,8 +73,8 @@ def test_json_has_the_documented_keys(result) -> None:
 
 
 def test_seed_reproduces_and_changes(result) -> None:
-    again = crosscheck(_MODEL, _PARAMS, samples=400, seed=3)
-    other = crosscheck(_MODEL, _PARAMS, samples=400, seed=4)
+    again = crosscheck(_MODEL, Eq18Model(_PARAMS), samples=400, seed=3)
+    other = crosscheck(_MODEL, Eq18Model(_PARAMS), samples=400, seed=4)
     assert again.terms["M"].worst_phi == result.terms["M"].worst_phi
     assert other.terms["C"].worst_phi != result.terms["C"].worst_phi
 
@@ -135,7 +136,7 @@ EXPECTED = {
 @pytest.mark.parametrize("name", list(MUTATIONS))
 def test_each_mutation_is_reported_as_disagreeing(name: str, urdf_text: str, write_urdf) -> None:
     old, new = MUTATIONS[name]
-    res = crosscheck(load_scorbot(write_urdf(_mutate(urdf_text, old, new))), _PARAMS, samples=200, seed=0)
+    res = crosscheck(load_scorbot(write_urdf(_mutate(urdf_text, old, new))), Eq18Model(_PARAMS), samples=200, seed=0)
     assert not res.agree
     if name in EXPECTED:
         assert set(res.disagreeing) == EXPECTED[name]
@@ -155,11 +156,11 @@ def test_each_mutation_is_reported_as_disagreeing(name: str, urdf_text: str, wri
 )
 def test_changes_outside_the_dynamics_are_not_flagged(urdf_text: str, write_urdf, old: str, new: str) -> None:
     """Parameters that do not enter eq. (18) must leave the cross-check agreeing (no false alarms)."""
-    assert crosscheck(load_scorbot(write_urdf(_mutate(urdf_text, old, new))), _PARAMS, samples=200).agree
+    assert crosscheck(load_scorbot(write_urdf(_mutate(urdf_text, old, new))), Eq18Model(_PARAMS), samples=200).agree
 
 
 def test_wrong_paper_table_is_reported(scorbot: RigidBodyModel) -> None:
-    res = crosscheck(scorbot, dataclasses.replace(_PARAMS, kappa2=0.00202), samples=200)
+    res = crosscheck(scorbot, Eq18Model(dataclasses.replace(_PARAMS, kappa2=0.00202)), samples=200)
     assert not res.agree and {"M", "G"} <= set(res.disagreeing)
     assert res.gravity.is_gradient and not res.gravity.matches_urdf_potential
 
@@ -167,7 +168,7 @@ def test_wrong_paper_table_is_reported(scorbot: RigidBodyModel) -> None:
 @pytest.mark.parametrize(("samples", "seed"), [(0, 0), (-5, 0), (10, -1), (2.5, 0)])
 def test_bad_options(scorbot: RigidBodyModel, samples, seed) -> None:
     with pytest.raises(OptionError):
-        crosscheck(scorbot, samples=samples, seed=seed)
+        crosscheck(scorbot, Eq18Model(), samples=samples, seed=seed)
 
 
 # ---------------------------------------------------------------- each checker objects
@@ -233,9 +234,10 @@ def test_gravity_check_objects_to_a_field_without_potential(scorbot: RigidBodyMo
         return J
 
     lo, hi = scorbot.lower, scorbot.upper
-    args = (_PARAMS, scorbot, AMAP, _SYM, lo, hi, rng, Tolerance())
-    assert gravity_check(*args).is_gradient
-    bad = gravity_check(*args, G_phi=G_rot, dG_dphi=J_rot)
+    args = (scorbot, AMAP, lo, hi, rng, Tolerance())
+    eq18 = Eq18Model(_PARAMS)
+    assert gravity_check(eq18.gravity, eq18.gravity_jacobian, *args).is_gradient
+    bad = gravity_check(G_rot, J_rot, *args)
     assert not bad.is_gradient and bad.curl_max == pytest.approx(2 * c)
     assert bad.loop_integral_max > 1e-4 and not bad.matches_urdf_potential
 
@@ -273,7 +275,7 @@ def test_a_table_with_distinct_kappas_agrees_with_its_rigid_body(distinct_urdf) 
     """Eq. (18) with the distinct table against Pinocchio on the URDF realised from it: every term to
     1e-12 relative (rounding is 1e-16), friction included (the URDF's <dynamics> tags)."""
     assert len(set(_DISTINCT.kappa().tolist())) == 13
-    res = crosscheck(distinct_urdf, _DISTINCT, samples=200, seed=5)
+    res = crosscheck(distinct_urdf, Eq18Model(_DISTINCT), samples=200, seed=5)
     assert res.agree, res.disagreeing
     assert max(t.max_rel_err for t in res.terms.values()) < 1e-12
 
@@ -288,7 +290,7 @@ def test_swapping_two_kappas_is_caught(distinct_urdf, a: int, b: int, terms: set
     swapped = dataclasses.replace(
         _DISTINCT, **{f"kappa{a}": getattr(_DISTINCT, f"kappa{b}"), f"kappa{b}": getattr(_DISTINCT, f"kappa{a}")}
     )
-    res = crosscheck(distinct_urdf, swapped, samples=100, seed=5)
+    res = crosscheck(distinct_urdf, Eq18Model(swapped), samples=100, seed=5)
     assert not res.agree
     assert terms <= set(res.disagreeing)
 
@@ -314,8 +316,8 @@ def _rot_field(c: float):
 def test_gravity_loop_integrals_catch_a_lying_jacobian(scorbot: RigidBodyModel, rng) -> None:
     """The two routes are independent: a field without potential passed with eq. (18)'s own
     (symmetric) Jacobian passes the curl test, and the loop integrals still object."""
-    args = (_PARAMS, scorbot, AMAP, _SYM, scorbot.lower, scorbot.upper, rng, Tolerance())
-    lying = gravity_check(*args, G_phi=_rot_field(0.01))  # default dG_dphi: eq. (18)'s, curl-free
+    args = (scorbot, AMAP, scorbot.lower, scorbot.upper, rng, Tolerance())
+    lying = gravity_check(_rot_field(0.01), Eq18Model(_PARAMS).gravity_jacobian, *args)  # eq. (18)'s, curl-free
     assert lying.curl_max < 1e-12
     assert not lying.is_gradient and lying.loop_integral_max > 1e-4
 
@@ -325,20 +327,20 @@ def test_gravity_check_tolerance_scales_with_the_field(scorbot: RigidBodyModel, 
     """The verdict does not depend on units: eq. (18)'s G times `size` is a gradient, and the same
     field plus a non-gradient part of 1e-6 of its size is not, whatever `size` is."""
     Gmax = float(np.abs(gravity(AMAP.phi_from_q(np.zeros((1, 3))))).max())
-    args = (_PARAMS, scorbot, AMAP, _SYM, scorbot.lower, scorbot.upper, np.random.default_rng(2), Tolerance())
+    args = (scorbot, AMAP, scorbot.lower, scorbot.upper, np.random.default_rng(2), Tolerance())
 
     def J(x):
         return size * _SYM.batch("dGdphi", x, None, _PARAMS)
 
-    assert gravity_check(*args, G_phi=lambda x: size * gravity(x), dG_dphi=J).is_gradient
+    assert gravity_check(lambda x: size * gravity(x), J, *args).is_gradient
     bent = _rot_field(1e-6 * Gmax)
-    res = gravity_check(*args, G_phi=lambda x: size * bent(x), dG_dphi=J)
+    res = gravity_check(lambda x: size * bent(x), J, *args)
     assert not res.is_gradient
 
 
 def test_skew_along_the_path(scorbot: RigidBodyModel) -> None:
     """Property 2 along the sweep: the paper's and Pinocchio's C at rounding, the alternative C far off."""
-    from assc_verify.model.crosscheck import skew_along_path
+    from assc_verify.robots.scorbot.eq18_check import skew_along_path
 
     sp = skew_along_path(scorbot, duration=5.0, points=101)
     assert sp.t.shape == (101,) and sp.q.shape == (101, 3) and sp.t[-1] == 5.0
@@ -351,7 +353,7 @@ def test_skew_along_the_path(scorbot: RigidBodyModel) -> None:
 @pytest.mark.parametrize(("kw", "name"), [({"duration": 0.0}, "duration"), ({"duration": np.inf}, "duration"),
                                           ({"points": 1}, "points")])  # fmt: skip
 def test_skew_along_path_refuses_bad_options(scorbot: RigidBodyModel, kw: dict, name: str) -> None:
-    from assc_verify.model.crosscheck import skew_along_path
+    from assc_verify.robots.scorbot.eq18_check import skew_along_path
 
     with pytest.raises(OptionError) as err:
         skew_along_path(scorbot, **kw)

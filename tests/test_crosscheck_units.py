@@ -27,11 +27,10 @@ from assc_verify.model.crosscheck import (
     inertia_properties,
     sample_box,
     sample_errors,
-    skew_along_path,
     skew_check,
 )
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
-from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
+from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 from assc_verify.robots.scorbot.urdf import load_scorbot
 
@@ -43,7 +42,7 @@ def urdf():
 
 @pytest.fixture(scope="module")
 def result(urdf) -> CrossCheckResult:
-    return crosscheck(urdf=urdf, params=PaperParameters(), samples=50, seed=2, property1_grid=11)
+    return crosscheck(urdf=urdf, model=Eq18Model(PaperParameters(), property1_grid=11), samples=50, seed=2)
 
 
 # ----------------------------------------------------------------------------- the sampling box
@@ -75,7 +74,7 @@ def test_sample_box_replaces_limits_that_cannot_be_sampled(joint, lower, upper, 
     upper_ = [1.0, 1.0, 1.0]
     lower_[joint], upper_[joint] = lower, upper
     lim = JointLimits()
-    lo, hi, _ = sample_box(_model(lower_, upper_, [1.0, 1.0, 1.0]), lim)
+    lo, hi, _ = sample_box(_model(lower_, upper_, [1.0, 1.0, 1.0]), (lim.lower, lim.upper, lim.velocity))
     assert lo[joint] == lim.lower[joint] and hi[joint] == lim.upper[joint], why
     others = [j for j in range(3) if j != joint]
     assert lo[others].tolist() == [-1.0, -1.0] and hi[others].tolist() == [1.0, 1.0]
@@ -84,7 +83,7 @@ def test_sample_box_replaces_limits_that_cannot_be_sampled(joint, lower, upper, 
 @pytest.mark.parametrize("bad", [0.0, -1.0, np.inf, np.nan])
 def test_sample_box_replaces_a_rate_limit_that_is_not_positive_and_finite(bad) -> None:
     lim = JointLimits(velocity=2.5)
-    _, _, v = sample_box(_model([-1, -1, -1], [1, 1, 1], [bad, 0.25, 4.0]), lim)
+    _, _, v = sample_box(_model([-1, -1, -1], [1, 1, 1], [bad, 0.25, 4.0]), (lim.lower, lim.upper, lim.velocity))
     assert v.tolist() == [2.5, 0.25, 4.0]
 
 
@@ -192,9 +191,8 @@ BOX_LO, BOX_HI = np.array([-1.0, -0.5, -0.25]), np.array([1.0, 1.5, 0.75])
 
 
 def _gravity(G, J):
-    return gravity_check(params=PaperParameters(), urdf=load_scorbot(), amap=SCORBOT_ANGLE_MAP,
-                         sym=SymbolicPaperModel(), q_lo=BOX_LO, q_hi=BOX_HI, rng=np.random.default_rng(0),
-                         tol=Tolerance(), n_paths=16, G_phi=G, dG_dphi=J)  # fmt: skip
+    return gravity_check(G_phi=G, dG_dphi=J, urdf=load_scorbot(), amap=SCORBOT_ANGLE_MAP, q_lo=BOX_LO,
+                         q_hi=BOX_HI, rng=np.random.default_rng(0), tol=Tolerance(), n_paths=16)  # fmt: skip
 
 
 def test_a_constant_field_is_a_gradient_with_the_documented_scale() -> None:
@@ -246,7 +244,7 @@ def test_the_skew_paths_rates_are_the_derivative_of_its_angles(urdf) -> None:
 
 def test_the_skew_path_sweeps_80_percent_of_each_range(urdf) -> None:
     sp = skew_along_path(urdf, duration=40.0, points=4001)
-    lo, hi, _ = sample_box(urdf)
+    lo, hi, _ = sample_box(urdf, Eq18Model().limits)
     span = sp.q.max(axis=0) - sp.q.min(axis=0)
     assert np.all(span <= 0.8 * (hi - lo) + 1e-12) and np.all(span > 0.79 * (hi - lo))
     assert np.allclose(0.5 * (sp.q.max(axis=0) + sp.q.min(axis=0)), 0.5 * (lo + hi), atol=0.01 * (hi - lo).max())
@@ -275,7 +273,7 @@ def test_results_are_immutable_values(result) -> None:
 
 
 def test_the_same_inputs_give_an_equal_result_and_a_short_repr(urdf, result) -> None:
-    again = crosscheck(urdf, PaperParameters(), samples=50, seed=2, property1_grid=11)
+    again = crosscheck(urdf, Eq18Model(PaperParameters(), property1_grid=11), samples=50, seed=2)
     assert dataclasses.replace(again, wall_time_s=0.0) == dataclasses.replace(result, wall_time_s=0.0)
     assert "sample_errors" not in repr(result)
     assert set(result.sample_errors) == set(result.terms) and result.sample_errors["M"].shape == (50,)
@@ -283,11 +281,11 @@ def test_the_same_inputs_give_an_equal_result_and_a_short_repr(urdf, result) -> 
 
 def test_the_documented_defaults_and_the_smallest_run(urdf) -> None:
     t0 = time.perf_counter()
-    one = crosscheck(urdf, samples=1)
+    one = crosscheck(urdf, Eq18Model(), samples=1)
     elapsed = time.perf_counter() - t0
     assert one.samples == 1 and one.seed == 0 and one.property1.grid == 121 and one.agree
     assert 0.0 < one.wall_time_s <= elapsed
     with pytest.raises(ResourceError, match="samples"):  # the README's limit of 1,000,000 samples
-        crosscheck(urdf, samples=1_000_001)
-    default = crosscheck(urdf, property1_grid=11)
+        crosscheck(urdf, Eq18Model(), samples=1_000_001)
+    default = crosscheck(urdf, Eq18Model(property1_grid=11))
     assert default.samples == 1000 and default.seed == 0

@@ -532,6 +532,8 @@ def _api_cases():
     from assc_verify.model.crosscheck import crosscheck
     from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
     from assc_verify.robots.scorbot.closed_form import mass_matrix
+    from assc_verify.robots.scorbot.eq18_check import Eq18Model
+    from assc_verify.robots.scorbot.urdf import load_scorbot
     from assc_verify.simulation.run import batch, compare_engines
     from assc_verify.stability import analyse
     from assc_verify.trajectory import CirclePath, sample_trajectory
@@ -539,8 +541,14 @@ def _api_cases():
     urdf = str(REPO / "urdf" / "scorbot_er.urdf")
     c = np.array([0.36, 0.0, 0.4])
     return {
-        "crosscheck(path)": (lambda: crosscheck(urdf), ArgumentTypeError, "urdf="),
-        "crosscheck(None)": (lambda: crosscheck(None), ArgumentTypeError, "urdf="),
+        "crosscheck(path)": (lambda: crosscheck(urdf, Eq18Model()), ArgumentTypeError, "urdf="),
+        "crosscheck(None)": (lambda: crosscheck(None, Eq18Model()), ArgumentTypeError, "urdf="),
+        "crosscheck(model=42)": (lambda: crosscheck(load_scorbot(), 42), ArgumentTypeError, "model="),
+        "crosscheck(fit_samples=-1)": (
+            lambda: crosscheck(load_scorbot(), Eq18Model(), fit_samples=-1),
+            OptionError,
+            "fit_samples=",
+        ),
         "simulate(42)": (lambda: simulate(42, Scenario()), ArgumentTypeError, "controller="),
         "simulate(dict)": (lambda: simulate("assc", {"duration": 0.1}), ArgumentTypeError, "scenario="),
         "simulate(engine)": (lambda: simulate("assc", Scenario(), engine="gpu"), OptionError, "engine="),

@@ -11,6 +11,7 @@ import pytest
 from assc_verify.model.crosscheck import crosscheck
 from assc_verify.params import PROVENANCES
 from assc_verify.report import REFUTED, VERDICTS, ReportOptions, write_report
+from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.urdf import load_scorbot
 from assc_verify.study.claims import CONFIRMED, model_claims
@@ -117,8 +118,9 @@ def test_markdown_has_the_claims_table_and_every_claim(report) -> None:
 
 def test_verdicts_follow_the_cross_check(urdf_text: str, write_urdf) -> None:
     """A URDF that disagrees turns the eq. (18) claim to refuted; the paper's turns it to confirmed."""
-    good = crosscheck(load_scorbot(), samples=100)
-    bad = crosscheck(load_scorbot(write_urdf(urdf_text.replace('iyy="0.005778"', 'iyy="0.0059"'))), samples=100)
+    good = crosscheck(load_scorbot(), Eq18Model(), samples=100)
+    heavier = load_scorbot(write_urdf(urdf_text.replace('iyy="0.005778"', 'iyy="0.0059"')))
+    bad = crosscheck(heavier, Eq18Model(), samples=100)
     verdict = lambda cc: {c.id: c.verdict for c in model_claims(cc, {})}  # noqa: E731
     assert verdict(good)["model.eq18_rigid_body"] == CONFIRMED
     assert verdict(bad)["model.eq18_rigid_body"] == REFUTED
@@ -126,7 +128,7 @@ def test_verdicts_follow_the_cross_check(urdf_text: str, write_urdf) -> None:
 
 def test_coriolis_bound_verdict_comes_from_c_C() -> None:
     """Property 1's constant b_C is refuted because c_C > 0; a model with C = 0 would confirm it."""
-    cc = crosscheck(load_scorbot(), samples=50)
+    cc = crosscheck(load_scorbot(), Eq18Model(), samples=50)
     assert {c.id: c.verdict for c in model_claims(cc, {})}["model.property1_C"] == REFUTED
     p1 = cc.property1
     zero = dataclasses.replace(
@@ -149,6 +151,6 @@ def test_trajectory_verdict_follows_the_ik() -> None:
 
 
 def test_property2_verdict_follows_the_skew_check() -> None:
-    cc = crosscheck(load_scorbot(), PaperParameters(), samples=50)
+    cc = crosscheck(load_scorbot(), Eq18Model(PaperParameters()), samples=50)
     broken = dataclasses.replace(cc, skew_paper=dataclasses.replace(cc.skew_paper, holds=False))
     assert {c.id: c.verdict for c in model_claims(broken, {})}["model.property2"] == REFUTED

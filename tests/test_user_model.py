@@ -5,7 +5,7 @@ arm, docs/examples/two_link/) and Pinocchio on urdf/two_link_planar.urdf.
 Per-term tolerance 1e-9 of the term's scale (both exact evaluations); the
 terms built from the user's derivatives (dM/dt, skew, Christoffel, curl) at
 1e-6, since those derivatives are finite differences (module docstring of
-assc_verify.model.crosscheck_model).  The mutants (a sign flipped, a length
+assc_verify.model.crosscheck).  The mutants (a sign flipped, a length
 changed) are copies of the example with one edit each.
 """
 
@@ -20,7 +20,7 @@ import pytest
 from assc_verify.cli import main
 from assc_verify.dynamics.user import load_user_model
 from assc_verify.errors import UserModelError
-from assc_verify.model.crosscheck_model import crosscheck_model
+from assc_verify.model.crosscheck import crosscheck
 from assc_verify.model.pinocchio_model import RigidBodyModel
 
 from conftest import REPO
@@ -51,7 +51,7 @@ def _copy(tmp_path, edit_model=None, edit_params=None):
 def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
     """Every term, both skew checks, both Christoffel checks, the potential and the regressor fit."""
     model = load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", two_link.nv)
-    res = crosscheck_model(two_link, model, samples=400, seed=3)
+    res = crosscheck(two_link, model, samples=400, seed=3)
     assert res.agree, res.disagreeing
     assert max(t.max_rel_err for k, t in res.terms.items() if k != "dMdt") < 1e-14
     assert res.skew_paper.holds and res.skew_urdf.holds
@@ -63,7 +63,7 @@ def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
     assert res.extra["regressor_samples"] == 200
     assert 0 < res.wall_time_s < 60
     with pytest.raises(TypeError):
-        crosscheck_model(two_link, model, 100)  # samples, seed, ... are keyword-only
+        crosscheck(two_link, model, 100)  # samples, seed, ... are keyword-only
     assert res.property1.m_min.value > 0 and res.property1.grid == 0
     # both dM/dt routes (central differences at two steps; Pinocchio's exact one and its differences) agree
     assert res.skew_paper.fd_agrees and res.skew_urdf.fd_agrees
@@ -72,13 +72,12 @@ def test_textbook_model_agrees_with_its_urdf(two_link) -> None:
 
 def test_sampled_property1_constants_are_the_extremes_over_the_samples(two_link) -> None:
     """m_min, m_max, c_C, b_C, b_G against the samples' eigenvalues and norms (computed here); C linear in dphi."""
-    from assc_verify.model.crosscheck import draw_samples
-    from assc_verify.model.crosscheck_model import box
+    from assc_verify.model.crosscheck import draw_samples, sample_box
 
     model = load_user_model(f"{EXAMPLE / 'two_link_planar.py'}:dynamics", 2)
-    res = crosscheck_model(two_link, model, samples=300, seed=5)
+    res = crosscheck(two_link, model, samples=300, seed=5)
     rng = np.random.default_rng(5)
-    lo, hi, v = box(two_link)
+    lo, hi, v = sample_box(two_link)
     q, dq, _ = draw_samples(rng, lo, hi, v, 300)
     M, C, G, _ = model.batch(q, dq)
     speed = np.linalg.norm(dq, axis=1)
@@ -95,7 +94,7 @@ def test_sampled_property1_constants_are_the_extremes_over_the_samples(two_link)
 def test_a_flipped_sign_disagrees(two_link, tmp_path) -> None:
     """h = +m2 l1 lc2 sin q2 instead of -: C, Cv and tau disagree, the Christoffel test objects."""
     spec = _copy(tmp_path, edit_model=("h = -m2 * l1 * lc2 * s2", "h = m2 * l1 * lc2 * s2"))
-    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    res = crosscheck(two_link, load_user_model(spec, 2), samples=200)
     assert not res.agree
     assert {"C", "Cv", "tau"} <= set(res.disagreeing) and "M" not in res.disagreeing
     assert not res.christoffel_paper.holds and not res.skew_paper.holds
@@ -104,7 +103,7 @@ def test_a_flipped_sign_disagrees(two_link, tmp_path) -> None:
 def test_a_changed_length_disagrees(two_link, tmp_path) -> None:
     """l1 = 0.51 m instead of 0.5 m in the model's numbers: M, G and tau disagree."""
     spec = _copy(tmp_path, edit_params=("l1, l2 = 0.5, 0.4", "l1, l2 = 0.51, 0.4"))
-    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    res = crosscheck(two_link, load_user_model(spec, 2), samples=200)
     assert {"M", "G", "tau"} <= set(res.disagreeing)
     assert res.terms["M"].max_rel_err > 1e-3
     assert not res.gravity.matches_urdf_potential
@@ -118,7 +117,7 @@ def test_a_gravity_without_potential_is_caught(two_link, tmp_path) -> None:
         tmp_path,
         edit_model=("m2 * lc2 * g * np.cos(q[0] + q[1]),\n        ]", "m2 * lc2 * g * np.cos(q[0]),\n        ]"),
     )
-    res = crosscheck_model(two_link, load_user_model(spec, 2), samples=200)
+    res = crosscheck(two_link, load_user_model(spec, 2), samples=200)
     assert "G" in res.disagreeing and not res.gravity.is_gradient
     assert not res.extra["fits_structure"]
 
@@ -138,12 +137,12 @@ def test_angle_map_of_absolute_angles(two_link, tmp_path) -> None:
     )
     model = load_user_model(f"{f}:dynamics", 2)
     assert model.angle_map.T[1, 0] == 1.0
-    assert crosscheck_model(two_link, model, samples=200).agree
+    assert crosscheck(two_link, model, samples=200).agree
 
 
 def test_the_papers_closed_form_as_a_user_model_agrees_with_the_papers_crosscheck(tmp_path) -> None:
     """Eq. (18) written as a user would (through ANGLE_MAP) gives the paper cross-check's per-term errors (1e-9)."""
-    from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.eq18_check import Eq18Model
     from assc_verify.robots.scorbot.urdf import load_scorbot
 
     f = tmp_path / "eq18.py"
@@ -155,8 +154,8 @@ def test_the_papers_closed_form_as_a_user_model_agrees_with_the_papers_crosschec
         "    return cf.mass_matrix(phi), cf.coriolis_matrix(phi, dphi), cf.gravity(phi), cf.friction(dphi)\n"
     )
     sb = load_scorbot()
-    user = crosscheck_model(sb, load_user_model(f"{f}:eq18", 3), samples=100, seed=4)
-    paper = crosscheck(sb, samples=100, seed=4, property1_grid=11)
+    user = crosscheck(sb, load_user_model(f"{f}:eq18", 3), samples=100, seed=4)
+    paper = crosscheck(sb, Eq18Model(property1_grid=11), samples=100, seed=4)
     assert user.agree and paper.agree
     for k in ("M", "C", "G", "F", "tau"):
         assert user.terms[k].max_abs_err <= 1e-9 * paper.terms[k].scale

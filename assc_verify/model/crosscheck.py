@@ -1,16 +1,20 @@
-"""Cross-check of the paper's closed form (eq. 18) against a URDF model in Pinocchio.
+"""The cross-check of a closed-form model against a URDF model in Pinocchio: one check for every closed form.
 
-Two independent computations of each term must agree:
+A closed form (:class:`ClosedForm`) is the model side: eq. (18) with its angle map
+(:class:`assc_verify.robots.scorbot.eq18_check.Eq18Model`, exact CasADi derivatives, Property 1 by grid and
+IPOPT) or a user's NumPy function (:class:`DifferencedModel`, derivatives by central differences, Property 1
+from the samples).  Two independent computations of each term must agree:
 
 ======  =====================================  ===========================================
-term    paper side (absolute angles, mapped)   URDF side (Pinocchio, joint angles q)
+term    model side (its coordinates phi,       URDF side (Pinocchio, joint angles q)
+        mapped to q)
 ======  =====================================  ===========================================
 M       T^T M(phi) T                           crba
 C       T^T C(phi, dphi) T                     computeCoriolisMatrix
 Cv      T^T C(phi, dphi) dphi                  rnea(q, dq, 0) on a model without gravity
 G       T^T G(phi)                             computeGeneralizedGravity
 F       T^T F(dphi)                            T^T F(dphi) from the URDF's <dynamics> tags
-dMdt    T^T dM/dt T (CasADi AD)                computeRNEADerivatives (exact dM/dq) . dq
+dMdt    T^T dM/dt T (the model's derivative)   computeRNEADerivatives (exact dM/dq) . dq
 tau     T^T (M ddphi + C dphi + G + F)         rnea(q, dq, ddq) + friction
 ======  =====================================  ===========================================
 
@@ -20,13 +24,19 @@ the samples.  Default rtol = 1e-9: both sides are double-precision
 evaluations of a few dozen operations (rounding ~ 1e-15 relative), while a
 1 % change of one inertial parameter or a 1 mm shift of a joint moves the
 terms by ~ 1e-4 relative or more, so the threshold separates the two by five
-orders of magnitude either way.
+orders of magnitude either way.  Where the model's derivatives are central
+differences (step :data:`DERIVATIVE_STEP`: truncation ~ h^2 ~ 1e-10, rounding
+~ eps/h ~ 2e-11 relative), the checks that use them compare at ``fd_rtol``
+(1e-6) instead, which still separates a model from one with a changed sign or
+length by orders of magnitude (tests/test_user_model.py).
 
 Besides agreement, the check reports the model properties the paper states:
 symmetry and positive definiteness of M, skew-symmetry of dM/dt - 2C for both
-models (dM/dt exact; central finite differences as a third, independent
-route), whether each model's C is the Christoffel-symbol matrix of its M,
-whether G is the gradient of a potential, and Property 1's constants.
+models (a second, independent dM/dt by central differences of M along the
+rate), whether each model's C is the Christoffel-symbol matrix of its M,
+whether G is the gradient of a potential, Property 1's constants, and whether
+the model's torques are those of *some* rigid body with the URDF's kinematic
+structure (Pinocchio's joint-torque regressor, least squares).
 """
 
 from __future__ import annotations
@@ -34,19 +44,18 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import NDArray
 
 from assc_verify._check import integer, require_type
-from assc_verify.errors import OptionError
+from assc_verify.dynamics.user import UserModel
+from assc_verify.errors import OptionError, UserModelError
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.model.bounds import Property1Result, property1_bounds
+from assc_verify.model.bounds import Extremum, Property1Result
 from assc_verify.model.pinocchio_model import RigidBodyModel
-from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
-from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
-from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 
 Array = NDArray[np.float64]
 
@@ -343,32 +352,28 @@ def line_integrals(Gfun: Any, a: Array, b: Array) -> Array:
 
 
 def gravity_check(
-    params: PaperParameters,
+    G_phi: Callable[[Array], Array],
+    dG_dphi: Callable[[Array], Array],
     urdf: RigidBodyModel,
     amap: AngleMap,
-    sym: SymbolicPaperModel,
     q_lo: Array,
     q_hi: Array,
     rng: np.random.Generator,
     tol: Tolerance,
     n_paths: int = 64,
-    *,
-    G_phi: Callable[[Array], Array] | None = None,
-    dG_dphi: Callable[[Array], Array] | None = None,
 ) -> GravityCheck:
     """Is a gravity vector a gradient, and is it the gradient of the URDF's potential?
 
     Args:
-        params, urdf, amap, sym: the models.
+        G_phi: gravity as a function of phi, (N, n) -> (N, n) [N m].
+        dG_dphi: its Jacobian, (N, n) -> (N, n, n) (the curl test; the loop integrals use G alone).
+        urdf, amap: the URDF model and phi = T q.
         q_lo, q_hi: joint box to draw paths in [rad].
         rng: random generator for the paths.
         tol: thresholds.
         n_paths: number of random triangles and segments.
-        G_phi: gravity as a function of phi, (N, n) -> (N, n) (default: eq. 18's).
-        dG_dphi: its Jacobian, (N, n) -> (N, n, n) (default: eq. 18's by CasADi AD).
     """
-    G_fun = G_phi or (lambda x: gravity(x, params))
-    J_fun = dG_dphi or (lambda x: sym.batch("dGdphi", x, None, params))
+    G_fun, J_fun = G_phi, dG_dphi
     qa, qb, qc = (rng.uniform(q_lo, q_hi, (n_paths, q_lo.size)) for _ in range(3))
     pa, pb, pc = (amap.phi_from_q(x) for x in (qa, qb, qc))
     J = J_fun(pa)
@@ -404,18 +409,24 @@ def inertia_properties(M: Array) -> tuple[float, float]:
 
 
 # ----------------------------------------------------------------------------- the check
-def sample_box(model: RigidBodyModel, limits: JointLimits | None = None) -> tuple[Array, Array, Array]:
+def sample_box(
+    urdf: RigidBodyModel, fallback: tuple[Any, Any, Any] = (-np.pi, np.pi, 2.0)
+) -> tuple[Array, Array, Array]:
     """The joint box and rate limits to sample: the URDF's, where it declares finite ones.
 
+    Args:
+        urdf: the model whose limits are read.
+        fallback: (lower [rad], upper [rad], rate limit [rad/s]) for the joints that declare none (scalars or
+            one per joint; default +/- pi and 2 rad/s; a closed form names its own, :attr:`ClosedForm.limits`).
+
     Returns:
-        (q_lower, q_upper, velocity_limit), each (3,).
+        (q_lower, q_upper, velocity_limit), each (n,).
     """
-    lim = limits or JointLimits()
-    lo, hi, v = model.lower, model.upper, model.velocity_limit
+    lo, hi, v = urdf.lower, urdf.upper, urdf.velocity_limit
     bad = ~np.isfinite(lo) | ~np.isfinite(hi) | (hi <= lo) | (np.abs(hi - lo) > 1e3)
-    lo = np.where(bad, lim.lower, lo)
-    hi = np.where(bad, lim.upper, hi)
-    v = np.where(~np.isfinite(v) | (v <= 0), lim.velocity, v)
+    lo = np.where(bad, fallback[0], lo)
+    hi = np.where(bad, fallback[1], hi)
+    v = np.where(~np.isfinite(v) | (v <= 0), fallback[2], v)
     return lo, hi, v
 
 
@@ -478,109 +489,251 @@ def term_pairs(
     }
 
 
+DERIVATIVE_STEP = 1e-5
+"""Step of the central differences of a NumPy closed form's derivatives [rad or rad/s]."""
+
+
+@runtime_checkable
+class ClosedForm(Protocol):
+    """The model side of a cross-check: a closed form M, C, G, F in its own coordinates phi = T q.
+
+    Attributes:
+        name: what the report and the JSON call it (``model``).
+        n: coordinates.
+        angle_map: phi = T q.
+        limits: (lower [rad], upper [rad], rate [rad/s]) sampled where the URDF declares none.
+        exact_derivatives: dM/dt, the Christoffel C and dG/dphi are exact (else differences, judged at
+            ``fd_rtol``).
+        derivatives: how they are computed, in words.
+    """
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def angle_map(self) -> AngleMap: ...
+    @property
+    def limits(self) -> tuple[Any, Any, Any]: ...
+    @property
+    def exact_derivatives(self) -> bool: ...
+    @property
+    def derivatives(self) -> str: ...
+
+    def require(self, urdf: RigidBodyModel) -> None:
+        """Raise if the URDF does not have the structure the closed form is written for."""
+        ...
+
+    def terms(self, phi: Array, dphi: Array) -> tuple[Array, Array, Array, Array]:
+        """(M, C, G, F) at N states, (N, n, n), (N, n, n), (N, n), (N, n)."""
+        ...
+
+    def mass_matrix(self, phi: Array) -> Array:
+        """M at N angles, (N, n, n)."""
+        ...
+
+    def gravity(self, phi: Array) -> Array:
+        """G at N angles, (N, n)."""
+        ...
+
+    def mass_matrix_dot(self, phi: Array, dphi: Array) -> Array:
+        """dM/dt = sum_k dM/dphi_k dphi_k, (N, n, n)."""
+        ...
+
+    def christoffel(self, phi: Array, dphi: Array) -> Array:
+        """The Christoffel-symbol Coriolis matrix of the model's own M, (N, n, n)."""
+        ...
+
+    def gravity_jacobian(self, phi: Array) -> Array:
+        """dG/dphi, (N, n, n)."""
+        ...
+
+    def property1(
+        self, phi: Array, dphi: Array, M: Array, C: Array, G: Array, box: tuple[Array, Array, Array]
+    ) -> tuple[Property1Result, str]:
+        """Property 1's constants over the joint box (with the sampled terms at hand) and how they were found."""
+        ...
+
+
+def _d2(f: Callable[[Array], Array], x: Array, direction: Array, h: float = DERIVATIVE_STEP) -> Array:
+    """Central difference of f along ``direction`` at x (both (N, n))."""
+    return (f(x + h * direction) - f(x - h * direction)) / (2 * h)
+
+
+def sampled_property1(M: Array, C: Array, G: Array, dphi: Array, C2: Array, vlim: Array, phi: Array) -> Property1Result:
+    """Property 1's constants as extremes over the samples (``grid`` = 0 marks them as sampled)."""
+    eig = np.linalg.eigvalsh(M)
+    normC = np.linalg.norm(C, ord=2, axis=(1, 2))
+    speed = np.linalg.norm(dphi, axis=1)
+    cC = np.where(speed > 0, normC / np.where(speed > 0, speed, 1.0), 0.0)
+    normG = np.linalg.norm(G, axis=1)
+
+    def ext(values: NDArray[np.floating[Any]], arg: int, with_rate: bool) -> Extremum:
+        return Extremum(float(values[arg]), phi[arg].tolist(), dphi[arg].tolist() if with_rate else None, False)
+
+    return Property1Result(
+        m_min=ext(eig[:, 0], int(np.argmin(eig[:, 0])), False),
+        m_max=ext(eig[:, -1], int(np.argmax(eig[:, -1])), False),
+        c_C=ext(cC, int(np.argmax(cC)), True),
+        b_C=ext(normC, int(np.argmax(normC)), True),
+        b_G=ext(normG, int(np.argmax(normG)), False),
+        velocity_box=vlim.tolist(),
+        homogeneity_error=float(np.abs(C2 - 2 * C).max()),
+        grid=0,
+    )
+
+
+class DifferencedModel:
+    """A user's NumPy closed form (:class:`~assc_verify.dynamics.user.UserModel`) as a :class:`ClosedForm`.
+
+    Its derivatives are central differences of its own M and G (step :data:`DERIVATIVE_STEP`), and Property 1's
+    constants are the extremes over the cross-check's samples: sampled extremes bound the true ones from inside.
+    """
+
+    exact_derivatives = False
+    limits: tuple[Any, Any, Any] = (-np.pi, np.pi, 2.0)
+
+    def __init__(self, model: UserModel) -> None:
+        self.model = model
+        self.name = model.spec
+        self.n = model.n
+        self.angle_map = model.angle_map
+        self.derivatives = f"user side by central differences (step {DERIVATIVE_STEP:g})"
+
+    def require(self, urdf: RigidBodyModel) -> None:
+        if self.n != urdf.nv:
+            raise UserModelError(self.name, f"has {self.n} coordinates; the URDF {urdf.source} has {urdf.nv} joints")
+
+    def terms(self, phi: Array, dphi: Array) -> tuple[Array, Array, Array, Array]:
+        M, C, G, F = self.model.batch(phi, dphi)
+        return M, C, G, F
+
+    def mass_matrix(self, phi: Array) -> Array:
+        return self.model.batch(phi, np.zeros_like(phi)).M
+
+    def gravity(self, phi: Array) -> Array:
+        return self.model.batch(phi, np.zeros_like(phi)).G
+
+    def _partials(self, f: Callable[[Array], Array], x: Array) -> Array:
+        eye = np.eye(self.n)
+        return np.stack([_d2(f, x, np.broadcast_to(eye[k], x.shape)) for k in range(self.n)], axis=-1)
+
+    def mass_matrix_dot(self, phi: Array, dphi: Array) -> Array:
+        return _d2(self.mass_matrix, phi, dphi)
+
+    def christoffel(self, phi: Array, dphi: Array) -> Array:
+        return christoffel_from_jacobian(self._partials(self.mass_matrix, phi), dphi)
+
+    def gravity_jacobian(self, phi: Array) -> Array:
+        return self._partials(self.gravity, phi)
+
+    def property1(
+        self, phi: Array, dphi: Array, M: Array, C: Array, G: Array, box: tuple[Array, Array, Array]
+    ) -> tuple[Property1Result, str]:
+        C2 = self.model.batch(phi, 2.0 * dphi).C
+        return sampled_property1(M, C, G, dphi, C2, box[2], phi), f"extremes over the {phi.shape[0]} samples (grid 0)"
+
+
+def structure_fit(urdf: RigidBodyModel, tau: Array, q: Array, dq: Array, ddq: Array) -> dict[str, Any]:
+    """Least-squares fit of the URDF structure's inertial parameters to torques tau (N, n) [N m]."""
+    m = urdf.model
+    d = m.createData()
+    Y = np.vstack([pin.computeJointTorqueRegressor(m, d, q[k], dq[k], ddq[k]) for k in range(q.shape[0])])
+    t = tau.reshape(-1)
+    theta, *_ = np.linalg.lstsq(Y, t, rcond=None)
+    sv = np.linalg.svd(Y, compute_uv=False)
+    rank = int(np.sum(sv > max(Y.shape) * np.finfo(float).eps * sv[0]))
+    return {
+        "regressor_residual": float(np.linalg.norm(Y @ theta - t) / max(float(np.linalg.norm(t)), 1e-300)),
+        "regressor_rank": rank,
+        "regressor_parameters": int(Y.shape[1]),
+        "regressor_samples": int(q.shape[0]),
+    }
+
+
 MAX_SAMPLES = 1_000_000
 """Samples a cross-check may draw (about 5 KB of arrays each, so a few GiB)."""
 
 
 def crosscheck(
     urdf: RigidBodyModel,
-    params: PaperParameters | None = None,
+    model: ClosedForm | UserModel,
     *,
     samples: int = 1000,
     seed: int = 0,
     tolerance: Tolerance | None = None,
-    angle_map: AngleMap = SCORBOT_ANGLE_MAP,
-    property1_grid: int = 121,
+    fit_samples: int = 200,
 ) -> CrossCheckResult:
-    """Cross-check eq. (18) against a URDF model at seeded random samples.
+    """Cross-check a closed form against a URDF model at seeded random samples (see the module docstring).
 
-    Samples q uniformly in the URDF's joint box, dq and ddq uniformly in
-    +/- its velocity limit (ddq in +/- 10 x that number, in rad/s^2).
+    Samples q uniformly in the URDF's joint box (the closed form's :attr:`~ClosedForm.limits` where the URDF
+    declares none), dq and ddq uniformly in +/- its velocity limit (ddq in +/- 10 x that number, in rad/s^2).
 
     Args:
-        urdf: the Pinocchio model (three revolute joints, see
-            :meth:`RigidBodyModel.require_paper_structure`).
-        params: the paper's parameter table (default: as printed).
+        urdf: the Pinocchio model (its joints in the order of the model's coordinates, through the angle map).
+        model: the closed form: eq. (18) (:class:`assc_verify.robots.scorbot.eq18_check.Eq18Model`), a user's
+            (:func:`assc_verify.dynamics.user.load_user_model`, taken as a :class:`DifferencedModel`) or any
+            :class:`ClosedForm`.
         samples: number of random samples, >= 1.
         seed: seed of the random generator.
         tolerance: thresholds (default :class:`Tolerance`).
-        angle_map: phi = T q.
-        property1_grid: grid points per axis for Property 1.
+        fit_samples: states of the regressor fit (at most ``samples``).
 
     Returns:
-        :class:`CrossCheckResult`.
+        :class:`CrossCheckResult`; ``to_dict()`` adds ``model``, ``angle_map``, ``derivatives``,
+        ``property1_method`` and the regressor fit.
 
     Raises:
-        OptionError: samples < 1 or a negative seed.
-        StructureError: the URDF does not have three revolute joints in series.
+        OptionError: samples < 1 or a negative seed.  StructureError / UserModelError: the URDF does not have
+        the structure the closed form is written for; UserModelError: a user's model misbehaves at a sample.
     """
-    require_type("urdf", urdf, RigidBodyModel, "a RigidBodyModel (load one with load_scorbot(path))")
-    if params is not None:
-        require_type("params", params, PaperParameters)
+    require_type("urdf", urdf, RigidBodyModel, "a RigidBodyModel (load one with assc_verify.load_robot)")
+    side = DifferencedModel(model) if isinstance(model, UserModel) else model
+    require_type("model", side, ClosedForm, "a ClosedForm (Eq18Model, or a user's model from load_user_model)")
     integer("samples", samples, 1, MAX_SAMPLES, "about 5 KB of arrays per sample")
     integer("seed", seed, 0)
+    k_fit = integer("fit_samples", fit_samples, 0, MAX_SAMPLES, "states of the regressor fit")
     t0 = time.perf_counter()
-    urdf.require_paper_structure()
-    p = params or PaperParameters()
+    side.require(urdf)
     tol = tolerance or Tolerance()
+    # the checks that use the model's derivatives: at rtol where they are exact, at fd_rtol where differences
+    tol_d = tol if side.exact_derivatives else Tolerance(tol.fd_rtol, tol.atol, tol.fd_rtol, tol.fd_step)
     rng = np.random.default_rng(seed)
-    amap = angle_map
-    sym = SymbolicPaperModel()
-
-    lo, hi, vlim = sample_box(urdf)
+    amap = side.angle_map
+    lo, hi, vlim = sample_box(urdf, side.limits)
     q, dq, ddq = draw_samples(rng, lo, hi, vlim, samples)
     phi, dphi, ddphi = amap.phi_from_q(q), amap.phi_from_q(dq), amap.phi_from_q(ddq)
 
-    # paper side, in phi
-    M_p = mass_matrix(phi, p)
-    C_p = coriolis_matrix(phi, dphi, p)
-    G_p = gravity(phi, p)
-    F_p = friction(dphi, p)
-    Mdot_p = sym.batch("dMdt", phi, dphi, p)
-    Cchr_p = sym.batch("christoffel_C", phi, dphi, p)
+    # model side, in phi
+    M_p, C_p, G_p, F_p = side.terms(phi, dphi)
+    Mdot_p = side.mass_matrix_dot(phi, dphi)
+    Cchr_p = side.christoffel(phi, dphi)
     h = tol.fd_step
-    Mdot_p_fd = (mass_matrix(phi + h * dphi, p) - mass_matrix(phi - h * dphi, p)) / (2 * h)
+    Mdot_p_fd = (side.mass_matrix(phi + h * dphi) - side.mass_matrix(phi - h * dphi)) / (2 * h)
     tau_p = np.einsum("nij,nj->ni", M_p, ddphi) + np.einsum("nij,nj->ni", C_p, dphi) + G_p + F_p
 
     u = urdf_side(urdf, q, dq, ddq, amap, h)
     pairs = term_pairs(amap, dphi, M_p, C_p, G_p, F_p, Mdot_p, tau_p, u)
-    terms = {k: compare_term(k, a, b, phi, dphi, tol) for k, (a, b) in pairs.items()}
-    p1 = property1_bounds(p, lo, hi, vlim, grid=property1_grid, angle_map=amap, symbolic=sym)
-    return compared(
-        urdf, samples, seed, tol, tol, lo, hi, vlim, pairs, terms, M_p, C_p, Mdot_p, Mdot_p_fd, Cchr_p, u, rng,
-        lambda: gravity_check(p, urdf, amap, sym, lo, hi, rng, tol), p1, t0,
-    )  # fmt: skip
-
-
-def compared(
-    urdf: RigidBodyModel,
-    samples: int,
-    seed: int,
-    tol: Tolerance,
-    tol_model: Tolerance,
-    lo: Array,
-    hi: Array,
-    vlim: Array,
-    pairs: dict[str, tuple[Array, Array]],
-    terms: dict[str, TermComparison],
-    M_p: Array,
-    C_p: Array,
-    Mdot_p: Array,
-    Mdot_p_fd: Array,
-    Cchr_p: Array,
-    u: Any,
-    rng: np.random.Generator,
-    gravity: Callable[[], GravityCheck],
-    property1: Property1Result,
-    t0: float,
-    extra: dict[str, Any] | None = None,
-) -> CrossCheckResult:
-    """The cross-check's result from both sides' terms: the paper's eq. (18) and a user's closed form alike.
-
-    The model side's own checks (skew-symmetry, Christoffel) are judged at ``tol_model`` (a user model's
-    derivatives are differences, so their tolerance is looser), the URDF side's at ``tol``; the random
-    vectors of the skew checks are drawn from ``rng`` in this order, before ``gravity()`` draws its own.
-    """
+    terms = {k: compare_term(k, a, b, phi, dphi, tol_d if k == "dMdt" else tol) for k, (a, b) in pairs.items()}
+    p1, p1_method = side.property1(phi, dphi, M_p, C_p, G_p, (lo, hi, vlim))
+    # the random vectors of the skew checks are drawn in this order, then the gravity check's paths
+    skew_model = skew_check(Mdot_p, C_p, Mdot_p_fd, tol_d, rng)
+    skew_urdf = skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng)
+    grav = gravity_check(side.gravity, side.gravity_jacobian, urdf, amap, lo, hi, rng, tol_d)
+    k_fit = min(k_fit, samples)
+    fit: dict[str, Any] = {}
+    if k_fit >= 1:
+        tau_nf = amap.tau_q_from_phi(tau_p - F_p)[:k_fit]
+        fit = structure_fit(urdf, tau_nf, q[:k_fit], dq[:k_fit], ddq[:k_fit])
+    fit["fits_structure"] = bool(fit.get("regressor_residual", np.inf) <= tol.fd_rtol)
+    judged = "rtol" if side.exact_derivatives else f"fd_rtol {tol.fd_rtol:g}"
+    extra = {
+        "model": side.name,
+        "angle_map": amap.T.tolist(),
+        "derivatives": f"{side.derivatives}; dMdt, skew, Christoffel and curl compared at {judged}",
+        "property1_method": p1_method,
+        **fit,
+    }
     (asym_p, eig_p), (asym_u, eig_u) = inertia_properties(M_p), inertia_properties(u.M)
     return CrossCheckResult(
         urdf=urdf.source,
@@ -593,82 +746,13 @@ def compared(
         terms=terms,
         symmetry={"paper": asym_p, "urdf": asym_u},
         min_eigenvalue={"paper": eig_p, "urdf": eig_u},
-        skew_paper=skew_check(Mdot_p, C_p, Mdot_p_fd, tol_model, rng),
-        skew_urdf=skew_check(u.Mdot, u.C, u.Mdot_fd, tol, rng),
-        christoffel_paper=christoffel_check(C_p, Cchr_p, tol_model),
+        skew_paper=skew_model,
+        skew_urdf=skew_urdf,
+        christoffel_paper=christoffel_check(C_p, Cchr_p, tol_d),
         christoffel_urdf=christoffel_check(u.C, u.Cchr, tol),
-        gravity=gravity(),
-        property1=property1,
+        gravity=grav,
+        property1=p1,
         wall_time_s=time.perf_counter() - t0,
         sample_errors={k: sample_errors(a, b) for k, (a, b) in pairs.items()},
-        extra=extra or {},
-    )
-
-
-@dataclass(frozen=True)
-class SkewPath:
-    """Skew-symmetry residual max |N + N^T|, N = dM/dt - 2C, along a joint path.
-
-    Attributes:
-        t: times (K,) [s].
-        q: joint angles (K, 3) [rad].
-        dq: their time derivatives (K, 3) [rad/s].
-        paper: residual of eq. (18)'s C.
-        urdf: residual of Pinocchio's C.
-        alternative: residual of a C with the same C dphi that is not the
-            Christoffel one (:attr:`SymbolicPaperModel.alternative_C`).
-        quadratic_paper: |x^T N x| for eq. (18), x a fixed unit vector.
-    """
-
-    t: Array
-    q: Array
-    dq: Array
-    paper: Array
-    urdf: Array
-    alternative: Array
-    quadratic_paper: Array
-
-
-def skew_along_path(
-    urdf: RigidBodyModel,
-    params: PaperParameters | None = None,
-    *,
-    duration: float = 10.0,
-    points: int = 501,
-    angle_map: AngleMap = SCORBOT_ANGLE_MAP,
-) -> SkewPath:
-    """Property 2 along a smooth path that sweeps 80 % of each joint's range.
-
-    q_i(t) = mid_i + 0.4 range_i sin(w_i t + i), with w = (0.7, 1.1, 1.7) rad/s.
-    """
-    if not (np.isfinite(duration) and duration > 0):
-        raise OptionError("duration", duration, "must be finite and > 0")
-    if points < 2:
-        raise OptionError("points", points, "must be >= 2")
-    p = params or PaperParameters()
-    lo, hi, _ = sample_box(urdf)
-    mid, amp = 0.5 * (lo + hi), 0.4 * (hi - lo)
-    w = np.array([0.7, 1.1, 1.7])
-    off = np.arange(3.0)
-    t = np.linspace(0.0, duration, points)
-    q = mid + amp * np.sin(np.outer(t, w) + off)
-    dq = amp * w * np.cos(np.outer(t, w) + off)
-    phi, dphi = angle_map.phi_from_q(q), angle_map.phi_from_q(dq)
-    sym = SymbolicPaperModel()
-    Md_p = sym.batch("dMdt", phi, dphi, p)
-
-    def resid(Mdot: Array, C: Array) -> Array:
-        N = Mdot - 2.0 * C
-        return np.abs(N + np.swapaxes(N, 1, 2)).reshape(points, -1).max(axis=1)
-
-    N_p = Md_p - 2.0 * coriolis_matrix(phi, dphi, p)
-    x = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
-    return SkewPath(
-        t=t,
-        q=q,
-        dq=dq,
-        paper=resid(Md_p, coriolis_matrix(phi, dphi, p)),
-        urdf=resid(urdf.mass_matrix_dot(q, dq), urdf.coriolis_matrix(q, dq)),
-        alternative=resid(Md_p, sym.batch("alternative_C", phi, dphi, p)),
-        quadratic_paper=np.abs(np.einsum("i,nij,j->n", x, N_p, x)),
+        extra=extra,
     )

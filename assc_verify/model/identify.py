@@ -35,7 +35,7 @@ from assc_verify.model.crosscheck import sample_box
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import eq18_entries
-from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 
 Array = NDArray[np.float64]
 _PARAM_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -100,7 +100,8 @@ def regressor_fit(
     urdf.require_paper_structure()
     p = params or PaperParameters()
     rng = np.random.default_rng(seed)
-    lo, hi, v = sample_box(urdf)
+    lim = JointLimits()  # the manual's ranges where the URDF declares none
+    lo, hi, v = sample_box(urdf, (lim.lower, lim.upper, lim.velocity))
     q = rng.uniform(lo, hi, (samples, 3))
     dq = rng.uniform(-v, v, (samples, 3))
     ddq = rng.uniform(-10 * v, 10 * v, (samples, 3))

@@ -132,7 +132,7 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
     """
     integer("samples", samples, 1, 1_000_000)
     integer("seed", seed, 0)
-    from assc_verify.model.crosscheck_model import box
+    from assc_verify.model.crosscheck import sample_box
 
     try:
         import mujoco
@@ -156,7 +156,7 @@ def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: fl
         raise OptionError("robot", robot.name, f"MuJoCo reads joints {names}, the robot has {list(robot.joint_names)}")
     order = np.array([int(m.joint(j).dofadr[0]) for j in robot.joint_names])
     rng = np.random.default_rng(seed)
-    lo, hi, v = box(robot.rigid_body)
+    lo, hi, v = sample_box(robot.rigid_body)
     q = rng.uniform(lo, hi, (samples, robot.n))
     dq = rng.uniform(-v, v, (samples, robot.n))
     rb = robot.rigid_body

@@ -68,10 +68,9 @@ def scaled(controller: Controller, rho: float) -> Controller:
 
 
 def _model_check(robot: Any, samples: int, seed: int) -> dict[str, Any]:
-    from assc_verify.model.crosscheck import draw_samples
-    from assc_verify.model.crosscheck_model import box
+    from assc_verify.model.crosscheck import draw_samples, sample_box
 
-    q, dq, _ = draw_samples(np.random.default_rng(seed), *box(robot.rigid_body), samples)
+    q, dq, _ = draw_samples(np.random.default_rng(seed), *sample_box(robot.rigid_body), samples)
     rb = robot.rigid_body
     rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
 

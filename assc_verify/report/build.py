@@ -27,11 +27,12 @@ from assc_verify._check import require_type
 from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.files import staged_dir
 from assc_verify.model.bounds import eigen_landscape
-from assc_verify.model.crosscheck import crosscheck, skew_along_path
+from assc_verify.model.crosscheck import crosscheck
 from assc_verify.params import assumed_rows, parameter_rows
 from assc_verify.report import figures
 from assc_verify.report.parallel import Job
 from assc_verify.robot import Robot
+from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import realise
@@ -181,7 +182,7 @@ def model_section(ctx: ReportContext) -> Section:
     params = PaperParameters()
     progress(f"  loading the URDF and cross-checking eq. (18) at {opts.samples} samples")
     urdf = ctx.robot.rigid_body
-    cc = crosscheck(urdf, params, samples=opts.samples, seed=opts.seed)
+    cc = crosscheck(urdf, Eq18Model(params), samples=opts.samples, seed=opts.seed)
     progress(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
     sp = skew_along_path(urdf, params)
     land = eigen_landscape(params, np.array(cc.q_lower), np.array(cc.q_upper))

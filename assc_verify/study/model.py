@@ -56,7 +56,8 @@ def realised_model(inputs: Inputs | None = None):
 def judge_model(inputs: Inputs | None = None, *, seed: int = 0, samples: int = 1000) -> list[Claim]:
     """The eight model claims judged at these assumed values (a pure function of its arguments)."""
     from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.eq18_check import Eq18Model
 
     inputs = inputs or Inputs()
-    cc = crosscheck(realised_model(inputs), inputs.paper(), samples=samples, seed=seed)
+    cc = crosscheck(realised_model(inputs), Eq18Model(inputs.paper()), samples=samples, seed=seed)
     return model_claims(cc, {})

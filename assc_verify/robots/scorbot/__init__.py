@@ -14,6 +14,8 @@ module                  what it holds
 ``urdf``                its URDF generated from the table (``urdf/scorbot_er.urdf``), found and loaded
 ``ik``                  the closed-form IK of the wrist point (NumPy and CasADi)
 ``reference``           the paper's circle (eq. 19) through that IK, the robot's joint reference
+``eq18_check``          eq. (18) as the closed-form side of the cross-check (:class:`Eq18Model`), and
+                        Property 2 along a path
 ======================  ===========================================================================
 
 The names below are imported from their modules on first use (the modules import each other's layers, so
@@ -40,6 +42,7 @@ _EXPORTS = {
     "load_scorbot": "urdf",
     "scorbot_urdf_xml": "urdf",
     "CircleIK": "reference",
+    "Eq18Model": "eq18_check",
 }
 
 
