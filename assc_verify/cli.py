@@ -793,8 +793,8 @@ def _cmd_audit(args: argparse.Namespace) -> int:
 
 
 def _cmd_validate_params(args: argparse.Namespace) -> int:
-    from assc_verify.model.validate import validate_params
     from assc_verify.report.build import to_jsonable
+    from assc_verify.robots.scorbot.validate import validate_params
 
     d = validate_params(samples=args.samples, seed=args.seed, workers=args.workers)
     if args.json:

@@ -16,8 +16,8 @@ import time
 import numpy as np
 from _targets import target_line
 
-from assc_verify.model.bounds import property1_bounds
 from assc_verify.model.crosscheck import crosscheck
+from assc_verify.robots.scorbot.bounds import property1_bounds
 from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.urdf import load_scorbot
 

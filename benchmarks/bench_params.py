@@ -11,7 +11,7 @@ from _targets import target_line
 
 from assc_verify.model.audit import audit_urdf
 from assc_verify.model.urdf_io import example_robot_data_dir
-from assc_verify.model.validate import validate_params
+from assc_verify.robots.scorbot.validate import validate_params
 
 
 def main() -> None:

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from assc_verify.errors import OptionError
-from assc_verify.model.bounds import eigen_landscape, property1_bounds, spectral_norm
+from assc_verify.model.property1 import spectral_norm
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as AMAP
+from assc_verify.robots.scorbot.bounds import eigen_landscape, property1_bounds
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 

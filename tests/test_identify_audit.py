@@ -11,7 +11,7 @@ import pytest
 from assc_verify.cli import main
 from assc_verify.errors import OptionError, UrdfError
 from assc_verify.model.audit import audit_link, audit_urdf, robot_urdf
-from assc_verify.model.identify import regressor_fit
+from assc_verify.robots.scorbot.identify import regressor_fit
 from assc_verify.robots.scorbot.params import PaperParameters
 
 
@@ -113,8 +113,8 @@ def test_audit_cli(capsys) -> None:
     ],
 )
 def test_consistency_outcomes(changes: dict, outcome: str) -> None:
-    from assc_verify.model.validate import consistency
     from assc_verify.robots.scorbot.realisation import realise
+    from assc_verify.robots.scorbot.validate import consistency
 
     p = dataclasses.replace(PaperParameters(), **changes)
     c = consistency(p)
@@ -129,7 +129,7 @@ def test_consistency_outcomes(changes: dict, outcome: str) -> None:
 
 
 def test_rotor_inertia_range_of_the_paper_table() -> None:
-    from assc_verify.model.validate import rotor_inertia_range
+    from assc_verify.robots.scorbot.validate import rotor_inertia_range
 
     r = rotor_inertia_range()
     assert r["base_yaw"]["max_reflected_kg_m2"] == pytest.approx(0.0025, rel=1e-2)
@@ -157,7 +157,7 @@ def test_validate_params_cli(capsys) -> None:
 
 def test_envelope_both_ways() -> None:
     """Inside the Scorbot-sized boxes the table cannot be reproduced; in boxes 20 x larger it can."""
-    from assc_verify.model.envelope import Envelope, closest_table
+    from assc_verify.robots.scorbot.envelope import Envelope, closest_table
 
     p = PaperParameters()
     inside = closest_table(p, Envelope())
@@ -169,8 +169,9 @@ def test_envelope_both_ways() -> None:
 def test_envelope_admits_a_table_that_fits_in_the_box() -> None:
     """A table generated (by the independent forward map of realisation.py) from links inside the boxes is
     found realisable inside them."""
-    from assc_verify.model.envelope import Envelope, closest_table
-    from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links
+    from assc_verify.model.inertial import LinkInertial
+    from assc_verify.robots.scorbot.envelope import Envelope, closest_table
+    from assc_verify.robots.scorbot.realisation import kappas_from_links
 
     p = PaperParameters()
     body = LinkInertial("b", 1.0, np.zeros(3), np.diag([1e-3, 1e-3, 1e-3]))
@@ -214,7 +215,7 @@ def test_pseudo_inertia_against_pinocchio(rng) -> None:
     """The library's pseudo-inertia (realisation.py) against Pinocchio's PseudoInertia: 1e-15 absolute."""
     import pinocchio as pin
 
-    from assc_verify.robots.scorbot.realisation import LinkInertial
+    from assc_verify.model.inertial import LinkInertial
 
     for _ in range(10):
         A = rng.normal(size=(3, 3)) * 1e-2
@@ -235,7 +236,7 @@ def test_the_vectorised_slack_is_the_scalar_one_to_the_last_bit() -> None:
     point by point must give the same bits (same operations, same order), on 100 perturbed tables."""
     import dataclasses
 
-    from assc_verify.model.validate import _slack, _slack_many
+    from assc_verify.robots.scorbot.validate import _slack, _slack_many
 
     rng = np.random.default_rng(7)
     p0 = PaperParameters()
@@ -249,7 +250,7 @@ def test_the_vectorised_slack_is_the_scalar_one_to_the_last_bit() -> None:
 def test_a_reused_envelope_solver_gives_what_a_fresh_one_gives() -> None:
     """closest_table builds its NLP once per table and reuses it for every envelope size: a scaled
     envelope solved after others must equal the same envelope solved with an empty cache, exactly."""
-    from assc_verify.model import envelope as E
+    from assc_verify.robots.scorbot import envelope as E
 
     p = PaperParameters()
     E.closest_table(p, E.Envelope())
@@ -263,7 +264,7 @@ def test_realisable_agrees_with_the_best_start_and_stops_at_the_first_realisatio
     """realisable() (any start certifies, stopping at the first) against closest_table().feasible (the
     best of all starts), with the same seeded starts: the same answer where the table cannot be
     realised (scale 1, every start solved) and where it can (scale 20, one solve in this process)."""
-    from assc_verify.model import envelope as E
+    from assc_verify.robots.scorbot import envelope as E
 
     p = PaperParameters()
     solves: list[int] = []
@@ -287,8 +288,8 @@ def test_validate_params_gives_the_same_on_one_worker_and_on_two() -> None:
     the whole result, JSON for JSON (IPOPT is deterministic for a given start)."""
     import json
 
-    from assc_verify.model.validate import validate_params
     from assc_verify.report.build import to_jsonable
+    from assc_verify.robots.scorbot.validate import validate_params
 
     one = json.dumps(to_jsonable(validate_params(samples=8, workers=1)), sort_keys=True)
     two = json.dumps(to_jsonable(validate_params(samples=8, workers=2)), sort_keys=True)
@@ -298,7 +299,7 @@ def test_validate_params_gives_the_same_on_one_worker_and_on_two() -> None:
 @pytest.mark.parametrize("workers", [0, 1.5, "2"])
 def test_validate_params_refuses_bad_workers(workers) -> None:
     from assc_verify.errors import AsscError
-    from assc_verify.model.validate import validate_params
+    from assc_verify.robots.scorbot.validate import validate_params
 
     with pytest.raises(AsscError, match="workers"):
         validate_params(workers=workers)

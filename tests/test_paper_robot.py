@@ -45,7 +45,7 @@ def test_the_library_robot_is_built_once() -> None:
 
 
 def test_given_a_robot_the_paper_pipeline_reads_no_urdf(monkeypatch) -> None:
-    from assc_verify.model.validate import validate_params
+    from assc_verify.robots.scorbot.validate import validate_params
     from assc_verify.simulation.metrics import compute_metrics, wrist_paths
     from assc_verify.simulation.run import simulate
     from assc_verify.trajectory import sample_trajectory

@@ -9,8 +9,9 @@ import pytest
 import yourdfpy
 
 from assc_verify.errors import ParameterError
+from assc_verify.model.inertial import LinkInertial
 from assc_verify.robots.scorbot.params import PaperParameters, RealisationChoices
-from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links, realise, structure_residual
+from assc_verify.robots.scorbot.realisation import kappas_from_links, realise, structure_residual
 
 
 def test_round_trip_reproduces_the_kappas(params: PaperParameters) -> None:

@@ -31,9 +31,9 @@ import numpy as np
 
 from assc_verify._check import integer, require_type
 from assc_verify.errors import OptionError, UrdfError
+from assc_verify.model.inertial import LinkInertial
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.model.urdf_io import captured_c_stderr, check_urdf_file, example_robot_data_dir, unmodelled_tags
-from assc_verify.robots.scorbot.realisation import LinkInertial
 
 REL_TOL = 1e-9
 

@@ -54,8 +54,8 @@ from assc_verify._check import integer, require_type
 from assc_verify.dynamics.user import UserModel
 from assc_verify.errors import OptionError, UserModelError
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.model.bounds import Extremum, Property1Result
 from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.model.property1 import Property1Result, sampled_property1
 
 Array = NDArray[np.float64]
 
@@ -558,29 +558,6 @@ class ClosedForm(Protocol):
 def _d2(f: Callable[[Array], Array], x: Array, direction: Array, h: float = DERIVATIVE_STEP) -> Array:
     """Central difference of f along ``direction`` at x (both (N, n))."""
     return (f(x + h * direction) - f(x - h * direction)) / (2 * h)
-
-
-def sampled_property1(M: Array, C: Array, G: Array, dphi: Array, C2: Array, vlim: Array, phi: Array) -> Property1Result:
-    """Property 1's constants as extremes over the samples (``grid`` = 0 marks them as sampled)."""
-    eig = np.linalg.eigvalsh(M)
-    normC = np.linalg.norm(C, ord=2, axis=(1, 2))
-    speed = np.linalg.norm(dphi, axis=1)
-    cC = np.where(speed > 0, normC / np.where(speed > 0, speed, 1.0), 0.0)
-    normG = np.linalg.norm(G, axis=1)
-
-    def ext(values: NDArray[np.floating[Any]], arg: int, with_rate: bool) -> Extremum:
-        return Extremum(float(values[arg]), phi[arg].tolist(), dphi[arg].tolist() if with_rate else None, False)
-
-    return Property1Result(
-        m_min=ext(eig[:, 0], int(np.argmin(eig[:, 0])), False),
-        m_max=ext(eig[:, -1], int(np.argmax(eig[:, -1])), False),
-        c_C=ext(cC, int(np.argmax(cC)), True),
-        b_C=ext(normC, int(np.argmax(normC)), True),
-        b_G=ext(normG, int(np.argmax(normG)), False),
-        velocity_box=vlim.tolist(),
-        homogeneity_error=float(np.abs(C2 - 2 * C).max()),
-        grid=0,
-    )
 
 
 class DifferencedModel:

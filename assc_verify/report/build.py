@@ -26,12 +26,12 @@ import numpy as np
 from assc_verify._check import require_type
 from assc_verify.errors import KinematicsError, OptionError
 from assc_verify.files import staged_dir
-from assc_verify.model.bounds import eigen_landscape
 from assc_verify.model.crosscheck import crosscheck
 from assc_verify.params import assumed_rows, parameter_rows
 from assc_verify.report import figures
 from assc_verify.report.parallel import Job
 from assc_verify.robot import Robot
+from assc_verify.robots.scorbot.bounds import eigen_landscape
 from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
@@ -603,7 +603,7 @@ def parameters_section(ctx: ReportContext) -> Section:
     """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias."""
     opts, progress = ctx.opts, ctx.progress
     from assc_verify.model.audit import audit_urdf
-    from assc_verify.model.validate import validate_params
+    from assc_verify.robots.scorbot.validate import validate_params
 
     progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
     v = validate_params(seed=opts.seed, robot=ctx.robot, workers=ctx.inner_workers)

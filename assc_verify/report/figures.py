@@ -15,9 +15,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from assc_verify.model.bounds import EigenLandscape, Property1Result  # noqa: E402
 from assc_verify.model.crosscheck import CrossCheckResult  # noqa: E402
+from assc_verify.model.property1 import Property1Result  # noqa: E402
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP  # noqa: E402
+from assc_verify.robots.scorbot.bounds import EigenLandscape  # noqa: E402
 from assc_verify.robots.scorbot.eq18_check import SkewPath  # noqa: E402
 from assc_verify.simulation.run import Run  # noqa: E402
 from assc_verify.trajectory import JointTrajectory  # noqa: E402

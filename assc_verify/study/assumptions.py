@@ -28,7 +28,7 @@ def _bundles() -> dict[str, Any]:
     """Prefix -> the frozen dataclass of that bundle (imported here: control and stability import params)."""
     from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
     from assc_verify.experiment.hardware import ExperimentSetup, Hardware
-    from assc_verify.model.envelope import Envelope
+    from assc_verify.robots.scorbot.envelope import Envelope
     from assc_verify.simulation.scenario import Scenario
     from assc_verify.stability.constants import Domain
     from assc_verify.study.rules import ClaimRules

@@ -538,7 +538,8 @@ def stability_claims(d: dict[str, Any]) -> list[Claim]:
 
 
 def parameter_claims(v: dict[str, Any]) -> list[Claim]:
-    """Rows for the paper's parameter table (after eq. 18), from :func:`assc_verify.model.validate.validate_params`."""
+    """Rows for the paper's parameter table (after eq. 18), from
+    :func:`assc_verify.robots.scorbot.validate.validate_params`."""
     c = v["consistency"]
     r = v["rotor_inertia_range"]
     claims = [

@@ -16,6 +16,10 @@ module                  what it holds
 ``reference``           the paper's circle (eq. 19) through that IK, the robot's joint reference
 ``eq18_check``          eq. (18) as the closed-form side of the cross-check (:class:`Eq18Model`), and
                         Property 2 along a path
+``bounds``              Property 1's constants of eq. (18) by grid and IPOPT; M's eigenvalue landscape
+``identify``            the regressor fit of eq. (18) to the URDF's structure; its identifiable combinations
+``validate``            can the kappas be realised by physical links? (consistency, rotor inertias)
+``envelope``            can links inside boxes of the Scorbot's size reproduce the kappas?
 ======================  ===========================================================================
 
 The names below are imported from their modules on first use (the modules import each other's layers, so

@@ -3,7 +3,7 @@
 :class:`Eq18Model` is the paper's model in the form :func:`assc_verify.model.crosscheck.crosscheck` checks
 every closed form in: the terms of eq. (18) in the paper's angles, their exact derivatives by CasADi's
 automatic differentiation (:class:`~assc_verify.robots.scorbot.closed_form.SymbolicPaperModel`), Property 1's
-constants by a grid refined by IPOPT (:func:`assc_verify.model.bounds.property1_bounds`), the Scorbot-ER
+constants by a grid refined by IPOPT (:func:`assc_verify.robots.scorbot.bounds.property1_bounds`), the Scorbot-ER
 manual's joint ranges where a URDF declares none, and the angle map phi = T q.
 """
 
@@ -18,10 +18,11 @@ from numpy.typing import NDArray
 from assc_verify._check import require_type
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.model.bounds import Property1Result, property1_bounds
 from assc_verify.model.crosscheck import sample_box
 from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.model.property1 import Property1Result
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
+from assc_verify.robots.scorbot.bounds import property1_bounds
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters
 

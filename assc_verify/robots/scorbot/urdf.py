@@ -12,10 +12,11 @@ import os
 from pathlib import Path
 
 from assc_verify.errors import UrdfError
+from assc_verify.model.inertial import LinkInertial
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.model.urdf_io import library_urdf
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
-from assc_verify.robots.scorbot.realisation import LinkInertial, kappas_from_links, realise
+from assc_verify.robots.scorbot.realisation import kappas_from_links, realise
 
 URDF_NAME = "scorbot_er.urdf"
 

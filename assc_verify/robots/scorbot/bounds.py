@@ -1,4 +1,4 @@
-"""Property 1 of the paper: bounds on M, C and G over the joint box.
+"""Property 1 of the paper for eq. (18): bounds on M, C and G over the joint box, by grid and IPOPT.
 
     m_min <= ||M(phi)|| <= m_max,   ||C(phi, dphi)|| <= b_C,   ||G(phi)|| <= b_G
 
@@ -22,8 +22,7 @@ where extrema are attained are reported in the paper's angles phi.
 from __future__ import annotations
 
 import itertools
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -31,6 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from assc_verify.errors import OptionError
 from assc_verify.model.angle_map import AngleMap
+from assc_verify.model.property1 import Extremum, Property1Result, spectral_norm
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
@@ -38,52 +38,6 @@ from assc_verify.robots.scorbot.params import PaperParameters
 Array = NDArray[np.float64]
 
 _IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 200}
-
-
-@dataclass(frozen=True)
-class Extremum:
-    """An extremum and where it is attained.
-
-    Attributes:
-        value: the bound.
-        phi: paper angles where attained, (3,) [rad] (phi1 is immaterial and set to 0).
-        dphi: paper rates where attained, (3,) [rad/s], or None.
-        refined: whether IPOPT improved on the grid.
-    """
-
-    value: float
-    phi: list[float]
-    dphi: list[float] | None
-    refined: bool
-
-
-@dataclass(frozen=True)
-class Property1Result:
-    """Property 1's constants over a joint box (see the module docstring).
-
-    Attributes:
-        m_min: smallest eigenvalue of M [kg m^2].
-        m_max: largest eigenvalue of M [kg m^2].
-        c_C: largest ||C|| per unit ||dphi|| [kg m^2].
-        b_C: largest ||C|| over the velocity box [kg m^2/s].
-        b_G: largest ||G|| [N m].
-        velocity_box: the rate limits |dq_i| <= v_i used for b_C [rad/s].
-        homogeneity_error: max |C(phi, 2 dphi) - 2 C(phi, dphi)| on the grid,
-            the evidence that C is linear in dphi (so unbounded in it).
-        grid: grid points per axis.
-    """
-
-    m_min: Extremum
-    m_max: Extremum
-    c_C: Extremum
-    b_C: Extremum
-    b_G: Extremum
-    velocity_box: list[float]
-    homogeneity_error: float
-    grid: int
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
 
 def _solve(x: ca.SX, f: ca.SX, g: ca.SX, x0: Array, lbx: Array, ubx: Array, lbg: Array, ubg: Array) -> Array | None:
@@ -262,12 +216,6 @@ def property1_bounds(
         homogeneity_error=homog,
         grid=grid,
     )
-
-
-def spectral_norm(A: Array) -> Array:
-    """Largest singular value of each matrix in a stack (N, n, n), via eig(A^T A)."""
-    AtA = np.einsum("nki,nkj->nij", A, A)
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(AtA)[:, -1], 0.0))
 
 
 def _sphere_directions(n: int) -> Array:

@@ -178,8 +178,8 @@ def validate_params(
     """
     from assc_verify._check import integer, require_type
     from assc_verify._workers import WorkerPool, default_workers
-    from assc_verify.model.envelope import Envelope, closest_table, smallest_envelope
-    from assc_verify.model.identify import regressor_fit
+    from assc_verify.robots.scorbot.envelope import Envelope, closest_table, smallest_envelope
+    from assc_verify.robots.scorbot.identify import regressor_fit
     from assc_verify.robots.scorbot.robot import paper_robot
 
     if params is not None:
