@@ -83,6 +83,8 @@ class Robot:
             (:class:`~assc_verify.kinematics.references.ReferenceSource`), or None where it has none for
             that path; None: the robot has no closed form, and the engines take the Fourier series of its
             Newton IK (:func:`~assc_verify.kinematics.references.fourier_reference`).
+        reach: a closed form that says why a point is out of reach (``reach_reason(p) -> str | None``), which
+            the path IK quotes when it fails (:class:`~assc_verify.kinematics.ik.PathIK`), or None.
     """
 
     name: str
@@ -100,6 +102,7 @@ class Robot:
     notes: tuple[str, ...] = field(default=())
     task: Any = None
     reference: Any = None
+    reach: Any = None
 
     @property
     def n(self) -> int:

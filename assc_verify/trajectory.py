@@ -3,7 +3,6 @@
 A path is anything with ``evaluate(t) -> (p, dp, ddp)``, each (N, 3) in
 metres, m/s and m/s^2 for times t (N,) in seconds.  Provided:
 
-* :func:`paper_circle` — eq. (19) read with the time variable it lacks
   (docs/assumptions.md, "Trajectory"): P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m;
 * :class:`CirclePath` — any circle: centre, radius, plane (two orthonormal
   in-plane vectors), period and phase;
@@ -30,8 +29,6 @@ from assc_verify._check import float_array, positive_number, real_number
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK
 from assc_verify.model.pinocchio_model import RigidBodyModel
-from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
-from assc_verify.robots.scorbot.params import PaperParameters
 
 if TYPE_CHECKING:
     from assc_verify.robot import Robot
@@ -107,14 +104,6 @@ class CirclePath:
         dp = R * om * (-s * self.u + c * self.w)
         ddp = -R * om**2 * (c * self.u + s * self.w)
         return p, dp, ddp
-
-
-def paper_circle() -> CirclePath:
-    """Eq. (19) with time: centre (0.36, 0, 0.4) m, radius 0.05 m, period 50 s, starting at (0.36, 0.05, 0.4).
-
-    x = 0.36 + 0.05 sin(0.04 pi t) and y = 0.05 cos(0.04 pi t): th = 0.04 pi t along u = e_y, w = e_x.
-    """
-    return CirclePath(np.array([0.36, 0.0, 0.4]), 0.05, 50.0, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]))
 
 
 @dataclass(frozen=True)
@@ -266,19 +255,19 @@ def sample_trajectory(
     elbow: str = "up",
     robot: Robot | None = None,
     options: IKOptions | None = None,
-    params: PaperParameters | None = None,
 ) -> JointTrajectory:
     """Sample a Cartesian path and solve the IK with exact rates.
 
     Args:
-        path: the reference (default: eq. (19), :func:`paper_circle`).
+        path: the reference (default: the robot's task; on the paper's robot eq. (19),
+            :func:`assc_verify.robots.scorbot.reference.paper_circle`).
         duration: [s].
         rate: samples per second [Hz].
         elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.
         robot: the paper's robot (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its URDF model, tool frame
             and angle map phi = T q.
-        options: IK settings.
-        params: geometry for the closed-form reach test (default: the robot's eq. (18) table).
+        options: IK settings.  The robot's closed-form reach test (:attr:`~assc_verify.robot.Robot.reach`), where
+            it has one, explains the points out of reach.
 
     Raises:
         OptionError: bad duration, rate or elbow.
@@ -288,7 +277,7 @@ def sample_trajectory(
     t0 = time.perf_counter()
     if path is not None and not callable(getattr(path, "evaluate", None)):
         raise ArgumentTypeError("path", path, "a path with evaluate(t) -> (p, dp, ddp), e.g. CirclePath")
-    from assc_verify.robots.scorbot.robot import paper_params, paper_robot
+    from assc_verify.robots.scorbot.robot import paper_robot
 
     robot = paper_robot(robot)
     if elbow not in ("up", "down"):
@@ -298,8 +287,12 @@ def sample_trajectory(
     robot.rigid_body.require_paper_structure()  # eq. (19) and the closed-form reach test are the Scorbot's
     rb, angle_map = robot.rigid_body, robot.angle_map
     t = sample_times(duration, rate)
-    p, dp, ddp = (path or paper_circle()).evaluate(t)
-    ik = PathIK(rb, robot.tool_frame, opts, reach=ScorbotClosedFormIK(paper_params(robot, params)))
+    if path is None:
+        from assc_verify.kinematics.references import default_path
+
+        path = default_path(robot)  # the robot's task, else a circle at its home pose
+    p, dp, ddp = path.evaluate(t)
+    ik = PathIK(rb, robot.tool_frame, opts, reach=robot.reach)
     sol = ik.solve_path(t, p, dp, ddp)
     residual = pinocchio_fk_residual(rb, sol.q, p, robot.tool_frame)
     return JointTrajectory(

@@ -142,16 +142,33 @@ def test_paper_dynamics_is_eq18_through_the_protocol() -> None:
 
 
 def test_load_change_scales_the_inertial_parameters() -> None:
-    """The paper's model scales kappa1..7 (as scenario.loaded); the URDF model scales every body."""
-    from assc_verify.simulation.scenario import loaded
+    """The paper's model scales kappa1..7 (the table rescaled here); the URDF model scales every body."""
+    import dataclasses
 
     p = PaperParameters()
-    np.testing.assert_array_equal(PaperDynamics(p).loaded(p.as_vector(), 2.0), loaded(p, 2.0).as_vector())
+    by_hand = dataclasses.replace(p, **{f"kappa{i}": getattr(p, f"kappa{i}") * 2.0 for i in range(1, 8)})
+    np.testing.assert_array_equal(PaperDynamics(p).loaded(p.as_vector(), 2.0), by_hand.as_vector())
     ur5 = load_robot("ur5").dynamics
     q = np.full(6, 0.4)
     M1 = ur5.numpy_terms(q, np.zeros(6)).M
     M2 = ur5.numpy_terms(q, np.zeros(6), ur5.loaded(ur5.nominal, 2.0)).M
     np.testing.assert_allclose(M2, 2.0 * M1, rtol=1e-13)
+
+
+@pytest.mark.parametrize("name", ["ur5", "two_link", "paper"])
+def test_batched_terms_equal_the_terms_state_by_state(name: str) -> None:
+    """batch_terms at N states against numpy_terms at each (two evaluations of the same model, one batched,
+    one state by state): bit for bit on eq. (18) and on a URDF's CasADi recursion, nominal and loaded theta."""
+    model = PaperDynamics() if name == "paper" else _robot(name).dynamics
+    rng = np.random.default_rng(4)
+    x, dx = rng.uniform(-2, 2, (25, model.n)), rng.uniform(-2, 2, (25, model.n))
+    for theta in (model.nominal, model.loaded(model.nominal, 1.7)):
+        batched = model.batch_terms(x, dx, theta)
+        for k in range(x.shape[0]):
+            for a, b in zip(batched, model.numpy_terms(x[k], dx[k], theta), strict=True):
+                np.testing.assert_array_equal(a[k], b)
+    M, C, G, F = model.batch_terms(x, dx)
+    assert M.shape == C.shape == (25, model.n, model.n) and G.shape == F.shape == (25, model.n)
 
 
 def test_robot_values() -> None:

@@ -46,13 +46,12 @@ from assc_verify.experiment.loop import (
 )
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_vector
+from assc_verify.robots.scorbot.reference import circle_vector, paper_circle
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
 from assc_verify.study.experiment import experiment_claims
-from assc_verify.trajectory import paper_circle
 
 HW = Hardware()
 

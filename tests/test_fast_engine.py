@@ -16,12 +16,12 @@ import pytest
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import CircleIK, circle_reference_function, circle_vector
+from assc_verify.robots.scorbot.reference import CircleIK, circle_reference_function, circle_vector, paper_circle
 from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.compiled_engine import OBS, compiled_engine, run_compiled
 from assc_verify.simulation.result import SimulationResult
-from assc_verify.trajectory import CirclePath, paper_circle, sample_trajectory
+from assc_verify.trajectory import CirclePath, sample_trajectory
 
 
 def run_fast(controller, scenario=None, *, params=None, path=None) -> SimulationResult:  # noqa: ANN001

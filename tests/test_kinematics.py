@@ -88,7 +88,7 @@ def test_path_ik_matches_closed_form_and_derivatives() -> None:
     tr = sample_trajectory(duration=50.0, rate=20.0)
     assert np.abs(_CLOSED.solve(tr.p, "up") - tr.q).max() < 1e-13
     h = 1e-4
-    from assc_verify.trajectory import paper_circle
+    from assc_verify.robots.scorbot.reference import paper_circle
 
     path = paper_circle()
     qa = _CLOSED.solve(path.evaluate(tr.t + h)[0], "up")

@@ -15,8 +15,9 @@ from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.stability import ClosedLoop
-from assc_verify.trajectory import paper_circle, sample_trajectory
+from assc_verify.trajectory import sample_trajectory
 
 PAPER_CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1, broadcast over the input
 

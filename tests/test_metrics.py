@@ -12,11 +12,20 @@ import pytest
 
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.metrics import approximation_error, compute_metrics, psi_true, settling_time
 from assc_verify.simulation.result import SimulationResult
-from assc_verify.simulation.scenario import loaded
-from assc_verify.trajectory import paper_circle, sample_trajectory
+from assc_verify.trajectory import sample_trajectory
+
+
+def loaded(p: PaperParameters, factor: float) -> PaperParameters:
+    """The table after the load change, written out here: kappa1..kappa7 (every moving link's mass and
+    inertia) times the factor, the rest as it is."""
+    import dataclasses
+
+    return dataclasses.replace(p, **{f"kappa{i}": getattr(p, f"kappa{i}") * factor for i in range(1, 8)})
+
 
 SC = Scenario(duration=20.0, disturbance="none", load_time=12.0)
 T = np.arange(SC.n_logs) * SC.log_interval
@@ -125,7 +134,7 @@ def test_psi_is_eq4_with_the_plants_parameters_and_the_load_change(res) -> None:
     """psi = M (ddphid + L2 dz) + C (dphid + L2 z) + G + F, with the loaded kappas from t = 12 s."""
     p = PaperParameters()
     L2 = 5.0
-    psi = psi_true(res, p, L2)
+    psi = psi_true(res, L2)  # the paper's robot: eq. (18) with its table
     for k in (100, 1500):  # before and after the load change
         pk = p if T[k] < SC.load_time else loaded(p, SC.load_factor)
         phi, dphi = res.phi[k], res.dphi[k]
@@ -137,15 +146,35 @@ def test_psi_is_eq4_with_the_plants_parameters_and_the_load_change(res) -> None:
             + friction(dphi, pk)
         )
         np.testing.assert_allclose(psi[k], expected, rtol=1e-12)
-    err = approximation_error(res, p, L2)
+    err = approximation_error(res, L2)
     np.testing.assert_allclose(err, np.linalg.norm(psi - 0.1, axis=1), rtol=1e-14)
-    m = compute_metrics(res, params=p, L2=L2)
+    m = compute_metrics(res, L2=L2)
     assert m.approximation_error_final == pytest.approx(err[-1], rel=1e-14)
     assert m.approximation_error_min == pytest.approx(err.min(), rel=1e-14)
 
 
+def test_psi_uses_the_robots_own_table(res) -> None:
+    """psi of the paper's robot built with another table is that table's eq. (18) (computed here)."""
+    import dataclasses
+
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    p = dataclasses.replace(PaperParameters(), kappa5=0.05)
+    psi = psi_true(res, 5.0, scorbot(params=p))
+    k = 100
+    phi, dphi, z, dz = res.phi[k], res.dphi[k], res.signals["z"][k], res.signals["dz"][k]
+    expected = (
+        mass_matrix(phi, p) @ (res.ddphid[k] + 5.0 * dz)
+        + coriolis_matrix(phi, dphi, p) @ (res.dphid[k] + 5.0 * z)
+        + gravity(phi, p)
+        + friction(dphi, p)
+    )
+    np.testing.assert_allclose(psi[k], expected, rtol=1e-12)
+    assert np.abs(psi[k] - psi_true(res, 5.0)[k]).max() > 1e-6
+
+
 def test_gain_L2_enters_psi(res) -> None:
-    assert not np.allclose(psi_true(res, None, 5.0), psi_true(res, None, 1.0))
+    assert not np.allclose(psi_true(res, 5.0), psi_true(res, 1.0))
 
 
 def test_laws_without_an_estimate_have_no_approximation_error() -> None:
@@ -166,8 +195,8 @@ def test_psi_defaults_to_the_papers_L2(res) -> None:
     """Without L2, psi uses the paper's Lambda_2 = 5 (ASSC's gain)."""
     from assc_verify.control.laws import ASSCGains
 
-    np.testing.assert_array_equal(psi_true(res), psi_true(res, None, ASSCGains().L2))
-    np.testing.assert_array_equal(approximation_error(res), approximation_error(res, None, ASSCGains().L2))
+    np.testing.assert_array_equal(psi_true(res), psi_true(res, ASSCGains().L2))
+    np.testing.assert_array_equal(approximation_error(res), approximation_error(res, ASSCGains().L2))
 
 
 def test_a_two_sample_run_has_chattering() -> None:
@@ -221,7 +250,7 @@ def test_a_load_change_at_the_start_applies_to_every_sample(res) -> None:
 
     p = PaperParameters()
     r0 = _with(res, scenario=dataclasses.replace(SC, load_time=0.0))
-    psi0 = psi_true(r0, p, 5.0)
+    psi0 = psi_true(r0, 5.0)
     k = 100
     pk = loaded(p, SC.load_factor)
     phi, dphi = r0.phi[k], r0.dphi[k]

@@ -138,8 +138,8 @@ def test_the_paper_robot_starts_at_the_circle_and_reads_its_own_table() -> None:
     the circle's first point (the closed-form IK against the URDF's kinematics, 1e-12 m); and the table
     the pipeline uses is the robot's own unless one is given."""
     from assc_verify.robot import load_robot
+    from assc_verify.robots.scorbot.reference import paper_circle
     from assc_verify.robots.scorbot.robot import paper_params
-    from assc_verify.trajectory import paper_circle
 
     robot = scorbot()
     start = paper_circle().evaluate(np.zeros(1))[0][0]

@@ -533,6 +533,7 @@ def _api_cases():
     from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
     from assc_verify.robots.scorbot.closed_form import mass_matrix
     from assc_verify.robots.scorbot.eq18_check import Eq18Model
+    from assc_verify.robots.scorbot.params import PaperParameters
     from assc_verify.robots.scorbot.urdf import load_scorbot
     from assc_verify.simulation.run import batch, compare_engines
     from assc_verify.stability import analyse
@@ -552,6 +553,16 @@ def _api_cases():
         "simulate(42)": (lambda: simulate(42, Scenario()), ArgumentTypeError, "controller="),
         "simulate(dict)": (lambda: simulate("assc", {"duration": 0.1}), ArgumentTypeError, "scenario="),
         "simulate(engine)": (lambda: simulate("assc", Scenario(), engine="gpu"), OptionError, "engine="),
+        "simulate(params, robot)": (  # a table for the default robot is not silently dropped for another robot
+            lambda: simulate("assc", Scenario(), params=PaperParameters(), robot="two_link"),
+            OptionError,
+            "params=",
+        ),
+        "simulate(params=dict)": (
+            lambda: simulate("assc", Scenario(), params={"g": 9.81}),
+            ArgumentTypeError,
+            "params=",
+        ),
         "compare_engines(1.0)": (lambda: compare_engines("asc", 1.0), ArgumentTypeError, "scenario="),
         "sample_trajectory(str)": (lambda: sample_trajectory("circle"), ArgumentTypeError, "path="),
         "CirclePath(str radius)": (lambda: CirclePath(c, "0.05", 50.0), ArgumentTypeError, "radius="),

@@ -12,9 +12,9 @@ from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.stability import ClosedLoop, corrected_eta1, derivation_checks, find_counterexample, uub_constants
 from assc_verify.stability.sampled import linearised_limit, spectral_radius
-from assc_verify.trajectory import paper_circle
 
 _LOOP = ClosedLoop()
 _C = uub_constants(_LOOP, seed=0)

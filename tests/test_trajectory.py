@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from assc_verify.cli import main
 from assc_verify.errors import OptionError
-from assc_verify.trajectory import CallablePath, CirclePath, LinePath, paper_circle, sample_times, sample_trajectory
+from assc_verify.robots.scorbot.reference import paper_circle
+from assc_verify.trajectory import CallablePath, CirclePath, LinePath, sample_times, sample_trajectory
 
 
 def test_paper_circle_is_eq19_with_time() -> None:

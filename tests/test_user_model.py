@@ -79,7 +79,7 @@ def test_sampled_property1_constants_are_the_extremes_over_the_samples(two_link)
     rng = np.random.default_rng(5)
     lo, hi, v = sample_box(two_link)
     q, dq, _ = draw_samples(rng, lo, hi, v, 300)
-    M, C, G, _ = model.batch(q, dq)
+    M, C, G, _ = model.batch_terms(q, dq)
     speed = np.linalg.norm(dq, axis=1)
     normC = np.linalg.norm(C, ord=2, axis=(1, 2))
     p1 = res.property1

@@ -56,6 +56,10 @@ class DynamicsModel(Protocol):
         """(M, C, G, F) at one state, as float arrays."""
         ...
 
+    def batch_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
+        """(M, C, G, F) at N states x, dx (N, n): stacked, (N, n, n), (N, n, n), (N, n), (N, n)."""
+        ...
+
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
         """(M, C, G, F) as CasADi expressions of SX x, dx and theta."""
         ...

@@ -52,6 +52,15 @@ class UrdfDynamics:
         M, C, G, F = self._terms(float_array("x", x), float_array("dx", dx), th)
         return Terms(np.array(M), np.array(C), np.array(G).ravel(), np.array(F).ravel())
 
+    def batch_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
+        """The CasADi recursion mapped over the N states (the same function as :meth:`numpy_terms`)."""
+        th = self.nominal if theta is None else float_array("theta", theta)
+        x, dx = np.atleast_2d(float_array("x", x)), np.atleast_2d(float_array("dx", dx))
+        N, n = x.shape
+        M, C, G, F = self._terms.map(N)(x.T, dx.T, th)
+        M, C = (np.asarray(a).reshape(n, N, n).transpose(1, 0, 2) for a in (M, C))  # [M_1 ... M_N] side by side
+        return Terms(M, C, np.asarray(G).T, np.asarray(F).T)
+
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
         return Terms(*self._terms(x, dx, theta))
 

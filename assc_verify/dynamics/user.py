@@ -130,8 +130,8 @@ class UserModel:
         F = out[3] if len(out) == 4 else np.zeros(self.n)
         return Terms(out[0], out[1], out[2], F)
 
-    def batch(self, phi: Array, dphi: Array) -> Terms:
-        """The terms at N states: (N, n, n), (N, n, n), (N, n), (N, n)."""
+    def batch_terms(self, phi: Array, dphi: Array, theta: Array | None = None) -> Terms:
+        """The terms at N states: (N, n, n), (N, n, n), (N, n), (N, n) (a closed form has no theta)."""
         rows = [self.numpy_terms(phi[k], dphi[k]) for k in range(phi.shape[0])]
         return Terms(*(np.stack([r[i] for r in rows]) for i in range(4)))
 

@@ -29,10 +29,9 @@ from assc_verify.experiment.emulate import Experiment
 from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, hardware_vector
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_vector
+from assc_verify.robots.scorbot.reference import circle_vector, paper_circle
 from assc_verify.simulation.compiled_engine import structure_key
 from assc_verify.simulation.result import SimulationResult, assemble
-from assc_verify.trajectory import paper_circle
 
 Array = NDArray[np.float64]
 _DTYPES = {"single": (np.float32, ctypes.c_float), "double": (np.float64, ctypes.c_double)}

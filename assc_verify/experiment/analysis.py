@@ -40,9 +40,8 @@ from assc_verify.experiment.loop import (
 )
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
+from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector, paper_circle
 from assc_verify.simulation.compiled_engine import structure_key
-from assc_verify.trajectory import paper_circle
 
 Array = NDArray[np.float64]
 Progress = Callable[[str], None]

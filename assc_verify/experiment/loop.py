@@ -49,12 +49,12 @@ from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.ik import elbow_sign
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector
+from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector, paper_circle
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.compiled_engine import structure_key
 from assc_verify.simulation.result import SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
-from assc_verify.trajectory import CirclePath, paper_circle
+from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
 N_PLANT = 18

@@ -582,14 +582,14 @@ class DifferencedModel:
             raise UserModelError(self.name, f"has {self.n} coordinates; the URDF {urdf.source} has {urdf.nv} joints")
 
     def terms(self, phi: Array, dphi: Array) -> tuple[Array, Array, Array, Array]:
-        M, C, G, F = self.model.batch(phi, dphi)
+        M, C, G, F = self.model.batch_terms(phi, dphi)
         return M, C, G, F
 
     def mass_matrix(self, phi: Array) -> Array:
-        return self.model.batch(phi, np.zeros_like(phi)).M
+        return self.model.batch_terms(phi, np.zeros_like(phi)).M
 
     def gravity(self, phi: Array) -> Array:
-        return self.model.batch(phi, np.zeros_like(phi)).G
+        return self.model.batch_terms(phi, np.zeros_like(phi)).G
 
     def _partials(self, f: Callable[[Array], Array], x: Array) -> Array:
         eye = np.eye(self.n)
@@ -607,7 +607,7 @@ class DifferencedModel:
     def property1(
         self, phi: Array, dphi: Array, M: Array, C: Array, G: Array, box: tuple[Array, Array, Array]
     ) -> tuple[Property1Result, str]:
-        C2 = self.model.batch(phi, 2.0 * dphi).C
+        C2 = self.model.batch_terms(phi, 2.0 * dphi).C
         return sampled_property1(M, C, G, dphi, C2, box[2], phi), f"extremes over the {phi.shape[0]} samples (grid 0)"
 
 

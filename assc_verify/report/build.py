@@ -36,6 +36,7 @@ from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import realise
+from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.study.claims import (
     VERDICTS,
@@ -46,7 +47,7 @@ from assc_verify.study.claims import (
     stability_claims,
     trajectory_claims,
 )
-from assc_verify.trajectory import arm_points, paper_circle, sample_trajectory
+from assc_verify.trajectory import arm_points, sample_trajectory
 
 Progress = Callable[[str], None]
 

@@ -21,8 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.laws import psi
-from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
-from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import pinocchio_fk_residual
 
@@ -80,68 +78,46 @@ class Metrics:
         return asdict(self)
 
 
-def _psi_robot(res: SimulationResult, robot: Any, L2: float) -> Array:
-    sc, model = res.scenario, robot.dynamics
-    th_b = np.asarray(model.nominal, dtype=float)
-    th_a = model.loaded(th_b, sc.load_factor)
-    z, dz = res.signals["z"], res.signals["dz"]
-    out = np.empty_like(res.phi)
-    for k in range(res.t.size):
-        M, C, G, F = model.numpy_terms(res.phi[k], res.dphi[k], th_a if res.t[k] >= sc.load_time else th_b)
-        out[k] = psi(np.dot, M, C, G, F, res.dphid[k], res.ddphid[k], z[k], dz[k], L2)
-    return out
-
-
 def _batched_mv(A: Array, x: Array) -> Array:
     return np.einsum("nij,nj->ni", A, x)
 
 
-def psi_true(
-    res: SimulationResult, params: PaperParameters | None = None, L2: float = 5.0, robot: Any = None
-) -> Array | None:
+def psi_true(res: SimulationResult, L2: float = 5.0, robot: Any = None) -> Array | None:
     """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, n).
 
-    With ``robot`` (a :class:`~assc_verify.robot.Robot`) of another model than eq. (18), its dynamics model
-    and its loaded parameter vector; for eq. (18) (no robot, or the paper's), the closed form with
-    ``params`` (default the robot's table), batched.
+    The robot's dynamics model (default the paper's robot, eq. (18)) evaluated at once over the samples before
+    and after the load change (:meth:`~assc_verify.dynamics.DynamicsModel.batch_terms`), with its nominal
+    parameter vector before and its loaded one after (``dynamics.loaded``, the scenario's factor).  None for
+    a run that logs no z, dz (a law without a sliding surface).
     """
     if "z" not in res.signals or "dz" not in res.signals:
         return None
-    from assc_verify.robots.scorbot.dynamics import PaperDynamics
+    from assc_verify.robots.scorbot.robot import paper_robot
 
-    if robot is not None and not isinstance(robot.dynamics, PaperDynamics):
-        return _psi_robot(res, robot, L2)
-    p0 = params or (robot.dynamics.params if robot is not None else PaperParameters())
+    model = paper_robot(robot).dynamics
     sc = res.scenario
+    th_b = np.asarray(model.nominal, dtype=float)
     z, dz = res.signals["z"], res.signals["dz"]
     out = np.empty_like(res.phi)
-    for mask, p in ((res.t < sc.load_time, p0), (res.t >= sc.load_time, sc.plant_params(sc.load_time, p0))):
+    for mask, th in ((res.t < sc.load_time, th_b), (res.t >= sc.load_time, model.loaded(th_b, sc.load_factor))):
         if not mask.any():
             continue
-        M = mass_matrix(res.phi[mask], p)
-        C = coriolis_matrix(res.phi[mask], res.dphi[mask], p)
-        G, F = gravity(res.phi[mask], p), friction(res.dphi[mask], p)
+        M, C, G, F = model.batch_terms(res.phi[mask], res.dphi[mask], th)
         out[mask] = psi(_batched_mv, M, C, G, F, res.dphid[mask], res.ddphid[mask], z[mask], dz[mask], L2)
     return out
 
 
-def compute_metrics(
-    res: SimulationResult,
-    *,
-    params: PaperParameters | None = None,
-    L2: float | None = 5.0,
-    robot: Any = None,
-) -> Metrics:
+def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any = None) -> Metrics:
     """All metrics of a run (see the module docstring).
 
     Args:
         res: the run.
-        params: the plant's eq. (18) table for psi (default the robot's).
         L2: the gain Lambda_2 of eq. (4) [1/s]: the law's own (:attr:`~assc_verify.control.laws.Controller.
             surface_gain`, as :func:`~assc_verify.simulation.run.simulate` passes it), default the paper's 5;
             None for a law without a sliding surface, which has no psi.
         robot: the robot that ran (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its kinematics for the
-            Cartesian errors and its dynamics model for psi.
+            Cartesian errors and its dynamics model (its nominal parameters, loaded after the load change) for
+            psi.
     """
     from assc_verify.robots.scorbot.robot import paper_robot
 
@@ -175,7 +151,7 @@ def compute_metrics(
         n_a = max(tau_a.shape[0], 1)
         # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
         hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
-    psi = psi_true(res, params, L2, robot) if L2 is not None else None
+    psi = psi_true(res, L2, robot) if L2 is not None else None
     approx = None
     if psi is not None and "psi_hat" in res.signals:
         approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)
@@ -225,9 +201,9 @@ def wrist_paths(res: SimulationResult, robot: Any = None) -> tuple[Array, Array]
     return kin.position(amap.q_from_phi(res.phi)), kin.position(amap.q_from_phi(res.phid))
 
 
-def approximation_error(res: SimulationResult, params: PaperParameters | None = None, L2: float = 5.0) -> Array | None:
-    """||psi - psi_hat|| along a run, (N,) [N m], or None for laws without an estimate."""
-    psi = psi_true(res, params, L2)
+def approximation_error(res: SimulationResult, L2: float = 5.0, robot: Any = None) -> Array | None:
+    """||psi - psi_hat|| along a run, (N,) [N m], or None for laws without an estimate (robot: as :func:`psi_true`)."""
+    psi = psi_true(res, L2, robot)
     if psi is None or "psi_hat" not in res.signals:
         return None
     return np.linalg.norm(psi - res.signals["psi_hat"], axis=1)

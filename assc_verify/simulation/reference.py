@@ -28,7 +28,6 @@ import pinocchio as pin
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
-from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.result import DivergenceError, SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import JointTrajectory, sample_trajectory
@@ -55,20 +54,18 @@ def _quantize(x: np.ndarray, step: float | None) -> np.ndarray:
 _TRAJECTORIES = KeptValues(4)
 
 
-def _reference_samples(
-    duration: float, rate: float, elbow: str, robot: Robot, params: PaperParameters
-) -> JointTrajectory:
-    """The reference at every half step, solved once per (duration, rate, elbow, robot, table) and kept:
+def _reference_samples(duration: float, rate: float, elbow: str, robot: Robot) -> JointTrajectory:
+    """The reference at every half step, solved once per (duration, rate, elbow, robot) and kept:
     the sampled-data bisection runs the same 1.5 s at 40 kHz some twenty times (0.75 s of IK each)."""
-    key = (duration, rate, elbow, id(robot), params)
+    key = (duration, rate, elbow, id(robot))
     traj = _TRAJECTORIES.get(key)
     if traj is None:
-        traj = sample_trajectory(duration=duration, rate=rate, elbow=elbow, robot=robot, params=params)
+        traj = sample_trajectory(duration=duration, rate=rate, elbow=elbow, robot=robot)
         _TRAJECTORIES.put(key, traj, keep=robot)
     return traj
 
 
-def _joint_reference(robot: Robot, sc: Scenario, path: Any, params: PaperParameters | None) -> Any:
+def _joint_reference(robot: Robot, sc: Scenario, path: Any) -> Any:
     """phi_d, dphi_d, ddphi_d at every half step of the run (attributes ``phi``, ``dphi``, ``ddphi``).
 
     On a robot with a closed-form IK of its own (the paper's), the Newton IK of the path with exact rates
@@ -76,14 +73,10 @@ def _joint_reference(robot: Robot, sc: Scenario, path: Any, params: PaperParamet
     tabulates); on any other robot, the Fourier series of its Newton IK
     (:func:`~assc_verify.kinematics.references.fourier_reference`), evaluated in NumPy.
     """
-    from assc_verify.robots.scorbot.robot import paper_params
-
     if robot.reference is not None:
         if path is None:
-            return _reference_samples(sc.duration, 2.0 / sc.step, sc.elbow, robot, paper_params(robot, params))
-        return sample_trajectory(
-            path, duration=sc.duration, rate=2.0 / sc.step, elbow=sc.elbow, robot=robot, params=params
-        )
+            return _reference_samples(sc.duration, 2.0 / sc.step, sc.elbow, robot)
+        return sample_trajectory(path, duration=sc.duration, rate=2.0 / sc.step, elbow=sc.elbow, robot=robot)
     from types import SimpleNamespace
 
     from assc_verify.kinematics.references import default_path, fourier_reference
@@ -101,7 +94,6 @@ def run_reference(
     controller: Controller,
     scenario: Scenario | None = None,
     *,
-    params: PaperParameters | None = None,
     robot: Robot | None = None,
     path: Any = None,
     progress: Progress | None = None,
@@ -111,8 +103,6 @@ def run_reference(
     Args:
         controller: the law (see :data:`assc_verify.control.CONTROLLERS`).
         scenario: the run (default: the paper's).
-        params: the nominal eq. (18) parameters the model-based laws use on the paper's robot (default: the
-            robot's table).
         robot: the plant: its URDF model and angle map (default :func:`assc_verify.robots.scorbot.robot.scorbot`); any
             fixed-base serial robot (the model-based laws take its dynamics model as their nominal model).
         path: a periodic workspace path (default the robot's own,
@@ -131,7 +121,7 @@ def run_reference(
     n = robot.n
     p_nom: Any
     if isinstance(robot.dynamics, PaperDynamics):  # eq. (18) evaluated directly: the per-step path
-        ops, p_nom = NUMPY, paper_params(robot, params)
+        ops, p_nom = NUMPY, paper_params(robot, None)
     else:
         ops, p_nom = NUMPY.with_model(robot.dynamics), np.asarray(robot.dynamics.nominal, dtype=float)
     rb = robot.rigid_body
@@ -139,7 +129,7 @@ def run_reference(
     Tinv = robot.angle_map.T_inv
     h = sc.step
     t_start = time.perf_counter()
-    traj = _joint_reference(robot, sc, path, params)
+    traj = _joint_reference(robot, sc, path)
     m0 = rb.model
     m1 = loaded_model(m0, sc.load_factor)
     d0, d1 = m0.createData(), m1.createData()

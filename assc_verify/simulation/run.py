@@ -14,7 +14,7 @@ import numpy as np
 from assc_verify._check import integer, require_type
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller, make_controller
-from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.errors import OptionError
 from assc_verify.simulation.engines import RunPlan
 from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult
@@ -74,12 +74,6 @@ def _scenario(sc: Scenario | None) -> Scenario:
     return sc
 
 
-def _params(p: PaperParameters | None) -> PaperParameters | None:
-    if p is not None:
-        require_type("params", p, PaperParameters, "PaperParameters (or None for the paper's)")
-    return p
-
-
 RUN_CACHE_SIZE = 32
 """Runs :func:`simulate` keeps per process (about 2.5 MB each for the paper's 50 s scenario)."""
 
@@ -97,7 +91,7 @@ def plan(
     scenario: Scenario | None = None,
     *,
     engine: str | None = None,
-    params: PaperParameters | None = None,
+    params: Any = None,
     robot: Any = None,
     path: Any = None,
 ) -> RunPlan:
@@ -109,7 +103,9 @@ def plan(
         engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
             engine; sampled-data control and quantisation run on the reference engine,
             :func:`~assc_verify.simulation.engines.engine_for`).
-        params: nominal eq. (18) parameters (default the paper's; the paper's robot only).
+        params: the default robot's parameter table, for its plant and nominal model (the paper's robot: a
+            :class:`~assc_verify.robots.scorbot.params.PaperParameters`, checked by its factory); only without
+            ``robot``, which carries its own model.
         robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
             (:func:`assc_verify.robots.scorbot.robot.named_robot`: the library's own Scorbot URDF is the paper's
             robot), or None for the paper's Scorbot-ER.
@@ -126,7 +122,11 @@ def plan(
     from assc_verify.simulation.engines import engine_for
 
     if robot is None:
-        robot = scorbot(params=_params(params))
+        robot = scorbot(params=params)
+    elif params is not None:
+        raise OptionError(
+            "params", type(params).__name__, "is the default robot's table; a robot given as robot= has its own model"
+        )
     elif isinstance(robot, (str, os.PathLike)):
         robot = named_robot(robot)
     require_type("robot", robot, Robot, "a Robot, a robot name or URDF path, or None for the paper's")
@@ -143,7 +143,7 @@ def simulate(
     scenario: Scenario | None = None,
     *,
     engine: str | None = None,
-    params: PaperParameters | None = None,
+    params: Any = None,
     progress: Progress | None = None,
     robot: Any = None,
     path: Any = None,
@@ -258,7 +258,7 @@ def step_study(controller: str | Controller, scenario: Scenario | None = None, *
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 
 
-def _batch_worker(args: tuple[str | Controller, Scenario, PaperParameters | None]) -> dict[str, Any]:
+def _batch_worker(args: tuple[str | Controller, Scenario, Any]) -> dict[str, Any]:
     controller, sc, params = args
     run = simulate(controller, sc, engine="fast", params=params)
     s = run.summary()
@@ -272,7 +272,7 @@ def batch(
     seeds: Sequence[int] = range(100),
     workers: int | None = None,
     *,
-    params: PaperParameters | None = None,
+    params: Any = None,
 ) -> tuple[list[dict[str, Any]], float]:
     """Seeded disturbance runs on the fast engine, on Dask worker processes (a local cluster for the call).
 
@@ -281,14 +281,13 @@ def batch(
         scenario: default the paper's; each run replaces its seed.
         seeds: the disturbance seeds.
         workers: worker processes (1: in this process; default both cores).
-        params: the plant's eq. (18) parameters (default the paper's).
+        params: the default robot's parameter table (as :func:`plan`).
 
     Returns:
         (one summary per seed, wall time [s]).
     """
-    _controller(controller)
     sc = _scenario(scenario)
-    params = _params(params)
+    plan(controller, sc, engine="fast", params=params)  # every input checked before a worker starts
     seeds = [integer("seeds[]", s, 0) for s in seeds]
     if workers is not None:
         integer("workers", workers, 1, 1024)

@@ -19,7 +19,6 @@ from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError, ResourceError
 from assc_verify.params import Plausible, param_field
-from assc_verify.robots.scorbot.params import PaperParameters
 
 Array = NDArray[np.float64]
 DISTURBANCES = ("uniform", "sine", "none")
@@ -197,20 +196,9 @@ class Scenario:
         draws = np.random.default_rng(self.seed).uniform(-a, a, (N // hold + 1, n))
         return draws[np.arange(N) // hold]
 
-    def plant_params(self, t: float, params: PaperParameters) -> PaperParameters:
-        """The plant's kappas at time t: kappa1..kappa7 times ``load_factor`` from ``load_time`` on."""
-        if t < self.load_time:
-            return params
-        return loaded(params, self.load_factor)
-
 
 _DEFAULT_LOG_INTERVAL = 0.01
 
 
 def _is_real(v: object) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-
-
-def loaded(params: PaperParameters, factor: float) -> PaperParameters:
-    """kappa1..kappa7 scaled by ``factor`` (every moving link's mass and inertia times factor)."""
-    return dataclasses.replace(params, **{f"kappa{i}": getattr(params, f"kappa{i}") * factor for i in range(1, 8)})

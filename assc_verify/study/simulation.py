@@ -147,7 +147,9 @@ def simulation_evidence(
     )
     t = a.result.t
     weights_settle, weights_dev = _weight_settle(a, sc, rules.weights_band)
-    err = approximation_error(a.result, params=params, L2=ctrl["assc"].gains.L2)
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    err = approximation_error(a.result, ctrl["assc"].gains.L2, scorbot(params=params))
     assert err is not None  # ASSC has an estimate psi_hat
     after = t >= sc.convergence_time
     en_a, en_b = np.linalg.norm(a.result.e, axis=1), np.linalg.norm(b.result.e, axis=1)

@@ -182,6 +182,22 @@ def gravity(phi: ArrayLike, params: PaperParameters | None = None) -> Array:
     return _vector(entries["G"], single)
 
 
+def terms(phi: ArrayLike, dphi: ArrayLike, params: Any = None) -> tuple[Array, Array, Array, Array]:
+    """M, C, G and F of eq. (18) at once (one evaluation of the formulas; each equal to its own function's).
+
+    Args:
+        phi, dphi: shape (3,) or (N, 3) [rad, rad/s].
+        params: the table (or anything with its attributes; default the paper's).
+    """
+    entries, single = _numpy_entries(phi, dphi, params or PaperParameters())
+    return (
+        _matrix(entries["M"], single),
+        _matrix(entries["C"], single),
+        _vector(entries["G"], single),
+        _vector(entries["F"], single),
+    )
+
+
 def friction(dphi: ArrayLike, params: PaperParameters | None = None) -> Array:
     """Friction F(dphi) of eq. (18): viscous plus Coulomb, on the absolute rates.
 

@@ -53,6 +53,10 @@ class PaperDynamics:
         e = closed_form.eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
         return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
 
+    def batch_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
+        th = self.nominal if theta is None else float_array("theta", theta)
+        return Terms(*closed_form.terms(x, dx, self._namespace(th)))
+
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
         s = _symbolic()
         return Terms(*(s.function(k)(x, dx, theta) for k in ("M", "C", "G", "F")))

@@ -1,4 +1,4 @@
-"""The paper's circle through the Scorbot-ER's closed-form IK: the joint reference of the paper's robot.
+"""The paper's circle (eq. 19) and its joint reference through the Scorbot-ER's closed-form IK.
 
 A :class:`~assc_verify.kinematics.references.ReferenceSource`: phi_d(t) by the closed-form IK
 (:func:`assc_verify.robots.scorbot.ik.closed_form_angles`) of a circle, differentiated in t by CasADi, exact.
@@ -20,6 +20,15 @@ from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
+
+
+def paper_circle() -> CirclePath:
+    """Eq. (19) with time: centre (0.36, 0, 0.4) m, radius 0.05 m, period 50 s, starting at (0.36, 0.05, 0.4).
+
+    x = 0.36 + 0.05 sin(0.04 pi t) and y = 0.05 cos(0.04 pi t): th = 0.04 pi t along u = e_y, w = e_x.
+    """
+    return CirclePath(np.array([0.36, 0.0, 0.4]), 0.05, 50.0, np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0]))
+
 
 # ---------------------------------------------------------------------------------------------------------------
 

@@ -76,8 +76,8 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
     import dataclasses
 
     from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+    from assc_verify.robots.scorbot.reference import paper_circle
     from assc_verify.robots.scorbot.urdf import default_urdf_path
-    from assc_verify.trajectory import paper_circle
 
     p = params or PaperParameters()
     robot = load_robot(
@@ -94,6 +94,7 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
         home=ScorbotClosedFormIK(p).solve(start, "up"),
         task=paper_circle(),
         reference=functools.partial(_closed_form_reference, p),
+        reach=ScorbotClosedFormIK(p),
     )
 
 
