@@ -91,19 +91,20 @@ def test_numpy_and_casadi_laws_agree(name: str) -> None:
     c = make_controller(name)
     p = PaperParameters()
     rng = np.random.default_rng(1)
-    n = 15 + c.n_weights
+    nw = c.weight_count(3)
+    n = 15 + nw
     xs = ca.SX.sym("x", n)
     gs = ca.SX.sym("g", len(c.gain_vector()))
     ps = ca.SX.sym("p", 18)
     tau_s, dW_s, _ = c.law(CASADI, c.gain_values(gs), xs[0:3], xs[3:6], (xs[6:9], xs[9:12], xs[12:15]), xs[15:], ps)
     f = ca.Function("f", [xs, gs, ps], [tau_s, dW_s])
     for _ in range(10):
-        x = np.concatenate([rng.normal(size=15), 0.1 * rng.normal(size=c.n_weights)])
+        x = np.concatenate([rng.normal(size=15), 0.1 * rng.normal(size=nw)])
         ref = (x[6:9], x[9:12], x[12:15])
         tau, dW, _ = c.law(NUMPY, c.gain_values(c.gain_vector()), x[0:3], x[3:6], ref, x[15:], p)
         tv, dv = f(x, c.gain_vector(), p.as_vector())
         assert np.allclose(np.asarray(tv).ravel(), tau, rtol=1e-12, atol=1e-12)
-        if c.n_weights:
+        if c.adaptive:
             assert np.allclose(np.asarray(dv).ravel(), dW, rtol=1e-12, atol=1e-12)
 
 

@@ -62,7 +62,7 @@ def test_fixed_laws_have_no_weights(name: str) -> None:
     from assc_verify.simulation.run import simulate
 
     c = make_controller(name)
-    assert c.n_weights == 0 and c.initial_weights().shape == (0,)
+    assert not c.adaptive and c.weight_count(3) == 0 and c.initial_weights(3).shape == (0,)
     run = simulate(c, Scenario(duration=0.1))
     assert run.result.W.shape == (run.result.t.size, 0) and run.metrics.final_weight_norm == 0.0
 
@@ -70,4 +70,4 @@ def test_fixed_laws_have_no_weights(name: str) -> None:
 @pytest.mark.parametrize("name", ["assc", "asc"])
 def test_adaptive_laws_start_from_zero_weights(name: str) -> None:
     c = make_controller(name)
-    assert c.n_weights == 21 and not c.initial_weights().any()
+    assert c.adaptive and c.weight_count(3) == 21 and not c.initial_weights(3).any()  # 7 centres x 3 joints

@@ -278,7 +278,7 @@ def test_the_rk4_step_takes_the_reference_from_its_table() -> None:
     h, r, p = SC.step, circle_vector(paper_circle()), PaperParameters().as_vector()
     t1, R = (np.asarray(v).ravel() for v in reference_step_function(source.function())(0.0, h, source.vector()))
     X1 = np.asarray(step(X0, np.zeros(3), P, R)).ravel()
-    assert X1[6 + c.n_weights] == t1[0] == h
+    assert X1[6 + c.weight_count(3)] == t1[0] == h
     np.testing.assert_array_equal(X1[-9:], R[9:])
     ref = circle_reference_function()
     for t, part in ((0.5 * h, R[:9]), (h, R[9:])):

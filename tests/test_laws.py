@@ -28,7 +28,7 @@ W = 0.05 * RNG.normal(size=(7, 3))
 
 def _law(name: str, W_flat=None):
     c = make_controller(name)
-    Wf = np.zeros(c.n_weights) if W_flat is None else W_flat
+    Wf = c.initial_weights(3) if W_flat is None else W_flat
     return c, c.law(NUMPY, c.gain_values(c.gain_vector()), PHI, DPHI, (PHID, DPHID, DDPHID), Wf, P)
 
 

@@ -47,7 +47,7 @@ class LawOutput(NamedTuple):
 
     Attributes:
         command: the torque tau_phi [N m], (n,).
-        weight_rate: dW_hat/dt, flattened column-major, (n_weights,) (the weights unchanged for fixed laws).
+        weight_rate: dW_hat/dt, flattened column-major, (weight_count(n),) (the weights unchanged for fixed laws).
         signals: named intermediate signals (``s``, ``beta``, ``psi_hat``, ``z``, ``dz`` where the law has them).
     """
 
@@ -217,7 +217,7 @@ class SMCGains:
 
 @dataclass(frozen=True)
 class Controller:
-    """Base class.  Subclasses set ``name``, ``n_weights``, ``gains`` and :meth:`law`.
+    """Base class.  Subclasses set ``name``, ``weights_per_joint`` (their network's size), ``gains`` and :meth:`law`.
 
     Attributes:
         gains: the controller's gain bundle (frozen dataclass with provenance).
@@ -225,8 +225,8 @@ class Controller:
     """
 
     name: ClassVar[str] = ""
-    n_weights: ClassVar[int] = 0
     weights_per_joint: ClassVar[int] = 0
+    """Adaptive weights per joint (the RBF network's centres; 0 for a fixed law)."""
     description: ClassVar[str] = ""
     signals: ClassVar[tuple[str, ...]] = ()
     """The named signals of :meth:`law` that the engines log (``SimulationResult.signals``)."""
@@ -268,11 +268,16 @@ class Controller:
             object.__setattr__(view, f.name, values[i])
         return view
 
-    def weight_count(self, n: int = 3) -> int:
-        """Adaptive weights for n joints (``n_weights`` is the paper's n = 3)."""
+    @property
+    def adaptive(self) -> bool:
+        """Whether the law adapts weights (an RBF network)."""
+        return self.weights_per_joint > 0
+
+    def weight_count(self, n: int) -> int:
+        """Adaptive weights for n joints: the network's weights per joint times n."""
         return self.weights_per_joint * n
 
-    def initial_weights(self, n: int = 3) -> Array:
+    def initial_weights(self, n: int) -> Array:
         """W_hat(0) = 0 (paper Sec. 3.1), flattened, for n joints."""
         return np.zeros(self.weight_count(n))
 
@@ -295,7 +300,6 @@ class ASSC(Controller):
     name: ClassVar[str] = "assc"
     signals: ClassVar[tuple[str, ...]] = ADAPTIVE_SIGNALS
     surface_gain_field: ClassVar[str | None] = "L2"
-    n_weights: ClassVar[int] = 7 * 3
     weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive synchronous sliding control (the paper's)"
     gains: ASSCGains = field(default_factory=ASSCGains)
@@ -324,7 +328,6 @@ class ASC(Controller):
     name: ClassVar[str] = "asc"
     signals: ClassVar[tuple[str, ...]] = ADAPTIVE_SIGNALS
     surface_gain_field: ClassVar[str | None] = "L2"
-    n_weights: ClassVar[int] = 7 * 3
     weights_per_joint: ClassVar[int] = len(CENTRES)
     description: ClassVar[str] = "adaptive sliding control (Liu 2017, the paper's comparison)"
     gains: ASCGains = field(default_factory=ASCGains)

@@ -26,7 +26,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
 from assc_verify.experiment.emulate import Experiment
-from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, hardware_vector
+from assc_verify.experiment.loop import N_JOINTS, STEP_INPUTS, STEP_OUTPUTS, hardware_vector
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import circle_vector, paper_circle
@@ -145,7 +145,7 @@ def recorded_inputs(controller: Controller, experiment: Experiment) -> list[dict
                 "q_prev": q[k - 1] if k else q[0],
                 "v_prev": v[k - 1] if k else np.zeros(3),
                 "t": run.t[k],
-                "W": run.W[k] if controller.n_weights else np.zeros(0),
+                "W": run.W[k] if controller.adaptive else np.zeros(0),
                 **const,
             }
         )
@@ -299,7 +299,7 @@ def run_with_step(
     Xp = np.concatenate([phi0, np.zeros(N_PLANT - 3)])
     q_prev = measured_angles(Tinv @ phi0, res)
     v = np.zeros(3)
-    W = np.zeros(controller.n_weights) if W0 is None else np.asarray(W0, dtype=float)
+    W = controller.initial_weights(N_JOINTS) if W0 is None else np.asarray(W0, dtype=float)
     const = constant_inputs(controller, lp, a, p)
     from assc_verify.robots.scorbot.reference import circle_reference_function
 

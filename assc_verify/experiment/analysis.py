@@ -32,6 +32,7 @@ from assc_verify.control.laws import Controller
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import (
+    N_JOINTS,
     N_PLANT,
     experiment_engine,
     experiment_scenario,
@@ -134,7 +135,7 @@ def spectral_radius(
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
     p = PaperParameters() if params is None else params
-    nw = controller.n_weights
+    nw = controller.weight_count(N_JOINTS)
     Wop = warm_start_weights(controller, 0, params) if W is None else np.asarray(W, dtype=float)
     circ = paper_circle()
     a = hardware_vector(hw, lp, eff)

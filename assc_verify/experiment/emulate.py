@@ -31,7 +31,7 @@ def warm_start_weights(controller: Controller, seed: int = 0, params: PaperParam
     experiment": the run is the simulation the paper shows, its last weights the experiment's first.
     A controller without weights returns an empty array.
     """
-    if controller.n_weights == 0:
+    if not controller.adaptive:
         return np.zeros(0)
     key = (repr(controller), seed, None if params is None else tuple(params.as_vector()))
     if key not in _WARM:

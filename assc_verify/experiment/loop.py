@@ -76,6 +76,8 @@ OBS = (
 """Signals logged at each control instant (``duty`` is the duty applied over the following period)."""
 _T = SCORBOT_ANGLE_MAP.T
 _TINV = SCORBOT_ANGLE_MAP.T_inv
+N_JOINTS = SCORBOT_ANGLE_MAP.n
+"""The rig's joints: the paper's robot's (its angle map's size)."""
 
 
 def hardware_vector(hw: Hardware, loop: DigitalLoop, effects: Effects) -> Array:
@@ -247,7 +249,7 @@ class ExperimentEngine:
             )
         p = PaperParameters() if params is None else params
         circ = paper_circle() if path is None else path
-        nw = controller.n_weights
+        nw = controller.weight_count(N_JOINTS)
         W_init = np.zeros(nw) if W0 is None else np.asarray(W0, dtype=float)
         a = hardware_vector(hardware, loop, effects)
         P = loop_parameters(controller, loop, a, p, circ, scenario.elbow)
@@ -318,7 +320,7 @@ def _control(
     duty_raw = V_cmd / (Vs - Vd)
     duty = ca.if_else(sat > 0.5, ca.fmin(ca.fmax(duty_raw, -1.0), 1.0), duty_raw)
     duty = ca.if_else(levels > 0, ca.floor(duty * levels + 0.5) / ca.fmax(levels, 1.0), duty)
-    W_next = W + Tp * dW if controller.n_weights else W
+    W_next = W + Tp * dW if controller.adaptive else W
     return {
         "phi_meas": phi_meas, "dphi_meas": dphi_meas, "ref": ref, "tau": tau, "extra": extra, "tau_q": tau_q,
         "duty_raw": duty_raw, "duty": duty, "v": v_new, "W_next": W_next,
@@ -340,7 +342,7 @@ def controller_step_function(controller: Controller) -> ca.Function:
     (the :func:`hardware_vector`).  Outputs: ``duty`` (3, in [-1, 1]), ``tau`` the law's torque
     tau_phi [N m], ``W_next`` after one explicit Euler step, ``v`` the velocity estimate [rad/s].
     """
-    nw = controller.n_weights
+    nw = controller.weight_count(N_JOINTS)
     q, qp, vp = ca.SX.sym("q", 3), ca.SX.sym("q_prev", 3), ca.SX.sym("v_prev", 3)
     t, W, Tp = ca.SX.sym("t"), ca.SX.sym("W", nw), ca.SX.sym("period")
     g = ca.SX.sym("gains", len(controller.gain_vector()))
@@ -360,7 +362,7 @@ def experiment_engine(controller: Controller, substeps: int) -> ExperimentEngine
     key = structure_key(controller, substeps)
     if key in _ENGINES:
         return _ENGINES[key]
-    nw = controller.n_weights
+    nw = controller.weight_count(N_JOINTS)
     ng = len(controller.gain_vector())
     n_ctrl = nw + 13  # W, q_prev, v_filtered, pending duty, pending ideal torque, k
     Xp, Xc = ca.SX.sym("Xp", N_PLANT), ca.SX.sym("Xc", n_ctrl)

@@ -104,7 +104,7 @@ def _sampled_map(controller: Controller, params: PaperParameters, substeps: int 
     ref = (ph_d, zero, zero)
     g = controller.gain_values(ca.DM(controller.gain_vector()))
     phi, dphi = x[0:3], x[3:6]
-    _, _, extra = controller.law(CASADI, g, phi, dphi, ref, ca.DM.zeros(controller.n_weights), p)
+    _, _, extra = controller.law(CASADI, g, phi, dphi, ref, controller.initial_weights(phi.shape[0]), p)
     M, C, G, F = CASADI.model(phi, dphi, p)
     L2 = controller.surface_gain
     if L2 is None:
