@@ -10,16 +10,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from assc_verify.errors import OptionError
-from assc_verify.model.crosscheck import (
+from assc_verify.model.checkers import (
     Tolerance,
     christoffel_check,
     compare_term,
-    crosscheck,
     gravity_check,
     inertia_properties,
     line_integrals,
     skew_check,
 )
+from assc_verify.model.crosscheck import crosscheck
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP as AMAP
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, gravity, mass_matrix

@@ -17,18 +17,15 @@ import numpy as np
 import pytest
 
 from assc_verify.errors import OptionError, ResourceError
-from assc_verify.model.crosscheck import (
-    CrossCheckResult,
+from assc_verify.model.checkers import (
     Tolerance,
     compare_term,
-    crosscheck,
-    draw_samples,
     gravity_check,
     inertia_properties,
-    sample_box,
     sample_errors,
     skew_check,
 )
+from assc_verify.model.crosscheck import CrossCheckResult, crosscheck, draw_samples, sample_box
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.params import JointLimits, PaperParameters

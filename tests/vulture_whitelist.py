@@ -39,7 +39,7 @@ _.max_diff_corrected
 _.correct_form
 _.task_seconds  # study.sweep.SweepResult
 _.newton_iterations  # kinematics.ik.IKSolution
-TERMS  # model.crosscheck: the term names, documented for users
+TERMS  # model.checkers: the term names, documented for users
 
 # evaluated by name through SymbolicPaperModel.batch
 _.christoffel_C

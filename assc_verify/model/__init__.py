@@ -7,6 +7,7 @@ module                  what it holds
 ``urdf_io``             the URDFs the library ships and example-robot-data's; checking a URDF file
 ``pinocchio_model``     a URDF through Pinocchio (:class:`RigidBodyModel`)
 ``crosscheck``          the cross-check of any closed form against a URDF, and the regressor fit
+``checkers``            its checkers: term agreement, skew-symmetry, Christoffel, gravity potential, M
 ``property1``           Property 1's constants as a result, and their extremes over samples
 ``inertial``            one link's mass, centre of mass and inertia, its moments and pseudo-inertia
 ``audit``               per link: is it a physically possible rigid body?
