@@ -27,6 +27,18 @@ def loaded(p: PaperParameters, factor: float) -> PaperParameters:
     return dataclasses.replace(p, **{f"kappa{i}": getattr(p, f"kappa{i}") * factor for i in range(1, 8)})
 
 
+def _psi_by_hand(r: SimulationResult, k: int, p: PaperParameters, L2: float) -> np.ndarray:
+    """psi of eq. (4) at sample k, written out with eq. (18)'s terms of the table p (an independent
+    evaluation of what psi_true batches): M (ddphid + L2 dz) + C (dphid + L2 z) + G + F."""
+    phi, dphi, z, dz = r.phi[k], r.dphi[k], r.signals["z"][k], r.signals["dz"][k]
+    return (
+        mass_matrix(phi, p) @ (r.ddphid[k] + L2 * dz)
+        + coriolis_matrix(phi, dphi, p) @ (r.dphid[k] + L2 * z)
+        + gravity(phi, p)
+        + friction(dphi, p)
+    )
+
+
 SC = Scenario(duration=20.0, disturbance="none", load_time=12.0)
 T = np.arange(SC.n_logs) * SC.log_interval
 TRAJ = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval)
@@ -137,15 +149,7 @@ def test_psi_is_eq4_with_the_plants_parameters_and_the_load_change(res) -> None:
     psi = psi_true(res, L2)  # the paper's robot: eq. (18) with its table
     for k in (100, 1500):  # before and after the load change
         pk = p if T[k] < SC.load_time else loaded(p, SC.load_factor)
-        phi, dphi = res.phi[k], res.dphi[k]
-        z, dz = res.signals["z"][k], res.signals["dz"][k]
-        expected = (
-            mass_matrix(phi, pk) @ (res.ddphid[k] + L2 * dz)
-            + coriolis_matrix(phi, dphi, pk) @ (res.dphid[k] + L2 * z)
-            + gravity(phi, pk)
-            + friction(dphi, pk)
-        )
-        np.testing.assert_allclose(psi[k], expected, rtol=1e-12)
+        np.testing.assert_allclose(psi[k], _psi_by_hand(res, k, pk, L2), rtol=1e-12)
     err = approximation_error(res, L2)
     np.testing.assert_allclose(err, np.linalg.norm(psi - 0.1, axis=1), rtol=1e-14)
     m = compute_metrics(res, L2=L2)
@@ -162,14 +166,7 @@ def test_psi_uses_the_robots_own_table(res) -> None:
     p = dataclasses.replace(PaperParameters(), kappa5=0.05)
     psi = psi_true(res, 5.0, scorbot(params=p))
     k = 100
-    phi, dphi, z, dz = res.phi[k], res.dphi[k], res.signals["z"][k], res.signals["dz"][k]
-    expected = (
-        mass_matrix(phi, p) @ (res.ddphid[k] + 5.0 * dz)
-        + coriolis_matrix(phi, dphi, p) @ (res.dphid[k] + 5.0 * z)
-        + gravity(phi, p)
-        + friction(dphi, p)
-    )
-    np.testing.assert_allclose(psi[k], expected, rtol=1e-12)
+    np.testing.assert_allclose(psi[k], _psi_by_hand(res, k, p, 5.0), rtol=1e-12)
     assert np.abs(psi[k] - psi_true(res, 5.0)[k]).max() > 1e-6
 
 
@@ -252,16 +249,7 @@ def test_a_load_change_at_the_start_applies_to_every_sample(res) -> None:
     r0 = _with(res, scenario=dataclasses.replace(SC, load_time=0.0))
     psi0 = psi_true(r0, 5.0)
     k = 100
-    pk = loaded(p, SC.load_factor)
-    phi, dphi = r0.phi[k], r0.dphi[k]
-    z, dz = r0.signals["z"][k], r0.signals["dz"][k]
-    expected = (
-        mass_matrix(phi, pk) @ (r0.ddphid[k] + 5.0 * dz)
-        + coriolis_matrix(phi, dphi, pk) @ (r0.dphid[k] + 5.0 * z)
-        + gravity(phi, pk)
-        + friction(dphi, pk)
-    )
-    np.testing.assert_allclose(psi0[k], expected, rtol=1e-12)
+    np.testing.assert_allclose(psi0[k], _psi_by_hand(r0, k, loaded(p, SC.load_factor), 5.0), rtol=1e-12)
 
 
 @pytest.mark.parametrize("keys", [("z", "dz", "s"), ("z", "psi_hat"), ("dz", "psi_hat")])
