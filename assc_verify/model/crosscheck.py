@@ -76,7 +76,11 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class CrossCheckResult:
-    """Everything :func:`crosscheck` found.  :meth:`to_dict` is the CLI's JSON."""
+    """Everything :func:`crosscheck` found.  :meth:`to_dict` is the CLI's JSON.
+
+    The ``*_paper`` fields and the ``"paper"`` keys are the closed form's side, whichever closed form it is
+    (eq. (18) or a user's model; the names are kept for the JSON's readers), ``*_urdf`` and ``"urdf"`` Pinocchio's.
+    """
 
     urdf: str
     samples: int
@@ -98,7 +102,7 @@ class CrossCheckResult:
     sample_errors: dict[str, Array] = field(default_factory=dict, repr=False, compare=False)
     """Per-sample largest absolute error of each term, (N,) each (not in :meth:`to_dict`)."""
     extra: dict[str, Any] = field(default_factory=dict, compare=False)
-    """Further keys of :meth:`to_dict` (a user model's cross-check adds its own, see crosscheck_model)."""
+    """Further keys of :meth:`to_dict`: the closed form, its derivatives, Property 1's method, the regressor fit."""
 
     @property
     def agree(self) -> bool:

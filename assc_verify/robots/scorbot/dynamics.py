@@ -62,7 +62,7 @@ class PaperDynamics:
         return Terms(*(s.function(k)(x, dx, theta) for k in ("M", "C", "G", "F")))
 
     def loaded(self, theta: Array, factor: float) -> Array:
-        """kappa1..kappa7 times ``factor`` (as :func:`assc_verify.simulation.scenario.loaded`)."""
+        """kappa1..kappa7 (every moving link's mass and inertia) times ``factor``; the other entries unchanged."""
         out = np.array(theta, dtype=float)
         out[list(_KAPPAS)] *= factor
         return out
