@@ -280,7 +280,13 @@ def run_with_step(
     import time as _time
 
     from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
-    from assc_verify.experiment.loop import N_PLANT, experiment_scenario, loop_parameters, measured_angles
+    from assc_verify.experiment.loop import (
+        N_PLANT,
+        encoder_counts,
+        experiment_scenario,
+        loop_parameters,
+        measured_angles,
+    )
 
     hw = Hardware() if hardware is None else hardware
     lp = DigitalLoop() if loop is None else loop
@@ -329,7 +335,7 @@ def run_with_step(
     log["phid"][:n], log["dphid"][:n], log["ddphid"][:n] = SampleMap(ref, n)(ts, const["path"], p.as_vector(), -1.0)
     log["current"] = cur
     if res > 0:  # the encoder's counts, as the compiled loop logs them
-        log["counts"] = np.rint(log["phi_meas"] @ Tinv.T / res)
+        log["counts"] = encoder_counts(log["phi_meas"], res)
     return assemble(
         controller.name,
         "experiment",

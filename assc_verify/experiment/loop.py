@@ -190,6 +190,12 @@ def _quantise(x: Any, step: Any) -> Any:
     return ca.if_else(step > 0, step * ca.floor(x / ca.fmax(step, 1e-300)), x)
 
 
+def encoder_counts(phi_meas: Array, resolution: float) -> Array:
+    """The encoders' readings in counts, per joint, (N, 3), from the measured angles phi_meas (N, 3) [rad] and one
+    count on the joint side [rad] (:attr:`Hardware.joint_resolution`)."""
+    return np.rint(np.asarray(phi_meas, dtype=float) @ _TINV.T / resolution)
+
+
 def measured_angles(q: Array, resolution: float) -> Array:
     """The encoder's reading of joint angles q [rad]: resolution * floor(q / resolution) (q for 0)."""
     q = np.asarray(q, dtype=float)
@@ -250,7 +256,7 @@ class ExperimentEngine:
         p = PaperParameters() if params is None else params
         circ = paper_circle() if path is None else path
         nw = controller.weight_count(N_JOINTS)
-        W_init = np.zeros(nw) if W0 is None else np.asarray(W0, dtype=float)
+        W_init = controller.initial_weights(N_JOINTS) if W0 is None else np.asarray(W0, dtype=float)
         a = hardware_vector(hardware, loop, effects)
         P = loop_parameters(controller, loop, a, p, circ, scenario.elbow)
         phi_init = np.asarray(scenario.phi0, dtype=float)
@@ -274,8 +280,8 @@ class ExperimentEngine:
         wall = time.perf_counter() - t0
         cols = channels(r.obs, OBS)
         cols["current"], cols["energy"] = r.states[:, 6:9], r.states[:, 9:N_PLANT]
-        if a[11] > 0:  # the encoder is on: its reading in counts of the motor's encoder, per joint
-            cols["counts"] = np.rint(cols["phi_meas"] @ _TINV.T / a[11])
+        if a[11] > 0:  # the encoder is on
+            cols["counts"] = encoder_counts(cols["phi_meas"], a[11])
         return assemble(
             controller.name,
             "experiment",
