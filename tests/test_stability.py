@@ -151,10 +151,31 @@ def test_sampled_loop_is_stable_fast_and_unstable_at_the_papers_period() -> None
 
     pts = sample_trajectory(duration=50.0, rate=4 / 50.0).phi[:2]
     c = make_controller("assc")
-    assert spectral_radius(c, 1e-4, PaperParameters(), pts) < 1.0
-    assert spectral_radius(c, 1e-2, PaperParameters(), pts) > 10.0
+    assert spectral_radius(c, 1e-4, None, pts) < 1.0
+    assert spectral_radius(c, 1e-2, None, pts) > 10.0
     lim = linearised_limit(c, points=2)
     assert 2e-4 < lim < 1e-3
+
+
+def test_the_linearised_limit_on_another_robot_is_the_bisections_edge() -> None:
+    """On the two-link arm (its own dynamics model and reference): the limit found by bisection has a spectral
+    radius below 1 and a period 1e-6 s longer one above it, at the robot's own frozen points; a table is not a
+    robot."""
+    from assc_verify.errors import ArgumentTypeError
+    from assc_verify.robot import load_robot
+    from assc_verify.stability.sampled import reference_points
+
+    from conftest import REPO
+
+    two = load_robot(REPO / "urdf" / "two_link_planar.urdf")
+    c = make_controller("assc")
+    pts = reference_points(2, two)
+    assert pts.shape == (2, 2)
+    lim = linearised_limit(c, two, points=2)
+    assert 1e-6 < lim < 0.02
+    assert spectral_radius(c, lim, two, pts) < 1.0 <= spectral_radius(c, lim + 1e-6, two, pts)
+    with pytest.raises(ArgumentTypeError, match="robot"):
+        spectral_radius(c, 1e-3, PaperParameters(), pts)
 
 
 def test_stability_cli_json_and_bad_input(capsys) -> None:

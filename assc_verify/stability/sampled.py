@@ -1,4 +1,7 @@
-"""The sampled-data limit: the largest zero-order-hold control period that keeps the loop stable.
+"""The sampled-data limit: the largest zero-order-hold control period that keeps the loop stable, on any robot.
+
+The robot is the paper's Scorbot-ER by default, or any :class:`~assc_verify.robot.Robot`: its dynamics model is
+the plant of both routes, its own joint reference gives the frozen points.
 
 Two independent routes:
 
@@ -11,7 +14,8 @@ Two independent routes:
 * **linearisation** — the loop with an exact estimate (psi_hat = psi, the
   ideal the proof aims at), no switching term and no disturbance, frozen at
   a point of the reference (dphi_d = ddphi_d = 0 there): u_k = psi(x_k) + K s(x_k)
-  held over the period, M ddphi = u_k - C dphi - G - F_viscous.  The map over one
+  held over the period, M ddphi = u_k - C dphi - G - F_viscous (F_viscous = dF/ddphi dphi, the friction's
+  linear part: the Coulomb term's derivative is zero away from dphi = 0).  The map over one
   period is integrated by RK4 in CasADi, differentiated exactly at the
   equilibrium, and the period where its spectral radius reaches 1 is found by
   bisection.
@@ -29,7 +33,6 @@ import numpy as np
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
-from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.result import DivergenceError
 from assc_verify.simulation.scenario import Scenario
@@ -55,10 +58,21 @@ class SampledLimit:
         return asdict(self)
 
 
-def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: float) -> bool:
+def _robot(robot: Any) -> Any:
+    """The robot of a study: ``robot`` checked, or the paper's for None."""
+    from assc_verify._check import require_type
+    from assc_verify.robot import Robot
+    from assc_verify.robots.scorbot.robot import paper_robot
+
+    if robot is not None:
+        require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
+    return paper_robot(robot)
+
+
+def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: float, robot: Any = None) -> bool:
     sc = dataclasses.replace(base, control_period=period)
     try:
-        r = run_reference(controller, sc)
+        r = run_reference(controller, sc, robot=robot)
     except DivergenceError:
         return False
     tail = r.t >= 0.75 * sc.duration
@@ -66,18 +80,25 @@ def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: fl
 
 
 def simulated_limit(
-    controller: Controller, *, horizon: float = 1.0, step: float = 5e-5, max_period: float = 0.02, e_tol: float = 0.1
+    controller: Controller,
+    *,
+    horizon: float = 1.0,
+    step: float = 5e-5,
+    max_period: float = 0.02,
+    e_tol: float = 0.1,
+    robot: Any = None,
 ) -> tuple[float, float]:
-    """(largest stable period, smallest unstable period) by bisection on multiples of ``step`` [s]."""
+    """(largest stable period, smallest unstable period) by bisection on multiples of ``step`` [s], on the
+    reference engine with ``robot`` (default the paper's)."""
     base = Scenario(duration=horizon, step=step, log_interval=0.01)
     lo, hi = 1, int(round(max_period / step))
-    if not _stable_run(controller, lo * step, base, e_tol):
+    if not _stable_run(controller, lo * step, base, e_tol, robot):
         return 0.0, lo * step
-    if _stable_run(controller, hi * step, base, e_tol):
+    if _stable_run(controller, hi * step, base, e_tol, robot):
         return hi * step, float("inf")
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        if _stable_run(controller, mid * step, base, e_tol):
+        if _stable_run(controller, mid * step, base, e_tol, robot):
             lo = mid
         else:
             hi = mid
@@ -87,41 +108,52 @@ def simulated_limit(
 _MAPS: dict[tuple[Any, ...], ca.Function] = {}
 
 
-def _sampled_map(controller: Controller, params: PaperParameters, substeps: int = 8) -> ca.Function:
+def _sampled_map(controller: Controller, robot: Any, substeps: int = 8) -> ca.Function:
     """(x, Tc, phid) -> d x(Tc) / d x for one held period, x = (phi, dphi), reference frozen at phid (rates zero).
 
-    Built once per controller (its gains included) and parameter set: the frozen reference point is
-    an input, so the bisection and the figure's curve reuse one function instead of rebuilding it.
+    Built once per controller (its gains included) and dynamics model: the frozen reference point is an input,
+    so the bisection and the figure's curve reuse one function instead of rebuilding it.
     """
-    key = (type(controller), repr(controller), tuple(params.as_vector()), substeps)
+    model = robot.dynamics
+    theta = np.asarray(model.nominal, dtype=float)
+    key = (type(controller), repr(controller), model.structure, tuple(theta), substeps)
     if key in _MAPS:
         return _MAPS[key]
-    x = ca.SX.sym("x", 6)
+    n = model.n
+    x = ca.SX.sym("x", 2 * n)
     Tc = ca.SX.sym("Tc")
-    ph_d = ca.SX.sym("phid", 3)
-    p = ca.DM(params.as_vector())
-    zero = ca.DM.zeros(3)
+    ph_d = ca.SX.sym("phid", n)
+    p = ca.DM(theta)
+    zero = ca.DM.zeros(n)
     ref = (ph_d, zero, zero)
     g = controller.gain_values(ca.DM(controller.gain_vector()))
-    phi, dphi = x[0:3], x[3:6]
-    _, _, extra = controller.law(CASADI, g, phi, dphi, ref, controller.initial_weights(phi.shape[0]), p)
-    M, C, G, F = CASADI.model(phi, dphi, p)
+    phi, dphi = x[0:n], x[n : 2 * n]
+    _, _, extra = controller.law(CASADI.with_model(model), g, phi, dphi, ref, controller.initial_weights(n), p)
     L2 = controller.surface_gain
     if L2 is None:
         from assc_verify.errors import OptionError
 
         raise OptionError("controller", controller.name, "has no sliding surface; the linearised limit is for its laws")
+
+    # the friction's linear part dF/ddphi dphi (the Coulomb term's derivative is zero), as a function of the state
+    F_sym = model.casadi_terms(phi, dphi, p)[3]
+    viscous_of = ca.Function("viscous", [phi, dphi], [ca.mtimes(ca.jacobian(F_sym, dphi), dphi)])
+
+    def terms(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
+        """M, C, G and the friction's linear part at (ph, dph)."""
+        M, C, G, _ = model.casadi_terms(ph, dph, p)
+        return M, C, G, viscous_of(ph, dph)
+
+    M, C, G, viscous = terms(phi, dphi)
     z = extra.get("z", ref[0] - phi)
     dz = extra.get("dz", -dphi)
     s = extra.get("s", -dphi + L2 * (ref[0] - phi))
-    viscous = ca.DM(params.kappa()[7:10]) * dphi
     psi = ca.mtimes(M, L2 * dz) + ca.mtimes(C, L2 * z) + G + viscous
     u = psi + g.K * s
 
     def f(xx: Any) -> Any:
-        ph, dph = xx[0:3], xx[3:6]
-        Mx, Cx, Gx, _ = CASADI.model(ph, dph, p)
-        vis = ca.DM(params.kappa()[7:10]) * dph
+        ph, dph = xx[0:n], xx[n : 2 * n]
+        Mx, Cx, Gx, vis = terms(ph, dph)
         return ca.vertcat(dph, ca.solve(Mx, u - ca.mtimes(Cx, dph) - Gx - vis))
 
     h = Tc / substeps
@@ -132,44 +164,58 @@ def _sampled_map(controller: Controller, params: PaperParameters, substeps: int 
     return _MAPS[key]
 
 
-def spectral_radius(controller: Controller, period: float, params: PaperParameters, points: np.ndarray) -> float:
-    """Largest spectral radius of the linearised sampled loop over the reference points (N, 3)."""
+def reference_points(points: int, robot: Any = None, duration: float = 50.0) -> np.ndarray:
+    """``points`` frozen reference points phi_d (points, n) [rad], evenly spaced in time over ``duration`` [s] of
+    the robot's own reference: the Newton IK of its task where it has a closed form (the paper's circle on the
+    paper's robot), else the Fourier series of its Newton IK."""
+    robot = _robot(robot)
+    if robot.reference is not None:
+        return sample_trajectory(duration=duration, rate=points / duration, robot=robot).phi[:points]
+    from assc_verify.kinematics.references import default_path, fourier_reference
+
+    q, _, _ = fourier_reference(robot, default_path(robot)).numpy(np.arange(points, dtype=float) * (duration / points))
+    return robot.angle_map.phi_from_q(q)
+
+
+def spectral_radius(controller: Controller, period: float, robot: Any, points: np.ndarray) -> float:
+    """Largest spectral radius of the linearised sampled loop over the reference points (N, n); robot None is
+    the paper's."""
+    robot = _robot(robot)
     worst = 0.0
-    f = _sampled_map(controller, params)
+    f = _sampled_map(controller, robot)
     for phid in points:
-        J = np.asarray(f(np.concatenate([phid, np.zeros(3)]), period, phid))
+        J = np.asarray(f(np.concatenate([phid, np.zeros(robot.n)]), period, phid))
         worst = max(worst, float(np.abs(np.linalg.eigvals(J)).max()))
     return worst
 
 
-def linearised_limit(
-    controller: Controller, params: PaperParameters | None = None, *, points: int = 4, max_period: float = 0.02
-) -> float:
+def linearised_limit(controller: Controller, robot: Any = None, *, points: int = 4, max_period: float = 0.02) -> float:
     """Largest period with spectral radius < 1 at every frozen reference point (bisection, 1e-7 s)."""
-    p = params or PaperParameters()
-    tr = sample_trajectory(duration=50.0, rate=points / 50.0)
-    pts = tr.phi[:points]
+    robot = _robot(robot)
+    pts = reference_points(points, robot)
     lo, hi = 1e-6, max_period
-    if spectral_radius(controller, hi, p, pts) < 1.0:
+    if spectral_radius(controller, hi, robot, pts) < 1.0:
         return hi
     while hi - lo > 1e-7:
         mid = 0.5 * (lo + hi)
-        if spectral_radius(controller, mid, p, pts) < 1.0:
+        if spectral_radius(controller, mid, robot, pts) < 1.0:
             lo = mid
         else:
             hi = mid
     return lo
 
 
-def sampled_limit(name: str, *, horizon: float = 1.0, step: float = 5e-5, paper_period: float = 0.01) -> SampledLimit:
-    """Both routes for one controller (``assc`` or ``asc``)."""
+def sampled_limit(
+    name: str, *, horizon: float = 1.0, step: float = 5e-5, paper_period: float = 0.01, robot: Any = None
+) -> SampledLimit:
+    """Both routes for one controller (``assc`` or ``asc``) on ``robot`` (default the paper's)."""
+    robot = _robot(robot)
     c = make_controller(name)
-    sim, unstable = simulated_limit(c, horizon=horizon, step=step)
-    lin = linearised_limit(c)
-    tr = sample_trajectory(duration=50.0, rate=4 / 50.0)
-    pts = tr.phi[:4]
-    rho = spectral_radius(c, paper_period, PaperParameters(), pts)
-    curve = tuple(spectral_radius(c, float(T), PaperParameters(), pts) for T in RADIUS_PERIODS)
+    sim, unstable = simulated_limit(c, horizon=horizon, step=step, robot=robot)
+    lin = linearised_limit(c, robot)
+    pts = reference_points(4, robot)
+    rho = spectral_radius(c, paper_period, robot, pts)
+    curve = tuple(spectral_radius(c, float(T), robot, pts) for T in RADIUS_PERIODS)
     return SampledLimit(name, sim, unstable, lin, horizon, step, rho, tuple(map(float, RADIUS_PERIODS)), curve)
 
 
