@@ -1110,10 +1110,26 @@ def _on_sigterm_raise() -> Callable[[], None]:
             return
         raise Terminated()
 
+    # The handler raises in whatever the main thread runs; inside a garbage-collector callback or a __del__
+    # (a library's, Dask's among them) Python swallows the exception ("Exception ignored in ...") and the
+    # command would run on.  Such a swallowed Terminated is delivered again 10 ms later, from a timer thread (a
+    # signal raised from here would be handled here, and swallowed again), once the callback has returned.
+    previous_hook = sys.unraisablehook
+
+    def unraisable(info: Any) -> None:
+        if isinstance(info.exc_value, Terminated):
+            again = threading.Timer(0.01, os.kill, (me, signal.SIGTERM))
+            again.daemon = True
+            again.start()
+            return
+        previous_hook(info)
+
     previous = signal.signal(signal.SIGTERM, handler)
+    sys.unraisablehook = unraisable
 
     def restore() -> None:
         signal.signal(signal.SIGTERM, previous)
+        sys.unraisablehook = previous_hook
 
     return restore
 

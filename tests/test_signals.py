@@ -81,3 +81,27 @@ def test_sigterm_leaves_no_process_and_no_staging_folder(command: str, tmp_path:
     left = [p.name for p in tmp_path.rglob(".*") if ".partial-" in p.name or ".old-" in p.name]
     assert not left, f"staging folders left: {left}"
     assert not (tmp_path / "rep").exists(), "an interrupted report must not appear"
+
+
+def test_a_sigterm_that_lands_in_a_finaliser_still_stops_the_command() -> None:
+    """SIGTERM while the main thread runs a __del__ (or a garbage-collector callback, as Dask's): Python swallows
+    what the handler raises there ("Exception ignored in ..."), so the command must get it again once the
+    finaliser has returned.  Without the re-delivery no Terminated reaches this frame."""
+    from assc_verify.cli import _on_sigterm_raise
+    from assc_verify.errors import Terminated
+
+    class Finaliser:
+        def __del__(self) -> None:
+            os.kill(os.getpid(), signal.SIGTERM)  # the handler runs at the next bytecode, still in here
+            for _ in range(1000):
+                pass
+
+    hook, handler = sys.unraisablehook, signal.getsignal(signal.SIGTERM)
+    restore = _on_sigterm_raise()
+    try:
+        with pytest.raises(Terminated):
+            Finaliser()  # dropped at once: __del__ runs here
+            time.sleep(1.0)  # the command's own work, where the re-delivered SIGTERM lands
+    finally:
+        restore()
+    assert sys.unraisablehook is hook and signal.getsignal(signal.SIGTERM) is handler  # both put back
