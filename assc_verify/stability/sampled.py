@@ -59,13 +59,9 @@ class SampledLimit:
 
 
 def _robot(robot: Any) -> Any:
-    """The robot of a study: ``robot`` checked, or the paper's for None."""
-    from assc_verify._check import require_type
-    from assc_verify.robot import Robot
+    """The robot of a study: ``robot`` (checked to be a Robot), or the paper's for None."""
     from assc_verify.robots.scorbot.robot import paper_robot
 
-    if robot is not None:
-        require_type("robot", robot, Robot, "a Robot (assc_verify.robot.load_robot) or None for the paper's")
     return paper_robot(robot)
 
 
