@@ -12,6 +12,7 @@ from assc_verify.control import CONTROLLERS, FuzzyGain, make_controller, rbf
 from assc_verify.control.laws import CENTRES
 from assc_verify.control.ops import CASADI, NUMPY
 from assc_verify.errors import OptionError, ParameterError
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 
 _FUZZY = FuzzyGain()
@@ -96,12 +97,28 @@ def test_numpy_and_casadi_laws_agree(name: str) -> None:
     xs = ca.SX.sym("x", n)
     gs = ca.SX.sym("g", len(c.gain_vector()))
     ps = ca.SX.sym("p", 18)
-    tau_s, dW_s, _ = c.law(CASADI, c.gain_values(gs), xs[0:3], xs[3:6], (xs[6:9], xs[9:12], xs[12:15]), xs[15:], ps)
+    tau_s, dW_s, _ = c.law(
+        CASADI.with_model(PaperDynamics()),
+        c.gain_values(gs),
+        xs[0:3],
+        xs[3:6],
+        (xs[6:9], xs[9:12], xs[12:15]),
+        xs[15:],
+        ps,
+    )
     f = ca.Function("f", [xs, gs, ps], [tau_s, dW_s])
     for _ in range(10):
         x = np.concatenate([rng.normal(size=15), 0.1 * rng.normal(size=nw)])
         ref = (x[6:9], x[9:12], x[12:15])
-        tau, dW, _ = c.law(NUMPY, c.gain_values(c.gain_vector()), x[0:3], x[3:6], ref, x[15:], p)
+        tau, dW, _ = c.law(
+            NUMPY.with_model(PaperDynamics()),
+            c.gain_values(c.gain_vector()),
+            x[0:3],
+            x[3:6],
+            ref,
+            x[15:],
+            p.as_vector(),
+        )
         tv, dv = f(x, c.gain_vector(), p.as_vector())
         assert np.allclose(np.asarray(tv).ravel(), tau, rtol=1e-12, atol=1e-12)
         if c.adaptive:

@@ -34,6 +34,7 @@ from assc_verify.embedded.codegen import generate_c
 from assc_verify.embedded.host import (
     HostStep,
     c_outputs,
+    equivalence,
     recorded_inputs,
     reference_outputs,
     relative_errors,
@@ -106,7 +107,7 @@ def test_single_precision_code_has_no_double_arithmetic(single) -> None:
 
 def test_the_wrapper_names_every_argument_with_its_meaning(single) -> None:
     header = single.files[3].read_text()
-    for name in ("q", "q_prev", "v_prev", "t", "W", "period", "gains", "model", "path", "elbow", "drive",
+    for name in ("q", "q_prev", "v_prev", "t", "W", "period", "gains", "model", "reference", "drive",
                  "duty", "tau", "W_next", "v"):  # fmt: skip
         assert re.search(rf"\*   {name}\s+\(\s*\d+\)", header), name
     assert "malloc" not in "".join(p.read_text() for p in single.files)
@@ -232,7 +233,7 @@ def test_a_kept_input_buffer_follows_its_object(single, steps) -> None:
     must agree exactly: the step with kept buffers and a fresh HostStep that converts everything."""
     s = dict(steps[5])
     frozen = {k: v for k, v in s.items()}
-    for k in ("gains", "model", "path", "drive"):
+    for k in ("gains", "model", "reference", "drive"):
         arr = np.array(s[k], dtype=float)
         arr.setflags(write=False)
         frozen[k] = arr
@@ -264,3 +265,22 @@ def test_the_loop_verdicts_are_the_experiment_claims_rules() -> None:
     worse = dict(a, max_after=[1e-3, 1e-3, 0.05])
     moved = loop_verdicts({"numbers": {"assc_double": a, "assc_single": worse, "asc_double": b, "asc_single": b}})
     assert not moved["same_verdicts"] and moved["verdicts"]["single"]["exp.error_bounds"] is False
+
+
+def test_the_generated_c_of_another_robot_reproduces_its_emulation(tmp_path) -> None:
+    """The step generated for the UR5 (six joints, its rigid-body model's 60 parameters and its Fourier
+    reference as inputs) against the compiled experiment on the UR5: the double-precision C in the Python loop
+    and the compiled loop agree to 1e-12 in phi and duty, and the C against the library's CasADi step along the
+    recorded inputs to 1e-12 in every output."""
+    from assc_verify.robot import load_robot
+
+    ur5 = load_robot("ur5")
+    pdg = make_controller("pdg")
+    ex = run_experiment(pdg, setup=ExperimentSetup(duration=0.5), robot=ur5)
+    code = generate_c(pdg, "double", tmp_path, ur5)
+    assert code.sizes["q"] == code.sizes["duty"] == 6 and code.sizes["model"] == ur5.dynamics.nominal.size
+    got = run_with_step(pdg, HostStep(code), duration=0.5, robot=ur5)
+    assert np.abs(got.phi - ex.run.phi).max() <= 1e-12
+    assert np.abs(got.signals["duty"] - ex.run.signals["duty"]).max() <= 1e-12
+    eq, _, _ = equivalence(pdg, "double", ex, tmp_path)
+    assert eq.steps == ex.run.t.size and max(eq.rel_error.values()) <= 1e-12

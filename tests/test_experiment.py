@@ -36,17 +36,18 @@ from assc_verify.experiment.analysis import (
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import (
-    N_PLANT,
     energy_residual,
     experiment_engine,
     experiment_scenario,
     hardware_vector,
+    loop_parameters,
     measured_angles,
     motor_step_response,
+    plant_size,
 )
+from assc_verify.kinematics.references import reference_source
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
-from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_vector, paper_circle
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
@@ -54,6 +55,12 @@ from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
 from assc_verify.study.experiment import experiment_claims
 
 HW = Hardware()
+N_PLANT = plant_size(3)
+
+
+def _paper_P(ctrl, loop: DigitalLoop, a: np.ndarray) -> np.ndarray:
+    """The compiled loop's parameter vector on the paper's robot along eq. (19) (elbow up)."""
+    return loop_parameters(ctrl, loop, a, scorbot(), reference_source(scorbot(), None))
 
 
 @pytest.fixture(scope="module")
@@ -189,12 +196,11 @@ def test_linear_torque_map_leaves_out_the_back_emf_term() -> None:
     """Same state, two maps: the duties differ by exactly k_e N dq / (V_s - V_drop)."""
     ctrl = make_controller("pdg")
     eng = experiment_engine(ctrl, 50)
-    p = PaperParameters().as_vector()
     outs = []
     for m in ("model", "linear"):
         lp = DigitalLoop(torque_map=m)
         a = hardware_vector(HW, lp, Effects().without("saturation", "pwm", "encoder"))
-        P = np.concatenate([[0.01, 2e-4], ctrl.gain_vector(), p, p, circle_vector(paper_circle()), [-1.0], a])
+        P = _paper_P(ctrl, DigitalLoop(period=0.01), a)
         dq = np.array([0.1, -0.2, 0.3])
         X = np.concatenate([[0.1, 0.2, 0.3], SCORBOT_ANGLE_MAP.T @ dq, np.zeros(12), np.zeros(13)])
         X[N_PLANT : N_PLANT + 3] = SCORBOT_ANGLE_MAP.T_inv @ X[0:3] - 0.01 * dq  # previous reading
@@ -256,9 +262,8 @@ def test_summary_has_the_documented_keys(default_run) -> None:
 def test_period_jacobian_matches_finite_differences() -> None:
     ctrl = make_controller("assc")
     eng = experiment_engine(ctrl, 50)
-    p = PaperParameters().as_vector()
     a = hardware_vector(HW, DigitalLoop(), Effects().without("saturation", "pwm", "encoder"))
-    P = np.concatenate([[0.002, 4e-5], ctrl.gain_vector(), p, p, circle_vector(paper_circle()), [-1.0], a])
+    P = _paper_P(ctrl, DigitalLoop(period=0.002, substeps=50), a)
     rng = np.random.default_rng(0)
     X = np.concatenate([[0.3, 0.4, -0.2], [0.1, -0.1, 0.2], [0.1, -0.1, 0.05], np.zeros(9)])
     Xc = np.concatenate([0.1 * rng.standard_normal(21), [0.29, 0.39, -0.6], [0.1, -0.1, 0.3], np.zeros(6), [3.0]])
@@ -419,3 +424,51 @@ def test_cli_experiment_bad_input_exits_2(argv, needle, capsys) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and len(err.splitlines()) == 1
+
+
+# ----------------------------------------------------------------------------- any robot on the rig
+@pytest.fixture(scope="module")
+def ur5():
+    from assc_verify.robot import load_robot
+
+    return load_robot("ur5")
+
+
+def test_the_experiment_runs_another_robot_and_converges_to_its_continuous_simulation(ur5) -> None:
+    """Two computations that must agree: the experiment's compiled loop on the UR5 with an ideal torque source
+    (sampled every T, no encoder) and the compiled engine's continuous run of the same law on the same robot and
+    reference.  Their gap must shrink in proportion to T (ratio 2 for T halved, within 1.6 to 2.4) and be below
+    1e-4 rad at T = 0.1 ms."""
+    ctrl = make_controller("pdg")
+    sim = simulate(ctrl, Scenario(duration=1.0, disturbance="none"), robot=ur5).result
+    gaps = []
+    for T in (2e-4, 1e-4):
+        lp = DigitalLoop(period=T, substeps=4)
+        r = experiment_engine(ctrl, lp.substeps, ur5).run(
+            ctrl,
+            experiment_scenario(1.0, lp),
+            hardware=HW,
+            loop=lp,
+            effects=Effects(ideal=True, encoder=False),
+            robot=ur5,
+        )
+        assert r.info["robot"] == "ur5" and r.phi.shape[1] == 6
+        idx = np.searchsorted(r.t, sim.t - 1e-12)
+        gaps.append(np.abs(r.phi[idx] - sim.phi).max())
+    assert gaps[1] < 1e-4
+    assert 1.6 < gaps[0] / gaps[1] < 2.4  # first order in the period
+
+
+def test_the_motor_driven_experiment_on_another_robot_logs_every_joint(ur5) -> None:
+    """The rig's motors on the UR5's six joints: every channel has six columns, the encoder's counts are the floor
+    of the true joint angle over the resolution, and the motors' energy balances."""
+    ex = run_experiment("pdg", setup=ExperimentSetup(duration=0.5), robot=ur5)
+    r = ex.run
+    for k in ("phi_meas", "dphi_meas", "duty", "duty_raw", "counts", "current", "tau", "phid"):
+        arr = r.signals[k] if k in r.signals else getattr(r, k)
+        assert arr.shape == (r.t.size, 6), k
+    assert r.signals["energy"].shape == (r.t.size, 18)
+    q_true = r.phi @ ur5.angle_map.T_inv.T
+    assert np.array_equal(r.signals["counts"], np.floor(q_true / HW.joint_resolution))
+    assert energy_residual(r, ex.hardware, ex.effects) < 1e-4
+    assert len(ex.rms_error) == 6 and ex.robot is ur5

@@ -15,6 +15,7 @@ import pytest
 
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import CircleIK, circle_reference_function, circle_vector, paper_circle
 from assc_verify.robots.scorbot.robot import scorbot
@@ -44,7 +45,7 @@ def test_logged_signals_are_the_law_at_the_logged_state(name: str) -> None:
     assert set(r.signals) == set(SIGNALS.get(name, ()))
     for k in range(0, r.t.size, 7):
         ref = (r.phid[k], r.dphid[k], r.ddphid[k])
-        tau, _, extra = c.law(NUMPY, g, r.phi[k], r.dphi[k], ref, r.W[k], p)
+        tau, _, extra = c.law(NUMPY.with_model(PaperDynamics()), g, r.phi[k], r.dphi[k], ref, r.W[k], p.as_vector())
         np.testing.assert_allclose(r.tau[k], tau, rtol=1e-9, atol=1e-12)
         for key in SIGNALS.get(name, ()):
             np.testing.assert_allclose(r.signals[key][k], extra[key], rtol=1e-9, atol=1e-12, err_msg=key)
@@ -100,7 +101,8 @@ def test_the_torque_limit_clips_the_law() -> None:
     p = PaperParameters()
     g = c.gain_values(c.gain_vector())
     k = 3
-    tau, _, _ = c.law(NUMPY, g, r.phi[k], r.dphi[k], (r.phid[k], r.dphid[k], r.ddphid[k]), r.W[k], p)
+    ref = (r.phid[k], r.dphid[k], r.ddphid[k])
+    tau, _, _ = c.law(NUMPY.with_model(PaperDynamics()), g, r.phi[k], r.dphi[k], ref, r.W[k], p.as_vector())
     np.testing.assert_allclose(r.tau[k], np.clip(tau, -0.2, 0.2), rtol=1e-9)
 
 

@@ -14,6 +14,7 @@ import pytest
 from assc_verify.control import CONTROLLERS, make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import simulate
@@ -21,6 +22,7 @@ from assc_verify.simulation.run import simulate
 PAPER_CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)  # Sec. 3.1, broadcast over the input
 
 P = PaperParameters()
+NP = NUMPY.with_model(PaperDynamics(P))
 RNG = np.random.default_rng(11)
 PHI, DPHI, PHID, DPHID, DDPHID = (RNG.normal(scale=0.6, size=3) for _ in range(5))
 W = 0.05 * RNG.normal(size=(7, 3))
@@ -29,7 +31,7 @@ W = 0.05 * RNG.normal(size=(7, 3))
 def _law(name: str, W_flat=None):
     c = make_controller(name)
     Wf = c.initial_weights(3) if W_flat is None else W_flat
-    return c, c.law(NUMPY, c.gain_values(c.gain_vector()), PHI, DPHI, (PHID, DPHID, DDPHID), Wf, P)
+    return c, c.law(NP, c.gain_values(c.gain_vector()), PHI, DPHI, (PHID, DPHID, DDPHID), Wf, P.as_vector())
 
 
 def _model():
@@ -95,7 +97,9 @@ def test_smc_saturation_is_linear_inside_the_boundary_layer() -> None:
     c = make_controller("smc")
     g = c.gains
     phid = PHI + 1e-4 * np.array([1.0, -2.0, 0.5])
-    tau, _, extra = c.law(NUMPY, c.gain_values(c.gain_vector()), PHI, DPHI, (phid, DPHI, DDPHID), np.zeros(0), P)
+    tau, _, extra = c.law(
+        NP, c.gain_values(c.gain_vector()), PHI, DPHI, (phid, DPHI, DDPHID), np.zeros(0), P.as_vector()
+    )
     s = extra["s"]
     assert np.all(np.abs(s) < g.phi_b)
     M, C, G, F = _model()
@@ -109,7 +113,7 @@ def test_on_the_sliding_surface_the_switching_term_vanishes(name: str) -> None:
     """At e = de = 0 (s = 0 exactly) the law is the network's estimate alone: sgn(0) = 0, nothing infinite."""
     c = make_controller(name)
     Wf = W.reshape(-1, order="F")
-    tau, _, extra = c.law(NUMPY, c.gain_values(c.gain_vector()), PHID, DPHID, (PHID, DPHID, DDPHID), Wf, P)
+    tau, _, extra = c.law(NP, c.gain_values(c.gain_vector()), PHID, DPHID, (PHID, DPHID, DDPHID), Wf, P.as_vector())
     assert np.all(extra["s"] == 0.0)
     np.testing.assert_array_equal(tau, extra["psi_hat"])
 

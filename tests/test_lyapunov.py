@@ -14,6 +14,7 @@ import pytest
 from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.stability import ClosedLoop
@@ -54,7 +55,7 @@ def _by_hand(k: int, ref, beta_const: float | None):
     phid, dphid, ddphid = ref[k]
     phi, dphi = phid - E[k], dphid - DE[k]
     g = C.gain_values(C.gain_vector())
-    tau, dW, ex = C.law(NUMPY, g, phi, dphi, (phid, dphid, ddphid), W_HAT[k], P)
+    tau, dW, ex = C.law(NUMPY.with_model(PaperDynamics()), g, phi, dphi, (phid, dphid, ddphid), W_HAT[k], P.as_vector())
     s, z, dz = ex["s"], ex["z"], ex["dz"]
     beta = ex["beta"] if beta_const is None else beta_const
     tau = tau + (beta - ex["beta"]) * np.sign(s)

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from assc_verify.control import make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
+from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import paper_circle
 from assc_verify.stability import ClosedLoop, corrected_eta1, derivation_checks, find_counterexample, uub_constants
@@ -34,7 +35,8 @@ _ASSC = make_controller("assc")
 
 def _L(phi, dphi, W_hat, t, c=_ASSC) -> float:
     phid, dphid, ddphid = _reference(t)
-    _, _, ex = c.law(NUMPY, c.gain_values(c.gain_vector()), phi, dphi, (phid, dphid, ddphid), W_hat, PaperParameters())
+    ops = NUMPY.with_model(PaperDynamics())
+    _, _, ex = c.law(ops, c.gain_values(c.gain_vector()), phi, dphi, (phid, dphid, ddphid), W_hat, ops.dynamics.nominal)
     s = ex["s"]
     Wt = _C.W_array - W_hat
     return 0.5 * s @ mass_matrix(phi) @ s + 0.5 * Wt @ Wt / c.gains.F
@@ -57,7 +59,9 @@ def test_exact_dLdt_against_finite_differences_along_the_flow() -> None:
 
     def flow(t, phi, dphi, W):
         ref = _reference(t)
-        tau, dW, _ = c.law(NUMPY, c.gain_values(c.gain_vector()), phi, dphi, ref, W, p)
+        tau, dW, _ = c.law(
+            NUMPY.with_model(PaperDynamics()), c.gain_values(c.gain_vector()), phi, dphi, ref, W, p.as_vector()
+        )
         M = mass_matrix(phi)
         ddphi = np.linalg.solve(M, tau - tau_d - coriolis_matrix(phi, dphi) @ dphi - gravity(phi) - friction(dphi))
         return dphi, ddphi, dW

@@ -17,8 +17,7 @@ import casadi as ca
 import numpy as np
 
 from assc_verify.control.fuzzy import FuzzyGain
-from assc_verify.robots.scorbot import closed_form
-from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.errors import OptionError
 
 
 @functools.lru_cache(maxsize=64)
@@ -29,10 +28,10 @@ def _const(values: tuple[float, ...]) -> np.ndarray:
 
 
 class NumpyOps:
-    """Backend on NumPy arrays; the model is eq. (18) evaluated with :mod:`closed_form`, or a bound one.
+    """Backend on NumPy arrays.
 
-    :meth:`with_model` gives a backend whose ``model`` is another
-    :class:`~assc_verify.dynamics.DynamicsModel` (a robot's), for the laws that use the nominal model.
+    :meth:`with_model` gives a backend whose ``model`` is a :class:`~assc_verify.dynamics.DynamicsModel` (a
+    robot's), for the laws that use the nominal model; this one has none.
     """
 
     name = "numpy"
@@ -113,19 +112,20 @@ class NumpyOps:
         ops.dynamics = dynamics
         return ops
 
-    def model(self, phi: Any, dphi: Any, p: PaperParameters | Any) -> tuple[Any, Any, Any, Any]:
-        """(M, C, G, F) of eq. (18) at one state (the printed formulas, without per-call validation)."""
-        if self.dynamics is not None:
-            return tuple(self.dynamics.numpy_terms(phi, dphi, p))  # type: ignore[return-value]
-        e = closed_form.eq18_entries(phi, dphi, p, np.cos, np.sin, np.sign)
-        return np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"])
+    def model(self, phi: Any, dphi: Any, p: Any) -> tuple[Any, Any, Any, Any]:
+        """(M, C, G, F) of the bound dynamics model at one state; ``p`` is its parameter vector.
+
+        Raises:
+            OptionError: a backend without a model (:meth:`with_model` binds one).
+        """
+        return tuple(_bound(self).numpy_terms(phi, dphi, p))  # type: ignore[return-value]
 
 
 class CasadiOps:
     """Backend on CasADi SX; the fuzzy gain is a lookup table of the exact Mamdani output.
 
     :meth:`with_model` gives a backend whose ``model`` is a dynamics model's CasADi terms (the compiled
-    engine's); without one, ``model`` is eq. (18) as printed (:class:`closed_form.SymbolicPaperModel`).
+    engine's); this one has none.
     """
 
     name = "casadi"
@@ -193,16 +193,20 @@ class CasadiOps:
         return ops
 
     def model(self, phi: Any, dphi: Any, p: Any) -> tuple[Any, Any, Any, Any]:
-        """(M, C, G, F) of eq. (18) as expressions; ``p`` is the (18,) symbolic parameter vector."""
-        if self.dynamics is not None:
-            return tuple(self.dynamics.casadi_terms(phi, dphi, p))  # type: ignore[return-value]
-        s = _symbolic()
-        return tuple(s.function(n)(phi, dphi, p) for n in ("M", "C", "G", "F"))  # type: ignore[return-value]
+        """(M, C, G, F) of the bound dynamics model as expressions of SX phi, dphi and its parameter vector p.
+
+        Raises:
+            OptionError: a backend without a model (:meth:`with_model` binds one).
+        """
+        return tuple(_bound(self).casadi_terms(phi, dphi, p))  # type: ignore[return-value]
 
 
-@functools.lru_cache(maxsize=1)
-def _symbolic() -> closed_form.SymbolicPaperModel:
-    return closed_form.SymbolicPaperModel()
+def _bound(ops: Any) -> Any:
+    if ops.dynamics is None:
+        raise OptionError(
+            "ops", ops.name, "has no dynamics model for a model-based law; bind one with ops.with_model(robot.dynamics)"
+        )
+    return ops.dynamics
 
 
 NUMPY = NumpyOps()

@@ -26,11 +26,10 @@ from assc_verify.control.laws import Controller
 from assc_verify.embedded.codegen import GeneratedCode, generate_c
 from assc_verify.errors import AsscError
 from assc_verify.experiment.emulate import Experiment
-from assc_verify.experiment.loop import N_JOINTS, STEP_INPUTS, STEP_OUTPUTS, hardware_vector
-from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
-from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_vector, paper_circle
-from assc_verify.simulation.compiled_engine import structure_key
+from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, hardware_vector
+from assc_verify.kinematics.references import reference_source
+from assc_verify.model.angle_map import AngleMap
+from assc_verify.robot import Robot
 from assc_verify.simulation.result import SimulationResult, assemble
 
 Array = NDArray[np.float64]
@@ -107,12 +106,13 @@ class HostStep:
         return {n: outs[n][: self.code.sizes[n]].astype(np.float64) for n in STEP_OUTPUTS}
 
 
-def constant_inputs(
-    controller: Controller, loop: Any, drive: Array, params: PaperParameters | None = None
-) -> dict[str, Any]:
-    """The inputs that stay the same at every step (period, gains, model, path, elbow, drive), the
+def constant_inputs(controller: Controller, loop: Any, drive: Array, robot: Robot | None = None) -> dict[str, Any]:
+    """The inputs that stay the same at every step (period, gains, model, reference, drive) on ``robot`` (default
+    the paper's: its model's nominal parameters, the reference of its own task on the elbow-up branch), the
     arrays read-only (so a step may keep their converted buffers)."""
-    p = PaperParameters() if params is None else params
+    from assc_verify.robots.scorbot.robot import paper_robot
+
+    rb = paper_robot(robot)
 
     def frozen(a: Any) -> Array:
         out = np.array(a, dtype=float)
@@ -122,28 +122,29 @@ def constant_inputs(
     return {
         "period": loop.period,
         "gains": frozen(controller.gain_vector()),
-        "model": frozen(p.as_vector()),
-        "path": frozen(circle_vector(paper_circle())),
-        "elbow": -1.0,
+        "model": frozen(rb.dynamics.nominal),
+        "reference": frozen(reference_source(rb, None).vector()),
         "drive": frozen(drive),
     }
 
 
 def recorded_inputs(controller: Controller, experiment: Experiment) -> list[dict[str, Any]]:
     """The inputs of every control step of an emulated experiment, as the microcontroller saw them."""
-    Tinv = SCORBOT_ANGLE_MAP.T_inv
+    robot = experiment.robot
+    Tinv = robot.angle_map.T_inv
     run = experiment.run
     q = run.signals["phi_meas"] @ Tinv.T
     v = run.signals["dphi_meas"] @ Tinv.T
     loop = experiment.loop
-    const = constant_inputs(controller, loop, hardware_vector(experiment.hardware, loop, experiment.effects))
+    drive = hardware_vector(experiment.hardware, loop, experiment.effects)
+    const = constant_inputs(controller, loop, drive, robot)
     steps = []
     for k in range(run.t.size):
         steps.append(
             {
                 "q": q[k],
                 "q_prev": q[k - 1] if k else q[0],
-                "v_prev": v[k - 1] if k else np.zeros(3),
+                "v_prev": v[k - 1] if k else np.zeros(robot.n),
                 "t": run.t[k],
                 "W": run.W[k] if controller.adaptive else np.zeros(0),
                 **const,
@@ -203,8 +204,8 @@ class Equivalence:
     sign_flips: dict[str, Any] = field(default_factory=dict)
 
 
-def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, Any]:
-    """Where the C's joint rates (in the paper's angles, dphi = T v) have another sign than the library's.
+def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array], angle_map: AngleMap) -> dict[str, Any]:
+    """Where the C's joint rates (in the model's coordinates, dphi = T v) have another sign than the library's.
 
     The laws with the model's friction (eq. 18: kappa8..10 dphi + kappa11..13 sgn(dphi)) switch their torque
     by 2 kappa11..13 where the sign of a rate differs.  In the paper's angles phi3 = q2 + q3: when the shoulder
@@ -212,7 +213,7 @@ def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, A
     single-precision one a rounding residue of either sign.  Returns the steps with such a flip, how many of
     them have a double rate of exactly 0, and each output's relative error over the other steps.
     """
-    T = SCORBOT_ANGLE_MAP.T
+    T = angle_map.T
     r_ref, r_got = ref["v"] @ T.T, got["v"] @ T.T
     flip = (np.sign(r_ref) != np.sign(r_got)).any(axis=1)
     keep = ~flip
@@ -229,30 +230,32 @@ def rate_sign_flips(got: dict[str, Array], ref: dict[str, Array]) -> dict[str, A
 def equivalence(
     controller: Controller, precision: str, experiment: Experiment, out: str | Path, *, every: int = 1
 ) -> tuple[Equivalence, GeneratedCode, HostStep]:
-    """Generate, build and compare along the recorded steps of ``experiment`` (every ``every``-th step)."""
-    code = generate_c(controller, precision, out)
+    """Generate, build and compare along the recorded steps of ``experiment`` (every ``every``-th step), on the
+    experiment's robot."""
+    code = generate_c(controller, precision, out, experiment.robot)
     host = HostStep(code)
     steps = recorded_inputs(controller, experiment)[::every]
     ref = reference_outputs(code, steps)
     got = c_outputs(host, steps)
-    return Equivalence(precision, len(steps), relative_errors(got, ref), rate_sign_flips(got, ref)), code, host
+    flips = rate_sign_flips(got, ref, experiment.robot.angle_map)
+    return Equivalence(precision, len(steps), relative_errors(got, ref), flips), code, host
 
 
 _PLANT: dict[tuple[Any, ...], Any] = {}
 
 
-def _plant_period(controller: Controller, substeps: int) -> Any:
+def _plant_period(controller: Controller, substeps: int, robot: Robot) -> Any:
     """The experiment's plant over one control period under a held voltage, compiled (cached)."""
     import casadi as ca
 
     from assc_verify.compiled import compile_function
     from assc_verify.experiment.loop import experiment_engine
 
-    key = structure_key(controller, substeps)
+    eng = experiment_engine(controller, substeps, robot)
+    key = eng.key
     if key not in _PLANT:
-        eng = experiment_engine(controller, substeps)
-        st = eng.plant_step
-        x, V, tau = ca.MX.sym("x", st.size1_in(0)), ca.MX.sym("V", 3), ca.MX.sym("tau", 3)
+        st, n = eng.plant_step, eng.n
+        x, V, tau = ca.MX.sym("x", st.size1_in(0)), ca.MX.sym("V", n), ca.MX.sym("tau", n)
         P = ca.MX.sym("P", st.size1_in(3))
         folded = st.fold(substeps)(x, ca.repmat(V, 1, substeps), ca.repmat(tau, 1, substeps), ca.repmat(P, 1, substeps))
         fn = ca.Function(f"{controller.name}_plant_period_{substeps}", [x, V, tau, P], [folded])
@@ -268,74 +271,70 @@ def run_with_step(
     W0: Array | None = None,
     hardware: Any = None,
     loop: Any = None,
+    robot: Robot | None = None,
 ) -> SimulationResult:
     """The emulated experiment with an external control step in the loop (the generated C, say).
 
     The plant, encoder and timing are those of :meth:`assc_verify.experiment.loop.ExperimentEngine.run` (all
-    actuator effects on, no delay); ``step(**inputs)`` replaces the compiled law.  With the
-    double-precision C it reproduces the compiled loop (tested), so a difference with the
+    actuator effects on, no delay) on ``robot`` (default the paper's); ``step(**inputs)`` replaces the compiled
+    law.  With the double-precision C it reproduces the compiled loop (tested), so a difference with the
     single-precision C is the precision's.  The result is the experiment's (engine ``"experiment"``); its
     ``duty_raw`` is the clipped duty (the C returns no other) and it logs no energies.
     """
     import time as _time
 
     from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
-    from assc_verify.experiment.loop import (
-        N_PLANT,
-        encoder_counts,
-        experiment_scenario,
-        loop_parameters,
-        measured_angles,
-    )
+    from assc_verify.experiment.loop import encoder_counts, experiment_scenario, loop_parameters, measured_angles
+    from assc_verify.robots.scorbot.robot import paper_robot
+    from assc_verify.simulation.compiled_engine import initial_angles
+    from assc_verify.simulation.tables import initial_reference
 
+    rb = paper_robot(robot)
     hw = Hardware() if hardware is None else hardware
     lp = DigitalLoop() if loop is None else loop
     eff = Effects()
     if lp.delay:
         raise AsscError("run_with_step runs without the one-period delay")
-    p = PaperParameters()
     a = hardware_vector(hw, lp, eff)
     res, v_eff = a[11], hw.supply_voltage - hw.bridge_drop
-    P = loop_parameters(controller, lp, a, p)
-    plant = _plant_period(controller, lp.substeps)
-    Tinv, T = SCORBOT_ANGLE_MAP.T_inv, SCORBOT_ANGLE_MAP.T
     scenario = experiment_scenario(duration, lp)
+    source = reference_source(rb, None, scenario.elbow)
+    P = loop_parameters(controller, lp, a, rb, source)
+    plant = _plant_period(controller, lp.substeps, rb)
+    Tinv, T, nj = rb.angle_map.T_inv, rb.angle_map.T, rb.n
     n = scenario.n_logs
-    phi0 = np.array(scenario.phi0, dtype=float)
-    Xp = np.concatenate([phi0, np.zeros(N_PLANT - 3)])
+    phi0 = initial_angles(rb, scenario, initial_reference(source)[:nj])
+    Xp = np.concatenate([phi0, np.zeros(5 * nj)])
     q_prev = measured_angles(Tinv @ phi0, res)
-    v = np.zeros(3)
-    W = controller.initial_weights(N_JOINTS) if W0 is None else np.asarray(W0, dtype=float)
-    const = constant_inputs(controller, lp, a, p)
-    from assc_verify.robots.scorbot.reference import circle_reference_function
-
-    ref = circle_reference_function()
+    v = np.zeros(nj)
+    W = controller.initial_weights(nj) if W0 is None else np.asarray(W0, dtype=float)
+    const = constant_inputs(controller, lp, a, rb)
     names = ("phi", "dphi", "phid", "dphid", "ddphid", "tau", "duty", "duty_raw", "phi_meas", "dphi_meas")
-    log = {k: np.full((n, 3), np.nan) for k in names}
+    log = {k: np.full((n, nj), np.nan) for k in names}
     Ws = np.full((n, W.size), np.nan)
-    cur = np.full((n, 3), np.nan)
+    cur = np.full((n, nj), np.nan)
     t0 = _time.perf_counter()
     div = None
     for k in range(n):
         t = k * lp.period
-        q = measured_angles(Tinv @ Xp[0:3], res)
+        q = measured_angles(Tinv @ Xp[0:nj], res)
         out = step(q=q, q_prev=q_prev, v_prev=v, t=t, W=W, **const)
-        log["phi"][k], log["dphi"][k], cur[k], Ws[k] = Xp[0:3], Xp[3:6], Xp[6:9], W
+        log["phi"][k], log["dphi"][k], cur[k], Ws[k] = Xp[0:nj], Xp[nj : 2 * nj], Xp[2 * nj : 3 * nj], W
         log["duty"][k], log["tau"][k] = out["duty"], out["tau"]
         log["duty_raw"][k] = out["duty"]  # the C returns the clipped duty only
         log["phi_meas"][k], log["dphi_meas"][k] = T @ q, T @ out["v"]
-        Xp = np.asarray(plant(Xp, out["duty"] * v_eff, np.zeros(3), P)).ravel()
+        Xp = np.asarray(plant(Xp, out["duty"] * v_eff, np.zeros(nj), P)).ravel()
         q_prev, v, W = q, out["v"], out["W_next"]
-        if not np.all(np.isfinite(Xp)) or np.abs(Xp[3:6]).max() > scenario.divergence_rate:
+        if not np.all(np.isfinite(Xp)) or np.abs(Xp[nj : 2 * nj]).max() > scenario.divergence_rate:
             div = (k + 1) * lp.period
             n = k + 1
             break
     # the reference of every period in one call (the same function, point by point)
     ts = np.arange(n) * lp.period
-    log["phid"][:n], log["dphid"][:n], log["ddphid"][:n] = SampleMap(ref, n)(ts, const["path"], p.as_vector(), -1.0)
+    log["phid"][:n], log["dphid"][:n], log["ddphid"][:n] = SampleMap(source.function(), n)(ts, const["reference"])
     log["current"] = cur
     if res > 0:  # the encoder's counts, as the compiled loop logs them
-        log["counts"] = encoder_counts(log["phi_meas"], res)
+        log["counts"] = encoder_counts(log["phi_meas"], res, rb.angle_map)
     return assemble(
         controller.name,
         "experiment",
@@ -343,9 +342,9 @@ def run_with_step(
         phi=log["phi"][:n],
         dphi=log["dphi"][:n],
         W=Ws[:n],
-        tau_d=np.zeros((n, 3)),
+        tau_d=np.zeros((n, nj)),
         channels={k_: v_[:n] for k_, v_ in log.items() if k_ not in ("phi", "dphi")},
         diverged_at=div,
         wall_time_s=_time.perf_counter() - t0,
-        info={"step": getattr(step, "code", None) and step.code.name},
+        info={"robot": rb.name, "step": getattr(step, "code", None) and step.code.name},
     )

@@ -31,18 +31,9 @@ from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import Controller
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
-from assc_verify.experiment.loop import (
-    N_JOINTS,
-    N_PLANT,
-    experiment_engine,
-    experiment_scenario,
-    hardware_vector,
-    loop_parameters,
-)
-from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
-from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.reference import circle_reference_function, circle_vector, paper_circle
-from assc_verify.simulation.compiled_engine import structure_key
+from assc_verify.experiment.loop import experiment_engine, experiment_scenario, hardware_vector, loop_parameters
+from assc_verify.kinematics.references import default_path, reference_source
+from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 Progress = Callable[[str], None]
@@ -54,37 +45,38 @@ OFFSET = 1e-3
 _JAC: dict[tuple[Any, ...], tuple[SampleMap, SampleMap]] = {}
 
 
-def _jacobians(controller: Controller, substeps: int) -> tuple[SampleMap, SampleMap]:
-    """Compiled Jacobians of the controller's sample and of one plant RK4 step.
+def _jacobians(controller: Controller, substeps: int, robot: Robot | None) -> tuple[SampleMap, SampleMap]:
+    """Compiled Jacobians of the controller's sample and of one plant RK4 step on ``robot``.
 
     One period's Jacobian is their chain-rule product over the ``substeps`` steps, evaluated
     numerically: differentiating the whole unrolled period symbolically gives C that takes minutes
     to compile.
     """
-    eng = experiment_engine(controller, substeps)
-    key = structure_key(controller, substeps)
+    eng = experiment_engine(controller, substeps, robot)
+    key = eng.key
     if key not in _JAC:
         sm, st = eng.sample, eng.plant_step
-        Xp, Xc = ca.SX.sym("Xp", N_PLANT), ca.SX.sym("Xc", eng.n_ctrl)
+        n_plant, n_j = eng.n_plant, eng.n
+        Xp, Xc = ca.SX.sym("Xp", n_plant), ca.SX.sym("Xc", eng.n_ctrl)
         P = ca.SX.sym("P", sm.size1_in(2))
         Xc1, V, tau = sm(Xp, Xc, P)
         X = ca.vertcat(Xp, Xc)
         u = ca.vertcat(V, tau)
         sj = ca.Function(f"{controller.name}_sample_jacobian", [Xp, Xc, P], [u, ca.jacobian(ca.vertcat(Xc1, u), X)])
         # one RK4 step carrying the sensitivity A = dx/dX0 along: A <- F_x A + F_u du/dX0
-        n = N_PLANT + eng.n_ctrl
-        x, uu = ca.SX.sym("x", N_PLANT), ca.SX.sym("u", 6)
-        A, dU = ca.SX.sym("A", N_PLANT, n), ca.SX.sym("dU", 6, n)
-        x1 = st(x, uu[0:3], uu[3:6], P)
+        n = n_plant + eng.n_ctrl
+        x, uu = ca.SX.sym("x", n_plant), ca.SX.sym("u", 2 * n_j)
+        A, dU = ca.SX.sym("A", n_plant, n), ca.SX.sym("dU", 2 * n_j, n)
+        x1 = st(x, uu[0:n_j], uu[n_j : 2 * n_j], P)
         A1 = ca.mtimes(ca.jacobian(x1, x), A) + ca.mtimes(ca.jacobian(x1, uu), dU)
         one = ca.Function("sensitivity_step", [ca.vertcat(x, ca.vec(A)), uu, dU, P], [ca.vertcat(x1, ca.vec(A1))])
-        zm = ca.MX.sym("z", N_PLANT * (n + 1))
-        um, dUm, Pm = ca.MX.sym("u", 6), ca.MX.sym("dU", 6, n), ca.MX.sym("P", P.shape[0])
+        zm = ca.MX.sym("z", n_plant * (n + 1))
+        um, dUm, Pm = ca.MX.sym("u", 2 * n_j), ca.MX.sym("dU", 2 * n_j, n), ca.MX.sym("P", P.shape[0])
         zN = one.fold(substeps)(zm, *(ca.repmat(v, 1, substeps) for v in (um, dUm, Pm)))
         pj = ca.Function(
             f"{controller.name}_period_sensitivity_{substeps}",
             [zm, um, dUm, Pm],
-            [ca.reshape(zN[N_PLANT:], N_PLANT, n)],
+            [ca.reshape(zN[n_plant:], n_plant, n)],
         )
         # evaluated through SampleMap: one period's call moves about 3,000 numbers, which CasADi's Python
         # call would convert one by one
@@ -92,26 +84,29 @@ def _jacobians(controller: Controller, substeps: int) -> tuple[SampleMap, Sample
     return _JAC[key]
 
 
-def period_jacobian(controller: Controller, substeps: int, X: Array, P: Array) -> Array:
-    """d X_next / d X of one control period at state X (plant, then controller state), by the chain rule."""
-    sj, pj = _jacobians(controller, substeps)
-    n_c = X.size - N_PLANT
-    u, D = (o[0] for o in sj(X[:N_PLANT], X[N_PLANT:], P))
+def period_jacobian(controller: Controller, substeps: int, X: Array, P: Array, robot: Robot | None = None) -> Array:
+    """d X_next / d X of one control period at state X (plant, then controller state), by the chain rule, on
+    ``robot`` (default the paper's)."""
+    sj, pj = _jacobians(controller, substeps, robot)
+    n_plant = experiment_engine(controller, substeps, robot).n_plant
+    n_c = X.size - n_plant
+    u, D = (o[0] for o in sj(X[:n_plant], X[n_plant:], P))
     dXc, du = D[:n_c], D[n_c:]
-    A = np.zeros((N_PLANT, X.size))
-    A[:, :N_PLANT] = np.eye(N_PLANT)
-    (A,) = (o[0] for o in pj(np.concatenate([X[:N_PLANT], A.ravel(order="F")]), u, du, P))
+    A = np.zeros((n_plant, X.size))
+    A[:, :n_plant] = np.eye(n_plant)
+    (A,) = (o[0] for o in pj(np.concatenate([X[:n_plant], A.ravel(order="F")]), u, du, P))
     return np.vstack([A, dXc])
 
 
-def _feedback_states(nw: int, effects: Effects) -> np.ndarray:
-    """Indices of the states that feed back within a period: phi, dphi, current, q_prev, v, pending commands.
+def _feedback_states(n: int, nw: int, effects: Effects) -> np.ndarray:
+    """Indices of the states of an n-joint loop that feed back within a period: phi, dphi, current, q_prev, v,
+    pending commands.
 
     The currents are left out where they are not states (an ideal torque source, or no inductance:
     then they stay at zero and would add eigenvalues of exactly 1).
     """
-    plant = list(range(6 if effects.ideal or not effects.inductance else 9))
-    ctrl = [N_PLANT + nw + i for i in range(12)]
+    plant = list(range(2 * n if effects.ideal or not effects.inductance else 3 * n))
+    ctrl = [6 * n + nw + i for i in range(4 * n)]
     return np.array(plant + ctrl)
 
 
@@ -123,36 +118,44 @@ def spectral_radius(
     effects: Effects | None = None,
     W: Array | None = None,
     points: int = 8,
-    params: PaperParameters | None = None,
+    robot: Robot | None = None,
 ) -> float:
-    """Largest |eigenvalue| of one control period's Jacobian over ``points`` instants of the circle.
+    """Largest |eigenvalue| of one control period's Jacobian over ``points`` instants of one period of the
+    reference (the robot's own task; on the paper's robot eq. (19)'s circle).
 
     Args:
         W: the weights held during the period (default the warm-start weights).
-        points: instants spread over one revolution of the reference (10 s).
+        points: instants spread over one period of the reference.
+        robot: the robot on the rig (default the paper's).
     """
+    from assc_verify.robots.scorbot.robot import paper_robot
+
+    rb = paper_robot(robot)
+    n = rb.n
     hw = hardware or Hardware()
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
-    p = PaperParameters() if params is None else params
-    nw = controller.weight_count(N_JOINTS)
-    Wop = warm_start_weights(controller, 0, params) if W is None else np.asarray(W, dtype=float)
-    circ = paper_circle()
+    nw = controller.weight_count(n)
+    Wop = warm_start_weights(controller, 0, robot) if W is None else np.asarray(W, dtype=float)
+    path = default_path(rb)
+    source = reference_source(rb, path)
     a = hardware_vector(hw, lp, eff)
-    P = loop_parameters(controller, lp, a, p, circ)
-    ref = circle_reference_function()
-    idx = _feedback_states(nw, eff)
-    Tinv = SCORBOT_ANGLE_MAP.T_inv
+    P = loop_parameters(controller, lp, a, rb, source)
+    ref, r = source.function(), source.vector()
+    idx = _feedback_states(n, nw, eff)
+    Tinv = rb.angle_map.T_inv
+    # the tracking error of the points: OFFSET on every joint, alternating in sign
+    offset = OFFSET * (-1.0) ** np.arange(n)
     rho = 0.0
-    for t in np.linspace(0.0, circ.period, points, endpoint=False):
+    for t in np.linspace(0.0, path.period, points, endpoint=False):
         k = round(t / lp.period)
         tk = k * lp.period
-        phid, dphid, _ = (np.asarray(v).ravel() for v in ref(tk, circle_vector(circ), p.as_vector(), -1.0))
-        phi = phid - OFFSET * np.array([1.0, -1.0, 1.0])
+        phid, dphid, _ = (np.asarray(v).ravel() for v in ref(tk, r))
+        phi = phid - offset
         dq = Tinv @ dphid
-        Xp = np.concatenate([phi, dphid, np.zeros(3 + 9)])
-        Xc = np.concatenate([Wop, Tinv @ phi - lp.period * dq, dq, np.zeros(6), [float(k)]])
-        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P)[np.ix_(idx, idx)]
+        Xp = np.concatenate([phi, dphid, np.zeros(4 * n)])
+        Xc = np.concatenate([Wop, Tinv @ phi - lp.period * dq, dq, np.zeros(2 * n), [float(k)]])
+        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P, robot)[np.ix_(idx, idx)]
         if not np.all(np.isfinite(Jm)):  # pragma: no cover - guarded by OFFSET
             return float("nan")
         rho = max(rho, float(np.abs(np.linalg.eigvals(Jm)).max()))
@@ -167,16 +170,24 @@ def stable_by_simulation(
     effects: Effects | None = None,
     duration: float = 5.0,
     W: Array | None = None,
+    robot: Robot | None = None,
 ) -> tuple[bool, float]:
-    """Run the unsaturated, unquantised loop: (stable, max |e| over its last second [rad]).
+    """Run the unsaturated, unquantised loop on ``robot`` (default the paper's): (stable, max |e| over its last
+    second [rad]).
 
     Stable: no divergence, and the error over the last second is below the error over the first.
     """
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
-    Wop = warm_start_weights(controller, 0) if W is None else W
-    run = experiment_engine(controller, lp.substeps).run(
-        controller, experiment_scenario(duration, lp), hardware=hardware or Hardware(), loop=lp, effects=eff, W0=Wop
+    Wop = warm_start_weights(controller, 0, robot) if W is None else W
+    run = experiment_engine(controller, lp.substeps, robot).run(
+        controller,
+        experiment_scenario(duration, lp),
+        hardware=hardware or Hardware(),
+        loop=lp,
+        effects=eff,
+        W0=Wop,
+        robot=robot,
     )
     if run.diverged:
         return False, float("inf")
@@ -197,6 +208,7 @@ def largest_stable_period(
     high: float = 0.05,
     rtol: float = 0.02,
     points: int = 8,
+    robot: Robot | None = None,
 ) -> float:
     """The largest period below which the linearised loop is stable (first crossing of radius 1, bisected).
 
@@ -213,6 +225,7 @@ def largest_stable_period(
                 effects=effects,
                 W=W,
                 points=points,
+                robot=robot,
             )
             < 1.0
         )

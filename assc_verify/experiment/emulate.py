@@ -14,7 +14,7 @@ from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import ResourceError
 from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import experiment_engine, experiment_scenario
-from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robot import Robot
 from assc_verify.simulation.result import SimulationResult
 
 Array = NDArray[np.float64]
@@ -24,8 +24,9 @@ MAX_PERIODS = 2_000_000
 _WARM: dict[tuple[Any, ...], Array] = {}
 
 
-def warm_start_weights(controller: Controller, seed: int = 0, params: PaperParameters | None = None) -> Array:
-    """The weights at the end of the paper's simulation (Sec. 3.1 scenario, this disturbance seed, fast engine).
+def warm_start_weights(controller: Controller, seed: int = 0, robot: Robot | None = None) -> Array:
+    """The weights at the end of the paper's simulation (Sec. 3.1 scenario, this disturbance seed, fast engine)
+    on ``robot`` (default the paper's).
 
     This is how the library reads "we use the convergence weights in the simulation for the
     experiment": the run is the simulation the paper shows, its last weights the experiment's first.
@@ -33,16 +34,21 @@ def warm_start_weights(controller: Controller, seed: int = 0, params: PaperParam
     """
     if not controller.adaptive:
         return np.zeros(0)
-    key = (repr(controller), seed, None if params is None else tuple(params.as_vector()))
+    key = (repr(controller), seed, None if robot is None else _robot_key(robot))
     if key not in _WARM:
         from assc_verify.simulation.run import simulate
         from assc_verify.simulation.scenario import Scenario
 
-        run = simulate(controller, Scenario(seed=seed), params=params)
+        run = simulate(controller, Scenario(seed=seed), robot=robot)
         if run.result.diverged:  # pragma: no cover - the paper's scenario does not diverge with these laws
             raise ResourceError("warm_start", "sim", "the simulation that supplies the weights diverged")
         _WARM[key] = np.array(run.result.W[-1])
     return _WARM[key].copy()
+
+
+def _robot_key(robot: Robot) -> tuple[Any, ...]:
+    """What a warm start depends on of a robot: its name, its model's structure and nominal parameters."""
+    return (robot.name, robot.source, robot.dynamics.structure, np.asarray(robot.dynamics.nominal).tobytes())
 
 
 @dataclass(frozen=True)
@@ -53,7 +59,7 @@ class Experiment:
         run: the logged run (a :class:`~assc_verify.simulation.SimulationResult`, engine ``"experiment"``;
             the hardware's channels are among its signals).
         setup: what ran (duration, warm start, seed); hardware, loop, effects: the rig, the digital loop
-            and the effects switched on.
+            and the effects switched on; robot: the robot on the rig.
         max_error_after_convergence: per joint max |phi_d - phi| from ``setup.convergence_time`` on
             [rad], or None when the run ends before it (or diverged before it).
         rms_error: per joint RMS of the error over the whole run [rad].
@@ -66,6 +72,7 @@ class Experiment:
     hardware: Hardware
     loop: DigitalLoop
     effects: Effects
+    robot: Robot
     max_error_after_convergence: list[float] | None
     rms_error: list[float]
     rms_error_before_convergence: list[float]
@@ -128,11 +135,11 @@ def measure_run(run: SimulationResult, setup: ExperimentSetup, effects: Effects)
         "rms_error": [float(x) for x in np.sqrt(np.mean(e**2, axis=0))],
         "rms_error_before_convergence": [float(x) for x in np.sqrt(np.mean(e[before] ** 2, axis=0))]
         if before.any()
-        else [float("nan")] * 3,
+        else [float("nan")] * e.shape[1],
         "peak_duty": [float(x) for x in np.abs(run.signals["duty"]).max(axis=0)],
         "saturated_fraction": [float(x) for x in (raw > 1.0).mean(axis=0)]
         if effects.saturation and not effects.ideal
-        else [0.0, 0.0, 0.0],
+        else [0.0] * e.shape[1],
     }
 
 
@@ -143,7 +150,7 @@ def run_experiment(
     hardware: Hardware | None = None,
     loop: DigitalLoop | None = None,
     effects: Effects | None = None,
-    params: PaperParameters | None = None,
+    robot: Robot | None = None,
 ) -> Experiment:
     """Emulate the experiment for one controller (defaults: the paper's as this library reads it).
 
@@ -153,7 +160,8 @@ def run_experiment(
         hardware: motor, gearbox, bridge and encoder numbers.
         loop: the digital loop (period, delay, velocity filter, torque map, RK4 steps per period).
         effects: actuator effects switched on or off.
-        params: eq. (18) parameters of the plant and of the laws' nominal model (default the paper's).
+        robot: the robot on the rig (default the paper's): its dynamics model is the plant's rigid body and the
+            laws' nominal model, its task the path; one motor of ``hardware`` drives each of its joints.
 
     Raises:
         OptionError / ResourceError: bad options, or a run of more than :data:`MAX_PERIODS` periods.
@@ -168,8 +176,8 @@ def run_experiment(
     require_type("hardware", hardware, Hardware)
     require_type("loop", loop, DigitalLoop)
     require_type("effects", effects, Effects)
-    if params is not None:
-        require_type("params", params, PaperParameters)
+    if robot is not None:
+        require_type("robot", robot, Robot)
     n = setup.duration / loop.period
     if n > MAX_PERIODS:
         raise ResourceError(
@@ -177,15 +185,25 @@ def run_experiment(
             setup.duration,
             f"needs {n:.3g} control periods of {loop.period:g} s; at most {MAX_PERIODS:,} (shorten the run)",
         )
+    from assc_verify.robots.scorbot.robot import paper_robot
+
+    rig = paper_robot(robot)
     t0 = time.perf_counter()
-    W0 = warm_start_weights(ctrl, setup.seed, params) if setup.warm_start == "sim" else None
+    W0 = warm_start_weights(ctrl, setup.seed, robot) if setup.warm_start == "sim" else None
     scenario = experiment_scenario(
         setup.duration, loop, phi0=setup.phi0, convergence_time=setup.convergence_time, seed=setup.seed
     )
-    run = experiment_engine(ctrl, loop.substeps).run(
-        ctrl, scenario, hardware=hardware, loop=loop, effects=effects, W0=W0, params=params
+    run = experiment_engine(ctrl, loop.substeps, rig).run(
+        ctrl, scenario, hardware=hardware, loop=loop, effects=effects, W0=W0, robot=rig
     )
     m = measure_run(run, setup, effects)
     return Experiment(
-        run=run, setup=setup, hardware=hardware, loop=loop, effects=effects, wall_time_s=time.perf_counter() - t0, **m
+        run=run,
+        setup=setup,
+        hardware=hardware,
+        loop=loop,
+        effects=effects,
+        robot=rig,
+        wall_time_s=time.perf_counter() - t0,
+        **m,
     )

@@ -112,18 +112,14 @@ def run_reference(
     Raises:
         DivergenceError: with the time, the state and the logged part of the run.
     """
-    from assc_verify.robots.scorbot.dynamics import PaperDynamics
-    from assc_verify.robots.scorbot.robot import paper_params, paper_robot
+    from assc_verify.robots.scorbot.robot import paper_robot
     from assc_verify.simulation.compiled_engine import initial_angles
 
     sc = scenario or Scenario()
     robot = paper_robot(robot)
     n = robot.n
-    p_nom: Any
-    if isinstance(robot.dynamics, PaperDynamics):  # eq. (18) evaluated directly: the per-step path
-        ops, p_nom = NUMPY, paper_params(robot, None)
-    else:
-        ops, p_nom = NUMPY.with_model(robot.dynamics), np.asarray(robot.dynamics.nominal, dtype=float)
+    # the nominal vector itself (not a copy): a model may keep what it derives from it (eq. (18)'s namespace)
+    ops, p_nom = NUMPY.with_model(robot.dynamics), robot.dynamics.nominal
     rb = robot.rigid_body
     T = robot.angle_map.T
     Tinv = robot.angle_map.T_inv

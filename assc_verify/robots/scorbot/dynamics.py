@@ -43,14 +43,19 @@ class PaperDynamics:
     def __init__(self, params: PaperParameters | None = None) -> None:
         self.params = params or PaperParameters()
         self.nominal = self.params.as_vector()
+        self.nominal.setflags(write=False)  # shared: the nominal namespace below is built from it once
+        self._nominal_ns = self._namespace(self.nominal)
 
     def _namespace(self, theta: Any) -> SimpleNamespace:
         return SimpleNamespace(**{n: theta[i] for i, n in enumerate(_NAMES)})
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
-        th = self.nominal if theta is None else float_array("theta", theta)
+        # the reference engine calls this at every stage of every step with the nominal vector itself: its
+        # namespace is built once
+        nominal = theta is None or theta is self.nominal
+        ns = self._nominal_ns if nominal else self._namespace(float_array("theta", theta))
         x, dx = float_array("x", x), float_array("dx", dx)
-        e = closed_form.eq18_entries(x, dx, self._namespace(th), np.cos, np.sin, np.sign)
+        e = closed_form.eq18_entries(x, dx, ns, np.cos, np.sin, np.sign)
         return Terms(np.array(e["M"], dtype=float), np.array(e["C"], dtype=float), np.array(e["G"]), np.array(e["F"]))
 
     def batch_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
