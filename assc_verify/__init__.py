@@ -8,17 +8,13 @@ from assc_verify.errors import (
     StructureError,
     UrdfError,
 )
-from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 
 __version__ = "0.1.0"
 
 __all__ = [
     "AsscError",
-    "JointLimits",
     "OptionError",
-    "PaperParameters",
     "ParameterError",
-    "RealisationChoices",
     "ShapeError",
     "StructureError",
     "UrdfError",

@@ -359,7 +359,6 @@ def _fmt_phi(x: list[float]) -> str:
 def _cmd_crosscheck(args: argparse.Namespace) -> int:
     from assc_verify.model.crosscheck import crosscheck
     from assc_verify.model.pinocchio_model import RigidBodyModel
-    from assc_verify.robots.scorbot.urdf import load_scorbot
 
     if args.engine == "mujoco":
         return _crosscheck_mujoco(args)
@@ -376,12 +375,12 @@ def _cmd_crosscheck(args: argparse.Namespace) -> int:
             print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
         res = crosscheck(model, user, samples=args.samples, seed=args.seed)
     else:
-        model = load_scorbot(args.urdf)
+        from assc_verify.robots.scorbot.eq18_check import paper_crosscheck_inputs
+
+        model, closed_form = paper_crosscheck_inputs(args.urdf)
         for note in model.notes:
             print(f"assc-verify crosscheck: warning: {note}", file=sys.stderr)
-        from assc_verify.robots.scorbot.eq18_check import Eq18Model
-
-        res = crosscheck(model, Eq18Model(), samples=args.samples, seed=args.seed)
+        res = crosscheck(model, closed_form, samples=args.samples, seed=args.seed)
     if args.json:
         from assc_verify.report.build import to_jsonable
 

@@ -165,3 +165,62 @@ def parameter_rows(bundle: Any, group: str) -> list[dict[str, Any]]:
 def assumed_rows(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The rows whose provenance is ``assumed``."""
     return [r for r in rows if r["provenance"] == "assumed"]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the registry of parameter bundles
+# ---------------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """A parameter bundle as the assumptions list, the report's parameter table and the robustness ranges read it.
+
+    Attributes:
+        prefix: the bundle's name in an assumption's name (``asc`` in ``asc.beta0``).
+        cls: the frozen dataclass; its default instance holds the values the report uses.
+        title: its group in the report's parameter table.
+        rank: its place in the table and the assumptions list (ascending).
+        table: a group of the parameter table.
+        assumptions: its assumed fields are assumptions a sweep may vary.
+    """
+
+    prefix: str
+    cls: type
+    title: str
+    rank: int
+    table: bool = True
+    assumptions: bool = True
+
+
+_BUNDLES: dict[str, Bundle] = {}
+
+
+def register_bundle(
+    prefix: str, cls: type, title: str, *, rank: int, table: bool = True, assumptions: bool = True
+) -> None:
+    """Declare a parameter bundle; the module that defines the bundle calls this once, beside the class.
+
+    Raises:
+        ValueError: another class registered under ``prefix``, or a class without unit metadata.
+    """
+    if not dataclasses.is_dataclass(cls) or not any("unit" in f.metadata for f in dataclasses.fields(cls)):
+        raise ValueError(f"bundle {prefix!r}: {cls!r} is not a parameter dataclass (no field has a unit)")
+    old = _BUNDLES.get(prefix)
+    if old is not None and old.cls is not cls:
+        raise ValueError(f"bundle {prefix!r} is {old.cls.__qualname__} already; {cls.__qualname__} cannot take it")
+    _BUNDLES[prefix] = Bundle(prefix, cls, title, rank, table, assumptions)
+
+
+def registered_bundles(*, table: bool | None = None, assumptions: bool | None = None) -> list[Bundle]:
+    """The registered bundles in rank order, optionally only the table's or only the assumptions'.
+
+    Only the bundles of modules already imported are registered; the claims layer imports the modules that
+    declare the paper's (:func:`assc_verify.study.assumptions.bundles`).
+    """
+    out = sorted(_BUNDLES.values(), key=lambda b: (b.rank, b.prefix))
+    if table is not None:
+        out = [b for b in out if b.table == table]
+    if assumptions is not None:
+        out = [b for b in out if b.assumptions == assumptions]
+    return out

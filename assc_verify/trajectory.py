@@ -259,8 +259,8 @@ def sample_trajectory(
     """Sample a Cartesian path and solve the IK with exact rates.
 
     Args:
-        path: the reference (default: the robot's task; on the paper's robot eq. (19),
-            :func:`assc_verify.robots.scorbot.reference.paper_circle`).
+        path: the reference (default: the robot's task, :attr:`~assc_verify.robot.Robot.task`; on the paper's
+            robot eq. (19)'s circle).
         duration: [s].
         rate: samples per second [Hz].
         elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.

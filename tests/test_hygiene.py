@@ -173,3 +173,42 @@ def test_an_equivalent_entry_covers_only_its_own_line_and_operator() -> None:
     narrow = {**entry, "operator": "core/ReplaceComparisonOperator_Eq_LtE"}
     assert mutation.matches(narrow, "if cols == 1:", "if cols <= 1:", "core/ReplaceComparisonOperator_Eq_LtE", 1)
     assert not mutation.matches(narrow, "if cols == 1:", "if cols <= 1:", "core/NumberReplacer", 1)
+
+
+# ----------------------------------------------------------------------------- the paper's robot as a plug-in
+PLUGIN = REPO / "assc_verify" / "robots" / "scorbot"
+PLUGIN_NAMES = frozenset({"SCORBOT_ANGLE_MAP", "PaperParameters", "load_scorbot", "paper_circle"})
+"""What only the paper's robot's package may name: its angle map, its parameter table, its URDF loader, its circle."""
+
+
+def _plugin_names_used(source: str) -> set[str]:
+    """The plug-in's names a module's code uses (imported, referred to or read as an attribute; not prose)."""
+    import ast
+
+    used = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Name):
+            used.add(node.id)
+        elif isinstance(node, ast.Attribute):
+            used.add(node.attr)
+        elif isinstance(node, ast.alias):
+            used.add(node.name.split(".")[-1])
+    return used & PLUGIN_NAMES
+
+
+def test_only_the_paper_robots_package_names_its_angle_map_table_loader_and_circle() -> None:
+    """Outside assc_verify/robots/scorbot/ no module of the package uses those names in its code."""
+    offenders = {}
+    for path in sorted((REPO / "assc_verify").rglob("*.py")):
+        if PLUGIN in path.parents:
+            continue
+        names = _plugin_names_used(path.read_text(encoding="utf-8"))
+        if names:
+            offenders[str(path.relative_to(REPO))] = sorted(names)
+    assert offenders == {}
+
+
+def test_the_plugin_check_objects_to_a_module_that_names_the_table() -> None:
+    src = "from assc_verify.robots.scorbot.params import PaperParameters\nx = robots.scorbot.angles.SCORBOT_ANGLE_MAP\n"
+    assert _plugin_names_used(src) == {"PaperParameters", "SCORBOT_ANGLE_MAP"}
+    assert _plugin_names_used('"""PaperParameters in prose is not code."""\n') == set()

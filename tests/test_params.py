@@ -72,3 +72,59 @@ def test_as_vector_follows_field_names() -> None:
     v = p.as_vector()
     assert v[PaperParameters.field_names().index("kappa3")] == 0.0123
     assert len(v) == len(PaperParameters.field_names())
+
+
+# ----------------------------------------------------------------------------- the registry of bundles
+def test_one_registry_feeds_the_assumptions_and_the_parameter_table() -> None:
+    """The assumptions list and the report's parameter table are two readers of one registry: a bundle registered
+    for the test shows up in both (its assumed field as an assumption, its fields as a table group), and goes
+    when it is removed."""
+    from dataclasses import dataclass
+
+    from assc_verify import params as P
+    from assc_verify.params import Plausible, param_field, register_bundle
+    from assc_verify.report.build import _parameter_rows
+    from assc_verify.study.assumptions import assumptions, bundles
+
+    @dataclass(frozen=True)
+    class Extra:
+        gain: float = param_field(
+            2.0,
+            "1",
+            "assumed",
+            "docs/assumptions.md#simulation",
+            "a test gain",
+            plausible=Plausible(1.0, 3.0, "linear", "a test range"),
+        )
+
+    prefixes = [b.prefix for b in bundles()]
+    assert prefixes[:4] == ["model", "joint_limits", "realisation", "scenario"] and prefixes[-1] == "experiment"
+    register_bundle("extra_for_test", Extra, "a test group", rank=1000)
+    try:
+        assert "extra_for_test.gain" in {a.name for a in assumptions()}
+        assert any(r["group"] == "a test group" and r["name"] == "gain" for r in _parameter_rows())
+    finally:
+        del P._BUNDLES["extra_for_test"]
+    assert "extra_for_test.gain" not in {a.name for a in assumptions()}
+
+
+def test_the_registry_objects_to_a_second_class_under_a_prefix_and_to_a_class_without_units() -> None:
+    from dataclasses import dataclass
+
+    from assc_verify.params import param_field, register_bundle
+    from assc_verify.study.assumptions import bundles
+
+    bundles()  # the paper's bundles registered
+
+    @dataclass(frozen=True)
+    class NoUnits:
+        x: float = 1.0
+
+    @dataclass(frozen=True)
+    class Other:
+        x: float = param_field(1.0, "1", "paper", "Sec. 3.1", "a test value")
+
+    with pytest.raises(ValueError, match="is PaperParameters already"):
+        register_bundle("model", Other, "not the table", rank=10)
+    with pytest.raises(ValueError, match="no field has a unit"):
+        register_bundle("no_units", NoUnits, "no units", rank=5)

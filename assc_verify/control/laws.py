@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.fuzzy import FuzzyGain
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 
 Array = NDArray[np.float64]
 CENTRES = (-1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5)
@@ -416,3 +416,9 @@ def make_controller(name: str, **kwargs: Any) -> Controller:
     if not isinstance(name, str) or name not in CONTROLLERS:
         raise OptionError("controller", name, f"unknown; choose one of {', '.join(CONTROLLERS)}")
     return CONTROLLERS[name](**kwargs)
+
+
+for _rank, (_name, _gains) in enumerate(
+    (("assc", ASSCGains), ("asc", ASCGains), ("ctc", CTCGains), ("pdg", PDGGains), ("smc", SMCGains))
+):
+    register_bundle(_name, _gains, f"gains {_name}", rank=50 + _rank)

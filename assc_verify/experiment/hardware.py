@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from assc_verify.errors import OptionError, ParameterError
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 
 TORQUE_MAPS = ("model", "linear")
 """How a torque command becomes a voltage: the motor-model inversion or a plain proportional map."""
@@ -284,7 +284,7 @@ class ExperimentSetup:
     )
     warm_start: str = "sim"
     seed: int = 0
-    phi0: tuple[float, float, float] = (0.01, 0.01, 0.01)
+    phi0: tuple[float, ...] = (0.01, 0.01, 0.01)
 
     def __post_init__(self) -> None:
         for name in ("duration", "convergence_time"):
@@ -297,11 +297,16 @@ class ExperimentSetup:
             raise OptionError("warm_start", self.warm_start, f"must be one of {', '.join(WARM_STARTS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise OptionError("seed", self.seed, "must be an integer >= 0")
-        if len(self.phi0) != 3 or not all(
+        if len(self.phi0) == 0 or not all(
             isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in self.phi0
         ):
-            raise OptionError("phi0", self.phi0, "must be three finite angles [rad]")
+            raise OptionError("phi0", self.phi0, "must be finite angles [rad], one per joint")
 
 
 PAPER_BOUNDS = (5e-3, 5e-3, 0.02)
 """The experiment's error bounds per joint [rad] (Sec. 3.2: ASSC's error "does not exceed" them)."""
+
+
+register_bundle("hardware", Hardware, "experiment hardware (Sec. 3.2)", rank=80)
+register_bundle("loop", DigitalLoop, "experiment digital loop", rank=85, assumptions=False)
+register_bundle("experiment", ExperimentSetup, "experiment run", rank=90)

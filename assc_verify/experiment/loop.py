@@ -513,5 +513,5 @@ def experiment_scenario(
         seed=seed,
         control_period=loop.period,
         divergence_rate=divergence_rate,
-        phi0=phi0,  # type: ignore[arg-type]
+        phi0=phi0,
     )

@@ -7,8 +7,8 @@ Coriolis matrices follow from virtual work, tau_q^T dq = tau_phi^T dphi:
 
 and, since T is constant, dM_q/dt = T^T dM_phi/dt T and the Christoffel
 symbols transform as a tensor (the Christoffel C of M_q is T^T C_phi T).
-The paper's robot's map (absolute angles) is
-:data:`assc_verify.robots.scorbot.angles.SCORBOT_ANGLE_MAP`.
+The paper's robot's map (its absolute angles) lives with that robot, in its
+plug-in package (:mod:`assc_verify.robots.scorbot.angles`).
 """
 
 from __future__ import annotations

@@ -34,10 +34,9 @@ from assc_verify.robot import Robot
 from assc_verify.robots.scorbot.bounds import eigen_landscape
 from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
-from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
 from assc_verify.robots.scorbot.realisation import realise
-from assc_verify.robots.scorbot.reference import paper_circle
-from assc_verify.robots.scorbot.robot import scorbot
+from assc_verify.robots.scorbot.robot import paper_params, scorbot
+from assc_verify.simulation.scenario import Scenario
 from assc_verify.study.claims import (
     VERDICTS,
     Claim,
@@ -180,7 +179,7 @@ LINK_HEADER = ["link", "mass [kg]", "centre of mass [m]", "principal inertias [k
 def model_section(ctx: ReportContext) -> Section:
     """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
-    params = PaperParameters()
+    params = paper_params(ctx.robot)  # the paper's robot: eq. (18) with its parameter table
     progress(f"  loading the URDF and cross-checking eq. (18) at {opts.samples} samples")
     urdf = ctx.robot.rigid_body
     cc = crosscheck(urdf, Eq18Model(params), samples=opts.samples, seed=opts.seed)
@@ -195,7 +194,7 @@ def model_section(ctx: ReportContext) -> Section:
     }
     claims = model_claims(cc, figs)
 
-    links = realise(params, RealisationChoices())
+    links = realise(params)
     link_rows = []
     for link in links:
         eig = np.linalg.eigvalsh(link.pseudo_inertia)
@@ -361,13 +360,13 @@ def trajectory_section(ctx: ReportContext) -> Section:
     closed = ScorbotClosedFormIK().solve(traj.p, "up")
     q_err = float(np.abs(closed - traj.q).max())
     h = 1e-4
-    path = paper_circle()
+    path = ctx.robot.task
     qa = ScorbotClosedFormIK().solve(path.evaluate(traj.t + h)[0], "up")
     qb = ScorbotClosedFormIK().solve(path.evaluate(traj.t - h)[0], "up")
     dq_err = float(np.abs((qa - qb) / (2 * h) - traj.dq).max())
     ddq_fd = (qa - 2 * closed + qb) / h**2
     ddq_err = float(np.abs(ddq_fd - traj.ddq).max())
-    phi0 = np.array([0.01, 0.01, 0.01])
+    phi0 = np.asarray(Scenario().phi0, dtype=float)  # the paper's start (Sec. 3.1)
     e0 = traj.phi[0] - phi0
     progress("  drawing the trajectory figures")
     k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
@@ -961,28 +960,12 @@ def _report_job(
 
 # ----------------------------------------------------------------------------- assembly
 def _parameter_rows() -> list[dict[str, Any]]:
-    from assc_verify.control import CONTROLLERS
-    from assc_verify.simulation import Scenario
+    from assc_verify.experiment.hardware import DigitalLoop, ExperimentSetup
+    from assc_verify.study.assumptions import bundles
 
-    rows = (
-        parameter_rows(PaperParameters(), "model (eq. 18)")
-        + parameter_rows(JointLimits(), "joint limits (URDF)")
-        + parameter_rows(RealisationChoices(), "URDF realisation")
-        + parameter_rows(Scenario(), "scenario (Sec. 3.1)")
-    )
-    from assc_verify.stability import Domain
-
-    for name, cls in CONTROLLERS.items():
-        rows += parameter_rows(cls().gains, f"gains {name}")
-    rows += parameter_rows(Domain(), "stability domain")
-    from assc_verify.study.rules import ClaimRules
-
-    rows += parameter_rows(ClaimRules(), "claim rules")
-    from assc_verify.experiment.hardware import DigitalLoop, ExperimentSetup, Hardware
-
-    rows += parameter_rows(Hardware(), "experiment hardware (Sec. 3.2)")
-    rows += parameter_rows(DigitalLoop(), "experiment digital loop")
-    rows += parameter_rows(ExperimentSetup(), "experiment run")
+    rows = []
+    for b in bundles(table=True):
+        rows += parameter_rows(b.cls(), b.title)
     lp, setup = DigitalLoop(), ExperimentSetup()
     for name, value, doc in (
         ("torque_map", lp.torque_map, "torque to voltage: 'model' inverts the motor model, 'linear' is proportional"),

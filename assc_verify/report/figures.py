@@ -17,7 +17,6 @@ import numpy as np  # noqa: E402
 
 from assc_verify.model.crosscheck import CrossCheckResult  # noqa: E402
 from assc_verify.model.property1 import Property1Result  # noqa: E402
-from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP  # noqa: E402
 from assc_verify.robots.scorbot.bounds import EigenLandscape  # noqa: E402
 from assc_verify.robots.scorbot.eq18_check import SkewPath  # noqa: E402
 from assc_verify.simulation.run import Run  # noqa: E402
@@ -86,7 +85,7 @@ def eigen_landscape(land: EigenLandscape, p1: Property1Result, path: Path) -> Pa
         im = ax.imshow(data, origin="lower", extent=ext, aspect="auto", cmap="viridis")
         fig.colorbar(im, ax=ax, label="kg m^2")
         e = getattr(p1, key)
-        _, q2, q3 = SCORBOT_ANGLE_MAP.q_from_phi(e.phi)
+        q2, q3 = land.axes_of(e.phi)
         ax.plot(np.degrees(q3), np.degrees(q2), "r*", ms=12, label=f"{key} = {e.value:.4g}")
         ax.set_xlabel("q3 (elbow, relative) [deg]")
         ax.set_ylabel("q2 = phi2 (shoulder) [deg]")
@@ -217,7 +216,7 @@ def control_torques(run: Run, path: Path, title: str) -> Path:
 
 
 def weights(run: Run, path: Path, title: str) -> Path:
-    """The 21 weights W_hat(t) (Fig. 6)."""
+    """The weights W_hat(t), every one of them (Fig. 6: the paper's 21)."""
     r = run.result
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(r.t, r.W, lw=0.8)

@@ -103,9 +103,8 @@ def plan(
         engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
             engine; sampled-data control and quantisation run on the reference engine,
             :func:`~assc_verify.simulation.engines.engine_for`).
-        params: the default robot's parameter table, for its plant and nominal model (the paper's robot: a
-            :class:`~assc_verify.robots.scorbot.params.PaperParameters`, checked by its factory); only without
-            ``robot``, which carries its own model.
+        params: the default robot's parameter table, for its plant and nominal model (on the paper's robot eq.
+            (18)'s table, checked by the robot's factory); only without ``robot``, which carries its own model.
         robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
             (:func:`assc_verify.robots.scorbot.robot.named_robot`: the library's own Scorbot URDF is the paper's
             robot), or None for the paper's Scorbot-ER.

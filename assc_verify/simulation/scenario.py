@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError, ResourceError
-from assc_verify.params import Plausible, param_field
+from assc_verify.params import Plausible, param_field, register_bundle
 
 Array = NDArray[np.float64]
 DISTURBANCES = ("uniform", "sine", "none")
@@ -98,7 +98,7 @@ class Scenario:
     control_period: float | None = None
     torque_limit: float | None = None
     quantization: float | None = None
-    phi0: tuple[float, float, float] = (0.01, 0.01, 0.01)
+    phi0: tuple[float, ...] = (0.01, 0.01, 0.01)
     elbow: str = "up"
 
     def __post_init__(self) -> None:
@@ -157,8 +157,8 @@ class Scenario:
             if v is not None and not (_is_real(v) and math.isfinite(v) and v > 0):
                 raise OptionError(name, v, "must be a finite number > 0 (or None)")
         phi0 = np.asarray(self.phi0, dtype=object)
-        if phi0.shape != (3,) or not all(_is_real(x) and math.isfinite(x) for x in phi0):
-            raise OptionError("phi0", self.phi0, "must be three finite angles [rad]")
+        if phi0.ndim != 1 or phi0.size == 0 or not all(_is_real(x) and math.isfinite(x) for x in phi0):
+            raise OptionError("phi0", self.phi0, "must be finite angles [rad], one per joint")
         if self.control_period is not None:
             r = self.control_period / self.step
             if not math.isfinite(r) or abs(r - round(r)) > 1e-9 * max(1.0, r) or round(r) < 1:
@@ -202,3 +202,6 @@ _DEFAULT_LOG_INTERVAL = 0.01
 
 def _is_real(v: object) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
+register_bundle("scenario", Scenario, "scenario (Sec. 3.1)", rank=40)

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize
 
 from assc_verify.errors import OptionError
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.lyapunov import ClosedLoop
 
@@ -233,3 +233,6 @@ def uub_constants(
         search_found=[float(v) for v in found],
         W_array=W,
     )
+
+
+register_bundle("domain", Domain, "stability domain", rank=60)

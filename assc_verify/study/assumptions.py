@@ -12,6 +12,7 @@ bundles (a scenario, a controller, a stability domain, ...) that the claim funct
 from __future__ import annotations
 
 import dataclasses
+import importlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -20,35 +21,32 @@ import numpy as np
 
 from assc_verify._check import real_number
 from assc_verify.errors import OptionError
-from assc_verify.params import Plausible, printed_precision
-from assc_verify.robots.scorbot.params import JointLimits, PaperParameters, RealisationChoices
+from assc_verify.params import Bundle, Plausible, printed_precision, registered_bundles
+
+DECLARING_MODULES = (
+    "assc_verify.robots.scorbot.params",
+    "assc_verify.simulation.scenario",
+    "assc_verify.control.laws",
+    "assc_verify.stability.constants",
+    "assc_verify.robots.scorbot.envelope",
+    "assc_verify.study.rules",
+    "assc_verify.experiment.hardware",
+)
+"""The modules that declare the bundles the paper's claims read (each registers its own, beside its class)."""
+
+
+def bundles(*, table: bool | None = None, assumptions: bool | None = None) -> list[Bundle]:
+    """The parameter bundles of the paper's claims, from the one registry (:func:`assc_verify.params.
+    registered_bundles`), in rank order: the assumptions list, the report's parameter table and the robustness
+    ranges all read them here."""
+    for module in DECLARING_MODULES:
+        importlib.import_module(module)
+    return registered_bundles(table=table, assumptions=assumptions)
 
 
 def _bundles() -> dict[str, Any]:
-    """Prefix -> the frozen dataclass of that bundle (imported here: control and stability import params)."""
-    from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
-    from assc_verify.experiment.hardware import ExperimentSetup, Hardware
-    from assc_verify.robots.scorbot.envelope import Envelope
-    from assc_verify.simulation.scenario import Scenario
-    from assc_verify.stability.constants import Domain
-    from assc_verify.study.rules import ClaimRules
-
-    return {
-        "model": PaperParameters,
-        "joint_limits": JointLimits,
-        "realisation": RealisationChoices,
-        "scenario": Scenario,
-        "assc": ASSCGains,
-        "asc": ASCGains,
-        "ctc": CTCGains,
-        "pdg": PDGGains,
-        "smc": SMCGains,
-        "domain": Domain,
-        "envelope": Envelope,
-        "rules": ClaimRules,
-        "hardware": Hardware,
-        "experiment": ExperimentSetup,
-    }
+    """Prefix -> the frozen dataclass of each bundle whose assumed fields are assumptions."""
+    return {b.prefix: b.cls for b in bundles(assumptions=True)}
 
 
 @dataclass(frozen=True)
@@ -190,13 +188,14 @@ class Inputs:
                     changes[k] = int(round(changes[k]))
         return cls(**{**changes, **extra})
 
-    def paper(self) -> PaperParameters:
+    def paper(self) -> Any:
+        """The ``model`` bundle: eq. (18)'s parameter table."""
         return self._bundle("model")
 
-    def joint_limits(self) -> JointLimits:
+    def joint_limits(self) -> Any:
         return self._bundle("joint_limits")
 
-    def realisation(self) -> RealisationChoices:
+    def realisation(self) -> Any:
         return self._bundle("realisation")
 
     def scenario(self, **extra: Any) -> Any:

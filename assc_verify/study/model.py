@@ -11,9 +11,6 @@ printing precision ``model.kappa*``.
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
-
 from assc_verify.study.assumptions import Inputs
 from assc_verify.study.claims import Claim, model_claims
 
@@ -41,16 +38,10 @@ CLAIM_IDS = (
 
 def realised_model(inputs: Inputs | None = None):
     """The Pinocchio model of the URDF realised from the inputs."""
-    from assc_verify.robots.scorbot.urdf import load_scorbot, scorbot_urdf_xml
+    from assc_verify.robots.scorbot.urdf import realised_model as realise_urdf
 
     inputs = inputs or Inputs()
-    xml = scorbot_urdf_xml(inputs.paper(), inputs.realisation(), inputs.joint_limits())
-    with tempfile.TemporaryDirectory(prefix="assc-verify-urdf-") as d:
-        path = Path(d) / "scorbot_er.urdf"
-        path.write_text(xml, encoding="utf-8")
-        model = load_scorbot(path)
-    model.set_gravity(inputs.paper().g)  # the world's gravity, the same for both models
-    return model
+    return realise_urdf(inputs.paper(), inputs.realisation(), inputs.joint_limits())
 
 
 def judge_model(inputs: Inputs | None = None, *, seed: int = 0, samples: int = 1000) -> list[Claim]:

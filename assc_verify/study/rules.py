@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 
 
 @dataclass(frozen=True)
@@ -53,3 +53,6 @@ class ClaimRules:
 
     def __post_init__(self) -> None:
         validate_bundle(self)
+
+
+register_bundle("rules", ClaimRules, "claim rules", rank=70)

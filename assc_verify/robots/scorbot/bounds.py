@@ -242,6 +242,11 @@ class EigenLandscape:
     lam_min: Array
     lam_max: Array
 
+    def axes_of(self, phi: ArrayLike) -> tuple[float, float]:
+        """(q2, q3) [rad], the landscape's axes, of the paper's angles phi (3,) [rad]."""
+        _, q2, q3 = SCORBOT_ANGLE_MAP.q_from_phi(np.asarray(phi, dtype=float))
+        return float(q2), float(q3)
+
 
 def eigen_landscape(
     params: PaperParameters | None = None,

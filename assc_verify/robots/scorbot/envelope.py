@@ -27,7 +27,7 @@ import numpy as np
 
 from assc_verify import interrupt
 from assc_verify._workers import WorkerPool
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 from assc_verify.robots.scorbot.params import PaperParameters
 
 _OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 3000, "ipopt.tol": 1e-12}
@@ -281,3 +281,6 @@ def smallest_envelope(
         mid = np.sqrt(lo * hi)
         lo, hi = (lo, mid) if realisable(params, env.scaled(mid), pool=pool) else (mid, hi)
     return {"scale": hi, "envelope": dataclasses.asdict(env.scaled(hi))}
+
+
+register_bundle("envelope", Envelope, "link envelope", rank=65, table=False)

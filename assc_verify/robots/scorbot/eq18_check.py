@@ -159,3 +159,15 @@ def skew_along_path(
         alternative=resid(Md_p, sym.batch("alternative_C", phi, dphi, p)),
         quadratic_paper=np.abs(np.einsum("i,nij,j->n", x, N_p, x)),
     )
+
+
+def paper_crosscheck_inputs(urdf: Any = None) -> tuple[RigidBodyModel, Eq18Model]:
+    """The two sides of the paper's cross-check: the Scorbot-ER's URDF (default the library's; checked to be three
+    revolute joints in series) and eq. (18) as printed with the Scorbot's angle map.
+
+    Raises:
+        UrdfError, StructureError: a URDF that cannot be read, or not the paper's structure.
+    """
+    from assc_verify.robots.scorbot.urdf import load_scorbot
+
+    return load_scorbot(urdf), Eq18Model()

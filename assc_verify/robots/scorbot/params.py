@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import ParameterError
-from assc_verify.params import Plausible, param_field, validate_bundle
+from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 
 
 @dataclass(frozen=True)
@@ -193,3 +193,8 @@ class RealisationChoices:
 
     def __post_init__(self) -> None:
         validate_bundle(self)
+
+
+register_bundle("model", PaperParameters, "model (eq. 18)", rank=10)
+register_bundle("joint_limits", JointLimits, "joint limits (URDF)", rank=20)
+register_bundle("realisation", RealisationChoices, "URDF realisation", rank=30)

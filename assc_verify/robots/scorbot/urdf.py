@@ -9,6 +9,7 @@ Its inertial numbers come from :func:`assc_verify.robots.scorbot.realisation.rea
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 from assc_verify.errors import UrdfError
@@ -141,4 +142,22 @@ def load_scorbot(path: str | os.PathLike[str] | None = None) -> RigidBodyModel:
         raise UrdfError("''", "empty path")
     model = RigidBodyModel.from_urdf(path if path is not None else default_urdf_path())
     model.require_paper_structure()
+    return model
+
+
+def realised_model(
+    params: PaperParameters | None = None,
+    choices: RealisationChoices | None = None,
+    limits: JointLimits | None = None,
+) -> RigidBodyModel:
+    """The Pinocchio model of the URDF realised from a parameter table, realisation choices and joint limits
+    (defaults: the paper's and the library's), with the table's gravity: the robot a cross-check of eq. (18)
+    at those values checks against (the URDF is written to a temporary folder and loaded from there)."""
+    p = params or PaperParameters()
+    xml = scorbot_urdf_xml(p, choices or RealisationChoices(), limits or JointLimits())
+    with tempfile.TemporaryDirectory(prefix="assc-verify-urdf-") as d:
+        path = Path(d) / URDF_NAME
+        path.write_text(xml, encoding="utf-8")
+        model = load_scorbot(path)
+    model.set_gravity(p.g)  # the world's gravity, the same for both models
     return model
