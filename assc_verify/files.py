@@ -1,5 +1,6 @@
 """The files and folders a user names: reading them (regular files only, of a bounded size, as UTF-8 text),
-writing them, and the output folders that are built beside their place and moved into it when complete.
+writing them, the output folders that are built beside their place and moved into it when complete, and the
+conversion of results to JSON (the report's ``results.json`` and every command's ``--json``).
 
 A path the user gives may be a device (``/dev/zero`` never ends), a FIFO (opening it blocks until a
 writer comes), a folder or a file larger than anything the library reads.  Every user-named input goes
@@ -10,12 +11,16 @@ can hang or fill the memory on what it was pointed at.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import shutil
 import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from assc_verify.errors import OptionError
 
@@ -166,3 +171,24 @@ def _check_replaceable(target: Path, option: str) -> None:
     except OSError as exc:
         raise OptionError(option, str(target), f"cannot be replaced ({exc.strerror or exc})") from exc
     probe.rename(target)
+
+
+def to_jsonable(x: Any) -> Any:
+    """``x`` with NumPy arrays and numbers, tuples and paths made JSON types; a non-finite float becomes its
+    string (``"inf"``, ``"nan"``), which JSON has no number for."""
+    if isinstance(x, dict):
+        return {str(k): to_jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [to_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return to_jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else str(v)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, Path):
+        return str(x)
+    return x

@@ -288,7 +288,7 @@ def test_validate_params_gives_the_same_on_one_worker_and_on_two() -> None:
     the whole result, JSON for JSON (IPOPT is deterministic for a given start)."""
     import json
 
-    from assc_verify.report.build import to_jsonable
+    from assc_verify.files import to_jsonable
     from assc_verify.robots.scorbot.validate import validate_params
 
     one = json.dumps(to_jsonable(validate_params(samples=8, workers=1)), sort_keys=True)

@@ -87,7 +87,7 @@ def test_a_sigterm_that_lands_in_a_finaliser_still_stops_the_command() -> None:
     """SIGTERM while the main thread runs a __del__ (or a garbage-collector callback, as Dask's): Python swallows
     what the handler raises there ("Exception ignored in ..."), so the command must get it again once the
     finaliser has returned.  Without the re-delivery no Terminated reaches this frame."""
-    from assc_verify.cli import _on_sigterm_raise
+    from assc_verify.cli.app import on_sigterm_raise
     from assc_verify.errors import Terminated
 
     class Finaliser:
@@ -97,7 +97,7 @@ def test_a_sigterm_that_lands_in_a_finaliser_still_stops_the_command() -> None:
                 pass
 
     hook, handler = sys.unraisablehook, signal.getsignal(signal.SIGTERM)
-    restore = _on_sigterm_raise()
+    restore = on_sigterm_raise()
     try:
         with pytest.raises(Terminated):
             Finaliser()  # dropped at once: __del__ runs here

@@ -304,8 +304,8 @@ def write_robot_report(
     Returns:
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
-    from assc_verify.files import staged_dir
-    from assc_verify.report.build import markdown_table, to_jsonable
+    from assc_verify.files import staged_dir, to_jsonable
+    from assc_verify.report.build import markdown_table
     from assc_verify.robots.scorbot.robot import named_robot
 
     say = progress or (lambda _m: None)

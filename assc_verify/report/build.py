@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import json
-import math
 import platform
 import shutil
 import sys
@@ -25,7 +24,7 @@ import numpy as np
 
 from assc_verify._check import require_type
 from assc_verify.errors import KinematicsError, OptionError
-from assc_verify.files import staged_dir
+from assc_verify.files import staged_dir, to_jsonable
 from assc_verify.model.crosscheck import crosscheck
 from assc_verify.params import assumed_rows, parameter_rows
 from assc_verify.report import figures
@@ -1025,25 +1024,6 @@ def _robustness_summary(sweep: dict[str, Any] | None, claims: list[Claim]) -> st
         + (f" ({', '.join(fragile)})" if fragile else "")
         + "."
     )
-
-
-def to_jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): to_jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [to_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return to_jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else str(v)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    if isinstance(x, Path):
-        return str(x)
-    return x
 
 
 def write_report(

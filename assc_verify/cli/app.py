@@ -1,0 +1,198 @@
+"""Running a command: the arguments parsed, the command run, and whatever goes wrong turned into one line on
+stderr and an exit code (:mod:`assc_verify.cli.exits`); SIGTERM stops a command as Ctrl-C does."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+import threading
+import warnings
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from assc_verify.cli.commands import (
+    audit,
+    codegen,
+    crosscheck,
+    experiment,
+    make_urdf,
+    report,
+    robustness,
+    simulate,
+    stability,
+    trajectory,
+    validate_params,
+)
+from assc_verify.cli.exits import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_OUTPUT,
+    EXIT_PIPE,
+    EXIT_TERMINATED,
+)
+from assc_verify.cli.format import one_line
+from assc_verify.cli.parser import build_parser, cli_option, refuse_empty_paths
+from assc_verify.errors import AsscError, OptionError, Terminated
+
+COMMANDS: dict[str, ModuleType] = {
+    "report": report,
+    "crosscheck": crosscheck,
+    "trajectory": trajectory,
+    "simulate": simulate,
+    "experiment": experiment,
+    "codegen": codegen,
+    "stability": stability,
+    "audit": audit,
+    "validate-params": validate_params,
+    "robustness": robustness,
+    "make-urdf": make_urdf,
+}
+"""Command name -> the module that runs it (``run(args) -> exit code``)."""
+
+
+def stdout_to_devnull() -> None:
+    """After a failed write, point fd 1 at /dev/null so that the interpreter's final flush stays quiet."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - nothing more to do
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``assc-verify`` console script."""
+    if sys.stderr is None:  # started with standard error closed (2>&-): print() would send its lines to stdout
+        sys.stderr = open(os.devnull, "w", encoding="utf-8")  # noqa: SIM115 - for the life of the process
+    if sys.stdout is None:  # started with standard output closed (>&-): every result would be lost
+        print("assc-verify: error: standard output is closed; nothing could be printed", file=sys.stderr)
+        return EXIT_OUTPUT
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # bad arguments (one line, exit 2) or --help (exit 0)
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    command = args.command or "assc-verify"
+    restore = on_sigterm_raise()
+    shown_warning = warnings.showwarning
+
+    def one_line_warning(message: Any, category: Any, *_: Any, **__: Any) -> None:
+        if issubclass(category, UserWarning) and category.__module__.startswith("assc_verify"):
+            print(f"assc-verify {command}: warning: {one_line(str(message))}", file=sys.stderr)
+        else:
+            shown_warning(message, category, *_, **__)
+
+    warnings.showwarning = one_line_warning
+    quiet = bool(getattr(args, "quiet", False))
+    stop_listening = announce_compilations() if not quiet else (lambda: None)
+    try:
+        code = _run(parser, args)
+        sys.stdout.flush()
+        return code
+    except BrokenPipeError:
+        stdout_to_devnull()
+        return EXIT_PIPE
+    except AsscError as exc:
+        if isinstance(exc, OptionError):
+            exc = exc.renamed(cli_option(parser, command, exc.option))
+        print(f"assc-verify {command}: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Terminated:
+        print(f"assc-verify {command}: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
+    except KeyboardInterrupt:
+        print(f"assc-verify {command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as exc:
+        stdout_to_devnull()
+        print(f"assc-verify {command}: error: cannot write: {one_line(exc)}", file=sys.stderr)
+        return EXIT_OUTPUT
+    except Exception as exc:  # noqa: BLE001 - one line instead of a traceback, which a debug switch shows
+        if os.environ.get("ASSC_VERIFY_DEBUG"):
+            raise
+        print(
+            f"assc-verify {command}: internal error: {exc.__class__.__name__}: {one_line(exc)[:300]} "
+            "(ASSC_VERIFY_DEBUG=1 shows the traceback; please report it)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+    finally:
+        restore()
+        stop_listening()
+        warnings.showwarning = shown_warning
+
+
+def announce_compilations() -> Callable[[], None]:
+    """A line on stderr before each long compilation (a first use of a large closed loop), with its estimate."""
+    from assc_verify.compiled import on_compile
+
+    def say(name: str, size: int, seconds: float, folder: Path) -> None:
+        if seconds >= 5.0:
+            print(
+                f"compiling {name} ({size / 1e6:.1f} MB of C, first use): about {seconds:.0f} s on a 2-core machine; "
+                f"cached afterwards in {folder}",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    return on_compile(say)
+
+
+def on_sigterm_raise() -> Callable[[], None]:
+    """SIGTERM raises :class:`Terminated` in this process while a command runs, so that it cleans up as after
+    Ctrl-C (workers stopped, staging folders removed); returns what restores the previous handler.
+
+    A process forked meanwhile (a worker) inherits the handler; there it does what SIGTERM does by default.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    me = os.getpid()
+
+    def handler(signum: int, frame: Any) -> None:
+        if os.getpid() != me:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        raise Terminated()
+
+    # The handler raises in whatever the main thread runs; inside a garbage-collector callback or a __del__
+    # (a library's, Dask's among them) Python swallows the exception ("Exception ignored in ...") and the
+    # command would run on.  Such a swallowed Terminated is delivered again 10 ms later, from a timer thread (a
+    # signal raised from here would be handled here, and swallowed again), once the callback has returned.
+    previous_hook = sys.unraisablehook
+
+    def unraisable(info: Any) -> None:
+        if isinstance(info.exc_value, Terminated):
+            again = threading.Timer(0.01, os.kill, (me, signal.SIGTERM))
+            again.daemon = True
+            again.start()
+            return
+        previous_hook(info)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    sys.unraisablehook = unraisable
+
+    def restore() -> None:
+        signal.signal(signal.SIGTERM, previous)
+        sys.unraisablehook = previous_hook
+
+    return restore
+
+
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    if args.version:
+        from assc_verify import __version__
+
+        print(f"assc-verify {__version__}")
+        return EXIT_OK
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    refuse_empty_paths(args)
+    return COMMANDS[args.command].run(args)
