@@ -16,7 +16,7 @@ from _targets import target_line
 
 from assc_verify.study import Inputs, sweep
 from assc_verify.study.registry import groups
-from assc_verify.study.sweep import _warm, evaluate
+from assc_verify.study.sweep import evaluate, warm_up
 
 
 def main() -> None:
@@ -26,7 +26,7 @@ def main() -> None:
     ap.add_argument("--skip-one-worker", action="store_true", help="only the 2-worker sweep")
     args = ap.parse_args()
     g = groups()["sim"]
-    _warm(["sim"])
+    warm_up(["sim"])
     settings = dict(g.settings)
     t0 = time.perf_counter()
     n_plain = 3

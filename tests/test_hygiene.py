@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from assc_verify.report.build import _parameter_rows
+from assc_verify.report.document import parameter_table
 
 REPO = Path(__file__).resolve().parents[1]
 ASSUMPTIONS = REPO / "docs" / "assumptions.md"
@@ -29,7 +29,7 @@ def _anchors() -> set[str]:
 
 def test_every_assumed_value_points_to_a_section_of_the_assumptions_document() -> None:
     anchors = _anchors()
-    rows = [r for r in _parameter_rows() if r["provenance"] == "assumed"]
+    rows = [r for r in parameter_table() if r["provenance"] == "assumed"]
     assert rows
     for r in rows:
         found = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])
@@ -61,7 +61,7 @@ def _states(text: str, v: float | str) -> bool:
 def test_every_assumed_value_is_stated_in_its_section() -> None:
     """The document and the code say the same number: each assumed default appears in the section
     its source points to (a default changed in the code, or in the document alone, fails here)."""
-    for r in (r for r in _parameter_rows() if r["provenance"] == "assumed"):
+    for r in (r for r in parameter_table() if r["provenance"] == "assumed"):
         anchor = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])[0]
         value = r["value"] if isinstance(r["value"], str) else float(r["value"])
         assert _states(_section(anchor), value), f"{r['group']} {r['name']} = {r['value']} not in #{anchor}"
@@ -70,7 +70,7 @@ def test_every_assumed_value_is_stated_in_its_section() -> None:
 def test_every_plausible_range_is_stated_in_its_section() -> None:
     """Both ends of each assumed value's range (kept in the code beside the value) are stated in the
     section of the assumptions document that its source points to."""
-    rows = [r for r in _parameter_rows() if r["provenance"] == "assumed" and r.get("plausible_low") is not None]
+    rows = [r for r in parameter_table() if r["provenance"] == "assumed" and r.get("plausible_low") is not None]
     assert len(rows) >= 30  # not an empty list
     for r in rows:
         anchor = re.findall(r"docs/assumptions\.md#([a-z0-9-]+)", r["source"])[0]

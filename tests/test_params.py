@@ -83,7 +83,7 @@ def test_one_registry_feeds_the_assumptions_and_the_parameter_table() -> None:
 
     from assc_verify import params as P
     from assc_verify.params import Plausible, param_field, register_bundle
-    from assc_verify.report.build import _parameter_rows
+    from assc_verify.report.document import parameter_table
     from assc_verify.study.assumptions import assumptions, bundles
 
     @dataclass(frozen=True)
@@ -102,7 +102,7 @@ def test_one_registry_feeds_the_assumptions_and_the_parameter_table() -> None:
     register_bundle("extra_for_test", Extra, "a test group", rank=1000)
     try:
         assert "extra_for_test.gain" in {a.name for a in assumptions()}
-        assert any(r["group"] == "a test group" and r["name"] == "gain" for r in _parameter_rows())
+        assert any(r["group"] == "a test group" and r["name"] == "gain" for r in parameter_table())
     finally:
         del P._BUNDLES["extra_for_test"]
     assert "extra_for_test.gain" not in {a.name for a in assumptions()}

@@ -460,7 +460,7 @@ def test_ctrl_c_stops_validate_params_with_130() -> None:
 
 
 def test_a_report_that_fails_halfway_leaves_the_old_one_intact(tmp_path: Path, monkeypatch) -> None:
-    from assc_verify.report import build
+    from assc_verify.report import common, document, sections
 
     out = tmp_path / "report"
     out.mkdir()
@@ -470,16 +470,16 @@ def test_a_report_that_fails_halfway_leaves_the_old_one_intact(tmp_path: Path, m
         (ctx.out / "fig_new.png").write_bytes(b"new figure")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(build, "SECTIONS", {"model": failing})
+    monkeypatch.setattr(sections, "SECTIONS", {"model": failing})
     with pytest.raises(KeyboardInterrupt):
-        build.write_report(out, build.ReportOptions(), None)
+        document.write_report(out, common.ReportOptions(), None)
     assert sorted(p.name for p in out.iterdir()) == ["report.md"]
     assert (out / "report.md").read_text() == "old report"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]  # no staging folder left behind
 
 
 def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> None:
-    from assc_verify.report import build
+    from assc_verify.report import common, document, sections
 
     out = tmp_path / "report"
     out.mkdir()
@@ -487,10 +487,10 @@ def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> 
 
     def section(ctx):
         (ctx.out / "fig.png").write_bytes(b"new")
-        return build.Section("model", "Model", [], "text", {}, ["fig.png"])
+        return common.Section("model", "Model", [], "text", {}, ["fig.png"])
 
-    monkeypatch.setattr(build, "SECTIONS", {"model": section})
-    summary = build.write_report(out, build.ReportOptions(), None)
+    monkeypatch.setattr(sections, "SECTIONS", {"model": section})
+    summary = document.write_report(out, common.ReportOptions(), None)
     assert sorted(p.name for p in out.iterdir()) == ["fig.png", "report.md", "results.json"]
     assert summary.figures == [out / "fig.png"] and summary.report_md == out / "report.md"
     assert f"--out {out}" in (out / "report.md").read_text()

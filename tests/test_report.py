@@ -69,7 +69,7 @@ def test_files_are_written(report) -> None:
 def test_results_json_times_each_section_and_step(report) -> None:
     summary, _ = report
     t = json.loads(summary.results_json.read_text())["timings"]
-    from assc_verify.report.build import SECTIONS
+    from assc_verify.report.sections import SECTIONS
 
     assert set(t["sections_s"]) == set(SECTIONS) and all(v > 0 for v in t["sections_s"].values())
     assert t["steps"] and {s["section"] for s in t["steps"]} <= set(SECTIONS)

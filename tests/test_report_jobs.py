@@ -153,14 +153,14 @@ def _numbers(x):  # noqa: ANN001, ANN202 - everything but the wall times
 
 
 def test_two_workers_write_the_report_one_writes(tmp_path, monkeypatch) -> None:
-    from assc_verify.report import build
+    from assc_verify.report import common, document, sections
 
-    subset = {k: build.SECTIONS[k] for k in ("model", "parameters", "trajectory")}
-    monkeypatch.setattr(build, "SECTIONS", subset)
+    subset = {k: sections.SECTIONS[k] for k in ("model", "parameters", "trajectory")}
+    monkeypatch.setattr(sections, "SECTIONS", subset)
     out = {}
     for w in (1, 2):
-        opts = build.ReportOptions(samples=200, seed=2, workers=w)
-        summary = build.write_report(tmp_path / f"w{w}", opts, None)
+        opts = common.ReportOptions(samples=200, seed=2, workers=w)
+        summary = document.write_report(tmp_path / f"w{w}", opts, None)
         out[w] = json.loads(summary.results_json.read_text())
         assert out[w]["timings"]["workers"] == w
     assert out[1]["claims"] == out[2]["claims"]
@@ -168,7 +168,7 @@ def test_two_workers_write_the_report_one_writes(tmp_path, monkeypatch) -> None:
         a, b = _numbers(out[1]["sections"][key]), _numbers(out[2]["sections"][key])
         assert json.dumps(a).replace(str(tmp_path / "w1"), "") == json.dumps(b).replace(str(tmp_path / "w2"), "")
     with pytest.raises(OptionError, match="workers"):
-        build.ReportOptions(workers=0)
+        common.ReportOptions(workers=0)
 
 
 def test_the_stability_verification_takes_precomputed_limits() -> None:

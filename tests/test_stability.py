@@ -240,7 +240,7 @@ def test_the_search_does_not_depend_on_which_modules_are_imported() -> None:
         code = _SEARCH.format(pre=pre, neutral=neutral)
         return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
 
-    plain, after_report = run(""), run("import assc_verify.report.build")
+    plain, after_report = run(""), run("import assc_verify.report.document, assc_verify.report.sections")
     assert plain == after_report
     assert plain.split()[1] == "_get_local_constants"  # the original is restored
 

@@ -103,7 +103,7 @@ def robot_section(
     from assc_verify.kinematics.references import default_path, fourier_reference
     from assc_verify.model.audit import inconsistent_links
     from assc_verify.report import figures
-    from assc_verify.report.build import markdown_table
+    from assc_verify.report.common import markdown_table
     from assc_verify.simulation.run import simulate
     from assc_verify.simulation.scenario import Scenario
     from assc_verify.stability.robot import robot_stability
@@ -305,7 +305,7 @@ def write_robot_report(
         {"report_md", "results_json", "verdicts", "wall_time_s"}.
     """
     from assc_verify.files import staged_dir, to_jsonable
-    from assc_verify.report.build import markdown_table
+    from assc_verify.report.common import markdown_table
     from assc_verify.robots.scorbot.robot import named_robot
 
     say = progress or (lambda _m: None)

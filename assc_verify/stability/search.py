@@ -116,8 +116,8 @@ def _without_local_constants() -> Iterator[None]:
     hypothesis (6.131 and later) draws some values from the literals of the modules in ``sys.modules``
     that it counts as local code, which includes a package installed with ``pip install -e``.  The state
     a search shrinks to then depends on which of this library's modules happen to be imported: the
-    same search gave ||s|| = 0.00674 in a fresh process and 0.0183 after ``import
-    assc_verify.report.build``.  hypothesis has no setting for it, so the collection is replaced by an
+    same search gave ||s|| = 0.00674 in a fresh process and 0.0183 after importing the report's
+    modules.  hypothesis has no setting for it, so the collection is replaced by an
     empty pool for the search's duration (``hypothesis.internal``; left alone if that ever moves).
     """
     try:

@@ -11,7 +11,8 @@ from assc_verify.errors import OptionError
 
 
 def run(args: argparse.Namespace) -> int:
-    from assc_verify.report.build import ReportOptions, write_report
+    from assc_verify.report.common import ReportOptions
+    from assc_verify.report.document import write_report
 
     say = None if args.quiet else fmt.progress
     if args.robot:

@@ -1,0 +1,139 @@
+"""What every part of the report shares: the paper it checks, the report's options, the context a section
+receives, a section's result, and the formatting of its tables and numbers."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from assc_verify.errors import OptionError
+from assc_verify.robot import Robot
+from assc_verify.study.claims import Claim
+
+Progress = Callable[[str], None]
+
+PAPER = {
+    "title": "Adaptive synchronous sliding control for a robot manipulator based on neural networks and fuzzy logic",
+    "authors": "Dien Nguyen Duc, Thong Vu Viet",
+    "venue": "International Journal of Electrical and Computer Engineering (IJECE) 14(3), 2024",
+    "license": "CC BY-SA 4.0",
+}
+
+
+@dataclass(frozen=True)
+class ReportOptions:
+    """What the report computes.
+
+    Attributes:
+        samples: random samples of the model cross-check.
+        seed: seed of every random generator of the report.
+        urdf: URDF to check (default: the library's Scorbot-ER).
+        robustness: folder of a robustness sweep (``assc-verify robustness --out DIR``) whose findings fill
+            the claims table's robustness column; without it the column says "not swept".
+        batch_seeds: disturbance seeds of the seeded ASSC and ASC runs.
+        stability_examples: hypothesis examples per counterexample search.
+        sampled_study: compute the sampled-data limit (reference-engine bisections).
+        workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
+            this process, one after another).  The numbers do not depend on it.
+    """
+
+    samples: int = 2000
+    seed: int = 0
+    urdf: Path | None = None
+    robustness: Path | None = None
+    batch_seeds: tuple[int, ...] = tuple(range(20))
+    stability_examples: int = 300
+    sampled_study: bool = True
+    workers: int | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
+            raise OptionError("samples", self.samples, "must be an integer >= 1")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise OptionError("seed", self.seed, "must be an integer >= 0")
+        from assc_verify._check import integer
+        from assc_verify.model.crosscheck import MAX_SAMPLES
+
+        # refused here, before any job starts (the model section would refuse it last, in a worker)
+        integer("samples", self.samples, 1, MAX_SAMPLES, "about 5 KB of arrays per sample")
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 1 <= self.workers <= 64
+        ):
+            raise OptionError("workers", self.workers, "must be an integer from 1 to 64 (or None for the default)")
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """What every section receives: the output folder, the options, the progress callback and the paper's
+    robot, resolved once from ``opts.urdf`` (the URDF is read once for the whole report).
+
+    Attributes:
+        out: the folder the section writes its figures to.
+        opts: the report's options.
+        progress: called with one line per step.
+        robot: the paper's robot (:func:`assc_verify.robots.scorbot.robot.scorbot` of ``opts.urdf``).
+        shared: values of other jobs this section reads (the stability section: ``sampled.assc`` and
+            ``sampled.asc``, the sampled-data limits computed beside the other sections).
+        inner_workers: worker processes a section may start itself (1 while the report's jobs already
+            use every core; None: the section's own default).
+    """
+
+    out: Path
+    opts: ReportOptions
+    progress: Progress
+    robot: Robot
+    shared: dict[str, Any] = field(default_factory=dict)
+    inner_workers: int | None = None
+
+
+@dataclass
+class Section:
+    """One part of the report."""
+
+    key: str
+    title: str
+    claims: list[Claim]
+    markdown: str
+    results: dict[str, Any]
+    figures: list[str] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ReportSummary:
+    """What :func:`write_report` wrote."""
+
+    out_dir: Path
+    report_md: Path
+    results_json: Path
+    figures: list[Path]
+    verdicts: dict[str, int]
+    wall_time_s: float
+
+
+def cell(x: Any) -> str:
+    return str(x).replace("|", "\\|").replace("\n", " ")
+
+
+def value_cell(v: Any) -> str:
+    """A parameter's value for a table: a choice as it is, a number to six digits."""
+    return v if isinstance(v, str) else fmt_g(v, 6)
+
+
+def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
+    """A Markdown table of these rows under this header (each cell formatted as the report's numbers are)."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(cell(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def fmt_g(x: float, digits: int = 4) -> str:
+    return f"{x:.{digits}g}"
+
+
+def fmt_angles(x: list[float]) -> str:
+    return "(" + ", ".join(f"{v if abs(v) >= 5e-4 else 0.0:.3f}" for v in x) + ")"
+
+
+LINK_HEADER = ["link", "mass [kg]", "centre of mass [m]", "principal inertias [kg m^2]", "min eig pseudo-inertia"]

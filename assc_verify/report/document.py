@@ -1,0 +1,334 @@
+"""The verification report as one document: ``report.md``, ``results.json`` and the figures in one folder.
+
+The report is assembled from its sections (:data:`~assc_verify.report.sections.SECTIONS`, one module per
+part of the paper), run as jobs (:mod:`~assc_verify.report.jobs`) in parallel; the claims of all sections
+make the claims table at the top, the parameter bundles' registry the parameter table at the end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import json
+import platform
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from assc_verify._check import require_type
+from assc_verify.errors import OptionError
+from assc_verify.files import staged_dir, to_jsonable
+from assc_verify.params import assumed_rows, parameter_rows
+from assc_verify.report import sections
+from assc_verify.report.common import (
+    PAPER,
+    Progress,
+    ReportOptions,
+    ReportSummary,
+    fmt_g,
+    markdown_table,
+    value_cell,
+)
+from assc_verify.report.jobs import report_job, report_jobs
+from assc_verify.robot import Robot
+from assc_verify.robots.scorbot.robot import scorbot
+from assc_verify.study.claims import (
+    VERDICTS,
+    Claim,
+)
+
+
+# ----------------------------------------------------------------------------- assembly
+def parameter_table() -> list[dict[str, Any]]:
+    from assc_verify.experiment.hardware import DigitalLoop, ExperimentSetup
+    from assc_verify.study.assumptions import bundles
+
+    rows = []
+    for b in bundles(table=True):
+        rows += parameter_rows(b.cls(), b.title)
+    lp, setup = DigitalLoop(), ExperimentSetup()
+    for name, value, doc in (
+        ("torque_map", lp.torque_map, "torque to voltage: 'model' inverts the motor model, 'linear' is proportional"),
+        ("velocity_filter", "none", "the velocity is the raw difference of two encoder readings over the period"),
+        ("delay", "none", "each command is applied at once, not one period late"),
+        ("warm_start", setup.warm_start, "initial weights: the last weights of the paper's simulation, not zero"),
+    ):
+        rows.append(
+            {
+                "group": "experiment digital loop",
+                "name": name,
+                "value": value,
+                "unit": "(choice)",
+                "provenance": "assumed",
+                "source": "docs/assumptions.md#experiment-hardware",
+                "description": doc,
+                "plausible_low": None,
+                "plausible_high": None,
+                "plausible_scale": None,
+                "plausible_reason": "a choice, not a number: each alternative is an option of assc-verify experiment",
+                "swept": False,
+            }
+        )
+    rows.append(
+        {
+            "group": "gains assc",
+            "name": "fuzzy membership functions",
+            "value": 7.0,
+            "unit": "triangles",
+            "provenance": "assumed",
+            "source": "Figs. 2-3 shown only as pictures; docs/assumptions.md#fuzzy-gain",
+            "description": "7 uniform triangles on [0, 1], peaks k/6, half-width 1/6, input and output",
+            "plausible_low": None,
+            "plausible_high": None,
+            "plausible_scale": None,
+            "plausible_reason": "a shape, not a number: compiled into the closed loop, so not swept",
+            "swept": False,
+        }
+    )
+    return rows
+
+
+def _robustness_summary(sweep: dict[str, Any] | None, claims: list[Claim]) -> str:
+    if sweep is None:
+        return (
+            "Robustness: not swept. Whether each verdict survives the assumed values' plausible ranges is "
+            f"measured by `{ROBUSTNESS_COMMAND}` (about 10 minutes on 2 cores)."
+        )
+    ids = {c.id for c in claims}
+    swept = [c for c in sweep["claims"] if c.get("id") in ids]
+    robust = sum(bool(c.get("robust")) for c in swept)
+    d = sweep["design"]
+    fragile = [c["id"] for c in swept if not c.get("robust")]
+    return (
+        f"Robustness ({d['method']} design, {d['samples']} points, seed {d['seed']}, {len(d['assumptions'])} "
+        f"assumptions): {len(swept)} of {len(claims)} claims swept, {robust} robust, {len(swept) - robust} fragile"
+        + (f" ({', '.join(fragile)})" if fragile else "")
+        + "."
+    )
+
+
+def write_report(
+    out: str | Path = "report",
+    options: ReportOptions | None = None,
+    progress: Progress | None = None,
+) -> ReportSummary:
+    """Run every section and write ``report.md``, ``results.json`` and the figures.
+
+    Args:
+        out: output folder (created if missing).
+        options: what to compute (default :class:`ReportOptions`).
+        progress: called with one line per step (default: silent).
+
+    Returns:
+        :class:`ReportSummary`.
+    """
+    opts = ReportOptions() if options is None else options
+    require_type("options", opts, ReportOptions)
+    robot = scorbot(opts.urdf)  # a bad URDF is refused before anything is written
+    read_robustness(opts.robustness)  # and so is a folder without a sweep
+    say = progress or (lambda _msg: None)
+    final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
+    if final_dir is None:
+        raise OptionError("out", out, "must be a folder path")
+    with staged_dir(final_dir) as stage:
+        summary = _write_report(stage, final_dir, opts, say, robot)
+    return dataclasses.replace(
+        summary,
+        out_dir=final_dir,
+        report_md=final_dir / summary.report_md.name,
+        results_json=final_dir / summary.results_json.name,
+        figures=[final_dir / f.relative_to(summary.out_dir) for f in summary.figures],
+    )
+
+
+ROBUSTNESS_COMMAND = "assc-verify robustness --out robustness && assc-verify report --robustness robustness"
+
+
+def read_robustness(folder: Path | None) -> dict[str, Any] | None:
+    """The ``robustness.json`` of a sweep folder, or None without a folder.
+
+    Raises:
+        OptionError: no readable sweep there.
+    """
+    if folder is None:
+        return None
+    from assc_verify.files import read_user_text
+    from assc_verify.study.sweep import check_sweep_json
+
+    path = Path(folder) / "robustness.json"
+    try:
+        data = json.loads(read_user_text(path, "robustness"))
+    except (OptionError, json.JSONDecodeError, RecursionError) as exc:
+        why = exc.reason if isinstance(exc, OptionError) else f"not JSON ({exc.__class__.__name__})"
+        raise OptionError("robustness", str(folder), f"no readable robustness.json there: {why}") from None
+    bad = check_sweep_json(data)
+    if bad is not None:
+        raise OptionError("robustness", str(folder), f"robustness.json: {bad}")
+    return data
+
+
+def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
+    if sweep is None:
+        return "not swept"
+    for c in sweep["claims"]:
+        if c.get("id") == claim.id:
+            text = str(c.get("summary", ""))
+            if c.get("default_verdict") != claim.verdict:
+                text += f"; the sweep's own default run gives {c.get('default_verdict')} (fewer seeds or examples)"
+            if c.get("figure"):
+                text += f" [map]({c['figure']})"
+            return text
+    return "not swept"
+
+
+def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress, robot: Robot) -> ReportSummary:
+    from assc_verify import __version__
+    from assc_verify._workers import default_workers
+    from assc_verify.report.parallel import run_jobs
+    from assc_verify.report.timing import Timings
+
+    t0 = time.perf_counter()
+    jobs = report_jobs(opts)
+    workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
+    timer = Timings(say, sections.SECTIONS, tag=workers > 1)
+    if workers > 1:
+        timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
+    values, pool = run_jobs(jobs, report_job, (out_dir, opts, robot, workers), workers=workers, on_event=timer.event)
+    parts = [values[key] for key in sections.SECTIONS]
+    cc = pool["cache"]
+    timer.progress(
+        f"compiled code: {cc.get('disk_hits', 0):.0f} functions loaded from the disk cache, "
+        f"{cc.get('compiled', 0):.0f} compiled, {cc.get('memory_hits', 0):.0f} reused in memory "
+        f"({cc.get('seconds', 0.0):.1f} s in all); simulations: {cc.get('simulations_run', 0):.0f} run, "
+        f"{cc.get('simulations_reused', 0):.0f} reused"
+    )
+    claims = [c for s in parts for c in s.claims]
+    verdicts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}
+    params = parameter_table()
+    assumed = assumed_rows(params)
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+    timer.progress("writing report.md and results.json")
+    sweep = read_robustness(opts.robustness)
+    if sweep is not None and opts.robustness is not None:  # the verdict maps sit beside the report's own figures
+        for c in sweep["claims"]:
+            fig = c.get("figure")
+            if fig and (Path(opts.robustness) / fig).is_file():
+                shutil.copy2(Path(opts.robustness) / fig, out_dir / fig)
+    claim_rows = [
+        [
+            c.id,
+            c.quote,
+            c.where,
+            f"**{c.verdict}**",
+            c.evidence,
+            f"[{c.figure}]({c.figure})" if c.figure else "",
+            _robustness_cell(sweep, c),
+        ]
+        for c in claims
+    ]
+    param_rows = [
+        [r["group"], r["name"], value_cell(r["value"]), r["unit"], r["provenance"], r["source"], r["description"]]
+        for r in params
+    ]
+    body = [
+        f"# Verification report: {PAPER['title']}",
+        "",
+        f"{PAPER['authors']}, {PAPER['venue']} ({PAPER['license']}).",
+        "",
+        f"Generated by assc-verify {__version__} on {now} with `assc-verify report` "
+        f"(samples {opts.samples}, seed {opts.seed}).",
+        "",
+        "## Summary",
+        "",
+        f"{len(claims)} claims checked: {verdicts['confirmed']} confirmed, {verdicts['refuted']} refuted, "
+        f"{verdicts['not checkable']} not checkable.",
+        "",
+        _robustness_summary(sweep, claims),
+        "",
+        "## Claims",
+        "",
+        markdown_table(["id", "claim", "where", "verdict", "evidence", "figure", "robustness"], claim_rows),
+        "",
+    ]
+    for i, s in enumerate(parts, start=1):
+        body += [f"## {i}. {s.title}", "", s.markdown]
+    body += [
+        "## Parameters",
+        "",
+        "Every number the checks use, with its unit and provenance (paper, liu2017, manual, assumed).",
+        "",
+        markdown_table(["group", "name", "value", "unit", "provenance", "source", "description"], param_rows),
+        "",
+        "## Assumed values",
+        "",
+        "These values come from no source; each is a choice of the library, and the checks that use them say so. "
+        "Each has a plausible range, which `assc-verify robustness` sweeps (numerical settings keep their value).",
+        "",
+    ]
+    body += [
+        f"- `{r['name']}` = {value_cell(r['value'])} {r['unit']} "
+        f"({r['group']}): {r['description']}"
+        + (
+            f"; plausible {fmt_g(r['plausible_low'])} to {fmt_g(r['plausible_high'])} ({r['plausible_scale']}): "
+            f"{r['plausible_reason']}" + ("" if r["swept"] else " (numerical setting, not swept)")
+            if r.get("plausible_low") is not None
+            else ""
+        )
+        for r in assumed
+    ]
+    body += [
+        "",
+        "## Reproduce",
+        "",
+        "```",
+        f"assc-verify report --out {final_dir} --samples {opts.samples} --seed {opts.seed}",
+        f"assc-verify crosscheck --samples {opts.samples} --seed {opts.seed} --json",
+        "assc-verify trajectory --rate 100 --duration 50 --json",
+        "assc-verify simulate --controller assc --json",
+        f"assc-verify stability --seed {opts.seed} --json",
+        ROBUSTNESS_COMMAND,
+        "```",
+        "",
+    ]
+    report_md = out_dir / "report.md"
+    report_md.write_text("\n".join(body), encoding="utf-8")
+    wall = time.perf_counter() - t0
+    results = {
+        "paper": PAPER,
+        "generator": {
+            "name": "assc-verify",
+            "version": __version__,
+            "generated_utc": now,
+            "python": sys.version.split()[0],
+            "platform": platform.platform(),
+        },
+        "options": {
+            "samples": opts.samples,
+            "seed": opts.seed,
+            "urdf": str(opts.urdf) if opts.urdf else None,
+            "robustness": str(opts.robustness) if opts.robustness else None,
+        },
+        "robustness": None
+        if sweep is None
+        else {k: sweep[k] for k in ("design", "scheduler", "workers", "wall_time_s", "claims") if k in sweep},
+        "summary": verdicts,
+        "claims": [c.to_dict() for c in claims],
+        "sections": {s.key: {"title": s.title, "figures": s.figures, **s.results} for s in parts},
+        "parameters": params,
+        "assumed": assumed,
+        "wall_time_s": wall,
+        "timings": {**timer.to_dict(), **pool},
+    }
+    results_json = out_dir / "results.json"
+    results_json.write_text(json.dumps(to_jsonable(results), indent=2) + "\n", encoding="utf-8")
+    return ReportSummary(
+        out_dir=out_dir,
+        report_md=report_md,
+        results_json=results_json,
+        figures=[out_dir / f for s in parts for f in s.figures],
+        verdicts=verdicts,
+        wall_time_s=wall,
+    )

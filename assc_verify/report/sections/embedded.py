@@ -1,0 +1,78 @@
+"""The embedded section: the control step as C on the host and on an emulated Cortex-M4F."""
+
+from __future__ import annotations
+
+from assc_verify.report import figures
+from assc_verify.report.common import (
+    ReportContext,
+    Section,
+    markdown_table,
+)
+
+
+def embedded_section(ctx: ReportContext) -> Section:
+    """Sec. 3.2's microcontroller: the law as generated C, on the host and on an emulated Cortex-M4F."""
+    out, progress = ctx.out, ctx.progress
+    from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL, embedded_evidence
+    from assc_verify.embedded.target import missing_tools
+    from assc_verify.study.embedded import embedded_claims, loop_verdicts
+
+    missing = missing_tools()
+    progress(
+        "  generating C for ASSC and ASC (single and double), building it on the host, replaying the emulated "
+        "experiment through it, rerunning the experiment with it in the loop"
+        + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
+    )
+    ev = embedded_evidence(out / "embedded")
+    ev["loop"] = loop_verdicts(ev["loop"])  # judged by the experiment claims' rules
+    figs = {}
+    if any(v.get("target") for v in ev["checks"].values()):
+        figs["budget"] = figures.embedded_budget(ev, out / "embedded_budget.png").name
+    claims = embedded_claims(ev, figs)
+    rows = []
+    for k, v in ev["checks"].items():
+        t = v.get("target") or {}
+        rows.append(
+            [
+                k.replace("_", ", "),
+                f"{v['host_max_rel_error']:.1e}",
+                f"{v['host_rel_error']['duty']:.2g}",
+                f"{t['instructions_per_step']:.0f}" if t else "-",
+                f"{t['time_per_step_s'][0] * 1e6:.3g}-{t['time_per_step_s'][1] * 1e6:.3g}" if t else "-",
+                f"{t['code_bytes']}" if t else "-",
+                f"{t['stack_bytes']}" if t else "-",
+                ("yes" if t["matches_host"] else "NO") if t else "-",
+            ]
+        )
+    note = (
+        ""
+        if not missing
+        else f"\nThe target check did not run here ({', '.join(missing)} missing); `scripts/embedded-check --install` "
+        "installs the toolchain and QEMU.\n"
+    )
+    md = f"""
+`assc-verify codegen` writes one control step of each adaptive law as C, by CasADi's code generation of the very
+expression the emulation runs (encoder angles in; velocity by differences; the law; one explicit Euler step of
+the weights; torque to duty out), with a named-argument wrapper and no heap or global state. In single precision
+every literal and maths function is the float one (checked with `-Wdouble-promotion`). The C is built on the host
+and replayed along the emulated experiment ({ev["checks"]["assc_single"]["steps_checked"]} steps): double precision
+must equal the library to {DOUBLE_RTOL:g} relative, single to {SINGLE_RTOL:g} (duty to one PWM level). On the
+target it is cross-compiled for the Cortex-M4F (`-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -O2`)
+and run under QEMU's netduinoplus2 (STM32F405, the F407's core) with semihosting; its outputs must match the
+host's single-precision ones to {TARGET_RTOL:g} of each output's scale (libm differs by an ulp or two) and the
+duty to one PWM level. Instructions are counted exactly from QEMU's one-instruction-per-block trace; time at 168
+MHz takes 1 to 2 cycles per instruction plus 13 for each vdiv/vsqrt.
+{note}
+{markdown_table(["law, precision", "host rel. error", "duty diff.", "instructions", "time [us]", "code [B]",
+                 "stack [B]", "target = host"], rows)}
+"""  # fmt: skip
+    if "budget" in figs:
+        md += f"\n![budget]({figs['budget']})\n"
+    return Section(
+        key="embedded",
+        title="The law on the microcontroller (Sec. 3.2): generated C, host and Cortex-M4F",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results=ev,
+        figures=list(figs.values()),
+    )

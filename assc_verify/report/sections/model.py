@@ -1,0 +1,194 @@
+"""The model section: eq. (18) against the URDF in Pinocchio, Properties 1 and 2, MuJoCo as a third engine."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from assc_verify.model.crosscheck import crosscheck
+from assc_verify.report import figures
+from assc_verify.report.common import (
+    LINK_HEADER,
+    ReportContext,
+    Section,
+    fmt_angles,
+    fmt_g,
+    markdown_table,
+)
+from assc_verify.robots.scorbot.bounds import eigen_landscape
+from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
+from assc_verify.robots.scorbot.realisation import realise
+from assc_verify.robots.scorbot.robot import paper_params
+from assc_verify.study.claims import model_claims
+
+
+def model_section(ctx: ReportContext) -> Section:
+    """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2."""
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
+    params = paper_params(ctx.robot)  # the paper's robot: eq. (18) with its parameter table
+    progress(f"  loading the URDF and cross-checking eq. (18) at {opts.samples} samples")
+    urdf = ctx.robot.rigid_body
+    cc = crosscheck(urdf, Eq18Model(params), samples=opts.samples, seed=opts.seed)
+    progress(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
+    sp = skew_along_path(urdf, params)
+    land = eigen_landscape(params, np.array(cc.q_lower), np.array(cc.q_upper))
+    progress("  drawing the model figures")
+    figs = {
+        "errors": figures.crosscheck_errors(cc, out / "model_crosscheck_errors.png").name,
+        "skew": figures.skew_path(sp, out / "model_skew_along_path.png").name,
+        "landscape": figures.eigen_landscape(land, cc.property1, out / "model_eigen_landscape.png").name,
+    }
+    claims = model_claims(cc, figs)
+
+    links = realise(params)
+    link_rows = []
+    for link in links:
+        eig = np.linalg.eigvalsh(link.pseudo_inertia)
+        link_rows.append(
+            [
+                link.name,
+                fmt_g(link.mass),
+                "(" + ", ".join(fmt_g(c, 3) for c in link.com) + ")",
+                "(" + ", ".join(fmt_g(v) for v in np.diag(link.inertia)) + ")",
+                f"{eig[0]:.2e}",
+            ]
+        )
+    s2zz = 0.5 * (params.kappa6 - params.kappa3)
+    s3zz = 0.5 * (params.kappa7 - params.kappa4)
+    progress("  MuJoCo as a third engine (when installed)")
+    mj_md, mj_results = _mujoco_paragraph(ctx)
+
+    term_rows = [
+        [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", fmt_g(t.scale), "yes" if t.agree else "**no**"]
+        for n, t in cc.terms.items()
+    ]
+    p1 = cc.property1
+    p1_rows = [
+        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), "kg m^2", fmt_angles(p1.m_min.phi)],
+        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), "kg m^2", fmt_angles(p1.m_max.phi)],
+        ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), "kg m^2", fmt_angles(p1.c_C.phi)],
+        [
+            f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s",
+            fmt_g(p1.b_C.value, 5),
+            "kg m^2/s",
+            fmt_angles(p1.b_C.phi),
+        ],
+        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), "N m", fmt_angles(p1.b_G.phi)],
+    ]
+    md = f"""
+The paper's closed form (eq. 18, absolute angles phi) is compared with the rigid-body dynamics that
+Pinocchio computes from `urdf/scorbot_er.urdf` (relative joint angles q, phi = T q with phi3 = q2 + q3).
+{cc.samples} samples (seed {cc.seed}) are drawn uniformly in the joint box
+q in {fmt_angles(cc.q_lower)} .. {fmt_angles(cc.q_upper)} rad and
+abs(dq_i), abs(ddq_i)/10 <= {cc.velocity_limit[0]:g}. A term agrees when its largest error is at most
+{cc.tolerance.rtol:g} of its largest magnitude (rounding is ~1e-16; a 1 % inertial or 1 mm geometric change
+gives ~1e-4 or more).
+
+{markdown_table(["term", "max abs error", "max rel error", "scale", "agrees"], term_rows)}
+
+Verdict of the comparison: **{"all terms agree" if cc.agree else "disagree: " + ", ".join(cc.disagreeing)}**
+(wall time {cc.wall_time_s:.2f} s).
+
+![errors]({figs["errors"]})
+
+**Properties of both models.** M symmetric: paper {cc.symmetric["paper"]}, URDF {cc.symmetric["urdf"]};
+positive definite at every sample: paper {cc.positive_definite["paper"]}, URDF {cc.positive_definite["urdf"]}.
+Skew-symmetry of dM/dt - 2C (Property 2): max abs(N + N^T) = {cc.skew_paper.max_abs:.1e} for eq. (18)
+(dM/dt by CasADi automatic differentiation) and {cc.skew_urdf.max_abs:.1e} for the URDF (dM/dt from
+Pinocchio's RNEA derivatives); central finite differences of M agree with both exact dM/dt to
+{max(cc.skew_paper.fd_max_err, cc.skew_urdf.fd_max_err):.1e}. The paper's C is the Christoffel-symbol matrix of
+its own M: {cc.christoffel_paper.holds} (max difference {cc.christoffel_paper.max_abs_diff:.1e}); so is
+Pinocchio's: {cc.christoffel_urdf.holds}. Property 2 depends on that choice: the factorisation
+C_alt = dM/dt - (d(M dphi)/dphi)^T / 2 gives the same C dphi, but dM/dt - 2 C_alt is not skew
+(max {sp.alternative.max():.3g} along the path below). G is the gradient of a potential: {cc.gravity.is_gradient}
+(Jacobian asymmetry {cc.gravity.curl_max:.1e}, loop integrals {cc.gravity.loop_integral_max:.1e} J), and
+of the URDF's potential energy: {cc.gravity.matches_urdf_potential}.
+
+![skew]({figs["skew"]})
+
+{mj_md}
+
+**Property 1** over the joint box (grid {p1.grid}x{p1.grid} over (q2, q3), refined by IPOPT; eq. (18)
+does not depend on phi1; "where" is phi in rad):
+
+{markdown_table(["constant", "value", "unit", "where (phi)"], p1_rows)}
+
+C is linear in dphi, so a constant b_C exists only on a bounded velocity set; the velocity box used here
+is the URDF's rate limit (assumed).
+
+![landscape]({figs["landscape"]})
+
+**The URDF's realisation of the kappas.** The map from link masses, centres of mass and inertias to the
+kappas is in `assc_verify/robots/scorbot/realisation.py`; the free choices are listed as assumed below. The paper's
+table forces the second moment of each arm link across its plane to vanish:
+S2zz = (kappa6 - kappa3)/2 = {s2zz:.3g} and S3zz = (kappa7 - kappa4)/2 = {s3zz:.3g} kg m^2, i.e. all mass of
+the upper arm and forearm in the plane of the link axis and the pitch axis. Such links are physically possible
+only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue zero):
+
+{markdown_table(LINK_HEADER, link_rows)}
+"""
+    return Section(
+        key="model",
+        title="Dynamic model: eq. (18), Properties 1 and 2",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results={
+            "crosscheck": cc.to_dict(),
+            "skew_path_max": {
+                "paper": float(sp.paper.max()),
+                "urdf": float(sp.urdf.max()),
+                "alternative": float(sp.alternative.max()),
+            },
+            "mujoco": mj_results,
+        },
+        figures=list(figs.values()),
+    )
+
+
+MUJOCO_ROBOTS = ("scorbot", "two_link_planar", "ur5", "panda")
+"""Robots the report cross-checks in MuJoCo: the paper's, the worked example and two from example-robot-data."""
+
+
+def _mujoco_paragraph(ctx: ReportContext) -> tuple[str, dict[str, Any]]:
+    """MuJoCo's M and bias forces against Pinocchio's and each robot's own model, or why not."""
+    from assc_verify.model import mujoco_check
+    from assc_verify.model.urdf_io import library_urdf
+    from assc_verify.robot import load_robot
+
+    if not mujoco_check.available():
+        return (
+            '**A third engine.** MuJoCo is not installed (`pip install -e ".[mujoco]"`), so its cross-check is '
+            "left out.",
+            {"installed": False},
+        )
+    rows: list[list[Any]] = []
+    results: dict[str, Any] = {"installed": True}
+    for name in MUJOCO_ROBOTS:
+        if name == "scorbot":
+            robot = ctx.robot
+        elif name == "two_link_planar":
+            robot = load_robot(library_urdf("two_link_planar.urdf"))
+        else:
+            robot = load_robot(name)
+        c = mujoco_check.mujoco_crosscheck(robot, samples=200, seed=ctx.opts.seed)
+        results[name] = c.to_dict()
+        model = "eq. (18) through T" if name == "scorbot" else "CasADi recursion"
+        rows.append(
+            [
+                f"{robot.name} ({robot.n} joints)",
+                f"{max(c.max_rel['M'], c.max_rel['bias'], c.max_rel['G']):.1e}",
+                f"{max(c.max_rel_model.values()):.1e} ({model})",
+                "yes" if c.agree else "**no**",
+            ]
+        )
+    md = f"""**A third engine.** MuJoCo reads the same URDF files with its own importer and computes M (CRB) and the
+bias forces C dq + G (RNE) with its own code. Visual, collision, `<dynamics>` and `<mimic>` tags are removed
+before import, fixed-joint bodies are fused (`fusestatic`), inertias are taken as written
+(`balanceinertia="false"`) and the Panda's locked fingers become fixed joints (`assc_verify/model/mujoco_check.py`).
+At 200 random states each, largest error relative to each term's largest entry (agreement: all below
+{mujoco_check.RTOL:g}):
+
+{markdown_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
+"""
+    return md.strip(), results

@@ -1,0 +1,55 @@
+"""The parameters section: the kappas as a rigid body (fit, consistency, rotor inertias, the URDF's audit)."""
+
+from __future__ import annotations
+
+from assc_verify.report.common import (
+    ReportContext,
+    Section,
+    markdown_table,
+)
+from assc_verify.study.claims import parameter_claims
+
+
+def parameters_section(ctx: ReportContext) -> Section:
+    """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias."""
+    opts, progress = ctx.opts, ctx.progress
+    from assc_verify.model.audit import audit_urdf
+    from assc_verify.robots.scorbot.validate import validate_params
+
+    progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
+    v = validate_params(seed=opts.seed, robot=ctx.robot, workers=ctx.inner_workers)
+    audit = audit_urdf(ctx.robot.source)
+    claims = parameter_claims(v)
+    base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
+    link_rows = [
+        [link.name, f"{link.mass:.4g}", f"{link.min_pseudo_inertia_eig:.2e}", link.verdict] for link in audit.links
+    ]
+    c = v["consistency"]
+    md = f"""
+Pinocchio's joint-torque regressor of the URDF's structure, stacked at seeded random states and fitted to the
+closed form's torques: relative residual {v["regressor_residual"]:.2e}; numerical rank {v["rank"]} of
+{v["n_parameters"]} (base parameters by QR with column pivoting). The non-zero base parameters and their values:
+
+{markdown_table(["base parameter (body moved by joint . parameter)", "value"], base_rows)}
+
+Consistency of the whole family of realisations (analytic reduction to one free mass, then a scan and a bounded
+search): **{c["outcome"]}**: {c["meaning"]}. S2zz = {c["S2zz"]:.3g}, S3zz = {c["S3zz"]:.3g} kg m^2.
+
+Audit of the library's URDF (each declared link):
+
+{markdown_table(["link", "mass [kg]", "min eig pseudo-inertia", "verdict"], link_rows)}
+
+Links inside boxes of the Scorbot's size (point masses, CasADi/IPOPT, several starts): realisable:
+**{v["envelope_feasible"]}**; closest table's relative mismatch per kappa1..7:
+{", ".join(f"{m:+.1%}" for m in v["kappa_mismatch"])}; smallest envelope that realises the table:
+{v["smallest_envelope"].get("scale")} times the assumed one. With reflected rotor inertias added to kappa5..kappa7
+the closest table misses by {", ".join(f"{m:+.1%}" for m in v["envelope_with_rotors"]["kappa_mismatch"])}.
+"""
+    return Section(
+        key="parameters",
+        title="The parameter table: rigid-body fit, identifiability, physical consistency",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results={"validate_params": v, "audit": audit.to_dict()},
+        figures=[],
+    )

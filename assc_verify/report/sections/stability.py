@@ -1,0 +1,67 @@
+"""The stability section: the UUB constants, the counterexample searches, the equations, the sampled-data limit."""
+
+from __future__ import annotations
+
+from assc_verify.report import figures
+from assc_verify.report.common import (
+    ReportContext,
+    Section,
+    markdown_table,
+)
+from assc_verify.study.claims import stability_claims
+
+
+def stability_section(ctx: ReportContext) -> Section:
+    """Sec. 2.4: constants, the searches, the displayed steps, the sampled-data limit."""
+    out, opts, progress = ctx.out, ctx.opts, ctx.progress
+    from assc_verify.stability import SAMPLED_CONTROLLERS, analyse
+
+    limits = {c: ctx.shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in ctx.shared} or None
+    if limits is not None:
+        progress("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
+    res = analyse(
+        examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=progress, limits=limits
+    )
+    d = res.to_dict()
+    progress("  drawing the stability figures")
+    figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
+    if res.sampled is not None:
+        figs["sampled"] = figures.sampled_radius(d["sampled"], out / "stability_sampled_radius.png").name
+    claims = stability_claims(d)
+    c = res.constants
+    rows = [
+        ["ideal weights W", f"||W||_F = Wm = {c.Wm:.4g}", "least squares of psi by W^T h, truncated SVD"],
+        ["RBF basis over the domain", f"cond {c.basis_condition:.2g}, rank {c.basis_rank}",
+         f"7 broadcast centres nearly collinear (rcond {c.domain['fit_rcond']:g})"],
+        ["fit residual", f"RMS {c.fit_rms:.3g} N m (psi RMS {c.psi_rms:.3g} N m)", "share of psi the network carries"],
+        ["eps_m", f"{c.eps_m:.4g} N m (sample {c.eps_m_sample:.4g})", "max ||psi - W^T h||, sample then Powell search"],
+        ["b_d", f"{c.b_d:.4g} N m", "||tau_d|| bound, uniform in [-0.5, 0.5] per joint"],
+        ["beta the proof needs", f"{c.beta_proof:.4g} N m", "eps_m + b_d"],
+        ["beta the fuzzy system gives", f"[{c.beta_range[0]:.3g}, {c.beta_range[1]:.3g}] N m", "K2 x centroid range"],
+        ["eta1, eta2", f"{c.eta1:.4g}, {c.eta2:.4g}", "eqs. (16), (17)"],
+        ["corrected eta1 (fuzzy beta)", f"{res.corrected_eta1:.4g}", "eta1 + (eps_m + b_d - beta_min) / lambda_min(K)"],
+    ]  # fmt: skip
+    md = f"""
+The Lyapunov function (12) and its derivative are evaluated exactly along the true closed loop (the real
+eq. 18 model, the ASSC law the simulations run, the ideal weights), not from the paper's inequality chain.
+Operating domain (assumed): the reference's 50 s with abs(e_i) <= {c.domain["e_max"]:g} rad and
+abs(de_i) <= {c.domain["de_max"]:g} rad/s.
+
+{markdown_table(["quantity", "value", "how"], rows)}
+
+Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt and shrunk to a minimal example
+(total {res.wall_time_s:.0f} s with the sampled-data study).
+
+![regions]({figs["regions"]})
+"""
+    if "sampled" in figs:
+        md += "\n![sampled](" + figs["sampled"] + ")\n"
+
+    return Section(
+        key="stability",
+        title="Stability (Sec. 2.4): UUB constants, Lyapunov derivative, sampled-data limit",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results=d,
+        figures=list(figs.values()),
+    )

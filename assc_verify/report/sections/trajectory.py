@@ -1,0 +1,94 @@
+"""The trajectory section: eq. (19) sampled and its inverse kinematics, both elbow branches."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from assc_verify.errors import KinematicsError
+from assc_verify.report import figures
+from assc_verify.report.common import (
+    ReportContext,
+    Section,
+    fmt_angles,
+)
+from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.simulation.scenario import Scenario
+from assc_verify.study.claims import trajectory_claims
+from assc_verify.trajectory import arm_points, sample_trajectory
+
+
+def trajectory_section(ctx: ReportContext) -> Section:
+    """Eq. (19), its inverse kinematics, and the joint references."""
+    out, progress = ctx.out, ctx.progress
+    progress("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
+    traj = sample_trajectory(duration=50.0, rate=100.0, elbow="up", robot=ctx.robot)
+    try:
+        down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", robot=ctx.robot)
+        other = f"elbow-down is feasible too (phi2 in [{down.phi[:, 1].min():.3f}, {down.phi[:, 1].max():.3f}] rad)."
+    except KinematicsError as exc:
+        other = f"elbow-down fails: {exc}."
+    closed = ScorbotClosedFormIK().solve(traj.p, "up")
+    q_err = float(np.abs(closed - traj.q).max())
+    h = 1e-4
+    path = ctx.robot.task
+    qa = ScorbotClosedFormIK().solve(path.evaluate(traj.t + h)[0], "up")
+    qb = ScorbotClosedFormIK().solve(path.evaluate(traj.t - h)[0], "up")
+    dq_err = float(np.abs((qa - qb) / (2 * h) - traj.dq).max())
+    ddq_fd = (qa - 2 * closed + qb) / h**2
+    ddq_err = float(np.abs(ddq_fd - traj.ddq).max())
+    phi0 = np.asarray(Scenario().phi0, dtype=float)  # the paper's start (Sec. 3.1)
+    e0 = traj.phi[0] - phi0
+    progress("  drawing the trajectory figures")
+    k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
+    figs = {
+        "references": figures.joint_references(traj, out / "trajectory_joint_references.png").name,
+        "workspace": figures.workspace_circle(
+            traj, arm_points(ctx.robot.rigid_body, traj.q[k]), out / "trajectory_workspace.png"
+        ).name,
+    }
+    claims = trajectory_claims(traj, other, figs)
+    s = traj.summary()
+    sig_text = f"{s['min_singular_value']:.4g} m/rad at t = {s['t_min_singular_value']:g} s"
+    md = f"""
+Eq. (19) is read as P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m (the printed
+equation has no time variable). The wrist-point IK is solved with CasADi (Newton on the forward kinematics
+built from the Pinocchio model, warm-started along the path, elbow up = phi3 < phi2); rates come from
+exact derivatives, dq = J^-1 dp and ddq = J^-1 (ddp - dJ/dt dq), not from differences of the IK.
+
+| quantity | value |
+|---|---|
+| samples (100 Hz, 50 s) | {s["n_samples"]} |
+| max abs(FK(q) - P_d), Pinocchio FK | {s["max_fk_residual"]:.2e} m |
+| CasADi IK vs closed-form IK, max abs(q difference) | {q_err:.2e} rad |
+| exact dq vs central differences of the closed form (h = 1e-4 s) | {dq_err:.2e} rad/s |
+| exact ddq vs second differences of the closed form | {ddq_err:.2e} rad/s^2 |
+| smallest singular value of J along the path | {sig_text} |
+| phi_d range | {fmt_angles(s["phi_min"])} .. {fmt_angles(s["phi_max"])} rad |
+| max abs(dphi_d), max abs(ddphi_d) | {fmt_angles(s["dphi_max_abs"])} rad/s, {fmt_angles(s["ddphi_max_abs"])} rad/s^2 |
+| within the joint limits | {s["within_limits"]} |
+
+Other branch: {other}
+
+The paper's initial state phi(0) = (0.01, 0.01, 0.01) rad is far from the reference's start
+phi_d(0) = {fmt_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {fmt_angles(e0.tolist())} rad
+(norm {np.linalg.norm(e0):.3f} rad), so every simulated run begins with a large transient.
+
+![references]({figs["references"]})
+
+![workspace]({figs["workspace"]})
+"""
+    return Section(
+        key="trajectory",
+        title="Reference trajectory: eq. (19) and its inverse kinematics",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results={
+            "summary": s,
+            "closed_form_max_q_error": q_err,
+            "closed_form_max_dq_error": dq_err,
+            "closed_form_max_ddq_error": ddq_err,
+            "other_branch": other,
+            "initial_error": e0.tolist(),
+        },
+        figures=list(figs.values()),
+    )
