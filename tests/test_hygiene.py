@@ -212,3 +212,41 @@ def test_the_plugin_check_objects_to_a_module_that_names_the_table() -> None:
     src = "from assc_verify.robots.scorbot.params import PaperParameters\nx = robots.scorbot.angles.SCORBOT_ANGLE_MAP\n"
     assert _plugin_names_used(src) == {"PaperParameters", "SCORBOT_ANGLE_MAP"}
     assert _plugin_names_used('"""PaperParameters in prose is not code."""\n') == set()
+
+
+# ----------------------------------------------------------------------------- scripts name what exists
+def _missing_imports(source: str) -> list[str]:
+    """The ``from assc_verify... import name`` of a script whose module or name does not exist."""
+    import ast
+    import importlib
+
+    missing = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "assc_verify":
+            try:
+                module = importlib.import_module(node.module)
+            except ImportError:
+                missing.append(node.module)
+                continue
+            for alias in node.names:
+                if not hasattr(module, alias.name):
+                    try:
+                        importlib.import_module(f"{node.module}.{alias.name}")
+                    except ImportError:
+                        missing.append(f"{node.module}.{alias.name}")
+    return missing
+
+
+def test_benchmarks_and_scripts_import_only_what_the_library_has() -> None:
+    """A benchmark is not run by the tests; each name it imports from the library must still exist."""
+    files = sorted((REPO / "benchmarks").glob("*.py")) + sorted((REPO / "scripts").glob("*.py"))
+    assert files
+    missing = {str(p.relative_to(REPO)): m for p in files if (m := _missing_imports(p.read_text(encoding="utf-8")))}
+    assert missing == {}
+
+
+def test_the_import_check_objects_to_a_name_that_is_gone() -> None:
+    assert _missing_imports("from assc_verify.study.sweep import _warm, evaluate\n") == [
+        "assc_verify.study.sweep._warm"
+    ]
+    assert _missing_imports("from assc_verify.report.build import x\n") == ["assc_verify.report.build"]
