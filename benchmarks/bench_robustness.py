@@ -16,7 +16,7 @@ from _targets import target_line
 
 from assc_verify.study import Inputs, sweep
 from assc_verify.study.registry import groups
-from assc_verify.study.sweep import evaluate, warm_up
+from assc_verify.study.tasks import evaluate, warm_up
 
 
 def main() -> None:

@@ -591,7 +591,7 @@ def test_a_stored_result_that_cannot_be_written_is_used_and_said(tmp_path: Path)
     """A folder squatting a task's file: the sweep still gives the result (the same as a sweep without a
     folder), warns that it could not keep it, and does not crash."""
     from assc_verify.study import sweep
-    from assc_verify.study.sweep import StoredResultWarning
+    from assc_verify.study.tasks import StoredResultWarning
 
     kw = dict(samples=2, seed=0, serial=True, progress=False, figures=False, settings={"model": {"samples": 100}})
     first = sweep("model.M_spd", out=tmp_path, **kw)

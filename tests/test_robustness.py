@@ -23,8 +23,9 @@ from assc_verify.errors import OptionError, ParameterError
 from assc_verify.params import Plausible, printed_precision
 from assc_verify.study import ClaimGroup, Inputs, assumptions, register_group, sweep
 from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
+from assc_verify.study.design import make_design
 from assc_verify.study.registry import unregister_group
-from assc_verify.study.sweep import best_threshold, make_design, sensitivity
+from assc_verify.study.sensitivity import best_threshold, sensitivity
 
 # ----------------------------------------------------------------------------- test doubles
 
@@ -183,7 +184,7 @@ def test_a_resumed_sweep_recomputes_nothing(double_group, tmp_path: Path) -> Non
     stored = sorted((tmp_path / "points").glob("*.json"))
     stored[0].unlink()  # an interrupted sweep: one task missing
     stored[1].write_text("{torn")  # and one torn file
-    from assc_verify.study.sweep import StoredResultWarning
+    from assc_verify.study.tasks import StoredResultWarning
 
     with pytest.warns(StoredResultWarning, match="1 stored result"):  # the torn one; the missing one is no lie
         third = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
@@ -324,7 +325,7 @@ def _lie(record: dict, other: dict, case: str) -> str | bytes:
 def test_a_stored_result_that_lies_is_computed_again_with_a_warning(double_group, tmp_path: Path, case: str) -> None:
     """Two computations: a fresh sweep and a sweep over a folder whose stored result was replaced; the
     verdicts must be equal, the replaced file refused (a warning naming it) and computed again."""
-    from assc_verify.study.sweep import StoredResultWarning
+    from assc_verify.study.tasks import StoredResultWarning
 
     first = sweep("double.*", samples=4, seed=1, serial=True, out=tmp_path, progress=False, figures=False)
     files = sorted((tmp_path / "points").glob("*.json"))

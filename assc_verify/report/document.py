@@ -155,7 +155,7 @@ def read_robustness(folder: Path | None) -> dict[str, Any] | None:
     if folder is None:
         return None
     from assc_verify.files import read_user_text
-    from assc_verify.study.sweep import check_sweep_json
+    from assc_verify.study.tasks import check_sweep_json
 
     path = Path(folder) / "robustness.json"
     try:
