@@ -572,11 +572,12 @@ def test_inconsistent_links_are_said_by_stability_and_report_robot(capsys, tmp_p
     out = tmp_path / "beyond"
     code, _, err = _run(capsys, ["report", "--robot", str(path), "--duration", "1", "--out", str(out), "--quiet"])
     assert code == 0
+    folder = out / path.stem  # one report per robot
     assert (
-        "Links that no rigid body can have" in (out / "report.md").read_text()
-        and "link2" in err + (out / "report.md").read_text()
+        "Links that no rigid body can have" in (folder / "report.md").read_text()
+        and "link2" in err + (folder / "report.md").read_text()
     )
-    results = json.loads((out / "results.json").read_text())
+    results = json.loads((folder / "results.json").read_text())
     assert "link2" in json.dumps(results)
 
 

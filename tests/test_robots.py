@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -196,9 +197,15 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     assert s["n"] == 2 and "decrease_holds_fuzzy" in s
     out = tmp_path / "beyond"
     assert main(["report", "--robot", urdf, "--duration", "4", "--out", str(out), "--quiet"]) == 0
-    res = json.loads((out / "results.json").read_text())
-    assert len(res["claims"]) == 6 and res["robots"][0]["n"] == 2
-    assert (out / "report.md").read_text().count("two_link_planar") >= 3
+    folder = out / Path(urdf).stem  # one report per robot, the paper's document
+    res = json.loads((folder / "results.json").read_text())
+    assert len(res["claims"]) == 6 and res["sections"]["trajectory"]["n"] == 2
+    assert [c["id"].split(".")[-1] for c in res["claims"]] == [
+        "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains", "beta_condition",
+        "decrease_proof_beta", "decrease_fuzzy_beta",
+    ]  # fmt: skip
+    assert list(res["sections"]) == ["trajectory", "model", "simulation", "stability"]
+    assert (folder / "report.md").read_text().count("two_link_planar") >= 3
     assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2
 
 
@@ -363,3 +370,17 @@ def test_a_run_plan_resolves_every_input_once() -> None:
         plan("pdg", robot="no_such_robot")
     sc = Scenario(duration=0.2)
     assert execute(plan("pdg", sc)) is simulate("pdg", sc)  # the same run, kept once
+
+
+def test_a_report_on_another_robot_refuses_the_papers_options_and_a_bad_duration() -> None:
+    from assc_verify.errors import OptionError
+    from assc_verify.report.common import ReportOptions
+    from assc_verify.report.sections import ROBOT_SECTIONS, SECTIONS, sections_for
+
+    assert sections_for(ReportOptions()) is SECTIONS and sections_for(ReportOptions(robot="ur5")) is ROBOT_SECTIONS
+    with pytest.raises(OptionError, match="robot"):
+        ReportOptions(robot="ur5", urdf=Path("scorbot.urdf"))
+    with pytest.raises(OptionError, match="robot"):
+        ReportOptions(robot="  ")
+    with pytest.raises(OptionError, match="duration"):
+        ReportOptions(robot="ur5", duration=0.0)

@@ -325,11 +325,3 @@ def report(summary: Any) -> None:
         f"in {summary.wall_time_s:.1f} s: {v['confirmed']} confirmed, {v['refuted']} refuted, "
         f"{v['not checkable']} not checkable"
     )
-
-
-def robot_report(res: dict[str, Any]) -> None:
-    v = res["verdicts"]
-    print(
-        f"wrote {res['report_md']} and {res['results_json']}: {v['confirmed']} confirmed, {v['refuted']} refuted "
-        f"({res['wall_time_s']:.0f} s)"
-    )

@@ -71,15 +71,16 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out",
         default=None,
-        help="output folder (default: report/, or report_beyond/ with --robot); built beside it and moved into "
+        help="output folder (default: report/; with --robot, one folder per robot in report_beyond/); built beside it "
+        "and moved into "
         "place when complete, replacing an older report",
     )
     r.add_argument(
         "--robot",
         action="append",
         default=None,
-        help="instead of the paper's report, 'beyond the paper': ASSC on another robot (example-robot-data name "
-        "or URDF file; repeat for several, e.g. --robot ur5 --robot panda)",
+        help="instead of the paper's robot, 'beyond the paper': the paper's checks that apply to another robot "
+        "(example-robot-data name or URDF file; repeat for several, e.g. --robot ur5 --robot panda)",
     )
     r.add_argument(
         "--duration", type=positive_float, default=50.0, help="with --robot: simulated time [s] (default 50)"

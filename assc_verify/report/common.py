@@ -37,6 +37,10 @@ class ReportOptions:
         sampled_study: compute the sampled-data limit (reference-engine bisections).
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
             this process, one after another).  The numbers do not depend on it.
+        robot: another robot than the paper's (an example-robot-data name or a URDF file): the report is then
+            the paper's checks that apply to it ("beyond the paper", :data:`~assc_verify.report.sections.
+            ROBOT_SECTIONS`); None for the paper's robot.
+        duration: simulated time of the runs on another robot [s].
     """
 
     samples: int = 2000
@@ -47,6 +51,8 @@ class ReportOptions:
     stability_examples: int = 300
     sampled_study: bool = True
     workers: int | None = None
+    robot: str | None = None
+    duration: float = 50.0
 
     def __post_init__(self) -> None:
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
@@ -62,18 +68,30 @@ class ReportOptions:
             isinstance(self.workers, bool) or not isinstance(self.workers, int) or not 1 <= self.workers <= 64
         ):
             raise OptionError("workers", self.workers, "must be an integer from 1 to 64 (or None for the default)")
+        if self.robot is not None:
+            if not isinstance(self.robot, str) or not self.robot.strip():
+                raise OptionError("robot", self.robot, "must be a robot name or a URDF path (or None for the paper's)")
+            if self.urdf is not None or self.robustness is not None:
+                raise OptionError("robot", self.robot, "cannot be combined with urdf or robustness (the paper's)")
+        if (
+            isinstance(self.duration, bool)
+            or not isinstance(self.duration, (int, float))
+            or not 0 < self.duration < 1e5
+        ):
+            raise OptionError("duration", self.duration, "must be a number of seconds in (0, 1e5)")
 
 
 @dataclass(frozen=True)
 class ReportContext:
-    """What every section receives: the output folder, the options, the progress callback and the paper's
-    robot, resolved once from ``opts.urdf`` (the URDF is read once for the whole report).
+    """What every section receives: the output folder, the options, the progress callback and the robot (the
+    paper's, from ``opts.urdf``, or ``opts.robot``), resolved once (the URDF is read once for the whole report).
 
     Attributes:
         out: the folder the section writes its figures to.
         opts: the report's options.
         progress: called with one line per step.
-        robot: the paper's robot (:func:`assc_verify.robots.scorbot.robot.scorbot` of ``opts.urdf``).
+        robot: the paper's robot (:func:`assc_verify.robots.scorbot.robot.scorbot` of ``opts.urdf``), or the
+            other robot of ``opts.robot``.
         shared: values of other jobs this section reads (the stability section: ``sampled.assc`` and
             ``sampled.asc``, the sampled-data limits computed beside the other sections).
         inner_workers: worker processes a section may start itself (1 while the report's jobs already
@@ -137,3 +155,18 @@ def fmt_angles(x: list[float]) -> str:
 
 
 LINK_HEADER = ["link", "mass [kg]", "centre of mass [m]", "principal inertias [kg m^2]", "min eig pseudo-inertia"]
+
+
+def other_robot(name: str) -> Robot:
+    """Another robot for the report: loaded by name or URDF path, with the paper's circle moved to its tool (a
+    robot that cannot follow one is refused here, with the reason).
+
+    Raises:
+        OptionError, UrdfError, StructureError, KinematicsError: an unknown robot, a bad URDF, no circle to follow.
+    """
+    from assc_verify.kinematics.references import default_path
+    from assc_verify.robots.scorbot.robot import named_robot
+
+    robot = named_robot(name)
+    default_path(robot)
+    return robot

@@ -15,15 +15,30 @@ def run(args: argparse.Namespace) -> int:
     from assc_verify.report.document import write_report
 
     say = None if args.quiet else fmt.progress
-    if args.robot:
-        from assc_verify.report.beyond import write_robot_report
+    if args.robot:  # the paper's checks that apply to another robot, one report per robot
+        from assc_verify.report.common import other_robot
 
-        if args.urdf is not None or args.robustness is not None:
-            raise OptionError("robot", args.robot[0], "cannot be combined with --urdf or --robustness")
-        res = write_robot_report(
-            args.robot, args.out or "report_beyond", duration=args.duration, seed=args.seed, progress=say
-        )
-        fmt.robot_report(res)
+        out = Path(args.out or "report_beyond")
+        plans = [
+            (
+                ReportOptions(
+                    seed=args.seed,
+                    workers=args.workers,
+                    robot=r,
+                    duration=args.duration,
+                    urdf=Path(args.urdf) if args.urdf else None,
+                    robustness=Path(args.robustness) if args.robustness else None,
+                ),
+                out / _stem(r),
+            )
+            for r in args.robot
+        ]
+        if len({folder for _, folder in plans}) < len(plans):
+            raise OptionError("robot", ", ".join(args.robot), "names one robot twice")
+        for r in args.robot:  # every robot is resolved before any report is written
+            other_robot(r)
+        for robot_opts, folder in plans:
+            fmt.report(write_report(folder, robot_opts, say))
         return EXIT_OK
     opts = ReportOptions(
         samples=args.samples,
@@ -34,3 +49,9 @@ def run(args: argparse.Namespace) -> int:
     )
     fmt.report(write_report(args.out or "report", opts, say))
     return EXIT_OK
+
+
+def _stem(robot: str) -> str:
+    """The folder of a robot's report: its name, or a URDF file's stem."""
+    p = Path(robot)
+    return p.stem if p.suffix.lower() == ".urdf" else robot.replace("/", "_")

@@ -1,4 +1,5 @@
-"""The report's sections, one module per part of the paper, in the order they appear (:data:`SECTIONS`).
+"""The report's sections, one module per part of the paper, in the order they appear (:data:`SECTIONS`), and
+the parts of them that apply to another robot (:data:`ROBOT_SECTIONS`, ``assc-verify report --robot``).
 
 Each section runs its computations, draws its figures and returns a :class:`~assc_verify.report.common.Section`:
 its claims, its Markdown and its machine-readable results.
@@ -7,15 +8,16 @@ its claims, its Markdown and its machine-readable results.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 from assc_verify.report.common import ReportContext, Section
 from assc_verify.report.sections.embedded import embedded_section
 from assc_verify.report.sections.experiment import experiment_section
-from assc_verify.report.sections.model import model_section
+from assc_verify.report.sections.model import model_section, robot_model_section
 from assc_verify.report.sections.parameters import parameters_section
-from assc_verify.report.sections.simulation import simulation_section
-from assc_verify.report.sections.stability import stability_section
-from assc_verify.report.sections.trajectory import trajectory_section
+from assc_verify.report.sections.simulation import robot_simulation_section, simulation_section
+from assc_verify.report.sections.stability import robot_stability_section, stability_section
+from assc_verify.report.sections.trajectory import robot_trajectory_section, trajectory_section
 
 SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
     "model": model_section,
@@ -27,3 +29,18 @@ SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
     "embedded": embedded_section,
 }
 """Report sections in the order they appear."""
+
+ROBOT_SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
+    "trajectory": robot_trajectory_section,
+    "model": robot_model_section,
+    "simulation": robot_simulation_section,
+    "stability": robot_stability_section,
+}
+"""The sections on another robot: its task, its model, the paper's scenario and the stability argument.  The
+paper's parameter table (eq. (18)'s kappas), its closed-form IK, the experiment's rig and the generated C's cycle
+budget are the paper's robot's, so those parts stay with it."""
+
+
+def sections_for(opts: Any) -> dict[str, Callable[[ReportContext], Section]]:
+    """The sections a report with these options runs: the paper's, or with ``opts.robot`` another robot's."""
+    return SECTIONS if getattr(opts, "robot", None) is None else ROBOT_SECTIONS

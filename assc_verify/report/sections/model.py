@@ -192,3 +192,50 @@ At 200 random states each, largest error relative to each term's largest entry (
 {markdown_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
 """
     return md.strip(), results
+
+
+def robot_model_section(ctx: ReportContext) -> Section:
+    """Another robot's model: its CasADi rigid-body recursion against Pinocchio at random states, and MuJoCo as a
+    third engine where installed (the paper's eq. (18) and its Properties are the paper's robot's)."""
+    from assc_verify.model import mujoco_check
+    from assc_verify.model.crosscheck import draw_samples, sample_box
+
+    robot, opts = ctx.robot, ctx.opts
+    samples = 200
+    ctx.progress(f"  {robot.name}: the CasADi recursion against Pinocchio at {samples} states")
+    q, dq, _ = draw_samples(np.random.default_rng(opts.seed), *sample_box(robot.rigid_body), samples)
+    rb = robot.rigid_body
+    rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
+
+    def rel(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
+
+    results: dict[str, Any] = {
+        "samples": samples,
+        "M": rel(np.stack([r.M for r in rows]), rb.mass_matrix(q)),
+        "C": rel(np.stack([r.C for r in rows]), rb.coriolis_matrix(q, dq)),
+        "G": rel(np.stack([r.G for r in rows]), rb.gravity(q)),
+    }
+    if mujoco_check.available():
+        from assc_verify.errors import EngineRefusedError
+
+        try:
+            results["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=opts.seed).to_dict()
+        except EngineRefusedError as exc:  # a finding about the model, said in the section
+            results["mujoco_refused"] = str(exc)
+    mj = results.get("mujoco")
+    mj_line = (
+        f" MuJoCo's M and bias forces agree with Pinocchio to {max(mj['max_rel'].values()):.1e} and with the "
+        f"recursion to {max(mj['max_rel_model'].values()):.1e}."
+        if mj
+        else f" {results['mujoco_refused']}."
+        if "mujoco_refused" in results
+        else ' MuJoCo is not installed (`pip install -e ".[mujoco]"`).'
+    )
+    md = (
+        f"The CasADi recursion against Pinocchio at {samples} states: M {results['M']:.1e}, C {results['C']:.1e}, "
+        f"G {results['G']:.1e} (largest error relative to the term's largest entry).{mj_line} Eq. (18), its "
+        "parameter table and Properties 1 and 2 as the paper states them are the paper's robot's; on this robot "
+        "the model is the URDF's rigid body itself."
+    )
+    return Section("model", f"Model of {robot.name}", [], md + "\n", results)

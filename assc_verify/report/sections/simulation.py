@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
+
+import numpy as np
 
 from assc_verify.report import figures
 from assc_verify.report.common import (
@@ -186,3 +189,143 @@ time it would slide exactly) and halve with the step, see the claim sim.assc_tra
         },
         figures=list(figs.values()),
     )
+
+
+# ----------------------------------------------------------------------------- on another robot
+RUN_HEADER = [
+    "controller",
+    "status",
+    "max ||e|| [rad]",
+    "RMS ||e|| [rad]",
+    "max tool error [mm]",
+    "peak |tau| [N m]",
+    "torque TV [N m/s]",
+]
+
+
+def robot_scenario(opts: Any) -> Any:
+    """The paper's scenario on another robot, over ``opts.duration``: the load change at 30 s (at half the run in
+    a shorter one), errors measured from 10 s (from half the run)."""
+    from assc_verify.simulation.scenario import Scenario
+
+    d = opts.duration
+    load_time = 30.0 if d > 30.0 else d / 2
+    return Scenario(duration=d, load_time=load_time, seed=opts.seed, convergence_time=min(10.0, d / 2))
+
+
+def gain_scale(robot: Any, K: float, step: float) -> float:
+    """rho = lambda_min(M(home)) / (K h): the largest factor that keeps K h / lambda_min(M) <= 1 at the step h (a
+    third of RK4's real-axis stability limit).  The paper's K = K I acts on every joint alike, so the lightest
+    joint (a wrist) caps it."""
+    lam = float(np.linalg.eigvalsh(robot.rigid_body.mass_matrix(robot.home))[0])
+    return lam / (K * step)
+
+
+def scaled(controller: Any, rho: float) -> Any:
+    """The controller with K, K2 and beta0 (where it has them) times rho; every other gain the paper's."""
+    g = controller.gains
+    kw = {k: getattr(g, k) * rho for k in ("K", "K2", "beta0") if hasattr(g, k)}
+    return dataclasses.replace(controller, gains=dataclasses.replace(g, **kw))
+
+
+def _fmt(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.3g}"
+
+
+def robot_simulation_section(ctx: ReportContext) -> Section:
+    """The paper's scenario on another robot: ASSC and ASC with the paper's gains and with scaled gains, and CTC,
+    along the paper's circle moved to its tool; is it bounded, does ASSC track better than ASC?"""
+    from assc_verify.control import make_controller
+    from assc_verify.kinematics.fk import CasadiKinematics
+    from assc_verify.kinematics.references import default_path
+    from assc_verify.simulation.run import simulate
+    from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
+
+    robot, out, opts = ctx.robot, ctx.out, ctx.opts
+    circle = default_path(robot)
+    sc = robot_scenario(opts)
+    rho = gain_scale(robot, make_controller("assc").gains.K, sc.step)
+    variants = {
+        "ASSC (paper's gains)": make_controller("assc"),
+        "ASC (paper's gains)": make_controller("asc"),
+        f"ASSC (x{rho:.3g})": scaled(make_controller("assc"), rho),
+        f"ASC (x{rho:.3g})": scaled(make_controller("asc"), rho),
+        "CTC": make_controller("ctc"),
+    }
+    runs = {}
+    for label, ctrl in variants.items():
+        ctx.progress(f"  {robot.name}: {label}, {sc.duration:g} s on the compiled engine (compiled on first use)")
+        runs[label] = simulate(ctrl, sc, robot=robot, path=circle)
+    stem = robot.name.replace("/", "_")
+    fig_e = figures.robot_error_norms(runs, out / f"{stem}_errors.png", f"{robot.name}: tracking error").name
+    kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
+    after = {k: r for k, r in runs.items() if k.startswith(("ASSC", "ASC"))}
+    paths = {
+        k: kin.position(robot.angle_map.q_from_phi(r.result.phi[r.result.t >= sc.load_time])) for k, r in after.items()
+    }
+    p_ref = circle.evaluate(np.linspace(0.0, circle.period, 400))[0]
+    fig_p = figures.robot_tool_paths(
+        paths, p_ref, out / f"{stem}_tool_paths.png", f"{robot.name}: tool after the load change"
+    ).name
+    rows = []
+    for label, run in runs.items():
+        m = run.metrics
+        cart = m.max_cartesian_error_after_convergence
+        rows.append(
+            [
+                label,
+                f"**diverged** at {run.result.diverged_at:.3g} s" if run.result.diverged else "bounded",
+                _fmt(m.max_error_after_convergence),
+                f"{m.rms_error:.3g}",
+                "n/a" if cart is None else f"{cart * 1e3:.3g}",
+                f"{m.peak_torque:.3g}",
+                "n/a" if m.chattering_tv is None else f"{m.chattering_tv:.4g}",
+            ]
+        )
+    assc_p, asc_p, assc_s, asc_s = (runs[k] for k in list(runs)[:4])
+    bounded = not assc_p.result.diverged
+    claims = [
+        Claim(
+            f"beyond.{stem}.bounded",
+            "ASSC keeps the closed loop bounded (with the paper's gains)",
+            f"{robot.name}, {robot.n} joints",
+            CONFIRMED if bounded else REFUTED,
+            f"ASSC with the paper's gains {'stays bounded' if bounded else 'diverges'} over {sc.duration:g} s "
+            f"(max error after {sc.convergence_time:g} s: {_fmt(assc_p.metrics.max_error_after_convergence)} rad).",
+            fig_e,
+        )
+    ]
+    for tag, a, b in (("paper_gains", assc_p, asc_p), ("scaled_gains", assc_s, asc_s)):
+        ea, eb = a.metrics.max_error_after_convergence, b.metrics.max_error_after_convergence
+        better = ea is not None and eb is not None and ea < eb
+        claims.append(
+            Claim(
+                f"beyond.{stem}.better_than_asc_{tag}",
+                "ASSC tracks better than ASC",
+                f"{robot.name}, {tag.replace('_', ' ')}",
+                CONFIRMED if better else REFUTED,
+                f"max ||e|| after {sc.convergence_time:g} s: ASSC {ea:.3g} rad, ASC {eb:.3g} rad"
+                if ea is not None and eb is not None
+                else "a run ended before the convergence time",
+                fig_e,
+                None if ea is None or eb is None else float(eb - ea),
+            )
+        )
+    md = f"""The paper's scenario: {sc.duration:g} s, disturbance +/- {sc.disturbance_amplitude:g} N m per joint, masses
+and inertias x{sc.load_factor:g} at {sc.load_time:g} s; errors after {sc.convergence_time:g} s. The controllers are the
+library's n-joint laws: ASSC's synchronisation error runs around the ring of {robot.n} joints and its RBF network has
+7 x {robot.n} weights. Gain rule for the scaled runs: K, K2 and ASC's beta0 times rho = lambda_min(M(home)) / (K h)
+= {rho:.3g}, the largest factor with K h / lambda_min(M) <= 1 at the paper's step h (a third of RK4's stability
+limit); the paper's scalar K acts on the lightest joint too, which caps it. Every other gain is the paper's.
+
+{markdown_table(RUN_HEADER, rows)}
+
+![errors]({fig_e})
+
+![tool]({fig_p})
+"""
+    results = {
+        "gain_scale": rho,
+        "runs": {k: {kk: v for kk, v in r.summary().items() if kk != "metrics"} for k, r in runs.items()},
+    }
+    return Section("simulation", f"Simulation on {robot.name}", claims, md, results, [fig_e, fig_p])

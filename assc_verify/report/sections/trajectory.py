@@ -92,3 +92,40 @@ phi_d(0) = {fmt_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {
         },
         figures=list(figs.values()),
     )
+
+
+def robot_trajectory_section(ctx: ReportContext) -> Section:
+    """Another robot's task: the paper's circle moved to its tool, its IK held as a Fourier series."""
+    from assc_verify.kinematics.references import default_path, fourier_reference
+    from assc_verify.model.audit import inconsistent_links
+
+    robot = ctx.robot
+    ctx.progress(f"  {robot.describe()}")
+    circle = default_path(robot)
+    ref = fourier_reference(robot, circle)
+    locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
+    bad = inconsistent_links(robot.source)
+    consistency = (
+        " Links that no rigid body can have (the audit's test), used as given: "
+        + "; ".join(f"{a.name} ({a.verdict.removeprefix('inconsistent: ')})" for a in bad)
+        + "."
+        if bad
+        else ""
+    )
+    md = f"""Joints {", ".join(robot.joint_names)}; tool frame {robot.tool_frame}; locked joints: {locked}.{consistency}
+Home pose q = {np.round(robot.home, 4).tolist()} rad; the circle's centre is the tool there,
+({", ".join(f"{c:.4f}" for c in circle.centre)}) m, radius {circle.radius:g} m, period {circle.period:g} s, in the
+plane where the tool moves most freely (the paper's circle, eq. (19), moved to this robot). The IK is solved at 256
+points and held as a Fourier series; between the points the tool misses the circle by at most {ref.task_error:.1e} m.
+"""
+    results = {
+        "robot": robot.name,
+        "n": robot.n,
+        "source": robot.source,
+        "locked": robot.locked,
+        "inconsistent_links": [{"name": a.name, "verdict": a.verdict} for a in bad],
+        "home": robot.home.tolist(),
+        "circle": {"centre": circle.centre.tolist(), "radius": circle.radius, "period": circle.period},
+        "reference_task_error_m": ref.task_error,
+    }
+    return Section("trajectory", f"{robot.name} ({robot.n} joints) and its task", [], md, results)
