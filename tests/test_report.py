@@ -102,6 +102,10 @@ def test_results_json_claims_and_parameters(report) -> None:
     assert all(p["provenance"] in PROVENANCES and p["unit"] for p in d["parameters"])
     assert {a["name"] for a in d["assumed"]} >= {"g", "velocity", "lc2"}
     assert d["sections"]["model"]["crosscheck"]["agree"] is True
+    # Property 1's found values (grid and IPOPT) inside their certified brackets (branch and bound on intervals)
+    found, cert = d["sections"]["model"]["crosscheck"]["property1"], d["sections"]["model"]["property1_certified"]
+    assert cert["m_min"]["bound"] <= found["m_min"] and found["m_max"] <= cert["m_max"]["bound"]
+    assert found["b_G"] <= cert["b_G"]["bound"] and cert["m_min"]["bound"] > 0
 
 
 def test_markdown_has_the_claims_table_and_every_claim(report) -> None:

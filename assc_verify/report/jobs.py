@@ -20,7 +20,7 @@ JOB_COSTS = {
     "experiment": 16.0,
     "embedded": 13.0,
     "parameters": 6.0,
-    "model": 3.0,
+    "model": 8.0,
     "trajectory": 1.0,
 }
 """Rough wall time of each job on a 2-core machine with a warm cache [s], as measured when the jobs were

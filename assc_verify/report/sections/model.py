@@ -64,18 +64,26 @@ def model_section(ctx: ReportContext) -> Section:
         for n, t in cc.terms.items()
     ]
     p1 = cc.property1
+    progress("  Property 1 certified: branch and bound on interval matrices (m_min, m_max) and on ||G||^2")
+    from assc_verify.certify.property1 import certify_property1
+
+    cert = certify_property1(ctx.robot, cc.q_lower, cc.q_upper)
+    none = "not certified here"
     p1_rows = [
-        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), "kg m^2", fmt_angles(p1.m_min.phi)],
-        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), "kg m^2", fmt_angles(p1.m_max.phi)],
-        ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), "kg m^2", fmt_angles(p1.c_C.phi)],
+        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), f">= {fmt_g(cert.m_min.bound, 5)}", "kg m^2",
+         fmt_angles(p1.m_min.phi)],
+        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), f"<= {fmt_g(cert.m_max.bound, 5)}", "kg m^2",
+         fmt_angles(p1.m_max.phi)],
+        ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), none, "kg m^2", fmt_angles(p1.c_C.phi)],
         [
             f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s",
             fmt_g(p1.b_C.value, 5),
+            none,
             "kg m^2/s",
             fmt_angles(p1.b_C.phi),
         ],
-        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), "N m", fmt_angles(p1.b_G.phi)],
-    ]
+        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), f"<= {fmt_g(cert.b_G.bound, 5)}", "N m", fmt_angles(p1.b_G.phi)],
+    ]  # fmt: skip
     md = f"""
 The paper's closed form (eq. 18, absolute angles phi) is compared with the rigid-body dynamics that
 Pinocchio computes from `urdf/scorbot_er.urdf` (relative joint angles q, phi = T q with phi3 = q2 + q3).
@@ -110,9 +118,15 @@ of the URDF's potential energy: {cc.gravity.matches_urdf_potential}.
 {mj_md}
 
 **Property 1** over the joint box (grid {p1.grid}x{p1.grid} over (q2, q3), refined by IPOPT; eq. (18)
-does not depend on phi1; "where" is phi in rad):
+does not depend on phi1; "where" is phi in rad). A found extreme bounds the true one from inside only; the
+certified column is a sound bound from the other side: a branch and bound over the joint box on interval
+enclosures of M (arb balls, outward rounding; Weyl's inequality on the interval matrix, the midpoint's
+eigenvalue certified by an interval Cholesky factor) and of ||G||^2, closed to a relative gap of
+{max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap):.1%} ({cert.m_min.boxes + cert.m_max.boxes + cert.b_G.boxes}
+boxes, {cert.wall_time_s:.1f} s). M is proven positive definite over the whole box
+(lambda_min >= {fmt_g(cert.m_min.bound, 5)} kg m^2).
 
-{markdown_table(["constant", "value", "unit", "where (phi)"], p1_rows)}
+{markdown_table(["constant", "value (found)", "certified", "unit", "where (phi)"], p1_rows)}
 
 C is linear in dphi, so a constant b_C exists only on a bounded velocity set; the velocity box used here
 is the URDF's rate limit (assumed).
@@ -135,6 +149,7 @@ only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue z
         markdown=md.strip() + "\n",
         results={
             "crosscheck": cc.to_dict(),
+            "property1_certified": cert.to_dict(),
             "skew_path_max": {
                 "paper": float(sp.paper.max()),
                 "urdf": float(sp.urdf.max()),

@@ -1,0 +1,228 @@
+"""Branch and bound for the supremum (or infimum) of a scalar over a box, with a certified bound.
+
+A found maximum is a lower estimate of the true maximum; this search returns both sides:
+
+* ``found``: the best value at a point it evaluated (on arb balls, so it is a certified *lower* bound of the
+  supremum: the function does reach at least that much);
+* ``bound``: the largest interval upper bound (:mod:`assc_verify.certify.interval`) over the boxes still open
+  when it stops, a certified *upper* bound of the supremum.
+
+Boxes are taken best-first (largest upper bound first) and split in two along their widest side (measured in
+units of the initial box's sides); a box whose upper bound is below ``found`` is dropped.  The search stops when
+the relative gap (bound - found) / max(|found|, |bound|) reaches ``rtol`` (default 1 %), or the gap reaches
+``atol``, or after ``max_boxes`` boxes; the result says which.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from flint import arb
+from numpy.typing import NDArray
+
+from assc_verify.certify.interval import IntervalFunction, bounds
+from assc_verify.errors import OptionError
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BoundResult:
+    """A certified bracket of the supremum (``sense="max"``) or the infimum (``"min"``) of a scalar over a box.
+
+    Attributes:
+        sense: ``"max"`` or ``"min"``.
+        found: the best value at an evaluated point (a certified inner bound: the function attains at least it
+            for ``max``, at most it for ``min``).
+        bound: the certified outer bound (no point of the box exceeds it for ``max``, goes below it for ``min``).
+        argbest: the point where ``found`` was attained.
+        gap: relative gap |bound - found| / max(|found|, |bound|, 1e-300).
+        boxes: boxes enclosed.
+        open_boxes: boxes left when it stopped.
+        converged: the gap reached the tolerance (False: the box budget ran out first).
+        wall_time_s: [s].
+    """
+
+    sense: str
+    found: float
+    bound: float
+    argbest: Array
+    gap: float
+    boxes: int
+    open_boxes: int
+    converged: bool
+    wall_time_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "sense": self.sense,
+            "found": self.found,
+            "bound": self.bound,
+            "argbest": self.argbest.tolist(),
+            "gap": self.gap,
+            "boxes": self.boxes,
+            "open_boxes": self.open_boxes,
+            "converged": self.converged,
+            "wall_time_s": self.wall_time_s,
+        }
+
+
+def _scalar(f: ca.Function | IntervalFunction, index: int) -> tuple[IntervalFunction, int]:
+    F = f if isinstance(f, IntervalFunction) else IntervalFunction(f)
+    if F.f.n_in() != 1:
+        raise OptionError("function", F.f.name(), "must take one input vector (stack the inputs, or fix the others)")
+    n_out = F.f.nnz_out(0)
+    if not 0 <= index < n_out:
+        raise OptionError("index", index, f"must name one of the first output's {n_out} entries")
+    return F, index
+
+
+def _relgap(found: float, bound: float) -> float:
+    return abs(bound - found) / max(abs(found), abs(bound), 1e-300)
+
+
+def branch_and_bound(
+    box_bound: Callable[[Array, Array], float],
+    point_value: Callable[[Array], float],
+    lower: Any,
+    upper: Any,
+    *,
+    rtol: float = 0.01,
+    atol: float = 0.0,
+    max_boxes: int = 20_000,
+    progress: bool = False,
+    sense: str = "max",
+    label: str = "",
+) -> BoundResult:
+    """The best-first search of the module docstring, for any certified box bound.
+
+    Args:
+        box_bound: (lower, upper) of a box -> a certified upper bound (``sense="max"``) or lower bound
+            (``"min"``) of the quantity over the box.
+        point_value: a point -> the quantity's value there (``found`` is the best of them).
+        lower, upper: the box's corners.
+        rtol, atol, max_boxes, progress: as :func:`maximise`.
+        sense: ``"max"`` or ``"min"``.
+        label: the progress bar's name.
+
+    Raises:
+        OptionError: a bad box, tolerance, budget or sense.
+    """
+    if sense not in ("max", "min"):
+        raise OptionError("sense", sense, "must be 'max' or 'min'")
+    lo0 = np.atleast_1d(np.asarray(lower, dtype=float))
+    hi0 = np.atleast_1d(np.asarray(upper, dtype=float))
+    if lo0.shape != hi0.shape or lo0.ndim != 1 or not np.all(np.isfinite(lo0)) or not np.all(np.isfinite(hi0)):
+        raise OptionError("box", (lower, upper), "needs finite lower and upper bounds of one shape")
+    if np.any(lo0 > hi0):
+        raise OptionError("box", (lower, upper), "needs lower <= upper on every side")
+    if not (0 < rtol < 1) and atol <= 0:
+        raise OptionError("rtol", rtol, "must be in (0, 1) (or give atol > 0)")
+    if max_boxes < 1:
+        raise OptionError("max_boxes", max_boxes, "must be at least 1")
+    n = lo0.size
+    sign = 1.0 if sense == "max" else -1.0
+    scale = np.where(hi0 > lo0, hi0 - lo0, 1.0)
+    bar = None
+    if progress:
+        import sys
+
+        from tqdm import tqdm
+
+        bar = tqdm(total=max_boxes, file=sys.stderr, desc=label or f"branch and bound ({sense})", unit="box")
+    t0 = time.perf_counter()
+    mid = 0.5 * (lo0 + hi0)
+    best, arg = sign * point_value(mid), mid
+    heap: list[tuple[float, int, Array, Array]] = [(-sign * box_bound(lo0, hi0), 0, lo0, hi0)]
+    boxes, counter = 1, 1
+    converged = False
+    while heap:
+        top = -heap[0][0]
+        if top - best <= atol or _relgap(best, top) <= rtol:
+            converged = True
+            break
+        if boxes >= max_boxes:
+            break
+        _, _, lo, hi = heapq.heappop(heap)
+        j = int(np.argmax((hi - lo) / scale))
+        cut = 0.5 * (lo[j] + hi[j])
+        side = np.arange(n) == j
+        for a, b in ((lo, np.where(side, cut, hi)), (np.where(side, cut, lo), hi)):
+            m = 0.5 * (a + b)
+            v = sign * point_value(m)
+            if v > best:
+                best, arg = v, m
+            ub = sign * box_bound(a, b)
+            boxes += 1
+            if bar is not None:
+                bar.update(1)
+            if ub > best:
+                heapq.heappush(heap, (-ub, counter, a, b))
+                counter += 1
+        if not heap:
+            converged = True
+    if bar is not None:
+        bar.close()
+    top = max(-heap[0][0] if heap else best, best)
+    return BoundResult(
+        sense, sign * best, sign * top, np.asarray(arg), _relgap(best, top), boxes, len(heap), converged,
+        time.perf_counter() - t0,
+    )  # fmt: skip
+
+
+def maximise(
+    f: ca.Function | IntervalFunction,
+    lower: Any,
+    upper: Any,
+    *,
+    index: int = 0,
+    rtol: float = 0.01,
+    atol: float = 0.0,
+    max_boxes: int = 20_000,
+    progress: bool = False,
+    sense: str = "max",
+) -> BoundResult:
+    """The supremum of entry ``index`` of ``f``'s first output over the box [lower, upper], bracketed.
+
+    Args:
+        f: an SX function of one input vector (or its :class:`IntervalFunction`).
+        lower, upper: the box's corners, one value per input entry.
+        rtol, atol: stop at this relative or absolute gap between ``found`` and ``bound``.
+        max_boxes: stop after enclosing this many boxes.
+        progress: a progress bar on stderr (boxes enclosed).
+        sense: ``"max"``, or ``"min"`` for the infimum (:func:`minimise`).
+
+    Raises:
+        OptionError: a function of several inputs, an index out of range, a bad box or tolerance.
+    """
+    F, index = _scalar(f, index)
+    n = F.f.nnz_in(0)
+    if np.atleast_1d(np.asarray(lower, dtype=float)).shape != (n,):
+        raise OptionError("box", (lower, upper), f"needs {n} lower and upper bounds, one per input entry")
+    hi_side = sense == "max"
+
+    def box_bound(lo: Array, hi: Array) -> float:
+        e = F.enclose([(lo, hi)])
+        return float(e.upper[0][index]) if hi_side else float(e.lower[0][index])
+
+    def point_value(x: Array) -> float:
+        (out,) = F.program.run([[arb(float(v)) for v in x]])
+        lo, hi = bounds(out[index])
+        return lo if hi_side else hi  # certified: the function is at least lo (max) or at most hi (min) at x
+
+    return branch_and_bound(
+        box_bound, point_value, lower, upper, rtol=rtol, atol=atol, max_boxes=max_boxes, progress=progress,
+        sense=sense, label=f"{F.f.name()} ({sense})",
+    )  # fmt: skip
+
+
+def minimise(f: ca.Function | IntervalFunction, lower: Any, upper: Any, **kw: Any) -> BoundResult:
+    """The infimum, bracketed: ``found`` (attained, a certified upper bound of the infimum) and ``bound`` (no point
+    goes below it); see :func:`maximise`."""
+    return maximise(f, lower, upper, sense="min", **kw)

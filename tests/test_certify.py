@@ -1,0 +1,235 @@
+"""Certified bounds: interval enclosures of CasADi expressions and the branch and bound over them.
+
+Two independent computations must agree in each test: the interval enclosure (arb balls, operation by operation)
+and CasADi's own double-precision evaluation at points of the box (every point value inside the enclosure, up
+to the point evaluation's rounding, 4 units in the last place); the branch and bound's certified bracket and a
+dense grid of point values (the grid's maximum never above the certified bound).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from assc_verify.certify import interval
+from assc_verify.certify.bnb import maximise, minimise
+from assc_verify.certify.interval import IntervalFunction
+from assc_verify.errors import OptionError
+
+EPS = np.finfo(float).eps
+BOXES, POINTS = 200, 500  # 100,000 points per operation
+
+a, b = ca.SX.sym("a"), ca.SX.sym("b")
+# each operation the library's expressions use, with the region its arguments are drawn from
+OPERATIONS = {
+    "add": (a + b, (-3, 3), (-3, 3)),
+    "sub": (a - b, (-3, 3), (-3, 3)),
+    "mul": (a * b, (-3, 3), (-3, 3)),
+    "div": (a / b, (-3, 3), (0.2, 3)),
+    "neg": (-a, (-3, 3), None),
+    "sq": (a**2, (-3, 3), None),
+    "cube": (a**3, (-3, 3), None),
+    "inverse square": (a**-2, (0.2, 3), None),
+    "pow": (a**b, (0.1, 3), (-2, 2)),
+    "sqrt": (ca.sqrt(a), (0.0, 4), None),
+    "exp": (ca.exp(a), (-3, 3), None),
+    "log": (ca.log(a), (0.05, 4), None),
+    "sin": (ca.sin(a), (-7, 7), None),
+    "cos": (ca.cos(a), (-7, 7), None),
+    "tan": (ca.tan(a), (-1.4, 1.4), None),
+    "tanh": (ca.tanh(a), (-4, 4), None),
+    "asin": (ca.asin(a), (-0.99, 0.99), None),
+    "acos": (ca.acos(a), (-0.99, 0.99), None),
+    "atan": (ca.atan(a), (-5, 5), None),
+    "atan2": (ca.atan2(a, b), (-3, 3), (0.1, 3)),
+    "atan2 left half": (ca.atan2(a, b), (0.1, 3), (-3, 3)),
+    "fabs": (ca.fabs(a), (-3, 3), None),
+    "sign": (ca.sign(a), (-3, 3), None),
+    "floor": (ca.floor(a), (-3, 3), None),
+    "fmin": (ca.fmin(a, b), (-3, 3), (-3, 3)),
+    "fmax": (ca.fmax(a, b), (-3, 3), (-3, 3)),
+    "if_else": (ca.if_else(a < b, a * b, a - b), (-3, 3), (-3, 3)),
+    "le": (a <= b, (-3, 3), (-3, 3)),
+    "eq": (a == ca.floor(b), (-3, 3), (-3, 3)),
+    "and": (ca.logic_and(a > 0, b > 0), (-3, 3), (-3, 3)),
+    "or": (ca.logic_or(a > 0, b > 0), (-3, 3), (-3, 3)),
+    "not": (ca.logic_not(a > 0), (-3, 3), None),
+}
+
+
+def _violations(expr, ra, rb, seed: int = 0) -> tuple[int, int]:
+    """(points outside their box's enclosure, points checked) over BOXES random boxes of POINTS points each."""
+    args = [a] if rb is None else [a, b]
+    f = ca.Function("op", [ca.vertcat(*args)], [expr])
+    F = IntervalFunction(f)
+    fmap = f.map(POINTS)
+    rng = np.random.default_rng(seed)
+    bad = 0
+    for _ in range(BOXES):
+        lo, hi = [], []
+        for r in (ra, rb) if rb is not None else (ra,):
+            u = np.sort(rng.uniform(*r, size=2))
+            if rng.random() < 0.1:  # some degenerate (point) boxes
+                u[1] = u[0]
+            lo.append(u[0])
+            hi.append(u[1])
+        lo, hi = np.array(lo), np.array(hi)
+        e = F.enclose([(lo, hi)])
+        pts = lo[:, None] + (hi - lo)[:, None] * rng.random((lo.size, POINTS))
+        pts[:, 0], pts[:, 1] = lo, hi  # the corners too
+        v = np.asarray(fmap(pts)).ravel()
+        slack = 4 * EPS * np.abs(v) + 1e-300
+        bad += int(np.sum((v < e.lower[0][0] - slack) | (v > e.upper[0][0] + slack)))
+    return bad, BOXES * POINTS
+
+
+@pytest.mark.parametrize("name", list(OPERATIONS))
+def test_every_operation_encloses_its_point_values(name: str) -> None:
+    """CasADi's double-precision value at 100,000 points of 200 random boxes (corners and point boxes among them)
+    lies inside the interval enclosure of the box, for every operation the library's expressions use."""
+    expr, ra, rb = OPERATIONS[name]
+    bad, n = _violations(expr, ra, rb)
+    assert n == 100_000 and bad == 0
+
+
+def test_the_containment_check_objects_to_a_wrong_operation(monkeypatch) -> None:
+    """An interval sine that computes the cosine is caught by the same check."""
+    monkeypatch.setitem(interval.UNARY, ca.OP_SIN, lambda x: x.cos())
+    bad, _ = _violations(ca.sin(a), (-3, 3), None)
+    assert bad > 1000
+
+
+def _paper_coriolis() -> ca.Function:
+    from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
+    from assc_verify.robots.scorbot.params import PaperParameters
+
+    C = SymbolicPaperModel().function("C")
+    x = ca.SX.sym("x", 6)
+    return ca.Function("C", [x], [ca.vec(C(x[:3], x[3:], ca.DM(PaperParameters().as_vector())))])
+
+
+def test_the_natural_form_overestimates_at_first_order_and_the_centred_form_at_second() -> None:
+    """C(phi, dphi)[0, 0] of eq. (18) over cubes of half-width h around one state: the enclosure's width minus the
+    range of the point values at the cube's 3^6 grid (a lower bound of the true range) halves with h for the
+    natural form and quarters with h for the centred form (ratios within 1.8-2.6 and 3.5-4.5 from h = 5e-3 to
+    2.5e-3)."""
+    f = _paper_coriolis()
+    F = IntervalFunction(f)
+    assert F.smooth
+    c = np.array([0.3, 0.8, -0.4, 0.5, -0.3, 0.7])
+    fmap = f.map(3**6)
+
+    def excess(h: float, form: str) -> float:
+        g = np.linspace(-h, h, 3)
+        pts = np.array(list(itertools.product(*[g + ci for ci in c]))).T
+        v = np.asarray(fmap(pts))[0]
+        return float(F.enclose([(c - h, c + h)], form).width()[0] - (v.max() - v.min()))
+
+    nat = excess(5e-3, "natural") / excess(2.5e-3, "natural")
+    cen = excess(5e-3, "centred") / excess(2.5e-3, "centred")
+    assert 1.8 < nat < 2.6 and 3.5 < cen < 4.5
+
+
+def test_branch_and_bound_brackets_a_known_supremum_and_infimum() -> None:
+    """sin(x) cos(y) over [-2, 2]^2: supremum 1 at (pi/2, 0), infimum -1; both bracketed to 1 %."""
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("f", [x], [ca.sin(x[0]) * ca.cos(x[1])])
+    hi = maximise(f, [-2, -2], [2, 2])
+    lo = minimise(f, [-2, -2], [2, 2])
+    assert hi.converged and hi.found <= 1.0 <= hi.bound and hi.gap <= 0.01
+    assert lo.converged and lo.bound <= -1.0 <= lo.found and lo.gap <= 0.01
+    assert abs(hi.argbest[0] - np.pi / 2) < 0.2 and hi.boxes < 200
+
+
+def test_the_certified_bracket_of_the_papers_inertia_contains_every_grid_value() -> None:
+    """M[0, 0] of eq. (18) (the base's inertia, a function of phi2 and phi3) over the joint box the cross-check
+    uses: the certified supremum is at least the largest of 41^3 grid values (CasADi, doubles), the certified
+    infimum at most the smallest, and both brackets close to 1 %."""
+    from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel
+    from assc_verify.robots.scorbot.params import PaperParameters
+
+    M = SymbolicPaperModel().function("M")
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("M", [x], [ca.vec(M(x, ca.DM.zeros(3), ca.DM(PaperParameters().as_vector())))])
+    lo, hi = np.array([-2.6, -0.5, -2.0]), np.array([2.6, 2.2, 1.0])
+    top, bottom = maximise(f, lo, hi), minimise(f, lo, hi)
+    axes = [np.linspace(a, b, 41) for a, b in zip(lo, hi, strict=True)]
+    pts = np.array(list(itertools.product(*axes))).T
+    v = np.asarray(f.map(pts.shape[1])(pts))[0]
+    assert top.converged and bottom.converged and top.gap <= 0.01 and bottom.gap <= 0.01
+    assert v.max() <= top.bound and top.found <= top.bound
+    assert bottom.bound <= v.min() and bottom.bound <= bottom.found
+
+
+def test_a_box_budget_that_runs_out_says_so_and_the_bound_still_holds() -> None:
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("f", [x], [ca.sin(x[0]) * ca.cos(x[1])])
+    res = maximise(f, [-2, -2], [2, 2], rtol=1e-9, max_boxes=5)
+    assert not res.converged and res.boxes <= 6 and res.bound >= 1.0 and res.open_boxes > 0
+
+
+def test_bad_inputs_are_refused_by_name() -> None:
+    x, y = ca.SX.sym("x", 2), ca.SX.sym("y")
+    two = ca.Function("two", [x, y], [x[0] * y])
+    one = ca.Function("one", [x], [ca.vertcat(x[0], x[1])])
+    cases = {
+        "two inputs": (lambda: maximise(two, [0, 0], [1, 1]), "function"),
+        "index": (lambda: maximise(one, [0, 0], [1, 1], index=2), "index"),
+        "lower > upper": (lambda: maximise(one, [1, 0], [0, 1]), "box"),
+        "a non-finite side": (lambda: maximise(one, [0, 0], [np.inf, 1]), "box"),
+        "an MX function": (lambda: IntervalFunction(ca.Function("m", [ca.MX.sym("m")], [ca.MX.sym("m") * 0])), ""),
+        "an unsupported operation": (lambda: IntervalFunction(ca.Function("e", [y], [ca.erf(y)])), "function"),
+        "a form": (lambda: IntervalFunction(one).enclose([([0, 0], [1, 1])], "taylor"), "form"),
+        "centred of a non-smooth function": (
+            lambda: IntervalFunction(ca.Function("s", [y], [ca.fabs(y)])).enclose([([0], [1])], "centred"),
+            "form",
+        ),
+    }
+    for what, (call, option) in cases.items():
+        with pytest.raises((OptionError, RuntimeError)) as info:
+            call()
+        if option:
+            assert isinstance(info.value, OptionError) and info.value.option == option, what
+
+
+def test_certified_property1_brackets_the_grid_and_ipopt_values_of_the_paper() -> None:
+    """Two computations of Property 1's constants of eq. (18) over the manual's joint box: the report's grid
+    refined by IPOPT (found values) and the branch and bound on interval matrices (certified brackets).  Each
+    found value lies inside its bracket, and each bracket is closed to 1 %."""
+    from assc_verify.certify.property1 import certify_property1
+    from assc_verify.robots.scorbot.bounds import property1_bounds
+    from assc_verify.robots.scorbot.params import JointLimits
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    lim = JointLimits()
+    cert = certify_property1(scorbot(), lim.lower, lim.upper)
+    grid = property1_bounds()
+    assert cert.m_min.converged and cert.m_max.converged and cert.b_G.converged
+    assert cert.m_min.bound <= grid.m_min.value and cert.m_min.bound <= cert.m_min.found
+    assert grid.m_max.value <= cert.m_max.bound and cert.m_max.found <= cert.m_max.bound
+    assert grid.b_G.value <= cert.b_G.bound and cert.b_G.found <= cert.b_G.bound
+    assert max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap) <= 0.01
+    assert cert.m_min.bound > 0  # M is proven positive definite over the whole box
+
+
+def test_the_certified_eigenvalue_bounds_hold_and_object_to_an_indefinite_matrix() -> None:
+    """certified_lambda_min and _max against LAPACK on 300 random symmetric matrices (bounds on the right side,
+    within 1e-12 of the matrix's scale); the positive-definiteness test refuses a matrix with a negative
+    eigenvalue."""
+    from assc_verify.certify.property1 import _positive_definite, certified_lambda_max, certified_lambda_min
+
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        n = int(rng.integers(1, 7))
+        A = rng.normal(size=(n, n)) * 10.0 ** rng.uniform(-3, 3)
+        A = 0.5 * (A + A.T)
+        lam = np.linalg.eigvalsh(A)
+        s = np.abs(A).max()
+        lo, hi = certified_lambda_min(A), certified_lambda_max(A)
+        assert lo <= lam[0] and lam[0] - lo <= 1e-12 * s
+        assert hi >= lam[-1] and hi - lam[-1] <= 1e-12 * s
+    assert not _positive_definite(np.diag([1.0, -1e-9, 2.0]))
+    assert _positive_definite(np.diag([1.0, 1e-9, 2.0]))
