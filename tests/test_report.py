@@ -6,6 +6,7 @@ import dataclasses
 import json
 import re
 
+import numpy as np
 import pytest
 
 from assc_verify.model.crosscheck import crosscheck
@@ -158,3 +159,15 @@ def test_property2_verdict_follows_the_skew_check() -> None:
     cc = crosscheck(load_scorbot(), Eq18Model(PaperParameters()), samples=50)
     broken = dataclasses.replace(cc, skew_paper=dataclasses.replace(cc.skew_paper, holds=False))
     assert {c.id: c.verdict for c in model_claims(broken, {})}["model.property2"] == REFUTED
+
+
+def test_a_certified_bound_is_printed_rounded_outward() -> None:
+    """The printed digits of a bound are still a bound: 0.0024782976 as a lower bound is 0.0024782 (not
+    0.0024783), as an upper bound 0.0024783."""
+    from assc_verify.report.common import fmt_bound
+
+    rng = np.random.default_rng(0)
+    for x in rng.normal(size=2000) * 10.0 ** rng.uniform(-6, 6, size=2000):
+        assert float(fmt_bound(float(x), 5, up=True)) >= x and float(fmt_bound(float(x), 5, up=False)) <= x
+    assert fmt_bound(0.0024782976042160773, 5, up=False) == "0.0024782"
+    assert fmt_bound(0.0024782976042160773, 5, up=True) == "0.0024783"

@@ -13,6 +13,7 @@ from assc_verify.report.common import (
     ReportContext,
     Section,
     fmt_angles,
+    fmt_bound,
     fmt_g,
     markdown_table,
 )
@@ -69,11 +70,12 @@ def model_section(ctx: ReportContext) -> Section:
 
     cert = certify_property1(ctx.robot, cc.q_lower, cc.q_upper)
     none = "not certified here"
+    lo_m = f">= {fmt_bound(cert.m_min.bound, 5, up=False)}"
+    hi_m = f"<= {fmt_bound(cert.m_max.bound, 5, up=True)}"
+    hi_g = f"<= {fmt_bound(cert.b_G.bound, 5, up=True)}"
     p1_rows = [
-        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), f">= {fmt_g(cert.m_min.bound, 5)}", "kg m^2",
-         fmt_angles(p1.m_min.phi)],
-        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), f"<= {fmt_g(cert.m_max.bound, 5)}", "kg m^2",
-         fmt_angles(p1.m_max.phi)],
+        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), lo_m, "kg m^2", fmt_angles(p1.m_min.phi)],
+        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), hi_m, "kg m^2", fmt_angles(p1.m_max.phi)],
         ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), none, "kg m^2", fmt_angles(p1.c_C.phi)],
         [
             f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s",
@@ -82,8 +84,8 @@ def model_section(ctx: ReportContext) -> Section:
             "kg m^2/s",
             fmt_angles(p1.b_C.phi),
         ],
-        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), f"<= {fmt_g(cert.b_G.bound, 5)}", "N m", fmt_angles(p1.b_G.phi)],
-    ]  # fmt: skip
+        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), hi_g, "N m", fmt_angles(p1.b_G.phi)],
+    ]
     md = f"""
 The paper's closed form (eq. 18, absolute angles phi) is compared with the rigid-body dynamics that
 Pinocchio computes from `urdf/scorbot_er.urdf` (relative joint angles q, phi = T q with phi3 = q2 + q3).
@@ -124,7 +126,7 @@ enclosures of M (arb balls, outward rounding; Weyl's inequality on the interval 
 eigenvalue certified by an interval Cholesky factor) and of ||G||^2, closed to a relative gap of
 {max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap):.1%} ({cert.m_min.boxes + cert.m_max.boxes + cert.b_G.boxes}
 boxes, {cert.wall_time_s:.1f} s). M is proven positive definite over the whole box
-(lambda_min >= {fmt_g(cert.m_min.bound, 5)} kg m^2).
+(lambda_min >= {fmt_bound(cert.m_min.bound, 5, up=False)} kg m^2).
 
 {markdown_table(["constant", "value (found)", "certified", "unit", "where (phi)"], p1_rows)}
 
