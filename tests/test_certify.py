@@ -233,3 +233,17 @@ def test_the_certified_eigenvalue_bounds_hold_and_object_to_an_indefinite_matrix
         assert hi >= lam[-1] and hi - lam[-1] <= 1e-12 * s
     assert not _positive_definite(np.diag([1.0, -1e-9, 2.0]))
     assert _positive_definite(np.diag([1.0, 1e-9, 2.0]))
+
+
+def test_joints_a_function_does_not_read_are_held_and_the_others_kept() -> None:
+    """Eq. (18)'s M does not depend on phi1: the base joint is held at the middle of its range, q2 and q3 keep
+    theirs; a function of every entry keeps the whole box."""
+    from assc_verify.certify.property1 import _functions, held
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    f_M, _ = _functions(scorbot())
+    lo, hi = held(f_M, np.array([-2.0, -0.5, -1.0]), np.array([2.0, 1.5, 1.0]))
+    assert lo[0] == hi[0] == 0.0 and (lo[1], hi[1], lo[2], hi[2]) == (-0.5, 1.5, -1.0, 1.0)
+    x = ca.SX.sym("x", 2)
+    lo, hi = held(ca.Function("f", [x], [x[0] * x[1]]), np.zeros(2), np.ones(2))
+    assert lo.tolist() == [0.0, 0.0] and hi.tolist() == [1.0, 1.0]

@@ -12,6 +12,13 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
   scalar ||G||^2.
 
+c_C (the Coriolis constant per unit rate) is not certified here: over the joint box and the unit sphere of rates
+the interval bounds of ||C|| tried so far (Weyl on the interval matrix, or the scalar ||C u v||^2 over three
+spheres) leave a gap of 20 % or more after tens of thousands of boxes.
+
+Joints a function does not depend on (CasADi's structural dependency; eq. (18) has no phi1) are held at the
+middle of their range, so that the search splits only the others.
+
 ``found`` is the best value at a point the search evaluated (eigenvalues by LAPACK in double precision), so
 each bracket says: the constant is at least ``found`` in the direction that matters, and certainly no worse
 than ``certified``.  A grid-and-optimiser value (the report's) must lie inside.
@@ -111,6 +118,17 @@ def _functions(robot: Any) -> tuple[ca.Function, ca.Function]:
     return ca.Function("M", [q], [ca.vec(M)]), ca.Function("G2", [q], [ca.sumsqr(G)])
 
 
+def held(f: ca.Function, lo: Array, hi: Array) -> tuple[Array, Array]:
+    """The box with every input entry ``f`` does not depend on held at the middle of its range."""
+    x = ca.SX.sym("x", f.nnz_in(0))
+    y = f(x)
+    lo, hi = lo.copy(), hi.copy()
+    for i in range(lo.size):
+        if not ca.depends_on(y, x[i]):
+            lo[i] = hi[i] = 0.5 * (lo[i] + hi[i])
+    return lo, hi
+
+
 def certify_property1(
     robot: Any,
     q_lower: Any,
@@ -143,6 +161,7 @@ def certify_property1(
     f_M, f_G2 = _functions(robot)
     F = IntervalFunction(f_M)
     M_at = f_M.map(1)
+    lo_M, hi_M = held(f_M, lo, hi)
 
     def matrix(x: Array) -> Array:
         return np.asarray(M_at(x)).reshape(n, n, order="F")
@@ -167,14 +186,14 @@ def certify_property1(
         return certified_lambda_max(Mc) + r if math.isfinite(r) else math.inf
 
     m_min = branch_and_bound(
-        low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo, hi, rtol=rtol, max_boxes=max_boxes,
+        low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
         progress=progress, sense="min", label="m_min",
     )  # fmt: skip
     m_max = branch_and_bound(
-        high_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[-1]), lo, hi, rtol=rtol, max_boxes=max_boxes,
+        high_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[-1]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
         progress=progress, sense="max", label="m_max",
     )  # fmt: skip
-    g2 = maximise(f_G2, lo, hi, rtol=rtol, max_boxes=max_boxes, progress=progress)
+    g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
     b_G = BoundResult(
         "max", math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps),
         g2.argbest, 0.0, g2.boxes, g2.open_boxes, g2.converged, g2.wall_time_s,
