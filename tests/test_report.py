@@ -164,10 +164,29 @@ def test_property2_verdict_follows_the_skew_check() -> None:
 def test_a_certified_bound_is_printed_rounded_outward() -> None:
     """The printed digits of a bound are still a bound: 0.0024782976 as a lower bound is 0.0024782 (not
     0.0024783), as an upper bound 0.0024783."""
-    from assc_verify.report.common import fmt_bound
+    from assc_verify.certify.bnb import bound_text as fmt_bound
 
     rng = np.random.default_rng(0)
     for x in rng.normal(size=2000) * 10.0 ** rng.uniform(-6, 6, size=2000):
         assert float(fmt_bound(float(x), 5, up=True)) >= x and float(fmt_bound(float(x), 5, up=False)) <= x
     assert fmt_bound(0.0024782976042160773, 5, up=False) == "0.0024782"
     assert fmt_bound(0.0024782976042160773, 5, up=True) == "0.0024783"
+
+
+def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report) -> None:
+    """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
+    results' own brackets printed outward; property1_C and every stab.* claim say their numbers are searched."""
+    from assc_verify.certify.bnb import bound_text
+    from assc_verify.study.claims import SEARCHED
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    ev = {c["id"]: c["evidence"] for c in d["claims"]}
+    cert = d["sections"]["model"]["property1_certified"]
+    assert f"lambda_min(M) >= {bound_text(cert['m_min']['bound'], 5, up=False)}" in ev["model.property1_M"]
+    assert f"lambda_max(M) <= {bound_text(cert['m_max']['bound'], 5, up=True)}" in ev["model.property1_M"]
+    assert f"||G|| <= {bound_text(cert['b_G']['bound'], 5, up=True)} N m" in ev["model.property1_G"]
+    assert "branch and bound on interval enclosures, gap" in ev["model.property1_G"]
+    assert "searched, not certified" in ev["model.property1_C"]
+    stab = [k for k in ev if k.startswith("stab.")]
+    assert stab and all(ev[k].endswith(SEARCHED) for k in stab)

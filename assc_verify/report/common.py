@@ -3,7 +3,6 @@ receives, a section's result, and the formatting of its tables and numbers."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -149,20 +148,6 @@ def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
 
 def fmt_g(x: float, digits: int = 4) -> str:
     return f"{x:.{digits}g}"
-
-
-def fmt_bound(x: float, digits: int, up: bool) -> str:
-    """A certified bound to ``digits`` significant digits, rounded outward (up for an upper bound, down for a lower
-    one), so that the printed number is still a bound."""
-    if x == 0 or not math.isfinite(x):
-        return fmt_g(x, digits)
-    step = 10.0 ** (math.floor(math.log10(abs(x))) - digits + 1)
-    q = math.ceil(x / step) if up else math.floor(x / step)
-    text = fmt_g(q * step, digits)
-    while (float(text) < x) if up else (float(text) > x):  # the decimal string itself rounded back inward
-        q += 1 if up else -1
-        text = fmt_g(q * step, digits)
-    return text
 
 
 def fmt_angles(x: list[float]) -> str:

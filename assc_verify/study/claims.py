@@ -10,6 +10,7 @@ confirmed side), which the robustness sweep uses to rank assumptions.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -23,6 +24,8 @@ CONFIRMED = "confirmed"
 REFUTED = "refuted"
 NOT_CHECKABLE = "not checkable"
 VERDICTS = (CONFIRMED, REFUTED, NOT_CHECKABLE)
+SEARCHED = "(Searched, not certified: random states, hypothesis and local optimisation, or simulations.)"
+"""What the evidence of a claim whose numbers no certificate backs says about them."""
 
 
 @dataclass(frozen=True)
@@ -72,12 +75,40 @@ def _yes(b: bool) -> str:
     return "yes" if b else "no"
 
 
-def model_claims(cc: CrossCheckResult, figures: dict[str, str]) -> list[Claim]:
+def _how(r: Any) -> str:
+    return f"branch and bound on interval enclosures, gap {r.gap:.1%}, {r.boxes} boxes, {r.wall_time_s:.2f} s"
+
+
+def _certified_eigenvalues(c: Any) -> str:
+    """The evidence's sentence on m_min and m_max: certified (with the method) or searched."""
+    if c is None:
+        return "Searched, not certified (a found extreme bounds the true one from inside only)."
+    from assc_verify.certify.bnb import bound_text
+
+    return (
+        f"Certified over the whole box: lambda_min(M) >= {bound_text(c.m_min.bound, 5, up=False)} "
+        f"({_how(c.m_min)}) and lambda_max(M) <= {bound_text(c.m_max.bound, 5, up=True)} kg m^2 ({_how(c.m_max)})."
+    )
+
+
+def _certified_gravity(c: Any) -> str:
+    """The evidence's sentence on b_G: certified (with the method) or searched."""
+    if c is None:
+        return "Searched, not certified."
+    from assc_verify.certify.bnb import bound_text
+
+    return f"Certified over the whole box: ||G|| <= {bound_text(c.b_G.bound, 5, up=True)} N m ({_how(c.b_G)})."
+
+
+def model_claims(cc: CrossCheckResult, figures: dict[str, str], certified: Any = None) -> list[Claim]:
     """The model rows of the claims table, from a cross-check result.
 
     Args:
         cc: result of :func:`assc_verify.model.crosscheck.crosscheck`.
         figures: figure key -> file name (keys ``errors``, ``skew``, ``landscape``).
+        certified: Property 1's certified brackets over the same joint box
+            (:func:`assc_verify.certify.property1.certify_property1`), whose bounds the evidence then states;
+            without them the evidence says the constants are searched.
     """
     tol = cc.tolerance
     p1 = cc.property1
@@ -136,7 +167,8 @@ def model_claims(cc: CrossCheckResult, figures: dict[str, str]) -> list[Claim]:
             evidence=(
                 f"over the joint box: lambda_min(M) >= m_min = {p1.m_min.value:.5g} kg m^2 "
                 f"(attained at phi = {_phi(p1.m_min.phi)}), lambda_max(M) <= m_max = {p1.m_max.value:.5g} kg m^2 "
-                f"(at phi = {_phi(p1.m_max.phi)}); grid {p1.grid}x{p1.grid} refined by IPOPT."
+                f"(at phi = {_phi(p1.m_max.phi)}); grid {p1.grid}x{p1.grid} refined by IPOPT. "
+                + _certified_eigenvalues(certified)
             ),
             figure=figures.get("landscape"),
         )
@@ -163,7 +195,8 @@ def model_claims(cc: CrossCheckResult, figures: dict[str, str]) -> list[Claim]:
                 )
                 + f"What holds is ||C|| <= c_C ||dphi|| with c_C = {p1.c_C.value:.5g} kg m^2 (at phi = "
                 f"{_phi(p1.c_C.phi)}); on the velocity box |dq_i| <= {vb:g} rad/s, b_C = {p1.b_C.value:.5g} kg m^2/s "
-                f"(at phi = {_phi(p1.b_C.phi)}, dphi = {_phi(p1.b_C.dphi or [0, 0, 0])}/s)."
+                f"(at phi = {_phi(p1.b_C.phi)}, dphi = {_phi(p1.b_C.dphi or [0, 0, 0])}/s). c_C and b_C are searched, "
+                "not certified."
             ),
         )
     )
@@ -174,7 +207,8 @@ def model_claims(cc: CrossCheckResult, figures: dict[str, str]) -> list[Claim]:
             quote="||G(phi)|| <= b_G",
             where="Sec. 2.1, Property 1",
             verdict=CONFIRMED if np.isfinite(p1.b_G.value) else REFUTED,
-            evidence=f"b_G = {p1.b_G.value:.5g} N m, attained at phi = {_phi(p1.b_G.phi)} (arm horizontal).",
+            evidence=f"b_G = {p1.b_G.value:.5g} N m, attained at phi = {_phi(p1.b_G.phi)} (arm horizontal). "
+            + _certified_gravity(certified),
         )
     )
 
@@ -534,7 +568,7 @@ def stability_claims(d: dict[str, Any]) -> list[Claim]:
                 ),
             )
         )
-    return claims
+    return [dataclasses.replace(c, evidence=f"{c.evidence} {SEARCHED}") for c in claims]
 
 
 def parameter_claims(v: dict[str, Any]) -> list[Claim]:

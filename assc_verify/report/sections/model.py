@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from assc_verify.certify.bnb import bound_text
+from assc_verify.certify.property1 import certify_property1
 from assc_verify.model.crosscheck import crosscheck
 from assc_verify.report import figures
 from assc_verify.report.common import (
@@ -13,7 +15,6 @@ from assc_verify.report.common import (
     ReportContext,
     Section,
     fmt_angles,
-    fmt_bound,
     fmt_g,
     markdown_table,
 )
@@ -40,7 +41,9 @@ def model_section(ctx: ReportContext) -> Section:
         "skew": figures.skew_path(sp, out / "model_skew_along_path.png").name,
         "landscape": figures.eigen_landscape(land, cc.property1, out / "model_eigen_landscape.png").name,
     }
-    claims = model_claims(cc, figs)
+    progress("  Property 1 certified: branch and bound on interval matrices (m_min, m_max) and on ||G||^2")
+    cert = certify_property1(ctx.robot, cc.q_lower, cc.q_upper)
+    claims = model_claims(cc, figs, cert)
 
     links = realise(params)
     link_rows = []
@@ -65,14 +68,10 @@ def model_section(ctx: ReportContext) -> Section:
         for n, t in cc.terms.items()
     ]
     p1 = cc.property1
-    progress("  Property 1 certified: branch and bound on interval matrices (m_min, m_max) and on ||G||^2")
-    from assc_verify.certify.property1 import certify_property1
-
-    cert = certify_property1(ctx.robot, cc.q_lower, cc.q_upper)
     none = "not certified here"
-    lo_m = f">= {fmt_bound(cert.m_min.bound, 5, up=False)}"
-    hi_m = f"<= {fmt_bound(cert.m_max.bound, 5, up=True)}"
-    hi_g = f"<= {fmt_bound(cert.b_G.bound, 5, up=True)}"
+    lo_m = f">= {bound_text(cert.m_min.bound, 5, up=False)}"
+    hi_m = f"<= {bound_text(cert.m_max.bound, 5, up=True)}"
+    hi_g = f"<= {bound_text(cert.b_G.bound, 5, up=True)}"
     p1_rows = [
         ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), lo_m, "kg m^2", fmt_angles(p1.m_min.phi)],
         ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), hi_m, "kg m^2", fmt_angles(p1.m_max.phi)],
@@ -126,7 +125,7 @@ enclosures of M (arb balls, outward rounding; Weyl's inequality on the interval 
 eigenvalue certified by an interval Cholesky factor) and of ||G||^2, closed to a relative gap of
 {max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap):.1%} ({cert.m_min.boxes + cert.m_max.boxes + cert.b_G.boxes}
 boxes, {cert.wall_time_s:.1f} s). M is proven positive definite over the whole box
-(lambda_min >= {fmt_bound(cert.m_min.bound, 5, up=False)} kg m^2).
+(lambda_min >= {bound_text(cert.m_min.bound, 5, up=False)} kg m^2).
 
 {markdown_table(["constant", "value (found)", "certified", "unit", "where (phi)"], p1_rows)}
 
