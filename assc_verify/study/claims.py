@@ -76,7 +76,8 @@ def _yes(b: bool) -> str:
 
 
 def _how(r: Any) -> str:
-    return f"branch and bound on interval enclosures, gap {r.gap:.1%}, {r.boxes} boxes, {r.wall_time_s:.2f} s"
+    """How a bound was certified (its time is in the results, not here: a claim's text is the same on every run)."""
+    return f"branch and bound on interval enclosures, gap {r.gap:.1%}, {r.boxes} boxes"
 
 
 def _certified_eigenvalues(c: Any) -> str:
