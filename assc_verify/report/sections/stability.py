@@ -8,7 +8,7 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
-from assc_verify.study.claims import stability_claims
+from assc_verify.study.stability import stability_claims
 
 
 def stability_section(ctx: ReportContext) -> Section:
