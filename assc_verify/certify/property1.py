@@ -26,6 +26,7 @@ than ``certified``.  A grid-and-optimiser value (the report's) must lie inside.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -160,11 +161,10 @@ def certify_property1(
     t0 = time.perf_counter()
     f_M, f_G2 = _functions(robot)
     F = IntervalFunction(f_M)
-    M_at = f_M.map(1)
     lo_M, hi_M = held(f_M, lo, hi)
 
     def matrix(x: Array) -> Array:
-        return np.asarray(M_at(x)).reshape(n, n, order="F")
+        return np.asarray(f_M(x)).reshape(n, n, order="F")
 
     def weyl(a: Array, b: Array) -> tuple[Array, float]:
         """(M_c, a certified upper bound of ||D||_2) of the interval matrix enclosing M over the box."""
@@ -194,9 +194,7 @@ def certify_property1(
         progress=progress, sense="max", label="m_max",
     )  # fmt: skip
     g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
-    b_G = BoundResult(
-        "max", math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps),
-        g2.argbest, 0.0, g2.boxes, g2.open_boxes, g2.converged, g2.wall_time_s,
-    )  # fmt: skip
-    b_G = BoundResult(**{**b_G.__dict__, "gap": abs(b_G.bound - b_G.found) / max(b_G.bound, 1e-300)})
+    # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
+    found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps)
+    b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300))
     return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0)

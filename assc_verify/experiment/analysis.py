@@ -29,9 +29,16 @@ from numpy.typing import NDArray
 
 from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import Controller
+from assc_verify.errors import OptionError
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Effects, ExperimentSetup, Hardware
-from assc_verify.experiment.loop import experiment_engine, experiment_scenario, hardware_vector, loop_parameters
+from assc_verify.experiment.loop import (
+    ExperimentEngine,
+    experiment_engine,
+    experiment_scenario,
+    hardware_vector,
+    loop_parameters,
+)
 from assc_verify.kinematics.references import default_path, reference_source
 from assc_verify.robot import Robot
 
@@ -45,15 +52,14 @@ OFFSET = 1e-3
 _JAC: dict[tuple[Any, ...], tuple[SampleMap, SampleMap]] = {}
 
 
-def _jacobians(controller: Controller, substeps: int, robot: Robot | None) -> tuple[SampleMap, SampleMap]:
-    """Compiled Jacobians of the controller's sample and of one plant RK4 step on ``robot``.
+def _jacobians(eng: ExperimentEngine) -> tuple[SampleMap, SampleMap]:
+    """Compiled Jacobians of the controller's sample and of one plant RK4 step of a compiled loop.
 
     One period's Jacobian is their chain-rule product over the ``substeps`` steps, evaluated
     numerically: differentiating the whole unrolled period symbolically gives C that takes minutes
     to compile.
     """
-    eng = experiment_engine(controller, substeps, robot)
-    key = eng.key
+    key, substeps, name = eng.key, eng.substeps, eng.controller.name
     if key not in _JAC:
         sm, st = eng.sample, eng.plant_step
         n_plant, n_j = eng.n_plant, eng.n
@@ -62,7 +68,7 @@ def _jacobians(controller: Controller, substeps: int, robot: Robot | None) -> tu
         Xc1, V, tau = sm(Xp, Xc, P)
         X = ca.vertcat(Xp, Xc)
         u = ca.vertcat(V, tau)
-        sj = ca.Function(f"{controller.name}_sample_jacobian", [Xp, Xc, P], [u, ca.jacobian(ca.vertcat(Xc1, u), X)])
+        sj = ca.Function(f"{name}_sample_jacobian", [Xp, Xc, P], [u, ca.jacobian(ca.vertcat(Xc1, u), X)])
         # one RK4 step carrying the sensitivity A = dx/dX0 along: A <- F_x A + F_u du/dX0
         n = n_plant + eng.n_ctrl
         x, uu = ca.SX.sym("x", n_plant), ca.SX.sym("u", 2 * n_j)
@@ -74,7 +80,7 @@ def _jacobians(controller: Controller, substeps: int, robot: Robot | None) -> tu
         um, dUm, Pm = ca.MX.sym("u", 2 * n_j), ca.MX.sym("dU", 2 * n_j, n), ca.MX.sym("P", P.shape[0])
         zN = one.fold(substeps)(zm, *(ca.repmat(v, 1, substeps) for v in (um, dUm, Pm)))
         pj = ca.Function(
-            f"{controller.name}_period_sensitivity_{substeps}",
+            f"{name}_period_sensitivity_{substeps}",
             [zm, um, dUm, Pm],
             [ca.reshape(zN[n_plant:], n_plant, n)],
         )
@@ -84,11 +90,28 @@ def _jacobians(controller: Controller, substeps: int, robot: Robot | None) -> tu
     return _JAC[key]
 
 
-def period_jacobian(controller: Controller, substeps: int, X: Array, P: Array, robot: Robot | None = None) -> Array:
+def period_jacobian(
+    controller: Controller,
+    substeps: int,
+    X: Array,
+    P: Array,
+    robot: Robot | None = None,
+    *,
+    engine: ExperimentEngine | None = None,
+) -> Array:
     """d X_next / d X of one control period at state X (plant, then controller state), by the chain rule, on
-    ``robot`` (default the paper's)."""
-    sj, pj = _jacobians(controller, substeps, robot)
-    n_plant = experiment_engine(controller, substeps, robot).n_plant
+    ``robot`` (default the paper's).
+
+    ``engine`` is the compiled loop of this controller and robot where the caller has it already (a search over
+    many states builds it once: building it resolves the robot's joint reference).
+    """
+    eng = experiment_engine(controller, substeps, robot) if engine is None else engine
+    if eng.substeps != substeps:
+        raise OptionError(
+            "engine", eng.substeps, f"was compiled for {eng.substeps} RK4 steps per period, not {substeps}"
+        )
+    sj, pj = _jacobians(eng)
+    n_plant = eng.n_plant
     n_c = X.size - n_plant
     u, D = (o[0] for o in sj(X[:n_plant], X[n_plant:], P))
     dXc, du = D[:n_c], D[n_c:]
@@ -143,6 +166,7 @@ def spectral_radius(
     P = loop_parameters(controller, lp, a, rb, source)
     ref, r = source.function(), source.vector()
     idx = _feedback_states(n, nw, eff)
+    eng = experiment_engine(controller, lp.substeps, rb, path)
     Tinv = rb.angle_map.T_inv
     # the tracking error of the points: OFFSET on every joint, alternating in sign
     offset = OFFSET * (-1.0) ** np.arange(n)
@@ -155,7 +179,7 @@ def spectral_radius(
         dq = Tinv @ dphid
         Xp = np.concatenate([phi, dphid, np.zeros(4 * n)])
         Xc = np.concatenate([Wop, Tinv @ phi - lp.period * dq, dq, np.zeros(2 * n), [float(k)]])
-        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P, robot)[np.ix_(idx, idx)]
+        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P, engine=eng)[np.ix_(idx, idx)]
         if not np.all(np.isfinite(Jm)):  # pragma: no cover - guarded by OFFSET
             return float("nan")
         rho = max(rho, float(np.abs(np.linalg.eigvals(Jm)).max()))

@@ -198,7 +198,8 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     timer = Timings(say, chosen, tag=workers > 1)
     if workers > 1:
         timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
-    handed = robot if opts.robot is None else None  # another robot is loaded in each worker (report_job)
+    # another robot is loaded in each worker process (report_job); in this process it is handed over as it is
+    handed = robot if opts.robot is None or workers == 1 else None
     values, pool = run_jobs(jobs, report_job, (out_dir, opts, handed, workers), workers=workers, on_event=timer.event)
     parts = [values[key] for key in chosen]
     cc = pool["cache"]

@@ -60,9 +60,9 @@ def report_job(
 ) -> Any:
     """One job's value (run in a worker process, or in the report's own when ``workers`` is 1).
 
-    ``robot`` is the paper's robot, handed to the workers; another robot (``opts.robot``) is loaded in each worker
-    instead (None here), because a URDF robot's model holds CasADi expressions, which do not travel between
-    processes.
+    ``robot`` is the report's robot; None when it is another robot (``opts.robot``) and the jobs run in worker
+    processes, which then load it themselves, because a URDF robot's model holds CasADi expressions, which do
+    not travel between processes.
     """
     if job.key.startswith("sampled."):
         from assc_verify.stability import SAMPLED_HORIZON
