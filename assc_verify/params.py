@@ -216,7 +216,7 @@ def registered_bundles(*, table: bool | None = None, assumptions: bool | None = 
     """The registered bundles in rank order, optionally only the table's or only the assumptions'.
 
     Only the bundles of modules already imported are registered; the claims layer imports the modules that
-    declare the paper's (:func:`assc_verify.study.assumptions.bundles`).
+    declare the paper's (:func:`assc_verify.claims.assumptions.bundles`).
     """
     out = sorted(_BUNDLES.values(), key=lambda b: (b.rank, b.prefix))
     if table is not None:

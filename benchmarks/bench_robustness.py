@@ -14,9 +14,10 @@ import time
 
 from _targets import target_line
 
-from assc_verify.study import Inputs, sweep
-from assc_verify.study.registry import groups
-from assc_verify.study.tasks import evaluate, warm_up
+from assc_verify.claims import Inputs
+from assc_verify.claims.registry import parts
+from assc_verify.robustness import sweep
+from assc_verify.robustness.tasks import evaluate, warm_up
 
 
 def main() -> None:
@@ -25,7 +26,7 @@ def main() -> None:
     ap.add_argument("--claims", default="sim.*")
     ap.add_argument("--skip-one-worker", action="store_true", help="only the 2-worker sweep")
     args = ap.parse_args()
-    g = groups()["sim"]
+    g = parts()["sim"]
     warm_up(["sim"])
     settings = dict(g.settings)
     t0 = time.perf_counter()

@@ -20,6 +20,9 @@ import subprocess
 import numpy as np
 import pytest
 
+from assc_verify.claims import embedded
+from assc_verify.claims.core import CONFIRMED, NOT_CHECKABLE, REFUTED
+from assc_verify.claims.embedded import EmbeddedEvidence
 from assc_verify.cli import main
 from assc_verify.control import make_controller
 from assc_verify.embedded.check import (
@@ -44,8 +47,7 @@ from assc_verify.embedded.target import missing_tools, run_on_target
 from assc_verify.errors import OptionError
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import ExperimentSetup
-from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
-from assc_verify.study.embedded import embedded_claims
+from assc_verify.report.sentences import render
 
 ASSC = make_controller("assc")
 
@@ -154,6 +156,11 @@ def test_cli_codegen(tmp_path, capsys) -> None:
 
 
 # ----------------------------------------------------------------------------- claims
+def embedded_claims(ev: dict):
+    """The rows of the embedded claims: their rules (claims.embedded) and sentences (report.sentences)."""
+    return render(embedded.PART, EmbeddedEvidence(**ev))
+
+
 def _ev(time_hi: float = 4e-5, same: bool = True, target: bool = True) -> dict:
     t = {"machine": "netduinoplus2", "instructions_per_step": 3000.0, "div_sqrt_per_step": 60.0,
          "libm_instructions_per_step": 1000.0, "time_per_step_s": [2e-5, time_hi], "code_bytes": 20000,
@@ -253,7 +260,7 @@ def test_a_kept_input_buffer_follows_its_object(single, steps) -> None:
 def test_the_loop_verdicts_are_the_experiment_claims_rules() -> None:
     """The single-precision loop is judged by the experiment's own rules: the same numbers give the same
     verdicts in both precisions; a single-precision error past the paper's bound changes one."""
-    from assc_verify.study.embedded import loop_verdicts
+    from assc_verify.claims.embedded import loop_verdicts
 
     a = {"max_after": [1e-3, 1e-3, 1e-2], "rms": 0.01, "max_norm_after": 0.01}
     b = {"max_after": [1e-2, 1e-2, 1e-1], "rms": 0.05, "max_norm_after": 0.1}

@@ -23,6 +23,9 @@ import math
 import numpy as np
 import pytest
 
+from assc_verify.claims import experiment
+from assc_verify.claims.core import CONFIRMED, NOT_CHECKABLE, REFUTED
+from assc_verify.claims.experiment import ExperimentEvidence, RunStats
 from assc_verify.cli import main
 from assc_verify.control import make_controller
 from assc_verify.errors import OptionError, ParameterError, ResourceError
@@ -46,13 +49,12 @@ from assc_verify.experiment.loop import (
     plant_size,
 )
 from assc_verify.kinematics.references import reference_source
+from assc_verify.report.sentences import render
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.simulation.run import simulate
 from assc_verify.simulation.scenario import Scenario
-from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED
-from assc_verify.study.experiment import experiment_claims
 
 HW = Hardware()
 N_PLANT = plant_size(3)
@@ -322,7 +324,14 @@ def _evidence(**kw):
         "resolution": 6e-4,
     }
     ev.update(kw)
-    return ev
+    stats = {k: RunStats(**ev[k]) for k in ("assc", "asc", "zero")}
+    seqs = {k: None if ev[k] is None else tuple(ev[k]) for k in ("bounds", "max_after", "asc_max_after", "saturated")}
+    return ExperimentEvidence(**{**ev, **stats, **seqs})
+
+
+def experiment_claims(ev):
+    """The rows of the experiment's claims: their rules (claims.experiment) and sentences (report.sentences)."""
+    return render(experiment.PART, ev)
 
 
 def test_claim_rules_confirm_and_refute() -> None:
@@ -350,14 +359,12 @@ def test_claim_rules_confirm_and_refute() -> None:
 
 
 def test_default_experiment_verdicts_come_from_the_emulation() -> None:
-    from assc_verify.study.experiment import experiment_evidence
-
-    st = experiment_evidence()
-    claims = {c.id: c for c in experiment_claims(st.evidence)}
+    ev = experiment.evidence()
+    claims = {c.id: c for c in experiment_claims(ev)}
     # at the paper's period and gains the loop is unstable by both computations
-    assert st.evidence["radius"] > 1 and not st.evidence["sim_stable"]
+    assert ev.radius > 1 and not ev.sim_stable
     assert claims["exp.period_stable"].verdict == REFUTED
-    after = np.asarray(st.evidence["max_after"])
+    after = np.asarray(ev.max_after)
     assert claims["exp.error_bounds"].verdict == (CONFIRMED if np.all(after <= [5e-3, 5e-3, 0.02]) else REFUTED)
 
 

@@ -458,12 +458,12 @@ def test_a_first_compilation_is_announced_with_its_estimate(tmp_path: Path, monk
 
 
 def _api_cases() -> dict[str, tuple[Callable[[], object], str]]:
+    from assc_verify.claims import simulation
     from assc_verify.control import make_controller
     from assc_verify.dynamics.user import load_user_model
     from assc_verify.embedded.check import check_codegen
     from assc_verify.robot import load_robot
     from assc_verify.simulation.run import simulate
-    from assc_verify.study.simulation import judge_simulation
 
     model = f"{TWO_LINK_MODEL / 'two_link_planar.py'}:dynamics"
     return {
@@ -471,7 +471,7 @@ def _api_cases() -> dict[str, tuple[Callable[[], object], str]]:
         "target_steps=0": (lambda: check_codegen(make_controller("assc"), target_steps=0), "target_steps"),
         "load_user_model n='2'": (lambda: load_user_model(model, n="2"), "n="),  # type: ignore[arg-type]
         "simulate path=123": (lambda: simulate("assc", path=123), "path"),
-        "judge_simulation seeds=()": (lambda: judge_simulation(seeds=()), "seeds"),
+        "simulation evidence seeds=()": (lambda: simulation.evidence(seeds=()), "seeds"),
         "locked at NaN": (lambda: load_robot("ur5", locked={"shoulder_pan_joint": np.nan}), "locked"),
     }
 
@@ -481,7 +481,7 @@ API_CASES = (
     "target_steps=0",
     "load_user_model n='2'",
     "simulate path=123",
-    "judge_simulation seeds=()",
+    "simulation evidence seeds=()",
     "locked at NaN",
 )
 
@@ -591,8 +591,8 @@ def test_a_sweep_folder_that_is_a_file_is_bad_input(capsys, tmp_path: Path) -> N
 def test_a_stored_result_that_cannot_be_written_is_used_and_said(tmp_path: Path) -> None:
     """A folder squatting a task's file: the sweep still gives the result (the same as a sweep without a
     folder), warns that it could not keep it, and does not crash."""
-    from assc_verify.study import sweep
-    from assc_verify.study.tasks import StoredResultWarning
+    from assc_verify.robustness import sweep
+    from assc_verify.robustness.tasks import StoredResultWarning
 
     kw = dict(samples=2, seed=0, serial=True, progress=False, figures=False, settings={"model": {"samples": 100}})
     first = sweep("model.M_spd", out=tmp_path, **kw)

@@ -246,7 +246,7 @@ def test_benchmarks_and_scripts_import_only_what_the_library_has() -> None:
 
 
 def test_the_import_check_objects_to_a_name_that_is_gone() -> None:
-    assert _missing_imports("from assc_verify.study.sweep import _warm, evaluate\n") == [
-        "assc_verify.study.sweep._warm"
+    assert _missing_imports("from assc_verify.robustness.sweep import _warm, evaluate\n") == [
+        "assc_verify.robustness.sweep._warm"
     ]
     assert _missing_imports("from assc_verify.report.build import x\n") == ["assc_verify.report.build"]

@@ -82,9 +82,9 @@ def test_one_registry_feeds_the_assumptions_and_the_parameter_table() -> None:
     from dataclasses import dataclass
 
     from assc_verify import params as P
+    from assc_verify.claims.assumptions import assumptions, bundles
     from assc_verify.params import Plausible, param_field, register_bundle
     from assc_verify.report.document import parameter_table
-    from assc_verify.study.assumptions import assumptions, bundles
 
     @dataclass(frozen=True)
     class Extra:
@@ -111,8 +111,8 @@ def test_one_registry_feeds_the_assumptions_and_the_parameter_table() -> None:
 def test_the_registry_objects_to_a_second_class_under_a_prefix_and_to_a_class_without_units() -> None:
     from dataclasses import dataclass
 
+    from assc_verify.claims.assumptions import bundles
     from assc_verify.params import param_field, register_bundle
-    from assc_verify.study.assumptions import bundles
 
     bundles()  # the paper's bundles registered
 

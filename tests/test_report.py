@@ -9,18 +9,25 @@ import re
 import numpy as np
 import pytest
 
+from assc_verify.claims import CONFIRMED, model
+from assc_verify.claims.model import ModelEvidence
 from assc_verify.model.crosscheck import crosscheck
 from assc_verify.params import PROVENANCES
 from assc_verify.report import REFUTED, VERDICTS, ReportOptions, write_report
+from assc_verify.report.sentences import render
 from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.urdf import load_scorbot
-from assc_verify.study.claims import CONFIRMED, model_claims
+
+
+def model_claims(cc):
+    """The model rows of a cross-check: the claims' rules (claims.model) and sentences (report.sentences)."""
+    return render(model.PART, ModelEvidence(cc))
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    from assc_verify.study import sweep
+    from assc_verify.robustness import sweep
 
     out = tmp_path_factory.mktemp("report")
     swept = tmp_path_factory.mktemp("robustness")  # a small sweep of the model claims for the robustness column
@@ -126,7 +133,7 @@ def test_verdicts_follow_the_cross_check(urdf_text: str, write_urdf) -> None:
     good = crosscheck(load_scorbot(), Eq18Model(), samples=100)
     heavier = load_scorbot(write_urdf(urdf_text.replace('iyy="0.005778"', 'iyy="0.0059"')))
     bad = crosscheck(heavier, Eq18Model(), samples=100)
-    verdict = lambda cc: {c.id: c.verdict for c in model_claims(cc, {})}  # noqa: E731
+    verdict = lambda cc: {c.id: c.verdict for c in model_claims(cc)}  # noqa: E731
     assert verdict(good)["model.eq18_rigid_body"] == CONFIRMED
     assert verdict(bad)["model.eq18_rigid_body"] == REFUTED
 
@@ -134,31 +141,31 @@ def test_verdicts_follow_the_cross_check(urdf_text: str, write_urdf) -> None:
 def test_coriolis_bound_verdict_comes_from_c_C() -> None:
     """Property 1's constant b_C is refuted because c_C > 0; a model with C = 0 would confirm it."""
     cc = crosscheck(load_scorbot(), Eq18Model(), samples=50)
-    assert {c.id: c.verdict for c in model_claims(cc, {})}["model.property1_C"] == REFUTED
+    assert {c.id: c.verdict for c in model_claims(cc)}["model.property1_C"] == REFUTED
     p1 = cc.property1
     zero = dataclasses.replace(
         p1, c_C=dataclasses.replace(p1.c_C, value=0.0), b_C=dataclasses.replace(p1.b_C, value=0.0)
     )
     cc0 = dataclasses.replace(cc, property1=zero)
-    assert {c.id: c.verdict for c in model_claims(cc0, {})}["model.property1_C"] == CONFIRMED
+    assert {c.id: c.verdict for c in model_claims(cc0)}["model.property1_C"] == CONFIRMED
 
 
 def test_trajectory_verdict_follows_the_ik() -> None:
     """The IK row is confirmed only if the path stays inside the limits with a tiny FK residual."""
+    from assc_verify.claims import trajectory
     from assc_verify.kinematics import IKOptions
-    from assc_verify.study.claims import trajectory_claims
     from assc_verify.trajectory import sample_trajectory
 
     good = sample_trajectory(duration=50.0, rate=5.0)
     bad = sample_trajectory(duration=50.0, rate=5.0, elbow="down", options=IKOptions(enforce_limits=False))
-    verdict = lambda tr: {c.id: c.verdict for c in trajectory_claims(tr, "n/a", {})}["trajectory.ik"]  # noqa: E731
+    verdict = lambda tr: trajectory.PART.judge_all(trajectory.from_trajectory(tr))["trajectory.ik"].verdict  # noqa: E731
     assert verdict(good) == CONFIRMED and verdict(bad) == REFUTED
 
 
 def test_property2_verdict_follows_the_skew_check() -> None:
     cc = crosscheck(load_scorbot(), Eq18Model(PaperParameters()), samples=50)
     broken = dataclasses.replace(cc, skew_paper=dataclasses.replace(cc.skew_paper, holds=False))
-    assert {c.id: c.verdict for c in model_claims(broken, {})}["model.property2"] == REFUTED
+    assert {c.id: c.verdict for c in model_claims(broken)}["model.property2"] == REFUTED
 
 
 def test_a_certified_bound_is_printed_rounded_outward() -> None:
@@ -177,7 +184,7 @@ def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report
     """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
     results' own brackets printed outward; property1_C and every stab.* claim say their numbers are searched."""
     from assc_verify.certify.bnb import bound_text
-    from assc_verify.study.claims import SEARCHED
+    from assc_verify.claims.core import SEARCHED
 
     summary, _ = report
     d = json.loads(summary.results_json.read_text())

@@ -8,37 +8,59 @@ Two computations that must agree, and their tolerance:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from assc_verify.claims import CONFIRMED, REFUTED, ClaimSpec, Inputs, Judgement, Part, assumptions
+from assc_verify.claims.registry import register_part, unregister_part
 from assc_verify.errors import OptionError, ParameterError
 from assc_verify.params import Plausible, printed_precision
-from assc_verify.study import ClaimGroup, Inputs, assumptions, register_group, sweep
-from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
-from assc_verify.study.design import make_design
-from assc_verify.study.registry import unregister_group
-from assc_verify.study.sensitivity import best_threshold, sensitivity
+from assc_verify.robustness import sweep
+from assc_verify.robustness.design import make_design
+from assc_verify.robustness.sensitivity import best_threshold, sensitivity
 
 # ----------------------------------------------------------------------------- test doubles
 
 
-def _claim(cid: str, ok: bool, margin: float) -> Claim:
-    return Claim(cid, "a test double", "tests", CONFIRMED if ok else REFUTED, "", margin=margin)
+@dataclass(frozen=True)
+class DoubleEvidence:
+    beta0: float
 
 
-def judge_double(inputs: Inputs, *, seed: int = 0, delay: float = 0.0) -> list[Claim]:
-    """One claim that holds only for beta0 < 0.5 N m, one that always holds."""
+def double_evidence(inputs: Inputs, robot=None, *, seed: int = 0, delay: float = 0.0) -> DoubleEvidence:
+    """The test part's evidence: ASC's beta0 (after a delay, for the tests that kill a worker mid-task)."""
     time.sleep(delay)
-    beta0 = inputs.gains("asc").beta0
-    return [_claim("double.beta0_below_half", beta0 < 0.5, 0.5 - beta0), _claim("double.constant", True, 1.0)]
+    return DoubleEvidence(inputs.gains("asc").beta0)
+
+
+def _below_half(ev: DoubleEvidence, rules) -> Judgement:
+    """Holds only for beta0 < 0.5 N m."""
+    return Judgement(CONFIRMED if ev.beta0 < 0.5 else REFUTED, 0.5 - ev.beta0)
+
+
+def _constant(ev: DoubleEvidence, rules) -> Judgement:
+    return Judgement(CONFIRMED, 1.0)
+
+
+DOUBLE = Part(
+    "double",
+    "a test double",
+    (
+        ClaimSpec("double.beta0_below_half", "a test double", "tests", ("asc.beta0", "assc.F"), _below_half),
+        ClaimSpec("double.constant", "a test double", "tests", ("rules.load_ratio",), _constant),
+    ),
+    double_evidence,
+)
 
 
 @pytest.fixture
@@ -46,15 +68,9 @@ def double_group():
     import cloudpickle
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # Dask workers need not import this file
-    group = ClaimGroup(
-        "double",
-        ("double.beta0_below_half", "double.constant"),
-        ("asc.beta0", "assc.F", "rules.load_ratio"),
-        judge_double,
-    )
-    register_group(group)
-    yield group
-    unregister_group("double")
+    register_part(DOUBLE)
+    yield DOUBLE
+    unregister_part("double")
     cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
 
 
@@ -184,7 +200,7 @@ def test_a_resumed_sweep_recomputes_nothing(double_group, tmp_path: Path) -> Non
     stored = sorted((tmp_path / "points").glob("*.json"))
     stored[0].unlink()  # an interrupted sweep: one task missing
     stored[1].write_text("{torn")  # and one torn file
-    from assc_verify.study.tasks import StoredResultWarning
+    from assc_verify.robustness.tasks import StoredResultWarning
 
     with pytest.warns(StoredResultWarning, match="1 stored result"):  # the torn one; the missing one is no lie
         third = sweep("double.*", samples=8, seed=1, serial=True, out=tmp_path, progress=False)
@@ -229,18 +245,17 @@ def test_the_simulation_claims_as_functions_of_the_assumptions() -> None:
     """The simulation claims re-judged at two points of the sweep's ranges, against their rules:
     a smaller chattering threshold can only keep or turn a chattering verdict to refuted, and a lower
     ASC switching gain changes ASC's runs (its margin moves), not ASSC's."""
-    from assc_verify.study.claims import simulation_claims
-    from assc_verify.study.simulation import CLAIM_IDS, simulation_evidence
+    from assc_verify.claims import simulation
 
-    base = simulation_evidence(Inputs(), seeds=(0,))
-    claims = {c.id: c for c in simulation_claims(base.evidence, {}, Inputs().rules())}
-    assert tuple(claims) == CLAIM_IDS and all(c.margin is not None for c in claims.values())
+    base = simulation.evidence(Inputs(), seeds=(0,))
+    claims = simulation.PART.judge_all(base, Inputs().rules())
+    assert tuple(claims) == simulation.PART.claim_ids and all(c.margin is not None for c in claims.values())
     strict = Inputs({"rules.chattering_ratio": 0.3}).rules()
-    chat = {c.id: c for c in simulation_claims(base.evidence, {}, strict)}["sim.chattering"]
+    chat = simulation.PART.judge_all(base, strict)["sim.chattering"]
     assert chat.margin == pytest.approx(claims["sim.chattering"].margin - 0.2)
-    low = simulation_evidence(Inputs({"asc.beta0": 0.2}), seeds=(0,))
-    assert low.evidence["assc"] == pytest.approx({**base.evidence["assc"], "wall_s": low.evidence["assc"]["wall_s"]})
-    assert low.evidence["asc"]["tv"] != base.evidence["asc"]["tv"]
+    low = simulation.evidence(Inputs({"asc.beta0": 0.2}), seeds=(0,))
+    assert dataclasses.replace(low.assc, wall_s=0.0) == dataclasses.replace(base.assc, wall_s=0.0)
+    assert low.asc.tv != base.asc.tv
 
 
 # ----------------------------------------------------------------------------- command line
@@ -325,7 +340,7 @@ def _lie(record: dict, other: dict, case: str) -> str | bytes:
 def test_a_stored_result_that_lies_is_computed_again_with_a_warning(double_group, tmp_path: Path, case: str) -> None:
     """Two computations: a fresh sweep and a sweep over a folder whose stored result was replaced; the
     verdicts must be equal, the replaced file refused (a warning naming it) and computed again."""
-    from assc_verify.study.tasks import StoredResultWarning
+    from assc_verify.robustness.tasks import StoredResultWarning
 
     first = sweep("double.*", samples=4, seed=1, serial=True, out=tmp_path, progress=False, figures=False)
     files = sorted((tmp_path / "points").glob("*.json"))

@@ -242,7 +242,7 @@ def test_the_domain_spans_the_reference_run() -> None:
 
 
 def test_numerical_settings_of_the_domain_are_not_swept() -> None:
-    from assc_verify.study.assumptions import assumptions
+    from assc_verify.claims.assumptions import assumptions
 
     swept = {a.name for a in assumptions()}
     assert {"domain.e_max", "domain.de_max"} <= swept

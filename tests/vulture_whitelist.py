@@ -54,3 +54,11 @@ double_group
 
 # a package's module-level __getattr__ (PEP 562): the lazy names of assc_verify.robots.scorbot
 __getattr__
+
+# Evidence fields that the report's sentences and results read by name or through dataclasses.asdict
+_.asc_paper
+_.assc_scaled
+_.asc_scaled
+_.asc_max_after
+_.sim_last_error
+_.wall_s

@@ -183,7 +183,7 @@ def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
 def single_precision_loop(out: str | Path, controllers: tuple[str, ...] = ("assc", "asc")) -> dict[str, Any]:
     """The experiment rerun with the generated C in the loop, double and single: the numbers its claims read
     (``numbers``: ``<law>_<precision>`` -> max error after convergence per joint, RMS and max ||e||); whether
-    the verdicts move is judged by the claims layer (:func:`assc_verify.study.embedded.loop_verdicts`)."""
+    the verdicts move is judged by the claims layer (:func:`assc_verify.claims.embedded.loop_verdicts`)."""
     from assc_verify.control import make_controller
     from assc_verify.embedded.codegen import generate_c
     from assc_verify.experiment.emulate import warm_start_weights

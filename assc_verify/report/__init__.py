@@ -1,8 +1,8 @@
 """The verification report: claims with verdicts, figures, Markdown and JSON."""
 
+from assc_verify.claims.core import CONFIRMED, NOT_CHECKABLE, REFUTED, VERDICTS, Claim
 from assc_verify.report.common import ReportOptions, ReportSummary
 from assc_verify.report.document import write_report
-from assc_verify.study.claims import CONFIRMED, NOT_CHECKABLE, REFUTED, VERDICTS, Claim
 
 __all__ = [
     "CONFIRMED",

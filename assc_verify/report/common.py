@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from assc_verify.claims.core import Claim
 from assc_verify.errors import OptionError
 from assc_verify.robot import Robot
-from assc_verify.study.claims import Claim
 
 Progress = Callable[[str], None]
 

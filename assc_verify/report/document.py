@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from assc_verify._check import require_type
+from assc_verify.claims.core import VERDICTS, Claim
 from assc_verify.errors import OptionError
 from assc_verify.files import staged_dir, to_jsonable
 from assc_verify.params import assumed_rows, parameter_rows
@@ -35,16 +36,12 @@ from assc_verify.report.common import (
 from assc_verify.report.jobs import report_job, report_jobs
 from assc_verify.robot import Robot
 from assc_verify.robots.scorbot.robot import scorbot
-from assc_verify.study.claims import (
-    VERDICTS,
-    Claim,
-)
 
 
 # ----------------------------------------------------------------------------- assembly
 def parameter_table() -> list[dict[str, Any]]:
+    from assc_verify.claims.assumptions import bundles
     from assc_verify.experiment.hardware import DigitalLoop, ExperimentSetup
-    from assc_verify.study.assumptions import bundles
 
     rows = []
     for b in bundles(table=True):
@@ -157,7 +154,7 @@ def read_robustness(folder: Path | None) -> dict[str, Any] | None:
     if folder is None:
         return None
     from assc_verify.files import read_user_text
-    from assc_verify.study.tasks import check_sweep_json
+    from assc_verify.robustness.tasks import check_sweep_json
 
     path = Path(folder) / "robustness.json"
     try:

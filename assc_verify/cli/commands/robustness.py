@@ -24,8 +24,8 @@ def parse_range(text: str) -> tuple[str, tuple[Any, ...]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from assc_verify.study.assumptions import assumptions
-    from assc_verify.study.sweep import sweep
+    from assc_verify.claims.assumptions import assumptions
+    from assc_verify.robustness.sweep import sweep
 
     if args.list:
         table = assumptions(printing_precision=args.printing_precision, include_numerical=True)

@@ -8,14 +8,15 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
+from assc_verify.report.sentences import render
 
 
 def embedded_section(ctx: ReportContext) -> Section:
     """Sec. 3.2's microcontroller: the law as generated C, on the host and on an emulated Cortex-M4F."""
     out, progress = ctx.out, ctx.progress
-    from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL, embedded_evidence
+    from assc_verify.claims import embedded
+    from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL
     from assc_verify.embedded.target import missing_tools
-    from assc_verify.study.embedded import embedded_claims, loop_verdicts
 
     missing = missing_tools()
     progress(
@@ -23,12 +24,12 @@ def embedded_section(ctx: ReportContext) -> Section:
         "experiment through it, rerunning the experiment with it in the loop"
         + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
     )
-    ev = embedded_evidence(out / "embedded")
-    ev["loop"] = loop_verdicts(ev["loop"])  # judged by the experiment claims' rules
+    evidence = embedded.evidence(out=out / "embedded")  # the loop judged by the experiment claims' rules
+    ev = evidence.to_dict()
     figs = {}
-    if any(v.get("target") for v in ev["checks"].values()):
+    if evidence.targets:
         figs["budget"] = figures.embedded_budget(ev, out / "embedded_budget.png").name
-    claims = embedded_claims(ev, figs)
+    claims = render(embedded.PART, evidence, None, figs)
     rows = []
     for k, v in ev["checks"].items():
         t = v.get("target") or {}

@@ -12,20 +12,21 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
+from assc_verify.report.sentences import render
 
 
 def experiment_section(ctx: ReportContext) -> Section:
     """Sec. 3.2 emulated: the motors, bridge, encoder and 0.01 s digital loop; Figs. 14-16; what it would take."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
+    from assc_verify.claims import experiment
     from assc_verify.experiment.hardware import PAPER_BOUNDS
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.study.experiment import experiment_claims, experiment_evidence
 
     progress(
         "  emulating the experiment (ASSC and ASC warm-started, ASSC from zero weights), the loop's stability at "
         "0.01 s, each actuator effect switched off in turn, and the (period, K) map"
     )
-    study = experiment_evidence(seed=opts.seed, extras=True)
+    study = experiment.measure(seed=opts.seed, extras=True)
     ev, runs, ex = study.evidence, study.runs, study.extras
     progress("  drawing Figs. 14-16 and the stability map")
     kin = CasadiKinematics(ctx.robot.rigid_body, ctx.robot.tool_frame)
@@ -35,7 +36,7 @@ def experiment_section(ctx: ReportContext) -> Section:
         r = e.run
         return kin.position(amap.q_from_phi(r.phi)), kin.position(amap.q_from_phi(r.phid))
 
-    tc = ev["convergence_time"]
+    tc = ev.convergence_time
     figs = {
         "fig14": figures.experiment_errors(
             runs["assc"], out / "exp_fig14_assc_errors.png", "Fig. 14 emulated: ASSC", PAPER_BOUNDS
@@ -54,9 +55,9 @@ def experiment_section(ctx: ReportContext) -> Section:
             {"warm start (simulation's weights)": runs["assc"], "zero weights": runs["assc_zero"]},
             out / "exp_warm_start.png",
         ).name,
-        "map": figures.experiment_map(ex, ev["period"], out / "exp_stability_map.png").name,
+        "map": figures.experiment_map(ex, ev.period, out / "exp_stability_map.png").name,
     }
-    claims = experiment_claims(ev, figs)
+    claims = render(experiment.PART, ev, None, figs)
 
     def errs(x: list[float] | None) -> str:
         return "n/a" if x is None else ", ".join(f"{v:.2g}" for v in x)
@@ -71,7 +72,7 @@ def experiment_section(ctx: ReportContext) -> Section:
         for r in ex["effects"]
     ]
     m = ex["map"]
-    j = int(np.argmin(np.abs(m.periods - ev["period"])))
+    j = int(np.argmin(np.abs(m.periods - ev.period)))
     cells = zip(m.gains, m.meets_bounds[:, j], m.radius[:, j], strict=True)
     ok_K = [float(k) for k, good, rad in cells if good and rad < 1]
     ok_text = ", ".join(f"{k:g}" for k in ok_K) or "none of the grid"
@@ -85,16 +86,16 @@ The experiment is emulated: each joint's DC motor (armature R = {hw.resistance:g
 k_t = k_e = {hw.torque_constant:g}, rotor {hw.rotor_inertia:g} kg m^2) turns the URDF joint through a
 {hw.gear_ratio:g}:1 gearbox (efficiency {hw.gear_efficiency:g}); an L298 H-bridge on {hw.supply_voltage:g} V
 (drop {hw.bridge_drop:g} V) applies a {hw.pwm_bits:g}-bit PWM duty; an encoder of {hw.encoder_counts:g} counts per
-motor turn gives {ev["resolution"]:.2g} rad per count at the joint. The controller samples every {ev["period"]:g} s,
+motor turn gives {ev.resolution:.2g} rad per count at the joint. The controller samples every {ev.period:g} s,
 differentiates the counts for the velocity, runs the same law as the simulations, advances the weights by one Euler
 step and maps torque to voltage by inverting the motor model. The rigid-body plant is eq. (18), the model the
 cross-check validated; the motors add to it. Every motor number is assumed (no datasheet of the Scorbot's motor
 was found) and has a range in the assumed values; the weights start from the end of the paper's simulation
 (seed {opts.seed}).
 
-Actuator scale: the rotor reflected through the gear adds {ev["reflected_inertia"]:.3g} kg m^2 to each joint
-(the paper's largest link inertia is 0.011 kg m^2), back-EMF damping {ev["back_emf_damping"]:.3g} N m s/rad,
-stall torque {ev["stall_torque"]:.3g} N m.
+Actuator scale: the rotor reflected through the gear adds {ev.reflected_inertia:.3g} kg m^2 to each joint
+(the paper's largest link inertia is 0.011 kg m^2), back-EMF damping {ev.back_emf_damping:.3g} N m s/rad,
+stall torque {ev.stall_torque:.3g} N m.
 
 ASSC, emulated at the paper's period: max error after {tc:g} s {errs(summary["max_error_after_convergence"])} rad
 (paper: {", ".join(f"{b:g}" for b in PAPER_BOUNDS)}), duty clipped at
@@ -111,22 +112,22 @@ ASSC, emulated at the paper's period: max error after {tc:g} s {errs(summary["ma
 
 ![warm start]({figs["warm"]})
 
-**Each actuator effect switched off in turn** (at {ev["period"]:g} s; radius: of the linearised period, stable below 1;
+**Each actuator effect switched off in turn** (at {ev.period:g} s; radius: of the linearised period, stable below 1;
 errors after {tc:g} s per joint [rad]; clipped: share of the instants whose duty was clipped):
 
 {markdown_table(["switched off", "radius", "max error after convergence", "clipped"], effect_rows)}
 
-**What it would take.** The largest stable period with the paper's K = 25 is {ev["largest_stable_period"] * 1e3:.3g} ms
-with the motors ({ev["largest_stable_period_ideal"] * 1e3:.3g} ms with an ideal torque source). Against K it is
+**What it would take.** The largest stable period with the paper's K = 25 is {ev.largest_stable_period * 1e3:.3g} ms
+with the motors ({ev.largest_stable_period_ideal * 1e3:.3g} ms with an ideal torque source). Against K it is
 {vs_K}; against the rotor inertia (K = 25)
 {vs_J}.
-At {ev["period"]:g} s the loop is stable and within the paper's bounds for K in {{{ok_text}}} N m s/rad
+At {ev.period:g} s the loop is stable and within the paper's bounds for K in {{{ok_text}}} N m s/rad
 (grid {grid_text}).
 
 ![map]({figs["map"]})
 """
     results = {
-        "evidence": ev,
+        "evidence": ev.to_dict(),
         "runs": {k: v.summary() for k, v in runs.items()},
         "effects": ex["effects"],
         "period_vs_K": ex["period_vs_K"],

@@ -7,8 +7,6 @@ from typing import Any
 import numpy as np
 
 from assc_verify.certify.bnb import bound_text
-from assc_verify.certify.property1 import certify_property1
-from assc_verify.model.crosscheck import crosscheck
 from assc_verify.report import figures
 from assc_verify.report.common import (
     LINK_HEADER,
@@ -18,20 +16,26 @@ from assc_verify.report.common import (
     fmt_g,
     markdown_table,
 )
+from assc_verify.report.sentences import render
 from assc_verify.robots.scorbot.bounds import eigen_landscape
-from assc_verify.robots.scorbot.eq18_check import Eq18Model, skew_along_path
+from assc_verify.robots.scorbot.eq18_check import skew_along_path
 from assc_verify.robots.scorbot.realisation import realise
 from assc_verify.robots.scorbot.robot import paper_params
-from assc_verify.study.claims import model_claims
 
 
 def model_section(ctx: ReportContext) -> Section:
     """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
     params = paper_params(ctx.robot)  # the paper's robot: eq. (18) with its parameter table
-    progress(f"  loading the URDF and cross-checking eq. (18) at {opts.samples} samples")
+    from assc_verify.claims import model
+
+    progress(
+        f"  cross-checking eq. (18) against the URDF at {opts.samples} samples; Property 1 certified: branch and "
+        "bound on interval matrices (m_min, m_max) and on ||G||^2"
+    )
     urdf = ctx.robot.rigid_body
-    cc = crosscheck(urdf, Eq18Model(params), samples=opts.samples, seed=opts.seed)
+    ev = model.evidence(None, ctx.robot, samples=opts.samples, seed=opts.seed, certify=True)
+    cc, cert = ev.crosscheck, ev.certified
     progress(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
     sp = skew_along_path(urdf, params)
     land = eigen_landscape(params, np.array(cc.q_lower), np.array(cc.q_upper))
@@ -41,9 +45,7 @@ def model_section(ctx: ReportContext) -> Section:
         "skew": figures.skew_path(sp, out / "model_skew_along_path.png").name,
         "landscape": figures.eigen_landscape(land, cc.property1, out / "model_eigen_landscape.png").name,
     }
-    progress("  Property 1 certified: branch and bound on interval matrices (m_min, m_max) and on ||G||^2")
-    cert = certify_property1(ctx.robot, cc.q_lower, cc.q_upper)
-    claims = model_claims(cc, figs, cert)
+    claims = render(model.PART, ev, None, figs)
 
     links = realise(params)
     link_rows = []

@@ -7,19 +7,20 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
-from assc_verify.study.claims import parameter_claims
+from assc_verify.report.sentences import render
 
 
 def parameters_section(ctx: ReportContext) -> Section:
     """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias."""
     opts, progress = ctx.opts, ctx.progress
+    from assc_verify.claims import parameters
     from assc_verify.model.audit import audit_urdf
-    from assc_verify.robots.scorbot.validate import validate_params
 
     progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
-    v = validate_params(seed=opts.seed, robot=ctx.robot, workers=ctx.inner_workers)
+    ev = parameters.evidence(None, ctx.robot, seed=opts.seed, workers=ctx.inner_workers)
+    v = ev.validation
     audit = audit_urdf(ctx.robot.source)
-    claims = parameter_claims(v)
+    claims = render(parameters.PART, ev)
     base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
     link_rows = [
         [link.name, f"{link.mass:.4g}", f"{link.min_pseudo_inertia_eig:.2e}", link.verdict] for link in audit.links

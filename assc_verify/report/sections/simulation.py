@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
 
 import numpy as np
 
@@ -13,17 +12,18 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
-from assc_verify.study.claims import simulation_claims
+from assc_verify.report.sentences import render
+from assc_verify.report.sentences.beyond import fmt
 
 
 def simulation_section(ctx: ReportContext) -> Section:
     """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
+    from assc_verify.claims import simulation
+    from assc_verify.claims.assumptions import Inputs
     from assc_verify.control import CONTROLLERS, make_controller
     from assc_verify.simulation.metrics import wrist_paths
     from assc_verify.simulation.run import HEADLINE
-    from assc_verify.study.assumptions import Inputs
-    from assc_verify.study.simulation import simulation_evidence
 
     inputs = Inputs()
     sc = inputs.scenario(seed=opts.seed)
@@ -32,8 +32,9 @@ def simulation_section(ctx: ReportContext) -> Section:
         f"{len(opts.batch_seeds)} disturbance seeds for ASSC and ASC; engine cross-check (1 s on the reference "
         "engine per controller) and step-size study"
     )
-    study = simulation_evidence(
+    study = simulation.measure(
         inputs,
+        None,
         seed=opts.seed,
         seeds=opts.batch_seeds,
         extras=True,
@@ -42,8 +43,8 @@ def simulation_section(ctx: ReportContext) -> Section:
     )
     runs, ev, err = study.runs, study.evidence, study.approximation
     checks, steps = study.engine_check, study.step_study
-    stats = {name: ev[name] for name in ("assc", "asc")}
-    better_after = ev["assc_better_after_fraction"]
+    stats = {name: dataclasses.asdict(getattr(ev, name)) for name in ("assc", "asc")}
+    better_after = ev.assc_better_after_fraction
     a, b = runs["assc"], runs["asc"]
     assc_gains = make_controller("assc").gains
     t = a.result.t
@@ -71,7 +72,7 @@ def simulation_section(ctx: ReportContext) -> Section:
             b, out / "fig13_control_inputs_asc.png", "Fig. 13: control inputs of ASC"
         ).name,
     }
-    claims = simulation_claims(ev, figs, inputs.rules())
+    claims = render(simulation.PART, ev, inputs.rules(), figs)
     comp_rows = []
     for name, r in runs.items():
         m = r.metrics
@@ -185,7 +186,7 @@ time it would slide exactly) and halve with the step, see the claim sim.assc_tra
             "batch": {"seeds": list(opts.batch_seeds), **stats, "assc_better_after_fraction": better_after},
             "engine_check": {n: dataclasses.asdict(c) for n, c in checks.items()},
             "step_study": {n: dataclasses.asdict(s) for n, s in steps.items()},
-            "evidence": ev,
+            "evidence": ev.to_dict(),
         },
         figures=list(figs.values()),
     )
@@ -203,60 +204,16 @@ RUN_HEADER = [
 ]
 
 
-def robot_scenario(opts: Any) -> Any:
-    """The paper's scenario on another robot, over ``opts.duration``: the load change at 30 s (at half the run in
-    a shorter one), errors measured from 10 s (from half the run)."""
-    from assc_verify.simulation.scenario import Scenario
-
-    d = opts.duration
-    load_time = 30.0 if d > 30.0 else d / 2
-    return Scenario(duration=d, load_time=load_time, seed=opts.seed, convergence_time=min(10.0, d / 2))
-
-
-def gain_scale(robot: Any, K: float, step: float) -> float:
-    """rho = lambda_min(M(home)) / (K h): the largest factor that keeps K h / lambda_min(M) <= 1 at the step h (a
-    third of RK4's real-axis stability limit).  The paper's K = K I acts on every joint alike, so the lightest
-    joint (a wrist) caps it."""
-    lam = float(np.linalg.eigvalsh(robot.rigid_body.mass_matrix(robot.home))[0])
-    return lam / (K * step)
-
-
-def scaled(controller: Any, rho: float) -> Any:
-    """The controller with K, K2 and beta0 (where it has them) times rho; every other gain the paper's."""
-    g = controller.gains
-    kw = {k: getattr(g, k) * rho for k in ("K", "K2", "beta0") if hasattr(g, k)}
-    return dataclasses.replace(controller, gains=dataclasses.replace(g, **kw))
-
-
-def _fmt(x: float | None) -> str:
-    return "n/a" if x is None else f"{x:.3g}"
-
-
 def robot_simulation_section(ctx: ReportContext) -> Section:
     """The paper's scenario on another robot: ASSC and ASC with the paper's gains and with scaled gains, and CTC,
     along the paper's circle moved to its tool; is it bounded, does ASSC track better than ASC?"""
-    from assc_verify.control import make_controller
+    from assc_verify.claims import beyond
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.kinematics.references import default_path
-    from assc_verify.simulation.run import simulate
-    from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
 
     robot, out, opts = ctx.robot, ctx.out, ctx.opts
-    circle = default_path(robot)
-    sc = robot_scenario(opts)
-    rho = gain_scale(robot, make_controller("assc").gains.K, sc.step)
-    variants = {
-        "ASSC (paper's gains)": make_controller("assc"),
-        "ASC (paper's gains)": make_controller("asc"),
-        f"ASSC (x{rho:.3g})": scaled(make_controller("assc"), rho),
-        f"ASC (x{rho:.3g})": scaled(make_controller("asc"), rho),
-        "CTC": make_controller("ctc"),
-    }
-    runs = {}
-    for label, ctrl in variants.items():
-        ctx.progress(f"  {robot.name}: {label}, {sc.duration:g} s on the compiled engine (compiled on first use)")
-        runs[label] = simulate(ctrl, sc, robot=robot, path=circle)
-    stem = robot.name.replace("/", "_")
+    study = beyond.measure_simulation(robot, duration=opts.duration, seed=opts.seed, progress=ctx.progress)
+    runs, sc, circle, rho = study.runs, study.scenario, study.circle, study.evidence.gain_scale
+    stem = beyond.stem(robot)
     fig_e = figures.robot_error_norms(runs, out / f"{stem}_errors.png", f"{robot.name}: tracking error").name
     kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
     after = {k: r for k, r in runs.items() if k.startswith(("ASSC", "ASC"))}
@@ -275,42 +232,14 @@ def robot_simulation_section(ctx: ReportContext) -> Section:
             [
                 label,
                 f"**diverged** at {run.result.diverged_at:.3g} s" if run.result.diverged else "bounded",
-                _fmt(m.max_error_after_convergence),
+                fmt(m.max_error_after_convergence),
                 f"{m.rms_error:.3g}",
                 "n/a" if cart is None else f"{cart * 1e3:.3g}",
                 f"{m.peak_torque:.3g}",
                 "n/a" if m.chattering_tv is None else f"{m.chattering_tv:.4g}",
             ]
         )
-    assc_p, asc_p, assc_s, asc_s = (runs[k] for k in list(runs)[:4])
-    bounded = not assc_p.result.diverged
-    claims = [
-        Claim(
-            f"beyond.{stem}.bounded",
-            "ASSC keeps the closed loop bounded (with the paper's gains)",
-            f"{robot.name}, {robot.n} joints",
-            CONFIRMED if bounded else REFUTED,
-            f"ASSC with the paper's gains {'stays bounded' if bounded else 'diverges'} over {sc.duration:g} s "
-            f"(max error after {sc.convergence_time:g} s: {_fmt(assc_p.metrics.max_error_after_convergence)} rad).",
-            fig_e,
-        )
-    ]
-    for tag, a, b in (("paper_gains", assc_p, asc_p), ("scaled_gains", assc_s, asc_s)):
-        ea, eb = a.metrics.max_error_after_convergence, b.metrics.max_error_after_convergence
-        better = ea is not None and eb is not None and ea < eb
-        claims.append(
-            Claim(
-                f"beyond.{stem}.better_than_asc_{tag}",
-                "ASSC tracks better than ASC",
-                f"{robot.name}, {tag.replace('_', ' ')}",
-                CONFIRMED if better else REFUTED,
-                f"max ||e|| after {sc.convergence_time:g} s: ASSC {ea:.3g} rad, ASC {eb:.3g} rad"
-                if ea is not None and eb is not None
-                else "a run ended before the convergence time",
-                fig_e,
-                None if ea is None or eb is None else float(eb - ea),
-            )
-        )
+    claims = render(beyond.simulation_part(robot), study.evidence, None, {"errors": fig_e})
     md = f"""The paper's scenario: {sc.duration:g} s, disturbance +/- {sc.disturbance_amplitude:g} N m per joint, masses
 and inertias x{sc.load_factor:g} at {sc.load_time:g} s; errors after {sc.convergence_time:g} s. The controllers are the
 library's n-joint laws: ASSC's synchronisation error runs around the ring of {robot.n} joints and its RBF network has

@@ -8,18 +8,19 @@ from assc_verify.report.common import (
     Section,
     markdown_table,
 )
-from assc_verify.study.stability import stability_claims
+from assc_verify.report.sentences import render
 
 
 def stability_section(ctx: ReportContext) -> Section:
     """Sec. 2.4: constants, the searches, the displayed steps, the sampled-data limit."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
-    from assc_verify.stability import SAMPLED_CONTROLLERS, analyse
+    from assc_verify.claims import stability
+    from assc_verify.stability import SAMPLED_CONTROLLERS
 
     limits = {c: ctx.shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in ctx.shared} or None
     if limits is not None:
         progress("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
-    res = analyse(
+    res = stability.evidence(
         examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=progress, limits=limits
     )
     d = res.to_dict()
@@ -27,7 +28,7 @@ def stability_section(ctx: ReportContext) -> Section:
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
     if res.sampled is not None:
         figs["sampled"] = figures.sampled_radius(d["sampled"], out / "stability_sampled_radius.png").name
-    claims = stability_claims(d)
+    claims = render(stability.PART, res)
     c = res.constants
     rows = [
         ["ideal weights W", f"||W||_F = Wm = {c.Wm:.4g}", "least squares of psi by W^T h, truncated SVD"],
@@ -67,52 +68,15 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
     )
 
 
-ROBOT_STATES = 4000
-"""Random states of the search for dL/dt > 0 outside the bounds on another robot (then Powell from the worst)."""
-
-
 def robot_stability_section(ctx: ReportContext) -> Section:
     """Sec. 2.4 on another robot: the UUB constants of n-joint ASSC with the paper's gains, the proof's beta
     condition, and the search for dL/dt > 0 outside the bounds."""
-    from assc_verify.control.laws import ASSC
-    from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.report.sections.simulation import robot_scenario
-    from assc_verify.stability.robot import robot_stability
-    from assc_verify.study.claims import CONFIRMED, REFUTED, Claim
+    from assc_verify.claims import beyond
 
     robot, opts = ctx.robot, ctx.opts
-    ctx.progress(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({ROBOT_STATES} states)")
-    ref = fourier_reference(robot, default_path(robot))
-    stab = robot_stability(robot, ref, ASSC(), scenario=robot_scenario(opts), samples=ROBOT_STATES, seed=opts.seed)
-    stem = robot.name.replace("/", "_")
-    claims = [
-        Claim(
-            f"beyond.{stem}.beta_condition",
-            "beta >= eps_m + b_d (the proof's condition on the switching gain)",
-            f"Sec. 2.4 on {robot.name}",
-            CONFIRMED if stab.beta_condition else REFUTED,
-            f"eps_m >= {stab.eps_m:.3g} N m (sampled), b_d = {stab.b_d:.3g} N m, so beta must reach "
-            f"{stab.beta_proof:.3g} N m; the fuzzy beta reaches {stab.beta_range[1]:.3g} N m.",
-            None,
-            float(stab.beta_range[1] - stab.beta_proof),
-        )
-    ]
-    for tag, holds, worst in (
-        ("proof_beta", stab.decrease_holds, stab.refined_dLdt_proof),
-        ("fuzzy_beta", stab.decrease_holds_fuzzy, stab.refined_dLdt_fuzzy),
-    ):
-        claims.append(
-            Claim(
-                f"beyond.{stem}.decrease_{tag}",
-                "dL/dt < 0 outside the bounds eta1, eta2",
-                f"eqs. (15)-(17) on {robot.name}, {tag.replace('_', ' ')}",
-                CONFIRMED if holds else REFUTED,
-                f"eta1 = {stab.eta1:.3g}, eta2 = {stab.eta2:.3g}; largest dL/dt found outside the bounds "
-                f"{worst:.3g} W ({stab.samples} random states, then Powell's method from the worst)",
-                None,
-                float(-worst),
-            )
-        )
+    ctx.progress(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({beyond.STABILITY_STATES} states)")
+    stab = beyond.stability_evidence(robot, duration=opts.duration, seed=opts.seed)
+    claims = render(beyond.stability_part(robot), stab)
     md = f"""ASSC with the paper's gains, n = {robot.n}: W fitted on {int(stab.domain["samples"])} states of the domain
 |e_i| <= {stab.domain["e_max"]:g} rad, |de_i| <= {stab.domain["de_max"]:g} rad/s; Wm = {stab.Wm:.4g}, eps_m >=
 {stab.eps_m:.4g} N m (sampled), b_d = {stab.b_d:.4g} N m, eta1 = {stab.eta1:.4g}, eta2 = {stab.eta2:.4g}. Of

@@ -4,40 +4,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from assc_verify.errors import KinematicsError
 from assc_verify.report import figures
 from assc_verify.report.common import (
     ReportContext,
     Section,
     fmt_angles,
 )
-from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
-from assc_verify.simulation.scenario import Scenario
-from assc_verify.study.claims import trajectory_claims
-from assc_verify.trajectory import arm_points, sample_trajectory
+from assc_verify.report.sentences import render
+from assc_verify.report.sentences.trajectory import other_branch
+from assc_verify.trajectory import arm_points
 
 
 def trajectory_section(ctx: ReportContext) -> Section:
     """Eq. (19), its inverse kinematics, and the joint references."""
+    from assc_verify.claims import trajectory
+
     out, progress = ctx.out, ctx.progress
     progress("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
-    traj = sample_trajectory(duration=50.0, rate=100.0, elbow="up", robot=ctx.robot)
-    try:
-        down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", robot=ctx.robot)
-        other = f"elbow-down is feasible too (phi2 in [{down.phi[:, 1].min():.3f}, {down.phi[:, 1].max():.3f}] rad)."
-    except KinematicsError as exc:
-        other = f"elbow-down fails: {exc}."
-    closed = ScorbotClosedFormIK().solve(traj.p, "up")
-    q_err = float(np.abs(closed - traj.q).max())
-    h = 1e-4
-    path = ctx.robot.task
-    qa = ScorbotClosedFormIK().solve(path.evaluate(traj.t + h)[0], "up")
-    qb = ScorbotClosedFormIK().solve(path.evaluate(traj.t - h)[0], "up")
-    dq_err = float(np.abs((qa - qb) / (2 * h) - traj.dq).max())
-    ddq_fd = (qa - 2 * closed + qb) / h**2
-    ddq_err = float(np.abs(ddq_fd - traj.ddq).max())
-    phi0 = np.asarray(Scenario().phi0, dtype=float)  # the paper's start (Sec. 3.1)
-    e0 = traj.phi[0] - phi0
+    study = trajectory.measure(None, ctx.robot)
+    traj, ev = study.trajectory, study.evidence
+    q_err, dq_err, ddq_err = study.closed_form_errors
+    e0 = np.asarray(study.initial_error)
+    other = other_branch(ev)
     progress("  drawing the trajectory figures")
     k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
     figs = {
@@ -46,7 +34,7 @@ def trajectory_section(ctx: ReportContext) -> Section:
             traj, arm_points(ctx.robot.rigid_body, traj.q[k]), out / "trajectory_workspace.png"
         ).name,
     }
-    claims = trajectory_claims(traj, other, figs)
+    claims = render(trajectory.PART, ev, None, figs)
     s = traj.summary()
     sig_text = f"{s['min_singular_value']:.4g} m/rad at t = {s['t_min_singular_value']:g} s"
     md = f"""

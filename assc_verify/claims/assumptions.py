@@ -29,7 +29,7 @@ DECLARING_MODULES = (
     "assc_verify.control.laws",
     "assc_verify.stability.constants",
     "assc_verify.robots.scorbot.envelope",
-    "assc_verify.study.rules",
+    "assc_verify.claims.rules",
     "assc_verify.experiment.hardware",
 )
 """The modules that declare the bundles the paper's claims read (each registers its own, beside its class)."""

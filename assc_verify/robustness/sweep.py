@@ -33,13 +33,13 @@ from typing import Any
 import numpy as np
 
 from assc_verify._check import integer
+from assc_verify.claims.assumptions import Assumption, Inputs
+from assc_verify.claims.core import VERDICTS, Part
+from assc_verify.claims.registry import select
 from assc_verify.errors import AsscError, OptionError
-from assc_verify.study.assumptions import Assumption, Inputs
-from assc_verify.study.claims import VERDICTS
-from assc_verify.study.design import MAX_SAMPLES, Design, make_design
-from assc_verify.study.registry import ClaimGroup, select
-from assc_verify.study.sensitivity import RBD_MIN_SAMPLES, ClaimRobustness, analyse_claim
-from assc_verify.study.tasks import StoredResultWarning, evaluate, load_stored, store_result, task_key, warm_up
+from assc_verify.robustness.design import MAX_SAMPLES, Design, make_design
+from assc_verify.robustness.sensitivity import RBD_MIN_SAMPLES, ClaimRobustness, analyse_claim
+from assc_verify.robustness.tasks import StoredResultWarning, evaluate, load_stored, store_result, task_key, warm_up
 
 # ----------------------------------------------------------------------------- the sweep
 
@@ -177,7 +177,7 @@ def sweep(
         figures: draw each fragile claim's verdict map into ``out``.
         on_start: called with the Dask client once the tasks are submitted (tests kill a worker here).
     """
-    from assc_verify.study.assumptions import assumption_table
+    from assc_verify.claims.assumptions import assumption_table
 
     samples = integer("samples", samples, 2, MAX_SAMPLES)
     seed = integer("seed", seed, 0)
@@ -192,7 +192,8 @@ def sweep(
         names += list(g.inputs)
         if printing_precision and g.kappas:
             names += [n for n in table if n.startswith("model.kappa")]
-    names = list(dict.fromkeys(n for n in names if table[n].swept))
+    order = {n: i for i, n in enumerate(table)}  # the assumptions' own order, not the order claims declare them
+    names = sorted(dict.fromkeys(n for n in names if table[n].swept), key=order.__getitem__)
     design = make_design([table[n] for n in names], samples, seed, method)
     group_settings = {g.name: dict(g.settings) for g, _ in chosen.values()}
     if settings is not None and not isinstance(settings, Mapping):
@@ -204,8 +205,7 @@ def sweep(
             raise OptionError("settings", gname, f"not a selected group; selected: {', '.join(group_settings)}")
         if not isinstance(extra, Mapping):
             raise OptionError("settings", gname, "give a mapping of the judge's keywords")
-        judge = chosen[gname][0].judge
-        accepted = set(inspect.signature(judge).parameters) - {"inputs", "seed"}
+        accepted = set(inspect.signature(chosen[gname][0].evidence).parameters) - {"inputs", "robot", "seed"}
         unknown = sorted(set(extra) - accepted)
         if unknown:
             raise OptionError(
@@ -222,7 +222,7 @@ def sweep(
         prepare_out_dir(out, option="out")  # a file there, or a folder that cannot be written: bad input
         store = prepare_out_dir(Path(out) / "points", option="out")
 
-    tasks: list[tuple[str, int, dict[str, float], ClaimGroup]] = []  # (group, point index or -1, values, group)
+    tasks: list[tuple[str, int, dict[str, float], Part]] = []  # (group, point index or -1, values, group)
     points = design.points()
     for g, _ids in chosen.values():
         own = _group_inputs(g, names)
@@ -236,7 +236,7 @@ def sweep(
         for k, (_gn, _i, _vals, g) in zip(keys, tasks, strict=True):
             f = store / f"{k}.json"
             if f.exists() or f.is_symlink():
-                stored, why = load_stored(f, k, g.claim_ids)
+                stored, why = load_stored(f, k, chosen[g.name][0].swept_ids)
                 if stored is not None:
                     results[k] = stored
                 else:
@@ -257,7 +257,7 @@ def sweep(
         warm_up([t[0] for _, t in todo])
         bar = _bar(len(todo), progress)
         for k, (gn, _i, vals, g) in todo:
-            _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn], g.claim_ids))
+            _record(results, store, k, evaluate(g.judge, vals, seed, group_settings[gn], g.swept_ids))
             bar.update(1)
         bar.close()
     elif todo:
@@ -315,7 +315,7 @@ def sweep(
     return res
 
 
-def _group_inputs(g: ClaimGroup, names: list[str]) -> set[str]:
+def _group_inputs(g: Part, names: list[str]) -> set[str]:
     """The swept assumptions one group reads: its own, and the plant's kappas where it reads them."""
     return set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
 
@@ -354,7 +354,7 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
         futures = []
         for k, (gn, _i, vals, g) in todo:
             fut = client.submit(
-                evaluate, g.judge, vals, seed, group_settings[gn], g.claim_ids, key=f"assc-verify-{k}", retries=3
+                evaluate, g.judge, vals, seed, group_settings[gn], g.swept_ids, key=f"assc-verify-{k}", retries=3
             )
             by_key[fut.key] = k
             futures.append(fut)

@@ -14,7 +14,7 @@ from assc_verify.params import Plausible, param_field, register_bundle, validate
 
 @dataclass(frozen=True)
 class ClaimRules:
-    """Thresholds of the simulation claims' rules (see :func:`assc_verify.study.claims.simulation_claims`)."""
+    """Thresholds of the simulation claims' rules (see :func:`assc_verify.claims.simulation`)."""
 
     weights_band: float = param_field(
         0.10,

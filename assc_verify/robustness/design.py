@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from assc_verify._check import integer
+from assc_verify.claims.assumptions import Assumption
 from assc_verify.errors import OptionError
-from assc_verify.study.assumptions import Assumption
 
 METHODS = ("sobol", "lhs")
 MAX_SAMPLES = 100_000

@@ -14,9 +14,9 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from assc_verify.claims.assumptions import Inputs
+from assc_verify.claims.core import NOT_CHECKABLE, VERDICTS
 from assc_verify.errors import AsscError, InfeasibleError
-from assc_verify.study.assumptions import Inputs
-from assc_verify.study.claims import NOT_CHECKABLE, VERDICTS
 
 
 def _version() -> str:
@@ -47,7 +47,8 @@ def evaluate(
     settings: Mapping[str, Any],
     claim_ids: Sequence[str] = (),
 ) -> dict:
-    """One task: the claims ``judge`` gives at these values, as verdicts and margins (runs in a worker).
+    """One task: the claims ``judge`` gives at these values (``Part.judge``: claim id -> Judgement), as verdicts
+    and margins of ``claim_ids`` (runs in a worker).
 
     Values that no rigid body realises (:class:`~assc_verify.errors.InfeasibleError`, e.g. printed kappas
     moved past the feasibility boundary) are a finding about the point, not an error of the sweep: each of
@@ -59,7 +60,7 @@ def evaluate(
         # builds an example, which hypothesis takes for a strategy using `random`; the searches do not.
         warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
         try:
-            claims = judge(Inputs(dict(values)), seed=seed, **dict(settings))
+            judgements = judge(Inputs(dict(values)), seed=seed, **dict(settings))
         except InfeasibleError as exc:
             if not claim_ids:
                 raise
@@ -70,7 +71,9 @@ def evaluate(
             }
     return {
         "claims": {
-            c.id: {"verdict": c.verdict, "margin": None if c.margin is None else float(c.margin)} for c in claims
+            cid: {"verdict": j.verdict, "margin": None if j.margin is None else float(j.margin)}
+            for cid, j in judgements.items()
+            if not claim_ids or cid in claim_ids
         },
         "wall_s": time.perf_counter() - t0,
     }

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from assc_verify.study.claims import CONFIRMED, VERDICTS
-from assc_verify.study.design import Design
+from assc_verify.claims.core import CONFIRMED, VERDICTS
+from assc_verify.robustness.design import Design
 
 RBD_MIN_SAMPLES = 32  # below this, rank correlations (RBD-FAST's harmonics need the points)
 

@@ -1,0 +1,250 @@
+"""Beyond the paper: its simulation and stability claims judged on another robot.
+
+The same questions as :mod:`assc_verify.claims.simulation` and :mod:`assc_verify.claims.stability`, asked of the
+library's n-joint laws on any robot with a task to follow (the paper's circle moved to its tool): does ASSC with
+the paper's gains keep the loop bounded, does it track better than ASC (with the paper's gains and with gains
+scaled to the robot), does the proof's beta condition hold there, and does L decrease outside the bounds?
+Claim ids carry the robot: ``beyond.<robot>.<claim>``; :func:`simulation_part` and :func:`stability_part` declare
+them for one robot.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.rules import ClaimRules
+
+STABILITY_STATES = 4000
+"""Random states of the search for dL/dt > 0 outside the bounds on another robot (then Powell from the worst)."""
+
+
+def stem(robot: Any) -> str:
+    """The robot's part of its claims' ids."""
+    return str(robot.name).replace("/", "_")
+
+
+def robot_scenario(duration: float, seed: int = 0) -> Any:
+    """The paper's scenario on another robot, over ``duration`` [s]: the load change at 30 s (at half the run in
+    a shorter one), errors measured from 10 s (from half the run)."""
+    from assc_verify.simulation.scenario import Scenario
+
+    load_time = 30.0 if duration > 30.0 else duration / 2
+    return Scenario(duration=duration, load_time=load_time, seed=seed, convergence_time=min(10.0, duration / 2))
+
+
+def gain_scale(robot: Any, K: float, step: float) -> float:
+    """rho = lambda_min(M(home)) / (K h): the largest factor that keeps K h / lambda_min(M) <= 1 at the step h (a
+    third of RK4's real-axis stability limit).  The paper's K = K I acts on every joint alike, so the lightest
+    joint (a wrist) caps it."""
+    lam = float(np.linalg.eigvalsh(robot.rigid_body.mass_matrix(robot.home))[0])
+    return lam / (K * step)
+
+
+def scaled(controller: Any, rho: float) -> Any:
+    """The controller with K, K2 and beta0 (where it has them) times rho; every other gain the paper's."""
+    g = controller.gains
+    kw = {k: getattr(g, k) * rho for k in ("K", "K2", "beta0") if hasattr(g, k)}
+    return dataclasses.replace(controller, gains=dataclasses.replace(g, **kw))
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One run on the robot: whether it diverged, and its max ||e|| after the convergence time [rad] (None if
+    the run ended before it)."""
+
+    diverged: bool
+    max_after: float | None
+
+
+@dataclass(frozen=True)
+class RobotSimulationEvidence:
+    """What the simulation claims on another robot read.
+
+    Attributes:
+        duration, convergence_time: the scenario's [s].
+        gain_scale: rho of :func:`gain_scale`.
+        assc_paper, asc_paper, assc_scaled, asc_scaled: ASSC and ASC with the paper's and with scaled gains.
+    """
+
+    duration: float
+    convergence_time: float
+    gain_scale: float
+    assc_paper: Outcome
+    asc_paper: Outcome
+    assc_scaled: Outcome
+    asc_scaled: Outcome
+
+
+@dataclass(frozen=True)
+class RobotSimulationStudy:
+    """:func:`measure_simulation`'s Evidence with the runs (label -> Run), the scenario and the circle."""
+
+    evidence: RobotSimulationEvidence
+    runs: dict[str, Any]
+    scenario: Any
+    circle: Any
+
+
+def measure_simulation(
+    robot: Any, *, duration: float = 50.0, seed: int = 0, progress: Any = None
+) -> RobotSimulationStudy:
+    """ASSC and ASC with the paper's gains and with scaled gains, and CTC, along the paper's circle moved to the
+    robot's tool, on the compiled engine."""
+    from assc_verify.control import make_controller
+    from assc_verify.kinematics.references import default_path
+    from assc_verify.simulation.run import simulate
+
+    circle = default_path(robot)
+    sc = robot_scenario(duration, seed)
+    rho = gain_scale(robot, make_controller("assc").gains.K, sc.step)
+    variants = {
+        "ASSC (paper's gains)": make_controller("assc"),
+        "ASC (paper's gains)": make_controller("asc"),
+        f"ASSC (x{rho:.3g})": scaled(make_controller("assc"), rho),
+        f"ASC (x{rho:.3g})": scaled(make_controller("asc"), rho),
+        "CTC": make_controller("ctc"),
+    }
+    runs = {}
+    for label, ctrl in variants.items():
+        if progress is not None:
+            progress(f"  {robot.name}: {label}, {sc.duration:g} s on the compiled engine (compiled on first use)")
+        runs[label] = simulate(ctrl, sc, robot=robot, path=circle)
+    out = [Outcome(bool(r.result.diverged), r.metrics.max_error_after_convergence) for r in list(runs.values())[:4]]
+    ev = RobotSimulationEvidence(sc.duration, sc.convergence_time, rho, *out)
+    return RobotSimulationStudy(ev, runs, sc, circle)
+
+
+def simulation_evidence(robot: Any, *, duration: float = 50.0, seed: int = 0) -> RobotSimulationEvidence:
+    return measure_simulation(robot, duration=duration, seed=seed).evidence
+
+
+def _bounded(ev: RobotSimulationEvidence, rules: ClaimRules) -> Judgement:
+    """ASSC with the paper's gains does not diverge over the run."""
+    return Judgement(CONFIRMED if not ev.assc_paper.diverged else REFUTED)
+
+
+def _better(assc: str, asc: str) -> Any:
+    def judge(ev: RobotSimulationEvidence, rules: ClaimRules) -> Judgement:
+        ea, eb = getattr(ev, assc).max_after, getattr(ev, asc).max_after
+        better = ea is not None and eb is not None and ea < eb
+        return Judgement(CONFIRMED if better else REFUTED, None if ea is None or eb is None else float(eb - ea))
+
+    judge.__doc__ = "ASSC's max error after the convergence time smaller than ASC's (margin in rad)."
+    return judge
+
+
+def simulation_claims(robot: Any) -> tuple[ClaimSpec, ...]:
+    s = stem(robot)
+    return (
+        ClaimSpec(
+            f"beyond.{s}.bounded",
+            "ASSC keeps the closed loop bounded (with the paper's gains)",
+            f"{robot.name}, {robot.n} joints",
+            (),
+            _bounded,
+            "errors",
+        ),
+        *(
+            ClaimSpec(
+                f"beyond.{s}.better_than_asc_{tag}",
+                "ASSC tracks better than ASC",
+                f"{robot.name}, {tag.replace('_', ' ')}",
+                (),
+                _better(f"assc_{k}", f"asc_{k}"),
+                "errors",
+            )
+            for tag, k in (("paper_gains", "paper"), ("scaled_gains", "scaled"))
+        ),
+    )
+
+
+def stability_evidence(robot: Any, *, duration: float = 50.0, seed: int = 0) -> Any:
+    """The UUB constants of n-joint ASSC with the paper's gains on the robot, and the search for dL/dt > 0 outside
+    the bounds (:func:`assc_verify.stability.robot.robot_stability`)."""
+    from assc_verify.control.laws import ASSC
+    from assc_verify.kinematics.references import default_path, fourier_reference
+    from assc_verify.stability.robot import robot_stability
+
+    ref = fourier_reference(robot, default_path(robot))
+    return robot_stability(
+        robot, ref, ASSC(), scenario=robot_scenario(duration, seed), samples=STABILITY_STATES, seed=seed
+    )
+
+
+def _beta_condition(ev: Any, rules: ClaimRules) -> Judgement:
+    """The fuzzy beta's largest value reaches eps_m + b_d (margin in N m)."""
+    return Judgement(CONFIRMED if ev.beta_condition else REFUTED, float(ev.beta_range[1] - ev.beta_proof))
+
+
+def _decrease(tag: str) -> Any:
+    def judge(ev: Any, rules: ClaimRules) -> Judgement:
+        holds, worst = (
+            (ev.decrease_holds, ev.refined_dLdt_proof)
+            if tag == "proof_beta"
+            else (ev.decrease_holds_fuzzy, ev.refined_dLdt_fuzzy)
+        )
+        return Judgement(CONFIRMED if holds else REFUTED, float(-worst))
+
+    judge.__doc__ = "No state found outside the bounds where dL/dt > 0 (margin: minus the largest dL/dt found)."
+    return judge
+
+
+def stability_claims(robot: Any) -> tuple[ClaimSpec, ...]:
+    s = stem(robot)
+    return (
+        ClaimSpec(
+            f"beyond.{s}.beta_condition",
+            "beta >= eps_m + b_d (the proof's condition on the switching gain)",
+            f"Sec. 2.4 on {robot.name}",
+            (),
+            _beta_condition,
+        ),
+        *(
+            ClaimSpec(
+                f"beyond.{s}.decrease_{tag}",
+                "dL/dt < 0 outside the bounds eta1, eta2",
+                f"eqs. (15)-(17) on {robot.name}, {tag.replace('_', ' ')}",
+                (),
+                _decrease(tag),
+            )
+            for tag in ("proof_beta", "fuzzy_beta")
+        ),
+    )
+
+
+def _on_robot(fn: Any) -> Any:
+    def evidence(inputs: Any = None, robot: Any = None, *, seed: int = 0, duration: float = 50.0) -> Any:
+        if robot is None:
+            from assc_verify.errors import OptionError
+
+            raise OptionError("robot", robot, "the claims beyond the paper need the robot they are judged on")
+        return fn(robot, duration=duration, seed=seed)
+
+    return evidence
+
+
+def simulation_part(robot: Any) -> Part:
+    """The simulation claims on ``robot``."""
+    return Part(
+        "beyond_simulation",
+        f"the paper's scenario on {robot.name}",
+        simulation_claims(robot),
+        _on_robot(simulation_evidence),
+        sweepable=False,
+    )
+
+
+def stability_part(robot: Any) -> Part:
+    """The stability claims on ``robot``."""
+    return Part(
+        "beyond_stability",
+        f"the stability argument on {robot.name}",
+        stability_claims(robot),
+        _on_robot(stability_evidence),
+        sweepable=False,
+    )

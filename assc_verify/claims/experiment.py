@@ -1,0 +1,277 @@
+"""The experiment claims of Sec. 3.2 (Figs. 14-16), judged on the emulated rig.
+
+:func:`evidence` runs the emulated experiment (ASSC and ASC warm-started, ASSC from zero weights) and the two
+stability computations at the paper's period, and measures what the four claims' rules read (an
+:class:`ExperimentEvidence`); :func:`measure` also keeps the runs and, with ``extras``, what only the report
+shows.  Each claim is declared below with its rule.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from assc_verify.claims.assumptions import Inputs
+from assc_verify.claims.core import CONFIRMED, NOT_CHECKABLE, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.rules import ClaimRules
+from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Hardware
+
+HARDWARE = tuple(
+    f"hardware.{f.name}"
+    for f in dataclasses.fields(Hardware)
+    if f.metadata.get("provenance") == "assumed" and f.metadata["plausible"].swept
+)
+"""The swept assumptions of the emulated rig (motor, gearbox, bridge, encoder)."""
+
+
+@dataclass(frozen=True)
+class RunStats:
+    """One emulated run: RMS of ||e|| over it, its max after the convergence time (inf if it diverged) and its
+    RMS before [rad]."""
+
+    rms: float
+    max_after: float
+    rms_before: float
+
+
+@dataclass(frozen=True)
+class ExperimentEvidence:
+    """What the experiment claims' rules read.
+
+    Attributes:
+        period: the control period [s].
+        bounds: the paper's error bounds per joint [rad].
+        max_after, asc_max_after: ASSC's and ASC's max abs(e_i) after the convergence time per joint [rad]
+            (None if the run does not reach it).
+        saturated: share of the control instants with a clipped duty, per joint.
+        diverged: whether ASSC's run diverged.
+        assc, asc, zero: ASSC and ASC warm-started, ASSC from zero weights.
+        convergence_time: the experiment's convergence time [s].
+        radius: spectral radius of one period's linearisation of ASSC's loop at ``period``.
+        sim_stable, sim_last_error: whether the unsaturated, unquantised loop settles, and its last error [rad].
+        largest_stable_period, largest_stable_period_ideal: with the motors, with an ideal torque source [s].
+        reflected_inertia: N^2 J_m [kg m^2]; back_emf_damping: N^2 k_t k_e / R [N m s/rad];
+        stall_torque: at the joint [N m]; resolution: joint angle per encoder count [rad].
+    """
+
+    period: float
+    bounds: tuple[float, ...]
+    max_after: tuple[float, ...] | None
+    asc_max_after: tuple[float, ...] | None
+    saturated: tuple[float, ...]
+    diverged: bool
+    assc: RunStats
+    asc: RunStats
+    zero: RunStats
+    convergence_time: float
+    radius: float
+    sim_stable: bool
+    sim_last_error: float
+    largest_stable_period: float
+    largest_stable_period_ideal: float
+    reflected_inertia: float
+    back_emf_damping: float
+    stall_torque: float
+    resolution: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class ExperimentStudy:
+    """What :func:`measure` measured: the claims' Evidence, the runs for the figures, and the report's extras."""
+
+    evidence: ExperimentEvidence
+    runs: dict[str, Any]
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+def _tuple(x: Sequence[float] | None) -> tuple[float, ...] | None:
+    return None if x is None else tuple(float(v) for v in x)
+
+
+def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, extras: bool = False) -> ExperimentStudy:
+    """Emulate the experiment and measure what the claims' rules read.
+
+    Args:
+        inputs: the assumed values (default every default).
+        robot: must be None: the experiment's rig is the paper's robot's.
+        seed: the seed of the simulation whose final weights start the experiment.
+        extras: also compute what only the report's text and figures use: the effects switched off in
+            turn, the largest stable period against K and against the rotor inertia, the (period, K) map.
+    """
+    from assc_verify.control import make_controller
+    from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation
+    from assc_verify.experiment.emulate import norm_stats, run_experiment
+    from assc_verify.experiment.hardware import Effects
+
+    if robot is not None:
+        from assc_verify.errors import OptionError
+
+        raise OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
+    inputs = inputs or Inputs()
+    hw = inputs.hardware()
+    setup = inputs.experiment(seed=seed)
+    loop = DigitalLoop()
+    assc, asc = make_controller("assc"), make_controller("asc")
+    runs = {
+        "assc": run_experiment(assc, setup=setup, hardware=hw, loop=loop),
+        "asc": run_experiment(asc, setup=setup, hardware=hw, loop=loop),
+        "assc_zero": run_experiment(assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop),
+    }
+    radius = spectral_radius(assc, hardware=hw, loop=loop)
+    sim_stable, sim_last = stable_by_simulation(assc, hardware=hw, loop=loop)
+    ct = setup.convergence_time
+
+    def stats(name: str) -> RunStats:
+        return RunStats(**norm_stats(runs[name].run, ct))
+
+    ev = ExperimentEvidence(
+        period=loop.period,
+        bounds=tuple(PAPER_BOUNDS),
+        max_after=_tuple(runs["assc"].max_error_after_convergence),
+        asc_max_after=_tuple(runs["asc"].max_error_after_convergence),
+        saturated=tuple(runs["assc"].saturated_fraction),
+        diverged=bool(runs["assc"].run.diverged),
+        assc=stats("assc"),
+        asc=stats("asc"),
+        zero=stats("assc_zero"),
+        convergence_time=ct,
+        radius=radius,
+        sim_stable=bool(sim_stable),
+        sim_last_error=sim_last,
+        largest_stable_period=largest_stable_period(assc, hardware=hw, loop=loop),
+        largest_stable_period_ideal=largest_stable_period(assc, hardware=hw, loop=loop, effects=Effects(ideal=True)),
+        reflected_inertia=hw.reflected_inertia,
+        back_emf_damping=hw.back_emf_damping,
+        stall_torque=hw.stall_torque,
+        resolution=hw.joint_resolution,
+    )
+    study = ExperimentStudy(ev, runs)
+    if extras:
+        from assc_verify.experiment.analysis import effect_table, stability_map, with_gain
+
+        study.extras["effects"] = effect_table(assc, hardware=hw, loop=loop, setup=setup)
+        gains = [2.0, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0]
+        study.extras["period_vs_K"] = [
+            [K, largest_stable_period(with_gain(assc, K), hardware=hw, loop=loop, points=4)] for K in gains
+        ]
+        inertias = [0.0, 5e-7, 1e-6, 2.5e-6, 5e-6, 1e-5, 2e-5]
+        study.extras["period_vs_Jm"] = [
+            [
+                J,
+                largest_stable_period(
+                    assc,
+                    hardware=dataclasses.replace(hw, rotor_inertia=J) if J > 0 else hw,
+                    loop=loop,
+                    effects=None if J > 0 else Effects(rotor_inertia=False),
+                    points=4,
+                ),
+            ]
+            for J in inertias
+        ]
+        study.extras["map"] = stability_map(
+            assc, [1e-3, 2e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.5e-2], [2.0, 3.0, 5.0, 8.0, 12.0, 25.0], hardware=hw
+        )
+    return study
+
+
+def evidence(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0) -> ExperimentEvidence:
+    """The experiment claims' evidence at these assumed values (:func:`measure` without the extras)."""
+    return measure(inputs, robot, seed=seed).evidence
+
+
+# ----------------------------------------------------------------------------- the claims and their rules
+def bounds_hold(max_after: Sequence[float] | None, bounds: Any = PAPER_BOUNDS) -> bool:
+    """The rule of ``exp.error_bounds``: every joint's max error after convergence within its bound."""
+    return max_after is not None and bool(np.all(np.asarray(max_after) <= np.asarray(bounds)))
+
+
+def tracks_better(a: RunStats, b: RunStats) -> bool:
+    """The rule of ``exp.assc_tracks_better``: smaller RMS ||e|| and smaller max ||e|| after convergence."""
+    return a.rms < b.rms and a.max_after < b.max_after
+
+
+def _error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
+    """Every joint within the paper's bound after convergence (margin: log of the smallest bound / error)."""
+    if ev.max_after is None:
+        return Judgement(REFUTED if ev.diverged else NOT_CHECKABLE)
+    bounds = np.asarray(ev.bounds)
+    ratio = bounds / np.maximum(np.asarray(ev.max_after), 1e-300)
+    return Judgement(CONFIRMED if bounds_hold(ev.max_after, bounds) else REFUTED, float(np.log(ratio.min())))
+
+
+def _tracks_better(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
+    a, b = ev.assc, ev.asc
+    margin = (
+        float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
+        if np.isfinite(a.max_after) and np.isfinite(b.max_after)
+        else None
+    )
+    return Judgement(CONFIRMED if tracks_better(a, b) else REFUTED, margin)
+
+
+def _warm_start(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
+    """The warm start has the smaller RMS error before the convergence time."""
+    a, z = ev.assc, ev.zero
+    return Judgement(CONFIRMED if a.rms_before < z.rms_before else REFUTED, float(np.log(z.rms_before / a.rms_before)))
+
+
+def _period_stable(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
+    """Stable at the paper's period by both the linearisation and the unclipped run; refuted when both say
+    unstable; not checkable when they disagree (margin: log of the largest stable period / the period)."""
+    lin, sim = ev.radius < 1.0, ev.sim_stable
+    verdict = CONFIRMED if lin and sim else (REFUTED if not lin and not sim else NOT_CHECKABLE)
+    return Judgement(verdict, float(np.log(ev.largest_stable_period / ev.period)))
+
+
+_READS = (*HARDWARE, "experiment.convergence_time")
+
+CLAIMS = (
+    ClaimSpec(
+        "exp.error_bounds",
+        "ASSC's tracking error does not exceed 5.10^-3 rad for the first joint, 5.10^-3 rad for the second "
+        "joint, and 0.02 rad for the third joint",
+        "Sec. 3.2, Fig. 14",
+        _READS,
+        _error_bounds,
+        "fig14",
+    ),
+    ClaimSpec(
+        "exp.assc_tracks_better",
+        "indicating that ASSC has a smaller tracking error than ASC",
+        "Sec. 3.2, Figs. 14-15",
+        _READS,
+        _tracks_better,
+        "fig15",
+    ),
+    ClaimSpec(
+        "exp.warm_start",
+        "To make the network training process fast, we use the convergence weights in the simulation",
+        "Sec. 3.2",
+        _READS,
+        _warm_start,
+        "warm",
+    ),
+    ClaimSpec(
+        "exp.period_stable",
+        "We use the STM32F407 microcontroller to implement the controllers ... with sampling time 0.01s",
+        "Sec. 3.2 with Sec. 3.1",
+        HARDWARE,
+        _period_stable,
+        "map",
+    ),
+)
+
+PART = Part(
+    "exp",
+    "the experiment of Sec. 3.2 on the emulated rig",
+    CLAIMS,
+    evidence,
+    cost="three emulated 50 s experiments and two stability computations, about 10 s",
+)

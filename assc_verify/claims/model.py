@@ -1,0 +1,191 @@
+"""The model claims (eq. 18, Properties 1 and 2): the closed form against the rigid-body dynamics of a URDF.
+
+:func:`evidence` cross-checks eq. (18) with the kappas of the inputs against Pinocchio's dynamics of a URDF: the
+robot's (the report's, or a user's ``--urdf``), or without a robot one realised from the inputs (kappas,
+realisation choices, joint limits) with Pinocchio's gravity set to the inputs' ``model.g``, so that a sweep
+checks that no free choice of the realisation, and no plausible velocity box, changes a verdict.  With
+``certify`` it also certifies Property 1's constants by interval branch and bound.  Each claim is declared below
+with its rule.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from assc_verify.claims.assumptions import Inputs
+from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.rules import ClaimRules
+from assc_verify.model.crosscheck import CrossCheckResult
+
+REALISATION = (
+    "model.g",
+    "realisation.lc2",
+    "realisation.lc3",
+    "realisation.sigma_yy2",
+    "realisation.sigma_yy3",
+    "realisation.m1",
+    "realisation.c1z",
+)
+"""What the URDF realised from the kappas depends on, besides the kappas."""
+
+
+@dataclass(frozen=True)
+class ModelEvidence:
+    """What the model claims' rules read.
+
+    Attributes:
+        crosscheck: eq. (18) against the URDF (:func:`assc_verify.model.crosscheck.crosscheck`): the terms'
+            errors, symmetry, definiteness, skew-symmetry, Christoffel and gravity checks, Property 1's searched
+            constants.
+        certified: Property 1's certified brackets over the same joint box
+            (:func:`assc_verify.certify.property1.certify_property1`), or None where not certified.
+    """
+
+    crosscheck: CrossCheckResult
+    certified: Any = None
+
+
+def realised_model(inputs: Inputs | None = None) -> Any:
+    """The Pinocchio model of the URDF realised from the inputs."""
+    from assc_verify.robots.scorbot.urdf import realised_model as realise_urdf
+
+    inputs = inputs or Inputs()
+    return realise_urdf(inputs.paper(), inputs.realisation(), inputs.joint_limits())
+
+
+def evidence(
+    inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, samples: int = 1000, certify: bool = False
+) -> ModelEvidence:
+    """Cross-check eq. (18) at ``samples`` seeded states of the joint box (and certify Property 1 with
+    ``certify``).
+
+    Args:
+        inputs: the assumed values (the kappas, and without a robot the realisation).
+        robot: the robot whose URDF eq. (18) is checked against, with the robot's own table unless the inputs
+            move the kappas; None realises a URDF from the inputs.
+    """
+    from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.eq18_check import Eq18Model
+    from assc_verify.robots.scorbot.robot import paper_params, scorbot
+
+    inputs = inputs or Inputs()
+    if robot is None:
+        params = inputs.paper()
+        urdf = realised_model(inputs)
+        if certify:
+            robot = scorbot(params=params)
+    else:  # the robot's own table, unless the inputs move the kappas
+        params = inputs.paper() if any(k.startswith("model.") for k in inputs.values) else paper_params(robot)
+        urdf = robot.rigid_body
+    cc = crosscheck(urdf, Eq18Model(params), samples=samples, seed=seed)
+    cert = None
+    if certify:
+        from assc_verify.certify.property1 import certify_property1
+
+        cert = certify_property1(robot, cc.q_lower, cc.q_upper)
+    return ModelEvidence(cc, cert)
+
+
+def _agree(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    """Every term of eq. (18) equals the URDF's within the cross-check's tolerance."""
+    return Judgement(CONFIRMED if ev.crosscheck.agree else REFUTED)
+
+
+def _spd(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    """M symmetric and positive definite at every sample, and its smallest eigenvalue over the box positive."""
+    cc = ev.crosscheck
+    spd = all(cc.symmetric.values()) and all(cc.positive_definite.values()) and cc.property1.m_min.value > 0
+    return Judgement(CONFIRMED if spd else REFUTED)
+
+
+def _property1_M(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    p1 = ev.crosscheck.property1
+    return Judgement(CONFIRMED if 0 < p1.m_min.value <= p1.m_max.value < np.inf else REFUTED)
+
+
+def coriolis_unbounded(ev: ModelEvidence) -> bool:
+    """||C|| <= b_C for one constant b_C fails: C is linear in dphi and not identically zero, so it holds for
+    every velocity only if C vanishes."""
+    p1, tol = ev.crosscheck.property1, ev.crosscheck.tolerance
+    linear = p1.homogeneity_error <= tol.bound(p1.b_C.value)
+    return bool(linear and p1.c_C.value > tol.bound(p1.c_C.value))
+
+
+def _property1_C(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    return Judgement(REFUTED if coriolis_unbounded(ev) else CONFIRMED)
+
+
+def _property1_G(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    return Judgement(CONFIRMED if np.isfinite(ev.crosscheck.property1.b_G.value) else REFUTED)
+
+
+def _property2(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    return Judgement(CONFIRMED if ev.crosscheck.skew_paper.holds else REFUTED)
+
+
+def _christoffel(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    return Judgement(CONFIRMED if ev.crosscheck.christoffel_paper.holds else REFUTED)
+
+
+def _potential(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
+    return Judgement(CONFIRMED if ev.crosscheck.gravity.is_gradient else REFUTED)
+
+
+CLAIMS = (
+    ClaimSpec(
+        "model.eq18_rigid_body",
+        "The matrices of the dynamic equations are, (18) ... Consider a Scorbot-ER robot manipulator",
+        "Sec. 3, eq. (18)",
+        (*REALISATION, "joint_limits.velocity"),
+        _agree,
+        "errors",
+    ),
+    ClaimSpec(
+        "model.M_spd",
+        "the symmetric and positive definite inertia matrix",
+        "Sec. 2.1, eq. (1)",
+        REALISATION,
+        _spd,
+        "landscape",
+    ),
+    ClaimSpec(
+        "model.property1_M", "m_min <= ||M(phi)|| <= m_max", "Sec. 2.1, Property 1", (), _property1_M, "landscape"
+    ),
+    ClaimSpec(
+        "model.property1_C",
+        "||C(phi, dphi)|| <= b_C, where ... b_C ... positive constants",
+        "Sec. 2.1, Property 1",
+        ("joint_limits.velocity",),
+        _property1_C,
+    ),
+    ClaimSpec("model.property1_G", "||G(phi)|| <= b_G", "Sec. 2.1, Property 1", ("model.g",), _property1_G),
+    ClaimSpec(
+        "model.property2",
+        "dM/dt - 2C is skew symmetric, i.e., x^T (dM/dt - 2C) x = 0",
+        "Sec. 2.1, Property 2",
+        ("joint_limits.velocity",),
+        _property2,
+        "skew",
+    ),
+    ClaimSpec(
+        "model.C_christoffel",
+        "C(phi, dphi) ... the Coriolis-centripetal matrix",
+        "Sec. 2.1; eq. (18)",
+        ("joint_limits.velocity",),
+        _christoffel,
+    ),
+    ClaimSpec("model.G_potential", "G(phi) ... gravity vector", "Sec. 2.1; eq. (18)", REALISATION, _potential),
+)
+
+PART = Part(
+    "model",
+    "eq. (18) against the rigid-body dynamics of a URDF, Properties 1 and 2",
+    CLAIMS,
+    evidence,
+    (("samples", 500),),
+    kappas=True,
+    cost="a URDF realised and cross-checked, about 0.3 s",
+)

@@ -1,0 +1,129 @@
+"""The stability claims of Sec. 2.4: the displayed steps of the proof, the beta condition, the UUB claim for the
+proof's and for the fuzzy beta, and the sampled-data limit.
+
+The evidence is :class:`assc_verify.stability.StabilityResult` (the UUB constants over the operating domain,
+the hypothesis searches of dL/dt along the exact closed loop, the equation checks, the sampled-data limits):
+:func:`evidence` computes it at the assumed values.  Each claim is declared below with its rule.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from assc_verify.claims.assumptions import Inputs
+from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.rules import ClaimRules
+
+DOMAIN = ("domain.e_max", "domain.de_max")
+"""The operating domain over which the ideal weights, eps_m and the searches are taken."""
+
+EQUATIONS = {
+    "4": "M ds/dt = ... = -C s - tau + psi + tau_d",
+    "10": "M ds/dt = (-K + C) s + W~^T phi + (eps + tau_d - beta sgn(s))",
+    "14": "dL/dt = -s^T K s + k ||s|| tr(W~^T (W_M - W~_M)) + (eps + tau_d - beta sgn(s))",
+    "15": "dL/dt <= -lambda_min(K) ||s||^2 + k ||s|| ||W~||_F (W_m - ||W~||_F)",
+}
+"""The displayed steps of the derivation that are checked, with their quotes."""
+
+
+def evidence(
+    inputs: Inputs | None = None,
+    robot: Any = None,
+    *,
+    seed: int = 0,
+    examples: int = 40,
+    sampled: bool = False,
+    limits: dict[str, Any] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Any:
+    """The stability analysis at these assumed values (:func:`assc_verify.stability.analyse`).
+
+    Args:
+        inputs: the assumed values (the operating domain).
+        robot: must be None: another robot's stability claims are :mod:`assc_verify.claims.beyond`'s.
+        seed, examples: the searches' seed and examples per search.
+        sampled: also find the largest stable sampling period (reference-engine bisections), or take
+            ``limits`` (controller -> :class:`~assc_verify.stability.sampled.SampledLimit`) computed elsewhere.
+        progress: called with one line per step.
+    """
+    from assc_verify.stability import analyse
+
+    if robot is not None:
+        from assc_verify.errors import OptionError
+
+        raise OptionError("robot", robot, "the paper's stability claims are judged on the paper's robot")
+    inputs = inputs or Inputs()
+    return analyse(
+        examples=examples, seed=seed, sampled=sampled, progress=progress, limits=limits, domain=inputs.domain()
+    )
+
+
+def _equation(key: str) -> Callable[[Any, ClaimRules], Judgement]:
+    def judge(ev: Any, rules: ClaimRules) -> Judgement:
+        return Judgement(CONFIRMED if ev.equations[key].holds_as_printed else REFUTED)
+
+    judge.__doc__ = f"Eq. ({key}) holds as printed at random states of the domain with the exact closed loop."
+    return judge
+
+
+def _beta(ev: Any, rules: ClaimRules) -> Judgement:
+    """The fuzzy system's largest beta reaches eps_m + b_d."""
+    c = ev.constants
+    return Judgement(CONFIRMED if c.beta_range[1] >= c.beta_proof else REFUTED)
+
+
+def _uub_proof(ev: Any, rules: ClaimRules) -> Judgement:
+    """No state with ||s|| > eta1 or ||W~||_F > eta2 where dL/dt >= 0, with the proof's beta."""
+    return Judgement(CONFIRMED if ev.paper_claim_holds else REFUTED)
+
+
+def _uub_fuzzy(ev: Any, rules: ClaimRules) -> Judgement:
+    """The same with the fuzzy beta the paper runs."""
+    return Judgement(CONFIRMED if ev.fuzzy_beta_claim_holds else REFUTED)
+
+
+def _sampled(ev: Any, rules: ClaimRules) -> Judgement | None:
+    """Stable at the paper's 0.01 s as a zero-order-hold control period (by simulation, the worse law); not
+    judged when the sampled-data limit was not computed."""
+    if ev.sampled is None:
+        return None
+    worst = max(v.simulation for v in ev.sampled.values())
+    return Judgement(CONFIRMED if worst >= 0.01 else REFUTED)
+
+
+CLAIMS = (
+    *(ClaimSpec(f"stab.eq{k}", quote, f"Sec. 2, eq. ({k})", DOMAIN, _equation(k)) for k, quote in EQUATIONS.items()),
+    ClaimSpec("stab.beta", "beta = eps_m + b_d", "Sec. 2.3, eq. (9)", DOMAIN, _beta),
+    ClaimSpec(
+        "stab.uub_proof",
+        "dL/dt < 0 if ||s|| > eta1 (16) or ||W~||_F > eta2 (17) ... UUB",
+        "Sec. 2.4, eqs. (16)-(17)",
+        DOMAIN,
+        _uub_proof,
+    ),
+    ClaimSpec(
+        "stab.uub_fuzzy",
+        "the synchronization errors and approximation errors are ultimately uniformly bounded (UUB)",
+        "Sec. 2.4, for the controller of Sec. 3.1",
+        DOMAIN,
+        _uub_fuzzy,
+    ),
+    ClaimSpec(
+        "stab.sampled",
+        "sampling time 0.01s ... STM32F407 microcontroller to implement the controllers",
+        "Sec. 3.1, 3.2",
+        (),
+        _sampled,
+        swept=False,
+    ),
+)
+
+PART = Part(
+    "stab",
+    "the Lyapunov proof of Sec. 2.4 along the exact closed loop",
+    CLAIMS,
+    evidence,
+    (("examples", 40),),
+    cost="UUB constants and three hypothesis searches, about 6 s",
+)

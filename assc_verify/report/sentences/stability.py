@@ -1,0 +1,100 @@
+"""The evidence sentences of the stability claims (:mod:`assc_verify.claims.stability`); each ends by saying
+that its numbers are searched, not certified."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from assc_verify.claims.core import SEARCHED, yes_no
+from assc_verify.claims.rules import ClaimRules
+from assc_verify.claims.stability import EQUATIONS
+
+
+def _searched(text: str) -> str:
+    return f"{text} {SEARCHED}"
+
+
+def _equation(key: str) -> Callable[[Any, ClaimRules], str]:
+    def sentence(ev: Any, rules: ClaimRules) -> str:
+        c = ev.equations[key].to_dict()
+        if c["max_diff_printed"] is None:
+            diff = ""
+        elif key == "15":
+            diff = f" (fraction of states above the bound with the proof's beta: {c['max_diff_printed']:.2g})"
+        else:
+            diff = f" (largest difference as printed {c['max_diff_printed']:.2e})"
+        return _searched(
+            f"At 2000 random states of the domain with the exact closed loop{diff}: {c['note']}. "
+            f"Correct form: {c['correct_form']} (holds: {yes_no(c['corrected_holds'])}, "
+            f"difference {c['max_diff_corrected']:.1e})."
+        )
+
+    return sentence
+
+
+def beta(ev: Any, rules: ClaimRules) -> str:
+    d = ev.to_dict()
+    br = d["beta_range"]
+    return _searched(
+        f"The proof needs beta >= eps_m + b_d = {d['eps_m']:.3g} + {d['b_d']:.3g} = {d['beta_proof']:.3g} N m "
+        "(eps_m by search over the domain, b_d = 0.5 sqrt(3) for the uniform disturbance); the fuzzy system "
+        f"of Sec. 2.3 delivers beta in [{br[0]:.3g}, {br[1]:.3g}] N m."
+    )
+
+
+def uub_proof(ev: Any, rules: ClaimRules) -> str:
+    d = ev.to_dict()
+    pc = d["counterexamples"]["paper"]
+    return _searched(
+        (
+            f"With the proof's beta = eps_m + b_d, hypothesis ({d['examples']} examples, targeted, shrunk) "
+            f"finds ||s|| = {pc['s_norm']:.3g}, ||W~||_F = {pc['Wt_norm']:.3g} > eta2 = {d['eta2']:.3g} with "
+            f"dL/dt = {pc['dLdt']:.3g}: on s = 0 the weight error does not make L decrease, so the 'or' needs "
+            f"s != 0 and (17) alone gives no UUB of W~. "
+            if pc is not None
+            else f"No counterexample in {d['examples']} targeted examples. "
+        )
+        + f"The branch ||s|| > eta1 = {d['eta1']:.3g} holds: {yes_no(d['corrected_claim_holds_proof_beta'])} "
+        f"(Wm = {d['Wm']:.3g}, eps_m = {d['eps_m']:.3g} N m)."
+    )
+
+
+def uub_fuzzy(ev: Any, rules: ClaimRules) -> str:
+    d = ev.to_dict()
+    fs = d["counterexamples"]["fuzzy_s_branch"]
+    return _searched(
+        (
+            f"With the fuzzy beta the paper runs, hypothesis finds ||s|| = {fs['s_norm']:.3g} > eta1 = "
+            f"{d['eta1']:.3g}, ||W~||_F = {fs['Wt_norm']:.3g}, tau_d = "
+            f"({', '.join(f'{v:.2f}' for v in fs['tau_d'])}) N m, where dL/dt = {fs['dLdt']:.3g} > 0. "
+            if fs is not None
+            else "No counterexample on the ||s|| branch. "
+        )
+        + f"Corrected bound for this controller: eta1' = eta1 + (eps_m + b_d - beta_min) / lambda_min(K) = "
+        f"{d['corrected_eta1']:.3g}; the search finds no counterexample above it: "
+        f"{yes_no(d['corrected_claim_holds'])}."
+    )
+
+
+def sampled(ev: Any, rules: ClaimRules) -> str:
+    s = ev.to_dict()["sampled"]
+    return _searched(
+        "With the paper's gains, as a zero-order-hold control period: largest stable period "
+        + "; ".join(
+            f"{k.upper()} {v['simulation'] * 1e3:.3g} ms by simulation, {v['linearised'] * 1e3:.3g} ms by "
+            f"the linearised sampled loop (spectral radius {v['spectral_radius_at_paper_period']:.3g} at "
+            "0.01 s)"
+            for k, v in s.items()
+        )
+        + ". The library's simulations read 0.01 s as the logging interval of continuous-time control."
+    )
+
+
+SENTENCES = {
+    **{f"stab.eq{k}": _equation(k) for k in EQUATIONS},
+    "stab.beta": beta,
+    "stab.uub_proof": uub_proof,
+    "stab.uub_fuzzy": uub_fuzzy,
+    "stab.sampled": sampled,
+}
