@@ -194,18 +194,20 @@ class JointLimitError(KinematicsError):
 
 
 class UserModelError(AsscError, ValueError):
-    """A user's closed-form model cannot be used: the module does not import, the
-    function is missing, or it returns the wrong shapes.
+    """A user's code (a closed-form model, a part of claims) cannot be used: the module does not import, the
+    name is missing, or it returns the wrong shapes.
 
     Attributes:
         spec: what was given (``MODULE.py:NAME``).
         reason: what went wrong.
+        what: what the code was to be ("model", "part").
     """
 
-    def __init__(self, spec: str, reason: str) -> None:
+    def __init__(self, spec: str, reason: str, what: str = "model") -> None:
         self.spec = spec
         self.reason = reason
-        super().__init__(f"model {shown(spec, quote=False)}: {reason}")
+        self.what = what
+        super().__init__(f"{what} {shown(spec, quote=False)}: {reason}")
 
 
 class EngineRefusedError(AsscError, ValueError):

@@ -62,3 +62,6 @@ _.asc_scaled
 _.asc_max_after
 _.sim_last_error
 _.wall_s
+
+# a pytest fixture requested by name (usefixtures)
+toy

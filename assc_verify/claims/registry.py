@@ -44,8 +44,8 @@ def register_part(part: Part) -> None:
 
     Raises:
         ArgumentTypeError: not a :class:`Part`.
-        OptionError: the name of one of the library's parts, or a claim id that another part declares, or a
-            claim id outside the part's prefix.
+        OptionError: the name of one of the library's parts, or a claim id outside the part's prefix (so that
+            no two parts declare one id).
     """
     if not isinstance(part, Part):
         raise ArgumentTypeError("part", part, "a Part")
@@ -55,10 +55,6 @@ def register_part(part: Part) -> None:
     for cid in part.claim_ids:
         if not cid.startswith(part.name + "."):
             raise OptionError("claim", cid, f"the claims of the part {part.name} have ids '{part.name}.<name>'")
-    taken = {cid for p in {**builtin, **_EXTRA}.values() if p.name != part.name for cid in p.claim_ids}
-    for cid in part.claim_ids:
-        if cid in taken:
-            raise OptionError("claim", cid, "is declared by another part")
     _EXTRA[part.name] = part
 
 
@@ -108,3 +104,26 @@ def select(patterns: str | Sequence[str] | None) -> dict[str, tuple[Part, tuple[
         if ids:
             out[p.name] = (p, ids)
     return out
+
+
+def load_part(spec: str) -> Part:
+    """Register the :class:`Part` named in ``MODULE.py:NAME`` (the module imported from its own folder, as a
+    closed form of ``--model`` is) and return it.
+
+    Raises:
+        UserModelError: no such file, a module that does not import, no Part of that name.
+        OptionError: a part the registry refuses (:func:`register_part`).
+    """
+    from assc_verify.dynamics.user import load_user_attribute
+
+    module, part = load_user_attribute(spec, "Part", lambda v: isinstance(v, Part))
+    register_part(part)
+    import sys
+
+    import cloudpickle
+
+    # the module was imported from its file, under a name other processes cannot import: the sweep's Dask
+    # workers receive its functions by value
+    sys.modules[module.__name__] = module
+    cloudpickle.register_pickle_by_value(module)
+    return part

@@ -16,6 +16,7 @@ from typing import Any
 
 from assc_verify.cli.commands import (
     audit,
+    claims,
     codegen,
     crosscheck,
     experiment,
@@ -51,6 +52,7 @@ COMMANDS: dict[str, ModuleType] = {
     "audit": audit,
     "validate-params": validate_params,
     "robustness": robustness,
+    "claims": claims,
     "make-urdf": make_urdf,
 }
 """Command name -> the module that runs it (``run(args) -> exit code``)."""
@@ -195,4 +197,9 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
     refuse_empty_paths(args)
+    if getattr(args, "part", None):  # the user's own claims join every part of the library that reads the registry
+        from assc_verify.claims.registry import load_part
+
+        for spec in args.part:
+            load_part(spec)
     return COMMANDS[args.command].run(args)

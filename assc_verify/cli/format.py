@@ -216,6 +216,13 @@ def assumptions(table: list[Any]) -> None:
         print(f"{a.name:32} {a.default:<10g} [{a.low:g}, {a.high:g}] {a.scale:6} {a.unit:10} {a.reason}{swept}")
 
 
+def claims(rows: list[dict[str, Any]]) -> None:
+    """One line per claim: id, part, where, whether swept, what it reads."""
+    for r in rows:
+        reads = ", ".join(r["reads"]) or "no assumed value"
+        print(cut(f"{r['id']:32} {r['part']:8} {r['where']:34} {'swept' if r['swept'] else '     '}  reads {reads}"))
+
+
 def robustness(res: Any, out: str) -> None:
     robust = sum(c.robust for c in res.claims)
     print(

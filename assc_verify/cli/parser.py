@@ -62,6 +62,18 @@ def urdf_arg(text: str) -> str:
     return text
 
 
+def add_part_option(parser: argparse.ArgumentParser) -> None:
+    """``--part FILE.py:NAME``: a part of the user's own claims, registered before the command runs."""
+    parser.add_argument(
+        "--part",
+        action="append",
+        default=[],
+        metavar="FILE.py:NAME",
+        help="a part of your own claims (an assc_verify.claims.Part in a Python file; repeatable), registered "
+        "before the command runs",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="assc-verify", description="Check the ASSC Scorbot-ER paper model by model and claim by claim.")
     p.add_argument("--version", action="store_true", help="print the version and exit")
@@ -100,6 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="folder of an 'assc-verify robustness --out DIR' sweep, for the claims table's robustness column",
     )
+    add_part_option(r)
 
     c = sub.add_parser("crosscheck", help="compare eq. (18) with a URDF through Pinocchio")
     c.add_argument("--urdf", type=urdf_arg, default=None, help="URDF file (default: the library's Scorbot-ER)")
@@ -227,9 +240,15 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=LOW:HIGH[:SCALE]",
         help="replace an assumption's plausible range (repeatable), e.g. asc.beta0=0.2:1:log",
     )
+    add_part_option(w)
     w.add_argument("--list", action="store_true", help="list the assumptions and their ranges, and exit")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     w.add_argument("--json", action="store_true", help="print one JSON object")
+
+    k = sub.add_parser("claims", help="list every claim: its part, where in the paper, what it reads, whether swept")
+    k.add_argument("--claims", default="*", help="comma-separated patterns on claim ids (default all)")
+    add_part_option(k)
+    k.add_argument("--json", action="store_true", help="print one JSON list")
 
     x = sub.add_parser(
         "experiment", help="the experiment of Sec. 3.2 emulated: geared DC motors, H-bridge, encoders, digital loop"
@@ -303,7 +322,7 @@ def cli_option(parser: argparse.ArgumentParser, command: str, name: str) -> str:
     return name
 
 
-PATH_OPTIONS = ("out", "plot", "robustness", "urdf", "model", "scheduler")
+PATH_OPTIONS = ("out", "plot", "robustness", "urdf", "model", "scheduler", "part")
 """Options that name a file, folder or address: an empty value is refused rather than read as the default."""
 
 

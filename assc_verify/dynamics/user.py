@@ -142,6 +142,40 @@ class UserModel:
         raise UserModelError(self.spec, "a closed form without a parameter vector cannot be rescaled")
 
 
+def load_user_attribute(spec: str, kind: str, accepts: Callable[[Any], bool]) -> tuple[Any, Any]:
+    """The module of ``MODULE.py:NAME`` (imported from its own folder) and its attribute NAME.
+
+    Args:
+        spec: path of a Python file, a colon, a name.
+        kind: what NAME must be, for the messages ("function", "Part").
+        accepts: whether an attribute is one.
+
+    Raises:
+        UserModelError: bad spec, no such file, a module that does not import, no such attribute or not one.
+    """
+    role = "model" if kind == "function" else kind.lower()
+    if not isinstance(spec, str) or ":" not in spec:
+        raise UserModelError(str(spec), f"expected MODULE.py:NAME (a Python file, a colon, a {kind} name)", role)
+    file, _, name = spec.rpartition(":")
+    path = Path(os.path.expanduser(file))
+    if not file or not name.isidentifier():
+        raise UserModelError(spec, f"expected MODULE.py:NAME (a Python file, a colon, a {kind} name)", role)
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "is not a regular file" if path.exists() else "does not exist"
+        raise UserModelError(spec, f"{file} {what}; expected a Python file", role)
+    try:
+        module = _import(spec, path)
+    except UserModelError as exc:
+        raise UserModelError(spec, exc.reason, role) from exc.__cause__
+    value = getattr(module, name, None)
+    if value is None or not accepts(value):
+        found = sorted(k for k, v in vars(module).items() if accepts(v) and not k.startswith("_"))
+        kinds = "functions" if kind == "function" else f"{kind}s"
+        reason = f"{path.name} defines no {kind} {name} ({kinds} there: {', '.join(found) or 'none'})"
+        raise UserModelError(spec, reason, role)
+    return module, value
+
+
 def load_user_model(spec: str, n: int | None = None) -> UserModel:
     """Load ``MODULE.py:NAME``.
 
@@ -154,26 +188,11 @@ def load_user_model(spec: str, n: int | None = None) -> UserModel:
             function, an ``ANGLE_MAP`` that is not an invertible n-by-n matrix,
             or a function whose results have the wrong shapes.
     """
-    if not isinstance(spec, str) or ":" not in spec:
-        raise UserModelError(str(spec), "expected MODULE.py:NAME (a Python file, a colon, a function name)")
     if n is not None:
         from assc_verify._check import integer
 
         n = integer("n", n, 1, 1000, "joints of a closed form")
-    file, _, fname = spec.rpartition(":")
-    path = Path(os.path.expanduser(file))
-    if not file or not fname.isidentifier():
-        raise UserModelError(spec, "expected MODULE.py:NAME (a Python file, a colon, a function name)")
-    if not path.is_file():
-        what = "is a folder" if path.is_dir() else "is not a regular file" if path.exists() else "does not exist"
-        raise UserModelError(spec, f"{file} {what}; expected a Python file")
-    module = _import(spec, path)
-    function = getattr(module, fname, None)
-    if function is None or not callable(function):
-        found = sorted(k for k, v in vars(module).items() if callable(v) and not k.startswith("_"))
-        raise UserModelError(
-            spec, f"{path.name} defines no function {fname} (functions there: {', '.join(found) or 'none'})"
-        )
+    module, function = load_user_attribute(spec, "function", callable)
     T = getattr(module, "ANGLE_MAP", None)
     amap = None
     if T is not None:

@@ -18,6 +18,7 @@ from assc_verify.report.sections.parameters import parameters_section
 from assc_verify.report.sections.simulation import robot_simulation_section, simulation_section
 from assc_verify.report.sections.stability import robot_stability_section, stability_section
 from assc_verify.report.sections.trajectory import robot_trajectory_section, trajectory_section
+from assc_verify.report.sections.user import user_claims_section
 
 SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
     "model": model_section,
@@ -42,5 +43,9 @@ budget are the paper's robot's, so those parts stay with it."""
 
 
 def sections_for(opts: Any) -> dict[str, Callable[[ReportContext], Section]]:
-    """The sections a report with these options runs: the paper's, or with ``opts.robot`` another robot's."""
-    return SECTIONS if getattr(opts, "robot", None) is None else ROBOT_SECTIONS
+    """The sections a report with these options runs: the paper's, or with ``opts.robot`` another robot's; and a
+    last one of the user's own claims where parts are registered (:func:`assc_verify.claims.register_part`)."""
+    from assc_verify.claims.registry import user_parts
+
+    chosen = SECTIONS if getattr(opts, "robot", None) is None else ROBOT_SECTIONS
+    return {**chosen, "user": user_claims_section} if user_parts() else chosen

@@ -1,0 +1,116 @@
+"""The claims layer: each claim declared once, its rule a function of its part's Evidence, its sentence rendered
+by the report; a claim of the user's own picked up by the command line, the sweep and the report.
+
+Two computations that must agree, and their tolerance:
+- the toy claim's margin as its rule computes it (from the evidence the sweep measures) and as arithmetic on the
+  assumed values (0.1 N m - kappa1 g), to 1e-15 N m;
+- the report's claim ids and the declared ones (exactly).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from assc_verify.claims import CONFIRMED, ClaimSpec, Inputs, Judgement, Part, parts
+from assc_verify.claims.registry import load_part, register_part, unregister_part
+from assc_verify.errors import ArgumentTypeError, OptionError, UserModelError
+
+TOY = Path(__file__).resolve().parents[1] / "docs" / "examples" / "your_own_claim.py"
+SPEC = f"{TOY}:PART"
+
+
+@pytest.fixture
+def toy():
+    part = load_part(SPEC)
+    yield part
+    unregister_part("toy")
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "assc_verify.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=600
+    )
+
+
+def test_every_claim_of_the_paper_is_declared_once_with_a_sentence() -> None:
+    from assc_verify.report.sentences import SENTENCES, sentence_for
+
+    ids = [cid for p in parts().values() for cid in p.claim_ids]
+    assert len(ids) == len(set(ids)) == 33  # the report's 33 (stab.sampled only with the sampled-data study)
+    assert all(cid.startswith(p.name + ".") for p in parts().values() for cid in p.claim_ids)
+    assert all(sentence_for(cid) is not None for cid in ids)
+    assert sentence_for("beyond.ur5.bounded") is SENTENCES["beyond.*.bounded"]
+    table = {a.name for a in __import__("assc_verify.claims", fromlist=["assumptions"]).assumptions(
+        include_numerical=True)}  # fmt: skip
+    assert all(r in table for p in parts().values() for r in p.inputs)  # every name a claim reads is an assumption
+
+
+@pytest.mark.usefixtures("toy")
+def test_a_claim_of_your_own_joins_the_cli_the_sweep_and_the_report(tmp_path, monkeypatch) -> None:
+    # the command line lists it, from its file
+    r = _cli("claims", "--part", SPEC, "--claims", "toy.*", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout) == [
+        {"id": "toy.shoulder_gravity", "part": "toy", "quote": "kappa1 g < 0.1 N m",
+         "where": "your own reading of eq. (18)", "reads": ["model.g"], "swept": True}
+    ]  # fmt: skip
+    # the sweep re-judges it over the range of what it reads, and its margin is the arithmetic's
+    from assc_verify.robustness import sweep
+
+    res = sweep("toy.*", samples=4, seed=0, serial=True, progress=False, figures=False)
+    c = res.claim("toy.shoulder_gravity")
+    assert [a.name for a in res.design.assumptions] == ["model.g"] and c.default_verdict == CONFIRMED and c.robust
+    p = Inputs().paper()
+    for point, result in zip(res.design.points(), res.results["toy"], strict=True):
+        margin = result["claims"]["toy.shoulder_gravity"]["margin"]
+        assert margin == pytest.approx(0.1 - p.kappa1 * point["model.g"], abs=1e-15)
+    # the report judges it in a section of its own, in its claims table and in results.json (only the trajectory
+    # section of the paper's runs here, to keep the test short)
+    from assc_verify.report import ReportOptions, sections, write_report
+
+    monkeypatch.setattr(sections, "SECTIONS", {"trajectory": sections.trajectory_section})
+    summary = write_report(tmp_path / "report", ReportOptions(workers=1))
+    d = json.loads(summary.results_json.read_text())
+    row = {c["id"]: c for c in d["claims"]}["toy.shoulder_gravity"]
+    assert row["verdict"] == CONFIRMED and f"torque = {p.kappa1 * p.g:.4g}" in row["evidence"]
+    assert d["sections"]["user"]["toy"]["evidence"] == {"torque": p.kappa1 * p.g}
+    assert "| toy.shoulder_gravity |" in summary.report_md.read_text()
+
+
+def _judge_nothing(ev, rules):
+    return "confirmed"
+
+
+def test_the_registry_objects_to_a_part_it_cannot_use() -> None:
+    spec = ClaimSpec("mine.x", "q", "w", (), lambda ev, rules: Judgement(CONFIRMED))
+    with pytest.raises(ArgumentTypeError):
+        register_part("mine")  # type: ignore[arg-type]
+    with pytest.raises(OptionError, match="library's parts"):
+        register_part(Part("sim", "t", (ClaimSpec("sim.x", "q", "w", (), spec.judge),), lambda *a, **k: None))
+    with pytest.raises(OptionError, match="ids 'other.<name>'"):
+        register_part(Part("other", "t", (spec,), lambda *a, **k: None))
+    with pytest.raises(OptionError, match="ids 'sim2.<name>'"):  # so no part can take another's claim
+        register_part(Part("sim2", "t", (ClaimSpec("sim.chattering", "q", "w", (), spec.judge),), lambda *a, **k: 0))
+    with pytest.raises(OptionError, match="twice"):
+        Part("mine", "t", (spec, spec), lambda *a, **k: None)
+    with pytest.raises(OptionError, match="verdict"):
+        Judgement("maybe")
+    bad = Part("mine", "t", (ClaimSpec("mine.x", "q", "w", (), _judge_nothing),), lambda *a, **k: None)
+    with pytest.raises(ArgumentTypeError, match="Judgement"):
+        bad.judge_all(None)
+
+
+def test_a_part_file_that_is_not_one_is_refused_in_one_line(tmp_path) -> None:
+    (tmp_path / "broken.py").write_text("import nonexistent_module_xyz\n")
+    (tmp_path / "empty.py").write_text("X = 1\n")
+    with pytest.raises(UserModelError, match="part .*broken.py:PART: importing broken.py raised ModuleNotFoundError"):
+        load_part(f"{tmp_path / 'broken.py'}:PART")
+    with pytest.raises(UserModelError, match="defines no Part PART"):
+        load_part(f"{tmp_path / 'empty.py'}:PART")
+    r = _cli("claims", "--part", f"{tmp_path / 'empty.py'}:PART", cwd=tmp_path)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "defines no Part PART" in r.stderr
