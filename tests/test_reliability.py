@@ -466,7 +466,7 @@ def test_a_report_that_fails_halfway_leaves_the_old_one_intact(tmp_path: Path, m
     out.mkdir()
     (out / "report.md").write_text("old report")
 
-    def failing(ctx):
+    def failing(ctx, measured):
         (ctx.out / "fig_new.png").write_bytes(b"new figure")
         raise KeyboardInterrupt
 
@@ -485,7 +485,7 @@ def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> 
     out.mkdir()
     (out / "stale.png").write_bytes(b"old")
 
-    def section(ctx):
+    def section(ctx, measured):
         (ctx.out / "fig.png").write_bytes(b"new")
         return common.Section("model", "Model", [], "text", {}, ["fig.png"])
 

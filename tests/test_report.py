@@ -171,7 +171,7 @@ def test_property2_verdict_follows_the_skew_check() -> None:
 def test_a_certified_bound_is_printed_rounded_outward() -> None:
     """The printed digits of a bound are still a bound: 0.0024782976 as a lower bound is 0.0024782 (not
     0.0024783), as an upper bound 0.0024783."""
-    from assc_verify.certify.bnb import bound_text as fmt_bound
+    from assc_verify.report.common import bound_text as fmt_bound
 
     rng = np.random.default_rng(0)
     for x in rng.normal(size=2000) * 10.0 ** rng.uniform(-6, 6, size=2000):
@@ -183,8 +183,8 @@ def test_a_certified_bound_is_printed_rounded_outward() -> None:
 def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report) -> None:
     """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
     results' own brackets printed outward; property1_C and every stab.* claim say their numbers are searched."""
-    from assc_verify.certify.bnb import bound_text
     from assc_verify.claims.core import SEARCHED
+    from assc_verify.report.common import bound_text
 
     summary, _ = report
     d = json.loads(summary.results_json.read_text())

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from assc_verify.claims.parallel import Job, run_jobs
 from assc_verify.errors import ArgumentTypeError, OptionError
-from assc_verify.report.parallel import Job, run_jobs
 
 
 def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
@@ -96,7 +96,7 @@ def _events_held_back(monkeypatch, kinds: tuple[str, ...]) -> tuple[list[tuple[s
     that arrived and the pool's facts."""
     import threading
 
-    from assc_verify.report import parallel
+    from assc_verify.claims import parallel
 
     original = parallel._send
 

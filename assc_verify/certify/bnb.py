@@ -16,7 +16,6 @@ the relative gap (bound - found) / max(|found|, |bound|) reaches ``rtol`` (defau
 from __future__ import annotations
 
 import heapq
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -227,17 +226,3 @@ def minimise(f: ca.Function | IntervalFunction, lower: Any, upper: Any, **kw: An
     """The infimum, bracketed: ``found`` (attained, a certified upper bound of the infimum) and ``bound`` (no point
     goes below it); see :func:`maximise`."""
     return maximise(f, lower, upper, sense="min", **kw)
-
-
-def bound_text(x: float, digits: int, up: bool) -> str:
-    """A certified bound to ``digits`` significant digits, rounded outward (up for an upper bound, down for a lower
-    one), so that the printed number is still a bound."""
-    if x == 0 or not math.isfinite(x):
-        return f"{x:.{digits}g}"
-    step = 10.0 ** (math.floor(math.log10(abs(x))) - digits + 1)
-    q = math.ceil(x / step) if up else math.floor(x / step)
-    text = f"{q * step:.{digits}g}"
-    while (float(text) < x) if up else (float(text) > x):  # the decimal string itself rounded back inward
-        q += 1 if up else -1
-        text = f"{q * step:.{digits}g}"
-    return text

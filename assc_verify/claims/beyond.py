@@ -82,12 +82,15 @@ class RobotSimulationEvidence:
 
 @dataclass(frozen=True)
 class RobotSimulationStudy:
-    """:func:`measure_simulation`'s Evidence with the runs (label -> Run), the scenario and the circle."""
+    """:func:`measure_simulation`'s Evidence with the runs (label -> Run), the scenario and the circle, the tool's
+    path of ASSC's and ASC's runs after the load change and 400 points of the circle [m]."""
 
     evidence: RobotSimulationEvidence
     runs: dict[str, Any]
     scenario: Any
     circle: Any
+    tool_paths: dict[str, Any]
+    circle_points: Any
 
 
 def measure_simulation(
@@ -116,7 +119,15 @@ def measure_simulation(
         runs[label] = simulate(ctrl, sc, robot=robot, path=circle)
     out = [Outcome(bool(r.result.diverged), r.metrics.max_error_after_convergence) for r in list(runs.values())[:4]]
     ev = RobotSimulationEvidence(sc.duration, sc.convergence_time, rho, *out)
-    return RobotSimulationStudy(ev, runs, sc, circle)
+    from assc_verify.kinematics.fk import CasadiKinematics
+
+    kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
+    after = {k: r for k, r in runs.items() if k.startswith(("ASSC", "ASC"))}
+    paths = {
+        k: kin.position(robot.angle_map.q_from_phi(r.result.phi[r.result.t >= sc.load_time])) for k, r in after.items()
+    }
+    p_ref = circle.evaluate(np.linspace(0.0, circle.period, 400))[0]
+    return RobotSimulationStudy(ev, runs, sc, circle, paths, p_ref)
 
 
 def simulation_evidence(robot: Any, *, duration: float = 50.0, seed: int = 0) -> RobotSimulationEvidence:
@@ -248,3 +259,78 @@ def stability_part(robot: Any) -> Part:
         _on_robot(stability_evidence),
         sweepable=False,
     )
+
+
+# ----------------------------------------------------------------------------- what the report shows besides
+def load_with_task(name: str) -> Any:
+    """Another robot: loaded by name or URDF path, with the paper's circle moved to its tool (a robot that cannot
+    follow one is refused here, with the reason).
+
+    Raises:
+        OptionError, UrdfError, StructureError, KinematicsError: an unknown robot, a bad URDF, no circle to follow.
+    """
+    from assc_verify.kinematics.references import default_path
+    from assc_verify.robots.scorbot.robot import named_robot
+
+    robot = named_robot(name)
+    default_path(robot)
+    return robot
+
+
+@dataclass(frozen=True)
+class RobotTask:
+    """The robot's task: the paper's circle moved to its tool, its IK held as a Fourier series.
+
+    Attributes:
+        circle: the path (centre [m], radius [m], period [s]).
+        task_error: the largest distance of the tool from the circle between the IK's points [m].
+        inconsistent_links: the links no rigid body can have (the audit's), used as given.
+    """
+
+    circle: Any
+    task_error: float
+    inconsistent_links: tuple[Any, ...]
+
+
+def measure_task(robot: Any) -> RobotTask:
+    from assc_verify.kinematics.references import default_path, fourier_reference
+    from assc_verify.model.audit import inconsistent_links
+
+    circle = default_path(robot)
+    ref = fourier_reference(robot, circle)
+    return RobotTask(circle, float(ref.task_error), tuple(inconsistent_links(robot.source)))
+
+
+MODEL_STATES = 200
+"""Random states of the robot's CasADi recursion against Pinocchio and of MuJoCo's check."""
+
+
+def measure_model(robot: Any, *, seed: int = 0, progress: Any = None) -> dict[str, Any]:
+    """The robot's CasADi rigid-body recursion against Pinocchio at random states (largest error relative to each
+    term's largest entry), and MuJoCo's check where installed (or why MuJoCo refuses the model)."""
+    from assc_verify.errors import EngineRefusedError
+    from assc_verify.model import mujoco_check
+    from assc_verify.model.crosscheck import draw_samples, sample_box
+
+    samples = MODEL_STATES
+    if progress is not None:
+        progress(f"  {robot.name}: the CasADi recursion against Pinocchio at {samples} states")
+    q, dq, _ = draw_samples(np.random.default_rng(seed), *sample_box(robot.rigid_body), samples)
+    rb = robot.rigid_body
+    rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
+
+    def rel(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
+
+    results: dict[str, Any] = {
+        "samples": samples,
+        "M": rel(np.stack([r.M for r in rows]), rb.mass_matrix(q)),
+        "C": rel(np.stack([r.C for r in rows]), rb.coriolis_matrix(q, dq)),
+        "G": rel(np.stack([r.G for r in rows]), rb.gravity(q)),
+    }
+    if mujoco_check.available():
+        try:
+            results["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=seed).to_dict()
+        except EngineRefusedError as exc:  # a finding about the model, said in the section
+            results["mujoco_refused"] = str(exc)
+    return results

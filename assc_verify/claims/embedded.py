@@ -31,6 +31,7 @@ class EmbeddedEvidence:
         period: the paper's control period [s].
         stable_period_motors, stable_period_ideal: the largest stable period with the motors and with an ideal
             torque source [s].
+        missing_tools: the target's tools this machine lacks (the target check then did not run).
     """
 
     checks: Mapping[str, Any]
@@ -38,9 +39,13 @@ class EmbeddedEvidence:
     period: float
     stable_period_motors: float
     stable_period_ideal: float
+    missing_tools: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        """The numbers as JSON (without the list of missing tools, which the report says in its text)."""
+        d = dataclasses.asdict(self)
+        del d["missing_tools"]
+        return d
 
     @property
     def targets(self) -> dict[str, Any]:
@@ -67,7 +72,7 @@ def loop_verdicts(loop: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def evidence(
-    inputs: Any = None, robot: Any = None, *, seed: int = 0, out: str | Path | None = None
+    inputs: Any = None, robot: Any = None, *, seed: int = 0, out: str | Path | None = None, progress: Any = None
 ) -> EmbeddedEvidence:
     """Generate, build and check the C, and rerun the experiment with it in the loop.
 
@@ -76,10 +81,12 @@ def evidence(
         robot: must be None (the paper's robot).
         seed: unused (the checks are deterministic); kept for the common signature of a part's evidence.
         out: the folder the C is written and built in (default: a temporary folder).
+        progress: called with one line when the work starts.
     """
     import tempfile
 
     from assc_verify.embedded.check import embedded_evidence
+    from assc_verify.embedded.target import missing_tools
     from assc_verify.errors import OptionError
 
     for name, value in (("inputs", inputs), ("robot", robot)):
@@ -87,7 +94,14 @@ def evidence(
             raise OptionError(name, value, "the embedded claims are judged for the paper's gains, rig and robot")
     if out is None:
         with tempfile.TemporaryDirectory(prefix="assc_embedded_") as tmp:
-            return evidence(out=Path(tmp))
+            return evidence(out=Path(tmp), progress=progress)
+    missing = tuple(missing_tools())
+    if progress is not None:
+        progress(
+            "  generating C for ASSC and ASC (single and double), building it on the host, replaying the emulated "
+            "experiment through it, rerunning the experiment with it in the loop"
+            + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
+        )
     ev = embedded_evidence(Path(out))
     return EmbeddedEvidence(
         checks=ev["checks"],
@@ -95,6 +109,7 @@ def evidence(
         period=ev["period"],
         stable_period_motors=ev["stable_period_motors"],
         stable_period_ideal=ev["stable_period_ideal"],
+        missing_tools=missing,
     )
 
 

@@ -155,6 +155,16 @@ def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, e
     study = ExperimentStudy(ev, runs)
     if extras:
         from assc_verify.experiment.analysis import effect_table, stability_map, with_gain
+        from assc_verify.kinematics.fk import CasadiKinematics
+        from assc_verify.robots.scorbot.robot import scorbot
+
+        plant = scorbot()  # the wrist point and its reference along ASSC's and ASC's runs [m], for the figure
+        kin = CasadiKinematics(plant.rigid_body, plant.tool_frame)
+        q_of = plant.angle_map.q_from_phi
+        study.extras["tool_paths"] = {
+            label: (kin.position(q_of(runs[k].run.phi)), kin.position(q_of(runs[k].run.phid)))
+            for label, k in (("ASSC", "assc"), ("ASC", "asc"))
+        }
 
         study.extras["effects"] = effect_table(assc, hardware=hw, loop=loop, setup=setup)
         gains = [2.0, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0]

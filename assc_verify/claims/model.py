@@ -189,3 +189,73 @@ PART = Part(
     kappas=True,
     cost="a URDF realised and cross-checked, about 0.3 s",
 )
+
+
+# ----------------------------------------------------------------------------- what the report shows besides
+MUJOCO_ROBOTS = ("scorbot", "two_link_planar", "ur5", "panda")
+"""Robots the report cross-checks in MuJoCo: the paper's, the worked example and two from example-robot-data."""
+
+
+@dataclass(frozen=True)
+class ModelStudy:
+    """What the report's model section shows: the claims' Evidence and what it draws and tabulates.
+
+    Attributes:
+        evidence: the model claims' evidence (cross-check and certified Property 1).
+        params: eq. (18)'s table checked.
+        skew_path: dM/dt - 2C along a path (:func:`assc_verify.robots.scorbot.eq18_check.skew_along_path`).
+        landscape: the eigenvalues of M over (q2, q3) (:func:`assc_verify.robots.scorbot.bounds.eigen_landscape`).
+        links: the URDF's links realised from the kappas, each with its smallest pseudo-inertia eigenvalue.
+        mujoco: robot name -> (robot, MuJoCo's cross-check), or None where MuJoCo is not installed.
+    """
+
+    evidence: ModelEvidence
+    params: Any
+    skew_path: Any
+    landscape: Any
+    links: tuple[tuple[Any, float], ...]
+    mujoco: dict[str, tuple[Any, Any]] | None
+
+
+def measure(robot: Any, *, samples: int, seed: int = 0, progress: Any = None) -> ModelStudy:
+    """The model claims' evidence on the paper's robot (certified), and the report's figures' and tables' data."""
+    from assc_verify.robots.scorbot.bounds import eigen_landscape
+    from assc_verify.robots.scorbot.eq18_check import skew_along_path
+    from assc_verify.robots.scorbot.realisation import realise
+    from assc_verify.robots.scorbot.robot import paper_params
+
+    say = progress or (lambda _msg: None)
+    params = paper_params(robot)  # the paper's robot: eq. (18) with its parameter table
+    say(
+        f"  cross-checking eq. (18) against the URDF at {samples} samples; Property 1 certified: branch and "
+        "bound on interval matrices (m_min, m_max) and on ||G||^2"
+    )
+    ev = evidence(None, robot, samples=samples, seed=seed, certify=True)
+    cc = ev.crosscheck
+    say(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
+    sp = skew_along_path(robot.rigid_body, params)
+    land = eigen_landscape(params, np.array(cc.q_lower), np.array(cc.q_upper))
+    links = tuple((link, float(np.linalg.eigvalsh(link.pseudo_inertia)[0])) for link in realise(params))
+    say("  MuJoCo as a third engine (when installed)")
+    return ModelStudy(ev, params, sp, land, links, mujoco_checks(robot, seed))
+
+
+def mujoco_checks(robot: Any, seed: int = 0) -> dict[str, tuple[Any, Any]] | None:
+    """MuJoCo's M and bias forces against Pinocchio's and each robot's own model on :data:`MUJOCO_ROBOTS` (the
+    paper's is ``robot``), at 200 random states each; None where MuJoCo is not installed."""
+    from assc_verify.model import mujoco_check
+    from assc_verify.model.urdf_io import library_urdf
+    from assc_verify.robot import load_robot
+
+    if not mujoco_check.available():
+        return None
+    out = {}
+    for name in MUJOCO_ROBOTS:
+        if name == "scorbot":
+            r = robot
+        elif name == "two_link_planar":
+            r = load_robot(library_urdf("two_link_planar.urdf"))
+        else:
+            r = load_robot(name)
+        out[name] = (r, mujoco_check.mujoco_crosscheck(r, samples=200, seed=seed))
+    return out

@@ -139,3 +139,20 @@ PART = Part(
     sweepable=False,
     cost="regressor fit, consistency scan, rotor inertias and envelope searches, about 6 s",
 )
+
+
+@dataclass(frozen=True)
+class ParameterStudy:
+    """What the report's parameter section shows: the Evidence and the audit of the URDF's links
+    (:func:`assc_verify.model.audit.audit_urdf`)."""
+
+    evidence: ParameterEvidence
+    audit: Any
+
+
+def measure(robot: Any, *, seed: int = 0, workers: int | None = None, progress: Any = None) -> ParameterStudy:
+    from assc_verify.model.audit import audit_urdf
+
+    if progress is not None:
+        progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
+    return ParameterStudy(evidence(None, robot, seed=seed, workers=workers), audit_urdf(robot.source))

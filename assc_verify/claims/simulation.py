@@ -110,6 +110,8 @@ class SimulationStudy:
         per_seed: controller name -> one summary per disturbance seed.
         approximation: ||psi - psi_hat|| of ASSC's run along its log [N m].
         engine_check, step_study: the engine cross-check and step-size study (with ``extras``).
+        paths: ASSC's and ASC's wrist point and its reference along the run [m] (with ``extras``).
+        headline: the metrics the step-size study compares.
     """
 
     evidence: SimulationEvidence
@@ -118,6 +120,8 @@ class SimulationStudy:
     approximation: np.ndarray
     engine_check: dict[str, Any] = field(default_factory=dict)
     step_study: dict[str, Any] = field(default_factory=dict)
+    paths: dict[str, Any] = field(default_factory=dict)
+    headline: tuple[str, ...] = ()
 
 
 def _finite_or_inf(x: float | None) -> float:
@@ -183,7 +187,8 @@ def measure(
     if not seeds:
         raise OptionError("seeds", seeds, "give at least one disturbance seed (the claims compare means over them)")
     from assc_verify.robots.scorbot.robot import scorbot
-    from assc_verify.simulation.run import batch, compare_engines, simulate, step_study
+    from assc_verify.simulation.metrics import wrist_paths
+    from assc_verify.simulation.run import HEADLINE, batch, compare_engines, simulate, step_study
 
     inputs = inputs or Inputs()
     rules = inputs.rules()
@@ -207,7 +212,8 @@ def measure(
     )
     t = a.result.t
     weights_settle, weights_dev = _weight_settle(a, sc, rules.weights_band)
-    err = approximation_error(a.result, ctrl["assc"].gains.L2, scorbot(params=params))
+    plant = scorbot(params=params)
+    err = approximation_error(a.result, ctrl["assc"].gains.L2, plant)
     assert err is not None  # ASSC has an estimate psi_hat
     after = t >= sc.convergence_time
     en_a, en_b = np.linalg.norm(a.result.e, axis=1), np.linalg.norm(b.result.e, axis=1)
@@ -216,7 +222,9 @@ def measure(
     extra: dict[str, Any] = {}
     checks: dict[str, Any] = {}
     steps: dict[str, Any] = {}
+    paths: dict[str, Any] = {}
     if extras:
+        paths = {"ASSC": wrist_paths(a.result, plant), "ASC": wrist_paths(b.result, plant)}
         quiet = simulate(ctrl["assc"], dataclasses.replace(sc, disturbance="none"), params=params)
         extra["weights_settle_no_disturbance"], extra["weights_deviation_no_disturbance"] = _weight_settle(
             quiet, sc, rules.weights_band
@@ -258,7 +266,7 @@ def measure(
         cutoff=sc.chattering_cutoff,
         **extra,
     )
-    return SimulationStudy(ev, runs, per_seed, err, checks, steps)
+    return SimulationStudy(ev, runs, per_seed, err, checks, steps, paths, HEADLINE)
 
 
 def evidence(

@@ -53,12 +53,15 @@ class TrajectoryStudy:
         closed_form_errors: max abs difference of q [rad], dq [rad/s], ddq [rad/s^2] between the CasADi IK
             with exact rates and the closed-form IK with central differences (h = 1e-4 s).
         initial_error: phi_d(0) - phi(0) with the paper's phi(0) [rad].
+        arm_points: the arm's joint positions at four instants of the reference [m]
+            (:func:`assc_verify.trajectory.arm_points`).
     """
 
     evidence: TrajectoryEvidence
     trajectory: Any
     closed_form_errors: tuple[float, float, float]
     initial_error: tuple[float, ...]
+    arm_points: Any = None
 
 
 def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> TrajectoryStudy:
@@ -70,7 +73,7 @@ def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> Trajecto
     from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.scenario import Scenario
-    from assc_verify.trajectory import sample_trajectory
+    from assc_verify.trajectory import arm_points, sample_trajectory
 
     if inputs is not None:
         raise OptionError("inputs", inputs, "the trajectory's claims read no assumed value")
@@ -94,7 +97,8 @@ def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> Trajecto
     )
     e0 = traj.phi[0] - np.asarray(Scenario().phi0, dtype=float)  # the paper's start (Sec. 3.1)
     ev = from_trajectory(traj, other_phi2, other_error)
-    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0))
+    k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
+    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0), arm_points(robot.rigid_body, traj.q[k]))
 
 
 def from_trajectory(

@@ -3,6 +3,7 @@ receives, a section's result, and the formatting of its tables and numbers."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -150,23 +151,22 @@ def fmt_g(x: float, digits: int = 4) -> str:
     return f"{x:.{digits}g}"
 
 
+def bound_text(x: float, digits: int, up: bool) -> str:
+    """A certified bound to ``digits`` significant digits, rounded outward (up for an upper bound, down for a lower
+    one), so that the printed number is still a bound."""
+    if x == 0 or not math.isfinite(x):
+        return f"{x:.{digits}g}"
+    step = 10.0 ** (math.floor(math.log10(abs(x))) - digits + 1)
+    q = math.ceil(x / step) if up else math.floor(x / step)
+    text = f"{q * step:.{digits}g}"
+    while (float(text) < x) if up else (float(text) > x):  # the decimal string itself rounded back inward
+        q += 1 if up else -1
+        text = f"{q * step:.{digits}g}"
+    return text
+
+
 def fmt_angles(x: list[float]) -> str:
     return "(" + ", ".join(f"{v if abs(v) >= 5e-4 else 0.0:.3f}" for v in x) + ")"
 
 
 LINK_HEADER = ["link", "mass [kg]", "centre of mass [m]", "principal inertias [kg m^2]", "min eig pseudo-inertia"]
-
-
-def other_robot(name: str) -> Robot:
-    """Another robot for the report: loaded by name or URDF path, with the paper's circle moved to its tool (a
-    robot that cannot follow one is refused here, with the reason).
-
-    Raises:
-        OptionError, UrdfError, StructureError, KinematicsError: an unknown robot, a bad URDF, no circle to follow.
-    """
-    from assc_verify.kinematics.references import default_path
-    from assc_verify.robots.scorbot.robot import named_robot
-
-    robot = named_robot(name)
-    default_path(robot)
-    return robot

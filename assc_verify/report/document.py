@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from assc_verify._check import require_type
+from assc_verify.claims.beyond import load_with_task
 from assc_verify.claims.core import VERDICTS, Claim
 from assc_verify.errors import OptionError
 from assc_verify.files import staged_dir, to_jsonable
@@ -30,10 +31,9 @@ from assc_verify.report.common import (
     ReportSummary,
     fmt_g,
     markdown_table,
-    other_robot,
     value_cell,
 )
-from assc_verify.report.jobs import report_job, report_jobs
+from assc_verify.report.jobs import finish
 from assc_verify.robot import Robot
 from assc_verify.robots.scorbot.robot import scorbot
 
@@ -125,7 +125,7 @@ def write_report(
     opts = ReportOptions() if options is None else options
     require_type("options", opts, ReportOptions)
     # a bad URDF or robot name, or a robot without a task to follow, is refused before anything is written
-    robot = scorbot(opts.urdf) if opts.robot is None else other_robot(opts.robot)
+    robot = scorbot(opts.urdf) if opts.robot is None else load_with_task(opts.robot)
     read_robustness(opts.robustness)  # and so is a folder without a sweep
     say = progress or (lambda _msg: None)
     final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
@@ -185,19 +185,22 @@ def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
 def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress, robot: Robot) -> ReportSummary:
     from assc_verify import __version__
     from assc_verify._workers import default_workers
-    from assc_verify.report.parallel import run_jobs
+    from assc_verify.claims.parallel import run_jobs
+    from assc_verify.claims.plan import plan, run_job
     from assc_verify.report.timing import Timings
 
     t0 = time.perf_counter()
-    jobs = report_jobs(opts)
-    workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
     chosen = sections.sections_for(opts)
+    jobs = plan(list(chosen), sampled=opts.sampled_study and opts.robot is None)
+    workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
     timer = Timings(say, chosen, tag=workers > 1)
     if workers > 1:
         timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
-    # another robot is loaded in each worker process (report_job); in this process it is handed over as it is
+    # another robot is loaded in each worker process (claims.plan.run_job); in this process it is handed over as it is
     handed = robot if opts.robot is None or workers == 1 else None
-    values, pool = run_jobs(jobs, report_job, (out_dir, opts, handed, workers), workers=workers, on_event=timer.event)
+    values, pool = run_jobs(
+        jobs, run_job, (out_dir, opts, handed, workers, finish), workers=workers, on_event=timer.event
+    )
     parts = [values[key] for key in chosen]
     cc = pool["cache"]
     timer.progress(

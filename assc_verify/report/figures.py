@@ -7,6 +7,7 @@ returns the path.  The Agg backend is used, so nothing needs a display.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -19,8 +20,10 @@ from assc_verify.model.crosscheck import CrossCheckResult  # noqa: E402
 from assc_verify.model.property1 import Property1Result  # noqa: E402
 from assc_verify.robots.scorbot.bounds import EigenLandscape  # noqa: E402
 from assc_verify.robots.scorbot.eq18_check import SkewPath  # noqa: E402
-from assc_verify.simulation.run import Run  # noqa: E402
 from assc_verify.trajectory import JointTrajectory  # noqa: E402
+
+if TYPE_CHECKING:
+    from assc_verify.simulation.run import Run
 
 _FLOOR = 1e-20  # where exact zeros are drawn on log axes
 
@@ -269,8 +272,6 @@ def workspace_tracking(
 
 def run_figures(run: Run, folder: Path) -> list[Path]:
     """The figures of one ``assc-verify simulate --plot`` run."""
-    from assc_verify.simulation.metrics import approximation_error
-
     name = run.result.controller
     out = [
         tracking_errors(run, folder / f"{name}_tracking_errors.png", f"Tracking errors of {name.upper()}"),
@@ -278,7 +279,7 @@ def run_figures(run: Run, folder: Path) -> list[Path]:
     ]
     if run.result.W.shape[1]:
         out.append(weights(run, folder / f"{name}_weights.png", f"Weights of {name.upper()}"))
-        err = None if run.surface_gain is None else approximation_error(run.result, L2=run.surface_gain)
+        err = run.approximation_error()
         if err is not None:
             out.append(
                 approximation(

@@ -32,6 +32,13 @@ class Run:
     surface_gain: float | None = None
     """Lambda_2 of the law's sliding surface [1/s] (the run's own gain), None for a law without one."""
 
+    def approximation_error(self) -> Any:
+        """||psi - psi_hat|| along the log [N m] (:func:`~assc_verify.simulation.metrics.approximation_error`), or
+        None for a law without a network estimate or a sliding surface."""
+        from assc_verify.simulation.metrics import approximation_error
+
+        return None if self.surface_gain is None else approximation_error(self.result, L2=self.surface_gain)
+
     def summary(self) -> dict[str, Any]:
         """The figures of ``assc-verify simulate --json``."""
         r, m = self.result, self.metrics

@@ -16,7 +16,7 @@ def run(args: argparse.Namespace) -> int:
 
     say = None if args.quiet else fmt.progress
     if args.robot:  # the paper's checks that apply to another robot, one report per robot
-        from assc_verify.report.common import other_robot
+        from assc_verify.claims.beyond import load_with_task
 
         out = Path(args.out or "report_beyond")
         plans = [
@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
         if len({folder for _, folder in plans}) < len(plans):
             raise OptionError("robot", ", ".join(args.robot), "names one robot twice")
         for r in args.robot:  # every robot is resolved before any report is written
-            other_robot(r)
+            load_with_task(r)
         for robot_opts, folder in plans:
             fmt.report(write_report(folder, robot_opts, say))
         return EXIT_OK

@@ -1,8 +1,9 @@
 """The report's sections, one module per part of the paper, in the order they appear (:data:`SECTIONS`), and
 the parts of them that apply to another robot (:data:`ROBOT_SECTIONS`, ``assc-verify report --robot``).
 
-Each section runs its computations, draws its figures and returns a :class:`~assc_verify.report.common.Section`:
-its claims, its Markdown and its machine-readable results.
+Each section renders what the claims layer measured for it (:data:`assc_verify.claims.plan.MEASURES`): it draws
+its figures and returns a :class:`~assc_verify.report.common.Section`, its claims, its Markdown and its
+machine-readable results.  No section starts a simulation, a search or a solve.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from assc_verify.report.sections.stability import robot_stability_section, stabi
 from assc_verify.report.sections.trajectory import robot_trajectory_section, trajectory_section
 from assc_verify.report.sections.user import user_claims_section
 
-SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
+SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
     "model": model_section,
     "parameters": parameters_section,
     "trajectory": trajectory_section,
@@ -31,7 +32,7 @@ SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
 }
 """Report sections in the order they appear."""
 
-ROBOT_SECTIONS: dict[str, Callable[[ReportContext], Section]] = {
+ROBOT_SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
     "trajectory": robot_trajectory_section,
     "model": robot_model_section,
     "simulation": robot_simulation_section,
@@ -42,7 +43,7 @@ paper's parameter table (eq. (18)'s kappas), its closed-form IK, the experiment'
 budget are the paper's robot's, so those parts stay with it."""
 
 
-def sections_for(opts: Any) -> dict[str, Callable[[ReportContext], Section]]:
+def sections_for(opts: Any) -> dict[str, Callable[[ReportContext, Any], Section]]:
     """The sections a report with these options runs: the paper's, or with ``opts.robot`` another robot's; and a
     last one of the user's own claims where parts are registered (:func:`assc_verify.claims.register_part`)."""
     from assc_verify.claims.registry import user_parts

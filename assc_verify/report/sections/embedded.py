@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from assc_verify.report import figures
 from assc_verify.report.common import (
     ReportContext,
@@ -11,20 +13,14 @@ from assc_verify.report.common import (
 from assc_verify.report.sentences import render
 
 
-def embedded_section(ctx: ReportContext) -> Section:
-    """Sec. 3.2's microcontroller: the law as generated C, on the host and on an emulated Cortex-M4F."""
-    out, progress = ctx.out, ctx.progress
+def embedded_section(ctx: ReportContext, evidence: Any) -> Section:
+    """Sec. 3.2's microcontroller: the law as generated C, on the host and on an emulated Cortex-M4F
+    (``evidence``: :func:`assc_verify.claims.embedded.evidence`)."""
+    out = ctx.out
     from assc_verify.claims import embedded
     from assc_verify.embedded.check import DOUBLE_RTOL, SINGLE_RTOL, TARGET_RTOL
-    from assc_verify.embedded.target import missing_tools
 
-    missing = missing_tools()
-    progress(
-        "  generating C for ASSC and ASC (single and double), building it on the host, replaying the emulated "
-        "experiment through it, rerunning the experiment with it in the loop"
-        + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
-    )
-    evidence = embedded.evidence(out=out / "embedded")  # the loop judged by the experiment claims' rules
+    missing = evidence.missing_tools
     ev = evidence.to_dict()
     figs = {}
     if evidence.targets:

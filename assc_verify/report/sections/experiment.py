@@ -15,35 +15,24 @@ from assc_verify.report.common import (
 from assc_verify.report.sentences import render
 
 
-def experiment_section(ctx: ReportContext) -> Section:
-    """Sec. 3.2 emulated: the motors, bridge, encoder and 0.01 s digital loop; Figs. 14-16; what it would take."""
+def experiment_section(ctx: ReportContext, study: Any) -> Section:
+    """Sec. 3.2 emulated: the motors, bridge, encoder and 0.01 s digital loop; Figs. 14-16; what it would take
+    (``study``: :func:`assc_verify.claims.experiment.measure` with its extras)."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
     from assc_verify.claims import experiment
-    from assc_verify.experiment.hardware import PAPER_BOUNDS
-    from assc_verify.kinematics.fk import CasadiKinematics
 
-    progress(
-        "  emulating the experiment (ASSC and ASC warm-started, ASSC from zero weights), the loop's stability at "
-        "0.01 s, each actuator effect switched off in turn, and the (period, K) map"
-    )
-    study = experiment.measure(seed=opts.seed, extras=True)
     ev, runs, ex = study.evidence, study.runs, study.extras
+    bounds = ev.bounds
     progress("  drawing Figs. 14-16 and the stability map")
-    kin = CasadiKinematics(ctx.robot.rigid_body, ctx.robot.tool_frame)
-    amap = ctx.robot.angle_map
-
-    def wrist(e: Any) -> tuple[Any, Any]:
-        r = e.run
-        return kin.position(amap.q_from_phi(r.phi)), kin.position(amap.q_from_phi(r.phid))
 
     tc = ev.convergence_time
     figs = {
         "fig14": figures.experiment_errors(
-            runs["assc"], out / "exp_fig14_assc_errors.png", "Fig. 14 emulated: ASSC", PAPER_BOUNDS
+            runs["assc"], out / "exp_fig14_assc_errors.png", "Fig. 14 emulated: ASSC", bounds
         ).name,
         "fig15": figures.experiment_errors(runs["asc"], out / "exp_fig15_asc_errors.png", "Fig. 15 emulated: ASC").name,
         "fig16": figures.workspace_tracking(
-            {"ASSC": wrist(runs["assc"]), "ASC": wrist(runs["asc"])},
+            ex["tool_paths"],
             runs["assc"].run.t,
             tc,
             out / "exp_fig16_workspace.png",
@@ -98,7 +87,7 @@ Actuator scale: the rotor reflected through the gear adds {ev.reflected_inertia:
 stall torque {ev.stall_torque:.3g} N m.
 
 ASSC, emulated at the paper's period: max error after {tc:g} s {errs(summary["max_error_after_convergence"])} rad
-(paper: {", ".join(f"{b:g}" for b in PAPER_BOUNDS)}), duty clipped at
+(paper: {", ".join(f"{b:g}" for b in bounds)}), duty clipped at
 {", ".join(f"{v:.0%}" for v in summary["saturated_fraction"])} of the instants. One 50 s emulation takes
 {runs["assc"].wall_time_s:.2f} s.
 

@@ -6,39 +6,27 @@ from typing import Any
 
 import numpy as np
 
-from assc_verify.certify.bnb import bound_text
 from assc_verify.report import figures
 from assc_verify.report.common import (
     LINK_HEADER,
     ReportContext,
     Section,
+    bound_text,
     fmt_angles,
     fmt_g,
     markdown_table,
 )
 from assc_verify.report.sentences import render
-from assc_verify.robots.scorbot.bounds import eigen_landscape
-from assc_verify.robots.scorbot.eq18_check import skew_along_path
-from assc_verify.robots.scorbot.realisation import realise
-from assc_verify.robots.scorbot.robot import paper_params
 
 
-def model_section(ctx: ReportContext) -> Section:
-    """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2."""
-    out, opts, progress = ctx.out, ctx.opts, ctx.progress
-    params = paper_params(ctx.robot)  # the paper's robot: eq. (18) with its parameter table
+def model_section(ctx: ReportContext, study: Any) -> Section:
+    """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2 (``study``: :func:`assc_verify.claims.model.
+    measure`)."""
     from assc_verify.claims import model
 
-    progress(
-        f"  cross-checking eq. (18) against the URDF at {opts.samples} samples; Property 1 certified: branch and "
-        "bound on interval matrices (m_min, m_max) and on ||G||^2"
-    )
-    urdf = ctx.robot.rigid_body
-    ev = model.evidence(None, ctx.robot, samples=opts.samples, seed=opts.seed, certify=True)
+    out, progress = ctx.out, ctx.progress
+    ev, params, sp, land = study.evidence, study.params, study.skew_path, study.landscape
     cc, cert = ev.crosscheck, ev.certified
-    progress(f"  cross-check done in {cc.wall_time_s:.2f} s; skew-symmetry along a path; eigenvalue landscape")
-    sp = skew_along_path(urdf, params)
-    land = eigen_landscape(params, np.array(cc.q_lower), np.array(cc.q_upper))
     progress("  drawing the model figures")
     figs = {
         "errors": figures.crosscheck_errors(cc, out / "model_crosscheck_errors.png").name,
@@ -46,24 +34,19 @@ def model_section(ctx: ReportContext) -> Section:
         "landscape": figures.eigen_landscape(land, cc.property1, out / "model_eigen_landscape.png").name,
     }
     claims = render(model.PART, ev, None, figs)
-
-    links = realise(params)
-    link_rows = []
-    for link in links:
-        eig = np.linalg.eigvalsh(link.pseudo_inertia)
-        link_rows.append(
-            [
-                link.name,
-                fmt_g(link.mass),
-                "(" + ", ".join(fmt_g(c, 3) for c in link.com) + ")",
-                "(" + ", ".join(fmt_g(v) for v in np.diag(link.inertia)) + ")",
-                f"{eig[0]:.2e}",
-            ]
-        )
+    link_rows = [
+        [
+            link.name,
+            fmt_g(link.mass),
+            "(" + ", ".join(fmt_g(c, 3) for c in link.com) + ")",
+            "(" + ", ".join(fmt_g(v) for v in np.diag(link.inertia)) + ")",
+            f"{eig:.2e}",
+        ]
+        for link, eig in study.links
+    ]
     s2zz = 0.5 * (params.kappa6 - params.kappa3)
     s3zz = 0.5 * (params.kappa7 - params.kappa4)
-    progress("  MuJoCo as a third engine (when installed)")
-    mj_md, mj_results = _mujoco_paragraph(ctx)
+    mj_md, mj_results = _mujoco_paragraph(study.mujoco)
 
     term_rows = [
         [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", fmt_g(t.scale), "yes" if t.agree else "**no**"]
@@ -164,17 +147,9 @@ only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue z
     )
 
 
-MUJOCO_ROBOTS = ("scorbot", "two_link_planar", "ur5", "panda")
-"""Robots the report cross-checks in MuJoCo: the paper's, the worked example and two from example-robot-data."""
-
-
-def _mujoco_paragraph(ctx: ReportContext) -> tuple[str, dict[str, Any]]:
+def _mujoco_paragraph(checks: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
     """MuJoCo's M and bias forces against Pinocchio's and each robot's own model, or why not."""
-    from assc_verify.model import mujoco_check
-    from assc_verify.model.urdf_io import library_urdf
-    from assc_verify.robot import load_robot
-
-    if not mujoco_check.available():
+    if checks is None:
         return (
             '**A third engine.** MuJoCo is not installed (`pip install -e ".[mujoco]"`), so its cross-check is '
             "left out.",
@@ -182,14 +157,7 @@ def _mujoco_paragraph(ctx: ReportContext) -> tuple[str, dict[str, Any]]:
         )
     rows: list[list[Any]] = []
     results: dict[str, Any] = {"installed": True}
-    for name in MUJOCO_ROBOTS:
-        if name == "scorbot":
-            robot = ctx.robot
-        elif name == "two_link_planar":
-            robot = load_robot(library_urdf("two_link_planar.urdf"))
-        else:
-            robot = load_robot(name)
-        c = mujoco_check.mujoco_crosscheck(robot, samples=200, seed=ctx.opts.seed)
+    for name, (robot, c) in checks.items():
         results[name] = c.to_dict()
         model = "eq. (18) through T" if name == "scorbot" else "CasADi recursion"
         rows.append(
@@ -205,42 +173,18 @@ bias forces C dq + G (RNE) with its own code. Visual, collision, `<dynamics>` an
 before import, fixed-joint bodies are fused (`fusestatic`), inertias are taken as written
 (`balanceinertia="false"`) and the Panda's locked fingers become fixed joints (`assc_verify/model/mujoco_check.py`).
 At 200 random states each, largest error relative to each term's largest entry (agreement: all below
-{mujoco_check.RTOL:g}):
+{max(c.rtol for _, c in checks.values()):g}):
 
 {markdown_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
 """
     return md.strip(), results
 
 
-def robot_model_section(ctx: ReportContext) -> Section:
+def robot_model_section(ctx: ReportContext, results: dict[str, Any]) -> Section:
     """Another robot's model: its CasADi rigid-body recursion against Pinocchio at random states, and MuJoCo as a
-    third engine where installed (the paper's eq. (18) and its Properties are the paper's robot's)."""
-    from assc_verify.model import mujoco_check
-    from assc_verify.model.crosscheck import draw_samples, sample_box
-
-    robot, opts = ctx.robot, ctx.opts
-    samples = 200
-    ctx.progress(f"  {robot.name}: the CasADi recursion against Pinocchio at {samples} states")
-    q, dq, _ = draw_samples(np.random.default_rng(opts.seed), *sample_box(robot.rigid_body), samples)
-    rb = robot.rigid_body
-    rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
-
-    def rel(a: np.ndarray, b: np.ndarray) -> float:
-        return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
-
-    results: dict[str, Any] = {
-        "samples": samples,
-        "M": rel(np.stack([r.M for r in rows]), rb.mass_matrix(q)),
-        "C": rel(np.stack([r.C for r in rows]), rb.coriolis_matrix(q, dq)),
-        "G": rel(np.stack([r.G for r in rows]), rb.gravity(q)),
-    }
-    if mujoco_check.available():
-        from assc_verify.errors import EngineRefusedError
-
-        try:
-            results["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=opts.seed).to_dict()
-        except EngineRefusedError as exc:  # a finding about the model, said in the section
-            results["mujoco_refused"] = str(exc)
+    third engine where installed (``results``: :func:`assc_verify.claims.beyond.measure_model`)."""
+    robot = ctx.robot
+    samples = results["samples"]
     mj = results.get("mujoco")
     mj_line = (
         f" MuJoCo's M and bias forces agree with Pinocchio to {max(mj['max_rel'].values()):.1e} and with the "

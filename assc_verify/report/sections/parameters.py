@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from assc_verify.report.common import (
     ReportContext,
     Section,
@@ -10,16 +12,13 @@ from assc_verify.report.common import (
 from assc_verify.report.sentences import render
 
 
-def parameters_section(ctx: ReportContext) -> Section:
-    """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias."""
-    opts, progress = ctx.opts, ctx.progress
+def parameters_section(ctx: ReportContext, study: Any) -> Section:
+    """The paper's kappa table judged: rigid-body fit, identifiability, physical consistency, rotor inertias
+    (``study``: :func:`assc_verify.claims.parameters.measure`)."""
     from assc_verify.claims import parameters
-    from assc_verify.model.audit import audit_urdf
 
-    progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
-    ev = parameters.evidence(None, ctx.robot, seed=opts.seed, workers=ctx.inner_workers)
+    ev, audit = study.evidence, study.audit
     v = ev.validation
-    audit = audit_urdf(ctx.robot.source)
     claims = render(parameters.PART, ev)
     base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
     link_rows = [

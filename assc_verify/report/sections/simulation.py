@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-
-import numpy as np
+from typing import Any
 
 from assc_verify.report import figures
 from assc_verify.report.common import (
@@ -16,31 +15,16 @@ from assc_verify.report.sentences import render
 from assc_verify.report.sentences.beyond import fmt
 
 
-def simulation_section(ctx: ReportContext) -> Section:
-    """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks."""
+def simulation_section(ctx: ReportContext, study: Any) -> Section:
+    """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks
+    (``study``: :func:`assc_verify.claims.simulation.measure` with its extras)."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
     from assc_verify.claims import simulation
     from assc_verify.claims.assumptions import Inputs
-    from assc_verify.control import CONTROLLERS, make_controller
-    from assc_verify.simulation.metrics import wrist_paths
-    from assc_verify.simulation.run import HEADLINE
+    from assc_verify.control import make_controller
 
     inputs = Inputs()
     sc = inputs.scenario(seed=opts.seed)
-    progress(
-        "  compiling (first use) and running every controller on the paper's scenario, fast engine; "
-        f"{len(opts.batch_seeds)} disturbance seeds for ASSC and ASC; engine cross-check (1 s on the reference "
-        "engine per controller) and step-size study"
-    )
-    study = simulation.measure(
-        inputs,
-        None,
-        seed=opts.seed,
-        seeds=opts.batch_seeds,
-        extras=True,
-        workers=ctx.inner_workers,
-        controllers=tuple(CONTROLLERS),
-    )
     runs, ev, err = study.runs, study.evidence, study.approximation
     checks, steps = study.engine_check, study.step_study
     stats = {name: dataclasses.asdict(getattr(ev, name)) for name in ("assc", "asc")}
@@ -49,7 +33,7 @@ def simulation_section(ctx: ReportContext) -> Section:
     assc_gains = make_controller("assc").gains
     t = a.result.t
     progress("  drawing Figs. 6-13")
-    paths = {"ASSC": wrist_paths(a.result, ctx.robot), "ASC": wrist_paths(b.result, ctx.robot)}
+    paths = study.paths
     figs = {
         "fig6": figures.weights(a, out / "fig06_weights_assc.png", "Fig. 6: weights of ASSC").name,
         "fig7": figures.approximation(
@@ -101,7 +85,9 @@ def simulation_section(ctx: ReportContext) -> Section:
         ]
         for n, c in checks.items()
     ]
-    step_rows = [[n, f"{s.step:g}", *(f"{s.relative_difference[k]:.2e}" for k in HEADLINE)] for n, s in steps.items()]
+    step_rows = [
+        [n, f"{s.step:g}", *(f"{s.relative_difference[k]:.2e}" for k in study.headline)] for n, s in steps.items()
+    ]
     fast_compile = max(r.result.compile_time_s for r in runs.values())
     batch_where = (
         "in this section's process, the report's other jobs on the other cores"
@@ -161,7 +147,7 @@ laws to the integration error:
 Compile time of a fast engine on first use: up to {fast_compile:.2f} s (then cached on disk). Step-size study
 (step h against h/2 on the full scenario, largest relative difference of the headline metrics; target 5 %):
 
-{markdown_table(["controller", "h [s]", *HEADLINE], step_rows)}
+{markdown_table(["controller", "h [s]", *study.headline], step_rows)}
 
 ASSC's metrics agree with half the step to well within 5 %. ASC's post-convergence errors do not: they are the
 discrete-time chattering of its sgn term (beta0 = 0.5 N m covers the disturbance bound per joint, so in continuous
@@ -204,25 +190,21 @@ RUN_HEADER = [
 ]
 
 
-def robot_simulation_section(ctx: ReportContext) -> Section:
+def robot_simulation_section(ctx: ReportContext, study: Any) -> Section:
     """The paper's scenario on another robot: ASSC and ASC with the paper's gains and with scaled gains, and CTC,
-    along the paper's circle moved to its tool; is it bounded, does ASSC track better than ASC?"""
+    along the paper's circle moved to its tool; is it bounded, does ASSC track better than ASC? (``study``:
+    :func:`assc_verify.claims.beyond.measure_simulation`)"""
     from assc_verify.claims import beyond
-    from assc_verify.kinematics.fk import CasadiKinematics
 
-    robot, out, opts = ctx.robot, ctx.out, ctx.opts
-    study = beyond.measure_simulation(robot, duration=opts.duration, seed=opts.seed, progress=ctx.progress)
-    runs, sc, circle, rho = study.runs, study.scenario, study.circle, study.evidence.gain_scale
+    robot, out = ctx.robot, ctx.out
+    runs, sc, rho = study.runs, study.scenario, study.evidence.gain_scale
     stem = beyond.stem(robot)
     fig_e = figures.robot_error_norms(runs, out / f"{stem}_errors.png", f"{robot.name}: tracking error").name
-    kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
-    after = {k: r for k, r in runs.items() if k.startswith(("ASSC", "ASC"))}
-    paths = {
-        k: kin.position(robot.angle_map.q_from_phi(r.result.phi[r.result.t >= sc.load_time])) for k, r in after.items()
-    }
-    p_ref = circle.evaluate(np.linspace(0.0, circle.period, 400))[0]
     fig_p = figures.robot_tool_paths(
-        paths, p_ref, out / f"{stem}_tool_paths.png", f"{robot.name}: tool after the load change"
+        study.tool_paths,
+        study.circle_points,
+        out / f"{stem}_tool_paths.png",
+        f"{robot.name}: tool after the load change",
     ).name
     rows = []
     for label, run in runs.items():

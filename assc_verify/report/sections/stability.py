@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from assc_verify.report import figures
 from assc_verify.report.common import (
     ReportContext,
@@ -11,18 +13,12 @@ from assc_verify.report.common import (
 from assc_verify.report.sentences import render
 
 
-def stability_section(ctx: ReportContext) -> Section:
-    """Sec. 2.4: constants, the searches, the displayed steps, the sampled-data limit."""
-    out, opts, progress = ctx.out, ctx.opts, ctx.progress
+def stability_section(ctx: ReportContext, res: Any) -> Section:
+    """Sec. 2.4: constants, the searches, the displayed steps, the sampled-data limit (``res``:
+    :func:`assc_verify.claims.stability.evidence`)."""
+    out, progress = ctx.out, ctx.progress
     from assc_verify.claims import stability
-    from assc_verify.stability import SAMPLED_CONTROLLERS
 
-    limits = {c: ctx.shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in ctx.shared} or None
-    if limits is not None:
-        progress("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
-    res = stability.evidence(
-        examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=progress, limits=limits
-    )
     d = res.to_dict()
     progress("  drawing the stability figures")
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
@@ -68,14 +64,13 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
     )
 
 
-def robot_stability_section(ctx: ReportContext) -> Section:
+def robot_stability_section(ctx: ReportContext, stab: Any) -> Section:
     """Sec. 2.4 on another robot: the UUB constants of n-joint ASSC with the paper's gains, the proof's beta
-    condition, and the search for dL/dt > 0 outside the bounds."""
+    condition, and the search for dL/dt > 0 outside the bounds (``stab``: :func:`assc_verify.claims.beyond.
+    stability_evidence`)."""
     from assc_verify.claims import beyond
 
-    robot, opts = ctx.robot, ctx.opts
-    ctx.progress(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({beyond.STABILITY_STATES} states)")
-    stab = beyond.stability_evidence(robot, duration=opts.duration, seed=opts.seed)
+    robot = ctx.robot
     claims = render(beyond.stability_part(robot), stab)
     md = f"""ASSC with the paper's gains, n = {robot.n}: W fitted on {int(stab.domain["samples"])} states of the domain
 |e_i| <= {stab.domain["e_max"]:g} rad, |de_i| <= {stab.domain["de_max"]:g} rad/s; Wm = {stab.Wm:.4g}, eps_m >=

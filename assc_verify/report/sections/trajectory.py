@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from assc_verify.report import figures
@@ -12,27 +14,22 @@ from assc_verify.report.common import (
 )
 from assc_verify.report.sentences import render
 from assc_verify.report.sentences.trajectory import other_branch
-from assc_verify.trajectory import arm_points
 
 
-def trajectory_section(ctx: ReportContext) -> Section:
-    """Eq. (19), its inverse kinematics, and the joint references."""
+def trajectory_section(ctx: ReportContext, study: Any) -> Section:
+    """Eq. (19), its inverse kinematics, and the joint references (``study``: :func:`assc_verify.claims.trajectory.
+    measure`)."""
     from assc_verify.claims import trajectory
 
     out, progress = ctx.out, ctx.progress
-    progress("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
-    study = trajectory.measure(None, ctx.robot)
     traj, ev = study.trajectory, study.evidence
     q_err, dq_err, ddq_err = study.closed_form_errors
     e0 = np.asarray(study.initial_error)
     other = other_branch(ev)
     progress("  drawing the trajectory figures")
-    k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
     figs = {
         "references": figures.joint_references(traj, out / "trajectory_joint_references.png").name,
-        "workspace": figures.workspace_circle(
-            traj, arm_points(ctx.robot.rigid_body, traj.q[k]), out / "trajectory_workspace.png"
-        ).name,
+        "workspace": figures.workspace_circle(traj, study.arm_points, out / "trajectory_workspace.png").name,
     }
     claims = render(trajectory.PART, ev, None, figs)
     s = traj.summary()
@@ -82,17 +79,13 @@ phi_d(0) = {fmt_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {
     )
 
 
-def robot_trajectory_section(ctx: ReportContext) -> Section:
-    """Another robot's task: the paper's circle moved to its tool, its IK held as a Fourier series."""
-    from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.model.audit import inconsistent_links
-
+def robot_trajectory_section(ctx: ReportContext, task: Any) -> Section:
+    """Another robot's task: the paper's circle moved to its tool, its IK held as a Fourier series (``task``:
+    :func:`assc_verify.claims.beyond.measure_task`)."""
     robot = ctx.robot
     ctx.progress(f"  {robot.describe()}")
-    circle = default_path(robot)
-    ref = fourier_reference(robot, circle)
+    circle, bad = task.circle, task.inconsistent_links
     locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
-    bad = inconsistent_links(robot.source)
     consistency = (
         " Links that no rigid body can have (the audit's test), used as given: "
         + "; ".join(f"{a.name} ({a.verdict.removeprefix('inconsistent: ')})" for a in bad)
@@ -104,7 +97,7 @@ def robot_trajectory_section(ctx: ReportContext) -> Section:
 Home pose q = {np.round(robot.home, 4).tolist()} rad; the circle's centre is the tool there,
 ({", ".join(f"{c:.4f}" for c in circle.centre)}) m, radius {circle.radius:g} m, period {circle.period:g} s, in the
 plane where the tool moves most freely (the paper's circle, eq. (19), moved to this robot). The IK is solved at 256
-points and held as a Fourier series; between the points the tool misses the circle by at most {ref.task_error:.1e} m.
+points and held as a Fourier series; between the points the tool misses the circle by at most {task.task_error:.1e} m.
 """
     results = {
         "robot": robot.name,
@@ -114,6 +107,6 @@ points and held as a Fourier series; between the points the tool misses the circ
         "inconsistent_links": [{"name": a.name, "verdict": a.verdict} for a in bad],
         "home": robot.home.tolist(),
         "circle": {"centre": circle.centre.tolist(), "radius": circle.radius, "period": circle.period},
-        "reference_task_error_m": ref.task_error,
+        "reference_task_error_m": task.task_error,
     }
     return Section("trajectory", f"{robot.name} ({robot.n} joints) and its task", [], md, results)

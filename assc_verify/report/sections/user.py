@@ -16,15 +16,11 @@ def _as_dict(ev: Any) -> Any:
     return ev
 
 
-def user_claims_section(ctx: ReportContext) -> Section:
-    """Your own claims: each registered part's evidence on the report's robot, judged by its claims' rules."""
-    from assc_verify.claims.assumptions import Inputs
-    from assc_verify.claims.registry import user_parts
-
+def user_claims_section(ctx: ReportContext, measured: list[tuple[Any, Any]]) -> Section:
+    """Your own claims: each registered part's evidence on the report's robot (``measured``: (part, evidence)
+    pairs), judged by its claims' rules."""
     claims, rows, results = [], [], {}
-    for part in user_parts().values():
-        ctx.progress(f"  your part '{part.name}': {part.title}")
-        ev = part.evidence(Inputs(), ctx.robot, seed=ctx.opts.seed)
+    for part, ev in measured:
         judged = render(part, ev)
         claims += judged
         rows += [

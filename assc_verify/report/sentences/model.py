@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from assc_verify.certify.bnb import bound_text
 from assc_verify.claims.core import yes_no
 from assc_verify.claims.model import ModelEvidence, coriolis_unbounded
 from assc_verify.claims.rules import ClaimRules
+from assc_verify.report.common import bound_text
 
 
 def _num(v: float) -> str:

@@ -1,4 +1,4 @@
-"""The report's independent jobs, run on the machine's cores.
+"""The report's independent jobs, run on the machine's cores (planned by :mod:`assc_verify.claims.plan`).
 
 A job is a section, or one of the two sampled-data bisections (ASSC and ASC: reference-engine runs, about
 a third of a serial report) that the stability section then reads instead of computing them itself.  The

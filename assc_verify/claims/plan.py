@@ -1,0 +1,220 @@
+"""The report's plan: its jobs, what each one measures, and the order they run in.
+
+A job is a part of the paper (or one of the two sampled-data bisections that the stability part reads).  Its
+worker measures the part with the claims layer's own functions (each part's evidence, and what the report shows
+besides), then hands the measurement to the renderer the caller gives (``finish``: the report's sections), so
+that the runs' arrays stay in the worker and only the rendered section travels back.  The jobs run on
+:func:`assc_verify.claims.parallel.run_jobs`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from assc_verify.claims.parallel import Job
+
+JOB_COSTS = {
+    "simulation": 30.0,
+    "sampled.asc": 21.0,
+    "sampled.assc": 20.0,
+    "stability": 17.0,
+    "experiment": 16.0,
+    "embedded": 13.0,
+    "parameters": 6.0,
+    "model": 8.0,
+    "trajectory": 1.0,
+}
+"""Rough wall time of each job on a 2-core machine with a warm cache [s], as measured when the jobs were
+split (later speed-ups shortened some; ``benchmarks/bench_report.py`` prints the current ones); they only
+order the queue, longest first."""
+
+Progress = Callable[[str], None]
+
+
+# ----------------------------------------------------------------------------- the paper's parts
+def _model(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import model
+
+    return model.measure(robot, samples=opts.samples, seed=opts.seed, progress=say)
+
+
+def _parameters(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import parameters
+
+    return parameters.measure(robot, seed=opts.seed, workers=inner, progress=say)
+
+
+def _trajectory(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import trajectory
+
+    say("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
+    return trajectory.measure(None, robot)
+
+
+def _simulation(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import simulation
+    from assc_verify.claims.assumptions import Inputs
+    from assc_verify.control import CONTROLLERS
+
+    say(
+        "  compiling (first use) and running every controller on the paper's scenario, fast engine; "
+        f"{len(opts.batch_seeds)} disturbance seeds for ASSC and ASC; engine cross-check (1 s on the reference "
+        "engine per controller) and step-size study"
+    )
+    return simulation.measure(
+        Inputs(),
+        None,
+        seed=opts.seed,
+        seeds=opts.batch_seeds,
+        extras=True,
+        workers=inner,
+        controllers=tuple(CONTROLLERS),
+    )
+
+
+def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import stability
+    from assc_verify.stability import SAMPLED_CONTROLLERS
+
+    limits = {c: shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in shared} or None
+    if limits is not None:
+        say("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
+    return stability.evidence(
+        examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=say, limits=limits
+    )
+
+
+def _experiment(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import experiment
+
+    say(
+        "  emulating the experiment (ASSC and ASC warm-started, ASSC from zero weights), the loop's stability at "
+        "0.01 s, each actuator effect switched off in turn, and the (period, K) map"
+    )
+    return experiment.measure(seed=opts.seed, extras=True)
+
+
+def _embedded(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import embedded
+
+    return embedded.evidence(out=out / "embedded", progress=say)
+
+
+def _user(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    """Every registered part's evidence on the report's robot at the assumed values' defaults."""
+    from assc_verify.claims.assumptions import Inputs
+    from assc_verify.claims.registry import user_parts
+
+    measured = []
+    for part in user_parts().values():
+        say(f"  your part '{part.name}': {part.title}")
+        measured.append((part, part.evidence(Inputs(), robot, seed=opts.seed)))
+    return measured
+
+
+MEASURES = {
+    "model": _model,
+    "parameters": _parameters,
+    "trajectory": _trajectory,
+    "simulation": _simulation,
+    "stability": _stability,
+    "experiment": _experiment,
+    "embedded": _embedded,
+    "user": _user,
+}
+"""Part of the paper -> what its job measures for the report."""
+
+
+# ----------------------------------------------------------------------------- on another robot
+def _robot_trajectory(
+    opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path
+) -> Any:
+    from assc_verify.claims import beyond
+
+    return beyond.measure_task(robot)
+
+
+def _robot_model(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import beyond
+
+    return beyond.measure_model(robot, seed=opts.seed, progress=say)
+
+
+def _robot_simulation(
+    opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path
+) -> Any:
+    from assc_verify.claims import beyond
+
+    return beyond.measure_simulation(robot, duration=opts.duration, seed=opts.seed, progress=say)
+
+
+def _robot_stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    from assc_verify.claims import beyond
+
+    say(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({beyond.STABILITY_STATES} states)")
+    return beyond.stability_evidence(robot, duration=opts.duration, seed=opts.seed)
+
+
+ROBOT_MEASURES = {
+    "trajectory": _robot_trajectory,
+    "model": _robot_model,
+    "simulation": _robot_simulation,
+    "stability": _robot_stability,
+    "user": _user,
+}
+"""The parts that apply to another robot -> what their jobs measure."""
+
+
+# ----------------------------------------------------------------------------- the plan
+def plan(keys: Sequence[str], *, sampled: bool) -> list[Job]:
+    """The jobs of a report that renders the parts ``keys`` (in order): one per part, and with ``sampled`` the
+    sampled-data bisections of ASSC and ASC, which the stability part then reads."""
+    from assc_verify.stability import SAMPLED_CONTROLLERS
+
+    extra = [f"sampled.{c}" for c in SAMPLED_CONTROLLERS] if sampled and "stability" in keys else []
+    jobs = [
+        Job(
+            key,
+            f"[{i}/{len(keys)}] section '{key}'",
+            JOB_COSTS.get(key, 1.0),
+            tuple(extra) if key == "stability" else (),
+        )
+        for i, key in enumerate(keys, start=1)
+    ]
+    jobs += [Job(k, f"job '{k}': bisection of the sampled-data limit", JOB_COSTS.get(k, 1.0)) for k in extra]
+    return jobs
+
+
+def run_job(
+    job: Job,
+    out_dir: Path,
+    opts: Any,
+    robot: Any,
+    workers: int,
+    finish: Callable[..., Any],
+    shared: dict[str, Any],
+    progress: Progress,
+) -> Any:
+    """One job's value, in a worker process (or the caller's own when ``workers`` is 1): the part measured, then
+    ``finish(key, measurement, out_dir, opts, robot, shared, progress, inner_workers)``.
+
+    ``opts`` are the report's options (``samples``, ``seed``, ``batch_seeds``, ``stability_examples``,
+    ``sampled_study``, ``robot``, ``duration``).  ``robot`` is the report's robot; None when it is another robot
+    (``opts.robot``) and the jobs run in worker processes, which then load it themselves, because a URDF robot's
+    model holds CasADi expressions, which do not travel between processes.
+    """
+    if job.key.startswith("sampled."):
+        from assc_verify.stability import SAMPLED_HORIZON
+        from assc_verify.stability.sampled import sampled_limit
+
+        return sampled_limit(job.key.split(".", 1)[1], horizon=SAMPLED_HORIZON)
+    if robot is None:
+        from assc_verify.claims.beyond import load_with_task
+
+        robot = load_with_task(opts.robot or "")
+    inner = 1 if workers > 1 else None
+    measures = MEASURES if getattr(opts, "robot", None) is None else ROBOT_MEASURES
+    measured = measures[job.key](opts, robot, shared, progress, inner, out_dir)
+    return finish(job.key, measured, out_dir, opts, robot, shared, progress, inner)
