@@ -40,6 +40,49 @@ def report(tmp_path_factory):
     return summary, lines
 
 
+def test_the_findings_are_generated_from_the_results(report) -> None:
+    """findings.md states each claim's verdict and its evidence as results.json has them, and each swept claim's
+    shares of verdicts as robustness.json has them; it states no threshold the sweep fitted."""
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    text = summary.findings_md.read_text()
+    for c in d["claims"]:
+        assert f"- **{c['id']}** ({c['where']}): **{c['verdict']}**. {c['evidence']}" in text
+    for c in d["robustness"]["claims"]:
+        shares = ", ".join(f"{v} at {c['shares'][v]:.0%}" for v in VERDICTS if c["shares"].get(v))
+        assert f"{'robust' if c['robust'] else 'fragile'} over 4 points ({shares})" in text
+    s = d["summary"]
+    assert f"{len(d['claims'])} claims checked: {s['confirmed']} confirmed, {s['refuted']} refuted" in text
+    assert "most influential" not in text  # the sweep's rankings and fitted thresholds are left out
+
+
+def test_the_readme_findings_are_the_generated_ones() -> None:
+    """The README states no finding of its own: it points to docs/findings.md, which `assc-verify report
+    --findings` writes; and that file's verdicts are the ones the claims' rules give today (the committed file
+    against a report of the current code, the module's report of fewer samples and seeds, whose verdicts are the
+    same)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text()
+    assert "docs/findings.md" in readme and "--findings docs/findings.md" in readme
+    assert not re.search(r"\d+ ?% of the points", readme)  # a share of a sweep's points is a generated finding
+    findings = (root / "docs" / "findings.md").read_text()
+    assert findings.startswith("# Findings") and "do not edit" in findings
+
+
+def test_the_committed_findings_have_todays_verdicts(report) -> None:
+    from pathlib import Path
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    findings = (Path(__file__).resolve().parents[1] / "docs" / "findings.md").read_text()
+    committed = dict(re.findall(r"^- \*\*([\w.-]+)\*\* \(.*?\): \*\*([a-z ]+)\*\*\.", findings, re.M))
+    now = {c["id"]: c["verdict"] for c in d["claims"]}
+    assert committed == {**now, "stab.sampled": committed.get("stab.sampled")}  # the module's report has no
+    assert "stab.sampled" in committed  # sampled-data study; the committed one has
+
+
 def test_the_claims_table_says_what_the_sweep_found(report) -> None:
     summary, _ = report
     md = summary.report_md.read_text()

@@ -112,6 +112,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="folder of an 'assc-verify robustness --out DIR' sweep, for the claims table's robustness column",
     )
+    r.add_argument(
+        "--findings",
+        default=None,
+        metavar="FILE",
+        help="also write the report's findings.md (prose generated from its results) to FILE, e.g. docs/findings.md",
+    )
     add_part_option(r)
 
     c = sub.add_parser("crosscheck", help="compare eq. (18) with a URDF through Pinocchio")
@@ -322,7 +328,7 @@ def cli_option(parser: argparse.ArgumentParser, command: str, name: str) -> str:
     return name
 
 
-PATH_OPTIONS = ("out", "plot", "robustness", "urdf", "model", "scheduler", "part")
+PATH_OPTIONS = ("out", "plot", "robustness", "urdf", "model", "scheduler", "part", "findings")
 """Options that name a file, folder or address: an empty value is refused rather than read as the default."""
 
 

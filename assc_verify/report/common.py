@@ -126,6 +126,7 @@ class ReportSummary:
     out_dir: Path
     report_md: Path
     results_json: Path
+    findings_md: Path
     figures: list[Path]
     verdicts: dict[str, int]
     wall_time_s: float

@@ -138,6 +138,7 @@ def write_report(
         out_dir=final_dir,
         report_md=final_dir / summary.report_md.name,
         results_json=final_dir / summary.results_json.name,
+        findings_md=final_dir / summary.findings_md.name,
         figures=[final_dir / f.relative_to(summary.out_dir) for f in summary.figures],
     )
 
@@ -310,10 +311,16 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     }
     results_json = out_dir / "results.json"
     results_json.write_text(json.dumps(to_jsonable(results), indent=2) + "\n", encoding="utf-8")
+    from assc_verify.report.findings import findings_markdown
+
+    command = _reproduce(opts, final_dir)[0] + (f" --robustness {opts.robustness}" if opts.robustness else "")
+    findings_md = out_dir / "findings.md"
+    findings_md.write_text(findings_markdown(json.loads(results_json.read_text()), command), encoding="utf-8")
     return ReportSummary(
         out_dir=out_dir,
         report_md=report_md,
         results_json=results_json,
+        findings_md=findings_md,
         figures=[out_dir / f for s in parts for f in s.figures],
         verdicts=verdicts,
         wall_time_s=wall,

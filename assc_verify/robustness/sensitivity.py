@@ -69,6 +69,8 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
     """
     names = [a.name for a in design.assumptions]
     method = "rbd_fast" if design.samples >= RBD_MIN_SAMPLES else "spearman"
+    if not names:  # a claim that reads none of the swept assumptions
+        return method, []
     y = np.asarray(y, dtype=float)
     if np.ptp(y) == 0 or not np.all(np.isfinite(y)):
         finite = np.isfinite(y)

@@ -281,8 +281,8 @@ def sweep(
     found = []
     method_name = "rbd_fast" if samples >= RBD_MIN_SAMPLES else "spearman"
     for g, ids in chosen.values():
-        sub = _subdesign(design, _group_inputs(g, names))
-        for cid in ids:
+        for cid in ids:  # each claim's sensitivity and threshold over the columns it declares it reads
+            sub = _subdesign(design, _claim_inputs(g, cid, names))
             found.append(analyse_claim(cid, g.name, sub, by_group[g.name], defaults[g.name], seed))
     res = SweepResult(
         design,
@@ -320,8 +320,14 @@ def _group_inputs(g: Part, names: list[str]) -> set[str]:
     return set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
 
 
+def _claim_inputs(g: Part, cid: str, names: list[str]) -> set[str]:
+    """The swept assumptions one claim declares it reads (``ClaimSpec.reads``), and the kappas where its part
+    reads them."""
+    return set(g.claim(cid).reads) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
+
+
 def _subdesign(design: Design, keep: set[str]) -> Design:
-    """The design restricted to the columns one group reads (its sensitivity is taken over those)."""
+    """The design restricted to the columns one claim reads (its sensitivity is taken over those)."""
     cols = [j for j, a in enumerate(design.assumptions) if a.name in keep]
     return Design(
         design.method, design.samples, design.seed, tuple(design.assumptions[j] for j in cols), design.unit[:, cols]

@@ -15,6 +15,8 @@ def run(args: argparse.Namespace) -> int:
     from assc_verify.report.document import write_report
 
     say = None if args.quiet else fmt.progress
+    if args.robot and args.findings:
+        raise OptionError("findings", args.findings, "is the paper's report's; each robot's report has its own")
     if args.robot:  # the paper's checks that apply to another robot, one report per robot
         from assc_verify.claims.beyond import load_with_task
 
@@ -47,7 +49,16 @@ def run(args: argparse.Namespace) -> int:
         robustness=Path(args.robustness) if args.robustness else None,
         workers=args.workers,
     )
-    fmt.report(write_report(args.out or "report", opts, say))
+    if args.findings:  # refused before the report runs: a folder there, or a place that cannot be written
+        from assc_verify.files import check_output_path
+
+        check_output_path(args.findings, "findings")
+    summary = write_report(args.out or "report", opts, say)
+    if args.findings:
+        from assc_verify.files import write_user_text
+
+        write_user_text(args.findings, summary.findings_md.read_text(encoding="utf-8"), "findings")
+    fmt.report(summary)
     return EXIT_OK
 
 
