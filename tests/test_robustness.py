@@ -165,6 +165,32 @@ def test_sensitivity_names_the_assumption_that_drives_the_output() -> None:
     assert rows[0]["assumption"] == "assc.F" and rows[0]["index"] > 0.5
 
 
+def test_a_driver_is_named_only_when_its_interval_clears_the_noise_floor() -> None:
+    """A claim's output that depends on one column through a known formula names that column (its interval
+    above the floor, the others' not); an output of pure noise over 20 unrelated columns names none at 64
+    points, and says how many points would rank it or that nothing exceeds the floor."""
+    from assc_verify.robustness.sensitivity import ClaimRobustness, points_to_rank
+
+    table = assumptions()[:20]
+    assert len(table) == 20
+    d = make_design(table, 64, 0)
+    _, rows = sensitivity(d, 3.0 * d.unit[:, 4] - 1.0)
+    assert rows[0]["assumption"] == table[4].name and rows[0]["clears_floor"]
+    assert rows[0]["interval"][0] <= rows[0]["index"] <= rows[0]["interval"][1]
+    assert not any(r["clears_floor"] for r in rows[1:])
+    assert all(r["floor"] == rows[0]["floor"] > 0 for r in rows)
+    noise = np.random.default_rng(7).normal(size=64)
+    _, rows = sensitivity(d, noise)
+    assert not any(r["clears_floor"] for r in rows), [r for r in rows if r["clears_floor"]]
+    verdicts = np.where(noise > 0, CONFIRMED, REFUTED)
+    c = ClaimRobustness("toy.noise", "toy", REFUTED, {CONFIRMED: 0.5, REFUTED: 0.5}, False, rows, "verdict",
+                        None, None, 64)  # fmt: skip
+    assert c.drivers == [] and "too few to rank what it reads" in c.summary() and "flips with" not in c.summary()
+    need = points_to_rank(rows, 64)
+    assert need is None or (need > 64 and need & (need - 1) == 0)
+    assert len(verdicts) == 64
+
+
 def test_the_boundary_is_the_threshold_that_separates_the_verdicts() -> None:
     table = {a.name: a for a in assumptions()}
     d = make_design([table["assc.F"], table["asc.beta0"]], 40, 3)

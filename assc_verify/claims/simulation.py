@@ -331,8 +331,9 @@ def _chattering(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     return Judgement(CONFIRMED if ok else REFUTED, float(rules.chattering_ratio - max(tv_ratio, hf_ratio)))
 
 
-_ASSC = ("assc.F", "scenario.disturbance_interval")
-_BOTH = ("assc.F", "asc.F", "asc.beta0", "scenario.disturbance_interval")
+_PLANT = ("model.g",)  # the plant is eq. (18) with the inputs' gravity (and, with printing precision, kappas)
+_ASSC = (*_PLANT, "assc.F", "scenario.disturbance_interval")
+_BOTH = (*_PLANT, "assc.F", "asc.F", "asc.beta0", "scenario.disturbance_interval")
 
 CLAIMS = (
     ClaimSpec(

@@ -232,9 +232,9 @@ def robustness(res: Any, out: str) -> None:
         f"{res.wall_time_s:.1f} s on {res.scheduler} ({res.workers} workers)"
     )
     for c in res.claims:
-        top = ", ".join(f"{s['assumption']} {s['index']:.2f}" for s in c.sensitivity[:3] if s["index"] > 0)
-        why = f"most influential ({c.sensitivity_of}, {res.sensitivity_method}): {top}" if top else "no margin to rank"
-        print(f"  {c.id:28} {c.summary()}; {why}")
+        top = ", ".join(f"{s['assumption']} {s['index']:.2f}" for s in c.sensitivity[:3] if s.get("clears_floor"))
+        why = f"; most influential ({c.sensitivity_of}, {res.sensitivity_method}): {top}" if top else ""
+        print(f"  {c.id:28} {c.summary()}{why}")
     print(f"wrote {Path(out) / 'robustness.json'}")
 
 

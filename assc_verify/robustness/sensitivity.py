@@ -32,16 +32,29 @@ class ClaimRobustness:
     points: int
     figure: str | None = None
 
+    @property
+    def drivers(self) -> list[str]:
+        """The assumptions whose index's interval clears the noise floor, most influential first."""
+        return [s["assumption"] for s in self.sensitivity if s.get("clears_floor")]
+
     def summary(self) -> str:
-        """One line for the report's claims table."""
+        """One line for the report's claims table: an assumption is named only where its index clears the noise
+        floor; otherwise the line says the design is too small to rank them."""
         if self.robust:
             return f"robust ({self.default_verdict} at all {self.points} points)"
         other = max((v for v in self.shares if v != self.default_verdict), key=lambda v: self.shares[v])
-        top = [s["assumption"] for s in self.sensitivity[:2] if s["index"] > 0]
-        text = f"fragile: {other} at {self.shares[other]:.0%} of points, flips with {' and '.join(top) or '?'}"
-        if self.boundary:
-            text += f" (best single threshold: {self.boundary})"
-        return text
+        text = f"fragile: {other} at {self.shares[other]:.0%} of points"
+        top = self.drivers[:2]
+        if top:
+            text += f", flips with {' and '.join(top)}"
+            if self.boundary and self.boundary_rule and self.boundary_rule["assumption"] in top:
+                text += f" (best single threshold: {self.boundary})"
+            return text
+        need = points_to_rank(self.sensitivity, self.points)
+        return text + (
+            f"; {self.points} points are too few to rank what it reads (no index clears the noise floor"
+            + (f"; about {need} points would rank the largest)" if need else ")")
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -52,6 +65,7 @@ class ClaimRobustness:
             "robust": self.robust,
             "sensitivity": self.sensitivity,
             "sensitivity_of": self.sensitivity_of,
+            "drivers": self.drivers,
             "boundary": self.boundary,
             "boundary_rule": self.boundary_rule,
             "points": self.points,
@@ -60,12 +74,55 @@ class ClaimRobustness:
         }
 
 
+PERMUTATIONS = 50
+"""Random permutations of the output whose indices make the noise floor."""
+BOOTSTRAP = 100
+"""Resamples of the design's points for an index's confidence interval."""
+
+
+def _indices(
+    method: str, unit: np.ndarray, y: np.ndarray, names: list[str], seed: int, resamples: int = BOOTSTRAP
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each column's index and its 95 % confidence half-width from ``resamples`` bootstrap resamples (SALib's
+    for RBD-FAST; of the points for the rank correlation)."""
+    if method == "rbd_fast":
+        from SALib.analyze import rbd_fast
+
+        problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
+        M = max(1, min(10, len(y) // 8))
+        with np.errstate(invalid="ignore", divide="ignore"):  # a resample of a flat output has no variance
+            res = rbd_fast.analyze(problem, unit, y, M=M, num_resamples=resamples, conf_level=0.95, seed=seed)
+        idx = np.nan_to_num(np.asarray(res["S1"], dtype=float))
+        half = np.nan_to_num(np.asarray(res["S1_conf"], dtype=float), nan=np.inf)
+        return idx, half
+    from scipy.stats import spearmanr
+
+    def rho(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        out = np.zeros(u.shape[1])
+        for k in range(u.shape[1]):
+            if np.ptp(u[:, k]) > 0 and np.ptp(v) > 0:
+                r = spearmanr(u[:, k], v).statistic
+                out[k] = abs(float(r)) if np.isfinite(r) else 0.0
+        return out
+
+    idx = rho(unit, y)
+    rng = np.random.default_rng(seed)
+    boot = np.array([rho(unit[b], y[b]) for b in (rng.integers(0, len(y), len(y)) for _ in range(resamples))])
+    lo, hi = np.percentile(boot, [2.5, 97.5], axis=0)
+    return idx, np.maximum(idx - lo, hi - idx)
+
+
 def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list[dict[str, Any]]]:
-    """Indices of each assumption on the output ``y`` (one value per point), most influential first.
+    """Indices of each assumption on the output ``y`` (one value per point), most influential first, with their
+    uncertainty and the noise floor.
 
     RBD-FAST first-order indices (SALib) from the design's own points when there are at least
-    :data:`RBD_MIN_SAMPLES`, else the absolute Spearman rank correlation (scipy).  A constant output
-    has no sensitivity to anything (every index 0).
+    :data:`RBD_MIN_SAMPLES`, else the absolute Spearman rank correlation (scipy).  Each row has the index, its
+    95 % confidence interval (``interval``), the noise floor (``floor``: the 95th percentile, over
+    :data:`PERMUTATIONS` random permutations of ``y``, of the largest index any column gets; what the design
+    gives an output that depends on nothing) and whether the interval lies above it (``clears_floor``): only
+    such an assumption is named as a driver.  A constant output has no sensitivity to anything (every index 0,
+    none clears).
     """
     names = [a.name for a in design.assumptions]
     method = "rbd_fast" if design.samples >= RBD_MIN_SAMPLES else "spearman"
@@ -75,25 +132,40 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
     if np.ptp(y) == 0 or not np.all(np.isfinite(y)):
         finite = np.isfinite(y)
         if finite.sum() < 3 or np.ptp(y[finite]) == 0:
-            return method, [{"assumption": n, "index": 0.0} for n in names]
+            zero = {"index": 0.0, "interval": [0.0, 0.0], "floor": 0.0, "clears_floor": False}
+            return method, [{"assumption": n, **zero} for n in names]
         y = np.where(finite, y, np.nanmax(np.abs(y[finite])) * np.sign(np.nan_to_num(y, posinf=1, neginf=-1)))
-    if method == "rbd_fast":
-        from SALib.analyze import rbd_fast
-
-        problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
-        M = max(1, min(10, design.samples // 8))
-        with np.errstate(invalid="ignore", divide="ignore"):  # a resample of a flat output has no variance
-            res = rbd_fast.analyze(problem, design.unit, y, M=M, num_resamples=20, seed=seed)
-        idx = [max(0.0, float(v)) if np.isfinite(v) else 0.0 for v in res["S1"]]
-    else:
-        from scipy.stats import spearmanr
-
-        idx = []
-        for j in range(len(names)):
-            rho = spearmanr(design.unit[:, j], y).statistic if np.ptp(design.unit[:, j]) > 0 else 0.0
-            idx.append(abs(float(rho)) if np.isfinite(rho) else 0.0)
-    rows = [{"assumption": n, "index": i} for n, i in zip(names, idx, strict=True)]
+    idx, half = _indices(method, design.unit, y, names, seed)
+    rng = np.random.default_rng(seed + 1)
+    null = [
+        np.max(_indices(method, design.unit, rng.permutation(y), names, seed + 2 + k, resamples=2)[0])
+        for k in range(PERMUTATIONS)
+    ]
+    floor = float(max(0.0, np.percentile(null, 95)))
+    rows = [
+        {
+            "assumption": n,
+            "index": max(0.0, float(i)),
+            "interval": [float(i - h), float(i + h)],
+            "floor": floor,
+            "clears_floor": bool(i - h > floor),
+        }
+        for n, i, h in zip(names, idx, half, strict=True)
+    ]
     return method, sorted(rows, key=lambda r: -r["index"])
+
+
+def points_to_rank(rows: list[dict[str, Any]], points: int) -> int | None:
+    """About how many points a design needs for its largest index to clear the noise floor, if its half-width
+    shrinks as 1/sqrt(points) (the next power of two); None where the index does not exceed the floor."""
+    if not rows:
+        return None
+    top = rows[0]
+    i, lo, floor = top["index"], top["interval"][0], top["floor"]
+    if i <= floor or not np.isfinite(lo):
+        return None
+    need = points * ((i - lo) / (i - floor)) ** 2
+    return int(2 ** math.ceil(math.log2(max(need, points + 1))))
 
 
 def best_threshold(design: Design, confirmed: np.ndarray) -> dict[str, Any] | None:
