@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import signal
 import subprocess
@@ -480,3 +481,59 @@ def test_sweep_arguments_of_the_wrong_kind_are_typed_errors(kwargs: dict, error:
 
     with pytest.raises(AsscError, match=error):
         sweep("model.*", samples=2, serial=True, progress=False, **kwargs)
+
+
+# ----------------------------------------------------------------------------- flip points
+@dataclass(frozen=True)
+class GainsEvidence:
+    beta0: float
+    F_assc: float
+    F_asc: float
+
+
+def gains_evidence(inputs: Inputs, robot=None, *, seed: int = 0) -> GainsEvidence:
+    return GainsEvidence(inputs.gains("asc").beta0, inputs.gains("assc").F, inputs.gains("asc").F)
+
+
+def _beta0_formula(ev: GainsEvidence, rules) -> Judgement:
+    """Confirmed while beta0^2 < 0.3 N^2 m^2: it flips at sqrt(0.3) = 0.5477 N m going up."""
+    return Judgement(CONFIRMED if ev.beta0**2 < 0.3 else REFUTED, 0.3 - ev.beta0**2)
+
+
+def _ratio(ev: GainsEvidence, rules) -> Judgement:
+    """Confirmed while ASSC's F is below 1.5 times ASC's: a rule on the ratio only."""
+    return Judgement(CONFIRMED if ev.F_assc < 1.5 * ev.F_asc else REFUTED, 1.5 - ev.F_assc / ev.F_asc)
+
+
+def test_a_flip_point_is_found_where_the_formula_puts_it_and_a_ratio_by_its_ratio() -> None:
+    """Two computations: the bisection's flip point and the formula's (sqrt(0.3) N m), to 1e-6 relative; a claim on
+    a ratio of two gains flips at that ratio, and neither gain alone flips it inside its range unless the ratio
+    crosses 1.5 there (the flip of each alone is where the ratio reaches 1.5)."""
+    from assc_verify.robustness.flips import flip_points
+
+    part = Part(
+        "gains",
+        "toy",
+        (
+            ClaimSpec("gains.beta0", "q", "w", ("asc.beta0",), _beta0_formula),
+            ClaimSpec("gains.ratio", "q", "w", ("assc.F", "asc.F"), _ratio),
+        ),
+        gains_evidence,
+    )
+    found, n = flip_points(part, "gains.beta0", rtol=1e-9)
+    up = [f for f in found if f.assumption == "asc.beta0" and f.direction == "up"]
+    assert len(up) == 1 and up[0].value == pytest.approx(math.sqrt(0.3), rel=1e-6) and up[0].verdict == REFUTED
+    assert up[0].inside_range == (assumptions_by_name()["asc.beta0"].high >= math.sqrt(0.3)) and n < 80
+    found, _ = flip_points(part, "gains.ratio", rtol=1e-9)
+    ratio = [f for f in found if f.assumption == "assc.F / asc.F"]
+    assert [f.direction for f in ratio] == ["up"] and ratio[0].value == pytest.approx(1.5, rel=1e-6)
+    t = {a.name: a for a in assumptions()}
+    for f in found:
+        if f.assumption == "assc.F":  # alone: where assc.F / default asc.F reaches 1.5
+            assert f.value == pytest.approx(1.5 * t["asc.F"].default, rel=1e-6)
+        if f.assumption == "asc.F":
+            assert f.value == pytest.approx(t["assc.F"].default / 1.5, rel=1e-6)
+
+
+def assumptions_by_name() -> dict:
+    return {a.name: a for a in assumptions()}

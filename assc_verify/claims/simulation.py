@@ -292,7 +292,8 @@ def _weights_converge(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
 def _approx(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     """||psi - psi_hat|| reaches 1e-5 N m after the convergence time (margin in decades)."""
     am = ev.approx_min
-    return Judgement(CONFIRMED if am <= 1e-5 else REFUTED, float(np.log10(1e-5 / am)) if am > 0 else np.inf)
+    margin = np.inf if am <= 0 else (-np.inf if not np.isfinite(am) else float(np.log10(1e-5 / am)))
+    return Judgement(CONFIRMED if am <= 1e-5 else REFUTED, margin)
 
 
 def _tracks_better(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
@@ -320,15 +321,22 @@ def _load_change(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
 
 
 def chattering_ratios(ev: SimulationEvidence) -> tuple[float, float]:
-    """ASSC / ASC of the torque's total variation and of its energy above the cutoff."""
-    return ev.assc.tv / ev.asc.tv, ev.assc.hf / ev.asc.hf
+    """ASSC / ASC of the torque's total variation and of its energy above the cutoff (inf where only ASC's is
+    zero, NaN where both are: no chattering to compare, which the rule does not count as eliminated)."""
+
+    def ratio(a: float, b: float) -> float:
+        return a / b if b > 0 else (float("inf") if a > 0 else float("nan"))
+
+    return ratio(ev.assc.tv, ev.asc.tv), ratio(ev.assc.hf, ev.asc.hf)
 
 
 def _chattering(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     """'Significantly eliminated': both ratios at most ``chattering_ratio``."""
     tv_ratio, hf_ratio = chattering_ratios(ev)
     ok = tv_ratio <= rules.chattering_ratio and hf_ratio <= rules.chattering_ratio
-    return Judgement(CONFIRMED if ok else REFUTED, float(rules.chattering_ratio - max(tv_ratio, hf_ratio)))
+    margin = rules.chattering_ratio - max(tv_ratio, hf_ratio)
+    finite = np.isfinite(margin) and not (np.isnan(tv_ratio) or np.isnan(hf_ratio))
+    return Judgement(CONFIRMED if ok else REFUTED, float(margin) if finite else None)
 
 
 _PLANT = ("model.g",)  # the plant is eq. (18) with the inputs' gravity (and, with printing precision, kappas)

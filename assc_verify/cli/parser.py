@@ -246,6 +246,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=LOW:HIGH[:SCALE]",
         help="replace an assumption's plausible range (repeatable), e.g. asc.beta0=0.2:1:log",
     )
+    w.add_argument(
+        "--flips",
+        action="store_true",
+        help="for each fragile claim, search from the defaults for where each assumption it reads flips its verdict "
+        "(bisection on its own simulations; minutes)",
+    )
     add_part_option(w)
     w.add_argument("--list", action="store_true", help="list the assumptions and their ranges, and exit")
     w.add_argument("--quiet", action="store_true", help="no progress bar")

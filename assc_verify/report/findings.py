@@ -2,8 +2,8 @@
 
 Every number and verdict in it is read from the report's results (the claims' rendered evidence) and, with a
 robustness sweep, from the sweep's own results (the share of design points at each verdict), so that the prose
-and the results cannot drift apart.  The sweep's sensitivity and threshold fits are left out: they say which
-assumption a verdict depends on only within their statistical uncertainty, which this summary does not carry.
+and the results cannot drift apart.  Where the sweep searched them (``--flips``), each fragile claim's flip
+points from the defaults are given; the sweep's sensitivity and threshold fits are left out.
 """
 
 from __future__ import annotations
@@ -27,7 +27,16 @@ PARTS = {
 def _shares(c: dict[str, Any], points: int) -> str:
     parts = [f"{v} at {c['shares'][v]:.0%}" for v in VERDICTS if c["shares"].get(v)]
     label = "robust" if c["robust"] else "fragile"
-    return f"{label} over {points} points ({', '.join(parts)})"
+    text = f"{label} over {points} points ({', '.join(parts)})"
+    flips = c.get("flip_points")
+    if flips:  # searched from the defaults by bisection on the claim's own simulations (assc-verify robustness --flips)
+        text += "; from the defaults, one assumption at a time, it flips at " + ", ".join(
+            f"{f['assumption']} = {f['value']:.3g} ({'inside' if f['inside_range'] else 'outside'} the plausible range)"
+            for f in flips
+        )
+    elif flips is not None:
+        text += "; from the defaults no assumption it reads flips it alone, inside its range or 4 times beyond"
+    return text
 
 
 def findings_markdown(results: dict[str, Any], command: str) -> str:
@@ -55,8 +64,9 @@ def findings_markdown(results: dict[str, Any], command: str) -> str:
         lines += [
             f"Robustness: {len(swept)} verdicts re-judged over a {d['method']} design of {points} points (seed "
             f"{d['seed']}) of {len(d['assumptions'])} assumed values' plausible ranges; {n_robust} robust, "
-            f"{len(swept) - n_robust} fragile. The share of points at each verdict is given per claim; which "
-            "assumption moves a fragile verdict is not stated here.",
+            f"{len(swept) - n_robust} fragile. The share of points at each verdict is given per claim, and where "
+            "they were searched the values at which a fragile verdict flips, one assumption at a time from the "
+            "defaults (bisection on the claim's own simulations).",
             "",
         ]
     groups: dict[str, list[dict[str, Any]]] = {}

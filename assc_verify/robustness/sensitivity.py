@@ -31,6 +31,9 @@ class ClaimRobustness:
     boundary_rule: dict[str, Any] | None
     points: int
     figure: str | None = None
+    flip_points: list[dict[str, Any]] | None = None
+    """From the defaults, where the verdict flips moving one assumption it reads (:mod:`assc_verify.robustness.
+    flips`); None where not searched."""
 
     @property
     def drivers(self) -> list[str]:
@@ -49,12 +52,33 @@ class ClaimRobustness:
             text += f", flips with {' and '.join(top)}"
             if self.boundary and self.boundary_rule and self.boundary_rule["assumption"] in top:
                 text += f" (best single threshold: {self.boundary})"
-            return text
+            return text + self._flips()
         need = points_to_rank(self.sensitivity, self.points)
-        return text + (
-            f"; {self.points} points are too few to rank what it reads (no index clears the noise floor"
-            + (f"; about {need} points would rank the largest)" if need else ")")
+        return (
+            text
+            + (
+                f"; {self.points} points are too few to rank what it reads (no index clears the noise floor"
+                + (f"; about {need} points would rank the largest)" if need else ")")
+            )
+            + self._flips()
         )
+
+    def _flips(self) -> str:
+        """What the flip-point search found, and whether the sweep's best single threshold agrees with it."""
+        if self.flip_points is None:
+            return ""
+        if not self.flip_points:
+            return "; from the defaults no single assumption it reads flips it, inside its range or 4 times beyond"
+        text = "; from the defaults it flips at " + " and ".join(
+            f"{f['assumption']} = {f['value']:.3g} ({'inside' if f['inside_range'] else 'outside'} the plausible range)"
+            for f in self.flip_points
+        )
+        rule = self.boundary_rule
+        if rule is not None:
+            same = [f for f in self.flip_points if f["assumption"] == rule["assumption"]]
+            if not any(abs(math.log(f["value"] / rule["threshold"])) < 0.1 for f in same if f["value"] > 0):
+                text += " (not where the sweep's best single threshold puts it)"
+        return text
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -71,6 +95,7 @@ class ClaimRobustness:
             "points": self.points,
             "summary": self.summary(),
             "figure": self.figure,
+            "flip_points": self.flip_points,
         }
 
 

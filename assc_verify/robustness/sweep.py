@@ -157,6 +157,7 @@ def sweep(
     settings: Mapping[str, Mapping[str, Any]] | None = None,
     progress: bool = True,
     figures: bool = True,
+    flips: bool = False,
     on_start: Callable[[Any], None] | None = None,
 ) -> SweepResult:
     """Re-judge the selected claims over a design of the assumptions they read.
@@ -175,6 +176,8 @@ def sweep(
         settings: group name -> keyword arguments for its judge (e.g. ``{"sim": {"seeds": (0, 1)}}``).
         progress: a progress bar on stderr.
         figures: draw each fragile claim's verdict map into ``out``.
+        flips: for each fragile claim, search from the defaults for the value of each assumption it reads at
+            which its verdict flips (:func:`assc_verify.robustness.flips.flip_points`, in this process).
         on_start: called with the Dask client once the tasks are submitted (tests kill a worker here).
     """
     from assc_verify.claims.assumptions import assumption_table
@@ -306,6 +309,16 @@ def sweep(
         seconds,
         rejected,
     )
+    if flips:
+        from assc_verify.robustness.flips import flip_points
+
+        for c in res.claims:
+            if not c.robust:
+                g = chosen[c.group][0]
+                flipped, n = flip_points(g, c.id, seed=seed, settings=group_settings[c.group])
+                c.flip_points = [f.to_dict() for f in flipped]
+                if progress:
+                    print(f"flip points of {c.id}: {n} evaluations", file=sys.stderr)
     if figures and out is not None:
         for c in res.claims:
             if not c.robust:

@@ -46,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
         printing_precision=args.printing_precision,
         ranges=dict(parse_range(t) for t in args.range),
         progress=not args.quiet,
+        flips=args.flips,
     )
     if args.json:
         fmt.print_json(res.to_dict())

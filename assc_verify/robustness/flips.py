@@ -1,0 +1,175 @@
+"""Flip points, one assumption at a time: from the defaults, the value of each assumption a claim reads at which
+its verdict flips, found by bisection on the claim's own evidence (its simulations, not the sweep's points).
+
+For each assumption the search goes up and down from the default: to the end of the plausible range, and where
+the verdict holds there, on to :data:`FACTOR` times beyond it (a flip just outside the range is found and named
+as such).  For a pair of assumptions of the same kind across controllers (:data:`RATIO_PAIRS`) it does the same
+for their ratio, their geometric mean held at the defaults'.  A value the parameter's own checks refuse (a
+negative gain) ends the search in that direction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from assc_verify.claims.assumptions import Inputs, assumption_table
+from assc_verify.errors import ParameterError
+
+FACTOR = 4.0
+"""How far beyond the plausible range the search goes: the range's ends divided or multiplied by it (on a linear
+range that would cross zero, its width times it - 1 beyond the end)."""
+
+RATIO_PAIRS = (("assc.F", "asc.F"),)
+"""Assumptions of the same kind across the two controllers, whose ratio is searched as well."""
+
+
+@dataclass(frozen=True)
+class FlipPoint:
+    """Where a claim's verdict flips, moving one assumption (or a ratio) from the defaults.
+
+    Attributes:
+        assumption: the name, or ``a / b`` for a ratio.
+        value: the flip value (for a ratio, a / b) to the search's tolerance.
+        inside_range: whether it lies inside the plausible range.
+        direction: ``up`` or ``down`` from the default.
+        verdict: the verdict past the flip point.
+        default: the value at the defaults.
+    """
+
+    assumption: str
+    value: float
+    inside_range: bool
+    direction: str
+    verdict: str
+    default: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def text(self) -> str:
+        where = "inside" if self.inside_range else "outside"
+        return f"{self.assumption} = {self.value:.3g} ({where} the plausible range)"
+
+
+class _Search:
+    """Evaluations of one claim's verdict at one moved point, cached."""
+
+    def __init__(self, part: Any, cid: str, seed: int, settings: dict[str, Any]) -> None:
+        self.part, self.cid, self.seed, self.settings = part, cid, seed, settings
+        self.cache: dict[tuple[tuple[str, float], ...], str | None] = {}
+
+    def verdict(self, values: dict[str, float]) -> str | None:
+        key = tuple(sorted(values.items()))
+        if key not in self.cache:
+            try:
+                # beyond the plausible range a run may end before the convergence time: its metrics are then
+                # infinite and the rules' log ratios of them too, which only the verdict is read from here
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    j = self.part.judge(Inputs(values), seed=self.seed, **self.settings).get(self.cid)
+                self.cache[key] = None if j is None else j.verdict
+            except ParameterError:  # a value the parameter refuses: the search ends there
+                self.cache[key] = None
+        return self.cache[key]
+
+    @property
+    def evaluations(self) -> int:
+        return len(self.cache)
+
+
+def _ends(lo: float, hi: float, log: bool) -> tuple[float, float]:
+    """The search's outer ends: the range's ends FACTOR times beyond."""
+    if log or lo > 0:
+        return lo / FACTOR, hi * FACTOR
+    width = hi - lo
+    return lo - (FACTOR - 1) * width, hi + (FACTOR - 1) * width
+
+
+def _bisect(
+    at: Any, inside: float, outside: float, default_verdict: str, log: bool, rtol: float
+) -> tuple[float, str] | None:
+    """The flip between ``inside`` (the default's verdict) and ``outside`` (another), to ``rtol`` of the
+    bracket's start; None if ``outside`` gives no verdict."""
+    far = at(outside)
+    if far is None or far == default_verdict:
+        return None
+    a, b = (math.log(inside), math.log(outside)) if log else (inside, outside)
+    width = abs(b - a)
+    while abs(b - a) > rtol * max(width, 1e-300):
+        m = 0.5 * (a + b)
+        v = at(math.exp(m) if log else m)
+        if v == default_verdict:
+            a = m
+        elif v is None:
+            return None
+        else:
+            b, far = m, v
+    x = 0.5 * (a + b)
+    return (math.exp(x) if log else x), far
+
+
+def _one_way(
+    at: Any, default: float, lo: float, hi: float, log: bool, dv: str, rtol: float, name: str, direction: str
+) -> FlipPoint | None:
+    end = hi if direction == "up" else lo
+    outer = _ends(lo, hi, log)[1 if direction == "up" else 0]
+    for start, stop, inside in ((default, end, True), (end, outer, False)):
+        if start == stop:
+            continue
+        v = at(stop)
+        if v is None:
+            return None
+        if v != dv:
+            found = _bisect(at, start, stop, dv, log, rtol)
+            if found is None:
+                return None
+            return FlipPoint(name, found[0], inside and lo <= found[0] <= hi, direction, found[1], default)
+    return None
+
+
+def flip_points(
+    part: Any, cid: str, *, seed: int = 0, settings: dict[str, Any] | None = None, rtol: float = 1e-2
+) -> tuple[list[FlipPoint], int]:
+    """The flip points of claim ``cid`` of ``part`` from the defaults, for each swept assumption it reads and each
+    ratio of :data:`RATIO_PAIRS` it reads both of; with the number of evaluations of its evidence.
+
+    Args:
+        rtol: the bisection's tolerance, relative to the bracket (on the assumption's scale).
+    """
+    spec = part.claim(cid)
+    table = assumption_table()
+    search = _Search(part, cid, seed, dict(settings or {}))
+    dv = search.verdict({})
+    if dv is None:
+        return [], search.evaluations
+    out = []
+    reads = [r for r in spec.reads if r in table and table[r].swept]
+    for name in reads:
+        a = table[name]
+        log = a.scale == "log"
+
+        def at(v: float, n: str = name) -> str | None:
+            return search.verdict({n: v})
+
+        for direction in ("up", "down"):
+            fp = _one_way(at, float(a.default), float(a.low), float(a.high), log, dv, rtol, name, direction)
+            if fp is not None:
+                out.append(fp)
+    for x, y in RATIO_PAIRS:
+        if x not in reads or y not in reads:
+            continue
+        ax, ay = table[x], table[y]
+        g, r0 = math.sqrt(ax.default * ay.default), ax.default / ay.default
+
+        def at_ratio(r: float, x: str = x, y: str = y, g: float = g) -> str | None:
+            return search.verdict({x: g * math.sqrt(r), y: g / math.sqrt(r)})
+
+        lo, hi = ax.low / ay.high, ax.high / ay.low
+        for direction in ("up", "down"):
+            fp = _one_way(at_ratio, r0, lo, hi, True, dv, rtol, f"{x} / {y}", direction)
+            if fp is not None:
+                out.append(fp)
+    return out, search.evaluations

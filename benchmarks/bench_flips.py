@@ -1,0 +1,48 @@
+"""Time the flip-point search of every fragile claim: evaluations of its evidence and wall time per claim.
+
+    python benchmarks/bench_flips.py --sweep robustness [--claims PATTERN]
+
+Reads the sweep's robustness.json for which claims are fragile (``assc-verify robustness --out robustness``),
+then runs :func:`assc_verify.robustness.flips.flip_points` for each with the sweep's settings, in this process.
+Target: every fragile claim explained in under 5 minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import time
+from pathlib import Path
+
+from _targets import target_line
+
+from assc_verify.claims.registry import parts
+from assc_verify.robustness.flips import flip_points
+from assc_verify.robustness.tasks import warm_up
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sweep", default="robustness", help="folder of a sweep (its robustness.json)")
+    ap.add_argument("--claims", default="*")
+    args = ap.parse_args()
+    d = json.loads((Path(args.sweep) / "robustness.json").read_text())
+    fragile = [c for c in d["claims"] if not c["robust"] and fnmatch.fnmatchcase(c["id"], args.claims)]
+    warm_up([c["group"] for c in fragile])
+    total = 0.0
+    for c in fragile:
+        part = parts()[c["group"]]
+        settings = d.get("groups", {}).get(c["group"], {}).get("settings", dict(part.settings))
+        settings = {k: tuple(v) if isinstance(v, list) else v for k, v in settings.items()}
+        t0 = time.perf_counter()
+        found, n = flip_points(part, c["id"], seed=d["design"]["seed"], settings=settings)
+        wall = time.perf_counter() - t0
+        total += wall
+        flips = "; ".join(f.text() for f in found) or "none"
+        print(f"{c['id']:28} {n:3d} evaluations, {wall:6.1f} s: {flips}")
+    print(target_line(f"flip points of {len(fragile)} fragile claims", total, 300.0, "s"))
+
+
+if __name__ == "__main__":
+    main()
