@@ -3,7 +3,8 @@
     python benchmarks/bench_flips.py --sweep robustness [--claims PATTERN]
 
 Reads the sweep's robustness.json for which claims are fragile (``assc-verify robustness --out robustness``),
-then runs :func:`assc_verify.robustness.flips.flip_points` for each with the sweep's settings, in this process.
+then runs :func:`assc_verify.robustness.flips.flip_points` for each with the sweep's settings, its searches (one
+per assumption) on ``--workers`` processes.
 Target: every fragile claim explained in under 5 minutes on 2 cores.
 """
 
@@ -26,6 +27,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sweep", default="robustness", help="folder of a sweep (its robustness.json)")
     ap.add_argument("--claims", default="*")
+    ap.add_argument("--workers", type=int, default=2, help="processes the searches are spread over (default 2)")
     args = ap.parse_args()
     d = json.loads((Path(args.sweep) / "robustness.json").read_text())
     fragile = [c for c in d["claims"] if not c["robust"] and fnmatch.fnmatchcase(c["id"], args.claims)]
@@ -36,7 +38,7 @@ def main() -> None:
         settings = d.get("groups", {}).get(c["group"], {}).get("settings", dict(part.settings))
         settings = {k: tuple(v) if isinstance(v, list) else v for k, v in settings.items()}
         t0 = time.perf_counter()
-        found, n = flip_points(part, c["id"], seed=d["design"]["seed"], settings=settings)
+        found, n = flip_points(part, c["id"], seed=d["design"]["seed"], settings=settings, workers=args.workers)
         wall = time.perf_counter() - t0
         total += wall
         flips = "; ".join(f.text() for f in found) or "none"

@@ -130,46 +130,75 @@ def _one_way(
     return None
 
 
+def _task(
+    part: Any, cid: str, seed: int, settings: dict[str, Any], rtol: float, dv: str, task: tuple[str, ...]
+) -> tuple[list[FlipPoint], int]:
+    """One search (``("one", name)`` or ``("ratio", x, y)``), in a worker process: its flip points and how many
+    evaluations of the evidence it took."""
+    table = assumption_table()
+    search = _Search(part, cid, seed, settings)
+    out = []
+    if task[0] == "one":
+        name = task[1]
+        a = table[name]
+
+        def at(v: float) -> str | None:
+            return search.verdict({name: v})
+
+        for direction in ("up", "down"):
+            fp = _one_way(
+                at, float(a.default), float(a.low), float(a.high), a.scale == "log", dv, rtol, name, direction
+            )
+            if fp is not None:
+                out.append(fp)
+    else:
+        x, y = task[1], task[2]
+        ax, ay = table[x], table[y]
+        g, r0 = math.sqrt(ax.default * ay.default), ax.default / ay.default
+
+        def at_ratio(r: float) -> str | None:
+            return search.verdict({x: g * math.sqrt(r), y: g / math.sqrt(r)})
+
+        for direction in ("up", "down"):
+            fp = _one_way(at_ratio, r0, ax.low / ay.high, ax.high / ay.low, True, dv, rtol, f"{x} / {y}", direction)
+            if fp is not None:
+                out.append(fp)
+    return out, search.evaluations
+
+
 def flip_points(
-    part: Any, cid: str, *, seed: int = 0, settings: dict[str, Any] | None = None, rtol: float = 1e-2
+    part: Any,
+    cid: str,
+    *,
+    seed: int = 0,
+    settings: dict[str, Any] | None = None,
+    rtol: float = 1e-2,
+    workers: int = 1,
 ) -> tuple[list[FlipPoint], int]:
     """The flip points of claim ``cid`` of ``part`` from the defaults, for each swept assumption it reads and each
     ratio of :data:`RATIO_PAIRS` it reads both of; with the number of evaluations of its evidence.
 
     Args:
         rtol: the bisection's tolerance, relative to the bracket (on the assumption's scale).
+        workers: processes the searches (one per assumption or ratio) are spread over.
     """
+    from assc_verify._workers import WorkerPool
+
     spec = part.claim(cid)
     table = assumption_table()
-    search = _Search(part, cid, seed, dict(settings or {}))
-    dv = search.verdict({})
+    settings = dict(settings or {})
+    first = _Search(part, cid, seed, settings)
+    dv = first.verdict({})  # in this process, before the workers start, so that they inherit its runs
     if dv is None:
-        return [], search.evaluations
-    out = []
+        return [], first.evaluations
     reads = [r for r in spec.reads if r in table and table[r].swept]
-    for name in reads:
-        a = table[name]
-        log = a.scale == "log"
-
-        def at(v: float, n: str = name) -> str | None:
-            return search.verdict({n: v})
-
-        for direction in ("up", "down"):
-            fp = _one_way(at, float(a.default), float(a.low), float(a.high), log, dv, rtol, name, direction)
-            if fp is not None:
-                out.append(fp)
-    for x, y in RATIO_PAIRS:
-        if x not in reads or y not in reads:
-            continue
-        ax, ay = table[x], table[y]
-        g, r0 = math.sqrt(ax.default * ay.default), ax.default / ay.default
-
-        def at_ratio(r: float, x: str = x, y: str = y, g: float = g) -> str | None:
-            return search.verdict({x: g * math.sqrt(r), y: g / math.sqrt(r)})
-
-        lo, hi = ax.low / ay.high, ax.high / ay.low
-        for direction in ("up", "down"):
-            fp = _one_way(at_ratio, r0, lo, hi, True, dv, rtol, f"{x} / {y}", direction)
-            if fp is not None:
-                out.append(fp)
-    return out, search.evaluations
+    tasks: list[tuple[str, ...]] = [("one", name) for name in reads]
+    tasks += [("ratio", x, y) for x, y in RATIO_PAIRS if x in reads and y in reads]
+    with WorkerPool(min(workers, len(tasks))) as pool:
+        done = (
+            pool.map(_task, *zip(*[(part, cid, seed, settings, rtol, dv, t) for t in tasks], strict=True))
+            if tasks
+            else []
+        )
+    out = [fp for fps, _n in done for fp in fps]
+    return out, first.evaluations + sum(n for _fps, n in done)

@@ -310,12 +310,15 @@ def sweep(
         rejected,
     )
     if flips:
+        from assc_verify._workers import default_workers
         from assc_verify.robustness.flips import flip_points
 
         for c in res.claims:
             if not c.robust:
                 g = chosen[c.group][0]
-                flipped, n = flip_points(g, c.id, seed=seed, settings=group_settings[c.group])
+                flipped, n = flip_points(
+                    g, c.id, seed=seed, settings=group_settings[c.group], workers=1 if serial else default_workers()
+                )
                 c.flip_points = [f.to_dict() for f in flipped]
                 if progress:
                     print(f"flip points of {c.id}: {n} evaluations", file=sys.stderr)
