@@ -31,7 +31,8 @@ def _shares(c: dict[str, Any], points: int) -> str:
     flips = c.get("flip_points")
     if flips:  # searched from the defaults by bisection on the claim's own simulations (assc-verify robustness --flips)
         text += "; from the defaults, one assumption at a time, it flips at " + ", ".join(
-            f"{f['assumption']} = {f['value']:.3g} ({'inside' if f['inside_range'] else 'outside'} the plausible range)"
+            f"{f['assumption']} = {f['value']:.3g}{'' if f.get('unit', '1') in ('1', '') else ' ' + f['unit']} "
+            f"({'inside' if f['inside_range'] else 'outside'} the plausible range)"
             for f in flips
         )
     elif flips is not None:

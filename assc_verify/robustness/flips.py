@@ -38,6 +38,7 @@ class FlipPoint:
         direction: ``up`` or ``down`` from the default.
         verdict: the verdict past the flip point.
         default: the value at the defaults.
+        unit: the assumption's unit (``1`` for a ratio).
     """
 
     assumption: str
@@ -46,13 +47,15 @@ class FlipPoint:
     direction: str
     verdict: str
     default: float
+    unit: str = "1"
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def text(self) -> str:
         where = "inside" if self.inside_range else "outside"
-        return f"{self.assumption} = {self.value:.3g} ({where} the plausible range)"
+        unit = "" if self.unit in ("1", "") else f" {self.unit}"
+        return f"{self.assumption} = {self.value:.3g}{unit} ({where} the plausible range)"
 
 
 class _Search:
@@ -112,7 +115,16 @@ def _bisect(
 
 
 def _one_way(
-    at: Any, default: float, lo: float, hi: float, log: bool, dv: str, rtol: float, name: str, direction: str
+    at: Any,
+    default: float,
+    lo: float,
+    hi: float,
+    log: bool,
+    dv: str,
+    rtol: float,
+    name: str,
+    direction: str,
+    unit: str = "1",
 ) -> FlipPoint | None:
     end = hi if direction == "up" else lo
     outer = _ends(lo, hi, log)[1 if direction == "up" else 0]
@@ -126,7 +138,7 @@ def _one_way(
             found = _bisect(at, start, stop, dv, log, rtol)
             if found is None:
                 return None
-            return FlipPoint(name, found[0], inside and lo <= found[0] <= hi, direction, found[1], default)
+            return FlipPoint(name, found[0], inside and lo <= found[0] <= hi, direction, found[1], default, unit)
     return None
 
 

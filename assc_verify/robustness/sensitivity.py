@@ -74,7 +74,7 @@ class ClaimRobustness:
             for f in self.flip_points
         )
         rule = self.boundary_rule
-        if rule is not None:
+        if rule is not None and self.boundary and rule["assumption"] in self.drivers[:2]:  # the threshold shown
             same = [f for f in self.flip_points if f["assumption"] == rule["assumption"]]
             if not any(abs(math.log(f["value"] / rule["threshold"])) < 0.1 for f in same if f["value"] > 0):
                 text += " (not where the sweep's best single threshold puts it)"
@@ -178,6 +178,11 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
         for n, i, h in zip(names, idx, half, strict=True)
     ]
     return method, sorted(rows, key=lambda r: -r["index"])
+
+
+def _unit(flip: dict[str, Any]) -> str:
+    unit = flip.get("unit", "1")
+    return "" if unit in ("1", "") else f" {unit}"
 
 
 def points_to_rank(rows: list[dict[str, Any]], points: int) -> int | None:

@@ -394,38 +394,41 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
 
 
 def verdict_map(res: SweepResult, cid: str, path: Path) -> Path:
-    """A fragile claim's verdict at each point over its two most influential assumptions."""
+    """A fragile claim's verdict at each point over its two most influential assumptions, of those it reads (one
+    against the point's index when it reads only one)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     c = res.claim(cid)
-    g = res.groups[c.group]
-    sub = _subdesign(res.design, set(g["inputs"]))
-    top = [s["assumption"] for s in c.sensitivity[:2]]
-    if len(top) < 2:
-        top = (top + [a.name for a in sub.assumptions if a.name not in top])[:2]
-    cols = [next(j for j, a in enumerate(sub.assumptions) if a.name == n) for n in top]
+    own = [s["assumption"] for s in c.sensitivity]  # the claim's own columns, most influential first
+    sub = _subdesign(res.design, set(own))
+    cols = [next(j for j, a in enumerate(sub.assumptions) if a.name == n) for n in own[:2]]
     vals = sub.values
     verdicts = [r["claims"][cid]["verdict"] for r in res.results[c.group]]
     fig, ax = plt.subplots(figsize=(5.5, 4.5))
     colours = {"confirmed": "tab:green", "refuted": "tab:red", "not checkable": "tab:grey"}
+    # a claim that reads one assumption is drawn against the design point's index
+    y_of = (lambda m: vals[m, cols[1]]) if len(cols) > 1 else (lambda m: np.flatnonzero(m))
     for v in VERDICTS:
         m = np.array([x == v for x in verdicts])
-        if m.any():
-            ax.scatter(vals[m, cols[0]], vals[m, cols[1]], c=colours[v], label=v, s=28, edgecolors="k", linewidths=0.3)
-    a0, a1 = sub.assumptions[cols[0]], sub.assumptions[cols[1]]
-    ax.scatter(
-        [a0.default], [a1.default], marker="*", s=220, c="gold", edgecolors="k", label=f"default ({c.default_verdict})"
-    )
-    if c.boundary_rule and c.boundary_rule["assumption"] in (a0.name, a1.name):
-        t = c.boundary_rule["threshold"]
-        (ax.axvline if c.boundary_rule["assumption"] == a0.name else ax.axhline)(t, ls="--", c="k", lw=1)
-    for setter, a in ((ax.set_xscale, a0), (ax.set_yscale, a1)):
-        setter("log" if a.scale == "log" else "linear")
-    ax.set_xlabel(f"{a0.name} [{a0.unit}]")
-    ax.set_ylabel(f"{a1.name} [{a1.unit}]")
+        if m.any() and cols:
+            ax.scatter(vals[m, cols[0]], y_of(m), c=colours[v], label=v, s=28, edgecolors="k", linewidths=0.3)
+    axes = [sub.assumptions[j] for j in cols]
+    if len(axes) == 2:
+        ax.scatter(
+            [axes[0].default], [axes[1].default], marker="*", s=220, c="gold", edgecolors="k",
+            label=f"default ({c.default_verdict})",
+        )  # fmt: skip
+    for a, line in zip(axes, (ax.axvline, ax.axhline), strict=False):
+        if c.boundary_rule and c.boundary_rule["assumption"] == a.name:
+            line(c.boundary_rule["threshold"], ls="--", c="k", lw=1)
+    for k, a in enumerate(axes):
+        (ax.set_xscale if k == 0 else ax.set_yscale)("log" if a.scale == "log" else "linear")
+        (ax.set_xlabel if k == 0 else ax.set_ylabel)(f"{a.name} [{a.unit}]")
+    if len(axes) == 1:
+        ax.set_ylabel("design point")
     shares = ", ".join(f"{v} {x:.0%}" for v, x in c.shares.items())
     ax.set_title(f"{cid}: {shares} of {c.points} points", fontsize=9)
     ax.legend(fontsize=7, loc="best")
