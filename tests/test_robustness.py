@@ -523,6 +523,7 @@ def test_a_flip_point_is_found_where_the_formula_puts_it_and_a_ratio_by_its_rati
     found, n = flip_points(part, "gains.beta0", rtol=1e-9)
     up = [f for f in found if f.assumption == "asc.beta0" and f.direction == "up"]
     assert len(up) == 1 and up[0].value == pytest.approx(math.sqrt(0.3), rel=1e-6) and up[0].verdict == REFUTED
+    assert up[0].unit == "N m" and up[0].text().startswith("asc.beta0 = 0.548 N m (")
     assert up[0].inside_range == (assumptions_by_name()["asc.beta0"].high >= math.sqrt(0.3)) and n < 80
     found, _ = flip_points(part, "gains.ratio", rtol=1e-9)
     assert flip_points(part, "gains.ratio", rtol=1e-9, workers=2)[0] == found  # on two processes, the same

@@ -159,7 +159,7 @@ def _task(
 
         for direction in ("up", "down"):
             fp = _one_way(
-                at, float(a.default), float(a.low), float(a.high), a.scale == "log", dv, rtol, name, direction
+                at, float(a.default), float(a.low), float(a.high), a.scale == "log", dv, rtol, name, direction, a.unit
             )
             if fp is not None:
                 out.append(fp)
