@@ -171,9 +171,10 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
         {
             "assumption": n,
             "index": max(0.0, float(i)),
-            "interval": [float(i - h), float(i + h)],
+            # SALib gives no interval where a resample has no variance: then the index cannot clear the floor
+            "interval": [float(i - h), float(i + h)] if np.isfinite(h) else [None, None],
             "floor": floor,
-            "clears_floor": bool(i - h > floor),
+            "clears_floor": bool(np.isfinite(h) and i - h > floor),
         }
         for n, i, h in zip(names, idx, half, strict=True)
     ]
@@ -192,7 +193,7 @@ def points_to_rank(rows: list[dict[str, Any]], points: int) -> int | None:
         return None
     top = rows[0]
     i, lo, floor = top["index"], top["interval"][0], top["floor"]
-    if i <= floor or not np.isfinite(lo):
+    if lo is None or i <= floor or not np.isfinite(lo):
         return None
     need = points * ((i - lo) / (i - floor)) ** 2
     return int(2 ** math.ceil(math.log2(max(need, points + 1))))
