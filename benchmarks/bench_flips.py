@@ -1,4 +1,5 @@
-"""Time the flip-point search of every fragile claim: evaluations of its evidence and wall time per claim.
+"""Time the flip-point search of every fragile claim (and of the experiment's period and error bounds, searched
+whether or not they are fragile): evaluations of its evidence and wall time per claim.
 
     python benchmarks/bench_flips.py --sweep robustness [--claims PATTERN]
 
@@ -19,7 +20,7 @@ from pathlib import Path
 from _targets import target_line
 
 from assc_verify.claims.registry import parts
-from assc_verify.robustness.flips import flip_points
+from assc_verify.robustness.flips import ALWAYS, flip_points
 from assc_verify.robustness.tasks import warm_up
 
 
@@ -30,7 +31,9 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2, help="processes the searches are spread over (default 2)")
     args = ap.parse_args()
     d = json.loads((Path(args.sweep) / "robustness.json").read_text())
-    fragile = [c for c in d["claims"] if not c["robust"] and fnmatch.fnmatchcase(c["id"], args.claims)]
+    fragile = [
+        c for c in d["claims"] if (not c["robust"] or c["id"] in ALWAYS) and fnmatch.fnmatchcase(c["id"], args.claims)
+    ]
     warm_up([c["group"] for c in fragile])
     total = 0.0
     for c in fragile:
@@ -43,7 +46,11 @@ def main() -> None:
         total += wall
         flips = "; ".join(f.text() for f in found) or "none"
         print(f"{c['id']:28} {n:3d} evaluations, {wall:6.1f} s: {flips}")
-    print(target_line(f"flip points of {len(fragile)} fragile claims", total, 300.0, "s"))
+    print(
+        target_line(
+            f"flip points of {len(fragile)} claims (the fragile ones and {', '.join(ALWAYS)})", total, 300.0, "s"
+        )
+    )
 
 
 if __name__ == "__main__":

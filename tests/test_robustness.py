@@ -539,3 +539,19 @@ def test_a_flip_point_is_found_where_the_formula_puts_it_and_a_ratio_by_its_rati
 
 def assumptions_by_name() -> dict:
     return {a.name: a for a in assumptions()}
+
+
+def test_the_flip_search_covers_the_fragile_claims_and_the_always_searched_ones(double_group, monkeypatch) -> None:
+    """With --flips, a fragile claim gets its flip points (here "beta0 < 0.5 N m", refuted at the default 0.5 N m,
+    flips just below it) and a robust one only if it is one of flips.ALWAYS; a claim that never flips says so."""
+    from assc_verify.robustness import flips
+
+    monkeypatch.setattr(flips, "ALWAYS", ("double.constant",))
+    res = sweep("double.*", samples=8, seed=1, serial=True, progress=False, figures=False, flips=True)
+    dep, const = res.claim("double.beta0_below_half"), res.claim("double.constant")
+    assert const.robust and const.flip_points == [] and "no single assumption it reads flips it" in const.summary()
+    assert not dep.robust and dep.flip_points and all(f["assumption"] == "asc.beta0" for f in dep.flip_points)
+    assert [f["direction"] for f in dep.flip_points] == ["down"]  # below 0.5 N m it holds
+    assert dep.flip_points[0]["value"] == pytest.approx(0.5, rel=2e-2) and dep.flip_points[0]["inside_range"]
+    plain = sweep("double.*", samples=8, seed=1, serial=True, progress=False, figures=False)
+    assert all(c.flip_points is None for c in plain.claims)

@@ -24,6 +24,10 @@ FACTOR = 4.0
 range that would cross zero, its width times it - 1 beyond the end)."""
 
 RATIO_PAIRS = (("assc.F", "asc.F"),)
+
+ALWAYS = ("exp.period_stable", "exp.error_bounds")
+"""Claims whose flip points are searched whether or not they are fragile over the ranges: what it would take for
+the experiment to be stable at the paper's period and within its error bounds, actuator value by value."""
 """Assumptions of the same kind across the two controllers, whose ratio is searched as well."""
 
 

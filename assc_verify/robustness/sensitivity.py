@@ -44,7 +44,7 @@ class ClaimRobustness:
         """One line for the report's claims table: an assumption is named only where its index clears the noise
         floor; otherwise the line says the design is too small to rank them."""
         if self.robust:
-            return f"robust ({self.default_verdict} at all {self.points} points)"
+            return f"robust ({self.default_verdict} at all {self.points} points)" + self._flips()
         other = max((v for v in self.shares if v != self.default_verdict), key=lambda v: self.shares[v])
         text = f"fragile: {other} at {self.shares[other]:.0%} of points"
         top = self.drivers[:2]

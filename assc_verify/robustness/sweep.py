@@ -176,8 +176,9 @@ def sweep(
         settings: group name -> keyword arguments for its judge (e.g. ``{"sim": {"seeds": (0, 1)}}``).
         progress: a progress bar on stderr.
         figures: draw each fragile claim's verdict map into ``out``.
-        flips: for each fragile claim, search from the defaults for the value of each assumption it reads at
-            which its verdict flips (:func:`assc_verify.robustness.flips.flip_points`, in this process).
+        flips: for each fragile claim (and those of :data:`~assc_verify.robustness.flips.ALWAYS`), search from the
+            defaults for the value of each assumption it reads at which its verdict flips
+            (:func:`assc_verify.robustness.flips.flip_points`).
         on_start: called with the Dask client once the tasks are submitted (tests kill a worker here).
     """
     from assc_verify.claims.assumptions import assumption_table
@@ -311,10 +312,10 @@ def sweep(
     )
     if flips:
         from assc_verify._workers import default_workers
-        from assc_verify.robustness.flips import flip_points
+        from assc_verify.robustness.flips import ALWAYS, flip_points
 
         for c in res.claims:
-            if not c.robust:
+            if not c.robust or c.id in ALWAYS:
                 g = chosen[c.group][0]
                 flipped, n = flip_points(
                     g, c.id, seed=seed, settings=group_settings[c.group], workers=1 if serial else default_workers()
