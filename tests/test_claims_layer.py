@@ -114,3 +114,40 @@ def test_a_part_file_that_is_not_one_is_refused_in_one_line(tmp_path) -> None:
         load_part(f"{tmp_path / 'empty.py'}:PART")
     r = _cli("claims", "--part", f"{tmp_path / 'empty.py'}:PART", cwd=tmp_path)
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "defines no Part PART" in r.stderr
+
+
+def _sim_evidence(assc_seeds, asc_seeds):  # noqa: ANN001, ANN202
+    from assc_verify.claims.simulation import ControllerStats, LoadPeaks, Pair, SimulationEvidence
+
+    def stats(seeds):  # noqa: ANN001, ANN202
+        m = [sum(s[k] for s in seeds) / len(seeds) for k in range(4)]
+        return ControllerStats(*m, wall_s=0.0, per_seed=tuple(tuple(s) for s in seeds))
+
+    return SimulationEvidence(
+        weights_settle=5.0, weights_deviation=0.1, weights_band=0.1, approx_min=1e-2, approx_median=1e-2,
+        assc=stats(assc_seeds), asc=stats(asc_seeds), n_seeds=len(assc_seeds), assc_better_after_fraction=0.5,
+        settle=Pair(1.0, 2.0), settle_threshold=0.01, load=LoadPeaks(1e-3, 1e-3), convergence_time=10.0, cutoff=5.0,
+    )  # fmt: skip
+
+
+def test_a_difference_inside_the_seeds_spread_is_not_significant() -> None:
+    """Two computations: the rule's verdict and margin from the seeds' means, and its interval from a bootstrap of
+    the same seeds; where the interval contains zero the verdict is "not checkable" and the sentence says why,
+    where it does not the verdict stands."""
+    from assc_verify.claims import NOT_CHECKABLE, simulation
+    from assc_verify.report.sentences import render
+
+    rng = __import__("numpy").random.default_rng(0)
+    # ASC's error after convergence 1 % above ASSC's on average, but +/- 30 % from seed to seed
+    noisy_a = [(0.03, 1e-3, 100.0, 0.2)] * 8
+    noisy_b = [(0.04, 1e-3 * (1.01 + 0.3 * (-1) ** k), 160.0, 0.9) for k in range(8)]
+    j = simulation.PART.claim("sim.assc_tracks_better").judge(_sim_evidence(noisy_a, noisy_b), None)
+    assert j.verdict == NOT_CHECKABLE and j.interval[0] <= 0 <= j.interval[1] and j.margin is not None
+    row = {c.id: c for c in render(simulation.PART, _sim_evidence(noisy_a, noisy_b))}["sim.assc_tracks_better"]
+    assert row.verdict == NOT_CHECKABLE and "not significant" in row.evidence
+    clear_a = [(0.03, 1e-3 * (1 + 0.01 * x), 100.0, 0.2) for x in rng.normal(size=8)]
+    clear_b = [(0.04, 3e-3 * (1 + 0.01 * x), 160.0, 0.9) for x in rng.normal(size=8)]
+    j = simulation.PART.claim("sim.assc_tracks_better").judge(_sim_evidence(clear_a, clear_b), None)
+    assert j.verdict == CONFIRMED and j.interval[0] > 0
+    two = simulation.PART.claim("sim.assc_tracks_better").judge(_sim_evidence(noisy_a[:2], noisy_b[:2]), None)
+    assert two.interval is None and two.verdict != NOT_CHECKABLE  # two seeds: no interval, the verdict stands

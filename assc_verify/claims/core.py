@@ -38,10 +38,13 @@ class Judgement:
         verdict: one of :data:`VERDICTS`.
         margin: how far the deciding number lies from its threshold, in the rule's own unit or as a ratio
             (positive: the confirmed side), or None where the rule is not a threshold.
+        interval: the margin's 95 % interval over the disturbance seeds where the rule compares numbers measured
+            on several seeds (:func:`significant`), else None.
     """
 
     verdict: str
     margin: float | None = None
+    interval: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         from assc_verify.errors import OptionError
@@ -212,6 +215,37 @@ class Claim:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+SEED_RESAMPLES = 2000
+"""Bootstrap resamples of the disturbance seeds for a margin's interval."""
+
+
+def seed_interval(margin_of: Callable[[Any], float], n: int, seed: int = 0) -> tuple[float, float] | None:
+    """The 95 % percentile-bootstrap interval of a margin over ``n`` disturbance seeds: ``margin_of(idx)`` is the
+    margin computed from the seeds ``idx`` (indices, with repeats); None below 3 seeds, where a bootstrap says
+    nothing."""
+    if n < 3:
+        return None
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        boot = np.array([margin_of(rng.integers(0, n, n)) for _ in range(SEED_RESAMPLES)])
+    boot = boot[np.isfinite(boot)]
+    if boot.size < SEED_RESAMPLES // 2:
+        return None
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def significant(verdict: str, margin: float | None, interval: tuple[float, float] | None) -> Judgement:
+    """The judgement of a rule that compares numbers measured over several seeds: its verdict where the margin's
+    interval lies on one side of zero, and "not checkable" where it contains zero (the difference is inside the
+    seeds' spread: not significant)."""
+    if interval is not None and interval[0] <= 0.0 <= interval[1]:
+        return Judgement(NOT_CHECKABLE, margin, interval)
+    return Judgement(verdict, margin, interval)
 
 
 def judged(spec: ClaimSpec, judgement: Judgement, sentence: str, figures: Mapping[str, str] | None = None) -> Claim:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify.claims.assumptions import Inputs
-from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part, seed_interval, significant
 from assc_verify.claims.rules import ClaimRules
 
 
@@ -29,6 +29,8 @@ class ControllerStats:
         tv: total variation of the torque [N m/s].
         hf: torque energy above the chattering cutoff [(N m)^2].
         wall_s: wall time of the seeded runs [s].
+        per_seed: (rms, max_after, tv, hf) of each seed's run, in the seeds' order (the same seeds for both
+            controllers), for the margins' intervals over the seeds.
     """
 
     rms: float
@@ -36,6 +38,12 @@ class ControllerStats:
     tv: float
     hf: float
     wall_s: float
+    per_seed: tuple[tuple[float, float, float, float], ...] = ()
+
+    def means(self, idx: Any) -> tuple[float, float, float, float]:
+        """(rms, max_after, tv, hf) averaged over the seeds ``idx`` (indices into ``per_seed``, repeats allowed)."""
+        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=0)
+        return float(m[0]), float(m[1]), float(m[2]), float(m[3])
 
 
 @dataclass(frozen=True)
@@ -143,12 +151,18 @@ def _weight_settle(run: Any, sc: Any, band: float) -> tuple[float, float]:
 
 
 def _stats(rows: list[dict[str, Any]], wall: float) -> ControllerStats:
+    seeds = tuple(
+        (
+            _finite_or_inf(r["rms_error"]),
+            _finite_or_inf(r["max_error_after_convergence"]),
+            _finite_or_inf(r["chattering_tv"]),
+            _finite_or_inf(r["hf"]),
+        )
+        for r in rows
+    )
+    m = np.mean(np.asarray(seeds, dtype=float), axis=0)
     return ControllerStats(
-        rms=float(np.mean([_finite_or_inf(r["rms_error"]) for r in rows])),
-        max_after=float(np.mean([_finite_or_inf(r["max_error_after_convergence"]) for r in rows])),
-        tv=float(np.mean([_finite_or_inf(r["chattering_tv"]) for r in rows])),
-        hf=float(np.mean([_finite_or_inf(r["hf"]) for r in rows])),
-        wall_s=wall,
+        rms=float(m[0]), max_after=float(m[1]), tv=float(m[2]), hf=float(m[3]), wall_s=wall, per_seed=seeds
     )
 
 
@@ -296,14 +310,22 @@ def _approx(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     return Judgement(CONFIRMED if am <= 1e-5 else REFUTED, margin)
 
 
+def _n_seeds(ev: SimulationEvidence) -> int:
+    return min(len(ev.assc.per_seed), len(ev.asc.per_seed))
+
+
 def _tracks_better(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     """ASSC better on both the seeds' mean RMS error and their mean max error after convergence (margin: the
-    smaller of the two log ratios)."""
+    smaller of the two log ratios); not checkable where the margin's interval over the seeds contains zero."""
     a, b = ev.assc, ev.asc
     better = a.rms < b.rms and a.max_after < b.max_after
-    return Judgement(
-        CONFIRMED if better else REFUTED, float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
-    )
+
+    def margin_of(idx: Any) -> float:
+        (ra, ma, _, _), (rb, mb, _, _) = a.means(idx), b.means(idx)
+        return float(min(np.log(rb / ra), np.log(mb / ma)))
+
+    margin = float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
+    return significant(CONFIRMED if better else REFUTED, margin, seed_interval(margin_of, _n_seeds(ev)))
 
 
 def _converges_faster(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
@@ -331,12 +353,20 @@ def chattering_ratios(ev: SimulationEvidence) -> tuple[float, float]:
 
 
 def _chattering(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
-    """'Significantly eliminated': both ratios at most ``chattering_ratio``."""
+    """'Significantly eliminated': both ratios at most ``chattering_ratio``; not checkable where the margin's
+    interval over the seeds contains zero."""
     tv_ratio, hf_ratio = chattering_ratios(ev)
     ok = tv_ratio <= rules.chattering_ratio and hf_ratio <= rules.chattering_ratio
     margin = rules.chattering_ratio - max(tv_ratio, hf_ratio)
     finite = np.isfinite(margin) and not (np.isnan(tv_ratio) or np.isnan(hf_ratio))
-    return Judgement(CONFIRMED if ok else REFUTED, float(margin) if finite else None)
+    if not finite:
+        return Judgement(CONFIRMED if ok else REFUTED)
+
+    def margin_of(idx: Any) -> float:
+        (_, _, ta, ha), (_, _, tb, hb) = ev.assc.means(idx), ev.asc.means(idx)
+        return float(rules.chattering_ratio - max(ta / tb, ha / hb))
+
+    return significant(CONFIRMED if ok else REFUTED, float(margin), seed_interval(margin_of, _n_seeds(ev)))
 
 
 _PLANT = ("model.g",)  # the plant is eq. (18) with the inputs' gravity (and, with printing precision, kappas)
