@@ -221,17 +221,17 @@ SEED_RESAMPLES = 2000
 """Bootstrap resamples of the disturbance seeds for a margin's interval."""
 
 
-def seed_interval(margin_of: Callable[[Any], float], n: int, seed: int = 0) -> tuple[float, float] | None:
-    """The 95 % percentile-bootstrap interval of a margin over ``n`` disturbance seeds: ``margin_of(idx)`` is the
-    margin computed from the seeds ``idx`` (indices, with repeats); None below 3 seeds, where a bootstrap says
-    nothing."""
+def seed_interval(margins_of: Callable[[Any], Any], n: int, seed: int = 0) -> tuple[float, float] | None:
+    """The 95 % percentile-bootstrap interval of a margin over ``n`` disturbance seeds: ``margins_of(idx)`` gives
+    the margin of each resample at once, ``idx`` an integer array of shape (resamples, n) of seed indices (with
+    repeats); None below 3 seeds, where a bootstrap says nothing."""
     if n < 3:
         return None
     import numpy as np
 
-    rng = np.random.default_rng(seed)
+    idx = np.random.default_rng(seed).integers(0, n, (SEED_RESAMPLES, n))
     with np.errstate(divide="ignore", invalid="ignore"):
-        boot = np.array([margin_of(rng.integers(0, n, n)) for _ in range(SEED_RESAMPLES)])
+        boot = np.asarray(margins_of(idx), dtype=float)
     boot = boot[np.isfinite(boot)]
     if boot.size < SEED_RESAMPLES // 2:
         return None

@@ -40,10 +40,11 @@ class ControllerStats:
     wall_s: float
     per_seed: tuple[tuple[float, float, float, float], ...] = ()
 
-    def means(self, idx: Any) -> tuple[float, float, float, float]:
-        """(rms, max_after, tv, hf) averaged over the seeds ``idx`` (indices into ``per_seed``, repeats allowed)."""
-        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=0)
-        return float(m[0]), float(m[1]), float(m[2]), float(m[3])
+    def means(self, idx: Any) -> tuple[Any, Any, Any, Any]:
+        """(rms, max_after, tv, hf) averaged over the seeds ``idx``: indices into ``per_seed`` (repeats allowed),
+        one row of them per resample; each mean has the shape of ``idx`` without its last axis."""
+        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        return m[..., 0], m[..., 1], m[..., 2], m[..., 3]
 
 
 @dataclass(frozen=True)
@@ -320,12 +321,12 @@ def _tracks_better(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     a, b = ev.assc, ev.asc
     better = a.rms < b.rms and a.max_after < b.max_after
 
-    def margin_of(idx: Any) -> float:
+    def margins_of(idx: Any) -> Any:
         (ra, ma, _, _), (rb, mb, _, _) = a.means(idx), b.means(idx)
-        return float(min(np.log(rb / ra), np.log(mb / ma)))
+        return np.minimum(np.log(rb / ra), np.log(mb / ma))
 
     margin = float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
-    return significant(CONFIRMED if better else REFUTED, margin, seed_interval(margin_of, _n_seeds(ev)))
+    return significant(CONFIRMED if better else REFUTED, margin, seed_interval(margins_of, _n_seeds(ev)))
 
 
 def _converges_faster(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
@@ -362,11 +363,11 @@ def _chattering(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
     if not finite:
         return Judgement(CONFIRMED if ok else REFUTED)
 
-    def margin_of(idx: Any) -> float:
+    def margins_of(idx: Any) -> Any:
         (_, _, ta, ha), (_, _, tb, hb) = ev.assc.means(idx), ev.asc.means(idx)
-        return float(rules.chattering_ratio - max(ta / tb, ha / hb))
+        return rules.chattering_ratio - np.maximum(ta / tb, ha / hb)
 
-    return significant(CONFIRMED if ok else REFUTED, float(margin), seed_interval(margin_of, _n_seeds(ev)))
+    return significant(CONFIRMED if ok else REFUTED, float(margin), seed_interval(margins_of, _n_seeds(ev)))
 
 
 _PLANT = ("model.g",)  # the plant is eq. (18) with the inputs' gravity (and, with printing precision, kappas)

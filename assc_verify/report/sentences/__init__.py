@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from assc_verify.claims.core import Claim, Part, judged
+from assc_verify.claims.core import NOT_CHECKABLE, Claim, Judgement, Part, judged
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.report.sentences import (
     beyond,
@@ -68,11 +68,28 @@ def sentence_for(cid: str) -> Callable[[Any, ClaimRules], str] | None:
     return None
 
 
+MARGIN_UNITS: dict[str, str] = {**simulation.MARGIN_UNITS}
+
+
+def spread(cid: str, j: Judgement) -> str:
+    """A judgement's margin with its 95 % interval over the seeds, and whether it is significant ("" for a rule
+    that takes no interval)."""
+    if j.margin is None or j.interval is None:
+        return ""
+    lo, hi = j.interval
+    unit = MARGIN_UNITS.get(cid, "")
+    text = f" Margin {j.margin:.3g}{unit}, 95 % interval over the seeds [{lo:.3g}, {hi:.3g}] (bootstrap)"
+    return text + (
+        ": not significant, the difference is inside the seeds' spread." if j.verdict == NOT_CHECKABLE else "."
+    )
+
+
 def render(
     part: Part, evidence: Any, rules: ClaimRules | None = None, figures: Mapping[str, str] | None = None
 ) -> list[Claim]:
     """The claims table's rows of a part: each claim judged on the part's Evidence (its declared rule) and its
-    evidence sentence rendered from the same Evidence."""
+    evidence sentence rendered from the same Evidence, with the margin's interval over the seeds where the rule
+    gives one."""
     rules = ClaimRules() if rules is None else rules
     judgements = part.judge_all(evidence, rules)
     rows = []
@@ -81,5 +98,6 @@ def render(
             continue
         fn = sentence_for(spec.id)
         text = fn(evidence, rules) if fn is not None else fields_sentence(evidence, spec.reads)
-        rows.append(judged(spec, judgements[spec.id], text, figures))
+        j = judgements[spec.id]
+        rows.append(judged(spec, j, text + spread(spec.id, j), figures))
     return rows

@@ -4,21 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from assc_verify.claims.core import NOT_CHECKABLE
 from assc_verify.claims.rules import ClaimRules
-from assc_verify.claims.simulation import PART, SimulationEvidence, chattering_ratios
+from assc_verify.claims.simulation import SimulationEvidence, chattering_ratios
 
-
-def _spread(cid: str, ev: SimulationEvidence, rules: ClaimRules, unit: str) -> str:
-    """The rule's margin with its 95 % interval over the seeds, and whether it is significant."""
-    j = PART.claim(cid).judge(ev, rules)
-    if j is None or j.margin is None or j.interval is None:
-        return ""
-    lo, hi = j.interval
-    text = f" Margin {j.margin:.3g}{unit}, 95 % interval over the seeds [{lo:.3g}, {hi:.3g}] (bootstrap)"
-    return text + (
-        ": not significant, the difference is inside the seeds' spread." if j.verdict == NOT_CHECKABLE else "."
-    )
+MARGIN_UNITS = {"sim.assc_tracks_better": " (log of the ratio)"}
+"""What the margin of a claim is measured in, where the sentence gives it with its interval over the seeds."""
 
 
 def _when(t: float) -> str:
@@ -58,7 +48,7 @@ def tracks_better(ev: SimulationEvidence, rules: ClaimRules) -> str:
         f"{b.rms:.4g} rad; max ||e|| after {ev.convergence_time:g} s ASSC {a.max_after:.3g} vs ASC "
         f"{b.max_after:.3g} rad; ASSC better after convergence in {ev.assc_better_after_fraction:.0%} "
         "of the seeds (rule: better on both numbers)."
-    ) + _spread("sim.assc_tracks_better", ev, rules, " (log of the ratio)")
+    )
     if ev.asc_max_after_by_step is not None:
         text += (
             " ASSC wins on RMS through the faster initial transient. "
@@ -93,7 +83,7 @@ def chattering(ev: SimulationEvidence, rules: ClaimRules) -> str:
         f"(ratio {hf_ratio:.2f}). Rule: 'significantly eliminated' needs both ratios <= "
         f"{rules.chattering_ratio:g}. Both controllers' torques after convergence are dominated by the "
         "+/-0.5 N m random disturbance they cancel."
-    ) + _spread("sim.chattering", ev, rules, "")
+    )
 
 
 SENTENCES = {
