@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 from assc_verify.claims.core import VERDICTS
+from assc_verify.robustness.flips import flips_text
 
 PARTS = {
     "model": "The dynamic model (Sec. 2.1, eq. 18)",
@@ -28,15 +29,9 @@ def _shares(c: dict[str, Any], points: int) -> str:
     parts = [f"{v} at {c['shares'][v]:.0%}" for v in VERDICTS if c["shares"].get(v)]
     label = "robust" if c["robust"] else "fragile"
     text = f"{label} over {points} points ({', '.join(parts)})"
-    flips = c.get("flip_points")
-    if flips:  # searched from the defaults by bisection on the claim's own simulations (assc-verify robustness --flips)
-        text += "; from the defaults, one assumption at a time, it flips at " + ", ".join(
-            f"{f['assumption']} = {f['value']:.3g}{'' if f.get('unit', '1') in ('1', '') else ' ' + f['unit']} "
-            f"({'inside' if f['inside_range'] else 'outside'} the plausible range)"
-            for f in flips
-        )
-    elif flips is not None:
-        text += "; from the defaults no assumption it reads flips it alone, inside its range or 4 times beyond"
+    flips = flips_text(c.get("flip_points"))  # searched by assc-verify robustness --flips
+    if flips:
+        text += f"; {flips}"
     return text
 
 

@@ -57,9 +57,23 @@ class FlipPoint:
         return asdict(self)
 
     def text(self) -> str:
-        where = "inside" if self.inside_range else "outside"
-        unit = "" if self.unit in ("1", "") else f" {self.unit}"
-        return f"{self.assumption} = {self.value:.3g}{unit} ({where} the plausible range)"
+        return flip_text(self.to_dict())
+
+
+def flip_text(flip: dict[str, Any]) -> str:
+    """One flip point (:meth:`FlipPoint.to_dict`, as the sweep's JSON has it) in words, with its unit."""
+    unit = "" if flip.get("unit", "1") in ("1", "") else f" {flip['unit']}"
+    where = "inside" if flip["inside_range"] else "outside"
+    return f"{flip['assumption']} = {flip['value']:.3g}{unit} ({where} the plausible range)"
+
+
+def flips_text(flips: list[dict[str, Any]] | None) -> str:
+    """What a claim's flip-point search found, as a clause for its summary ("" where it was not searched)."""
+    if flips is None:
+        return ""
+    if not flips:
+        return f"from the defaults no single assumption it reads flips it, inside its range or {FACTOR:g} times beyond"
+    return "from the defaults, one assumption at a time, it flips at " + " and ".join(flip_text(f) for f in flips)
 
 
 class _Search:

@@ -12,6 +12,7 @@ import numpy as np
 
 from assc_verify.claims.core import CONFIRMED, VERDICTS
 from assc_verify.robustness.design import Design
+from assc_verify.robustness.flips import flips_text
 
 RBD_MIN_SAMPLES = 32  # below this, rank correlations (RBD-FAST's harmonics need the points)
 
@@ -65,16 +66,12 @@ class ClaimRobustness:
 
     def _flips(self) -> str:
         """What the flip-point search found, and whether the sweep's best single threshold agrees with it."""
-        if self.flip_points is None:
+        text = flips_text(self.flip_points)
+        if not text:
             return ""
-        if not self.flip_points:
-            return "; from the defaults no single assumption it reads flips it, inside its range or 4 times beyond"
-        text = "; from the defaults it flips at " + " and ".join(
-            f"{f['assumption']} = {f['value']:.3g} ({'inside' if f['inside_range'] else 'outside'} the plausible range)"
-            for f in self.flip_points
-        )
+        text = f"; {text}"
         rule = self.boundary_rule
-        if rule is not None and self.boundary and rule["assumption"] in self.drivers[:2]:  # the threshold shown
+        if self.flip_points and rule is not None and self.boundary and rule["assumption"] in self.drivers[:2]:
             same = [f for f in self.flip_points if f["assumption"] == rule["assumption"]]
             if not any(abs(math.log(f["value"] / rule["threshold"])) < 0.1 for f in same if f["value"] > 0):
                 text += " (not where the sweep's best single threshold puts it)"
@@ -179,11 +176,6 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
         for n, i, h in zip(names, idx, half, strict=True)
     ]
     return method, sorted(rows, key=lambda r: -r["index"])
-
-
-def _unit(flip: dict[str, Any]) -> str:
-    unit = flip.get("unit", "1")
-    return "" if unit in ("1", "") else f" {unit}"
 
 
 def points_to_rank(rows: list[dict[str, Any]], points: int) -> int | None:
