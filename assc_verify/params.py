@@ -69,11 +69,14 @@ def param_field(
     *,
     positive: bool = True,
     plausible: Plausible | None = None,
+    what_if: Plausible | None = None,
 ) -> Any:
     """A dataclass field with unit, provenance, source and description in its metadata.
 
     An ``assumed`` value must carry its ``plausible`` range; it is checked here, where the value is
-    declared, so a range cannot drift from its default.
+    declared, so a range cannot drift from its default.  A value the paper states may carry a ``what_if``
+    range: not a doubt about the value, but how far the flip-point search may move it to find what it would
+    take for a claim to flip (:func:`assc_verify.claims.assumptions.stated_values`); no sweep varies it.
     """
     if provenance not in PROVENANCES:  # pragma: no cover - programming error
         raise ValueError(provenance)
@@ -81,6 +84,10 @@ def param_field(
         raise ValueError(f"an assumed value ({doc}) needs a plausible range")
     if plausible is not None:
         plausible.check(doc, float(default))
+    if what_if is not None:
+        if provenance != "paper":  # pragma: no cover - programming error
+            raise ValueError(f"a what-if range ({doc}) is for a value the paper states")
+        what_if.check(doc, float(default))
     return field(
         default=default,
         metadata={
@@ -90,6 +97,7 @@ def param_field(
             "doc": doc,
             "positive": positive,
             "plausible": plausible,
+            "what_if": what_if,
         },
     )
 

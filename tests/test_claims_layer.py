@@ -45,9 +45,10 @@ def test_every_claim_of_the_paper_is_declared_once_with_a_sentence() -> None:
     assert all(cid.startswith(p.name + ".") for p in parts().values() for cid in p.claim_ids)
     assert all(sentence_for(cid) is not None for cid in ids)
     assert sentence_for("beyond.ur5.bounded") is SENTENCES["beyond.*.bounded"]
-    table = {a.name for a in __import__("assc_verify.claims", fromlist=["assumptions"]).assumptions(
-        include_numerical=True)}  # fmt: skip
-    assert all(r in table for p in parts().values() for r in p.inputs)  # every name a claim reads is an assumption
+    from assc_verify.claims.assumptions import value_table
+
+    table = value_table()  # the assumptions and the stated values with a what-if range
+    assert all(r in table for p in parts().values() for r in p.inputs)  # every name a claim reads is one of them
 
 
 @pytest.mark.usefixtures("toy")

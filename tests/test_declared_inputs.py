@@ -1,5 +1,5 @@
-"""Each claim reads what it declares: moving every swept assumption a claim does not declare leaves its verdict
-and margin as they are.
+"""Each claim reads what it declares: moving every swept assumption (and every stated value with a what-if range)
+a claim does not declare leaves its verdict and margin as they are.
 
 Two computations that must agree, and their tolerance: a part's judgements at the defaults and at a point where
 every assumption the claim (or the whole part) does not declare is moved to 80 % of its plausible range; the
@@ -15,14 +15,20 @@ import math
 import pytest
 
 from assc_verify.claims import Inputs, parts
-from assc_verify.claims.assumptions import assumptions
+from assc_verify.claims.assumptions import assumptions, stated_values
 
 SETTINGS = {"sim": {"seeds": (0,)}, "stab": {"examples": 10}, "model": {"samples": 200}, "exp": {}}
 
 
+def _movable():  # noqa: ANN202
+    """Every swept assumption (the printed kappas included) and every stated value with a what-if range."""
+    return {a.name: a for a in [*assumptions(printing_precision=True), *stated_values()]}
+
+
 def _moved(names: set[str]) -> dict[str, float]:
-    """Each of ``names`` at 80 % of its plausible range (the printed kappas within their printing precision)."""
-    table = {a.name: a for a in assumptions(printing_precision=True)}
+    """Each of ``names`` at 80 % of its plausible range (the printed kappas within their printing precision, the
+    stated values within their what-if range)."""
+    table = _movable()
     return {n: float(table[n].value_at(0.8)) for n in sorted(names)}
 
 
@@ -36,7 +42,7 @@ def _same(a, b) -> bool:  # noqa: ANN001
 
 def undeclared(part, settings) -> list[str]:  # noqa: ANN001
     """The claims of ``part`` whose judgement moves when what they do not declare moves."""
-    swept = {a.name for a in assumptions(printing_precision=True)}
+    swept = set(_movable())
     kappas = {n for n in swept if n.startswith("model.kappa")} if part.kappas else set()
     base = part.judge(Inputs(), seed=0, **settings)
     bad = []

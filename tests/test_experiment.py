@@ -30,8 +30,11 @@ from assc_verify.cli import main
 from assc_verify.control import make_controller
 from assc_verify.errors import OptionError, ParameterError, ResourceError
 from assc_verify.experiment.analysis import (
+    PERIOD_EFFECTS,
     largest_stable_period,
+    period_attribution,
     period_jacobian,
+    shapley_shares,
     spectral_radius,
     stable_by_simulation,
     with_gain,
@@ -298,6 +301,40 @@ def test_motors_lengthen_the_stable_period_and_a_smaller_gain_more() -> None:
     small_K = largest_stable_period(with_gain(ctrl, 5.0))
     assert 3e-4 < ideal < motors < small_K
     assert small_K / motors > 4.0  # at least about in proportion to 1/K
+
+
+def test_shapley_shares_split_a_known_game_and_add_up_to_the_change() -> None:
+    """Two computations: the shares of games whose Shapley values are known by hand (an additive game: each its own
+    contribution; a pure interaction of a and b: half each; c a dummy), to 1e-15; a bracket of rtol widens each
+    share's bounds to contain the share."""
+    from itertools import combinations
+
+    players = ("a", "b", "c")
+    subsets = [S for k in range(4) for S in combinations(players, k)]
+    additive = {S: 1.0 + 2.0 * ("a" in S) + 5.0 * ("b" in S) for S in subsets}
+    shares, _ = shapley_shares(additive, players)
+    assert shares == pytest.approx({"a": 2.0, "b": 5.0, "c": 0.0}, abs=1e-15)
+    both = {S: 1.0 + 3.0 * ("a" in S and "b" in S) for S in subsets}
+    shares, bounds = shapley_shares(both, players, rtol=0.01)
+    assert shares == pytest.approx({"a": 1.5, "b": 1.5, "c": 0.0}, abs=1e-15)
+    assert all(bounds[p][0] <= shares[p] <= bounds[p][1] and bounds[p][1] - bounds[p][0] > 0 for p in players)
+    wrong = dict(both)
+    wrong[("a",)] = 4.0  # a alone now does everything a and b did together: b's share falls
+    assert shapley_shares(wrong, players)[0]["b"] < 1.5
+
+
+def test_the_stable_periods_change_is_attributed_to_the_effects_that_make_it() -> None:
+    """Two computations that must agree: the largest stable period with every effect of the linearised loop
+    switched off and with an ideal torque source (two plant formulations of the same thing), to the bisections'
+    two brackets (1 %).  The shares add up to the change from none to all (1e-12 s); the gear losses, which change
+    no period at all with nothing else on, get a share near zero."""
+    att = period_attribution(make_controller("assc"))
+    assert len(att.periods) == 2 ** len(PERIOD_EFFECTS)
+    assert att.none == pytest.approx(att.ideal, rel=2 * att.rtol)
+    assert sum(att.shapley.values()) == pytest.approx(att.full - att.none, abs=1e-12)
+    assert all(lo <= att.shapley[e] <= hi for e, (lo, hi) in att.shapley_interval.items())
+    assert att.alone["gear_losses"] == 0.0 and abs(att.shapley["gear_losses"]) < 0.05 * (att.full - att.none)
+    assert att.full == pytest.approx(largest_stable_period(make_controller("assc")), rel=0.03)
 
 
 # ----------------------------------------------------------------------------- claims

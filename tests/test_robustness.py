@@ -527,6 +527,7 @@ def test_a_flip_point_is_found_where_the_formula_puts_it_and_a_ratio_by_its_rati
     assert up[0].inside_range == (assumptions_by_name()["asc.beta0"].high >= math.sqrt(0.3)) and n < 80
     found, _ = flip_points(part, "gains.ratio", rtol=1e-9)
     assert flip_points(part, "gains.ratio", rtol=1e-9, workers=2)[0] == found  # on two processes, the same
+    assert flip_points(part, "gains.ratio", rtol=1e-9, workers=2, dask=True)[0] == found  # and on Dask
     ratio = [f for f in found if f.assumption == "assc.F / asc.F"]
     assert [f.direction for f in ratio] == ["up"] and ratio[0].value == pytest.approx(1.5, rel=1e-6)
     t = {a.name: a for a in assumptions()}
@@ -539,6 +540,60 @@ def test_a_flip_point_is_found_where_the_formula_puts_it_and_a_ratio_by_its_rati
 
 def assumptions_by_name() -> dict:
     return {a.name: a for a in assumptions()}
+
+
+@dataclass(frozen=True)
+class StatedEvidence:
+    period: float
+    K2: float
+    beta0: float
+
+
+def stated_evidence(inputs: Inputs, robot=None, *, seed: int = 0) -> StatedEvidence:
+    return StatedEvidence(inputs.loop().period, inputs.gains("assc").K2, inputs.gains("asc").beta0)
+
+
+def _period_rule(ev: StatedEvidence, rules) -> Judgement:
+    """Confirmed below a period of 4 ms: the paper's 10 ms refutes it."""
+    return Judgement(CONFIRMED if ev.period < 4e-3 else REFUTED, math.log(4e-3 / ev.period))
+
+
+def _switching_ratio(ev: StatedEvidence, rules) -> Judgement:
+    """Confirmed while ASSC's K2 is below 1.5 times ASC's beta0 (a rule on the switching gains' ratio)."""
+    return Judgement(CONFIRMED if ev.K2 < 1.5 * ev.beta0 else REFUTED, 1.5 - ev.K2 / ev.beta0)
+
+
+def test_a_stated_value_is_searched_for_what_it_would_take_and_named_as_the_papers(monkeypatch) -> None:
+    """Two computations: the bisection's flip of the stated period and the rule's 4 ms, to 1e-6 relative.  A stated
+    value is searched only for the claims of flips.ALWAYS, and its flip is never inside a plausible range; the
+    switching gains' ratio (ASSC's stated K2 over ASC's assumed beta0) is searched for any claim reading both."""
+    from assc_verify.robustness import flips
+
+    part = Part(
+        "stated",
+        "toy",
+        (
+            ClaimSpec("stated.period", "q", "w", ("loop.period",), _period_rule),
+            ClaimSpec("stated.switching", "q", "w", ("assc.K2", "asc.beta0"), _switching_ratio),
+        ),
+        stated_evidence,
+    )
+    assert flips.flip_points(part, "stated.period", rtol=1e-9)[0] == []  # not one of ALWAYS: not searched
+    monkeypatch.setattr(flips, "ALWAYS", ("stated.period",))
+    found, _ = flips.flip_points(part, "stated.period", rtol=1e-9)
+    assert [(f.assumption, f.direction, f.provenance) for f in found] == [("loop.period", "down", "paper")]
+    assert found[0].value == pytest.approx(4e-3, rel=1e-6) and found[0].verdict == CONFIRMED
+    assert not found[0].inside_range and "the paper's value is 0.01 s; confirmed past it" in found[0].text()
+    ratio = [f for f in flips.flip_points(part, "stated.switching", rtol=1e-9)[0] if "/" in f.assumption]
+    assert [(f.assumption, f.direction, f.provenance) for f in ratio] == [("assc.K2 / asc.beta0", "up", "paper")]
+    assert ratio[0].value == pytest.approx(1.5, rel=1e-6)
+
+
+def test_a_stated_value_outside_its_what_if_range_is_refused_by_name() -> None:
+    with pytest.raises(OptionError, match="period"):
+        Inputs({"loop.period": -1.0}).loop()
+    with pytest.raises(OptionError, match="loop.perid"):
+        Inputs({"loop.perid": 0.01})
 
 
 def test_the_flip_search_covers_the_fragile_claims_and_the_always_searched_ones(double_group, monkeypatch) -> None:

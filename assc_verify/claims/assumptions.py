@@ -44,9 +44,10 @@ def bundles(*, table: bool | None = None, assumptions: bool | None = None) -> li
     return registered_bundles(table=table, assumptions=assumptions)
 
 
-def _bundles() -> dict[str, Any]:
-    """Prefix -> the frozen dataclass of each bundle whose assumed fields are assumptions."""
-    return {b.prefix: b.cls for b in bundles(assumptions=True)}
+def _bundles(*, every: bool = False) -> dict[str, Any]:
+    """Prefix -> the frozen dataclass of each bundle whose assumed fields are assumptions (``every``: of every
+    bundle, the experiment's digital loop included, whose stated values the flip-point search may move)."""
+    return {b.prefix: b.cls for b in bundles(assumptions=None if every else True)}
 
 
 @dataclass(frozen=True)
@@ -161,6 +162,44 @@ def assumption_table(*, printing_precision: bool = False) -> dict[str, Assumptio
     return {a.name: a for a in assumptions(printing_precision=printing_precision, include_numerical=True)}
 
 
+def stated_values() -> list[Assumption]:
+    """The values the paper states that carry a what-if range (``param_field(..., what_if=...)``): the control
+    period, the gear ratio, ASSC's gain K and switching gain K2.
+
+    They are not assumptions (``provenance`` ``"paper"``, never swept): the flip-point search moves them over
+    their what-if range, and on beyond it, to say what it would take for a claim to flip
+    (:mod:`assc_verify.robustness.flips`).  :class:`Inputs` accepts them like assumptions.
+    """
+    out = []
+    for prefix, cls in _bundles(every=True).items():
+        instance = cls()
+        for f in dataclasses.fields(cls):
+            wi: Plausible | None = f.metadata.get("what_if")
+            if wi is None:
+                continue
+            out.append(
+                Assumption(
+                    f"{prefix}.{f.name}",
+                    float(getattr(instance, f.name)),
+                    wi.low,
+                    wi.high,
+                    wi.scale,
+                    wi.reason,
+                    f.metadata["unit"],
+                    "paper",
+                    False,
+                    f.metadata["doc"],
+                )
+            )
+    return out
+
+
+def value_table() -> dict[str, Assumption]:
+    """Every value an :class:`Inputs` may set: the assumptions (numerical settings and the printed kappas
+    included) and the stated values with a what-if range."""
+    return {**assumption_table(printing_precision=True), **{a.name: a for a in stated_values()}}
+
+
 @dataclass(frozen=True)
 class Inputs:
     """A set of assumed values (name -> value); every other value is the default.
@@ -171,7 +210,7 @@ class Inputs:
     values: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        known = assumption_table(printing_precision=True)
+        known = value_table()
         clean = {}
         for name, v in dict(self.values).items():
             if name not in known:
@@ -180,7 +219,7 @@ class Inputs:
         object.__setattr__(self, "values", dict(sorted(clean.items())))
 
     def _bundle(self, prefix: str, **extra: Any) -> Any:
-        cls = _bundles()[prefix]
+        cls = _bundles(every=True)[prefix]
         changes = {k.split(".", 1)[1]: v for k, v in self.values.items() if k.split(".", 1)[0] == prefix}
         if "samples" in changes or "points" in changes:  # counts are integers
             for k in ("samples", "points"):
@@ -223,6 +262,10 @@ class Inputs:
 
     def experiment(self, **extra: Any) -> Any:
         return self._bundle("experiment", **extra)
+
+    def loop(self) -> Any:
+        """The experiment's digital loop (its period is a stated value)."""
+        return self._bundle("loop")
 
     def to_dict(self) -> dict[str, float]:
         return dict(self.values)

@@ -16,9 +16,18 @@ from typing import Any
 import numpy as np
 
 from assc_verify.claims.assumptions import Inputs
-from assc_verify.claims.core import CONFIRMED, NOT_CHECKABLE, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.core import (
+    CONFIRMED,
+    NOT_CHECKABLE,
+    REFUTED,
+    ClaimSpec,
+    Judgement,
+    Part,
+    seed_interval,
+    significant,
+)
 from assc_verify.claims.rules import ClaimRules
-from assc_verify.experiment.hardware import PAPER_BOUNDS, DigitalLoop, Hardware
+from assc_verify.experiment.hardware import PAPER_BOUNDS, Hardware
 
 HARDWARE = tuple(
     f"hardware.{f.name}"
@@ -30,12 +39,22 @@ HARDWARE = tuple(
 
 @dataclass(frozen=True)
 class RunStats:
-    """One emulated run: RMS of ||e|| over it, its max after the convergence time (inf if it diverged) and its
-    RMS before [rad]."""
+    """Emulated runs of one controller: RMS of ||e|| over the run, its max after the convergence time (inf if it
+    diverged) and its RMS before [rad]; means over the warm-start seeds, and each seed's (rms, max_after,
+    rms_before) in the seeds' order (one entry for a run no seed changes: the zero-weights start)."""
 
     rms: float
     max_after: float
     rms_before: float
+    per_seed: tuple[tuple[float, float, float], ...] = ()
+
+    def means(self, idx: Any) -> tuple[Any, Any, Any]:
+        """(rms, max_after, rms_before) averaged over the seeds ``idx`` (indices into the seeds, one row per
+        resample); a single entry stands for every seed."""
+        rows = np.asarray(self.per_seed, dtype=float)
+        idx = np.asarray(idx, dtype=int)
+        m = rows[np.zeros_like(idx) if len(rows) == 1 else idx].mean(axis=-2)
+        return m[..., 0], m[..., 1], m[..., 2]
 
 
 @dataclass(frozen=True)
@@ -45,11 +64,13 @@ class ExperimentEvidence:
     Attributes:
         period: the control period [s].
         bounds: the paper's error bounds per joint [rad].
-        max_after, asc_max_after: ASSC's and ASC's max abs(e_i) after the convergence time per joint [rad]
-            (None if the run does not reach it).
-        saturated: share of the control instants with a clipped duty, per joint.
-        diverged: whether ASSC's run diverged.
+        max_after, asc_max_after: ASSC's and ASC's max abs(e_i) after the convergence time per joint, means over
+            the warm-start seeds [rad] (None if a run does not reach it).
+        saturated: share of the control instants with a clipped duty, per joint (the run of the report's seed).
+        diverged: whether an ASSC run diverged.
         assc, asc, zero: ASSC and ASC warm-started, ASSC from zero weights.
+        max_after_per_seed: ASSC's max abs(e_i) after the convergence time per joint, per warm-start seed [rad].
+        n_seeds: how many warm-start seeds (the seeds of the simulations whose final weights start the runs).
         convergence_time: the experiment's convergence time [s].
         radius: spectral radius of one period's linearisation of ASSC's loop at ``period``.
         sim_stable, sim_last_error: whether the unsaturated, unquantised loop settles, and its last error [rad].
@@ -77,6 +98,8 @@ class ExperimentEvidence:
     back_emf_damping: float
     stall_torque: float
     resolution: float
+    max_after_per_seed: tuple[tuple[float, ...], ...] = ()
+    n_seeds: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -91,37 +114,63 @@ class ExperimentStudy:
     extras: dict[str, Any] = field(default_factory=dict)
 
 
-def _tuple(x: Sequence[float] | None) -> tuple[float, ...] | None:
-    return None if x is None else tuple(float(v) for v in x)
-
-
-def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, extras: bool = False) -> ExperimentStudy:
+def measure(
+    inputs: Inputs | None = None,
+    robot: Any = None,
+    *,
+    seed: int = 0,
+    seeds: Sequence[int] = range(4),
+    extras: bool = False,
+) -> ExperimentStudy:
     """Emulate the experiment and measure what the claims' rules read.
+
+    The rig has no noise of its own (no disturbance is injected, the encoder is homed); what varies from run to
+    run is the warm start, the final weights of a seeded simulation.  The comparisons are means over ``seeds``
+    of it, with their spread.
 
     Args:
         inputs: the assumed values (default every default).
         robot: must be None: the experiment's rig is the paper's robot's.
-        seed: the seed of the simulation whose final weights start the experiment.
+        seed: the seed of the simulation whose final weights start the runs of the figures (and the stability
+            computations).
+        seeds: the warm-start seeds whose runs the comparisons average.
         extras: also compute what only the report's text and figures use: the effects switched off in
-            turn, the largest stable period against K and against the rotor inertia, the (period, K) map.
+            turn, the largest stable period's attribution to the effects, the largest stable period against K
+            and against the rotor inertia, the (period, K) map.
     """
     from assc_verify.control import make_controller
-    from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation
+    from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation, with_gain
     from assc_verify.experiment.emulate import norm_stats, run_experiment
     from assc_verify.experiment.hardware import Effects
 
     if robot is not None:
-        from assc_verify.errors import OptionError
+        from assc_verify.errors import OptionError as _OptionError
 
-        raise OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
+        raise _OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
+    from assc_verify._check import integer
+    from assc_verify.errors import ArgumentTypeError, OptionError
+
+    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
+        raise ArgumentTypeError("seeds", seeds, "a sequence of warm-start seeds")
+    seeds = tuple(integer("seeds", x, 0) for x in seeds)
+    if not seeds:
+        raise OptionError("seeds", seeds, "give at least one warm-start seed (the claims compare means over them)")
     inputs = inputs or Inputs()
     hw = inputs.hardware()
     setup = inputs.experiment(seed=seed)
-    loop = DigitalLoop()
-    assc, asc = make_controller("assc"), make_controller("asc")
+    loop = inputs.loop()
+    # the paper's gains, ASSC's K as the inputs state it (a value the flip-point search may move)
+    assc = with_gain(make_controller("assc"), inputs.gains("assc").K)
+    asc = make_controller("asc")
+    by_seed = {
+        k: {
+            "assc": run_experiment(assc, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop),
+            "asc": run_experiment(asc, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop),
+        }
+        for k in dict.fromkeys((seed, *seeds))
+    }
     runs = {
-        "assc": run_experiment(assc, setup=setup, hardware=hw, loop=loop),
-        "asc": run_experiment(asc, setup=setup, hardware=hw, loop=loop),
+        **by_seed[seed],
         "assc_zero": run_experiment(assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop),
     }
     radius = spectral_radius(assc, hardware=hw, loop=loop)
@@ -129,15 +178,29 @@ def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, e
     ct = setup.convergence_time
 
     def stats(name: str) -> RunStats:
-        return RunStats(**norm_stats(runs[name].run, ct))
+        rows = [
+            norm_stats(r.run, ct) for r in ([runs[name]] if name == "assc_zero" else [by_seed[k][name] for k in seeds])
+        ]
+        per_seed = tuple((x["rms"], x["max_after"], x["rms_before"]) for x in rows)
+        m = np.mean(np.asarray(per_seed, dtype=float), axis=0)
+        return RunStats(float(m[0]), float(m[1]), float(m[2]), per_seed)
 
+    def joint_means(name: str) -> tuple[tuple[float, ...] | None, tuple[tuple[float, ...], ...]]:
+        rows = [by_seed[k][name].max_error_after_convergence for k in seeds]
+        reached = [r for r in rows if r is not None]
+        if len(reached) < len(rows):
+            return None, ()
+        per_seed = tuple(tuple(float(v) for v in r) for r in reached)
+        return tuple(float(v) for v in np.mean(np.asarray(per_seed), axis=0)), per_seed
+
+    max_after, max_after_per_seed = joint_means("assc")
     ev = ExperimentEvidence(
         period=loop.period,
         bounds=tuple(PAPER_BOUNDS),
-        max_after=_tuple(runs["assc"].max_error_after_convergence),
-        asc_max_after=_tuple(runs["asc"].max_error_after_convergence),
+        max_after=max_after,
+        asc_max_after=joint_means("asc")[0],
         saturated=tuple(runs["assc"].saturated_fraction),
-        diverged=bool(runs["assc"].run.diverged),
+        diverged=any(bool(by_seed[k]["assc"].run.diverged) for k in seeds),
         assc=stats("assc"),
         asc=stats("asc"),
         zero=stats("assc_zero"),
@@ -151,10 +214,12 @@ def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, e
         back_emf_damping=hw.back_emf_damping,
         stall_torque=hw.stall_torque,
         resolution=hw.joint_resolution,
+        max_after_per_seed=max_after_per_seed,
+        n_seeds=len(seeds),
     )
     study = ExperimentStudy(ev, runs)
     if extras:
-        from assc_verify.experiment.analysis import effect_table, stability_map, with_gain
+        from assc_verify.experiment.analysis import effect_table, period_attribution, stability_map
         from assc_verify.kinematics.fk import CasadiKinematics
         from assc_verify.robots.scorbot.robot import scorbot
 
@@ -167,6 +232,7 @@ def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, e
         }
 
         study.extras["effects"] = effect_table(assc, hardware=hw, loop=loop, setup=setup)
+        study.extras["period_attribution"] = period_attribution(assc, hardware=hw, loop=loop)
         gains = [2.0, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0]
         study.extras["period_vs_K"] = [
             [K, largest_stable_period(with_gain(assc, K), hardware=hw, loop=loop, points=4)] for K in gains
@@ -191,9 +257,11 @@ def measure(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, e
     return study
 
 
-def evidence(inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0) -> ExperimentEvidence:
+def evidence(
+    inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, seeds: Sequence[int] = range(4)
+) -> ExperimentEvidence:
     """The experiment claims' evidence at these assumed values (:func:`measure` without the extras)."""
-    return measure(inputs, robot, seed=seed).evidence
+    return measure(inputs, robot, seed=seed, seeds=seeds).evidence
 
 
 # ----------------------------------------------------------------------------- the claims and their rules
@@ -208,28 +276,49 @@ def tracks_better(a: RunStats, b: RunStats) -> bool:
 
 
 def _error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
-    """Every joint within the paper's bound after convergence (margin: log of the smallest bound / error)."""
+    """Every joint within the paper's bound after convergence, on the seeds' means (margin: log of the smallest
+    bound / error); not checkable where its interval over the seeds contains zero."""
     if ev.max_after is None:
         return Judgement(REFUTED if ev.diverged else NOT_CHECKABLE)
     bounds = np.asarray(ev.bounds)
     ratio = bounds / np.maximum(np.asarray(ev.max_after), 1e-300)
-    return Judgement(CONFIRMED if bounds_hold(ev.max_after, bounds) else REFUTED, float(np.log(ratio.min())))
+    verdict = CONFIRMED if bounds_hold(ev.max_after, bounds) else REFUTED
+    margin = float(np.log(ratio.min()))
+
+    def margins_of(idx: Any) -> Any:
+        m = np.asarray(ev.max_after_per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        return np.log((bounds / np.maximum(m, 1e-300)).min(axis=-1))
+
+    return significant(verdict, margin, seed_interval(margins_of, len(ev.max_after_per_seed)))
 
 
 def _tracks_better(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
+    """Smaller mean RMS and mean max error after convergence over the seeds (margin: the smaller log ratio); not
+    checkable where its interval over the seeds contains zero."""
     a, b = ev.assc, ev.asc
-    margin = (
-        float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
-        if np.isfinite(a.max_after) and np.isfinite(b.max_after)
-        else None
-    )
-    return Judgement(CONFIRMED if tracks_better(a, b) else REFUTED, margin)
+    if not (np.isfinite(a.max_after) and np.isfinite(b.max_after)):
+        return Judgement(CONFIRMED if tracks_better(a, b) else REFUTED)
+    margin = float(min(np.log(b.rms / a.rms), np.log(b.max_after / a.max_after)))
+
+    def margins_of(idx: Any) -> Any:
+        (ra, ma, _), (rb, mb, _) = a.means(idx), b.means(idx)
+        return np.minimum(np.log(rb / ra), np.log(mb / ma))
+
+    n = min(len(a.per_seed), len(b.per_seed))
+    return significant(CONFIRMED if tracks_better(a, b) else REFUTED, margin, seed_interval(margins_of, n))
 
 
 def _warm_start(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
-    """The warm start has the smaller RMS error before the convergence time."""
+    """The warm start has the smaller RMS error before the convergence time (the seeds' mean against the zero
+    weights' run, which no seed changes); not checkable where the margin's interval over the seeds contains zero."""
     a, z = ev.assc, ev.zero
-    return Judgement(CONFIRMED if a.rms_before < z.rms_before else REFUTED, float(np.log(z.rms_before / a.rms_before)))
+    margin = float(np.log(z.rms_before / a.rms_before))
+
+    def margins_of(idx: Any) -> Any:
+        return np.log(z.means(idx)[2] / a.means(idx)[2])
+
+    verdict = CONFIRMED if a.rms_before < z.rms_before else REFUTED
+    return significant(verdict, margin, seed_interval(margins_of, len(a.per_seed)))
 
 
 def _period_stable(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
@@ -240,7 +329,9 @@ def _period_stable(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
     return Judgement(verdict, float(np.log(ev.largest_stable_period / ev.period)))
 
 
-_READS = (*HARDWARE, "experiment.convergence_time")
+STATED = ("hardware.gear_ratio", "loop.period", "assc.K")
+"""The stated values the experiment's evidence reads (the flip-point search's what it would take)."""
+_READS = (*HARDWARE, *STATED, "experiment.convergence_time")
 
 CLAIMS = (
     ClaimSpec(
@@ -272,7 +363,7 @@ CLAIMS = (
         "exp.period_stable",
         "We use the STM32F407 microcontroller to implement the controllers ... with sampling time 0.01s",
         "Sec. 3.2 with Sec. 3.1",
-        HARDWARE,
+        (*HARDWARE, *STATED),
         _period_stable,
         "map",
     ),
@@ -283,5 +374,6 @@ PART = Part(
     "the experiment of Sec. 3.2 on the emulated rig",
     CLAIMS,
     evidence,
-    cost="three emulated 50 s experiments and two stability computations, about 10 s",
+    (("seeds", (0, 1, 2, 3)),),
+    cost="nine emulated 50 s experiments (four warm-start seeds) and two stability computations, about 12 s",
 )

@@ -57,10 +57,17 @@ class Pair:
 
 @dataclass(frozen=True)
 class LoadPeaks:
-    """ASSC's max ||e|| in the 10 s before the load change and in the 20 s after it [rad]."""
+    """ASSC's max ||e|| in the 10 s before the load change and in the 20 s after it [rad]: means over the
+    disturbance seeds, and each seed's (before, after) in the seeds' order."""
 
     before: float
     after: float
+    per_seed: tuple[tuple[float, float], ...] = ()
+
+    def means(self, idx: Any) -> tuple[Any, Any]:
+        """(before, after) averaged over the seeds ``idx`` (as :meth:`ControllerStats.means`)."""
+        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        return m[..., 0], m[..., 1]
 
 
 @dataclass(frozen=True)
@@ -78,7 +85,7 @@ class SimulationEvidence:
         assc_better_after_fraction: share of the seeds where ASSC's max error after convergence is smaller.
         settle: time after which ||e|| stays below ``settle_threshold`` (the scenario's seed) [s].
         settle_threshold: the rule's threshold [rad].
-        load: ASSC's error peaks around the load change.
+        load: ASSC's error peaks around the load change (means over the disturbance seeds).
         convergence_time: the scenario's convergence time [s].
         cutoff: the chattering cutoff frequency [Hz].
         weights_settle_no_disturbance, weights_deviation_no_disturbance: the same without the disturbance
@@ -138,6 +145,11 @@ def _finite_or_inf(x: float | None) -> float:
     return float("inf") if x is None or not np.isfinite(x) else float(x)
 
 
+def _nan_if_none(x: float | None) -> float:
+    """A window the run does not cover has no peak."""
+    return float("nan") if x is None else float(x)
+
+
 def _weight_settle(run: Any, sc: Any, band: float) -> tuple[float, float]:
     """Settling time into ``band`` of the mean of W over the 10 s before the load change, and the largest deviation."""
     from assc_verify.simulation.metrics import settling_time
@@ -183,8 +195,8 @@ def measure(
         inputs: the assumed values (default: every default).
         robot: must be None: the claims are judged on the robot the inputs describe (the paper's, with the
             inputs' kappas); another robot's simulation claims are :mod:`assc_verify.claims.beyond`'s.
-        seed: the disturbance seed of the single runs (settling, load change, weights, approximation).
-        seeds: the disturbance seeds whose runs are averaged for tracking and chattering.
+        seed: the disturbance seed of the single runs (settling, weights, approximation).
+        seeds: the disturbance seeds whose runs are averaged for tracking, chattering and the load change.
         extras: also run what only the report's text uses: ASSC without disturbance, ASC at half and a
             quarter of the step, the engine cross-check and the step-size study.
         workers: processes for the seeded runs (1: in this process, as a sweep's task does).
@@ -232,8 +244,10 @@ def measure(
     assert err is not None  # ASSC has an estimate psi_hat
     after = t >= sc.convergence_time
     en_a, en_b = np.linalg.norm(a.result.e, axis=1), np.linalg.norm(b.result.e, axis=1)
-    before_win = (t >= sc.load_time - 10) & (t < sc.load_time)
-    after_win = (t >= sc.load_time) & (t <= sc.load_time + 20)
+    load_seeds = tuple(
+        (_nan_if_none(r["load_peak_before"]), _nan_if_none(r["load_peak_after"])) for r in per_seed["assc"]
+    )
+    load_mean = np.mean(np.asarray(load_seeds, dtype=float), axis=0)
     extra: dict[str, Any] = {}
     checks: dict[str, Any] = {}
     steps: dict[str, Any] = {}
@@ -273,10 +287,7 @@ def measure(
             settling_time(t, en_b, rules.settle_threshold),
         ),
         settle_threshold=rules.settle_threshold,
-        load=LoadPeaks(
-            float(en_a[before_win].max()) if before_win.any() else float("nan"),
-            float(en_a[after_win].max()) if after_win.any() else float("nan"),
-        ),
+        load=LoadPeaks(float(load_mean[0]), float(load_mean[1]), load_seeds),
         convergence_time=sc.convergence_time,
         cutoff=sc.chattering_cutoff,
         **extra,
@@ -337,10 +348,19 @@ def _converges_faster(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
 
 
 def _load_change(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
-    """ASSC's peak error after the load change at most ``load_ratio`` times the peak before it."""
+    """ASSC's peak error after the load change at most ``load_ratio`` times the peak before it (the seeds' means;
+    margin: the log of their ratio to the rule's); not checkable where its interval over the seeds contains zero."""
     ld = ev.load
     ok = ld.after <= rules.load_ratio * ld.before
-    return Judgement(CONFIRMED if ok else REFUTED, float(np.log(rules.load_ratio * ld.before / ld.after)))
+    margin = float(np.log(rules.load_ratio * ld.before / ld.after))
+    if not np.isfinite(margin):
+        return Judgement(CONFIRMED if ok else REFUTED, margin)
+
+    def margins_of(idx: Any) -> Any:
+        before, after = ld.means(idx)
+        return np.log(rules.load_ratio * before / after)
+
+    return significant(CONFIRMED if ok else REFUTED, margin, seed_interval(margins_of, len(ld.per_seed)))
 
 
 def chattering_ratios(ev: SimulationEvidence) -> tuple[float, float]:
@@ -371,8 +391,9 @@ def _chattering(ev: SimulationEvidence, rules: ClaimRules) -> Judgement:
 
 
 _PLANT = ("model.g",)  # the plant is eq. (18) with the inputs' gravity (and, with printing precision, kappas)
-_ASSC = (*_PLANT, "assc.F", "scenario.disturbance_interval")
-_BOTH = (*_PLANT, "assc.F", "asc.F", "asc.beta0", "scenario.disturbance_interval")
+_GAINS = ("assc.K", "assc.K2")  # ASSC's stated gains that the flip-point search may move
+_ASSC = (*_PLANT, "assc.F", *_GAINS, "scenario.disturbance_interval")
+_BOTH = (*_PLANT, "assc.F", "asc.F", "asc.beta0", *_GAINS, "scenario.disturbance_interval")
 
 CLAIMS = (
     ClaimSpec(

@@ -77,10 +77,24 @@ class ASSCGains:
 
     L1: float = param_field(1.0, "1", "paper", "Sec. 3.1", "Lambda_1 = L1 I, synchronisation weight, eq. (2)")
     L2: float = param_field(5.0, "1/s", "paper", "Sec. 3.1", "Lambda_2 = L2 I, sliding surface, eq. (3)")
-    K: float = param_field(25.0, "N m s/rad", "paper", "Sec. 3.1", "K = K I, eq. (9)")
+    K: float = param_field(
+        25.0,
+        "N m s/rad",
+        "paper",
+        "Sec. 3.1",
+        "K = K I, eq. (9)",
+        what_if=Plausible(5.0, 100.0, "log", "a fifth to four times the stated gain"),
+    )
     k: float = param_field(0.01, "1", "paper", "Sec. 3.1", "sigma-modification gain k of eq. (11)")
     K1: float = param_field(1.0, "s/rad", "paper", "Sec. 3.1", "fuzzy pre-gain on ||s||")
-    K2: float = param_field(0.5, "N m", "paper", "Sec. 3.1", "fuzzy post-gain on beta")
+    K2: float = param_field(
+        0.5,
+        "N m",
+        "paper",
+        "Sec. 3.1",
+        "fuzzy post-gain on beta",
+        what_if=Plausible(0.1, 2.0, "log", "the range of ASC's switching gain beta0"),
+    )
     b: float = param_field(10.0, "1", "paper", "Sec. 3.1", "RBF width b_j")
     F: float = param_field(
         10.0,

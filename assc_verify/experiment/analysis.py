@@ -341,6 +341,136 @@ def stability_map(
     return StabilityMap(P, G, rad, meets, err)
 
 
+PERIOD_EFFECTS = ("back_emf", "rotor_inertia", "inductance", "gear_losses")
+"""The actuator effects the linearised loop keeps (the others only bound an instability): those the largest stable
+period's change from an ideal torque source is attributed to."""
+
+
+@dataclass(frozen=True)
+class PeriodAttribution:
+    """The largest stable period with every subset of :data:`PERIOD_EFFECTS` switched on, and its change from no
+    effect (``none``) to every effect (``full``) attributed to each effect.
+
+    Attributes:
+        periods: (the effects switched on, the largest stable period [s]) for each of the 16 subsets.
+        rtol: each period's bracket: the true crossing lies in [p, p (1 + rtol)).
+        ideal: with an ideal torque source (the whole actuator replaced) [s], beside ``none``.
+        alone: each effect switched on alone, from none: p({i}) - p({}) [s].
+        removed: each effect switched off alone, from all: p(all) - p(all - {i}) [s].
+        shapley: each effect's Shapley share of p(all) - p({}) [s]: its change averaged over the orders in which
+            the effects can be switched on; the shares add up to the total.
+        shapley_interval: the bounds of each share that the periods' brackets give [s].
+    """
+
+    periods: tuple[tuple[tuple[str, ...], float], ...]
+    rtol: float
+    ideal: float
+    alone: dict[str, float]
+    removed: dict[str, float]
+    shapley: dict[str, float]
+    shapley_interval: dict[str, tuple[float, float]]
+
+    def period(self, on: Sequence[str]) -> float:
+        """The largest stable period with exactly the effects ``on`` switched on [s]."""
+        key = tuple(e for e in PERIOD_EFFECTS if e in on)
+        return dict(self.periods)[key]
+
+    @property
+    def none(self) -> float:
+        return self.period(())
+
+    @property
+    def full(self) -> float:
+        return self.period(PERIOD_EFFECTS)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "periods_s": [{"on": list(k), "period_s": v} for k, v in self.periods],
+            "rtol": self.rtol,
+            "ideal_s": self.ideal,
+            "none_s": self.none,
+            "full_s": self.full,
+            "alone_s": self.alone,
+            "removed_s": self.removed,
+            "shapley_s": self.shapley,
+            "shapley_interval_s": {k: list(v) for k, v in self.shapley_interval.items()},
+        }
+
+
+def shapley_shares(
+    values: dict[tuple[str, ...], float], players: Sequence[str], rtol: float = 0.0
+) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
+    """Each player's Shapley share of ``values[all] - values[()]``, and its bounds when each value v is known only
+    to lie in [v, v (1 + rtol)) (a positive value bisected from below).
+
+    Args:
+        values: the value of every subset of ``players``, each subset a tuple in ``players``' order.
+    """
+    from itertools import combinations
+
+    n = len(players)
+
+    def v(on: Sequence[str]) -> float:
+        return values[tuple(e for e in players if e in on)]
+
+    shares: dict[str, float] = {}
+    bounds: dict[str, tuple[float, float]] = {}
+    for e in players:
+        others = [x for x in players if x != e]
+        value = low = high = 0.0
+        for k in range(n):
+            w = math.factorial(k) * math.factorial(n - k - 1) / math.factorial(n)
+            for S in combinations(others, k):
+                with_e, without = v((*S, e)), v(S)
+                value += w * (with_e - without)
+                low += w * (with_e - without * (1 + rtol))
+                high += w * (with_e * (1 + rtol) - without)
+        shares[e], bounds[e] = value, (low, high)
+    return shares, bounds
+
+
+def period_attribution(
+    controller: Controller,
+    *,
+    hardware: Hardware | None = None,
+    loop: DigitalLoop | None = None,
+    rtol: float = 0.005,
+    points: int = 8,
+) -> PeriodAttribution:
+    """Attribute the change of the largest stable period, from no actuator effect to all of them, to each effect:
+    the period with every subset of :data:`PERIOD_EFFECTS` on (16 bisections), and each effect's change switched
+    on alone, switched off alone, and its Shapley share.
+
+    With four effects every subset is enumerated and the Shapley formula is a sum over them: a library for
+    sampled Shapley values would estimate what is here computed exactly.
+    """
+    from itertools import combinations
+
+    n = len(PERIOD_EFFECTS)
+    periods: dict[tuple[str, ...], float] = {}
+    for k in range(n + 1):
+        for on in combinations(PERIOD_EFFECTS, k):
+            off = [e for e in PERIOD_EFFECTS if e not in on]
+            periods[on] = largest_stable_period(
+                controller, hardware=hardware, loop=loop, effects=Effects().without(*off), rtol=rtol, points=points
+            )
+
+    def p(on: Sequence[str]) -> float:
+        return periods[tuple(e for e in PERIOD_EFFECTS if e in on)]
+
+    shapley, bounds = shapley_shares(periods, PERIOD_EFFECTS, rtol)
+    ideal = largest_stable_period(controller, hardware=hardware, loop=loop, effects=Effects(ideal=True), rtol=rtol)
+    return PeriodAttribution(
+        tuple(periods.items()),
+        rtol,
+        ideal,
+        {e: p((e,)) - p(()) for e in PERIOD_EFFECTS},
+        {e: p(PERIOD_EFFECTS) - p([x for x in PERIOD_EFFECTS if x != e]) for e in PERIOD_EFFECTS},
+        shapley,
+        bounds,
+    )
+
+
 def effect_table(
     controller: Controller,
     *,

@@ -40,7 +40,12 @@ class Hardware:
     """
 
     gear_ratio: float = param_field(
-        127.7, "1", "paper", "Sec. 3.2 (Scorbot-ER parts list: Pittman GM9413, 127.7:1)", "gear ratio N"
+        127.7,
+        "1",
+        "paper",
+        "Sec. 3.2 (Scorbot-ER parts list: Pittman GM9413, 127.7:1)",
+        "gear ratio N",
+        what_if=Plausible(64.0, 255.0, "log", "half to twice the stated ratio"),
     )
     gear_efficiency: float = param_field(
         0.7,
@@ -218,7 +223,12 @@ class DigitalLoop:
     """
 
     period: float = param_field(
-        0.01, "s", "paper", "Sec. 3.1 sampling time, as the experiment's control period", "control period T"
+        0.01,
+        "s",
+        "paper",
+        "Sec. 3.1 sampling time, as the experiment's control period",
+        "control period T",
+        what_if=Plausible(2e-3, 0.02, "log", "from 2 ms to twice the stated period"),
     )
     delay: bool = False
     velocity_filter_hz: float | None = None

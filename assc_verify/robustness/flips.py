@@ -5,7 +5,8 @@ For each assumption the search goes up and down from the default: to the end of 
 the verdict holds there, on to :data:`FACTOR` times beyond it (a flip just outside the range is found and named
 as such).  For a pair of assumptions of the same kind across controllers (:data:`RATIO_PAIRS`) it does the same
 for their ratio, their geometric mean held at the defaults'.  A value the parameter's own checks refuse (a
-negative gain) ends the search in that direction.
+negative gain), or a run it cannot make (a warm-start simulation that diverges), ends the search in that
+direction.
 """
 
 from __future__ import annotations
@@ -16,19 +17,21 @@ from typing import Any
 
 import numpy as np
 
-from assc_verify.claims.assumptions import Inputs, assumption_table
-from assc_verify.errors import ParameterError
+from assc_verify.claims.assumptions import Inputs, value_table
+from assc_verify.errors import ParameterError, ResourceError
 
 FACTOR = 4.0
 """How far beyond the plausible range the search goes: the range's ends divided or multiplied by it (on a linear
 range that would cross zero, its width times it - 1 beyond the end)."""
 
-RATIO_PAIRS = (("assc.F", "asc.F"),)
+RATIO_PAIRS = (("assc.F", "asc.F"), ("assc.K2", "asc.beta0"))
+"""Values of the same kind across the two controllers, whose ratio is searched as well: the adaptation gains and
+the switching gains (ASSC's fuzzy post-gain K2, a stated value, and ASC's constant beta0)."""
 
 ALWAYS = ("exp.period_stable", "exp.error_bounds")
-"""Claims whose flip points are searched whether or not they are fragile over the ranges: what it would take for
-the experiment to be stable at the paper's period and within its error bounds, actuator value by value."""
-"""Assumptions of the same kind across the two controllers, whose ratio is searched as well."""
+"""Claims whose flip points are searched whether or not they are fragile over the ranges, and over the stated
+values they read as well (the period, the gear ratio, ASSC's K): what it would take for the experiment to be
+stable at the paper's period and within its error bounds, value by value."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,8 @@ class FlipPoint:
         verdict: the verdict past the flip point.
         default: the value at the defaults.
         unit: the assumption's unit (``1`` for a ratio).
+        provenance: ``assumed``, or ``paper`` for a stated value (or a ratio with one), whose only plausible
+            value is the one stated: a flip of it is never inside a plausible range.
     """
 
     assumption: str
@@ -52,6 +57,7 @@ class FlipPoint:
     verdict: str
     default: float
     unit: str = "1"
+    provenance: str = "assumed"
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -63,8 +69,12 @@ class FlipPoint:
 def flip_text(flip: dict[str, Any]) -> str:
     """One flip point (:meth:`FlipPoint.to_dict`, as the sweep's JSON has it) in words, with its unit."""
     unit = "" if flip.get("unit", "1") in ("1", "") else f" {flip['unit']}"
-    where = "inside" if flip["inside_range"] else "outside"
-    return f"{flip['assumption']} = {flip['value']:.3g}{unit} ({where} the plausible range)"
+    if flip.get("provenance", "assumed") == "paper":
+        where = f"the paper's value is {flip['default']:.3g}{unit}"
+    else:
+        where = ("inside" if flip["inside_range"] else "outside") + " the plausible range"
+    past = f"; {flip['verdict']} past it" if flip.get("verdict") else ""
+    return f"{flip['assumption']} = {flip['value']:.3g}{unit} ({where}{past})"
 
 
 def flips_text(flips: list[dict[str, Any]] | None) -> str:
@@ -92,7 +102,7 @@ class _Search:
                 with np.errstate(divide="ignore", invalid="ignore"):
                     j = self.part.judge(Inputs(values), seed=self.seed, **self.settings).get(self.cid)
                 self.cache[key] = None if j is None else j.verdict
-            except ParameterError:  # a value the parameter refuses: the search ends there
+            except (ParameterError, ResourceError):  # a value refused, or a run it cannot make: the search ends
                 self.cache[key] = None
         return self.cache[key]
 
@@ -143,6 +153,7 @@ def _one_way(
     name: str,
     direction: str,
     unit: str = "1",
+    provenance: str = "assumed",
 ) -> FlipPoint | None:
     end = hi if direction == "up" else lo
     outer = _ends(lo, hi, log)[1 if direction == "up" else 0]
@@ -156,7 +167,17 @@ def _one_way(
             found = _bisect(at, start, stop, dv, log, rtol)
             if found is None:
                 return None
-            return FlipPoint(name, found[0], inside and lo <= found[0] <= hi, direction, found[1], default, unit)
+            stated = provenance == "paper"
+            return FlipPoint(
+                name,
+                found[0],
+                not stated and inside and lo <= found[0] <= hi,
+                direction,
+                found[1],
+                default,
+                unit,
+                provenance,
+            )
     return None
 
 
@@ -165,7 +186,7 @@ def _task(
 ) -> tuple[list[FlipPoint], int]:
     """One search (``("one", name)`` or ``("ratio", x, y)``), in a worker process: its flip points and how many
     evaluations of the evidence it took."""
-    table = assumption_table()
+    table = value_table()
     search = _Search(part, cid, seed, settings)
     out = []
     if task[0] == "one":
@@ -177,7 +198,17 @@ def _task(
 
         for direction in ("up", "down"):
             fp = _one_way(
-                at, float(a.default), float(a.low), float(a.high), a.scale == "log", dv, rtol, name, direction, a.unit
+                at,
+                float(a.default),
+                float(a.low),
+                float(a.high),
+                a.scale == "log",
+                dv,
+                rtol,
+                name,
+                direction,
+                a.unit,
+                a.provenance,
             )
             if fp is not None:
                 out.append(fp)
@@ -189,8 +220,11 @@ def _task(
         def at_ratio(r: float) -> str | None:
             return search.verdict({x: g * math.sqrt(r), y: g / math.sqrt(r)})
 
+        stated = "paper" if "paper" in (ax.provenance, ay.provenance) else "assumed"
         for direction in ("up", "down"):
-            fp = _one_way(at_ratio, r0, ax.low / ay.high, ax.high / ay.low, True, dv, rtol, f"{x} / {y}", direction)
+            fp = _one_way(
+                at_ratio, r0, ax.low / ay.high, ax.high / ay.low, True, dv, rtol, f"{x} / {y}", direction, "1", stated
+            )
             if fp is not None:
                 out.append(fp)
     return out, search.evaluations
@@ -204,31 +238,45 @@ def flip_points(
     settings: dict[str, Any] | None = None,
     rtol: float = 1e-2,
     workers: int = 1,
+    dask: bool = False,
+    scheduler: str | None = None,
 ) -> tuple[list[FlipPoint], int]:
-    """The flip points of claim ``cid`` of ``part`` from the defaults, for each swept assumption it reads and each
-    ratio of :data:`RATIO_PAIRS` it reads both of; with the number of evaluations of its evidence.
+    """The flip points of claim ``cid`` of ``part`` from the defaults, for each swept assumption it reads (and, for
+    the claims of :data:`ALWAYS`, each stated value it reads) and each ratio of :data:`RATIO_PAIRS` it reads both
+    of; with the number of evaluations of its evidence.
 
     Args:
         rtol: the bisection's tolerance, relative to the bracket (on the assumption's scale).
         workers: processes the searches (one per assumption or ratio) are spread over.
+        dask: spread them over a local Dask cluster of ``workers`` single-threaded processes instead of the
+            library's process pool (the sweep's machinery; the same flip points).
+        scheduler: ``tcp://HOST:PORT`` of a running Dask scheduler to submit them to (implies ``dask``).
     """
     from assc_verify._workers import WorkerPool
 
     spec = part.claim(cid)
-    table = assumption_table()
+    table = value_table()
     settings = dict(settings or {})
     first = _Search(part, cid, seed, settings)
     dv = first.verdict({})  # in this process, before the workers start, so that they inherit its runs
     if dv is None:
         return [], first.evaluations
-    reads = [r for r in spec.reads if r in table and table[r].swept]
-    tasks: list[tuple[str, ...]] = [("one", name) for name in reads]
-    tasks += [("ratio", x, y) for x, y in RATIO_PAIRS if x in reads and y in reads]
-    with WorkerPool(min(workers, len(tasks))) as pool:
-        done = (
-            pool.map(_task, *zip(*[(part, cid, seed, settings, rtol, dv, t) for t in tasks], strict=True))
-            if tasks
-            else []
-        )
+    swept = [r for r in spec.reads if r in table and table[r].swept]
+    stated = [r for r in spec.reads if r in table and table[r].provenance == "paper" and not table[r].swept]
+    tasks: list[tuple[str, ...]] = [("one", name) for name in swept]
+    if cid in ALWAYS:
+        tasks += [("one", name) for name in stated]
+    tasks += [("ratio", x, y) for x, y in RATIO_PAIRS if x in spec.reads and y in spec.reads]
+    args = [(part, cid, seed, settings, rtol, dv, t) for t in tasks]
+    if not tasks:
+        done: list[tuple[list[FlipPoint], int]] = []
+    elif dask or scheduler is not None:
+        from assc_verify.cluster import dask_client
+
+        with dask_client(min(workers, len(tasks)), scheduler) as (client, _where):
+            done = client.gather(client.map(_task, *zip(*args, strict=True), pure=False, retries=2))
+    else:
+        with WorkerPool(min(workers, len(tasks))) as pool:
+            done = list(pool.map(_task, *zip(*args, strict=True)))
     out = [fp for fps, _n in done for fp in fps]
     return out, first.evaluations + sum(n for _fps, n in done)

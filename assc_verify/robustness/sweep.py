@@ -318,7 +318,12 @@ def sweep(
             if not c.robust or c.id in ALWAYS:
                 g = chosen[c.group][0]
                 flipped, n = flip_points(
-                    g, c.id, seed=seed, settings=group_settings[c.group], workers=1 if serial else default_workers()
+                    g,
+                    c.id,
+                    seed=seed,
+                    settings=group_settings[c.group],
+                    workers=1 if serial else (workers or default_workers()),
+                    scheduler=None if serial else scheduler,
                 )
                 c.flip_points = [f.to_dict() for f in flipped]
                 if progress:

@@ -9,7 +9,8 @@ second, sum |tau[k+1] - tau[k]| / T, and the energy of tau above
 removed, per second).  Control energy integral of |tau|^2 dt, peak |tau|,
 final ||W_hat||_F, and the approximation error ||psi - psi_hat|| of eq. (8)
 with psi = M (ddphi_d + L2 dz) + C (dphi_d + L2 z) + G + F of eq. (4),
-evaluated with the plant's true parameters at each logged state.
+evaluated with the plant's true parameters at each logged state.  Around the load change: the peak ||e|| in
+the :data:`LOAD_BEFORE` s before it and in the :data:`LOAD_AFTER` s after it (Fig. 12).
 """
 
 from __future__ import annotations
@@ -38,6 +39,10 @@ AFTER_CONVERGENCE = (
     "chattering_hf_energy",
 )
 """Metrics of the window after ``convergence_time``: not available for a run that ends before it."""
+LOAD_BEFORE, LOAD_AFTER = 10.0, 20.0
+"""The windows of the load change's peaks [s]: the 10 s before the change and the 20 s after it."""
+LOAD = ("load_peak_before", "load_peak_after")
+"""Metrics of the windows around the load change: not available for a run that does not cover both."""
 CHATTERING = ("chattering_tv", "chattering_tv_joint")
 """Metrics of differences between samples: not available for a run with fewer than two logged samples."""
 
@@ -72,6 +77,8 @@ class Metrics:
     approximation_error_min: float | None
     convergence_time: float
     chattering_cutoff: float
+    load_peak_before: float | None = None
+    load_peak_after: float | None = None
     unavailable: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -132,6 +139,11 @@ def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any
     if t.size < 2:
         unavailable.update({k: "a single logged sample has no differences" for k in CHATTERING})
     en = np.linalg.norm(e, axis=1)
+    load_before = (t >= sc.load_time - LOAD_BEFORE) & (t < sc.load_time)
+    load_after = (t >= sc.load_time) & (t <= sc.load_time + LOAD_AFTER)
+    if not (load_before.any() and load_after.any()):
+        why = f"the run (to {float(t[-1]):g} s) does not cover both sides of the load change at {sc.load_time:g} s"
+        unavailable.update({k: why for k in LOAD})
     ebar = e - np.roll(e, -1, axis=1)
     ebn = np.linalg.norm(ebar, axis=1)
     from assc_verify.kinematics.fk import CasadiKinematics
@@ -169,6 +181,8 @@ def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any
         )
     if t.size >= 2:
         values.update(chattering_tv=float(tv_joint.sum()), chattering_tv_joint=tv_joint.tolist())
+    if load_before.any() and load_after.any():
+        values.update(load_peak_before=float(en[load_before].max()), load_peak_after=float(en[load_after].max()))
     values.update({k: None for k in unavailable})
     return Metrics(
         rms_error=float(np.sqrt(np.mean(en**2))),

@@ -64,6 +64,8 @@ class Run:
             "hf": m.chattering_hf_energy,
             "peak_torque": m.peak_torque,
             "final_weight_norm": m.final_weight_norm,
+            "load_peak_before": m.load_peak_before,
+            "load_peak_after": m.load_peak_after,
             "unavailable": m.unavailable,
             "metrics": m.to_dict(),
         }

@@ -68,6 +68,20 @@ def experiment_section(ctx: ReportContext, study: Any) -> Section:
     vs_K = ", ".join(f"{'>= ' if tk >= 0.05 else ''}{tk * 1e3:.3g} ms at K = {k:g}" for k, tk in ex["period_vs_K"])
     vs_J = ", ".join(f"{tj * 1e3:.3g} ms at {j:g} kg m^2" for j, tj in ex["period_vs_Jm"])
     grid_text = ", ".join(f"{k:g}" for k in m.gains)
+    att = ex["period_attribution"]
+    total = att.full - att.none
+    names = {"back_emf": "back-EMF", "rotor_inertia": "rotor inertia", "inductance": "armature inductance"}
+    attribution_rows = [
+        [
+            names.get(e, e.replace("_", " ")),
+            f"{att.alone[e] * 1e3:+.3f}",
+            f"{att.removed[e] * 1e3:+.3f}",
+            f"{att.shapley[e] * 1e3:+.3f} [{att.shapley_interval[e][0] * 1e3:+.3f}, "
+            f"{att.shapley_interval[e][1] * 1e3:+.3f}]",
+            f"{att.shapley[e] / total:+.0%}",
+        ]
+        for e in att.shapley
+    ]
     hw = runs["assc"].hardware
     summary = runs["assc"].summary()
     md = f"""
@@ -106,6 +120,15 @@ errors after {tc:g} s per joint [rad]; clipped: share of the instants whose duty
 
 {markdown_table(["switched off", "radius", "max error after convergence", "clipped"], effect_rows)}
 
+**Where the longer stable period comes from** (the linearised loop's largest stable period with the effects it
+keeps switched on in every combination, 16 bisections to {att.rtol:.1%}; from {att.none * 1e3:.3f} ms with none,
+{att.ideal * 1e3:.3f} ms with an ideal torque source, to {att.full * 1e3:.3f} ms with all: a change of
+{total * 1e3:+.3f} ms; each effect switched on alone from none, switched off alone from all, and its Shapley share,
+its change averaged over the orders of switching the effects on, with the bounds the bisections' brackets give;
+the shares add up to the change) [ms]:
+
+{markdown_table(["effect", "on alone", "off alone", "Shapley share", "of the change"], attribution_rows)}
+
 **What it would take.** The largest stable period with the paper's K = 25 is {ev.largest_stable_period * 1e3:.3g} ms
 with the motors ({ev.largest_stable_period_ideal * 1e3:.3g} ms with an ideal torque source). Against K it is
 {vs_K}; against the rotor inertia (K = 25)
@@ -119,6 +142,7 @@ At {ev.period:g} s the loop is stable and within the paper's bounds for K in {{{
         "evidence": ev.to_dict(),
         "runs": {k: v.summary() for k, v in runs.items()},
         "effects": ex["effects"],
+        "period_attribution": att.to_dict(),
         "period_vs_K": ex["period_vs_K"],
         "period_vs_Jm": ex["period_vs_Jm"],
         "map": m.to_dict(),

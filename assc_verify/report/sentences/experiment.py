@@ -16,11 +16,23 @@ def _fmt(x: Sequence[float] | None) -> str:
     )
 
 
+MARGIN_UNITS = {
+    "exp.error_bounds": " (log of the smallest bound / error)",
+    "exp.assc_tracks_better": " (log of the ratio)",
+    "exp.warm_start": " (log of the ratio)",
+}
+"""What the margin of a claim is measured in, where the sentence gives it with its interval over the seeds."""
+
+
+def _seeds(ev: ExperimentEvidence) -> str:
+    return f"mean over {ev.n_seeds} warm-start seeds" if ev.n_seeds > 1 else "one warm-start seed"
+
+
 def error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> str:
     sat = ", ".join(f"{s:.0%}" for s in ev.saturated)
     return (
         f"Emulated experiment at T = {ev.period:g} s (motors, bridge, encoder, warm start): ASSC's max "
-        f"abs(e_i) after {ev.convergence_time:g} s {_fmt(ev.max_after)} against the paper's "
+        f"abs(e_i) after {ev.convergence_time:g} s ({_seeds(ev)}) {_fmt(ev.max_after)} against the paper's "
         f"({', '.join(f'{b:g}' for b in ev.bounds)}) rad; duty clipped at {sat} of the control instants "
         "(joints 1-3)."
     )
@@ -29,7 +41,7 @@ def error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> str:
 def tracks_better(ev: ExperimentEvidence, rules: ClaimRules) -> str:
     a, b = ev.assc, ev.asc
     return (
-        f"Emulated experiment: RMS ||e|| over the run ASSC {a.rms:.3g} vs ASC {b.rms:.3g} rad; max "
+        f"Emulated experiment ({_seeds(ev)}): RMS ||e|| over the run ASSC {a.rms:.3g} vs ASC {b.rms:.3g} rad; max "
         f"||e|| after {ev.convergence_time:g} s ASSC {a.max_after:.3g} vs ASC {b.max_after:.3g} rad "
         "(rule: smaller on both)."
     )
@@ -39,7 +51,7 @@ def warm_start(ev: ExperimentEvidence, rules: ClaimRules) -> str:
     a, z = ev.assc, ev.zero
     return (
         f"ASSC's RMS ||e|| over the first {ev.convergence_time:g} s: warm start (final weights of the "
-        f"seeded simulation) {a.rms_before:.3g} rad, zero weights {z.rms_before:.3g} rad; after "
+        f"seeded simulation, {_seeds(ev)}) {a.rms_before:.4g} rad, zero weights {z.rms_before:.4g} rad; after "
         f"convergence max ||e|| {a.max_after:.3g} vs {z.max_after:.3g} rad (rule: the warm start has "
         "the smaller early error)."
     )

@@ -7,7 +7,7 @@ import numpy as np
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.claims.simulation import SimulationEvidence, chattering_ratios
 
-MARGIN_UNITS = {"sim.assc_tracks_better": " (log of the ratio)"}
+MARGIN_UNITS = {"sim.assc_tracks_better": " (log of the ratio)", "sim.load_change": " (log of the ratio)"}
 """What the margin of a claim is measured in, where the sentence gives it with its interval over the seeds."""
 
 
@@ -69,8 +69,9 @@ def converges_faster(ev: SimulationEvidence, rules: ClaimRules) -> str:
 
 def load_change(ev: SimulationEvidence, rules: ClaimRules) -> str:
     return (
-        f"ASSC max ||e|| in the 10 s before the load change {ev.load.before:.3g} rad, in the 20 s after it "
-        f"{ev.load.after:.3g} rad (rule: at most {rules.load_ratio:g} times the level before)."
+        f"Mean over {len(ev.load.per_seed) or ev.n_seeds} seeds, ASSC max ||e|| in the 10 s before the load change "
+        f"{ev.load.before:.3g} rad, in the 20 s after it {ev.load.after:.3g} rad (rule: at most "
+        f"{rules.load_ratio:g} times the level before)."
     )
 
 
