@@ -58,7 +58,7 @@ def test_a_claim_of_your_own_joins_the_cli_the_sweep_and_the_report(tmp_path, mo
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout) == [
         {"id": "toy.shoulder_gravity", "part": "toy", "quote": "kappa1 g < 0.1 N m",
-         "where": "your own reading of eq. (18)", "reads": ["model.g"], "swept": True}
+         "where": "your own reading of eq. (18)", "reads": ["model.g"], "stated": [], "swept": True}
     ]  # fmt: skip
     # the sweep re-judges it over the range of what it reads, and its margin is the arithmetic's
     from assc_verify.robustness import sweep
@@ -152,3 +152,30 @@ def test_a_difference_inside_the_seeds_spread_is_not_significant() -> None:
     assert j.verdict == CONFIRMED and j.interval[0] > 0
     two = simulation.PART.claim("sim.assc_tracks_better").judge(_sim_evidence(noisy_a[:2], noisy_b[:2]), None)
     assert two.interval is None and two.verdict != NOT_CHECKABLE  # two seeds: no interval, the verdict stands
+
+
+def test_the_load_change_is_judged_against_the_seeds_spread() -> None:
+    """The load change's peaks averaged over the seeds: after the change 1.9 times the level before on average
+    (the rule allows 2) but from 1.5 to 2.3 times by the seed is not significant; 1.2 times at every seed is
+    confirmed, with the interval in the sentence.  Two computations: the margin and log(2 mean(before) /
+    mean(after)) of the seeds' rows (1e-12)."""
+    import dataclasses
+    import math
+
+    from assc_verify.claims import NOT_CHECKABLE, simulation
+    from assc_verify.claims.rules import ClaimRules
+    from assc_verify.claims.simulation import LoadPeaks
+    from assc_verify.report.sentences import render
+
+    base = _sim_evidence([(0.03, 1e-3, 100.0, 0.2)] * 4, [(0.04, 3e-3, 160.0, 0.9)] * 4)
+
+    def with_load(rows):  # noqa: ANN001, ANN202
+        before, after = (sum(r[k] for r in rows) / len(rows) for k in (0, 1))
+        return dataclasses.replace(base, load=LoadPeaks(before, after, tuple(rows)))
+
+    noisy = with_load([(1e-3, 1.5e-3), (1e-3, 2.3e-3), (1e-3, 1.6e-3), (1e-3, 2.2e-3)])
+    j = simulation.PART.claim("sim.load_change").judge(noisy, ClaimRules())
+    assert j.verdict == NOT_CHECKABLE and j.margin == pytest.approx(math.log(2 * 1e-3 / 1.9e-3), rel=1e-12)
+    clear = with_load([(1e-3, 1.2e-3)] * 3 + [(1.1e-3, 1.32e-3)])
+    row = {c.id: c for c in render(simulation.PART, clear)}["sim.load_change"]
+    assert row.verdict == CONFIRMED and "95 % interval over the seeds" in row.evidence and "4 seeds" in row.evidence

@@ -17,6 +17,7 @@ Pairs of independent computations that must agree, with their tolerances:
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -393,6 +394,37 @@ def test_claim_rules_confirm_and_refute() -> None:
     assert mixed["exp.period_stable"].verdict == NOT_CHECKABLE
     short = {c.id: c for c in experiment_claims(_evidence(max_after=None))}
     assert short["exp.error_bounds"].verdict == NOT_CHECKABLE
+
+
+def _seeded(rms_before: list[float], zero: float, max_after: list[list[float]]) -> ExperimentEvidence:
+    """Evidence over len(rms_before) warm-start seeds: ASSC's early RMS error and its per-joint max error after
+    convergence per seed, the zero-weights run's early error (one run, no seed changes it)."""
+    a = tuple((0.05, 0.01, r) for r in rms_before)
+    return dataclasses.replace(
+        _evidence(),
+        assc=RunStats(0.05, 0.01, float(np.mean(rms_before)), a),
+        zero=RunStats(0.07, 0.01, zero, ((0.07, 0.01, zero),)),
+        max_after=tuple(np.mean(max_after, axis=0)),
+        max_after_per_seed=tuple(tuple(m) for m in max_after),
+        n_seeds=len(rms_before),
+    )
+
+
+def test_the_experiments_comparisons_are_judged_against_the_warm_start_seeds_spread() -> None:
+    """The warm start 0.2 % better on average but +/-5 % from seed to seed is not significant ("not checkable",
+    and the sentence says so); 20 % better at every seed stays confirmed, with its interval; the error bounds' margin
+    over the seeds likewise.  Two computations: the margin and the mean of the seeds' rows (1e-12)."""
+    noisy = _seeded([0.1, 0.105, 0.095, 0.0992], 0.1, [[1e-3, 2e-3, 1e-2]] * 4)
+    rows = {c.id: c for c in experiment_claims(noisy)}
+    assert rows["exp.warm_start"].verdict == NOT_CHECKABLE and "not significant" in rows["exp.warm_start"].evidence
+    assert rows["exp.warm_start"].margin == pytest.approx(math.log(0.1 / np.mean([0.1, 0.105, 0.095, 0.0992])), 1e-12)
+    clear = {c.id: c for c in experiment_claims(_seeded([0.08, 0.081, 0.079, 0.08], 0.1, [[1e-3, 2e-3, 1e-2]] * 4))}
+    assert clear["exp.warm_start"].verdict == CONFIRMED and "95 % interval" in clear["exp.warm_start"].evidence
+    edge = [[4.5e-3, 2e-3, 1e-2], [5.5e-3, 2e-3, 1e-2], [4.6e-3, 2e-3, 1e-2], [5.4e-3, 2e-3, 1e-2]]
+    bounds = {c.id: c for c in experiment_claims(_seeded([0.08] * 4, 0.1, edge))}["exp.error_bounds"]
+    assert bounds.verdict == NOT_CHECKABLE  # joint 1 at the bound on average, inside it or not by the seed
+    one = {c.id: c for c in experiment_claims(_seeded([0.1], 0.1001, [[1e-3, 2e-3, 1e-2]]))}
+    assert one["exp.warm_start"].verdict == CONFIRMED  # one seed: no interval, the verdict of the means
 
 
 def test_default_experiment_verdicts_come_from_the_emulation() -> None:

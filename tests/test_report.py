@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -69,6 +70,64 @@ def test_the_readme_findings_are_the_generated_ones() -> None:
     assert not re.search(r"\d+ ?% of the points", readme)  # a share of a sweep's points is a generated finding
     findings = (root / "docs" / "findings.md").read_text()
     assert findings.startswith("# Findings") and "do not edit" in findings
+
+
+THRESHOLD_PATTERNS = (
+    r"\d+(\.\d+)? ?% of (the )?(\d+ )?(design )?points",  # a share of a sweep's points
+    r"\b(confirmed|refuted|holds?) (at|in|for) (about )?\d+(\.\d+)? ?%",  # ... at N % (of the points)
+    r"\bflips? (at|when|with|once) [\w.]+ ?(=|<|>|\bis\b)",  # a flip point
+    r"\b(when|where|once) [a-z]+\.[\w.]+ (exceeds|is above|is below|[<>]=?) ?(about )?\d",  # a threshold
+    r"\b(when|where|once) (the )?[\w -]{3,40}? (exceeds|is above|is below) (about )?\d",  # in words
+)
+"""Sentences that state where a claim flips or how often it holds: only the generated findings may."""
+
+
+def _hand_written_prose() -> dict[str, str]:
+    """README.md, the docs but the generated findings, the examples and the notebooks' Markdown cells."""
+    root = Path(__file__).resolve().parents[1]
+    out = {"README.md": (root / "README.md").read_text()}
+    for f in sorted((root / "docs").rglob("*")):
+        if f.is_file() and f.suffix in (".md", ".py") and f.name != "findings.md":
+            out[str(f.relative_to(root))] = f.read_text()
+    for nb in sorted((root / "notebooks").glob("*.ipynb")):
+        cells = json.loads(nb.read_text())["cells"]
+        out[str(nb.relative_to(root))] = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+    return out
+
+
+def threshold_sentences(text: str) -> list[str]:
+    """The sentences of ``text`` that state a share of a sweep's points, a flip point or a threshold."""
+    flat = re.sub(r"\s+", " ", text)
+    return [m.group(0) for p in THRESHOLD_PATTERNS for m in re.finditer(p, flat, re.I)]
+
+
+def test_no_hand_written_text_states_where_a_claim_flips() -> None:
+    """Where a claim flips and how often it holds are findings of a sweep: only docs/findings.md, generated from
+    the stored results, states them; the README, the other docs and the notebooks' prose do not.  The check
+    objects to a planted sentence of each kind."""
+    found = {name: threshold_sentences(text) for name, text in _hand_written_prose().items()}
+    assert {k: v for k, v in found.items() if v} == {}
+    for planted in (
+        "sim.chattering holds at 38 % of the points",
+        "it is confirmed at 11% of the design",
+        "the claim flips at asc.beta0 = 0.67 N m",
+        "the bounds hold where hardware.rotor_inertia exceeds about 9e-6 kg m^2",
+        "the error bounds hold where the rotor inertia exceeds about 9e-6 kg m^2",
+    ):
+        assert threshold_sentences(f"Some prose. {planted}. More prose.") != [], planted
+
+
+def test_the_committed_findings_render_from_their_committed_data() -> None:
+    """Two computations that must agree: docs/findings.md as committed, and findings.md rendered again from the
+    committed docs/findings.json (the data `report --findings` writes beside it), character for character; so each
+    share and flip point the committed prose states is one the stored results give."""
+    from assc_verify.report.findings import render_findings
+
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    data = json.loads((docs / "findings.json").read_text())
+    assert render_findings(data) == (docs / "findings.md").read_text()
+    flips = [f for c in data["claims"] for f in (c.get("robustness") or {}).get("flip_points") or []]
+    assert flips and all({"assumption", "value", "inside_range", "direction", "provenance"} <= set(f) for f in flips)
 
 
 def test_the_committed_findings_have_todays_verdicts(report) -> None:

@@ -579,6 +579,10 @@ def test_a_stated_value_is_searched_for_what_it_would_take_and_named_as_the_pape
         stated_evidence,
     )
     assert flips.flip_points(part, "stated.period", rtol=1e-9)[0] == []  # not one of ALWAYS: not searched
+    named, _ = flips.flip_points(part, "stated.period", rtol=1e-9, names=["loop.period"])  # unless named
+    assert [f.assumption for f in named] == ["loop.period"]
+    with pytest.raises(OptionError, match="asc.F"):
+        flips.flip_points(part, "stated.period", names=["asc.F"])
     monkeypatch.setattr(flips, "ALWAYS", ("stated.period",))
     found, _ = flips.flip_points(part, "stated.period", rtol=1e-9)
     assert [(f.assumption, f.direction, f.provenance) for f in found] == [("loop.period", "down", "paper")]

@@ -219,7 +219,8 @@ def assumptions(table: list[Any]) -> None:
 def claims(rows: list[dict[str, Any]]) -> None:
     """One line per claim: id, part, where, whether swept, what it reads."""
     for r in rows:
-        reads = ", ".join(r["reads"]) or "no assumed value"
+        stated = set(r.get("stated", ()))
+        reads = ", ".join(f"{n} (stated)" if n in stated else n for n in r["reads"]) or "no assumed value"
         print(cut(f"{r['id']:32} {r['part']:8} {r['where']:34} {'swept' if r['swept'] else '     '}  reads {reads}"))
 
 

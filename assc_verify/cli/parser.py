@@ -116,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--findings",
         default=None,
         metavar="FILE",
-        help="also write the report's findings.md (prose generated from its results) to FILE, e.g. docs/findings.md",
+        help="also write the report's findings.md (prose generated from its results) to FILE, e.g. docs/findings.md, "
+        "and the data it is rendered from beside it (FILE with the suffix .json)",
     )
     add_part_option(r)
 

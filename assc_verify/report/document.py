@@ -311,11 +311,13 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     }
     results_json = out_dir / "results.json"
     results_json.write_text(json.dumps(to_jsonable(results), indent=2) + "\n", encoding="utf-8")
-    from assc_verify.report.findings import findings_markdown
+    from assc_verify.report.findings import findings_data, render_findings
 
     command = _reproduce(opts, final_dir)[0] + (f" --robustness {opts.robustness}" if opts.robustness else "")
+    findings = findings_data(json.loads(results_json.read_text()), command)
     findings_md = out_dir / "findings.md"
-    findings_md.write_text(findings_markdown(json.loads(results_json.read_text()), command), encoding="utf-8")
+    findings_md.write_text(render_findings(findings), encoding="utf-8")
+    (out_dir / "findings.json").write_text(json.dumps(findings, indent=2) + "\n", encoding="utf-8")
     return ReportSummary(
         out_dir=out_dir,
         report_md=report_md,

@@ -12,13 +12,14 @@ direction.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from assc_verify.claims.assumptions import Inputs, value_table
-from assc_verify.errors import ParameterError, ResourceError
+from assc_verify.errors import ArgumentTypeError, OptionError, ParameterError, ResourceError
 
 FACTOR = 4.0
 """How far beyond the plausible range the search goes: the range's ends divided or multiplied by it (on a linear
@@ -240,6 +241,7 @@ def flip_points(
     workers: int = 1,
     dask: bool = False,
     scheduler: str | None = None,
+    names: Sequence[str] | None = None,
 ) -> tuple[list[FlipPoint], int]:
     """The flip points of claim ``cid`` of ``part`` from the defaults, for each swept assumption it reads (and, for
     the claims of :data:`ALWAYS`, each stated value it reads) and each ratio of :data:`RATIO_PAIRS` it reads both
@@ -251,12 +253,22 @@ def flip_points(
         dask: spread them over a local Dask cluster of ``workers`` single-threaded processes instead of the
             library's process pool (the sweep's machinery; the same flip points).
         scheduler: ``tcp://HOST:PORT`` of a running Dask scheduler to submit them to (implies ``dask``).
+        names: search only these of the values it reads (and the ratios of those); default all.
+
+    Raises:
+        OptionError: a name in ``names`` the claim does not read.
     """
     from assc_verify._workers import WorkerPool
 
     spec = part.claim(cid)
     table = value_table()
     settings = dict(settings or {})
+    if names is not None:
+        if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+            raise ArgumentTypeError("names", names, "a sequence of the names of values the claim reads")
+        unread = [n for n in names if n not in spec.reads]
+        if unread:
+            raise OptionError("names", unread[0], f"{cid} does not read it; it reads {', '.join(spec.reads)}")
     first = _Search(part, cid, seed, settings)
     dv = first.verdict({})  # in this process, before the workers start, so that they inherit its runs
     if dv is None:
@@ -264,9 +276,11 @@ def flip_points(
     swept = [r for r in spec.reads if r in table and table[r].swept]
     stated = [r for r in spec.reads if r in table and table[r].provenance == "paper" and not table[r].swept]
     tasks: list[tuple[str, ...]] = [("one", name) for name in swept]
-    if cid in ALWAYS:
+    if cid in ALWAYS or names is not None:  # the stated values: for what it would take, or when named
         tasks += [("one", name) for name in stated]
     tasks += [("ratio", x, y) for x, y in RATIO_PAIRS if x in spec.reads and y in spec.reads]
+    if names is not None:
+        tasks = [t for t in tasks if all(n in names for n in t[1:])]
     args = [(part, cid, seed, settings, rtol, dv, t) for t in tasks]
     if not tasks:
         done: list[tuple[list[FlipPoint], int]] = []

@@ -197,7 +197,8 @@ def sweep(
         if printing_precision and g.kappas:
             names += [n for n in table if n.startswith("model.kappa")]
     order = {n: i for i, n in enumerate(table)}  # the assumptions' own order, not the order claims declare them
-    names = sorted(dict.fromkeys(n for n in names if table[n].swept), key=order.__getitem__)
+    # the stated values a claim reads are not assumptions: the sweep leaves them at the paper's
+    names = sorted(dict.fromkeys(n for n in names if n in table and table[n].swept), key=order.__getitem__)
     design = make_design([table[n] for n in names], samples, seed, method)
     group_settings = {g.name: dict(g.settings) for g, _ in chosen.values()}
     if settings is not None and not isinstance(settings, Mapping):

@@ -1,5 +1,6 @@
 """``assc-verify claims``: every claim the library judges (the paper's and your own ``--part``), with its part,
-where in the paper it is, the assumptions it reads and whether the sweep re-judges it."""
+where in the paper it is, the assumptions (and stated values with a what-if range) it reads and whether the sweep
+re-judges it."""
 
 from __future__ import annotations
 
@@ -12,8 +13,10 @@ from assc_verify.errors import OptionError
 
 
 def run(args: argparse.Namespace) -> int:
+    from assc_verify.claims.assumptions import stated_values
     from assc_verify.claims.registry import parts
 
+    stated = {a.name for a in stated_values()}
     pats = [p.strip() for p in str(args.claims).split(",") if p.strip()] or ["*"]
     rows = [
         {
@@ -22,6 +25,7 @@ def run(args: argparse.Namespace) -> int:
             "quote": c.quote,
             "where": c.where,
             "reads": list(c.reads) + (["model.kappa* (with --printing-precision)"] if p.kappas else []),
+            "stated": [r for r in c.reads if r in stated],  # the paper's values a flip search may move
             "swept": c.id in p.swept_ids,
         }
         for p in parts().values()

@@ -54,10 +54,12 @@ def run(args: argparse.Namespace) -> int:
 
         check_output_path(args.findings, "findings")
     summary = write_report(args.out or "report", opts, say)
-    if args.findings:
+    if args.findings:  # and its data beside it (FILE.json), which the copy renders from
         from assc_verify.files import write_user_text
 
         write_user_text(args.findings, summary.findings_md.read_text(encoding="utf-8"), "findings")
+        data = summary.findings_md.with_suffix(".json").read_text(encoding="utf-8")
+        write_user_text(Path(args.findings).with_suffix(".json"), data, "findings")
     fmt.report(summary)
     return EXIT_OK
 
