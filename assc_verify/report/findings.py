@@ -55,7 +55,11 @@ def findings_data(results: dict[str, Any], command: str) -> dict[str, Any]:
         row: dict[str, Any] = {k: c[k] for k in ("id", "where", "verdict", "evidence")}
         if c["id"] in swept:
             w = swept[c["id"]]
-            row["robustness"] = {"robust": bool(w["robust"]), "shares": w["shares"], "flip_points": w.get("flip_points")}
+            row["robustness"] = {
+                "robust": bool(w["robust"]),
+                "shares": w["shares"],
+                "flip_points": w.get("flip_points"),
+            }
         claims.append(row)
     return {
         "generator": {k: results["generator"][k] for k in ("version", "generated_utc")},
