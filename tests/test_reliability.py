@@ -491,7 +491,13 @@ def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> 
 
     monkeypatch.setattr(sections, "SECTIONS", {"model": section})
     summary = document.write_report(out, common.ReportOptions(), None)
-    assert sorted(p.name for p in out.iterdir()) == ["fig.png", "findings.md", "report.md", "results.json"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fig.png",
+        "findings.json",
+        "findings.md",
+        "report.md",
+        "results.json",
+    ]
     assert summary.figures == [out / "fig.png"] and summary.report_md == out / "report.md"
     assert f"--out {out}" in (out / "report.md").read_text()
 

@@ -35,8 +35,9 @@ def report(tmp_path_factory):
     sweep("model.*", samples=4, seed=1, serial=True, out=swept, settings={"model": {"samples": 200}}, progress=False)
     lines: list[str] = []
     opts = ReportOptions(
-        samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False, robustness=swept
-    )
+        samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False, robustness=swept,
+        horizon_study=False,
+    )  # fmt: skip
     summary = write_report(out, opts, lines.append)
     return summary, lines
 
@@ -138,8 +139,9 @@ def test_the_committed_findings_have_todays_verdicts(report) -> None:
     findings = (Path(__file__).resolve().parents[1] / "docs" / "findings.md").read_text()
     committed = dict(re.findall(r"^- \*\*([\w.-]+)\*\* \(.*?\): \*\*([a-z ]+)\*\*\.", findings, re.M))
     now = {c["id"]: c["verdict"] for c in d["claims"]}
-    assert committed == {**now, "stab.sampled": committed.get("stab.sampled")}  # the module's report has no
-    assert "stab.sampled" in committed  # sampled-data study; the committed one has
+    # the module's report has no sampled-data study and no long horizon; the committed one has both
+    unjudged = {k: committed.get(k) for k in ("stab.sampled", "stab.uub_practice")}
+    assert committed == {**now, **unjudged} and None not in unjudged.values()
 
 
 def test_the_claims_table_says_what_the_sweep_found(report) -> None:

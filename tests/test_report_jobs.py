@@ -250,3 +250,13 @@ def test_every_library_error_pickles_with_its_data() -> None:
         back = pickle.loads(pickle.dumps(e))
         assert type(back) is type(e) and str(back) == str(e)
         assert {k: str(v) for k, v in vars(back).items()} == {k: str(v) for k, v in vars(e).items()}
+
+
+def test_the_plan_runs_the_long_horizon_seeds_as_jobs_the_stability_part_waits_for() -> None:
+    from assc_verify.claims.plan import plan
+
+    jobs = {j.key: j for j in plan(["model", "stability"], sampled=True, horizon=(0, 3))}
+    assert set(jobs) == {"model", "stability", "sampled.assc", "sampled.asc", "horizon.0", "horizon.3"}
+    assert set(jobs["stability"].needs) == {"sampled.assc", "sampled.asc", "horizon.0", "horizon.3"}
+    assert jobs["model"].needs == () and "long horizon" in jobs["horizon.3"].label
+    assert {j.key for j in plan(["model"], sampled=True, horizon=(0,))} == {"model"}  # no stability: no extras

@@ -152,6 +152,12 @@ class Part:
         """Every assumption some claim of the part reads, in declaration order."""
         return tuple(dict.fromkeys(r for c in self.claims for r in c.reads))
 
+    @property
+    def swept_inputs(self) -> tuple[str, ...]:
+        """Every assumption some claim the sweep re-judges reads, in declaration order (the sweep's columns)."""
+        swept = set(self.swept_ids)
+        return tuple(dict.fromkeys(r for c in self.claims if c.id in swept for r in c.reads))
+
     def claim(self, cid: str) -> ClaimSpec:
         for c in self.claims:
             if c.id == cid:

@@ -1,6 +1,7 @@
 """The report's plan: its jobs, what each one measures, and the order they run in.
 
-A job is a part of the paper (or one of the two sampled-data bisections that the stability part reads).  Its
+A job is a part of the paper (or one of the two sampled-data bisections, or the long-horizon runs, that the
+stability part reads).  Its
 worker measures the part with the claims layer's own functions (each part's evidence, and what the report shows
 besides), then hands the measurement to the renderer the caller gives (``finish``: the report's sections), so
 that the runs' arrays stay in the worker and only the rendered section travels back.  The jobs run on
@@ -20,6 +21,7 @@ JOB_COSTS = {
     "sampled.asc": 21.0,
     "sampled.assc": 20.0,
     "stability": 17.0,
+    "horizon": 10.0,
     "experiment": 16.0,
     "embedded": 13.0,
     "parameters": 6.0,
@@ -81,8 +83,20 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
     limits = {c: shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in shared} or None
     if limits is not None:
         say("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
+    runs = [shared[f"horizon.{k}"] for k in opts.horizon_seeds if f"horizon.{k}" in shared]
+    horizon = None
+    if runs:
+        from assc_verify.stability.horizon import assemble
+
+        horizon = assemble(runs, opts.horizon_duration)
+        say(f"  the weights over {horizon.duration:g} s ({len(runs)} seeds) came from their own jobs")
     return stability.evidence(
-        examples=opts.stability_examples, seed=opts.seed, sampled=opts.sampled_study, progress=say, limits=limits
+        examples=opts.stability_examples,
+        seed=opts.seed,
+        sampled=opts.sampled_study,
+        progress=say,
+        limits=limits,
+        horizon=horizon,
     )
 
 
@@ -168,12 +182,14 @@ ROBOT_MEASURES = {
 
 
 # ----------------------------------------------------------------------------- the plan
-def plan(keys: Sequence[str], *, sampled: bool) -> list[Job]:
+def plan(keys: Sequence[str], *, sampled: bool, horizon: Sequence[int] = ()) -> list[Job]:
     """The jobs of a report that renders the parts ``keys`` (in order): one per part, and with ``sampled`` the
-    sampled-data bisections of ASSC and ASC, which the stability part then reads."""
+    sampled-data bisections of ASSC and ASC, and one long-horizon run per seed of ``horizon``, which the
+    stability part then reads."""
     from assc_verify.stability import SAMPLED_CONTROLLERS
 
     extra = [f"sampled.{c}" for c in SAMPLED_CONTROLLERS] if sampled and "stability" in keys else []
+    extra += [f"horizon.{k}" for k in horizon] if "stability" in keys else []
     jobs = [
         Job(
             key,
@@ -183,7 +199,19 @@ def plan(keys: Sequence[str], *, sampled: bool) -> list[Job]:
         )
         for i, key in enumerate(keys, start=1)
     ]
-    jobs += [Job(k, f"job '{k}': bisection of the sampled-data limit", JOB_COSTS.get(k, 1.0)) for k in extra]
+    jobs += [
+        Job(
+            k,
+            f"job '{k}': "
+            + (
+                "ASSC's weights over a long horizon"
+                if k.startswith("horizon.")
+                else "bisection of the sampled-data limit"
+            ),
+            JOB_COSTS.get(k.split(".")[0] if k.startswith("horizon.") else k, 1.0),
+        )
+        for k in extra
+    ]
     return jobs
 
 
@@ -201,15 +229,20 @@ def run_job(
     ``finish(key, measurement, out_dir, opts, robot, shared, progress, inner_workers)``.
 
     ``opts`` are the report's options (``samples``, ``seed``, ``batch_seeds``, ``stability_examples``,
-    ``sampled_study``, ``robot``, ``duration``).  ``robot`` is the report's robot; None when it is another robot
-    (``opts.robot``) and the jobs run in worker processes, which then load it themselves, because a URDF robot's
-    model holds CasADi expressions, which do not travel between processes.
+    ``sampled_study``, ``horizon_duration``, ``horizon_seeds``, ``robot``, ``duration``).  ``robot`` is the
+    report's robot; None when it is another robot (``opts.robot``) and the jobs run in worker processes, which then
+    load it themselves, because a URDF robot's model holds CasADi expressions, which do not travel between
+    processes.
     """
     if job.key.startswith("sampled."):
         from assc_verify.stability import SAMPLED_HORIZON
         from assc_verify.stability.sampled import sampled_limit
 
         return sampled_limit(job.key.split(".", 1)[1], horizon=SAMPLED_HORIZON)
+    if job.key.startswith("horizon."):
+        from assc_verify.stability.horizon import seed_horizon
+
+        return seed_horizon(int(job.key.split(".", 1)[1]), opts.horizon_duration)
     if robot is None:
         from assc_verify.claims.beyond import load_with_task
 

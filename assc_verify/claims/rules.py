@@ -51,6 +51,16 @@ class ClaimRules:
         plausible=Plausible(0.3, 0.7, "linear", "'significantly' read from a 70 % to a 30 % reduction"),
     )
 
+    horizon_growth: float = param_field(
+        1.5,
+        "1",
+        "assumed",
+        "docs/assumptions.md#claim-rules",
+        "'ultimately bounded in practice': the weights' and the approximation error's largest values over the "
+        "last 100 s of a long run at most this times those over the 100 s from 100 s on",
+        plausible=Plausible(1.2, 3.0, "linear", "a strict to a lenient reading of 'bounded' over twenty circles"),
+    )
+
     def __post_init__(self) -> None:
         validate_bundle(self)
 

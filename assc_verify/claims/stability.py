@@ -1,5 +1,5 @@
 """The stability claims of Sec. 2.4: the displayed steps of the proof, the beta condition, the UUB claim for the
-proof's and for the fuzzy beta, and the sampled-data limit.
+proof's and for the fuzzy beta, the sampled-data limit, and the weights' boundedness over a long run.
 
 The evidence is :class:`assc_verify.stability.StabilityResult` (the UUB constants over the operating domain,
 the hypothesis searches of dL/dt along the exact closed loop, the equation checks, the sampled-data limits):
@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 from assc_verify.claims.assumptions import Inputs
-from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
+from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part, seed_interval, significant
 from assc_verify.claims.rules import ClaimRules
 
 DOMAIN = ("domain.e_max", "domain.de_max")
@@ -35,6 +35,7 @@ def evidence(
     examples: int = 40,
     sampled: bool = False,
     limits: dict[str, Any] | None = None,
+    horizon: Any = None,
     progress: Callable[[str], None] | None = None,
 ) -> Any:
     """The stability analysis at these assumed values (:func:`assc_verify.stability.analyse`).
@@ -45,6 +46,8 @@ def evidence(
         seed, examples: the searches' seed and examples per search.
         sampled: also find the largest stable sampling period (reference-engine bisections), or take
             ``limits`` (controller -> :class:`~assc_verify.stability.sampled.SampledLimit`) computed elsewhere.
+        horizon: the weights over a long horizon (:func:`assc_verify.stability.long_horizon`), which
+            ``stab.uub_practice`` reads; None leaves that claim unjudged.
         progress: called with one line per step.
     """
     from assc_verify.stability import analyse
@@ -55,7 +58,13 @@ def evidence(
         raise OptionError("robot", robot, "the paper's stability claims are judged on the paper's robot")
     inputs = inputs or Inputs()
     return analyse(
-        examples=examples, seed=seed, sampled=sampled, progress=progress, limits=limits, domain=inputs.domain()
+        examples=examples,
+        seed=seed,
+        sampled=sampled,
+        progress=progress,
+        limits=limits,
+        domain=inputs.domain(),
+        horizon=horizon,
     )
 
 
@@ -92,6 +101,30 @@ def _sampled(ev: Any, rules: ClaimRules) -> Judgement | None:
     return Judgement(CONFIRMED if worst >= 0.01 else REFUTED)
 
 
+def _uub_practice(ev: Any, rules: ClaimRules) -> Judgement | None:
+    """Over a long run the weights' and the approximation error's largest values in the last window stay within
+    ``horizon_growth`` times those in the early window, on the seeds' means (margin: the smaller log of the
+    allowed to the measured ratio); not checkable where its interval over the seeds contains zero; not judged
+    without the long runs."""
+    import numpy as np
+
+    h = ev.horizon
+    if h is None:
+        return None
+    rows = h.per_seed()
+    if not np.all(np.isfinite(rows)):
+        return Judgement(REFUTED)
+    g = rules.horizon_growth
+
+    def margins_of(idx: Any) -> Any:
+        m = rows[np.asarray(idx, dtype=int)].mean(axis=-2)
+        return np.minimum(np.log(g * m[..., 0] / m[..., 1]), np.log(g * m[..., 2] / m[..., 3]))
+
+    margin = float(margins_of(np.arange(len(rows))))
+    verdict = CONFIRMED if margin >= 0 else REFUTED
+    return significant(verdict, margin, seed_interval(margins_of, len(rows)))
+
+
 CLAIMS = (
     *(ClaimSpec(f"stab.eq{k}", quote, f"Sec. 2, eq. ({k})", DOMAIN, _equation(k)) for k, quote in EQUATIONS.items()),
     ClaimSpec("stab.beta", "beta = eps_m + b_d", "Sec. 2.3, eq. (9)", DOMAIN, _beta),
@@ -115,6 +148,15 @@ CLAIMS = (
         "Sec. 3.1, 3.2",
         (),
         _sampled,
+        swept=False,
+    ),
+    ClaimSpec(
+        "stab.uub_practice",
+        "the synchronization tracking and approximation errors of NN are UUB stable",
+        "Sec. 4, over a run twenty times the paper's",
+        ("rules.horizon_growth",),
+        _uub_practice,
+        "horizon",
         swept=False,
     ),
 )

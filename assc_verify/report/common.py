@@ -36,6 +36,8 @@ class ReportOptions:
         batch_seeds: disturbance seeds of the seeded ASSC and ASC runs.
         stability_examples: hypothesis examples per counterexample search.
         sampled_study: compute the sampled-data limit (reference-engine bisections).
+        horizon_study: run ASSC over a long horizon for the weights' boundedness (``stab.uub_practice``).
+        horizon_duration, horizon_seeds: that horizon [s] and its disturbance seeds.
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
             this process, one after another).  The numbers do not depend on it.
         robot: another robot than the paper's (an example-robot-data name or a URDF file): the report is then
@@ -51,6 +53,9 @@ class ReportOptions:
     batch_seeds: tuple[int, ...] = tuple(range(20))
     stability_examples: int = 300
     sampled_study: bool = True
+    horizon_study: bool = True
+    horizon_duration: float = 1000.0
+    horizon_seeds: tuple[int, ...] = (0, 1, 2, 3)
     workers: int | None = None
     robot: str | None = None
     duration: float = 50.0
@@ -80,6 +85,21 @@ class ReportOptions:
             or not 0 < self.duration < 1e5
         ):
             raise OptionError("duration", self.duration, "must be a number of seconds in (0, 1e5)")
+        if self.horizon_study:  # refused here, before any job starts
+            from assc_verify.stability.horizon import START, WINDOW
+
+            if (
+                isinstance(self.horizon_duration, bool)
+                or not isinstance(self.horizon_duration, (int, float))
+                or not START + 2 * WINDOW <= self.horizon_duration <= 1e5
+            ):
+                raise OptionError(
+                    "horizon_duration", self.horizon_duration, f"must be from {START + 2 * WINDOW:g} to 1e5 s"
+                )
+            if not self.horizon_seeds or not all(
+                isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in self.horizon_seeds
+            ):
+                raise OptionError("horizon_seeds", self.horizon_seeds, "must be disturbance seeds (integers >= 0)")
 
 
 @dataclass(frozen=True)

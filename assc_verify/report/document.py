@@ -192,7 +192,11 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
 
     t0 = time.perf_counter()
     chosen = sections.sections_for(opts)
-    jobs = plan(list(chosen), sampled=opts.sampled_study and opts.robot is None)
+    jobs = plan(
+        list(chosen),
+        sampled=opts.sampled_study and opts.robot is None,
+        horizon=opts.horizon_seeds if opts.horizon_study and opts.robot is None else (),
+    )
     workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
     timer = Timings(say, chosen, tag=workers > 1)
     if workers > 1:

@@ -332,6 +332,33 @@ def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
     return _save(fig, path)
 
 
+def weights_horizon(horizon: dict, path: Path) -> Path:
+    """||W_hat||_F and the approximation error ||psi - psi_hat|| over a long run, one line per disturbance seed
+    (``horizon``: :meth:`assc_verify.stability.LongHorizon.to_dict`), with the early and the late windows."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    start, window, end = horizon["start_s"], horizon["window_s"], horizon["duration_s"]
+    for s in horizon["seeds"]:
+        if s["diverged"]:
+            continue
+        axes[0].plot(s["t"], s["weight_norm"], lw=0.6, label=f"seed {s['seed']}")
+        axes[1].semilogy(s["t"], s["approximation"], lw=0.6)
+    for ax in axes:
+        ax.axvspan(start, start + window, color="tab:green", alpha=0.1)
+        ax.axvspan(end - window, end, color="tab:red", alpha=0.1)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("||W_hat||_F")
+    axes[1].set_ylabel("||psi - psi_hat|| [N m]\n(max per second)")
+    axes[1].set_xlabel("t [s]")
+    drift, ci = horizon["drift_per_100s_mean"], horizon["drift_per_100s_interval"]
+    ci_text = "" if ci is None else f" [{ci[0]:.2g}, {ci[1]:.2g}]"
+    axes[0].set_title(
+        f"ASSC over {end:g} s: drift of ||W_hat||_F {drift:.2g}{ci_text} per 100 s (early window green, late red)",
+        fontsize=9,
+    )
+    axes[0].legend(fontsize=7, ncol=4)
+    return _save(fig, path)
+
+
 # ----------------------------------------------------------------------------- experiment (Sec. 3.2)
 def experiment_errors(ex: object, path: Path, title: str, bounds: tuple[float, ...] | None = None) -> Path:
     """Joint errors of an emulated experiment (Figs. 14, 15), whole run and after convergence, with the bounds."""

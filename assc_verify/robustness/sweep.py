@@ -193,7 +193,7 @@ def sweep(
     table = _parse_ranges(ranges, assumption_table(printing_precision=printing_precision))
     names: list[str] = []
     for g, _ids in chosen.values():
-        names += list(g.inputs)
+        names += list(g.swept_inputs)
         if printing_precision and g.kappas:
             names += [n for n in table if n.startswith("model.kappa")]
     order = {n: i for i, n in enumerate(table)}  # the assumptions' own order, not the order claims declare them
@@ -339,8 +339,8 @@ def sweep(
 
 
 def _group_inputs(g: Part, names: list[str]) -> set[str]:
-    """The swept assumptions one group reads: its own, and the plant's kappas where it reads them."""
-    return set(g.inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
+    """The swept assumptions one group's swept claims read: their own, and the plant's kappas where it reads them."""
+    return set(g.swept_inputs) | ({n for n in names if n.startswith("model.kappa")} if g.kappas else set())
 
 
 def _claim_inputs(g: Part, cid: str, names: list[str]) -> set[str]:

@@ -9,6 +9,7 @@ from typing import Any
 
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.stability.constants import Domain, UUBConstants, uub_constants
+from assc_verify.stability.horizon import LongHorizon, long_horizon
 from assc_verify.stability.lyapunov import ClosedLoop
 from assc_verify.stability.sampled import SampledLimit, sampled_limit
 from assc_verify.stability.search import (
@@ -24,6 +25,7 @@ __all__ = [
     "Counterexample",
     "Domain",
     "EquationCheck",
+    "LongHorizon",
     "SampledLimit",
     "StabilityResult",
     "UUBConstants",
@@ -31,6 +33,7 @@ __all__ = [
     "corrected_eta1",
     "derivation_checks",
     "find_counterexample",
+    "long_horizon",
     "sampled_limit",
     "uub_constants",
 ]
@@ -52,6 +55,7 @@ class StabilityResult:
     examples: int
     seed: int
     wall_time_s: float
+    horizon: LongHorizon | None = None
 
     @property
     def paper_claim_holds(self) -> bool:
@@ -95,6 +99,7 @@ class StabilityResult:
             if self.sampled is None
             else {k: v.linearised for k, v in self.sampled.items()},
             "sampled": None if self.sampled is None else {k: v.to_dict() for k, v in self.sampled.items()},
+            "long_horizon": None if self.horizon is None else self.horizon.to_dict(),
             "constants": c.to_dict(),
             "examples": self.examples,
             "seed": self.seed,
@@ -120,11 +125,14 @@ def analyse(
     domain: Domain | None = None,
     progress: Callable[[str], None] | None = None,
     limits: dict[str, Any] | None = None,
+    horizon: LongHorizon | None = None,
 ) -> StabilityResult:
     """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit).
 
     ``limits``: the sampled-data limits of ASSC and ASC already computed (``{"assc": sampled_limit("assc",
     horizon=1.5), "asc": ...}``, as the report does on another core); None computes them here.
+    ``horizon``: the weights over a long horizon (:func:`long_horizon`), computed elsewhere as the report does;
+    None leaves them out.
     """
     if isinstance(examples, bool) or not isinstance(examples, int) or examples < 1:
         raise OptionError("examples", examples, "must be an integer >= 1")
@@ -134,6 +142,8 @@ def analyse(
         )
     if domain is not None and not isinstance(domain, Domain):
         raise ArgumentTypeError("domain", domain, "a Domain (or None for the default)")
+    if horizon is not None and not isinstance(horizon, LongHorizon):
+        raise ArgumentTypeError("horizon", horizon, "a LongHorizon (stability.long_horizon) or None")
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     say("  building the exact closed loop (CasADi, compiled) and the UUB constants")
@@ -159,5 +169,5 @@ def analyse(
         limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON) for name in SAMPLED_CONTROLLERS}
     return StabilityResult(
         c, paper, fuzzy, fuzzy_s, eta1c, corrected, corrected_proof, eqs, limits, examples, seed,
-        time.perf_counter() - t0,
+        time.perf_counter() - t0, horizon,
     )  # fmt: skip

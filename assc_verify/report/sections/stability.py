@@ -24,7 +24,9 @@ def stability_section(ctx: ReportContext, res: Any) -> Section:
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
     if res.sampled is not None:
         figs["sampled"] = figures.sampled_radius(d["sampled"], out / "stability_sampled_radius.png").name
-    claims = render(stability.PART, res)
+    if res.horizon is not None:
+        figs["horizon"] = figures.weights_horizon(d["long_horizon"], out / "stability_weights_horizon.png").name
+    claims = render(stability.PART, res, None, figs)
     c = res.constants
     rows = [
         ["ideal weights W", f"||W||_F = Wm = {c.Wm:.4g}", "least squares of psi by W^T h, truncated SVD"],
@@ -53,6 +55,30 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
 """
     if "sampled" in figs:
         md += "\n![sampled](" + figs["sampled"] + ")\n"
+    if "horizon" in figs:
+        h = res.horizon
+        md += (
+            f"\n**The weights over a long horizon.** ASSC on the paper's scenario for {h.duration:g} s (the circle "
+            f"repeated, its disturbance, the load change at 30 s), {len(h.seeds)} disturbance seeds, fast engine "
+            f"({h.wall_time_s:.0f} s): ||W_hat||_F and the approximation error, each seed's largest values over the "
+            f"{h.window:g} s from {h.start:g} s and over the last {h.window:g} s, and the drift of ||W_hat||_F (its "
+            "least-squares slope after the early window's start).\n\n"
+            + markdown_table(
+                ["seed", "||W_hat||_F early / late", "||psi - psi_hat|| early / late [N m]", "drift per 100 s"],
+                [
+                    [
+                        str(r.seed),
+                        f"{r.weights_early:.3g} / {r.weights_late:.3g}",
+                        f"{r.approx_early:.3g} / {r.approx_late:.3g}",
+                        f"{r.drift_per_100s:.3g}",
+                    ]
+                    for r in h.seeds
+                ],
+            )
+            + "\n\n![horizon]("
+            + figs["horizon"]
+            + ")\n"
+        )
 
     return Section(
         key="stability",

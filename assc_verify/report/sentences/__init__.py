@@ -68,7 +68,7 @@ def sentence_for(cid: str) -> Callable[[Any, ClaimRules], str] | None:
     return None
 
 
-MARGIN_UNITS: dict[str, str] = {**simulation.MARGIN_UNITS, **experiment.MARGIN_UNITS}
+MARGIN_UNITS: dict[str, str] = {**simulation.MARGIN_UNITS, **experiment.MARGIN_UNITS, **stability.MARGIN_UNITS}
 
 
 def spread(cid: str, j: Judgement) -> str:

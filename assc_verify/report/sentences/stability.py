@@ -91,10 +91,30 @@ def sampled(ev: Any, rules: ClaimRules) -> str:
     )
 
 
+MARGIN_UNITS = {"stab.uub_practice": " (log of the allowed to the measured growth)"}
+"""What the margin of a claim is measured in, where the sentence gives it with its interval over the seeds."""
+
+
+def uub_practice(ev: Any, rules: ClaimRules) -> str:
+    h = ev.horizon
+    m = h.per_seed().mean(axis=0)
+    ci = h.drift_interval
+    drift = f"{h.drift_mean:.3g}" + (
+        "" if ci is None else f" (95 % interval over the seeds [{ci[0]:.3g}, {ci[1]:.3g}])"
+    )
+    return (
+        f"ASSC over {h.duration:g} s, mean over {len(h.seeds)} disturbance seeds: largest ||W_hat||_F "
+        f"{m[0]:.3g} over {h.start:g}-{h.start + h.window:g} s and {m[1]:.3g} over the last {h.window:g} s; "
+        f"largest ||psi - psi_hat|| {m[2]:.3g} and {m[3]:.3g} N m; drift of ||W_hat||_F {drift} per 100 s (rule: "
+        f"the late values at most {rules.horizon_growth:g} times the early ones)."
+    )
+
+
 SENTENCES = {
     **{f"stab.eq{k}": _equation(k) for k in EQUATIONS},
     "stab.beta": beta,
     "stab.uub_proof": uub_proof,
     "stab.uub_fuzzy": uub_fuzzy,
     "stab.sampled": sampled,
+    "stab.uub_practice": uub_practice,
 }
