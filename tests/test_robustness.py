@@ -590,7 +590,9 @@ def test_a_stated_value_is_searched_for_what_it_would_take_and_named_as_the_pape
     assert not found[0].inside_range and "the paper's value is 0.01 s; confirmed past it" in found[0].text()
     ratio = [f for f in flips.flip_points(part, "stated.switching", rtol=1e-9)[0] if "/" in f.assumption]
     assert [(f.assumption, f.direction, f.provenance) for f in ratio] == [("assc.K2 / asc.beta0", "up", "paper")]
-    assert ratio[0].value == pytest.approx(1.5, rel=1e-6)
+    assert (
+        ratio[0].value == pytest.approx(1.5, rel=1e-6) and "1 at the defaults, one of them a value" in ratio[0].text()
+    )
 
 
 def test_a_stated_value_outside_its_what_if_range_is_refused_by_name() -> None:

@@ -62,6 +62,7 @@ _.asc_scaled
 _.asc_max_after
 _.sim_last_error
 _.wall_s
+_.weight_norm
 
 # a pytest fixture requested by name (usefixtures)
 toy

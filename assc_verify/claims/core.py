@@ -17,6 +17,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+# the rules' interval over the seeds, re-exported for the parts' rules
+from assc_verify.spread import SEED_RESAMPLES as SEED_RESAMPLES
+from assc_verify.spread import seed_interval as seed_interval
+
 CONFIRMED = "confirmed"
 REFUTED = "refuted"
 NOT_CHECKABLE = "not checkable"
@@ -221,28 +225,6 @@ class Claim:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-SEED_RESAMPLES = 2000
-"""Bootstrap resamples of the disturbance seeds for a margin's interval."""
-
-
-def seed_interval(margins_of: Callable[[Any], Any], n: int, seed: int = 0) -> tuple[float, float] | None:
-    """The 95 % percentile-bootstrap interval of a margin over ``n`` disturbance seeds: ``margins_of(idx)`` gives
-    the margin of each resample at once, ``idx`` an integer array of shape (resamples, n) of seed indices (with
-    repeats); None below 3 seeds, where a bootstrap says nothing."""
-    if n < 3:
-        return None
-    import numpy as np
-
-    idx = np.random.default_rng(seed).integers(0, n, (SEED_RESAMPLES, n))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        boot = np.asarray(margins_of(idx), dtype=float)
-    boot = boot[np.isfinite(boot)]
-    if boot.size < SEED_RESAMPLES // 2:
-        return None
-    lo, hi = np.percentile(boot, [2.5, 97.5])
-    return float(lo), float(hi)
 
 
 def significant(verdict: str, margin: float | None, interval: tuple[float, float] | None) -> Judgement:

@@ -21,7 +21,7 @@ JOB_COSTS = {
     "sampled.asc": 21.0,
     "sampled.assc": 20.0,
     "stability": 17.0,
-    "horizon": 10.0,
+    "horizon": 25.0,
     "experiment": 16.0,
     "embedded": 13.0,
     "parameters": 6.0,

@@ -68,6 +68,14 @@ def evidence(
     )
 
 
+def shortest_horizon() -> float:
+    """The shortest long horizon ``stab.uub_practice`` can be judged on: the early window's start and two windows
+    [s] (:mod:`assc_verify.stability.horizon`)."""
+    from assc_verify.stability.horizon import START, WINDOW
+
+    return START + 2 * WINDOW
+
+
 def _equation(key: str) -> Callable[[Any, ClaimRules], Judgement]:
     def judge(ev: Any, rules: ClaimRules) -> Judgement:
         return Judgement(CONFIRMED if ev.equations[key].holds_as_printed else REFUTED)

@@ -86,15 +86,15 @@ class ReportOptions:
         ):
             raise OptionError("duration", self.duration, "must be a number of seconds in (0, 1e5)")
         if self.horizon_study:  # refused here, before any job starts
-            from assc_verify.stability.horizon import START, WINDOW
+            from assc_verify.claims.stability import shortest_horizon
 
             if (
                 isinstance(self.horizon_duration, bool)
                 or not isinstance(self.horizon_duration, (int, float))
-                or not START + 2 * WINDOW <= self.horizon_duration <= 1e5
+                or not shortest_horizon() <= self.horizon_duration <= 1e5
             ):
                 raise OptionError(
-                    "horizon_duration", self.horizon_duration, f"must be from {START + 2 * WINDOW:g} to 1e5 s"
+                    "horizon_duration", self.horizon_duration, f"must be from {shortest_horizon():g} to 1e5 s"
                 )
             if not self.horizon_seeds or not all(
                 isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in self.horizon_seeds

@@ -70,11 +70,6 @@ def findings_data(results: dict[str, Any], command: str) -> dict[str, Any]:
     }
 
 
-def findings_markdown(results: dict[str, Any], command: str) -> str:
-    """The findings of a report's ``results.json`` (its dict), with the command that wrote them."""
-    return render_findings(findings_data(results, command))
-
-
 def render_findings(data: dict[str, Any]) -> str:
     """``findings.md`` from :func:`findings_data`'s dict (a committed ``findings.json`` renders to its
     ``findings.md``)."""

@@ -70,7 +70,9 @@ class FlipPoint:
 def flip_text(flip: dict[str, Any]) -> str:
     """One flip point (:meth:`FlipPoint.to_dict`, as the sweep's JSON has it) in words, with its unit."""
     unit = "" if flip.get("unit", "1") in ("1", "") else f" {flip['unit']}"
-    if flip.get("provenance", "assumed") == "paper":
+    if flip.get("provenance", "assumed") == "paper" and " / " in flip["assumption"]:
+        where = f"{flip['default']:.3g} at the defaults, one of them a value the paper states"
+    elif flip.get("provenance", "assumed") == "paper":
         where = f"the paper's value is {flip['default']:.3g}{unit}"
     else:
         where = ("inside" if flip["inside_range"] else "outside") + " the plausible range"

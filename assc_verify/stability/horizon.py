@@ -12,7 +12,7 @@ ASSC runs the paper's scenario (its disturbance, its load change at 30 s, the ci
   last ``window`` seconds against those over the ``window`` seconds from ``start``.
 
 The means over the seeds come with a 95 % percentile-bootstrap interval over them
-(:func:`assc_verify.claims.core.seed_interval`'s resampling, here on the seeds' own numbers).
+(:func:`assc_verify.spread.seed_interval`'s resampling, here on the seeds' own numbers).
 """
 
 from __future__ import annotations
@@ -105,7 +105,7 @@ class LongHorizon:
 
 
 def _bootstrap_mean(x: Array, seed: int = 0) -> tuple[float, float] | None:
-    from assc_verify.claims.core import seed_interval
+    from assc_verify.spread import seed_interval
 
     return seed_interval(lambda idx: np.asarray(x)[idx].mean(axis=-1), len(x), seed)
 

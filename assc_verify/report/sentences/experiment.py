@@ -32,7 +32,7 @@ def error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> str:
     sat = ", ".join(f"{s:.0%}" for s in ev.saturated)
     return (
         f"Emulated experiment at T = {ev.period:g} s (motors, bridge, encoder, warm start): ASSC's max "
-        f"abs(e_i) after {ev.convergence_time:g} s ({_seeds(ev)}) {_fmt(ev.max_after)} against the paper's "
+        f"abs(e_i) after {ev.convergence_time:g} s, {_seeds(ev)}, {_fmt(ev.max_after)} against the paper's "
         f"({', '.join(f'{b:g}' for b in ev.bounds)}) rad; duty clipped at {sat} of the control instants "
         "(joints 1-3)."
     )
