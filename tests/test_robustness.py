@@ -192,6 +192,31 @@ def test_a_driver_is_named_only_when_its_interval_clears_the_noise_floor() -> No
     assert len(verdicts) == 64
 
 
+def test_a_column_the_design_ties_to_the_driver_is_not_named_beside_it() -> None:
+    """The sweep's own design (its 31 columns, 64 Sobol points, seed 0) ties hardware.supply_voltage to
+    hardware.rotor_inertia: an output linear in the rotor inertia's column alone gives the supply voltage an index
+    that clears the permutation floor (the check objects to what the floor alone would name).  The forward
+    selection names the rotor inertia alone, and on an output that both drive names both."""
+    from assc_verify.claims import parts
+    from assc_verify.claims.assumptions import assumption_table
+    from assc_verify.robustness.sensitivity import forward_drivers
+    from assc_verify.robustness.sweep import _subdesign
+
+    table = assumption_table()
+    read = {n for p in parts().values() for n in p.swept_inputs}
+    d = make_design([a for n, a in table.items() if n in read and a.swept], 64, 0)
+    sub = _subdesign(d, {n for n in read if n.startswith("hardware.")})
+    names = [a.name for a in sub.assumptions]
+    j, k = names.index("hardware.rotor_inertia"), names.index("hardware.inductance")
+    y = sub.unit[:, j]
+    _, rows = sensitivity(sub, y)
+    assert {r["assumption"] for r in rows if r["clears_floor"]} == {"hardware.rotor_inertia", "hardware.supply_voltage"}
+    assert forward_drivers(sub, y, rows) == ["hardware.rotor_inertia"]
+    both = sub.unit[:, j] + 0.6 * np.sin(np.pi * sub.unit[:, k])
+    _, rows = sensitivity(sub, both)
+    assert forward_drivers(sub, both, rows) == ["hardware.rotor_inertia", "hardware.inductance"]
+
+
 def test_the_boundary_is_the_threshold_that_separates_the_verdicts() -> None:
     table = {a.name: a for a in assumptions()}
     d = make_design([table["assc.F"], table["asc.beta0"]], 40, 3)

@@ -233,7 +233,8 @@ def robustness(res: Any, out: str) -> None:
         f"{res.wall_time_s:.1f} s on {res.scheduler} ({res.workers} workers)"
     )
     for c in res.claims:
-        top = ", ".join(f"{s['assumption']} {s['index']:.2f}" for s in c.sensitivity[:3] if s.get("clears_floor"))
+        index = {s["assumption"]: s["index"] for s in c.sensitivity}
+        top = ", ".join(f"{n} {index[n]:.2f}" for n in c.drivers[:3])
         why = f"; most influential ({c.sensitivity_of}, {res.sensitivity_method}): {top}" if top else ""
         print(f"  {c.id:28} {c.summary()}{why}")
     print(f"wrote {Path(out) / 'robustness.json'}")

@@ -35,10 +35,15 @@ class ClaimRobustness:
     flip_points: list[dict[str, Any]] | None = None
     """From the defaults, where the verdict flips moving one assumption it reads (:mod:`assc_verify.robustness.
     flips`); None where not searched."""
+    driver_names: list[str] | None = None
+    """The drivers (:func:`forward_drivers`); None: every assumption whose index clears the floor."""
 
     @property
     def drivers(self) -> list[str]:
-        """The assumptions whose index's interval clears the noise floor, most influential first."""
+        """The assumptions named as drivers, most influential first: each one's index clears the noise floor on
+        what the stronger drivers' main effects leave of the output (:func:`forward_drivers`)."""
+        if self.driver_names is not None:
+            return list(self.driver_names)
         return [s["assumption"] for s in self.sensitivity if s.get("clears_floor")]
 
     def summary(self) -> str:
@@ -178,6 +183,40 @@ def sensitivity(design: Design, y: np.ndarray, seed: int = 0) -> tuple[str, list
     return method, sorted(rows, key=lambda r: -r["index"])
 
 
+def _main_effect(u: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The part of ``y`` one column ``u`` (on the unit scale of its range) explains alone: a cubic least-squares
+    fit in u (a smooth main effect; a step in a verdict is followed to within the design's spacing)."""
+    return np.polyval(np.polyfit(u, y, 3), u)
+
+
+def forward_drivers(design: Design, y: np.ndarray, rows: list[dict[str, Any]], seed: int = 0) -> list[str]:
+    """The drivers of ``y``, strongest first, each one's index clearing the noise floor on what the stronger
+    ones leave.
+
+    A space-filling design of few points ties its columns to one another (a Sobol net's columns are digit
+    permutations of each other), so an output that one assumption drives can give another column a large index
+    that a permutation of the output (the noise floor) never does.  So: the strongest assumption whose interval
+    clears the floor is a driver; its main effect (:func:`_main_effect`) is taken out of ``y``; the indices of
+    the rest are computed again on what is left, against that residual's own floor; and so on while one clears
+    it.  ``rows``: :func:`sensitivity`'s rows of ``y``.
+    """
+    names = [a.name for a in design.assumptions]
+    first = [r["assumption"] for r in rows if r.get("clears_floor")]
+    if not first:
+        return []
+    drivers = [first[0]]
+    resid = np.asarray(y, dtype=float) - _main_effect(design.unit[:, names.index(first[0])], y)
+    scale = max(float(np.ptp(y)), 1e-300)
+    while len(drivers) < len(names) and np.ptp(resid) > 1e-9 * scale:
+        _, again = sensitivity(design, resid, seed)
+        nxt = [r["assumption"] for r in again if r.get("clears_floor") and r["assumption"] not in drivers]
+        if not nxt:
+            break
+        drivers.append(nxt[0])
+        resid = resid - _main_effect(design.unit[:, names.index(nxt[0])], resid)
+    return drivers
+
+
 def points_to_rank(rows: list[dict[str, Any]], points: int) -> int | None:
     """About how many points a design needs for its largest index to clear the noise floor, if its half-width
     shrinks as 1/sqrt(points) (the next power of two); None where the index does not exceed the floor."""
@@ -241,20 +280,20 @@ def analyse_claim(
     robust = set(verdicts) == {dv}
     if robust:
         margins = [r["claims"][cid]["margin"] for r in results]
-        if all(m is not None for m in margins):
-            method, sens = sensitivity(design, np.array(margins, dtype=float), seed)
-            of = "margin"
-        else:
-            method, sens = sensitivity(design, np.zeros(len(results)), seed)
-            of = "verdict"
+        y = np.array(margins, dtype=float) if all(m is not None for m in margins) else np.zeros(len(results))
+        of = "margin" if all(m is not None for m in margins) else "verdict"
         rule = None
     else:
         confirmed = np.array([v == CONFIRMED for v in verdicts])
-        method, sens = sensitivity(design, confirmed.astype(float), seed)
+        y = confirmed.astype(float)
         of = "verdict"
         rule = best_threshold(design, confirmed)
+    method, sens = sensitivity(design, y, seed)
     for s in sens:
         s["method"] = method
+    finite = np.all(np.isfinite(y))
+    drivers = forward_drivers(design, y, sens, seed) if finite else [s["assumption"] for s in sens if s["clears_floor"]]
     return ClaimRobustness(
-        cid, group, dv, shares, robust, sens, of, None if rule is None else _rule_text(rule), rule, len(results)
-    )
+        cid, group, dv, shares, robust, sens, of, None if rule is None else _rule_text(rule), rule, len(results),
+        driver_names=drivers,
+    )  # fmt: skip
