@@ -548,3 +548,19 @@ def test_the_motor_driven_experiment_on_another_robot_logs_every_joint(ur5) -> N
     assert np.array_equal(r.signals["counts"], np.floor(q_true / HW.joint_resolution))
     assert energy_residual(r, ex.hardware, ex.effects) < 1e-4
     assert len(ex.rms_error) == 6 and ex.robot is ur5
+
+
+def test_one_claims_evidence_gives_the_same_judgement_as_the_whole() -> None:
+    """Two computations that must agree: each experiment claim judged on the whole Evidence and on the Evidence of
+    that claim alone (``Part.judge(..., only=...)``, which leaves out the runs its rule does not read), the
+    verdicts exactly and the margins to 1e-12 relative; a claim that is not the experiment's is refused."""
+    from assc_verify.claims import Inputs
+
+    inputs = Inputs({"hardware.resistance": 10.0})
+    whole = experiment.PART.judge(inputs, seeds=(0, 1, 2))
+    for cid in experiment.NEEDS:
+        alone = experiment.PART.judge(inputs, seeds=(0, 1, 2), only=(cid,))
+        assert list(alone) == [cid] and alone[cid].verdict == whole[cid].verdict
+        assert alone[cid].margin == pytest.approx(whole[cid].margin, rel=1e-12)
+    with pytest.raises(OptionError, match="sim.chattering"):
+        experiment.evidence(claims=("sim.chattering",))

@@ -13,7 +13,7 @@ evidence sentence from the Evidence (``assc_verify.report.sentences``).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -170,14 +170,14 @@ class Part:
 
         raise OptionError("claim", cid, f"not a claim of the part {self.name}; its claims: {', '.join(self.claim_ids)}")
 
-    def judge_all(self, evidence: Any, rules: Any = None) -> dict[str, Judgement]:
-        """Every claim of the part judged on one Evidence: claim id -> :class:`Judgement` (without the claims
-        whose judge says the evidence does not bear on them)."""
+    def judge_all(self, evidence: Any, rules: Any = None, only: Sequence[str] | None = None) -> dict[str, Judgement]:
+        """Every claim of the part (or those of ``only``) judged on one Evidence: claim id -> :class:`Judgement`
+        (without the claims whose judge says the evidence does not bear on them)."""
         from assc_verify.claims.rules import ClaimRules
 
         rules = ClaimRules() if rules is None else rules
         out = {}
-        for c in self.claims:
+        for c in self.claims if only is None else [self.claim(cid) for cid in only]:
             j = c.judge(evidence, rules)
             if j is None:
                 continue
@@ -188,13 +188,24 @@ class Part:
             out[c.id] = j
         return out
 
-    def judge(self, inputs: Any = None, *, seed: int = 0, **settings: Any) -> dict[str, Judgement]:
+    def judge(
+        self, inputs: Any = None, *, seed: int = 0, only: Sequence[str] | None = None, **settings: Any
+    ) -> dict[str, Judgement]:
         """The part's claims judged at these assumed values: the evidence, then each rule (what a sweep's task
-        runs, a pure function of its arguments)."""
+        runs, a pure function of its arguments).
+
+        ``only``: judge just these claims; an evidence function with a ``claims`` keyword then measures only what
+        their rules read (the experiment's: no emulated runs for the loop's stability alone), which the
+        flip-point search uses for one claim at a time.
+        """
+        import inspect
+
         from assc_verify.claims.assumptions import Inputs
 
         inputs = Inputs() if inputs is None else inputs
-        return self.judge_all(self.evidence(inputs, seed=seed, **settings), inputs.rules())
+        if only is not None and "claims" in inspect.signature(self.evidence).parameters:
+            settings = {**settings, "claims": tuple(only)}
+        return self.judge_all(self.evidence(inputs, seed=seed, **settings), inputs.rules(), only)
 
 
 @dataclass(frozen=True)

@@ -121,6 +121,7 @@ def measure(
     seed: int = 0,
     seeds: Sequence[int] = range(4),
     extras: bool = False,
+    claims: Sequence[str] | None = None,
 ) -> ExperimentStudy:
     """Emulate the experiment and measure what the claims' rules read.
 
@@ -137,6 +138,8 @@ def measure(
         extras: also compute what only the report's text and figures use: the effects switched off in
             turn, the largest stable period's attribution to the effects, the largest stable period against K
             and against the rotor inertia, the (period, K) map.
+        claims: measure only what these claims' rules read (:data:`NEEDS`); the rest of the Evidence is NaN or
+            empty, for no rule but theirs to read (``Part.judge(..., only=...)``).  Default every claim.
     """
     from assc_verify.control import make_controller
     from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation, with_gain
@@ -155,6 +158,13 @@ def measure(
     seeds = tuple(integer("seeds", x, 0) for x in seeds)
     if not seeds:
         raise OptionError("seeds", seeds, "give at least one warm-start seed (the claims compare means over them)")
+    if claims is not None:
+        unknown = [c for c in claims if c not in NEEDS]
+        if unknown:
+            raise OptionError("claims", unknown[0], f"not an experiment claim; they are {', '.join(NEEDS)}")
+        if extras:
+            raise OptionError("claims", tuple(claims), "the report's extras need every run: leave claims out")
+    need = set().union(*(NEEDS[c] for c in (NEEDS if claims is None else claims)))
     inputs = inputs or Inputs()
     hw = inputs.hardware()
     setup = inputs.experiment(seed=seed)
@@ -162,22 +172,29 @@ def measure(
     # the paper's gains, ASSC's K as the inputs state it (a value the flip-point search may move)
     assc = with_gain(make_controller("assc"), inputs.gains("assc").K)
     asc = make_controller("asc")
+    laws = {"assc": assc, "asc": asc}
     by_seed = {
         k: {
-            "assc": run_experiment(assc, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop),
-            "asc": run_experiment(asc, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop),
+            name: run_experiment(law, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop)
+            for name, law in laws.items()
+            if name in need
         }
         for k in dict.fromkeys((seed, *seeds))
     }
-    runs = {
-        **by_seed[seed],
-        "assc_zero": run_experiment(assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop),
-    }
-    radius = spectral_radius(assc, hardware=hw, loop=loop)
-    sim_stable, sim_last = stable_by_simulation(assc, hardware=hw, loop=loop)
+    runs = dict(by_seed[seed])
+    if "zero" in need:
+        runs["assc_zero"] = run_experiment(
+            assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop
+        )
+    nan = float("nan")
+    stable = "stability" in need
+    radius = spectral_radius(assc, hardware=hw, loop=loop) if stable else nan
+    sim_stable, sim_last = stable_by_simulation(assc, hardware=hw, loop=loop) if stable else (False, nan)
     ct = setup.convergence_time
 
     def stats(name: str) -> RunStats:
+        if name not in runs:  # not measured: no rule that is judged reads it
+            return RunStats(nan, nan, nan, ())
         rows = [
             norm_stats(r.run, ct) for r in ([runs[name]] if name == "assc_zero" else [by_seed[k][name] for k in seeds])
         ]
@@ -186,6 +203,8 @@ def measure(
         return RunStats(float(m[0]), float(m[1]), float(m[2]), per_seed)
 
     def joint_means(name: str) -> tuple[tuple[float, ...] | None, tuple[tuple[float, ...], ...]]:
+        if name not in runs:
+            return None, ()
         rows = [by_seed[k][name].max_error_after_convergence for k in seeds]
         reached = [r for r in rows if r is not None]
         if len(reached) < len(rows):
@@ -199,8 +218,8 @@ def measure(
         bounds=tuple(PAPER_BOUNDS),
         max_after=max_after,
         asc_max_after=joint_means("asc")[0],
-        saturated=tuple(runs["assc"].saturated_fraction),
-        diverged=any(bool(by_seed[k]["assc"].run.diverged) for k in seeds),
+        saturated=tuple(runs["assc"].saturated_fraction) if "assc" in runs else (),
+        diverged=any(bool(by_seed[k]["assc"].run.diverged) for k in seeds) if "assc" in runs else False,
         assc=stats("assc"),
         asc=stats("asc"),
         zero=stats("assc_zero"),
@@ -208,8 +227,10 @@ def measure(
         radius=radius,
         sim_stable=bool(sim_stable),
         sim_last_error=sim_last,
-        largest_stable_period=largest_stable_period(assc, hardware=hw, loop=loop),
-        largest_stable_period_ideal=largest_stable_period(assc, hardware=hw, loop=loop, effects=Effects(ideal=True)),
+        largest_stable_period=largest_stable_period(assc, hardware=hw, loop=loop) if stable else nan,
+        largest_stable_period_ideal=(
+            largest_stable_period(assc, hardware=hw, loop=loop, effects=Effects(ideal=True)) if stable else nan
+        ),
         reflected_inertia=hw.reflected_inertia,
         back_emf_damping=hw.back_emf_damping,
         stall_torque=hw.stall_torque,
@@ -258,10 +279,16 @@ def measure(
 
 
 def evidence(
-    inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, seeds: Sequence[int] = range(4)
+    inputs: Inputs | None = None,
+    robot: Any = None,
+    *,
+    seed: int = 0,
+    seeds: Sequence[int] = range(4),
+    claims: Sequence[str] | None = None,
 ) -> ExperimentEvidence:
-    """The experiment claims' evidence at these assumed values (:func:`measure` without the extras)."""
-    return measure(inputs, robot, seed=seed, seeds=seeds).evidence
+    """The experiment claims' evidence at these assumed values (:func:`measure` without the extras; ``claims``:
+    only what those claims read)."""
+    return measure(inputs, robot, seed=seed, seeds=seeds, claims=claims).evidence
 
 
 # ----------------------------------------------------------------------------- the claims and their rules
@@ -328,6 +355,15 @@ def _period_stable(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
     verdict = CONFIRMED if lin and sim else (REFUTED if not lin and not sim else NOT_CHECKABLE)
     return Judgement(verdict, float(np.log(ev.largest_stable_period / ev.period)))
 
+
+NEEDS = {
+    "exp.error_bounds": {"assc"},
+    "exp.assc_tracks_better": {"assc", "asc"},
+    "exp.warm_start": {"assc", "zero"},
+    "exp.period_stable": {"stability"},
+}
+"""What each claim's rule reads: ASSC's and ASC's warm-started runs, ASSC's run from zero weights, the loop's
+stability computations."""
 
 STATED = ("hardware.gear_ratio", "loop.period", "assc.K")
 """The stated values the experiment's evidence reads (the flip-point search's what it would take)."""

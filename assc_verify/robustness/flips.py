@@ -103,7 +103,7 @@ class _Search:
                 # beyond the plausible range a run may end before the convergence time: its metrics are then
                 # infinite and the rules' log ratios of them too, which only the verdict is read from here
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    j = self.part.judge(Inputs(values), seed=self.seed, **self.settings).get(self.cid)
+                    j = self.part.judge(Inputs(values), seed=self.seed, only=(self.cid,), **self.settings).get(self.cid)
                 self.cache[key] = None if j is None else j.verdict
             except (ParameterError, ResourceError):  # a value refused, or a run it cannot make: the search ends
                 self.cache[key] = None
