@@ -57,6 +57,16 @@ def integer(name: str, value: Any, minimum: int | None = None, maximum: int | No
     return v
 
 
+def seed_list(value: Any, what: str = "disturbance", name: str = "seeds") -> tuple[int, ...]:
+    """A non-empty sequence of seeds (integers >= 0) as a tuple; ``what`` names the kind in the messages."""
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise ArgumentTypeError(name, value, f"a sequence of {what} seeds")
+    seeds = tuple(integer(name, s, 0) for s in value)
+    if not seeds:
+        raise OptionError(name, value, f"give at least one {what} seed (the claims compare means over them)")
+    return seeds
+
+
 def float_array(name: str, value: Any, expected: str = "an array of numbers") -> NDArray[np.float64]:
     """``value`` as a float array, or :class:`ArgumentTypeError` (text, None, ragged or non-numeric input) or
     :class:`ComplexArrayError` (complex input).

@@ -150,14 +150,10 @@ def measure(
         from assc_verify.errors import OptionError as _OptionError
 
         raise _OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
-    from assc_verify._check import integer
-    from assc_verify.errors import ArgumentTypeError, OptionError
+    from assc_verify._check import seed_list
+    from assc_verify.errors import OptionError
 
-    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
-        raise ArgumentTypeError("seeds", seeds, "a sequence of warm-start seeds")
-    seeds = tuple(integer("seeds", x, 0) for x in seeds)
-    if not seeds:
-        raise OptionError("seeds", seeds, "give at least one warm-start seed (the claims compare means over them)")
+    seeds = seed_list(seeds, "warm-start")
     if claims is not None:
         unknown = [c for c in claims if c not in NEEDS]
         if unknown:

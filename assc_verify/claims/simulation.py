@@ -202,17 +202,13 @@ def measure(
         workers: processes for the seeded runs (1: in this process, as a sweep's task does).
         controllers: also run these on the scenario's seed (the report's comparison table runs all).
     """
-    from assc_verify._check import integer
-    from assc_verify.errors import ArgumentTypeError, OptionError
+    from assc_verify._check import seed_list
+    from assc_verify.errors import OptionError
     from assc_verify.simulation.metrics import approximation_error, settling_time
 
     if robot is not None:
         raise OptionError("robot", robot, "the paper's simulation claims run on the paper's robot (see claims.beyond)")
-    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
-        raise ArgumentTypeError("seeds", seeds, "a sequence of disturbance seeds")
-    seeds = tuple(integer("seeds", s, 0) for s in seeds)
-    if not seeds:
-        raise OptionError("seeds", seeds, "give at least one disturbance seed (the claims compare means over them)")
+    seeds = seed_list(seeds)
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.metrics import wrist_paths
     from assc_verify.simulation.run import HEADLINE, batch, compare_engines, simulate, step_study

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify._check import integer, real_number
+from assc_verify._check import integer, real_number, seed_list
 from assc_verify.errors import OptionError
 
 Array = NDArray[np.float64]
@@ -177,11 +177,7 @@ def long_horizon(
     duration = real_number("duration", duration)
     start = real_number("start", start)
     window = real_number("window", window)
-    if isinstance(seeds, (str, bytes)) or not hasattr(seeds, "__iter__"):
-        raise OptionError("seeds", seeds, "must be a sequence of disturbance seeds")
-    seeds = tuple(integer("seeds", s, 0) for s in seeds)
-    if not seeds:
-        raise OptionError("seeds", seeds, "give at least one disturbance seed")
+    seeds = seed_list(seeds)
     if start < 0 or window <= 0:
         raise OptionError("window", (start, window), "needs start >= 0 s and a window > 0 s")
     if duration < start + 2 * window:
