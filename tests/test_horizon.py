@@ -102,6 +102,7 @@ def test_the_stability_section_shows_the_horizon_and_judges_the_claim(short, tmp
     assert (tmp_path / "stability_weights_horizon.png").stat().st_size > 10_000
     row = {c.id: c for c in section.claims}["stab.uub_practice"]
     assert row.figure == "stability_weights_horizon.png" and "over 300 s, mean over 3 disturbance seeds" in row.evidence
+    assert "Searched, not certified" in row.evidence  # simulations, as every stab.* claim says of its numbers
     s = short.seeds[0]
     assert f"| 0 | {s.weights_early:.3g} / {s.weights_late:.3g} |" in section.markdown
     assert section.results["long_horizon"]["drift_per_100s_mean"] == short.drift_mean

@@ -102,7 +102,7 @@ def uub_practice(ev: Any, rules: ClaimRules) -> str:
     drift = f"{h.drift_mean:.3g}" + (
         "" if ci is None else f" (95 % interval over the seeds [{ci[0]:.3g}, {ci[1]:.3g}])"
     )
-    return (
+    return _searched(
         f"ASSC over {h.duration:g} s, mean over {len(h.seeds)} disturbance seeds: largest ||W_hat||_F "
         f"{m[0]:.3g} over {h.start:g}-{h.start + h.window:g} s and {m[1]:.3g} over the last {h.window:g} s; "
         f"largest ||psi - psi_hat|| {m[2]:.3g} and {m[3]:.3g} N m; drift of ||W_hat||_F {drift} per 100 s (rule: "
