@@ -29,3 +29,16 @@ def seed_interval(margins_of: Callable[[Any], Any], n: int, seed: int = 0) -> tu
         return None
     lo, hi = np.percentile(boot, [2.5, 97.5])
     return float(lo), float(hi)
+
+
+def seed_means(rows: Any, idx: Any) -> Any:
+    """The mean of ``rows`` (one row of numbers, or one number, per seed) over the seeds ``idx`` of each resample
+    (integer indices into the rows, repeats allowed; the last axis of ``idx`` is a resample's seeds): an array of
+    shape ``idx.shape[:-1]`` plus a row's shape.  A single row stands for every seed (a run no seed changes)."""
+    import numpy as np
+
+    rows = np.asarray(rows, dtype=float)
+    idx = np.asarray(idx, dtype=int)
+    if len(rows) == 1:
+        idx = np.zeros_like(idx)
+    return rows[idx].mean(axis=idx.ndim - 1)

@@ -28,6 +28,7 @@ from assc_verify.claims.core import (
 )
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.experiment.hardware import PAPER_BOUNDS, Hardware
+from assc_verify.spread import seed_means
 
 HARDWARE = tuple(
     f"hardware.{f.name}"
@@ -51,9 +52,7 @@ class RunStats:
     def means(self, idx: Any) -> tuple[Any, Any, Any]:
         """(rms, max_after, rms_before) averaged over the seeds ``idx`` (indices into the seeds, one row per
         resample); a single entry stands for every seed."""
-        rows = np.asarray(self.per_seed, dtype=float)
-        idx = np.asarray(idx, dtype=int)
-        m = rows[np.zeros_like(idx) if len(rows) == 1 else idx].mean(axis=-2)
+        m = seed_means(self.per_seed, idx)
         return m[..., 0], m[..., 1], m[..., 2]
 
 
@@ -141,18 +140,15 @@ def measure(
         claims: measure only what these claims' rules read (:data:`NEEDS`); the rest of the Evidence is NaN or
             empty, for no rule but theirs to read (``Part.judge(..., only=...)``).  Default every claim.
     """
+    from assc_verify._check import seed_list
     from assc_verify.control import make_controller
+    from assc_verify.errors import OptionError
     from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stable_by_simulation, with_gain
     from assc_verify.experiment.emulate import norm_stats, run_experiment
     from assc_verify.experiment.hardware import Effects
 
     if robot is not None:
-        from assc_verify.errors import OptionError as _OptionError
-
-        raise _OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
-    from assc_verify._check import seed_list
-    from assc_verify.errors import OptionError
-
+        raise OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
     seeds = seed_list(seeds, "warm-start")
     if claims is not None:
         unknown = [c for c in claims if c not in NEEDS]
@@ -309,7 +305,7 @@ def _error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
     margin = float(np.log(ratio.min()))
 
     def margins_of(idx: Any) -> Any:
-        m = np.asarray(ev.max_after_per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        m = seed_means(ev.max_after_per_seed, idx)
         return np.log((bounds / np.maximum(m, 1e-300)).min(axis=-1))
 
     return significant(verdict, margin, seed_interval(margins_of, len(ev.max_after_per_seed)))

@@ -17,6 +17,7 @@ import numpy as np
 from assc_verify.claims.assumptions import Inputs
 from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part, seed_interval, significant
 from assc_verify.claims.rules import ClaimRules
+from assc_verify.spread import seed_means
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class ControllerStats:
     def means(self, idx: Any) -> tuple[Any, Any, Any, Any]:
         """(rms, max_after, tv, hf) averaged over the seeds ``idx``: indices into ``per_seed`` (repeats allowed),
         one row of them per resample; each mean has the shape of ``idx`` without its last axis."""
-        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        m = seed_means(self.per_seed, idx)
         return m[..., 0], m[..., 1], m[..., 2], m[..., 3]
 
 
@@ -66,7 +67,7 @@ class LoadPeaks:
 
     def means(self, idx: Any) -> tuple[Any, Any]:
         """(before, after) averaged over the seeds ``idx`` (as :meth:`ControllerStats.means`)."""
-        m = np.asarray(self.per_seed, dtype=float)[np.asarray(idx, dtype=int)].mean(axis=-2)
+        m = seed_means(self.per_seed, idx)
         return m[..., 0], m[..., 1]
 
 

@@ -14,6 +14,7 @@ from typing import Any
 from assc_verify.claims.assumptions import Inputs
 from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part, seed_interval, significant
 from assc_verify.claims.rules import ClaimRules
+from assc_verify.spread import seed_means
 
 DOMAIN = ("domain.e_max", "domain.de_max")
 """The operating domain over which the ideal weights, eps_m and the searches are taken."""
@@ -125,7 +126,7 @@ def _uub_practice(ev: Any, rules: ClaimRules) -> Judgement | None:
     g = rules.horizon_growth
 
     def margins_of(idx: Any) -> Any:
-        m = rows[np.asarray(idx, dtype=int)].mean(axis=-2)
+        m = seed_means(rows, idx)
         return np.minimum(np.log(g * m[..., 0] / m[..., 1]), np.log(g * m[..., 2] / m[..., 3]))
 
     margin = float(margins_of(np.arange(len(rows))))

@@ -105,9 +105,9 @@ class LongHorizon:
 
 
 def _bootstrap_mean(x: Array, seed: int = 0) -> tuple[float, float] | None:
-    from assc_verify.spread import seed_interval
+    from assc_verify.spread import seed_interval, seed_means
 
-    return seed_interval(lambda idx: np.asarray(x)[idx].mean(axis=-1), len(x), seed)
+    return seed_interval(lambda idx: seed_means(x, idx), len(x), seed)
 
 
 def seed_horizon(seed: int, duration: float = DURATION, start: float = START, window: float = WINDOW) -> SeedHorizon:
