@@ -183,8 +183,8 @@ def test_bad_inputs_are_refused_by_name() -> None:
         "an MX function": (lambda: IntervalFunction(ca.Function("m", [ca.MX.sym("m")], [ca.MX.sym("m") * 0])), ""),
         "an unsupported operation": (lambda: IntervalFunction(ca.Function("e", [y], [ca.erf(y)])), "function"),
         "a form": (lambda: IntervalFunction(one).enclose([([0, 0], [1, 1])], "taylor"), "form"),
-        "centred of a non-smooth function": (
-            lambda: IntervalFunction(ca.Function("s", [y], [ca.fabs(y)])).enclose([([0], [1])], "centred"),
+        "centred of a function that does not lift": (
+            lambda: IntervalFunction(ca.Function("s", [y], [ca.floor(y)])).enclose([([0], [1])], "centred"),
             "form",
         ),
     }

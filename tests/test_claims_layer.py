@@ -41,8 +41,9 @@ def test_every_claim_of_the_paper_is_declared_once_with_a_sentence() -> None:
     from assc_verify.report.sentences import SENTENCES, sentence_for
 
     ids = [cid for p in parts().values() for cid in p.claim_ids]
-    # the report's 34 (stab.sampled only with the sampled-data study, stab.uub_practice with the long horizon)
-    assert len(ids) == len(set(ids)) == 34
+    # the report's 35 (stab.sampled only with the sampled-data study, stab.uub_practice with the long horizon,
+    # stab.uub_certified with the certification)
+    assert len(ids) == len(set(ids)) == 35
     assert all(cid.startswith(p.name + ".") for p in parts().values() for cid in p.claim_ids)
     assert all(sentence_for(cid) is not None for cid in ids)
     assert sentence_for("beyond.ur5.bounded") is SENTENCES["beyond.*.bounded"]

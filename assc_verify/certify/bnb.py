@@ -18,7 +18,7 @@ from __future__ import annotations
 import heapq
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
@@ -47,6 +47,8 @@ class BoundResult:
         open_boxes: boxes left when it stopped.
         converged: the gap reached the tolerance (False: the box budget ran out first).
         wall_time_s: [s].
+        leaves: with ``keep_leaves``, every box the search ended with, (lower, upper, its bound) each: the open
+            ones and the ones dropped because their bound could not beat ``found`` (the paving); empty otherwise.
     """
 
     sense: str
@@ -58,6 +60,7 @@ class BoundResult:
     open_boxes: int
     converged: bool
     wall_time_s: float
+    leaves: tuple[tuple[Array, Array, float], ...] = field(default=(), repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -88,7 +91,7 @@ def _relgap(found: float, bound: float) -> float:
 
 
 def branch_and_bound(
-    box_bound: Callable[[Array, Array], float],
+    box_bound: Callable[[Array, Array], float | tuple[float, Array]],
     point_value: Callable[[Array], float],
     lower: Any,
     upper: Any,
@@ -99,20 +102,27 @@ def branch_and_bound(
     progress: bool = False,
     sense: str = "max",
     label: str = "",
+    split_scale: Any = None,
+    keep_leaves: bool = False,
 ) -> BoundResult:
     """The best-first search of the module docstring, for any certified box bound.
 
     Args:
         box_bound: (lower, upper) of a box -> a certified upper bound (``sense="max"``) or lower bound
-            (``"min"``) of the quantity over the box.
+            (``"min"``) of the quantity over the box; or (that bound, a point of the box worth evaluating), for a
+            bound that knows where the quantity is likely largest (the box's midpoint is evaluated too).
         point_value: a point -> the quantity's value there (``found`` is the best of them).
         lower, upper: the box's corners.
         rtol, atol, max_boxes, progress: as :func:`maximise`.
         sense: ``"max"`` or ``"min"``.
         label: the progress bar's name.
+        split_scale: the unit of each side for the choice of the side to split (default the initial box's
+            sides): a box is split along the side widest in these units, so a smaller unit splits that side
+            sooner.
+        keep_leaves: keep the final paving (:attr:`BoundResult.leaves`).
 
     Raises:
-        OptionError: a bad box, tolerance, budget or sense.
+        OptionError: a bad box, tolerance, budget, sense or split scale.
     """
     if sense not in ("max", "min"):
         raise OptionError("sense", sense, "must be 'max' or 'min'")
@@ -129,6 +139,10 @@ def branch_and_bound(
     n = lo0.size
     sign = 1.0 if sense == "max" else -1.0
     scale = np.where(hi0 > lo0, hi0 - lo0, 1.0)
+    if split_scale is not None:
+        scale = np.atleast_1d(np.asarray(split_scale, dtype=float))
+        if scale.shape != lo0.shape or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+            raise OptionError("split_scale", split_scale, f"needs {lo0.size} finite positive units, one per side")
     bar = None
     if progress:
         import sys
@@ -139,9 +153,21 @@ def branch_and_bound(
     t0 = time.perf_counter()
     mid = 0.5 * (lo0 + hi0)
     best, arg = sign * point_value(mid), mid
-    heap: list[tuple[float, int, Array, Array]] = [(-sign * box_bound(lo0, hi0), 0, lo0, hi0)]
+
+    def bound_of(a: Array, b: Array) -> float:
+        nonlocal best, arg
+        got = box_bound(a, b)
+        if isinstance(got, tuple):
+            got, x = got
+            v = sign * point_value(x)
+            if v > best:
+                best, arg = v, x
+        return sign * float(got)
+
+    heap: list[tuple[float, int, Array, Array]] = [(-bound_of(lo0, hi0), 0, lo0, hi0)]
     boxes, counter = 1, 1
     converged = False
+    dropped: list[tuple[Array, Array, float]] = []
     while heap:
         top = -heap[0][0]
         if top - best <= atol or _relgap(best, top) <= rtol:
@@ -158,21 +184,24 @@ def branch_and_bound(
             v = sign * point_value(m)
             if v > best:
                 best, arg = v, m
-            ub = sign * box_bound(a, b)
+            ub = bound_of(a, b)
             boxes += 1
             if bar is not None:
                 bar.update(1)
             if ub > best:
                 heapq.heappush(heap, (-ub, counter, a, b))
                 counter += 1
+            elif keep_leaves:
+                dropped.append((a, b, sign * ub))
         if not heap:
             converged = True
     if bar is not None:
         bar.close()
     top = max(-heap[0][0] if heap else best, best)
+    leaves = tuple(dropped) + tuple((a, b, -sign * nb) for nb, _, a, b in heap) if keep_leaves else ()
     return BoundResult(
         sense, sign * best, sign * top, np.asarray(arg), _relgap(best, top), boxes, len(heap), converged,
-        time.perf_counter() - t0,
+        time.perf_counter() - t0, leaves,
     )  # fmt: skip
 
 

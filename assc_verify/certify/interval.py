@@ -11,9 +11,18 @@ doubles).  Two forms:
   proportion to the box's (first order);
 * **centred** (mean-value form): f(m) + J(box) (box - m), with J CasADi's own Jacobian of the function, also
   evaluated on intervals; its width shrinks with the square of the box's once the box is small (second
-  order).  It holds for functions differentiable on the box; where the function has a non-smooth operation
-  (abs, sign, fmin, fmax, floor, a branch) only the natural form is used.  :meth:`IntervalFunction.enclose`
-  intersects the two (both hold, so their intersection does).
+  order).  :meth:`IntervalFunction.enclose` intersects the two (both hold, so their intersection does).
+
+The mean-value form needs a function differentiable on the box.  The library's expressions have four
+non-smooth operations that are handled by **lifting** (:class:`Lifted`): each sign(a) is replaced by a selector
+sigma, each fmax(a, b) and fmin(a, b) by b + tau (a - b), each |a| by rho a, so that the lifted function
+g(x, selectors) is smooth in x for fixed selectors, and f(x) = g(x, selectors(x)).  On a box the natural pass
+encloses every selector (sigma in {-1, 0, 1}, tau in [0, 1], rho in [-1, 1], or a single value where the
+branch is decided on the whole box).  Then for every x of the box, f(x) = g(m, s) + J_x(xi, s)(x - m) with
+s = selectors(x) (the mean-value theorem for g(., s)), so f(box) lies in the union over the enclosed selectors
+of g(m, S) + J_x(box, S)(box - m).  The signs (discontinuous: their jump is not small with the box) are
+enumerated over their possible values; tau and rho are carried as intervals.  A function with any other
+non-smooth operation (floor, ceil, a comparison, a branch) gets the natural form only.
 
 Why an interpreter written here: CasADi has no interval arithmetic, and the interval libraries on the package
 index (python-flint's arb, Codac's IBEX intervals) take expressions of their own.  Walking the Function's
@@ -26,6 +35,7 @@ Codac's strength (contractors on constraint networks) is not what the branch and
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -47,7 +57,6 @@ _UNARY_SMOOTH = {
     ca.OP_TAN: lambda a: a.tan(),
     ca.OP_EXP: lambda a: a.exp(),
     ca.OP_LOG: lambda a: a.log(),
-    ca.OP_SQRT: lambda a: a.sqrt(),
     ca.OP_TANH: lambda a: a.tanh(),
     ca.OP_SINH: lambda a: a.sinh(),
     ca.OP_COSH: lambda a: a.cosh(),
@@ -83,7 +92,11 @@ NON_SMOOTH = frozenset(
         ca.OP_OR,
     }
 )
-"""Operations without a derivative everywhere: a function that has one gets the natural form only."""
+"""Operations without a derivative everywhere."""
+LIFTABLE = frozenset({ca.OP_SIGN, ca.OP_FMAX, ca.OP_FMIN, ca.OP_FABS})
+"""The non-smooth operations the centred form lifts (module docstring); any other one leaves the natural form only."""
+MAX_SIGN_CASES = 81
+"""Most combinations of undecided signs enumerated on one box (four signs); past it they are carried as intervals."""
 
 
 def hull(lo: arb, hi: arb) -> arb:
@@ -155,6 +168,15 @@ def _sq(a: arb) -> arb:
     return hull(arb(0), u * u)
 
 
+def nonneg_sqrt(a: arb) -> arb:
+    """sqrt on its domain [0, inf) (the convention of interval standards, IEEE 1788): a ball that reaches below
+    zero, as a sum of squares' enclosure does by its rounding, is cut at zero first."""
+    lo, hi = bounds(a)
+    if lo < 0 <= hi:
+        return hull(arb(0), arb(hi).sqrt())  # sqrt is increasing: [0, sqrt(hi)]
+    return a.sqrt()
+
+
 def _abs(a: arb) -> arb:
     lo, hi = bounds(a)
     if lo >= 0:
@@ -205,6 +227,7 @@ def _if_else_zero(c: arb, x: arb) -> arb:
 
 _UNARY_OTHER = {
     ca.OP_SQ: _sq,
+    ca.OP_SQRT: nonneg_sqrt,
     ca.OP_FABS: _abs,
     ca.OP_SIGN: _sign,
     ca.OP_FLOOR: lambda a: a.floor(),
@@ -237,18 +260,21 @@ class Program:
     work: int
     steps: tuple[tuple[int, tuple[int, ...], tuple[int, ...], float], ...]
     smooth: bool
+    liftable: bool = False
+    """Every non-smooth operation is one of :data:`LIFTABLE` (and there is at least one)."""
 
     @staticmethod
     def of(f: ca.Function) -> Program:
         if not f.is_a("SXFunction"):
             raise OptionError("function", f.name(), "must be an SX function (expand an MX function first)")
         steps = []
-        smooth = True
+        smooth, liftable = True, True
         for k in range(f.n_instructions()):
             op = f.instruction_id(k)
             if op not in SUPPORTED:
                 raise OptionError("function", f.name(), f"uses CasADi operation {op}, which has no interval form here")
             smooth = smooth and op not in NON_SMOOTH
+            liftable = liftable and (op not in NON_SMOOTH or op in LIFTABLE)
             const = f.instruction_constant(k) if op == ca.OP_CONST else 0.0
             steps.append((op, tuple(f.instruction_output(k)), tuple(f.instruction_input(k)), const))
         return Program(
@@ -259,24 +285,114 @@ class Program:
             f.sz_w(),
             tuple(steps),
             smooth,
+            liftable and not smooth,
         )
 
-    def run(self, inputs: Sequence[Sequence[arb]]) -> list[list[arb]]:
-        """The outputs (nonzeros of each) for inputs given as balls (nonzeros of each input)."""
-        w: list[Any] = [None] * self.work
-        out: list[list[arb]] = [[arb(0)] * n for n in self.out_sizes]
+    @functools.cached_property
+    def _code(self) -> list[tuple[int, Any, int, int, int]]:
+        """The instruction list as (kind, operation or constant, output, first input, second input): kinds 0 a
+        constant (its ball made once), 1 an input, 2 an output, 3 a binary operation, 4 a unary one, 5 a lifted
+        binary one, 6 a lifted unary one (both record their selector)."""
+        code: list[tuple[int, Any, int, int, int]] = []
         for op, o, i, c in self.steps:
             if op == ca.OP_CONST:
-                w[o[0]] = arb(c)
+                code.append((0, arb(c), o[0], 0, 0))
             elif op == ca.OP_INPUT:
-                w[o[0]] = inputs[i[0]][i[1]]
+                code.append((1, None, o[0], i[0], i[1]))
+            elif op == ca.OP_OUTPUT:
+                code.append((2, None, o[0], o[1], i[0]))
+            elif op in BINARY:
+                # x * x of one work entry is a square (nonnegative), not a product of two independent intervals
+                fn = _sq if op == ca.OP_MUL and i[0] == i[1] else BINARY[op]
+                code.append((5 if op in LIFTABLE else 3, (fn, op) if op in LIFTABLE else fn, o[0], i[0], i[1]))
+            else:
+                code.append((6 if op in LIFTABLE else 4, UNARY[op], o[0], i[0], 0))
+        return code
+
+    def run(self, inputs: Sequence[Sequence[arb]], selectors: list[arb] | None = None) -> list[list[arb]]:
+        """The outputs (nonzeros of each) for inputs given as balls (nonzeros of each input).
+
+        ``selectors``, if given, receives the enclosure of each lifted operation's selector, in the order of the
+        instruction list (:class:`Lifted`).
+        """
+        w: list[Any] = [None] * self.work
+        out: list[list[arb]] = [[arb(0)] * n for n in self.out_sizes]
+        for kind, fn, o, a, b in self._code:
+            if kind == 3:
+                w[o] = fn(w[a], w[b])
+            elif kind == 4:
+                w[o] = fn(w[a])
+            elif kind == 0:
+                w[o] = fn
+            elif kind == 1:
+                w[o] = inputs[a][b]
+            elif kind == 2:
+                out[o][a] = w[b]
+            elif kind == 5:
+                if selectors is not None:  # before the output overwrites an argument's slot
+                    selectors.append(_choice(w[a], w[b], fn[1]))
+                w[o] = fn[0](w[a], w[b])
+            else:
+                if selectors is not None:
+                    selectors.append(_sign(w[a]))  # sign's own value, and |a|'s selector rho
+                w[o] = fn(w[a])
+        return out
+
+
+def _choice(a: arb, b: arb, op: int) -> arb:
+    """fmax's (fmin's) selector tau, with fmax(a, b) = b + tau (a - b): 1 where a >= b (a <= b) on the whole box,
+    0 where the other, [0, 1] where undecided."""
+    (alo, ahi), (blo, bhi) = bounds(a), bounds(b)
+    first = alo >= bhi if op == ca.OP_FMAX else ahi <= blo
+    second = ahi <= blo if op == ca.OP_FMAX else alo >= bhi
+    return arb(1) if first else arb(0) if second else interval(0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class Lifted:
+    """A function with lifted non-smooth operations (module docstring): g(inputs..., selectors), smooth in the
+    inputs, with g = f when every selector takes its value at the point.
+
+    Attributes:
+        function: g, an SX function of f's inputs and one more input, the selectors (one per lifted operation,
+            in instruction order).
+        kinds: the operation of each selector (``ca.OP_SIGN``, ``OP_FMAX``, ``OP_FMIN`` or ``OP_FABS``).
+    """
+
+    function: ca.Function
+    kinds: tuple[int, ...]
+
+    @staticmethod
+    def of(f: ca.Function, program: Program) -> Lifted:
+        """Replay ``program`` (``f``'s instruction list) on CasADi symbols, each lifted operation by its selector."""
+        x = [ca.SX.sym(f"x{i}", f.sparsity_in(i)) for i in range(f.n_in())]
+        kinds = tuple(op for op, *_ in program.steps if op in LIFTABLE)
+        sel = ca.SX.sym("selectors", len(kinds))
+        w: list[Any] = [None] * program.work
+        out: list[list[Any]] = [[ca.SX(0)] * n for n in program.out_sizes]
+        j = 0
+        for op, o, i, c in program.steps:
+            if op == ca.OP_CONST:
+                w[o[0]] = ca.SX(c)
+            elif op == ca.OP_INPUT:
+                w[o[0]] = x[i[0]].nz[i[1]]
             elif op == ca.OP_OUTPUT:
                 out[o[0]][o[1]] = w[i[0]]
+            elif op in LIFTABLE:
+                a = w[i[0]]
+                if op == ca.OP_SIGN:
+                    w[o[0]] = sel[j]
+                elif op == ca.OP_FABS:
+                    w[o[0]] = sel[j] * a
+                else:
+                    w[o[0]] = w[i[1]] + sel[j] * (a - w[i[1]])
+                j += 1
             elif op in BINARY:
-                w[o[0]] = BINARY[op](w[i[0]], w[i[1]])
+                w[o[0]] = ca.SX.binary(op, w[i[0]], w[i[1]])
             else:
-                w[o[0]] = UNARY[op](w[i[0]])
-        return out
+                w[o[0]] = ca.SX.unary(op, w[i[0]])
+        outs = [ca.vertcat(*v) if v else ca.SX(0, 1) for v in out]
+        return Lifted(ca.Function(f"{f.name()}_lifted", [*x, sel], outs, {"cse": True}), kinds)
 
 
 @dataclass(frozen=True)
@@ -296,6 +412,24 @@ class Enclosure:
         return self.upper[k] - self.lower[k]
 
 
+@dataclass(frozen=True)
+class MeanValue:
+    """The pieces of the mean-value form over a box: for every x of the box, f(x) lies in
+    ``centres[c] + J (x - mids)`` for one of the cases c (the enumerated signs; one case for a smooth function).
+
+    Attributes:
+        centres: per case, the enclosure of f at the box's midpoint (stacked output nonzeros).
+        jacobian: the enclosure of the Jacobian over the box, rows the stacked outputs, columns the stacked inputs.
+        mids: the midpoint (stacked inputs) [the inputs' units].
+        radius: the box's half-widths, rounded up, so that |x - mids| <= radius on the box.
+    """
+
+    centres: list[list[arb]]
+    jacobian: list[list[arb]]
+    mids: Array
+    radius: Array
+
+
 @dataclass
 class IntervalFunction:
     """A CasADi SX function evaluated on intervals (:mod:`assc_verify.certify.interval`).
@@ -303,26 +437,53 @@ class IntervalFunction:
     Args:
         f: the function; inputs dense column vectors (or matrices, read by their nonzeros).
         centred: also build the mean-value form (its Jacobian is CasADi's, of the stacked outputs with respect to
-            the stacked inputs); ignored for a function with a non-smooth operation.
+            the stacked inputs); for a function with a non-smooth operation, of its lifted form (module
+            docstring), or none if an operation cannot be lifted.
     """
 
     f: ca.Function
     centred: bool = True
     program: Program = field(init=False)
     jacobian: Program | None = field(init=False, default=None)
+    lifted: Lifted | None = field(init=False, default=None)
+    lifted_program: Program | None = field(init=False, default=None)
+    sign_slopes: Program | None = field(init=False, default=None)
+    """Where the lifted function is affine in its signs' selectors (no product of two of them, CasADi's structural
+    second derivative): its derivative with respect to them, so that each case's centre is a sum instead of a
+    run of the whole function (a Coulomb friction term, f = ... + F_c sign(v), is one)."""
 
     def __post_init__(self) -> None:
         self.program = Program.of(self.f)
-        if self.centred and self.program.smooth:
-            x = [ca.SX.sym(f"x{i}", self.f.sparsity_in(i)) for i in range(self.f.n_in())]
-            y = ca.vertcat(*[ca.vec(v) for v in self.f.call(x)])
-            xs = ca.vertcat(*[ca.vec(v) for v in x])
-            J = ca.jacobian(y, xs)
-            self.jacobian = Program.of(ca.Function(f"{self.f.name()}_jac", x, [ca.densify(J)]))
+        if not self.centred or not (self.program.smooth or self.program.liftable):
+            return
+        base = self.f
+        if self.program.liftable:
+            self.lifted = Lifted.of(self.f, self.program)
+            self.lifted_program = Program.of(self.lifted.function)
+            base = self.lifted.function
+            xl = [ca.SX.sym(f"x{i}", base.sparsity_in(i)) for i in range(base.n_in())]
+            yl = ca.vertcat(*[ca.vec(v) for v in base.call(xl)])
+            signs = [k for k, kind in enumerate(self.lifted.kinds) if kind == ca.OP_SIGN]
+            if signs:
+                sig = ca.vertcat(*[xl[-1][k] for k in signs])
+                slope = ca.jacobian(yl, sig)
+                if ca.jacobian(ca.vec(slope), sig).nnz() == 0:
+                    self.sign_slopes = Program.of(ca.Function(f"{self.f.name()}_sign_slopes", xl, [ca.densify(slope)]))
+        x = [ca.SX.sym(f"x{i}", base.sparsity_in(i)) for i in range(base.n_in())]
+        y = ca.vertcat(*[ca.vec(v) for v in base.call(x)])
+        xs = ca.vertcat(*[ca.vec(v) for v in x[: self.f.n_in()]])  # not the selectors
+        J = ca.jacobian(y, xs)
+        # common subexpressions merged (CasADi's exact CSE): fewer instructions to run on intervals
+        self.jacobian = Program.of(ca.Function(f"{self.f.name()}_jac", x, [ca.densify(J)], {"cse": True}))
 
     @property
     def smooth(self) -> bool:
         return self.program.smooth
+
+    @property
+    def has_centred_form(self) -> bool:
+        """The mean-value form is available (a smooth function, or one whose non-smooth operations lift)."""
+        return self.jacobian is not None
 
     def _balls(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]]:
         if len(box) != self.program.n_in:
@@ -341,23 +502,74 @@ class IntervalFunction:
         """The natural enclosure: balls per output nonzero."""
         return self.program.run(self._balls(box))
 
-    def centred_form(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]] | None:
-        """The mean-value enclosure f(m) + J(box) (box - m), or None for a non-smooth function."""
+    def mean_value(self, box: Sequence[tuple[Array, Array]], selectors: list[arb] | None = None) -> MeanValue | None:
+        """The mean-value form's pieces over ``box`` (:class:`MeanValue`), or None without a centred form.
+
+        Args:
+            selectors: the lifted operations' selectors over the box, if a natural pass already recorded them.
+        """
         if self.jacobian is None:
             return None
         balls = self._balls(box)
         mids = [[arb(float(b.mid())) for b in inp] for inp in balls]
-        fm = self.program.run(mids)
-        (J,) = self.jacobian.run(balls)
-        dx = [b - m for inp, minp in zip(balls, mids, strict=True) for b, m in zip(inp, minp, strict=True)]
+        mid = np.array([float(b.mid()) for inp in balls for b in inp])
+        rad = np.array(
+            [bounds(b - m)[1] for inp, minp in zip(balls, mids, strict=True) for b, m in zip(inp, minp, strict=True)]
+        )
+        if self.lifted is None:
+            (J,) = self.jacobian.run(balls)
+            centres = [[v for o in self.program.run(mids) for v in o]]
+        else:
+            assert self.lifted_program is not None
+            if selectors is None:
+                selectors = []
+                self.program.run(balls, selectors)
+            (J,) = self.jacobian.run([*balls, selectors])
+            options = []
+            for kind, s in zip(self.lifted.kinds, selectors, strict=True):
+                lo, hi = bounds(s)
+                values = [v for v in (-1, 0, 1) if lo <= v <= hi] if kind == ca.OP_SIGN and not s.is_exact() else [s]
+                options.append([arb(v) if isinstance(v, int) else v for v in values])
+            if math.prod(len(o) for o in options) > MAX_SIGN_CASES:
+                options = [[s] for s in selectors]
+            if self.sign_slopes is not None:  # affine in the signs: f(m, sigma) = f(m, 0) + slopes sigma
+                zero = [
+                    arb(0) if kind == ca.OP_SIGN else s for kind, s in zip(self.lifted.kinds, selectors, strict=True)
+                ]
+                base = [v for o in self.lifted_program.run([*mids, zero]) for v in o]
+                (slopes,) = self.sign_slopes.run([*mids, zero])
+                which = [k for k, kind in enumerate(self.lifted.kinds) if kind == ca.OP_SIGN]
+                n_rows = len(base)
+                centres = []
+                for case in itertools.product(*options):
+                    centre = list(base)
+                    for col, k in enumerate(which):
+                        if not case[k].is_zero():
+                            for r in range(n_rows):
+                                centre[r] = centre[r] + slopes[col * n_rows + r] * case[k]
+                    centres.append(centre)
+            else:
+                centres = [
+                    [v for o in self.lifted_program.run([*mids, list(case)]) for v in o]
+                    for case in itertools.product(*options)
+                ]
         n_out = sum(self.program.out_sizes)
-        rows = len(dx)
-        flat_f = [v for o in fm for v in o]
+        jac = [[J[c * n_out + r] for c in range(mid.size)] for r in range(n_out)]  # J is dense, column-major
+        return MeanValue(centres, jac, mid, rad)
+
+    def centred_form(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]] | None:
+        """The mean-value enclosure f(m) + J(box) (box - m) (the hull over the lifted signs' cases), or None
+        without a centred form."""
+        mv = self.mean_value(box)
+        if mv is None:
+            return None
+        dx = [interval(-r, r) for r in mv.radius]
         res = []
-        for r in range(n_out):
-            acc = flat_f[r]
-            for c in range(rows):
-                acc = acc + J[c * n_out + r] * dx[c]  # J is dense, column-major
+        for r, row in enumerate(mv.jacobian):
+            spread = sum((j * d for j, d in zip(row, dx, strict=True)), arb(0))
+            acc = mv.centres[0][r] + spread
+            for case in mv.centres[1:]:
+                acc = hull(acc, case[r] + spread)
             res.append(acc)
         out, k = [], 0
         for n in self.program.out_sizes:
@@ -369,15 +581,17 @@ class IntervalFunction:
         """Bounds of every output nonzero over ``box`` (a (lower, upper) pair per input).
 
         Args:
-            form: ``"natural"``, ``"centred"`` (a smooth function only) or ``"both"`` (their intersection; the
-                natural form alone for a non-smooth function).
+            form: ``"natural"``, ``"centred"`` (where there is one: a smooth or liftable function) or ``"both"``
+                (their intersection; the natural form alone where there is no centred form).
         """
         if form not in ("natural", "centred", "both"):
             raise OptionError("form", form, "must be 'natural', 'centred' or 'both'")
         nat = self.natural(box) if form != "centred" else None
         cen = self.centred_form(box) if form != "natural" else None
         if form == "centred" and cen is None:
-            raise OptionError("form", form, f"{self.f.name()} has a non-smooth operation; use the natural form")
+            raise OptionError(
+                "form", form, f"{self.f.name()} has a non-smooth operation that does not lift; use the natural form"
+            )
         lows, ups = [], []
         for k, n in enumerate(self.program.out_sizes):
             lo, hi = np.full(n, -np.inf), np.full(n, np.inf)

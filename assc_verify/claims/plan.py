@@ -22,6 +22,7 @@ JOB_COSTS = {
     "sampled.assc": 20.0,
     "stability": 17.0,
     "horizon": 25.0,
+    "certified": 14.0,
     "experiment": 16.0,
     "embedded": 13.0,
     "parameters": 6.0,
@@ -90,6 +91,9 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
 
         horizon = assemble(runs, opts.horizon_duration)
         say(f"  the weights over {horizon.duration:g} s ({len(runs)} seeds) came from their own jobs")
+    slices = [shared[f"certified.{k}"] for k in range(getattr(opts, "certify_slices", 0)) if f"certified.{k}" in shared]
+    if slices:
+        say(f"  eps_m's branch and bound ({len(slices)} slices of t) came from their own jobs")
     return stability.evidence(
         examples=opts.stability_examples,
         seed=opts.seed,
@@ -97,6 +101,7 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
         progress=say,
         limits=limits,
         horizon=horizon,
+        certified_eps=slices or None,
     )
 
 
@@ -182,14 +187,15 @@ ROBOT_MEASURES = {
 
 
 # ----------------------------------------------------------------------------- the plan
-def plan(keys: Sequence[str], *, sampled: bool, horizon: Sequence[int] = ()) -> list[Job]:
+def plan(keys: Sequence[str], *, sampled: bool, horizon: Sequence[int] = (), certified: int = 0) -> list[Job]:
     """The jobs of a report that renders the parts ``keys`` (in order): one per part, and with ``sampled`` the
-    sampled-data bisections of ASSC and ASC, and one long-horizon run per seed of ``horizon``, which the
-    stability part then reads."""
+    sampled-data bisections of ASSC and ASC, one long-horizon run per seed of ``horizon``, and ``certified``
+    slices of t of eps_m's branch and bound, which the stability part then reads."""
     from assc_verify.stability import SAMPLED_CONTROLLERS
 
     extra = [f"sampled.{c}" for c in SAMPLED_CONTROLLERS] if sampled and "stability" in keys else []
     extra += [f"horizon.{k}" for k in horizon] if "stability" in keys else []
+    extra += [f"certified.{k}" for k in range(certified)] if "stability" in keys else []
     jobs = [
         Job(
             key,
@@ -206,9 +212,11 @@ def plan(keys: Sequence[str], *, sampled: bool, horizon: Sequence[int] = ()) -> 
             + (
                 "ASSC's weights over a long horizon"
                 if k.startswith("horizon.")
+                else "eps_m's certified branch and bound, one slice of t"
+                if k.startswith("certified.")
                 else "bisection of the sampled-data limit"
             ),
-            JOB_COSTS.get(k.split(".")[0] if k.startswith("horizon.") else k, 1.0),
+            JOB_COSTS.get(k.split(".")[0] if k.startswith(("horizon.", "certified.")) else k, 1.0),
         )
         for k in extra
     ]
@@ -229,7 +237,8 @@ def run_job(
     ``finish(key, measurement, out_dir, opts, robot, shared, progress, inner_workers)``.
 
     ``opts`` are the report's options (``samples``, ``seed``, ``batch_seeds``, ``stability_examples``,
-    ``sampled_study``, ``horizon_duration``, ``horizon_seeds``, ``robot``, ``duration``).  ``robot`` is the
+    ``sampled_study``, ``horizon_duration``, ``horizon_seeds``, ``certify_slices``, ``certify_boxes``, ``robot``,
+    ``duration``).  ``robot`` is the
     report's robot; None when it is another robot (``opts.robot``) and the jobs run in worker processes, which then
     load it themselves, because a URDF robot's model holds CasADi expressions, which do not travel between
     processes.
@@ -243,6 +252,10 @@ def run_job(
         from assc_verify.stability.horizon import seed_horizon
 
         return seed_horizon(int(job.key.split(".", 1)[1]), opts.horizon_duration)
+    if job.key.startswith("certified."):
+        from assc_verify.stability.certified import certify_slice
+
+        return certify_slice(int(job.key.split(".", 1)[1]), opts.certify_slices, opts.certify_boxes)
     if robot is None:
         from assc_verify.claims.beyond import load_with_task
 

@@ -12,7 +12,16 @@ from collections.abc import Callable
 from typing import Any
 
 from assc_verify.claims.assumptions import Inputs
-from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part, seed_interval, significant
+from assc_verify.claims.core import (
+    CONFIRMED,
+    NOT_CHECKABLE,
+    REFUTED,
+    ClaimSpec,
+    Judgement,
+    Part,
+    seed_interval,
+    significant,
+)
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.spread import seed_means
 
@@ -37,6 +46,8 @@ def evidence(
     sampled: bool = False,
     limits: dict[str, Any] | None = None,
     horizon: Any = None,
+    certify: bool = False,
+    certified_eps: list[Any] | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> Any:
     """The stability analysis at these assumed values (:func:`assc_verify.stability.analyse`).
@@ -49,6 +60,9 @@ def evidence(
             ``limits`` (controller -> :class:`~assc_verify.stability.sampled.SampledLimit`) computed elsewhere.
         horizon: the weights over a long horizon (:func:`assc_verify.stability.long_horizon`), which
             ``stab.uub_practice`` reads; None leaves that claim unjudged.
+        certify, certified_eps: certify the constants and the corrected bound, which ``stab.uub_certified``
+            reads (:mod:`assc_verify.stability.certified`; ``certified_eps``: eps_m's brackets over slices of t
+            computed elsewhere); without either that claim is not judged.
         progress: called with one line per step.
     """
     from assc_verify.stability import analyse
@@ -66,6 +80,8 @@ def evidence(
         limits=limits,
         domain=inputs.domain(),
         horizon=horizon,
+        certify=certify,
+        certified_eps=certified_eps,
     )
 
 
@@ -134,6 +150,31 @@ def _uub_practice(ev: Any, rules: ClaimRules) -> Judgement | None:
     return significant(verdict, margin, seed_interval(margins_of, len(rows)))
 
 
+def _uub_certified(ev: Any, rules: ClaimRules) -> Judgement | None:
+    """The corrected bound is certified: the inequality chain closes with certified constants (every one finite,
+    K - n_S / 4 > 0), and no searched counterexample lies above the certified eta1' (one would contradict the
+    certificate); margin: the certified fuzzy-gain eta1' over the largest searched ||s|| of a counterexample
+    (log); not checkable if a constant's bound is not finite; not judged without the certification."""
+    import math
+
+    cert = ev.certified
+    if cert is None:
+        return None
+    searched = [
+        ce.s_norm
+        for ce in (ev.counterexample_fuzzy_s_branch, ev.corrected_counterexample, ev.counterexample_fuzzy)
+        if ce is not None
+    ]
+    top = max(searched, default=0.0)
+    if top > cert.eta1_fuzzy or (
+        ev.corrected_counterexample_proof is not None and ev.corrected_counterexample_proof.s_norm > cert.eta1_proof
+    ):
+        return Judgement(REFUTED)
+    if not cert.certified:
+        return Judgement(NOT_CHECKABLE)
+    return Judgement(CONFIRMED, math.log(cert.eta1_fuzzy / top) if top > 0 else None)
+
+
 CLAIMS = (
     *(ClaimSpec(f"stab.eq{k}", quote, f"Sec. 2, eq. ({k})", DOMAIN, _equation(k)) for k, quote in EQUATIONS.items()),
     ClaimSpec("stab.beta", "beta = eps_m + b_d", "Sec. 2.3, eq. (9)", DOMAIN, _beta),
@@ -150,6 +191,15 @@ CLAIMS = (
         "Sec. 2.4, for the controller of Sec. 3.1",
         DOMAIN,
         _uub_fuzzy,
+    ),
+    ClaimSpec(
+        "stab.uub_certified",
+        "the synchronization errors and approximation errors are ultimately uniformly bounded (UUB)",
+        "Sec. 2.4, with the corrected bound eta1', certified",
+        DOMAIN,
+        _uub_certified,
+        "certified",
+        swept=False,
     ),
     ClaimSpec(
         "stab.sampled",

@@ -38,6 +38,10 @@ class ReportOptions:
         sampled_study: compute the sampled-data limit (reference-engine bisections).
         horizon_study: run ASSC over a long horizon for the weights' boundedness (``stab.uub_practice``).
         horizon_duration, horizon_seeds: that horizon [s] and its disturbance seeds.
+        certified_study: certify the UUB argument's constants and corrected bound (``stab.uub_certified``;
+            :mod:`assc_verify.stability.certified`).
+        certify_boxes, certify_slices: eps_m's branch and bound, ``certify_slices`` jobs over slices of t with
+            ``certify_boxes`` boxes each.
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
             this process, one after another).  The numbers do not depend on it.
         robot: another robot than the paper's (an example-robot-data name or a URDF file): the report is then
@@ -56,6 +60,9 @@ class ReportOptions:
     horizon_study: bool = True
     horizon_duration: float = 1000.0
     horizon_seeds: tuple[int, ...] = (0, 1, 2, 3)
+    certified_study: bool = True
+    certify_boxes: int = 2000
+    certify_slices: int = 2
     workers: int | None = None
     robot: str | None = None
     duration: float = 50.0
@@ -85,6 +92,9 @@ class ReportOptions:
             or not 0 < self.duration < 1e5
         ):
             raise OptionError("duration", self.duration, "must be a number of seconds in (0, 1e5)")
+        if self.certified_study:
+            integer("certify_boxes", self.certify_boxes, 1, 10**6, "about 6 ms per box")
+            integer("certify_slices", self.certify_slices, 1, 64, "one job per slice of t")
         if self.horizon_study:  # refused here, before any job starts
             from assc_verify.claims.stability import shortest_horizon
 

@@ -196,6 +196,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         list(chosen),
         sampled=opts.sampled_study and opts.robot is None,
         horizon=opts.horizon_seeds if opts.horizon_study and opts.robot is None else (),
+        certified=opts.certify_slices if opts.certified_study and opts.robot is None else 0,
     )
     workers = min(opts.workers if opts.workers is not None else default_workers(), len(jobs))
     timer = Timings(say, chosen, tag=workers > 1)

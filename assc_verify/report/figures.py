@@ -316,6 +316,62 @@ def lyapunov_regions(d: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
+def certified_paving(d: dict, path: Path) -> Path:
+    """The certificate of the UUB argument (``d``: the stability result's dict, with its ``certified``): left, the
+    certified upper bound of ||psi - W^T h|| over the paving's t boxes (largest per bin) against the found
+    eps_m; right, the (||s||, ||W~||_F) plane with the certified decrease region, the paper's thresholds, the
+    searched counterexamples and the certified box of states where dL/dt > 0."""
+    cert = d["certified"]
+    fig, (a0, a1) = plt.subplots(1, 2, figsize=(11, 4))
+    pav = np.asarray(cert["paving"], dtype=float).reshape(-1, 3)
+    if pav.size:
+        a0.hlines(pav[:, 2], pav[:, 0], pav[:, 1], color="tab:orange", lw=1.5, label="certified bound per t box")
+    eps = cert["eps_m"]
+    a0.axhline(eps["found"], color="k", ls="--", lw=1, label=f"found sup {eps['found']:.4g} N m")
+    a0.axhline(eps["bound"], color="tab:red", ls=":", lw=1, label=f"certified sup {eps['bound']:.4g} N m")
+    a0.set_xlabel("t [s]")
+    a0.set_ylabel("||psi - W^T h|| over the tube [N m]")
+    a0.set_title(f"eps_m: {eps['boxes']} boxes, gap {eps['gap']:.1%}", fontsize=10)
+    a0.legend(fontsize=7, loc="lower right")
+    a0.grid(alpha=0.3)
+    eta1, eta2 = d["eta1"], d["eta2"]
+    top_w = 3 * max(eta2, cert["eta2_fuzzy"] / 2)
+    a1.axvspan(
+        cert["eta1_fuzzy"],
+        1.0,
+        color="tab:green",
+        alpha=0.15,
+        label=f"certified dL/dt < 0 (fuzzy): ||s|| > {cert['eta1_fuzzy']:.4g}",
+    )
+    a1.axvline(
+        cert["eta1_proof"],
+        color="tab:green",
+        ls="--",
+        label=f"certified for beta >= {cert['beta_condition']:.4g}: ||s|| > {cert['eta1_proof']:.4g}",
+    )
+    a1.axvline(eta1, color="tab:blue", ls=":", label=f"eta1 = {eta1:.3g} (16)")
+    a1.axhline(eta2, color="tab:blue", ls="-.", lw=1, label=f"eta2 = {eta2:.3g} (17)")
+    for ce in d["counterexamples"].values():
+        if ce is not None:
+            a1.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"], "rx", ms=9)
+    box = cert["box"]
+    if box is not None:
+        (s0, s1), (w0, w1) = box["s_norm"], box["Wt_norm"]
+        a1.add_patch(plt.Rectangle((s0, w0), s1 - s0, max(w1 - w0, top_w * 0.01), color="tab:red", alpha=0.6,
+                                   label="certified box, dL/dt > 0 (fuzzy)"))  # fmt: skip
+    a1.plot([], [], "rx", label="searched counterexamples (s = 0 at 1e-6)")
+    a1.set_xscale("log")
+    a1.set_xlim(1e-6, 1.0)
+    a1.set_ylim(0, top_w)
+    a1.set_xlabel("||s||")
+    a1.set_ylabel("||W~||_F")
+    a1.set_title("Where dL/dt < 0 is certified, and where dL/dt > 0 is", fontsize=10)
+    a1.legend(fontsize=6, loc="upper left")
+    a1.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
     """Spectral radius of the linearised sampled loop against the ZOH period, for each law of ``sampled``
     (the stability result's ``sampled``: name -> its ``radius_periods`` and ``radius_curve``)."""

@@ -7,7 +7,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from assc_verify.certify.bnb import BoundResult
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
+from assc_verify.stability.certified import EPS_BOXES, CertifiedUUB, certify_uub
 from assc_verify.stability.constants import Domain, UUBConstants, uub_constants
 from assc_verify.stability.horizon import LongHorizon, long_horizon
 from assc_verify.stability.lyapunov import ClosedLoop
@@ -21,6 +23,7 @@ from assc_verify.stability.search import (
 )
 
 __all__ = [
+    "CertifiedUUB",
     "ClosedLoop",
     "Counterexample",
     "Domain",
@@ -30,6 +33,7 @@ __all__ = [
     "StabilityResult",
     "UUBConstants",
     "analyse",
+    "certify_uub",
     "corrected_eta1",
     "derivation_checks",
     "find_counterexample",
@@ -56,6 +60,7 @@ class StabilityResult:
     seed: int
     wall_time_s: float
     horizon: LongHorizon | None = None
+    certified: CertifiedUUB | None = None
 
     @property
     def paper_claim_holds(self) -> bool:
@@ -100,6 +105,7 @@ class StabilityResult:
             else {k: v.linearised for k, v in self.sampled.items()},
             "sampled": None if self.sampled is None else {k: v.to_dict() for k, v in self.sampled.items()},
             "long_horizon": None if self.horizon is None else self.horizon.to_dict(),
+            "certified": None if self.certified is None else self.certified.to_dict(),
             "constants": c.to_dict(),
             "examples": self.examples,
             "seed": self.seed,
@@ -126,6 +132,9 @@ def analyse(
     progress: Callable[[str], None] | None = None,
     limits: dict[str, Any] | None = None,
     horizon: LongHorizon | None = None,
+    certify: bool = False,
+    certified_eps: list[BoundResult] | None = None,
+    certify_boxes: int = EPS_BOXES,
 ) -> StabilityResult:
     """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit).
 
@@ -133,6 +142,9 @@ def analyse(
     horizon=1.5), "asc": ...}``, as the report does on another core); None computes them here.
     ``horizon``: the weights over a long horizon (:func:`long_horizon`), computed elsewhere as the report does;
     None leaves them out.
+    ``certify``: also certify the constants and the corrected bound (:mod:`assc_verify.stability.certified`),
+    with ``certify_boxes`` boxes for eps_m; ``certified_eps``: eps_m's brackets over slices of t computed
+    elsewhere (as the report's jobs do), which implies ``certify``.
     """
     if isinstance(examples, bool) or not isinstance(examples, int) or examples < 1:
         raise OptionError("examples", examples, "must be an integer >= 1")
@@ -144,6 +156,12 @@ def analyse(
         raise ArgumentTypeError("domain", domain, "a Domain (or None for the default)")
     if horizon is not None and not isinstance(horizon, LongHorizon):
         raise ArgumentTypeError("horizon", horizon, "a LongHorizon (stability.long_horizon) or None")
+    if certified_eps is not None and (
+        not isinstance(certified_eps, list) or not all(isinstance(r, BoundResult) for r in certified_eps)
+    ):
+        raise ArgumentTypeError(
+            "certified_eps", certified_eps, "a list of BoundResult (stability.certified.certify_eps)"
+        )
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     say("  building the exact closed loop (CasADi, compiled) and the UUB constants")
@@ -167,7 +185,14 @@ def analyse(
     elif sampled:
         say("  sampled-data limit: bisection on reference-engine runs and linearised eigenvalues (ASSC, ASC)")
         limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON) for name in SAMPLED_CONTROLLERS}
+    cert = None
+    if certify or certified_eps is not None:
+        say(
+            "  certifying eps_m, the skew-symmetry slack and the corrected bound (interval branch and bound), and "
+            "a box of counterexamples around the search's"
+        )
+        cert = certify_uub(loop, c, eps=certified_eps, counterexample=fuzzy_s, max_boxes=certify_boxes)
     return StabilityResult(
         c, paper, fuzzy, fuzzy_s, eta1c, corrected, corrected_proof, eqs, limits, examples, seed,
-        time.perf_counter() - t0, horizon,
+        time.perf_counter() - t0, horizon, cert,
     )  # fmt: skip

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from assc_verify.compiled import SampleMap, compile_function
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
-from assc_verify.control.ops import CASADI
+from assc_verify.control.ops import CASADI, CasadiOps
 from assc_verify.kinematics.references import reference_source
 
 Array = NDArray[np.float64]
@@ -42,6 +42,18 @@ OUTPUTS = (
     "eq4_rhs", "eq10_printed", "eq10_corrected", "eq14_corrected", "eq14_last_term", "eq15_bound", "eq15_equality",
     "beta",
 )  # fmt: skip
+
+
+class _GainInput(CasadiOps):
+    """The CasADi backend with the fuzzy gain replaced by a given expression
+    (:meth:`ClosedLoop.gain_input_function`)."""
+
+    def __init__(self, dynamics: Any, beta: Any) -> None:
+        self.dynamics = dynamics
+        self.beta = beta
+
+    def fuzzy(self, gain: Any, s_norm: Any, K1: Any, K2: Any) -> Any:  # type: ignore[override]
+        return self.beta
 
 
 @dataclass
@@ -68,9 +80,39 @@ class ClosedLoop:
         if self.reference is None:
             self.reference = reference_source(robot, None)
         c = self.controller
+        self.n = robot.n
+        self.nw = c.weight_count(self.n)
+        inputs, out = self._expressions(fuzzy=True)
+        name = "assc_closed_loop" if self.n == 3 else f"assc_{self.n}dof_closed_loop"
+        self._fn = ca.Function(name, inputs, [out[k] for k in OUTPUTS])
+        self._compiled = compile_function(self._fn)
+        L, dLdt, sn, wn = (out[k] for k in ("L", "dLdt", "s_norm", "Wt_norm"))
+        lean = ca.Function(name.replace("closed_loop", "lyapunov"), inputs, [L, dLdt, sn, wn])
+        self._lean = compile_function(lean)
+        self._maps: dict[tuple[str, int], SampleMap] = {}
+        self._gain_input: ca.Function | None = None
+
+    def gain_input_function(self) -> ca.Function:
+        """L, dL/dt, ||s|| and ||W~||_F as an SX function of the stacked state x = (t, e, de, W_hat, tau_d), the
+        ideal weights W and the switching gain beta, which is an input here (the law's fuzzy gain replaced by
+        it, so that the expression has no lookup table: the certified bounds evaluate it on intervals, with the
+        fuzzy gain's range as beta's)."""
+        if self._gain_input is None:
+            inputs, out = self._expressions(fuzzy=False)
+            t, e, de, What, tau_d, Wid, beta_c, _ = inputs
+            x = ca.vertcat(t, e, de, What, tau_d)
+            outs = [out[k] for k in ("L", "dLdt", "s_norm", "Wt_norm")]
+            f = ca.Function(
+                "assc_lyapunov_gain", [x, Wid, beta_c], outs, ["x", "W", "beta"], ["L", "dLdt", "s_norm", "Wt_norm"]
+            )
+            self._gain_input = f
+        return self._gain_input
+
+    def _expressions(self, fuzzy: bool) -> tuple[list[Any], dict[str, Any]]:
+        """The symbolic inputs and outputs; ``fuzzy=False`` builds the law with beta_c as its gain."""
+        robot, c = self.robot, self.controller
         g = c.gains
-        n = self.n = robot.n
-        nw = self.nw = c.weight_count(n)
+        n, nw = self.n, self.nw
         m = len(CENTRES)
         model = robot.dynamics
         theta = ca.DM(model.nominal)
@@ -82,11 +124,15 @@ class ClosedLoop:
         phid, dphid, ddphid = self.reference.function()(t, ca.DM(self.reference.vector()))
         phi, dphi = phid - e, dphid - de
         gm = c.gain_values(ca.DM(c.gain_vector()))
-        law = c.law(CASADI.with_model(model), gm, phi, dphi, (phid, dphid, ddphid), What, theta)
+        ops = CASADI.with_model(model) if fuzzy else _GainInput(model, beta_c)
+        law = c.law(ops, gm, phi, dphi, (phid, dphid, ddphid), What, theta)
         ex = law.signals
         s, z, dz, beta_f = ex["s"], ex["z"], ex["dz"], ex["beta"]
-        beta = ca.if_else(beta_c >= 0, beta_c, beta_f)
-        tau = law.command + (beta - beta_f) * ca.sign(s)
+        if fuzzy:
+            beta = ca.if_else(beta_c >= 0, beta_c, beta_f)
+            tau = law.command + (beta - beta_f) * ca.sign(s)
+        else:
+            beta, tau = beta_c, law.command
         M, C, G, F = model.casadi_terms(phi, dphi, theta)
         ddphi = ca.solve(M, tau - tau_d - ca.mtimes(C, dphi) - G - F)
         sdot = ddphid - ddphi + g.L2 * dz
@@ -125,13 +171,7 @@ class ClosedLoop:
             "eq15_equality": -sn * (K * sn + g.k * (wn - Wm / 2) ** 2 - g.k * Wm**2 / 4),
             "beta": beta,
         }
-        inputs = [t, e, de, What, tau_d, Wid, beta_c, Wm]
-        name = "assc_closed_loop" if n == 3 else f"assc_{n}dof_closed_loop"
-        self._fn = ca.Function(name, inputs, [out[k] for k in OUTPUTS])
-        self._compiled = compile_function(self._fn)
-        lean = ca.Function(name.replace("closed_loop", "lyapunov"), inputs, [L, dLdt, sn, wn])
-        self._lean = compile_function(lean)
-        self._maps: dict[tuple[str, int], SampleMap] = {}
+        return [t, e, de, What, tau_d, Wid, beta_c, Wm], out
 
     @property
     def compiled(self) -> bool:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import contextlib
 import random
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -38,6 +38,8 @@ class Counterexample:
     s_norm: float
     dLdt: float
     beta: float
+    W_hat: list[float] = field(default_factory=list)
+    """The estimated weights at the state (column-major, one column of the centres' weights per joint)."""
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -210,7 +212,7 @@ def find_counterexample(
         except NoSuchExample:
             return None
     r = _evaluate(loop, c, x, beta, amplitude)
-    t, e, de, _, tau_d = r["state"]
+    t, e, de, W_hat, tau_d = r["state"]
     return Counterexample(
         t=float(t),
         e=[float(v) for v in e],
@@ -220,6 +222,7 @@ def find_counterexample(
         s_norm=float(r["s_norm"][0]),
         dLdt=float(r["dLdt"][0]),
         beta=float(c.beta_proof if beta is not None else np.nan),
+        W_hat=[float(v) for v in W_hat],
     )
 
 

@@ -8,6 +8,7 @@ from assc_verify.report import figures
 from assc_verify.report.common import (
     ReportContext,
     Section,
+    bound_text,
     markdown_table,
 )
 from assc_verify.report.sentences import render
@@ -26,6 +27,8 @@ def stability_section(ctx: ReportContext, res: Any) -> Section:
         figs["sampled"] = figures.sampled_radius(d["sampled"], out / "stability_sampled_radius.png").name
     if res.horizon is not None:
         figs["horizon"] = figures.weights_horizon(d["long_horizon"], out / "stability_weights_horizon.png").name
+    if res.certified is not None:
+        figs["certified"] = figures.certified_paving(d, out / "stability_certified.png").name
     claims = render(stability.PART, res, None, figs)
     c = res.constants
     rows = [
@@ -53,6 +56,8 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
 
 ![regions]({figs["regions"]})
 """
+    if res.certified is not None:
+        md += _certified_markdown(res, figs["certified"])
     if "sampled" in figs:
         md += "\n![sampled](" + figs["sampled"] + ")\n"
     if "horizon" in figs:
@@ -88,6 +93,49 @@ Searches: hypothesis, {res.examples} examples per claim, targeted at large dL/dt
         results=d,
         figures=list(figs.values()),
     )
+
+
+def _certified_markdown(res: Any, figure: str) -> str:
+    """The certified constants as a table of [found, certified] brackets, with what the certificate assumes."""
+    cert = res.certified
+    e, k = cert.eps_m, cert.skew
+
+    def how(r: Any) -> str:
+        return f"{r.boxes} boxes, {r.wall_time_s:.1f} s" + ("" if r.converged else ", budget ran out")
+
+    rows = [
+        ["eps_m [N m]", f"{e.found:.5g}", bound_text(e.bound, 5, up=True), f"{e.gap:.1%}", how(e)],
+        ["||dM/dt - 2C + (dM/dt - 2C)^T||_F [kg m^2/s]", f"{max(k.found, 0.0):.2g}", bound_text(k.bound, 3, up=True),
+         "-", how(k)],
+        ["beta of the fuzzy gain [N m]", "-", bound_text(cert.beta_floor, 5, up=False) + " (lower)", "-",
+         "the table's smallest knot"],
+        ["beta condition eps_m + b_d [N m]", f"{e.found + cert.b_d:.5g}", bound_text(cert.beta_condition, 5, up=True),
+         "-", "arb arithmetic"],
+        ["eta1' for beta >= the condition", f"{res.constants.eta1:.5g}", bound_text(cert.eta1_proof, 5, up=True),
+         "-", "the chain"],
+        ["eta1' for the fuzzy gain", f"{cert.eta1_found:.5g}", bound_text(cert.eta1_fuzzy, 5, up=True), "-",
+         "the chain"],
+        ["eta2' (s != 0), beta >= condition / fuzzy", "-",
+         f"{bound_text(cert.eta2_proof, 4, up=True)} / {bound_text(cert.eta2_fuzzy, 4, up=True)}", "-", "the chain"],
+    ]  # fmt: skip
+    md = (
+        "\n**Certified, not only searched.** Interval branch and bound on arb balls (outward rounding) over the "
+        "operating domain's (t, e, de) box; each row gives the found value (attained at a point) and the certified "
+        "bound (no point of the box goes past it). The decrease is certified by the inequality chain of the proof "
+        "with these constants (the state has 31 dimensions, too many for a branch and bound on dL/dt itself), "
+        "the skew-symmetry of dM/dt - 2C not assumed but bounded. It assumes the domain, eq. (18) with the nominal "
+        "parameters, ||tau_d|| <= b_d and the fitted W; it certifies the fuzzy gain the law computes from its "
+        "table, not the exact centroid.\n\n" + markdown_table(["constant", "found", "certified", "gap", "how"], rows)
+    )
+    if cert.box is not None:
+        b = cert.box
+        md += (
+            f"\n\nA certified box of counterexamples (fuzzy gain): around the search's state, {b.radius:.2g} of the "
+            f"domain's scales wide on every side, ||s|| in [{bound_text(b.s_norm[0], 4, up=False)}, "
+            f"{bound_text(b.s_norm[1], 4, up=True)}] > eta1 = {b.eta1:.4g} and dL/dt in "
+            f"[{bound_text(b.dLdt[0], 3, up=False)}, {bound_text(b.dLdt[1], 3, up=True)}] > 0 on the whole box."
+        )
+    return md + f"\n\n![certified]({figure})\n"
 
 
 def robot_stability_section(ctx: ReportContext, stab: Any) -> Section:

@@ -1,5 +1,5 @@
 """The evidence sentences of the stability claims (:mod:`assc_verify.claims.stability`); each ends by saying
-that its numbers are searched, not certified."""
+whether its numbers are searched or certified (with the certificate's method, gap and boxes)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,25 @@ from typing import Any
 from assc_verify.claims.core import SEARCHED, yes_no
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.claims.stability import EQUATIONS
+from assc_verify.report.common import bound_text
 
 
 def _searched(text: str) -> str:
     return f"{text} {SEARCHED}"
+
+
+def _how(r: Any) -> str:
+    """How a bound was certified (its time is in the results, not here: a claim's text is the same on every run)."""
+    return f"interval branch and bound, gap {r.gap:.1%}, {r.boxes} boxes"
+
+
+def _eps_text(cert: Any) -> str:
+    e = cert.eps_m
+    return f"eps_m certified in [{e.found:.5g}, {bound_text(e.bound, 5, up=True)}] N m ({_how(e)})"
+
+
+def _certified(text: str, what: str) -> str:
+    return f"{text} Certified: {what}."
 
 
 def _equation(key: str) -> Callable[[Any, ClaimRules], str]:
@@ -36,34 +51,62 @@ def _equation(key: str) -> Callable[[Any, ClaimRules], str]:
 def beta(ev: Any, rules: ClaimRules) -> str:
     d = ev.to_dict()
     br = d["beta_range"]
-    return _searched(
+    text = (
         f"The proof needs beta >= eps_m + b_d = {d['eps_m']:.3g} + {d['b_d']:.3g} = {d['beta_proof']:.3g} N m "
         "(eps_m by search over the domain, b_d = 0.5 sqrt(3) for the uniform disturbance); the fuzzy system "
         f"of Sec. 2.3 delivers beta in [{br[0]:.3g}, {br[1]:.3g}] N m."
+    )
+    cert = ev.certified
+    if cert is None:
+        return _searched(text)
+    return _certified(
+        text,
+        f"{_eps_text(cert)}, so a constant beta >= {bound_text(cert.beta_condition, 5, up=True)} N m meets the "
+        "condition; the fuzzy system's largest beta is below even the found eps_m + b_d, so the refutation does "
+        "not rest on the search",
     )
 
 
 def uub_proof(ev: Any, rules: ClaimRules) -> str:
     d = ev.to_dict()
     pc = d["counterexamples"]["paper"]
-    return _searched(
-        (
-            f"With the proof's beta = eps_m + b_d, hypothesis ({d['examples']} examples, targeted, shrunk) "
-            f"finds ||s|| = {pc['s_norm']:.3g}, ||W~||_F = {pc['Wt_norm']:.3g} > eta2 = {d['eta2']:.3g} with "
-            f"dL/dt = {pc['dLdt']:.3g}: on s = 0 the weight error does not make L decrease, so the 'or' needs "
-            f"s != 0 and (17) alone gives no UUB of W~. "
-            if pc is not None
-            else f"No counterexample in {d['examples']} targeted examples. "
+    cert = ev.certified
+    if cert is None:
+        return _searched(
+            (
+                f"With the proof's beta = eps_m + b_d, hypothesis ({d['examples']} examples, targeted, shrunk) "
+                f"finds ||s|| = {pc['s_norm']:.3g}, ||W~||_F = {pc['Wt_norm']:.3g} > eta2 = {d['eta2']:.3g} with "
+                f"dL/dt = {pc['dLdt']:.3g}: on s = 0 the weight error does not make L decrease, so the 'or' needs "
+                f"s != 0 and (17) alone gives no UUB of W~. "
+                if pc is not None
+                else f"No counterexample in {d['examples']} targeted examples. "
+            )
+            + f"The branch ||s|| > eta1 = {d['eta1']:.3g} holds: {yes_no(d['corrected_claim_holds_proof_beta'])} "
+            f"(Wm = {d['Wm']:.3g}, eps_m = {d['eps_m']:.3g} N m)."
         )
-        + f"The branch ||s|| > eta1 = {d['eta1']:.3g} holds: {yes_no(d['corrected_claim_holds_proof_beta'])} "
-        f"(Wm = {d['Wm']:.3g}, eps_m = {d['eps_m']:.3g} N m)."
+    if pc is None:
+        lead = f"No counterexample in {d['examples']} targeted examples."
+    else:
+        lead = (
+            f"With the proof's beta, the search's state has s = {pc['s_norm']:.3g}, ||W~||_F = {pc['Wt_norm']:.3g} "
+            f"> eta2 = {d['eta2']:.3g} and dL/dt = {pc['dLdt']:.3g}: the weight term vanishes with s, so the 'or' "
+            "of (16)-(17) fails there."
+        )
+        if pc["Wt_norm"] > cert.eta2_proof:
+            lead += " By the certificate dL/dt < 0 at every s != 0 with that ||W~||_F, so it fails on s = 0 alone."
+    return _certified(
+        lead,
+        f"for any constant beta >= {bound_text(cert.beta_condition, 5, up=True)} N m, dL/dt < 0 wherever "
+        f"||s|| > {bound_text(cert.eta1_proof, 5, up=True)} (the paper's eta1 = {d['eta1']:.5g}, up to the "
+        f"skew-symmetry slack) and wherever s != 0 and ||W~||_F > {bound_text(cert.eta2_proof, 5, up=True)}; "
+        f"{_eps_text(cert)}",
     )
 
 
 def uub_fuzzy(ev: Any, rules: ClaimRules) -> str:
     d = ev.to_dict()
     fs = d["counterexamples"]["fuzzy_s_branch"]
-    return _searched(
+    text = _searched(
         (
             f"With the fuzzy beta the paper runs, hypothesis finds ||s|| = {fs['s_norm']:.3g} > eta1 = "
             f"{d['eta1']:.3g}, ||W~||_F = {fs['Wt_norm']:.3g}, tau_d = "
@@ -74,6 +117,34 @@ def uub_fuzzy(ev: Any, rules: ClaimRules) -> str:
         + f"Corrected bound for this controller: eta1' = eta1 + (eps_m + b_d - beta_min) / lambda_min(K) = "
         f"{d['corrected_eta1']:.3g}; the search finds no counterexample above it: "
         f"{yes_no(d['corrected_claim_holds'])}."
+    )
+    return text if ev.certified is None else _certified(text[: -len(SEARCHED) - 1], _box_text(ev.certified))
+
+
+def _box_text(cert: Any) -> str:
+    b = cert.box
+    if b is None:
+        return "no box of states around the search's counterexample could be certified"
+    return (
+        f"on a box of states around the search's counterexample ({b.radius:.2g} of the domain's scales on every "
+        f"side) ||s|| >= {bound_text(b.s_norm[0], 4, up=False)} > eta1 and dL/dt >= "
+        f"{bound_text(b.dLdt[0], 3, up=False)} > 0, a region of counterexamples, not a point"
+    )
+
+
+def uub_certified(ev: Any, rules: ClaimRules) -> str:
+    cert = ev.certified
+    k = cert.skew
+    return (
+        f"By the inequality chain of the proof with certified constants: dL/dt < 0 wherever ||s|| > "
+        f"{bound_text(cert.eta1_fuzzy, 5, up=True)} for the fuzzy gain (beta >= "
+        f"{bound_text(cert.beta_floor, 4, up=False)} N m, the table's smallest knot), and wherever s != 0 and "
+        f"||W~||_F > {bound_text(cert.eta2_fuzzy, 4, up=True)}; the searched corrected bound is "
+        f"{cert.eta1_found:.4g}. Constants: {_eps_text(cert)}; ||dM/dt - 2C + (dM/dt - 2C)^T||_F <= "
+        f"{bound_text(k.bound, 3, up=True)} kg m^2/s ({k.boxes} boxes); b_d = {cert.b_d:.4g} N m. The chain, not "
+        "a branch and bound on dL/dt, because the state has 31 dimensions; the certificate assumes the domain, "
+        "eq. (18), ||tau_d|| <= b_d and the fitted W, and covers the fuzzy gain's table, not the exact centroid. "
+        f"Certified: every constant above; and {_box_text(cert)} above the paper's eta1."
     )
 
 
@@ -117,4 +188,5 @@ SENTENCES = {
     "stab.uub_fuzzy": uub_fuzzy,
     "stab.sampled": sampled,
     "stab.uub_practice": uub_practice,
+    "stab.uub_certified": uub_certified,
 }
