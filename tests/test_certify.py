@@ -247,3 +247,91 @@ def test_joints_a_function_does_not_read_are_held_and_the_others_kept() -> None:
     x = ca.SX.sym("x", 2)
     lo, hi = held(ca.Function("f", [x], [x[0] * x[1]]), np.zeros(2), np.ones(2))
     assert lo.tolist() == [0.0, 0.0] and hi.tolist() == [1.0, 1.0]
+
+
+LIFTED = {
+    "sign": ca.sin(a) * ca.sign(b) + a * b,
+    "fmax": ca.fmax(a * a, b) * ca.cos(b),
+    "fmin": ca.fmin(a, ca.sin(b)) + b,
+    "abs": ca.fabs(a - b) * b + ca.exp(a),
+    "all four": ca.sign(a) * 0.3 + ca.fmax(a, 0.0) * ca.fabs(b) - ca.fmin(b, a * b),
+}
+
+
+@pytest.mark.parametrize("name", list(LIFTED))
+def test_the_lifted_centred_form_encloses_the_point_values(name: str) -> None:
+    """A function with sign, fmax, fmin or abs has a centred form through its lifting; CasADi's double-precision
+    values at 100,000 points of 200 random boxes (across the kinks and the sign's jump) lie inside the centred
+    enclosure alone (to 4 units in the last place)."""
+    f = ca.Function("op", [ca.vertcat(a, b)], [LIFTED[name]])
+    F = IntervalFunction(f)
+    assert F.program.liftable and F.has_centred_form and F.lifted is not None
+    fmap = f.map(POINTS)
+    rng = np.random.default_rng(1)
+    bad = 0
+    for _ in range(BOXES):
+        c, h = rng.uniform(-2, 2, 2), rng.uniform(0, 0.6, 2) * (rng.random(2) < 0.9)
+        e = F.enclose([(c - h, c + h)], "centred")
+        pts = c[:, None] + h[:, None] * rng.uniform(-1, 1, (2, POINTS))
+        v = np.asarray(fmap(pts)).ravel()
+        slack = 4 * EPS * np.abs(v) + 1e-300
+        bad += int(np.sum((v < e.lower[0][0] - slack) | (v > e.upper[0][0] + slack)))
+    assert bad == 0
+
+
+def test_a_lifting_that_ignores_the_sign_is_caught() -> None:
+    """The same check objects when the lifted sign is fixed at +1 whatever the box (the jump not enumerated)."""
+    f = ca.Function("op", [ca.vertcat(a, b)], [ca.sign(b) * 2.0 + a])
+    F = IntervalFunction(f)
+    F.sign_slopes = None  # the generic path: one case per enumerated sign value
+    original = F.mean_value
+
+    def positive_only(box, selectors=None):
+        sel: list = []
+        F.program.run(F._balls(box), sel)
+        return original(box, [interval.arb(1)] * len(sel))
+
+    F.mean_value = positive_only  # type: ignore[method-assign]
+    e = F.enclose([(np.array([0.0, -1.0]), np.array([0.1, 1.0]))], "centred")
+    assert e.lower[0][0] > float(np.asarray(f([0.05, -0.5]))[0, 0])  # the point with sign(b) = -1 is left out
+
+
+def test_the_norm_bound_brackets_the_supremum_of_a_known_vector_function() -> None:
+    """sup ||(x0 + x1, x0 x1, sin x1)|| over [0, 1] x [-1, 0.5]: the certified bracket contains a dense grid's
+    maximum (401 x 401 points; the grid's maximum is never above the certified bound), closes to 1 %, and keeps a
+    paving that covers the box (the leaves' areas add up to the box's, to 1e-12)."""
+    from assc_verify.certify.norm import maximise_norm
+
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("v", [x], [ca.vertcat(x[0] + x[1], x[0] * x[1], ca.sin(x[1]))])
+    lo, hi = np.array([0.0, -1.0]), np.array([1.0, 0.5])
+    r = maximise_norm(f, lo, hi, rtol=0.01, keep_leaves=True)
+    g = np.stack(np.meshgrid(np.linspace(0, 1, 401), np.linspace(-1, 0.5, 401)), 0).reshape(2, -1)
+    top = float(np.linalg.norm(np.asarray(f.map(g.shape[1])(g)), axis=0).max())
+    assert r.converged and r.found <= top * (1 + 1e-12) and top <= r.bound and r.gap <= 0.01
+    area = sum(float(np.prod(b - a)) for a, b, _ in r.leaves)
+    assert abs(area - 1.5) < 1e-12
+
+
+def test_the_norm_bound_objects_when_its_remainder_term_is_dropped(monkeypatch) -> None:
+    """Without the Jacobian's radius term (the remainder of the linearisation), the 'bound' of ||(x^2, y^2)||
+    over a wide box falls below a point value: the grid check catches it."""
+    from assc_verify.certify import norm
+
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("q", [x], [ca.vertcat(x[0] ** 2, x[1] ** 2)])
+    F = IntervalFunction(f)
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    honest, _ = norm.norm_box_bound(F, lo, hi)
+    monkeypatch.setattr(norm, "_remainder", lambda R, r: 0.0)
+    broken, _ = norm.norm_box_bound(F, lo, hi)
+    assert honest >= np.sqrt(2) and broken < np.sqrt(2)
+
+
+def test_a_sum_of_squares_near_zero_keeps_a_finite_square_root() -> None:
+    """sqrt(x x + y y) over a box around 0: x x of one entry is a square, and sqrt is taken on its domain, so the
+    enclosure is finite and contains the point values (its natural and centred forms intersected)."""
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("n", [x], [ca.sqrt(x[0] * x[0] + x[1] * x[1])])
+    e = IntervalFunction(f).enclose([(np.array([-1e-3, -1e-3]), np.array([1e-3, 2e-3]))], "natural")
+    assert np.isfinite(e.lower[0][0]) and e.lower[0][0] <= 0.0 and e.upper[0][0] >= np.hypot(1e-3, 2e-3)

@@ -36,7 +36,7 @@ def report(tmp_path_factory):
     lines: list[str] = []
     opts = ReportOptions(
         samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False, robustness=swept,
-        horizon_study=False,
+        horizon_study=False, certify_boxes=150,
     )  # fmt: skip
     summary = write_report(out, opts, lines.append)
     return summary, lines
@@ -286,7 +286,10 @@ def test_a_certified_bound_is_printed_rounded_outward() -> None:
 
 def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report) -> None:
     """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
-    results' own brackets printed outward; property1_C and every stab.* claim say their numbers are searched."""
+    results' own brackets printed outward; property1_C says its numbers are searched.  stab.beta, uub_proof,
+    uub_fuzzy and uub_certified state the certified eps_m, beta condition, corrected bounds and counterexample box
+    as the results have them (printed outward); the equations, the sampled-data limit and the long horizon say
+    theirs are searched."""
     from assc_verify.claims.core import SEARCHED
     from assc_verify.report.common import bound_text
 
@@ -299,5 +302,15 @@ def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report
     assert f"||G|| <= {bound_text(cert['b_G']['bound'], 5, up=True)} N m" in ev["model.property1_G"]
     assert "branch and bound on interval enclosures, gap" in ev["model.property1_G"]
     assert "searched, not certified" in ev["model.property1_C"]
-    stab = [k for k in ev if k.startswith("stab.")]
-    assert stab and all(ev[k].endswith(SEARCHED) for k in stab)
+    u = d["sections"]["stability"]["certified"]
+    eps = f"eps_m certified in [{u['eps_m']['found']:.5g}, {bound_text(u['eps_m']['bound'], 5, up=True)}] N m"
+    assert f"gap {u['eps_m']['gap']:.1%}, {u['eps_m']['boxes']} boxes" in ev["stab.beta"]
+    assert all(eps in ev[k] for k in ("stab.beta", "stab.uub_proof", "stab.uub_certified"))
+    assert f"beta >= {bound_text(u['beta_condition'], 5, up=True)} N m" in ev["stab.uub_proof"]
+    assert f"||s|| > {bound_text(u['eta1_proof'], 5, up=True)}" in ev["stab.uub_proof"]
+    assert f"||s|| > {bound_text(u['eta1_fuzzy'], 5, up=True)} for the fuzzy gain" in ev["stab.uub_certified"]
+    assert f"dL/dt >= {bound_text(u['box']['dLdt'][0], 3, up=False)} > 0" in ev["stab.uub_fuzzy"]
+    certified = {"stab.beta", "stab.uub_proof", "stab.uub_fuzzy", "stab.uub_certified"}
+    assert all("Certified:" in ev[k] and SEARCHED not in ev[k] for k in certified)
+    searched = [k for k in ev if k.startswith("stab.") and k not in certified]
+    assert searched and all(ev[k].endswith(SEARCHED) for k in searched)

@@ -55,6 +55,11 @@ def _norm_up(v: Array) -> float:
     return _up(float(np.sqrt(np.sum(v * v))) * (1 + _gamma(v.size + 2)))
 
 
+def _remainder(R: Array, r: Array) -> float:
+    """An upper bound of ||dJ (x - m)|| over |dJ| <= R and |x - m| <= r (entry by entry): ||R r||."""
+    return _norm_up(R @ r * (1 + _gamma(r.size + 1)))
+
+
 def norm_box_bound(F: IntervalFunction, lo: Array, hi: Array) -> tuple[float, Array]:
     """(a certified upper bound of ||f|| over the box [lo, hi], the point of the box where the bound's linear part
     is largest) for a function of one input vector (module docstring)."""
@@ -76,7 +81,7 @@ def norm_box_bound(F: IntervalFunction, lo: Array, hi: Array) -> tuple[float, Ar
     R = np.maximum(jb[..., 1] - Jc, Jc - jb[..., 0])
     R = np.nextafter(np.nextafter(R, np.inf), np.inf)
     r = mv.radius
-    spread = _norm_up(R @ r * (1 + _gamma(r.size + 1)))
+    spread = _remainder(R, r)
     signs = np.array(list(itertools.product((-1.0, 1.0), repeat=sides.size)))
     D = np.zeros((signs.shape[0], r.size))
     D[:, sides] = signs * r[sides]
