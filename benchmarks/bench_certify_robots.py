@@ -1,4 +1,4 @@
-"""Certified Property 1 on other robots: m_min, m_max and b_G of the UR5's and the Panda's rigid-body models over
+"""Certified Property 1 on other robots: m_min, m_max, c_C and b_G of the UR5's and the Panda's rigid-body models over
 their joint boxes (each range cut to one turn), through the same code as the paper's robot
 (:func:`assc_verify.certify.property1.certify_property1`), with a box budget per constant.
 
@@ -32,7 +32,7 @@ def main() -> None:
         t0 = time.perf_counter()
         cert = certify_property1(robot, lo, hi, max_boxes=args.boxes)
         print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s")
-        for key, unit in (("m_min", "kg m^2"), ("m_max", "kg m^2"), ("b_G", "N m")):
+        for key, unit in (("m_min", "kg m^2"), ("m_max", "kg m^2"), ("c_C", "kg m^2"), ("b_G", "N m")):
             b = getattr(cert, key)
             print(
                 f"  {key:5} [found {b.found:.4g}, certified {b.bound:.4g}] {unit}: gap {b.gap:.1%}, {b.boxes} boxes, "

@@ -96,7 +96,9 @@ def test_no_state_with_s_above_the_certified_bound_fails_to_decrease(loop_consta
     loop, c = loop_constants
     cert = result.certified
     assert find_counterexample(loop, c, beta=None, region="corrected", eta1=cert.eta1_fuzzy, examples=200) is None
-    proof = find_counterexample(loop, c, beta=cert.beta_condition, region="corrected", eta1=cert.eta1_proof, examples=200)
+    proof = find_counterexample(
+        loop, c, beta=cert.beta_condition, region="corrected", eta1=cert.eta1_proof, examples=200
+    )
     assert proof is None
 
 

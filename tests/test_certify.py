@@ -198,15 +198,17 @@ def test_bad_inputs_are_refused_by_name() -> None:
 def test_certified_property1_brackets_the_grid_and_ipopt_values_of_the_paper() -> None:
     """Two computations of Property 1's constants of eq. (18) over the manual's joint box: the report's grid
     refined by IPOPT (found values) and the branch and bound on interval matrices (certified brackets).  Each
-    found value lies inside its bracket, and each bracket is closed to 1 %."""
+    found value lies inside its bracket, and each bracket but c_C's (first order in five dimensions, 2,000 boxes)
+    is closed to 1 %."""
     from assc_verify.certify.property1 import certify_property1
     from assc_verify.robots.scorbot.bounds import property1_bounds
     from assc_verify.robots.scorbot.params import JointLimits
     from assc_verify.robots.scorbot.robot import scorbot
 
     lim = JointLimits()
-    cert = certify_property1(scorbot(), lim.lower, lim.upper)
+    cert = certify_property1(scorbot(), lim.lower, lim.upper, coriolis_boxes=2000)
     grid = property1_bounds()
+    assert cert.c_C is not None and grid.c_C.value <= cert.c_C.bound and cert.c_C.found <= cert.c_C.bound
     assert cert.m_min.converged and cert.m_max.converged and cert.b_G.converged
     assert cert.m_min.bound <= grid.m_min.value and cert.m_min.bound <= cert.m_min.found
     assert grid.m_max.value <= cert.m_max.bound and cert.m_max.found <= cert.m_max.bound
@@ -219,7 +221,7 @@ def test_the_certified_eigenvalue_bounds_hold_and_object_to_an_indefinite_matrix
     """certified_lambda_min and _max against LAPACK on 300 random symmetric matrices (bounds on the right side,
     within 1e-12 of the matrix's scale); the positive-definiteness test refuses a matrix with a negative
     eigenvalue."""
-    from assc_verify.certify.property1 import _positive_definite, certified_lambda_max, certified_lambda_min
+    from assc_verify.certify.linalg import _positive_definite, certified_lambda_max, certified_lambda_min
 
     rng = np.random.default_rng(3)
     for _ in range(300):
@@ -233,6 +235,33 @@ def test_the_certified_eigenvalue_bounds_hold_and_object_to_an_indefinite_matrix
         assert hi >= lam[-1] and hi - lam[-1] <= 1e-12 * s
     assert not _positive_definite(np.diag([1.0, -1e-9, 2.0]))
     assert _positive_definite(np.diag([1.0, 1e-9, 2.0]))
+
+
+def test_the_certified_coriolis_bound_holds_at_random_states_and_rates() -> None:
+    """||C(phi, dphi)||_2 / ||dphi|| of eq. (18) by LAPACK at 20,000 random joint angles of the manual's box and
+    random rates never exceeds the certified c_C; the certified singular-value bound lies between LAPACK's value
+    and 1e-9 above it on 300 random matrices."""
+    from assc_verify.certify.linalg import certified_sigma_max
+    from assc_verify.certify.property1 import certify_property1
+    from assc_verify.robots.scorbot.params import JointLimits
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    robot = scorbot()
+    lim = JointLimits()
+    cert = certify_property1(robot, lim.lower, lim.upper, max_boxes=200, coriolis_boxes=1000)
+    rng = np.random.default_rng(3)
+    q = lim.lower + (lim.upper - lim.lower) * rng.random((20_000, 3))
+    v = rng.normal(size=(20_000, 3))
+    phi = q @ robot.angle_map.T.T
+    x, u = ca.SX.sym("x", 3), ca.SX.sym("u", 3)
+    fC = ca.Function("C", [x, u], [ca.vec(robot.dynamics.casadi_terms(x, u, ca.DM(robot.dynamics.nominal)).C)])
+    C = np.asarray(fC.map(20_000)(phi.T, v.T)).T.reshape(-1, 3, 3, order="F")
+    ratio = np.linalg.norm(C, ord=2, axis=(1, 2)) / np.linalg.norm(v, axis=1)
+    assert ratio.max() <= cert.c_C.bound and ratio.max() >= 0.5 * cert.c_C.found
+    for _ in range(300):
+        A = rng.normal(size=(3, 4)) * 10.0 ** rng.uniform(-6, 3)
+        s = float(np.linalg.svd(A, compute_uv=False)[0])
+        assert s <= certified_sigma_max(A) <= s * (1 + 1e-9)
 
 
 def test_joints_a_function_does_not_read_are_held_and_the_others_kept() -> None:

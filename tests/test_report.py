@@ -286,8 +286,8 @@ def test_a_certified_bound_is_printed_rounded_outward() -> None:
 
 def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report) -> None:
     """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
-    results' own brackets printed outward; property1_C says its numbers are searched.  stab.beta, uub_proof,
-    uub_fuzzy and uub_certified state the certified eps_m, beta condition, corrected bounds and counterexample box
+    results' own brackets printed outward; property1_C gives its certified c_C and says b_C is searched.
+    stab.beta, uub_proof, uub_fuzzy and uub_certified state the certified eps_m, beta condition, corrected bounds and counterexample box
     as the results have them (printed outward); the equations, the sampled-data limit and the long horizon say
     theirs are searched."""
     from assc_verify.claims.core import SEARCHED
@@ -301,7 +301,8 @@ def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report
     assert f"lambda_max(M) <= {bound_text(cert['m_max']['bound'], 5, up=True)}" in ev["model.property1_M"]
     assert f"||G|| <= {bound_text(cert['b_G']['bound'], 5, up=True)} N m" in ev["model.property1_G"]
     assert "branch and bound on interval enclosures, gap" in ev["model.property1_G"]
-    assert "searched, not certified" in ev["model.property1_C"]
+    assert f"c_C <= {bound_text(cert['c_C']['bound'], 5, up=True)} kg m^2" in ev["model.property1_C"]
+    assert "b_C is searched, not certified" in ev["model.property1_C"]
     u = d["sections"]["stability"]["certified"]
     eps = f"eps_m certified in [{u['eps_m']['found']:.5g}, {bound_text(u['eps_m']['bound'], 5, up=True)}] N m"
     assert f"gap {u['eps_m']['gap']:.1%}, {u['eps_m']['boxes']} boxes" in ev["stab.beta"]

@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult, branch_and_bound
 from assc_verify.certify.interval import IntervalFunction, bounds, nonneg_sqrt
+from assc_verify.certify.linalg import certified_sigma_max
 from assc_verify.errors import OptionError
 
 Array = NDArray[np.float64]
@@ -60,9 +61,16 @@ def _remainder(R: Array, r: Array) -> float:
     return _norm_up(R @ r * (1 + _gamma(r.size + 1)))
 
 
-def norm_box_bound(F: IntervalFunction, lo: Array, hi: Array) -> tuple[float, Array]:
+def norm_box_bound(
+    F: IntervalFunction, lo: Array, hi: Array, shape: tuple[int, int] | None = None
+) -> tuple[float, Array]:
     """(a certified upper bound of ||f|| over the box [lo, hi], the point of the box where the bound's linear part
-    is largest) for a function of one input vector (module docstring)."""
+    is largest) for a function of one input vector (module docstring).
+
+    ``shape``: read the first output (column-major) as a matrix of this shape and bound its spectral norm
+    instead; each vertex's largest singular value is then certified (:func:`~assc_verify.certify.linalg.
+    certified_sigma_max`), the other terms are the same, since the Frobenius norm bounds the spectral one.
+    """
     box = [(lo, hi)]
     selectors: list[arb] = []
     k_out = F.program.out_sizes[0]
@@ -94,8 +102,12 @@ def norm_box_bound(F: IntervalFunction, lo: Array, hi: Array) -> tuple[float, Ar
     lin = D @ Jc.T  # (vertices, outputs)
     Y = ac[:, None, :] + lin[None]
     err = _gamma(r.size + 1) * (np.abs(ac)[:, None, :] + (np.abs(D) @ np.abs(Jc).T)[None])
-    ub = (np.sqrt(np.sum(Y * Y, axis=2)) + np.sqrt(np.sum(err * err, axis=2))) * (1 + _gamma(k_out + 6))
-    ub = ub + arad[:, None]
+    if shape is None:
+        ub = np.sqrt(np.sum(Y * Y, axis=2)) * (1 + _gamma(k_out + 6))
+    else:
+        rows, cols = shape
+        ub = np.array([[certified_sigma_max(y.reshape(rows, cols, order="F")) for y in case] for case in Y])
+    ub = (ub + np.sqrt(np.sum(err * err, axis=2)) * (1 + _gamma(k_out + 6))) * (1 + 4 * _U) + arad[:, None]
     case, k = np.unravel_index(int(np.argmax(ub)), ub.shape)
     best = _up(_up(float(ub[case, k])) + spread)
     arg = np.clip(mv.mids + D[k], lo, hi)
@@ -114,6 +126,7 @@ def maximise_norm(
     split_scale: Any = None,
     atol: float = 0.0,
     keep_leaves: bool = False,
+    shape: tuple[int, int] | None = None,
 ) -> BoundResult:
     """The supremum of ||f(x)||_2 over the box [lower, upper], bracketed: ``found`` (attained at ``argbest``, a
     certified lower bound) and ``bound`` (certified: no point of the box exceeds it).
@@ -123,6 +136,7 @@ def maximise_norm(
         lower, upper: the box's corners.
         rtol, atol, max_boxes, progress, split_scale, keep_leaves: as
             :func:`~assc_verify.certify.bnb.branch_and_bound`.
+        shape: the first output is a matrix of this shape (column-major): bound its spectral norm.
         label: the progress bar's name.
 
     Raises:
@@ -136,13 +150,27 @@ def maximise_norm(
         raise OptionError("box", (lower, upper), f"needs {n} lower and upper bounds, one per input entry")
     k_out = F.program.out_sizes[0]
 
+    if shape is not None and shape[0] * shape[1] != k_out:
+        raise OptionError("shape", shape, f"must hold the first output's {k_out} entries")
+
     def point_value(x: Array) -> float:
         (out,) = F.program.run([[arb(float(v)) for v in x]])
+        if shape is not None:  # the largest singular value at a point, from below: ||A v|| for A's top v
+            A = np.array([float(v.mid()) for v in out[:k_out]]).reshape(shape, order="F")
+            _, _, vt = np.linalg.svd(A)
+            v = vt[0]
+            rows = [
+                sum((out[r + shape[0] * c] * arb(float(v[c])) for c in range(shape[1])), arb(0))
+                for r in range(shape[0])
+            ]
+            num = nonneg_sqrt(sum((y * y for y in rows), arb(0)))
+            den = nonneg_sqrt(sum((arb(float(w)) * arb(float(w)) for w in v), arb(0)))
+            return bounds(num / den)[0]
         norm = nonneg_sqrt(sum((v * v for v in out[:k_out]), arb(0)))
         return bounds(norm)[0]  # certified: ||f(x)|| is at least this
 
     return branch_and_bound(
-        lambda a, b: norm_box_bound(F, a, b), point_value, lower, upper, rtol=rtol, max_boxes=max_boxes,
+        lambda a, b: norm_box_bound(F, a, b, shape), point_value, lower, upper, rtol=rtol, max_boxes=max_boxes,
         progress=progress, label=label or f"||{F.f.name()}||", split_scale=split_scale, atol=atol,
         keep_leaves=keep_leaves,
     )  # fmt: skip

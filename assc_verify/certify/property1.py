@@ -1,4 +1,4 @@
-"""Property 1's constants certified: m_min, m_max and b_G over a joint box as [found, certified] brackets.
+"""Property 1's constants certified: m_min, m_max, c_C and b_G over a joint box as [found, certified] brackets.
 
 For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over a box of URDF joint angles q
 (phi = T q, the robot's angle map):
@@ -12,9 +12,12 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
   scalar ||G||^2.
 
-c_C (the Coriolis constant per unit rate) is not certified here: over the joint box and the unit sphere of rates
-the interval bounds of ||C|| tried so far (Weyl on the interval matrix, or the scalar ||C u v||^2 over three
-spheres) leave a gap of 20 % or more after tens of thousands of boxes.
+* **c_C**: the largest ||C(phi, u)||_2 over the joint box and the unit sphere of rates u (C is linear in the
+  rate, so ||C(phi, dphi)|| <= c_C ||dphi||).  The rate is u(a) of n - 1 hyperspherical angles in [0, pi]
+  (:func:`rate_sphere`), and each box's bound is Weyl's on the interval matrix of C, sigma_max(C_c) +
+  ||D||_2, both certified through the symmetric embedding [[0, A], [A^T, 0]] (D is nonnegative).  Its
+  bracket closes slowly: the box is 2n - 1 dimensional and the bound first order, so on the paper's robot it
+  is about 34 % wide after 5,000 boxes.
 
 Joints a function does not depend on (CasADi's structural dependency; eq. (18) has no phi1) are held at the
 middle of their range, so that the search splits only the others.
@@ -34,48 +37,14 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
-from flint import arb
 from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise
 from assc_verify.certify.interval import IntervalFunction
+from assc_verify.certify.linalg import certified_lambda_max, certified_lambda_min, certified_sigma_max
 from assc_verify.errors import OptionError
 
 Array = NDArray[np.float64]
-
-
-def _positive_definite(A: Array) -> bool:
-    """True only if the symmetric matrix A (exact doubles) is positive definite: its Cholesky factor exists in
-    arb arithmetic, every pivot's ball strictly positive."""
-    n = A.shape[0]
-    L = [[arb(0)] * n for _ in range(n)]
-    for j in range(n):
-        d = arb(float(A[j, j])) - sum((L[j][k] * L[j][k] for k in range(j)), arb(0))
-        if not d > 0:
-            return False
-        L[j][j] = d.sqrt()
-        for i in range(j + 1, n):
-            s = arb(float(A[i, j])) - sum((L[i][k] * L[j][k] for k in range(j)), arb(0))
-            L[i][j] = s / L[j][j]
-    return True
-
-
-def certified_lambda_min(A: Array) -> float:
-    """A certified lower bound of the smallest eigenvalue of the symmetric double matrix A."""
-    lam = float(np.linalg.eigvalsh(A)[0])
-    margin = 16 * np.finfo(float).eps * max(float(np.abs(A).max()), 1e-300) * A.shape[0]
-    for _ in range(60):
-        mu = lam - margin
-        if _positive_definite(A - mu * np.eye(A.shape[0])):
-            # A - mu I was formed in doubles: each diagonal entry rounded by at most half an ulp
-            return mu - 2 * np.finfo(float).eps * (abs(mu) + float(np.abs(np.diag(A)).max()))
-        margin *= 4
-    return -math.inf
-
-
-def certified_lambda_max(A: Array) -> float:
-    """A certified upper bound of the largest eigenvalue of the symmetric double matrix A."""
-    return -certified_lambda_min(-A)
 
 
 @dataclass(frozen=True)
@@ -89,6 +58,7 @@ class CertifiedProperty1:
         b_G: the largest ||G|| [N m] (``bound`` >= ||G|| everywhere).
         q_lower, q_upper: the joint box [rad].
         wall_time_s: [s].
+        c_C: the largest ||C|| per unit ||dphi|| [kg m^2] (``bound`` >= it everywhere), or None if not asked.
     """
 
     m_min: BoundResult
@@ -97,12 +67,14 @@ class CertifiedProperty1:
     q_lower: list[float]
     q_upper: list[float]
     wall_time_s: float
+    c_C: BoundResult | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "m_min": self.m_min.to_dict(),
             "m_max": self.m_max.to_dict(),
             "b_G": self.b_G.to_dict(),
+            "c_C": None if self.c_C is None else self.c_C.to_dict(),
             "q_lower": self.q_lower,
             "q_upper": self.q_upper,
             "wall_time_s": self.wall_time_s,
@@ -130,6 +102,51 @@ def held(f: ca.Function, lo: Array, hi: Array) -> tuple[Array, Array]:
     return lo, hi
 
 
+def interval_matrix(
+    F: IntervalFunction, a: Array, b: Array, shape: tuple[int, int], symmetric: bool = False
+) -> tuple[Array, Array]:
+    """(A_c, D): the interval matrix [A_c - D, A_c + D] that encloses the matrix function F (first output,
+    column-major) over the box [a, b].  By Weyl's inequality every eigenvalue (singular value) of a matrix in it
+    is within ||D||_2 of A_c's (||dA||_2 <= ||D||_2 for |dA| <= D entry by entry, and ||D||_2 <= ||D||_F).
+    ``symmetric``: A is symmetric, so that each entry's two enclosures (ij and ji) are intersected.  D is
+    infinite where an enclosure is."""
+    e = F.enclose([(a, b)])
+    lo_m, hi_m = e.lower[0].reshape(shape, order="F"), e.upper[0].reshape(shape, order="F")
+    if symmetric:
+        lo_m, hi_m = np.maximum(lo_m, lo_m.T), np.minimum(hi_m, hi_m.T)
+    Ac = 0.5 * (lo_m + hi_m)
+    return Ac, np.maximum(hi_m - Ac, Ac - lo_m)
+
+
+def _frobenius_up(D: Array) -> float:
+    """An upper bound of ||D||_F (inf for an infinite D)."""
+    if not np.all(np.isfinite(D)):
+        return math.inf
+    return float(np.sqrt(np.sum(D * D))) * (1 + 8 * np.finfo(float).eps) + 1e-300
+
+
+def rate_sphere(n: int, angles: Any) -> Any:
+    """A unit n-vector from n - 1 hyperspherical angles (SX): u_1 = cos a_1, u_2 = sin a_1 cos a_2, ...,
+    u_n = sin a_1 ... sin a_(n-1).  With every angle in [0, pi] it covers the half sphere u_n >= 0, which is
+    enough for a quantity even in u (||C(phi, -u)|| = ||C(phi, u)||, C linear in the rate)."""
+    parts, prod = [], ca.SX(1)
+    for k in range(n - 1):
+        parts.append(prod * ca.cos(angles[k]))
+        prod = prod * ca.sin(angles[k])
+    parts.append(prod)
+    return ca.vertcat(*parts)
+
+
+def coriolis_function(robot: Any) -> ca.Function:
+    """C(phi(q), u(angles)) (entries, column-major) as an SX function of (q, the rate's n - 1 angles)."""
+    model, n = robot.dynamics, robot.n
+    y = ca.SX.sym("y", 2 * n - 1)
+    phi = ca.mtimes(ca.DM(robot.angle_map.T), y[:n])
+    u = rate_sphere(n, y[n:]) if n > 1 else ca.SX(1)
+    C = model.casadi_terms(phi, u, ca.DM(np.asarray(model.nominal, dtype=float))).C
+    return ca.Function("C_unit_rate", [y], [ca.vec(C)])
+
+
 def certify_property1(
     robot: Any,
     q_lower: Any,
@@ -138,8 +155,9 @@ def certify_property1(
     rtol: float = 0.01,
     max_boxes: int = 20_000,
     progress: bool = False,
+    coriolis_boxes: int | None = None,
 ) -> CertifiedProperty1:
-    """m_min, m_max and b_G of ``robot``'s dynamics model over the joint box, bracketed to ``rtol``.
+    """m_min, m_max, c_C and b_G of ``robot``'s dynamics model over the joint box, bracketed to ``rtol``.
 
     Args:
         robot: a :class:`~assc_verify.robot.Robot` with a CasADi dynamics model (its nominal parameters are used).
@@ -147,6 +165,8 @@ def certify_property1(
         rtol: the relative gap at which each search stops (default 1 %).
         max_boxes: the box budget of each search.
         progress: progress bars on stderr.
+        coriolis_boxes: the box budget of c_C's search (default ``max_boxes``; 0 leaves c_C out). Its box has
+            the joints and the n - 1 angles of the unit rate, and its bracket closes slowly (module docstring).
 
     Raises:
         OptionError: a box of the wrong size, not finite, or empty.
@@ -168,14 +188,8 @@ def certify_property1(
 
     def weyl(a: Array, b: Array) -> tuple[Array, float]:
         """(M_c, a certified upper bound of ||D||_2) of the interval matrix enclosing M over the box."""
-        e = F.enclose([(a, b)])
-        lo_m, hi_m = e.lower[0].reshape(n, n, order="F"), e.upper[0].reshape(n, n, order="F")
-        lo_m, hi_m = np.maximum(lo_m, lo_m.T), np.minimum(hi_m, hi_m.T)  # M is symmetric: both enclose one entry
-        Mc = 0.5 * (lo_m + hi_m)
-        D = np.maximum(hi_m - Mc, Mc - lo_m)
-        if not np.all(np.isfinite(D)):
-            return Mc, math.inf
-        return Mc, float(np.sqrt(np.sum(D * D))) * (1 + 8 * np.finfo(float).eps) + 1e-300
+        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
+        return Mc, _frobenius_up(D)
 
     def low_bound(a: Array, b: Array) -> float:
         Mc, r = weyl(a, b)
@@ -197,4 +211,23 @@ def certify_property1(
     # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
     found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps)
     b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300))
-    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0)
+    c_C = None
+    budget = max_boxes if coriolis_boxes is None else coriolis_boxes
+    if budget > 0:
+        f_C = coriolis_function(robot)
+        FC = IntervalFunction(f_C)
+        lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
+
+        def sigma_bound(a: Array, b: Array) -> float:
+            Cc, D = interval_matrix(FC, a, b, (n, n))
+            if not np.all(np.isfinite(D)):
+                return math.inf
+            return math.nextafter(certified_sigma_max(Cc) + certified_sigma_max(D), math.inf)
+
+        def sigma(x: Array) -> float:
+            return float(np.linalg.svd(np.asarray(f_C(x)).reshape(n, n, order="F"), compute_uv=False)[0])
+
+        c_C = branch_and_bound(
+            sigma_bound, sigma, lo_C, hi_C, rtol=rtol, max_boxes=budget, progress=progress, label="c_C"
+        )
+    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0, c_C)

@@ -32,6 +32,10 @@ REALISATION = (
 """What the URDF realised from the kappas depends on, besides the kappas."""
 
 
+CORIOLIS_BOXES = 5000
+"""Box budget of c_C's certified bracket (about 4 s; its gap is about a third, the bound first order)."""
+
+
 @dataclass(frozen=True)
 class ModelEvidence:
     """What the model claims' rules read.
@@ -85,7 +89,7 @@ def evidence(
     if certify:
         from assc_verify.certify.property1 import certify_property1
 
-        cert = certify_property1(robot, cc.q_lower, cc.q_upper)
+        cert = certify_property1(robot, cc.q_lower, cc.q_upper, coriolis_boxes=CORIOLIS_BOXES)
     return ModelEvidence(cc, cert)
 
 

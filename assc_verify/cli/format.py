@@ -182,6 +182,29 @@ def stability(d: dict[str, Any]) -> None:
         "equations as printed: "
         + ", ".join(f"({k}) {'holds' if v else 'does not hold'}" for k, v in d["equations"].items())
     )
+    cert = d.get("certified")
+    if cert is not None:
+        e = cert["eps_m"]
+        print(
+            f"certified: eps_m in [{e['found']:.5g}, {e['bound']:.5g}] N m (gap {e['gap']:.1%}, {e['boxes']} boxes, "
+            f"{e['wall_time_s']:.0f} s); beta condition {cert['beta_condition']:.5g} N m; "
+            f"||dM/dt - 2C + (.)^T||_F <= {cert['skew']['bound']:.3g}"
+        )
+        print(
+            f"certified: dL/dt < 0 for ||s|| > {cert['eta1_proof']:.5g} (constant beta >= the condition), "
+            f"> {cert['eta1_fuzzy']:.5g} (fuzzy beta); for s != 0 and ||W~|| > {cert['eta2_proof']:.4g} / "
+            f"{cert['eta2_fuzzy']:.4g}"
+        )
+        box = cert["box"]
+        print(
+            "certified box of counterexamples (fuzzy beta): "
+            + (
+                "none"
+                if box is None
+                else f"||s|| in [{box['s_norm'][0]:.4g}, {box['s_norm'][1]:.4g}] > eta1, dL/dt in "
+                f"[{box['dLdt'][0]:.3g}, {box['dLdt'][1]:.3g}], {box['radius']:.2g} of the domain's scales"
+            )
+        )
     if d["max_stable_sample_time_s"] is not None:
         for name, v in d["max_stable_sample_time_s"].items():
             print(

@@ -210,6 +210,14 @@ def build_parser() -> argparse.ArgumentParser:
         "for a counterexample, n-joint ASSC with the paper's gains",
     )
     b.add_argument("--samples", type=positive_int, default=4000, help="with --robot: states searched (default 4000)")
+    b.add_argument(
+        "--certify",
+        action="store_true",
+        help="also certify eps_m, the corrected bound and a box of counterexamples (interval branch and bound)",
+    )
+    b.add_argument(
+        "--boxes", type=positive_int, default=8000, help="with --certify: eps_m's box budget (default 8000, ~45 s)"
+    )
     b.add_argument("--json", action="store_true", help="print one JSON object")
 
     w = sub.add_parser(

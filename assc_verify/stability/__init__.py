@@ -191,7 +191,9 @@ def analyse(
             "  certifying eps_m, the skew-symmetry slack and the corrected bound (interval branch and bound), and "
             "a box of counterexamples around the search's"
         )
-        cert = certify_uub(loop, c, eps=certified_eps, counterexample=fuzzy_s, max_boxes=certify_boxes)
+        cert = certify_uub(
+            loop, c, eps=certified_eps, counterexample=fuzzy_s, max_boxes=certify_boxes, progress=progress is not None
+        )
     return StabilityResult(
         c, paper, fuzzy, fuzzy_s, eta1c, corrected, corrected_proof, eqs, limits, examples, seed,
         time.perf_counter() - t0, horizon, cert,

@@ -16,10 +16,15 @@ def run(args: argparse.Namespace) -> int:
 
     dom = Domain(e_max=args.e_max, de_max=args.de_max)
     if args.robot is not None:
+        if args.certify:
+            from assc_verify.errors import OptionError
+
+            raise OptionError("--certify", args.robot, "certifies the paper's robot only (leave out --robot)")
         return _robot(args, dom)
     res = analyse(
-        examples=args.examples, seed=args.seed, sampled=not args.skip_sampled, domain=dom, progress=fmt.progress
-    )
+        examples=args.examples, seed=args.seed, sampled=not args.skip_sampled, domain=dom, progress=fmt.progress,
+        certify=args.certify, certify_boxes=args.boxes,
+    )  # fmt: skip
     d = res.to_dict()
     if args.json:
         fmt.print_json(d)

@@ -54,13 +54,27 @@ def model_section(ctx: ReportContext, study: Any) -> Section:
     ]
     p1 = cc.property1
     none = "not certified here"
+    coriolis_md = (
+        ""
+        if cert.c_C is None
+        else f" c_C is certified over the joint box and the unit sphere of rates (the rate as {len(cert.q_lower) - 1} "
+        "angles, split with the joints; Weyl's bound on the interval matrix of C, its singular values certified): "
+        f"{cert.c_C.boxes} boxes leave a gap of {cert.c_C.gap:.0%}, the bound being first order in the joints and "
+        "the angles together."
+    )
     lo_m = f">= {bound_text(cert.m_min.bound, 5, up=False)}"
     hi_m = f"<= {bound_text(cert.m_max.bound, 5, up=True)}"
     hi_g = f"<= {bound_text(cert.b_G.bound, 5, up=True)}"
     p1_rows = [
         ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), lo_m, "kg m^2", fmt_angles(p1.m_min.phi)],
         ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), hi_m, "kg m^2", fmt_angles(p1.m_max.phi)],
-        ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), none, "kg m^2", fmt_angles(p1.c_C.phi)],
+        [
+            "c_C = max ||C|| / ||dphi||",
+            fmt_g(p1.c_C.value, 5),
+            none if cert.c_C is None else f"<= {bound_text(cert.c_C.bound, 5, up=True)} (gap {cert.c_C.gap:.0%})",
+            "kg m^2",
+            fmt_angles(p1.c_C.phi),
+        ],
         [
             f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s",
             fmt_g(p1.b_C.value, 5),
@@ -109,8 +123,9 @@ certified column is a sound bound from the other side: a branch and bound over t
 enclosures of M (arb balls, outward rounding; Weyl's inequality on the interval matrix, the midpoint's
 eigenvalue certified by an interval Cholesky factor) and of ||G||^2, closed to a relative gap of
 {max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap):.1%} ({cert.m_min.boxes + cert.m_max.boxes + cert.b_G.boxes}
-boxes, {cert.wall_time_s:.1f} s). M is proven positive definite over the whole box
-(lambda_min >= {bound_text(cert.m_min.bound, 5, up=False)} kg m^2).
+boxes). M is proven positive definite over the whole box
+(lambda_min >= {bound_text(cert.m_min.bound, 5, up=False)} kg m^2).{coriolis_md} All certified constants:
+{cert.wall_time_s:.1f} s.
 
 {markdown_table(["constant", "value (found)", "certified", "unit", "where (phi)"], p1_rows)}
 

@@ -69,8 +69,9 @@ def property1_M(ev: ModelEvidence, rules: ClaimRules) -> str:
 
 
 def property1_C(ev: ModelEvidence, rules: ClaimRules) -> str:
-    p1 = ev.crosscheck.property1
+    p1, c = ev.crosscheck.property1, ev.certified
     vb = max(p1.velocity_box)
+    c_C = None if c is None else c.c_C
     return (
         (
             "As printed (one constant for all states) it fails: C is linear in dphi "
@@ -81,8 +82,13 @@ def property1_C(ev: ModelEvidence, rules: ClaimRules) -> str:
         )
         + f"What holds is ||C|| <= c_C ||dphi|| with c_C = {p1.c_C.value:.5g} kg m^2 (at phi = "
         f"{_phi(p1.c_C.phi)}); on the velocity box |dq_i| <= {vb:g} rad/s, b_C = {p1.b_C.value:.5g} kg m^2/s "
-        f"(at phi = {_phi(p1.b_C.phi)}, dphi = {_phi(p1.b_C.dphi or [0, 0, 0])}/s). c_C and b_C are searched, "
-        "not certified."
+        f"(at phi = {_phi(p1.b_C.phi)}, dphi = {_phi(p1.b_C.dphi or [0, 0, 0])}/s). "
+        + (
+            "c_C and b_C are searched, not certified."
+            if c_C is None
+            else f"Certified over the whole box and the unit sphere of rates: c_C <= "
+            f"{bound_text(c_C.bound, 5, up=True)} kg m^2 ({_how(c_C)}); b_C is searched, not certified."
+        )
     )
 
 
