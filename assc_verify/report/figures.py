@@ -325,7 +325,8 @@ def certified_paving(d: dict, path: Path) -> Path:
     fig, (a0, a1) = plt.subplots(1, 2, figsize=(11, 4))
     pav = np.asarray(cert["paving"], dtype=float).reshape(-1, 3)
     if pav.size:
-        a0.hlines(pav[:, 2], pav[:, 0], pav[:, 1], color="tab:orange", lw=1.5, label="certified bound per t box")
+        a0.step(np.r_[pav[:, 0], pav[-1, 1]], np.r_[pav[:, 2], pav[-1, 2]], where="post", color="tab:orange", lw=1.2,
+                label="certified bound, largest per t bin")  # fmt: skip
     eps = cert["eps_m"]
     a0.axhline(eps["found"], color="k", ls="--", lw=1, label=f"found sup {eps['found']:.4g} N m")
     a0.axhline(eps["bound"], color="tab:red", ls=":", lw=1, label=f"certified sup {eps['bound']:.4g} N m")
@@ -355,14 +356,14 @@ def certified_paving(d: dict, path: Path) -> Path:
         if ce is not None:
             a1.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"], "rx", ms=9)
     box = cert["box"]
-    if box is not None:
+    if box is not None:  # far smaller than a marker: drawn as one, its extent in the legend
         (s0, s1), (w0, w1) = box["s_norm"], box["Wt_norm"]
-        a1.add_patch(plt.Rectangle((s0, w0), s1 - s0, max(w1 - w0, top_w * 0.01), color="tab:red", alpha=0.6,
-                                   label="certified box, dL/dt > 0 (fuzzy)"))  # fmt: skip
+        a1.plot(np.sqrt(s0 * s1), 0.5 * (w0 + w1), "s", color="tab:red", mfc="none", ms=14, mew=2,
+                label=f"certified box, dL/dt > 0 (fuzzy): ||s|| in [{s0:.4g}, {s1:.4g}]")  # fmt: skip
     a1.plot([], [], "rx", label="searched counterexamples (s = 0 at 1e-6)")
     a1.set_xscale("log")
     a1.set_xlim(1e-6, 1.0)
-    a1.set_ylim(0, top_w)
+    a1.set_ylim(-0.03 * top_w, top_w)
     a1.set_xlabel("||s||")
     a1.set_ylabel("||W~||_F")
     a1.set_title("Where dL/dt < 0 is certified, and where dL/dt > 0 is", fontsize=10)

@@ -213,7 +213,8 @@ def _table_range(loop: ClosedLoop, u_lo: float, u_hi: float) -> arb:
 
 @dataclass(frozen=True)
 class CounterBox:
-    """A box of states on which dL/dt > 0 and ||s|| > eta1, certified.
+    """A box of states on which dL/dt > 0 (at least half its value at the search's state) and ||s|| > eta1,
+    certified.
 
     Attributes:
         lower, upper: the box, over x = (t, e, de, W_hat, tau_d) [s, rad, rad/s, 1, N m].
@@ -258,8 +259,9 @@ def counterexample_box(
     steps: int = 40,
 ) -> CounterBox | None:
     """The largest box around the counterexample ``ce`` (a bisection on its size, log scale, from 1e-9 to 1 of the
-    domain's scales) on which dL/dt > 0 and ||s|| > ``eta1``, both certified; None if even a point-sized box is
-    not.  ``beta`` None: the fuzzy gain, enclosed through the table from ||s||'s enclosure."""
+    domain's scales) on which dL/dt is at least half its value at ``ce`` and ||s|| > ``eta1``, both certified;
+    None if even a point-sized box is not.  ``beta`` None: the fuzzy gain, enclosed through the table from
+    ||s||'s enclosure."""
     if not ce.W_hat:
         raise OptionError("counterexample", ce, "needs its W_hat (a counterexample from find_counterexample)")
     f = loop.gain_input_function()
@@ -298,7 +300,7 @@ def counterexample_box(
         e = F.enclose([(np.concatenate([lo, [g_lo]]), np.concatenate([hi, [g_hi]]))])
         d = (float(e.lower[0][0]), float(e.upper[0][0]))
         s = (max(float(e.lower[0][1]), s_lo), min(float(e.upper[0][1]), s_hi))
-        if not (d[0] > 0 and s[0] > eta1):
+        if not (d[0] >= 0.5 * ce.dLdt and d[0] > 0 and s[0] > eta1):
             return None
         w = (max(float(e.lower[0][2]), 0.0), float(e.upper[0][2]))  # a norm: the centred form's dip below 0 cut
         return CounterBox(lo.tolist(), hi.tolist(), d, s, w, (g_lo, g_hi), rho, eta1)

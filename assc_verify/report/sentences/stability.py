@@ -128,7 +128,7 @@ def _box_text(cert: Any) -> str:
     return (
         f"on a box of states around the search's counterexample ({b.radius:.2g} of the domain's scales on every "
         f"side) ||s|| >= {bound_text(b.s_norm[0], 4, up=False)} > eta1 and dL/dt >= "
-        f"{bound_text(b.dLdt[0], 3, up=False)} > 0, a region of counterexamples, not a point"
+        f"{bound_text(b.dLdt[0], 3, up=False)} > 0: a region of counterexamples to the paper's eta1, not a point"
     )
 
 
@@ -144,7 +144,7 @@ def uub_certified(ev: Any, rules: ClaimRules) -> str:
         f"{bound_text(k.bound, 3, up=True)} kg m^2/s ({k.boxes} boxes); b_d = {cert.b_d:.4g} N m. The chain, not "
         "a branch and bound on dL/dt, because the state has 31 dimensions; the certificate assumes the domain, "
         "eq. (18), ||tau_d|| <= b_d and the fitted W, and covers the fuzzy gain's table, not the exact centroid. "
-        f"Certified: every constant above; and {_box_text(cert)} above the paper's eta1."
+        f"Certified: every constant above; and {_box_text(cert)}."
     )
 
 
