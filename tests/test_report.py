@@ -287,9 +287,9 @@ def test_a_certified_bound_is_printed_rounded_outward() -> None:
 def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report) -> None:
     """model.property1_M and _G state their certified bounds (and the method, gap and boxes), which are the
     results' own brackets printed outward; property1_C gives its certified c_C and says b_C is searched.
-    stab.beta, uub_proof, uub_fuzzy and uub_certified state the certified eps_m, beta condition, corrected bounds and counterexample box
-    as the results have them (printed outward); the equations, the sampled-data limit and the long horizon say
-    theirs are searched."""
+    stab.beta, uub_proof, uub_fuzzy and uub_certified state the certified eps_m, beta condition, corrected bounds
+    and counterexample box as the results have them (printed outward); the equations, the sampled-data limit
+    and the long horizon say theirs are searched."""
     from assc_verify.claims.core import SEARCHED
     from assc_verify.report.common import bound_text
 
