@@ -158,7 +158,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--json", action="store_true", help="print one JSON object")
 
     m = sub.add_parser("simulate", help="closed-loop run of a controller on the paper's scenario")
-    m.add_argument("--controller", required=True, help="assc, asc, ctc, pdg or smc")
+    m.add_argument(
+        "--controller",
+        required=True,
+        help="assc, asc, ctc, pdg or smc, or your own law as FILE.py:NAME (a Controller subclass or a function "
+        "law(ops, phi, dphi, ref, model) -> tau)",
+    )
     m.add_argument("--duration", type=positive_float, default=50.0, help="simulated time [s] (default 50)")
     m.add_argument("--step", type=positive_float, default=2e-4, help="RK4 step [s] (default 2e-4)")
     m.add_argument(

@@ -1,4 +1,5 @@
-"""Controllers: the RBF network, the fuzzy gain, ASSC, ASC and baselines (registry :data:`CONTROLLERS`)."""
+"""Controllers: the RBF network, the fuzzy gain, ASSC, ASC and baselines, and a user's own law (one registry,
+:data:`CONTROLLERS`; :func:`register_controller`, :func:`load_controller`)."""
 
 from assc_verify.control.fuzzy import FuzzyGain
 from assc_verify.control.laws import (
@@ -12,7 +13,9 @@ from assc_verify.control.laws import (
     Controller,
     make_controller,
     rbf,
+    register_controller,
 )
+from assc_verify.control.user import load_controller
 
 __all__ = [
     "ASC",
@@ -24,6 +27,8 @@ __all__ = [
     "FuzzyGain",
     "PDG",
     "SMC",
+    "load_controller",
     "make_controller",
     "rbf",
+    "register_controller",
 ]

@@ -415,8 +415,39 @@ class SMC(Controller):
         return LawOutput(tau, W, {"s": s})
 
 
-CONTROLLERS: dict[str, type[Controller]] = {c.name: c for c in (ASSC, ASC, CTC, PDG, SMC)}
-"""Controller name -> class."""
+CONTROLLERS: dict[str, type[Controller]] = {}
+"""Controller name -> class: every law, the built-in ones (registered below) and a user's
+(:func:`register_controller`, :func:`assc_verify.control.user.load_controller`)."""
+
+
+def register_controller(cls: type[Controller], *, replace: bool = False) -> type[Controller]:
+    """Register a law under its ``name``, the one way any law, built-in or not, becomes known by name.
+
+    Args:
+        cls: a :class:`Controller` subclass with a ``name`` and its own :meth:`Controller.law`.
+        replace: allow a name already taken by another class (a user's law loaded again).
+
+    Raises:
+        OptionError: not a law, no name, a law without its own ``law``, or a name another law has.
+    """
+    from assc_verify.errors import OptionError
+
+    if not (isinstance(cls, type) and issubclass(cls, Controller)) or cls is Controller:
+        raise OptionError("controller", getattr(cls, "__name__", cls), "must be a Controller subclass")
+    name = cls.name
+    if not isinstance(name, str) or not name.isidentifier():
+        raise OptionError("controller", cls.__name__, f"needs a name that is an identifier; got {name!r}")
+    if cls.law is Controller.law:
+        raise OptionError("controller", name, "defines no law(ops, g, phi, dphi, ref, W, p_nominal)")
+    known = CONTROLLERS.get(name)
+    if known is not None and known is not cls and not replace:
+        raise OptionError("controller", name, f"is already the name of {known.__module__}.{known.__qualname__}")
+    CONTROLLERS[name] = cls
+    return cls
+
+
+for _law in (ASSC, ASC, CTC, PDG, SMC):
+    register_controller(_law)
 
 
 def make_controller(name: str, **kwargs: Any) -> Controller:

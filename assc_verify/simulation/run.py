@@ -111,7 +111,8 @@ def plan(
         scenario: default the paper's.
         engine: a name of :data:`assc_verify.simulation.engines.ENGINES` (default ``"fast"``, the compiled
             engine; sampled-data control and quantisation run on the reference engine,
-            :func:`~assc_verify.simulation.engines.engine_for`).
+            :func:`~assc_verify.simulation.engines.engine_for`, and so does a law that cannot be built on CasADi
+            symbols, :func:`~assc_verify.control.user.casadi_problem`, which the compiled engine refuses).
         params: the default robot's parameter table, for its plant and nominal model (on the paper's robot eq.
             (18)'s table, checked by the robot's factory); only without ``robot``, which carries its own model.
         robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
@@ -143,7 +144,20 @@ def plan(
 
         raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
     sc = _scenario(scenario)
-    return RunPlan(_controller(controller), sc, robot, engine_for(engine, sc), path)
+    law = _controller(controller)
+    eng = engine_for(engine, sc)
+    if eng.name == "fast":
+        from assc_verify.control.user import casadi_problem
+        from assc_verify.simulation.engines import get_engine
+
+        why = casadi_problem(law, robot)
+        if why is not None and engine is not None:
+            raise OptionError(
+                "engine", engine, f"compiles the law with CasADi, and {law.name} is NumPy-only ({why}); use reference"
+            )
+        if why is not None:
+            eng = get_engine("reference")
+    return RunPlan(law, sc, robot, eng, path)
 
 
 def simulate(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from assc_verify.cli import format as fmt
 from assc_verify.cli.exits import EXIT_FINDING, EXIT_OK
@@ -30,12 +31,23 @@ def load_change(text: str | None, duration: float) -> tuple[float, float]:
     return t, f
 
 
+def user_law(spec: str) -> bool:
+    """Whether ``--controller`` names a law in a file (``FILE.py:NAME``) rather than a registered one."""
+    file, sep, _ = spec.rpartition(":")
+    return bool(sep) and file.endswith(".py")
+
+
+def _law(spec: str) -> Any:
+    from assc_verify.control import load_controller, make_controller
+
+    return load_controller(spec) if user_law(spec) else make_controller(spec)
+
+
 def run(args: argparse.Namespace) -> int:
-    from assc_verify.control import make_controller
     from assc_verify.simulation import Scenario
     from assc_verify.simulation.run import execute, plan
 
-    ctrl = make_controller(args.controller)
+    ctrl = _law(args.controller)
     t_load, factor = load_change(args.load_change, args.duration)
     sc = Scenario(
         duration=args.duration,
@@ -61,9 +73,20 @@ def run(args: argparse.Namespace) -> int:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
+    if user_law(args.controller):
+        from assc_verify.control.user import check_law
+
+        check_law(ctrl, run_plan.robot, args.controller)  # on the robot it will run on, its own n joints
     engine = run_plan.engine.name
     if engine != (args.engine or "fast"):
-        fmt.note("sampled-data control and quantisation run on the reference engine")
+        from assc_verify.control.user import casadi_problem
+
+        why = casadi_problem(ctrl, run_plan.robot)
+        fmt.note(
+            f"{ctrl.name} is NumPy-only (CasADi symbols: {why}): it runs on the reference engine"
+            if why is not None and sc.control_period is None and sc.quantization is None
+            else "sampled-data control and quantisation run on the reference engine"
+        )
     if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
         from assc_verify.kinematics.references import default_path
 

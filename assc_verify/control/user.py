@@ -1,0 +1,198 @@
+"""Your own controller: a law in a Python file, loaded by ``FILE.py:NAME`` and registered beside the built-in ones.
+
+A user's law is one of
+
+* a :class:`~assc_verify.control.laws.Controller` subclass (the built-in laws' own interface: a ``name``, a
+  frozen ``gains`` dataclass, ``weights_per_joint`` for an adaptive law, and
+  ``law(ops, g, phi, dphi, ref, W, p_nominal) -> LawOutput``), instantiated with its defaults; or an instance
+  of one;
+* a function ``law(ops, phi, dphi, ref, model) -> tau`` for a fixed law without gains of its own: ``ref`` is
+  (phi_d, dphi_d, ddphi_d) and ``model(phi, dphi)`` gives the nominal (M, C, G, F).
+
+Written with the backend ``ops`` (:mod:`assc_verify.control.ops`: ``ops.sin``, ``ops.mv``, ``ops.sign``, ...)
+it runs in both: NumPy on the reference engine, CasADi in the compiled engine (and where exact derivatives
+are needed).  Written with NumPy itself it runs on the reference engine only; :func:`casadi_problem` says why,
+and :func:`assc_verify.simulation.run.plan` then takes the reference engine, or refuses the compiled one by
+name.
+
+:func:`load_controller` imports the module from its own folder (as ``--model`` does), checks the law once at
+the robot's home state with NumPy (the command's shape and finiteness, the weight rate's shape) and registers
+its class (:func:`~assc_verify.control.laws.register_controller`), so that it is known by name in this process
+as the built-in laws are.
+"""
+
+from __future__ import annotations
+
+import inspect
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from assc_verify.control.laws import CONTROLLERS, Controller, LawOutput, register_controller
+from assc_verify.errors import UserModelError
+
+
+@dataclass(frozen=True)
+class NoGains:
+    """The gain bundle of a law that has none (a function law)."""
+
+
+@dataclass(frozen=True)
+class FunctionLaw(Controller):
+    """A fixed law given as a function ``law(ops, phi, dphi, ref, model) -> tau`` (module docstring)."""
+
+    name: ClassVar[str] = "function"
+    description: ClassVar[str] = "a user's law, given as a function"
+    function: ClassVar[Callable[..., Any] | None] = None
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p_nominal):  # type: ignore[no-untyped-def]
+        def model(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
+            return ops.model(ph, dph, p_nominal)
+
+        fn = type(self).function
+        assert fn is not None
+        return LawOutput(fn(ops, phi, dphi, ref, model), W, {})
+
+
+def _is_law_function(value: Any) -> bool:
+    if not inspect.isfunction(value):
+        return False
+    try:
+        params = list(inspect.signature(value).parameters)
+    except (TypeError, ValueError):
+        return False
+    return len(params) == 5
+
+
+def _accepts(value: Any) -> bool:
+    return (
+        (isinstance(value, type) and issubclass(value, Controller) and value is not Controller)
+        or isinstance(value, Controller)
+        or _is_law_function(value)
+    )
+
+
+def _instance(spec: str, value: Any) -> Controller:
+    if isinstance(value, Controller):
+        return value
+    if isinstance(value, type):
+        try:
+            return value()
+        except Exception as exc:  # a user's constructor: any failure is theirs, said in one line
+            raise UserModelError(spec, f"{value.__name__}() failed: {type(exc).__name__}: {exc}", "controller") from exc
+    cls: Any = type(value.__name__, (FunctionLaw,), {"name": value.__name__, "function": staticmethod(value)})
+    cls.__module__ = value.__module__
+    law: Controller = dataclass(frozen=True)(cls)()
+    return law
+
+
+def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
+    """Run the law once with NumPy at the robot's home state, at rest on a reference 0.01 rad away, and refuse
+    what no engine could run: an exception, a command that is not n finite numbers, a weight rate of the wrong
+    size.
+
+    Raises:
+        UserModelError: the law fails, naming the spec (or the law's name) and the problem.
+    """
+    from assc_verify.control.ops import NUMPY
+
+    who = spec or controller.name
+    n = robot.n
+    phi = np.zeros(n)
+    ref = (np.full(n, 0.01), np.zeros(n), np.zeros(n))
+    W = controller.initial_weights(n)
+    ops = NUMPY.with_model(robot.dynamics)
+    try:
+        g = controller.gain_values(controller.gain_vector())
+        out = controller.law(ops, g, phi, np.zeros(n), ref, W, np.asarray(robot.dynamics.nominal, dtype=float))
+    except Exception as exc:  # the user's law: whatever it raises is reported as theirs, in one line
+        raise UserModelError(who, f"the law raised {type(exc).__name__}: {exc}", "controller") from exc
+    if not isinstance(out, tuple) or len(out) != 3:
+        raise UserModelError(who, "law must return LawOutput(command, weight_rate, signals)", "controller")
+    tau = np.asarray(out[0], dtype=float) if _numeric(out[0]) else None
+    if tau is None or tau.shape not in ((n,), (n, 1)):
+        shape = "not numbers" if tau is None else f"shape {tau.shape}"
+        raise UserModelError(who, f"the command must be {n} torques (one per joint); got {shape}", "controller")
+    if not np.all(np.isfinite(tau)):
+        raise UserModelError(who, f"the command at the home state is not finite: {tau.ravel().tolist()}", "controller")
+    dW = np.atleast_1d(np.asarray(out[1], dtype=float)) if _numeric(out[1]) else None
+    if dW is None or dW.size != controller.weight_count(n):
+        raise UserModelError(
+            who, f"the weight rate must have {controller.weight_count(n)} entries (weights_per_joint x n)", "controller"
+        )
+
+
+def _numeric(x: Any) -> bool:
+    try:
+        np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+_CASADI: dict[tuple[type, int, str], str | None] = {}
+
+
+def casadi_problem(controller: Controller, robot: Any) -> str | None:
+    """Why the law cannot be built on CasADi symbols (the compiled engine's backend), or None if it can: the law
+    is traced once on symbols of the robot's size (cached per law class and robot).  A NumPy function applied to
+    a symbol counts as a failure (CasADi still accepts some with a deprecation notice, which is made an error
+    here): such a law is written with NumPy, not with ``ops``."""
+    key = (type(controller), robot.n, robot.dynamics.structure[0] if robot.dynamics.structure else "")
+    if key not in _CASADI:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", FutureWarning)
+            _CASADI[key] = _trace(controller, robot)
+    return _CASADI[key]
+
+
+def _trace(controller: Controller, robot: Any) -> str | None:
+    import casadi as ca
+
+    from assc_verify.control.ops import CASADI
+
+    n = robot.n
+    try:
+        x = ca.SX.sym("x", 2 * n)
+        ref = (ca.SX.sym("r", n), ca.SX.sym("dr", n), ca.SX.sym("ddr", n))
+        W = ca.SX.sym("W", controller.weight_count(n))
+        g = controller.gain_values(ca.SX.sym("g", controller.gain_vector().size))
+        p = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
+        tau = controller.law(CASADI.with_model(robot.dynamics), g, x[:n], x[n:], ref, W, p)[0]
+        if not isinstance(tau, (ca.SX, ca.DM)) or tau.numel() != n:
+            raise TypeError(f"the command is {type(tau).__name__}, not {n} CasADi expressions")
+    except FutureWarning:
+        return "a NumPy function was applied to a CasADi symbol; write the law with ops"
+    except Exception as exc:  # the user's law on symbols: whatever it raises is the reason
+        text = str(exc).strip()
+        return f"{type(exc).__name__}: {text.splitlines()[0] if text else 'no message'}"
+    return None
+
+
+def load_controller(spec: str, robot: Any = None) -> Controller:
+    """The law of ``FILE.py:NAME`` (module docstring), checked on ``robot`` (default the paper's) and registered
+    under its name.
+
+    Raises:
+        UserModelError: the file does not import, has no such name, the name is no law, the law fails its check,
+            or its name is a built-in law's.
+    """
+    from assc_verify.dynamics.user import load_user_attribute
+    from assc_verify.robots.scorbot.robot import paper_robot
+
+    _, value = load_user_attribute(spec, "controller", _accepts)
+    ctrl = _instance(spec, value)
+    if not isinstance(ctrl.name, str) or not ctrl.name.isidentifier():
+        raise UserModelError(spec, f"its name must be an identifier; got {ctrl.name!r}", "controller")
+    known = CONTROLLERS.get(ctrl.name)
+    if known is not None and known.__module__.startswith("assc_verify."):
+        raise UserModelError(
+            spec, f"its name {ctrl.name!r} is a built-in law's; give it a name of its own", "controller"
+        )
+    check_law(ctrl, paper_robot(robot), spec)
+    register_controller(type(ctrl), replace=True)
+    return ctrl

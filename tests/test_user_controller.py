@@ -1,0 +1,170 @@
+"""Your own controller (:mod:`assc_verify.control.user`): the one registry, loading a law from a file, its
+checks, and the engine it runs on.
+
+Two independent computations must agree: a user's function law against the built-in PD plus gravity with the
+same gains, on each engine (to 1e-12 rad); a NumPy-only law runs on the reference engine, and its run equals
+the same law written with ``ops`` on that engine (to 1e-12 rad).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from assc_verify.control import CONTROLLERS, PDG, make_controller
+from assc_verify.control.laws import ASC, ASSC, CTC, SMC, register_controller
+from assc_verify.control.user import casadi_problem, load_controller
+from assc_verify.errors import OptionError, UserModelError
+from assc_verify.simulation import Scenario
+from assc_verify.simulation.run import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "docs" / "examples" / "controllers"
+SHORT = Scenario(duration=0.5, load_time=1e12)
+
+
+def _law_file(tmp_path: Path, body: str, name: str = "law.py") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(body), encoding="utf-8")
+    return path
+
+
+def test_the_built_in_laws_are_registered_through_the_public_interface() -> None:
+    """Every built-in law is in the one registry under its name, as register_controller put it there, and the
+    registry refuses a second law under a taken name and a class that is not a law."""
+    assert [CONTROLLERS[k] for k in ("assc", "asc", "ctc", "pdg", "smc")] == [ASSC, ASC, CTC, PDG, SMC]
+    assert register_controller(PDG) is PDG  # the same class again: nothing changes
+
+    class Other(PDG):
+        name = "pdg"
+
+    with pytest.raises(OptionError) as info:
+        register_controller(Other)
+    assert info.value.option == "controller"
+    with pytest.raises(OptionError):
+        register_controller(int)  # type: ignore[arg-type]
+
+
+def test_a_function_law_equals_the_built_in_law_it_copies() -> None:
+    """docs/examples/controllers/pd_gravity.py (tau = Kp e + Kd de + G, Kp = 20, Kd = 2) against the built-in
+    PD plus gravity with the same gains: the same joint angles to 1e-12 rad on the compiled engine and on the
+    reference engine."""
+    from assc_verify.control.laws import PDGGains
+
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity")
+    assert CONTROLLERS["pd_gravity"] is type(law) and casadi_problem(law, _robot()) is None
+    mine = simulate(law, SHORT)
+    ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT)
+    assert mine.result.phi.shape == ref.result.phi.shape
+    assert np.abs(mine.result.phi - ref.result.phi).max() <= 1e-12
+    slow = simulate(law, SHORT, engine="reference")
+    slow_ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT, engine="reference")
+    assert slow.result.engine == "reference" and np.abs(slow.result.phi - slow_ref.result.phi).max() <= 1e-12
+
+
+def test_a_users_copy_of_assc_gives_the_built_in_assc_on_the_papers_scenario() -> None:
+    """docs/examples/controllers/my_assc.py (a Controller subclass written through the public interface) on the
+    paper's 50 s scenario (disturbance seed 0, load change at 30 s), compiled engine, against the built-in ASSC:
+    joint angles, weights and torques to 1e-12."""
+    mine = simulate(load_controller(f"{EXAMPLES / 'my_assc.py'}:MyASSC"), Scenario())
+    ref = simulate(ASSC(), Scenario())
+    for key in ("phi", "W", "tau"):
+        a, b = getattr(mine.result, key), getattr(ref.result, key)
+        assert a.shape == b.shape and np.abs(a - b).max() <= 1e-12, key
+    assert mine.metrics.rms_error == pytest.approx(ref.metrics.rms_error, rel=1e-12)
+
+
+def _robot():
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    return scorbot()
+
+
+def test_a_numpy_only_law_runs_on_the_reference_engine_and_the_compiled_one_is_refused_by_name(tmp_path) -> None:
+    """np.tanh on CasADi symbols fails: the law is NumPy-only, the default engine becomes the reference one, and
+    asking for the compiled engine is refused with the reason; its run equals the same law written with ops
+    (ops.tanh is not needed: a tanh of ops.exp) on the reference engine to 1e-12 rad."""
+    from assc_verify.simulation.run import plan
+
+    law = load_controller(f"{EXAMPLES / 'numpy_only.py'}:saturated_pd")
+    reason = casadi_problem(law, _robot())
+    assert reason is not None
+    assert plan(law, SHORT).engine.name == "reference"
+    with pytest.raises(OptionError) as info:
+        plan(law, SHORT, engine="fast")
+    assert info.value.option == "engine" and "saturated_pd" in str(info.value)
+    path = _law_file(
+        tmp_path,
+        """
+        def with_ops(ops, phi, dphi, ref, model):
+            phid, dphid, _ = ref
+            _, _, G, _ = model(phi, dphi)
+            x = 10.0 * (phid - phi)
+            t = (1 - ops.exp(-2 * x)) / (1 + ops.exp(-2 * x))
+            return 2.0 * t + 2.0 * (dphid - dphi) + G
+        """,
+    )
+    same = load_controller(f"{path}:with_ops")
+    a = simulate(law, SHORT)
+    b = simulate(same, SHORT, engine="reference")
+    assert np.abs(a.result.phi - b.result.phi).max() <= 1e-12
+
+
+BAD = {
+    "no such file": ("missing.py:law", None, "does not exist"),
+    "does not import": ("broken.py:law", "def law(:\n", "raised SyntaxError"),
+    "missing name": (
+        "ok.py:nothing",
+        "def law(ops, phi, dphi, ref, model):\n    return phi\n",
+        "defines no controller",
+    ),
+    "wrong shape": ("shape.py:law", "def law(ops, phi, dphi, ref, model):\n    return phi[:2]\n", "must be 3 torques"),
+    "NaN": ("nan.py:law", "def law(ops, phi, dphi, ref, model):\n    return phi * float('nan')\n", "not finite"),
+    "raises": ("boom.py:law", "def law(ops, phi, dphi, ref, model):\n    raise RuntimeError('boom')\n", "boom"),
+    "a built-in name": ("pdg.py:pdg", "def pdg(ops, phi, dphi, ref, model):\n    return phi\n", "built-in"),
+}
+
+
+@pytest.mark.parametrize("what", list(BAD))
+def test_bad_laws_are_refused_naming_the_module_the_name_and_the_problem(tmp_path, what: str) -> None:
+    spec, body, problem = BAD[what]
+    file, _, name = spec.partition(":")
+    if body is not None:
+        _law_file(tmp_path, body, file)
+    with pytest.raises(UserModelError) as info:
+        load_controller(f"{tmp_path / file}:{name}")
+    message = str(info.value)
+    assert file in message and problem in message, message
+
+
+def test_the_command_line_runs_a_law_from_a_file_and_refuses_a_bad_one_in_one_line(tmp_path) -> None:
+    """``assc-verify simulate --controller FILE.py:NAME`` runs the user's law (exit 0, its name in the JSON); a
+    NumPy-only law says in one line that it takes the reference engine; a law that returns the wrong shape
+    exits 2 with one line that names the file and the problem, and no traceback."""
+    exe = [sys.executable, "-m", "assc_verify.cli"]
+    ok = subprocess.run(
+        [*exe, "simulate", "--controller", f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", "--duration", "0.2", "--json"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert ok.returncode == 0, ok.stderr
+    assert '"controller": "pd_gravity"' in ok.stdout
+    slow = subprocess.run(
+        [*exe, "simulate", "--controller", f"{EXAMPLES / 'numpy_only.py'}:saturated_pd", "--duration", "0.05"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert slow.returncode == 0, slow.stderr
+    assert "reference engine" in slow.stderr and "NumPy" in slow.stderr
+    bad = _law_file(tmp_path, "def law(ops, phi, dphi, ref, model):\n    return phi[:1]\n")
+    out = subprocess.run(
+        [*exe, "simulate", "--controller", f"{bad}:law", "--duration", "0.1"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    assert "law.py" in out.stderr and "torques" in out.stderr
+    assert make_controller("assc").name == "assc"
