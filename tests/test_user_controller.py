@@ -168,3 +168,84 @@ def test_the_command_line_runs_a_law_from_a_file_and_refuses_a_bad_one_in_one_li
     assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
     assert "law.py" in out.stderr and "torques" in out.stderr
     assert make_controller("assc").name == "assc"
+
+
+def _two_link():
+    from assc_verify.robots.scorbot.robot import named_robot
+
+    root = Path(__file__).resolve().parents[1]
+    return named_robot(str(root / "urdf" / "two_link_planar.urdf"))
+
+
+SETPOINT = [0.5, 0.3]
+
+
+def test_the_energy_candidate_decreases_and_the_potential_alone_is_refused() -> None:
+    """PD plus gravity on the two-link arm regulating to a set point (docs/examples/controllers): with V = kinetic
+    energy + Kp |e|^2 / 2 the search finds no state with dV/dt > 0 (300 examples); with Kp |e|^2 / 2 alone it finds
+    one, where the exact derivative equals the closed form -Kp e^T dq to 1e-12."""
+    from assc_verify.stability.candidate import Region, load_candidate, search_decrease
+
+    robot = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", robot)
+    region = Region(tuple(robot.lower), tuple(robot.upper), rate=2.0, t_max=0.0)
+    good = search_decrease(law, load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy"), robot, region, setpoint=SETPOINT)
+    assert good.decreases and good.counterexample is None
+    V = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only")
+    bad = search_decrease(law, V, robot, region, setpoint=SETPOINT)
+    ce = bad.counterexample
+    assert not bad.decreases and ce is not None and ce["dVdt"] > 0
+    e = np.array(SETPOINT) - np.array(ce["phi"])
+    assert ce["dVdt"] == pytest.approx(-20.0 * float(e @ np.array(ce["dphi"])), rel=1e-12, abs=1e-12)
+
+
+def test_the_exact_derivative_of_the_energy_is_minus_kd_dq_squared() -> None:
+    """CasADi's dV/dt of the energy candidate along PD plus gravity at 2,000 random states of the two-link arm
+    equals the closed form -Kd |dq|^2 (Kd = 2; C is the Christoffel matrix, so dM/dt - 2C is skew) to 1e-9 of
+    the sum of its terms' magnitudes; a candidate whose V is not a scalar is refused by name."""
+    from assc_verify.stability.candidate import derivative_function, load_candidate
+
+    robot = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", robot)
+    fn = derivative_function(law, load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy"), robot, SETPOINT)
+    rng = np.random.default_rng(4)
+    for _ in range(2000):
+        phi, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
+        _, dV, scale, _ = (float(v) for v in fn(0.0, phi, dq, np.zeros(0)))
+        assert abs(dV - (-2.0 * float(dq @ dq))) <= 1e-9 * max(scale, 1e-12)
+
+    def vector(ops, t, phi, dphi, W, ref, model):
+        return phi
+
+    with pytest.raises(UserModelError) as info:
+        derivative_function(law, vector, robot, SETPOINT, "vector")
+    assert "vector" in str(info.value) and "scalar" in str(info.value)
+
+
+def test_the_candidate_command_exits_0_1_and_2() -> None:
+    """``assc-verify stability --controller ... --lyapunov ...``: 0 when no state with dV/dt > 0 is found, 1 with
+    the counterexample, 2 with one line for a missing candidate or a set point of the wrong size."""
+    exe = [
+        sys.executable,
+        "-m",
+        "assc_verify.cli",
+        "stability",
+        "--controller",
+        f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity",
+    ]
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    tail = ["--robot", urdf, "--setpoint", "0.5,0.3", "--examples", "100"]
+
+    def run(*extra: str) -> subprocess.CompletedProcess:
+        return subprocess.run([*exe, *extra], capture_output=True, text=True, timeout=300)
+
+    good = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", *tail)
+    assert good.returncode == 0 and "no state with dV/dt > 0" in good.stdout, good.stderr
+    bad = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:potential_only", *tail, "--json")
+    assert bad.returncode == 1 and '"decreases": false' in bad.stdout
+    for extra in (
+        ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:nope", *tail],
+        ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", "--robot", urdf, "--setpoint", "1,2,3"],
+    ):
+        out = run(*extra)
+        assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr

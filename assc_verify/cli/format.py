@@ -213,6 +213,19 @@ def stability(d: dict[str, Any]) -> None:
             )
 
 
+def candidate(d: dict[str, Any], robot: Any) -> None:
+    """``assc-verify stability --controller ... --lyapunov ...``: the search's outcome."""
+    head = f"candidate {d['candidate']} along {d['controller']} on {robot.name}"
+    ce = d["counterexample"]
+    if ce is None:
+        print(f"{head}: no state with dV/dt > 0 in {d['examples']} examples (searched, not certified)")
+        return
+    print(
+        f"{head}: FAILS: dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {fmt_phi(ce['phi'])} rad, "
+        f"dphi = {fmt_phi(ce['dphi'])} rad/s, ||e|| = {ce['e_norm']:.4g} rad (V = {ce['V']:.4g})"
+    )
+
+
 def robot_stability(d: dict[str, Any], robot: Any) -> None:
     print(
         f"{robot.name}, {robot.n} joints: Wm = {d['Wm']:.4g}, eps_m >= {d['eps_m']:.4g} N m (sampled), "

@@ -15,3 +15,16 @@ def inconsistent_links(source: Any, robot: Any) -> list[Any]:
     bad = audit(source)
     fmt.inconsistent_links_warning(bad, robot)
     return bad
+
+
+def user_law(spec: str) -> bool:
+    """Whether ``--controller`` names a law in a file (``FILE.py:NAME``) rather than a registered one."""
+    file, sep, _ = spec.rpartition(":")
+    return bool(sep) and file.endswith(".py")
+
+
+def law_from_spec(spec: str) -> Any:
+    """The law ``--controller`` names: a registered one, or a user's ``FILE.py:NAME`` (loaded and checked)."""
+    from assc_verify.control import load_controller, make_controller
+
+    return load_controller(spec) if user_law(spec) else make_controller(spec)

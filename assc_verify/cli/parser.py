@@ -56,6 +56,16 @@ def positive_float(text: str) -> float:
     return value
 
 
+def nonneg_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number {text!r}") from None
+    if not (value >= 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
 def urdf_arg(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty path is not a URDF file")
@@ -215,6 +225,23 @@ def build_parser() -> argparse.ArgumentParser:
         "for a counterexample, n-joint ASSC with the paper's gains",
     )
     b.add_argument("--samples", type=positive_int, default=4000, help="with --robot: states searched (default 4000)")
+    b.add_argument(
+        "--controller",
+        default=None,
+        help="with --lyapunov: the law (a built-in name or FILE.py:NAME) whose closed loop the candidate is tried on",
+    )
+    b.add_argument(
+        "--lyapunov",
+        default=None,
+        help="your own Lyapunov candidate FILE.py:V, V(ops, t, phi, dphi, W, ref, model): search for dV/dt > 0",
+    )
+    b.add_argument(
+        "--setpoint", default=None, help="with --lyapunov: regulate to these joint angles [rad], comma-separated"
+    )
+    b.add_argument("--rate", type=positive_float, default=2.0, help="with --lyapunov: |dphi_i| bound [rad/s]")
+    b.add_argument(
+        "--outside-error", type=nonneg_float, default=0.0, help="with --lyapunov: only states with ||e|| >= this [rad]"
+    )
     b.add_argument(
         "--certify",
         action="store_true",

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
 from assc_verify.cli import format as fmt
 from assc_verify.cli.exits import EXIT_FINDING, EXIT_OK
-from assc_verify.cli.inputs import inconsistent_links
+from assc_verify.cli.inputs import inconsistent_links, law_from_spec, user_law
 from assc_verify.errors import OptionError
 
 
@@ -31,23 +30,11 @@ def load_change(text: str | None, duration: float) -> tuple[float, float]:
     return t, f
 
 
-def user_law(spec: str) -> bool:
-    """Whether ``--controller`` names a law in a file (``FILE.py:NAME``) rather than a registered one."""
-    file, sep, _ = spec.rpartition(":")
-    return bool(sep) and file.endswith(".py")
-
-
-def _law(spec: str) -> Any:
-    from assc_verify.control import load_controller, make_controller
-
-    return load_controller(spec) if user_law(spec) else make_controller(spec)
-
-
 def run(args: argparse.Namespace) -> int:
     from assc_verify.simulation import Scenario
     from assc_verify.simulation.run import execute, plan
 
-    ctrl = _law(args.controller)
+    ctrl = law_from_spec(args.controller)
     t_load, factor = load_change(args.load_change, args.duration)
     sc = Scenario(
         duration=args.duration,

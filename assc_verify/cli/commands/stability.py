@@ -14,6 +14,8 @@ from assc_verify.cli.inputs import inconsistent_links
 def run(args: argparse.Namespace) -> int:
     from assc_verify.stability import Domain, analyse
 
+    if args.lyapunov is not None or args.controller is not None:
+        return _candidate(args)
     dom = Domain(e_max=args.e_max, de_max=args.de_max)
     if args.robot is not None:
         if args.certify:
@@ -50,3 +52,48 @@ def _robot(args: argparse.Namespace, dom: Any) -> int:
     else:
         fmt.robot_stability(d, robot)
     return EXIT_OK
+
+
+def _candidate(args: argparse.Namespace) -> int:
+    """``--controller LAW --lyapunov FILE.py:V``: the candidate's exact dV/dt along the law's closed loop, searched
+    for states where it is positive (:mod:`assc_verify.stability.candidate`)."""
+    import numpy as np
+
+    from assc_verify.cli.exits import EXIT_FINDING
+    from assc_verify.cli.inputs import law_from_spec, user_law
+    from assc_verify.control.user import check_law
+    from assc_verify.errors import OptionError
+    from assc_verify.robots.scorbot.robot import named_robot, scorbot
+    from assc_verify.stability.candidate import Region, load_candidate, search_decrease
+
+    if args.lyapunov is None or args.controller is None:
+        missing = "--lyapunov" if args.lyapunov is None else "--controller"
+        raise OptionError(missing, None, "give both --controller LAW and --lyapunov FILE.py:V")
+    if args.certify:
+        raise OptionError("--certify", args.lyapunov, "certifies the paper's own argument; leave it out here")
+    robot = named_robot(args.robot) if args.robot is not None else scorbot()
+    law = law_from_spec(args.controller)
+    if user_law(args.controller):
+        check_law(law, robot, args.controller)
+    V = load_candidate(args.lyapunov)
+    setpoint = None
+    if args.setpoint is not None:
+        try:
+            setpoint = [float(v) for v in args.setpoint.split(",")]
+        except ValueError:
+            raise OptionError("--setpoint", args.setpoint, "expected joint angles [rad], comma-separated") from None
+        if len(setpoint) != robot.n or not all(np.isfinite(setpoint)):
+            raise OptionError("--setpoint", args.setpoint, f"needs {robot.n} finite angles for {robot.name}")
+    T = np.asarray(robot.angle_map.T, dtype=float)  # phi = T q: the box of phi over the joint box of q
+    lo = np.minimum(T * robot.lower, T * robot.upper).sum(axis=1)
+    hi = np.maximum(T * robot.lower, T * robot.upper).sum(axis=1)
+    region = Region(tuple(lo), tuple(hi), rate=args.rate, t_max=0.0 if setpoint is not None else 50.0,
+                    outside_error=args.outside_error)  # fmt: skip
+    name = args.lyapunov.rpartition(":")[2]
+    res = search_decrease(law, V, robot, region, setpoint=setpoint, examples=args.examples, seed=args.seed, name=name)
+    d = res.to_dict()
+    if args.json:
+        fmt.print_json(d)
+    else:
+        fmt.candidate(d, robot)
+    return EXIT_OK if res.decreases else EXIT_FINDING

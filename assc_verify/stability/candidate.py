@@ -1,0 +1,232 @@
+"""Your own Lyapunov candidate: its exact derivative along a closed loop, and a search for where it fails.
+
+A candidate is a function ``V(ops, t, phi, dphi, W, ref, model) -> scalar`` in a Python file, written with the
+backend ``ops`` (:mod:`assc_verify.control.ops`): ``ref`` is (phi_d, dphi_d, ddphi_d) at t, ``W`` the law's
+adaptive weights (empty for a fixed law) and ``model(phi, dphi)`` the nominal (M, C, G, F).  Along the closed
+loop of a law (a built-in one or a user's, :mod:`assc_verify.control.user`) on a robot's model, without
+disturbance,
+
+    M ddphi = tau - C dphi - G - F,   dW/dt = the law's weight rate,
+    dV/dt = dV/dt|_explicit + grad_x V . (dphi, ddphi, dW/dt),   x = (phi, dphi, W),
+
+is CasADi's exact derivative of the candidate's own expression.  hypothesis then searches a stated region (a
+box of the state and of t, optionally outside a ball of the tracking error e = phi_d - phi) for a state
+where dV/dt > 0, pushing dV/dt up (``hypothesis.target``) and shrinking what it finds.  dV/dt is a sum of
+terms computed in double precision; a state counts only where dV/dt exceeds :data:`ROUNDING` times the sum of
+their magnitudes, so that a derivative that is zero in exact arithmetic (dV/dt = -dq^T Kd dq at dq = 0) is not
+reported for its rounding.  The reference is the robot's own path, or a set point.
+
+Where the search finds nothing, that is a search, not a proof (the certified branch and bound of
+:mod:`assc_verify.certify` applies to the library's own stability argument).
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from assc_verify.errors import OptionError, UserModelError
+
+Array = NDArray[np.float64]
+
+ROUNDING = 1e-9
+"""A state counts as dV/dt > 0 only above this times the sum of the derivative's terms' magnitudes."""
+
+
+@dataclass(frozen=True)
+class Region:
+    """Where the candidate is claimed to decrease.
+
+    Attributes:
+        phi_lower, phi_upper: the joint angles' box [rad] (the model's coordinates).
+        rate: |dphi_i| <= rate [rad/s].
+        weight: |W_i| <= weight (the adaptive weights; unused by a fixed law).
+        t_max: t in [0, t_max] [s].
+        outside_error: only states with ||e|| >= this [rad] (0: the whole box but e = 0 and dphi = 0 both,
+            the equilibrium, where dV/dt = 0).
+    """
+
+    phi_lower: tuple[float, ...]
+    phi_upper: tuple[float, ...]
+    rate: float = 2.0
+    weight: float = 1.0
+    t_max: float = 50.0
+    outside_error: float = 0.0
+
+    def __post_init__(self) -> None:
+        lo, hi = np.asarray(self.phi_lower, dtype=float), np.asarray(self.phi_upper, dtype=float)
+        if lo.shape != hi.shape or lo.ndim != 1 or not np.all(np.isfinite(lo)) or not np.all(np.isfinite(hi)):
+            raise OptionError("region", (self.phi_lower, self.phi_upper), "needs finite joint bounds of one size")
+        if np.any(lo > hi):
+            raise OptionError("region", (self.phi_lower, self.phi_upper), "needs lower <= upper on every joint")
+        for name in ("rate", "weight", "t_max", "outside_error"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
+                raise OptionError(name, v, "must be a finite number >= 0")
+
+
+@dataclass(frozen=True)
+class CandidateResult:
+    """What the search found.
+
+    Attributes:
+        decreases: no state of the region with dV/dt > 0 was found.
+        counterexample: the shrunk state (t, phi, dphi, W, V, dVdt, e_norm), or None.
+        examples: hypothesis examples.
+        controller, candidate: names.
+    """
+
+    decreases: bool
+    counterexample: dict[str, Any] | None
+    examples: int
+    controller: str
+    candidate: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "decreases": self.decreases,
+            "counterexample": self.counterexample,
+            "examples": self.examples,
+            "controller": self.controller,
+            "candidate": self.candidate,
+            "rounding": ROUNDING,
+        }
+
+
+def load_candidate(spec: str) -> Callable[..., Any]:
+    """The candidate ``V`` of ``FILE.py:NAME`` (module docstring), imported from its own folder.
+
+    Raises:
+        UserModelError: the file does not import, or has no function NAME of seven arguments.
+    """
+    import inspect
+
+    from assc_verify.dynamics.user import load_user_attribute
+
+    def accepts(v: Any) -> bool:
+        try:
+            return inspect.isfunction(v) and len(inspect.signature(v).parameters) == 7
+        except (TypeError, ValueError):
+            return False
+
+    _, value = load_user_attribute(spec, "lyapunov candidate", accepts)
+    return value  # type: ignore[no-any-return]
+
+
+def derivative_function(
+    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = ""
+) -> Any:
+    """(V, dV/dt, the sum of dV/dt's terms' magnitudes, ||e||) as a CasADi function of (t, phi, dphi, W).
+
+    Raises:
+        UserModelError: the candidate fails on CasADi symbols or is not a scalar.
+    """
+    import casadi as ca
+
+    from assc_verify.control.ops import CASADI
+    from assc_verify.kinematics.references import reference_source
+
+    who = name or getattr(V, "__name__", "V")
+    n, nw = robot.n, controller.weight_count(robot.n)
+    t = ca.SX.sym("t")
+    phi, dphi, W = ca.SX.sym("phi", n), ca.SX.sym("dphi", n), ca.SX.sym("W", nw)
+    ref: tuple[Any, Any, Any]
+    if setpoint is None:
+        source = reference_source(robot, None)
+        ref = tuple(source.function()(t, ca.DM(source.vector())))  # type: ignore[assignment]
+    else:
+        ref = (ca.SX(ca.DM(np.asarray(setpoint, dtype=float))), ca.SX.zeros(n), ca.SX.zeros(n))
+    phid, dphid, ddphid = ref
+    p = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
+    ops = CASADI.with_model(robot.dynamics)
+    g = controller.gain_values(ca.DM(controller.gain_vector()))
+    out = controller.law(ops, g, phi, dphi, (phid, dphid, ddphid), W, p)
+    M, C, G, F = robot.dynamics.casadi_terms(phi, dphi, p)
+    ddphi = ca.solve(M, out.command - ca.mtimes(C, dphi) - G - F)
+
+    def model(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
+        return tuple(robot.dynamics.casadi_terms(ph, dph, p))  # type: ignore[return-value]
+
+    try:
+        v = V(ops, t, phi, dphi, W, (phid, dphid, ddphid), model)
+        v = ca.SX(v) if isinstance(v, (int, float)) else v
+        if not isinstance(v, ca.SX) or v.numel() != 1:
+            raise TypeError(f"V must be one scalar; got {type(v).__name__} of {getattr(v, 'numel', lambda: '?')()}")
+    except Exception as exc:  # the user's candidate on symbols: whatever it raises is the problem
+        raise UserModelError(
+            who, f"V on CasADi symbols raised {type(exc).__name__}: {exc}", "lyapunov candidate"
+        ) from exc
+    x = ca.vertcat(phi, dphi, W)
+    f = ca.vertcat(dphi, ddphi, ca.vec(out.weight_rate)[:nw] if nw else ca.SX(0, 1))
+    terms = ca.vertcat(ca.jacobian(v, t), ca.jacobian(v, x).T * f)
+    dV = ca.sum1(terms)
+    e = phid - phi
+    return ca.Function("candidate", [t, phi, dphi, W], [v, dV, ca.sum1(ca.fabs(terms)), ca.norm_2(e)])
+
+
+def search_decrease(
+    controller: Any,
+    V: Callable[..., Any],
+    robot: Any,
+    region: Region,
+    *,
+    setpoint: Any = None,
+    examples: int = 300,
+    seed: int = 0,
+    name: str = "",
+) -> CandidateResult:
+    """hypothesis's search of the region for a state where the candidate's exact dV/dt > 0 (module docstring).
+
+    Raises:
+        OptionError: a region of another size than the robot; UserModelError: a candidate that fails.
+    """
+    from hypothesis import HealthCheck, find, settings, target
+    from hypothesis import strategies as st
+    from hypothesis.control import currently_in_test_context
+    from hypothesis.errors import NoSuchExample
+
+    from assc_verify.stability.search import _without_local_constants
+
+    n, nw = robot.n, controller.weight_count(robot.n)
+    if len(region.phi_lower) != n:
+        raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
+    fn = derivative_function(controller, V, robot, setpoint, name)
+    lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
+
+    def floats(a: float, b: float) -> Any:
+        return st.floats(a, b) if b > a else st.just(a)
+
+    strategy = st.tuples(
+        floats(0.0, region.t_max),
+        st.tuples(*[floats(float(a), float(b)) for a, b in zip(lo, hi, strict=True)]),
+        st.tuples(*[floats(-region.rate, region.rate)] * n),
+        st.tuples(*[floats(-region.weight, region.weight)] * nw),
+    )
+
+    def evaluate(x: tuple) -> tuple[float, float, float, float]:
+        t, ph, dph, w = x
+        out = fn(t, np.array(ph), np.array(dph), np.array(w))
+        return tuple(float(v) for v in out)  # type: ignore[return-value]
+
+    def fails(x: tuple) -> bool:
+        v, dv, scale, e = evaluate(x)
+        if e < region.outside_error:
+            return False
+        if currently_in_test_context():
+            target(dv / max(scale, 1e-300), label="dV/dt relative")
+        return bool(np.isfinite(dv) and dv > ROUNDING * scale)
+
+    cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
+    try:
+        with _without_local_constants():
+            x = find(strategy, fails, settings=cfg, random=random.Random(seed))
+    except NoSuchExample:
+        return CandidateResult(True, None, examples, controller.name, name or getattr(V, "__name__", "V"))
+    v, dv, _, e = evaluate(x)
+    ce = {"t": x[0], "phi": list(x[1]), "dphi": list(x[2]), "W": list(x[3]), "V": v, "dVdt": dv, "e_norm": e}
+    return CandidateResult(False, ce, examples, controller.name, name or getattr(V, "__name__", "V"))
