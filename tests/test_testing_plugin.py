@@ -1,0 +1,76 @@
+"""The pytest plugin ``assc_verify.testing``: a user's test file for their own model and controller.
+
+Two computations agree in each test: the user's closed form and the URDF's rigid-body dynamics (Pinocchio), by
+the library's cross-check at its tolerance (1e-9 relative); the strategies' draws and the ranges they are drawn
+from.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import numpy as np
+from hypothesis import given, settings
+
+from assc_verify.control.laws import ASSCGains
+from assc_verify.testing import boxes, gains
+
+ROOT = Path(__file__).resolve().parents[1]
+TWO_LINK = ROOT / "docs" / "examples" / "two_link"
+
+
+def _pytest(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args],
+        capture_output=True, text=True, timeout=600, cwd=cwd,
+    )  # fmt: skip
+
+
+def test_the_plugin_is_registered_and_the_users_test_file_passes() -> None:
+    """The pytest11 entry point names assc_verify.testing, pytest offers its --assc-robot option, and
+    docs/examples/two_link/test_two_link.py (model against URDF, skew-symmetry, Christoffel, physical
+    consistency, PD plus gravity's energy, a joint-state strategy) passes."""
+    assert "assc_verify.testing" in {e.value for e in entry_points(group="pytest11")}
+    assert "--assc-robot" in _pytest("--help").stdout
+    out = _pytest(str(TWO_LINK / "test_two_link.py"))
+    assert out.returncode == 0 and "3 passed" in out.stdout, out.stdout + out.stderr
+
+
+def test_a_wrong_model_fails_the_users_test_with_the_term_and_the_numbers(tmp_path: Path) -> None:
+    """The two-link closed form with the first joint's gravity term's sign flipped fails assert_matches_urdf,
+    and the failure names G, its relative error and the state."""
+    for name in ("two_link_planar.py", "parameters.py"):
+        shutil.copy(TWO_LINK / name, tmp_path / name)
+    model = tmp_path / "two_link_planar.py"
+    text = model.read_text(encoding="utf-8")
+    wrong = text.replace("(m1 * lc1 + m2 * l1) * g * np.cos(q[0])", "-(m1 * lc1 + m2 * l1) * g * np.cos(q[0])")
+    assert wrong != text
+    model.write_text(wrong, encoding="utf-8")
+    (tmp_path / "test_mine.py").write_text(
+        "from assc_verify.testing import assert_matches_urdf\n\n\n"
+        "def test_mine():\n"
+        f"    assert_matches_urdf({str(model)!r} + ':dynamics', {str(ROOT / 'urdf' / 'two_link_planar.urdf')!r})\n",
+        encoding="utf-8",
+    )
+    out = _pytest(str(tmp_path / "test_mine.py"), cwd=tmp_path)
+    assert out.returncode == 1
+    assert "differ from the URDF" in out.stdout and "G" in out.stdout and "relative error" in out.stdout
+
+
+@settings(max_examples=200, deadline=None)
+@given(g=gains(ASSCGains), box=boxes([-1.0, 0.0], [1.0, 5.0]))
+def test_the_strategies_draw_inside_their_ranges(g: ASSCGains, box: tuple) -> None:
+    """gains(ASSCGains) keeps each value with a plausible or what-if range inside it (K within its what-if range
+    5 to 100 N m s/rad) and the others at the paper's; boxes() gives sub-boxes with lower <= upper."""
+    import dataclasses
+
+    for f in dataclasses.fields(ASSCGains):
+        rng = f.metadata.get("plausible") or f.metadata.get("what_if")
+        v = getattr(g, f.name)
+        assert (rng.low <= v <= rng.high) if rng is not None else v == f.default
+    lo, hi = box
+    assert np.all(lo <= hi) and np.all(lo >= [-1.0, 0.0]) and np.all(hi <= [1.0, 5.0])
