@@ -66,6 +66,18 @@ def test_a_function_law_equals_the_built_in_law_it_copies() -> None:
     assert slow.result.engine == "reference" and np.abs(slow.result.phi - slow_ref.result.phi).max() <= 1e-12
 
 
+def test_a_users_law_runs_on_another_robot_as_the_built_in_one_does() -> None:
+    """The function law on the two-link arm (its own circle, n = 2) against the built-in PD plus gravity with the
+    same gains: the same joint angles to 1e-12 rad."""
+    from assc_verify.control.laws import PDGGains
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    mine = simulate(law, SHORT, robot=arm)
+    ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT, robot=arm)
+    assert mine.result.phi.shape[1] == 2 and np.abs(mine.result.phi - ref.result.phi).max() <= 1e-12
+
+
 def test_a_users_copy_of_assc_gives_the_built_in_assc_on_the_papers_scenario() -> None:
     """docs/examples/controllers/my_assc.py (a Controller subclass written through the public interface) on the
     paper's 50 s scenario (disturbance seed 0, load change at 30 s), compiled engine, against the built-in ASSC:
