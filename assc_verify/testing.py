@@ -123,8 +123,8 @@ def assert_decreases(
     fn = load_candidate(V) if isinstance(V, str) else V
     reg = region or Region(tuple(robot.lower), tuple(robot.upper), t_max=0.0 if setpoint is not None else 50.0)
     res = search_decrease(law, fn, robot, reg, setpoint=setpoint, examples=examples)
-    if not res.decreases:
-        ce = res.counterexample
+    ce = res.counterexample
+    if ce is not None:
         raise AssertionError(
             f"dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {_fmt(ce['phi'])} rad, "
             f"dphi = {_fmt(ce['dphi'])} rad/s (||e|| = {ce['e_norm']:.4g} rad, V = {ce['V']:.4g})"

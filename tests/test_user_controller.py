@@ -223,8 +223,8 @@ def test_the_exact_derivative_of_the_energy_is_minus_kd_dq_squared() -> None:
     rng = np.random.default_rng(4)
     for _ in range(2000):
         phi, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
-        _, dV, scale, _ = (float(v) for v in fn(0.0, phi, dq, np.zeros(0)))
-        assert abs(dV - (-2.0 * float(dq @ dq))) <= 1e-9 * max(scale, 1e-12)
+        _, dV, tol, _ = (float(v) for v in fn(0.0, phi, dq, np.zeros(0)))
+        assert abs(dV - (-2.0 * float(dq @ dq))) <= max(tol, 1e-12)
 
     def vector(ops, t, phi, dphi, W, ref, model):
         return phi
@@ -261,3 +261,37 @@ def test_the_candidate_command_exits_0_1_and_2() -> None:
     ):
         out = run(*extra)
         assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+def _np_energy(ops, t, phi, dphi, W, ref, model):
+    M = np.asarray(model(phi, dphi)[0], dtype=float)
+    e = np.asarray(ref[0]) - np.asarray(phi)
+    return float(0.5 * dphi @ M @ dphi + 0.5 * 20.0 * e @ e)  # float() of a CasADi symbol fails: NumPy-only
+
+
+def _np_potential(ops, t, phi, dphi, W, ref, model):
+    e = np.asarray(ref[0]) - np.asarray(phi)
+    return float(0.5 * 20.0 * e @ e)
+
+
+def test_a_numpy_only_candidate_gets_differences_whose_stated_error_holds() -> None:
+    """A candidate written with NumPy (float() of its value) cannot run on symbols: its dV/dt comes from central
+    differences along the flow, and at 500 random states of the two-link arm their distance from the closed
+    form -Kd |dq|^2 is within the stated error bound; the search still refutes the potential alone (dV/dt = 6
+    at dq = (0, -1) to the bound) and not the energy."""
+    from assc_verify.stability.candidate import Region, candidate_function, search_decrease
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    fn = candidate_function(law, _np_energy, arm, SETPOINT)
+    rng = np.random.default_rng(5)
+    for _ in range(500):
+        phi, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
+        _, dV, tol, _ = fn(0.0, phi, dq, np.zeros(0))
+        assert abs(dV - (-2.0 * float(dq @ dq))) <= tol
+    region = Region(tuple(arm.lower), tuple(arm.upper), rate=2.0, t_max=0.0)
+    assert search_decrease(law, _np_energy, arm, region, setpoint=SETPOINT, examples=200).decreases
+    ce = search_decrease(law, _np_potential, arm, region, setpoint=SETPOINT, examples=200).counterexample
+    assert ce is not None
+    e = np.array(SETPOINT) - np.array(ce["phi"])
+    assert ce["dVdt"] == pytest.approx(-20.0 * float(e @ np.array(ce["dphi"])), abs=1e-6)

@@ -23,6 +23,7 @@ Where the search finds nothing, that is a search, not a proof (the certified bra
 from __future__ import annotations
 
 import random
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -166,7 +167,88 @@ def derivative_function(
     terms = ca.vertcat(ca.jacobian(v, t), ca.jacobian(v, x).T * f)
     dV = ca.sum1(terms)
     e = phid - phi
-    return ca.Function("candidate", [t, phi, dphi, W], [v, dV, ca.sum1(ca.fabs(terms)), ca.norm_2(e)])
+    tol = ROUNDING * ca.sum1(ca.fabs(terms))
+    return ca.Function("candidate", [t, phi, dphi, W], [v, dV, tol, ca.norm_2(e)])
+
+
+def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, who: str) -> Any:
+    """(V, dV/dt, its error bound, ||e||) of a candidate that runs in NumPy only: dV/dt by central differences
+    along the closed loop's flow, D(h) = (V(t + h, x + h f) - V(t - h, x - h f)) / 2h, with h = 1e-4 times the
+    state's scale.  Its error is estimated as |D(h) - D(2h)| (the truncation, second order) plus 8 eps
+    max|V| / h (the rounding); a state counts only where dV/dt exceeds that."""
+    from assc_verify.control.ops import NUMPY
+    from assc_verify.kinematics.references import reference_source
+
+    n = robot.n
+    p = np.asarray(robot.dynamics.nominal, dtype=float)
+    ops = NUMPY.with_model(robot.dynamics)
+    g = controller.gain_values(controller.gain_vector())
+    source = None if setpoint is not None else reference_source(robot, None)
+
+    def ref_at(t: float) -> tuple[Array, Array, Array]:
+        if source is None:
+            return np.asarray(setpoint, dtype=float), np.zeros(n), np.zeros(n)
+        return source.numpy(t) if hasattr(source, "numpy") else _numeric_ref(source, t)
+
+    def model(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
+        return tuple(robot.dynamics.numpy_terms(ph, dph, p))  # type: ignore[return-value]
+
+    def value(t: float, phi: Array, dphi: Array, W: Array) -> float:
+        try:
+            v = np.asarray(V(ops, t, phi, dphi, W, ref_at(t), model), dtype=float)
+        except Exception as exc:  # the user's candidate: whatever it raises is the problem
+            raise UserModelError(who, f"V raised {type(exc).__name__}: {exc}", "lyapunov candidate") from exc
+        if v.size != 1:
+            raise UserModelError(who, f"V must be one scalar; got shape {v.shape}", "lyapunov candidate")
+        return float(v.ravel()[0])
+
+    def flow(t: float, phi: Array, dphi: Array, W: Array) -> tuple[Array, Array, Array]:
+        out = controller.law(ops, g, phi, dphi, ref_at(t), W, p)
+        M, C, G, F = model(phi, dphi)
+        ddphi = np.linalg.solve(M, np.asarray(out.command, dtype=float) - C @ dphi - G - F)
+        return dphi, ddphi, np.asarray(out.weight_rate, dtype=float)[: W.size]
+
+    def fn(t: float, phi: Array, dphi: Array, W: Array) -> tuple[float, float, float, float]:
+        phi, dphi, W = (np.asarray(a, dtype=float).ravel() for a in (phi, dphi, W))
+        f = flow(t, phi, dphi, W)
+        h0 = 1e-4 / max(1.0, float(np.max(np.abs(np.concatenate(f)))))
+
+        def D(h: float) -> float:
+            up = value(t + h, phi + h * f[0], dphi + h * f[1], W + h * f[2])
+            down = value(t - h, phi - h * f[0], dphi - h * f[1], W - h * f[2])
+            return (up - down) / (2 * h)
+
+        v = value(t, phi, dphi, W)
+        d1, d2 = D(h0), D(2 * h0)
+        tol = abs(d1 - d2) + 8 * np.finfo(float).eps * max(abs(v), 1e-300) / h0
+        return v, d1, tol, float(np.linalg.norm(ref_at(t)[0] - phi))
+
+    return fn
+
+
+def _numeric_ref(source: Any, t: float) -> tuple[Array, Array, Array]:
+    """The reference at t from its CasADi function (a source without a NumPy evaluation of its own)."""
+    import casadi as ca
+
+    out = source.function()(t, ca.DM(source.vector()))
+    return tuple(np.asarray(o, dtype=float).ravel() for o in out)  # type: ignore[return-value]
+
+
+def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "") -> Any:
+    """:func:`derivative_function` for a candidate written with ``ops``; for one that fails on CasADi symbols (a
+    NumPy-only V), the central differences of :func:`_numpy_derivative` with their stated error.  Either returns
+    (V, dV/dt, the tolerance below which dV/dt > 0 is not reported, ||e||) at (t, phi, dphi, W)."""
+    who = name or getattr(V, "__name__", "V")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
+            return derivative_function(controller, V, robot, setpoint, name)
+    except UserModelError as exc:
+        if "scalar" in exc.reason:
+            raise
+    except Exception:  # noqa: S110 - the law itself is NumPy-only: the differences of the NumPy loop instead
+        pass
+    return _numpy_derivative(controller, V, robot, setpoint, who)
 
 
 def search_decrease(
@@ -195,7 +277,7 @@ def search_decrease(
     n, nw = robot.n, controller.weight_count(robot.n)
     if len(region.phi_lower) != n:
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
-    fn = derivative_function(controller, V, robot, setpoint, name)
+    fn = candidate_function(controller, V, robot, setpoint, name)
     lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
 
     def floats(a: float, b: float) -> Any:
@@ -214,12 +296,12 @@ def search_decrease(
         return tuple(float(v) for v in out)  # type: ignore[return-value]
 
     def fails(x: tuple) -> bool:
-        v, dv, scale, e = evaluate(x)
+        v, dv, tol, e = evaluate(x)
         if e < region.outside_error:
             return False
         if currently_in_test_context():
-            target(dv / max(scale, 1e-300), label="dV/dt relative")
-        return bool(np.isfinite(dv) and dv > ROUNDING * scale)
+            target(dv / max(tol, 1e-300), label="dV/dt over its tolerance")
+        return bool(np.isfinite(dv) and dv > tol)
 
     cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
     try:
