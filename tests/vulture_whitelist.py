@@ -66,3 +66,7 @@ _.weight_norm
 
 # a pytest fixture requested by name (usefixtures)
 toy
+
+from assc_verify import testing as _testing
+
+_testing.pytest_addoption  # a pytest hook of the plugin, called by pytest
