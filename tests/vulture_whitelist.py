@@ -67,6 +67,5 @@ _.weight_norm
 # a pytest fixture requested by name (usefixtures)
 toy
 
-from assc_verify import testing as _testing
-
-_testing.pytest_addoption  # a pytest hook of the plugin, called by pytest
+# a hook of the pytest plugin (assc_verify.testing), called by pytest
+pytest_addoption
