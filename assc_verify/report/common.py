@@ -182,6 +182,12 @@ def fmt_g(x: float, digits: int = 4) -> str:
     return f"{x:.{digits}g}"
 
 
+def how_certified(r: Any) -> str:
+    """How a bound was certified, for a claim's evidence (its time is in the results, not here: a claim's text is
+    the same on every run)."""
+    return f"branch and bound on interval enclosures, gap {r.gap:.1%}, {r.boxes} boxes"
+
+
 def bound_text(x: float, digits: int, up: bool) -> str:
     """A certified bound to ``digits`` significant digits, rounded outward (up for an upper bound, down for a lower
     one), so that the printed number is still a bound."""

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from assc_verify.claims.core import yes_no
 from assc_verify.claims.model import ModelEvidence, coriolis_unbounded
 from assc_verify.claims.rules import ClaimRules
-from assc_verify.report.common import bound_text
+from assc_verify.report.common import bound_text, how_certified
 
 
 def _num(v: float) -> str:
@@ -16,11 +14,6 @@ def _num(v: float) -> str:
 
 def _phi(x: list[float]) -> str:
     return "(" + ", ".join(_num(v) for v in x) + ") rad"
-
-
-def _how(r: Any) -> str:
-    """How a bound was certified (its time is in the results, not here: a claim's text is the same on every run)."""
-    return f"branch and bound on interval enclosures, gap {r.gap:.1%}, {r.boxes} boxes"
 
 
 def eq18(ev: ModelEvidence, rules: ClaimRules) -> str:
@@ -59,7 +52,8 @@ def property1_M(ev: ModelEvidence, rules: ClaimRules) -> str:
         "Searched, not certified (a found extreme bounds the true one from inside only)."
         if c is None
         else f"Certified over the whole box: lambda_min(M) >= {bound_text(c.m_min.bound, 5, up=False)} "
-        f"({_how(c.m_min)}) and lambda_max(M) <= {bound_text(c.m_max.bound, 5, up=True)} kg m^2 ({_how(c.m_max)})."
+        f"({how_certified(c.m_min)}) and lambda_max(M) <= {bound_text(c.m_max.bound, 5, up=True)} kg m^2 "
+        f"({how_certified(c.m_max)})."
     )
     return (
         f"over the joint box: lambda_min(M) >= m_min = {p1.m_min.value:.5g} kg m^2 "
@@ -87,7 +81,7 @@ def property1_C(ev: ModelEvidence, rules: ClaimRules) -> str:
             "c_C and b_C are searched, not certified."
             if c_C is None
             else f"Certified over the whole box and the unit sphere of rates: c_C <= "
-            f"{bound_text(c_C.bound, 5, up=True)} kg m^2 ({_how(c_C)}); b_C is searched, not certified."
+            f"{bound_text(c_C.bound, 5, up=True)} kg m^2 ({how_certified(c_C)}); b_C is searched, not certified."
         )
     )
 
@@ -97,7 +91,8 @@ def property1_G(ev: ModelEvidence, rules: ClaimRules) -> str:
     certified = (
         "Searched, not certified."
         if c is None
-        else f"Certified over the whole box: ||G|| <= {bound_text(c.b_G.bound, 5, up=True)} N m ({_how(c.b_G)})."
+        else f"Certified over the whole box: ||G|| <= {bound_text(c.b_G.bound, 5, up=True)} N m "
+        f"({how_certified(c.b_G)})."
     )
     return f"b_G = {p1.b_G.value:.5g} N m, attained at phi = {_phi(p1.b_G.phi)} (arm horizontal). " + certified
 

@@ -9,21 +9,16 @@ from typing import Any
 from assc_verify.claims.core import SEARCHED, yes_no
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.claims.stability import EQUATIONS
-from assc_verify.report.common import bound_text
+from assc_verify.report.common import bound_text, how_certified
 
 
 def _searched(text: str) -> str:
     return f"{text} {SEARCHED}"
 
 
-def _how(r: Any) -> str:
-    """How a bound was certified (its time is in the results, not here: a claim's text is the same on every run)."""
-    return f"interval branch and bound, gap {r.gap:.1%}, {r.boxes} boxes"
-
-
 def _eps_text(cert: Any) -> str:
     e = cert.eps_m
-    return f"eps_m certified in [{e.found:.5g}, {bound_text(e.bound, 5, up=True)}] N m ({_how(e)})"
+    return f"eps_m certified in [{e.found:.5g}, {bound_text(e.bound, 5, up=True)}] N m ({how_certified(e)})"
 
 
 def _certified(text: str, what: str) -> str:
