@@ -142,6 +142,8 @@ def casadi_problem(controller: Controller, robot: Any) -> str | None:
     is traced once on symbols of the robot's size (cached per law class and robot).  A NumPy function applied to
     a symbol counts as a failure (CasADi still accepts some with a deprecation notice, which is made an error
     here): such a law is written with NumPy, not with ``ops``."""
+    if type(controller).__module__.startswith("assc_verify."):
+        return None  # the library's own laws are written with ops, and its engines build them
     key = (type(controller), robot.n, robot.dynamics.structure[0] if robot.dynamics.structure else "")
     if key not in _CASADI:
         with warnings.catch_warnings():

@@ -64,6 +64,10 @@ def run(args: argparse.Namespace) -> int:
         from assc_verify.control.user import check_law
 
         check_law(ctrl, run_plan.robot, args.controller)  # on the robot it will run on, its own n joints
+    if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
+        from assc_verify.kinematics.references import default_path
+
+        default_path(robot)
     engine = run_plan.engine.name
     if engine != (args.engine or "fast"):
         from assc_verify.control.user import casadi_problem
@@ -74,10 +78,6 @@ def run(args: argparse.Namespace) -> int:
             if why is not None and sc.control_period is None and sc.quantization is None
             else "sampled-data control and quantisation run on the reference engine"
         )
-    if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
-        from assc_verify.kinematics.references import default_path
-
-        default_path(robot)
     long_run = engine == "reference" or args.duration > 20 or robot is not None
     if long_run and not args.json:
         where = f" ({robot.describe()})" if robot is not None else ""
