@@ -295,3 +295,33 @@ def test_a_numpy_only_candidate_gets_differences_whose_stated_error_holds() -> N
     assert ce is not None
     e = np.array(SETPOINT) - np.array(ce["phi"])
     assert ce["dVdt"] == pytest.approx(-20.0 * float(e @ np.array(ce["dphi"])), abs=1e-6)
+
+
+def test_a_region_outside_a_ball_of_a_named_signal() -> None:
+    """The sliding-mode law's s: a counterexample found outside ||s|| >= 0.5 has ||s|| >= 0.5 (the law's own s at
+    that state, by NumPy); a ball that covers the whole box leaves nothing to search; a signal the law does not
+    have is refused with the ones it has."""
+    from assc_verify.control.ops import NUMPY
+    from assc_verify.robots.scorbot.robot import scorbot
+    from assc_verify.stability.candidate import Region, load_candidate, search_decrease
+
+    robot = scorbot()
+    V = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only")
+    smc = make_controller("smc")
+    box = (tuple(robot.lower), tuple(robot.upper))
+    r = search_decrease(smc, V, robot, Region(*box, t_max=0.0, signal="s", outside_signal=0.5), setpoint=[0.1] * 3,
+                        examples=100)  # fmt: skip
+    ce = r.counterexample
+    assert ce is not None
+    p = np.asarray(robot.dynamics.nominal, dtype=float)
+    out = smc.law(NUMPY.with_model(robot.dynamics), smc.gains, np.array(ce["phi"]), np.array(ce["dphi"]),
+                  (np.full(3, 0.1), np.zeros(3), np.zeros(3)), np.zeros(0), p)  # fmt: skip
+    assert np.linalg.norm(out.signals["s"]) >= 0.5
+    none = search_decrease(smc, V, robot, Region(*box, t_max=0.0, signal="s", outside_signal=1e9), setpoint=[0.1] * 3,
+                           examples=50)  # fmt: skip
+    assert none.decreases
+    with pytest.raises(OptionError) as info:
+        search_decrease(
+            make_controller("pdg"), V, robot, Region(*box, signal="s", outside_signal=0.1), setpoint=[0.1] * 3
+        )
+    assert info.value.option == "signal" and "its signals: none" in str(info.value)

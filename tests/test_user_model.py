@@ -98,6 +98,15 @@ def test_a_flipped_sign_disagrees(two_link, tmp_path) -> None:
     assert not res.agree
     assert {"C", "Cv", "tau"} <= set(res.disagreeing) and "M" not in res.disagreeing
     assert not res.christoffel_paper.holds and not res.skew_paper.holds
+    # the pytest plugin's assertions (assc_verify.testing) say the same, with the term and the numbers
+    from assc_verify.testing import assert_christoffel, assert_matches_urdf, assert_skew_symmetric
+
+    with pytest.raises(AssertionError, match=r"C, Cv.* differ from the URDF: worst .*relative error"):
+        assert_matches_urdf(spec, two_link)
+    with pytest.raises(AssertionError, match="not the Christoffel matrix"):
+        assert_christoffel(spec, two_link)
+    with pytest.raises(AssertionError, match="not skew-symmetric"):
+        assert_skew_symmetric(spec, two_link)
 
 
 def test_a_changed_length_disagrees(two_link, tmp_path) -> None:

@@ -243,6 +243,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--outside-error", type=nonneg_float, default=0.0, help="with --lyapunov: only states with ||e|| >= this [rad]"
     )
     b.add_argument(
+        "--outside-signal",
+        default=None,
+        help="with --lyapunov: NAME:R, only states where the law's signal NAME (e.g. s) has a norm >= R",
+    )
+    b.add_argument(
         "--certify",
         action="store_true",
         help="also certify eps_m, the corrected bound and a box of counterexamples (interval branch and bound)",

@@ -50,6 +50,8 @@ class Region:
         t_max: t in [0, t_max] [s].
         outside_error: only states with ||e|| >= this [rad] (0: the whole box but e = 0 and dphi = 0 both,
             the equilibrium, where dV/dt = 0).
+        signal, outside_signal: only states where the law's named signal (one of its ``signals``, e.g. the
+            sliding variable ``s``) has a norm >= outside_signal ("" for no such condition).
     """
 
     phi_lower: tuple[float, ...]
@@ -58,6 +60,8 @@ class Region:
     weight: float = 1.0
     t_max: float = 50.0
     outside_error: float = 0.0
+    signal: str = ""
+    outside_signal: float = 0.0
 
     def __post_init__(self) -> None:
         lo, hi = np.asarray(self.phi_lower, dtype=float), np.asarray(self.phi_upper, dtype=float)
@@ -65,7 +69,7 @@ class Region:
             raise OptionError("region", (self.phi_lower, self.phi_upper), "needs finite joint bounds of one size")
         if np.any(lo > hi):
             raise OptionError("region", (self.phi_lower, self.phi_upper), "needs lower <= upper on every joint")
-        for name in ("rate", "weight", "t_max", "outside_error"):
+        for name in ("rate", "weight", "t_max", "outside_error", "outside_signal"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
                 raise OptionError(name, v, "must be a finite number >= 0")
@@ -234,6 +238,39 @@ def _numeric_ref(source: Any, t: float) -> tuple[Array, Array, Array]:
     return tuple(np.asarray(o, dtype=float).ravel() for o in out)  # type: ignore[return-value]
 
 
+def _signal_norm(controller: Any, robot: Any, setpoint: Any, signal: str) -> Callable[..., float]:
+    """||the law's named signal|| at (t, phi, dphi, W), by the law in NumPy.
+
+    Raises:
+        OptionError: the law has no signal of that name.
+    """
+    from assc_verify.control.ops import NUMPY
+    from assc_verify.kinematics.references import reference_source
+
+    n = robot.n
+    p = np.asarray(robot.dynamics.nominal, dtype=float)
+    ops = NUMPY.with_model(robot.dynamics)
+    g = controller.gain_values(controller.gain_vector())
+    source = None if setpoint is not None else reference_source(robot, None)
+
+    def ref_at(t: float) -> tuple[Array, Array, Array]:
+        if source is None:
+            return np.asarray(setpoint, dtype=float), np.zeros(n), np.zeros(n)
+        return _numeric_ref(source, t)
+
+    probe = controller.law(ops, g, np.zeros(n), np.zeros(n), ref_at(0.0), controller.initial_weights(n), p)
+    if signal not in probe.signals:
+        have = ", ".join(sorted(probe.signals)) or "none"
+        raise OptionError("signal", signal, f"is not a signal of {controller.name} (its signals: {have})")
+
+    def norm(t: float, phi: Any, dphi: Any, W: Any) -> float:
+        out = controller.law(ops, g, np.asarray(phi, dtype=float), np.asarray(dphi, dtype=float), ref_at(t),
+                             np.asarray(W, dtype=float), p)  # fmt: skip
+        return float(np.linalg.norm(np.asarray(out.signals[signal], dtype=float)))
+
+    return norm
+
+
 def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "") -> Any:
     """:func:`derivative_function` for a candidate written with ``ops``; for one that fails on CasADi symbols (a
     NumPy-only V), the central differences of :func:`_numpy_derivative` with their stated error.  Either returns
@@ -278,6 +315,7 @@ def search_decrease(
     if len(region.phi_lower) != n:
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
     fn = candidate_function(controller, V, robot, setpoint, name)
+    signal_norm = _signal_norm(controller, robot, setpoint, region.signal) if region.signal else None
     lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
 
     def floats(a: float, b: float) -> Any:
@@ -298,6 +336,8 @@ def search_decrease(
     def fails(x: tuple) -> bool:
         v, dv, tol, e = evaluate(x)
         if e < region.outside_error:
+            return False
+        if signal_norm is not None and signal_norm(*x) < region.outside_signal:
             return False
         if currently_in_test_context():
             target(dv / max(tol, 1e-300), label="dV/dt over its tolerance")

@@ -87,8 +87,17 @@ def _candidate(args: argparse.Namespace) -> int:
     T = np.asarray(robot.angle_map.T, dtype=float)  # phi = T q: the box of phi over the joint box of q
     lo = np.minimum(T * robot.lower, T * robot.upper).sum(axis=1)
     hi = np.maximum(T * robot.lower, T * robot.upper).sum(axis=1)
+    signal, bound = "", 0.0
+    if args.outside_signal is not None:
+        signal, _, r = args.outside_signal.rpartition(":")
+        try:
+            bound = float(r)
+        except ValueError:
+            bound = float("nan")
+        if not signal.isidentifier() or not (0 <= bound < float("inf")):
+            raise OptionError("--outside-signal", args.outside_signal, "expected NAME:R, R a finite number >= 0")
     region = Region(tuple(lo), tuple(hi), rate=args.rate, t_max=0.0 if setpoint is not None else 50.0,
-                    outside_error=args.outside_error)  # fmt: skip
+                    outside_error=args.outside_error, signal=signal, outside_signal=bound)  # fmt: skip
     name = args.lyapunov.rpartition(":")[2]
     res = search_decrease(law, V, robot, region, setpoint=setpoint, examples=args.examples, seed=args.seed, name=name)
     d = res.to_dict()
