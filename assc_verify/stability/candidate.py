@@ -175,31 +175,47 @@ def derivative_function(
     return ca.Function("candidate", [t, phi, dphi, W], [v, dV, tol, ca.norm_2(e)])
 
 
+class _NumpyLoop:
+    """A law on a robot's model in NumPy: the reference at t (a set point, or the robot's path through its CasADi
+    function), the nominal terms, and the law's output at a state."""
+
+    def __init__(self, controller: Any, robot: Any, setpoint: Any) -> None:
+        from assc_verify.control.ops import NUMPY
+        from assc_verify.kinematics.references import reference_source
+
+        self.controller, self.robot, self.n = controller, robot, robot.n
+        self.p = np.asarray(robot.dynamics.nominal, dtype=float)
+        self.ops = NUMPY.with_model(robot.dynamics)
+        self.g = controller.gain_values(controller.gain_vector())
+        self.setpoint = None if setpoint is None else np.asarray(setpoint, dtype=float)
+        self.source = None if setpoint is not None else reference_source(robot, None)
+
+    def ref(self, t: float) -> tuple[Array, Array, Array]:
+        if self.source is None:
+            assert self.setpoint is not None
+            return self.setpoint, np.zeros(self.n), np.zeros(self.n)
+        import casadi as ca
+
+        out = self.source.function()(t, ca.DM(self.source.vector()))
+        return tuple(np.asarray(o, dtype=float).ravel() for o in out)  # type: ignore[return-value]
+
+    def model(self, ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
+        return tuple(self.robot.dynamics.numpy_terms(ph, dph, self.p))  # type: ignore[return-value]
+
+    def law(self, t: float, phi: Array, dphi: Array, W: Array) -> Any:
+        return self.controller.law(self.ops, self.g, phi, dphi, self.ref(t), W, self.p)
+
+
 def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, who: str) -> Any:
     """(V, dV/dt, its error bound, ||e||) of a candidate that runs in NumPy only: dV/dt by central differences
     along the closed loop's flow, D(h) = (V(t + h, x + h f) - V(t - h, x - h f)) / 2h, with h = 1e-4 times the
     state's scale.  Its error is estimated as |D(h) - D(2h)| (the truncation, second order) plus 8 eps
     max|V| / h (the rounding); a state counts only where dV/dt exceeds that."""
-    from assc_verify.control.ops import NUMPY
-    from assc_verify.kinematics.references import reference_source
-
-    n = robot.n
-    p = np.asarray(robot.dynamics.nominal, dtype=float)
-    ops = NUMPY.with_model(robot.dynamics)
-    g = controller.gain_values(controller.gain_vector())
-    source = None if setpoint is not None else reference_source(robot, None)
-
-    def ref_at(t: float) -> tuple[Array, Array, Array]:
-        if source is None:
-            return np.asarray(setpoint, dtype=float), np.zeros(n), np.zeros(n)
-        return source.numpy(t) if hasattr(source, "numpy") else _numeric_ref(source, t)
-
-    def model(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
-        return tuple(robot.dynamics.numpy_terms(ph, dph, p))  # type: ignore[return-value]
+    loop = _NumpyLoop(controller, robot, setpoint)
 
     def value(t: float, phi: Array, dphi: Array, W: Array) -> float:
         try:
-            v = np.asarray(V(ops, t, phi, dphi, W, ref_at(t), model), dtype=float)
+            v = np.asarray(V(loop.ops, t, phi, dphi, W, loop.ref(t), loop.model), dtype=float)
         except Exception as exc:  # the user's candidate: whatever it raises is the problem
             raise UserModelError(who, f"V raised {type(exc).__name__}: {exc}", "lyapunov candidate") from exc
         if v.size != 1:
@@ -207,8 +223,8 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
         return float(v.ravel()[0])
 
     def flow(t: float, phi: Array, dphi: Array, W: Array) -> tuple[Array, Array, Array]:
-        out = controller.law(ops, g, phi, dphi, ref_at(t), W, p)
-        M, C, G, F = model(phi, dphi)
+        out = loop.law(t, phi, dphi, W)
+        M, C, G, F = loop.model(phi, dphi)
         ddphi = np.linalg.solve(M, np.asarray(out.command, dtype=float) - C @ dphi - G - F)
         return dphi, ddphi, np.asarray(out.weight_rate, dtype=float)[: W.size]
 
@@ -225,17 +241,9 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
         v = value(t, phi, dphi, W)
         d1, d2 = D(h0), D(2 * h0)
         tol = abs(d1 - d2) + 8 * np.finfo(float).eps * max(abs(v), 1e-300) / h0
-        return v, d1, tol, float(np.linalg.norm(ref_at(t)[0] - phi))
+        return v, d1, tol, float(np.linalg.norm(loop.ref(t)[0] - phi))
 
     return fn
-
-
-def _numeric_ref(source: Any, t: float) -> tuple[Array, Array, Array]:
-    """The reference at t from its CasADi function (a source without a NumPy evaluation of its own)."""
-    import casadi as ca
-
-    out = source.function()(t, ca.DM(source.vector()))
-    return tuple(np.asarray(o, dtype=float).ravel() for o in out)  # type: ignore[return-value]
 
 
 def _signal_norm(controller: Any, robot: Any, setpoint: Any, signal: str) -> Callable[..., float]:
@@ -244,28 +252,15 @@ def _signal_norm(controller: Any, robot: Any, setpoint: Any, signal: str) -> Cal
     Raises:
         OptionError: the law has no signal of that name.
     """
-    from assc_verify.control.ops import NUMPY
-    from assc_verify.kinematics.references import reference_source
-
+    loop = _NumpyLoop(controller, robot, setpoint)
     n = robot.n
-    p = np.asarray(robot.dynamics.nominal, dtype=float)
-    ops = NUMPY.with_model(robot.dynamics)
-    g = controller.gain_values(controller.gain_vector())
-    source = None if setpoint is not None else reference_source(robot, None)
-
-    def ref_at(t: float) -> tuple[Array, Array, Array]:
-        if source is None:
-            return np.asarray(setpoint, dtype=float), np.zeros(n), np.zeros(n)
-        return _numeric_ref(source, t)
-
-    probe = controller.law(ops, g, np.zeros(n), np.zeros(n), ref_at(0.0), controller.initial_weights(n), p)
+    probe = loop.law(0.0, np.zeros(n), np.zeros(n), controller.initial_weights(n))
     if signal not in probe.signals:
         have = ", ".join(sorted(probe.signals)) or "none"
         raise OptionError("signal", signal, f"is not a signal of {controller.name} (its signals: {have})")
 
     def norm(t: float, phi: Any, dphi: Any, W: Any) -> float:
-        out = controller.law(ops, g, np.asarray(phi, dtype=float), np.asarray(dphi, dtype=float), ref_at(t),
-                             np.asarray(W, dtype=float), p)  # fmt: skip
+        out = loop.law(t, *(np.asarray(a, dtype=float) for a in (phi, dphi, W)))
         return float(np.linalg.norm(np.asarray(out.signals[signal], dtype=float)))
 
     return norm
