@@ -14,8 +14,9 @@ doubles).  Two forms:
   order).  :meth:`IntervalFunction.enclose` intersects the two (both hold, so their intersection does).
 
 The mean-value form needs a function differentiable on the box.  The library's expressions have four
-non-smooth operations that are handled by **lifting** (:class:`Lifted`): each sign(a) is replaced by a selector
-sigma, each fmax(a, b) and fmin(a, b) by b + tau (a - b), each |a| by rho a, so that the lifted function
+non-smooth operations that are handled by **lifting** (:class:`~assc_verify.certify.lifting.Lifted`): each
+sign(a) is replaced by a selector sigma, each fmax(a, b) and fmin(a, b) by b + tau (a - b), each |a| by
+rho a, so that the lifted function
 g(x, selectors) is smooth in x for fixed selectors, and f(x) = g(x, selectors(x)).  On a box the natural pass
 encloses every selector (sigma in {-1, 0, 1}, tau in [0, 1], rho in [-1, 1], or a single value where the
 branch is decided on the whole box).  Then for every x of the box, f(x) = g(m, s) + J_x(xi, s)(x - m) with
@@ -39,7 +40,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -47,6 +48,9 @@ from flint import arb
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError
+
+if TYPE_CHECKING:
+    from assc_verify.certify.lifting import Lifted
 
 Array = NDArray[np.float64]
 
@@ -313,7 +317,7 @@ class Program:
         """The outputs (nonzeros of each) for inputs given as balls (nonzeros of each input).
 
         ``selectors``, if given, receives the enclosure of each lifted operation's selector, in the order of the
-        instruction list (:class:`Lifted`).
+        instruction list (:class:`~assc_verify.certify.lifting.Lifted`).
         """
         w: list[Any] = [None] * self.work
         out: list[list[arb]] = [[arb(0)] * n for n in self.out_sizes]
@@ -346,53 +350,6 @@ def _choice(a: arb, b: arb, op: int) -> arb:
     first = alo >= bhi if op == ca.OP_FMAX else ahi <= blo
     second = ahi <= blo if op == ca.OP_FMAX else alo >= bhi
     return arb(1) if first else arb(0) if second else interval(0.0, 1.0)
-
-
-@dataclass(frozen=True)
-class Lifted:
-    """A function with lifted non-smooth operations (module docstring): g(inputs..., selectors), smooth in the
-    inputs, with g = f when every selector takes its value at the point.
-
-    Attributes:
-        function: g, an SX function of f's inputs and one more input, the selectors (one per lifted operation,
-            in instruction order).
-        kinds: the operation of each selector (``ca.OP_SIGN``, ``OP_FMAX``, ``OP_FMIN`` or ``OP_FABS``).
-    """
-
-    function: ca.Function
-    kinds: tuple[int, ...]
-
-    @staticmethod
-    def of(f: ca.Function, program: Program) -> Lifted:
-        """Replay ``program`` (``f``'s instruction list) on CasADi symbols, each lifted operation by its selector."""
-        x = [ca.SX.sym(f"x{i}", f.sparsity_in(i)) for i in range(f.n_in())]
-        kinds = tuple(op for op, *_ in program.steps if op in LIFTABLE)
-        sel = ca.SX.sym("selectors", len(kinds))
-        w: list[Any] = [None] * program.work
-        out: list[list[Any]] = [[ca.SX(0)] * n for n in program.out_sizes]
-        j = 0
-        for op, o, i, c in program.steps:
-            if op == ca.OP_CONST:
-                w[o[0]] = ca.SX(c)
-            elif op == ca.OP_INPUT:
-                w[o[0]] = x[i[0]].nz[i[1]]
-            elif op == ca.OP_OUTPUT:
-                out[o[0]][o[1]] = w[i[0]]
-            elif op in LIFTABLE:
-                a = w[i[0]]
-                if op == ca.OP_SIGN:
-                    w[o[0]] = sel[j]
-                elif op == ca.OP_FABS:
-                    w[o[0]] = sel[j] * a
-                else:
-                    w[o[0]] = w[i[1]] + sel[j] * (a - w[i[1]])
-                j += 1
-            elif op in BINARY:
-                w[o[0]] = ca.SX.binary(op, w[i[0]], w[i[1]])
-            else:
-                w[o[0]] = ca.SX.unary(op, w[i[0]])
-        outs = [ca.vertcat(*v) if v else ca.SX(0, 1) for v in out]
-        return Lifted(ca.Function(f"{f.name()}_lifted", [*x, sel], outs, {"cse": True}), kinds)
 
 
 @dataclass(frozen=True)
@@ -458,6 +415,8 @@ class IntervalFunction:
             return
         base = self.f
         if self.program.liftable:
+            from assc_verify.certify.lifting import Lifted
+
             self.lifted = Lifted.of(self.f, self.program)
             self.lifted_program = Program.of(self.lifted.function)
             base = self.lifted.function
