@@ -202,7 +202,7 @@ def test_the_energy_candidate_decreases_and_the_potential_alone_is_refused() -> 
     law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", robot)
     region = Region(tuple(robot.lower), tuple(robot.upper), rate=2.0, t_max=0.0)
     good = search_decrease(law, load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy"), robot, region, setpoint=SETPOINT)
-    assert good.decreases and good.counterexample is None
+    assert good.decreases and good.counterexample is None and good.derivative == "exact"
     V = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only")
     bad = search_decrease(law, V, robot, region, setpoint=SETPOINT)
     ce = bad.counterexample
@@ -290,7 +290,8 @@ def test_a_numpy_only_candidate_gets_differences_whose_stated_error_holds() -> N
         _, dV, tol, _ = fn(0.0, phi, dq, np.zeros(0))
         assert abs(dV - (-2.0 * float(dq @ dq))) <= tol
     region = Region(tuple(arm.lower), tuple(arm.upper), rate=2.0, t_max=0.0)
-    assert search_decrease(law, _np_energy, arm, region, setpoint=SETPOINT, examples=200).decreases
+    res = search_decrease(law, _np_energy, arm, region, setpoint=SETPOINT, examples=200)
+    assert res.decreases and res.derivative == "central differences"
     ce = search_decrease(law, _np_potential, arm, region, setpoint=SETPOINT, examples=200).counterexample
     assert ce is not None
     e = np.array(SETPOINT) - np.array(ce["phi"])

@@ -216,6 +216,10 @@ def stability(d: dict[str, Any]) -> None:
 def candidate(d: dict[str, Any], robot: Any) -> None:
     """``assc-verify stability --controller ... --lyapunov ...``: the search's outcome."""
     head = f"candidate {d['candidate']} along {d['controller']} on {robot.name}"
+    if d["derivative"] != "exact":
+        note(
+            f"{d['candidate']} or {d['controller']} is NumPy-only: dV/dt by central differences, with their error bound"
+        )
     ce = d["counterexample"]
     if ce is None:
         print(f"{head}: no state with dV/dt > 0 in {d['examples']} examples (searched, not certified)")

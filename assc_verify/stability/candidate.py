@@ -84,6 +84,8 @@ class CandidateResult:
         counterexample: the shrunk state (t, phi, dphi, W, V, dVdt, e_norm), or None.
         examples: hypothesis examples.
         controller, candidate: names.
+        derivative: ``"exact"`` (CasADi's, of a candidate and a law written with ``ops``) or
+            ``"central differences"`` (a NumPy-only candidate or law, with its stated error bound).
     """
 
     decreases: bool
@@ -91,6 +93,7 @@ class CandidateResult:
     examples: int
     controller: str
     candidate: str
+    derivative: str = "exact"
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -99,6 +102,7 @@ class CandidateResult:
             "examples": self.examples,
             "controller": self.controller,
             "candidate": self.candidate,
+            "derivative": self.derivative,
             "rounding": ROUNDING,
         }
 
@@ -310,6 +314,7 @@ def search_decrease(
     if len(region.phi_lower) != n:
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
     fn = candidate_function(controller, V, robot, setpoint, name)
+    how = "central differences" if callable(fn) and not hasattr(fn, "n_in") else "exact"
     signal_norm = _signal_norm(controller, robot, setpoint, region.signal) if region.signal else None
     lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
 
@@ -343,7 +348,7 @@ def search_decrease(
         with _without_local_constants():
             x = find(strategy, fails, settings=cfg, random=random.Random(seed))
     except NoSuchExample:
-        return CandidateResult(True, None, examples, controller.name, name or getattr(V, "__name__", "V"))
+        return CandidateResult(True, None, examples, controller.name, name or getattr(V, "__name__", "V"), how)
     v, dv, _, e = evaluate(x)
     ce = {"t": x[0], "phi": list(x[1]), "dphi": list(x[2]), "W": list(x[3]), "V": v, "dVdt": dv, "e_norm": e}
-    return CandidateResult(False, ce, examples, controller.name, name or getattr(V, "__name__", "V"))
+    return CandidateResult(False, ce, examples, controller.name, name or getattr(V, "__name__", "V"), how)
