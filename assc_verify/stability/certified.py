@@ -56,7 +56,7 @@ from assc_verify.certify.interval import IntervalFunction, bounds, interval
 from assc_verify.certify.norm import maximise_norm
 from assc_verify.errors import OptionError
 from assc_verify.stability.constants import UUBConstants, uub_constants
-from assc_verify.stability.lyapunov import OUTPUTS, ClosedLoop
+from assc_verify.stability.lyapunov import OUTPUTS, ClosedLoop, mass_rate
 from assc_verify.stability.search import Counterexample, corrected_eta1
 
 Array = NDArray[np.float64]
@@ -103,10 +103,7 @@ def skew_function(loop: ClosedLoop) -> ca.Function:
     theta = ca.DM(model.nominal)
     y = ca.SX.sym("y", 2 * n + 1)
     phi, dphi = _tube(loop, y)
-    xs, vs = ca.SX.sym("x", n), ca.SX.sym("v", n)
-    Ms = model.casadi_terms(xs, vs, theta).M
-    Mdot = ca.Function("Mdot", [xs, vs], [ca.horzcat(*[ca.jtimes(Ms[:, j], xs, vs) for j in range(n)])])(phi, dphi)
-    N = Mdot - 2 * model.casadi_terms(phi, dphi, theta).C
+    N = mass_rate(model, phi, dphi, theta) - 2 * model.casadi_terms(phi, dphi, theta).C
     return ca.Function("skew", [y], [ca.vec(N + N.T)])
 
 

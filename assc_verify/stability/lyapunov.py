@@ -44,6 +44,15 @@ OUTPUTS = (
 )  # fmt: skip
 
 
+def mass_rate(model: Any, phi: Any, dphi: Any, theta: Any) -> Any:
+    """dM/dt = sum_k dM/dphi_k dphi_k of a dynamics model along (phi, dphi) (SX), by CasADi's jtimes on M of
+    fresh symbols, so that it is exact whatever expressions phi and dphi are."""
+    n = model.n
+    xs, vs = ca.SX.sym("x", n), ca.SX.sym("v", n)
+    Ms = model.casadi_terms(xs, vs, theta).M
+    return ca.Function("Mdot", [xs, vs], [ca.horzcat(*[ca.jtimes(Ms[:, j], xs, vs) for j in range(n)])])(phi, dphi)
+
+
 class _GainInput(CasadiOps):
     """The CasADi backend with the fuzzy gain replaced by a given expression
     (:meth:`ClosedLoop.gain_input_function`)."""
@@ -136,9 +145,7 @@ class ClosedLoop:
         M, C, G, F = model.casadi_terms(phi, dphi, theta)
         ddphi = ca.solve(M, tau - tau_d - ca.mtimes(C, dphi) - G - F)
         sdot = ddphid - ddphi + g.L2 * dz
-        xs, vs = ca.SX.sym("x", n), ca.SX.sym("v", n)
-        Ms = model.casadi_terms(xs, vs, theta).M  # dM/dt = sum_k dM/dphi_k dphi_k, by CasADi's jtimes
-        Mdot = ca.Function("Mdot", [xs, vs], [ca.horzcat(*[ca.jtimes(Ms[:, j], xs, vs) for j in range(n)])])(phi, dphi)
+        Mdot = mass_rate(model, phi, dphi, theta)
         x = ca.vertcat(z, dz, phid, dphid, ddphid)
         h = rbf(CASADI, x, CENTRES, g.b)
         psi = eq4_psi(ca.mtimes, M, C, G, F, dphid, ddphid, z, dz, g.L2)
