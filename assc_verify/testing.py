@@ -110,8 +110,8 @@ def assert_decreases(
 
     Args:
         controller: a law (built-in name, ``FILE.py:NAME`` or a Controller); V: ``FILE.py:V`` or the function;
-        robot: a Robot; region: a :class:`~assc_verify.stability.candidate.Region` (default the joint limits,
-        |dphi_i| <= 2 rad/s).
+        robot: a Robot; region: a :class:`~assc_verify.stability.candidate.Region` (default the joint limits in
+        the model's coordinates, :meth:`~assc_verify.stability.candidate.Region.of_robot`, |dphi_i| <= 2 rad/s).
     """
     from assc_verify.control import load_controller, make_controller
     from assc_verify.control.laws import Controller
@@ -121,7 +121,7 @@ def assert_decreases(
     if law is None:
         law = load_controller(controller, robot) if ":" in controller else make_controller(controller)
     fn = load_candidate(V) if isinstance(V, str) else V
-    reg = region or Region(tuple(robot.lower), tuple(robot.upper), t_max=0.0 if setpoint is not None else 50.0)
+    reg = region or Region.of_robot(robot, t_max=0.0 if setpoint is not None else 50.0)
     res = search_decrease(law, fn, robot, reg, setpoint=setpoint, examples=examples)
     ce = res.counterexample
     if ce is not None:

@@ -326,3 +326,22 @@ def test_a_region_outside_a_ball_of_a_named_signal() -> None:
             make_controller("pdg"), V, robot, Region(*box, signal="s", outside_signal=0.1), setpoint=[0.1] * 3
         )
     assert info.value.option == "signal" and "its signals: none" in str(info.value)
+
+
+def test_the_region_of_a_robot_is_its_joint_box_in_the_models_angles() -> None:
+    """Region.of_robot on the paper's robot (phi3 = q2 + q3): its bounds equal the extremes of T q over the 8
+    corners of the joint box, exactly; on the two-link arm (T = I) they are the joint limits."""
+    import itertools
+
+    from assc_verify.robots.scorbot.robot import scorbot
+    from assc_verify.stability.candidate import Region
+
+    robot = scorbot()
+    corners = np.array([[(lo, hi)[k] for k, lo, hi in zip(c, robot.lower, robot.upper, strict=True)]
+                        for c in itertools.product((0, 1), repeat=3)])  # fmt: skip
+    phi = corners @ robot.angle_map.T.T
+    region = Region.of_robot(robot, rate=1.0)
+    assert np.array_equal(region.phi_lower, phi.min(axis=0)) and np.array_equal(region.phi_upper, phi.max(axis=0))
+    assert region.phi_upper[2] > robot.upper[2]  # phi3 reaches past q3's own limit
+    arm = _two_link()
+    assert np.array_equal(Region.of_robot(arm).phi_lower, arm.lower)

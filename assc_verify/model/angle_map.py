@@ -89,6 +89,13 @@ class AngleMap:
         """URDF joint angles (or rates) from paper angles (or rates)."""
         return _vectors("phi", phi, self.n) @ self.T_inv.T
 
+    def phi_box(self, q_lower: ArrayLike, q_upper: ArrayLike) -> tuple[Array, Array]:
+        """The smallest box of paper angles that holds phi = T q for every q in the box [q_lower, q_upper]."""
+        lo, hi = _vectors("q_lower", q_lower, self.n), _vectors("q_upper", q_upper, self.n)
+        if lo.shape != (self.n,) or hi.shape != (self.n,):
+            raise ShapeError("q box", (lo.shape, hi.shape), f"two ({self.n},) vectors")
+        return np.minimum(self.T * lo, self.T * hi).sum(axis=1), np.maximum(self.T * lo, self.T * hi).sum(axis=1)
+
     # generalised forces
     def tau_q_from_phi(self, tau_phi: ArrayLike) -> Array:
         """tau_q = T^T tau_phi [N m]."""

@@ -63,6 +63,12 @@ class Region:
     signal: str = ""
     outside_signal: float = 0.0
 
+    @classmethod
+    def of_robot(cls, robot: Any, **kw: Any) -> Region:
+        """The region over the robot's joint limits, in its dynamics model's coordinates (phi = T q), and ``kw``."""
+        lo, hi = robot.angle_map.phi_box(robot.lower, robot.upper)
+        return cls(tuple(float(v) for v in lo), tuple(float(v) for v in hi), **kw)
+
     def __post_init__(self) -> None:
         lo, hi = np.asarray(self.phi_lower, dtype=float), np.asarray(self.phi_upper, dtype=float)
         if lo.shape != hi.shape or lo.ndim != 1 or not np.all(np.isfinite(lo)) or not np.all(np.isfinite(hi)):

@@ -84,9 +84,6 @@ def _candidate(args: argparse.Namespace) -> int:
             raise OptionError("--setpoint", args.setpoint, "expected joint angles [rad], comma-separated") from None
         if len(setpoint) != robot.n or not all(np.isfinite(setpoint)):
             raise OptionError("--setpoint", args.setpoint, f"needs {robot.n} finite angles for {robot.name}")
-    T = np.asarray(robot.angle_map.T, dtype=float)  # phi = T q: the box of phi over the joint box of q
-    lo = np.minimum(T * robot.lower, T * robot.upper).sum(axis=1)
-    hi = np.maximum(T * robot.lower, T * robot.upper).sum(axis=1)
     signal, bound = "", 0.0
     if args.outside_signal is not None:
         signal, _, r = args.outside_signal.rpartition(":")
@@ -96,8 +93,10 @@ def _candidate(args: argparse.Namespace) -> int:
             bound = float("nan")
         if not signal.isidentifier() or not (0 <= bound < float("inf")):
             raise OptionError("--outside-signal", args.outside_signal, "expected NAME:R, R a finite number >= 0")
-    region = Region(tuple(lo), tuple(hi), rate=args.rate, t_max=0.0 if setpoint is not None else 50.0,
-                    outside_error=args.outside_error, signal=signal, outside_signal=bound)  # fmt: skip
+    region = Region.of_robot(
+        robot, rate=args.rate, t_max=0.0 if setpoint is not None else 50.0, outside_error=args.outside_error,
+        signal=signal, outside_signal=bound,
+    )  # fmt: skip
     name = args.lyapunov.rpartition(":")[2]
     res = search_decrease(law, V, robot, region, setpoint=setpoint, examples=args.examples, seed=args.seed, name=name)
     d = res.to_dict()
