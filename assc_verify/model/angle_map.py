@@ -92,8 +92,9 @@ class AngleMap:
     def phi_box(self, q_lower: ArrayLike, q_upper: ArrayLike) -> tuple[Array, Array]:
         """The smallest box of paper angles that holds phi = T q for every q in the box [q_lower, q_upper]."""
         lo, hi = _vectors("q_lower", q_lower, self.n), _vectors("q_upper", q_upper, self.n)
-        if lo.shape != (self.n,) or hi.shape != (self.n,):
-            raise ShapeError("q box", (lo.shape, hi.shape), f"two ({self.n},) vectors")
+        for name, v in (("q_lower", lo), ("q_upper", hi)):
+            if v.shape != (self.n,):
+                raise ShapeError(name, v.shape, f"({self.n},)")
         return np.minimum(self.T * lo, self.T * hi).sum(axis=1), np.maximum(self.T * lo, self.T * hi).sum(axis=1)
 
     # generalised forces
