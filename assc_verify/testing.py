@@ -103,10 +103,20 @@ def assert_physically_consistent(urdf: Any) -> None:
 
 
 def assert_decreases(
-    controller: Any, V: Any, robot: Any, region: Any = None, *, setpoint: Any = None, examples: int = 200
+    controller: Any,
+    V: Any,
+    robot: Any,
+    region: Any = None,
+    *,
+    setpoint: Any = None,
+    examples: int = 200,
+    certify: bool = False,
+    boxes: int = 8000,
 ) -> None:
     """No state of the region where the candidate's exact dV/dt along the closed loop is positive (a hypothesis
-    search; :func:`assc_verify.stability.candidate.search_decrease`); fails with the state and dV/dt.
+    search; :func:`assc_verify.stability.candidate.search_decrease`); fails with the state and dV/dt.  With
+    ``certify``, also that the interval branch and bound proves dV/dt < 0 on the whole region within ``boxes``
+    boxes (:func:`assc_verify.stability.candidate.certify_decrease`); fails with its bracket of sup dV/dt.
 
     Args:
         controller: a law (built-in name, ``FILE.py:NAME`` or a Controller); V: ``FILE.py:V`` or the function;
@@ -115,7 +125,7 @@ def assert_decreases(
     """
     from assc_verify.control import load_controller, make_controller
     from assc_verify.control.laws import Controller
-    from assc_verify.stability.candidate import Region, load_candidate, search_decrease
+    from assc_verify.stability.candidate import Region, certify_decrease, load_candidate, search_decrease
 
     law = controller if isinstance(controller, Controller) else None
     if law is None:
@@ -129,6 +139,16 @@ def assert_decreases(
             f"dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {_fmt(ce['phi'])} rad, "
             f"dphi = {_fmt(ce['dphi'])} rad/s (||e|| = {ce['e_norm']:.4g} rad, V = {ce['V']:.4g})"
         )
+    if certify:
+        cert = certify_decrease(law, fn, robot, reg, setpoint=setpoint, max_boxes=boxes)
+        if cert.verdict != "decreases":
+            b = cert.bound
+            st = cert.state
+            where = "" if st is None else f" at phi = {_fmt(st['phi'])} rad, dphi = {_fmt(st['dphi'])} rad/s"
+            raise AssertionError(
+                f"dV/dt < 0 not certified ({cert.verdict}): sup dV/dt in [{b.found:.4g}, {b.bound:.4g}] after "
+                f"{b.boxes} boxes{where}"
+            )
 
 
 def joint_states(robot: Any, rate: float = 2.0) -> st.SearchStrategy[tuple[np.ndarray, np.ndarray]]:

@@ -171,6 +171,33 @@ def test_a_box_budget_that_runs_out_says_so_and_the_bound_still_holds() -> None:
     assert not res.converged and res.boxes <= 6 and res.bound >= 1.0 and res.open_boxes > 0
 
 
+def test_a_threshold_stops_the_search_once_the_sign_is_known() -> None:
+    """Two computations of the sign of a supremum: the closed form (sup of -(x - 0.3)^2 - y^2 - 0.1 over [-1, 1]^2
+    is -0.1; sup of sin(x) cos(y) is 1) and the branch and bound with decide = 0, which stops as soon as its bound
+    is below 0 or a point above it, in fewer boxes than closing the gap to 1e-6 takes, and still brackets the
+    supremum."""
+    from assc_verify.certify.bnb import branch_and_bound
+
+    x = ca.SX.sym("x", 2)
+    F = IntervalFunction(ca.Function("f", [x], [-((x[0] - 0.3) ** 2) - x[1] ** 2 - 0.1]))
+
+    def box_bound(a, b):
+        return float(F.enclose([(a, b)]).upper[0][0])
+
+    def point(p):
+        return -((p[0] - 0.3) ** 2) - p[1] ** 2 - 0.1
+
+    neg = branch_and_bound(box_bound, point, [-1, -1], [1, 1], rtol=1e-6, decide=0.0)
+    full = branch_and_bound(box_bound, point, [-1, -1], [1, 1], rtol=1e-6)
+    assert neg.converged and neg.found <= -0.1 <= neg.bound < 0 and neg.boxes < full.boxes
+    pos = maximise(ca.Function("g", [x], [ca.sin(x[0]) * ca.cos(x[1])]), [-2, -2], [2, 2], rtol=1e-9)
+    quick = branch_and_bound(lambda a, b: box_bound(a, b) + 2.0, lambda p: 0.5, [-1, -1], [1, 1], decide=0.0)
+    assert quick.converged and quick.found == 0.5 and quick.boxes == 1 and pos.found <= 1.0 <= pos.bound
+    with pytest.raises(OptionError) as info:
+        branch_and_bound(box_bound, point, [-1, -1], [1, 1], decide=float("nan"))
+    assert info.value.option == "decide"
+
+
 def test_bad_inputs_are_refused_by_name() -> None:
     x, y = ca.SX.sym("x", 2), ca.SX.sym("y")
     two = ca.Function("two", [x, y], [x[0] * y])

@@ -33,11 +33,11 @@ def _pytest(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 def test_the_plugin_is_registered_and_the_users_test_file_passes() -> None:
     """The pytest11 entry point names assc_verify.testing, pytest offers its --assc-robot option, and
     docs/examples/two_link/test_two_link.py (model against URDF, skew-symmetry, Christoffel, physical
-    consistency, PD plus gravity's energy, a joint-state strategy) passes."""
+    consistency, PD plus gravity's energy searched and certified, a joint-state strategy) passes."""
     assert "assc_verify.testing" in {e.value for e in entry_points(group="pytest11")}
     assert "--assc-robot" in _pytest("--help").stdout
     out = _pytest(str(TWO_LINK / "test_two_link.py"))
-    assert out.returncode == 0 and "3 passed" in out.stdout, out.stdout + out.stderr
+    assert out.returncode == 0 and "4 passed" in out.stdout, out.stdout + out.stderr
 
 
 def test_a_wrong_model_fails_the_users_test_with_the_term_and_the_numbers(tmp_path: Path) -> None:
@@ -74,3 +74,23 @@ def test_the_strategies_draw_inside_their_ranges(g: ASSCGains, box: tuple) -> No
         assert (rng.low <= v <= rng.high) if rng is not None else v == f.default
     lo, hi = box
     assert np.all(lo <= hi) and np.all(lo >= [-1.0, 0.0]) and np.all(hi <= [1.0, 5.0])
+
+
+def test_a_decrease_that_cannot_be_certified_fails_with_the_bracket() -> None:
+    """assert_decreases(certify=True) over a region holding dq = 0 (where the energy's dV/dt = -Kd |dq|^2 is 0, so
+    no interval bound is below 0) fails, naming the verdict and the bracket of sup dV/dt; the same call with the
+    search alone passes."""
+    import pytest
+
+    from assc_verify.robots.scorbot.robot import named_robot
+    from assc_verify.stability.candidate import Region
+    from assc_verify.testing import assert_decreases
+
+    arm = named_robot(str(ROOT / "urdf" / "two_link_planar.urdf"))
+    laws = ROOT / "docs" / "examples" / "controllers"
+    law, energy = f"{laws / 'pd_gravity.py'}:pd_gravity", f"{laws / 'lyapunov.py'}:energy"
+    region = Region((0.5, 0.3), (0.5, 0.3), rate=2.0, t_max=0.0)
+    assert_decreases(law, energy, arm, region, setpoint=[0.5, 0.3], examples=50)
+    with pytest.raises(AssertionError) as info:
+        assert_decreases(law, energy, arm, region, setpoint=[0.5, 0.3], examples=50, certify=True, boxes=300)
+    assert "not certified (undecided)" in str(info.value) and "sup dV/dt in [" in str(info.value)

@@ -223,7 +223,7 @@ def test_the_exact_derivative_of_the_energy_is_minus_kd_dq_squared() -> None:
     rng = np.random.default_rng(4)
     for _ in range(2000):
         phi, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
-        _, dV, tol, _ = (float(v) for v in fn(0.0, phi, dq, np.zeros(0)))
+        _, dV, tol, *_ = (float(v) for v in fn(0.0, phi, dq, np.zeros(0)))
         assert abs(dV - (-2.0 * float(dq @ dq))) <= max(tol, 1e-12)
 
     def vector(ops, t, phi, dphi, W, ref, model):
@@ -235,8 +235,9 @@ def test_the_exact_derivative_of_the_energy_is_minus_kd_dq_squared() -> None:
 
 
 def test_the_candidate_command_exits_0_1_and_2() -> None:
-    """``assc-verify stability --controller ... --lyapunov ...``: 0 when no state with dV/dt > 0 is found, 1 with
-    the counterexample, 2 with one line for a missing candidate or a set point of the wrong size."""
+    """``assc-verify stability --controller ... --lyapunov ...``: 0 when no state with dV/dt > 0 is found (with
+    --certify, only when dV/dt < 0 is certified), 1 with the counterexample or a certificate still undecided, 2
+    with one line for a missing candidate, a set point of the wrong size or an angle range with LO > HI."""
     exe = [
         sys.executable,
         "-m",
@@ -253,14 +254,101 @@ def test_the_candidate_command_exits_0_1_and_2() -> None:
 
     good = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", *tail)
     assert good.returncode == 0 and "no state with dV/dt > 0" in good.stdout, good.stderr
+    proof = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", *tail, "--certify", "--angles", "0.5,0.3",
+                "--outside-rate", "0.1")  # fmt: skip
+    assert proof.returncode == 0 and "certified: dV/dt < 0 on the whole region" in proof.stdout, proof.stderr
+    wide = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", *tail, "--certify", "--boxes", "500", "--json")
+    assert wide.returncode == 1 and '"verdict": "undecided"' in wide.stdout, wide.stderr
     bad = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:potential_only", *tail, "--json")
     assert bad.returncode == 1 and '"decreases": false' in bad.stdout
     for extra in (
         ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:nope", *tail],
         ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", "--robot", urdf, "--setpoint", "1,2,3"],
+        ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", *tail, "--angles", "1:0,0"],
     ):
         out = run(*extra)
         assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+def test_a_positive_dv_dt_that_is_only_rounding_is_not_reported() -> None:
+    """At the set point with dq = -1e-20 rad/s the damping torque Kd dq is lost against G in doubles, and the
+    double-precision dV/dt of the energy is +4.7e-62 (exact: -Kd |dq|^2 = -4e-40).  Two computations of its sign,
+    doubles and arb balls at the same state: the balls say it is not positive, and the search over the set
+    point's rates (where hypothesis tries such rates) reports nothing."""
+    from assc_verify.stability.candidate import _certified_sign, derivative_function, load_candidate, search_decrease
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    V = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy")
+    fn = derivative_function(law, V, arm, SETPOINT)
+    state = (0.0, tuple(SETPOINT), (-1e-20, -1e-20), ())
+    _, dV, tol, *_ = (float(v) for v in fn(0.0, SETPOINT, [-1e-20, -1e-20], np.zeros(0)))
+    assert dV > tol > 0  # the doubles' artefact the balls must catch
+    positive = _certified_sign(fn)
+    assert positive is not None and not positive(state) and positive((0.0, (0.0, 0.0), (0.0, -1.0), ())) is False
+    res = search_decrease(law, V, arm, _energy_region((0.5, 0.3), 0.0), setpoint=SETPOINT, examples=300)
+    assert res.decreases, res.counterexample
+    pot = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only")
+    assert _certified_sign(derivative_function(law, pot, arm, SETPOINT))((0.0, (0.0, 0.0), (0.0, -1.0), ()))
+
+
+def _energy_region(phi: tuple[float, float], outside_rate: float):
+    from assc_verify.stability.candidate import Region
+
+    return Region(phi, phi, rate=2.0, t_max=0.0, outside_rate=outside_rate)
+
+
+@pytest.mark.parametrize("phi", [(0.5, 0.3), (1.2, -0.7)])
+def test_the_certificate_proves_the_energy_decreases_outside_a_ball_of_rates(phi: tuple[float, float]) -> None:
+    """Two computations of sup dV/dt over |dq_i| <= 2 rad/s, ||dq|| >= 0.1 rad/s at a fixed configuration of the
+    two-link arm (PD plus gravity, the energy candidate): the closed form -Kd 0.1^2 = -0.02 (Kd = 2) and the
+    interval branch and bound on CasADi's exact dV/dt.  The bound is below 0 (certified decrease), no lower than
+    -0.02 (it is sound), and its found point lies in the region with dV/dt <= -0.02; at 20,000 random states of
+    the region CasADi's dV/dt in doubles never exceeds the bound."""
+    from assc_verify.stability.candidate import certify_decrease, derivative_function, load_candidate
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    V = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy")
+    cert = certify_decrease(law, V, arm, _energy_region(phi, 0.1), setpoint=SETPOINT, max_boxes=8000)
+    b = cert.bound
+    assert cert.verdict == "decreases" and cert.state is None
+    assert cert.coordinates == ("dphi1", "dphi2") and cert.fixed["phi1"] == phi[0]
+    assert -0.02 - 1e-12 <= b.bound < 0 and b.found <= -0.02 + 1e-12
+    assert np.linalg.norm(b.argbest) >= 0.1 and np.all(np.abs(b.argbest) <= 2.0)
+    fn = derivative_function(law, V, arm, SETPOINT)
+    rng = np.random.default_rng(11)
+    dq = rng.uniform(-2.0, 2.0, (20_000, 2))
+    dq = dq[np.linalg.norm(dq, axis=1) >= 0.1]
+    dV = np.asarray(fn.map(dq.shape[0])(0.0, np.tile(phi, (dq.shape[0], 1)).T, dq.T, np.zeros((0, dq.shape[0])))[1])
+    assert dV.max() <= b.bound
+    assert cert.to_dict()["sup_dVdt"]["bound"] == b.bound
+
+
+def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_cannot() -> None:
+    """The checker fed wrong candidates objects.  (1) Kp |e|^2 / 2 alone over the joint box: a state where dV/dt
+    > 0 on arb balls, and there the closed form -Kp e^T dq agrees with the certified value to 1e-9.  (2) The energy
+    over a region holding dq = 0, where dV/dt = 0: never "decreases" (the bound stays >= 0).  (3) A law written in
+    NumPy only is refused by name."""
+    from assc_verify.stability.candidate import Region, certify_decrease, load_candidate
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    region = Region.of_robot(arm, rate=2.0, t_max=0.0)
+    cert = certify_decrease(law, load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only"), arm, region,
+                            setpoint=SETPOINT, max_boxes=2000)  # fmt: skip
+    assert cert.verdict == "increases" and cert.state is not None
+    st = cert.state
+    e = np.array(SETPOINT) - np.array(st["phi"])
+    assert st["dVdt"] > 0 and st["dVdt"] == pytest.approx(-20.0 * float(e @ np.array(st["dphi"])), rel=1e-9)
+    assert np.all(np.abs(st["dphi"]) <= 2.0) and np.all(np.abs(st["phi"]) <= np.pi)
+    energy = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy")
+    held = certify_decrease(law, energy, arm, _energy_region((0.5, 0.3), 0.0), setpoint=SETPOINT, max_boxes=3000)
+    assert held.verdict == "undecided" and held.bound.bound >= 0 and not held.bound.converged
+    numpy_law = load_controller(f"{EXAMPLES / 'numpy_only.py'}:saturated_pd", arm)
+    with pytest.raises(UserModelError) as info:
+        certify_decrease(numpy_law, energy, arm, region, setpoint=SETPOINT)
+    assert "written with ops" in str(info.value) and "energy" in str(info.value)
 
 
 def _np_energy(ops, t, phi, dphi, W, ref, model):
@@ -287,7 +375,7 @@ def test_a_numpy_only_candidate_gets_differences_whose_stated_error_holds() -> N
     rng = np.random.default_rng(5)
     for _ in range(500):
         phi, dq = rng.uniform(-np.pi, np.pi, 2), rng.uniform(-2, 2, 2)
-        _, dV, tol, _ = fn(0.0, phi, dq, np.zeros(0))
+        _, dV, tol, *_ = fn(0.0, phi, dq, np.zeros(0))
         assert abs(dV - (-2.0 * float(dq @ dq))) <= tol
     region = Region(tuple(arm.lower), tuple(arm.upper), rate=2.0, t_max=0.0)
     res = search_decrease(law, _np_energy, arm, region, setpoint=SETPOINT, examples=200)

@@ -10,7 +10,9 @@ A found maximum is a lower estimate of the true maximum; this search returns bot
 Boxes are taken best-first (largest upper bound first) and split in two along their widest side (measured in
 units of the initial box's sides); a box whose upper bound is below ``found`` is dropped.  The search stops when
 the relative gap (bound - found) / max(|found|, |bound|) reaches ``rtol`` (default 1 %), or the gap reaches
-``atol``, or after ``max_boxes`` boxes; the result says which.
+``atol``, or, given a threshold ``decide``, as soon as the bound is below it or a found value above it (the
+sign of sup - decide is then known), or after ``max_boxes`` boxes; the result says which.  A box bound of -inf
+(+inf for ``min``) drops the box: a box wholly outside the set searched.
 """
 
 from __future__ import annotations
@@ -104,6 +106,7 @@ def branch_and_bound(
     label: str = "",
     split_scale: Any = None,
     keep_leaves: bool = False,
+    decide: float | None = None,
 ) -> BoundResult:
     """The best-first search of the module docstring, for any certified box bound.
 
@@ -120,9 +123,11 @@ def branch_and_bound(
             sides): a box is split along the side widest in these units, so a smaller unit splits that side
             sooner.
         keep_leaves: keep the final paving (:attr:`BoundResult.leaves`).
+        decide: stop once the supremum (infimum) is known to lie on one side of this value: the bound below it
+            or a found value above it (the other way round for ``min``); ``converged`` is then True.
 
     Raises:
-        OptionError: a bad box, tolerance, budget, sense or split scale.
+        OptionError: a bad box, tolerance, budget, sense, split scale or threshold.
     """
     if sense not in ("max", "min"):
         raise OptionError("sense", sense, "must be 'max' or 'min'")
@@ -136,8 +141,11 @@ def branch_and_bound(
         raise OptionError("rtol", rtol, "must be in (0, 1) (or give atol > 0)")
     if max_boxes < 1:
         raise OptionError("max_boxes", max_boxes, "must be at least 1")
+    if decide is not None and not np.isfinite(decide):
+        raise OptionError("decide", decide, "must be a finite number (or None)")
     n = lo0.size
     sign = 1.0 if sense == "max" else -1.0
+    threshold = None if decide is None else sign * float(decide)
     scale = np.where(hi0 > lo0, hi0 - lo0, 1.0)
     if split_scale is not None:
         scale = np.atleast_1d(np.asarray(split_scale, dtype=float))
@@ -171,6 +179,9 @@ def branch_and_bound(
     while heap:
         top = -heap[0][0]
         if top - best <= atol or _relgap(best, top) <= rtol:
+            converged = True
+            break
+        if threshold is not None and (top < threshold or best > threshold):
             converged = True
             break
         if boxes >= max_boxes:

@@ -223,11 +223,32 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
     ce = d["counterexample"]
     if ce is None:
         print(f"{head}: no state with dV/dt > 0 in {d['examples']} examples (searched, not certified)")
+    else:
+        print(
+            f"{head}: FAILS: dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {fmt_phi(ce['phi'])} rad, "
+            f"dphi = {fmt_phi(ce['dphi'])} rad/s, ||e|| = {ce['e_norm']:.4g} rad (V = {ce['V']:.4g})"
+        )
+    cert = d.get("certified")
+    if cert is None:
         return
-    print(
-        f"{head}: FAILS: dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {fmt_phi(ce['phi'])} rad, "
-        f"dphi = {fmt_phi(ce['dphi'])} rad/s, ||e|| = {ce['e_norm']:.4g} rad (V = {ce['V']:.4g})"
-    )
+    b = cert["sup_dVdt"]
+    found = "no point" if b["found"] is None else f"{b['found']:.5g}"
+    upper = "inf" if b["bound"] is None else f"{b['bound']:.5g}"
+    bracket = f"sup dV/dt in [{found}, {upper}] ({b['boxes']} boxes over {', '.join(cert['coordinates'])})"
+    if cert["verdict"] == "decreases":
+        print(f"certified: dV/dt < 0 on the whole region; {bracket}")
+    elif cert["verdict"] == "increases":
+        st = cert["state"]
+        print(
+            f"certified: dV/dt >= {st['dVdt']:.5g} > 0 at phi = {fmt_phi(st['phi'])} rad, "
+            f"dphi = {fmt_phi(st['dphi'])} rad/s; {bracket}"
+        )
+    else:
+        print(
+            f"not certified: {bracket} still holds 0 at the budget (more --boxes; near a state where dV/dt = 0 no "
+            "interval bound shows it <= 0: exclude such states with --outside-rate, --outside-error or "
+            "--outside-signal; over wide angles the bound loses the terms' cancellations: narrow --angles)"
+        )
 
 
 def robot_stability(d: dict[str, Any], robot: Any) -> None:

@@ -243,17 +243,34 @@ def build_parser() -> argparse.ArgumentParser:
         "--outside-error", type=nonneg_float, default=0.0, help="with --lyapunov: only states with ||e|| >= this [rad]"
     )
     b.add_argument(
+        "--outside-rate",
+        type=nonneg_float,
+        default=0.0,
+        help="with --lyapunov: only states with ||dphi_d - dphi|| >= this [rad/s]",
+    )
+    b.add_argument(
         "--outside-signal",
         default=None,
         help="with --lyapunov: NAME:R, only states where the law's signal NAME (e.g. s) has a norm >= R",
     )
     b.add_argument(
-        "--certify",
-        action="store_true",
-        help="also certify eps_m, the corrected bound and a box of counterexamples (interval branch and bound)",
+        "--angles",
+        default=None,
+        help="with --lyapunov: the joint angles' box [rad], LO:HI per joint, comma-separated (one value fixes "
+        "that angle); default the robot's joint limits",
     )
     b.add_argument(
-        "--boxes", type=positive_int, default=8000, help="with --certify: eps_m's box budget (default 8000, ~45 s)"
+        "--certify",
+        action="store_true",
+        help="also certify (interval branch and bound): the paper's eps_m, corrected bound and a box of "
+        "counterexamples; with --lyapunov, the sign of sup dV/dt over the region (exit 0 only when dV/dt < 0 "
+        "is certified)",
+    )
+    b.add_argument(
+        "--boxes",
+        type=positive_int,
+        default=8000,
+        help="with --certify: the box budget (default 8000: ~45 s for eps_m, ~5 s for a two-link candidate)",
     )
     b.add_argument("--json", action="store_true", help="print one JSON object")
 

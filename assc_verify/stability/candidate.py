@@ -11,13 +11,15 @@ disturbance,
 
 is CasADi's exact derivative of the candidate's own expression.  hypothesis then searches a stated region (a
 box of the state and of t, optionally outside a ball of the tracking error e = phi_d - phi) for a state
-where dV/dt > 0, pushing dV/dt up (``hypothesis.target``) and shrinking what it finds.  dV/dt is a sum of
-terms computed in double precision; a state counts only where dV/dt exceeds :data:`ROUNDING` times the sum of
-their magnitudes, so that a derivative that is zero in exact arithmetic (dV/dt = -dq^T Kd dq at dq = 0) is not
+where dV/dt > 0, pushing dV/dt up (``hypothesis.target``) and shrinking what it finds.  dV/dt is computed in
+double precision, then a state counts only where the same expression evaluated on arb balls (outward rounding,
+:mod:`assc_verify.certify.interval`) at that state is above 0, so that a derivative that is not positive in
+exact arithmetic (dV/dt = -dq^T Kd dq at a tiny dq, whose damping torque is lost against G in doubles) is not
 reported for its rounding.  The reference is the robot's own path, or a set point.
 
-Where the search finds nothing, that is a search, not a proof (the certified branch and bound of
-:mod:`assc_verify.certify` applies to the library's own stability argument).
+Where the search finds nothing, that is a search, not a proof: :func:`certify_decrease` is the proof, the
+certified branch and bound of :mod:`assc_verify.certify` on the same expression over the whole region (practical
+for a few coordinates: a fixed configuration's rates, a narrow box of angles).
 """
 
 from __future__ import annotations
@@ -36,7 +38,8 @@ from assc_verify.errors import OptionError, UserModelError
 Array = NDArray[np.float64]
 
 ROUNDING = 1e-9
-"""A state counts as dV/dt > 0 only above this times the sum of the derivative's terms' magnitudes."""
+"""A state counts as dV/dt > 0 only above this times the sum of the derivative's terms' magnitudes (and, for an
+exact derivative, only where its enclosure on arb balls at the state is above 0)."""
 
 
 @dataclass(frozen=True)
@@ -50,6 +53,8 @@ class Region:
         t_max: t in [0, t_max] [s].
         outside_error: only states with ||e|| >= this [rad] (0: the whole box but e = 0 and dphi = 0 both,
             the equilibrium, where dV/dt = 0).
+        outside_rate: only states with ||de|| >= this [rad/s], de = dphi_d - dphi (for a candidate whose dV/dt
+            is zero wherever the arm follows the reference's rate, as -dq^T Kd dq is).
         signal, outside_signal: only states where the law's named signal (one of its ``signals``, e.g. the
             sliding variable ``s``) has a norm >= outside_signal ("" for no such condition).
     """
@@ -60,6 +65,7 @@ class Region:
     weight: float = 1.0
     t_max: float = 50.0
     outside_error: float = 0.0
+    outside_rate: float = 0.0
     signal: str = ""
     outside_signal: float = 0.0
 
@@ -75,7 +81,7 @@ class Region:
             raise OptionError("region", (self.phi_lower, self.phi_upper), "needs finite joint bounds of one size")
         if np.any(lo > hi):
             raise OptionError("region", (self.phi_lower, self.phi_upper), "needs lower <= upper on every joint")
-        for name in ("rate", "weight", "t_max", "outside_error", "outside_signal"):
+        for name in ("rate", "weight", "t_max", "outside_error", "outside_rate", "outside_signal"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v >= 0):
                 raise OptionError(name, v, "must be a finite number >= 0")
@@ -134,9 +140,11 @@ def load_candidate(spec: str) -> Callable[..., Any]:
 
 
 def derivative_function(
-    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = ""
+    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "", signal: str = ""
 ) -> Any:
-    """(V, dV/dt, the sum of dV/dt's terms' magnitudes, ||e||) as a CasADi function of (t, phi, dphi, W).
+    """(V, dV/dt, :data:`ROUNDING` times the sum of dV/dt's terms' magnitudes, ||e||, ||de||, ||signal||) as a
+    CasADi function of (t, phi, dphi, W); e = phi_d - phi [rad], de = dphi_d - dphi [rad/s], and the law's named
+    signal (0 without one).
 
     Raises:
         UserModelError: the candidate fails on CasADi symbols or is not a scalar.
@@ -180,9 +188,10 @@ def derivative_function(
     f = ca.vertcat(dphi, ddphi, ca.vec(out.weight_rate)[:nw] if nw else ca.SX(0, 1))
     terms = ca.vertcat(ca.jacobian(v, t), ca.jacobian(v, x).T * f)
     dV = ca.sum1(terms)
-    e = phid - phi
     tol = ROUNDING * ca.sum1(ca.fabs(terms))
-    return ca.Function("candidate", [t, phi, dphi, W], [v, dV, tol, ca.norm_2(e)])
+    sig = ca.norm_2(ca.vec(out.signals[signal])) if signal else ca.SX(0)
+    norms = [ca.norm_2(phid - phi), ca.norm_2(dphid - dphi), sig]
+    return ca.Function("candidate", [t, phi, dphi, W], [v, dV, tol, *norms])
 
 
 class _NumpyLoop:
@@ -217,7 +226,7 @@ class _NumpyLoop:
 
 
 def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, who: str) -> Any:
-    """(V, dV/dt, its error bound, ||e||) of a candidate that runs in NumPy only: dV/dt by central differences
+    """(V, dV/dt, its error bound, ||e||, ||de||) of a candidate that runs in NumPy only: dV/dt by central differences
     along the closed loop's flow, D(h) = (V(t + h, x + h f) - V(t - h, x - h f)) / 2h, with h = 1e-4 times the
     state's scale.  Its error is estimated as |D(h) - D(2h)| (the truncation, second order) plus 8 eps
     max|V| / h (the rounding); a state counts only where dV/dt exceeds that."""
@@ -238,7 +247,7 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
         ddphi = np.linalg.solve(M, np.asarray(out.command, dtype=float) - C @ dphi - G - F)
         return dphi, ddphi, np.asarray(out.weight_rate, dtype=float)[: W.size]
 
-    def fn(t: float, phi: Array, dphi: Array, W: Array) -> tuple[float, float, float, float]:
+    def fn(t: float, phi: Array, dphi: Array, W: Array) -> tuple[float, float, float, float, float]:
         phi, dphi, W = (np.asarray(a, dtype=float).ravel() for a in (phi, dphi, W))
         f = flow(t, phi, dphi, W)
         h0 = 1e-4 / max(1.0, float(np.max(np.abs(np.concatenate(f)))))
@@ -251,7 +260,8 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
         v = value(t, phi, dphi, W)
         d1, d2 = D(h0), D(2 * h0)
         tol = abs(d1 - d2) + 8 * np.finfo(float).eps * max(abs(v), 1e-300) / h0
-        return v, d1, tol, float(np.linalg.norm(loop.ref(t)[0] - phi))
+        ref = loop.ref(t)
+        return v, d1, tol, float(np.linalg.norm(ref[0] - phi)), float(np.linalg.norm(ref[1] - dphi))
 
     return fn
 
@@ -279,7 +289,7 @@ def _signal_norm(controller: Any, robot: Any, setpoint: Any, signal: str) -> Cal
 def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "") -> Any:
     """:func:`derivative_function` for a candidate written with ``ops``; for one that fails on CasADi symbols (a
     NumPy-only V), the central differences of :func:`_numpy_derivative` with their stated error.  Either returns
-    (V, dV/dt, the tolerance below which dV/dt > 0 is not reported, ||e||) at (t, phi, dphi, W)."""
+    (V, dV/dt, the tolerance below which dV/dt > 0 is not reported, ||e||, ||de||, ...) at (t, phi, dphi, W)."""
     who = name or getattr(V, "__name__", "V")
     try:
         with warnings.catch_warnings():
@@ -291,6 +301,32 @@ def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpo
     except Exception:  # noqa: S110 - the law itself is NumPy-only: the differences of the NumPy loop instead
         pass
     return _numpy_derivative(controller, V, robot, setpoint, who)
+
+
+def _certified_sign(fn: Any) -> Callable[[tuple], bool] | None:
+    """Whether dV/dt > 0 at a state, decided on arb balls: CasADi's expression evaluated with outward rounding
+    at the state's doubles (:mod:`assc_verify.certify.interval`), True only where its enclosure is above 0.
+
+    The double-precision value can be positive where the exact one is not: at a tiny rate the damping torque
+    Kd dq is lost when added to G, and the terms left over are the rounding's (the tolerance of
+    :data:`ROUNDING` scales with the terms, not with the torques they were rounded against).  None for an
+    expression with an operation that has no interval form (the tolerance alone decides then).
+    """
+    from flint import arb
+
+    from assc_verify.certify.interval import Program, bounds
+
+    try:
+        program = Program.of(fn)
+    except OptionError:
+        return None
+
+    def positive(x: tuple) -> bool:
+        t, ph, dph, w = x
+        balls = [[arb(float(t))], [arb(float(v)) for v in ph], [arb(float(v)) for v in dph], [arb(float(v)) for v in w]]
+        return bounds(program.run(balls)[1][0])[0] > 0
+
+    return positive
 
 
 def search_decrease(
@@ -321,6 +357,7 @@ def search_decrease(
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
     fn = candidate_function(controller, V, robot, setpoint, name)
     how = "central differences" if callable(fn) and not hasattr(fn, "n_in") else "exact"
+    positive = _certified_sign(fn) if how == "exact" else None
     signal_norm = _signal_norm(controller, robot, setpoint, region.signal) if region.signal else None
     lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
 
@@ -334,20 +371,22 @@ def search_decrease(
         st.tuples(*[floats(-region.weight, region.weight)] * nw),
     )
 
-    def evaluate(x: tuple) -> tuple[float, float, float, float]:
+    def evaluate(x: tuple) -> tuple[float, float, float, float, float]:
         t, ph, dph, w = x
         out = fn(t, np.array(ph), np.array(dph), np.array(w))
-        return tuple(float(v) for v in out)  # type: ignore[return-value]
+        return tuple(float(v) for v in out[:5])  # type: ignore[return-value]
 
     def fails(x: tuple) -> bool:
-        v, dv, tol, e = evaluate(x)
-        if e < region.outside_error:
+        v, dv, tol, e, de = evaluate(x)
+        if e < region.outside_error or de < region.outside_rate:
             return False
         if signal_norm is not None and signal_norm(*x) < region.outside_signal:
             return False
         if currently_in_test_context():
             target(dv / max(tol, 1e-300), label="dV/dt over its tolerance")
-        return bool(np.isfinite(dv) and dv > tol)
+        if not (np.isfinite(dv) and dv > tol):
+            return False
+        return positive is None or positive(x)
 
     cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
     try:
@@ -355,6 +394,156 @@ def search_decrease(
             x = find(strategy, fails, settings=cfg, random=random.Random(seed))
     except NoSuchExample:
         return CandidateResult(True, None, examples, controller.name, name or getattr(V, "__name__", "V"), how)
-    v, dv, _, e = evaluate(x)
+    v, dv, _, e, _ = evaluate(x)
     ce = {"t": x[0], "phi": list(x[1]), "dphi": list(x[2]), "W": list(x[3]), "V": v, "dVdt": dv, "e_norm": e}
     return CandidateResult(False, ce, examples, controller.name, name or getattr(V, "__name__", "V"), how)
+
+
+@dataclass(frozen=True)
+class CertifiedDecrease:
+    """The certified branch and bound of a candidate's dV/dt over a region (:func:`certify_decrease`).
+
+    Attributes:
+        verdict: ``"decreases"`` (the certified supremum of dV/dt over the region is below 0: dV/dt < 0 at every
+            state of it), ``"increases"`` (a state of the region where dV/dt > 0, on arb balls) or
+            ``"undecided"`` (the bracket still holds 0 when the box budget ran out; e.g. a region that holds a
+            state where dV/dt = 0, which no interval bound can show to be <= 0: exclude it with outside_error,
+            outside_rate or outside_signal).
+        bound: the bracket of sup dV/dt over the region (:class:`~assc_verify.certify.bnb.BoundResult`;
+            ``found`` -inf when no evaluated point lay certainly inside the region).
+        coordinates: the state's coordinates the search split, in the order of ``bound.argbest``.
+        fixed: the coordinates none of dV/dt and the region's conditions depend on (or of zero width), and the
+            value each was fixed at.
+        state: where dV/dt > 0 was found (``"increases"``): t, phi, dphi, W and dV/dt; else None.
+        controller, candidate: names.
+    """
+
+    verdict: str
+    bound: Any
+    coordinates: tuple[str, ...]
+    fixed: dict[str, float]
+    state: dict[str, Any] | None
+    controller: str
+    candidate: str
+
+    def to_dict(self) -> dict[str, Any]:
+        def finite(v: float) -> float | None:
+            return float(v) if np.isfinite(v) else None
+
+        b = self.bound.to_dict()
+        b.update(found=finite(self.bound.found), bound=finite(self.bound.bound), gap=finite(self.bound.gap))
+        return {
+            "verdict": self.verdict,
+            "sup_dVdt": b,
+            "coordinates": list(self.coordinates),
+            "fixed": self.fixed,
+            "state": self.state,
+            "controller": self.controller,
+            "candidate": self.candidate,
+        }
+
+
+def certify_decrease(
+    controller: Any,
+    V: Callable[..., Any],
+    robot: Any,
+    region: Region,
+    *,
+    setpoint: Any = None,
+    max_boxes: int = 8000,
+    rtol: float = 0.01,
+    progress: bool = False,
+    name: str = "",
+) -> CertifiedDecrease:
+    """The supremum of the candidate's exact dV/dt over the region, bracketed by the interval branch and bound
+    of :mod:`assc_verify.certify` (a proof, where the search of :func:`search_decrease` is a search).
+
+    The state x = (t, phi, dphi, W) ranges over the region's box; CasADi's dV/dt (:func:`derivative_function`)
+    is enclosed on arb balls over each box (its natural and mean-value forms).  A box on which ||e||, ||de|| or
+    the named signal's norm is certainly below the region's radius lies outside the region and is dropped; a
+    point counts only where it is certainly inside.  It stops as soon as the sign of sup dV/dt is known (the
+    bound below 0, or a point with dV/dt > 0), or at ``rtol``, or after ``max_boxes`` boxes.  Coordinates that
+    neither dV/dt nor the region's conditions depend on (t for a set point and a fixed law, say) are fixed, so
+    the boxes are cut only where it matters; the branch and bound is practical up to about six coordinates.
+
+    Raises:
+        OptionError: a region of another size than the robot, a signal the law does not have, a region with no
+            state in it; UserModelError: a candidate or law that does not run on CasADi symbols (NumPy-only:
+            its derivative by differences has no enclosure) or a candidate that is not a scalar.
+    """
+    import casadi as ca
+
+    from assc_verify.certify.bnb import branch_and_bound
+    from assc_verify.certify.interval import IntervalFunction, bounds
+
+    n, nw = robot.n, controller.weight_count(robot.n)
+    who = name or getattr(V, "__name__", "V")
+    if len(region.phi_lower) != n:
+        raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
+    if region.signal:
+        _signal_norm(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
+            fn = derivative_function(controller, V, robot, setpoint, name, region.signal)
+    except UserModelError as exc:
+        if "scalar" in exc.reason:
+            raise
+        need = "the certificate needs the candidate and the law written with ops (CasADi symbols)"
+        raise UserModelError(who, need, "lyapunov candidate") from exc
+    except Exception as exc:  # the law on symbols: whatever it raises is why it cannot be enclosed
+        why = "it calls NumPy on them" if isinstance(exc, FutureWarning) else f"{type(exc).__name__}: {exc}"
+        raise UserModelError(
+            who,
+            f"the certificate needs the candidate and the law {controller.name} written with ops (CasADi "
+            f"symbols); {why}",
+            "lyapunov candidate",
+        ) from exc
+    names = ["t", *[f"phi{i + 1}" for i in range(n)], *[f"dphi{i + 1}" for i in range(n)]]
+    names += [f"W{i + 1}" for i in range(nw)]
+    lo = np.concatenate([[0.0], region.phi_lower, np.full(n, -region.rate), np.full(nw, -region.weight)])
+    hi = np.concatenate([[region.t_max], region.phi_upper, np.full(n, region.rate), np.full(nw, region.weight)])
+    x = ca.SX.sym("x", lo.size)
+    _, dV, _, e, de, sig = fn(x[0], x[1 : 1 + n], x[1 + n : 1 + 2 * n], x[1 + 2 * n :])
+    radii = [(1, region.outside_error), (2, region.outside_rate), (3, region.outside_signal if region.signal else 0.0)]
+    conditions = [(k, r) for k, r in radii if r > 0]
+    outs = ca.vertcat(dV, e, de, sig)
+    used = [k for k in range(lo.size) if hi[k] > lo[k] and ca.depends_on(outs, x[k])]
+    fixed = {names[k]: float(0.5 * (lo[k] + hi[k])) for k in range(lo.size) if k not in used}
+    if not used:
+        used = [0]  # nothing varies: one coordinate of zero width
+        fixed.pop(names[0])
+    xs = ca.SX.sym("xs", len(used))
+    full = [xs[used.index(k)] if k in used else ca.SX(fixed[names[k]]) for k in range(lo.size)]
+    F = IntervalFunction(ca.Function("dVdt", [xs], [ca.substitute(outs, x, ca.vertcat(*full))]))
+
+    def box_bound(a: Array, b: Array) -> float:
+        enc = F.enclose([(a, b)])
+        if any(enc.upper[0][k] < r for k, r in conditions):
+            return -np.inf  # the whole box lies inside an excluded ball
+        return float(enc.upper[0][0])
+
+    def point_value(p: Array) -> float:
+        from flint import arb
+
+        (out,) = F.program.run([[arb(float(v)) for v in p]])
+        if any(bounds(out[k])[0] < r for k, r in conditions):
+            return -np.inf  # not certainly inside the region
+        return bounds(out[0])[0]  # dV/dt is at least this at p (certified)
+
+    res = branch_and_bound(
+        box_bound, point_value, lo[used], hi[used], rtol=rtol, max_boxes=max_boxes, progress=progress,
+        label=f"dV/dt of {who}", decide=0.0,
+    )  # fmt: skip
+    if not np.isfinite(res.bound) and res.bound < 0:
+        raise OptionError("region", region, "holds no state outside the stated balls")
+    state = None
+    if res.found > 0:
+        p = dict(zip([names[k] for k in used], res.argbest.tolist(), strict=True))
+        vec = [p.get(nm, fixed.get(nm)) for nm in names]
+        state = {
+            "t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :],
+            "dVdt": res.found,
+        }  # fmt: skip
+    verdict = "decreases" if res.bound < 0 else ("increases" if res.found > 0 else "undecided")
+    return CertifiedDecrease(verdict, res, tuple(names[k] for k in used), fixed, state, controller.name, who)

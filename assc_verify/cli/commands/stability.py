@@ -4,6 +4,8 @@ sampled-data limit (the paper's), or with ``--robot`` the n-joint argument on an
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 from typing import Any
 
 from assc_verify.cli import format as fmt
@@ -64,13 +66,11 @@ def _candidate(args: argparse.Namespace) -> int:
     from assc_verify.control.user import check_law
     from assc_verify.errors import OptionError
     from assc_verify.robots.scorbot.robot import named_robot, scorbot
-    from assc_verify.stability.candidate import Region, load_candidate, search_decrease
+    from assc_verify.stability.candidate import Region, certify_decrease, load_candidate, search_decrease
 
     if args.lyapunov is None or args.controller is None:
         missing = "--lyapunov" if args.lyapunov is None else "--controller"
         raise OptionError(missing, None, "give both --controller LAW and --lyapunov FILE.py:V")
-    if args.certify:
-        raise OptionError("--certify", args.lyapunov, "certifies the paper's own argument; leave it out here")
     robot = named_robot(args.robot) if args.robot is not None else scorbot()
     law = law_from_spec(args.controller)
     if user_law(args.controller):
@@ -95,13 +95,45 @@ def _candidate(args: argparse.Namespace) -> int:
             raise OptionError("--outside-signal", args.outside_signal, "expected NAME:R, R a finite number >= 0")
     region = Region.of_robot(
         robot, rate=args.rate, t_max=0.0 if setpoint is not None else 50.0, outside_error=args.outside_error,
-        signal=signal, outside_signal=bound,
+        outside_rate=args.outside_rate, signal=signal, outside_signal=bound,
     )  # fmt: skip
+    if args.angles is not None:
+        lo, hi = _angle_box(args.angles, robot)
+        region = dataclasses.replace(region, phi_lower=lo, phi_upper=hi)
     name = args.lyapunov.rpartition(":")[2]
     res = search_decrease(law, V, robot, region, setpoint=setpoint, examples=args.examples, seed=args.seed, name=name)
     d = res.to_dict()
+    ok = res.decreases
+    if args.certify:
+        cert = certify_decrease(
+            law, V, robot, region, setpoint=setpoint, max_boxes=args.boxes, progress=not args.json, name=name
+        )
+        d["certified"] = cert.to_dict()
+        ok = ok and cert.verdict == "decreases"
     if args.json:
         fmt.print_json(d)
     else:
         fmt.candidate(d, robot)
-    return EXIT_OK if res.decreases else EXIT_FINDING
+    return EXIT_OK if ok else EXIT_FINDING
+
+
+def _angle_box(text: str, robot: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """``--angles LO:HI,...`` (one value: that angle fixed) as the region's joint box [rad].
+
+    Raises:
+        OptionError: not one finite LO <= HI (or a value) per joint.
+    """
+    from assc_verify.errors import OptionError
+
+    lo, hi = [], []
+    parts = text.split(",")
+    try:
+        for part in parts:
+            a, _, b = part.partition(":")
+            lo.append(float(a))
+            hi.append(float(b) if b else float(a))
+    except ValueError:
+        raise OptionError("--angles", text, "expected LO:HI (or one value) per joint [rad], comma-separated") from None
+    if len(lo) != robot.n or not all(map(math.isfinite, lo + hi)) or any(a > b for a, b in zip(lo, hi, strict=True)):
+        raise OptionError("--angles", text, f"needs {robot.n} finite ranges LO:HI with LO <= HI for {robot.name}")
+    return tuple(lo), tuple(hi)

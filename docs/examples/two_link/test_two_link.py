@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 
 from assc_verify.robots.scorbot.robot import named_robot
+from assc_verify.stability.candidate import Region
 from assc_verify.testing import (
     assert_christoffel,
     assert_decreases,
@@ -43,6 +44,13 @@ def test_pd_plus_gravity_decreases_the_energy(robot):
 
 
 TWO_LINK = named_robot(str(URDF))
+
+
+def test_the_decrease_is_certified_at_a_configuration_for_rates_outside_a_ball():
+    # a proof, not a search: the interval branch and bound over |dq_i| <= 2 rad/s, ||dq|| >= 0.1 rad/s
+    region = Region((1.2, -0.7), (1.2, -0.7), rate=2.0, t_max=0.0, outside_rate=0.1)
+    law, energy = f"{LAWS / 'pd_gravity.py'}:pd_gravity", f"{LAWS / 'lyapunov.py'}:energy"
+    assert_decreases(law, energy, TWO_LINK, region, setpoint=[0.5, 0.3], certify=True)
 
 
 @settings(max_examples=50, deadline=None)
