@@ -7,7 +7,6 @@ import dataclasses
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from assc_verify.errors import OptionError
 from assc_verify.model.checkers import (
@@ -26,13 +25,14 @@ from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_
 from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.urdf import load_scorbot
+from assc_verify.testing import joint_states
 
 _MODEL = load_scorbot()
 _PARAMS = PaperParameters()
 _SYM = SymbolicPaperModel()
-_BOX = zip(_MODEL.lower, _MODEL.upper, strict=True)
-q_st = st.tuples(*[st.floats(float(lo), float(hi)) for lo, hi in _BOX]).map(np.array)
-v_st = st.tuples(*[st.floats(-2.0, 2.0)] * 3).map(np.array)
+_STATES = joint_states(_MODEL, rate=2.0)  # the pytest plugin's strategy: q inside the joint limits, |dq_i| <= 2
+q_st = _STATES.map(lambda s: s[0])
+v_st = _STATES.map(lambda s: s[1])
 
 
 @pytest.fixture(scope="module")

@@ -15,14 +15,14 @@ from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
 from assc_verify.robots.scorbot.urdf import default_urdf_path, load_scorbot
+from assc_verify.testing import joint_states
 from assc_verify.trajectory import CallablePath, LinePath, sample_trajectory
 
 _MODEL = load_scorbot()
 _KIN = CasadiKinematics(_MODEL)
 _IK = {e: PathIK(_MODEL, options=IKOptions(elbow=e), reach=ScorbotClosedFormIK()) for e in ("up", "down")}
 _CLOSED = ScorbotClosedFormIK()
-_BOX = zip(_MODEL.lower, _MODEL.upper, strict=True)
-q_st = st.tuples(*[st.floats(float(lo), float(hi)) for lo, hi in _BOX]).map(np.array)
+q_st = joint_states(_MODEL).map(lambda s: s[0])  # the pytest plugin's strategy: inside the joint limits
 
 
 def _pinocchio_fk(model: RigidBodyModel, q: np.ndarray, frame: str) -> np.ndarray:
@@ -39,16 +39,17 @@ _YOURDF = yourdfpy.URDF.load(str(default_urdf_path()), build_scene_graph=True, l
 def test_casadi_pinocchio_yourdfpy_fk_agree(q: np.ndarray) -> None:
     """Three FKs of the wrist point (CasADi from Pinocchio's placements, Pinocchio, yourdfpy): 1e-15 m.
 
-    yourdfpy (through trimesh's scene graph) leaves a joint transform unchanged for an angle below
-    about 1e-9 rad (measured: q2 = 5e-10 rad gives the q2 = 0 pose), so against yourdfpy the bound
-    is 1e-15 m plus 1e-9 rad times the arm's 0.47 m reach.
+    yourdfpy (through trimesh's scene graph) leaves a joint transform unchanged for an angle below a
+    tolerance (measured from the zero pose: 3.2e-9 rad for joints 2 and 3, 1.2e-8 rad for joint 1;
+    q = (0, 0, 4.3e-9) rad was once found 9.5e-10 m off), so against yourdfpy the bound is 1e-15 m
+    plus 2e-8 rad (the three joints' tolerances, rounded up) times the arm's 0.47 m reach.
     """
     p_ca = _KIN.position(q)
     p_pin = _pinocchio_fk(_MODEL, q, "wrist")
     _YOURDF.update_cfg(dict(zip(_YOURDF.actuated_joint_names, q, strict=True)))
     p_yd = _YOURDF.get_transform("wrist", "base_link")[:3, 3]
     assert np.abs(p_ca - p_pin).max() < 1e-15
-    assert np.abs(p_ca - p_yd).max() < 1e-15 + 1e-9 * 0.47
+    assert np.abs(p_ca - p_yd).max() < 1e-15 + 2e-8 * 0.47
 
 
 def test_fk_works_for_another_serial_chain() -> None:

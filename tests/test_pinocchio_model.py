@@ -5,17 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from assc_verify.errors import ShapeError
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.urdf import load_scorbot
+from assc_verify.testing import joint_states
 
 _MODEL = load_scorbot()
-_BOX = zip(_MODEL.lower, _MODEL.upper, strict=True)
-q_st = st.tuples(*[st.floats(float(lo), float(hi)) for lo, hi in _BOX]).map(np.array)
-v_st = st.tuples(*[st.floats(-2.0, 2.0)] * 3).map(np.array)
+_STATES = joint_states(_MODEL, rate=2.0)  # the pytest plugin's strategy: q inside the joint limits, |dq_i| <= 2
+q_st = _STATES.map(lambda s: s[0])
+v_st = _STATES.map(lambda s: s[1])
 
 
 def test_batch_and_single_shapes(scorbot: RigidBodyModel) -> None:
