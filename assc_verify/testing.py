@@ -10,7 +10,7 @@ Assertions that fail with the sample and the numbers:
 * :func:`assert_decreases`: a Lyapunov candidate along a law's closed loop (:mod:`assc_verify.stability.
   candidate`), searched by hypothesis.
 
-hypothesis strategies: :func:`joint_states` (inside a robot's joint limits and a rate bound), :func:`boxes`
+hypothesis strategies: :func:`joint_states` (inside a robot's joint and rate limits), :func:`boxes`
 (sub-boxes of a box), :func:`gains` (a gain bundle with every assumed value inside its plausible range).  The
 fixture ``robot`` is the paper's Scorbot-ER, or ``--assc-robot NAME_OR_URDF`` on the pytest command line, or
 ``@pytest.mark.parametrize("robot", [...], indirect=True)``.
@@ -151,11 +151,28 @@ def assert_decreases(
             )
 
 
-def joint_states(robot: Any, rate: float = 2.0) -> st.SearchStrategy[tuple[np.ndarray, np.ndarray]]:
-    """(q, dq): joint angles inside the robot's limits [rad] and rates with |dq_i| <= rate [rad/s]."""
+DEFAULT_RATE = 2.0
+"""[rad/s] the rate bound of a joint whose URDF gives no velocity limit (0 or none): the library's assumed
+rate limit of the paper's robot."""
+
+
+def joint_states(robot: Any, rate: float | None = None) -> st.SearchStrategy[tuple[np.ndarray, np.ndarray]]:
+    """(q, dq): joint angles inside the robot's limits [rad] and rates inside its rate limits [rad/s].
+
+    Args:
+        robot: anything with ``lower`` and ``upper`` joint limits (a Robot, a RigidBodyModel), and optionally
+            ``velocity_limit``.
+        rate: |dq_i| <= rate for every joint; default each joint's velocity limit (:data:`DEFAULT_RATE` where
+            the URDF gives none).
+    """
     lo, hi = np.asarray(robot.lower, dtype=float), np.asarray(robot.upper, dtype=float)
+    if rate is None:
+        v = np.asarray(getattr(robot, "velocity_limit", np.zeros_like(lo)), dtype=float)
+        limits = np.where(np.isfinite(v) & (v > 0), v, DEFAULT_RATE)
+    else:
+        limits = np.full(lo.size, float(rate))
     q = st.tuples(*[st.floats(float(a), float(b)) for a, b in zip(lo, hi, strict=True)])
-    dq = st.tuples(*[st.floats(-rate, rate)] * len(lo))
+    dq = st.tuples(*[st.floats(-float(r), float(r)) for r in limits])
     return st.tuples(q, dq).map(lambda x: (np.array(x[0]), np.array(x[1])))
 
 

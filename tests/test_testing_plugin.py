@@ -12,12 +12,14 @@ import subprocess
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 from hypothesis import given, settings
 
 from assc_verify.control.laws import ASSCGains
-from assc_verify.testing import boxes, gains
+from assc_verify.robots.scorbot.robot import named_robot
+from assc_verify.testing import boxes, gains, joint_states
 
 ROOT = Path(__file__).resolve().parents[1]
 TWO_LINK = ROOT / "docs" / "examples" / "two_link"
@@ -94,3 +96,35 @@ def test_a_decrease_that_cannot_be_certified_fails_with_the_bracket() -> None:
     with pytest.raises(AssertionError) as info:
         assert_decreases(law, energy, arm, region, setpoint=[0.5, 0.3], examples=50, certify=True, boxes=300)
     assert "not certified (undecided)" in str(info.value) and "sup dV/dt in [" in str(info.value)
+
+
+_LIMITS = SimpleNamespace(lower=[-1.0, 0.0], upper=[1.0, 2.0], velocity_limit=[3.0, 0.0])
+_ARM = named_robot(str(ROOT / "urdf" / "two_link_planar.urdf"))
+
+
+@settings(max_examples=100, deadline=None)
+@given(state=joint_states(_LIMITS), arm_state=joint_states(_ARM))
+def test_joint_states_keep_inside_the_joint_and_rate_limits(state: tuple, arm_state: tuple) -> None:
+    """joint_states draws q inside [lower, upper] and each |dq_i| inside its joint's velocity limit, 2 rad/s where
+    the URDF gives 0; on the two-link arm inside its URDF's limits (pi rad, 3 rad/s)."""
+    q, dq = state
+    assert np.all(q >= [-1.0, 0.0]) and np.all(q <= [1.0, 2.0])
+    assert abs(dq[0]) <= 3.0 and abs(dq[1]) <= 2.0
+    q, dq = arm_state
+    assert np.all(q >= _ARM.lower) and np.all(q <= _ARM.upper) and np.all(np.abs(dq) <= _ARM.velocity_limit)
+    assert np.all(_ARM.velocity_limit == 3.0)
+
+
+def test_joint_states_reach_each_joints_own_rate_limit() -> None:
+    """The draws use the whole rate range: a rate above 2.5 rad/s on the joint whose limit is 3 rad/s is found
+    (a strategy that took 2 rad/s for every joint would not draw one), and none above 2 on the joint with none."""
+    from hypothesis import find
+    from hypothesis.errors import NoSuchExample
+
+    fast = find(joint_states(_LIMITS), lambda s: abs(s[1][0]) > 2.5)
+    assert 2.5 < abs(fast[1][0]) <= 3.0
+    try:
+        find(joint_states(_LIMITS), lambda s: abs(s[1][1]) > 2.0, settings=settings(max_examples=300))
+        raise AssertionError("a rate above 2 rad/s on a joint without a velocity limit")
+    except NoSuchExample:
+        pass
