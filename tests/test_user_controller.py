@@ -329,7 +329,7 @@ def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_
     """The checker fed wrong candidates objects.  (1) Kp |e|^2 / 2 alone over the joint box: a state where dV/dt
     > 0 on arb balls, and there the closed form -Kp e^T dq agrees with the certified value to 1e-9.  (2) The energy
     over a region holding dq = 0, where dV/dt = 0: never "decreases" (the bound stays >= 0).  (3) A law written in
-    NumPy only is refused by name."""
+    NumPy only is refused by name, and so is ASSC, whose fuzzy gain is a table lookup without an interval form."""
     from assc_verify.stability.candidate import Region, certify_decrease, load_candidate
 
     arm = _two_link()
@@ -349,6 +349,11 @@ def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_
     with pytest.raises(UserModelError) as info:
         certify_decrease(numpy_law, energy, arm, region, setpoint=SETPOINT)
     assert "written with ops" in str(info.value) and "energy" in str(info.value)
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    with pytest.raises(OptionError) as table:  # the fuzzy gain's table lookup has no interval form
+        certify_decrease(make_controller("assc"), energy, scorbot(), Region.of_robot(scorbot(), outside_rate=0.1))
+    assert table.value.option == "certify" and "OP_CALL" in str(table.value)
 
 
 def _np_energy(ops, t, phi, dphi, W, ref, model):

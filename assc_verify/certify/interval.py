@@ -253,6 +253,12 @@ BINARY = {**_BINARY_SMOOTH, **_BINARY_OTHER}
 SUPPORTED = frozenset(UNARY) | frozenset(BINARY) | {ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT}
 
 
+def _op_name(op: int) -> str:
+    """CasADi's name of an operation code (``OP_CALL`` for 48: a call of another function, e.g. a lookup table)."""
+    names = [k for k in dir(ca) if k.startswith("OP_") and getattr(ca, k) == op]
+    return f"{names[0]} ({op})" if names else str(op)
+
+
 @dataclass(frozen=True)
 class Program:
     """An SX function's instruction list, read once: (op, outputs, inputs, constant) per instruction."""
@@ -276,7 +282,9 @@ class Program:
         for k in range(f.n_instructions()):
             op = f.instruction_id(k)
             if op not in SUPPORTED:
-                raise OptionError("function", f.name(), f"uses CasADi operation {op}, which has no interval form here")
+                raise OptionError(
+                    "function", f.name(), f"uses CasADi operation {_op_name(op)}, which has no interval form here"
+                )
             smooth = smooth and op not in NON_SMOOTH
             liftable = liftable and (op not in NON_SMOOTH or op in LIFTABLE)
             const = f.instruction_constant(k) if op == ca.OP_CONST else 0.0

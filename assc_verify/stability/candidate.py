@@ -515,7 +515,12 @@ def certify_decrease(
         fixed.pop(names[0])
     xs = ca.SX.sym("xs", len(used))
     full = [xs[used.index(k)] if k in used else ca.SX(fixed[names[k]]) for k in range(lo.size)]
-    F = IntervalFunction(ca.Function("dVdt", [xs], [ca.substitute(outs, x, ca.vertcat(*full))]))
+    try:
+        F = IntervalFunction(ca.Function("dVdt", [xs], [ca.substitute(outs, x, ca.vertcat(*full))]))
+    except OptionError as exc:  # an operation without an interval form (a table lookup, as the fuzzy gain's)
+        raise OptionError(
+            "certify", f"{controller.name} / {who}", f"cannot be enclosed: dV/dt {exc.reason}; the search still applies"
+        ) from exc
 
     def box_bound(a: Array, b: Array) -> float:
         enc = F.enclose([(a, b)])
