@@ -8,6 +8,7 @@ the same law written with ``ops`` on that engine (to 1e-12 rad).
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -354,6 +355,43 @@ def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_
     with pytest.raises(OptionError) as table:  # the fuzzy gain's table lookup has no interval form
         certify_decrease(make_controller("assc"), energy, scorbot(), Region.of_robot(scorbot(), outside_rate=0.1))
     assert table.value.option == "certify" and "OP_CALL" in str(table.value)
+
+
+def test_the_rate_plane_is_the_closed_form_and_the_command_draws_it(tmp_path) -> None:
+    """Two computations of dV/dt over a plane of rates: CasADi's exact derivative on an 81 x 81 grid (and central
+    differences of the NumPy-only energy on an 11 x 11 grid) and the closed form -Kd (dq1^2 + dq2^2), to 1e-9 of
+    the grid's largest |dV/dt| (differences: 1e-6).  --plot writes candidate_dVdt.png and names it in the JSON;
+    bad joints, a grid too fine for differences and an empty --plot are refused by name."""
+    from assc_verify.stability.candidate import load_candidate, rate_plane
+
+    arm = _two_link()
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
+    energy = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy")
+    state = {"t": 0.0, "phi": [1.2, -0.7], "dphi": [0.3, -0.2], "W": []}
+    plane = rate_plane(law, energy, arm, state, setpoint=SETPOINT)
+    A, B = np.meshgrid(plane["axis"], plane["axis"], indexing="ij")
+    closed = -2.0 * (A**2 + B**2)
+    assert plane["joints"] == (0, 1) and plane["dVdt"].shape == (81, 81) and plane["derivative"] == "exact"
+    assert np.abs(plane["dVdt"] - closed).max() <= 1e-9 * np.abs(closed).max()
+    diff = rate_plane(law, _np_energy, arm, state, setpoint=SETPOINT, points=11)
+    A, B = np.meshgrid(diff["axis"], diff["axis"], indexing="ij")
+    assert diff["derivative"] == "central differences"
+    assert np.abs(diff["dVdt"] + 2.0 * (A**2 + B**2)).max() <= 1e-6 * 16
+    for kw, option in (({"joints": (1, 1)}, "joints"), ({"points": 101}, "points")):
+        with pytest.raises(OptionError) as info:
+            rate_plane(law, _np_energy, arm, state, setpoint=SETPOINT, **kw)
+        assert info.value.option == option
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    base = [sys.executable, "-m", "assc_verify.cli", "stability", "--controller",
+            f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", "--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:potential_only",
+            "--robot", urdf, "--setpoint", "0.5,0.3", "--examples", "50"]  # fmt: skip
+    out = subprocess.run([*base, "--plot", str(tmp_path / "fig"), "--json"], capture_output=True, text=True,
+                         timeout=300)  # fmt: skip
+    png = tmp_path / "fig" / "candidate_dVdt.png"
+    assert out.returncode == 1 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", out.stderr
+    assert json.loads(out.stdout)["figure"] == str(png)
+    empty = subprocess.run([*base, "--plot", ""], capture_output=True, text=True, timeout=300)
+    assert empty.returncode == 2 and len(empty.stderr.strip().splitlines()) == 1 and "plot" in empty.stderr
 
 
 def _np_energy(ops, t, phi, dphi, W, ref, model):

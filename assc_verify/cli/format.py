@@ -228,6 +228,8 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
             f"{head}: FAILS: dV/dt = {ce['dVdt']:.4g} > 0 at t = {ce['t']:.4g} s, phi = {fmt_phi(ce['phi'])} rad, "
             f"dphi = {fmt_phi(ce['dphi'])} rad/s, ||e|| = {ce['e_norm']:.4g} rad (V = {ce['V']:.4g})"
         )
+    if d.get("figure"):
+        print(f"figure: {d['figure']}")
     cert = d.get("certified")
     if cert is None:
         return
@@ -242,6 +244,12 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
         print(
             f"certified: dV/dt >= {st['dVdt']:.5g} > 0 at phi = {fmt_phi(st['phi'])} rad, "
             f"dphi = {fmt_phi(st['dphi'])} rad/s; {bracket}"
+        )
+    elif b["converged"]:
+        print(
+            f"not certified: {bracket}: the supremum is 0 to the bracket's width, so dV/dt < 0 cannot be shown on "
+            "the whole region (dV/dt reaches or nears 0 in it: exclude such states with --outside-rate, "
+            "--outside-error or --outside-signal)"
         )
     else:
         print(

@@ -254,6 +254,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --lyapunov: NAME:R, only states where the law's signal NAME (e.g. s) has a norm >= R",
     )
     b.add_argument(
+        "--plot",
+        default=None,
+        help="with --lyapunov: folder for candidate_dVdt.png, dV/dt over a plane of two joints' rates at the "
+        "counterexample (or at the certificate's largest value, or at rest)",
+    )
+    b.add_argument(
         "--angles",
         default=None,
         help="with --lyapunov: the joint angles' box [rad], LO:HI per joint, comma-separated (one value fixes "

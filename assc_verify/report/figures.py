@@ -566,3 +566,40 @@ def robot_tool_paths(paths: dict[str, np.ndarray], reference: np.ndarray, path: 
     ax.set_title(title)
     ax.legend(fontsize=7)
     return _save(fig, path)
+
+
+def candidate_rate_plane(plane: dict, path: Path, outside_rate: float = 0.0, where: str = "the state") -> Path:
+    """dV/dt of a user's candidate over a plane of two joints' rates (``plane``:
+    :func:`assc_verify.stability.candidate.rate_plane`): red where it increases, blue where it decreases, the zero
+    level in black, the state it was drawn at marked, and (``outside_rate`` > 0: for a set point on a two-joint
+    arm, where the plane is the whole rate space and dphi_d = 0) the ball ||dphi|| < outside_rate the region
+    leaves out, dashed."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    i, j = plane["joints"]
+    axis, dV, st = plane["axis"], plane["dVdt"], plane["state"]
+    fig, ax = plt.subplots(figsize=(6, 5))
+    finite = dV[np.isfinite(dV)]
+    span = float(np.max(np.abs(finite))) if finite.size else 1.0
+    norm = TwoSlopeNorm(vcenter=0.0, vmin=-span or -1.0, vmax=span or 1.0)
+    mesh = ax.pcolormesh(axis, axis, dV.T, cmap="RdBu_r", norm=norm, shading="auto")
+    fig.colorbar(mesh, ax=ax, label="dV/dt")
+    if finite.size and finite.min() < 0 < finite.max():
+        ax.contour(axis, axis, dV.T, levels=[0.0], colors="k", linewidths=1)
+    ax.plot(st["dphi"][i], st["dphi"][j], "k*", ms=12, label=where)
+    if outside_rate > 0:
+        a = np.linspace(0, 2 * np.pi, 181)
+        ax.plot(
+            outside_rate * np.cos(a), outside_rate * np.sin(a), "k--", lw=1, label="||dphi|| < r: not in the region"
+        )
+    phi = ", ".join(f"{v:.3g}" for v in st["phi"])
+    ax.set_xlabel(f"dphi{i + 1} [rad/s]")
+    ax.set_ylabel(f"dphi{j + 1} [rad/s]")
+    ax.set_title(
+        f"dV/dt of {plane['candidate']} along {plane['controller']} ({plane['derivative']})\n"
+        f"at phi = ({phi}) rad, t = {st['t']:.3g} s, the other rates as in the state",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_aspect("equal")
+    return _save(fig, path)

@@ -71,6 +71,11 @@ def _candidate(args: argparse.Namespace) -> int:
     if args.lyapunov is None or args.controller is None:
         missing = "--lyapunov" if args.lyapunov is None else "--controller"
         raise OptionError(missing, None, "give both --controller LAW and --lyapunov FILE.py:V")
+    plot_dir = None
+    if args.plot is not None:
+        from assc_verify.files import prepare_out_dir
+
+        plot_dir = prepare_out_dir(args.plot, option="plot")
     robot = named_robot(args.robot) if args.robot is not None else scorbot()
     law = law_from_spec(args.controller)
     if user_law(args.controller):
@@ -110,11 +115,44 @@ def _candidate(args: argparse.Namespace) -> int:
         )
         d["certified"] = cert.to_dict()
         ok = ok and cert.verdict == "decreases"
+    if plot_dir is not None:
+        d["figure"] = str(_plane_figure(d, law, V, robot, region, setpoint, name, plot_dir))
     if args.json:
         fmt.print_json(d)
     else:
         fmt.candidate(d, robot)
     return EXIT_OK if ok else EXIT_FINDING
+
+
+def _plane_figure(
+    d: dict[str, Any], law: Any, V: Any, robot: Any, region: Any, setpoint: Any, name: str, folder: Any
+) -> Any:
+    """candidate_dVdt.png: dV/dt over a plane of rates at the counterexample, else at the state of the
+    certificate's largest value, else at rest at the set point (or the angle box's centre)."""
+    import numpy as np
+
+    from assc_verify.report import figures
+    from assc_verify.stability.candidate import rate_plane
+
+    cert = d.get("certified") or {}
+    state = d["counterexample"] or cert.get("state")
+    where = "the counterexample" if state is not None else "at rest"
+    if state is None and cert and cert["sup_dVdt"]["found"] is not None:
+        where = "the certificate's largest dV/dt"
+        vec = dict(zip(cert["coordinates"], cert["sup_dVdt"]["argbest"], strict=True)) | cert["fixed"]
+        n, nw = robot.n, law.weight_count(robot.n)
+        state = {
+            "t": vec.get("t", 0.0), "phi": [vec[f"phi{i + 1}"] for i in range(n)],
+            "dphi": [vec[f"dphi{i + 1}"] for i in range(n)], "W": [vec[f"W{i + 1}"] for i in range(nw)],
+        }  # fmt: skip
+    if state is None:
+        mid = 0.5 * (np.asarray(region.phi_lower) + np.asarray(region.phi_upper))
+        phi = np.asarray(setpoint, dtype=float) if setpoint is not None else mid
+        phi = np.clip(phi, region.phi_lower, region.phi_upper)
+        state = {"t": 0.0, "phi": phi.tolist(), "dphi": [0.0] * robot.n, "W": [0.0] * law.weight_count(robot.n)}
+    plane = rate_plane(law, V, robot, state, setpoint=setpoint, rate=region.rate, name=name)
+    ball = region.outside_rate if (robot.n == 2 and setpoint is not None) else 0.0
+    return figures.candidate_rate_plane(plane, folder / "candidate_dVdt.png", outside_rate=ball, where=where)
 
 
 def _angle_box(text: str, robot: Any) -> tuple[tuple[float, ...], tuple[float, ...]]:
