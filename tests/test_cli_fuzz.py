@@ -72,6 +72,8 @@ OPTIONS: dict[str, dict[str, st.SearchStrategy[str | None]]] = {
         "--e-max": st.sampled_from(["0", "-1", "7", "1e6", "inf", "nan", "abc", ""]),
         "--de-max": st.sampled_from(["0", "-0.5", "50", "1e308", "nan", "x"]),
         "--examples": st.sampled_from(["0", "-1", "2.5", "99999999999", "abc", ""]),
+        "--outside-rate": st.sampled_from(["-1", "nan", "inf", "abc", ""]),
+        "--boxes": st.sampled_from(["0", "-5", "2.5", "abc"]),
     },
     "validate-params": {"--samples": st.sampled_from(["0", "3", "-1", "2.5", "100001", "99999999999", "abc", ""])},
     "audit": {
