@@ -24,6 +24,28 @@ SCHEDULER_SCHEMES = ("tcp", "tls")
 """The address schemes of a ``dask scheduler`` that the sweep can reach from another machine."""
 
 
+def check_address(address: Any) -> None:
+    """Refuse, in one line, a scheduler address that is malformed, of a scheme the sweep cannot reach or without
+    a host (no network: what can be said before any work, the output folder included, is begun).
+
+    Raises:
+        OptionError: malformed, of another scheme, or without a host.
+    """
+    from distributed.comm import parse_address
+
+    from assc_verify.errors import OptionError
+
+    if not isinstance(address, str) or "://" not in address:
+        raise OptionError("scheduler", address, "expected tcp://HOST:PORT (the address 'dask scheduler' prints)")
+    scheme, location = parse_address(address)
+    if scheme not in SCHEDULER_SCHEMES:
+        raise OptionError(
+            "scheduler", address, f"unknown scheme {scheme!r}; expected {' or '.join(SCHEDULER_SCHEMES)}://HOST:PORT"
+        )
+    if not location.strip():
+        raise OptionError("scheduler", address, f"has no host; expected {scheme}://HOST:PORT")
+
+
 def check_scheduler(address: str) -> None:
     """Refuse, in one line, a scheduler address that is malformed, of an unknown scheme, unreachable, or whose
     far end does not answer Dask's identity call within :data:`SCHEDULER_TIMEOUT_S` (a server that never
@@ -36,17 +58,11 @@ def check_scheduler(address: str) -> None:
     """
     import asyncio
 
-    from distributed.comm import connect, parse_address
+    from distributed.comm import connect
 
-    from assc_verify.errors import OptionError, ResourceError
+    from assc_verify.errors import ResourceError
 
-    if not isinstance(address, str) or "://" not in address:
-        raise OptionError("scheduler", address, "expected tcp://HOST:PORT (the address 'dask scheduler' prints)")
-    scheme, _ = parse_address(address)
-    if scheme not in SCHEDULER_SCHEMES:
-        raise OptionError(
-            "scheduler", address, f"unknown scheme {scheme!r}; expected {' or '.join(SCHEDULER_SCHEMES)}://HOST:PORT"
-        )
+    check_address(address)
 
     async def identity() -> Any:
         comm = await connect(address, timeout=SCHEDULER_TIMEOUT_S)

@@ -329,11 +329,17 @@ def test_a_scheduler_that_does_not_answer_is_refused(monkeypatch, garbage: bool,
         server.close()
 
 
-def test_a_scheduler_of_an_unknown_scheme_is_bad_input(capsys) -> None:
+def test_a_scheduler_of_an_unknown_scheme_is_bad_input(capsys, tmp_path, monkeypatch) -> None:
+    """Refused in one line before any work (an unknown scheme, no host): no output folder is left where the sweep
+    would have written."""
+    monkeypatch.chdir(tmp_path)
     code, _, err = _run(
         capsys, ["robustness", "--claims", "model.*", "--samples", "2", "--scheduler", "bogus://127.0.0.1:1"]
     )
     assert code == 2 and "unknown scheme 'bogus'" in _one_line(err)
+    assert list(tmp_path.iterdir()) == []
+    code, _, err = _run(capsys, ["robustness", "--claims", "model.*", "--samples", "2", "--scheduler", "tcp://"])
+    assert code == 2 and "has no host" in _one_line(err) and list(tmp_path.iterdir()) == []
 
 
 # ---------------------------------------------------------------- output conventions
