@@ -164,7 +164,7 @@ def test_simulate_plot_draws_the_approximation_error_with_the_runs_own_gain(tmp_
         drawn["err"] = err
         return path
 
-    monkeypatch.setattr(figures, "approximation", approximation)
+    monkeypatch.setattr(figures.runs, "approximation", approximation)  # the module run_figures calls it from
     figures.run_figures(run, tmp_path)
     np.testing.assert_array_equal(drawn["err"], approximation_error(run.result, L2=3.0))
     assert not np.array_equal(drawn["err"], approximation_error(run.result, L2=5.0))
