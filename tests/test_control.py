@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from assc_verify.control import CONTROLLERS, FuzzyGain, make_controller, rbf
+from assc_verify.control import BUILT_IN, FuzzyGain, make_controller, rbf
 from assc_verify.control.laws import CENTRES
 from assc_verify.control.ops import CASADI, NUMPY
 from assc_verify.errors import OptionError, ParameterError
@@ -86,7 +86,7 @@ def test_fuzzy_rejects_bad_shapes() -> None:
         FuzzyGain(output_half_widths=(0.1,) * 6 + (-0.1,))
 
 
-@pytest.mark.parametrize("name", list(CONTROLLERS))
+@pytest.mark.parametrize("name", BUILT_IN)
 def test_numpy_and_casadi_laws_agree(name: str) -> None:
     """The same law through both backends at random states: tau and dW to 1e-12 relative."""
     c = make_controller(name)

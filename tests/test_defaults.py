@@ -12,7 +12,7 @@ import dataclasses
 
 import pytest
 
-from assc_verify.control import CONTROLLERS, make_controller
+from assc_verify.control import BUILT_IN, make_controller
 from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
 from assc_verify.simulation import Scenario
 
@@ -47,7 +47,7 @@ def test_scenario_defaults_are_their_sources() -> None:
     assert sc.phi0 == (0.01, 0.01, 0.01) and sc.disturbance == "uniform" and sc.elbow == "up" and sc.seed == 0
 
 
-@pytest.mark.parametrize("name", list(CONTROLLERS))
+@pytest.mark.parametrize("name", BUILT_IN)
 def test_parameter_bundles_are_immutable(name: str) -> None:
     """Frozen dataclasses: a run's gains cannot change under it."""
     c = make_controller(name)

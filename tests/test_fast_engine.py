@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assc_verify.control import CONTROLLERS, make_controller
+from assc_verify.control import BUILT_IN, make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
@@ -34,7 +34,7 @@ SC = Scenario(duration=0.5)
 SIGNALS = {"assc": ("s", "beta", "psi_hat", "z", "dz"), "asc": ("s", "beta", "psi_hat", "z", "dz"), "smc": ("s",)}
 
 
-@pytest.mark.parametrize("name", list(CONTROLLERS))
+@pytest.mark.parametrize("name", BUILT_IN)
 def test_logged_signals_are_the_law_at_the_logged_state(name: str) -> None:
     """At every logged sample: the NumPy law at (phi, dphi, reference, W) gives the logged tau and
     signals (1e-9 relative: the fuzzy table is the same on both sides)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from assc_verify.control import CONTROLLERS, make_controller
+from assc_verify.control import BUILT_IN, make_controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
@@ -126,7 +126,7 @@ def test_on_the_sliding_surface_the_switching_term_vanishes(name: str) -> None:
 BOUNDS = {"ctc": 1e-10, "smc": 1e-10, "pdg": 0.03, "assc": 5e-5, "asc": 5e-5}
 
 
-@pytest.mark.parametrize("name", list(CONTROLLERS))
+@pytest.mark.parametrize("name", BUILT_IN)
 def test_each_controller_tracks(name: str) -> None:
     run = simulate(name, Scenario(duration=10.0, disturbance="none", load_time=1e6))
     en = np.linalg.norm(run.result.e, axis=1)
@@ -138,7 +138,7 @@ def test_each_controller_tracks(name: str) -> None:
 
 
 def test_every_controller_has_a_bound() -> None:
-    assert set(BOUNDS) == set(CONTROLLERS)
+    assert set(BOUNDS) == set(BUILT_IN)
 
 
 def test_psi_of_eq4_closes_the_sliding_dynamics() -> None:

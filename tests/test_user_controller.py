@@ -50,6 +50,21 @@ def test_the_built_in_laws_are_registered_through_the_public_interface() -> None
         register_controller(int)  # type: ignore[arg-type]
 
 
+def test_a_users_law_in_the_registry_is_not_run_by_the_report(monkeypatch) -> None:
+    """Once a user's law is loaded (and so registered), the report's simulation job still runs the library's five
+    laws only (it ran every registered law, and a user's, without gain bundle, made the report fail)."""
+    from assc_verify.claims import plan, simulation
+    from assc_verify.control import BUILT_IN, CONTROLLERS
+
+    load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity")
+    assert "pd_gravity" in CONTROLLERS and BUILT_IN == ("assc", "asc", "ctc", "pdg", "smc")
+    seen = {}
+    monkeypatch.setattr(simulation, "measure", lambda *a, **kw: seen.update(kw))
+    opts = type("Opts", (), {"seed": 0, "batch_seeds": (0,)})()
+    plan._simulation(opts, None, {}, lambda msg: None, 1, Path("."))
+    assert seen["controllers"] == BUILT_IN
+
+
 def test_a_function_law_equals_the_built_in_law_it_copies() -> None:
     """docs/examples/controllers/pd_gravity.py (tau = Kp e + Kd de + G, Kp = 20, Kd = 2) against the built-in
     PD plus gravity with the same gains: the same joint angles to 1e-12 rad on the compiled engine and on the

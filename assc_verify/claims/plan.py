@@ -59,7 +59,7 @@ def _trajectory(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
 def _simulation(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
     from assc_verify.claims import simulation
     from assc_verify.claims.assumptions import Inputs
-    from assc_verify.control import CONTROLLERS
+    from assc_verify.control import BUILT_IN
 
     say(
         "  compiling (first use) and running every controller on the paper's scenario, fast engine; "
@@ -73,7 +73,7 @@ def _simulation(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
         seeds=opts.batch_seeds,
         extras=True,
         workers=inner,
-        controllers=tuple(CONTROLLERS),
+        controllers=BUILT_IN,  # not a law a user registered in this process
     )
 
 

@@ -5,6 +5,7 @@ from assc_verify.control.fuzzy import FuzzyGain
 from assc_verify.control.laws import (
     ASC,
     ASSC,
+    BUILT_IN,
     CENTRES,
     CONTROLLERS,
     CTC,
@@ -20,6 +21,7 @@ from assc_verify.control.user import load_controller
 __all__ = [
     "ASC",
     "ASSC",
+    "BUILT_IN",
     "CENTRES",
     "CONTROLLERS",
     "CTC",

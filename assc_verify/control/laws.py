@@ -449,6 +449,10 @@ def register_controller(cls: type[Controller], *, replace: bool = False) -> type
 for _law in (ASSC, ASC, CTC, PDG, SMC):
     register_controller(_law)
 
+BUILT_IN: tuple[str, ...] = tuple(CONTROLLERS)
+"""The library's own laws (the paper's two and the three baselines), in the report's order: what the report
+compares, whatever a user has registered beside them in the same process."""
+
 
 def make_controller(name: str, **kwargs: Any) -> Controller:
     """The controller registered under ``name`` (see :data:`CONTROLLERS`).
