@@ -291,7 +291,8 @@ def test_a_positive_dv_dt_that_is_only_rounding_is_not_reported() -> None:
     double-precision dV/dt of the energy is +4.7e-62 (exact: -Kd |dq|^2 = -4e-40).  Two computations of its sign,
     doubles and arb balls at the same state: the balls say it is not positive, and the search over the set
     point's rates (where hypothesis tries such rates) reports nothing."""
-    from assc_verify.stability.candidate import _certified_sign, derivative_function, load_candidate, search_decrease
+    from assc_verify.stability.candidate import derivative_function, load_candidate, search_decrease
+    from assc_verify.stability.candidate.search import _certified_sign
 
     arm = _two_link()
     law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)

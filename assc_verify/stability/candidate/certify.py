@@ -1,0 +1,169 @@
+"""The certificate of a candidate: the interval branch and bound of sup dV/dt over a region (the package
+docstring, :mod:`assc_verify.stability.candidate`)."""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from assc_verify.errors import OptionError, UserModelError
+from assc_verify.stability.candidate.search import Array, Region, _signal_norm, derivative_function
+
+
+@dataclass(frozen=True)
+class CertifiedDecrease:
+    """The certified branch and bound of a candidate's dV/dt over a region (:func:`certify_decrease`).
+
+    Attributes:
+        verdict: ``"decreases"`` (the certified supremum of dV/dt over the region is below 0: dV/dt < 0 at every
+            state of it), ``"increases"`` (a state of the region where dV/dt > 0, on arb balls) or
+            ``"undecided"`` (the bracket still holds 0 when the box budget ran out; e.g. a region that holds a
+            state where dV/dt = 0, which no interval bound can show to be <= 0: exclude it with outside_error,
+            outside_rate or outside_signal).
+        bound: the bracket of sup dV/dt over the region (:class:`~assc_verify.certify.bnb.BoundResult`;
+            ``found`` -inf when no evaluated point lay certainly inside the region).
+        coordinates: the state's coordinates the search split, in the order of ``bound.argbest``.
+        fixed: the coordinates none of dV/dt and the region's conditions depend on (or of zero width), and the
+            value each was fixed at.
+        state: where dV/dt > 0 was found (``"increases"``): t, phi, dphi, W and dV/dt; else None.
+        controller, candidate: names.
+    """
+
+    verdict: str
+    bound: Any
+    coordinates: tuple[str, ...]
+    fixed: dict[str, float]
+    state: dict[str, Any] | None
+    controller: str
+    candidate: str
+
+    def to_dict(self) -> dict[str, Any]:
+        def finite(v: float) -> float | None:
+            return float(v) if np.isfinite(v) else None
+
+        b = self.bound.to_dict()
+        b.update(found=finite(self.bound.found), bound=finite(self.bound.bound), gap=finite(self.bound.gap))
+        return {
+            "verdict": self.verdict,
+            "sup_dVdt": b,
+            "coordinates": list(self.coordinates),
+            "fixed": self.fixed,
+            "state": self.state,
+            "controller": self.controller,
+            "candidate": self.candidate,
+        }
+
+
+def certify_decrease(
+    controller: Any,
+    V: Callable[..., Any],
+    robot: Any,
+    region: Region,
+    *,
+    setpoint: Any = None,
+    max_boxes: int = 8000,
+    rtol: float = 0.01,
+    progress: bool = False,
+    name: str = "",
+) -> CertifiedDecrease:
+    """The supremum of the candidate's exact dV/dt over the region, bracketed by the interval branch and bound
+    of :mod:`assc_verify.certify` (a proof, where the search of :func:`search_decrease` is a search).
+
+    The state x = (t, phi, dphi, W) ranges over the region's box; CasADi's dV/dt (:func:`derivative_function`)
+    is enclosed on arb balls over each box (its natural and mean-value forms).  A box on which ||e||, ||de|| or
+    the named signal's norm is certainly below the region's radius lies outside the region and is dropped; a
+    point counts only where it is certainly inside.  It stops as soon as the sign of sup dV/dt is known (the
+    bound below 0, or a point with dV/dt > 0), or at ``rtol``, or after ``max_boxes`` boxes.  Coordinates that
+    neither dV/dt nor the region's conditions depend on (t for a set point and a fixed law, say) are fixed, so
+    the boxes are cut only where it matters; the branch and bound is practical up to about six coordinates.
+
+    Raises:
+        OptionError: a region of another size than the robot, a signal the law does not have, a region with no
+            state in it; UserModelError: a candidate or law that does not run on CasADi symbols (NumPy-only:
+            its derivative by differences has no enclosure) or a candidate that is not a scalar.
+    """
+    import casadi as ca
+
+    from assc_verify.certify.bnb import branch_and_bound
+    from assc_verify.certify.interval import IntervalFunction, bounds
+
+    n, nw = robot.n, controller.weight_count(robot.n)
+    who = name or getattr(V, "__name__", "V")
+    if len(region.phi_lower) != n:
+        raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
+    if region.signal:
+        _signal_norm(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
+            fn = derivative_function(controller, V, robot, setpoint, name, region.signal)
+    except UserModelError as exc:
+        if "scalar" in exc.reason:
+            raise
+        need = "the certificate needs the candidate and the law written with ops (CasADi symbols)"
+        raise UserModelError(who, need, "lyapunov candidate") from exc
+    except Exception as exc:  # the law on symbols: whatever it raises is why it cannot be enclosed
+        why = "it calls NumPy on them" if isinstance(exc, FutureWarning) else f"{type(exc).__name__}: {exc}"
+        raise UserModelError(
+            who,
+            f"the certificate needs the candidate and the law {controller.name} written with ops (CasADi "
+            f"symbols); {why}",
+            "lyapunov candidate",
+        ) from exc
+    names = ["t", *[f"phi{i + 1}" for i in range(n)], *[f"dphi{i + 1}" for i in range(n)]]
+    names += [f"W{i + 1}" for i in range(nw)]
+    lo = np.concatenate([[0.0], region.phi_lower, np.full(n, -region.rate), np.full(nw, -region.weight)])
+    hi = np.concatenate([[region.t_max], region.phi_upper, np.full(n, region.rate), np.full(nw, region.weight)])
+    x = ca.SX.sym("x", lo.size)
+    _, dV, _, e, de, sig = fn(x[0], x[1 : 1 + n], x[1 + n : 1 + 2 * n], x[1 + 2 * n :])
+    radii = [(1, region.outside_error), (2, region.outside_rate), (3, region.outside_signal if region.signal else 0.0)]
+    conditions = [(k, r) for k, r in radii if r > 0]
+    outs = ca.vertcat(dV, e, de, sig)
+    used = [k for k in range(lo.size) if hi[k] > lo[k] and ca.depends_on(outs, x[k])]
+    fixed = {names[k]: float(0.5 * (lo[k] + hi[k])) for k in range(lo.size) if k not in used}
+    if not used:
+        used = [0]  # nothing varies: one coordinate of zero width
+        fixed.pop(names[0])
+    xs = ca.SX.sym("xs", len(used))
+    full = [xs[used.index(k)] if k in used else ca.SX(fixed[names[k]]) for k in range(lo.size)]
+    try:
+        F = IntervalFunction(ca.Function("dVdt", [xs], [ca.substitute(outs, x, ca.vertcat(*full))]))
+    except OptionError as exc:  # an operation without an interval form (a table lookup, as the fuzzy gain's)
+        raise OptionError(
+            "certify", f"{controller.name} / {who}", f"cannot be enclosed: dV/dt {exc.reason}; the search still applies"
+        ) from exc
+
+    def box_bound(a: Array, b: Array) -> float:
+        enc = F.enclose([(a, b)])
+        if any(enc.upper[0][k] < r for k, r in conditions):
+            return -np.inf  # the whole box lies inside an excluded ball
+        return float(enc.upper[0][0])
+
+    def point_value(p: Array) -> float:
+        from flint import arb
+
+        (out,) = F.program.run([[arb(float(v)) for v in p]])
+        if any(bounds(out[k])[0] < r for k, r in conditions):
+            return -np.inf  # not certainly inside the region
+        return bounds(out[0])[0]  # dV/dt is at least this at p (certified)
+
+    res = branch_and_bound(
+        box_bound, point_value, lo[used], hi[used], rtol=rtol, max_boxes=max_boxes, progress=progress,
+        label=f"dV/dt of {who}", decide=0.0,
+    )  # fmt: skip
+    if not np.isfinite(res.bound) and res.bound < 0:
+        raise OptionError("region", region, "holds no state outside the stated balls")
+    state = None
+    if res.found > 0:
+        p = dict(zip([names[k] for k in used], res.argbest.tolist(), strict=True))
+        vec = [p.get(nm, fixed.get(nm)) for nm in names]
+        state = {
+            "t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :],
+            "dVdt": res.found,
+        }  # fmt: skip
+    verdict = "decreases" if res.bound < 0 else ("increases" if res.found > 0 else "undecided")
+    return CertifiedDecrease(verdict, res, tuple(names[k] for k in used), fixed, state, controller.name, who)
