@@ -3,7 +3,6 @@ docstring, :mod:`assc_verify.stability.candidate`)."""
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -98,9 +97,7 @@ def certify_decrease(
     if region.signal:
         _signal_norm(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
-            fn = derivative_function(controller, V, robot, setpoint, name, region.signal)
+        fn = derivative_function(controller, V, robot, setpoint, name, region.signal)
     except UserModelError as exc:
         if "scalar" in exc.reason:
             raise

@@ -123,11 +123,21 @@ def derivative_function(
 ) -> Any:
     """(V, dV/dt, :data:`ROUNDING` times the sum of dV/dt's terms' magnitudes, ||e||, ||de||, ||signal||) as a
     CasADi function of (t, phi, dphi, W); e = phi_d - phi [rad], de = dphi_d - dphi [rad/s], and the law's named
-    signal (0 without one).
+    signal (0 without one).  A NumPy function called on CasADi's symbols (which CasADi only warns of, with a
+    FutureWarning) is an error here: its value is not the expression's.
 
     Raises:
-        UserModelError: the candidate fails on CasADi symbols or is not a scalar.
+        UserModelError: the candidate fails on CasADi symbols or is not a scalar; whatever the law raises on
+        them, as itself (a NumPy-only law: the FutureWarning).
     """
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
+        return _derivative_function(controller, V, robot, setpoint, name, signal)
+
+
+def _derivative_function(
+    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, name: str, signal: str
+) -> Any:
     import casadi as ca
 
     from assc_verify.control.ops import CASADI
@@ -271,9 +281,7 @@ def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpo
     (V, dV/dt, the tolerance below which dV/dt > 0 is not reported, ||e||, ||de||, ...) at (t, phi, dphi, W)."""
     who = name or getattr(V, "__name__", "V")
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", FutureWarning)  # CasADi's notice of a NumPy function on its symbols
-            return derivative_function(controller, V, robot, setpoint, name)
+        return derivative_function(controller, V, robot, setpoint, name)
     except UserModelError as exc:
         if "scalar" in exc.reason:
             raise
