@@ -333,6 +333,8 @@ def test_the_certificate_proves_the_energy_decreases_outside_a_ball_of_rates(phi
     assert cert.coordinates == ("dphi1", "dphi2") and cert.fixed["phi1"] == phi[0]
     assert -0.02 - 1e-12 <= b.bound < 0 and b.found <= -0.02 + 1e-12
     assert np.linalg.norm(b.argbest) >= 0.1 and np.all(np.abs(b.argbest) <= 2.0)
+    best = cert.best
+    assert best is not None and best["dVdt"] == b.found and best["phi"] == list(phi) and best["dphi"] == list(b.argbest)
     fn = derivative_function(law, V, arm, SETPOINT)
     rng = np.random.default_rng(11)
     dq = rng.uniform(-2.0, 2.0, (20_000, 2))

@@ -137,14 +137,8 @@ def _plane_figure(
     cert = d.get("certified") or {}
     state = d["counterexample"] or cert.get("state")
     where = "the counterexample" if state is not None else "at rest"
-    if state is None and cert and cert["sup_dVdt"]["found"] is not None:
-        where = "the certificate's largest dV/dt"
-        vec = dict(zip(cert["coordinates"], cert["sup_dVdt"]["argbest"], strict=True)) | cert["fixed"]
-        n, nw = robot.n, law.weight_count(robot.n)
-        state = {
-            "t": vec.get("t", 0.0), "phi": [vec[f"phi{i + 1}"] for i in range(n)],
-            "dphi": [vec[f"dphi{i + 1}"] for i in range(n)], "W": [vec[f"W{i + 1}"] for i in range(nw)],
-        }  # fmt: skip
+    if state is None and cert.get("best") is not None:
+        state, where = cert["best"], "the certificate's largest dV/dt"
     if state is None:
         mid = 0.5 * (np.asarray(region.phi_lower) + np.asarray(region.phi_upper))
         phi = np.asarray(setpoint, dtype=float) if setpoint is not None else mid

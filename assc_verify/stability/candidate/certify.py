@@ -30,6 +30,8 @@ class CertifiedDecrease:
             value each was fixed at.
         state: where dV/dt > 0 was found (``"increases"``): t, phi, dphi, W and dV/dt; else None.
         controller, candidate: names.
+        best: the state of ``found`` (the largest certified value at a point of the region), as ``state``; None
+            when no evaluated point lay certainly inside the region.
     """
 
     verdict: str
@@ -39,6 +41,7 @@ class CertifiedDecrease:
     state: dict[str, Any] | None
     controller: str
     candidate: str
+    best: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         def finite(v: float) -> float | None:
@@ -54,6 +57,7 @@ class CertifiedDecrease:
             "state": self.state,
             "controller": self.controller,
             "candidate": self.candidate,
+            "best": self.best,
         }
 
 
@@ -154,13 +158,14 @@ def certify_decrease(
     )  # fmt: skip
     if not np.isfinite(res.bound) and res.bound < 0:
         raise OptionError("region", region, "holds no state outside the stated balls")
-    state = None
-    if res.found > 0:
+    best = None
+    if np.isfinite(res.found):
         p = dict(zip([names[k] for k in used], res.argbest.tolist(), strict=True))
         vec = [p.get(nm, fixed.get(nm)) for nm in names]
-        state = {
+        best = {
             "t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :],
             "dVdt": res.found,
         }  # fmt: skip
     verdict = "decreases" if res.bound < 0 else ("increases" if res.found > 0 else "undecided")
-    return CertifiedDecrease(verdict, res, tuple(names[k] for k in used), fixed, state, controller.name, who)
+    state = best if verdict == "increases" else None
+    return CertifiedDecrease(verdict, res, tuple(names[k] for k in used), fixed, state, controller.name, who, best)
