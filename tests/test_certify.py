@@ -198,6 +198,24 @@ def test_a_threshold_stops_the_search_once_the_sign_is_known() -> None:
     assert info.value.option == "decide"
 
 
+def test_the_search_outside_a_ball_brackets_the_supremum_on_its_boundary() -> None:
+    """Two computations of an extremum outside the unit disc in [-2, 2]^2: the closed form (the supremum of
+    -(x^2 + y^2) and the infimum of x^2 + y^2 are -1 and 1, on the circle) and maximise / minimise with
+    outside=[(1, 1.0)] (entry 1 is the norm).  Both brackets hold their value; every found point lies outside the
+    disc; without the condition the supremum is 0, at the origin."""
+    x = ca.SX.sym("x", 2)
+    r2 = x[0] ** 2 + x[1] ** 2
+    neg = ca.Function("neg", [x], [ca.vertcat(-r2, ca.sqrt(r2))])
+    pos = ca.Function("pos", [x], [ca.vertcat(r2, ca.sqrt(r2))])
+    top = maximise(neg, [-2, -2], [2, 2], outside=[(1, 1.0)], rtol=1e-3)
+    bottom = minimise(pos, [-2, -2], [2, 2], outside=[(1, 1.0)], rtol=1e-3)
+    assert top.found <= -1.0 <= top.bound and bottom.bound <= 1.0 <= bottom.found
+    assert np.linalg.norm(top.argbest) >= 1.0 and np.linalg.norm(bottom.argbest) >= 1.0
+    assert maximise(neg, [-2, -2], [2, 2], rtol=1e-3).bound >= 0.0 > top.bound
+    with pytest.raises(OptionError):
+        maximise(neg, [-2, -2], [2, 2], outside=[(2, 1.0)])
+
+
 def test_bad_inputs_are_refused_by_name() -> None:
     x, y = ca.SX.sym("x", 2), ca.SX.sym("y")
     two = ca.Function("two", [x, y], [x[0] * y])

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import heapq
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -227,6 +227,9 @@ def maximise(
     max_boxes: int = 20_000,
     progress: bool = False,
     sense: str = "max",
+    outside: Sequence[tuple[int, float]] = (),
+    decide: float | None = None,
+    label: str = "",
 ) -> BoundResult:
     """The supremum of entry ``index`` of ``f``'s first output over the box [lower, upper], bracketed.
 
@@ -237,6 +240,10 @@ def maximise(
         max_boxes: stop after enclosing this many boxes.
         progress: a progress bar on stderr (boxes enclosed).
         sense: ``"max"``, or ``"min"`` for the infimum (:func:`minimise`).
+        outside: (entry k, radius r) pairs: the set searched is the part of the box where every entry k of the
+            first output is >= r (outside a ball, for a norm).  A box on which an entry k is certainly below r is
+            dropped; a point counts only where every entry k is certainly >= r.
+        decide, label: as :func:`branch_and_bound` (the label defaults to the function's name).
 
     Raises:
         OptionError: a function of several inputs, an index out of range, a bad box or tolerance.
@@ -245,20 +252,27 @@ def maximise(
     n = F.f.nnz_in(0)
     if np.atleast_1d(np.asarray(lower, dtype=float)).shape != (n,):
         raise OptionError("box", (lower, upper), f"needs {n} lower and upper bounds, one per input entry")
+    for k, _ in outside:
+        _scalar(F, k)
     hi_side = sense == "max"
+    none = -np.inf if hi_side else np.inf  # the bound of a box outside the set, the value of a point outside it
 
     def box_bound(lo: Array, hi: Array) -> float:
         e = F.enclose([(lo, hi)])
+        if any(e.upper[0][k] < r for k, r in outside):
+            return none
         return float(e.upper[0][index]) if hi_side else float(e.lower[0][index])
 
     def point_value(x: Array) -> float:
         (out,) = F.program.run([[arb(float(v)) for v in x]])
+        if any(bounds(out[k])[0] < r for k, r in outside):
+            return none
         lo, hi = bounds(out[index])
         return lo if hi_side else hi  # certified: the function is at least lo (max) or at most hi (min) at x
 
     return branch_and_bound(
         box_bound, point_value, lower, upper, rtol=rtol, atol=atol, max_boxes=max_boxes, progress=progress,
-        sense=sense, label=f"{F.f.name()} ({sense})",
+        sense=sense, label=label or f"{F.f.name()} ({sense})", decide=decide,
     )  # fmt: skip
 
 

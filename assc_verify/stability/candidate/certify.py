@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify.errors import OptionError, UserModelError
-from assc_verify.stability.candidate.search import Array, Region, _signal_norm, derivative_function
+from assc_verify.stability.candidate.search import Region, _signal_norm, derivative_function
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,8 @@ def certify_decrease(
     """
     import casadi as ca
 
-    from assc_verify.certify.bnb import branch_and_bound
-    from assc_verify.certify.interval import IntervalFunction, bounds
+    from assc_verify.certify.bnb import maximise
+    from assc_verify.certify.interval import IntervalFunction
 
     n, nw = robot.n, controller.weight_count(robot.n)
     who = name or getattr(V, "__name__", "V")
@@ -138,23 +138,9 @@ def certify_decrease(
             "certify", f"{controller.name} / {who}", f"cannot be enclosed: dV/dt {exc.reason}; the search still applies"
         ) from exc
 
-    def box_bound(a: Array, b: Array) -> float:
-        enc = F.enclose([(a, b)])
-        if any(enc.upper[0][k] < r for k, r in conditions):
-            return -np.inf  # the whole box lies inside an excluded ball
-        return float(enc.upper[0][0])
-
-    def point_value(p: Array) -> float:
-        from flint import arb
-
-        (out,) = F.program.run([[arb(float(v)) for v in p]])
-        if any(bounds(out[k])[0] < r for k, r in conditions):
-            return -np.inf  # not certainly inside the region
-        return bounds(out[0])[0]  # dV/dt is at least this at p (certified)
-
-    res = branch_and_bound(
-        box_bound, point_value, lo[used], hi[used], rtol=rtol, max_boxes=max_boxes, progress=progress,
-        label=f"dV/dt of {who}", decide=0.0,
+    res = maximise(
+        F, lo[used], hi[used], rtol=rtol, max_boxes=max_boxes, progress=progress, outside=conditions, decide=0.0,
+        label=f"dV/dt of {who}",
     )  # fmt: skip
     if not np.isfinite(res.bound) and res.bound < 0:
         raise OptionError("region", region, "holds no state outside the stated balls")
