@@ -187,12 +187,10 @@ def sweep(
     seed = integer("seed", seed, 0)
     if workers is not None:
         workers = integer("workers", workers, 1, 1024)
-    if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
-        raise OptionError("scheduler", scheduler, "must be an address like tcp://HOST:PORT")
     if scheduler is not None:
         from assc_verify.cluster import check_address
 
-        check_address(scheduler)  # its scheme too, before the output folder is made
+        check_address(scheduler)  # its form, scheme and host, before the output folder is made
     chosen = select(claims)
     table = _parse_ranges(ranges, assumption_table(printing_precision=printing_precision))
     names: list[str] = []
