@@ -8,13 +8,14 @@ dense grid of point values (the grid's maximum never above the certified bound).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import casadi as ca
 import numpy as np
 import pytest
 
-from assc_verify.certify import interval
+from assc_verify.certify import interval, operations
 from assc_verify.certify.bnb import maximise, minimise
 from assc_verify.certify.interval import IntervalFunction
 from assc_verify.errors import OptionError
@@ -97,7 +98,7 @@ def test_every_operation_encloses_its_point_values(name: str) -> None:
 
 def test_the_containment_check_objects_to_a_wrong_operation(monkeypatch) -> None:
     """An interval sine that computes the cosine is caught by the same check."""
-    monkeypatch.setitem(interval.UNARY, ca.OP_SIN, lambda x: x.cos())
+    monkeypatch.setitem(operations.UNARY, ca.OP_SIN, lambda x: x.cos())
     bad, _ = _violations(ca.sin(a), (-3, 3), None)
     assert bad > 1000
 
@@ -226,7 +227,7 @@ def test_bad_inputs_are_refused_by_name() -> None:
         "lower > upper": (lambda: maximise(one, [1, 0], [0, 1]), "box"),
         "a non-finite side": (lambda: maximise(one, [0, 0], [np.inf, 1]), "box"),
         "an MX function": (lambda: IntervalFunction(ca.Function("m", [ca.MX.sym("m")], [ca.MX.sym("m") * 0])), ""),
-        "an unsupported operation": (lambda: IntervalFunction(ca.Function("e", [y], [ca.erf(y)])), "function"),
+        "an unsupported operation": (lambda: IntervalFunction(ca.Function("e", [y], [ca.fmod(y, 2.0)])), "function"),
         "a form": (lambda: IntervalFunction(one).enclose([([0, 0], [1, 1])], "taylor"), "form"),
         "centred of a function that does not lift": (
             lambda: IntervalFunction(ca.Function("s", [y], [ca.floor(y)])).enclose([([0], [1])], "centred"),
@@ -360,10 +361,9 @@ def test_a_lifting_that_ignores_the_sign_is_caught() -> None:
     F.sign_slopes = None  # the generic path: one case per enumerated sign value
     original = F.mean_value
 
-    def positive_only(box, selectors=None):
-        sel: list = []
-        F.program.run(F._balls(box), sel)
-        return original(box, [interval.arb(1)] * len(sel))
+    def positive_only(box, natural=None):
+        p = F.natural_pass(box)
+        return original(box, dataclasses.replace(p, selectors=[interval.arb(1)] * len(p.selectors)))
 
     F.mean_value = positive_only  # type: ignore[method-assign]
     e = F.enclose([(np.array([0.0, -1.0]), np.array([0.1, 1.0]))], "centred")

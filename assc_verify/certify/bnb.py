@@ -28,7 +28,8 @@ import numpy as np
 from flint import arb
 from numpy.typing import NDArray
 
-from assc_verify.certify.interval import IntervalFunction, bounds
+from assc_verify.certify.interval import IntervalFunction, OperationUse, describe_operations, operations_used
+from assc_verify.certify.operations import bounds
 from assc_verify.errors import OptionError
 
 Array = NDArray[np.float64]
@@ -51,6 +52,9 @@ class BoundResult:
         wall_time_s: [s].
         leaves: with ``keep_leaves``, every box the search ended with, (lower, upper, its bound) each: the open
             ones and the ones dropped because their bound could not beat ``found`` (the paving); empty otherwise.
+        operations: the assumptions the bound holds under: every operation of the enclosed functions and how it
+            was enclosed, with the boxes on which the mean-value form was withheld for it
+            (:class:`~assc_verify.certify.interval.OperationUse`).
     """
 
     sense: str
@@ -63,6 +67,12 @@ class BoundResult:
     converged: bool
     wall_time_s: float
     leaves: tuple[tuple[Array, Array, float], ...] = field(default=(), repr=False, compare=False)
+    operations: tuple[OperationUse, ...] = field(default=(), repr=False, compare=False)
+
+    @property
+    def assumptions(self) -> str:
+        """The operations met and how each was enclosed, in one sentence."""
+        return describe_operations(self.operations)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -75,6 +85,8 @@ class BoundResult:
             "open_boxes": self.open_boxes,
             "converged": self.converged,
             "wall_time_s": self.wall_time_s,
+            "operations": [u.to_dict() for u in self.operations],
+            "assumptions": self.assumptions,
         }
 
 
@@ -107,6 +119,7 @@ def branch_and_bound(
     split_scale: Any = None,
     keep_leaves: bool = False,
     decide: float | None = None,
+    functions: Sequence[IntervalFunction] = (),
 ) -> BoundResult:
     """The best-first search of the module docstring, for any certified box bound.
 
@@ -125,6 +138,8 @@ def branch_and_bound(
         keep_leaves: keep the final paving (:attr:`BoundResult.leaves`).
         decide: stop once the supremum (infimum) is known to lie on one side of this value: the bound below it
             or a found value above it (the other way round for ``min``); ``converged`` is then True.
+        functions: the interval functions ``box_bound`` encloses, whose operations the result lists as its
+            assumptions (:attr:`BoundResult.operations`).
 
     Raises:
         OptionError: a bad box, tolerance, budget, sense, split scale or threshold.
@@ -159,6 +174,7 @@ def branch_and_bound(
 
         bar = tqdm(total=max_boxes, file=sys.stderr, desc=label or f"branch and bound ({sense})", unit="box")
     t0 = time.perf_counter()
+    since = [dict(F.withheld) for F in functions]
     mid = 0.5 * (lo0 + hi0)
     best, arg = sign * point_value(mid), mid
 
@@ -212,7 +228,7 @@ def branch_and_bound(
     leaves = tuple(dropped) + tuple((a, b, -sign * nb) for nb, _, a, b in heap) if keep_leaves else ()
     return BoundResult(
         sense, sign * best, sign * top, np.asarray(arg), _relgap(best, top), boxes, len(heap), converged,
-        time.perf_counter() - t0, leaves,
+        time.perf_counter() - t0, leaves, operations_used(functions, since),
     )  # fmt: skip
 
 
@@ -272,7 +288,7 @@ def maximise(
 
     return branch_and_bound(
         box_bound, point_value, lower, upper, rtol=rtol, atol=atol, max_boxes=max_boxes, progress=progress,
-        sense=sense, label=label or f"{F.f.name()} ({sense})", decide=decide,
+        sense=sense, label=label or f"{F.f.name()} ({sense})", decide=decide, functions=[F],
     )  # fmt: skip
 
 

@@ -13,8 +13,29 @@ doubles).  Two forms:
   evaluated on intervals; its width shrinks with the square of the box's once the box is small (second
   order).  :meth:`IntervalFunction.enclose` intersects the two (both hold, so their intersection does).
 
-The mean-value form needs a function differentiable on the box.  The library's expressions have four
-non-smooth operations that are handled by **lifting** (:class:`~assc_verify.certify.lifting.Lifted`): each
+The mean-value form needs a function differentiable on the box, with a derivative whose enclosure bounds the
+difference quotients there (the rules, :class:`Rule` and :data:`RULES`, live in
+:mod:`assc_verify.certify.operations`).  :data:`RULES` is the audit of every operation code CasADi defines against that
+need (each rule's ``kind``; :meth:`IntervalFunction.operations` and a certificate's ``operations`` list the ones
+met and how each was enclosed):
+
+* **smooth** (+, *, sin, exp, ...): differentiable everywhere;
+* **guarded**: differentiable except on a set (:attr:`Rule.where`): atan2's branch cut (y = 0, x <= 0, a jump of
+  2 pi with a bounded derivative), the poles of a quotient, 1/x and tan, the kink of sqrt and of a non-integer
+  power at 0, the ends of the domains of log, asin, acos, atanh and acosh, hypot's kink at the origin.  The
+  natural pass tests each such operation's argument enclosures; on a box that may meet the set, the mean-value
+  form is not used (the natural form alone; counted in :attr:`IntervalFunction.withheld`).  At the poles and
+  kinks the derivative's own enclosure is unbounded as well, so there the guard is a second line of defence;
+  at atan2's cut it is the only one.  On the cut atan2's natural form is [-pi, pi] (a double's signed zero picks
+  either end);
+* **lifted**: sign, fmax, fmin and |.| (below);
+* **natural**: floor, ceil, the comparisons, if_else and the logical operations jump where their derivative is
+  zero: a function using one has the natural form only;
+* **refused**: fmod, remainder, copysign, erfinv, a call of another function and CasADi's matrix operations
+  (which an SX instruction list does not hold) have no interval form here; a function using one is refused by
+  name.
+
+The four liftable operations are handled by **lifting** (:class:`~assc_verify.certify.lifting.Lifted`): each
 sign(a) is replaced by a selector sigma, each fmax(a, b) and fmin(a, b) by b + tau (a - b), each |a| by
 rho a, so that the lifted function
 g(x, selectors) is smooth in x for fixed selectors, and f(x) = g(x, selectors(x)).  On a box the natural pass
@@ -22,8 +43,9 @@ encloses every selector (sigma in {-1, 0, 1}, tau in [0, 1], rho in [-1, 1], or 
 branch is decided on the whole box).  Then for every x of the box, f(x) = g(m, s) + J_x(xi, s)(x - m) with
 s = selectors(x) (the mean-value theorem for g(., s)), so f(box) lies in the union over the enclosed selectors
 of g(m, S) + J_x(box, S)(box - m).  The signs (discontinuous: their jump is not small with the box) are
-enumerated over their possible values; tau and rho are carried as intervals.  A function with any other
-non-smooth operation (floor, ceil, a comparison, a branch) gets the natural form only.
+enumerated over their possible values; tau and rho are carried as intervals.  For a fixed selector the lifted
+function's operations see wider arguments than the function's own (rho a for |a|), so the guards of a lifted
+function test the lifted function's natural pass over the box and the selectors' enclosures.
 
 Why an interpreter written here: CasADi has no interval arithmetic, and the interval libraries on the package
 index (python-flint's arb, Codac's IBEX intervals) take expressions of their own.  Walking the Function's
@@ -35,6 +57,7 @@ Codac's strength (contractors on constraint networks) is not what the branch and
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import math
@@ -47,6 +70,20 @@ import numpy as np
 from flint import arb
 from numpy.typing import NDArray
 
+from assc_verify.certify.operations import (
+    BINARY,
+    GUARDED,
+    LIFTABLE,
+    NON_SMOOTH,
+    RULES,
+    SUPPORTED,
+    UNARY,
+    _sign,
+    _sq,
+    bounds,
+    hull,
+    interval,
+)
 from assc_verify.errors import OptionError
 
 if TYPE_CHECKING:
@@ -54,203 +91,9 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-_UNARY_SMOOTH = {
-    ca.OP_NEG: lambda a: -a,
-    ca.OP_SIN: lambda a: a.sin(),
-    ca.OP_COS: lambda a: a.cos(),
-    ca.OP_TAN: lambda a: a.tan(),
-    ca.OP_EXP: lambda a: a.exp(),
-    ca.OP_LOG: lambda a: a.log(),
-    ca.OP_TANH: lambda a: a.tanh(),
-    ca.OP_SINH: lambda a: a.sinh(),
-    ca.OP_COSH: lambda a: a.cosh(),
-    ca.OP_ASIN: lambda a: a.asin(),
-    ca.OP_ACOS: lambda a: a.acos(),
-    ca.OP_ATAN: lambda a: a.atan(),
-    ca.OP_INV: lambda a: 1 / a,
-    ca.OP_TWICE: lambda a: 2 * a,
-    ca.OP_ASSIGN: lambda a: a,
-}
-_BINARY_SMOOTH = {
-    ca.OP_ADD: lambda a, b: a + b,
-    ca.OP_SUB: lambda a, b: a - b,
-    ca.OP_MUL: lambda a, b: a * b,
-    ca.OP_DIV: lambda a, b: a / b,
-    ca.OP_ATAN2: lambda a, b: arb.atan2(a, b),
-}
-NON_SMOOTH = frozenset(
-    {
-        ca.OP_FABS,
-        ca.OP_SIGN,
-        ca.OP_FMIN,
-        ca.OP_FMAX,
-        ca.OP_FLOOR,
-        ca.OP_CEIL,
-        ca.OP_IF_ELSE_ZERO,
-        ca.OP_LT,
-        ca.OP_LE,
-        ca.OP_EQ,
-        ca.OP_NE,
-        ca.OP_NOT,
-        ca.OP_AND,
-        ca.OP_OR,
-    }
-)
-"""Operations without a derivative everywhere."""
-LIFTABLE = frozenset({ca.OP_SIGN, ca.OP_FMAX, ca.OP_FMIN, ca.OP_FABS})
-"""The non-smooth operations the centred form lifts (module docstring); any other one leaves the natural form only."""
+
 MAX_SIGN_CASES = 81
 """Most combinations of undecided signs enumerated on one box (four signs); past it they are carried as intervals."""
-
-
-def hull(lo: arb, hi: arb) -> arb:
-    """The smallest ball containing both balls (for lo <= hi: the interval from lo's lower to hi's upper end)."""
-    return lo.union(hi)
-
-
-def interval(lo: float, hi: float) -> arb:
-    """The ball containing [lo, hi] (exact doubles)."""
-    if not (lo <= hi):
-        raise OptionError("box", (lo, hi), "needs lower <= upper")
-    return hull(arb(lo), arb(hi))
-
-
-def bounds(a: arb) -> tuple[float, float]:
-    """(lower, upper): doubles that enclose the ball, rounded outward by two units in the last place beyond
-    Arb's own bounds (-inf, inf for a non-finite ball)."""
-    if not a.is_finite():
-        return -math.inf, math.inf
-    lo_b, hi_b = a.lower(), a.upper()
-    lo = float(lo_b.mid()) - float(lo_b.rad())
-    hi = float(hi_b.mid()) + float(hi_b.rad())
-    for _ in range(2):
-        lo, hi = math.nextafter(lo, -math.inf), math.nextafter(hi, math.inf)
-    return lo, hi
-
-
-def _truth(a: arb) -> arb:
-    """A condition's value as an interval: 0 where it is certainly false, 1 where certainly true, else [0, 1]."""
-    if a.is_zero():
-        return arb(0)
-    if not a.contains(0):
-        return arb(1)
-    return interval(0.0, 1.0)
-
-
-def _compare(a: arb, b: arb, op: int) -> arb:
-    d = a - b
-    lo, hi = bounds(d)
-    if op == ca.OP_LT:
-        certain, impossible = hi < 0, lo >= 0
-    elif op == ca.OP_LE:
-        certain, impossible = hi <= 0, lo > 0
-    elif op == ca.OP_EQ:
-        certain, impossible = lo == hi == 0, lo > 0 or hi < 0
-    else:  # OP_NE
-        certain, impossible = lo > 0 or hi < 0, lo == hi == 0
-    return arb(1) if certain else arb(0) if impossible else interval(0.0, 1.0)
-
-
-def _fmax(a: arb, b: arb) -> arb:
-    (alo, ahi), (blo, bhi) = bounds(a), bounds(b)
-    if ahi <= blo:
-        return b
-    if bhi <= alo:
-        return a
-    return interval(max(alo, blo), max(ahi, bhi))
-
-
-def _fmin(a: arb, b: arb) -> arb:
-    return -_fmax(-a, -b)
-
-
-def _sq(a: arb) -> arb:
-    lo, hi = bounds(a)
-    if lo >= 0 or hi <= 0:
-        return a * a
-    u = arb(max(-lo, hi))
-    return hull(arb(0), u * u)
-
-
-def nonneg_sqrt(a: arb) -> arb:
-    """sqrt on its domain [0, inf) (the convention of interval standards, IEEE 1788): a ball that reaches below
-    zero, as a sum of squares' enclosure does by its rounding, is cut at zero first."""
-    lo, hi = bounds(a)
-    if lo < 0 <= hi:
-        return hull(arb(0), arb(hi).sqrt())  # sqrt is increasing: [0, sqrt(hi)]
-    return a.sqrt()
-
-
-def _abs(a: arb) -> arb:
-    lo, hi = bounds(a)
-    if lo >= 0:
-        return a
-    if hi <= 0:
-        return -a
-    return interval(0.0, max(-lo, hi))
-
-
-def _sign(a: arb) -> arb:
-    lo, hi = bounds(a)
-    if lo > 0:
-        return arb(1)
-    if hi < 0:
-        return arb(-1)
-    return interval(-1.0 if lo < 0 else 0.0, 1.0 if hi > 0 else 0.0)
-
-
-def _pow(a: arb, b: arb) -> arb:
-    """a^b: repeated products for a small integer exponent (any sign of a), exp(b log a) otherwise (a > 0)."""
-    blo, bhi = bounds(b)
-    if b.is_exact() and float(b.mid()) == round(float(b.mid())) and abs(float(b.mid())) <= 64:
-        n = int(round(float(b.mid())))
-        if n == 0:
-            return arb(1)
-        base = a if n > 0 else 1 / a
-        out, sq, k = arb(1), base, abs(n)
-        first = True
-        while k:
-            if k & 1:
-                out = sq if first else out * sq
-                first = False
-            k >>= 1
-            if k:
-                sq = _sq(sq)
-        return out
-    return (b * a.log()).exp()
-
-
-def _if_else_zero(c: arb, x: arb) -> arb:
-    t = _truth(c)
-    if t.is_zero():
-        return arb(0)
-    if t.is_exact():  # certainly true
-        return x
-    return hull(_fmin(arb(0), x), _fmax(arb(0), x))
-
-
-_UNARY_OTHER = {
-    ca.OP_SQ: _sq,
-    ca.OP_SQRT: nonneg_sqrt,
-    ca.OP_FABS: _abs,
-    ca.OP_SIGN: _sign,
-    ca.OP_FLOOR: lambda a: a.floor(),
-    ca.OP_CEIL: lambda a: a.ceil(),
-    ca.OP_NOT: lambda a: arb(1) - _truth(a),
-}
-_BINARY_OTHER = {
-    ca.OP_FMAX: _fmax,
-    ca.OP_FMIN: _fmin,
-    ca.OP_POW: _pow,
-    ca.OP_CONSTPOW: _pow,
-    ca.OP_IF_ELSE_ZERO: _if_else_zero,
-    ca.OP_AND: lambda a, b: _truth(a) * _truth(b),
-    ca.OP_OR: lambda a, b: arb(1) - (arb(1) - _truth(a)) * (arb(1) - _truth(b)),
-}
-_BINARY_OTHER.update({op: functools.partial(_compare, op=op) for op in (ca.OP_LT, ca.OP_LE, ca.OP_EQ, ca.OP_NE)})
-UNARY = {**_UNARY_SMOOTH, **_UNARY_OTHER}
-BINARY = {**_BINARY_SMOOTH, **_BINARY_OTHER}
-SUPPORTED = frozenset(UNARY) | frozenset(BINARY) | {ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT}
 
 
 def _op_name(op: int) -> str:
@@ -282,9 +125,11 @@ class Program:
         for k in range(f.n_instructions()):
             op = f.instruction_id(k)
             if op not in SUPPORTED:
+                why = RULES[op].where if op in RULES else "an operation code this CasADi does not name"
                 raise OptionError(
-                    "function", f.name(), f"uses CasADi operation {_op_name(op)}, which has no interval form here"
-                )
+                    "function", f.name(), f"uses CasADi operation {_op_name(op)}, which has no interval form here "
+                    f"({why})"
+                )  # fmt: skip
             smooth = smooth and op not in NON_SMOOTH
             liftable = liftable and (op not in NON_SMOOTH or op in LIFTABLE)
             const = f.instruction_constant(k) if op == ca.OP_CONST else 0.0
@@ -301,10 +146,26 @@ class Program:
         )
 
     @functools.cached_property
+    def counts(self) -> dict[int, int]:
+        """How many instructions use each operation (the instruction list's own inputs, outputs and constants
+        left out)."""
+        out: dict[int, int] = {}
+        for op, *_ in self.steps:
+            if op not in (ca.OP_CONST, ca.OP_INPUT, ca.OP_OUTPUT):
+                out[op] = out.get(op, 0) + 1
+        return out
+
+    @functools.cached_property
+    def guarded(self) -> bool:
+        """Some instruction is a guarded operation (:data:`GUARDED`)."""
+        return any(op in GUARDED for op in self.counts)
+
+    @functools.cached_property
     def _code(self) -> list[tuple[int, Any, int, int, int]]:
         """The instruction list as (kind, operation or constant, output, first input, second input): kinds 0 a
         constant (its ball made once), 1 an input, 2 an output, 3 a binary operation, 4 a unary one, 5 a lifted
-        binary one, 6 a lifted unary one (both record their selector)."""
+        binary one, 6 a lifted unary one (both record their selector), 7 a guarded binary one, 8 a guarded unary
+        one (both test their arguments, :data:`GUARDED`)."""
         code: list[tuple[int, Any, int, int, int]] = []
         for op, o, i, c in self.steps:
             if op == ca.OP_CONST:
@@ -316,16 +177,33 @@ class Program:
             elif op in BINARY:
                 # x * x of one work entry is a square (nonnegative), not a product of two independent intervals
                 fn = _sq if op == ca.OP_MUL and i[0] == i[1] else BINARY[op]
-                code.append((5 if op in LIFTABLE else 3, (fn, op) if op in LIFTABLE else fn, o[0], i[0], i[1]))
+                if op in LIFTABLE:
+                    code.append((5, (fn, op), o[0], i[0], i[1]))
+                elif op in GUARDED:
+                    code.append((7, (fn, GUARDED[op], op), o[0], i[0], i[1]))
+                else:
+                    code.append((3, fn, o[0], i[0], i[1]))
+            elif op in LIFTABLE:
+                code.append((6, UNARY[op], o[0], i[0], 0))
+            elif op in GUARDED:
+                code.append((8, (UNARY[op], GUARDED[op], op), o[0], i[0], 0))
             else:
-                code.append((6 if op in LIFTABLE else 4, UNARY[op], o[0], i[0], 0))
+                code.append((4, UNARY[op], o[0], i[0], 0))
         return code
 
-    def run(self, inputs: Sequence[Sequence[arb]], selectors: list[arb] | None = None) -> list[list[arb]]:
+    def run(
+        self,
+        inputs: Sequence[Sequence[arb]],
+        selectors: list[arb] | None = None,
+        hazards: set[int] | None = None,
+    ) -> list[list[arb]]:
         """The outputs (nonzeros of each) for inputs given as balls (nonzeros of each input).
 
-        ``selectors``, if given, receives the enclosure of each lifted operation's selector, in the order of the
-        instruction list (:class:`~assc_verify.certify.lifting.Lifted`).
+        Args:
+            selectors: if given, receives the enclosure of each lifted operation's selector, in the order of the
+                instruction list (:class:`~assc_verify.certify.lifting.Lifted`).
+            hazards: if given, receives each guarded operation whose arguments may meet its set
+                (:attr:`Rule.where`) on these balls: the mean-value form does not hold there.
         """
         w: list[Any] = [None] * self.work
         out: list[list[arb]] = [[arb(0)] * n for n in self.out_sizes]
@@ -340,6 +218,14 @@ class Program:
                 w[o] = inputs[a][b]
             elif kind == 2:
                 out[o][a] = w[b]
+            elif kind == 7:
+                if hazards is not None and fn[1](w[a], w[b]):
+                    hazards.add(fn[2])
+                w[o] = fn[0](w[a], w[b])
+            elif kind == 8:
+                if hazards is not None and fn[1](w[a]):
+                    hazards.add(fn[2])
+                w[o] = fn[0](w[a])
             elif kind == 5:
                 if selectors is not None:  # before the output overwrites an argument's slot
                     selectors.append(_choice(w[a], w[b], fn[1]))
@@ -367,11 +253,14 @@ class Enclosure:
     Attributes:
         lower, upper: per output, the bounds of each nonzero (column-major), doubles rounded outward.
         form: ``"natural"``, ``"centred"`` or ``"both"`` (their intersection).
+        withheld: the guarded operations whose set the box may meet (:attr:`Rule.where`), for which the
+            mean-value form was not used on it (the natural form alone then).
     """
 
     lower: list[Array]
     upper: list[Array]
     form: str
+    withheld: tuple[str, ...] = ()
 
     def width(self, k: int = 0) -> Array:
         return self.upper[k] - self.lower[k]
@@ -395,6 +284,97 @@ class MeanValue:
     radius: Array
 
 
+@dataclass(frozen=True)
+class NaturalPass:
+    """One natural pass over a box: the input balls, the outputs' enclosures, the lifted operations' selectors and
+    the guarded operations whose set the box may meet (the mean-value form is then not used on it)."""
+
+    balls: list[list[arb]]
+    outputs: list[list[arb]]
+    selectors: list[arb]
+    hazards: frozenset[int]
+
+
+@dataclass(frozen=True)
+class OperationUse:
+    """One operation a certificate's function used, and how it was enclosed (a certificate's assumptions).
+
+    Attributes:
+        operation: CasADi's name (lower case, without ``OP_``).
+        instructions: how many instructions of the function use it.
+        enclosure: how it was enclosed (:attr:`Rule.enclosure`, or why the function has the natural form only).
+        natural_boxes: boxes on which the mean-value form was not used because they may meet the operation's set
+            (:attr:`Rule.where`; 0 for an operation without one).
+    """
+
+    operation: str
+    instructions: int
+    enclosure: str
+    natural_boxes: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "operation": self.operation,
+            "instructions": self.instructions,
+            "enclosure": self.enclosure,
+            "natural_boxes": self.natural_boxes,
+        }
+
+
+def operations_used(
+    functions: Sequence[IntervalFunction], since: Sequence[dict[int, int]] | None = None
+) -> tuple[OperationUse, ...]:
+    """The operations the functions use, merged by name, each with how it was enclosed and on how many boxes the
+    natural form alone was used for it (counted from ``since``, each function's :attr:`IntervalFunction.withheld`
+    at the start)."""
+    merged: dict[str, list[Any]] = {}
+    for k, F in enumerate(functions):
+        before = since[k] if since is not None else {}
+        for op, n in F.program.counts.items():
+            how = F.how_enclosed(op)
+            entry = merged.setdefault(RULES[op].name, [0, how, 0])
+            entry[0] += n
+            entry[2] += F.withheld.get(op, 0) - before.get(op, 0)
+            if how != entry[1]:  # the same operation in a function with the natural form only
+                entry[1] = f"{entry[1]}; in {F.f.name()}: {how}"
+    return tuple(OperationUse(name, n, how, boxes) for name, (n, how, boxes) in sorted(merged.items()))
+
+
+def describe_operations(uses: Sequence[OperationUse | dict[str, Any]]) -> str:
+    """A certificate's assumptions in one sentence: the operations met, grouped by how they were enclosed, with
+    the boxes on which a guarded one left the natural form alone (uses as :class:`OperationUse` or their dicts)."""
+    groups: dict[str, list[str]] = {}
+    for u in uses:
+        d = u.to_dict() if isinstance(u, OperationUse) else u
+        boxes = int(d.get("natural_boxes", 0))
+        name = d["operation"] + (f" (natural form alone on {boxes} boxes)" if boxes else "")
+        groups.setdefault(d["enclosure"], []).append(name)
+    if not groups:
+        return "no operation enclosed"
+    return "; ".join(f"{', '.join(names)}: {how}" for how, names in groups.items())
+
+
+def merge_operations(parts: Sequence[Sequence[OperationUse]]) -> tuple[OperationUse, ...]:
+    """The operations of several searches (slices of one box, or the brackets of one certificate): each operation
+    once, with the largest instruction count, its boxes enclosed in the natural form alone added up, and every
+    distinct way it was enclosed."""
+    merged: dict[str, OperationUse] = {}
+    for uses in parts:
+        for u in uses:
+            old = merged.get(u.operation)
+            if old is None:
+                merged[u.operation] = u
+                continue
+            how = old.enclosure if u.enclosure in old.enclosure else f"{old.enclosure}; elsewhere {u.enclosure}"
+            merged[u.operation] = dataclasses.replace(
+                old,
+                instructions=max(old.instructions, u.instructions),
+                enclosure=how,
+                natural_boxes=old.natural_boxes + u.natural_boxes,
+            )
+    return tuple(merged[k] for k in sorted(merged))
+
+
 @dataclass
 class IntervalFunction:
     """A CasADi SX function evaluated on intervals (:mod:`assc_verify.certify.interval`).
@@ -412,6 +392,9 @@ class IntervalFunction:
     jacobian: Program | None = field(init=False, default=None)
     lifted: Lifted | None = field(init=False, default=None)
     lifted_program: Program | None = field(init=False, default=None)
+    withheld: dict[int, int] = field(init=False, default_factory=dict, compare=False)
+    """Per guarded operation, the boxes on which the mean-value form was not used because they may meet the
+    operation's set (:attr:`Rule.where`), counted over this object's life."""
     sign_slopes: Program | None = field(init=False, default=None)
     """Where the lifted function is affine in its signs' selectors (no product of two of them, CasADi's structural
     second derivative): its derivative with respect to them, so that each case's centre is a sum instead of a
@@ -465,19 +448,61 @@ class IntervalFunction:
             out.append([interval(float(a), float(b)) for a, b in zip(lo, hi, strict=True)])
         return out
 
+    def how_enclosed(self, op: int) -> str:
+        """How this function's operation ``op`` is enclosed: its rule's sentence where the function has a centred
+        form, else the natural form (and why)."""
+        if self.has_centred_form:
+            return RULES[op].enclosure
+        if not self.centred:
+            return "natural form only (the centred form was not asked for)"
+        blockers = sorted(RULES[o].name for o in self.program.counts if o in NON_SMOOTH and o not in LIFTABLE)
+        return f"natural form only (the function uses {', '.join(blockers)}, which does not lift)"
+
+    def operations(self) -> tuple[OperationUse, ...]:
+        """The operations this function uses, each with how it is enclosed (and so far on how many boxes the
+        natural form alone was used for it)."""
+        return operations_used([self])
+
     def natural(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]]:
         """The natural enclosure: balls per output nonzero."""
         return self.program.run(self._balls(box))
 
-    def mean_value(self, box: Sequence[tuple[Array, Array]], selectors: list[arb] | None = None) -> MeanValue | None:
-        """The mean-value form's pieces over ``box`` (:class:`MeanValue`), or None without a centred form.
+    def natural_pass(self, box: Sequence[tuple[Array, Array]]) -> NaturalPass:
+        """The natural enclosure over ``box`` with the selectors and hazards the mean-value form needs.
+
+        The hazards are those of the function the mean-value form expands: for a lifted function, the lifted one
+        over the box and the selectors' enclosures (for a fixed selector its operations' arguments range over
+        more than the original's: rho a for |a|, b + tau (a - b) for fmax), so that one is run for them.
+        """
+        balls = self._balls(box)
+        selectors: list[arb] = []
+        hazards: set[int] = set()
+        expanded = self.lifted_program if self.lifted_program is not None else self.program
+        check = self.jacobian is not None and expanded.guarded
+        outputs = self.program.run(
+            balls, selectors if self.lifted is not None else None, hazards if check and self.lifted is None else None
+        )
+        if check and self.lifted_program is not None:
+            self.lifted_program.run([*balls, selectors], None, hazards)
+        return NaturalPass(balls, outputs, selectors, frozenset(hazards))
+
+    def mean_value(self, box: Sequence[tuple[Array, Array]], natural: NaturalPass | None = None) -> MeanValue | None:
+        """The mean-value form's pieces over ``box`` (:class:`MeanValue`), or None where it does not hold: without
+        a centred form, or on a box that may meet a guarded operation's set (:attr:`Rule.where`; counted in
+        :attr:`withheld`).
 
         Args:
-            selectors: the lifted operations' selectors over the box, if a natural pass already recorded them.
+            natural: the natural pass over the same box, if one was made already (:meth:`natural_pass`).
         """
         if self.jacobian is None:
             return None
-        balls = self._balls(box)
+        if natural is None:
+            natural = self.natural_pass(box)
+        if natural.hazards:
+            for op in natural.hazards:
+                self.withheld[op] = self.withheld.get(op, 0) + 1
+            return None
+        balls = natural.balls
         mids = [[arb(float(b.mid())) for b in inp] for inp in balls]
         mid = np.array([float(b.mid()) for inp in balls for b in inp])
         rad = np.array(
@@ -488,9 +513,7 @@ class IntervalFunction:
             centres = [[v for o in self.program.run(mids) for v in o]]
         else:
             assert self.lifted_program is not None
-            if selectors is None:
-                selectors = []
-                self.program.run(balls, selectors)
+            selectors = natural.selectors
             (J,) = self.jacobian.run([*balls, selectors])
             options = []
             for kind, s in zip(self.lifted.kinds, selectors, strict=True):
@@ -524,10 +547,12 @@ class IntervalFunction:
         jac = [[J[c * n_out + r] for c in range(mid.size)] for r in range(n_out)]  # J is dense, column-major
         return MeanValue(centres, jac, mid, rad)
 
-    def centred_form(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]] | None:
-        """The mean-value enclosure f(m) + J(box) (box - m) (the hull over the lifted signs' cases), or None
-        without a centred form."""
-        mv = self.mean_value(box)
+    def centred_form(
+        self, box: Sequence[tuple[Array, Array]], natural: NaturalPass | None = None
+    ) -> list[list[arb]] | None:
+        """The mean-value enclosure f(m) + J(box) (box - m) (the hull over the lifted signs' cases), or None where
+        the mean-value form does not hold (:meth:`mean_value`)."""
+        mv = self.mean_value(box, natural)
         if mv is None:
             return None
         dx = [interval(-r, r) for r in mv.radius]
@@ -548,17 +573,26 @@ class IntervalFunction:
         """Bounds of every output nonzero over ``box`` (a (lower, upper) pair per input).
 
         Args:
-            form: ``"natural"``, ``"centred"`` (where there is one: a smooth or liftable function) or ``"both"``
-                (their intersection; the natural form alone where there is no centred form).
+            form: ``"natural"``, ``"centred"`` (where the mean-value form holds: a smooth or liftable function, on
+                a box away from every guarded operation's set) or ``"both"`` (their intersection; the natural form
+                alone where the mean-value form does not hold).
+
+        Raises:
+            OptionError: an unknown form, a bad box, or ``"centred"`` where the mean-value form does not hold.
         """
         if form not in ("natural", "centred", "both"):
             raise OptionError("form", form, "must be 'natural', 'centred' or 'both'")
-        nat = self.natural(box) if form != "centred" else None
-        cen = self.centred_form(box) if form != "natural" else None
+        natural = self.natural_pass(box)
+        cen = self.centred_form(box, natural) if form != "natural" else None
+        withheld = tuple(sorted(RULES[op].name for op in natural.hazards)) if self.jacobian is not None else ()
         if form == "centred" and cen is None:
-            raise OptionError(
-                "form", form, f"{self.f.name()} has a non-smooth operation that does not lift; use the natural form"
+            why = (
+                f"the box may meet {', '.join(RULES[op].where for op in sorted(natural.hazards))}"
+                if withheld
+                else "it has a non-smooth operation that does not lift"
             )
+            raise OptionError("form", form, f"{self.f.name()} has no mean-value form here: {why}; use 'both'")
+        nat = natural.outputs if form != "centred" else None
         lows, ups = [], []
         for k, n in enumerate(self.program.out_sizes):
             lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
@@ -570,4 +604,4 @@ class IntervalFunction:
             lows.append(lo)
             ups.append(hi)
         used = "both" if (nat is not None and cen is not None) else ("centred" if cen is not None else "natural")
-        return Enclosure(lows, ups, used)
+        return Enclosure(lows, ups, used, withheld)

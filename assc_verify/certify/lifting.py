@@ -9,7 +9,8 @@ from typing import Any
 
 import casadi as ca
 
-from assc_verify.certify.interval import BINARY, LIFTABLE, Program
+from assc_verify.certify.interval import Program
+from assc_verify.certify.operations import BINARY, LIFTABLE
 
 
 @dataclass(frozen=True)

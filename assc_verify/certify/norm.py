@@ -30,8 +30,9 @@ from flint import arb
 from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult, branch_and_bound
-from assc_verify.certify.interval import IntervalFunction, bounds, nonneg_sqrt
+from assc_verify.certify.interval import IntervalFunction
 from assc_verify.certify.linalg import certified_sigma_max
+from assc_verify.certify.operations import bounds, nonneg_sqrt
 from assc_verify.errors import OptionError
 
 Array = NDArray[np.float64]
@@ -72,13 +73,13 @@ def norm_box_bound(
     certified_sigma_max`), the other terms are the same, since the Frobenius norm bounds the spectral one.
     """
     box = [(lo, hi)]
-    selectors: list[arb] = []
     k_out = F.program.out_sizes[0]
-    nat = F.program.run(F._balls(box), selectors)[0]
+    natural_pass = F.natural_pass(box)
+    nat = natural_pass.outputs[0]
     extent = np.array([max(abs(a), abs(b)) for a, b in (bounds(v) for v in nat)])
     natural = _norm_up(extent) if np.all(np.isfinite(extent)) else math.inf
     mid = 0.5 * (lo + hi)
-    mv = F.mean_value(box, selectors if F.lifted is not None else None)
+    mv = F.mean_value(box, natural_pass)
     sides = np.flatnonzero(hi > lo)
     if mv is None or sides.size > MAX_VERTEX_SIDES:
         return natural, mid
@@ -172,5 +173,5 @@ def maximise_norm(
     return branch_and_bound(
         lambda a, b: norm_box_bound(F, a, b, shape), point_value, lower, upper, rtol=rtol, max_boxes=max_boxes,
         progress=progress, label=label or f"||{F.f.name()}||", split_scale=split_scale, atol=atol,
-        keep_leaves=keep_leaves,
+        keep_leaves=keep_leaves, functions=[F],
     )  # fmt: skip

@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise
-from assc_verify.certify.interval import IntervalFunction
+from assc_verify.certify.interval import IntervalFunction, describe_operations, merge_operations
 from assc_verify.certify.linalg import certified_lambda_max, certified_lambda_min, certified_sigma_max
 from assc_verify.errors import OptionError
 
@@ -69,8 +69,18 @@ class CertifiedProperty1:
     wall_time_s: float
     c_C: BoundResult | None = None
 
+    def bounds(self) -> list[BoundResult]:
+        """Every bracket of the certificate (c_C's where it was asked for)."""
+        return [self.m_min, self.m_max, self.b_G] + ([] if self.c_C is None else [self.c_C])
+
+    @property
+    def assumptions(self) -> str:
+        """The operations met in M, G and C and how each was enclosed, in one sentence."""
+        return describe_operations(merge_operations([r.operations for r in self.bounds()]))
+
     def to_dict(self) -> dict[str, Any]:
         return {
+            "assumptions": self.assumptions,
             "m_min": self.m_min.to_dict(),
             "m_max": self.m_max.to_dict(),
             "b_G": self.b_G.to_dict(),
@@ -201,11 +211,11 @@ def certify_property1(
 
     m_min = branch_and_bound(
         low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
-        progress=progress, sense="min", label="m_min",
+        progress=progress, sense="min", label="m_min", functions=[F],
     )  # fmt: skip
     m_max = branch_and_bound(
         high_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[-1]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
-        progress=progress, sense="max", label="m_max",
+        progress=progress, sense="max", label="m_max", functions=[F],
     )  # fmt: skip
     g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
     # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
@@ -228,6 +238,14 @@ def certify_property1(
             return float(np.linalg.svd(np.asarray(f_C(x)).reshape(n, n, order="F"), compute_uv=False)[0])
 
         c_C = branch_and_bound(
-            sigma_bound, sigma, lo_C, hi_C, rtol=rtol, max_boxes=budget, progress=progress, label="c_C"
+            sigma_bound,
+            sigma,
+            lo_C,
+            hi_C,
+            rtol=rtol,
+            max_boxes=budget,
+            progress=progress,
+            label="c_C",
+            functions=[FC],
         )
     return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0, c_C)

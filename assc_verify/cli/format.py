@@ -190,6 +190,7 @@ def stability(d: dict[str, Any]) -> None:
             f"{e['wall_time_s']:.0f} s); beta condition {cert['beta_condition']:.5g} N m; "
             f"||dM/dt - 2C + (.)^T||_F <= {cert['skew']['bound']:.3g}"
         )
+        print(f"eps_m's enclosed operations (its assumptions): {e['assumptions']}")
         print(
             f"certified: dL/dt < 0 for ||s|| > {cert['eta1_proof']:.5g} (constant beta >= the condition), "
             f"> {cert['eta1_fuzzy']:.5g} (fuzzy beta); for s != 0 and ||W~|| > {cert['eta2_proof']:.4g} / "
@@ -237,6 +238,7 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
     found = "no point" if b["found"] is None else f"{b['found']:.5g}"
     upper = "inf" if b["bound"] is None else f"{b['bound']:.5g}"
     bracket = f"sup dV/dt in [{found}, {upper}] ({b['boxes']} boxes over {', '.join(cert['coordinates'])})"
+    print(f"enclosed operations (the certificate's assumptions): {b['assumptions']}")
     if cert["verdict"] == "decreases":
         print(f"certified: dV/dt < 0 on the whole region; {bracket}")
     elif cert["verdict"] == "increases":

@@ -52,7 +52,14 @@ from flint import arb
 from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult
-from assc_verify.certify.interval import IntervalFunction, bounds, interval
+from assc_verify.certify.interval import (
+    IntervalFunction,
+    OperationUse,
+    bounds,
+    interval,
+    merge_operations,
+    operations_used,
+)
 from assc_verify.certify.norm import maximise_norm
 from assc_verify.errors import OptionError
 from assc_verify.stability.constants import UUBConstants, uub_constants
@@ -165,6 +172,7 @@ def combine(parts: list[BoundResult]) -> BoundResult:
         "max", best.found, bound, best.argbest, abs(bound - best.found) / max(abs(bound), abs(best.found), 1e-300),
         sum(r.boxes for r in parts), sum(r.open_boxes for r in parts), all(r.converged for r in parts),
         sum(r.wall_time_s for r in parts), tuple(leaf for r in parts for leaf in r.leaves),
+        merge_operations([r.operations for r in parts]),
     )  # fmt: skip
 
 
@@ -221,6 +229,7 @@ class CounterBox:
         beta: the enclosure of the gain over the box [N m].
         radius: the box's size as a fraction of the domain's scales (the largest certified in the bisection).
         eta1: the threshold the box lies above.
+        operations: the operations of dL/dt and ||s|| and how each was enclosed (the certificate's assumptions).
     """
 
     lower: list[float]
@@ -231,6 +240,7 @@ class CounterBox:
     beta: tuple[float, float]
     radius: float
     eta1: float
+    operations: tuple[OperationUse, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -242,6 +252,7 @@ class CounterBox:
             "beta": list(self.beta),
             "radius": self.radius,
             "eta1": self.eta1,
+            "operations": [u.to_dict() for u in self.operations],
         }
 
 
@@ -300,7 +311,7 @@ def counterexample_box(
         if not (d[0] >= 0.5 * ce.dLdt and d[0] > 0 and s[0] > eta1):
             return None
         w = (max(float(e.lower[0][2]), 0.0), float(e.upper[0][2]))  # a norm: the centred form's dip below 0 cut
-        return CounterBox(lo.tolist(), hi.tolist(), d, s, w, (g_lo, g_hi), rho, eta1)
+        return CounterBox(lo.tolist(), hi.tolist(), d, s, w, (g_lo, g_hi), rho, eta1, operations_used([F, S]))
 
     best = certify(0.0)
     if best is None:

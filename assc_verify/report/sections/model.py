@@ -125,7 +125,8 @@ eigenvalue certified by an interval Cholesky factor) and of ||G||^2, closed to a
 {max(cert.m_min.gap, cert.m_max.gap, cert.b_G.gap):.1%} ({cert.m_min.boxes + cert.m_max.boxes + cert.b_G.boxes}
 boxes). M is proven positive definite over the whole box
 (lambda_min >= {bound_text(cert.m_min.bound, 5, up=False)} kg m^2).{coriolis_md} All certified constants:
-{cert.wall_time_s:.1f} s.
+{cert.wall_time_s:.1f} s. The enclosures assume, per operation met in M, G and C:
+{cert.assumptions}.
 
 {markdown_table(["constant", "value (found)", "certified", "unit", "where (phi)"], p1_rows)}
 

@@ -125,7 +125,8 @@ def _certified_markdown(res: Any, figure: str) -> str:
         "with these constants (the state has 31 dimensions, too many for a branch and bound on dL/dt itself), "
         "the skew-symmetry of dM/dt - 2C not assumed but bounded. It assumes the domain, eq. (18) with the nominal "
         "parameters, ||tau_d|| <= b_d and the fitted W; it certifies the fuzzy gain the law computes from its "
-        "table, not the exact centroid.\n\n" + markdown_table(["constant", "found", "certified", "gap", "how"], rows)
+        "table, not the exact centroid. The enclosures of eps_m's expression assume, per operation met: "
+        f"{e.assumptions}.\n\n" + markdown_table(["constant", "found", "certified", "gap", "how"], rows)
     )
     if cert.box is not None:
         b = cert.box
