@@ -56,7 +56,7 @@ def test_a_users_law_in_the_registry_is_not_run_by_the_report(monkeypatch) -> No
     from assc_verify.claims import plan, simulation
     from assc_verify.control import BUILT_IN, CONTROLLERS
 
-    load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity")
+    load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", _robot())
     assert "pd_gravity" in CONTROLLERS and BUILT_IN == ("assc", "asc", "ctc", "pdg", "smc")
     seen = {}
     monkeypatch.setattr(simulation, "measure", lambda *a, **kw: seen.update(kw))
@@ -71,7 +71,7 @@ def test_a_function_law_equals_the_built_in_law_it_copies() -> None:
     reference engine."""
     from assc_verify.control.laws import PDGGains
 
-    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity")
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", _robot())
     assert CONTROLLERS["pd_gravity"] is type(law) and casadi_problem(law, _robot()) is None
     mine = simulate(law, SHORT)
     ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT)
@@ -98,7 +98,7 @@ def test_a_users_copy_of_assc_gives_the_built_in_assc_on_the_papers_scenario() -
     """docs/examples/controllers/my_assc.py (a Controller subclass written through the public interface) on the
     paper's 50 s scenario (disturbance seed 0, load change at 30 s), compiled engine, against the built-in ASSC:
     joint angles, weights and torques to 1e-12."""
-    mine = simulate(load_controller(f"{EXAMPLES / 'my_assc.py'}:MyASSC"), Scenario())
+    mine = simulate(load_controller(f"{EXAMPLES / 'my_assc.py'}:MyASSC", _robot()), Scenario())
     ref = simulate(ASSC(), Scenario())
     for key in ("phi", "W", "tau"):
         a, b = getattr(mine.result, key), getattr(ref.result, key)
@@ -118,7 +118,7 @@ def test_a_numpy_only_law_runs_on_the_reference_engine_and_the_compiled_one_is_r
     (ops.tanh is not needed: a tanh of ops.exp) on the reference engine to 1e-12 rad."""
     from assc_verify.simulation.run import plan
 
-    law = load_controller(f"{EXAMPLES / 'numpy_only.py'}:saturated_pd")
+    law = load_controller(f"{EXAMPLES / 'numpy_only.py'}:saturated_pd", _robot())
     reason = casadi_problem(law, _robot())
     assert reason is not None
     assert plan(law, SHORT).engine.name == "reference"
@@ -136,7 +136,7 @@ def test_a_numpy_only_law_runs_on_the_reference_engine_and_the_compiled_one_is_r
             return 2.0 * t + 2.0 * (dphid - dphi) + G
         """,
     )
-    same = load_controller(f"{path}:with_ops")
+    same = load_controller(f"{path}:with_ops", _robot())
     a = simulate(law, SHORT)
     b = simulate(same, SHORT, engine="reference")
     assert np.abs(a.result.phi - b.result.phi).max() <= 1e-12
@@ -164,7 +164,7 @@ def test_bad_laws_are_refused_naming_the_module_the_name_and_the_problem(tmp_pat
     if body is not None:
         _law_file(tmp_path, body, file)
     with pytest.raises(UserModelError) as info:
-        load_controller(f"{tmp_path / file}:{name}")
+        load_controller(f"{tmp_path / file}:{name}", _robot())
     message = str(info.value)
     assert file in message and problem in message, message
 
@@ -494,3 +494,90 @@ def test_the_region_of_a_robot_is_its_joint_box_in_the_models_angles() -> None:
     assert region.phi_upper[2] > robot.upper[2]  # phi3 reaches past q3's own limit
     arm = _two_link()
     assert np.array_equal(Region.of_robot(arm).phi_lower, arm.lower)
+
+
+# A law and a candidate that only work on two joints: their gains are two-vectors, so on the paper's three
+# joints the law raises (NumPy cannot broadcast (2,) against (3,)).
+TWO_JOINT_LAW = """
+KP, KD = (20.0, 10.0), (2.0, 1.0)
+
+
+def pd2(ops, phi, dphi, ref, model):
+    phid, dphid, _ = ref
+    _, _, G, _ = model(phi, dphi)
+    return ops.const(KP) * (phid - phi) + ops.const(KD) * (dphid - dphi) + G
+"""
+TWO_JOINT_CANDIDATE = """
+KP = (20.0, 10.0)
+
+
+def energy2(ops, t, phi, dphi, W, ref, model):
+    M = model(phi, dphi)[0]
+    e = ref[0] - phi
+    return 0.5 * ops.dot(dphi, ops.mv(M, dphi)) + 0.5 * ops.dot(ops.const(KP) * e, e)
+"""
+
+
+def _two_joint_files(tmp_path) -> tuple[str, str, str, str]:
+    law = _law_file(tmp_path, TWO_JOINT_LAW, "pd2.py")
+    cand = _law_file(tmp_path, TWO_JOINT_CANDIDATE, "energy2.py")
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    model = f"{Path(__file__).resolve().parents[1] / 'docs' / 'examples' / 'two_link' / 'two_link_planar.py'}:dynamics"
+    return f"{law}:pd2", f"{cand}:energy2", urdf, model
+
+
+def test_a_two_joint_law_is_refused_on_the_papers_three_joints_through_the_api(tmp_path) -> None:
+    """The law is checked on the robot it is given: on the two-link arm it loads, on the paper's robot it is
+    refused naming the law and NumPy's broadcast error; without a robot the call is refused by type."""
+    from assc_verify.errors import ArgumentTypeError
+
+    law, _, _, _ = _two_joint_files(tmp_path)
+    assert load_controller(law, _two_link()).name == "pd2"
+    with pytest.raises(UserModelError) as info:
+        load_controller(law, _robot())
+    assert "pd2" in str(info.value) and "broadcast" in str(info.value)
+    with pytest.raises(ArgumentTypeError) as no_robot:
+        load_controller(law, None)  # type: ignore[arg-type]
+    assert no_robot.value.name == "robot"
+
+
+COMMANDS_ON_THE_TWO_LINK_ARM = {
+    "simulate --controller": lambda law, cand, urdf, model: [
+        "simulate", "--controller", law, "--robot", urdf, "--duration", "0.2", "--json",
+    ],
+    "simulate --controller --urdf": lambda law, cand, urdf, model: [
+        "simulate", "--controller", law, "--urdf", urdf, "--duration", "0.2", "--json",
+    ],
+    "stability --controller --lyapunov": lambda law, cand, urdf, model: [
+        "stability", "--controller", law, "--lyapunov", cand, "--robot", urdf, "--setpoint", "0.5,0.3",
+        "--examples", "30", "--json",
+    ],
+    "crosscheck --model": lambda law, cand, urdf, model: [
+        "crosscheck", "--model", model, "--urdf", urdf, "--samples", "5", "--json",
+    ],
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("command", list(COMMANDS_ON_THE_TWO_LINK_ARM))
+def test_every_command_that_takes_a_users_file_checks_it_on_the_robot_it_runs_on(tmp_path, capsys, command) -> None:
+    """Each command that takes a user's law, candidate or model, given files that only work on two joints and the
+    two-link arm: exit 0 (the law and candidate were checked on the arm, not on the paper's robot first)."""
+    from assc_verify.cli import main
+
+    argv = COMMANDS_ON_THE_TWO_LINK_ARM[command](*_two_joint_files(tmp_path))
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)
+
+
+@pytest.mark.parametrize("command", ["simulate", "stability"])
+def test_the_same_two_joint_law_on_the_papers_robot_exits_2_naming_it(tmp_path, capsys, command) -> None:
+    """The same law without --robot runs on the paper's robot, where it cannot: exit 2, one line naming it."""
+    from assc_verify.cli import main
+
+    law, cand, _, _ = _two_joint_files(tmp_path)
+    extra = ["--duration", "0.1"] if command == "simulate" else ["--lyapunov", cand, "--examples", "5"]
+    code = main([command, "--controller", law, *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "pd2" in err, err

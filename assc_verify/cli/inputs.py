@@ -23,8 +23,9 @@ def user_law(spec: str) -> bool:
     return bool(sep) and file.endswith(".py")
 
 
-def law_from_spec(spec: str) -> Any:
-    """The law ``--controller`` names: a registered one, or a user's ``FILE.py:NAME`` (loaded and checked)."""
+def law_from_spec(spec: str, robot: Any) -> Any:
+    """The law ``--controller`` names: a registered one, or a user's ``FILE.py:NAME``, loaded and checked on
+    ``robot``, the robot the command runs on."""
     from assc_verify.control import load_controller, make_controller
 
-    return load_controller(spec) if user_law(spec) else make_controller(spec)
+    return load_controller(spec, robot) if user_law(spec) else make_controller(spec)

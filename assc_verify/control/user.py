@@ -27,12 +27,15 @@ import inspect
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from assc_verify.control.laws import CONTROLLERS, Controller, LawOutput, register_controller
 from assc_verify.errors import UserModelError
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -175,17 +178,20 @@ def _trace(controller: Controller, robot: Any) -> str | None:
     return None
 
 
-def load_controller(spec: str, robot: Any = None) -> Controller:
-    """The law of ``FILE.py:NAME`` (module docstring), checked on ``robot`` (default the paper's) and registered
-    under its name.
+def load_controller(spec: str, robot: Robot) -> Controller:
+    """The law of ``FILE.py:NAME`` (module docstring), checked on ``robot``, the robot it will run on (its home
+    state, its n joints), and registered under its name.
 
     Raises:
         UserModelError: the file does not import, has no such name, the name is no law, the law fails its check,
             or its name is a built-in law's.
+        ArgumentTypeError: ``robot`` is not a :class:`~assc_verify.robot.Robot`.
     """
+    from assc_verify._check import require_type
     from assc_verify.dynamics.user import load_user_attribute
-    from assc_verify.robots.scorbot.robot import paper_robot
+    from assc_verify.robot import Robot
 
+    require_type("robot", robot, Robot, "a Robot: the robot the law will run on")
     _, value = load_user_attribute(spec, "controller", _accepts)
     ctrl = _instance(spec, value)
     if not isinstance(ctrl.name, str) or not ctrl.name.isidentifier():
@@ -195,6 +201,6 @@ def load_controller(spec: str, robot: Any = None) -> Controller:
         raise UserModelError(
             spec, f"its name {ctrl.name!r} is a built-in law's; give it a name of its own", "controller"
         )
-    check_law(ctrl, paper_robot(robot), spec)
+    check_law(ctrl, robot, spec)
     register_controller(type(ctrl), replace=True)
     return ctrl

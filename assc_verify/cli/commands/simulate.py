@@ -6,7 +6,7 @@ import argparse
 
 from assc_verify.cli import format as fmt
 from assc_verify.cli.exits import EXIT_FINDING, EXIT_OK
-from assc_verify.cli.inputs import inconsistent_links, law_from_spec, user_law
+from assc_verify.cli.inputs import inconsistent_links, law_from_spec
 from assc_verify.errors import OptionError
 
 
@@ -31,10 +31,16 @@ def load_change(text: str | None, duration: float) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from assc_verify.robots.scorbot.robot import named_robot, scorbot
     from assc_verify.simulation import Scenario
     from assc_verify.simulation.run import execute, plan
 
-    ctrl = law_from_spec(args.controller)
+    if args.robot is not None and args.urdf is not None:
+        raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
+    # the robot first: a user's law is checked on the robot it will run on, its own n joints
+    which = args.robot if args.robot is not None else args.urdf
+    target = named_robot(which) if which is not None else scorbot()
+    ctrl = law_from_spec(args.controller, target)
     t_load, factor = load_change(args.load_change, args.duration)
     sc = Scenario(
         duration=args.duration,
@@ -48,11 +54,9 @@ def run(args: argparse.Namespace) -> int:
         torque_limit=args.torque_limit,
         quantization=args.quantization,
     )
-    if args.robot is not None and args.urdf is not None:
-        raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
     # the inputs resolved once, by the library: the library's own Scorbot URDF, however it is named, is the
     # paper's robot; the engine is the library's choice, said before the run starts
-    run_plan = plan(ctrl, sc, engine=args.engine, robot=args.robot if args.robot is not None else args.urdf)
+    run_plan = plan(ctrl, sc, engine=args.engine, robot=target)
     robot = None if run_plan.robot.task is not None else run_plan.robot  # another robot than the paper's
     if robot is not None and args.plot is not None:
         raise OptionError("plot", args.plot, "the run figures are drawn for the paper's robot only")
@@ -60,10 +64,6 @@ def run(args: argparse.Namespace) -> int:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
-    if user_law(args.controller):
-        from assc_verify.control.user import check_law
-
-        check_law(ctrl, run_plan.robot, args.controller)  # on the robot it will run on, its own n joints
     if robot is not None:  # a robot without a circle to follow (one joint, singular at home) is refused first
         from assc_verify.kinematics.references import default_path
 

@@ -62,8 +62,7 @@ def _candidate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from assc_verify.cli.exits import EXIT_FINDING
-    from assc_verify.cli.inputs import law_from_spec, user_law
-    from assc_verify.control.user import check_law
+    from assc_verify.cli.inputs import law_from_spec
     from assc_verify.errors import OptionError
     from assc_verify.robots.scorbot.robot import named_robot, scorbot
     from assc_verify.stability.candidate import Region, certify_decrease, load_candidate, search_decrease
@@ -77,9 +76,7 @@ def _candidate(args: argparse.Namespace) -> int:
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
     robot = named_robot(args.robot) if args.robot is not None else scorbot()
-    law = law_from_spec(args.controller)
-    if user_law(args.controller):
-        check_law(law, robot, args.controller)
+    law = law_from_spec(args.controller, robot)  # a user's law checked on this robot, its own n joints
     V = load_candidate(args.lyapunov)
     setpoint = None
     if args.setpoint is not None:
