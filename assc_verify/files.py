@@ -173,6 +173,28 @@ def _check_replaceable(target: Path, option: str) -> None:
     probe.rename(target)
 
 
+def relative_to_folder(x: Any, folder: Path) -> Any:
+    """``x`` (JSON types) with every string that names a path inside ``folder`` (absolute, or relative to the
+    working folder, however written: ``out/../.r.partial-X/embedded/f.c``) replaced by its path relative to
+    ``folder``: a report built in a staging folder and moved into place names its files as they are in it."""
+    root = folder.resolve()
+    marker = root.name
+
+    def fix(v: Any) -> Any:
+        if isinstance(v, dict):
+            return {k: fix(w) for k, w in v.items()}
+        if isinstance(v, list):
+            return [fix(w) for w in v]
+        if isinstance(v, str) and marker in v:
+            try:
+                return Path(os.path.normpath(Path(v).resolve())).relative_to(root).as_posix()
+            except (ValueError, OSError):
+                return v
+        return v
+
+    return fix(x)
+
+
 def to_jsonable(x: Any) -> Any:
     """``x`` with NumPy arrays and numbers, tuples and paths made JSON types; a non-finite float becomes its
     string (``"inf"``, ``"nan"``), which JSON has no number for."""

@@ -37,7 +37,7 @@ from assc_verify._check import finite_array, real_number
 from assc_verify.dynamics import DynamicsModel
 from assc_verify.errors import OptionError, StructureError
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.model.pinocchio_model import UNBOUNDED, RigidBodyModel
 
 Array = NDArray[np.float64]
 
@@ -58,6 +58,17 @@ The Kinova Jaco 2 (six joints) takes the arm's documented home position; the mid
 straight up, where the circle's inverse kinematics does not converge."""
 
 
+def joint_box(lower: Any, upper: Any) -> tuple[Array, Array]:
+    """Joint limits as a box [rad]: each joint without limits (an infinite bound, or one of magnitude
+    :data:`~assc_verify.model.pinocchio_model.UNBOUNDED` or more, what shipped URDFs write for none) over one turn,
+    [-pi, pi]: a revolute joint's rigid-body terms are periodic in its angle with period 2 pi, so one turn holds
+    every value they take."""
+    lo, hi = np.asarray(lower, dtype=float).copy(), np.asarray(upper, dtype=float).copy()
+    free = ~(np.abs(lo) < UNBOUNDED) | ~(np.abs(hi) < UNBOUNDED)
+    lo[free], hi[free] = -np.pi, np.pi
+    return lo, hi
+
+
 @dataclass(frozen=True)
 class Robot:
     """A fixed-base serial revolute robot and the model of its dynamics.
@@ -69,7 +80,8 @@ class Robot:
         joint_names: the moving joints, base to tip.
         locked: locked joint -> value it is locked at [rad or m].
         tool_frame: the frame whose position the tasks use.
-        lower, upper: joint position limits [rad], (n,).
+        lower, upper: joint position limits [rad], (n,); -inf and inf for a joint without limits (a continuous
+            joint, or a URDF limit of magnitude :data:`~assc_verify.model.pinocchio_model.UNBOUNDED` or more).
         velocity_limit: joint rate limits [rad/s], (n,).
         angle_map: phi = T q, the dynamics model's coordinates.
         dynamics: the nominal dynamics model (in phi).
@@ -121,6 +133,16 @@ class Robot:
         fid = m.getFrameId(self.tool_frame)
         pin.framesForwardKinematics(m, d, finite_array("q", q, last=self.n))
         return np.array(d.oMf[fid].translation)
+
+    @property
+    def unbounded(self) -> tuple[str, ...]:
+        """The joints without limits (infinite bounds)."""
+        free = ~np.isfinite(self.lower) | ~np.isfinite(self.upper)
+        return tuple(name for name, f in zip(self.joint_names, free, strict=True) if f)
+
+    def joint_box(self) -> tuple[Array, Array]:
+        """The joint limits as a box [rad], each joint without limits over one turn [-pi, pi] (:func:`joint_box`)."""
+        return joint_box(self.lower, self.upper)
 
     def describe(self) -> str:
         """One line: name, joints, tool frame, what is locked."""
@@ -245,6 +267,7 @@ def load_robot(
     if model.n != n:
         raise OptionError("dynamics", model.name, f"has {model.n} coordinates; {name} has {n} joints")
     lo, hi = np.array(reduced.lowerPositionLimit), np.array(reduced.upperPositionLimit)
+    lo[~(lo > -UNBOUNDED)], hi[~(hi < UNBOUNDED)] = -np.inf, np.inf  # no limits: said so, not +/- 1e16 rad
     v = np.array(reduced.velocityLimit)
     stem = path.stem
     if stem in HOME_POSES and len(HOME_POSES[stem]) == n:

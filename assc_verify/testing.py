@@ -157,7 +157,8 @@ rate limit of the paper's robot."""
 
 
 def joint_states(robot: Any, rate: float | None = None) -> st.SearchStrategy[tuple[np.ndarray, np.ndarray]]:
-    """(q, dq): joint angles inside the robot's limits [rad] and rates inside its rate limits [rad/s].
+    """(q, dq): joint angles inside the robot's limits [rad] (one turn, [-pi, pi], for a joint without limits)
+    and rates inside its rate limits [rad/s].
 
     Args:
         robot: anything with ``lower`` and ``upper`` joint limits (a Robot, a RigidBodyModel), and optionally
@@ -165,7 +166,9 @@ def joint_states(robot: Any, rate: float | None = None) -> st.SearchStrategy[tup
         rate: |dq_i| <= rate for every joint; default each joint's velocity limit (:data:`DEFAULT_RATE` where
             the URDF gives none).
     """
-    lo, hi = np.asarray(robot.lower, dtype=float), np.asarray(robot.upper, dtype=float)
+    from assc_verify.robot import joint_box
+
+    lo, hi = joint_box(robot.lower, robot.upper)  # a joint without limits over one turn
     if rate is None:
         v = np.asarray(getattr(robot, "velocity_limit", np.zeros_like(lo)), dtype=float)
         limits = np.where(np.isfinite(v) & (v > 0), v, DEFAULT_RATE)

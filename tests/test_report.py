@@ -315,3 +315,45 @@ def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report
     assert all("Certified:" in ev[k] and SEARCHED not in ev[k] for k in certified)
     searched = [k for k in ev if k.startswith("stab.") and k not in certified]
     assert searched and all(ev[k].endswith(SEARCHED) for k in searched)
+
+
+FILE_SUFFIXES = (".png", ".svg", ".c", ".h", ".md", ".json", ".elf", ".bin", ".csv")
+
+
+def _strings(x):
+    if isinstance(x, dict):
+        for v in x.values():
+            yield from _strings(v)
+    elif isinstance(x, list):
+        for v in x:
+            yield from _strings(v)
+    elif isinstance(x, str):
+        yield x
+
+
+def test_every_file_results_json_names_is_in_the_finished_report(report) -> None:
+    """results.json names each file the report wrote (figures, the generated C) by its name in the finished
+    report, relative to it: each such name exists there, and no name points into the staging folder the report
+    was built in (gone once it is moved into place)."""
+    summary, _ = report
+    text = summary.results_json.read_text()
+    assert ".partial-" not in text and ".partial-" not in summary.report_md.read_text()
+    named = [s for s in _strings(json.loads(text)) if s.endswith(FILE_SUFFIXES) and "\n" not in s and " " not in s]
+    generated = [s for s in named if "/" in s or (summary.out_dir / s).exists()]
+    assert any(s.endswith(".c") for s in generated), "the embedded section names its generated C"
+    missing = [s for s in generated if Path(s).is_absolute() or not (summary.out_dir / s).exists()]
+    assert missing == []
+
+
+def test_paths_inside_a_staging_folder_are_rewritten_relative_to_it(tmp_path) -> None:
+    """relative_to_folder: an absolute path and a relative one through '..' into the folder become its own
+    relative names; a path outside and a plain string stay as they were."""
+    from assc_verify.files import relative_to_folder
+
+    stage = tmp_path / ".report.partial-abc"
+    (stage / "embedded").mkdir(parents=True)
+    inside = str(stage / "embedded" / "f.c")
+    dotted = str(tmp_path / "report" / ".." / ".report.partial-abc" / "embedded" / "f.c")
+    outside = str(tmp_path / "other" / "g.c")
+    got = relative_to_folder({"a": [inside, dotted], "b": outside, "c": "text", "d": 3}, stage)
+    assert got == {"a": ["embedded/f.c", "embedded/f.c"], "b": outside, "c": "text", "d": 3}

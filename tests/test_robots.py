@@ -384,3 +384,47 @@ def test_a_report_on_another_robot_refuses_the_papers_options_and_a_bad_duration
         ReportOptions(robot="  ")
     with pytest.raises(OptionError, match="duration"):
         ReportOptions(robot="ur5", duration=0.0)
+
+
+def test_a_joint_without_limits_says_so_and_a_box_routine_takes_one_turn_of_it() -> None:
+    """The Kinova arm's three continuous joints are loaded with infinite bounds (not +/- 1e16 rad) and named by
+    ``unbounded``; its joint box gives them one turn, [-pi, pi], as the plugin's joint states and a candidate's
+    region do.  certify_property1 refuses the infinite box naming the joints; given the Pinocchio model's
+    +/- 1e16 rad it cuts each such side to one turn (the URDF's terms are 2 pi-periodic) and says so; the paper's
+    closed form with a side wider than one turn is refused (its terms need not be periodic)."""
+    from hypothesis import given, settings
+
+    from assc_verify.certify.property1 import certify_property1
+    from assc_verify.robots.scorbot.robot import scorbot
+    from assc_verify.stability.candidate import Region
+    from assc_verify.testing import joint_states
+
+    kinova = load_robot("kinova")
+    free = [k for k in range(kinova.n) if not np.isfinite(kinova.lower[k])]
+    assert len(free) == 3 and kinova.unbounded == tuple(kinova.joint_names[k] for k in free)
+    assert np.all(np.isinf(kinova.upper[free]))
+    lo, hi = kinova.joint_box()
+    assert np.all(lo[free] == -np.pi) and np.all(hi[free] == np.pi)
+    bounded = [k for k in range(kinova.n) if k not in free]
+    assert np.array_equal(lo[bounded], kinova.lower[bounded]) and np.array_equal(hi[bounded], kinova.upper[bounded])
+    region = Region.of_robot(kinova)
+    assert max(b - a for a, b in zip(region.phi_lower, region.phi_upper, strict=True)) <= 2 * np.pi + 1e-12
+
+    @settings(max_examples=30, deadline=None)
+    @given(joint_states(kinova))
+    def inside(state) -> None:
+        q, _ = state
+        assert np.all(q >= lo) and np.all(q <= hi)
+
+    inside()
+    with pytest.raises(OptionError) as info:
+        certify_property1(kinova, kinova.lower, kinova.upper, max_boxes=5, coriolis_boxes=0)
+    assert all(kinova.joint_names[k] in str(info.value) for k in free)
+    rb = kinova.rigid_body
+    cert = certify_property1(kinova, rb.lower, rb.upper, max_boxes=5, coriolis_boxes=0)
+    assert max(b - a for a, b in zip(cert.q_lower, cert.q_upper, strict=True)) <= 2 * np.pi + 1e-9
+    assert len(cert.assumed) == 3 and all("one turn" in a for a in cert.assumed)
+    paper = scorbot()
+    with pytest.raises(OptionError) as wide:
+        certify_property1(paper, paper.lower - 3.0, paper.upper + 3.0, max_boxes=5, coriolis_boxes=0)
+    assert "one turn" in str(wide.value)

@@ -59,6 +59,7 @@ class CertifiedProperty1:
         q_lower, q_upper: the joint box [rad].
         wall_time_s: [s].
         c_C: the largest ||C|| per unit ||dphi|| [kg m^2] (``bound`` >= it everywhere), or None if not asked.
+        assumed: what the box check assumed (a side wider than one turn cut to one, :func:`one_turn_box`).
     """
 
     m_min: BoundResult
@@ -68,6 +69,7 @@ class CertifiedProperty1:
     q_upper: list[float]
     wall_time_s: float
     c_C: BoundResult | None = None
+    assumed: tuple[str, ...] = ()
 
     def bounds(self) -> list[BoundResult]:
         """Every bracket of the certificate (c_C's where it was asked for)."""
@@ -87,6 +89,7 @@ class CertifiedProperty1:
             "c_C": None if self.c_C is None else self.c_C.to_dict(),
             "q_lower": self.q_lower,
             "q_upper": self.q_upper,
+            "assumed": list(self.assumed),
             "wall_time_s": self.wall_time_s,
         }
 
@@ -157,6 +160,55 @@ def coriolis_function(robot: Any) -> ca.Function:
     return ca.Function("C_unit_rate", [y], [ca.vec(C)])
 
 
+TURN = 2 * math.pi
+
+
+def one_turn_box(robot: Any, q_lower: Any, q_upper: Any) -> tuple[Array, Array, tuple[str, ...]]:
+    """The joint box a certificate searches, checked: n finite bounds per side, lower <= upper, and no side wider
+    than one turn (2 pi) needs.  The URDF's rigid-body terms are 2 pi-periodic in each revolute joint's angle, so a
+    wider side of such a model is cut to one turn from its lower bound (and said so); another model's terms need
+    not be periodic, and a wider side is refused.  A joint without limits (an infinite bound, or a robot's
+    ``lower`` of a continuous joint) is refused by name: give it one turn (``robot.joint_box()``).
+
+    Returns:
+        (lower, upper, what was assumed).
+
+    Raises:
+        OptionError: a bad box.
+    """
+    from assc_verify.dynamics.urdf import UrdfDynamics
+
+    n = robot.n
+    lo = np.atleast_1d(np.asarray(q_lower, dtype=float)).copy()
+    hi = np.atleast_1d(np.asarray(q_upper, dtype=float)).copy()
+    if lo.shape != (n,) or hi.shape != (n,):
+        raise OptionError("joint box", (q_lower, q_upper), f"needs {n} lower and upper bounds")
+    names = list(getattr(robot, "joint_names", [f"joint {k + 1}" for k in range(n)]))
+    free = [names[k] for k in range(n) if not (np.isfinite(lo[k]) and np.isfinite(hi[k]))]
+    if free:
+        raise OptionError(
+            "joint box", (q_lower, q_upper), f"no finite limits on {', '.join(free)}: give each one turn, e.g. "
+            "robot.joint_box() ([-pi, pi] for a joint without limits)"
+        )  # fmt: skip
+    if np.any(hi < lo):
+        raise OptionError("joint box", (q_lower, q_upper), "needs lower <= upper on every joint")
+    wide = [k for k in range(n) if hi[k] - lo[k] > TURN]
+    assumed: list[str] = []
+    if wide and isinstance(robot.dynamics, UrdfDynamics) and robot.angle_map.is_identity:
+        for k in wide:
+            assumed.append(
+                f"{names[k]}: its side of {hi[k] - lo[k]:.4g} rad cut to one turn [{lo[k]:.4g}, {lo[k] + TURN:.4g}] "
+                "(the rigid-body terms are 2 pi-periodic in a revolute joint's angle)"
+            )
+            hi[k] = lo[k] + TURN
+    elif wide:
+        raise OptionError(
+            "joint box", (q_lower, q_upper), f"{', '.join(names[k] for k in wide)}: a side wider than one turn "
+            f"(2 pi rad); {robot.dynamics.name}'s terms need not be periodic, give at most one turn"
+        )  # fmt: skip
+    return lo, hi, tuple(assumed)
+
+
 def certify_property1(
     robot: Any,
     q_lower: Any,
@@ -182,12 +234,7 @@ def certify_property1(
         OptionError: a box of the wrong size, not finite, or empty.
     """
     n = robot.n
-    lo = np.atleast_1d(np.asarray(q_lower, dtype=float))
-    hi = np.atleast_1d(np.asarray(q_upper, dtype=float))
-    if lo.shape != (n,) or hi.shape != (n,) or not np.all(np.isfinite(lo)) or not np.all(np.isfinite(hi)):
-        raise OptionError("joint box", (q_lower, q_upper), f"needs {n} finite lower and upper bounds")
-    if np.any(hi < lo):
-        raise OptionError("joint box", (q_lower, q_upper), "needs lower <= upper on every joint")
+    lo, hi, assumed = one_turn_box(robot, q_lower, q_upper)
     t0 = time.perf_counter()
     f_M, f_G2 = _functions(robot)
     F = IntervalFunction(f_M)
@@ -248,4 +295,4 @@ def certify_property1(
             label="c_C",
             functions=[FC],
         )
-    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0, c_C)
+    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0, c_C, assumed)

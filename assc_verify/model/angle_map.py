@@ -71,6 +71,11 @@ class AngleMap:
         return cls(np.eye(n))
 
     @property
+    def is_identity(self) -> bool:
+        """phi = q exactly."""
+        return bool(np.array_equal(self.T, np.eye(self.n)))
+
+    @property
     def n(self) -> int:
         """Number of coordinates."""
         return int(self.T.shape[0])

@@ -21,7 +21,7 @@ from assc_verify._check import require_type
 from assc_verify.claims.beyond import load_with_task
 from assc_verify.claims.core import VERDICTS, Claim
 from assc_verify.errors import OptionError
-from assc_verify.files import staged_dir, to_jsonable
+from assc_verify.files import relative_to_folder, staged_dir, to_jsonable
 from assc_verify.params import assumed_rows, parameter_rows
 from assc_verify.report import sections
 from assc_verify.report.common import (
@@ -315,7 +315,10 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         "timings": {**timer.to_dict(), **pool},
     }
     results_json = out_dir / "results.json"
-    results_json.write_text(json.dumps(to_jsonable(results), indent=2) + "\n", encoding="utf-8")
+    # every file named by its name in the finished report, relative to it (out_dir is a staging folder)
+    results_json.write_text(
+        json.dumps(relative_to_folder(to_jsonable(results), out_dir), indent=2) + "\n", encoding="utf-8"
+    )
     from assc_verify.report.findings import findings_data, render_findings
 
     command = _reproduce(opts, final_dir)[0] + (f" --robustness {opts.robustness}" if opts.robustness else "")

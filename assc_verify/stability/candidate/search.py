@@ -50,8 +50,9 @@ class Region:
 
     @classmethod
     def of_robot(cls, robot: Any, **kw: Any) -> Region:
-        """The region over the robot's joint limits, in its dynamics model's coordinates (phi = T q), and ``kw``."""
-        lo, hi = robot.angle_map.phi_box(robot.lower, robot.upper)
+        """The region over the robot's joint limits (a joint without limits over one turn, ``robot.joint_box()``),
+        in its dynamics model's coordinates (phi = T q), and ``kw``."""
+        lo, hi = robot.angle_map.phi_box(*robot.joint_box())
         return cls(tuple(float(v) for v in lo), tuple(float(v) for v in hi), **kw)
 
     def __post_init__(self) -> None:
