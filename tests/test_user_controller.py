@@ -581,3 +581,78 @@ def test_the_same_two_joint_law_on_the_papers_robot_exits_2_naming_it(tmp_path, 
     code = main([command, "--controller", law, *extra])
     err = capsys.readouterr().err
     assert code == 2 and len(err.strip().splitlines()) == 1 and "pd2" in err, err
+
+
+NAN_CANDIDATES = {
+    "a NaN constant": "def V(ops, t, phi, dphi, W, ref, model):\n    return float('nan') + 0 * ops.dot(phi, phi)\n",
+    # the energy (which decreases) within 0.05 rad of the set point, NaN outside (the root of sign(...) = -1)
+    "NaN on most of the region": (
+        "def V(ops, t, phi, dphi, W, ref, model):\n"
+        "    M = model(phi, dphi)[0]\n"
+        "    e = ref[0] - phi\n"
+        "    energy = 0.5 * ops.dot(dphi, ops.mv(M, dphi)) + 10.0 * ops.dot(e, e)\n"
+        "    return energy * ops.sqrt(ops.sign(0.0025 - ops.dot(e, e)))\n"
+    ),
+}
+
+
+@pytest.mark.parametrize("what", list(NAN_CANDIDATES))
+@pytest.mark.parametrize("certify", [False, True])
+def test_a_candidate_that_is_not_a_number_gives_no_verdict(tmp_path, capsys, what: str, certify: bool) -> None:
+    """A V that is NaN everywhere, or on most of the region (sqrt of a negative number), is bad input: exit 2 in
+    one line naming V, never 'decreases' (hypothesis found no state with dV/dt > 0 because no comparison with
+    NaN is true)."""
+    from assc_verify.cli import main
+
+    cand = _law_file(tmp_path, NAN_CANDIDATES[what], "nan_v.py")
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    argv = ["stability", "--controller", f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", "--lyapunov", f"{cand}:V",
+            "--robot", urdf, "--setpoint", "0.5,0.3", "--examples", "60", "--json"]  # fmt: skip
+    code = main([*argv, "--certify", "--boxes", "50"] if certify else argv)
+    out, err = capsys.readouterr()
+    assert code == 2 and "decreases" not in out, out
+    assert len(err.strip().splitlines()) == 1 and "lyapunov candidate V: V is nan" in err, err
+
+
+def test_a_law_that_is_not_a_number_gives_no_verdict(tmp_path, capsys) -> None:
+    """A law whose torque is NaN farther than 0.1 rad from the home state (where it is checked, and finite): dV/dt
+    is NaN there, exit 2 naming the law."""
+    from assc_verify.cli import main
+
+    law = _law_file(
+        tmp_path,
+        "def nan_law(ops, phi, dphi, ref, model):\n"
+        "    phid, dphid, _ = ref\n"
+        "    G = model(phi, dphi)[2]\n"
+        "    tau = 20.0 * (phid - phi) + 2.0 * (dphid - dphi) + G\n"
+        "    return tau * ops.sqrt(ops.sign(0.01 - ops.dot(phi, phi)))\n",
+        "nan_law.py",
+    )
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    code = main(["stability", "--controller", f"{law}:nan_law", "--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy",
+                 "--robot", urdf, "--setpoint", "0.5,0.3", "--examples", "60", "--json"])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 2 and "nan_law" in err and "dV/dt along nan_law" in err, err
+
+
+@pytest.mark.parametrize(
+    "extra, option",
+    [
+        (["--outside-rate", "10", "--rate", "0.1"], "--outside-rate"),
+        (["--outside-error", "100"], "--outside-error"),
+    ],
+)
+@pytest.mark.parametrize("certify", [False, True])
+def test_an_empty_region_is_refused_naming_the_option(capsys, extra, option, certify: bool) -> None:
+    """A region with no state in it (a rate ball larger than the rate box, an error ball larger than any error
+    in the joint box) proves nothing: exit 2 in one line that names the option, with and without --certify."""
+    from assc_verify.cli import main
+
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    argv = ["stability", "--controller", f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", "--lyapunov",
+            f"{EXAMPLES / 'lyapunov.py'}:energy", "--robot", urdf, "--setpoint", "0.5,0.3", "--examples", "60",
+            "--json", *extra]  # fmt: skip
+    code = main([*argv, "--certify", "--boxes", "200"] if certify else argv)
+    out, err = capsys.readouterr()
+    assert code == 2 and "decreases" not in out, out
+    assert len(err.strip().splitlines()) == 1 and err.split(": error: ")[1].startswith(option), err

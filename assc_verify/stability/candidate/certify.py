@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify.errors import OptionError, UserModelError
-from assc_verify.stability.candidate.search import Region, _signal_norm, derivative_function
+from assc_verify.stability.candidate.search import Region, _not_finite, _signal_norm, derivative_function
 
 
 @dataclass(frozen=True)
@@ -61,6 +61,24 @@ class CertifiedDecrease:
         }
 
 
+def _finite_at_samples(fn: Any, region: Region, n: int, nw: int, who: str, law: str, samples: int = 64) -> None:
+    """Refuse a candidate or law that is not a finite number at states of the region (64 seeded random ones):
+    its enclosure would be unbounded, and no verdict can come of it.
+
+    Raises:
+        UserModelError: the first such state, naming V or the law.
+    """
+    rng = np.random.default_rng(0)
+    lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
+    for _ in range(samples):
+        t = float(rng.uniform(0.0, region.t_max)) if region.t_max > 0 else 0.0
+        ph, dph = rng.uniform(lo, hi), rng.uniform(-region.rate, region.rate, n)
+        w = rng.uniform(-region.weight, region.weight, nw)
+        v, dv = (float(np.asarray(o).ravel()[0]) for o in fn(t, ph, dph, w)[:2])
+        if not (np.isfinite(v) and np.isfinite(dv)):
+            raise _not_finite(((t, ph.tolist(), dph.tolist(), w.tolist()), v, dv), who, law)
+
+
 def certify_decrease(
     controller: Any,
     V: Callable[..., Any],
@@ -98,6 +116,7 @@ def certify_decrease(
     who = name or getattr(V, "__name__", "V")
     if len(region.phi_lower) != n:
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
+    region.check_holds_states(n)
     if region.signal:
         _signal_norm(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
     try:
@@ -115,6 +134,7 @@ def certify_decrease(
             f"symbols); {why}",
             "lyapunov candidate",
         ) from exc
+    _finite_at_samples(fn, region, n, nw, who, controller.name)
     names = ["t", *[f"phi{i + 1}" for i in range(n)], *[f"dphi{i + 1}" for i in range(n)]]
     names += [f"W{i + 1}" for i in range(nw)]
     lo = np.concatenate([[0.0], region.phi_lower, np.full(n, -region.rate), np.full(nw, -region.weight)])
@@ -143,7 +163,7 @@ def certify_decrease(
         label=f"dV/dt of {who}",
     )  # fmt: skip
     if not np.isfinite(res.bound) and res.bound < 0:
-        raise OptionError("region", region, "holds no state outside the stated balls")
+        raise region.empty()
     best = None
     if np.isfinite(res.found):
         p = dict(zip([names[k] for k in used], res.argbest.tolist(), strict=True))

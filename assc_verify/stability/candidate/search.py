@@ -3,6 +3,7 @@ for a state where dV/dt > 0 (the package docstring, :mod:`assc_verify.stability.
 
 from __future__ import annotations
 
+import math
 import random
 import warnings
 from collections.abc import Callable
@@ -54,6 +55,42 @@ class Region:
         in its dynamics model's coordinates (phi = T q), and ``kw``."""
         lo, hi = robot.angle_map.phi_box(*robot.joint_box())
         return cls(tuple(float(v) for v in lo), tuple(float(v) for v in hi), **kw)
+
+    def balls(self) -> list[tuple[str, float]]:
+        """The excluded balls that are set: (the option's name, its radius)."""
+        names = ("outside_error", "outside_rate") + (("outside_signal",) if self.signal else ())
+        return [(k, float(getattr(self, k))) for k in names if getattr(self, k) > 0]
+
+    def empty(self, excluded_by: dict[str, int] | None = None) -> OptionError:
+        """The error that says the region holds no state, naming the option that excludes them: the one that
+        excluded most of the states tried (``excluded_by``: option -> count), else the largest ball."""
+        balls = self.balls()
+        if excluded_by:
+            option = max(excluded_by, key=lambda k: excluded_by[k])
+        elif balls:
+            option = balls[-1][0]
+        else:
+            option = "region"
+        value = getattr(self, option) if option != "region" else (self.phi_lower, self.phi_upper)
+        others = ", ".join(f"{k}={r:g}" for k, r in balls if k != option)
+        return OptionError(
+            option, value, "leaves no state in the region (every state lies inside the excluded ball"
+            + (f"s; also {others})" if others else ")")
+        )  # fmt: skip
+
+    def check_holds_states(self, n: int) -> None:
+        """Refuse a region that cannot hold a state: ``outside_rate`` above the largest ||dphi|| of its rate box,
+        rate sqrt(n) [rad/s].
+
+        Raises:
+            OptionError: naming ``outside_rate``.
+        """
+        top = self.rate * math.sqrt(n)
+        if self.outside_rate > top:
+            raise OptionError(
+                "outside_rate", self.outside_rate, f"exceeds the largest ||dphi|| in the region (rate sqrt(n) = "
+                f"{top:.4g} rad/s): the region holds no state"
+            )  # fmt: skip
 
     def __post_init__(self) -> None:
         lo, hi = np.asarray(self.phi_lower, dtype=float), np.asarray(self.phi_upper, dtype=float)
@@ -317,6 +354,20 @@ def _certified_sign(fn: Any) -> Callable[[tuple], bool] | None:
     return positive
 
 
+def _not_finite(case: tuple, who: str, law: str) -> UserModelError:
+    """The error for a state of the region where V or dV/dt is not a finite number: V's fault where V is not,
+    else the closed loop's (the law's command or the model's terms)."""
+    (t, ph, dph, w), v, dv = case
+    at = f"t = {t:.4g} s, phi = {[round(a, 4) for a in ph]}, dphi = {[round(a, 4) for a in dph]}"
+    if not np.isfinite(v):
+        return UserModelError(who, f"V is {v} at {at}: a candidate must be a finite number", "lyapunov candidate")
+    return UserModelError(
+        who,
+        f"dV/dt along {law} is {dv} at {at} (V = {v:.4g}): the law or the model gives a non-finite value there",
+        "lyapunov candidate",
+    )
+
+
 def search_decrease(
     controller: Any,
     V: Callable[..., Any],
@@ -343,6 +394,8 @@ def search_decrease(
     n, nw = robot.n, controller.weight_count(robot.n)
     if len(region.phi_lower) != n:
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
+    region.check_holds_states(n)
+    who = name or getattr(V, "__name__", "V")
     fn = candidate_function(controller, V, robot, setpoint, name)
     how = "central differences" if callable(fn) and not hasattr(fn, "n_in") else "exact"
     positive = _certified_sign(fn) if how == "exact" else None
@@ -364,11 +417,25 @@ def search_decrease(
         out = fn(t, np.array(ph), np.array(dph), np.array(w))
         return tuple(float(v) for v in out[:5])  # type: ignore[return-value]
 
+    excluded: dict[str, int] = {}
+    inside: list[int] = [0]
+    not_finite: list[tuple] = []
+
     def fails(x: tuple) -> bool:
         v, dv, tol, e, de = evaluate(x)
-        if e < region.outside_error or de < region.outside_rate:
-            return False
+        for option, value, radius in (
+            ("outside_error", e, region.outside_error),
+            ("outside_rate", de, region.outside_rate),
+        ):
+            if value < radius:
+                excluded[option] = excluded.get(option, 0) + 1
+                return False
         if signal_norm is not None and signal_norm(*x) < region.outside_signal:
+            excluded["outside_signal"] = excluded.get("outside_signal", 0) + 1
+            return False
+        inside[0] += 1
+        if not (np.isfinite(v) and np.isfinite(dv)):
+            not_finite.append((x, v, dv))
             return False
         if currently_in_test_context():
             target(dv / max(tol, 1e-300), label="dV/dt over its tolerance")
@@ -381,7 +448,11 @@ def search_decrease(
         with _without_local_constants():
             x = find(strategy, fails, settings=cfg, random=random.Random(seed))
     except NoSuchExample:
-        return CandidateResult(True, None, examples, controller.name, name or getattr(V, "__name__", "V"), how)
+        if not_finite:  # a decrease shown by no number is no verdict: the candidate's or the law's fault
+            raise _not_finite(not_finite[0], who, controller.name) from None
+        if inside[0] == 0:  # nor is one over a region without states
+            raise region.empty(excluded) from None
+        return CandidateResult(True, None, examples, controller.name, who, how)
     v, dv, _, e, _ = evaluate(x)
     ce = {"t": x[0], "phi": list(x[1]), "dphi": list(x[2]), "W": list(x[3]), "V": v, "dVdt": dv, "e_norm": e}
     return CandidateResult(False, ce, examples, controller.name, name or getattr(V, "__name__", "V"), how)
