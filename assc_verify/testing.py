@@ -34,6 +34,8 @@ import numpy as np
 import pytest
 from hypothesis import strategies as st
 
+from assc_verify.errors import ArgumentTypeError, OptionError
+
 __all__ = [
     "assert_christoffel",
     "assert_decreases",
@@ -50,11 +52,26 @@ def _fmt(x: Any) -> str:
     return "(" + ", ".join(f"{v:.4g}" for v in np.ravel(x)) + ")"
 
 
+def _urdf_path(urdf: Any) -> None:
+    """Refuse, by type, a URDF that is no path."""
+    import os
+
+    from assc_verify._check import require_type
+
+    require_type("urdf", urdf, (str, os.PathLike), "a URDF path")
+
+
 def _crosscheck(model: Any, urdf: Any, samples: int, seed: int) -> Any:
+    from assc_verify._check import integer, require_type
     from assc_verify.dynamics.user import load_user_model
-    from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.model.crosscheck import ClosedForm, crosscheck
     from assc_verify.model.pinocchio_model import RigidBodyModel
 
+    if not isinstance(urdf, RigidBodyModel):
+        _urdf_path(urdf)
+    require_type("model", model, (str, ClosedForm), "FILE.py:NAME or a loaded model (load_user_model)")
+    integer("samples", samples, minimum=1)
+    integer("seed", seed, minimum=0)
     rb = urdf if isinstance(urdf, RigidBodyModel) else RigidBodyModel.from_urdf(Path(urdf))
     closed = load_user_model(model, rb.nv) if isinstance(model, str) else model
     return crosscheck(rb, closed, samples=samples, seed=seed)
@@ -97,6 +114,7 @@ def assert_physically_consistent(urdf: Any) -> None:
     """Every declared link of the URDF could be a rigid body; fails naming each link that cannot and why."""
     from assc_verify.model.audit import inconsistent_links
 
+    _urdf_path(urdf)
     bad = inconsistent_links(urdf)
     if bad:
         raise AssertionError("links no rigid body can have: " + "; ".join(f"{a.name}: {a.verdict}" for a in bad))
@@ -123,10 +141,20 @@ def assert_decreases(
         robot: a Robot; region: a :class:`~assc_verify.stability.candidate.Region` (default the joint limits in
         the model's coordinates, :meth:`~assc_verify.stability.candidate.Region.of_robot`, |dphi_i| <= 2 rad/s).
     """
+    from assc_verify._check import integer, require_type
     from assc_verify.control import load_controller, make_controller
     from assc_verify.control.laws import Controller
+    from assc_verify.robot import Robot
     from assc_verify.stability.candidate import Region, certify_decrease, load_candidate, search_decrease
 
+    require_type("controller", controller, (str, Controller), "a law's name, FILE.py:NAME or a Controller")
+    require_type("robot", robot, Robot, "a Robot (the robot fixture, load_robot or scorbot())")
+    if not (isinstance(V, str) or callable(V)):
+        raise ArgumentTypeError("V", V, "FILE.py:V or the candidate function")
+    if region is not None:
+        require_type("region", region, Region, "a Region (or None for the robot's joint limits)")
+    examples = integer("examples", examples, minimum=1)
+    boxes = integer("boxes", boxes, minimum=1)
     law = controller if isinstance(controller, Controller) else None
     if law is None:
         law = load_controller(controller, robot) if ":" in controller else make_controller(controller)
@@ -166,22 +194,35 @@ def joint_states(robot: Any, rate: float | None = None) -> st.SearchStrategy[tup
         rate: |dq_i| <= rate for every joint; default each joint's velocity limit (:data:`DEFAULT_RATE` where
             the URDF gives none).
     """
+    from assc_verify._check import positive_number
     from assc_verify.robot import joint_box
 
+    if isinstance(robot, str) or not (hasattr(robot, "lower") and hasattr(robot, "upper")):
+        raise ArgumentTypeError("robot", robot, "a Robot (or anything with lower and upper joint limits)")
     lo, hi = joint_box(robot.lower, robot.upper)  # a joint without limits over one turn
     if rate is None:
         v = np.asarray(getattr(robot, "velocity_limit", np.zeros_like(lo)), dtype=float)
         limits = np.where(np.isfinite(v) & (v > 0), v, DEFAULT_RATE)
     else:
-        limits = np.full(lo.size, float(rate))
+        limits = np.full(lo.size, positive_number("rate", rate, "rad/s"))
     q = st.tuples(*[st.floats(float(a), float(b)) for a, b in zip(lo, hi, strict=True)])
     dq = st.tuples(*[st.floats(-float(r), float(r)) for r in limits])
     return st.tuples(q, dq).map(lambda x: (np.array(x[0]), np.array(x[1])))
 
 
 def boxes(lower: Any, upper: Any) -> st.SearchStrategy[tuple[np.ndarray, np.ndarray]]:
-    """Sub-boxes (lower, upper) of the box [lower, upper], degenerate (point) sides among them."""
-    lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    """Sub-boxes (lower, upper) of the box [lower, upper], degenerate (point) sides among them.
+
+    Raises:
+        OptionError: corners of other sizes, not finite, or lower > upper.
+    """
+    from assc_verify._check import finite_array
+
+    lo, hi = finite_array("lower", lower), finite_array("upper", upper)
+    if lo.ndim != 1 or lo.shape != hi.shape:
+        raise OptionError("upper", upper, f"needs one bound per side of lower ({lo.size}), a flat sequence")
+    if np.any(lo > hi):
+        raise OptionError("upper", upper, "needs lower <= upper on every side")
     sides = [
         st.tuples(st.floats(float(a), float(b)), st.floats(float(a), float(b))).map(sorted)
         for a, b in zip(lo, hi, strict=True)
@@ -193,6 +234,8 @@ def gains(bundle: type) -> st.SearchStrategy[Any]:
     """Instances of a gain bundle (a library dataclass with plausible ranges, e.g. ``ASSCGains``) with every value
     that has a plausible range (assumed) or a what-if range (stated) drawn inside it, the others at their
     defaults."""
+    if not (isinstance(bundle, type) and dataclasses.is_dataclass(bundle)):
+        raise ArgumentTypeError("bundle", bundle, "a gain bundle class (a dataclass such as ASSCGains)")
     fields = {}
     for f in dataclasses.fields(bundle):
         rng = f.metadata.get("plausible") or f.metadata.get("what_if")

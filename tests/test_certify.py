@@ -409,3 +409,32 @@ def test_a_sum_of_squares_near_zero_keeps_a_finite_square_root() -> None:
     f = ca.Function("n", [x], [ca.sqrt(x[0] * x[0] + x[1] * x[1])])
     e = IntervalFunction(f).enclose([(np.array([-1e-3, -1e-3]), np.array([1e-3, 2e-3]))], "natural")
     assert np.isfinite(e.lower[0][0]) and e.lower[0][0] <= 0.0 and e.upper[0][0] >= np.hypot(1e-3, 2e-3)
+
+
+def test_the_api_refuses_bad_arguments_by_type_or_value() -> None:
+    """maximise and IntervalFunction on a Python function, a box budget that is a string, NaN or beyond the
+    library's limit, an outside radius of NaN, and certify_property1 on a robot's name: each a typed error
+    naming the argument (not an AttributeError or TypeError from inside)."""
+    from assc_verify.certify.bnb import MAX_BOXES
+    from assc_verify.certify.property1 import certify_property1
+    from assc_verify.errors import ArgumentTypeError, AsscError, ResourceError
+
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("f", [x], [ca.vertcat(x[0] * x[1], x[0])])
+    cases = {
+        "maximise(callable)": (lambda: maximise(lambda v: v[0], [0, 0], [1, 1]), "f"),
+        "IntervalFunction(callable)": (lambda: IntervalFunction(lambda v: v), "f"),
+        "max_boxes='10'": (lambda: maximise(f, [0, 0], [1, 1], max_boxes="10"), "max_boxes"),
+        "max_boxes=nan": (lambda: maximise(f, [0, 0], [1, 1], max_boxes=float("nan")), "max_boxes"),
+        "max_boxes too many": (lambda: maximise(f, [0, 0], [1, 1], max_boxes=MAX_BOXES + 1), "max_boxes"),
+        "outside radius NaN": (lambda: maximise(f, [0, 0], [1, 1], outside=[(1, float("nan"))]), "outside"),
+        "rtol='a'": (lambda: maximise(f, [0, 0], [1, 1], rtol="a"), "rtol"),
+        "certify_property1('scorbot')": (lambda: certify_property1("scorbot", [0, 0, 0], [1, 1, 1]), "robot"),
+    }
+    for what, (call, name) in cases.items():
+        with pytest.raises(AsscError) as info:
+            call()
+        e = info.value
+        assert (e.name if isinstance(e, ArgumentTypeError) else e.option) == name, what
+    with pytest.raises(ResourceError):
+        maximise(f, [0, 0], [1, 1], max_boxes=MAX_BOXES + 1)

@@ -168,3 +168,17 @@ def test_simulate_plot_draws_the_approximation_error_with_the_runs_own_gain(tmp_
     figures.run_figures(run, tmp_path)
     np.testing.assert_array_equal(drawn["err"], approximation_error(run.result, L2=3.0))
     assert not np.array_equal(drawn["err"], approximation_error(run.result, L2=5.0))
+
+
+def test_a_start_state_of_absurd_size_or_the_wrong_length_is_refused() -> None:
+    """phi0 = (1e308, 0, 0) is no start state (refused by Scenario), and two angles for the paper's three joints
+    are refused by plan, naming phi0 and the robot's joint count."""
+    from assc_verify.errors import OptionError
+    from assc_verify.simulation.run import plan
+
+    with pytest.raises(OptionError) as big:
+        Scenario(phi0=(1e308, 0.0, 0.0))
+    assert big.value.option == "phi0"
+    with pytest.raises(OptionError) as short:
+        plan("assc", Scenario(phi0=(0.0, 0.0)))
+    assert short.value.option == "phi0" and "3 angles" in short.value.reason

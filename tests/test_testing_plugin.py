@@ -128,3 +128,53 @@ def test_joint_states_reach_each_joints_own_rate_limit() -> None:
         raise AssertionError("a rate above 2 rad/s on a joint without a velocity limit")
     except NoSuchExample:
         pass
+
+
+def _plugin_bad_calls() -> dict:
+    from assc_verify import testing
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    urdf = str(Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf")
+    model = f"{Path(__file__).resolve().parents[1] / 'docs' / 'examples' / 'two_link' / 'two_link_planar.py'}:dynamics"
+    energy = f"{Path(__file__).resolve().parents[1] / 'docs' / 'examples' / 'controllers' / 'lyapunov.py'}:energy"
+    robot = scorbot()
+    return {
+        "assert_matches_urdf(urdf=42)": (lambda: testing.assert_matches_urdf(model, 42), "urdf"),
+        "assert_matches_urdf(model=42)": (lambda: testing.assert_matches_urdf(42, urdf), "model"),
+        "assert_matches_urdf(samples=0)": (lambda: testing.assert_matches_urdf(model, urdf, samples=0), "samples"),
+        "assert_physically_consistent(42)": (lambda: testing.assert_physically_consistent(42), "urdf"),
+        "assert_decreases(controller=3.5)": (lambda: testing.assert_decreases(3.5, energy, robot), "controller"),
+        "assert_decreases(robot='scorbot')": (lambda: testing.assert_decreases("pdg", energy, "scorbot"), "robot"),
+        "assert_decreases(V=42)": (lambda: testing.assert_decreases("pdg", 42, robot), "V"),
+        "assert_decreases(region=())": (lambda: testing.assert_decreases("pdg", energy, robot, ()), "region"),
+        "assert_decreases(examples=0)": (
+            lambda: testing.assert_decreases("pdg", energy, robot, examples=0),
+            "examples",
+        ),
+        "joint_states('scorbot')": (lambda: joint_states("scorbot"), "robot"),
+        "joint_states(rate=-1)": (lambda: joint_states(robot, rate=-1.0), "rate"),
+        "joint_states(rate=nan)": (lambda: joint_states(robot, rate=float("nan")), "rate"),
+        "boxes of unequal sizes": (lambda: boxes([0.0, 0.0], [1.0]), "upper"),
+        "boxes lower > upper": (lambda: boxes([1.0], [0.0]), "upper"),
+        "boxes NaN": (lambda: boxes([float("nan")], [1.0]), "lower"),
+        "boxes to inf": (lambda: boxes([0.0], [float("inf")]), "upper"),
+        "gains(int)": (lambda: gains(int), "bundle"),
+    }
+
+
+def test_the_plugins_bad_arguments_are_refused_by_type_or_value_naming_the_argument() -> None:
+    """Each bad argument of the plugin's assertions and strategies raises the library's typed error (a TypeError
+    or ValueError subclass) naming the argument, not a plain TypeError, AttributeError or hypothesis's
+    InvalidArgument from deep inside."""
+    from assc_verify.errors import ArgumentTypeError, AsscError, OptionError
+
+    for what, (call, name) in _plugin_bad_calls().items():
+        try:
+            call()
+        except AsscError as exc:
+            got = (
+                exc.name if isinstance(exc, ArgumentTypeError) else exc.option if isinstance(exc, OptionError) else None
+            )
+            assert got == name, (what, exc)
+        else:
+            raise AssertionError(f"{what} was accepted")

@@ -28,9 +28,10 @@ import numpy as np
 from flint import arb
 from numpy.typing import NDArray
 
+from assc_verify._check import integer, real_number
 from assc_verify.certify.interval import IntervalFunction, OperationUse, describe_operations, operations_used
 from assc_verify.certify.operations import bounds
-from assc_verify.errors import OptionError
+from assc_verify.errors import ArgumentTypeError, OptionError
 
 Array = NDArray[np.float64]
 
@@ -90,8 +91,14 @@ class BoundResult:
         }
 
 
+MAX_BOXES = 5_000_000
+"""The largest box budget a search takes: at 0.2 to 6 ms a box that is 20 minutes to 8 hours, and the open
+boxes of a long search take memory in proportion."""
+
+
 def _scalar(f: ca.Function | IntervalFunction, index: int) -> tuple[IntervalFunction, int]:
     F = f if isinstance(f, IntervalFunction) else IntervalFunction(f)
+    integer("index", index)
     if F.f.n_in() != 1:
         raise OptionError("function", F.f.name(), "must take one input vector (stack the inputs, or fix the others)")
     n_out = F.f.nnz_out(0)
@@ -146,6 +153,11 @@ def branch_and_bound(
     """
     if sense not in ("max", "min"):
         raise OptionError("sense", sense, "must be 'max' or 'min'")
+    if not callable(box_bound) or not callable(point_value):
+        bad = "box_bound" if not callable(box_bound) else "point_value"
+        raise ArgumentTypeError(bad, box_bound if bad == "box_bound" else point_value, "a function")
+    max_boxes = integer("max_boxes", max_boxes, minimum=1, maximum=MAX_BOXES, why="MAX_BOXES: hours of work")
+    rtol, atol = real_number("rtol", rtol), real_number("atol", atol)
     lo0 = np.atleast_1d(np.asarray(lower, dtype=float))
     hi0 = np.atleast_1d(np.asarray(upper, dtype=float))
     if lo0.shape != hi0.shape or lo0.ndim != 1 or not np.all(np.isfinite(lo0)) or not np.all(np.isfinite(hi0)):
@@ -154,8 +166,6 @@ def branch_and_bound(
         raise OptionError("box", (lower, upper), "needs lower <= upper on every side")
     if not (0 < rtol < 1) and atol <= 0:
         raise OptionError("rtol", rtol, "must be in (0, 1) (or give atol > 0)")
-    if max_boxes < 1:
-        raise OptionError("max_boxes", max_boxes, "must be at least 1")
     if decide is not None and not np.isfinite(decide):
         raise OptionError("decide", decide, "must be a finite number (or None)")
     n = lo0.size
@@ -268,8 +278,10 @@ def maximise(
     n = F.f.nnz_in(0)
     if np.atleast_1d(np.asarray(lower, dtype=float)).shape != (n,):
         raise OptionError("box", (lower, upper), f"needs {n} lower and upper bounds, one per input entry")
-    for k, _ in outside:
+    for k, r in outside:
         _scalar(F, k)
+        if not (real_number("outside", r) >= 0):
+            raise OptionError("outside", r, "a radius must be a finite number >= 0")
     hi_side = sense == "max"
     none = -np.inf if hi_side else np.inf  # the bound of a box outside the set, the value of a point outside it
 

@@ -84,7 +84,7 @@ from assc_verify.certify.operations import (
     hull,
     interval,
 )
-from assc_verify.errors import OptionError
+from assc_verify.errors import ArgumentTypeError, OptionError
 
 if TYPE_CHECKING:
     from assc_verify.certify.lifting import Lifted
@@ -401,6 +401,8 @@ class IntervalFunction:
     run of the whole function (a Coulomb friction term, f = ... + F_c sign(v), is one)."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.f, ca.Function):
+            raise ArgumentTypeError("f", self.f, "a CasADi SX Function (a Python function has no instruction list)")
         self.program = Program.of(self.f)
         if not self.centred or not (self.program.smooth or self.program.liftable):
             return

@@ -176,8 +176,11 @@ def one_turn_box(robot: Any, q_lower: Any, q_upper: Any) -> tuple[Array, Array, 
     Raises:
         OptionError: a bad box.
     """
+    from assc_verify._check import require_type
     from assc_verify.dynamics.urdf import UrdfDynamics
+    from assc_verify.robot import Robot
 
+    require_type("robot", robot, Robot, "a Robot (a name is resolved at the edge: load_robot, scorbot())")
     n = robot.n
     lo = np.atleast_1d(np.asarray(q_lower, dtype=float)).copy()
     hi = np.atleast_1d(np.asarray(q_upper, dtype=float)).copy()
@@ -233,8 +236,8 @@ def certify_property1(
     Raises:
         OptionError: a box of the wrong size, not finite, or empty.
     """
-    n = robot.n
     lo, hi, assumed = one_turn_box(robot, q_lower, q_upper)
+    n = robot.n
     t0 = time.perf_counter()
     f_M, f_G2 = _functions(robot)
     F = IntervalFunction(f_M)

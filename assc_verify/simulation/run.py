@@ -144,6 +144,8 @@ def plan(
 
         raise ArgumentTypeError("path", path, "a periodic workspace path (CirclePath) or None for the robot's own")
     sc = _scenario(scenario)
+    if robot.task is not None and len(sc.phi0) != robot.n:  # a robot with a task starts at the scenario's phi0
+        raise OptionError("phi0", sc.phi0, f"must be {robot.n} angles for {robot.name}, one per joint")
     law = _controller(controller)
     eng = engine_for(engine, sc)
     if eng.name == "fast":

@@ -32,6 +32,10 @@ MAX_STEPS = 1_000_000_000
 """RK4 steps a run may take (~640,000 steps/s on the fast engine: about half an hour)."""
 
 
+MAX_ANGLE = 1e3
+"""[rad] the largest |phi0| entry a scenario takes (160 turns)."""
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A closed-loop run.  Floats carry unit and provenance; see :func:`scenario_rows`."""
@@ -159,6 +163,11 @@ class Scenario:
         phi0 = np.asarray(self.phi0, dtype=object)
         if phi0.ndim != 1 or phi0.size == 0 or not all(_is_real(x) and math.isfinite(x) for x in phi0):
             raise OptionError("phi0", self.phi0, "must be finite angles [rad], one per joint")
+        if max(abs(float(x)) for x in phi0) > MAX_ANGLE:
+            raise OptionError(
+                "phi0", self.phi0, f"is no start state: an angle above {MAX_ANGLE:g} rad in magnitude (the error "
+                "terms and their squares lose every digit, or overflow)"
+            )  # fmt: skip
         if self.control_period is not None:
             r = self.control_period / self.step
             if not math.isfinite(r) or abs(r - round(r)) > 1e-9 * max(1.0, r) or round(r) < 1:
