@@ -624,3 +624,38 @@ def test_a_model_path_that_is_not_a_python_file_says_what_it_is(capsys, tmp_path
     urdf = str(library_urdf("two_link_planar.urdf"))
     code, _, err = _run(capsys, ["crosscheck", "--urdf", urdf, "--model", f"{target}:f"])
     assert code == 2 and said in _one_line(err)
+
+
+@pytest.mark.parametrize(
+    "argv, option",
+    [
+        (["stability", "--angles", "0:1,0:1,0:1"], "--angles"),
+        (["stability", "--setpoint", "0,0,0"], "--setpoint"),
+        (["stability", "--outside-rate", "0.1"], "--outside-rate"),
+        (["stability", "--outside-error", "0.1"], "--outside-error"),
+        (["stability", "--rate", "1"], "--rate"),
+        (["stability", "--boxes", "10"], "--boxes"),
+        (["stability", "--samples", "10"], "--samples"),
+        (["stability", "--certify", "--boxes", "1000000000000"], "--boxes"),
+        (["claims", "--claims", ""], "--claims"),
+    ],
+)
+def test_an_option_that_would_be_ignored_or_has_no_limit_is_refused(capsys, argv, option) -> None:
+    """An option given without the one it applies with (--angles without --lyapunov, --boxes without --certify,
+    ...), a box budget past the library's limit and an empty claim pattern: exit 2 in one line naming it, before
+    any work."""
+    code, out, err = _run(capsys, argv)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1, err
+    assert err.split(": error: ")[1].startswith(option), err
+
+
+def test_two_part_files_declaring_one_part_are_refused(tmp_path, capsys) -> None:
+    """Two --part files that declare the same part: the second would replace the first without a word; exit 2
+    naming the second file and the part."""
+    src = (Path(__file__).resolve().parents[1] / "docs" / "examples" / "your_own_claim.py").read_text()
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    a.write_text(src)
+    b.write_text(src)
+    name = next(line.split("=")[0].strip() for line in src.splitlines() if "= Part(" in line)
+    code, _, err = _run(capsys, ["claims", "--part", f"{a}:{name}", "--part", f"{b}:{name}"])
+    assert code == 2 and "b.py" in err and "as " in err and len(err.strip().splitlines()) == 1, err

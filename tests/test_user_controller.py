@@ -449,8 +449,8 @@ def test_a_numpy_only_candidate_gets_differences_whose_stated_error_holds() -> N
 
 def test_a_region_outside_a_ball_of_a_named_signal() -> None:
     """The sliding-mode law's s: a counterexample found outside ||s|| >= 0.5 has ||s|| >= 0.5 (the law's own s at
-    that state, by NumPy); a ball that covers the whole box leaves nothing to search; a signal the law does not
-    have is refused with the ones it has."""
+    that state, by NumPy); a ball that covers the whole box leaves no state, which is refused naming
+    outside_signal (no verdict from nothing); a signal the law does not have is refused with the ones it has."""
     from assc_verify.control.ops import NUMPY
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.stability.candidate import Region, load_candidate, search_decrease
@@ -467,9 +467,10 @@ def test_a_region_outside_a_ball_of_a_named_signal() -> None:
     out = smc.law(NUMPY.with_model(robot.dynamics), smc.gains, np.array(ce["phi"]), np.array(ce["dphi"]),
                   (np.full(3, 0.1), np.zeros(3), np.zeros(3)), np.zeros(0), p)  # fmt: skip
     assert np.linalg.norm(out.signals["s"]) >= 0.5
-    none = search_decrease(smc, V, robot, Region(*box, t_max=0.0, signal="s", outside_signal=1e9), setpoint=[0.1] * 3,
-                           examples=50)  # fmt: skip
-    assert none.decreases
+    with pytest.raises(OptionError) as empty:  # no state to search is no proof of a decrease
+        search_decrease(smc, V, robot, Region(*box, t_max=0.0, signal="s", outside_signal=1e9), setpoint=[0.1] * 3,
+                        examples=50)  # fmt: skip
+    assert empty.value.option == "outside_signal" and "no state" in empty.value.reason
     with pytest.raises(OptionError) as info:
         search_decrease(
             make_controller("pdg"), V, robot, Region(*box, signal="s", outside_signal=0.1), setpoint=[0.1] * 3

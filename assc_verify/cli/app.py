@@ -199,7 +199,12 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     refuse_empty_paths(args)
     if getattr(args, "part", None):  # the user's own claims join every part of the library that reads the registry
         from assc_verify.claims.registry import load_part
+        from assc_verify.errors import OptionError
 
+        seen: dict[str, str] = {}
         for spec in args.part:
-            load_part(spec)
+            name = load_part(spec).name
+            if name in seen:  # the second would replace the first without a word
+                raise OptionError("--part", spec, f"declares the part {name!r}, as {seen[name]} does: give each once")
+            seen[name] = spec
     return COMMANDS[args.command].run(args)

@@ -224,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="another robot (example-robot-data name or URDF file): its UUB constants and a random search "
         "for a counterexample, n-joint ASSC with the paper's gains",
     )
-    b.add_argument("--samples", type=positive_int, default=4000, help="with --robot: states searched (default 4000)")
+    b.add_argument("--samples", type=positive_int, default=None, help="with --robot: states searched (default 4000)")
     b.add_argument(
         "--controller",
         default=None,
@@ -238,14 +238,16 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--setpoint", default=None, help="with --lyapunov: regulate to these joint angles [rad], comma-separated"
     )
-    b.add_argument("--rate", type=positive_float, default=2.0, help="with --lyapunov: |dphi_i| bound [rad/s]")
     b.add_argument(
-        "--outside-error", type=nonneg_float, default=0.0, help="with --lyapunov: only states with ||e|| >= this [rad]"
+        "--rate", type=positive_float, default=None, help="with --lyapunov: |dphi_i| bound [rad/s] (default 2)"
+    )
+    b.add_argument(
+        "--outside-error", type=nonneg_float, default=None, help="with --lyapunov: only states with ||e|| >= this [rad]"
     )
     b.add_argument(
         "--outside-rate",
         type=nonneg_float,
-        default=0.0,
+        default=None,
         help="with --lyapunov: only states with ||dphi_d - dphi|| >= this [rad/s]",
     )
     b.add_argument(
@@ -275,7 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--boxes",
         type=positive_int,
-        default=8000,
+        default=None,
         help="with --certify: the box budget (default 8000: ~45 s for eps_m, ~5 s for a two-link candidate)",
     )
     b.add_argument("--json", action="store_true", help="print one JSON object")

@@ -17,7 +17,9 @@ def run(args: argparse.Namespace) -> int:
     from assc_verify.claims.registry import parts
 
     stated = {a.name for a in stated_values()}
-    pats = [p.strip() for p in str(args.claims).split(",") if p.strip()] or ["*"]
+    pats = [p.strip() for p in str(args.claims).split(",") if p.strip()]
+    if not pats:
+        raise OptionError("claims", args.claims, "no pattern given ('*', the default, lists every claim)")
     rows = [
         {
             "id": c.id,

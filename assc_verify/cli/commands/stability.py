@@ -12,10 +12,44 @@ from assc_verify.cli import format as fmt
 from assc_verify.cli.exits import EXIT_OK
 from assc_verify.cli.inputs import inconsistent_links
 
+# options that apply only with another one (given without it they would be ignored), and their defaults
+NEEDS = {
+    "setpoint": ("lyapunov", None),
+    "rate": ("lyapunov", 2.0),
+    "outside_error": ("lyapunov", 0.0),
+    "outside_rate": ("lyapunov", 0.0),
+    "outside_signal": ("lyapunov", None),
+    "plot": ("lyapunov", None),
+    "angles": ("lyapunov", None),
+    "boxes": ("certify", 8000),
+    "samples": ("robot", 4000),
+}
+
+
+def _options_that_apply(args: argparse.Namespace) -> None:
+    """Refuse an option given without the one it applies with; fill in the others' defaults.
+
+    Raises:
+        OptionError: naming the option and the one it needs.
+    """
+    from assc_verify.certify.bnb import MAX_BOXES
+    from assc_verify.errors import OptionError, ResourceError
+
+    for name, (needs, default) in NEEDS.items():
+        value = getattr(args, name)
+        if value is None:
+            setattr(args, name, default)
+        elif not getattr(args, needs):
+            flag, other = f"--{name.replace('_', '-')}", f"--{needs}"
+            raise OptionError(flag, value, f"applies only with {other} (without it, it would be ignored)")
+    if args.boxes > MAX_BOXES:
+        raise ResourceError("--boxes", args.boxes, f"must be at most {MAX_BOXES:,} (hours of work, and memory)")
+
 
 def run(args: argparse.Namespace) -> int:
     from assc_verify.stability import Domain, analyse
 
+    _options_that_apply(args)
     if args.lyapunov is not None or args.controller is not None:
         return _candidate(args)
     dom = Domain(e_max=args.e_max, de_max=args.de_max)
