@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -659,3 +660,67 @@ def test_two_part_files_declaring_one_part_are_refused(tmp_path, capsys) -> None
     name = next(line.split("=")[0].strip() for line in src.splitlines() if "= Part(" in line)
     code, _, err = _run(capsys, ["claims", "--part", f"{a}:{name}", "--part", f"{b}:{name}"])
     assert code == 2 and "b.py" in err and "as " in err and len(err.strip().splitlines()) == 1, err
+
+
+USERS_CONTROL_FLOW = {
+    "raises KeyboardInterrupt": ("def law(ops, phi, dphi, ref, model):\n    raise KeyboardInterrupt\n",
+                                 "KeyboardInterrupt"),
+    "calls sys.exit(0) at once": ("import sys\ndef law(ops, phi, dphi, ref, model):\n    sys.exit(0)\n",
+                                  "sys.exit(0)"),
+    "calls sys.exit(0) mid-run": (
+        "import sys\nimport numpy as np\nCALLS = [0]\n"
+        "def law(ops, phi, dphi, ref, model):\n"
+        "    CALLS[0] += 1\n"
+        "    if CALLS[0] > 20:\n"
+        "        sys.exit(0)\n"
+        "    return np.tanh(ref[0] - phi) * 5.0\n",
+        "sys.exit(0)",
+    ),
+    "returns numeric strings": ("def law(ops, phi, dphi, ref, model):\n    return ['1.0', '2.0', '3.0']\n", "text"),
+    "returns complex torques": ("def law(ops, phi, dphi, ref, model):\n    return phi * 0 + 1j\n", "complex"),
+    "changes ref in place": (
+        "def law(ops, phi, dphi, ref, model):\n    ref[0][:] = 0.5\n    return 10.0 * (ref[0] - phi)\n",
+        "read-only",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("what", list(USERS_CONTROL_FLOW))
+def test_a_laws_own_control_flow_is_its_bug_not_the_commands_exit(tmp_path, capsys, what: str) -> None:
+    """A law that raises KeyboardInterrupt (no signal arrived), calls sys.exit(0) at once or mid-run, returns
+    numeric text or complex torques, or writes into its reference: exit 2 in one line naming the problem, never
+    exit 0, 130 or a result."""
+    body, needle = USERS_CONTROL_FLOW[what]
+    f = tmp_path / "flow_law.py"
+    f.write_text(body)
+    code, out, err = _run(capsys, ["simulate", "--controller", f"{f}:law", "--duration", "0.05", "--json"])
+    errors = [line for line in err.splitlines() if ": error: " in line]
+    assert code == 2 and out == "" and len(errors) == 1 and "Traceback" not in err, (code, out, err)
+    assert needle in errors[0] and "law" in errors[0], err
+
+
+def test_a_users_print_does_not_spoil_the_json(tmp_path, capsys) -> None:
+    """A law that prints: its text goes to stderr, stdout is the JSON alone."""
+    f = tmp_path / "chatty.py"
+    f.write_text(
+        "KP = 20.0\ndef chatty(ops, phi, dphi, ref, model):\n    print('hello from the law')\n"
+        "    return KP * (ref[0] - phi) + 2.0 * (ref[1] - dphi) + model(phi, dphi)[2]\n"
+    )
+    code, out, err = _run(capsys, ["simulate", "--controller", f"{f}:chatty", "--duration", "0.05", "--json"])
+    assert code == 0 and json.loads(out)["controller"] == "chatty" and "hello from the law" in err
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_real_signal_while_a_users_module_imports_is_the_users_wish_to_stop(tmp_path, sig, code) -> None:
+    """Ctrl-C or SIGTERM while the user's module is imported (it sleeps there): exit 130 or 143, not exit 2 with
+    'raised KeyboardInterrupt' (which is for a module that raises it itself)."""
+    f = tmp_path / "slow.py"
+    f.write_text("import time\ntime.sleep(30)\ndef law(ops, phi, dphi, ref, model):\n    return phi\n")
+    p = subprocess.Popen(
+        [sys.executable, "-m", "assc_verify.cli", "simulate", "--controller", f"{f}:law", "--duration", "0.05"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    time.sleep(6.0)  # the library imported, the user's module sleeping
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == code, err

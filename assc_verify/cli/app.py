@@ -14,6 +14,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from assc_verify import interrupt
 from assc_verify.cli.commands import (
     audit,
     claims,
@@ -93,8 +94,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = one_line_warning
     quiet = bool(getattr(args, "quiet", False))
     stop_listening = announce_compilations() if not quiet else (lambda: None)
+    interrupt.reset()
+    restore_sigint = interrupt.interrupt_on_sigint()
+    json_only = bool(getattr(args, "json", False))
+    if json_only:  # stdout holds the JSON alone: anything else printed there (a user's print) goes to stderr
+        from assc_verify.cli import format as fmt
+
+        fmt.RESULTS.append(sys.stdout)
+        sys.stdout = sys.stderr
     try:
-        code = _run(parser, args)
+        try:
+            code = _run(parser, args)
+        finally:
+            if json_only:
+                sys.stdout = fmt.RESULTS.pop()
         sys.stdout.flush()
         return code
     except BrokenPipeError:
@@ -108,9 +121,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Terminated:
         print(f"assc-verify {command}: terminated (SIGTERM)", file=sys.stderr)
         return EXIT_TERMINATED
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        if not interrupt.genuine(exc):  # raised by code, not by a signal: a user's law, candidate or module
+            print(f"assc-verify {command}: error: {_raised_by(exc, 'raised KeyboardInterrupt')}", file=sys.stderr)
+            return EXIT_BAD_INPUT
         print(f"assc-verify {command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SystemExit as exc:  # the commands return their codes: a sys.exit() below them is a user's code's
+        what = f"called sys.exit({exc.code!r})"
+        print(f"assc-verify {command}: error: {_raised_by(exc, what)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except OSError as exc:
         stdout_to_devnull()
         print(f"assc-verify {command}: error: cannot write: {one_line(exc)}", file=sys.stderr)
@@ -126,8 +146,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERNAL
     finally:
         restore()
+        restore_sigint()
         stop_listening()
         warnings.showwarning = shown_warning
+
+
+def _raised_by(exc: BaseException, what: str) -> str:
+    """'FILE:LINE what (not a signal): ...': where the exception was raised, the deepest frame outside the
+    library (a user's file), for an exception that user code chose instead of the command's own exit."""
+    import traceback
+
+    import assc_verify
+
+    library = str(Path(assc_verify.__file__).resolve().parent)
+    frames = traceback.extract_tb(exc.__traceback__)
+    theirs = [f for f in frames if not str(Path(f.filename).resolve()).startswith(library)]
+    where = f"{theirs[-1].filename}:{theirs[-1].lineno}" if theirs else (
+        f"{frames[-1].filename}:{frames[-1].lineno}" if frames else "code"
+    )  # fmt: skip
+    return f"{where} {what}, which is not the command's to decide (no signal arrived): a user's code, stopped"
 
 
 def announce_compilations() -> Callable[[], None]:
@@ -161,6 +198,7 @@ def on_sigterm_raise() -> Callable[[], None]:
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             os.kill(os.getpid(), signal.SIGTERM)
             return
+        interrupt.note(signum)
         raise Terminated()
 
     # The handler raises in whatever the main thread runs; inside a garbage-collector callback or a __del__

@@ -33,9 +33,15 @@ def note(msg: str) -> None:
     print(msg, file=sys.stderr)
 
 
+RESULTS: list[Any] = []
+"""Where :func:`print_json` writes, while a command runs with ``--json`` (:func:`json_to_its_own_stream`): the
+real standard output, kept for the JSON alone while anything else printed there (a user's print) goes to
+standard error."""
+
+
 def print_json(data: Any) -> None:
     """``data`` as one indented JSON object on stdout (NumPy values converted, non-finite floats as strings)."""
-    print(json.dumps(to_jsonable(data), indent=2))
+    print(json.dumps(to_jsonable(data), indent=2), file=RESULTS[-1] if RESULTS else sys.stdout)
 
 
 def fmt_phi(x: list[float]) -> str:

@@ -102,20 +102,32 @@ def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
         UserModelError: the law fails, naming the spec (or the law's name) and the problem.
     """
     from assc_verify.control.ops import NUMPY
+    from assc_verify.interrupt import genuine
 
     who = spec or controller.name
     n = robot.n
     phi = np.zeros(n)
-    ref = (np.full(n, 0.01), np.zeros(n), np.zeros(n))
-    W = controller.initial_weights(n)
+    # its inputs read-only: a law that writes into the reference or the state would change what the engine
+    # does next (the arrays are the engine's own), so it is refused here, at the first write
+    ref = (_read_only(np.full(n, 0.01)), _read_only(np.zeros(n)), _read_only(np.zeros(n)))
+    W = _read_only(controller.initial_weights(n))
     ops = NUMPY.with_model(robot.dynamics)
     try:
         g = controller.gain_values(controller.gain_vector())
-        out = controller.law(ops, g, phi, np.zeros(n), ref, W, np.asarray(robot.dynamics.nominal, dtype=float))
-    except Exception as exc:  # the user's law: whatever it raises is reported as theirs, in one line
-        raise UserModelError(who, f"the law raised {type(exc).__name__}: {exc}", "controller") from exc
+        out = controller.law(
+            ops, g, _read_only(phi), _read_only(np.zeros(n)), ref, W, _read_only(robot.dynamics.nominal)
+        )
+    except BaseException as exc:  # the user's law: whatever it raises is theirs (sys.exit, KeyboardInterrupt)
+        if genuine(exc):  # but a real Ctrl-C or SIGTERM is the user's wish to stop
+            raise
+        what = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
+        why = "" if isinstance(exc, SystemExit) or not str(exc) else f": {exc}"
+        raise UserModelError(who, f"the law {what}{why}", "controller") from exc
     if not isinstance(out, tuple) or len(out) != 3:
         raise UserModelError(who, "law must return LawOutput(command, weight_rate, signals)", "controller")
+    kind = _number_kind(out[0])
+    if kind is not None:
+        raise UserModelError(who, f"the command must be {n} real torques; got {kind}", "controller")
     tau = np.asarray(out[0], dtype=float) if _numeric(out[0]) else None
     if tau is None or tau.shape not in ((n,), (n, 1)):
         shape = "not numbers" if tau is None else f"shape {tau.shape}"
@@ -127,6 +139,26 @@ def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
         raise UserModelError(
             who, f"the weight rate must have {controller.weight_count(n)} entries (weights_per_joint x n)", "controller"
         )
+
+
+def _read_only(x: Any) -> np.ndarray:
+    a = np.array(x, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+def _number_kind(x: Any) -> str | None:
+    """What is wrong with a command that converts to floats only by accident: strings (numeric text) or
+    complex numbers (NumPy would drop the imaginary part with a warning); None for real numbers."""
+    try:
+        kinds = {np.asarray(v).dtype.kind for v in np.ravel(np.asarray(x, dtype=object))}
+    except Exception:  # noqa: BLE001 - not array-like: the shape check says so
+        return None
+    if kinds & {"U", "S"}:
+        return "text, not numbers"
+    if "c" in kinds:
+        return "complex numbers"
+    return None
 
 
 def _numeric(x: Any) -> bool:

@@ -32,8 +32,14 @@ def user_failure(spec: str, doing: str, exc: BaseException) -> UserModelError:
     """What the user's code raising ``exc`` while ``doing`` something means: bad input naming the module.
 
     Every exception counts, ``SystemExit`` and ``KeyboardInterrupt`` included: user code must not choose the
-    command's exit code (a ``sys.exit(0)`` at import would otherwise read as success to a script).
+    command's exit code (a ``sys.exit(0)`` at import would otherwise read as success to a script).  Only a real
+    signal's ``KeyboardInterrupt`` (Ctrl-C, SIGTERM: :func:`assc_verify.interrupt.genuine`) is the user's wish to
+    stop, and is raised again as itself.
     """
+    from assc_verify.interrupt import genuine
+
+    if genuine(exc):
+        raise exc
     if isinstance(exc, SystemExit):
         what = f"called sys.exit({exc.code!r})"
     else:

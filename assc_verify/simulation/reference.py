@@ -47,6 +47,30 @@ def loaded_model(model: pin.Model, factor: float) -> pin.Model:
     return out
 
 
+def _users_law(controller: Any, ops: Any, g: Any, phi: Any, dphi: Any, ref: Any, W: Any, p: Any, t: float) -> Any:
+    """A user's law at one state: whatever it raises (but a real signal) is theirs, said with the time and
+    state; a command of text or complex numbers is refused (NumPy would read or cut it)."""
+    from assc_verify.errors import UserModelError
+    from assc_verify.interrupt import genuine
+
+    try:
+        out = controller.law(ops, g, phi, dphi, ref, W, p)
+    except BaseException as exc:  # noqa: BLE001 - the user's code, sys.exit and KeyboardInterrupt included
+        if genuine(exc):
+            raise
+        what = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
+        at = f"t = {t:.6g} s, phi = {np.round(phi, 4).tolist()}"
+        why = "" if isinstance(exc, SystemExit) or not str(exc) else f": {exc}"
+        raise UserModelError(controller.name, f"the law {what} at {at}{why}", "controller") from exc
+    kind = np.asarray(out[0]).dtype.kind if isinstance(out, tuple) and len(out) == 3 else "?"
+    if kind not in "biuf":
+        raise UserModelError(
+            controller.name, f"the command at t = {t:.6g} s is not {phi.size} real torques (dtype kind {kind!r})",
+            "controller",
+        )  # fmt: skip
+    return out
+
+
 def _quantize(x: np.ndarray, step: float | None) -> np.ndarray:
     return x if step is None else np.round(x / step) * step
 
@@ -137,10 +161,21 @@ def run_reference(
     hold_steps = None if sc.control_period is None else int(round(sc.control_period / h))
     lim = sc.torque_limit
 
+    # the reference table read-only for the law: a law that writes into ref would change the reference itself
+    table = []
+    for a in (traj.phi, traj.dphi, traj.ddphi):
+        view = a.view()
+        view.flags.writeable = False
+        table.append(view)
+    users = not type(controller).__module__.startswith("assc_verify.")
+
     def law(k_half: int, q: np.ndarray, dq: np.ndarray, W: np.ndarray):  # type: ignore[no-untyped-def]
         phi = _quantize(T @ q, sc.quantization)
-        ref = (traj.phi[k_half], traj.dphi[k_half], traj.ddphi[k_half])
-        tau, dW, extra = controller.law(ops, g, phi, T @ dq, ref, W, p_nom)
+        ref = (table[0][k_half], table[1][k_half], table[2][k_half])
+        if users:
+            tau, dW, extra = _users_law(controller, ops, g, phi, T @ dq, ref, W, p_nom, 0.5 * k_half * h)
+        else:
+            tau, dW, extra = controller.law(ops, g, phi, T @ dq, ref, W, p_nom)
         if lim is not None:
             tau = np.clip(tau, -lim, lim)
         return np.asarray(tau, dtype=float), np.asarray(dW, dtype=float), extra
