@@ -428,9 +428,9 @@ def test_the_cli_says_in_one_line_that_stored_results_were_recomputed(double_gro
         '{"claims": [], "design": {"method": "sobol", "samples": -1, "seed": 0, "assumptions": []}}',
         b"\xff\xfe not UTF-8",
         "[]",
-        '{"design": {"method": "sobol", "samples": 4, "seed": 0, "assumptions": []}, "claims": [{"id": "sim.x",'
-        ' "group": "sim", "default_verdict": "confirmed", "robust": true, "summary": "", "shares": {},'
-        ' "figure": "../../etc/passwd"}]}',
+        '{"design": {"method": "sobol", "samples": 4, "seed": 0, "assumptions": []}, "claims": [{"id":'
+        ' "model.M_spd", "group": "model", "default_verdict": "confirmed", "robust": true, "summary": "",'
+        ' "shares": {"confirmed": 1.0}, "figure": "../../etc/passwd"}]}',
     ],
     ids=["claims of the wrong type", "negative samples", "not UTF-8", "a list", "a figure outside the folder"],
 )
@@ -641,3 +641,47 @@ def test_the_flip_search_covers_the_fragile_claims_and_the_always_searched_ones(
     assert dep.flip_points[0]["value"] == pytest.approx(0.5, rel=2e-2) and dep.flip_points[0]["inside_range"]
     plain = sweep("double.*", samples=8, seed=1, serial=True, progress=False, figures=False)
     assert all(c.flip_points is None for c in plain.claims)
+
+
+def _honest_sweep() -> dict:
+    return {
+        "design": {"method": "sobol", "samples": 4, "seed": 0, "assumptions": []},
+        "claims": [
+            {"id": "model.M_spd", "group": "model", "default_verdict": "confirmed", "robust": True, "summary": "s",
+             "shares": {"confirmed": 1.0}, "points": 4, "figure": None, "flip_points": None},
+            {"id": "model.property2", "group": "model", "default_verdict": "confirmed", "robust": False,
+             "summary": "s", "shares": {"confirmed": 0.5, "refuted": 0.5}, "points": 4, "figure": None,
+             "flip_points": [{"assumption": "model.g", "value": 9.0, "inside_range": True, "direction": "down",
+                              "verdict": "refuted", "default": 9.81, "unit": "m/s^2", "provenance": "assumed"}]},
+        ],
+    }  # fmt: skip
+
+
+def _sweep_lie(edit):
+    d = _honest_sweep()
+    edit(d)
+    return d
+
+
+SWEEP_LIES = {  # the lie, and a word of the reason it is refused for
+    "an unknown claim id": (lambda d: d["claims"][0].update(id="model.nothing"), "not a claim"),
+    "shares summing to 2": (lambda d: d["claims"][1]["shares"].update(confirmed=1.0, refuted=1.0), "add up to 2"),
+    "robust with half the points refuted": (lambda d: d["claims"][1].update(robust=True), "said robust"),
+    "a flip point at NaN": (lambda d: d["claims"][1]["flip_points"][0].update(value=float("nan")), "finite"),
+    "a flip point without its keys": (lambda d: d["claims"][1]["flip_points"][0].pop("value"), "has no value"),
+    "a claim listed twice": (lambda d: d["claims"].append(dict(d["claims"][0])), "twice"),
+    "method banana with 0 samples": (lambda d: d["design"].update(method="banana", samples=0), "method"),
+    "flip points as a string": (lambda d: d["claims"][1].update(flip_points="model.g = 9"), "not a list"),
+}
+
+
+@pytest.mark.parametrize("lie", list(SWEEP_LIES))
+def test_a_robustness_json_that_lies_is_refused_naming_what(lie: str) -> None:
+    """The honest file passes the check; each lie in it (of the eight a hostile sweep found accepted) is refused
+    with the reason, so that findings.md never prints 'nan' or fails on a missing key."""
+    from assc_verify.robustness.tasks import check_sweep_json
+
+    edit, word = SWEEP_LIES[lie]
+    assert check_sweep_json(_honest_sweep()) is None
+    why = check_sweep_json(_sweep_lie(edit))
+    assert why is not None and word in why, (lie, why)

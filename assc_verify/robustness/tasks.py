@@ -139,6 +139,33 @@ def check_result(result: Any, claim_ids: Sequence[str]) -> str | None:
     return None
 
 
+_FLIP_KEYS = {"assumption": str, "value": float, "inside_range": bool, "direction": str, "verdict": str,
+              "default": float}  # fmt: skip
+
+
+def _check_flip_points(cid: str, flips: Any) -> str | None:
+    """Why a claim's flip points are not the list :meth:`~assc_verify.robustness.flips.FlipPoint.to_dict` wrote
+    (None where they are, or were not searched)."""
+    if flips is None:
+        return None
+    if not isinstance(flips, list):
+        return f"claim {cid}'s flip points are {type(flips).__name__}, not a list"
+    for k, f in enumerate(flips):
+        if not isinstance(f, dict) or not set(_FLIP_KEYS) <= set(f):
+            missing = sorted(set(_FLIP_KEYS) - set(f)) if isinstance(f, dict) else list(_FLIP_KEYS)
+            return f"claim {cid}'s flip point {k} has no {', '.join(missing)}"
+        for key, kind in _FLIP_KEYS.items():
+            v = f[key]
+            if kind is float:
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    return f"claim {cid}'s flip point {k} has {key} {v!r}, not a finite number"
+            elif not isinstance(v, kind):
+                return f"claim {cid}'s flip point {k} has {key} {v!r}, not a {kind.__name__}"
+        if f["direction"] not in ("up", "down") or f["verdict"] not in (*VERDICTS, ""):
+            return f"claim {cid}'s flip point {k} has direction {f['direction']!r} or verdict {f['verdict']!r}"
+    return None
+
+
 def check_sweep_json(data: Any) -> str | None:
     """Why a ``robustness.json`` is not one :meth:`SweepResult.to_dict` wrote, in what the report reads of it
     (None if it is): the design's method, samples, seed and assumptions, and per claim its id, group,
@@ -149,17 +176,31 @@ def check_sweep_json(data: Any) -> str | None:
         or not isinstance(data.get("claims"), list)
     ):
         return "not the output of 'assc-verify robustness' (no design and claims)"
+    from assc_verify.claims.registry import parts
+    from assc_verify.robustness.design import METHODS
+
     d = data["design"]
     if not isinstance(d.get("method"), str) or not isinstance(d.get("assumptions"), list):
         return "its design has no method or assumptions"
+    if d["method"] not in METHODS:
+        return f"its design's method {d['method']!r} is not one of {', '.join(METHODS)}"
     for k in ("samples", "seed"):
         if isinstance(d.get(k), bool) or not isinstance(d.get(k), int) or d[k] < 0:
             return f"its design's {k} is {d.get(k)!r}, not a whole number"
+    if d["samples"] < 1:
+        return "its design has no point (samples 0)"
+    known = {cid for p in parts().values() for cid in p.claim_ids}
+    seen: set[str] = set()
     for i, c in enumerate(data["claims"]):
         if not isinstance(c, dict):
             return f"claims[{i}] is {c!r}, not a claim"
         if not isinstance(c.get("id"), str) or not isinstance(c.get("group"), str):
             return f"claims[{i}] has no id or group"
+        if c["id"] not in known:
+            return f"claim {c['id']!r} is not a claim of the library (or of a --part given with the command)"
+        if c["id"] in seen:
+            return f"claim {c['id']} is listed twice"
+        seen.add(c["id"])
         if c.get("default_verdict") not in VERDICTS:
             return f"claim {c['id']}'s default verdict {c.get('default_verdict')!r} is not a verdict"
         if not isinstance(c.get("robust"), bool) or not isinstance(c.get("summary"), str):
@@ -170,6 +211,19 @@ def check_sweep_json(data: Any) -> str | None:
             for k, v in shares.items()
         ):
             return f"claim {c['id']}'s shares are not fractions of verdicts"
+        if abs(sum(shares.values()) - 1.0) > 1e-9:
+            return f"claim {c['id']}'s shares add up to {sum(shares.values()):.6g}, not 1"
+        if c["robust"] != (shares.get(c["default_verdict"], 0.0) == 1.0):
+            return (
+                f"claim {c['id']} is said {'robust' if c['robust'] else 'fragile'} but "
+                f"{shares.get(c['default_verdict'], 0.0):.0%} of its points give its default verdict"
+            )
+        points = c.get("points", d["samples"])
+        if isinstance(points, bool) or not isinstance(points, int) or points < 1:
+            return f"claim {c['id']}'s points are {points!r}, not a whole number >= 1"
+        why = _check_flip_points(c["id"], c.get("flip_points"))
+        if why is not None:
+            return why
         fig = c.get("figure")
         if fig is not None and (not isinstance(fig, str) or Path(fig).name != fig or fig.startswith(".")):
             return f"claim {c['id']}'s figure {fig!r} is not a file name in the sweep's folder"
