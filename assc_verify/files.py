@@ -89,6 +89,26 @@ def check_output_path(path: str | os.PathLike[str], option: str) -> None:
         raise OptionError(option, str(path), f"is {kind}, not a file")
 
 
+def check_new_file(path: str | os.PathLike[str], option: str) -> None:
+    """Refuse, before any work, a file that could not be written at the end: :func:`check_output_path`, and its
+    folder must exist and take a new file (tried: a probe file made and removed there, which a read-only mount,
+    /proc or a folder without write permission refuses).
+
+    Raises:
+        OptionError: under ``option``.
+    """
+    check_output_path(path, option)
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise OptionError(option, str(path), f"its folder {folder} does not exist")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".assc-verify-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OptionError(option, str(path), f"cannot be written in {folder} ({exc.strerror or exc})") from None
+
+
 def write_user_text(path: str | os.PathLike[str], text: str, option: str) -> None:
     """Write ``text`` to a file the user named (:func:`check_output_path` first), replacing a regular file.
 

@@ -724,3 +724,26 @@ def test_a_real_signal_while_a_users_module_imports_is_the_users_wish_to_stop(tm
     p.send_signal(sig)
     _, err = p.communicate(timeout=60)
     assert p.returncode == code, err
+
+
+@pytest.mark.parametrize(
+    "where",
+    ["a missing folder", "a path under /proc", "its FILE.json a folder", "a .json name", "a read-only mount"],
+)
+def test_report_findings_that_cannot_be_written_are_refused_before_the_report(tmp_path, capsys, where) -> None:
+    """--findings is checked before any job runs: a missing folder, /proc, FILE.json (the data beside the
+    prose) a folder, a name ending in .json (the data would overwrite the prose), a folder that takes no file:
+    exit 2 in one line naming --findings, within seconds, and no report folder made."""
+    target = {
+        "a missing folder": tmp_path / "nowhere" / "f.md",
+        "a path under /proc": Path("/proc/self/findings.md"),
+        "its FILE.json a folder": tmp_path / "f.md",
+        "a .json name": tmp_path / "f.json",
+        "a read-only mount": Path("/sys/findings.md"),
+    }[where]
+    if where == "its FILE.json a folder":
+        (tmp_path / "f.json").mkdir()
+    t0 = time.perf_counter()
+    code, _, err = _run(capsys, ["report", "--findings", str(target), "--out", str(tmp_path / "rep"), "--quiet"])
+    assert code == 2 and "--findings" in err and len(err.strip().splitlines()) == 1, err
+    assert time.perf_counter() - t0 < 10.0 and not (tmp_path / "rep").exists()

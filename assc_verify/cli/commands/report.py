@@ -50,9 +50,12 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
     )
     if args.findings:  # refused before the report runs: a folder there, or a place that cannot be written
-        from assc_verify.files import check_output_path
+        from assc_verify.files import check_new_file
 
-        check_output_path(args.findings, "findings")
+        if Path(args.findings).suffix.lower() == ".json":
+            raise OptionError("findings", args.findings, "names the data file written beside the prose; give FILE.md")
+        for path in (Path(args.findings), Path(args.findings).with_suffix(".json")):
+            check_new_file(path, "findings")
     summary = write_report(args.out or "report", opts, say)
     if args.findings:  # and its data beside it (FILE.json), which the copy renders from
         from assc_verify.files import write_user_text
