@@ -747,3 +747,22 @@ def test_report_findings_that_cannot_be_written_are_refused_before_the_report(tm
     code, _, err = _run(capsys, ["report", "--findings", str(target), "--out", str(tmp_path / "rep"), "--quiet"])
     assert code == 2 and "--findings" in err and len(err.strip().splitlines()) == 1, err
     assert time.perf_counter() - t0 < 10.0 and not (tmp_path / "rep").exists()
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_a_deeply_nested_urdf_is_audited_or_refused_in_one_line(tmp_path, capsys, continuous: bool) -> None:
+    """5,000 levels of nested unknown elements: without a continuous joint nothing copies the tree, and the
+    audit runs (exit 0); with one, the copy that turns it into a revolute joint would recurse 5,000 times, so the
+    Pinocchio side refuses the file saying why (the audit reports a parser's refusal as a finding, and reads the
+    links with yourdfpy), never a RecursionError."""
+    src = (Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf").read_text()
+    if continuous:
+        src = src.replace('type="revolute"', 'type="continuous"', 1)
+    f = tmp_path / "nested.urdf"
+    f.write_text(src.replace("</robot>", "<extra>" * 5000 + "</extra>" * 5000 + "</robot>"))
+    code, out, err = _run(capsys, ["audit", "--urdf", str(f)])
+    assert code == 0 and "link2" in out and "RecursionError" not in out + err, err
+    if continuous:
+        assert "levels deep" in out
+        code, out, _ = _run(capsys, ["audit", "--urdf", str(f), "--json"])
+        assert code == 0 and "levels deep" in json.loads(out)["parsers"]["pinocchio"]

@@ -48,7 +48,12 @@ UNBOUNDED = 1e16
 """The joint limit [rad] a continuous joint's revolute copy gets: what shipped URDFs write for "unbounded"."""
 
 
-def revolute_copies(root: ET.Element) -> tuple[str, list[str]]:
+MAX_DEPTH = 200
+"""The deepest nesting of XML elements a URDF with a continuous joint may have to be copied (Python's copy and
+serialiser recurse once per level; a URDF's elements nest four or five deep)."""
+
+
+def revolute_copies(root: ET.Element, source: str = "<urdf>") -> tuple[str, list[str]]:
     """The URDF with each continuous joint as a revolute joint without limits (+/- :data:`UNBOUNDED`, its
     effort and velocity limits kept), and the names of those joints.
 
@@ -58,6 +63,15 @@ def revolute_copies(root: ET.Element) -> tuple[str, list[str]]:
     """
     import copy
 
+    if not any(j.get("type") == "continuous" for j in root.iter("joint")):
+        return "", []  # nothing to copy (and a deeply nested file is not walked by the recursive copy below)
+    depth, stack = 0, [(root, 1)]
+    while stack:  # how deep the elements nest, without recursion
+        node, d = stack.pop()
+        depth = max(depth, d)
+        stack.extend((child, d + 1) for child in node)
+    if depth > MAX_DEPTH:
+        raise UrdfError(source, f"its elements nest {depth} levels deep (a URDF's a few): not copied")
     tree = copy.deepcopy(root)
     names = []
     for joint in tree.iter("joint"):
@@ -113,7 +127,7 @@ class RigidBodyModel:
         text = check_urdf_file(path)
         root = ET.fromstring(text)
         notes = unmodelled_tags(root)
-        xml, continuous = revolute_copies(root)
+        xml, continuous = revolute_copies(root, str(path))
         notes += [f"joint {j} is continuous: modelled as a revolute joint without limits" for j in continuous]
         with captured_c_stderr() as err:
             try:
