@@ -766,3 +766,32 @@ def test_a_deeply_nested_urdf_is_audited_or_refused_in_one_line(tmp_path, capsys
         assert "levels deep" in out
         code, out, _ = _run(capsys, ["audit", "--urdf", str(f), "--json"])
         assert code == 0 and "levels deep" in json.loads(out)["parsers"]["pinocchio"]
+
+
+def test_simulate_blames_the_logging_interval_it_was_given(capsys) -> None:
+    """--log-interval 1e-9 is shorter than the step: that option is named, not --duration; a log interval that
+    gives too many samples is named too, and a duration that does with the default interval."""
+    code, _, err = _run(capsys, ["simulate", "--controller", "pdg", "--log-interval", "1e-9", "--duration", "1"])
+    assert code == 2 and "--log-interval=1e-09" in err and "step" in err, err
+    code, _, err = _run(capsys, ["simulate", "--controller", "pdg", "--log-interval", "0.0002", "--duration", "5000"])
+    assert code == 2 and "--log-interval" in err and "logged samples" in err, err
+    code, _, err = _run(capsys, ["simulate", "--controller", "pdg", "--duration", "1e6"])
+    assert code == 2 and "--duration" in err, err
+
+
+def test_a_robot_with_a_joint_that_moves_no_mass_is_refused_naming_the_joint(tmp_path, capsys) -> None:
+    """The two-link arm with a massless, inertia-free last link: M is singular at home, so no gain K keeps the
+    loop stable; report --robot says which joint moves no mass (it said 'parameter K=0.0: must be > 0')."""
+    import re
+
+    src = (Path(__file__).resolve().parents[1] / "urdf" / "two_link_planar.urdf").read_text()
+    i = src.index('<link name="link2"')
+    j = src.index("</link>", i)
+    seg = re.sub(r'<mass value="[^"]*"', '<mass value="0"', src[i:j])
+    seg = re.sub(r'(i(?:xx|yy|zz|xy|xz|yz))="[^"]*"', r'\1="0"', seg)
+    folder = tmp_path / "arm"
+    folder.mkdir()
+    (folder / "two_link_planar.urdf").write_text(src[:i] + seg + src[j:])  # the arm's own home pose
+    argv = ["report", "--robot", str(folder / "two_link_planar.urdf"), "--out", str(tmp_path / "rep"), "--quiet"]
+    code, _, err = _run(capsys, argv)
+    assert code == 2 and "joint2 moves no mass" in err and len(err.strip().splitlines()) == 1, err

@@ -41,8 +41,18 @@ def gain_scale(robot: Any, K: float, step: float) -> float:
     """rho = lambda_min(M(home)) / (K h): the largest factor that keeps K h / lambda_min(M) <= 1 at the step h (a
     third of RK4's real-axis stability limit).  The paper's K = K I acts on every joint alike, so the lightest
     joint (a wrist) caps it."""
-    lam = float(np.linalg.eigvalsh(robot.rigid_body.mass_matrix(robot.home))[0])
-    return lam / (K * step)
+    M = robot.rigid_body.mass_matrix(robot.home)
+    w, v = np.linalg.eigh(M)
+    if not w[0] > 1e-12 * max(float(w[-1]), 1e-300):  # a joint that moves no mass: no gain is stable for it
+        from assc_verify.errors import StructureError
+
+        j = int(np.argmax(np.abs(v[:, 0])))
+        raise StructureError(
+            robot.source, f"M is singular at the home pose (lambda_min = {w[0]:.3g} kg m^2): joint "
+            f"{robot.joint_names[j]} moves no mass (the links past it have zero mass and inertia); lock it or give "
+            "its link an inertia"
+        )  # fmt: skip
+    return float(w[0]) / (K * step)
 
 
 def scaled(controller: Any, rho: float) -> Any:

@@ -123,6 +123,10 @@ class Scenario:
             )
         ratio = self.log_interval / self.step
         logs = self.duration / self.log_interval
+        if ratio < 1 - 1e-9:  # the sample to blame: shorter than the step it is logged from
+            raise OptionError(
+                "log_interval", self.log_interval, f"is shorter than the integration step {self.step:g} s"
+            )
         # resource limits first, on the floats (a huge ratio may not even round to an integer)
         if ratio > MAX_STEPS_PER_LOG + 0.5:
             raise ResourceError(
@@ -132,9 +136,10 @@ class Scenario:
                 f"(the compiled loop unrolls them), so the step must be >= {self.log_interval / MAX_STEPS_PER_LOG:g} s",
             )
         if logs + 1 > MAX_LOGS + 0.5:
+            changed = self.log_interval != _DEFAULT_LOG_INTERVAL  # blame the value the caller changed
             raise ResourceError(
-                "duration",
-                self.duration,
+                "log_interval" if changed else "duration",
+                self.log_interval if changed else self.duration,
                 f"gives {logs + 1:.3g} logged samples; at most {MAX_LOGS:,} (about "
                 f"{MAX_LOGS * BYTES_PER_LOG / 2**30:.0f} GiB of results; use a longer logging interval)",
             )
