@@ -23,7 +23,13 @@ import numpy as np
 import pytest
 
 from assc_verify.certify import operations
-from assc_verify.certify.interval import IntervalFunction, bounds
+from assc_verify.certify.interval import (
+    IntervalFunction,
+    bounds,
+    describe_operations,
+    merge_operations,
+    operations_used,
+)
 
 EPS = np.finfo(float).eps
 BOXES, POINTS = 200, 500
@@ -221,3 +227,58 @@ def test_the_issues_atan2_box_and_its_certified_maximum() -> None:
     assert r.bound >= math.pi - 1e-12 >= value
     (use,) = r.operations
     assert use.operation == "atan2" and use.natural_boxes >= 1 and "branch cut" in use.enclosure
+
+
+def test_a_signs_values_are_enumerated_and_give_the_exact_hull() -> None:
+    """Over b in [-0.5, 1] the sign takes -1, 0 and 1.  (sign(b) - 0.8)^2 + a takes 3.24, 0.64 and 0.04 (plus a
+    in [0, 1e-3]): the lifted centred form enumerates the three values, so its lower bound is 0.04, where the sign
+    carried as an interval would give (sign - 0.8)^2 down to 0.  sign(b)^2 + a is a at b = 0 exactly and 1 + a
+    elsewhere: the enclosure holds the value at b = 0, which a missed case would drop."""
+    box = [(np.array([0.0, -0.5]), np.array([1e-3, 1.0]))]
+    shifted = ca.Function("s", [ca.vertcat(a, b)], [(ca.sign(b) - 0.8) ** 2 + a])
+    e = IntervalFunction(shifted).enclose(box, "centred")
+    assert 0.04 - 1e-6 <= e.lower[0][0] <= 0.04 and 3.241 <= e.upper[0][0] <= 3.241 + 1e-6
+    square = ca.Function("q", [ca.vertcat(a, b)], [ca.sign(b) ** 2 + a])
+    e = IntervalFunction(square).enclose(box, "centred")
+    assert e.lower[0][0] <= float(square([5e-4, 0.0])) <= e.upper[0][0] and e.upper[0][0] >= 1.001
+
+
+def test_past_eighty_one_cases_the_signs_are_carried_as_intervals() -> None:
+    """Four undecided signs give 3^4 = 81 cases, each a centre; a fifth (243 cases) carries them all as
+    intervals: one centre (MAX_SIGN_CASES)."""
+    x = ca.SX.sym("x", 5)
+    for k, cases in ((4, 81), (5, 1)):
+        expr = ca.cos(x[0])
+        for i in range(k):
+            expr = expr * ca.sign(x[i])  # k sign instructions, in a product (no affine shortcut)
+        F = IntervalFunction(ca.Function("signs", [x], [expr]))
+        mv = F.mean_value([(np.full(5, -1.0), np.full(5, 1.0))])
+        assert mv is not None and len(mv.centres) == cases, k
+
+
+def test_the_sign_slopes_are_built_where_the_function_is_affine_in_its_signs() -> None:
+    """A Coulomb-like term (affine in its sign) gets the shortcut of the sign slopes; a function with only an
+    fmax (no sign) and one with a product of two signs (not affine) do not."""
+    coulomb = IntervalFunction(ca.Function("c", [ca.vertcat(a, b)], [0.3 * ca.sign(b) + a * b]))
+    clip = IntervalFunction(ca.Function("m", [ca.vertcat(a, b)], [ca.fmax(a, b) * b]))
+    product = IntervalFunction(ca.Function("p", [ca.vertcat(a, b)], [ca.sign(a) * ca.sign(b - 1) + a]))
+    assert coulomb.sign_slopes is not None and clip.sign_slopes is None and product.sign_slopes is None
+    assert clip.has_centred_form and product.has_centred_form
+
+
+def test_a_certificates_operations_are_counted_merged_and_described() -> None:
+    """operations_used counts each operation's instructions (two sines, one atan2), merges one operation met in
+    two functions into one entry with one sentence, and says on how many boxes the natural form alone was used;
+    merge_operations keeps every operation of every part and adds their boxes."""
+    x = ca.SX.sym("x", 2)
+    F1 = IntervalFunction(ca.Function("f1", [x], [ca.sin(x[0]) + ca.sin(x[1]) * ca.atan2(x[1], x[0])]))
+    F2 = IntervalFunction(ca.Function("f2", [x], [ca.sin(x[0] * x[1])]))
+    F1.enclose([(np.array([-1.0, -0.1]), np.array([-0.5, 0.1]))])  # meets atan2's cut: natural alone
+    uses = {u.operation: u for u in operations_used([F1, F2])}
+    assert uses["sin"].instructions == 3 and uses["atan2"].instructions == 1 and uses["mul"].instructions == 2
+    assert uses["sin"].enclosure == operations.RULES[ca.OP_SIN].enclosure
+    assert uses["atan2"].natural_boxes == 1 and uses["sin"].natural_boxes == 0
+    text = describe_operations(list(uses.values()))
+    assert "atan2 (natural form alone on 1 boxes)" in text and "sin (natural form" not in text
+    merged = {u.operation: u for u in merge_operations([F1.operations(), F2.operations(), F1.operations()])}
+    assert set(merged) == {"add", "atan2", "mul", "sin"} and merged["atan2"].natural_boxes == 2
