@@ -795,3 +795,38 @@ def test_a_robot_with_a_joint_that_moves_no_mass_is_refused_naming_the_joint(tmp
     argv = ["report", "--robot", str(folder / "two_link_planar.urdf"), "--out", str(tmp_path / "rep"), "--quiet"]
     code, _, err = _run(capsys, argv)
     assert code == 2 and "joint2 moves no mass" in err and len(err.strip().splitlines()) == 1, err
+
+
+PART_FAULTS = {  # an edit of docs/examples/your_own_claim.py, and what the one line must say
+    "evidence that raises": (
+        ("    p = inputs.paper()", "    raise RuntimeError('boom')"),
+        "its evidence raised RuntimeError",
+    ),
+    "evidence without seed": (
+        ("def evidence(inputs, robot=None, *, seed=0):", "def evidence(inputs, robot=None):"),
+        "seed=0",
+    ),
+    "a judge returning None": (
+        ("    return Judgement(CONFIRMED if ev.torque < 0.1 else REFUTED, 0.1 - ev.torque)", "    return None"),
+        "gave no verdict",
+    ),
+    "an unknown assumption": (('("model.g",), below_a_tenth', '("model.nothing",), below_a_tenth'), "model.nothing"),
+}
+
+
+@pytest.mark.parametrize("flips", [False, True])
+@pytest.mark.parametrize("fault", list(PART_FAULTS))
+def test_a_users_part_that_fails_inside_exits_2_naming_it(tmp_path, capsys, fault: str, flips: bool) -> None:
+    """robustness --part with evidence that raises, evidence without the seed keyword, a judge returning None,
+    or a claim that reads an unknown assumption: exit 2 in one line naming the part, the claim or the assumption
+    (it was exit 70, or a message about --claims='')."""
+    (old, new), said = PART_FAULTS[fault]
+    src = (Path(__file__).resolve().parents[1] / "docs" / "examples" / "your_own_claim.py").read_text()
+    assert old in src
+    f = tmp_path / "part.py"
+    f.write_text(src.replace(old, new))
+    argv = ["robustness", "--part", f"{f}:PART", "--claims", "toy.*", "--samples", "2", "--serial",
+            "--out", str(tmp_path / "out")] + (["--flips"] if flips else [])  # fmt: skip
+    code, _, err = _run(capsys, argv)
+    errors = [line for line in err.splitlines() if ": error: " in line]
+    assert code == 2 and len(errors) == 1 and said in errors[0] and "toy" in errors[0], err

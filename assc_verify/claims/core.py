@@ -12,6 +12,7 @@ evidence sentence from the Evidence (``assc_verify.report.sentences``).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
@@ -178,7 +179,7 @@ class Part:
         rules = ClaimRules() if rules is None else rules
         out = {}
         for c in self.claims if only is None else [self.claim(cid) for cid in only]:
-            j = c.judge(evidence, rules)
+            j = self._users(functools.partial(c.judge, evidence, rules), f"the judge of {c.id}")
             if j is None:
                 continue
             if not isinstance(j, Judgement):
@@ -205,7 +206,28 @@ class Part:
         inputs = Inputs() if inputs is None else inputs
         if only is not None and "claims" in inspect.signature(self.evidence).parameters:
             settings = {**settings, "claims": tuple(only)}
-        return self.judge_all(self.evidence(inputs, seed=seed, **settings), inputs.rules(), only)
+        evidence = self._users(lambda: self.evidence(inputs, seed=seed, **settings), "its evidence")
+        return self.judge_all(evidence, inputs.rules(), only)
+
+    def _users(self, call: Callable[[], Any], what: str) -> Any:
+        """``call()``; for a user's part (one not of the library), whatever it raises but a real signal is bad
+        input naming the part (a user's code does not choose the exit: sys.exit and KeyboardInterrupt included),
+        and ``evidence(inputs, robot=None, *, seed=0)`` is what the library calls."""
+        if self.evidence.__module__.startswith("assc_verify."):
+            return call()
+        from assc_verify.errors import UserModelError
+        from assc_verify.interrupt import genuine
+
+        try:
+            return call()
+        except BaseException as exc:  # noqa: BLE001 - the user's code: see the docstring
+            if genuine(exc):
+                raise
+            kind = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
+            hint = " (the library calls evidence(inputs, robot=None, *, seed=0))" if isinstance(exc, TypeError) else ""
+            raise UserModelError(
+                self.name, f"{what} {kind}{': ' + str(exc) if str(exc) else ''}{hint}", "part"
+            ) from exc
 
 
 @dataclass(frozen=True)

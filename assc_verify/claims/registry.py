@@ -55,6 +55,17 @@ def register_part(part: Part) -> None:
     for cid in part.claim_ids:
         if not cid.startswith(part.name + "."):
             raise OptionError("claim", cid, f"the claims of the part {part.name} have ids '{part.name}.<name>'")
+    from assc_verify.claims.assumptions import value_table
+
+    known = value_table()
+    for c in part.claims:
+        unknown = [r for r in c.reads if r not in known]
+        if unknown:
+            near = sorted(k for k in known if k.split(".")[0] in {u.split(".")[0] for u in unknown})
+            raise OptionError(
+                "part", part.name, f"its claim {c.id} reads {', '.join(unknown)}, which is no assumed or stated "
+                f"value; " + (f"of that group: {', '.join(near)}" if near else "assc-verify claims lists them")
+            )  # fmt: skip
     _EXTRA[part.name] = part
 
 

@@ -69,6 +69,15 @@ def evaluate(
                 "wall_s": time.perf_counter() - t0,
                 "infeasible": str(exc),
             }
+    missing = [cid for cid in claim_ids if cid not in judgements]
+    if missing:  # a judge that said its evidence does not bear on the claim: no verdict at this point
+        from assc_verify.errors import UserModelError
+
+        at = f"the point {dict(values)}" if values else "the defaults"
+        raise UserModelError(
+            missing[0], f"its judge gave no verdict (None) at {at}: a claim the sweep re-judges needs one at every "
+            "point", "claim",
+        )  # fmt: skip
     return {
         "claims": {
             cid: {"verdict": j.verdict, "margin": None if j.margin is None else float(j.margin)}
