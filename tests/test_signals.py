@@ -105,3 +105,32 @@ def test_a_sigterm_that_lands_in_a_finaliser_still_stops_the_command() -> None:
     finally:
         restore()
     assert sys.unraisablehook is hook and signal.getsignal(signal.SIGTERM) is handler  # both put back
+
+
+@pytest.mark.parametrize(
+    "outcome", ["raises NotImplementedError", "returns 0", "raises an AsscError", "raises KeyboardInterrupt"]
+)
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_that_a_library_swallows_still_stops_with_its_exit(monkeypatch, capsys, outcome, sig, code) -> None:
+    """A Ctrl-C (or SIGTERM) that arrives inside CasADi comes back as NotImplementedError ('Wrong number or type
+    of arguments'), or is swallowed and the command goes on to its end, or turns into another error: the handlers
+    noted it, so the command exits 130 (143) with 'interrupted' ('terminated'), not 70, 0 or 2."""
+    from assc_verify import interrupt
+    from assc_verify.cli import app, main
+    from assc_verify.errors import OptionError
+
+    def command(args):
+        interrupt.note(sig)  # what the handler records when the signal arrives
+        if outcome == "raises NotImplementedError":
+            raise NotImplementedError("Wrong number or type of arguments for overloaded function")
+        if outcome == "raises an AsscError":
+            raise OptionError("samples", 3, "stand-in")
+        if outcome == "raises KeyboardInterrupt":
+            raise KeyboardInterrupt
+        return 0
+
+    monkeypatch.setitem(app.COMMANDS, "trajectory", type("C", (), {"run": staticmethod(command)}))
+    assert main(["trajectory"]) == code
+    err = capsys.readouterr().err
+    assert err.strip().splitlines()[-1].endswith("interrupted" if code == 130 else "terminated (SIGTERM)"), err
+    assert "internal error" not in err and "error:" not in err

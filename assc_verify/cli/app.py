@@ -109,33 +109,38 @@ def main(argv: Sequence[str] | None = None) -> int:
             if json_only:
                 sys.stdout = fmt.RESULTS.pop()
         sys.stdout.flush()
+        if interrupt.signalled():  # a Ctrl-C that a library swallowed on the way (CasADi, a solver): still a stop
+            return _stopped(command)
         return code
     except BrokenPipeError:
         stdout_to_devnull()
         return EXIT_PIPE
     except AsscError as exc:
+        if interrupt.signalled():  # what a signal's interrupt turned into on its way up
+            return _stopped(command)
         if isinstance(exc, OptionError):
             exc = exc.renamed(cli_option(parser, command, exc.option))
         print(f"assc-verify {command}: error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except Terminated:
-        print(f"assc-verify {command}: terminated (SIGTERM)", file=sys.stderr)
-        return EXIT_TERMINATED
-    except KeyboardInterrupt as exc:
+    except KeyboardInterrupt as exc:  # Terminated (SIGTERM) among them
         if not interrupt.genuine(exc):  # raised by code, not by a signal: a user's law, candidate or module
-            print(f"assc-verify {command}: error: {_raised_by(exc, 'raised KeyboardInterrupt')}", file=sys.stderr)
+            what = f"raised {type(exc).__name__}"
+            print(f"assc-verify {command}: error: {_raised_by(exc, what)}", file=sys.stderr)
             return EXIT_BAD_INPUT
-        print(f"assc-verify {command}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _stopped(command)
     except SystemExit as exc:  # the commands return their codes: a sys.exit() below them is a user's code's
         what = f"called sys.exit({exc.code!r})"
         print(f"assc-verify {command}: error: {_raised_by(exc, what)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:
+        if interrupt.signalled():
+            return _stopped(command)
         stdout_to_devnull()
         print(f"assc-verify {command}: error: cannot write: {one_line(exc)}", file=sys.stderr)
         return EXIT_OUTPUT
     except Exception as exc:  # noqa: BLE001 - one line instead of a traceback, which a debug switch shows
+        if interrupt.signalled():  # CasADi turns a KeyboardInterrupt in its calls into NotImplementedError
+            return _stopped(command)
         if os.environ.get("ASSC_VERIFY_DEBUG"):
             raise
         print(
@@ -149,6 +154,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         restore_sigint()
         stop_listening()
         warnings.showwarning = shown_warning
+
+
+def _stopped(command: str) -> int:
+    """One line and the documented exit for a stop the user asked for: 143 after SIGTERM, else 130."""
+    if interrupt.signalled(signal.SIGTERM):
+        print(f"assc-verify {command}: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
+    print(f"assc-verify {command}: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 def _raised_by(exc: BaseException, what: str) -> str:
