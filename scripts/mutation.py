@@ -40,6 +40,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 try:
     import tomllib
@@ -64,7 +65,17 @@ def _config() -> dict:
 
 
 def _short(module: str) -> str:
-    return Path(module).stem
+    """A module's key (its session files, its table in equivalent.toml): its stem, or parent_stem where another
+    listed module has the same stem (control/user.py and dynamics/user.py: control_user, dynamics_user)."""
+    return short_name(module, _config()["modules"])
+
+
+def short_name(module: str, modules: list[str] | dict[str, Any]) -> str:
+    """:func:`_short` given the listed modules (the hygiene test uses it too)."""
+    p = Path(module)
+    if sum(Path(m).stem == p.stem for m in modules) > 1:
+        return f"{p.parent.name}_{p.stem}"
+    return p.stem
 
 
 def _resolve(names: list[str], modules: dict[str, list[str]]) -> list[str]:

@@ -139,8 +139,16 @@ def test_equivalent_mutants_name_lines_that_exist() -> None:
         import tomli as tomllib  # type: ignore[no-redef]
     with (REPO / "tests" / "mutation" / "equivalent.toml").open("rb") as fh:
         table = tomllib.load(fh)
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("mutation_script", REPO / "scripts" / "mutation.py")
+    assert spec is not None and spec.loader is not None
+    mutation = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mutation)
     with (REPO / "pyproject.toml").open("rb") as fh:
-        modules = {Path(m).stem: REPO / m for m in tomllib.load(fh)["tool"]["assc-verify"]["mutation"]["modules"]}
+        listed = tomllib.load(fh)["tool"]["assc-verify"]["mutation"]["modules"]
+    modules = {mutation.short_name(m, listed): REPO / m for m in listed}
+    assert len(modules) == len(listed)  # one key per module: no two share session files or a table
     for stem, entries in table.items():
         assert stem in modules, stem
         source = [ln.strip() for ln in modules[stem].read_text(encoding="utf-8").splitlines()]
