@@ -282,3 +282,60 @@ def test_a_certificates_operations_are_counted_merged_and_described() -> None:
     assert "atan2 (natural form alone on 1 boxes)" in text and "sin (natural form" not in text
     merged = {u.operation: u for u in merge_operations([F1.operations(), F2.operations(), F1.operations()])}
     assert set(merged) == {"add", "atan2", "mul", "sin"} and merged["atan2"].natural_boxes == 2
+
+
+SAME_ARGUMENT = {  # a binary operation of one work entry with itself: only x * x is a square
+    "x / x": a / a,
+    "x - x": (a + 0.5) - (a + 0.5),
+    "atan2(x, x)": ca.atan2(a + 2.0, a + 2.0),
+    "x ** x": (a + 2.0) ** (a + 2.0),
+    "fmin(x, x)": ca.fmin(ca.sin(a), ca.sin(a)),
+}
+
+
+@pytest.mark.parametrize("name", list(SAME_ARGUMENT))
+def test_an_operation_of_one_entry_with_itself_is_not_taken_for_a_square(name: str) -> None:
+    """CasADi's value of x / x, x - x, atan2(x, x), x ** x and fmin(x, x) (one work entry twice) at 100,000
+    points of boxes across 0 lies inside the enclosure: the square's shortcut is for a product alone."""
+    bad, n = _violations(SAME_ARGUMENT[name], [(-0.5, 0.5)], None, (0.0,), ())
+    assert n > 0.5 * BOXES * POINTS and bad == 0
+
+
+def test_a_decided_fmax_or_fmin_is_its_argument_in_the_lifting() -> None:
+    """fmax(a, b) with a < b on the whole box is b, and fmin(b, a) is a: their selectors are exact (0, the second
+    argument), so the lifted centred form of fmax(a, b) * a (and fmin(b, a) * a) is the mean-value form of a * b,
+    width 0.15 here, where an undecided selector in [0, 1] would widen it to 0.2 or more."""
+    box = [(np.array([0.0, 0.5]), np.array([0.1, 1.0]))]
+    x = ca.vertcat(a, b)
+    plain = IntervalFunction(ca.Function("ab", [x], [a * b])).enclose(box, "centred").width()[0]
+    for expr in (ca.fmax(a, b) * a, ca.fmin(b, a) * a):  # the second argument selected: b + 0 (a - b)
+        e = IntervalFunction(ca.Function("m", [x], [expr])).enclose(box, "centred")
+        assert e.width()[0] <= plain + 1e-6, str(expr)  # the rounding of the selector's exact 0 or 1
+
+
+def test_a_function_of_two_inputs_with_a_sign_has_sound_sign_slopes() -> None:
+    """The sign slopes are taken with respect to the selectors (the last input), also for a function of two
+    inputs: 0.3 sign(y) + x y at 100,000 points of boxes across y = 0 lies inside its centred enclosure."""
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    f = ca.Function("two", [x, y], [0.3 * ca.sign(y) + x * y])
+    F = IntervalFunction(f)
+    assert F.sign_slopes is not None
+    rng = np.random.default_rng(3)
+    bad = 0
+    for _ in range(BOXES):
+        cx, cy = rng.uniform(-2, 2), rng.uniform(-0.05, 0.05)
+        hx, hy = rng.uniform(0, 0.5), rng.uniform(0, 0.1)
+        e = F.enclose([(np.array([cx - hx]), np.array([cx + hx])), (np.array([cy - hy]), np.array([cy + hy]))])
+        px, py = rng.uniform(cx - hx, cx + hx, POINTS), rng.uniform(cy - hy, cy + hy, POINTS)
+        v = np.asarray(f.map(POINTS)(px, py)).ravel()
+        bad += int(np.sum((v < e.lower[0][0] - 4 * EPS * np.abs(v)) | (v > e.upper[0][0] + 4 * EPS * np.abs(v))))
+    assert bad == 0
+
+
+def test_a_refused_operation_is_named_by_casadi() -> None:
+    """fmod has no interval form here: the refusal names it as CasADi does, with its code and the reason."""
+    from assc_verify.errors import OptionError
+
+    with pytest.raises(OptionError) as info:
+        IntervalFunction(ca.Function("e", [a], [ca.fmod(a, 2.0)]))
+    assert f"OP_FMOD ({ca.OP_FMOD})" in str(info.value) and "a jump at every multiple" in str(info.value)

@@ -657,3 +657,59 @@ def test_an_empty_region_is_refused_naming_the_option(capsys, extra, option, cer
     out, err = capsys.readouterr()
     assert code == 2 and "decreases" not in out, out
     assert len(err.strip().splitlines()) == 1 and err.split(": error: ")[1].startswith(option), err
+
+
+def test_a_controller_that_returns_no_law_output_is_refused(tmp_path) -> None:
+    """A Controller subclass whose law returns a pair instead of LawOutput's three fields is refused by name; one
+    whose command is a column (n, 1) of torques is accepted, as the engines accept it."""
+    body = """
+    from dataclasses import dataclass, field
+
+    import numpy as np
+
+    from assc_verify.control.laws import Controller, LawOutput
+    from assc_verify.control.user import NoGains
+
+
+    @dataclass(frozen=True)
+    class Pair(Controller):
+        name = "pair"
+        gains: NoGains = field(default_factory=NoGains)
+
+        def law(self, ops, g, phi, dphi, ref, W, p):
+            return (10.0 * (ref[0] - phi), W)
+
+
+    @dataclass(frozen=True)
+    class Column(Controller):
+        name = "column"
+        gains: NoGains = field(default_factory=NoGains)
+
+        def law(self, ops, g, phi, dphi, ref, W, p):
+            return LawOutput(np.reshape(10.0 * (ref[0] - phi), (-1, 1)), W, {})
+    """
+    path = _law_file(tmp_path, body, "shapes.py")
+    with pytest.raises(UserModelError) as info:
+        load_controller(f"{path}:Pair", _robot())
+    assert "LawOutput" in str(info.value)
+    assert load_controller(f"{path}:Column", _robot()).name == "column"
+
+
+def test_why_a_law_fails_on_casadi_symbols_is_its_first_line(tmp_path) -> None:
+    """A law that raises a two-line message on CasADi symbols (it runs in NumPy): casadi_problem gives the
+    exception's name and its first line."""
+    path = _law_file(
+        tmp_path,
+        """
+        import numpy as np
+
+
+        def two_lines(ops, phi, dphi, ref, model):
+            if not isinstance(phi, np.ndarray):
+                raise ValueError("the first line\\nthe second line")
+            return 10.0 * (ref[0] - phi)
+        """,
+        "two_lines.py",
+    )
+    law = load_controller(f"{path}:two_lines", _robot())
+    assert casadi_problem(law, _robot()) == "ValueError: the first line"
