@@ -8,6 +8,7 @@ the same law written with ``ops`` on that engine (to 1e-12 rad).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -154,6 +155,7 @@ BAD = {
     "NaN": ("nan.py:law", "def law(ops, phi, dphi, ref, model):\n    return phi * float('nan')\n", "not finite"),
     "raises": ("boom.py:law", "def law(ops, phi, dphi, ref, model):\n    raise RuntimeError('boom')\n", "boom"),
     "a built-in name": ("pdg.py:pdg", "def pdg(ops, phi, dphi, ref, model):\n    return phi\n", "built-in"),
+    "six arguments": ("six.py:law", "def law(ops, phi, dphi, ref, model, extra):\n    return phi\n", "defines no"),
 }
 
 
@@ -713,3 +715,20 @@ def test_why_a_law_fails_on_casadi_symbols_is_its_first_line(tmp_path) -> None:
     )
     law = load_controller(f"{path}:two_lines", _robot())
     assert casadi_problem(law, _robot()) == "ValueError: the first line"
+
+
+def test_a_law_with_more_torques_on_casadi_symbols_is_said_why() -> None:
+    """casadi_problem traces the law on symbols: n + 1 torques there (and n in NumPy) is the reason it cannot be
+    compiled, said with the count it should have."""
+    import casadi as ca
+
+    from assc_verify.control.user import FunctionLaw
+
+    def extra(ops, phi, dphi, ref, model):
+        tau = 10.0 * (ref[0] - phi)
+        return tau if isinstance(phi, np.ndarray) else ca.vertcat(tau, 0)
+
+    cls = type("extra", (FunctionLaw,), {"name": "extra_torque", "function": staticmethod(extra)})
+    law = dataclasses.dataclass(frozen=True)(cls)()
+    why = casadi_problem(law, _robot())
+    assert why is not None and "not 3 CasADi expressions" in why

@@ -169,7 +169,7 @@ def _numeric(x: Any) -> bool:
     return True
 
 
-_CASADI: dict[tuple[type, int, str], str | None] = {}
+_CASADI: dict[tuple[type, int, tuple[Any, ...]], str | None] = {}
 
 
 def casadi_problem(controller: Controller, robot: Any) -> str | None:
@@ -179,7 +179,7 @@ def casadi_problem(controller: Controller, robot: Any) -> str | None:
     here): such a law is written with NumPy, not with ``ops``."""
     if type(controller).__module__.startswith("assc_verify."):
         return None  # the library's own laws are written with ops, and its engines build them
-    key = (type(controller), robot.n, robot.dynamics.structure[0] if robot.dynamics.structure else "")
+    key = (type(controller), robot.n, tuple(robot.dynamics.structure))  # the model's whole structure: its terms
     if key not in _CASADI:
         with warnings.catch_warnings():
             warnings.simplefilter("error", FutureWarning)
