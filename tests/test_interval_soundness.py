@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from assc_verify.certify import operations
+from assc_verify.certify.bnb import maximise
 from assc_verify.certify.interval import (
     IntervalFunction,
     bounds,
@@ -339,3 +340,18 @@ def test_a_refused_operation_is_named_by_casadi() -> None:
     with pytest.raises(OptionError) as info:
         IntervalFunction(ca.Function("e", [a], [ca.fmod(a, 2.0)]))
     assert f"OP_FMOD ({ca.OP_FMOD})" in str(info.value) and "a jump at every multiple" in str(info.value)
+
+
+def test_a_searchs_assumptions_count_its_own_boxes_and_name_what_blocks_the_centred_form() -> None:
+    """The same IntervalFunction searched twice: each result counts the boxes its own search enclosed in the
+    natural form alone (the same number, the searches being the same), not those of the search before it.  A
+    function with floor has the natural form only, and its operations say floor is why (not sin)."""
+    x = ca.SX.sym("x", 2)
+    F = IntervalFunction(ca.Function("angle", [x], [ca.atan2(x[1], x[0])]))
+    lo, hi = np.array([-1.0, -0.02]), np.array([-0.95, 0.0026])
+    first, second = (maximise(F, lo, hi, max_boxes=50) for _ in range(2))
+    (u1,), (u2,) = first.operations, second.operations
+    assert u1.natural_boxes == u2.natural_boxes > 0 and F.withheld[ca.OP_ATAN2] == 2 * u1.natural_boxes
+    G = IntervalFunction(ca.Function("g", [a], [ca.floor(a) + ca.sin(a)]))
+    hows = {u.operation: u.enclosure for u in G.operations()}
+    assert hows["sin"] == "natural form only (the function uses floor, which does not lift)" == hows["floor"]
