@@ -9,8 +9,8 @@ from typing import Any
 
 import casadi as ca
 
-from assc_verify.certify.interval import Program
 from assc_verify.certify.operations import BINARY, LIFTABLE
+from assc_verify.certify.program import Program
 
 
 @dataclass(frozen=True)

@@ -339,7 +339,8 @@ def _certified_sign(fn: Any) -> Callable[[tuple], bool] | None:
     """
     from flint import arb
 
-    from assc_verify.certify.interval import Program, bounds
+    from assc_verify.certify.operations import bounds
+    from assc_verify.certify.program import Program
 
     try:
         program = Program.of(fn)
