@@ -156,6 +156,7 @@ BAD = {
     "raises": ("boom.py:law", "def law(ops, phi, dphi, ref, model):\n    raise RuntimeError('boom')\n", "boom"),
     "a built-in name": ("pdg.py:pdg", "def pdg(ops, phi, dphi, ref, model):\n    return phi\n", "built-in"),
     "six arguments": ("six.py:law", "def law(ops, phi, dphi, ref, model, extra):\n    return phi\n", "defines no"),
+    "four arguments": ("four.py:law", "def law(ops, phi, dphi, ref):\n    return phi\n", "defines no"),
 }
 
 
@@ -732,3 +733,89 @@ def test_a_law_with_more_torques_on_casadi_symbols_is_said_why() -> None:
     law = dataclasses.dataclass(frozen=True)(cls)()
     why = casadi_problem(law, _robot())
     assert why is not None and "not 3 CasADi expressions" in why
+
+
+BAD_OUTPUTS = """
+from dataclasses import dataclass, field
+
+from assc_verify.control.laws import Controller, LawOutput
+from assc_verify.control.user import NoGains
+
+
+class Unarrayable:
+    def __array__(self, *args, **kwargs):
+        raise ValueError("no array of me")
+
+
+@dataclass(frozen=True)
+class Quad(Controller):
+    name = "quad"
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p):
+        return (10.0 * (ref[0] - phi), W, {}, None)
+
+
+@dataclass(frozen=True)
+class AsList(Controller):
+    name = "as_list"
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p):
+        return [10.0 * (ref[0] - phi), W, {}]
+
+
+@dataclass(frozen=True)
+class Opaque(Controller):
+    name = "opaque"
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p):
+        return LawOutput(Unarrayable(), W, {})
+
+
+@dataclass(frozen=True)
+class NotNamed(Controller):
+    name = 42
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p):
+        return LawOutput(10.0 * (ref[0] - phi), W, {})
+"""
+
+
+@pytest.mark.parametrize(
+    "name, said",
+    [("Quad", "LawOutput"), ("AsList", "LawOutput"), ("Opaque", "not numbers"), ("NotNamed", "identifier")],
+)
+def test_a_controllers_bad_output_or_name_is_refused_by_name(tmp_path, name: str, said: str) -> None:
+    """A law returning four fields or a list, a command NumPy cannot read (its __array__ raises), a law whose
+    name is no identifier: each refused naming the problem, never a raw ValueError or AttributeError."""
+    path = _law_file(tmp_path, BAD_OUTPUTS, "bad_outputs.py")
+    with pytest.raises(UserModelError) as info:
+        load_controller(f"{path}:{name}", _robot())
+    assert said in str(info.value)
+
+
+def test_a_function_law_is_hashable_and_its_gains_frozen() -> None:
+    """A function law is a frozen dataclass whose gain bundle (NoGains) is frozen too: it can be hashed (the
+    engines key their caches by law) and not changed."""
+    from assc_verify.control.user import NoGains
+
+    law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", _robot())
+    assert hash(law) == hash(law)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        NoGains().x = 1  # type: ignore[attr-defined]
+
+
+def test_a_law_that_returns_a_list_on_casadi_symbols_is_said_why() -> None:
+    """Traced on symbols, a law that returns a Python list is no CasADi command: the reason names the type."""
+    from assc_verify.control.user import FunctionLaw
+
+    def listed(ops, phi, dphi, ref, model):
+        tau = 10.0 * (ref[0] - phi)
+        return tau if isinstance(phi, np.ndarray) else [tau[0], tau[1], tau[2]]
+
+    cls = type("listed", (FunctionLaw,), {"name": "listed_torque", "function": staticmethod(listed)})
+    why = casadi_problem(dataclasses.dataclass(frozen=True)(cls)(), _robot())
+    assert why is not None and "the command is list" in why
