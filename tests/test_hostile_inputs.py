@@ -697,6 +697,7 @@ def test_a_laws_own_control_flow_is_its_bug_not_the_commands_exit(tmp_path, caps
     errors = [line for line in err.splitlines() if ": error: " in line]
     assert code == 2 and out == "" and len(errors) == 1 and "Traceback" not in err, (code, out, err)
     assert needle in errors[0] and "law" in errors[0], err
+    assert not errors[0].rstrip().endswith((": 0", ":")), err  # sys.exit(0)'s "0" and an empty message not quoted
 
 
 def test_a_users_print_does_not_spoil_the_json(tmp_path, capsys) -> None:

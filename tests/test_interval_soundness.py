@@ -355,3 +355,28 @@ def test_a_searchs_assumptions_count_its_own_boxes_and_name_what_blocks_the_cent
     G = IntervalFunction(ca.Function("g", [a], [ca.floor(a) + ca.sin(a)]))
     hows = {u.operation: u.enclosure for u in G.operations()}
     assert hows["sin"] == "natural form only (the function uses floor, which does not lift)" == hows["floor"]
+
+
+def test_each_decided_selector_is_exact_in_the_lifting(monkeypatch) -> None:
+    """fmax and fmin decided on the whole box, with either argument selected: the lifted centred form with the
+    selector the module decides is narrower, by at least 0.02 here, than the same form with the selector left
+    undecided in [0, 1] (what it must be only where the two arguments' ranges overlap)."""
+    from assc_verify.certify import program
+
+    box = [(np.array([0.0, 0.5]), np.array([0.1, 1.0]))]  # a < b everywhere
+    x = ca.vertcat(a, b)
+    cases = [ca.fmax(a, b) * a, ca.fmax(b, a) * a, ca.fmin(a, b) * a, ca.fmin(b, a) * a]
+    decided = [IntervalFunction(ca.Function("m", [x], [e])).enclose(box, "centred").width()[0] for e in cases]
+    monkeypatch.setattr(program, "_choice", lambda *args: operations.interval(0.0, 1.0))
+    loose = [IntervalFunction(ca.Function("m", [x], [e])).enclose(box, "centred").width()[0] for e in cases]
+    assert all(d < w - 0.02 for d, w in zip(decided, loose, strict=True)), (decided, loose)
+
+
+def test_one_operation_enclosed_two_ways_is_said_both_ways_in_either_order() -> None:
+    """sin in a smooth function and in one with floor: the merged assumptions give both sentences, whichever
+    function comes first."""
+    smooth = IntervalFunction(ca.Function("s", [a], [ca.sin(a)]))
+    stepped = IntervalFunction(ca.Function("f", [a], [ca.sin(a) + ca.floor(a)]))
+    for functions in ([smooth, stepped], [stepped, smooth]):
+        (how,) = [u.enclosure for u in operations_used(functions) if u.operation == "sin"]
+        assert "differentiable everywhere" in how and "which does not lift" in how, how

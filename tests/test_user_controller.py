@@ -775,6 +775,16 @@ class Opaque(Controller):
 
 
 @dataclass(frozen=True)
+class ShortRate(Controller):
+    name = "short_rate"
+    weights_per_joint = 2
+    gains: NoGains = field(default_factory=NoGains)
+
+    def law(self, ops, g, phi, dphi, ref, W, p):
+        return LawOutput(10.0 * (ref[0] - phi), W[:1], {})
+
+
+@dataclass(frozen=True)
 class NotNamed(Controller):
     name = 42
     gains: NoGains = field(default_factory=NoGains)
@@ -786,7 +796,13 @@ class NotNamed(Controller):
 
 @pytest.mark.parametrize(
     "name, said",
-    [("Quad", "LawOutput"), ("AsList", "LawOutput"), ("Opaque", "not numbers"), ("NotNamed", "identifier")],
+    [
+        ("Quad", "LawOutput"),
+        ("AsList", "LawOutput"),
+        ("Opaque", "not numbers"),
+        ("NotNamed", "identifier"),
+        ("ShortRate", "weight rate must have 6 entries"),
+    ],
 )
 def test_a_controllers_bad_output_or_name_is_refused_by_name(tmp_path, name: str, said: str) -> None:
     """A law returning four fields or a list, a command NumPy cannot read (its __array__ raises), a law whose
