@@ -835,3 +835,19 @@ def test_a_law_that_returns_a_list_on_casadi_symbols_is_said_why() -> None:
     cls = type("listed", (FunctionLaw,), {"name": "listed_torque", "function": staticmethod(listed)})
     why = casadi_problem(dataclasses.dataclass(frozen=True)(cls)(), _robot())
     assert why is not None and "the command is list" in why
+
+
+def test_the_check_is_at_rest_one_hundredth_of_a_radian_from_the_reference(tmp_path) -> None:
+    """The load-time check runs the law at the home state with the reference 0.01 rad away on each joint: a law
+    defined for errors below 0.5 rad only (NaN beyond) passes it, as the engines that start near the reference
+    run it."""
+    path = _law_file(
+        tmp_path,
+        """
+        def local(ops, phi, dphi, ref, model):
+            e = ref[0] - phi
+            return 10.0 * e * ops.sqrt(0.25 - ops.dot(e, e))
+        """,
+        "local.py",
+    )
+    assert load_controller(f"{path}:local", _robot()).name == "local"
