@@ -300,3 +300,81 @@ def test_helpers_come_from_the_models_own_folder_first(tmp_path, monkeypatch) ->
     m = load_user_model(f"{mine / 'model.py'}:dynamics", 2)
     np.testing.assert_array_equal(m.numpy_terms(np.zeros(2), np.zeros(2)).M, 2.0 * np.eye(2))
     assert "arm_numbers" not in sys.modules
+
+
+def _module(tmp_path, text: str, name: str = "m.py"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+ONE_JOINT = "import numpy as np\ndef f(q, dq):\n    return np.eye(1), np.zeros((1, 1)), np.zeros(1)\n"
+
+
+def test_the_joint_count_is_checked_only_where_it_is_given(tmp_path) -> None:
+    """n given: at least 1 (a one-joint model loads with n=1, n=0 is refused); n omitted: taken from the module's
+    ANGLE_MAP (the two-link example's is 2x2)."""
+    from assc_verify.errors import OptionError
+
+    one = _module(tmp_path, ONE_JOINT)
+    assert load_user_model(f"{one}:f", 1).n == 1
+    with pytest.raises(OptionError) as zero:
+        load_user_model(f"{one}:f", 0)
+    assert zero.value.option == "n"
+    mapped = _module(tmp_path, "ANGLE_MAP = [[1.0]]\n" + ONE_JOINT, "mapped.py")
+    assert load_user_model(f"{mapped}:f").n == 1
+
+
+def test_what_a_user_file_was_to_be_is_named_in_the_refusal(tmp_path) -> None:
+    """The same missing file is refused as a model, a part or a Lyapunov candidate, each named so; a module with
+    functions but not the one named lists its functions; a spec without a file or with a name that is no
+    identifier is said to be no MODULE.py:NAME."""
+    from assc_verify.claims.registry import load_part
+    from assc_verify.stability.candidate import load_candidate
+
+    missing = str(tmp_path / "missing.py")
+    for load, role in ((load_user_model, "model"), (load_part, "part"), (load_candidate, "lyapunov candidate")):
+        with pytest.raises(UserModelError) as info:
+            load(f"{missing}:x")
+        assert str(info.value).startswith(f"{role} "), (role, str(info.value))
+    one = _module(tmp_path, ONE_JOINT)
+    with pytest.raises(UserModelError) as info:
+        load_user_model(f"{one}:g", 1)
+    assert "(functions there: f)" in str(info.value)
+    for spec in (":f", f"{one}:1f"):
+        with pytest.raises(UserModelError) as info:
+            load_user_model(spec, 1)
+        assert "expected MODULE.py:NAME" in str(info.value), spec
+
+
+def test_a_models_text_or_an_unreadable_angle_map_is_refused_naming_it(tmp_path) -> None:
+    """M given as text is 'not numeric'; an ANGLE_MAP whose __array__ raises is the user's failure, said so."""
+    text = _module(tmp_path, "import numpy as np\ndef f(q, dq):\n    return 'M', np.zeros((1, 1)), np.zeros(1)\n")
+    with pytest.raises(UserModelError) as info:
+        load_user_model(f"{text}:f", 1)
+    assert "M is not numeric" in str(info.value)
+    broken = _module(
+        tmp_path,
+        "class T:\n    def __array__(self, *a, **k):\n        raise RuntimeError('no map')\nANGLE_MAP = T()\n"
+        + ONE_JOINT,
+        "broken.py",
+    )
+    with pytest.raises(UserModelError) as info:
+        load_user_model(f"{broken}:f", 1)
+    assert "reading its ANGLE_MAP" in str(info.value) and "no map" in str(info.value)
+
+
+def test_a_helper_package_beside_a_model_is_dropped_after_the_import(tmp_path) -> None:
+    """A model that imports helpers.sub from its own folder: after the import neither helpers nor helpers.sub
+    stays in sys.modules (another model's folder may have a helpers package of its own)."""
+    import sys
+
+    (tmp_path / "helpers").mkdir()
+    (tmp_path / "helpers" / "__init__.py").write_text("")
+    (tmp_path / "helpers" / "sub.py").write_text("import numpy as np\nEYE = np.eye(1)\n")
+    model = _module(
+        tmp_path,
+        "import numpy as np\nfrom helpers.sub import EYE\ndef f(q, dq):\n    return EYE, 0 * EYE, np.zeros(1)\n",
+    )
+    assert load_user_model(f"{model}:f", 1).n == 1
+    assert "helpers" not in sys.modules and "helpers.sub" not in sys.modules
