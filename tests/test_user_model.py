@@ -341,6 +341,9 @@ def test_what_a_user_file_was_to_be_is_named_in_the_refusal(tmp_path) -> None:
     with pytest.raises(UserModelError) as info:
         load_user_model(f"{one}:g", 1)
     assert "(functions there: f)" in str(info.value)
+    with pytest.raises(UserModelError) as info:
+        load_part(f"{one}:PART")
+    assert "defines no Part PART (Parts there: none)" in str(info.value)
     for spec in (":f", f"{one}:1f"):
         with pytest.raises(UserModelError) as info:
             load_user_model(spec, 1)
