@@ -831,3 +831,20 @@ def test_a_users_part_that_fails_inside_exits_2_naming_it(tmp_path, capsys, faul
     code, _, err = _run(capsys, argv)
     errors = [line for line in err.splitlines() if ": error: " in line]
     assert code == 2 and len(errors) == 1 and said in errors[0] and "toy" in errors[0], err
+
+
+def test_a_part_given_to_one_command_is_not_left_registered(tmp_path, capsys) -> None:
+    """main() called twice in one process (a notebook, a test session): a --part registered for the first command
+    is gone after it, whether the command succeeded or failed, so the next report has no section of it."""
+    from assc_verify.claims.registry import user_parts
+
+    src = Path(__file__).resolve().parents[1] / "docs" / "examples" / "your_own_claim.py"
+    before = set(user_parts())
+    assert _run(capsys, ["claims", "--part", f"{src}:PART", "--json"])[0] == 0
+    assert set(user_parts()) == before
+    bad = tmp_path / "bad.py"
+    bad.write_text(src.read_text().replace("    p = inputs.paper()", "    raise RuntimeError('boom')"))
+    argv = ["robustness", "--part", f"{bad}:PART", "--claims", "toy.*", "--samples", "2", "--serial",
+            "--out", str(tmp_path / "out")]  # fmt: skip
+    assert _run(capsys, argv)[0] == 2
+    assert set(user_parts()) == before

@@ -249,14 +249,24 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         parser.print_help(sys.stderr)
         return EXIT_BAD_INPUT
     refuse_empty_paths(args)
-    if getattr(args, "part", None):  # the user's own claims join every part of the library that reads the registry
-        from assc_verify.claims.registry import load_part
-        from assc_verify.errors import OptionError
+    if not getattr(args, "part", None):
+        return COMMANDS[args.command].run(args)
+    # the user's own claims join every part of the library that reads the registry, for this command only (main()
+    # may be called again in the same process: a notebook, a test session)
+    from assc_verify.claims.registry import load_part, register_part, unregister_part, user_parts
+    from assc_verify.errors import OptionError
 
-        seen: dict[str, str] = {}
+    before = user_parts()
+    seen: dict[str, str] = {}
+    try:
         for spec in args.part:
             name = load_part(spec).name
             if name in seen:  # the second would replace the first without a word
                 raise OptionError("--part", spec, f"declares the part {name!r}, as {seen[name]} does: give each once")
             seen[name] = spec
-    return COMMANDS[args.command].run(args)
+        return COMMANDS[args.command].run(args)
+    finally:
+        for name in set(user_parts()) - set(before):
+            unregister_part(name)
+        for part in before.values():
+            register_part(part)
