@@ -215,19 +215,17 @@ class Part:
         and ``evidence(inputs, robot=None, *, seed=0)`` is what the library calls."""
         if self.evidence.__module__.startswith("assc_verify."):
             return call()
+        from assc_verify.dynamics.user import user_failure
         from assc_verify.errors import UserModelError
-        from assc_verify.interrupt import genuine
 
         try:
             return call()
-        except BaseException as exc:  # noqa: BLE001 - the user's code: see the docstring
-            if genuine(exc):
-                raise
-            kind = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
-            hint = " (the library calls evidence(inputs, robot=None, *, seed=0))" if isinstance(exc, TypeError) else ""
-            raise UserModelError(
-                self.name, f"{what} {kind}{': ' + str(exc) if str(exc) else ''}{hint}", "part"
-            ) from exc
+        except BaseException as exc:  # noqa: BLE001 - the user's code: see the docstring and user_failure
+            err = user_failure(self.name, what, exc, "part")
+            if isinstance(exc, TypeError):
+                hint = " (the library calls evidence(inputs, robot=None, *, seed=0))"
+                err = UserModelError(self.name, err.reason + hint, "part")
+            raise err from exc
 
 
 @dataclass(frozen=True)

@@ -102,7 +102,7 @@ def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
         UserModelError: the law fails, naming the spec (or the law's name) and the problem.
     """
     from assc_verify.control.ops import NUMPY
-    from assc_verify.interrupt import genuine
+    from assc_verify.dynamics.user import user_failure
 
     who = spec or controller.name
     n = robot.n
@@ -117,12 +117,8 @@ def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
         out = controller.law(
             ops, g, _read_only(phi), _read_only(np.zeros(n)), ref, W, _read_only(robot.dynamics.nominal)
         )
-    except BaseException as exc:  # the user's law: whatever it raises is theirs (sys.exit, KeyboardInterrupt)
-        if genuine(exc):  # but a real Ctrl-C or SIGTERM is the user's wish to stop
-            raise
-        what = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
-        why = "" if isinstance(exc, SystemExit) or not str(exc) else f": {exc}"
-        raise UserModelError(who, f"the law {what}{why}", "controller") from exc
+    except BaseException as exc:  # noqa: BLE001 - the user's law: whatever it raises is theirs (see user_failure)
+        raise user_failure(who, "the law", exc, "controller") from exc
     if not isinstance(out, tuple) or len(out) != 3:
         raise UserModelError(who, "law must return LawOutput(command, weight_rate, signals)", "controller")
     kind = _number_kind(out[0])

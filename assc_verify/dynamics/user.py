@@ -28,7 +28,7 @@ from assc_verify.errors import ArgumentTypeError, AsscError, ComplexArrayError, 
 from assc_verify.model.angle_map import AngleMap
 
 
-def user_failure(spec: str, doing: str, exc: BaseException) -> UserModelError:
+def user_failure(spec: str, doing: str, exc: BaseException, role: str = "model") -> UserModelError:
     """What the user's code raising ``exc`` while ``doing`` something means: bad input naming the module.
 
     Every exception counts, ``SystemExit`` and ``KeyboardInterrupt`` included: user code must not choose the
@@ -44,7 +44,7 @@ def user_failure(spec: str, doing: str, exc: BaseException) -> UserModelError:
         what = f"called sys.exit({exc.code!r})"
     else:
         what = f"raised {type(exc).__name__}" + (f": {exc}" if str(exc) else "")
-    return UserModelError(spec, f"{doing} {what}")
+    return UserModelError(spec, f"{doing} {what}", role)
 
 
 def _import(spec: str, path: Path) -> Any:

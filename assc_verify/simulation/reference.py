@@ -50,18 +50,14 @@ def loaded_model(model: pin.Model, factor: float) -> pin.Model:
 def _users_law(controller: Any, ops: Any, g: Any, phi: Any, dphi: Any, ref: Any, W: Any, p: Any, t: float) -> Any:
     """A user's law at one state: whatever it raises (but a real signal) is theirs, said with the time and
     state; a command of text or complex numbers is refused (NumPy would read or cut it)."""
+    from assc_verify.dynamics.user import user_failure
     from assc_verify.errors import UserModelError
-    from assc_verify.interrupt import genuine
 
     try:
         out = controller.law(ops, g, phi, dphi, ref, W, p)
     except BaseException as exc:  # noqa: BLE001 - the user's code, sys.exit and KeyboardInterrupt included
-        if genuine(exc):
-            raise
-        what = f"called sys.exit({exc.code!r})" if isinstance(exc, SystemExit) else f"raised {type(exc).__name__}"
-        at = f"t = {t:.6g} s, phi = {np.round(phi, 4).tolist()}"
-        why = "" if isinstance(exc, SystemExit) or not str(exc) else f": {exc}"
-        raise UserModelError(controller.name, f"the law {what} at {at}{why}", "controller") from exc
+        at = f"at t = {t:.6g} s, phi = {np.round(phi, 4).tolist()}"
+        raise user_failure(controller.name, f"the law {at}", exc, "controller") from exc
     kind = np.asarray(out[0]).dtype.kind if isinstance(out, tuple) and len(out) == 3 else "?"
     if kind not in "biuf":
         raise UserModelError(
