@@ -96,6 +96,11 @@ MAX_BOXES = 5_000_000
 boxes of a long search take memory in proportion."""
 
 
+def box_budget(value: Any, name: str = "max_boxes") -> int:
+    """A box budget checked: an integer from 1 to :data:`MAX_BOXES` (a typed error naming ``name`` otherwise)."""
+    return integer(name, value, minimum=1, maximum=MAX_BOXES, why="MAX_BOXES: hours of work, and memory")
+
+
 def _scalar(f: ca.Function | IntervalFunction, index: int) -> tuple[IntervalFunction, int]:
     F = f if isinstance(f, IntervalFunction) else IntervalFunction(f)
     integer("index", index)
@@ -156,7 +161,7 @@ def branch_and_bound(
     if not callable(box_bound) or not callable(point_value):
         bad = "box_bound" if not callable(box_bound) else "point_value"
         raise ArgumentTypeError(bad, box_bound if bad == "box_bound" else point_value, "a function")
-    max_boxes = integer("max_boxes", max_boxes, minimum=1, maximum=MAX_BOXES, why="MAX_BOXES: hours of work")
+    max_boxes = box_budget(max_boxes)
     rtol, atol = real_number("rtol", rtol), real_number("atol", atol)
     lo0 = np.atleast_1d(np.asarray(lower, dtype=float))
     hi0 = np.atleast_1d(np.asarray(upper, dtype=float))

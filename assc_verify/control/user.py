@@ -121,7 +121,7 @@ def check_law(controller: Controller, robot: Any, spec: str = "") -> None:
         raise user_failure(who, "the law", exc, "controller") from exc
     if not isinstance(out, tuple) or len(out) != 3:
         raise UserModelError(who, "law must return LawOutput(command, weight_rate, signals)", "controller")
-    kind = _number_kind(out[0])
+    kind = command_problem(out[0])
     if kind is not None:
         raise UserModelError(who, f"the command must be {n} real torques; got {kind}", "controller")
     tau = np.asarray(out[0], dtype=float) if _numeric(out[0]) else None
@@ -143,9 +143,21 @@ def _read_only(x: Any) -> np.ndarray:
     return a
 
 
-def _number_kind(x: Any) -> str | None:
+def users_law(controller: Controller) -> bool:
+    """Whether the law is a user's (not one of the library's own, which are written with ops and built by its
+    engines)."""
+    return not type(controller).__module__.startswith("assc_verify.")
+
+
+def command_problem(x: Any) -> str | None:
     """What is wrong with a command that converts to floats only by accident: strings (numeric text) or
-    complex numbers (NumPy would drop the imaginary part with a warning); None for real numbers."""
+    complex numbers (NumPy would drop the imaginary part with a warning); None for real numbers (at once for an
+    array of them, as the reference engine's every step has)."""
+    try:
+        if np.asarray(x).dtype.kind in "biuf":
+            return None
+    except Exception:  # noqa: BLE001, S110 - not one array: each entry is looked at below
+        pass
     try:
         kinds = {np.asarray(v).dtype.kind for v in np.ravel(np.asarray(x, dtype=object))}
     except Exception:  # noqa: BLE001 - not array-like: the shape check says so
@@ -173,7 +185,7 @@ def casadi_problem(controller: Controller, robot: Any) -> str | None:
     is traced once on symbols of the robot's size (cached per law class and robot).  A NumPy function applied to
     a symbol counts as a failure (CasADi still accepts some with a deprecation notice, which is made an error
     here): such a law is written with NumPy, not with ``ops``."""
-    if type(controller).__module__.startswith("assc_verify."):
+    if not users_law(controller):
         return None  # the library's own laws are written with ops, and its engines build them
     key = (type(controller), robot.n, tuple(robot.dynamics.structure))  # the model's whole structure: its terms
     if key not in _CASADI:

@@ -28,6 +28,7 @@ import pinocchio as pin
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
+from assc_verify.control.user import command_problem, users_law
 from assc_verify.simulation.result import DivergenceError, SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import JointTrajectory, sample_trajectory
@@ -58,12 +59,11 @@ def _users_law(controller: Any, ops: Any, g: Any, phi: Any, dphi: Any, ref: Any,
     except BaseException as exc:  # noqa: BLE001 - the user's code, sys.exit and KeyboardInterrupt included
         at = f"at t = {t:.6g} s, phi = {np.round(phi, 4).tolist()}"
         raise user_failure(controller.name, f"the law {at}", exc, "controller") from exc
-    kind = np.asarray(out[0]).dtype.kind if isinstance(out, tuple) and len(out) == 3 else "?"
-    if kind not in "biuf":
+    why = command_problem(out[0]) if isinstance(out, tuple) and len(out) == 3 else "no LawOutput"
+    if why is not None:
         raise UserModelError(
-            controller.name, f"the command at t = {t:.6g} s is not {phi.size} real torques (dtype kind {kind!r})",
-            "controller",
-        )  # fmt: skip
+            controller.name, f"the command at t = {t:.6g} s is not {phi.size} real torques: {why}", "controller"
+        )
     return out
 
 
@@ -163,7 +163,7 @@ def run_reference(
         view = a.view()
         view.flags.writeable = False
         table.append(view)
-    users = not type(controller).__module__.startswith("assc_verify.")
+    users = users_law(controller)
 
     def law(k_half: int, q: np.ndarray, dq: np.ndarray, W: np.ndarray):  # type: ignore[no-untyped-def]
         phi = _quantize(T @ q, sc.quantization)

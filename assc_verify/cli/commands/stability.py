@@ -32,8 +32,8 @@ def _options_that_apply(args: argparse.Namespace) -> None:
     Raises:
         OptionError: naming the option and the one it needs.
     """
-    from assc_verify.certify.bnb import MAX_BOXES
-    from assc_verify.errors import OptionError, ResourceError
+    from assc_verify.certify.bnb import box_budget
+    from assc_verify.errors import OptionError
 
     for name, (needs, default) in NEEDS.items():
         value = getattr(args, name)
@@ -42,8 +42,7 @@ def _options_that_apply(args: argparse.Namespace) -> None:
         elif not getattr(args, needs):
             flag, other = f"--{name.replace('_', '-')}", f"--{needs}"
             raise OptionError(flag, value, f"applies only with {other} (without it, it would be ignored)")
-    if args.boxes > MAX_BOXES:
-        raise ResourceError("--boxes", args.boxes, f"must be at most {MAX_BOXES:,} (hours of work, and memory)")
+    box_budget(args.boxes, "--boxes")  # before the search, not after it
 
 
 def run(args: argparse.Namespace) -> int:

@@ -109,11 +109,10 @@ def certify_decrease(
     """
     import casadi as ca
 
-    from assc_verify._check import integer
-    from assc_verify.certify.bnb import MAX_BOXES, maximise
+    from assc_verify.certify.bnb import box_budget, maximise
     from assc_verify.certify.interval import IntervalFunction
 
-    max_boxes = integer("max_boxes", max_boxes, minimum=1, maximum=MAX_BOXES, why="MAX_BOXES: hours of work")
+    max_boxes = box_budget(max_boxes)
     n, nw = robot.n, controller.weight_count(robot.n)
     who = name or getattr(V, "__name__", "V")
     if len(region.phi_lower) != n:
