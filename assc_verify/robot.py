@@ -1,8 +1,10 @@
 """A robot, resolved once at the edge: its Pinocchio model, tool frame, limits, angle map and dynamics model.
 
-The CLI and the report turn a name or a file into a :class:`Robot` with
-:func:`load_robot` and hand it down; the numerical modules take the value and
-never read files or pick a robot themselves.
+The command line, the report and the pytest plugin turn a name or a file into a :class:`Robot` in one place,
+:func:`assc_verify.plugins.resolve` (a robot plug-in's name, an example-robot-data name or a URDF path), and hand
+it down; the numerical modules take the value (checked by :func:`require_robot`) and never read files or pick a
+robot themselves.  A robot plug-in is a :class:`RobotPlugin` registered under the entry-point group
+``assc_verify.robots``; :func:`load_robot` builds a robot from any URDF.
 
 * **Which joints move.** Every revolute joint moves unless the caller locks
   it, and so does every continuous joint: a revolute joint without limits
@@ -15,8 +17,8 @@ never read files or pick a robot themselves.
 * **Tool frame.** The frame named by the caller, else the last frame that
   hangs from the last moving joint (``tool0`` on the UR5).
 * **Angle map.** The coordinates the dynamics model is written in, phi = T q
-  (:class:`AngleMap`); the identity unless the model says otherwise (the
-  Scorbot's absolute angles are one instance, :func:`assc_verify.robots.scorbot.robot.scorbot`).
+  (:class:`AngleMap`); the identity unless the model says otherwise (a plug-in
+  may give its own, as the paper's Scorbot-ER gives its absolute angles).
 * **Dynamics model.** By default the URDF's rigid-body model in CasADi
   (:class:`assc_verify.dynamics.urdf.UrdfDynamics`); the paper's robot
   carries eq. (18) instead.
@@ -24,7 +26,10 @@ never read files or pick a robot themselves.
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -144,10 +149,77 @@ class Robot:
         """The joint limits as a box [rad], each joint without limits over one turn [-pi, pi] (:func:`joint_box`)."""
         return joint_box(self.lower, self.upper)
 
+    @functools.cached_property
+    def digest(self) -> str:
+        """A digest of the robot's model (16 hex digits): its URDF's bytes, the moving and locked joints, the
+        tool frame, the angle map, the limits and the dynamics model's name and nominal parameters.  Two robots
+        with the same digest have the same model; a result carries it (with :attr:`name`) so that it can be
+        checked against the robot it is read with."""
+        h = hashlib.sha256()
+        try:
+            h.update(Path(self.source).read_bytes())
+        except OSError:  # a model built without a file on disk: its structure alone
+            h.update(self.source.encode())
+        for part in (self.joint_names, sorted(self.locked.items()), self.tool_frame, self.dynamics.name):
+            h.update(repr(part).encode())
+        for a in (self.angle_map.T, self.lower, self.upper, np.asarray(self.dynamics.nominal, dtype=float)):
+            h.update(np.ascontiguousarray(np.asarray(a, dtype=float)).tobytes())
+        return h.hexdigest()[:16]
+
     def describe(self) -> str:
         """One line: name, joints, tool frame, what is locked."""
         locked = ", ".join(f"{k}={v:g}" for k, v in self.locked.items()) or "none"
         return f"{self.name}: {self.n} joints ({', '.join(self.joint_names)}), tool {self.tool_frame}, locked {locked}"
+
+
+def require_robot(robot: Any, name: str = "robot") -> Robot:
+    """``robot`` itself, checked to be a :class:`Robot`: the numerical functions take the robot they run on and
+    choose none (a name or a file is resolved at the edge, :func:`assc_verify.plugins.resolve`).
+
+    Raises:
+        ArgumentTypeError: ``robot`` is not a :class:`Robot` (None included).
+    """
+    if not isinstance(robot, Robot):
+        from assc_verify.errors import ArgumentTypeError
+
+        raise ArgumentTypeError(
+            name, robot, "a Robot (assc_verify.plugins.resolve('scorbot'), or assc_verify.robot.load_robot(urdf))"
+        )
+    return robot
+
+
+@dataclass(frozen=True)
+class RobotPlugin:
+    """A robot as a plug-in: what a package registers under the entry-point group ``assc_verify.robots``.
+
+    Attributes:
+        name: the robot's name, as ``--robot NAME`` takes it (letters, digits, ``_`` and ``-``).
+        build: ``build() -> Robot``, the robot (:func:`load_robot` of the package's URDF, with its own dynamics
+            model, angle map, home pose or task where it has them).
+        description: one line for ``assc-verify robots``.
+        owns: ``owns(path) -> bool``, whether a URDF path given as ``--robot`` is this robot's own file (it then
+            builds as :attr:`build` does, not as a bare URDF), or None.
+        parts: ``parts() -> sequence of assc_verify.claims.Part``: the robot's own claims, judged on it in the
+            report beside the library's, or None.
+    """
+
+    name: str
+    build: Callable[[], Robot]
+    description: str = ""
+    owns: Callable[[Path], bool] | None = None
+    parts: Callable[[], Sequence[Any]] | None = None
+
+    def __post_init__(self) -> None:
+        import re
+
+        if not isinstance(self.name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]*", self.name):
+            raise OptionError("name", self.name, "a robot plug-in's name is letters, digits, '_' and '-'")
+        for what in ("build", "owns", "parts"):
+            fn = getattr(self, what)
+            if (fn is not None or what == "build") and not callable(fn):
+                from assc_verify.errors import ArgumentTypeError
+
+                raise ArgumentTypeError(what, fn, f"a function (the plug-in {self.name}'s {what})")
 
 
 def resolve_urdf(robot: str | os.PathLike[str]) -> tuple[str, Path]:
@@ -200,6 +272,7 @@ def load_robot(
     angle_map: AngleMap | None = None,
     dynamics: DynamicsModel | None = None,
     gravity: float = 9.81,
+    name: str | None = None,
 ) -> Robot:
     """Build a :class:`Robot` from a URDF file or an example-robot-data name.
 
@@ -211,6 +284,7 @@ def load_robot(
         angle_map: phi = T q of the dynamics model (default identity).
         dynamics: the nominal dynamics model (default: the URDF's rigid-body model in CasADi).
         gravity: along -z [m/s^2].
+        name: the robot's name (default: the example-robot-data name or the file's stem).
 
     Raises:
         OptionError: unknown robot, joint or frame.
@@ -219,6 +293,7 @@ def load_robot(
     from assc_verify.dynamics.rigid_body import joint_axes
     from assc_verify.dynamics.urdf import UrdfDynamics
 
+    label = name
     name, path = resolve_urdf(robot)
     full = RigidBodyModel.from_urdf(path)
     full.set_gravity(gravity)
@@ -276,7 +351,7 @@ def load_robot(
         finite = np.isfinite(lo) & np.isfinite(hi) & (np.abs(hi - lo) < 1e3)
         home = np.where(finite, 0.5 * (lo + hi), 0.0)
     return Robot(
-        name=name,
+        name=name if label is None else label,
         source=str(path),
         rigid_body=rb,
         joint_names=tuple(reduced.names[i] for i in range(1, reduced.njoints)),

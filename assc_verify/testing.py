@@ -248,14 +248,16 @@ def pytest_addoption(parser: Any) -> None:
     parser.addoption(
         "--assc-robot",
         default=None,
-        help="assc_verify's robot fixture: an example-robot-data name or a URDF path (default the paper's Scorbot-ER)",
+        help="assc_verify's robot fixture: a robot plug-in's name, an example-robot-data name or a URDF path "
+        "(default: scorbot, the paper's Scorbot-ER)",
     )
 
 
 @pytest.fixture
 def robot(request: Any) -> Any:
-    """The paper's Scorbot-ER, or the robot ``--assc-robot`` names, or this test's indirect parameter."""
-    from assc_verify.robots.scorbot.robot import named_robot, scorbot
+    """The robot this test's indirect parameter names, else the one ``--assc-robot`` names, else the default robot
+    (the paper's Scorbot-ER), resolved as the command line resolves ``--robot`` (:func:`assc_verify.plugins.resolve`:
+    a plug-in's name, an example-robot-data name or a URDF path)."""
+    from assc_verify.plugins import resolve
 
-    name = getattr(request, "param", None) or request.config.getoption("--assc-robot")
-    return scorbot() if name is None else named_robot(name)
+    return resolve(getattr(request, "param", None) or request.config.getoption("--assc-robot"))

@@ -3,15 +3,16 @@
 A path is anything with ``evaluate(t) -> (p, dp, ddp)``, each (N, 3) in
 metres, m/s and m/s^2 for times t (N,) in seconds.  Provided:
 
-  (docs/assumptions.md, "Trajectory"): P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m;
 * :class:`CirclePath` — any circle: centre, radius, plane (two orthonormal
-  in-plane vectors), period and phase;
+  in-plane vectors), period and phase (a robot plug-in gives its task as one:
+  the paper's robot its eq. (19));
 * :class:`LinePath` — a straight segment with a minimum-jerk time law;
 * :class:`CallablePath` — any user function returning (p, dp, ddp).
 
 :func:`sample_trajectory` samples a path at a rate and solves the inverse
-kinematics with exact rates, returning a :class:`JointTrajectory` in both the
-URDF's joint angles q and the paper's absolute angles phi.
+kinematics of a robot's tool with exact rates, returning a
+:class:`JointTrajectory` in both the URDF's joint angles q and the robot's
+dynamics coordinates phi = T q.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -29,9 +30,7 @@ from assc_verify._check import float_array, positive_number, real_number
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
 from assc_verify.kinematics.ik import IKOptions, PathIK
 from assc_verify.model.pinocchio_model import RigidBodyModel
-
-if TYPE_CHECKING:
-    from assc_verify.robot import Robot
+from assc_verify.robot import Robot, require_robot
 
 Array = NDArray[np.float64]
 
@@ -253,7 +252,7 @@ def sample_trajectory(
     duration: float = 50.0,
     rate: float = 100.0,
     elbow: str = "up",
-    robot: Robot | None = None,
+    robot: Robot,
     options: IKOptions | None = None,
 ) -> JointTrajectory:
     """Sample a Cartesian path and solve the IK with exact rates.
@@ -264,8 +263,7 @@ def sample_trajectory(
         duration: [s].
         rate: samples per second [Hz].
         elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.
-        robot: the paper's robot (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its URDF model, tool frame
-            and angle map phi = T q.
+        robot: the robot: its URDF model, tool frame and angle map phi = T q.
         options: IK settings.  The robot's closed-form reach test (:attr:`~assc_verify.robot.Robot.reach`), where
             it has one, explains the points out of reach.
 
@@ -277,9 +275,7 @@ def sample_trajectory(
     t0 = time.perf_counter()
     if path is not None and not callable(getattr(path, "evaluate", None)):
         raise ArgumentTypeError("path", path, "a path with evaluate(t) -> (p, dp, ddp), e.g. CirclePath")
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    robot = paper_robot(robot)
+    robot = require_robot(robot)
     if elbow not in ("up", "down"):
         raise OptionError("elbow", elbow, "must be 'up' or 'down'")
     base = options or IKOptions()

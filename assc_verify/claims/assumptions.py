@@ -231,6 +231,15 @@ class Inputs:
         """The ``model`` bundle: eq. (18)'s parameter table."""
         return self._bundle("model")
 
+    def robot(self) -> Any:
+        """The robot the paper's claims are judged on at these values: the paper's Scorbot-ER (its plug-in's
+        factory), with eq. (18)'s table moved where a ``model.*`` value is (the library's shared robot otherwise,
+        built once per process)."""
+        from assc_verify.robots.scorbot.robot import scorbot
+
+        moved = any(k.startswith("model.") for k in self.values)
+        return scorbot(params=self.paper()) if moved else scorbot()
+
     def joint_limits(self) -> Any:
         return self._bundle("joint_limits")
 

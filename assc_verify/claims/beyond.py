@@ -280,9 +280,9 @@ def load_with_task(name: str) -> Any:
         OptionError, UrdfError, StructureError, KinematicsError: an unknown robot, a bad URDF, no circle to follow.
     """
     from assc_verify.kinematics.references import default_path
-    from assc_verify.robots.scorbot.robot import named_robot
+    from assc_verify.plugins import resolve
 
-    robot = named_robot(name)
+    robot = resolve(name)
     default_path(robot)
     return robot
 

@@ -102,7 +102,9 @@ def evidence(
             "experiment through it, rerunning the experiment with it in the loop"
             + ("; cross-compiling for the Cortex-M4F and running it under QEMU" if not missing else "")
         )
-    ev = embedded_evidence(Path(out))
+    from assc_verify.claims.assumptions import Inputs
+
+    ev = embedded_evidence(Path(out), robot=Inputs().robot())
     return EmbeddedEvidence(
         checks=ev["checks"],
         loop=loop_verdicts(ev["loop"]),

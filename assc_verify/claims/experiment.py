@@ -158,6 +158,7 @@ def measure(
             raise OptionError("claims", tuple(claims), "the report's extras need every run: leave claims out")
     need = set().union(*(NEEDS[c] for c in (NEEDS if claims is None else claims)))
     inputs = inputs or Inputs()
+    rig = inputs.robot()
     hw = inputs.hardware()
     setup = inputs.experiment(seed=seed)
     loop = inputs.loop()
@@ -167,7 +168,7 @@ def measure(
     laws = {"assc": assc, "asc": asc}
     by_seed = {
         k: {
-            name: run_experiment(law, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop)
+            name: run_experiment(law, setup=dataclasses.replace(setup, seed=k), hardware=hw, loop=loop, robot=rig)
             for name, law in laws.items()
             if name in need
         }
@@ -176,12 +177,12 @@ def measure(
     runs = dict(by_seed[seed])
     if "zero" in need:
         runs["assc_zero"] = run_experiment(
-            assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop
+            assc, setup=dataclasses.replace(setup, warm_start="zero"), hardware=hw, loop=loop, robot=rig
         )
     nan = float("nan")
     stable = "stability" in need
-    radius = spectral_radius(assc, hardware=hw, loop=loop) if stable else nan
-    sim_stable, sim_last = stable_by_simulation(assc, hardware=hw, loop=loop) if stable else (False, nan)
+    radius = spectral_radius(assc, hardware=hw, loop=loop, robot=rig) if stable else nan
+    sim_stable, sim_last = stable_by_simulation(assc, hardware=hw, loop=loop, robot=rig) if stable else (False, nan)
     ct = setup.convergence_time
 
     def stats(name: str) -> RunStats:
@@ -219,9 +220,11 @@ def measure(
         radius=radius,
         sim_stable=bool(sim_stable),
         sim_last_error=sim_last,
-        largest_stable_period=largest_stable_period(assc, hardware=hw, loop=loop) if stable else nan,
+        largest_stable_period=largest_stable_period(assc, hardware=hw, loop=loop, robot=rig) if stable else nan,
         largest_stable_period_ideal=(
-            largest_stable_period(assc, hardware=hw, loop=loop, effects=Effects(ideal=True)) if stable else nan
+            largest_stable_period(assc, hardware=hw, loop=loop, effects=Effects(ideal=True), robot=rig)
+            if stable
+            else nan
         ),
         reflected_inertia=hw.reflected_inertia,
         back_emf_damping=hw.back_emf_damping,
@@ -234,9 +237,8 @@ def measure(
     if extras:
         from assc_verify.experiment.analysis import effect_table, period_attribution, stability_map
         from assc_verify.kinematics.fk import CasadiKinematics
-        from assc_verify.robots.scorbot.robot import scorbot
 
-        plant = scorbot()  # the wrist point and its reference along ASSC's and ASC's runs [m], for the figure
+        plant = rig  # the wrist point and its reference along ASSC's and ASC's runs [m], for the figure
         kin = CasadiKinematics(plant.rigid_body, plant.tool_frame)
         q_of = plant.angle_map.q_from_phi
         study.extras["tool_paths"] = {
@@ -244,11 +246,11 @@ def measure(
             for label, k in (("ASSC", "assc"), ("ASC", "asc"))
         }
 
-        study.extras["effects"] = effect_table(assc, hardware=hw, loop=loop, setup=setup)
-        study.extras["period_attribution"] = period_attribution(assc, hardware=hw, loop=loop)
+        study.extras["effects"] = effect_table(assc, hardware=hw, loop=loop, setup=setup, robot=rig)
+        study.extras["period_attribution"] = period_attribution(assc, hardware=hw, loop=loop, robot=rig)
         gains = [2.0, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0]
         study.extras["period_vs_K"] = [
-            [K, largest_stable_period(with_gain(assc, K), hardware=hw, loop=loop, points=4)] for K in gains
+            [K, largest_stable_period(with_gain(assc, K), hardware=hw, loop=loop, points=4, robot=rig)] for K in gains
         ]
         inertias = [0.0, 5e-7, 1e-6, 2.5e-6, 5e-6, 1e-5, 2e-5]
         study.extras["period_vs_Jm"] = [
@@ -260,12 +262,13 @@ def measure(
                     loop=loop,
                     effects=None if J > 0 else Effects(rotor_inertia=False),
                     points=4,
+                    robot=rig,
                 ),
             ]
             for J in inertias
         ]
         study.extras["map"] = stability_map(
-            assc, [1e-3, 2e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.5e-2], [2.0, 3.0, 5.0, 8.0, 12.0, 25.0], hardware=hw
+            assc, [1e-3, 2e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.5e-2], [2.0, 3.0, 5.0, 8.0, 12.0, 25.0], hardware=hw, robot=rig
         )
     return study
 

@@ -243,23 +243,23 @@ def run_job(
     load it themselves, because a URDF robot's model holds CasADi expressions, which do not travel between
     processes.
     """
-    if job.key.startswith("sampled."):
-        from assc_verify.stability import SAMPLED_HORIZON
-        from assc_verify.stability.sampled import sampled_limit
-
-        return sampled_limit(job.key.split(".", 1)[1], horizon=SAMPLED_HORIZON)
-    if job.key.startswith("horizon."):
-        from assc_verify.stability.horizon import seed_horizon
-
-        return seed_horizon(int(job.key.split(".", 1)[1]), opts.horizon_duration)
-    if job.key.startswith("certified."):
-        from assc_verify.stability.certified import certify_slice
-
-        return certify_slice(int(job.key.split(".", 1)[1]), opts.certify_slices, opts.certify_boxes)
     if robot is None:
         from assc_verify.claims.beyond import load_with_task
 
         robot = load_with_task(opts.robot or "")
+    if job.key.startswith("sampled."):
+        from assc_verify.stability import SAMPLED_HORIZON
+        from assc_verify.stability.sampled import sampled_limit
+
+        return sampled_limit(job.key.split(".", 1)[1], horizon=SAMPLED_HORIZON, robot=robot)
+    if job.key.startswith("horizon."):
+        from assc_verify.stability.horizon import seed_horizon
+
+        return seed_horizon(int(job.key.split(".", 1)[1]), opts.horizon_duration, robot=robot)
+    if job.key.startswith("certified."):
+        from assc_verify.stability.certified import certify_slice
+
+        return certify_slice(int(job.key.split(".", 1)[1]), opts.certify_slices, opts.certify_boxes, robot=robot)
     inner = 1 if workers > 1 else None
     measures = MEASURES if getattr(opts, "robot", None) is None else ROBOT_MEASURES
     measured = measures[job.key](opts, robot, shared, progress, inner, out_dir)

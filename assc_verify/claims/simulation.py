@@ -210,21 +210,20 @@ def measure(
     if robot is not None:
         raise OptionError("robot", robot, "the paper's simulation claims run on the paper's robot (see claims.beyond)")
     seeds = seed_list(seeds)
-    from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.metrics import wrist_paths
     from assc_verify.simulation.run import HEADLINE, batch, compare_engines, simulate, step_study
 
     inputs = inputs or Inputs()
     rules = inputs.rules()
-    params = inputs.paper() if any(k.startswith("model.") for k in inputs.values) else None
+    plant = inputs.robot()
     sc = inputs.scenario(seed=seed)
     ctrl = {name: inputs.controller(name) for name in dict.fromkeys(("assc", "asc", *controllers))}
-    runs = {name: simulate(c, sc, params=params) for name, c in ctrl.items()}
+    runs = {name: simulate(c, sc, robot=plant) for name, c in ctrl.items()}
     a, b = runs["assc"], runs["asc"]
     stats: dict[str, ControllerStats] = {}
     per_seed: dict[str, list[dict[str, Any]]] = {}
     for name in ("assc", "asc"):
-        rows, wall = batch(ctrl[name], sc, seeds=seeds, workers=workers, params=params)
+        rows, wall = batch(ctrl[name], sc, seeds=seeds, workers=workers, robot=plant)
         per_seed[name], stats[name] = rows, _stats(rows, wall)
     better_after = float(
         np.mean(
@@ -236,8 +235,7 @@ def measure(
     )
     t = a.result.t
     weights_settle, weights_dev = _weight_settle(a, sc, rules.weights_band)
-    plant = scorbot(params=params)
-    err = approximation_error(a.result, ctrl["assc"].gains.L2, plant)
+    err = approximation_error(a.result, ctrl["assc"].gains.L2, robot=plant)
     assert err is not None  # ASSC has an estimate psi_hat
     after = t >= sc.convergence_time
     en_a, en_b = np.linalg.norm(a.result.e, axis=1), np.linalg.norm(b.result.e, axis=1)
@@ -251,12 +249,12 @@ def measure(
     paths: dict[str, Any] = {}
     if extras:
         paths = {"ASSC": wrist_paths(a.result, plant), "ASC": wrist_paths(b.result, plant)}
-        quiet = simulate(ctrl["assc"], dataclasses.replace(sc, disturbance="none"), params=params)
+        quiet = simulate(ctrl["assc"], dataclasses.replace(sc, disturbance="none"), robot=plant)
         extra["weights_settle_no_disturbance"], extra["weights_deviation_no_disturbance"] = _weight_settle(
             quiet, sc, rules.weights_band
         )
-        half = simulate(ctrl["asc"], dataclasses.replace(sc, step=sc.step / 2), params=params)
-        quarter = simulate(ctrl["asc"], dataclasses.replace(sc, step=sc.step / 4), params=params)
+        half = simulate(ctrl["asc"], dataclasses.replace(sc, step=sc.step / 2), robot=plant)
+        quarter = simulate(ctrl["asc"], dataclasses.replace(sc, step=sc.step / 4), robot=plant)
         extra["asc_max_after_by_step"] = {
             f"{sc.step:g}": b.metrics.max_error_after_convergence,
             f"{sc.step / 2:g}": half.metrics.max_error_after_convergence,
@@ -264,11 +262,11 @@ def measure(
         }
         one_second = dataclasses.replace(sc, duration=1.0)
         checks = {
-            "ctc": compare_engines("ctc", dataclasses.replace(one_second, disturbance="none")),
-            "assc": compare_engines(ctrl["assc"], one_second),
-            "asc": compare_engines(ctrl["asc"], one_second),
+            "ctc": compare_engines("ctc", dataclasses.replace(one_second, disturbance="none"), robot=plant),
+            "assc": compare_engines(ctrl["assc"], one_second, robot=plant),
+            "asc": compare_engines(ctrl["asc"], one_second, robot=plant),
         }
-        steps = {name: step_study(ctrl[name], sc) for name in ("assc", "asc")}
+        steps = {name: step_study(ctrl[name], sc, robot=plant) for name in ("assc", "asc")}
     ev = SimulationEvidence(
         weights_settle=weights_settle,
         weights_deviation=weights_dev,

@@ -73,6 +73,7 @@ def evidence(
         raise OptionError("robot", robot, "the paper's stability claims are judged on the paper's robot")
     inputs = inputs or Inputs()
     return analyse(
+        robot=inputs.robot(),
         examples=examples,
         seed=seed,
         sampled=sampled,

@@ -23,6 +23,7 @@ from assc_verify.cli.commands import (
     experiment,
     make_urdf,
     report,
+    robots,
     robustness,
     simulate,
     stability,
@@ -54,6 +55,7 @@ COMMANDS: dict[str, ModuleType] = {
     "validate-params": validate_params,
     "robustness": robustness,
     "claims": claims,
+    "robots": robots,
     "make-urdf": make_urdf,
 }
 """Command name -> the module that runs it (``run(args) -> exit code``)."""

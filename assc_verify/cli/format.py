@@ -301,6 +301,23 @@ def claims(rows: list[dict[str, Any]]) -> None:
         print(cut(f"{r['id']:32} {r['part']:8} {r['where']:34} {'swept' if r['swept'] else '     '}  reads {reads}"))
 
 
+def robots(rows: list[dict[str, Any]], default: str) -> None:
+    """One line per robot plug-in: name, joints, model, distribution; a plug-in that fails says why."""
+    for r in rows:
+        mark = " (default)" if r["name"] == default else ""
+        if "error" in r:
+            print(cut(f"{r['name'] + mark:22} does not build: {r['error']}  [{r['distribution']}]"))
+            continue
+        joints = f"{r['joints']} joints ({', '.join(r['joint_names'])})"
+        print(cut(f"{r['name'] + mark:22} {joints:44} {r['dynamics']:18} [{r['distribution']}]"))
+        if r.get("description"):
+            print(cut(f"{'':22} {r['description']}"))
+    print(
+        "--robot also takes an example-robot-data name (ur5, panda, ...; `assc-verify audit --list` lists them) "
+        "or a URDF path"
+    )
+
+
 def robustness(res: Any, out: str) -> None:
     robust = sum(c.robust for c in res.claims)
     print(

@@ -84,6 +84,18 @@ def add_part_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+ROBOT_HELP = (
+    "the robot: a robot plug-in's name (assc-verify robots lists them), an example-robot-data name (ur5, panda, ...) "
+    "or a URDF file (default: scorbot, the paper's Scorbot-ER)"
+)
+
+
+def add_robot_option(parser: argparse.ArgumentParser, more: str = "") -> None:
+    """``--robot NAME|URDF``: the robot the command runs on, resolved at the edge
+    (:func:`assc_verify.plugins.resolve`)."""
+    parser.add_argument("--robot", default=None, help=ROBOT_HELP + more)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = Parser(prog="assc-verify", description="Check the ASSC Scorbot-ER paper model by model and claim by claim.")
     p.add_argument("--version", action="store_true", help="print the version and exit")
@@ -165,6 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="CSV file: t, phi1..3, dphi1..3, ddphi1..3 (paper angles); an existing file is overwritten",
     )
+    add_robot_option(t, "; its task (the paper's circle on the paper's robot, else a circle about its tool)")
     t.add_argument("--json", action="store_true", help="print one JSON object")
 
     m = sub.add_parser("simulate", help="closed-loop run of a controller on the paper's scenario")
@@ -195,12 +208,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fast (default: the compiled engine, any robot), reference (the paper's robot: NumPy law, Pinocchio's "
         "ABA), or robot (the compiled engine with the Fourier series of the Newton IK on every robot)",
     )
-    m.add_argument(
-        "--robot",
-        default=None,
-        help="another robot: an example-robot-data name (ur5, panda, ...); it follows a 0.05 m, 50 s circle "
-        "about its tool at its home pose",
-    )
+    add_robot_option(m, "; a robot without a task of its own follows a 0.05 m, 50 s circle about its tool")
     m.add_argument("--urdf", type=urdf_arg, default=None, help="another robot from a URDF file (like --robot)")
     m.add_argument("--torque-limit", type=positive_float, default=None, help="actuator limit |tau_i| [N m]")
     m.add_argument(
@@ -218,12 +226,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--skip-sampled", action="store_true", help="skip the sampled-data study (about a minute)")
     b.add_argument("--e-max", type=positive_float, default=0.02, help="operating domain: |e_i| bound [rad]")
     b.add_argument("--de-max", type=positive_float, default=0.2, help="operating domain: |de_i| bound [rad/s]")
-    b.add_argument(
-        "--robot",
-        default=None,
-        help="another robot (example-robot-data name or URDF file): its UUB constants and a random search "
-        "for a counterexample, n-joint ASSC with the paper's gains",
-    )
+    add_robot_option(
+        b, "; another robot than the paper's: its UUB constants and a random search for a counterexample, n-joint "
+        "ASSC with the paper's gains"
+    )  # fmt: skip
     b.add_argument("--samples", type=positive_int, default=None, help="with --robot: states searched (default 4000)")
     b.add_argument(
         "--controller",
@@ -333,10 +339,14 @@ def build_parser() -> argparse.ArgumentParser:
     add_part_option(k)
     k.add_argument("--json", action="store_true", help="print one JSON list")
 
+    o = sub.add_parser("robots", help="list the robot plug-ins installed (assc_verify.robots entry points)")
+    o.add_argument("--json", action="store_true", help="print one JSON object")
+
     x = sub.add_parser(
         "experiment", help="the experiment of Sec. 3.2 emulated: geared DC motors, H-bridge, encoders, digital loop"
     )
     x.add_argument("--controller", default="assc", help="assc, asc, ctc, pdg or smc (default assc)")
+    add_robot_option(x, "; one of the rig's motors on each joint")
     x.add_argument("--period", type=positive_float, default=0.01, help="control period [s] (default 0.01)")
     x.add_argument("--duration", type=positive_float, default=50.0, help="emulated time [s] (default 50)")
     x.add_argument(
@@ -359,6 +369,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     g = sub.add_parser("codegen", help="the control step as C (CasADi), checked on the host and on a Cortex-M4F")
     g.add_argument("--controller", default="assc", help="assc, asc, ctc, pdg or smc (default assc)")
+    add_robot_option(g, "; its model's parameters and its reference's numbers are the step's inputs")
     g.add_argument("--precision", choices=("single", "double"), default="single", help="C float type (default single)")
     g.add_argument("--out", default="codegen", help="folder for the C files (default codegen/)")
     g.add_argument("--no-target", action="store_true", help="skip the Cortex-M4F build and QEMU run")

@@ -25,6 +25,7 @@ class UrdfDynamics:
     """M, C, G, F of a serial revolute chain, CasADi recursion over Pinocchio's model."""
 
     def __init__(self, model: pin.Model, source: str = "<model>") -> None:
+        self._built_from = (model, source)
         self.body = CasadiRigidBody(model, source)
         self.n = self.body.n
         self.name = f"rigid body ({source})"
@@ -46,6 +47,11 @@ class UrdfDynamics:
         b = self.body
         F = ca.DM(self.damping) * b.dq + ca.DM(self.friction) * ca.sign(b.dq)
         self._terms = ca.Function("terms", [b.q, b.dq, b.theta], [b.M, b.C, b.G, F], ["q", "dq", "theta"], list("MCGF"))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickled as the Pinocchio model it is built from (its CasADi expressions are built again on loading), so
+        that a robot with this model travels to a worker process."""
+        return (UrdfDynamics, self._built_from)
 
     def numpy_terms(self, x: Array, dx: Array, theta: Array | None = None) -> Terms:
         th = self.nominal if theta is None else float_array("theta", theta)

@@ -17,6 +17,7 @@ from assc_verify.embedded.host import HostStep, c_outputs, equivalence, recorded
 from assc_verify.embedded.target import missing_tools, run_on_target
 from assc_verify.errors import OptionError
 from assc_verify.experiment.hardware import Hardware
+from assc_verify.robot import Robot, require_robot
 
 DOUBLE_RTOL = 1e-12
 """Double-precision C against the library's CasADi law: the same expression, so rounding only."""
@@ -100,6 +101,7 @@ def check_codegen(
     precision: str = "single",
     out: str | Path = "codegen",
     *,
+    robot: Robot,
     experiment: Any = None,
     target: bool = True,
     target_steps: int = 51,
@@ -107,8 +109,9 @@ def check_codegen(
     """Generate, build on the host, compare with the library along an emulated run; on the target if possible.
 
     Args:
+        robot: the robot whose control step the C is.
         experiment: the emulated experiment (:class:`~assc_verify.experiment.emulate.Experiment`) whose recorded
-            inputs are replayed (default the paper's, 5001 steps).
+            inputs are replayed (default the experiment on ``robot``, 5001 steps); it must have run on ``robot``.
         target: also cross-compile and run under QEMU (single precision only; skipped with a note when
             the toolchain is missing).
         target_steps: recorded steps replayed on the target (spread over the run).
@@ -120,9 +123,12 @@ def check_codegen(
     if precision not in ("single", "double"):
         raise OptionError("precision", precision, "must be 'single' or 'double'")
     target_steps = integer("target_steps", target_steps, 1, 100_000, "steps replayed on the emulated target")
+    robot = require_robot(robot)
     if experiment is None:
-        experiment = run_experiment(controller)
+        experiment = run_experiment(controller, robot=robot)
     require_type("experiment", experiment, Experiment, "an Experiment (assc_verify.experiment.run_experiment)")
+    if experiment.robot.digest != robot.digest:
+        raise OptionError("experiment", experiment.robot.name, f"ran on another robot than {robot.name}")
     eq, code, host = equivalence(controller, precision, experiment, out)
     duty_atol = 0.0 if precision == "double" else pwm_step(experiment.hardware)
     rtol = DOUBLE_RTOL if precision == "double" else SINGLE_RTOL
@@ -180,9 +186,11 @@ def _exp_numbers(run: Any, convergence_time: float = 10.0) -> dict[str, Any]:
     return {"max_after": per_joint, "rms": n["rms"], "max_norm_after": n["max_after"]}
 
 
-def single_precision_loop(out: str | Path, controllers: tuple[str, ...] = ("assc", "asc")) -> dict[str, Any]:
-    """The experiment rerun with the generated C in the loop, double and single: the numbers its claims read
-    (``numbers``: ``<law>_<precision>`` -> max error after convergence per joint, RMS and max ||e||); whether
+def single_precision_loop(
+    out: str | Path, controllers: tuple[str, ...] = ("assc", "asc"), *, robot: Robot
+) -> dict[str, Any]:
+    """The experiment on ``robot`` rerun with the generated C in the loop, double and single: the numbers its claims
+    read (``numbers``: ``<law>_<precision>`` -> max error after convergence per joint, RMS and max ||e||); whether
     the verdicts move is judged by the claims layer (:func:`assc_verify.claims.embedded.loop_verdicts`)."""
     from assc_verify.control import make_controller
     from assc_verify.embedded.codegen import generate_c
@@ -191,15 +199,15 @@ def single_precision_loop(out: str | Path, controllers: tuple[str, ...] = ("assc
     nums: dict[str, dict[str, Any]] = {}
     for name in controllers:
         c = make_controller(name)
-        W0 = warm_start_weights(c)
+        W0 = warm_start_weights(c, robot=robot)
         for prec in ("double", "single"):
-            step = HostStep(generate_c(c, prec, Path(out) / f"{name}_{prec}"))
-            nums[f"{name}_{prec}"] = _exp_numbers(run_with_step(c, step, W0=W0))
+            step = HostStep(generate_c(c, prec, Path(out) / f"{name}_{prec}", robot=robot))
+            nums[f"{name}_{prec}"] = _exp_numbers(run_with_step(c, step, W0=W0, robot=robot))
     return {"numbers": nums}
 
 
-def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]:
-    """What the report's embedded rows read: the checks of ASSC's and ASC's C, and the float loop."""
+def embedded_evidence(out: str | Path, *, target: bool = True, robot: Robot) -> dict[str, Any]:
+    """What the report's embedded rows read on ``robot``: the checks of ASSC's and ASC's C, and the float loop."""
     from assc_verify.control import make_controller
     from assc_verify.experiment.analysis import largest_stable_period
     from assc_verify.experiment.emulate import run_experiment
@@ -208,17 +216,17 @@ def embedded_evidence(out: str | Path, *, target: bool = True) -> dict[str, Any]
     checks = {}
     for name in ("assc", "asc"):
         c = make_controller(name)
-        ex = run_experiment(c)  # one emulated run replayed through both precisions
+        ex = run_experiment(c, robot=robot)  # one emulated run replayed through both precisions
         for prec in ("double", "single"):
             checks[f"{name}_{prec}"] = check_codegen(
-                c, prec, Path(out) / f"{name}_{prec}", experiment=ex, target=target and prec == "single"
+                c, prec, Path(out) / f"{name}_{prec}", robot=robot, experiment=ex, target=target and prec == "single"
             ).to_dict()
-    loop = single_precision_loop(Path(out) / "loop")
+    loop = single_precision_loop(Path(out) / "loop", robot=robot)
     assc = make_controller("assc")
     return {
         "checks": checks,
         "loop": loop,
         "period": 0.01,
-        "stable_period_motors": largest_stable_period(assc),
-        "stable_period_ideal": largest_stable_period(assc, effects=Effects(ideal=True)),
+        "stable_period_motors": largest_stable_period(assc, robot=robot),
+        "stable_period_ideal": largest_stable_period(assc, effects=Effects(ideal=True), robot=robot),
     }

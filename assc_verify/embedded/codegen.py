@@ -142,7 +142,7 @@ extern "C" {{
 
 
 def generate_c(
-    controller: Controller, precision: str = "single", out: str | Path = "codegen", robot: Robot | None = None
+    controller: Controller, precision: str = "single", out: str | Path = "codegen", *, robot: Robot
 ) -> GeneratedCode:
     """Write the step's C (CasADi's source and header, the wrapper's) to ``out``, for ``robot`` (default the
     paper's: its joint count, dynamics model and reference are the step's).

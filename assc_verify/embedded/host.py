@@ -29,7 +29,7 @@ from assc_verify.experiment.emulate import Experiment
 from assc_verify.experiment.loop import STEP_INPUTS, STEP_OUTPUTS, hardware_vector
 from assc_verify.kinematics.references import reference_source
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.robot import Robot
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.result import SimulationResult, assemble
 
 Array = NDArray[np.float64]
@@ -106,13 +106,11 @@ class HostStep:
         return {n: outs[n][: self.code.sizes[n]].astype(np.float64) for n in STEP_OUTPUTS}
 
 
-def constant_inputs(controller: Controller, loop: Any, drive: Array, robot: Robot | None = None) -> dict[str, Any]:
+def constant_inputs(controller: Controller, loop: Any, drive: Array, robot: Robot) -> dict[str, Any]:
     """The inputs that stay the same at every step (period, gains, model, reference, drive) on ``robot`` (default
     the paper's: its model's nominal parameters, the reference of its own task on the elbow-up branch), the
     arrays read-only (so a step may keep their converted buffers)."""
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    rb = paper_robot(robot)
+    rb = require_robot(robot)
 
     def frozen(a: Any) -> Array:
         out = np.array(a, dtype=float)
@@ -232,7 +230,7 @@ def equivalence(
 ) -> tuple[Equivalence, GeneratedCode, HostStep]:
     """Generate, build and compare along the recorded steps of ``experiment`` (every ``every``-th step), on the
     experiment's robot."""
-    code = generate_c(controller, precision, out, experiment.robot)
+    code = generate_c(controller, precision, out, robot=experiment.robot)
     host = HostStep(code)
     steps = recorded_inputs(controller, experiment)[::every]
     ref = reference_outputs(code, steps)
@@ -271,7 +269,7 @@ def run_with_step(
     W0: Array | None = None,
     hardware: Any = None,
     loop: Any = None,
-    robot: Robot | None = None,
+    robot: Robot,
 ) -> SimulationResult:
     """The emulated experiment with an external control step in the loop (the generated C, say).
 
@@ -285,11 +283,10 @@ def run_with_step(
 
     from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
     from assc_verify.experiment.loop import encoder_counts, experiment_scenario, loop_parameters, measured_angles
-    from assc_verify.robots.scorbot.robot import paper_robot
     from assc_verify.simulation.compiled_engine import initial_angles
     from assc_verify.simulation.tables import initial_reference
 
-    rb = paper_robot(robot)
+    rb = require_robot(robot)
     hw = Hardware() if hardware is None else hardware
     lp = DigitalLoop() if loop is None else loop
     eff = Effects()
@@ -347,4 +344,5 @@ def run_with_step(
         diverged_at=div,
         wall_time_s=_time.perf_counter() - t0,
         info={"robot": rb.name, "step": getattr(step, "code", None) and step.code.name},
+        robot=rb,
     )

@@ -40,7 +40,7 @@ from assc_verify.experiment.loop import (
     loop_parameters,
 )
 from assc_verify.kinematics.references import default_path, reference_source
-from assc_verify.robot import Robot
+from assc_verify.robot import Robot, require_robot
 
 Array = NDArray[np.float64]
 Progress = Callable[[str], None]
@@ -95,7 +95,7 @@ def period_jacobian(
     substeps: int,
     X: Array,
     P: Array,
-    robot: Robot | None = None,
+    robot: Robot,
     *,
     engine: ExperimentEngine | None = None,
 ) -> Array:
@@ -141,7 +141,7 @@ def spectral_radius(
     effects: Effects | None = None,
     W: Array | None = None,
     points: int = 8,
-    robot: Robot | None = None,
+    robot: Robot,
 ) -> float:
     """Largest |eigenvalue| of one control period's Jacobian over ``points`` instants of one period of the
     reference (the robot's own task; on the paper's robot eq. (19)'s circle).
@@ -149,17 +149,15 @@ def spectral_radius(
     Args:
         W: the weights held during the period (default the warm-start weights).
         points: instants spread over one period of the reference.
-        robot: the robot on the rig (default the paper's).
+        robot: the robot on the rig.
     """
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    rb = paper_robot(robot)
+    rb = require_robot(robot)
     n = rb.n
     hw = hardware or Hardware()
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
     nw = controller.weight_count(n)
-    Wop = warm_start_weights(controller, 0, robot) if W is None else np.asarray(W, dtype=float)
+    Wop = warm_start_weights(controller, 0, robot=robot) if W is None else np.asarray(W, dtype=float)
     path = default_path(rb)
     source = reference_source(rb, path)
     a = hardware_vector(hw, lp, eff)
@@ -179,7 +177,7 @@ def spectral_radius(
         dq = Tinv @ dphid
         Xp = np.concatenate([phi, dphid, np.zeros(4 * n)])
         Xc = np.concatenate([Wop, Tinv @ phi - lp.period * dq, dq, np.zeros(2 * n), [float(k)]])
-        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P, engine=eng)[np.ix_(idx, idx)]
+        Jm = period_jacobian(controller, lp.substeps, np.concatenate([Xp, Xc]), P, robot, engine=eng)[np.ix_(idx, idx)]
         if not np.all(np.isfinite(Jm)):  # pragma: no cover - guarded by OFFSET
             return float("nan")
         rho = max(rho, float(np.abs(np.linalg.eigvals(Jm)).max()))
@@ -194,7 +192,7 @@ def stable_by_simulation(
     effects: Effects | None = None,
     duration: float = 5.0,
     W: Array | None = None,
-    robot: Robot | None = None,
+    robot: Robot,
 ) -> tuple[bool, float]:
     """Run the unsaturated, unquantised loop on ``robot`` (default the paper's): (stable, max |e| over its last
     second [rad]).
@@ -203,7 +201,7 @@ def stable_by_simulation(
     """
     lp = loop or DigitalLoop()
     eff = (effects or Effects()).without(*LINEAR_EFFECTS)
-    Wop = warm_start_weights(controller, 0, robot) if W is None else W
+    Wop = warm_start_weights(controller, 0, robot=robot) if W is None else W
     run = experiment_engine(controller, lp.substeps, robot).run(
         controller,
         experiment_scenario(duration, lp),
@@ -232,7 +230,7 @@ def largest_stable_period(
     high: float = 0.05,
     rtol: float = 0.02,
     points: int = 8,
-    robot: Robot | None = None,
+    robot: Robot,
 ) -> float:
     """The largest period below which the linearised loop is stable (first crossing of radius 1, bisected).
 
@@ -320,6 +318,7 @@ def stability_map(
     hardware: Hardware | None = None,
     duration: float = 20.0,
     progress: Progress | None = None,
+    robot: Robot,
 ) -> StabilityMap:
     """Radius and error bounds over a (period, K) grid (each cell one linearisation and one emulated run)."""
     P, G = np.asarray(periods, dtype=float), np.asarray(gains, dtype=float)
@@ -331,8 +330,8 @@ def stability_map(
         c = with_gain(controller, K)
         for j, T in enumerate(P):
             lp = DigitalLoop(period=float(T), substeps=substeps_for(float(T)))
-            rad[i, j] = spectral_radius(c, hardware=hardware, loop=DigitalLoop(period=float(T)))
-            ex = run_experiment(c, setup=setup, hardware=hardware, loop=lp)
+            rad[i, j] = spectral_radius(c, hardware=hardware, loop=DigitalLoop(period=float(T)), robot=robot)
+            ex = run_experiment(c, setup=setup, hardware=hardware, loop=lp, robot=robot)
             if ex.max_error_after_convergence is not None:
                 err[i, j] = ex.max_error_after_convergence
                 meets[i, j] = bool(np.all(err[i, j] <= np.asarray(PAPER_BOUNDS)))
@@ -436,6 +435,7 @@ def period_attribution(
     loop: DigitalLoop | None = None,
     rtol: float = 0.005,
     points: int = 8,
+    robot: Robot,
 ) -> PeriodAttribution:
     """Attribute the change of the largest stable period, from no actuator effect to all of them, to each effect:
     the period with every subset of :data:`PERIOD_EFFECTS` on (16 bisections), and each effect's change switched
@@ -452,14 +452,22 @@ def period_attribution(
         for on in combinations(PERIOD_EFFECTS, k):
             off = [e for e in PERIOD_EFFECTS if e not in on]
             periods[on] = largest_stable_period(
-                controller, hardware=hardware, loop=loop, effects=Effects().without(*off), rtol=rtol, points=points
+                controller,
+                hardware=hardware,
+                loop=loop,
+                effects=Effects().without(*off),
+                rtol=rtol,
+                points=points,
+                robot=robot,
             )
 
     def p(on: Sequence[str]) -> float:
         return periods[tuple(e for e in PERIOD_EFFECTS if e in on)]
 
     shapley, bounds = shapley_shares(periods, PERIOD_EFFECTS, rtol)
-    ideal = largest_stable_period(controller, hardware=hardware, loop=loop, effects=Effects(ideal=True), rtol=rtol)
+    ideal = largest_stable_period(
+        controller, hardware=hardware, loop=loop, effects=Effects(ideal=True), rtol=rtol, robot=robot
+    )
     return PeriodAttribution(
         tuple(periods.items()),
         rtol,
@@ -477,6 +485,7 @@ def effect_table(
     hardware: Hardware | None = None,
     loop: DigitalLoop | None = None,
     setup: ExperimentSetup | None = None,
+    robot: Robot,
 ) -> list[dict[str, Any]]:
     """At the loop's period: each actuator effect switched off in turn, and what the loop does then.
 
@@ -489,11 +498,11 @@ def effect_table(
     cases += [(n, Effects().without(n)) for n in ("saturation", "encoder", "pwm")]
     cases.append(("motor", Effects(ideal=True)))
     for name, eff in cases:
-        ex = run_experiment(controller, setup=setup, hardware=hardware, loop=loop, effects=eff)
+        ex = run_experiment(controller, setup=setup, hardware=hardware, loop=loop, effects=eff, robot=robot)
         rows.append(
             {
                 "effect": name,
-                "radius": spectral_radius(controller, hardware=hardware, loop=loop, effects=eff),
+                "radius": spectral_radius(controller, hardware=hardware, loop=loop, effects=eff, robot=robot),
                 "max_error_after_convergence": ex.max_error_after_convergence,
                 "saturated_fraction": ex.saturated_fraction,
                 "diverged": ex.run.diverged,

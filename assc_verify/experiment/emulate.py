@@ -14,7 +14,7 @@ from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import ResourceError
 from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
 from assc_verify.experiment.loop import experiment_engine, experiment_scenario
-from assc_verify.robot import Robot
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.result import SimulationResult
 
 Array = NDArray[np.float64]
@@ -24,7 +24,7 @@ MAX_PERIODS = 2_000_000
 _WARM: dict[tuple[Any, ...], Array] = {}
 
 
-def warm_start_weights(controller: Controller, seed: int = 0, robot: Robot | None = None) -> Array:
+def warm_start_weights(controller: Controller, seed: int = 0, *, robot: Robot) -> Array:
     """The weights at the end of the paper's simulation (Sec. 3.1 scenario, this disturbance seed, fast engine)
     on ``robot`` (default the paper's).
 
@@ -150,7 +150,7 @@ def run_experiment(
     hardware: Hardware | None = None,
     loop: DigitalLoop | None = None,
     effects: Effects | None = None,
-    robot: Robot | None = None,
+    robot: Robot,
 ) -> Experiment:
     """Emulate the experiment for one controller (defaults: the paper's as this library reads it).
 
@@ -185,11 +185,9 @@ def run_experiment(
             setup.duration,
             f"needs {n:.3g} control periods of {loop.period:g} s; at most {MAX_PERIODS:,} (shorten the run)",
         )
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    rig = paper_robot(robot)
+    rig = require_robot(robot)
     t0 = time.perf_counter()
-    W0 = warm_start_weights(ctrl, setup.seed, robot) if setup.warm_start == "sim" else None
+    W0 = warm_start_weights(ctrl, setup.seed, robot=rig) if setup.warm_start == "sim" else None
     scenario = experiment_scenario(
         setup.duration, loop, phi0=setup.phi0, convergence_time=setup.convergence_time, seed=setup.seed
     )

@@ -54,7 +54,7 @@ from assc_verify.experiment.hardware import DigitalLoop, Effects, Hardware
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.references import ReferenceSource, reference_source
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.robot import Robot
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.compiled_engine import initial_angles, structure_key
 from assc_verify.simulation.result import SimulationResult, assemble
@@ -250,7 +250,7 @@ class ExperimentEngine:
         loop: DigitalLoop,
         effects: Effects,
         W0: Array | None = None,
-        robot: Robot | None = None,
+        robot: Robot,
         path: Any = None,
     ) -> SimulationResult:
         """One emulated run of ``scenario`` (:func:`experiment_scenario`): the state (phi, dphi, weights) and
@@ -268,9 +268,7 @@ class ExperimentEngine:
         Raises:
             OptionError: a controller, a loop or a robot of another structure than this loop was compiled for.
         """
-        from assc_verify.robots.scorbot.robot import paper_robot
-
-        robot = paper_robot(robot)
+        robot = require_robot(robot)
         source = reference_source(robot, path, scenario.elbow)
         if loop.substeps != self.substeps or experiment_key(controller, loop.substeps, robot, source) != self.key:
             raise OptionError(
@@ -322,6 +320,7 @@ class ExperimentEngine:
             wall_time_s=wall,
             compile_time_s=self.compile_time_s,
             info={"robot": robot.name, "compiled": self.block.compiled, "library": self.block.library},
+            robot=robot,
         )
 
 
@@ -364,7 +363,7 @@ STEP_INPUTS = ("q", "q_prev", "v_prev", "t", "W", "period", "gains", "model", "r
 STEP_OUTPUTS = ("duty", "tau", "W_next", "v")
 
 
-def controller_step_function(controller: Controller, robot: Robot | None = None) -> ca.Function:
+def controller_step_function(controller: Controller, robot: Robot) -> ca.Function:
     """The control step alone as a CasADi function with named inputs and outputs (see :data:`STEP_INPUTS`).
 
     Inputs: ``q`` the encoder's joint angles [rad] (n), ``q_prev`` the previous reading [rad] (n), ``v_prev``
@@ -376,9 +375,7 @@ def controller_step_function(controller: Controller, robot: Robot | None = None)
     coordinates [N m], ``W_next`` after one explicit Euler step, ``v`` the velocity estimate [rad/s].
     ``robot`` defaults to the paper's.
     """
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    robot = paper_robot(robot)
+    robot = require_robot(robot)
     model, n = robot.dynamics, robot.n
     source = reference_source(robot, None)
     nw = controller.weight_count(n)
@@ -398,14 +395,10 @@ def controller_step_function(controller: Controller, robot: Robot | None = None)
     )
 
 
-def experiment_engine(
-    controller: Controller, substeps: int, robot: Robot | None = None, path: Any = None
-) -> ExperimentEngine:
+def experiment_engine(controller: Controller, substeps: int, robot: Robot, path: Any = None) -> ExperimentEngine:
     """Build (or reuse) the compiled loop: one control period is a sample, a law and ``substeps`` RK4 steps, on
     ``robot`` (default the paper's) along the reference of ``path`` (default the robot's own task)."""
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    robot = paper_robot(robot)
+    robot = require_robot(robot)
     source = reference_source(robot, path)
     key = experiment_key(controller, substeps, robot, source)
     if key in _ENGINES:

@@ -92,11 +92,12 @@ def warm_up(group_names: Sequence[str]) -> float:
     """Load the compiled closed loops in this process, so that compilation stays out of the tasks' timing."""
     t0 = time.perf_counter()
     if "sim" in group_names:
+        from assc_verify.claims.assumptions import Inputs
         from assc_verify.simulation import Scenario
         from assc_verify.simulation.run import simulate
 
         for name in ("assc", "asc"):
-            simulate(name, Scenario(duration=0.02, convergence_time=0.01, load_time=0.01))
+            simulate(name, Scenario(duration=0.02, convergence_time=0.01, load_time=0.01), robot=Inputs().robot())
     return time.perf_counter() - t0
 
 

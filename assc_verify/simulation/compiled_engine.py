@@ -42,6 +42,7 @@ from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
 from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.references import ReferenceSource, reference_source
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.blocks import BLOCK, channels, integrate_blocks
 from assc_verify.simulation.result import SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
@@ -181,19 +182,20 @@ class CompiledEngine:
         self,
         controller: Controller,
         scenario: Scenario,
-        model: Any,
+        robot: Robot,
         reference: ReferenceSource,
         phi0: Array,
         *,
         engine: str = "fast",
-        robot_name: str = "",
     ) -> SimulationResult:
-        """Simulate ``scenario`` from rest at ``phi0`` [rad] (the model's coordinates) along ``reference``.
+        """Simulate ``scenario`` on ``robot`` (its dynamics model) from rest at ``phi0`` [rad] (the model's
+        coordinates) along ``reference``.
 
         Raises:
             OptionError: a controller or a model of another structure than the engine was compiled for.
         """
         sc, n = scenario, self.n
+        model = require_robot(robot).dynamics
         if engine_key(controller, model, sc.steps_per_log) != self.key:
             raise OptionError(
                 "controller",
@@ -228,7 +230,7 @@ class CompiledEngine:
             tables.close()
         cols = channels(r.obs, obs_layout(n))
         info: dict[str, Any] = {
-            "robot": robot_name,
+            "robot": robot.name,
             "compiled": self.block.compiled,
             "cached": self.block.cached,
             "library": self.block.library,
@@ -254,6 +256,7 @@ class CompiledEngine:
             wall_time_s=time.perf_counter() - t0,
             compile_time_s=self.block.compile_time_s,
             info=info,
+            robot=robot,
         )
 
 
@@ -291,7 +294,7 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     return eng
 
 
-def initial_angles(robot: Any, scenario: Scenario, phid0: Array, q0: Any = None) -> Array:
+def initial_angles(robot: Robot, scenario: Scenario, phid0: Array, q0: Any = None) -> Array:
     """phi(0) [rad] of a run: from ``q0`` [rad] if given; the scenario's phi(0) on a robot with a task of its own
     (the paper's start, far from the reference); else the reference's start ``phid0`` [rad] plus
     :data:`Q0_OFFSET` on every joint.  Both engines start their runs here."""
@@ -309,7 +312,7 @@ def initial_angles(robot: Any, scenario: Scenario, phid0: Array, q0: Any = None)
 def run_compiled(
     controller: Controller,
     scenario: Scenario,
-    robot: Any,
+    robot: Robot,
     path: Any = None,
     *,
     reference: str = "auto",
@@ -331,7 +334,7 @@ def run_compiled(
     Raises:
         OptionError: options only the reference engine supports.
     """
-    sc = scenario
+    sc, robot = scenario, require_robot(robot)
     if sc.control_period is not None:
         raise OptionError("control_period", sc.control_period, "sampled-data control runs on the reference engine")
     if sc.quantization is not None:
@@ -339,4 +342,4 @@ def run_compiled(
     source = reference_source(robot, path, sc.elbow, reference)
     eng = compiled_engine(controller, robot.dynamics, sc.steps_per_log)
     phi0 = initial_angles(robot, sc, initial_reference(source)[: robot.n], q0)
-    return eng.run(controller, sc, robot.dynamics, source, phi0, engine=engine, robot_name=robot.name)
+    return eng.run(controller, sc, robot, source, phi0, engine=engine)

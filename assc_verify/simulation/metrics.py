@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.control.laws import psi
+from assc_verify.robot import Robot
 from assc_verify.simulation.result import SimulationResult
 from assc_verify.trajectory import pinocchio_fk_residual
 
@@ -89,19 +90,17 @@ def _batched_mv(A: Array, x: Array) -> Array:
     return np.einsum("nij,nj->ni", A, x)
 
 
-def psi_true(res: SimulationResult, L2: float = 5.0, robot: Any = None) -> Array | None:
+def psi_true(res: SimulationResult, L2: float = 5.0, *, robot: Robot) -> Array | None:
     """psi of eq. (4) at the logged states with the plant's parameters (load change included), (N, n).
 
-    The robot's dynamics model (default the paper's robot, eq. (18)) evaluated at once over the samples before
-    and after the load change (:meth:`~assc_verify.dynamics.DynamicsModel.batch_terms`), with its nominal
-    parameter vector before and its loaded one after (``dynamics.loaded``, the scenario's factor).  None for
-    a run that logs no z, dz (a law without a sliding surface).
+    The dynamics model of the robot that ran (checked: :meth:`SimulationResult.require_robot`) evaluated at once
+    over the samples before and after the load change (:meth:`~assc_verify.dynamics.DynamicsModel.batch_terms`),
+    with its nominal parameter vector before and its loaded one after (``dynamics.loaded``, the scenario's
+    factor).  None for a run that logs no z, dz (a law without a sliding surface).
     """
     if "z" not in res.signals or "dz" not in res.signals:
         return None
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    model = paper_robot(robot).dynamics
+    model = res.require_robot(robot).dynamics
     sc = res.scenario
     th_b = np.asarray(model.nominal, dtype=float)
     z, dz = res.signals["z"], res.signals["dz"]
@@ -114,7 +113,7 @@ def psi_true(res: SimulationResult, L2: float = 5.0, robot: Any = None) -> Array
     return out
 
 
-def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any = None) -> Metrics:
+def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Robot) -> Metrics:
     """All metrics of a run (see the module docstring).
 
     Args:
@@ -122,13 +121,14 @@ def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any
         L2: the gain Lambda_2 of eq. (4) [1/s]: the law's own (:attr:`~assc_verify.control.laws.Controller.
             surface_gain`, as :func:`~assc_verify.simulation.run.simulate` passes it), default the paper's 5;
             None for a law without a sliding surface, which has no psi.
-        robot: the robot that ran (default :func:`assc_verify.robots.scorbot.robot.scorbot`): its kinematics for the
-            Cartesian errors and its dynamics model (its nominal parameters, loaded after the load change) for
-            psi.
-    """
-    from assc_verify.robots.scorbot.robot import paper_robot
+        robot: the robot that ran (checked against the run's: :meth:`SimulationResult.require_robot`): its
+            kinematics for the Cartesian errors and its dynamics model (its nominal parameters, loaded after the
+            load change) for psi.
 
-    robot = paper_robot(robot)
+    Raises:
+        OptionError: ``robot`` is not the robot the run ran on.
+    """
+    robot = res.require_robot(robot)
     sc = res.scenario
     t, e = res.t, res.e
     after = t >= sc.convergence_time
@@ -163,7 +163,7 @@ def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any
         n_a = max(tau_a.shape[0], 1)
         # Parseval: sum over bins of |X|^2 / N^2 (x2 for one-sided) approximates the mean power
         hf = float((2.0 * np.abs(spec[freq > sc.chattering_cutoff]) ** 2).sum() / n_a**2)
-    psi = psi_true(res, L2, robot) if L2 is not None else None
+    psi = psi_true(res, L2, robot=robot) if L2 is not None else None
     approx = None
     if psi is not None and "psi_hat" in res.signals:
         approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)
@@ -201,23 +201,22 @@ def compute_metrics(res: SimulationResult, *, L2: float | None = 5.0, robot: Any
     )
 
 
-def wrist_paths(res: SimulationResult, robot: Any = None) -> tuple[Array, Array]:
+def wrist_paths(res: SimulationResult, robot: Robot) -> tuple[Array, Array]:
     """Tool point of the plant and of the reference along a run, (N, 3) each [m] (CasADi FK).
 
-    ``robot``: the robot that ran (default :func:`assc_verify.robots.scorbot.robot.scorbot`, whose tool is the wrist).
+    ``robot``: the robot that ran (checked against the run's; the paper's robot's tool is its wrist).
     """
     from assc_verify.kinematics.fk import CasadiKinematics
-    from assc_verify.robots.scorbot.robot import paper_robot
 
-    robot = paper_robot(robot)
+    robot = res.require_robot(robot)
     kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
     amap = robot.angle_map
     return kin.position(amap.q_from_phi(res.phi)), kin.position(amap.q_from_phi(res.phid))
 
 
-def approximation_error(res: SimulationResult, L2: float = 5.0, robot: Any = None) -> Array | None:
+def approximation_error(res: SimulationResult, L2: float = 5.0, *, robot: Robot) -> Array | None:
     """||psi - psi_hat|| along a run, (N,) [N m], or None for laws without an estimate (robot: as :func:`psi_true`)."""
-    psi = psi_true(res, L2, robot)
+    psi = psi_true(res, L2, robot=robot)
     if psi is None or "psi_hat" not in res.signals:
         return None
     return np.linalg.norm(psi - res.signals["psi_hat"], axis=1)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -29,12 +29,10 @@ from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import NUMPY
 from assc_verify.control.user import command_problem, users_law
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.result import DivergenceError, SimulationResult, assemble
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import JointTrajectory, sample_trajectory
-
-if TYPE_CHECKING:
-    from assc_verify.robot import Robot
 
 Progress = Callable[[str], None]
 
@@ -114,7 +112,7 @@ def run_reference(
     controller: Controller,
     scenario: Scenario | None = None,
     *,
-    robot: Robot | None = None,
+    robot: Robot,
     path: Any = None,
     progress: Progress | None = None,
 ) -> SimulationResult:
@@ -123,8 +121,8 @@ def run_reference(
     Args:
         controller: the law (see :data:`assc_verify.control.CONTROLLERS`).
         scenario: the run (default: the paper's).
-        robot: the plant: its URDF model and angle map (default :func:`assc_verify.robots.scorbot.robot.scorbot`); any
-            fixed-base serial robot (the model-based laws take its dynamics model as their nominal model).
+        robot: the plant: its URDF model and angle map; any fixed-base serial robot (the model-based laws take its
+            dynamics model as their nominal model).
         path: a periodic workspace path (default the robot's own,
             :func:`~assc_verify.kinematics.references.default_path`).
         progress: called now and then with a line of progress.
@@ -132,11 +130,10 @@ def run_reference(
     Raises:
         DivergenceError: with the time, the state and the logged part of the run.
     """
-    from assc_verify.robots.scorbot.robot import paper_robot
     from assc_verify.simulation.compiled_engine import initial_angles
 
     sc = scenario or Scenario()
-    robot = paper_robot(robot)
+    robot = require_robot(robot)
     n = robot.n
     # the nominal vector itself (not a copy): a model may keep what it derives from it (eq. (18)'s namespace)
     ops, p_nom = NUMPY.with_model(robot.dynamics), robot.dynamics.nominal
@@ -221,6 +218,7 @@ def run_reference(
             diverged_at=diverged_at,
             wall_time_s=time.perf_counter() - t_start,
             info={"steps": n_steps, "reference_samples": traj.n_samples, "robot": robot.name},
+            robot=robot,
         )
 
     report_every = max(1, int(round(5.0 / h)))

@@ -56,6 +56,8 @@ class SimulationResult:
             ``counts``, ``current``, ``energy``).
         diverged: the run stopped early; diverged_at is then its time [s].
         wall_time_s: integration time [s]; compile_time_s: code generation/compilation in this call [s].
+        robot: the robot the run ran on, its name and the digest of its model
+            (:attr:`assc_verify.robot.Robot.digest`), ``(name, digest)``; ``("", "")`` for a result built by hand.
     """
 
     controller: str
@@ -76,6 +78,27 @@ class SimulationResult:
     wall_time_s: float = 0.0
     compile_time_s: float = 0.0
     info: dict[str, Any] = field(default_factory=dict)
+    robot: tuple[str, str] = ("", "")
+
+    def require_robot(self, robot: Any) -> Any:
+        """``robot``, checked to be the robot this run ran on (same model digest): a run's metrics, paths and
+        approximation errors are read with its own robot's kinematics and model.
+
+        Raises:
+            ArgumentTypeError: ``robot`` is not a Robot.
+            OptionError: another robot than the run's.
+        """
+        from assc_verify.errors import OptionError
+        from assc_verify.robot import require_robot
+
+        robot = require_robot(robot)
+        name, digest = self.robot
+        if digest and robot.digest != digest:
+            raise OptionError(
+                "robot", robot.name, f"is not the robot this run ran on ({name}, model digest {digest}; "
+                f"{robot.name}'s is {robot.digest})"
+            )  # fmt: skip
+        return robot
 
     @property
     def e(self) -> Array:
@@ -108,6 +131,7 @@ def assemble(
     compile_time_s: float = 0.0,
     signals: Iterable[str] | None = None,
     info: dict[str, Any] | None = None,
+    robot: Any,
 ) -> SimulationResult:
     """A run's result from what its engine logged: the one place a :class:`SimulationResult` is built.
 
@@ -119,6 +143,7 @@ def assemble(
         diverged_at: time the run left the bounded region [s], or None.
         signals: which of the other channels the result keeps as signals (default: all of them).
         info: engine-specific facts (compiled library, robot, divergent state).
+        robot: the :class:`~assc_verify.robot.Robot` that ran; the result keeps its name and model digest.
     """
     n_logs = phi.shape[0]
     missing = [k for k in FIXED_CHANNELS if k not in channels]
@@ -144,4 +169,5 @@ def assemble(
         wall_time_s=wall_time_s,
         compile_time_s=compile_time_s,
         info={} if info is None else info,
+        robot=(robot.name, robot.digest),
     )

@@ -15,6 +15,7 @@ from assc_verify._check import integer, require_type
 from assc_verify._memo import KeptValues
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.errors import OptionError
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.engines import RunPlan
 from assc_verify.simulation.metrics import Metrics, compute_metrics
 from assc_verify.simulation.result import SimulationResult
@@ -31,13 +32,17 @@ class Run:
     metrics: Metrics
     surface_gain: float | None = None
     """Lambda_2 of the law's sliding surface [1/s] (the run's own gain), None for a law without one."""
+    robot: Robot | None = None
+    """The robot the run ran on (:func:`execute` sets it)."""
 
     def approximation_error(self) -> Any:
         """||psi - psi_hat|| along the log [N m] (:func:`~assc_verify.simulation.metrics.approximation_error`), or
         None for a law without a network estimate or a sliding surface."""
         from assc_verify.simulation.metrics import approximation_error
 
-        return None if self.surface_gain is None else approximation_error(self.result, L2=self.surface_gain)
+        if self.surface_gain is None or self.robot is None:
+            return None
+        return approximation_error(self.result, L2=self.surface_gain, robot=self.robot)
 
     def summary(self) -> dict[str, Any]:
         """The figures of ``assc-verify simulate --json``."""
@@ -45,6 +50,7 @@ class Run:
         return {
             "controller": r.controller,
             "engine": r.engine,
+            "robot": {"name": r.robot[0], "digest": r.robot[1]},
             "duration_s": r.scenario.duration,
             "step_s": r.scenario.step,
             "log_interval_s": r.scenario.log_interval,
@@ -100,8 +106,7 @@ def plan(
     scenario: Scenario | None = None,
     *,
     engine: str | None = None,
-    params: Any = None,
-    robot: Any = None,
+    robot: Robot,
     path: Any = None,
 ) -> RunPlan:
     """Resolve a run's inputs once, here: the law, the scenario, the robot, the engine and the path.
@@ -113,32 +118,17 @@ def plan(
             engine; sampled-data control and quantisation run on the reference engine,
             :func:`~assc_verify.simulation.engines.engine_for`, and so does a law that cannot be built on CasADi
             symbols, :func:`~assc_verify.control.user.casadi_problem`, which the compiled engine refuses).
-        params: the default robot's parameter table, for its plant and nominal model (on the paper's robot eq.
-            (18)'s table, checked by the robot's factory); only without ``robot``, which carries its own model.
-        robot: a :class:`~assc_verify.robot.Robot`, a robot name or URDF path
-            (:func:`assc_verify.robots.scorbot.robot.named_robot`: the library's own Scorbot URDF is the paper's
-            robot), or None for the paper's Scorbot-ER.
+        robot: the :class:`~assc_verify.robot.Robot` to run on (a name or a URDF path is resolved at the edge,
+            :func:`assc_verify.plugins.resolve`).
         path: a periodic workspace path (default the robot's own,
             :func:`~assc_verify.kinematics.references.default_path`).
 
     Raises:
-        OptionError: unknown engine or robot; ArgumentTypeError: an input of the wrong type.
+        OptionError: unknown engine; ArgumentTypeError: an input of the wrong type (a robot that is not a Robot).
     """
-    import os
-
-    from assc_verify.robot import Robot
-    from assc_verify.robots.scorbot.robot import named_robot, scorbot
     from assc_verify.simulation.engines import engine_for
 
-    if robot is None:
-        robot = scorbot(params=params)
-    elif params is not None:
-        raise OptionError(
-            "params", type(params).__name__, "is the default robot's table; a robot given as robot= has its own model"
-        )
-    elif isinstance(robot, (str, os.PathLike)):
-        robot = named_robot(robot)
-    require_type("robot", robot, Robot, "a Robot, a robot name or URDF path, or None for the paper's")
+    robot = require_robot(robot)
     if path is not None and not (callable(getattr(path, "evaluate", None)) and hasattr(path, "period")):
         from assc_verify.errors import ArgumentTypeError
 
@@ -167,9 +157,8 @@ def simulate(
     scenario: Scenario | None = None,
     *,
     engine: str | None = None,
-    params: Any = None,
     progress: Progress | None = None,
-    robot: Any = None,
+    robot: Robot,
     path: Any = None,
 ) -> Run:
     """Simulate one scenario and compute its metrics.  A divergent run is returned with ``diverged`` set.
@@ -179,7 +168,7 @@ def simulate(
     Raises:
         OptionError: unknown engine; EngineSupportError: an engine that cannot run the robot.
     """
-    return execute(plan(controller, scenario, engine=engine, params=params, robot=robot, path=path), progress)
+    return execute(plan(controller, scenario, engine=engine, robot=robot, path=path), progress)
 
 
 def execute(p: RunPlan, progress: Progress | None = None) -> Run:
@@ -197,7 +186,7 @@ def execute(p: RunPlan, progress: Progress | None = None) -> Run:
         _RUN_STATS["reused"] += 1
         return kept
     res = p.run(progress)
-    run = Run(res, compute_metrics(res, L2=ctrl.surface_gain, robot=robot), ctrl.surface_gain)
+    run = Run(res, compute_metrics(res, L2=ctrl.surface_gain, robot=robot), ctrl.surface_gain, robot)
     _RUN_STATS["runs"] += 1
     if key is not None:
         _RUNS.put(key, run, keep=robot)
@@ -230,13 +219,13 @@ HEADLINE = ("rms_error", "max_error_after_convergence", "max_sync_error_after_co
 
 
 def compare_engines(
-    controller: str | Controller, scenario: Scenario, progress: Progress | None = None
+    controller: str | Controller, scenario: Scenario, progress: Progress | None = None, *, robot: Robot
 ) -> EngineComparison:
-    """Run both engines on one scenario and measure how far apart they are."""
+    """Run both engines on one scenario on ``robot`` and measure how far apart they are."""
     ctrl = _controller(controller)
     require_type("scenario", scenario, Scenario)
-    fast = simulate(ctrl, scenario, engine="fast")
-    ref = simulate(ctrl, scenario, engine="reference", progress=progress)
+    fast = simulate(ctrl, scenario, engine="fast", robot=robot)
+    ref = simulate(ctrl, scenario, engine="reference", progress=progress, robot=robot)
     n = min(fast.result.t.size, ref.result.t.size)
     diffs = {}
     for k in HEADLINE:
@@ -271,20 +260,22 @@ class StepStudy:
         return max(self.relative_difference.values())
 
 
-def step_study(controller: str | Controller, scenario: Scenario | None = None, *, engine: str = "fast") -> StepStudy:
-    """Headline metrics at the scenario's step and at half of it (fast engine by default)."""
+def step_study(
+    controller: str | Controller, scenario: Scenario | None = None, *, engine: str = "fast", robot: Robot
+) -> StepStudy:
+    """Headline metrics at the scenario's step and at half of it on ``robot`` (fast engine by default)."""
     sc = _scenario(scenario)
-    a = simulate(controller, sc, engine=engine)
-    b = simulate(controller, dataclasses.replace(sc, step=sc.step / 2), engine=engine)
+    a = simulate(controller, sc, engine=engine, robot=robot)
+    b = simulate(controller, dataclasses.replace(sc, step=sc.step / 2), engine=engine, robot=robot)
     ma = {k: getattr(a.metrics, k) for k in HEADLINE if getattr(a.metrics, k) is not None}
     mb = {k: getattr(b.metrics, k) for k in ma}
     rel = {k: abs(ma[k] - mb[k]) / max(abs(mb[k]), 1e-300) for k in HEADLINE}
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 
 
-def _batch_worker(args: tuple[str | Controller, Scenario, Any]) -> dict[str, Any]:
-    controller, sc, params = args
-    run = simulate(controller, sc, engine="fast", params=params)
+def _batch_worker(args: tuple[str | Controller, Scenario, Robot]) -> dict[str, Any]:
+    controller, sc, robot = args
+    run = simulate(controller, sc, engine="fast", robot=robot)
     s = run.summary()
     s.pop("metrics")
     return s
@@ -296,7 +287,7 @@ def batch(
     seeds: Sequence[int] = range(100),
     workers: int | None = None,
     *,
-    params: Any = None,
+    robot: Robot,
 ) -> tuple[list[dict[str, Any]], float]:
     """Seeded disturbance runs on the fast engine, on Dask worker processes (a local cluster for the call).
 
@@ -305,20 +296,20 @@ def batch(
         scenario: default the paper's; each run replaces its seed.
         seeds: the disturbance seeds.
         workers: worker processes (1: in this process; default both cores).
-        params: the default robot's parameter table (as :func:`plan`).
+        robot: the robot (pickled to the workers).
 
     Returns:
         (one summary per seed, wall time [s]).
     """
     sc = _scenario(scenario)
-    plan(controller, sc, engine="fast", params=params)  # every input checked before a worker starts
+    plan(controller, sc, engine="fast", robot=robot)  # every input checked before a worker starts
     seeds = [integer("seeds[]", s, 0) for s in seeds]
     if workers is not None:
         integer("workers", workers, 1, 1024)
-    jobs = [(controller, dataclasses.replace(sc, seed=s), params) for s in seeds]
+    jobs = [(controller, dataclasses.replace(sc, seed=s), robot) for s in seeds]
     n = workers or min(2, os.cpu_count() or 1)
     if n > 1:  # compile once, before the workers load it from the disk cache
-        simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2), params=params)
+        simulate(controller, dataclasses.replace(sc, duration=sc.log_interval * 2), robot=robot)
     t0 = time.perf_counter()
     if n <= 1 or len(jobs) <= 1:
         out = [_batch_worker(j) for j in jobs]

@@ -9,6 +9,7 @@ from typing import Any
 
 from assc_verify.certify.bnb import BoundResult
 from assc_verify.errors import ArgumentTypeError, OptionError, ResourceError
+from assc_verify.robot import Robot
 from assc_verify.stability.certified import EPS_BOXES, CertifiedUUB, certify_uub
 from assc_verify.stability.constants import Domain, UUBConstants, uub_constants
 from assc_verify.stability.horizon import LongHorizon, long_horizon
@@ -125,6 +126,7 @@ MAX_EXAMPLES = 1_000_000
 
 def analyse(
     *,
+    robot: Robot,
     examples: int = 300,
     seed: int = 0,
     sampled: bool = True,
@@ -136,7 +138,8 @@ def analyse(
     certified_eps: list[BoundResult] | None = None,
     certify_boxes: int = EPS_BOXES,
 ) -> StabilityResult:
-    """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit).
+    """Run the whole stability verification (constants, searches, derivation checks, sampled-data limit) of ASSC
+    on ``robot`` (the paper's Scorbot-ER in the paper's report).
 
     ``limits``: the sampled-data limits of ASSC and ASC already computed (``{"assc": sampled_limit("assc",
     horizon=1.5), "asc": ...}``, as the report does on another core); None computes them here.
@@ -165,7 +168,7 @@ def analyse(
     say = progress or (lambda _m: None)
     t0 = time.perf_counter()
     say("  building the exact closed loop (CasADi, compiled) and the UUB constants")
-    loop = ClosedLoop()
+    loop = ClosedLoop(robot=robot)
     c = uub_constants(loop, domain, seed=seed)
     say(f"  searching for counterexamples with hypothesis ({examples} examples per search)")
     kw: dict[str, Any] = {"examples": examples, "seed": seed, "domain": domain}
@@ -184,7 +187,7 @@ def analyse(
             raise OptionError("limits", "given", "sampled=False leaves the sampled-data limit out")
     elif sampled:
         say("  sampled-data limit: bisection on reference-engine runs and linearised eigenvalues (ASSC, ASC)")
-        limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON) for name in SAMPLED_CONTROLLERS}
+        limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON, robot=robot) for name in SAMPLED_CONTROLLERS}
     cert = None
     if certify or certified_eps is not None:
         say(

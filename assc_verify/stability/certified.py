@@ -62,6 +62,7 @@ from assc_verify.certify.interval import (
 )
 from assc_verify.certify.norm import maximise_norm
 from assc_verify.errors import OptionError
+from assc_verify.robot import Robot
 from assc_verify.stability.constants import UUBConstants, uub_constants
 from assc_verify.stability.lyapunov import OUTPUTS, ClosedLoop, mass_rate
 from assc_verify.stability.search import Counterexample, corrected_eta1
@@ -125,7 +126,7 @@ def _domain_box(c: UUBConstants, t_range: tuple[float, float] | None, n: int) ->
 
 
 def certify_eps(
-    loop: ClosedLoop | None = None,
+    loop: ClosedLoop,
     constants: UUBConstants | None = None,
     *,
     t_range: tuple[float, float] | None = None,
@@ -140,7 +141,7 @@ def certify_eps(
         OptionError: a bad budget, tolerance or t slice.
     """
     _checked_budget("max_boxes", max_boxes)
-    cl = loop or ClosedLoop()
+    cl = loop
     c = constants or uub_constants(cl)
     lo, hi = _domain_box(c, t_range, cl.n)
     return maximise_norm(
@@ -149,14 +150,14 @@ def certify_eps(
     )  # fmt: skip
 
 
-def certify_slice(k: int, slices: int, max_boxes: int = EPS_BOXES) -> BoundResult:
-    """eps_m's bracket over the k-th of ``slices`` equal slices of t, on the paper's closed loop and its default
-    domain (one job of the report; :func:`combine` joins them)."""
+def certify_slice(k: int, slices: int, max_boxes: int = EPS_BOXES, *, robot: Robot) -> BoundResult:
+    """eps_m's bracket over the k-th of ``slices`` equal slices of t, on ASSC's closed loop on ``robot`` and its
+    default domain (one job of the report; :func:`combine` joins them)."""
     if isinstance(slices, bool) or not isinstance(slices, int) or slices < 1:
         raise OptionError("slices", slices, "must be an integer >= 1")
     if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < slices:
         raise OptionError("slice", k, f"must be an integer from 0 to {slices - 1}")
-    loop = ClosedLoop()
+    loop = ClosedLoop(robot=robot)
     c = uub_constants(loop)
     t_max = c.domain_spec().t_max
     return certify_eps(loop, c, t_range=(k * t_max / slices, (k + 1) * t_max / slices), max_boxes=max_boxes)
@@ -176,9 +177,9 @@ def combine(parts: list[BoundResult]) -> BoundResult:
     )  # fmt: skip
 
 
-def skew_bound(loop: ClosedLoop | None = None, constants: UUBConstants | None = None) -> BoundResult:
+def skew_bound(loop: ClosedLoop, constants: UUBConstants | None = None) -> BoundResult:
     """sup ||N + N^T||_F along the domain's tube (N = dM/dt - 2C), bracketed; stops at :data:`SKEW_ATOL`."""
-    cl = loop or ClosedLoop()
+    cl = loop
     c = constants or uub_constants(cl)
     lo, hi = c.domain_spec().bounds(cl.n)
     return maximise_norm(
@@ -415,7 +416,7 @@ def _thresholds(
 
 
 def certify_uub(
-    loop: ClosedLoop | None = None,
+    loop: ClosedLoop,
     constants: UUBConstants | None = None,
     *,
     eps: BoundResult | list[BoundResult] | None = None,
@@ -426,7 +427,7 @@ def certify_uub(
     """The certificate of the module docstring.
 
     Args:
-        loop, constants: the closed loop and its constants (default the paper's).
+        loop, constants: the closed loop and its constants (default the loop's, :func:`uub_constants`).
         eps: eps_m's bracket (or the brackets of slices that cover t, as the report's jobs compute them); None
             computes it here with ``max_boxes``.
         counterexample: a searched counterexample above the paper's eta1 with the fuzzy gain, to grow a
@@ -435,7 +436,7 @@ def certify_uub(
         max_boxes: eps_m's box budget when ``eps`` is None.
     """
     t0 = time.perf_counter()
-    cl = loop or ClosedLoop()
+    cl = loop
     c = constants or uub_constants(cl)
     if eps is None:
         eps = certify_eps(cl, c, max_boxes=max_boxes, progress=progress)

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
 
-from assc_verify.errors import OptionError
+from assc_verify.errors import ArgumentTypeError, OptionError
 from assc_verify.params import Plausible, param_field, register_bundle, validate_bundle
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.lyapunov import ClosedLoop
@@ -156,7 +156,7 @@ def disturbance_bound(scenario: Scenario, n: int) -> float:
 
 
 def uub_constants(
-    loop: ClosedLoop | None = None,
+    loop: ClosedLoop,
     domain: Domain | None = None,
     scenario: Scenario | None = None,
     *,
@@ -168,7 +168,9 @@ def uub_constants(
         raise OptionError("seed", seed, "must be an integer >= 0")
     if isinstance(search_starts, bool) or not isinstance(search_starts, int) or search_starts < 0:
         raise OptionError("search_starts", search_starts, "must be an integer >= 0")
-    cl = loop or ClosedLoop()
+    if not isinstance(loop, ClosedLoop):
+        raise ArgumentTypeError("loop", loop, "a ClosedLoop (stability.ClosedLoop(robot=...))")
+    cl = loop
     dom = domain or Domain()
     sc = scenario or Scenario()
     rng = np.random.default_rng(seed)

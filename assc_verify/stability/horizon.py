@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from assc_verify._check import integer, real_number, seed_list
 from assc_verify.errors import OptionError
+from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -110,8 +111,10 @@ def _bootstrap_mean(x: Array, seed: int = 0) -> tuple[float, float] | None:
     return seed_interval(lambda idx: seed_means(x, idx), len(x), seed)
 
 
-def seed_horizon(seed: int, duration: float = DURATION, start: float = START, window: float = WINDOW) -> SeedHorizon:
-    """One seed's run and its numbers (the report runs each seed as a job of its own)."""
+def seed_horizon(
+    seed: int, duration: float = DURATION, start: float = START, window: float = WINDOW, *, robot: Robot
+) -> SeedHorizon:
+    """One seed's ASSC run on ``robot`` and its numbers (the report runs each seed as a job of its own)."""
     from assc_verify.control import make_controller
     from assc_verify.simulation.metrics import psi_true
     from assc_verify.simulation.run import simulate
@@ -119,11 +122,11 @@ def seed_horizon(seed: int, duration: float = DURATION, start: float = START, wi
 
     t0 = time.perf_counter()
     ctrl = make_controller("assc")
-    run = simulate(ctrl, Scenario(duration=duration, seed=seed))
+    run = simulate(ctrl, Scenario(duration=duration, seed=seed), robot=robot)
     res = run.result
     t = res.t
     wn = np.linalg.norm(res.W, axis=1)
-    psi = psi_true(res, ctrl.gains.L2)
+    psi = psi_true(res, ctrl.gains.L2, robot=robot)
     assert psi is not None  # ASSC logs z, dz
     approx = np.linalg.norm(psi - res.signals["psi_hat"], axis=1)
     fit = t >= start
@@ -160,18 +163,23 @@ def long_horizon(
     start: float = START,
     window: float = WINDOW,
     workers: int | None = None,
+    robot: Robot,
 ) -> LongHorizon:
-    """ASSC on the paper's scenario for ``duration`` seconds, once per disturbance seed (see the module docstring).
+    """ASSC on the paper's scenario on ``robot`` for ``duration`` seconds, once per disturbance seed (see the module
+    docstring).
 
     Args:
         duration: the horizon [s], at least ``start`` plus two windows.
         seeds: the disturbance seeds.
         start, window: where the drift's fit and the early window start, and the windows' length [s].
         workers: processes the seeds are spread over (default: the machine's cores, at most the seeds).
+        robot: the robot (pickled to the worker processes).
 
     Raises:
         OptionError: a horizon too short for the windows, no seed, or bad numbers (each named).
     """
+    import functools
+
     from assc_verify._workers import WorkerPool, default_workers
 
     duration = real_number("duration", duration)
@@ -186,7 +194,7 @@ def long_horizon(
     t0 = time.perf_counter()
     k = len(seeds)
     with WorkerPool(n) as pool:
-        runs = pool.map(seed_horizon, seeds, [duration] * k, [start] * k, [window] * k)
+        runs = pool.map(functools.partial(seed_horizon, robot=robot), seeds, [duration] * k, [start] * k, [window] * k)
     return assemble(runs, duration, start, window, time.perf_counter() - t0)
 
 

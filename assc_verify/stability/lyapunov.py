@@ -35,6 +35,7 @@ from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI, CasadiOps
 from assc_verify.kinematics.references import reference_source
+from assc_verify.robot import Robot, require_robot
 
 Array = NDArray[np.float64]
 OUTPUTS = (
@@ -71,21 +72,19 @@ class ClosedLoop:
 
     Args:
         controller: the ASSC controller (gains, fuzzy shapes).
-        robot: the plant and the nominal model: its dynamics model with its nominal parameters (default the
-            paper's robot, :func:`assc_verify.robots.scorbot.robot.scorbot`, eq. 18).
+        robot: the plant and the nominal model: its dynamics model with its nominal parameters (keyword only; eq.
+            (18) on the paper's robot).
         reference: the joint reference (default the robot's own path through
             :func:`~assc_verify.kinematics.references.reference_source`: eq. (19) by the closed-form IK on the
             paper's robot).
     """
 
     controller: ASSC = field(default_factory=ASSC)
-    robot: Any = None
+    robot: Robot = field(kw_only=True)
     reference: Any = None
 
     def __post_init__(self) -> None:
-        from assc_verify.robots.scorbot.robot import paper_robot
-
-        self.robot = robot = paper_robot(self.robot)
+        self.robot = robot = require_robot(self.robot)
         if self.reference is None:
             self.reference = reference_source(robot, None)
         c = self.controller

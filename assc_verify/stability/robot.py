@@ -107,7 +107,7 @@ def robot_stability(
     """Constants and counterexample search (module docstring) for n-joint ASSC on ``robot``."""
     integer("samples", samples, 10, 10_000_000)
     integer("seed", seed, 0)
-    cl = ClosedLoop(controller or ASSC(), robot, reference)
+    cl = ClosedLoop(controller or ASSC(), robot=robot, reference=reference)
     c, g, n, nw = cl.controller, cl.controller.gains, cl.n, cl.nw
     dom, sc = dataclasses.replace(domain or Domain(), t_max=reference.period), scenario or Scenario()
     consts = uub_constants(cl, dom, sc, seed=seed)

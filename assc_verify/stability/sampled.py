@@ -1,7 +1,7 @@
 """The sampled-data limit: the largest zero-order-hold control period that keeps the loop stable, on any robot.
 
-The robot is the paper's Scorbot-ER by default, or any :class:`~assc_verify.robot.Robot`: its dynamics model is
-the plant of both routes, its own joint reference gives the frozen points.
+The robot is any :class:`~assc_verify.robot.Robot` (the caller's; the paper's Scorbot-ER in the paper's report): its
+dynamics model is the plant of both routes, its own joint reference gives the frozen points.
 
 Two independent routes:
 
@@ -33,6 +33,7 @@ import numpy as np
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
+from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.result import DivergenceError
 from assc_verify.simulation.scenario import Scenario
@@ -58,14 +59,7 @@ class SampledLimit:
         return asdict(self)
 
 
-def _robot(robot: Any) -> Any:
-    """The robot of a study: ``robot`` (checked to be a Robot), or the paper's for None."""
-    from assc_verify.robots.scorbot.robot import paper_robot
-
-    return paper_robot(robot)
-
-
-def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: float, robot: Any = None) -> bool:
+def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: float, robot: Robot) -> bool:
     sc = dataclasses.replace(base, control_period=period)
     try:
         r = run_reference(controller, sc, robot=robot)
@@ -82,10 +76,10 @@ def simulated_limit(
     step: float = 5e-5,
     max_period: float = 0.02,
     e_tol: float = 0.1,
-    robot: Any = None,
+    robot: Robot,
 ) -> tuple[float, float]:
     """(largest stable period, smallest unstable period) by bisection on multiples of ``step`` [s], on the
-    reference engine with ``robot`` (default the paper's)."""
+    reference engine with ``robot``."""
     base = Scenario(duration=horizon, step=step, log_interval=0.01)
     lo, hi = 1, int(round(max_period / step))
     if not _stable_run(controller, lo * step, base, e_tol, robot):
@@ -160,11 +154,11 @@ def _sampled_map(controller: Controller, robot: Any, substeps: int = 8) -> ca.Fu
     return _MAPS[key]
 
 
-def reference_points(points: int, robot: Any = None, duration: float = 50.0) -> np.ndarray:
+def reference_points(points: int, robot: Robot, duration: float = 50.0) -> np.ndarray:
     """``points`` frozen reference points phi_d (points, n) [rad], evenly spaced in time over ``duration`` [s] of
     the robot's own reference: the Newton IK of its task where it has a closed form (the paper's circle on the
     paper's robot), else the Fourier series of its Newton IK."""
-    robot = _robot(robot)
+    robot = require_robot(robot)
     if robot.reference is not None:
         return sample_trajectory(duration=duration, rate=points / duration, robot=robot).phi[:points]
     from assc_verify.kinematics.references import default_path, fourier_reference
@@ -173,10 +167,9 @@ def reference_points(points: int, robot: Any = None, duration: float = 50.0) -> 
     return robot.angle_map.phi_from_q(q)
 
 
-def spectral_radius(controller: Controller, period: float, robot: Any, points: np.ndarray) -> float:
-    """Largest spectral radius of the linearised sampled loop over the reference points (N, n); robot None is
-    the paper's."""
-    robot = _robot(robot)
+def spectral_radius(controller: Controller, period: float, robot: Robot, points: np.ndarray) -> float:
+    """Largest spectral radius of the linearised sampled loop on ``robot`` over the reference points (N, n)."""
+    robot = require_robot(robot)
     worst = 0.0
     f = _sampled_map(controller, robot)
     for phid in points:
@@ -185,9 +178,9 @@ def spectral_radius(controller: Controller, period: float, robot: Any, points: n
     return worst
 
 
-def linearised_limit(controller: Controller, robot: Any = None, *, points: int = 4, max_period: float = 0.02) -> float:
+def linearised_limit(controller: Controller, robot: Robot, *, points: int = 4, max_period: float = 0.02) -> float:
     """Largest period with spectral radius < 1 at every frozen reference point (bisection, 1e-7 s)."""
-    robot = _robot(robot)
+    robot = require_robot(robot)
     pts = reference_points(points, robot)
     lo, hi = 1e-6, max_period
     if spectral_radius(controller, hi, robot, pts) < 1.0:
@@ -202,10 +195,10 @@ def linearised_limit(controller: Controller, robot: Any = None, *, points: int =
 
 
 def sampled_limit(
-    name: str, *, horizon: float = 1.0, step: float = 5e-5, paper_period: float = 0.01, robot: Any = None
+    name: str, *, horizon: float = 1.0, step: float = 5e-5, paper_period: float = 0.01, robot: Robot
 ) -> SampledLimit:
-    """Both routes for one controller (``assc`` or ``asc``) on ``robot`` (default the paper's)."""
-    robot = _robot(robot)
+    """Both routes for one controller (``assc`` or ``asc``) on ``robot``."""
+    robot = require_robot(robot)
     c = make_controller(name)
     sim, unstable = simulated_limit(c, horizon=horizon, step=step, robot=robot)
     lin = linearised_limit(c, robot)

@@ -9,10 +9,12 @@ from assc_verify.cli.exits import EXIT_FINDING, EXIT_OK
 
 
 def run(args: argparse.Namespace) -> int:
+    from assc_verify.cli.inputs import robot_of
     from assc_verify.control import make_controller
     from assc_verify.experiment.emulate import run_experiment
     from assc_verify.experiment.hardware import DigitalLoop, Effects, ExperimentSetup, Hardware
 
+    robot = robot_of(args)
     ctrl = make_controller(args.controller)
     hw = Hardware(encoder_counts=args.counts, supply_voltage=args.supply)
     loop = DigitalLoop(period=args.period, delay=args.delay, velocity_filter_hz=args.velocity_filter,
@@ -25,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
         plot_dir = prepare_out_dir(args.plot, option="plot")
     if not args.json:
         fmt.note(f"emulating {ctrl.name} for {args.duration:g} s at a {args.period:g} s period ...")
-    ex = run_experiment(ctrl, setup=setup, hardware=hw, loop=loop, effects=effects)
+    ex = run_experiment(ctrl, setup=setup, hardware=hw, loop=loop, effects=effects, robot=robot)
     s = ex.summary()
     if args.plot is not None:
         from assc_verify.experiment.hardware import PAPER_BOUNDS

@@ -31,15 +31,12 @@ def load_change(text: str | None, duration: float) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from assc_verify.robots.scorbot.robot import named_robot, scorbot
+    from assc_verify.cli.inputs import robot_of
     from assc_verify.simulation import Scenario
     from assc_verify.simulation.run import execute, plan
 
-    if args.robot is not None and args.urdf is not None:
-        raise OptionError("robot", args.robot, "give --robot or --urdf, not both")
     # the robot first: a user's law is checked on the robot it will run on, its own n joints
-    which = args.robot if args.robot is not None else args.urdf
-    target = named_robot(which) if which is not None else scorbot()
+    target = robot_of(args)
     ctrl = law_from_spec(args.controller, target)
     t_load, factor = load_change(args.load_change, args.duration)
     sc = Scenario(

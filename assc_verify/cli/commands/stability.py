@@ -51,14 +51,18 @@ def run(args: argparse.Namespace) -> int:
     _options_that_apply(args)
     if args.lyapunov is not None or args.controller is not None:
         return _candidate(args)
+    from assc_verify.cli.inputs import is_default, robot_of
+
     dom = Domain(e_max=args.e_max, de_max=args.de_max)
-    if args.robot is not None:
+    robot = robot_of(args)
+    if not is_default(robot):
         if args.certify:
             from assc_verify.errors import OptionError
 
             raise OptionError("--certify", args.robot, "certifies the paper's robot only (leave out --robot)")
-        return _robot(args, dom)
+        return _robot(args, dom, robot)
     res = analyse(
+        robot=robot,
         examples=args.examples, seed=args.seed, sampled=not args.skip_sampled, domain=dom, progress=fmt.progress,
         certify=args.certify, certify_boxes=args.boxes,
     )  # fmt: skip
@@ -70,12 +74,10 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _robot(args: argparse.Namespace, dom: Any) -> int:
+def _robot(args: argparse.Namespace, dom: Any, robot: Any) -> int:
     from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.robots.scorbot.robot import named_robot
     from assc_verify.stability.robot import robot_stability
 
-    robot = named_robot(args.robot)
     reference = fourier_reference(robot, default_path(robot))  # a path it cannot follow is refused first
     inconsistent_links(robot.source, robot)
     if not args.json:
@@ -95,9 +97,8 @@ def _candidate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from assc_verify.cli.exits import EXIT_FINDING
-    from assc_verify.cli.inputs import law_from_spec
+    from assc_verify.cli.inputs import law_from_spec, robot_of
     from assc_verify.errors import OptionError
-    from assc_verify.robots.scorbot.robot import named_robot, scorbot
     from assc_verify.stability.candidate import Region, certify_decrease, load_candidate, search_decrease
 
     if args.lyapunov is None or args.controller is None:
@@ -108,7 +109,7 @@ def _candidate(args: argparse.Namespace) -> int:
         from assc_verify.files import prepare_out_dir
 
         plot_dir = prepare_out_dir(args.plot, option="plot")
-    robot = named_robot(args.robot) if args.robot is not None else scorbot()
+    robot = robot_of(args)
     law = law_from_spec(args.controller, robot)  # a user's law checked on this robot, its own n joints
     V = load_candidate(args.lyapunov)
     setpoint = None

@@ -1,4 +1,5 @@
-"""``assc-verify trajectory``: the joint references of the paper's circle, eq. (19), by the CasADi IK."""
+"""``assc-verify trajectory``: the joint references of a robot's task by the CasADi IK (the paper's circle, eq. (19),
+on the paper's robot)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from assc_verify.errors import OptionError
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from assc_verify.cli.inputs import robot_of
     from assc_verify.files import check_output_path, write_user_text
     from assc_verify.trajectory import sample_trajectory
 
@@ -21,7 +23,8 @@ def run(args: argparse.Namespace) -> int:
         if Path(args.out).is_dir():
             raise OptionError("--out", args.out, "is a directory; give a file name")
         check_output_path(args.out, "--out")  # before the IK runs
-    traj = sample_trajectory(duration=args.duration, rate=args.rate, elbow=args.elbow)
+    robot = robot_of(args)
+    traj = sample_trajectory(duration=args.duration, rate=args.rate, elbow=args.elbow, robot=robot)
     if args.out is not None:
         header, data = traj.csv_rows()
         text = io.StringIO()
