@@ -97,7 +97,7 @@ def plugin(name: str) -> RobotPlugin:
 def _load(ep: metadata.EntryPoint) -> RobotPlugin:
     from assc_verify.dynamics.user import user_failure
 
-    spec = f"{ep.value} (robot plug-in {ep.name})"
+    spec = f"{ep.name} ({ep.value})"
     try:
         obj = ep.load()
     except BaseException as exc:  # a plug-in's own failure, named with it (a real Ctrl-C passes as itself)
@@ -123,7 +123,7 @@ def build(p: RobotPlugin) -> Robot:
     """
     from assc_verify.dynamics.user import user_failure
 
-    spec = f"robot plug-in {p.name}"
+    spec = p.name
     try:
         robot = p.build()
     except BaseException as exc:  # the plug-in's failure, named with it (an AsscError passes as itself)
@@ -173,15 +173,43 @@ def default_robot() -> Robot:
 
 
 def robot_plugin(robot: Robot) -> RobotPlugin | None:
-    """The plug-in that builds ``robot`` (a robot with the same model digest), or None for a bare URDF's."""
+    """The plug-in that builds ``robot`` (a robot of its name, or of a file it owns, with the same model digest as
+    its own), or None for a bare URDF's (the same file loaded by :func:`~assc_verify.robot.load_robot` under its own
+    name is not the plug-in's robot: the plug-in's claims are about its robot, not about any model of that file)."""
     for found in installed():
-        p = plugin(found.name)
+        try:
+            p = plugin(found.name)
+        except Exception:  # noqa: BLE001 - a plug-in that fails to load owns no robot; `robots` says why
+            continue
+        named = robot.name == p.name or (p.owns is not None and p.owns(Path(robot.source)))
+        if not named:
+            continue
         try:
             if build(p).digest == robot.digest:
                 return p
         except Exception:  # noqa: BLE001 - a plug-in that fails to build owns no robot; `robots` says why
             continue
     return None
+
+
+def plugin_parts(robot: Robot) -> tuple[Any, ...]:
+    """The claims the robot's plug-in brings (its ``parts()``, each an ``assc_verify.claims.Part``, which
+    :func:`assc_verify.claims.register_part` checks), or none for a robot no plug-in builds.
+
+    Raises:
+        UserModelError: ``parts()`` fails.
+    """
+    from assc_verify.dynamics.user import user_failure
+
+    p = robot_plugin(robot)
+    if p is None or p.parts is None:
+        return ()
+    spec = p.name
+    try:
+        parts = tuple(p.parts())
+    except BaseException as exc:  # the plug-in's failure, named with it (a real Ctrl-C passes as itself)
+        raise user_failure(spec, "listing its parts", exc, "robot plug-in") from exc
+    return parts
 
 
 def describe() -> list[dict[str, Any]]:
@@ -214,5 +242,6 @@ __all__ = [
     "resolve",
     "default_robot",
     "robot_plugin",
+    "plugin_parts",
     "describe",
 ]

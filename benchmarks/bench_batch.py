@@ -12,6 +12,7 @@ import statistics
 
 from _targets import target_line
 
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import batch
 
@@ -22,7 +23,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    rows, wall = batch(args.controller, Scenario(), seeds=range(args.runs), workers=args.workers)
+    rows, wall = batch(args.controller, Scenario(), seeds=range(args.runs), workers=args.workers, robot=scorbot())
     rms = [r["rms_error"] for r in rows]
     after = [r["max_error_after_convergence"] for r in rows]
     print(

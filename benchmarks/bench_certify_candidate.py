@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from assc_verify.control import load_controller
-from assc_verify.robots.scorbot.robot import named_robot
+from assc_verify.plugins import resolve
 from assc_verify.stability.candidate import Region, certify_decrease, load_candidate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--boxes", type=int, default=20_000, help="box budget per region")
     args = ap.parse_args()
-    arm = named_robot(str(ROOT / "urdf" / "two_link_planar.urdf"))
+    arm = resolve(str(ROOT / "urdf" / "two_link_planar.urdf"))
     law = load_controller(f"{LAWS / 'pd_gravity.py'}:pd_gravity", arm)
     cases = [
         ("energy", "phi = (0.5, 0.3), ||dq|| >= 0.1", (0.5, 0.3), (0.5, 0.3), 0.1),

@@ -16,6 +16,7 @@ import argparse
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability import ClosedLoop, find_counterexample, uub_constants
 from assc_verify.stability.certified import certify_slice, certify_uub, combine
 
@@ -23,7 +24,7 @@ from assc_verify.stability.certified import certify_slice, certify_uub, combine
 def slices(n: int, boxes: int, workers: int) -> tuple[list, float]:
     t0 = time.perf_counter()
     if workers == 1:
-        parts = [certify_slice(k, n, boxes) for k in range(n)]
+        parts = [certify_slice(k, n, boxes, robot=scorbot()) for k in range(n)]
     else:
         with ProcessPoolExecutor(workers) as pool:
             parts = list(pool.map(certify_slice, range(n), [n] * n, [boxes] * n))
@@ -36,7 +37,7 @@ def main() -> None:
     ap.add_argument("--slices", type=int, default=2, help="slices of t (the report's default)")
     ap.add_argument("--budgets", default="1000,2000,4000,8000", help="total budgets to compare on 2 workers")
     args = ap.parse_args()
-    loop = ClosedLoop()
+    loop = ClosedLoop(robot=scorbot())
     c = uub_constants(loop)
     ce = find_counterexample(loop, c, beta=None, region="corrected", eta1=c.eta1, examples=40)
     for workers in (1, 2):

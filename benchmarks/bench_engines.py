@@ -142,7 +142,7 @@ def main() -> None:
         f" ({r.info['reference_blocks_reused']} blocks of tables reused); real-time factor {sc.duration / w:.1f}"
     )
     t = time.perf_counter()
-    run_reference(c, Scenario(duration=args.reference_duration))
+    run_reference(c, Scenario(duration=args.reference_duration), robot=scorbot())
     wr = time.perf_counter() - t
     rtf = args.reference_duration / wr
     print(f"reference engine, {args.reference_duration:g} s: {wr:.2f} s, real-time factor {rtf:.3f}")

@@ -20,6 +20,7 @@ from assc_verify.control import make_controller
 from assc_verify.experiment.analysis import largest_stable_period, spectral_radius, stability_map
 from assc_verify.experiment.emulate import run_experiment
 from assc_verify.experiment.loop import experiment_engine
+from assc_verify.robots.scorbot.robot import scorbot
 
 TARGET_S = 2.0
 
@@ -33,30 +34,32 @@ def main() -> None:
     print(f"machine: {os.cpu_count()} cores; compiled-code cache: {cache_dir()}")
     c = make_controller(args.controller)
     t = time.perf_counter()
-    eng = experiment_engine(c, 50)
+    eng = experiment_engine(c, 50, robot=scorbot())
     print(f"loop build: {time.perf_counter() - t:.2f} s (C compilation {eng.compile_time_s:.2f} s, "
           f"from cache: {eng.block.cached})")  # fmt: skip
-    run_experiment(c)  # warm start simulation and first call
+    run_experiment(c, robot=scorbot())  # warm start simulation and first call
     walls = []
     for _ in range(args.repeat):
-        ex = run_experiment(c)
+        ex = run_experiment(c, robot=scorbot())
         walls.append(ex.run.wall_time_s)
     w = statistics.median(walls)
     print(f"50 s emulated experiment, 0.01 s period, 50 RK4 steps per period: loop {w:.3f} s "
           f"(median of {args.repeat}; whole call {ex.wall_time_s:.3f} s); target {TARGET_S:g} s, "
           f"ratio {w / TARGET_S:.2f}")  # fmt: skip
     t = time.perf_counter()
-    spectral_radius(c)
+    spectral_radius(c, robot=scorbot())
     first = time.perf_counter() - t
     t = time.perf_counter()
-    rho = spectral_radius(c)
+    rho = spectral_radius(c, robot=scorbot())
     print(f"spectral radius at 0.01 s: {rho:.3f} in {time.perf_counter() - t:.3f} s (first call {first:.2f} s)")
     t = time.perf_counter()
-    Ts = largest_stable_period(c)
+    Ts = largest_stable_period(c, robot=scorbot())
     print(f"largest stable period {Ts * 1e3:.3g} ms, found in {time.perf_counter() - t:.2f} s")
     if args.map:
         t = time.perf_counter()
-        stability_map(c, [1e-3, 2e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.5e-2], [2.0, 3.0, 5.0, 8.0, 12.0, 25.0])
+        stability_map(
+            c, [1e-3, 2e-3, 3e-3, 5e-3, 7e-3, 1e-2, 1.5e-2], [2.0, 3.0, 5.0, 8.0, 12.0, 25.0], robot=scorbot()
+        )
         print(f"(period, K) map, 7 x 6 cells: {time.perf_counter() - t:.1f} s")
 
 

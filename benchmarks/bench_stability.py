@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from _targets import target_line
 
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability import ClosedLoop, uub_constants
 
 
@@ -26,7 +27,7 @@ def main() -> None:
     ap.add_argument("--profiles", default="ci")
     args = ap.parse_args()
     t = time.perf_counter()
-    loop = ClosedLoop()
+    loop = ClosedLoop(robot=scorbot())
     build = time.perf_counter() - t
     c = uub_constants(loop)
     n = args.states

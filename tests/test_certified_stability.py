@@ -13,6 +13,7 @@ import pytest
 
 from assc_verify.certify.bnb import BoundResult
 from assc_verify.errors import ArgumentTypeError, OptionError
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability import ClosedLoop, analyse, find_counterexample, uub_constants
 from assc_verify.stability.certified import (
     certify_eps,
@@ -27,7 +28,7 @@ SLICE = (43.0, 45.0)  # around where the search's eps_m is attained (t = 43.97 s
 
 @pytest.fixture(scope="module")
 def loop_constants():
-    loop = ClosedLoop()
+    loop = ClosedLoop(robot=scorbot())
     return loop, uub_constants(loop)
 
 
@@ -40,7 +41,7 @@ def eps_slice(loop_constants):
 @pytest.fixture(scope="module")
 def result():
     """The stability analysis with the certificate, eps_m's branch and bound on a small budget."""
-    return analyse(examples=60, sampled=False, certify=True, certify_boxes=300)
+    return analyse(examples=60, sampled=False, certify=True, certify_boxes=300, robot=scorbot())
 
 
 def test_the_certified_eps_bound_holds_at_random_states_of_its_slice(loop_constants, eps_slice) -> None:
@@ -164,12 +165,15 @@ def test_the_fuzzy_floor_is_below_every_gain_the_law_computes(loop_constants) ->
 def test_bad_inputs_are_refused_by_name(loop_constants) -> None:
     loop, c = loop_constants
     cases = {
-        "slice": (lambda: certify_slice(2, 2, 10), "slice"),
-        "slices": (lambda: certify_slice(0, 0, 10), "slices"),
+        "slice": (lambda: certify_slice(2, 2, 10, robot=scorbot()), "slice"),
+        "slices": (lambda: certify_slice(0, 0, 10, robot=scorbot()), "slices"),
         "t_range": (lambda: certify_eps(loop, c, t_range=(10.0, 5.0), max_boxes=5), "t_range"),
         "t_range beyond the domain": (lambda: certify_eps(loop, c, t_range=(0.0, 60.0), max_boxes=5), "t_range"),
         "max_boxes": (lambda: certify_eps(loop, c, max_boxes=0), "max_boxes"),
-        "certified_eps": (lambda: analyse(examples=1, sampled=False, certified_eps=[1.0]), "certified_eps"),
+        "certified_eps": (
+            lambda: analyse(examples=1, sampled=False, certified_eps=[1.0], robot=scorbot()),
+            "certified_eps",
+        ),
     }
     for what, (call, option) in cases.items():
         with pytest.raises((OptionError, ArgumentTypeError)) as info:
@@ -181,4 +185,4 @@ def test_bad_inputs_are_refused_by_name(loop_constants) -> None:
     with pytest.raises(OptionError) as info:
         counterexample_box(loop, c, dataclasses.replace(ce, W_hat=[]), eta1=c.eta1)
     assert info.value.option == "counterexample"
-    assert isinstance(certify_slice(0, 50, 3), BoundResult)
+    assert isinstance(certify_slice(0, 50, 3, robot=scorbot()), BoundResult)

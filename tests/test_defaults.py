@@ -14,6 +14,7 @@ import pytest
 
 from assc_verify.control import BUILT_IN, make_controller
 from assc_verify.control.laws import ASCGains, ASSCGains, CTCGains, PDGGains, SMCGains
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 
 # Sec. 3.1: L1 = I, L2 = 5 I, K = 25 I, k = 0.01, K1 = 1, K2 = 0.5, b_j = 10; F is not given (assumed 10)
@@ -63,7 +64,7 @@ def test_fixed_laws_have_no_weights(name: str) -> None:
 
     c = make_controller(name)
     assert not c.adaptive and c.weight_count(3) == 0 and c.initial_weights(3).shape == (0,)
-    run = simulate(c, Scenario(duration=0.1))
+    run = simulate(c, Scenario(duration=0.1), robot=scorbot())
     assert run.result.W.shape == (run.result.t.size, 0) and run.metrics.final_weight_norm == 0.0
 
 

@@ -48,13 +48,14 @@ from assc_verify.errors import OptionError
 from assc_verify.experiment.emulate import run_experiment, warm_start_weights
 from assc_verify.experiment.hardware import ExperimentSetup
 from assc_verify.report.sentences import render
+from assc_verify.robots.scorbot.robot import scorbot
 
 ASSC = make_controller("assc")
 
 
 @pytest.fixture(scope="module")
 def experiment():
-    return run_experiment(ASSC, setup=ExperimentSetup(duration=3.0))
+    return run_experiment(ASSC, setup=ExperimentSetup(duration=3.0), robot=scorbot())
 
 
 @pytest.fixture(scope="module")
@@ -64,14 +65,14 @@ def steps(experiment):
 
 @pytest.fixture(scope="module")
 def single(tmp_path_factory):
-    return generate_c(ASSC, "single", tmp_path_factory.mktemp("single"))
+    return generate_c(ASSC, "single", tmp_path_factory.mktemp("single"), robot=scorbot())
 
 
 @pytest.mark.parametrize("name", ["assc", "asc"])
 def test_double_precision_c_equals_the_library(name: str, tmp_path) -> None:
     ctrl = make_controller(name)
-    ex = run_experiment(ctrl, setup=ExperimentSetup(duration=3.0))
-    code = generate_c(ctrl, "double", tmp_path)
+    ex = run_experiment(ctrl, setup=ExperimentSetup(duration=3.0), robot=scorbot())
+    code = generate_c(ctrl, "double", tmp_path, robot=scorbot())
     st = recorded_inputs(ctrl, ex)
     err = relative_errors(c_outputs(HostStep(code), st), reference_outputs(code, st))
     assert max(err.values()) <= DOUBLE_RTOL, err
@@ -85,7 +86,7 @@ def test_single_precision_deviation_is_measured_and_small(single, steps) -> None
 
 
 def test_a_swapped_weight_index_is_caught(tmp_path, steps) -> None:
-    code = generate_c(ASSC, "single", tmp_path)
+    code = generate_c(ASSC, "single", tmp_path, robot=scorbot())
     src = code.files[0].read_text()
     a = re.search(r"arg\[4\]\? arg\[4\]\[3\] : 0", src)
     b = re.search(r"arg\[4\]\? arg\[4\]\[4\] : 0", src)
@@ -116,9 +117,11 @@ def test_the_wrapper_names_every_argument_with_its_meaning(single) -> None:
 
 
 def test_the_double_c_in_a_python_loop_reproduces_the_compiled_emulation(tmp_path) -> None:
-    W0 = warm_start_weights(ASSC)
-    ref = run_experiment(ASSC, setup=ExperimentSetup(duration=3.0)).run
-    got = run_with_step(ASSC, HostStep(generate_c(ASSC, "double", tmp_path)), duration=3.0, W0=W0)
+    W0 = warm_start_weights(ASSC, robot=scorbot())
+    ref = run_experiment(ASSC, setup=ExperimentSetup(duration=3.0), robot=scorbot()).run
+    got = run_with_step(
+        ASSC, HostStep(generate_c(ASSC, "double", tmp_path, robot=scorbot())), duration=3.0, W0=W0, robot=scorbot()
+    )
     assert np.abs(got.phi - ref.phi).max() <= 1e-12
     assert np.abs(got.signals["duty"] - ref.signals["duty"]).max() <= 1e-12
     # one result type: the same fields, the reference and the law's torque among them
@@ -140,10 +143,10 @@ def test_output_comparison_objects_to_a_difference() -> None:
 
 def test_bad_precision_is_refused(tmp_path) -> None:
     with pytest.raises(OptionError, match="precision"):
-        generate_c(ASSC, "half", tmp_path)
+        generate_c(ASSC, "half", tmp_path, robot=scorbot())
     (tmp_path / "file").write_text("")
     with pytest.raises(OptionError, match="out"):
-        generate_c(ASSC, "single", tmp_path / "file")
+        generate_c(ASSC, "single", tmp_path / "file", robot=scorbot())
 
 
 def test_cli_codegen(tmp_path, capsys) -> None:
@@ -227,7 +230,7 @@ def test_target_check_fails_when_the_target_computes_something_else(single, step
 
 
 def test_check_codegen_reports_the_missing_toolchain_or_the_target(tmp_path, experiment) -> None:
-    res = check_codegen(ASSC, "single", tmp_path, experiment=experiment, target_steps=3)
+    res = check_codegen(ASSC, "single", tmp_path, experiment=experiment, target_steps=3, robot=scorbot())
     if missing_tools():
         assert res.target is None and "scripts/embedded-check" in res.target_note
     else:
@@ -284,7 +287,7 @@ def test_the_generated_c_of_another_robot_reproduces_its_emulation(tmp_path) -> 
     ur5 = load_robot("ur5")
     pdg = make_controller("pdg")
     ex = run_experiment(pdg, setup=ExperimentSetup(duration=0.5), robot=ur5)
-    code = generate_c(pdg, "double", tmp_path, ur5)
+    code = generate_c(pdg, "double", tmp_path, robot=ur5)
     assert code.sizes["q"] == code.sizes["duty"] == 6 and code.sizes["model"] == ur5.dynamics.nominal.size
     got = run_with_step(pdg, HostStep(code), duration=0.5, robot=ur5)
     assert np.abs(got.phi - ex.run.phi).max() <= 1e-12

@@ -71,7 +71,7 @@ def _paper_P(ctrl, loop: DigitalLoop, a: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def default_run():
-    return run_experiment("assc")
+    return run_experiment("assc", robot=scorbot())
 
 
 # ----------------------------------------------------------------------------- the motor
@@ -145,7 +145,9 @@ def test_the_experiment_returns_the_simulations_result_type(default_run) -> None
     assert np.array_equal(r.t, np.arange(5001) * 0.01) and np.all(r.tau_d == 0)
     for k, cols in (("duty", 3), ("duty_raw", 3), ("counts", 3), ("current", 3), ("energy", 9), ("phi_meas", 3)):
         assert r.signals[k].shape == (5001, cols), k
-    off = run_experiment("asc", setup=ExperimentSetup(duration=0.5), effects=Effects().without("encoder")).run
+    off = run_experiment(
+        "asc", setup=ExperimentSetup(duration=0.5), effects=Effects().without("encoder"), robot=scorbot()
+    ).run
     assert "counts" not in off.signals and off.signals["duty"].shape == (51, 3)
 
 
@@ -153,12 +155,13 @@ def test_the_experiment_refuses_a_run_shorter_than_a_period_and_a_loop_built_for
     with pytest.raises(OptionError, match="duration.*shorter than one control period"):
         experiment_scenario(0.004, DigitalLoop())
     lp = DigitalLoop(substeps=4)
-    eng = experiment_engine(make_controller("pdg"), 4)
+    eng = experiment_engine(make_controller("pdg"), 4, robot=scorbot())
     with pytest.raises(OptionError, match="compiled for pdg"):
-        eng.run(make_controller("asc"), experiment_scenario(0.1, lp), hardware=HW, loop=lp, effects=Effects())
+        eng.run(make_controller("asc"), experiment_scenario(0.1, lp), hardware=HW, loop=lp, effects=Effects(),
+                robot=scorbot())  # fmt: skip
     with pytest.raises(OptionError, match="4 RK4 steps"):
         eng.run(make_controller("pdg"), experiment_scenario(0.1, DigitalLoop()), hardware=HW,
-                loop=DigitalLoop(), effects=Effects())  # fmt: skip
+                loop=DigitalLoop(), effects=Effects(), robot=scorbot())  # fmt: skip
 
 
 def test_velocity_is_the_difference_of_readings(default_run) -> None:
@@ -179,7 +182,7 @@ def test_duty_is_clipped_and_rounded_to_the_pwm_resolution(default_run) -> None:
 
 
 def test_one_period_delay_applies_the_previous_command() -> None:
-    ex = run_experiment("assc", setup=ExperimentSetup(duration=2.0), loop=DigitalLoop(delay=True))
+    ex = run_experiment("assc", setup=ExperimentSetup(duration=2.0), loop=DigitalLoop(delay=True), robot=scorbot())
     d, raw = ex.run.signals["duty"], ex.run.signals["duty_raw"]
     levels = 2.0**HW.pwm_bits
     expected = np.floor(np.clip(raw[:-1], -1, 1) * levels + 0.5) / levels
@@ -191,7 +194,7 @@ def test_the_velocity_filter_smooths_with_its_stated_factor() -> None:
     lp = DigitalLoop(velocity_filter_hz=5.0)
     alpha = 1 - math.exp(-2 * math.pi * 5.0 * 0.01)
     assert lp.filter_alpha == pytest.approx(alpha)
-    ex = run_experiment("assc", setup=ExperimentSetup(duration=1.0), loop=lp)
+    ex = run_experiment("assc", setup=ExperimentSetup(duration=1.0), loop=lp, robot=scorbot())
     q = ex.run.signals["phi_meas"] @ SCORBOT_ANGLE_MAP.T_inv.T
     v = ex.run.signals["dphi_meas"] @ SCORBOT_ANGLE_MAP.T_inv.T
     raw = np.diff(q, axis=0) / 0.01
@@ -201,7 +204,7 @@ def test_the_velocity_filter_smooths_with_its_stated_factor() -> None:
 def test_linear_torque_map_leaves_out_the_back_emf_term() -> None:
     """Same state, two maps: the duties differ by exactly k_e N dq / (V_s - V_drop)."""
     ctrl = make_controller("pdg")
-    eng = experiment_engine(ctrl, 50)
+    eng = experiment_engine(ctrl, 50, robot=scorbot())
     outs = []
     for m in ("model", "linear"):
         lp = DigitalLoop(torque_map=m)
@@ -218,12 +221,17 @@ def test_linear_torque_map_leaves_out_the_back_emf_term() -> None:
 @pytest.mark.parametrize("name", ["assc", "asc", "pdg"])
 def test_ideal_actuator_converges_to_the_continuous_simulation(name: str) -> None:
     ctrl = make_controller(name)
-    sim = simulate(ctrl, Scenario(duration=3.0, disturbance="none")).result
+    sim = simulate(ctrl, Scenario(duration=3.0, disturbance="none"), robot=scorbot()).result
     gaps = []
     for T in (2e-4, 1e-4):
         lp = DigitalLoop(period=T, substeps=4)
-        r = experiment_engine(ctrl, lp.substeps).run(
-            ctrl, experiment_scenario(3.0, lp), hardware=HW, loop=lp, effects=Effects(ideal=True, encoder=False)
+        r = experiment_engine(ctrl, lp.substeps, robot=scorbot()).run(
+            ctrl,
+            experiment_scenario(3.0, lp),
+            hardware=HW,
+            loop=lp,
+            effects=Effects(ideal=True, encoder=False),
+            robot=scorbot(),
         )
         idx = np.searchsorted(r.t, sim.t - 1e-12)
         gaps.append(np.abs(r.phi[idx] - sim.phi).max())
@@ -239,19 +247,21 @@ def test_energy_balances_along_a_run(default_run) -> None:
 
 def test_energy_check_objects_to_a_motor_without_back_emf() -> None:
     """A motor that makes torque but has no back-EMF creates energy; the balance must say so."""
-    ex = run_experiment("assc", setup=ExperimentSetup(duration=5.0), effects=Effects().without("back_emf"))
+    ex = run_experiment(
+        "assc", setup=ExperimentSetup(duration=5.0), effects=Effects().without("back_emf"), robot=scorbot()
+    )
     assert energy_residual(ex.run, ex.hardware, ex.effects) > 1e-3
 
 
 def test_warm_start_uses_the_simulations_last_weights() -> None:
     ctrl = make_controller("assc")
-    W = warm_start_weights(ctrl, 0)
-    sim = simulate(ctrl, Scenario(seed=0)).result
+    W = warm_start_weights(ctrl, 0, robot=scorbot())
+    sim = simulate(ctrl, Scenario(seed=0), robot=scorbot()).result
     assert np.array_equal(W, sim.W[-1]) and np.linalg.norm(W) > 0.01
-    warm = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1))
-    zero = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1, warm_start="zero"))
+    warm = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1), robot=scorbot())
+    zero = run_experiment(ctrl, setup=ExperimentSetup(duration=0.1, warm_start="zero"), robot=scorbot())
     assert np.array_equal(warm.run.W[0], W) and np.all(zero.run.W[0] == 0)
-    assert warm_start_weights(make_controller("ctc")).size == 0
+    assert warm_start_weights(make_controller("ctc"), robot=scorbot()).size == 0
 
 
 def test_summary_has_the_documented_keys(default_run) -> None:
@@ -260,21 +270,21 @@ def test_summary_has_the_documented_keys(default_run) -> None:
               "saturated_fraction", "quantisation_step_rad", "warm_start", "wall_time_s"):  # fmt: skip
         assert k in s
     assert len(s["max_error_after_convergence"]) == 3 and s["quantisation_step_rad"] == HW.joint_resolution
-    short = run_experiment("assc", setup=ExperimentSetup(duration=2.0)).summary()
+    short = run_experiment("assc", setup=ExperimentSetup(duration=2.0), robot=scorbot()).summary()
     assert short["max_error_after_convergence"] is None
 
 
 # ----------------------------------------------------------------------------- stability
 def test_period_jacobian_matches_finite_differences() -> None:
     ctrl = make_controller("assc")
-    eng = experiment_engine(ctrl, 50)
+    eng = experiment_engine(ctrl, 50, robot=scorbot())
     a = hardware_vector(HW, DigitalLoop(), Effects().without("saturation", "pwm", "encoder"))
     P = _paper_P(ctrl, DigitalLoop(period=0.002, substeps=50), a)
     rng = np.random.default_rng(0)
     X = np.concatenate([[0.3, 0.4, -0.2], [0.1, -0.1, 0.2], [0.1, -0.1, 0.05], np.zeros(9)])
     Xc = np.concatenate([0.1 * rng.standard_normal(21), [0.29, 0.39, -0.6], [0.1, -0.1, 0.3], np.zeros(6), [3.0]])
     X = np.concatenate([X, Xc])
-    J = period_jacobian(ctrl, 50, X, P)
+    J = period_jacobian(ctrl, 50, X, P, robot=scorbot())
     step = 1e-6
     cols = [0, 4, 7, N_PLANT + 21, N_PLANT + 25]
     for j in cols:
@@ -287,19 +297,19 @@ def test_period_jacobian_matches_finite_differences() -> None:
 
 def test_linearised_and_simulated_stability_agree_around_the_largest_stable_period() -> None:
     ctrl = make_controller("assc")
-    Ts = largest_stable_period(ctrl)
+    Ts = largest_stable_period(ctrl, robot=scorbot())
     assert 5e-4 < Ts < 5e-3
     for T, expected in ((0.7 * Ts, True), (1.5 * Ts, False)):
         lp = DigitalLoop(period=T)
-        assert (spectral_radius(ctrl, loop=lp) < 1.0) is expected
-        assert stable_by_simulation(ctrl, loop=lp)[0] is expected
+        assert (spectral_radius(ctrl, loop=lp, robot=scorbot()) < 1.0) is expected
+        assert stable_by_simulation(ctrl, loop=lp, robot=scorbot())[0] is expected
 
 
 def test_motors_lengthen_the_stable_period_and_a_smaller_gain_more() -> None:
     ctrl = make_controller("assc")
-    ideal = largest_stable_period(ctrl, effects=Effects(ideal=True))
-    motors = largest_stable_period(ctrl)
-    small_K = largest_stable_period(with_gain(ctrl, 5.0))
+    ideal = largest_stable_period(ctrl, effects=Effects(ideal=True), robot=scorbot())
+    motors = largest_stable_period(ctrl, robot=scorbot())
+    small_K = largest_stable_period(with_gain(ctrl, 5.0), robot=scorbot())
     assert 3e-4 < ideal < motors < small_K
     assert small_K / motors > 4.0  # at least about in proportion to 1/K
 
@@ -329,13 +339,13 @@ def test_the_stable_periods_change_is_attributed_to_the_effects_that_make_it() -
     switched off and with an ideal torque source (two plant formulations of the same thing), to the bisections'
     two brackets (1 %).  The shares add up to the change from none to all (1e-12 s); the gear losses, which change
     no period at all with nothing else on, get a share near zero."""
-    att = period_attribution(make_controller("assc"))
+    att = period_attribution(make_controller("assc"), robot=scorbot())
     assert len(att.periods) == 2 ** len(PERIOD_EFFECTS)
     assert att.none == pytest.approx(att.ideal, rel=2 * att.rtol)
     assert sum(att.shapley.values()) == pytest.approx(att.full - att.none, abs=1e-12)
     assert all(lo <= att.shapley[e] <= hi for e, (lo, hi) in att.shapley_interval.items())
     assert att.alone["gear_losses"] == 0.0 and abs(att.shapley["gear_losses"]) < 0.05 * (att.full - att.none)
-    assert att.full == pytest.approx(largest_stable_period(make_controller("assc")), rel=0.03)
+    assert att.full == pytest.approx(largest_stable_period(make_controller("assc"), robot=scorbot()), rel=0.03)
 
 
 # ----------------------------------------------------------------------------- claims
@@ -462,7 +472,9 @@ def test_bad_hardware_is_refused() -> None:
     with pytest.raises(ParameterError, match="gear_efficiency"):
         Hardware(gear_efficiency=1.5)
     with pytest.raises(ResourceError, match="duration"):
-        run_experiment("assc", setup=ExperimentSetup(duration=3000.0), loop=DigitalLoop(period=1e-5, substeps=4))
+        run_experiment(
+            "assc", setup=ExperimentSetup(duration=3000.0), loop=DigitalLoop(period=1e-5, substeps=4), robot=scorbot()
+        )
 
 
 def test_cli_experiment_json(capsys) -> None:

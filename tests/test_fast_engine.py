@@ -60,7 +60,7 @@ def test_the_signals_are_not_zero() -> None:
 def test_the_compiled_reference_is_the_newton_ik() -> None:
     """Closed-form IK differentiated by CasADi against the Newton IK with exact rates (1e-9)."""
     r = run_fast(make_controller("ctc"), SC)
-    traj = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval)
+    traj = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval, robot=scorbot())
     np.testing.assert_allclose(r.phid, traj.phi, atol=1e-9)
     np.testing.assert_allclose(r.dphid, traj.dphi, atol=1e-9)
     np.testing.assert_allclose(r.ddphid, traj.ddphi, atol=1e-8)
@@ -69,7 +69,7 @@ def test_the_compiled_reference_is_the_newton_ik() -> None:
 def test_reference_function_on_another_circle() -> None:
     path = CirclePath(np.array([0.34, 0.05, 0.42]), 0.03, 20.0, phase=0.3)
     f = circle_reference_function()
-    traj = sample_trajectory(path, duration=2.0, rate=10.0)
+    traj = sample_trajectory(path, duration=2.0, rate=10.0, robot=scorbot())
     p = PaperParameters().as_vector()
     for k, t in enumerate(traj.t):
         phi, dphi, ddphi = (np.asarray(v).ravel() for v in f(t, circle_vector(path), p, -1.0))
@@ -81,7 +81,7 @@ def test_reference_function_on_another_circle() -> None:
 def test_a_path_passed_in_is_followed() -> None:
     path = CirclePath(np.array([0.34, 0.05, 0.42]), 0.03, 20.0)
     r = run_fast(make_controller("ctc"), SC, path=path)
-    traj = sample_trajectory(path, duration=SC.duration, rate=1 / SC.log_interval)
+    traj = sample_trajectory(path, duration=SC.duration, rate=1 / SC.log_interval, robot=scorbot())
     np.testing.assert_allclose(r.phid, traj.phi, atol=1e-9)
 
 
@@ -220,7 +220,7 @@ def test_wall_time_is_the_runs_own_and_the_engine_takes_keywords() -> None:
     eng = compiled_engine(c, robot.dynamics, SC.steps_per_log)
     t0 = time.perf_counter()
     source = CircleIK(paper_circle(), PaperParameters())
-    r = eng.run(scenario=SC, controller=c, model=robot.dynamics, reference=source, phi0=np.asarray(SC.phi0))
+    r = eng.run(scenario=SC, controller=c, robot=robot, reference=source, phi0=np.asarray(SC.phi0))
     assert 0 < r.wall_time_s <= time.perf_counter() - t0
     with pytest.raises(dataclasses.FrozenInstanceError):
         eng.steps_per_log = 2  # type: ignore[misc]
@@ -251,7 +251,7 @@ def test_the_fuzzy_gain_is_one_column_and_the_sliding_variable_three() -> None:
 def test_the_divergence_check_reads_rates_not_angles() -> None:
     """Started on the reference, the arm moves at a few hundredths of a rad/s while its angles are
     about a radian: a divergence rate of 0.5 rad/s stops nothing."""
-    ref = sample_trajectory(duration=0.1, rate=100.0)
+    ref = sample_trajectory(duration=0.1, rate=100.0, robot=scorbot())
     sc = Scenario(duration=5.0, disturbance="none", phi0=tuple(ref.phi[0]), divergence_rate=0.5)
     for name in ("pdg", "ctc"):
         r = run_fast(make_controller(name), sc)

@@ -17,12 +17,13 @@ import pytest
 from assc_verify.claims import CONFIRMED, NOT_CHECKABLE, REFUTED, stability
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.errors import OptionError
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability.horizon import LongHorizon, SeedHorizon, long_horizon
 
 
 @pytest.fixture(scope="module")
 def short():
-    return long_horizon(300.0, (0, 1, 2), workers=2)
+    return long_horizon(300.0, (0, 1, 2), workers=2, robot=scorbot())
 
 
 def test_the_horizons_numbers_are_the_runs(short) -> None:
@@ -32,9 +33,9 @@ def test_the_horizons_numbers_are_the_runs(short) -> None:
     from assc_verify.simulation.scenario import Scenario
 
     ctrl = make_controller("assc")
-    res = simulate(ctrl, Scenario(duration=300.0, seed=1)).result
+    res = simulate(ctrl, Scenario(duration=300.0, seed=1), robot=scorbot()).result
     wn = np.linalg.norm(res.W, axis=1)
-    approx = np.linalg.norm(psi_true(res, ctrl.gains.L2) - res.signals["psi_hat"], axis=1)
+    approx = np.linalg.norm(psi_true(res, ctrl.gains.L2, robot=scorbot()) - res.signals["psi_hat"], axis=1)
     early, late, fit = (res.t >= 100) & (res.t < 200), res.t >= res.t[-1] - 100, res.t >= 100
     s = short.seeds[1]
     assert s.seed == 1 and not s.diverged
@@ -78,7 +79,7 @@ def test_the_claim_judges_growth_against_the_seeds_spread(short) -> None:
 )
 def test_a_horizon_too_short_or_without_seeds_is_refused_by_name(kwargs, named) -> None:
     with pytest.raises(OptionError, match=named):
-        long_horizon(**{"duration": 1000.0, **kwargs})
+        long_horizon(**{"duration": 1000.0, **kwargs}, robot=scorbot())
 
 
 def test_the_report_refuses_a_bad_horizon_before_any_job() -> None:

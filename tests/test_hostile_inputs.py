@@ -23,6 +23,7 @@ import pytest
 from assc_verify.cli import main
 from assc_verify.errors import ArgumentTypeError, AsscError, OptionError, UserModelError
 from assc_verify.model.urdf_io import library_urdf
+from assc_verify.robots.scorbot.robot import scorbot
 
 REPO = Path(__file__).resolve().parents[1]
 TWO_LINK_MODEL = REPO / "docs" / "examples" / "two_link"
@@ -411,7 +412,7 @@ def test_single_precision_mismatch_of_ctc_is_the_friction_sign_and_said(tmp_path
     from assc_verify.control import make_controller
     from assc_verify.embedded.check import SINGLE_RTOL, check_codegen
 
-    res = check_codegen(make_controller("ctc"), "single", tmp_path / "c", target=False)
+    res = check_codegen(make_controller("ctc"), "single", tmp_path / "c", target=False, robot=scorbot())
     flips = res.rate_sign_flips
     assert res.host_rel_error["tau"] > 100 * SINGLE_RTOL  # the mismatch this explains
     assert flips["steps"] > 0 and flips["double_rate_exactly_zero"] > flips["steps"] / 2
@@ -474,10 +475,13 @@ def _api_cases() -> dict[str, tuple[Callable[[], object], str]]:
 
     model = f"{TWO_LINK_MODEL / 'two_link_planar.py'}:dynamics"
     return {
-        "check_codegen of a name": (lambda: check_codegen("assc"), "controller"),  # type: ignore[arg-type]
-        "target_steps=0": (lambda: check_codegen(make_controller("assc"), target_steps=0), "target_steps"),
+        "check_codegen of a name": (lambda: check_codegen("assc", robot=scorbot()), "controller"),  # type: ignore[arg-type]
+        "target_steps=0": (
+            lambda: check_codegen(make_controller("assc"), target_steps=0, robot=scorbot()),
+            "target_steps",
+        ),
         "load_user_model n='2'": (lambda: load_user_model(model, n="2"), "n="),  # type: ignore[arg-type]
-        "simulate path=123": (lambda: simulate("assc", path=123), "path"),
+        "simulate path=123": (lambda: simulate("assc", path=123, robot=scorbot()), "path"),
         "simulation evidence seeds=()": (lambda: simulation.evidence(seeds=()), "seeds"),
         "locked at NaN": (lambda: load_robot("ur5", locked={"shoulder_pan_joint": np.nan}), "locked"),
     }
@@ -516,7 +520,7 @@ def test_a_line_through_the_base_axis_is_a_singularity_with_its_time_and_point()
 
     line = LinePath(np.array([0.3, 0.0, 0.45]), np.array([0.0, 0.0, 0.45]), 10.0)
     with pytest.raises(SingularityError) as info:
-        sample_trajectory(line)
+        sample_trajectory(line, robot=scorbot())
     assert info.value.t is not None and np.allclose(info.value.point, [0.0, 0.0, 0.45], atol=1e-6)
 
 

@@ -14,6 +14,7 @@ from assc_verify.kinematics import CasadiKinematics, IKOptions, PathIK
 from assc_verify.model.pinocchio_model import RigidBodyModel
 from assc_verify.model.urdf_io import example_robot_data_dir
 from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.robots.scorbot.urdf import default_urdf_path, load_scorbot
 from assc_verify.testing import joint_states
 from assc_verify.trajectory import CallablePath, LinePath, sample_trajectory
@@ -86,7 +87,7 @@ def test_ik_round_trip_over_the_workspace(q: np.ndarray, elbow: str) -> None:
 
 def test_path_ik_matches_closed_form_and_derivatives() -> None:
     """CasADi IK vs closed form (1e-13 rad); exact dq, ddq vs central differences of the closed form."""
-    tr = sample_trajectory(duration=50.0, rate=20.0)
+    tr = sample_trajectory(duration=50.0, rate=20.0, robot=scorbot())
     assert np.abs(_CLOSED.solve(tr.p, "up") - tr.q).max() < 1e-13
     h = 1e-4
     from assc_verify.robots.scorbot.reference import paper_circle
@@ -104,7 +105,7 @@ def test_path_ik_matches_closed_form_and_derivatives() -> None:
 def test_line_path_rates_against_differences() -> None:
     """A minimum-jerk line: exact joint rates vs central differences of the joint positions (1e-6)."""
     line = LinePath(np.array([0.30, -0.05, 0.35]), np.array([0.38, 0.08, 0.45]), 4.0)
-    tr = sample_trajectory(line, duration=4.0, rate=2000.0)
+    tr = sample_trajectory(line, duration=4.0, rate=2000.0, robot=scorbot())
     dt = tr.t[1] - tr.t[0]
     fd = (tr.q[2:] - tr.q[:-2]) / (2 * dt)
     assert np.abs(fd - tr.dq[1:-1]).max() < 1e-6
@@ -114,7 +115,7 @@ def test_line_path_rates_against_differences() -> None:
 def test_unreachable_point_names_time_and_reason() -> None:
     far = LinePath(np.array([0.36, 0.0, 0.4]), np.array([0.9, 0.0, 0.4]), 2.0)
     with pytest.raises(UnreachableError, match="exceeds the reach") as info:
-        sample_trajectory(far, duration=2.0, rate=50.0)
+        sample_trajectory(far, duration=2.0, rate=50.0, robot=scorbot())
     assert info.value.t is not None and 0 < info.value.t <= 2.0 and len(info.value.point) == 3
     with pytest.raises(UnreachableError):
         _CLOSED.solve(np.array([0.0, 0.0, 2.0]))
@@ -125,7 +126,7 @@ def test_path_to_the_stretched_arm_is_singular() -> None:
     full = np.array([0.025 + 0.444, 0.0, 0.35])
     line = LinePath(np.array([0.35, 0.0, 0.40]), full, 2.0)
     with pytest.raises(SingularityError, match="singular") as info:
-        sample_trajectory(line, duration=2.0, rate=50.0)
+        sample_trajectory(line, duration=2.0, rate=50.0, robot=scorbot())
     assert info.value.t == pytest.approx(2.0, abs=0.05)
 
 
@@ -139,13 +140,15 @@ def test_path_over_the_base_axis_is_singular() -> None:
         )
     )
     with pytest.raises(SingularityError) as info:
-        sample_trajectory(line, duration=2.0, rate=50.0)
+        sample_trajectory(line, duration=2.0, rate=50.0, robot=scorbot())
     assert info.value.t == pytest.approx(1.0, abs=0.05)
 
 
 def test_joint_limit_violation_names_the_joint() -> None:
     with pytest.raises(JointLimitError, match="shoulder") as info:
-        sample_trajectory(duration=50.0, rate=10.0, elbow="down")
+        sample_trajectory(duration=50.0, rate=10.0, elbow="down", robot=scorbot())
     assert info.value.t is not None
-    tr = sample_trajectory(duration=50.0, rate=10.0, elbow="down", options=IKOptions(enforce_limits=False))
+    tr = sample_trajectory(
+        duration=50.0, rate=10.0, elbow="down", options=IKOptions(enforce_limits=False), robot=scorbot()
+    )
     assert not tr.within_limits and tr.phi[:, 1].min() < np.radians(-35)

@@ -16,6 +16,7 @@ from assc_verify.control.ops import NUMPY
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import simulate
 
@@ -128,7 +129,7 @@ BOUNDS = {"ctc": 1e-10, "smc": 1e-10, "pdg": 0.03, "assc": 5e-5, "asc": 5e-5}
 
 @pytest.mark.parametrize("name", BUILT_IN)
 def test_each_controller_tracks(name: str) -> None:
-    run = simulate(name, Scenario(duration=10.0, disturbance="none", load_time=1e6))
+    run = simulate(name, Scenario(duration=10.0, disturbance="none", load_time=1e6), robot=scorbot())
     en = np.linalg.norm(run.result.e, axis=1)
     assert not run.result.diverged
     assert en[0] > 0.5  # starts far from the reference

@@ -17,6 +17,7 @@ from assc_verify.robots.scorbot.closed_form import SymbolicPaperModel, coriolis_
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import paper_circle
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability import ClosedLoop
 from assc_verify.trajectory import sample_trajectory
 
@@ -37,7 +38,7 @@ TAU_D = RNG.uniform(-0.5, 0.5, (N, 3))
 
 @pytest.fixture(scope="module")
 def loop() -> ClosedLoop:
-    return ClosedLoop()
+    return ClosedLoop(robot=scorbot())
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +46,7 @@ def ref():
     """phi_d and its rates at TIMES from the Newton IK (independent of the closed-form IK in the loop)."""
     out = []
     for t in TIMES:
-        tr = sample_trajectory(paper_circle(), duration=max(t, 0.01), rate=100.0 if t == 0 else 1 / t)
+        tr = sample_trajectory(paper_circle(), duration=max(t, 0.01), rate=100.0 if t == 0 else 1 / t, robot=scorbot())
         k = 0 if t == 0 else -1
         out.append((tr.phi[k], tr.dphi[k], tr.ddphi[k]))
     return out
@@ -114,8 +115,8 @@ def test_a_closed_loop_for_other_gains_uses_them() -> None:
     """The gains are built into the loop: a loop with K = 50 gives a different dL/dt at the same state."""
     from assc_verify.control.laws import ASSC, ASSCGains
 
-    other = ClosedLoop(controller=ASSC(gains=ASSCGains(K=50.0)))
-    a = ClosedLoop().lyapunov(TIMES, E, DE, W_HAT, TAU_D, W_ID)["dLdt"]
+    other = ClosedLoop(controller=ASSC(gains=ASSCGains(K=50.0)), robot=scorbot())
+    a = ClosedLoop(robot=scorbot()).lyapunov(TIMES, E, DE, W_HAT, TAU_D, W_ID)["dLdt"]
     b = other.lyapunov(TIMES, E, DE, W_HAT, TAU_D, W_ID)["dLdt"]
     assert np.abs(a - b).max() > 1e-3 * np.abs(a).max()
 

@@ -13,6 +13,7 @@ import pytest
 from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gravity, mass_matrix
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import paper_circle
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.metrics import approximation_error, compute_metrics, psi_true, settling_time
 from assc_verify.simulation.result import SimulationResult
@@ -41,7 +42,7 @@ def _psi_by_hand(r: SimulationResult, k: int, p: PaperParameters, L2: float) -> 
 
 SC = Scenario(duration=20.0, disturbance="none", load_time=12.0)
 T = np.arange(SC.n_logs) * SC.log_interval
-TRAJ = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval)
+TRAJ = sample_trajectory(paper_circle(), duration=SC.duration, rate=1 / SC.log_interval, robot=scorbot())
 E_AMP = np.array([0.02, -0.01, 0.005])
 F_HF = 20.0  # Hz, above the 5 Hz cutoff
 
@@ -81,7 +82,7 @@ def res() -> SimulationResult:
 
 @pytest.fixture(scope="module")
 def m(res):
-    return compute_metrics(res, L2=5.0)
+    return compute_metrics(res, L2=5.0, robot=scorbot())
 
 
 def test_tracking_metrics_by_hand(res, m) -> None:
@@ -139,20 +140,20 @@ def test_a_cutoff_above_the_sine_sees_no_energy() -> None:
 
     r = _synthetic()
     r = dataclasses.replace(r, scenario=dataclasses.replace(SC, chattering_cutoff=30.0))
-    assert compute_metrics(r).chattering_hf_energy < 1e-3 * 0.3**2 / 2  # leakage only
+    assert compute_metrics(r, robot=scorbot()).chattering_hf_energy < 1e-3 * 0.3**2 / 2  # leakage only
 
 
 def test_psi_is_eq4_with_the_plants_parameters_and_the_load_change(res) -> None:
     """psi = M (ddphid + L2 dz) + C (dphid + L2 z) + G + F, with the loaded kappas from t = 12 s."""
     p = PaperParameters()
     L2 = 5.0
-    psi = psi_true(res, L2)  # the paper's robot: eq. (18) with its table
+    psi = psi_true(res, L2, robot=scorbot())  # the paper's robot: eq. (18) with its table
     for k in (100, 1500):  # before and after the load change
         pk = p if T[k] < SC.load_time else loaded(p, SC.load_factor)
         np.testing.assert_allclose(psi[k], _psi_by_hand(res, k, pk, L2), rtol=1e-12)
-    err = approximation_error(res, L2)
+    err = approximation_error(res, L2, robot=scorbot())
     np.testing.assert_allclose(err, np.linalg.norm(psi - 0.1, axis=1), rtol=1e-14)
-    m = compute_metrics(res, L2=L2)
+    m = compute_metrics(res, L2=L2, robot=scorbot())
     assert m.approximation_error_final == pytest.approx(err[-1], rel=1e-14)
     assert m.approximation_error_min == pytest.approx(err.min(), rel=1e-14)
 
@@ -164,20 +165,20 @@ def test_psi_uses_the_robots_own_table(res) -> None:
     from assc_verify.robots.scorbot.robot import scorbot
 
     p = dataclasses.replace(PaperParameters(), kappa5=0.05)
-    psi = psi_true(res, 5.0, scorbot(params=p))
+    psi = psi_true(res, 5.0, robot=scorbot(params=p))
     k = 100
     np.testing.assert_allclose(psi[k], _psi_by_hand(res, k, p, 5.0), rtol=1e-12)
-    assert np.abs(psi[k] - psi_true(res, 5.0)[k]).max() > 1e-6
+    assert np.abs(psi[k] - psi_true(res, 5.0, robot=scorbot())[k]).max() > 1e-6
 
 
 def test_gain_L2_enters_psi(res) -> None:
-    assert not np.allclose(psi_true(res, 5.0), psi_true(res, 1.0))
+    assert not np.allclose(psi_true(res, 5.0, robot=scorbot()), psi_true(res, 1.0, robot=scorbot()))
 
 
 def test_laws_without_an_estimate_have_no_approximation_error() -> None:
     r = _synthetic(with_signals=False)
-    assert psi_true(r) is None and approximation_error(r) is None
-    m = compute_metrics(r)
+    assert psi_true(r, robot=scorbot()) is None and approximation_error(r, robot=scorbot()) is None
+    m = compute_metrics(r, robot=scorbot())
     assert m.approximation_error_final is None and m.approximation_error_min is None
 
 
@@ -192,8 +193,10 @@ def test_psi_defaults_to_the_papers_L2(res) -> None:
     """Without L2, psi uses the paper's Lambda_2 = 5 (ASSC's gain)."""
     from assc_verify.control.laws import ASSCGains
 
-    np.testing.assert_array_equal(psi_true(res), psi_true(res, ASSCGains().L2))
-    np.testing.assert_array_equal(approximation_error(res), approximation_error(res, ASSCGains().L2))
+    np.testing.assert_array_equal(psi_true(res, robot=scorbot()), psi_true(res, ASSCGains().L2, robot=scorbot()))
+    np.testing.assert_array_equal(
+        approximation_error(res, robot=scorbot()), approximation_error(res, ASSCGains().L2, robot=scorbot())
+    )
 
 
 def test_a_two_sample_run_has_chattering() -> None:
@@ -207,7 +210,7 @@ def test_a_two_sample_run_has_chattering() -> None:
         **{k: getattr(r, k)[:2] for k in ("t", "phi", "dphi", "phid", "dphid", "ddphid", "tau", "tau_d", "W")},
         signals={},
     )
-    m = compute_metrics(two)
+    m = compute_metrics(two, robot=scorbot())
     assert m.chattering_tv == pytest.approx(np.abs(np.diff(two.tau, axis=0)).sum() / 0.01, rel=1e-14)
     assert "chattering_tv" not in m.unavailable
 
@@ -231,14 +234,14 @@ def test_energy_exactly_at_the_cutoff_is_not_counted(res) -> None:
     sc = dataclasses.replace(SC, duration=19.99)
     for f, power in ((SC.chattering_cutoff, 0.0), (SC.chattering_cutoff + 0.1, 0.3**2 / 2)):
         tau = 0.3 * np.sin(2 * np.pi * f * T)[:, None] * np.array([0.0, 1.0, 0.0])
-        m = compute_metrics(_first(res, 2000, tau=tau[:2000], scenario=sc, signals={}))
+        m = compute_metrics(_first(res, 2000, tau=tau[:2000], scenario=sc, signals={}), robot=scorbot())
         assert m.chattering_hf_energy == pytest.approx(power, abs=1e-12 + 1e-6 * power)
 
 
 def test_the_mean_torque_carries_no_chattering_energy(res) -> None:
     """A constant torque of any size adds nothing above the cutoff (the mean is removed first)."""
-    base = compute_metrics(res).chattering_hf_energy
-    shifted = compute_metrics(_with(res, tau=res.tau + 50.0)).chattering_hf_energy
+    base = compute_metrics(res, robot=scorbot()).chattering_hf_energy
+    shifted = compute_metrics(_with(res, tau=res.tau + 50.0), robot=scorbot()).chattering_hf_energy
     assert shifted == pytest.approx(base, rel=1e-9)
 
 
@@ -247,7 +250,7 @@ def test_a_load_change_at_the_start_applies_to_every_sample(res) -> None:
 
     p = PaperParameters()
     r0 = _with(res, scenario=dataclasses.replace(SC, load_time=0.0))
-    psi0 = psi_true(r0, 5.0)
+    psi0 = psi_true(r0, 5.0, robot=scorbot())
     k = 100
     np.testing.assert_allclose(psi0[k], _psi_by_hand(r0, k, loaded(p, SC.load_factor), 5.0), rtol=1e-12)
 
@@ -256,18 +259,18 @@ def test_a_load_change_at_the_start_applies_to_every_sample(res) -> None:
 def test_partial_signals_give_no_approximation_error(res, keys) -> None:
     """psi needs z and dz, the error also psi_hat: with any of them missing it is not available (None)."""
     r = _with(res, signals={k: res.signals[k] for k in keys})
-    assert approximation_error(r) is None
-    m = compute_metrics(r)
+    assert approximation_error(r, robot=scorbot()) is None
+    m = compute_metrics(r, robot=scorbot())
     assert m.approximation_error_final is None
 
 
 def test_compute_metrics_defaults(res) -> None:
     """Default L2 is the paper's 5; the model defaults to the library's Scorbot-ER URDF; options are keywords."""
-    a = compute_metrics(res)
-    b = compute_metrics(res, L2=5.0)
+    a = compute_metrics(res, robot=scorbot())
+    b = compute_metrics(res, L2=5.0, robot=scorbot())
     assert a.approximation_error_final == b.approximation_error_final
     with pytest.raises(TypeError):
-        compute_metrics(res, None)  # type: ignore[misc]
+        compute_metrics(res, None, robot=scorbot())  # type: ignore[misc]
     import dataclasses
 
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -280,7 +283,7 @@ def test_wrist_paths_default_to_the_librarys_robot(res) -> None:
     from assc_verify.robots.scorbot.urdf import default_urdf_path
     from assc_verify.simulation.metrics import wrist_paths
 
-    plant, reference = wrist_paths(res)
+    plant, reference = wrist_paths(res, robot=scorbot())
     plant2, reference2 = wrist_paths(res, scorbot(default_urdf_path()))  # a second Robot read from the file
     np.testing.assert_array_equal(plant, plant2)
     np.testing.assert_array_equal(reference, reference2)
@@ -296,16 +299,18 @@ def test_settling_time_edges() -> None:
 
 
 def test_fixed_laws_report_zero_weights(res) -> None:
-    m = compute_metrics(_with(res, W=np.zeros((T.size, 0))))
+    m = compute_metrics(_with(res, W=np.zeros((T.size, 0))), robot=scorbot())
     assert m.final_weight_norm == 0.0
 
 
 def test_a_single_sample_has_no_chattering_and_says_when_it_ends(res) -> None:
     one = _first(res, 1, signals={})
-    m = compute_metrics(one)
+    m = compute_metrics(one, robot=scorbot())
     assert m.chattering_tv is None and m.chattering_tv_joint is None
     late = _with(res, t=res.t + 0.5)  # a log that starts at 0.5 s: the time origin changes no rate
-    assert compute_metrics(late).unavailable == {}
-    assert compute_metrics(late).chattering_tv == pytest.approx(compute_metrics(res).chattering_tv, rel=1e-14)
+    assert compute_metrics(late, robot=scorbot()).unavailable == {}
+    assert compute_metrics(late, robot=scorbot()).chattering_tv == pytest.approx(
+        compute_metrics(res, robot=scorbot()).chattering_tv, rel=1e-14
+    )
     short = _first(res, 301, signals={})
-    assert "the run ends at 3 s" in compute_metrics(short).unavailable["max_error_after_convergence"]
+    assert "the run ends at 3 s" in compute_metrics(short, robot=scorbot()).unavailable["max_error_after_convergence"]

@@ -23,8 +23,9 @@ import pytest
 import assc_verify
 from assc_verify.errors import ArgumentTypeError
 from assc_verify.model.pinocchio_model import RigidBodyModel
+from assc_verify.robot import require_robot
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.robots.scorbot.robot import paper_robot, scorbot
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.robots.scorbot.urdf import default_urdf_path
 from assc_verify.simulation.scenario import Scenario
 
@@ -33,13 +34,13 @@ SHORT = Scenario(duration=0.05)
 
 def test_the_library_robot_is_built_once() -> None:
     a = scorbot()
-    assert scorbot() is a and scorbot(params=PaperParameters()) is a and paper_robot(None) is a
+    assert scorbot() is a and scorbot(params=PaperParameters()) is a and require_robot(a) is a
     other = PaperParameters(g=9.7)
     b = scorbot(params=other)
     assert b is not a and scorbot(params=other) is b and b.dynamics.params == other
     assert scorbot(default_urdf_path()) is not a  # a path is read again: the file may have changed
     with pytest.raises(ArgumentTypeError, match="robot"):
-        paper_robot("scorbot")  # type: ignore[arg-type]
+        require_robot("scorbot")  # a name is resolved at the edge (assc_verify.plugins.resolve), not here
     with pytest.raises(ArgumentTypeError, match="params"):
         scorbot(params={"g": 9.81})  # type: ignore[arg-type]
 
@@ -94,10 +95,10 @@ def test_the_robot_passed_in_is_the_plant_that_runs(tmp_path) -> None:
     np.testing.assert_allclose(damped.rigid_body.damping, 2.0 * scorbot().rigid_body.damping, rtol=1e-15)
     sc = Scenario(duration=0.2)
     c = make_controller("assc")
-    library = run_reference(c, sc)
+    library = run_reference(c, sc, robot=scorbot())
     again = run_reference(c, sc, robot=scorbot())
     heavy = run_reference(c, sc, robot=damped)
-    fast = simulate(c, sc).result
+    fast = simulate(c, sc, robot=scorbot()).result
     np.testing.assert_array_equal(library.phi, again.phi)
     # reference (Pinocchio ABA, URDF damping) against fast (eq. (18)): agree on the library's robot ...
     assert np.abs(library.phi - fast.phi).max() < 1e-5

@@ -34,6 +34,7 @@ from assc_verify.errors import (
 )
 from assc_verify.model.audit import audit_link, audit_urdf, robot_names, robot_urdf, skew_residual
 from assc_verify.model.urdf_io import example_robot_data_dir
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation import compiled_engine as fast_mod
 from assc_verify.simulation.run import simulate
@@ -74,13 +75,13 @@ def test_a_changed_gain_is_used_in_the_same_process(name: str, field: str) -> No
     """Two computations that must agree exactly: the changed controller run on the engine that an
     earlier run of the default gains compiled, and on an engine built afresh from the changed
     controller (what a new process does).  Both must differ from the default gains' run."""
-    default = simulate(name, SHORT).result
+    default = simulate(name, SHORT, robot=scorbot()).result
     changed = _changed(name, field)
-    shared = simulate(changed, SHORT).result  # engine shared with the default run above
+    shared = simulate(changed, SHORT, robot=scorbot()).result  # engine shared with the default run above
     saved = dict(fast_mod._ENGINES)
     fast_mod._ENGINES.clear()
     try:
-        fresh = simulate(changed, SHORT).result
+        fresh = simulate(changed, SHORT, robot=scorbot()).result
     finally:
         fast_mod._ENGINES.clear()
         fast_mod._ENGINES.update(saved)
@@ -94,15 +95,16 @@ def test_gain_change_matches_a_fresh_process() -> None:
     from assc_verify.control.laws import ASSC, ASSCGains
 
     sc = Scenario(duration=0.5)
-    simulate(ASSC(gains=ASSCGains(F=1.0)), sc)
-    here = simulate(ASSC(gains=ASSCGains(F=50.0)), sc).result.W[-1]
+    simulate(ASSC(gains=ASSCGains(F=1.0)), sc, robot=scorbot())
+    here = simulate(ASSC(gains=ASSCGains(F=50.0)), sc, robot=scorbot()).result.W[-1]
     code = textwrap.dedent(
         """
         import json
         from assc_verify.control.laws import ASSC, ASSCGains
         from assc_verify.simulation import Scenario
+        from assc_verify.plugins import resolve
         from assc_verify.simulation.run import simulate
-        W = simulate(ASSC(gains=ASSCGains(F=50.0)), Scenario(duration=0.5)).result.W[-1]
+        W = simulate(ASSC(gains=ASSCGains(F=50.0)), Scenario(duration=0.5), robot=resolve("scorbot")).result.W[-1]
         print(json.dumps([float(x).hex() for x in W]))
         """
     )
@@ -121,13 +123,13 @@ def test_an_engine_refuses_a_controller_of_another_structure() -> None:
     source = reference_source(robot, None)
     phi0 = np.asarray(SHORT.phi0)
     with pytest.raises(OptionError, match="compiled for assc"):
-        eng.run(make_controller("asc"), SHORT, robot.dynamics, source, phi0)
+        eng.run(make_controller("asc"), SHORT, robot, source, phi0)
     from assc_verify.model.urdf_io import library_urdf
     from assc_verify.robot import load_robot
 
     two_link = load_robot(library_urdf("two_link_planar.urdf"))
     with pytest.raises(OptionError, match="compiled for assc on a 3-joint eq18 model"):
-        eng.run(make_controller("assc"), SHORT, two_link.dynamics, source, phi0)
+        eng.run(make_controller("assc"), SHORT, two_link, source, phi0)
 
 
 # ---------------------------------------------------------------- 1. the audit's verdicts
@@ -288,7 +290,7 @@ def test_cli_refuses_what_would_exhaust_the_machine(capsys, argv: list[str], tmp
 
 
 def test_a_run_shorter_than_the_convergence_time_reports_no_window_metrics(capsys) -> None:
-    m = simulate("assc", Scenario(duration=0.05)).metrics
+    m = simulate("assc", Scenario(duration=0.05), robot=scorbot()).metrics
     assert m.max_error_after_convergence is None and m.chattering_hf_energy is None
     assert "before the convergence time" in m.unavailable["max_error_after_convergence"]
     assert m.chattering_tv is not None and m.rms_error > 0  # what the run does have is still there
@@ -304,13 +306,13 @@ def test_a_single_sample_run_has_no_chattering() -> None:
     """A run that diverges in its first interval keeps one logged sample: no differences, no chattering."""
     from assc_verify.simulation.metrics import compute_metrics
 
-    r = simulate("ctc", Scenario(duration=0.01)).result
+    r = simulate("ctc", Scenario(duration=0.01), robot=scorbot()).result
     one = dataclasses.replace(
         r,
         **{k: getattr(r, k)[:1] for k in ("t", "phi", "dphi", "phid", "dphid", "ddphid", "tau", "tau_d", "W")},
         signals={},
     )
-    m = compute_metrics(one)
+    m = compute_metrics(one, robot=scorbot())
     assert m.chattering_tv is None and "single logged sample" in m.unavailable["chattering_tv"]
     assert m.max_error_after_convergence is None
 
@@ -539,7 +541,6 @@ def _api_cases():
     from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
     from assc_verify.robots.scorbot.closed_form import mass_matrix
     from assc_verify.robots.scorbot.eq18_check import Eq18Model
-    from assc_verify.robots.scorbot.params import PaperParameters
     from assc_verify.robots.scorbot.urdf import load_scorbot
     from assc_verify.simulation.run import batch, compare_engines
     from assc_verify.stability import analyse
@@ -556,21 +557,29 @@ def _api_cases():
             OptionError,
             "fit_samples=",
         ),
-        "simulate(42)": (lambda: simulate(42, Scenario()), ArgumentTypeError, "controller="),
-        "simulate(dict)": (lambda: simulate("assc", {"duration": 0.1}), ArgumentTypeError, "scenario="),
-        "simulate(engine)": (lambda: simulate("assc", Scenario(), engine="gpu"), OptionError, "engine="),
-        "simulate(params, robot)": (  # a table for the default robot is not silently dropped for another robot
-            lambda: simulate("assc", Scenario(), params=PaperParameters(), robot="two_link"),
-            OptionError,
-            "params=",
-        ),
-        "simulate(params=dict)": (
-            lambda: simulate("assc", Scenario(), params={"g": 9.81}),
+        "simulate(42)": (lambda: simulate(42, Scenario(), robot=scorbot()), ArgumentTypeError, "controller="),
+        "simulate(dict)": (
+            lambda: simulate("assc", {"duration": 0.1}, robot=scorbot()),
             ArgumentTypeError,
-            "params=",
+            "scenario=",
         ),
-        "compare_engines(1.0)": (lambda: compare_engines("asc", 1.0), ArgumentTypeError, "scenario="),
-        "sample_trajectory(str)": (lambda: sample_trajectory("circle"), ArgumentTypeError, "path="),
+        "simulate(engine)": (
+            lambda: simulate("assc", Scenario(), engine="gpu", robot=scorbot()),
+            OptionError,
+            "engine=",
+        ),
+        "simulate(robot=name)": (  # a name is resolved at the edge (assc_verify.plugins.resolve), never here
+            lambda: simulate("assc", Scenario(), robot="two_link"),  # type: ignore[arg-type]
+            ArgumentTypeError,
+            "robot=",
+        ),
+        "simulate(robot=None)": (
+            lambda: simulate("assc", Scenario(), robot=None),  # type: ignore[arg-type]
+            ArgumentTypeError,
+            "robot=",
+        ),
+        "compare_engines(1.0)": (lambda: compare_engines("asc", 1.0, robot=scorbot()), ArgumentTypeError, "scenario="),
+        "sample_trajectory(str)": (lambda: sample_trajectory("circle", robot=scorbot()), ArgumentTypeError, "path="),
         "CirclePath(str radius)": (lambda: CirclePath(c, "0.05", 50.0), ArgumentTypeError, "radius="),
         "CirclePath(str centre)": (lambda: CirclePath("c", 0.05, 50.0), ArgumentTypeError, "centre="),
         "phi_from_q(short)": (lambda: SCORBOT_ANGLE_MAP.phi_from_q([1, 2]), ShapeError, "q has shape"),
@@ -585,9 +594,21 @@ def _api_cases():
         "Scenario(torque_limit str)": (lambda: Scenario(torque_limit="5"), OptionError, "torque_limit="),
         "ASSC(gains=5)": (lambda: make_controller("assc", gains=5), ArgumentTypeError, "gains="),
         "mass_matrix(str)": (lambda: mass_matrix("abc"), ArgumentTypeError, "phi="),
-        "batch(seeds str)": (lambda: batch("ctc", Scenario(duration=0.1), seeds=["a"]), ArgumentTypeError, "seeds[]="),
-        "analyse(examples huge)": (lambda: analyse(examples=10**9, sampled=False), ResourceError, "examples="),
-        "analyse(domain)": (lambda: analyse(examples=1, domain={"e_max": 1}), ArgumentTypeError, "domain="),
+        "batch(seeds str)": (
+            lambda: batch("ctc", Scenario(duration=0.1), seeds=["a"], robot=scorbot()),
+            ArgumentTypeError,
+            "seeds[]=",
+        ),
+        "analyse(examples huge)": (
+            lambda: analyse(examples=10**9, sampled=False, robot=scorbot()),
+            ResourceError,
+            "examples=",
+        ),
+        "analyse(domain)": (
+            lambda: analyse(examples=1, domain={"e_max": 1}, robot=scorbot()),
+            ArgumentTypeError,
+            "domain=",
+        ),
     }
 
 

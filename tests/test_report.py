@@ -18,6 +18,7 @@ from assc_verify.report import REFUTED, VERDICTS, ReportOptions, write_report
 from assc_verify.report.sentences import render
 from assc_verify.robots.scorbot.eq18_check import Eq18Model
 from assc_verify.robots.scorbot.params import PaperParameters
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.robots.scorbot.urdf import load_scorbot
 
 
@@ -260,8 +261,10 @@ def test_trajectory_verdict_follows_the_ik() -> None:
     from assc_verify.kinematics import IKOptions
     from assc_verify.trajectory import sample_trajectory
 
-    good = sample_trajectory(duration=50.0, rate=5.0)
-    bad = sample_trajectory(duration=50.0, rate=5.0, elbow="down", options=IKOptions(enforce_limits=False))
+    good = sample_trajectory(duration=50.0, rate=5.0, robot=scorbot())
+    bad = sample_trajectory(
+        duration=50.0, rate=5.0, elbow="down", options=IKOptions(enforce_limits=False), robot=scorbot()
+    )
     verdict = lambda tr: trajectory.PART.judge_all(trajectory.from_trajectory(tr))["trajectory.ik"].verdict  # noqa: E731
     assert verdict(good) == CONFIRMED and verdict(bad) == REFUTED
 

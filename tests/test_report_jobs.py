@@ -18,6 +18,7 @@ import pytest
 
 from assc_verify.claims.parallel import Job, run_jobs
 from assc_verify.errors import ArgumentTypeError, OptionError
+from assc_verify.robots.scorbot.robot import scorbot
 
 
 def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
@@ -176,12 +177,12 @@ def test_the_stability_verification_takes_precomputed_limits() -> None:
     from assc_verify.stability.sampled import SampledLimit
 
     given = {c: SampledLimit(c, 0.004, 0.00405, 0.005, 1.5, 5e-5, 0.9) for c in ("assc", "asc")}
-    res = analyse(examples=2, seed=0, limits=given)
+    res = analyse(examples=2, seed=0, limits=given, robot=scorbot())
     assert res.sampled == given
     with pytest.raises(ArgumentTypeError, match="limits"):
-        analyse(examples=2, limits={"assc": given["assc"]})
+        analyse(examples=2, limits={"assc": given["assc"]}, robot=scorbot())
     with pytest.raises(OptionError, match="limits"):
-        analyse(examples=2, sampled=False, limits=given)
+        analyse(examples=2, sampled=False, limits=given, robot=scorbot())
 
 
 def _typed(job: Job, shared: dict, progress) -> int:  # noqa: ANN001

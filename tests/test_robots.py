@@ -30,6 +30,7 @@ from assc_verify.integrate import rk4_step
 from assc_verify.kinematics.references import fourier_reference, workspace_circle
 from assc_verify.model.urdf_io import library_urdf
 from assc_verify.robot import load_robot
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation.engines import ENGINES, EngineSupportError, get_engine
 from assc_verify.simulation.run import plan, simulate
 from assc_verify.simulation.scenario import Scenario
@@ -159,7 +160,7 @@ def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
     sc = Scenario(duration=4.0, disturbance="none", load_time=100.0, log_interval=0.001, step=2e-4)
     run = simulate("assc", sc, robot=two_link).result
     ref = fourier_reference(two_link, workspace_circle(two_link))
-    cl = ClosedLoop(ASSC(), two_link, ref)
+    cl = ClosedLoop(ASSC(), robot=two_link, reference=ref)
     Wid = np.full(14, 0.3)
     k = slice(500, None)
     out = cl.evaluate(run.t[k], run.e[k], run.dphid[k] - run.dphi[k], run.W[k], np.zeros((run.t[k].size, 2)), Wid)
@@ -214,8 +215,8 @@ def test_robot_engine_reproduces_the_fast_engine_on_the_scorbot(name: str) -> No
     """The generic engine on the paper's robot (eq. (18) through the model interface, the Fourier series of the
     redundancy-resolving IK) against the fast engine (eq. (18) direct, closed-form IK): 1e-12 rad over 5 s."""
     sc = Scenario(duration=5.0)
-    a = simulate(name, sc, engine="robot").result
-    b = simulate(name, sc, engine="fast").result
+    a = simulate(name, sc, engine="robot", robot=scorbot()).result
+    b = simulate(name, sc, engine="fast", robot=scorbot()).result
     assert a.engine == "robot" and b.engine == "fast"
     assert np.abs(a.phid - b.phid).max() < 1e-12
     assert np.abs(a.phi - b.phi).max() < 1e-12
@@ -247,13 +248,16 @@ def test_a_block_run_is_a_value() -> None:
 
 
 def test_simulate_refuses_a_robot_that_is_not_a_robot() -> None:
-    """A robot is a Robot, a name or a URDF path: anything else is refused naming the argument, and a name is
-    resolved (the UR5's six joints)."""
+    """A robot is a Robot: anything else is refused naming the argument (a name is resolved at the edge,
+    assc_verify.plugins.resolve: the UR5's six joints)."""
     from assc_verify.errors import ArgumentTypeError
+    from assc_verify.plugins import resolve
 
-    with pytest.raises(ArgumentTypeError, match="a Robot, a robot name or URDF path"):
-        simulate("assc", Scenario(duration=0.1), robot={"name": "ur5"})
-    assert plan("assc", Scenario(duration=0.1), robot="ur5").robot.n == 6
+    with pytest.raises(ArgumentTypeError, match="a Robot"):
+        simulate("assc", Scenario(duration=0.1), robot={"name": "ur5"})  # type: ignore[arg-type]
+    with pytest.raises(ArgumentTypeError, match="'ur5'"):
+        plan("assc", Scenario(duration=0.1), robot="ur5")  # type: ignore[arg-type]
+    assert plan("assc", Scenario(duration=0.1), robot=resolve("ur5")).robot.n == 6
 
 
 def test_the_engine_cache_tells_robots_with_the_same_urdf_apart() -> None:
@@ -315,7 +319,7 @@ def test_the_engine_is_decided_in_one_place() -> None:
         engine_for("warp", plain)
     with pytest.raises(OptionError, match="reference engine"):
         run_compiled(make_controller("pdg"), sampled, scorbot())
-    assert simulate("pdg", sampled).result.engine == "reference"
+    assert simulate("pdg", sampled, robot=scorbot()).result.engine == "reference"
 
 
 @pytest.mark.parametrize(
@@ -351,25 +355,27 @@ def test_the_reference_engine_follows_a_path_given_to_it(two_link) -> None:
 
 
 def test_a_run_plan_resolves_every_input_once() -> None:
-    """plan(): a controller name, a robot name or URDF path (the library's own Scorbot URDF is the paper's robot,
-    the same value as the default), the engine and the scenario, resolved before any engine runs; a wrong type
-    is refused naming the argument; executing a plan gives the run simulate() gives."""
+    """plan(): a controller name, a robot (a name or URDF path resolved at the edge: the library's own Scorbot URDF
+    is the paper's robot, the same value as the default), the engine and the scenario, resolved before any engine
+    runs; a wrong type is refused naming the argument; executing a plan gives the run simulate() gives."""
     from assc_verify.errors import ArgumentTypeError
+    from assc_verify.plugins import resolve
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.run import execute
 
-    default = plan("pdg")
+    default = plan("pdg", robot=scorbot())
     assert default.robot is scorbot() and default.engine.name == "fast" and default.scenario == Scenario()
     assert default.controller.name == "pdg" and default.path is None
-    assert plan("pdg", robot=library_urdf("scorbot_er.urdf")).robot is scorbot()
-    other = plan("assc", Scenario(duration=0.1, control_period=1e-3), robot=str(library_urdf("two_link_planar.urdf")))
+    assert plan("pdg", robot=resolve(library_urdf("scorbot_er.urdf"))).robot is scorbot()
+    two = resolve(str(library_urdf("two_link_planar.urdf")))
+    other = plan("assc", Scenario(duration=0.1, control_period=1e-3), robot=two)
     assert other.robot.n == 2 and other.robot.task is None and other.engine.name == "reference"
     with pytest.raises(ArgumentTypeError, match="robot"):
-        plan("pdg", robot=3.0)
+        plan("pdg", robot=3.0)  # type: ignore[arg-type]
     with pytest.raises(OptionError, match="no_such_robot"):
-        plan("pdg", robot="no_such_robot")
+        resolve("no_such_robot")
     sc = Scenario(duration=0.2)
-    assert execute(plan("pdg", sc)) is simulate("pdg", sc)  # the same run, kept once
+    assert execute(plan("pdg", sc, robot=scorbot())) is simulate("pdg", sc, robot=scorbot())  # the same run, kept once
 
 
 def test_a_report_on_another_robot_refuses_the_papers_options_and_a_bad_duration() -> None:

@@ -34,7 +34,7 @@ def test_rk4_on_a_linear_system_with_a_known_solution() -> None:
 
 
 def test_ctc_converges_with_the_exact_model() -> None:
-    r = simulate("ctc", Scenario(duration=5.0, **QUIET))
+    r = simulate("ctc", Scenario(duration=5.0, **QUIET), robot=scorbot())
     en = np.linalg.norm(r.result.e, axis=1)
     assert en[0] > 0.5 and en[-1] < 1e-6  # starts ~1 rad off, ends at rounding level
 
@@ -54,15 +54,15 @@ def test_fast_engine_against_reference_engine(name: str, scenario: Scenario, tol
     Smooth computed torque must agree to rounding (1e-12 rad); switching laws to the integration
     error of their discontinuity (1e-5 .. 1e-4 rad over 0.3 s).
     """
-    c = compare_engines(name, scenario)
+    c = compare_engines(name, scenario, robot=scorbot())
     assert c.max_state_difference < tol
     assert max(c.metric_differences.values()) < 1e-3
 
 
 def test_seeds_reproduce_and_differ() -> None:
     sc = Scenario(duration=0.5)
-    a, b = simulate("assc", sc).result, simulate("assc", sc).result
-    c = simulate("assc", dataclasses.replace(sc, seed=1)).result
+    a, b = simulate("assc", sc, robot=scorbot()).result, simulate("assc", sc, robot=scorbot()).result
+    c = simulate("assc", dataclasses.replace(sc, seed=1), robot=scorbot()).result
     assert np.array_equal(a.phi, b.phi) and np.array_equal(a.tau_d, b.tau_d)
     assert not np.array_equal(a.tau_d, c.tau_d)
 
@@ -76,16 +76,16 @@ def test_disturbance_table() -> None:
 def test_load_change_switches_the_plant() -> None:
     """Doubling kappa1..kappa7 at 0.2 s: both engines see it and agree (1e-5 rad)."""
     sc = Scenario(duration=0.4, load_time=0.2)
-    c = compare_engines("assc", sc)
+    c = compare_engines("assc", sc, robot=scorbot())
     assert c.max_state_difference < 1e-5
-    same = simulate("assc", dataclasses.replace(sc, load_time=1e6)).result
-    changed = simulate("assc", sc).result
+    same = simulate("assc", dataclasses.replace(sc, load_time=1e6), robot=scorbot()).result
+    changed = simulate("assc", sc, robot=scorbot()).result
     assert np.abs(same.phi[-1] - changed.phi[-1]).max() > 1e-6
 
 
 def test_divergent_run_is_reported() -> None:
     """ASSC with K = 25 at a step beyond RK4's stability limit (~2.8e-4 s) diverges and says so."""
-    res = simulate("assc", Scenario(duration=1.0, step=1e-3))
+    res = simulate("assc", Scenario(duration=1.0, step=1e-3), robot=scorbot())
     assert res.result.diverged and res.result.diverged_at is not None and res.result.diverged_at < 1.0
     bad = res.result.info["divergent_state"]  # the first logged state past the divergence rate
     assert bad.shape == (6 + 21,) and (not np.all(np.isfinite(bad)) or np.abs(bad[3:6]).max() > 1e3)
@@ -94,7 +94,7 @@ def test_divergent_run_is_reported() -> None:
 def test_sampled_data_mode_runs_on_the_reference_engine() -> None:
     with pytest.raises(OptionError, match="reference engine"):
         run_compiled(make_controller("pdg"), Scenario(duration=0.1, control_period=1e-3), scorbot())
-    r = run_reference(make_controller("pdg"), Scenario(duration=0.2, control_period=1e-3))
+    r = run_reference(make_controller("pdg"), Scenario(duration=0.2, control_period=1e-3), robot=scorbot())
     k = np.flatnonzero(r.t <= 0.2)
     assert np.all(np.isfinite(r.tau[k]))
 
@@ -156,7 +156,7 @@ def test_simulate_plot_draws_the_approximation_error_with_the_runs_own_gain(tmp_
 
     ctrl = make_controller("assc")
     ctrl = dataclasses.replace(ctrl, gains=dataclasses.replace(ctrl.gains, L2=3.0))
-    run = simulate(ctrl, Scenario(duration=0.5, load_time=0.25, convergence_time=0.25))
+    run = simulate(ctrl, Scenario(duration=0.5, load_time=0.25, convergence_time=0.25), robot=scorbot())
     assert run.surface_gain == 3.0 and make_controller("ctc").surface_gain is None
     drawn = {}
 
@@ -166,8 +166,8 @@ def test_simulate_plot_draws_the_approximation_error_with_the_runs_own_gain(tmp_
 
     monkeypatch.setattr(figures.runs, "approximation", approximation)  # the module run_figures calls it from
     figures.run_figures(run, tmp_path)
-    np.testing.assert_array_equal(drawn["err"], approximation_error(run.result, L2=3.0))
-    assert not np.array_equal(drawn["err"], approximation_error(run.result, L2=5.0))
+    np.testing.assert_array_equal(drawn["err"], approximation_error(run.result, L2=3.0, robot=scorbot()))
+    assert not np.array_equal(drawn["err"], approximation_error(run.result, L2=5.0, robot=scorbot()))
 
 
 def test_a_start_state_of_absurd_size_or_the_wrong_length_is_refused() -> None:
@@ -180,5 +180,5 @@ def test_a_start_state_of_absurd_size_or_the_wrong_length_is_refused() -> None:
         Scenario(phi0=(1e308, 0.0, 0.0))
     assert big.value.option == "phi0"
     with pytest.raises(OptionError) as short:
-        plan("assc", Scenario(phi0=(0.0, 0.0)))
+        plan("assc", Scenario(phi0=(0.0, 0.0)), robot=scorbot())
     assert short.value.option == "phi0" and "3 angles" in short.value.reason

@@ -14,10 +14,11 @@ from assc_verify.robots.scorbot.closed_form import coriolis_matrix, friction, gr
 from assc_verify.robots.scorbot.dynamics import PaperDynamics
 from assc_verify.robots.scorbot.params import PaperParameters
 from assc_verify.robots.scorbot.reference import paper_circle
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.stability import ClosedLoop, corrected_eta1, derivation_checks, find_counterexample, uub_constants
 from assc_verify.stability.sampled import linearised_limit, spectral_radius
 
-_LOOP = ClosedLoop()
+_LOOP = ClosedLoop(robot=scorbot())
 _C = uub_constants(_LOOP, seed=0)
 _ETA1_FUZZY = corrected_eta1(_C, _C.beta_range[0])
 
@@ -153,11 +154,11 @@ def test_derivation_steps() -> None:
 def test_sampled_loop_is_stable_fast_and_unstable_at_the_papers_period() -> None:
     from assc_verify.trajectory import sample_trajectory
 
-    pts = sample_trajectory(duration=50.0, rate=4 / 50.0).phi[:2]
+    pts = sample_trajectory(duration=50.0, rate=4 / 50.0, robot=scorbot()).phi[:2]
     c = make_controller("assc")
-    assert spectral_radius(c, 1e-4, None, pts) < 1.0
-    assert spectral_radius(c, 1e-2, None, pts) > 10.0
-    lim = linearised_limit(c, points=2)
+    assert spectral_radius(c, 1e-4, scorbot(), pts) < 1.0
+    assert spectral_radius(c, 1e-2, scorbot(), pts) > 10.0
+    lim = linearised_limit(c, points=2, robot=scorbot())
     assert 2e-4 < lim < 1e-3
 
 
@@ -219,8 +220,9 @@ import contextlib
 from assc_verify.stability import search
 from assc_verify.stability.constants import uub_constants
 from assc_verify.stability.lyapunov import ClosedLoop
+from assc_verify.plugins import resolve
 {neutral}
-loop = ClosedLoop()
+loop = ClosedLoop(robot=resolve("scorbot"))
 c = uub_constants(loop, None, seed=0)
 r = search.find_counterexample(loop, c, beta=None, region="corrected", eta1=c.eta1, examples=300, seed=0)
 from hypothesis.internal.conjecture import providers

@@ -18,7 +18,7 @@ import numpy as np
 from hypothesis import given, settings
 
 from assc_verify.control.laws import ASSCGains
-from assc_verify.robots.scorbot.robot import named_robot
+from assc_verify.plugins import resolve
 from assc_verify.testing import boxes, gains, joint_states
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,11 +84,11 @@ def test_a_decrease_that_cannot_be_certified_fails_with_the_bracket() -> None:
     search alone passes."""
     import pytest
 
-    from assc_verify.robots.scorbot.robot import named_robot
+    from assc_verify.plugins import resolve
     from assc_verify.stability.candidate import Region
     from assc_verify.testing import assert_decreases
 
-    arm = named_robot(str(ROOT / "urdf" / "two_link_planar.urdf"))
+    arm = resolve(str(ROOT / "urdf" / "two_link_planar.urdf"))
     laws = ROOT / "docs" / "examples" / "controllers"
     law, energy = f"{laws / 'pd_gravity.py'}:pd_gravity", f"{laws / 'lyapunov.py'}:energy"
     region = Region((0.5, 0.3), (0.5, 0.3), rate=2.0, t_max=0.0)
@@ -99,7 +99,7 @@ def test_a_decrease_that_cannot_be_certified_fails_with_the_bracket() -> None:
 
 
 _LIMITS = SimpleNamespace(lower=[-1.0, 0.0], upper=[1.0, 2.0], velocity_limit=[3.0, 0.0])
-_ARM = named_robot(str(ROOT / "urdf" / "two_link_planar.urdf"))
+_ARM = resolve(str(ROOT / "urdf" / "two_link_planar.urdf"))
 
 
 @settings(max_examples=100, deadline=None)

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from assc_verify.cli import main
 from assc_verify.errors import OptionError
 from assc_verify.robots.scorbot.reference import paper_circle
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.trajectory import CallablePath, CirclePath, LinePath, sample_times, sample_trajectory
 
 
@@ -39,7 +40,7 @@ def test_circle_derivatives_against_differences(t: float) -> None:
 def test_sample_times_and_shapes() -> None:
     t = sample_times(50.0, 1000.0)
     assert t.size == 50_001 and t[-1] == pytest.approx(50.0)
-    tr = sample_trajectory(duration=2.0, rate=10.0)
+    tr = sample_trajectory(duration=2.0, rate=10.0, robot=scorbot())
     for name in ("p", "dp", "ddp", "q", "dq", "ddq", "phi", "dphi", "ddphi"):
         assert getattr(tr, name).shape == (21, 3), name
     assert tr.phi[:, 2] == pytest.approx(tr.q[:, 1] + tr.q[:, 2])  # phi3 = q2 + q3
@@ -59,7 +60,7 @@ def test_sample_times_and_shapes() -> None:
 )
 def test_bad_sampling_options(kwargs: dict, name: str) -> None:
     with pytest.raises(OptionError, match=name):
-        sample_trajectory(**kwargs)
+        sample_trajectory(**kwargs, robot=scorbot())
 
 
 @pytest.mark.parametrize(

@@ -22,6 +22,7 @@ from assc_verify.control import CONTROLLERS, PDG, make_controller
 from assc_verify.control.laws import ASC, ASSC, CTC, SMC, register_controller
 from assc_verify.control.user import casadi_problem, load_controller
 from assc_verify.errors import OptionError, UserModelError
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.simulation.run import simulate
 
@@ -74,12 +75,12 @@ def test_a_function_law_equals_the_built_in_law_it_copies() -> None:
 
     law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", _robot())
     assert CONTROLLERS["pd_gravity"] is type(law) and casadi_problem(law, _robot()) is None
-    mine = simulate(law, SHORT)
-    ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT)
+    mine = simulate(law, SHORT, robot=scorbot())
+    ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT, robot=scorbot())
     assert mine.result.phi.shape == ref.result.phi.shape
     assert np.abs(mine.result.phi - ref.result.phi).max() <= 1e-12
-    slow = simulate(law, SHORT, engine="reference")
-    slow_ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT, engine="reference")
+    slow = simulate(law, SHORT, engine="reference", robot=scorbot())
+    slow_ref = simulate(PDG(gains=PDGGains(Kp=20.0, Kd=2.0)), SHORT, engine="reference", robot=scorbot())
     assert slow.result.engine == "reference" and np.abs(slow.result.phi - slow_ref.result.phi).max() <= 1e-12
 
 
@@ -99,8 +100,8 @@ def test_a_users_copy_of_assc_gives_the_built_in_assc_on_the_papers_scenario() -
     """docs/examples/controllers/my_assc.py (a Controller subclass written through the public interface) on the
     paper's 50 s scenario (disturbance seed 0, load change at 30 s), compiled engine, against the built-in ASSC:
     joint angles, weights and torques to 1e-12."""
-    mine = simulate(load_controller(f"{EXAMPLES / 'my_assc.py'}:MyASSC", _robot()), Scenario())
-    ref = simulate(ASSC(), Scenario())
+    mine = simulate(load_controller(f"{EXAMPLES / 'my_assc.py'}:MyASSC", _robot()), Scenario(), robot=scorbot())
+    ref = simulate(ASSC(), Scenario(), robot=scorbot())
     for key in ("phi", "W", "tau"):
         a, b = getattr(mine.result, key), getattr(ref.result, key)
         assert a.shape == b.shape and np.abs(a - b).max() <= 1e-12, key
@@ -122,9 +123,9 @@ def test_a_numpy_only_law_runs_on_the_reference_engine_and_the_compiled_one_is_r
     law = load_controller(f"{EXAMPLES / 'numpy_only.py'}:saturated_pd", _robot())
     reason = casadi_problem(law, _robot())
     assert reason is not None
-    assert plan(law, SHORT).engine.name == "reference"
+    assert plan(law, SHORT, robot=scorbot()).engine.name == "reference"
     with pytest.raises(OptionError) as info:
-        plan(law, SHORT, engine="fast")
+        plan(law, SHORT, engine="fast", robot=scorbot())
     assert info.value.option == "engine" and "saturated_pd" in str(info.value)
     path = _law_file(
         tmp_path,
@@ -138,8 +139,8 @@ def test_a_numpy_only_law_runs_on_the_reference_engine_and_the_compiled_one_is_r
         """,
     )
     same = load_controller(f"{path}:with_ops", _robot())
-    a = simulate(law, SHORT)
-    b = simulate(same, SHORT, engine="reference")
+    a = simulate(law, SHORT, robot=scorbot())
+    b = simulate(same, SHORT, engine="reference", robot=scorbot())
     assert np.abs(a.result.phi - b.result.phi).max() <= 1e-12
 
 
@@ -202,10 +203,10 @@ def test_the_command_line_runs_a_law_from_a_file_and_refuses_a_bad_one_in_one_li
 
 
 def _two_link():
-    from assc_verify.robots.scorbot.robot import named_robot
+    from assc_verify.plugins import resolve
 
     root = Path(__file__).resolve().parents[1]
-    return named_robot(str(root / "urdf" / "two_link_planar.urdf"))
+    return resolve(str(root / "urdf" / "two_link_planar.urdf"))
 
 
 SETPOINT = [0.5, 0.3]

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from assc_verify.control import FuzzyGain
-from assc_verify.errors import OptionError, ParameterError
+from assc_verify.errors import ArgumentTypeError, OptionError, ParameterError
+from assc_verify.robots.scorbot.robot import scorbot
 from assc_verify.simulation import Scenario
 from assc_verify.stability import Domain
 from assc_verify.stability.constants import disturbance_bound, uub_constants
@@ -23,7 +24,7 @@ DOM = Domain(samples=3000)
 
 @pytest.fixture(scope="module")
 def loop() -> ClosedLoop:
-    return ClosedLoop()
+    return ClosedLoop(robot=scorbot())
 
 
 @pytest.fixture(scope="module")
@@ -283,14 +284,16 @@ def test_the_loop_and_domain_passed_in_are_the_ones_used() -> None:
     from assc_verify.control import ASSC
 
     small = Domain(samples=400)
-    strong = ClosedLoop(ASSC(gains=dataclasses.replace(ASSC().gains, K=50.0)))
+    strong = ClosedLoop(ASSC(gains=dataclasses.replace(ASSC().gains, K=50.0)), robot=scorbot())
     c = uub_constants(loop=strong, domain=small, scenario=Scenario(disturbance="none"), seed=2, search_starts=1)
     assert c.lambda_min_K == 50.0 and c.domain["samples"] == 400 and c.b_d == 0.0 and c.seed == 2
-    default = uub_constants(domain=small, search_starts=0)
+    default = uub_constants(ClosedLoop(robot=scorbot()), domain=small, search_starts=0)
     assert default.lambda_min_K == 25.0 and default.search_found == [] and default.eps_m == default.eps_m_sample
     assert default.seed == 0
     with pytest.raises(OptionError):
-        uub_constants(domain=small, search_starts=-1)
+        uub_constants(ClosedLoop(robot=scorbot()), domain=small, search_starts=-1)
+    with pytest.raises(ArgumentTypeError, match="ClosedLoop"):
+        uub_constants(None, domain=small)  # type: ignore[arg-type]  # no default loop: it names its robot
 
 
 def test_a_disturbance_name_built_at_run_time_is_recognised() -> None:

@@ -158,7 +158,7 @@ def measure(
             raise OptionError("claims", tuple(claims), "the report's extras need every run: leave claims out")
     need = set().union(*(NEEDS[c] for c in (NEEDS if claims is None else claims)))
     inputs = inputs or Inputs()
-    rig = inputs.robot()
+    rig = Inputs().robot()  # the paper's robot at its printed table: the experiment's claims do not read model.*
     hw = inputs.hardware()
     setup = inputs.experiment(seed=seed)
     loop = inputs.loop()

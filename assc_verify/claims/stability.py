@@ -73,7 +73,7 @@ def evidence(
         raise OptionError("robot", robot, "the paper's stability claims are judged on the paper's robot")
     inputs = inputs or Inputs()
     return analyse(
-        robot=inputs.robot(),
+        robot=Inputs().robot(),  # the paper's robot at its printed table: these claims do not read model.*
         examples=examples,
         seed=seed,
         sampled=sampled,

@@ -31,8 +31,8 @@ from numpy.typing import NDArray
 from assc_verify.errors import KinematicsError, OptionError, SingularityError, StructureError
 from assc_verify.kinematics.fk import CasadiKinematics
 from assc_verify.kinematics.ik import IKOptions
+from assc_verify.kinematics.paths import CirclePath
 from assc_verify.model.angle_map import AngleMap
-from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
 HARMONICS = 24

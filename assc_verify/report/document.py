@@ -7,6 +7,7 @@ make the claims table at the top, the parameter bundles' registry the parameter 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as _dt
 import json
@@ -14,6 +15,7 @@ import platform
 import shutil
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -131,7 +133,7 @@ def write_report(
     final_dir = Path(out) if isinstance(out, (str, Path)) and str(out) else None
     if final_dir is None:
         raise OptionError("out", out, "must be a folder path")
-    with staged_dir(final_dir) as stage:
+    with staged_dir(final_dir) as stage, _plugin_parts(robot):
         summary = _write_report(stage, final_dir, opts, say, robot)
     return dataclasses.replace(
         summary,
@@ -181,6 +183,27 @@ def _robustness_cell(sweep: dict[str, Any] | None, claim: Claim) -> str:
                 text += f" [map]({c['figure']})"
             return text
     return "not swept"
+
+
+@contextlib.contextmanager
+def _plugin_parts(robot: Robot) -> Iterator[None]:
+    """The claims the robot's plug-in brings (:attr:`~assc_verify.robot.RobotPlugin.parts`), registered for this
+    report only: judged on the robot in the section of the parts of your own (:func:`~assc_verify.claims.
+    register_part`), unregistered after it (a part of the same name registered before is put back)."""
+    from assc_verify.claims.registry import register_part, unregister_part, user_parts
+    from assc_verify.plugins import plugin_parts
+
+    added = plugin_parts(robot)
+    before = user_parts()
+    for part in added:
+        register_part(part)
+    try:
+        yield
+    finally:
+        for part in added:
+            unregister_part(part.name)
+            if part.name in before:
+                register_part(before[part.name])
 
 
 def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Progress, robot: Robot) -> ReportSummary:
@@ -289,6 +312,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     wall = time.perf_counter() - t0
     results = {
         "paper": PAPER,
+        "robot": {"name": robot.name, "joints": robot.n, "digest": robot.digest, "dynamics": robot.dynamics.name},
         "generator": {
             "name": "assc-verify",
             "version": __version__,

@@ -112,7 +112,7 @@ def _evaluate(loop: ClosedLoop, c: UUBConstants, x: tuple, beta: float | None, a
 
 
 @contextlib.contextmanager
-def _without_local_constants() -> Iterator[None]:
+def without_local_constants() -> Iterator[None]:
     """hypothesis without the constants it collects from the "local" modules already imported.
 
     hypothesis (6.131 and later) draws some values from the literals of the modules in ``sys.modules``
@@ -207,7 +207,7 @@ def find_counterexample(
             s_hi = max(10.0 * th, 1.0)
             s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
             strategy = _state_strategy(dom, c, loop.n, amplitude, s_lo, s_hi, s_zero=region == "paper")
-            with _without_local_constants():
+            with without_local_constants():
                 x = find(strategy, fails, settings=cfg, random=random.Random(seed))
         except NoSuchExample:
             return None

@@ -10,14 +10,16 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-_FLOOR = 1e-20  # where exact zeros are drawn on log axes
+LOG_FLOOR = 1e-20
+"""Where exact zeros are drawn on log axes."""
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def save_figure(fig: plt.Figure, path: Path) -> Path:
+    """Lay the figure out, write it to ``path`` (PNG, 120 dpi) and close it; the path back."""
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
 
 
-__all__ = ["_FLOOR", "_save", "plt"]
+__all__ = ["LOG_FLOOR", "save_figure", "plt"]

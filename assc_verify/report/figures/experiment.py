@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.ticker
 import numpy as np
 
-from assc_verify.report.figures._common import _save, plt
+from assc_verify.report.figures._common import plt, save_figure
 
 
 def experiment_errors(ex: object, path: Path, title: str, bounds: tuple[float, ...] | None = None) -> Path:
@@ -31,7 +31,7 @@ def experiment_errors(ex: object, path: Path, title: str, bounds: tuple[float, .
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=3)
     axes[0].set_title(title + ("" if bounds is None else " (dashed: the paper's bounds)"), fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def experiment_duty(runs: dict[str, object], path: Path, window: tuple[float, float]) -> Path:
@@ -48,7 +48,7 @@ def experiment_duty(runs: dict[str, object], path: Path, window: tuple[float, fl
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8, ncol=3)
     axes[-1, 0].set_xlabel("t [s]")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def experiment_warm_start(runs: dict[str, object], path: Path) -> Path:
@@ -62,7 +62,7 @@ def experiment_warm_start(runs: dict[str, object], path: Path) -> Path:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     ax.set_title("emulated experiment, ASSC: warm start against zero weights", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def experiment_map(extras: dict, period: float, path: Path) -> Path:
@@ -102,7 +102,7 @@ def experiment_map(extras: dict, period: float, path: Path) -> Path:
     axes[2].set_ylabel("largest stable period [ms], K = 25")
     for a in axes[1:]:
         a.grid(alpha=0.3, which="both")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def embedded_budget(ev: dict, path: Path) -> Path:
@@ -125,4 +125,4 @@ def embedded_budget(ev: dict, path: Path) -> Path:
     ax.legend(fontsize=7, loc="center right")
     ax.grid(alpha=0.3, which="both", axis="x")
     ax.set_title("generated C on the emulated Cortex-M4F: one control step against the periods", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)

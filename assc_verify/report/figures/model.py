@@ -9,7 +9,7 @@ import numpy as np
 
 from assc_verify.model.crosscheck import CrossCheckResult
 from assc_verify.model.property1 import Property1Result
-from assc_verify.report.figures._common import _FLOOR, _save, plt
+from assc_verify.report.figures._common import LOG_FLOOR, plt, save_figure
 from assc_verify.robots.scorbot.bounds import EigenLandscape
 from assc_verify.robots.scorbot.eq18_check import SkewPath
 
@@ -26,8 +26,8 @@ def crosscheck_errors(cc: CrossCheckResult, path: Path) -> Path:
         ax.set_visible(False)
     for ax, name in zip(flat, names, strict=False):
         t = cc.terms[name]
-        rel = cc.sample_errors[name] / max(t.scale, _FLOOR)
-        ax.hist(np.log10(np.maximum(rel, _FLOOR)), bins=bins, color="tab:blue" if t.agree else "tab:red")
+        rel = cc.sample_errors[name] / max(t.scale, LOG_FLOOR)
+        ax.hist(np.log10(np.maximum(rel, LOG_FLOOR)), bins=bins, color="tab:blue" if t.agree else "tab:red")
         ax.axvline(np.log10(cc.tolerance.rtol), color="k", ls="--", lw=1)
         ax.set_title(f"{name} ({'agrees' if t.agree else 'DISAGREES'})", fontsize=9)
         ax.set_xlabel("log10 relative error")
@@ -36,7 +36,7 @@ def crosscheck_errors(cc: CrossCheckResult, path: Path) -> Path:
         f"Eq. (18) vs Pinocchio, {cc.samples} samples (dashed: tolerance {cc.tolerance.rtol:g}; zeros at 1e-20)",
         fontsize=10,
     )
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def skew_path(sp: SkewPath, path: Path) -> Path:
@@ -47,13 +47,13 @@ def skew_path(sp: SkewPath, path: Path) -> Path:
         (sp.urdf, "Pinocchio C (RNEA-derivative dM/dt)", "--"),
         (sp.alternative, "same C dphi, not Christoffel", "-"),
     ):
-        ax.semilogy(sp.t, np.maximum(data, _FLOOR), style, label=label)
+        ax.semilogy(sp.t, np.maximum(data, LOG_FLOOR), style, label=label)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("max |N + N^T| [kg m^2/s]")
     ax.set_title("Property 2 along a path sweeping 80 % of each joint range (zeros drawn at 1e-20)", fontsize=10)
     ax.legend(fontsize=8, loc="center right")
     ax.grid(True, which="both", alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def eigen_landscape(land: EigenLandscape, p1: Property1Result, path: Path) -> Path:
@@ -74,4 +74,4 @@ def eigen_landscape(land: EigenLandscape, p1: Property1Result, path: Path) -> Pa
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=8, loc="upper right")
     fig.suptitle("Property 1: eigenvalues of M over the joint box (independent of q1)", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)

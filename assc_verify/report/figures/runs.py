@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assc_verify.report.figures._common import _FLOOR, _save, plt
+from assc_verify.report.figures._common import LOG_FLOOR, plt, save_figure
 from assc_verify.trajectory import JointTrajectory
 
 if TYPE_CHECKING:
@@ -33,7 +33,7 @@ def joint_references(traj: JointTrajectory, path: Path) -> Path:
         f"Joint references of eq. (19) by CasADi IK (elbow {traj.elbow}; paper's absolute angles, exact rates)",
         fontsize=10,
     )
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def workspace_circle(traj: JointTrajectory, arm: np.ndarray, path: Path) -> Path:
@@ -81,7 +81,7 @@ def workspace_circle(traj: JointTrajectory, arm: np.ndarray, path: Path) -> Path
     ax2.set_title("top view, z = 0.4 m (arrows: direction of travel)", fontsize=9)
     ax2.legend(fontsize=8)
     ax2.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def _load_line(ax: plt.Axes, run: Run) -> None:
@@ -107,7 +107,7 @@ def tracking_errors(run: Run, path: Path, title: str) -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=3)
     axes[0].set_title(title + " (dotted: load change)", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def control_torques(run: Run, path: Path, title: str) -> Path:
@@ -132,7 +132,7 @@ def control_torques(run: Run, path: Path, title: str) -> Path:
     axes[0].set_title(
         f"{title}: total variation {m.chattering_tv:.0f} N m/s, peak {m.peak_torque:.0f} N m", fontsize=10
     )
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def weights(run: Run, path: Path, title: str) -> Path:
@@ -145,7 +145,7 @@ def weights(run: Run, path: Path, title: str) -> Path:
     ax.set_ylabel("W_hat entries")
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def approximation(run: Run, err: np.ndarray, path: Path, title: str) -> Path:
@@ -160,7 +160,7 @@ def approximation(run: Run, err: np.ndarray, path: Path, title: str) -> Path:
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def workspace_tracking(
@@ -184,7 +184,7 @@ def workspace_tracking(
     axes[1].set_title("height error", fontsize=10)
     for ax in axes:
         ax.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def run_figures(run: Run, folder: Path) -> list[Path]:
@@ -211,7 +211,7 @@ def robot_error_norms(runs: dict[str, Run], path: Path, title: str) -> Path:
     fig, ax = plt.subplots(figsize=(8, 3.6))
     for label, run in runs.items():
         r = run.result
-        ax.semilogy(r.t, np.maximum(np.linalg.norm(r.e, axis=1), _FLOOR), lw=0.9, label=label)
+        ax.semilogy(r.t, np.maximum(np.linalg.norm(r.e, axis=1), LOG_FLOOR), lw=0.9, label=label)
     first = next(iter(runs.values()))
     _load_line(ax, first)
     ax.set_xlabel("t [s]")
@@ -219,7 +219,7 @@ def robot_error_norms(runs: dict[str, Run], path: Path, title: str) -> Path:
     ax.set_title(title)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(True, which="both", alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def robot_tool_paths(paths: dict[str, np.ndarray], reference: np.ndarray, path: Path, title: str) -> Path:
@@ -237,4 +237,4 @@ def robot_tool_paths(paths: dict[str, np.ndarray], reference: np.ndarray, path: 
     ax.set_ylabel("in-plane [mm]")
     ax.set_title(title)
     ax.legend(fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from assc_verify.report.figures._common import _save, plt
+from assc_verify.report.figures._common import plt, save_figure
 
 
 def lyapunov_regions(d: dict, path: Path) -> Path:
@@ -34,7 +34,7 @@ def lyapunov_regions(d: dict, path: Path) -> Path:
     ax.set_title("Where the paper claims dL/dt < 0, and what the search found", fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def certified_paving(d: dict, path: Path) -> Path:
@@ -91,7 +91,7 @@ def certified_paving(d: dict, path: Path) -> Path:
     a1.legend(fontsize=6, loc="upper left")
     a1.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
@@ -107,7 +107,7 @@ def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
     ax.set_title("Linearised sampled loop (exact estimate, no switching, no disturbance)", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def weights_horizon(horizon: dict, path: Path) -> Path:
@@ -134,7 +134,7 @@ def weights_horizon(horizon: dict, path: Path) -> Path:
         fontsize=9,
     )
     axes[0].legend(fontsize=7, ncol=4)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def candidate_rate_plane(plane: dict, path: Path, outside_rate: float = 0.0, where: str = "the state") -> Path:
@@ -171,4 +171,4 @@ def candidate_rate_plane(plane: dict, path: Path, outside_rate: float = 0.0, whe
     )
     ax.legend(fontsize=7, loc="upper right")
     ax.set_aspect("equal")
-    return _save(fig, path)
+    return save_figure(fig, path)

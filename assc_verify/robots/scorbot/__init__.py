@@ -4,7 +4,8 @@
 module                  what it holds
 ======================  ===========================================================================
 ``robot``               :func:`scorbot` (the robot assembled: its URDF, eq. 18, its angle map, its task),
-                        :func:`named_robot`, :func:`is_library_urdf`, :func:`paper_robot`
+                        :func:`is_library_urdf`, :func:`paper_params`
+``plugin``              the robot plug-in (``PLUGIN``, the entry point ``scorbot`` of ``assc_verify.robots``)
 ``angles``              the map phi = T q between the paper's absolute angles and the URDF's joint angles
 ``params``              the parameter table (eq. 18, Sec. 3), the joint limits, the realisation's choices
 ``closed_form``         eq. (18) as printed: M, C, G, F and their symbolic form with its derivatives
@@ -33,9 +34,8 @@ from typing import Any
 
 _EXPORTS = {
     "scorbot": "robot",
-    "named_robot": "robot",
     "is_library_urdf": "robot",
-    "paper_robot": "robot",
+    "PLUGIN": "plugin",
     "paper_params": "robot",
     "SCORBOT_ANGLE_MAP": "angles",
     "PaperDynamics": "dynamics",

@@ -14,10 +14,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.kinematics.ik import elbow_sign
+from assc_verify.kinematics.paths import CirclePath
 from assc_verify.robots.scorbot.angles import SCORBOT_ANGLE_MAP
 from assc_verify.robots.scorbot.ik import CASADI_IK, closed_form_angles
 from assc_verify.robots.scorbot.params import PaperParameters
-from assc_verify.trajectory import CirclePath
 
 Array = NDArray[np.float64]
 

@@ -2,12 +2,14 @@
 
 * the closed form: :mod:`assc_verify.robots.scorbot.closed_form` (behind the common
   interface as :class:`assc_verify.robots.scorbot.dynamics.PaperDynamics`);
-* the angle map phi = T q: :data:`assc_verify.model.angle_map.SCORBOT_ANGLE_MAP`;
-* the URDF generated from the paper's table: :mod:`assc_verify.model.urdf_io`
+* the angle map phi = T q: :data:`assc_verify.robots.scorbot.angles.SCORBOT_ANGLE_MAP`;
+* the URDF generated from the paper's table: :mod:`assc_verify.robots.scorbot.urdf`
   (``urdf/scorbot_er.urdf``);
 * the parameter table: :class:`assc_verify.robots.scorbot.params.PaperParameters`.
 
-:func:`scorbot` gathers them into a :class:`assc_verify.robot.Robot`.
+:func:`scorbot` gathers them into a :class:`assc_verify.robot.Robot`; the plug-in
+(:mod:`assc_verify.robots.scorbot.plugin`) registers it as ``scorbot`` and owns the library's URDF
+(:func:`is_library_urdf`).
 """
 
 from __future__ import annotations
@@ -47,24 +49,6 @@ def _library_scorbot(params: PaperParameters) -> Robot:
     return _build(None, params)
 
 
-def paper_robot(robot: Robot | None) -> Robot:
-    """``robot``, or the paper's robot (:func:`scorbot`) when it is None: the one place where the paper's
-    pipeline takes its default robot.
-
-    Raises:
-        ArgumentTypeError: ``robot`` is not a :class:`Robot`.
-    """
-    if robot is None:
-        return scorbot()
-    if not isinstance(robot, Robot):
-        from assc_verify.errors import ArgumentTypeError
-
-        raise ArgumentTypeError(
-            "robot", robot, "a Robot (assc_verify.robot.load_robot or assc_verify.robots.scorbot.robot.scorbot)"
-        )
-    return robot
-
-
 def paper_params(robot: Robot, params: PaperParameters | None = None) -> PaperParameters:
     """``params``, else the eq. (18) table of the robot's model (the paper's table for another model)."""
     if params is not None:
@@ -100,8 +84,8 @@ def _build(path: str | os.PathLike[str] | None, params: PaperParameters | None) 
 
 def _closed_form_reference(params: PaperParameters, path: object, elbow: str) -> object:
     """A circle's joint reference through the closed-form IK (:class:`CircleIK`), None for another path."""
+    from assc_verify.kinematics.paths import CirclePath
     from assc_verify.robots.scorbot.reference import CircleIK
-    from assc_verify.trajectory import CirclePath
 
     return CircleIK(path, params, elbow) if isinstance(path, CirclePath) else None
 
@@ -109,7 +93,7 @@ def _closed_form_reference(params: PaperParameters, path: object, elbow: str) ->
 def is_library_urdf(robot: str | os.PathLike[str]) -> bool:
     """Whether a robot name or URDF path names the library's own Scorbot-ER URDF (the same file, or a file with
     the same text as the generator writes): such a robot is the paper's robot, however it is named, and runs
-    as :func:`scorbot` does (eq. 18 along eq. 19), not as a generic URDF.
+    as :func:`scorbot` does (eq. 18 along eq. 19), not as a generic URDF (the plug-in's ``owns``).
 
     Raises:
         OptionError: neither a URDF file nor a known robot name.
@@ -129,17 +113,9 @@ def is_library_urdf(robot: str | os.PathLike[str]) -> bool:
         return False
 
 
-def named_robot(robot: str | os.PathLike[str]) -> Robot:
-    """A robot by name or URDF path: :func:`scorbot` for the library's own URDF (:func:`is_library_urdf`),
-    else :func:`~assc_verify.robot.load_robot`."""
-    return scorbot() if is_library_urdf(robot) else load_robot(robot)
-
-
 __all__ = [
     "scorbot",
-    "named_robot",
     "is_library_urdf",
-    "paper_robot",
     "paper_params",
     "PaperDynamics",
     "SCORBOT_ANGLE_MAP",

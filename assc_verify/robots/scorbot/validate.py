@@ -178,9 +178,10 @@ def validate_params(
     """
     from assc_verify._check import integer, require_type
     from assc_verify._workers import WorkerPool, default_workers
+    from assc_verify.robot import require_robot
     from assc_verify.robots.scorbot.envelope import Envelope, closest_table, smallest_envelope
     from assc_verify.robots.scorbot.identify import regressor_fit
-    from assc_verify.robots.scorbot.robot import paper_robot
+    from assc_verify.robots.scorbot.robot import scorbot
 
     if params is not None:
         require_type("params", params, PaperParameters)
@@ -189,7 +190,7 @@ def validate_params(
     if workers is not None:
         integer("workers", workers, 1, 64)
     p = params or PaperParameters()
-    robot = paper_robot(robot)
+    robot = scorbot() if robot is None else require_robot(robot)
     fit = regressor_fit(robot.rigid_body, p, samples=samples, seed=seed, angle_map=robot.angle_map)
     c = consistency(p)
     env = Envelope()

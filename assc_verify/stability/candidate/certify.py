@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from assc_verify.errors import OptionError, UserModelError
-from assc_verify.stability.candidate.search import Region, _not_finite, _signal_norm, derivative_function
+from assc_verify.stability.candidate.search import Region, derivative_function, non_finite_error, signal_norm_function
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,7 @@ def _finite_at_samples(fn: Any, region: Region, n: int, nw: int, who: str, law: 
         w = rng.uniform(-region.weight, region.weight, nw)
         v, dv = (float(np.asarray(o).ravel()[0]) for o in fn(t, ph, dph, w)[:2])
         if not (np.isfinite(v) and np.isfinite(dv)):
-            raise _not_finite(((t, ph.tolist(), dph.tolist(), w.tolist()), v, dv), who, law)
+            raise non_finite_error(((t, ph.tolist(), dph.tolist(), w.tolist()), v, dv), who, law)
 
 
 def certify_decrease(
@@ -119,7 +119,7 @@ def certify_decrease(
         raise OptionError("region", region.phi_lower, f"needs {n} joint bounds for {robot.name}")
     region.check_holds_states(n)
     if region.signal:
-        _signal_norm(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
+        signal_norm_function(controller, robot, setpoint, region.signal)  # a signal the law does not have, by name
     try:
         fn = derivative_function(controller, V, robot, setpoint, name, region.signal)
     except UserModelError as exc:

@@ -293,7 +293,7 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
     return fn
 
 
-def _signal_norm(controller: Any, robot: Any, setpoint: Any, signal: str) -> Callable[..., float]:
+def signal_norm_function(controller: Any, robot: Any, setpoint: Any, signal: str) -> Callable[..., float]:
     """||the law's named signal|| at (t, phi, dphi, W), by the law in NumPy.
 
     Raises:
@@ -355,7 +355,7 @@ def _certified_sign(fn: Any) -> Callable[[tuple], bool] | None:
     return positive
 
 
-def _not_finite(case: tuple, who: str, law: str) -> UserModelError:
+def non_finite_error(case: tuple, who: str, law: str) -> UserModelError:
     """The error for a state of the region where V or dV/dt is not a finite number: V's fault where V is not,
     else the closed loop's (the law's command or the model's terms)."""
     (t, ph, dph, w), v, dv = case
@@ -390,7 +390,7 @@ def search_decrease(
     from hypothesis.control import currently_in_test_context
     from hypothesis.errors import NoSuchExample
 
-    from assc_verify.stability.search import _without_local_constants
+    from assc_verify.stability.search import without_local_constants
 
     n, nw = robot.n, controller.weight_count(robot.n)
     if len(region.phi_lower) != n:
@@ -400,7 +400,7 @@ def search_decrease(
     fn = candidate_function(controller, V, robot, setpoint, name)
     how = "central differences" if callable(fn) and not hasattr(fn, "n_in") else "exact"
     positive = _certified_sign(fn) if how == "exact" else None
-    signal_norm = _signal_norm(controller, robot, setpoint, region.signal) if region.signal else None
+    signal_norm = signal_norm_function(controller, robot, setpoint, region.signal) if region.signal else None
     lo, hi = np.asarray(region.phi_lower, dtype=float), np.asarray(region.phi_upper, dtype=float)
 
     def floats(a: float, b: float) -> Any:
@@ -446,11 +446,11 @@ def search_decrease(
 
     cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
     try:
-        with _without_local_constants():
+        with without_local_constants():
             x = find(strategy, fails, settings=cfg, random=random.Random(seed))
     except NoSuchExample:
         if not_finite:  # a decrease shown by no number is no verdict: the candidate's or the law's fault
-            raise _not_finite(not_finite[0], who, controller.name) from None
+            raise non_finite_error(not_finite[0], who, controller.name) from None
         if inside[0] == 0:  # nor is one over a region without states
             raise region.empty(excluded) from None
         return CandidateResult(True, None, examples, controller.name, who, how)

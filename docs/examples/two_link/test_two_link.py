@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings
 
-from assc_verify.robots.scorbot.robot import named_robot
+from assc_verify.plugins import resolve
 from assc_verify.stability.candidate import Region
 from assc_verify.testing import (
     assert_christoffel,
@@ -43,7 +43,7 @@ def test_pd_plus_gravity_decreases_the_energy(robot):
     assert_decreases(law, energy, robot, setpoint=[0.5, 0.3])
 
 
-TWO_LINK = named_robot(str(URDF))
+TWO_LINK = resolve(str(URDF))
 
 
 def test_the_decrease_is_certified_at_a_configuration_for_rates_outside_a_ball():
