@@ -125,7 +125,8 @@ def fake_plugins(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):  # type: igno
         ("no_module", "ModuleNotFoundError"),
     ],
 )
-def test_a_broken_plugin_is_bad_input_that_names_it(fake_plugins, name: str, says: str) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.usefixtures("fake_plugins")
+def test_a_broken_plugin_is_bad_input_that_names_it(name: str, says: str) -> None:
     with pytest.raises(UserModelError, match=f"robot plug-in.*{name}") as err:
         plugins.resolve(name)
     assert says in str(err.value)
@@ -134,7 +135,8 @@ def test_a_broken_plugin_is_bad_input_that_names_it(fake_plugins, name: str, say
     assert says in rows[name]["error"] and rows["scorbot"]["joints"] == 3
 
 
-def test_a_plugin_whose_parts_fail_is_bad_input_and_a_bare_urdf_brings_none(fake_plugins) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.usefixtures("fake_plugins")
+def test_a_plugin_whose_parts_fail_is_bad_input_and_a_bare_urdf_brings_none() -> None:
     arm = plugins.resolve("bad_parts")
     assert plugins.robot_plugin(arm) is not None
     with pytest.raises(UserModelError, match="listing its parts raised ZeroDivisionError"):

@@ -64,8 +64,9 @@ _.sim_last_error
 _.wall_s
 _.weight_norm
 
-# a pytest fixture requested by name (usefixtures)
+# pytest fixtures requested by name (usefixtures)
 toy
+fake_plugins
 
 # a hook of the pytest plugin (assc_verify.testing), called by pytest
 pytest_addoption

@@ -33,7 +33,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -43,6 +43,9 @@ from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise
 from assc_verify.certify.interval import IntervalFunction, describe_operations, merge_operations
 from assc_verify.certify.linalg import certified_lambda_max, certified_lambda_min, certified_sigma_max
 from assc_verify.errors import OptionError
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -94,7 +97,7 @@ class CertifiedProperty1:
         }
 
 
-def _functions(robot: Any) -> tuple[ca.Function, ca.Function]:
+def _functions(robot: Robot) -> tuple[ca.Function, ca.Function]:
     """M(q) (entries, column-major) and ||G(q)||^2 as SX functions of the URDF joint angles."""
     model, n = robot.dynamics, robot.n
     q = ca.SX.sym("q", n)
@@ -150,7 +153,7 @@ def rate_sphere(n: int, angles: Any) -> Any:
     return ca.vertcat(*parts)
 
 
-def coriolis_function(robot: Any) -> ca.Function:
+def coriolis_function(robot: Robot) -> ca.Function:
     """C(phi(q), u(angles)) (entries, column-major) as an SX function of (q, the rate's n - 1 angles)."""
     model, n = robot.dynamics, robot.n
     y = ca.SX.sym("y", 2 * n - 1)
@@ -163,7 +166,7 @@ def coriolis_function(robot: Any) -> ca.Function:
 TURN = 2 * math.pi
 
 
-def one_turn_box(robot: Any, q_lower: Any, q_upper: Any) -> tuple[Array, Array, tuple[str, ...]]:
+def one_turn_box(robot: Robot, q_lower: Any, q_upper: Any) -> tuple[Array, Array, tuple[str, ...]]:
     """The joint box a certificate searches, checked: n finite bounds per side, lower <= upper, and no side wider
     than one turn (2 pi) needs.  The URDF's rigid-body terms are 2 pi-periodic in each revolute joint's angle, so a
     wider side of such a model is cut to one turn from its lower bound (and said so); another model's terms need
@@ -213,7 +216,7 @@ def one_turn_box(robot: Any, q_lower: Any, q_upper: Any) -> tuple[Array, Array, 
 
 
 def certify_property1(
-    robot: Any,
+    robot: Robot,
     q_lower: Any,
     q_upper: Any,
     *,

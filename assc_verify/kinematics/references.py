@@ -22,7 +22,7 @@ self-motion directions, the first-order conditions of min ||q - q_home||^2 subje
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import casadi as ca
 import numpy as np
@@ -33,6 +33,9 @@ from assc_verify.kinematics.fk import CasadiKinematics
 from assc_verify.kinematics.ik import IKOptions
 from assc_verify.kinematics.paths import CirclePath
 from assc_verify.model.angle_map import AngleMap
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 HARMONICS = 24
@@ -138,14 +141,14 @@ class FourierReference:
         return q, dq, ddq
 
 
-def default_path(robot: Any) -> CirclePath:
+def default_path(robot: Robot) -> CirclePath:
     """The path a robot follows by default: its own task (:attr:`Robot.task`, the paper's circle on the paper's
     robot), else :func:`workspace_circle`."""
     task = getattr(robot, "task", None)
     return task if task is not None else workspace_circle(robot)
 
 
-def workspace_circle(robot: Any, radius: float = 0.05, period: float = 50.0, normal: Any = None) -> CirclePath:
+def workspace_circle(robot: Robot, radius: float = 0.05, period: float = 50.0, normal: Any = None) -> CirclePath:
     """The paper's circle (radius 0.05 m, period 50 s) moved to the robot: centred on its tool at the home pose.
 
     The plane's normal is, by default, the direction in which the tool moves least at the home pose
@@ -188,7 +191,7 @@ def _ik_step(kin: CasadiKinematics, n: int) -> ca.Function:
 
 
 def fourier_reference(
-    robot: Any, path: CirclePath, *, samples: int = 256, harmonics: int = HARMONICS, tol: float = 1e-12
+    robot: Robot, path: CirclePath, *, samples: int = 256, harmonics: int = HARMONICS, tol: float = 1e-12
 ) -> FourierReference:
     """Solve the IK of one period of ``path`` at ``samples`` points and fit its Fourier series.
 
@@ -240,7 +243,7 @@ REFERENCES = ("auto", "fourier")
 the path (:attr:`Robot.reference`), else the Fourier series of its Newton IK; ``fourier``, always the latter."""
 
 
-def reference_source(robot: Any, path: Any, elbow: str = "up", kind: str = "auto") -> ReferenceSource:
+def reference_source(robot: Robot, path: Any, elbow: str = "up", kind: str = "auto") -> ReferenceSource:
     """The joint reference of ``path`` (default the robot's own, :func:`default_path`) on ``robot``.
 
     Raises:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,6 +37,9 @@ from scipy.spatial.transform import Rotation
 
 from assc_verify._check import integer
 from assc_verify.errors import OptionError
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 RTOL = 1e-12
@@ -56,7 +59,7 @@ def _floats(text: str | None, default: tuple[float, float, float]) -> Array:
     return np.array([float(x) for x in text.split()]) if text else np.array(default)
 
 
-def mujoco_urdf_text(robot: Any) -> str:
+def mujoco_urdf_text(robot: Robot) -> str:
     """The robot's URDF prepared for MuJoCo's importer (see the module docstring)."""
     root = ET.parse(robot.source).getroot()
     for parent in root.iter():
@@ -122,7 +125,7 @@ class MujocoCheck:
         return asdict(self)
 
 
-def mujoco_crosscheck(robot: Any, *, samples: int = 200, seed: int = 0, rtol: float = RTOL) -> MujocoCheck:
+def mujoco_crosscheck(robot: Robot, *, samples: int = 200, seed: int = 0, rtol: float = RTOL) -> MujocoCheck:
     """M and qfrc_bias from MuJoCo against crba and rnea(q, dq, 0) from Pinocchio.
 
     Raises:

@@ -23,12 +23,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from assc_verify.control.laws import Controller
 from assc_verify.errors import OptionError
 from assc_verify.simulation.result import DivergenceError, SimulationResult
 from assc_verify.simulation.scenario import Scenario
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 
 class EngineSupportError(OptionError):
@@ -49,7 +52,7 @@ class RunPlan:
 
     controller: Controller
     scenario: Scenario
-    robot: Any
+    robot: Robot
     engine: Engine
     path: Any = None
 
@@ -88,11 +91,11 @@ class Engine:
         return self.runner(plan, progress)
 
 
-def _any_robot(robot: Any) -> str | None:
+def _any_robot(robot: Robot) -> str | None:
     return None
 
 
-def _casadi_model(robot: Any) -> str | None:
+def _casadi_model(robot: Robot) -> str | None:
     from assc_verify.dynamics.user import UserModel
 
     if isinstance(robot.dynamics, UserModel):

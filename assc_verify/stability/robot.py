@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,6 +32,9 @@ from assc_verify.kinematics.references import FourierReference
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.stability.constants import Domain, uub_constants
 from assc_verify.stability.lyapunov import ClosedLoop
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -94,7 +97,7 @@ class RobotStability:
 
 
 def robot_stability(
-    robot: Any,
+    robot: Robot,
     reference: FourierReference,
     controller: ASSC | None = None,
     *,

@@ -98,7 +98,7 @@ def simulated_limit(
 _MAPS: dict[tuple[Any, ...], ca.Function] = {}
 
 
-def _sampled_map(controller: Controller, robot: Any, substeps: int = 8) -> ca.Function:
+def _sampled_map(controller: Controller, robot: Robot, substeps: int = 8) -> ca.Function:
     """(x, Tc, phid) -> d x(Tc) / d x for one held period, x = (phi, dphi), reference frozen at phid (rates zero).
 
     Built once per controller (its gains included) and dynamics model: the frozen reference point is an input,

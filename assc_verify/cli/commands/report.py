@@ -19,26 +19,28 @@ def run(args: argparse.Namespace) -> int:
         raise OptionError("findings", args.findings, "is the paper's report's; each robot's report has its own")
     if args.robot:  # the paper's checks that apply to another robot, one report per robot
         from assc_verify.claims.beyond import load_with_task
+        from assc_verify.cli.inputs import is_default
 
         out = Path(args.out or "report_beyond")
+        resolved = [load_with_task(r) for r in args.robot]  # every robot is resolved before any report is written
         plans = [
             (
                 ReportOptions(
+                    samples=args.samples,
                     seed=args.seed,
                     workers=args.workers,
-                    robot=r,
+                    # the default robot (the paper's, however it is named) gets the paper's report
+                    robot=None if is_default(robot) else r,
                     duration=args.duration,
                     urdf=Path(args.urdf) if args.urdf else None,
                     robustness=Path(args.robustness) if args.robustness else None,
                 ),
                 out / _stem(r),
             )
-            for r in args.robot
+            for r, robot in zip(args.robot, resolved, strict=True)
         ]
         if len({folder for _, folder in plans}) < len(plans):
             raise OptionError("robot", ", ".join(args.robot), "names one robot twice")
-        for r in args.robot:  # every robot is resolved before any report is written
-            load_with_task(r)
         for robot_opts, folder in plans:
             fmt.report(write_report(folder, robot_opts, say))
         return EXIT_OK

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from assc_verify.errors import OptionError, UserModelError
 from assc_verify.stability.candidate.search import Region, derivative_function, non_finite_error, signal_norm_function
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -82,7 +85,7 @@ def _finite_at_samples(fn: Any, region: Region, n: int, nw: int, who: str, law: 
 def certify_decrease(
     controller: Any,
     V: Callable[..., Any],
-    robot: Any,
+    robot: Robot,
     region: Region,
     *,
     setpoint: Any = None,

@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from assc_verify.errors import OptionError
 from assc_verify.stability.candidate.search import candidate_function
 
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
+
 
 def rate_plane(
     controller: Any,
     V: Callable[..., Any],
-    robot: Any,
+    robot: Robot,
     state: dict[str, Any],
     *,
     setpoint: Any = None,

@@ -8,12 +8,15 @@ import random
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.errors import OptionError, UserModelError
+
+if TYPE_CHECKING:
+    from assc_verify.robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -50,7 +53,7 @@ class Region:
     outside_signal: float = 0.0
 
     @classmethod
-    def of_robot(cls, robot: Any, **kw: Any) -> Region:
+    def of_robot(cls, robot: Robot, **kw: Any) -> Region:
         """The region over the robot's joint limits (a joint without limits over one turn, ``robot.joint_box()``),
         in its dynamics model's coordinates (phi = T q), and ``kw``."""
         lo, hi = robot.angle_map.phi_box(*robot.joint_box())
@@ -157,7 +160,7 @@ def load_candidate(spec: str) -> Callable[..., Any]:
 
 
 def derivative_function(
-    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "", signal: str = ""
+    controller: Any, V: Callable[..., Any], robot: Robot, setpoint: Any = None, name: str = "", signal: str = ""
 ) -> Any:
     """(V, dV/dt, :data:`ROUNDING` times the sum of dV/dt's terms' magnitudes, ||e||, ||de||, ||signal||) as a
     CasADi function of (t, phi, dphi, W); e = phi_d - phi [rad], de = dphi_d - dphi [rad/s], and the law's named
@@ -174,7 +177,7 @@ def derivative_function(
 
 
 def _derivative_function(
-    controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, name: str, signal: str
+    controller: Any, V: Callable[..., Any], robot: Robot, setpoint: Any, name: str, signal: str
 ) -> Any:
     import casadi as ca
 
@@ -225,7 +228,7 @@ class _NumpyLoop:
     """A law on a robot's model in NumPy: the reference at t (a set point, or the robot's path through its CasADi
     function), the nominal terms, and the law's output at a state."""
 
-    def __init__(self, controller: Any, robot: Any, setpoint: Any) -> None:
+    def __init__(self, controller: Any, robot: Robot, setpoint: Any) -> None:
         from assc_verify.control.ops import NUMPY
         from assc_verify.kinematics.references import reference_source
 
@@ -252,7 +255,7 @@ class _NumpyLoop:
         return self.controller.law(self.ops, self.g, phi, dphi, self.ref(t), W, self.p)
 
 
-def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any, who: str) -> Any:
+def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Robot, setpoint: Any, who: str) -> Any:
     """(V, dV/dt, its error bound, ||e||, ||de||) of a candidate that runs in NumPy only: dV/dt by central differences
     along the closed loop's flow, D(h) = (V(t + h, x + h f) - V(t - h, x - h f)) / 2h, with h = 1e-4 times the
     state's scale.  Its error is estimated as |D(h) - D(2h)| (the truncation, second order) plus 8 eps
@@ -293,7 +296,7 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Any, setpoi
     return fn
 
 
-def signal_norm_function(controller: Any, robot: Any, setpoint: Any, signal: str) -> Callable[..., float]:
+def signal_norm_function(controller: Any, robot: Robot, setpoint: Any, signal: str) -> Callable[..., float]:
     """||the law's named signal|| at (t, phi, dphi, W), by the law in NumPy.
 
     Raises:
@@ -313,7 +316,9 @@ def signal_norm_function(controller: Any, robot: Any, setpoint: Any, signal: str
     return norm
 
 
-def candidate_function(controller: Any, V: Callable[..., Any], robot: Any, setpoint: Any = None, name: str = "") -> Any:
+def candidate_function(
+    controller: Any, V: Callable[..., Any], robot: Robot, setpoint: Any = None, name: str = ""
+) -> Any:
     """:func:`derivative_function` for a candidate written with ``ops``; for one that fails on CasADi symbols (a
     NumPy-only V), the central differences of :func:`_numpy_derivative` with their stated error.  Either returns
     (V, dV/dt, the tolerance below which dV/dt > 0 is not reported, ||e||, ||de||, ...) at (t, phi, dphi, W)."""
@@ -372,7 +377,7 @@ def non_finite_error(case: tuple, who: str, law: str) -> UserModelError:
 def search_decrease(
     controller: Any,
     V: Callable[..., Any],
-    robot: Any,
+    robot: Robot,
     region: Region,
     *,
     setpoint: Any = None,
