@@ -200,11 +200,18 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     assert main(["report", "--robot", urdf, "--duration", "4", "--out", str(out), "--quiet"]) == 0
     folder = out / Path(urdf).stem  # one report per robot, the paper's document
     res = json.loads((folder / "results.json").read_text())
-    assert len(res["claims"]) == 6 and res["sections"]["trajectory"]["n"] == 2
-    assert [c["id"].split(".")[-1] for c in res["claims"]] == [
+    assert len(res["claims"]) == 14 and res["sections"]["trajectory"]["n"] == 2
+    # the paper's model claims asked of the arm's own model, then the simulation and stability claims on it
+    from assc_verify.claims.model import PART as MODEL
+
+    assert [c["id"] for c in res["claims"][:8]] == list(MODEL.claim_ids)
+    assert [c["id"].split(".")[-1] for c in res["claims"][8:]] == [
         "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains", "beta_condition",
         "decrease_proof_beta", "decrease_fuzzy_beta",
     ]  # fmt: skip
+    model = {c["id"]: c["verdict"] for c in res["claims"][:8]}
+    # a two-link arm's own rigid-body model: every property of the paper holds, except Property 1's one b_C
+    assert model.pop("model.property1_C") == "refuted" and set(model.values()) == {"confirmed"}
     assert list(res["sections"]) == ["trajectory", "model", "simulation", "stability"]
     assert (folder / "report.md").read_text().count("two_link_planar") >= 3
     assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2

@@ -309,38 +309,3 @@ def measure_task(robot: Any) -> RobotTask:
     circle = default_path(robot)
     ref = fourier_reference(robot, circle)
     return RobotTask(circle, float(ref.task_error), tuple(inconsistent_links(robot.source)))
-
-
-MODEL_STATES = 200
-"""Random states of the robot's CasADi recursion against Pinocchio and of MuJoCo's check."""
-
-
-def measure_model(robot: Any, *, seed: int = 0, progress: Any = None) -> dict[str, Any]:
-    """The robot's CasADi rigid-body recursion against Pinocchio at random states (largest error relative to each
-    term's largest entry), and MuJoCo's check where installed (or why MuJoCo refuses the model)."""
-    from assc_verify.errors import EngineRefusedError
-    from assc_verify.model import mujoco_check
-    from assc_verify.model.crosscheck import draw_samples, sample_box
-
-    samples = MODEL_STATES
-    if progress is not None:
-        progress(f"  {robot.name}: the CasADi recursion against Pinocchio at {samples} states")
-    q, dq, _ = draw_samples(np.random.default_rng(seed), *sample_box(robot.rigid_body), samples)
-    rb = robot.rigid_body
-    rows = [robot.dynamics.numpy_terms(q[k], dq[k]) for k in range(samples)]
-
-    def rel(a: np.ndarray, b: np.ndarray) -> float:
-        return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
-
-    results: dict[str, Any] = {
-        "samples": samples,
-        "M": rel(np.stack([r.M for r in rows]), rb.mass_matrix(q)),
-        "C": rel(np.stack([r.C for r in rows]), rb.coriolis_matrix(q, dq)),
-        "G": rel(np.stack([r.G for r in rows]), rb.gravity(q)),
-    }
-    if mujoco_check.available():
-        try:
-            results["mujoco"] = mujoco_check.mujoco_crosscheck(robot, samples=samples, seed=seed).to_dict()
-        except EngineRefusedError as exc:  # a finding about the model, said in the section
-            results["mujoco_refused"] = str(exc)
-    return results

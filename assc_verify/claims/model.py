@@ -63,15 +63,18 @@ def realised_model(inputs: Inputs | None = None) -> Any:
 def evidence(
     inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, samples: int = 1000, certify: bool = False
 ) -> ModelEvidence:
-    """Cross-check eq. (18) at ``samples`` seeded states of the joint box (and certify Property 1 with
-    ``certify``).
+    """Cross-check the robot's closed form at ``samples`` seeded states of the joint box (and certify Property 1
+    with ``certify``).
 
     Args:
         inputs: the assumed values (the kappas, and without a robot the realisation).
-        robot: the robot whose URDF eq. (18) is checked against, with the robot's own table unless the inputs
-            move the kappas; None realises a URDF from the inputs.
+        robot: the robot whose URDF its closed form is checked against: on the paper's robot eq. (18), with the
+            robot's own table unless the inputs move the kappas; on any other robot its own dynamics model
+            (:class:`~assc_verify.model.dynamics_form.DynamicsClosedForm`, exact derivatives by CasADi); None
+            realises a URDF from the inputs and checks eq. (18) against it.
     """
     from assc_verify.model.crosscheck import crosscheck
+    from assc_verify.robots.scorbot.dynamics import PaperDynamics
     from assc_verify.robots.scorbot.eq18_check import Eq18Model
     from assc_verify.robots.scorbot.robot import paper_params, scorbot
 
@@ -81,16 +84,26 @@ def evidence(
         urdf = realised_model(inputs)
         if certify:
             robot = scorbot(params=params)
-    else:  # the robot's own table, unless the inputs move the kappas
+        form: Any = Eq18Model(params)
+    elif isinstance(robot.dynamics, PaperDynamics):  # the robot's own table, unless the inputs move the kappas
         params = inputs.paper() if any(k.startswith("model.") for k in inputs.values) else paper_params(robot)
-        urdf = robot.rigid_body
-    cc = crosscheck(urdf, Eq18Model(params), samples=samples, seed=seed)
+        urdf, form = robot.rigid_body, Eq18Model(params)
+    else:  # another robot: its own dynamics model is the closed form asked the same questions
+        from assc_verify.model.dynamics_form import DynamicsClosedForm
+
+        urdf, form = robot.rigid_body, DynamicsClosedForm(robot)
+    cc = crosscheck(urdf, form, samples=samples, seed=seed)
     cert = None
     if certify:
         from assc_verify.certify.property1 import certify_property1
 
         cert = certify_property1(robot, cc.q_lower, cc.q_upper, coriolis_boxes=CORIOLIS_BOXES)
     return ModelEvidence(cc, cert)
+
+
+def is_eq18(ev: ModelEvidence) -> bool:
+    """Whether the closed form checked is the paper's eq. (18) (else another robot's own dynamics model)."""
+    return bool(ev.crosscheck.extra.get("model") == "eq. (18)")
 
 
 def _agree(ev: ModelEvidence, rules: ClaimRules) -> Judgement:
@@ -205,8 +218,8 @@ class ModelStudy:
     """What the report's model section shows: the claims' Evidence and what it draws and tabulates.
 
     Attributes:
-        evidence: the model claims' evidence (cross-check and certified Property 1).
-        params: eq. (18)'s table checked.
+        evidence: the model claims' evidence (cross-check and, on the paper's robot, certified Property 1).
+        params: eq. (18)'s table checked (None on another robot).
         skew_path: dM/dt - 2C along a path (:func:`assc_verify.robots.scorbot.eq18_check.skew_along_path`).
         landscape: the eigenvalues of M over (q2, q3) (:func:`assc_verify.robots.scorbot.bounds.eigen_landscape`).
         links: the URDF's links realised from the kappas, each with its smallest pseudo-inertia eigenvalue.
@@ -222,13 +235,26 @@ class ModelStudy:
 
 
 def measure(robot: Any, *, samples: int, seed: int = 0, progress: Any = None) -> ModelStudy:
-    """The model claims' evidence on the paper's robot (certified), and the report's figures' and tables' data."""
+    """The model claims' evidence on ``robot`` and the report's figures' and tables' data.
+
+    On the paper's robot (eq. (18), its plug-in's closed form): Property 1 certified, the skew-symmetry along a
+    path, M's eigenvalue landscape over (q2, q3), the links realised from the kappas and MuJoCo on the library's
+    robots.  On any other robot: the same claims asked of its own dynamics model (not certified: the certified
+    Property 1 of an n-joint URDF model is the paper's robot's extra), and MuJoCo on the robot itself; ``params``,
+    ``skew_path`` and ``landscape`` are then None and ``links`` empty.
+    """
     from assc_verify.robots.scorbot.bounds import eigen_landscape
+    from assc_verify.robots.scorbot.dynamics import PaperDynamics
     from assc_verify.robots.scorbot.eq18_check import skew_along_path
     from assc_verify.robots.scorbot.realisation import realise
     from assc_verify.robots.scorbot.robot import paper_params
 
     say = progress or (lambda _msg: None)
+    if not isinstance(robot.dynamics, PaperDynamics):
+        say(f"  {robot.name}: its dynamics model against the URDF (Pinocchio) at {samples} samples, exact derivatives")
+        ev = evidence(None, robot, samples=samples, seed=seed)
+        say("  MuJoCo as a third engine (when installed)")
+        return ModelStudy(ev, None, None, None, (), mujoco_checks(robot, seed, names=(robot.name,)))
     params = paper_params(robot)  # the paper's robot: eq. (18) with its parameter table
     say(
         f"  cross-checking eq. (18) against the URDF at {samples} samples; Property 1 certified: branch and "
@@ -244,22 +270,29 @@ def measure(robot: Any, *, samples: int, seed: int = 0, progress: Any = None) ->
     return ModelStudy(ev, params, sp, land, links, mujoco_checks(robot, seed))
 
 
-def mujoco_checks(robot: Any, seed: int = 0) -> dict[str, tuple[Any, Any]] | None:
-    """MuJoCo's M and bias forces against Pinocchio's and each robot's own model on :data:`MUJOCO_ROBOTS` (the
-    paper's is ``robot``), at 200 random states each; None where MuJoCo is not installed."""
+def mujoco_checks(
+    robot: Any, seed: int = 0, names: tuple[str, ...] = MUJOCO_ROBOTS
+) -> dict[str, tuple[Any, Any]] | None:
+    """MuJoCo's M and bias forces against Pinocchio's and each robot's own model on ``names`` (default
+    :data:`MUJOCO_ROBOTS`; ``"scorbot"`` and ``robot.name`` are ``robot`` itself), at 200 random states each;
+    None where MuJoCo is not installed.  A robot MuJoCo refuses is given as (robot, the reason) instead."""
+    from assc_verify.errors import EngineRefusedError
     from assc_verify.model import mujoco_check
     from assc_verify.model.urdf_io import library_urdf
     from assc_verify.robot import load_robot
 
     if not mujoco_check.available():
         return None
-    out = {}
-    for name in MUJOCO_ROBOTS:
-        if name == "scorbot":
+    out: dict[str, tuple[Any, Any]] = {}
+    for name in names:
+        if name in ("scorbot", robot.name):
             r = robot
         elif name == "two_link_planar":
             r = load_robot(library_urdf("two_link_planar.urdf"))
         else:
             r = load_robot(name)
-        out[name] = (r, mujoco_check.mujoco_crosscheck(r, samples=200, seed=seed))
+        try:
+            out[name] = (r, mujoco_check.mujoco_crosscheck(r, samples=200, seed=seed))
+        except EngineRefusedError as exc:  # a finding about the model, said in the section
+            out[name] = (r, str(exc))
     return out

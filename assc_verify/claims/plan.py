@@ -155,12 +155,6 @@ def _robot_trajectory(
     return beyond.measure_task(robot)
 
 
-def _robot_model(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
-    from assc_verify.claims import beyond
-
-    return beyond.measure_model(robot, seed=opts.seed, progress=say)
-
-
 def _robot_simulation(
     opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path
 ) -> Any:
@@ -178,7 +172,7 @@ def _robot_stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progres
 
 ROBOT_MEASURES = {
     "trajectory": _robot_trajectory,
-    "model": _robot_model,
+    "model": _model,
     "simulation": _robot_simulation,
     "stability": _robot_stability,
     "user": _user,

@@ -32,8 +32,10 @@ def crosscheck_errors(cc: CrossCheckResult, path: Path) -> Path:
         ax.set_title(f"{name} ({'agrees' if t.agree else 'DISAGREES'})", fontsize=9)
         ax.set_xlabel("log10 relative error")
         ax.set_ylabel("samples")
+    model = cc.extra.get("model", "eq. (18)")
+    side = "Eq. (18)" if model == "eq. (18)" else model
     fig.suptitle(
-        f"Eq. (18) vs Pinocchio, {cc.samples} samples (dashed: tolerance {cc.tolerance.rtol:g}; zeros at 1e-20)",
+        f"{side} vs Pinocchio, {cc.samples} samples (dashed: tolerance {cc.tolerance.rtol:g}; zeros at 1e-20)",
         fontsize=10,
     )
     return save_figure(fig, path)

@@ -14,7 +14,7 @@ from typing import Any
 from assc_verify.report.common import ReportContext, Section
 from assc_verify.report.sections.embedded import embedded_section
 from assc_verify.report.sections.experiment import experiment_section
-from assc_verify.report.sections.model import model_section, robot_model_section
+from assc_verify.report.sections.model import model_section
 from assc_verify.report.sections.parameters import parameters_section
 from assc_verify.report.sections.simulation import robot_simulation_section, simulation_section
 from assc_verify.report.sections.stability import robot_stability_section, stability_section
@@ -34,7 +34,7 @@ SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
 
 ROBOT_SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
     "trajectory": robot_trajectory_section,
-    "model": robot_model_section,
+    "model": model_section,
     "simulation": robot_simulation_section,
     "stability": robot_stability_section,
 }

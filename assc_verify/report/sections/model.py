@@ -20,10 +20,14 @@ from assc_verify.report.sentences import render
 
 
 def model_section(ctx: ReportContext, study: Any) -> Section:
-    """Eq. (18) against the URDF in Pinocchio; Properties 1 and 2 (``study``: :func:`assc_verify.claims.model.
-    measure`)."""
+    """The robot's closed form against its URDF in Pinocchio; Properties 1 and 2 (``study``:
+    :func:`assc_verify.claims.model.measure`): eq. (18) with its plug-in's extras on the paper's robot (the
+    realisation of the kappas, the certified Property 1, the skew path and the eigenvalue landscape), the robot's
+    own dynamics model asked the same claims on any other."""
     from assc_verify.claims import model
 
+    if study.params is None:
+        return _own_model(ctx, study)
     out, progress = ctx.out, ctx.progress
     ev, params, sp, land = study.evidence, study.params, study.skew_path, study.landscape
     cc, cert = ev.crosscheck, ev.certified
@@ -174,6 +178,10 @@ def _mujoco_paragraph(checks: dict[str, Any] | None) -> tuple[str, dict[str, Any
     rows: list[list[Any]] = []
     results: dict[str, Any] = {"installed": True}
     for name, (robot, c) in checks.items():
+        if isinstance(c, str):  # MuJoCo refuses the model: a finding about it, said in the table
+            results[name] = {"refused": c}
+            rows.append([f"{robot.name} ({robot.n} joints)", "refused", c, "-"])
+            continue
         results[name] = c.to_dict()
         model = "eq. (18) through T" if name == "scorbot" else "CasADi recursion"
         rows.append(
@@ -189,31 +197,46 @@ bias forces C dq + G (RNE) with its own code. Visual, collision, `<dynamics>` an
 before import, fixed-joint bodies are fused (`fusestatic`), inertias are taken as written
 (`balanceinertia="false"`) and the Panda's locked fingers become fixed joints (`assc_verify/model/mujoco_check.py`).
 At 200 random states each, largest error relative to each term's largest entry (agreement: all below
-{max(c.rtol for _, c in checks.values()):g}):
+{max((c.rtol for _, c in checks.values() if not isinstance(c, str)), default=0.0):g}):
 
 {markdown_table(["robot", "MuJoCo vs Pinocchio", "MuJoCo vs the robot's model", "agree"], rows)}
 """
     return md.strip(), results
 
 
-def robot_model_section(ctx: ReportContext, results: dict[str, Any]) -> Section:
-    """Another robot's model: its CasADi rigid-body recursion against Pinocchio at random states, and MuJoCo as a
-    third engine where installed (``results``: :func:`assc_verify.claims.beyond.measure_model`)."""
-    robot = ctx.robot
-    samples = results["samples"]
-    mj = results.get("mujoco")
-    mj_line = (
-        f" MuJoCo's M and bias forces agree with Pinocchio to {max(mj['max_rel'].values()):.1e} and with the "
-        f"recursion to {max(mj['max_rel_model'].values()):.1e}."
-        if mj
-        else f" {results['mujoco_refused']}."
-        if "mujoco_refused" in results
-        else ' MuJoCo is not installed (`pip install -e ".[mujoco]"`).'
+def _own_model(ctx: ReportContext, study: Any) -> Section:
+    """The model claims on a robot whose closed form is its own dynamics model (no eq. (18) table to realise)."""
+    from assc_verify.claims import model
+
+    robot, out = ctx.robot, ctx.out
+    ev = study.evidence
+    cc = ev.crosscheck
+    ctx.progress("  drawing the model figure")
+    figs = {"errors": figures.crosscheck_errors(cc, out / "model_crosscheck_errors.png").name}
+    claims = render(model.PART, ev, None, figs)
+    mj_md, mj_results = _mujoco_paragraph(study.mujoco)
+    term_rows = [
+        [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", fmt_g(t.scale), "yes" if t.agree else "**no**"]
+        for n, t in cc.terms.items()
+    ]
+    md = f"""The paper's model claims, asked of {robot.name}'s own dynamics model ({cc.extra["model"]}) against the
+rigid-body dynamics of its URDF in Pinocchio, with the same cross-check as eq. (18) on the paper's robot: at
+{cc.samples} seeded samples of its joint box (a joint without limits over one turn) and its rate limits, exact
+derivatives by CasADi's automatic differentiation of the model. Eq. (18), its parameter table, the realisation
+of the kappas and the certified Property 1 are the paper's robot's (its plug-in's); here Property 1's constants
+are the extremes over the samples ({cc.extra["property1_method"]}), which bound the true ones from inside only.
+
+{markdown_table(["term", "max abs error", "max rel error", "scale", "agree"], term_rows)}
+
+![errors]({figs["errors"]})
+
+{mj_md}
+"""
+    return Section(
+        key="model",
+        title=f"Dynamic model of {robot.name}: its own model, Properties 1 and 2",
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results={"crosscheck": cc.to_dict(), "mujoco": mj_results},
+        figures=list(figs.values()),
     )
-    md = (
-        f"The CasADi recursion against Pinocchio at {samples} states: M {results['M']:.1e}, C {results['C']:.1e}, "
-        f"G {results['G']:.1e} (largest error relative to the term's largest entry).{mj_line} Eq. (18), its "
-        "parameter table and Properties 1 and 2 as the paper states them are the paper's robot's; on this robot "
-        "the model is the URDF's rigid body itself."
-    )
-    return Section("model", f"Model of {robot.name}", [], md + "\n", results)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from assc_verify.claims.core import yes_no
-from assc_verify.claims.model import ModelEvidence, coriolis_unbounded
+from assc_verify.claims.model import ModelEvidence, coriolis_unbounded, is_eq18
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.report.common import bound_text, how_certified
 
@@ -16,18 +16,29 @@ def _phi(x: list[float]) -> str:
     return "(" + ", ".join(_num(v) for v in x) + ") rad"
 
 
+def _model(ev: ModelEvidence) -> str:
+    """The closed form the sentences speak of: eq. (18) on the paper's robot, else the robot's own model."""
+    return "eq. (18)" if is_eq18(ev) else str(ev.crosscheck.extra.get("model", "the model"))
+
+
 def eq18(ev: ModelEvidence, rules: ClaimRules) -> str:
     cc = ev.crosscheck
     errs = ", ".join(f"{n} {t.max_rel_err:.1e}" for n, t in cc.terms.items())
-    if cc.agree:
+    if cc.agree and is_eq18(ev):
         lead = (
             "Eq. (18) with the printed kappas equals the rigid-body dynamics (Pinocchio) of a three-joint "
             "Scorbot-ER URDF with the paper's geometry, whose link inertials are realised from the kappas."
         )
+    elif cc.agree:
+        lead = (
+            f"On this robot the question is asked of its own dynamics model: {_model(ev)} equals the rigid-body "
+            "dynamics (Pinocchio) of its URDF."
+        )
     else:
         worst = max(cc.terms.values(), key=lambda t: t.max_rel_err)
         lead = (
-            f"Eq. (18) differs from the URDF's rigid-body dynamics in {', '.join(cc.disagreeing)}; "
+            f"{_model(ev)[0].upper() + _model(ev)[1:]} differs from the URDF's rigid-body dynamics in "
+            f"{', '.join(cc.disagreeing)}; "
             f"worst term {worst.name} at phi = {_phi(worst.worst_phi)}."
         )
     return (
@@ -40,7 +51,8 @@ def spd(ev: ModelEvidence, rules: ClaimRules) -> str:
     cc = ev.crosscheck
     p1 = cc.property1
     return (
-        f"max |M - M^T| = {cc.symmetry['paper']:.1e} (paper), {cc.symmetry['urdf']:.1e} (URDF); "
+        f"max |M - M^T| = {cc.symmetry['paper']:.1e} ({'paper' if is_eq18(ev) else 'model'}), "
+        f"{cc.symmetry['urdf']:.1e} (URDF); "
         f"smallest eigenvalue over the samples {cc.min_eigenvalue['paper']:.4g} kg m^2, over the whole "
         f"joint box {p1.m_min.value:.4g} kg m^2 at phi = {_phi(p1.m_min.phi)}."
     )
@@ -58,7 +70,13 @@ def property1_M(ev: ModelEvidence, rules: ClaimRules) -> str:
     return (
         f"over the joint box: lambda_min(M) >= m_min = {p1.m_min.value:.5g} kg m^2 "
         f"(attained at phi = {_phi(p1.m_min.phi)}), lambda_max(M) <= m_max = {p1.m_max.value:.5g} kg m^2 "
-        f"(at phi = {_phi(p1.m_max.phi)}); grid {p1.grid}x{p1.grid} refined by IPOPT. " + certified
+        f"(at phi = {_phi(p1.m_max.phi)}); "
+        + (
+            f"grid {p1.grid}x{p1.grid} refined by IPOPT. "
+            if p1.grid
+            else f"{ev.crosscheck.extra['property1_method']}. "
+        )
+        + certified
     )
 
 
@@ -94,17 +112,22 @@ def property1_G(ev: ModelEvidence, rules: ClaimRules) -> str:
         else f"Certified over the whole box: ||G|| <= {bound_text(c.b_G.bound, 5, up=True)} N m "
         f"({how_certified(c.b_G)})."
     )
-    return f"b_G = {p1.b_G.value:.5g} N m, attained at phi = {_phi(p1.b_G.phi)} (arm horizontal). " + certified
+    where = " (arm horizontal)" if is_eq18(ev) else ""
+    return f"b_G = {p1.b_G.value:.5g} N m, attained at phi = {_phi(p1.b_G.phi)}{where}. " + certified
 
 
 def property2(ev: ModelEvidence, rules: ClaimRules) -> str:
     sp, su = ev.crosscheck.skew_paper, ev.crosscheck.skew_urdf
     return (
-        f"eq. (18): max |N + N^T| = {sp.max_abs:.1e} against |dM/dt| up to {sp.scale:.3g} "
+        f"{_model(ev)}: max |N + N^T| = {sp.max_abs:.1e} against |dM/dt| up to {sp.scale:.3g} "
         f"(dM/dt by CasADi AD; finite differences agree to {sp.fd_max_err:.1e}); "
         f"URDF (Pinocchio): {su.max_abs:.1e} (holds: {yes_no(su.holds)}; dM/dt from RNEA derivatives, "
-        f"finite differences agree to {su.fd_max_err:.1e}). A factorisation with the same C dphi that is "
-        "not the Christoffel one is not skew (figure)."
+        f"finite differences agree to {su.fd_max_err:.1e})."
+        + (
+            " A factorisation with the same C dphi that is not the Christoffel one is not skew (figure)."
+            if is_eq18(ev)
+            else ""
+        )
     )
 
 
@@ -112,7 +135,7 @@ def christoffel(ev: ModelEvidence, rules: ClaimRules) -> str:
     cc = ev.crosscheck
     cp, cu = cc.christoffel_paper, cc.christoffel_urdf
     return (
-        f"eq. (18)'s C is {'' if cp.holds else 'not '}the Christoffel-symbol matrix of its own M "
+        f"{_model(ev)}'s C is {'' if cp.holds else 'not '}the Christoffel-symbol matrix of its own M "
         f"(max difference {cp.max_abs_diff:.1e}); Pinocchio's computeCoriolisMatrix for the URDF is "
         f"{'' if cu.holds else 'not '}the Christoffel matrix of the URDF's M ({cu.max_abs_diff:.1e}), "
         f"and the two agree (term C, {cc.terms['C'].max_rel_err:.1e} relative)."
