@@ -184,7 +184,7 @@ def _arm(name: str, j3_extra: str = "", rpy: str = "0 0 0") -> str:
     "argv",
     [
         ["simulate", "--controller", "assc", "--duration", "0.2", "--urdf"],
-        ["stability", "--samples", "20", "--robot"],
+        ["stability", "--examples", "20", "--skip-sampled", "--robot"],
     ],
     ids=["simulate", "stability"],
 )
@@ -578,7 +578,7 @@ def test_an_output_may_be_a_character_device(capsys) -> None:
 
 def test_inconsistent_links_are_said_by_stability_and_report_robot(capsys, tmp_path: Path) -> None:
     path = _two_link_with(tmp_path, *NEGATIVE_IXX)
-    code, _, err = _run(capsys, ["stability", "--robot", str(path), "--samples", "40", "--json"])
+    code, _, err = _run(capsys, ["stability", "--robot", str(path), "--examples", "20", "--skip-sampled", "--json"])
     assert code == 0 and "warning: 1 link(s)" in err and "link2" in err
     out = tmp_path / "beyond"
     code, _, err = _run(capsys, ["report", "--robot", str(path), "--duration", "1", "--out", str(out), "--quiet"])
@@ -640,7 +640,6 @@ def test_a_model_path_that_is_not_a_python_file_says_what_it_is(capsys, tmp_path
         (["stability", "--outside-error", "0.1"], "--outside-error"),
         (["stability", "--rate", "1"], "--rate"),
         (["stability", "--boxes", "10"], "--boxes"),
-        (["stability", "--samples", "10"], "--samples"),
         (["stability", "--certify", "--boxes", "1000000000000"], "--boxes"),
         (["claims", "--claims", ""], "--claims"),
     ],

@@ -229,9 +229,9 @@ def test_the_example_plugin_installed_with_pip_runs_every_command(installed_exam
     sim = _cli(env, "simulate", "--controller", "assc", "--robot", "two_link", "--duration", "2", "--json")
     assert sim.returncode == 0, sim.stderr
     assert json.loads(sim.stdout)["robot"]["name"] == "two_link"
-    stab = _cli(env, "stability", "--robot", "two_link", "--samples", "200", "--json")
+    stab = _cli(env, "stability", "--robot", "two_link", "--examples", "30", "--skip-sampled", "--json")
     assert stab.returncode in (0, 1), stab.stderr  # 1: a counterexample found is a finding, not a failure
-    assert "eta1" in json.loads(stab.stdout)
+    assert json.loads(stab.stdout)["robot"]["name"] == "two_link"
     rep = _cli(env, "report", "--robot", "two_link", "--duration", "4", "--out", str(tmp_path / "rep"))
     assert rep.returncode in (0, 1), rep.stderr
     results = json.loads(next((tmp_path / "rep").rglob("results.json")).read_text())

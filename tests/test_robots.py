@@ -170,18 +170,24 @@ def test_lyapunov_derivative_matches_the_logged_run(two_link) -> None:
     assert np.median(rel) < 1e-2
 
 
-def test_robot_stability_constants(two_link) -> None:
-    """eta1 = k Wm^2 / (4K), eta2 = Wm, b_d = a sqrt(n); the proof's beta leaves no increase outside the bounds."""
+def test_the_papers_stability_analysis_on_another_robot(two_link) -> None:
+    """One analysis for every robot (stability.analyse): on the two-link arm eta1 = k Wm^2 / (4 K), eta2 = Wm,
+    b_d = a sqrt(n) as on the paper's robot, the result names the arm, and the paper's claims are judged on it."""
+    from assc_verify.claims.rules import ClaimRules
+    from assc_verify.claims.stability import PART
+    from assc_verify.stability import analyse
     from assc_verify.stability.constants import Domain
-    from assc_verify.stability.robot import robot_stability
 
-    ref = fourier_reference(two_link, workspace_circle(two_link))
-    st = robot_stability(two_link, ref, domain=Domain(samples=2000), samples=600, starts=2)
-    g = make_controller("assc").gains
-    assert st.eta1 == pytest.approx(g.k * st.Wm**2 / (4 * g.K)) and st.eta2 == st.Wm
-    assert st.b_d == pytest.approx(0.5 * np.sqrt(2))
-    assert st.decrease_holds and st.outside > 0
-    assert st.beta_condition == (st.beta_range[1] >= st.beta_proof)
+    st = analyse(robot=two_link, domain=Domain(samples=2000), sampled=False, examples=60)
+    c, g = st.constants, make_controller("assc").gains
+    assert c.eta1 == pytest.approx(g.k * c.Wm**2 / (4 * g.K)) and c.eta2 == c.Wm
+    assert c.b_d == pytest.approx(0.5 * np.sqrt(2))
+    assert st.robot == (two_link.name, two_link.digest, 2)
+    judged = PART.judge_all(st, ClaimRules())
+    # the sampled-data limit, the long horizon and the certificate are the paper's report's: not judged here
+    assert {"stab.eq4", "stab.eq15", "stab.beta", "stab.uub_proof", "stab.uub_fuzzy"} <= set(judged)
+    assert not {"stab.sampled", "stab.uub_practice", "stab.uub_certified"} & set(judged)
+    assert judged["stab.eq4"].verdict == "confirmed"  # M ds/dt of the arm's own loop, as the paper derives it
 
 
 def test_cli_robot_commands(tmp_path, capsys) -> None:
@@ -193,22 +199,32 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     assert set(d) == paper_keys and d["engine"] == "fast"
     assert main(["simulate", "--robot", "no_such_robot", "--controller", "assc"]) == 2
     assert main(["simulate", "--robot", "ur5", "--controller", "assc", "--engine", "warp"]) == 2
-    assert main(["stability", "--robot", urdf, "--samples", "200", "--json"]) == 0
+    assert main(["stability", "--robot", urdf, "--examples", "30", "--skip-sampled", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    assert s["n"] == 2 and "decrease_holds_fuzzy" in s
+    assert s["robot"]["joints"] == 2 and "fuzzy_beta_claim_holds" in s and s["sampled"] is None
     out = tmp_path / "beyond"
     assert main(["report", "--robot", urdf, "--duration", "4", "--out", str(out), "--quiet"]) == 0
     folder = out / Path(urdf).stem  # one report per robot, the paper's document
     res = json.loads((folder / "results.json").read_text())
-    assert len(res["claims"]) == 14 and res["sections"]["trajectory"]["n"] == 2
-    # the paper's model claims asked of the arm's own model, then the simulation and stability claims on it
+    assert res["sections"]["trajectory"]["n"] == 2
+    # the paper's model claims asked of the arm's own model, the simulation claims on it, then the paper's
+    # stability claims on its own closed loop (without the sampled-data limit, long horizon and certificate)
     from assc_verify.claims.model import PART as MODEL
 
-    assert [c["id"] for c in res["claims"][:8]] == list(MODEL.claim_ids)
-    assert [c["id"].split(".")[-1] for c in res["claims"][8:]] == [
-        "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains", "beta_condition",
-        "decrease_proof_beta", "decrease_fuzzy_beta",
+    ids = [c["id"] for c in res["claims"]]
+    assert ids[:8] == list(MODEL.claim_ids)
+    assert [i.split(".")[-1] for i in ids[8:11]] == [
+        "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains",
     ]  # fmt: skip
+    assert ids[11:] == [
+        "stab.eq4",
+        "stab.eq10",
+        "stab.eq14",
+        "stab.eq15",
+        "stab.beta",
+        "stab.uub_proof",
+        "stab.uub_fuzzy",
+    ]
     model = {c["id"]: c["verdict"] for c in res["claims"][:8]}
     # a two-link arm's own rigid-body model: every property of the paper holds, except Property 1's one b_C
     assert model.pop("model.property1_C") == "refuted" and set(model.values()) == {"confirmed"}

@@ -26,7 +26,6 @@ _.wall_fast
 _.wall_reference
 _.metrics_h  # run.StepStudy
 _.metrics_h2
-_.worst_dLdt_proof  # stability.robot.RobotStability
 _.worst_dLdt_fuzzy
 _.worst_state
 _.simulation_unstable_at  # stability.sampled

@@ -1,11 +1,11 @@
-"""Beyond the paper: its simulation and stability claims judged on another robot.
+"""Beyond the paper: its simulation claims judged on another robot, and the robot's task.
 
-The same questions as :mod:`assc_verify.claims.simulation` and :mod:`assc_verify.claims.stability`, asked of the
-library's n-joint laws on any robot with a task to follow (the paper's circle moved to its tool): does ASSC with
-the paper's gains keep the loop bounded, does it track better than ASC (with the paper's gains and with gains
-scaled to the robot), does the proof's beta condition hold there, and does L decrease outside the bounds?
-Claim ids carry the robot: ``beyond.<robot>.<claim>``; :func:`simulation_part` and :func:`stability_part` declare
-them for one robot.
+The questions of :mod:`assc_verify.claims.simulation`, asked of the library's n-joint laws on any robot with a
+task to follow (the paper's circle moved to its tool): does ASSC with the paper's gains keep the loop bounded, and
+does it track better than ASC (with the paper's gains and with gains scaled to the robot)?  Claim ids carry the
+robot: ``beyond.<robot>.<claim>``; :func:`simulation_part` declares them for one robot.  The model and stability
+claims on another robot are the paper's own parts (:mod:`assc_verify.claims.model`,
+:mod:`assc_verify.claims.stability`), asked of the robot in hand.
 """
 
 from __future__ import annotations
@@ -18,9 +18,6 @@ import numpy as np
 
 from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
 from assc_verify.claims.rules import ClaimRules
-
-STABILITY_STATES = 4000
-"""Random states of the search for dL/dt > 0 outside the bounds on another robot (then Powell from the worst)."""
 
 
 def stem(robot: Any) -> str:
@@ -184,60 +181,6 @@ def simulation_claims(robot: Any) -> tuple[ClaimSpec, ...]:
     )
 
 
-def stability_evidence(robot: Any, *, duration: float = 50.0, seed: int = 0) -> Any:
-    """The UUB constants of n-joint ASSC with the paper's gains on the robot, and the search for dL/dt > 0 outside
-    the bounds (:func:`assc_verify.stability.robot.robot_stability`)."""
-    from assc_verify.control.laws import ASSC
-    from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.stability.robot import robot_stability
-
-    ref = fourier_reference(robot, default_path(robot))
-    return robot_stability(
-        robot, ref, ASSC(), scenario=robot_scenario(duration, seed), samples=STABILITY_STATES, seed=seed
-    )
-
-
-def _beta_condition(ev: Any, rules: ClaimRules) -> Judgement:
-    """The fuzzy beta's largest value reaches eps_m + b_d (margin in N m)."""
-    return Judgement(CONFIRMED if ev.beta_condition else REFUTED, float(ev.beta_range[1] - ev.beta_proof))
-
-
-def _decrease(tag: str) -> Any:
-    def judge(ev: Any, rules: ClaimRules) -> Judgement:
-        holds, worst = (
-            (ev.decrease_holds, ev.refined_dLdt_proof)
-            if tag == "proof_beta"
-            else (ev.decrease_holds_fuzzy, ev.refined_dLdt_fuzzy)
-        )
-        return Judgement(CONFIRMED if holds else REFUTED, float(-worst))
-
-    judge.__doc__ = "No state found outside the bounds where dL/dt > 0 (margin: minus the largest dL/dt found)."
-    return judge
-
-
-def stability_claims(robot: Any) -> tuple[ClaimSpec, ...]:
-    s = stem(robot)
-    return (
-        ClaimSpec(
-            f"beyond.{s}.beta_condition",
-            "beta >= eps_m + b_d (the proof's condition on the switching gain)",
-            f"Sec. 2.4 on {robot.name}",
-            (),
-            _beta_condition,
-        ),
-        *(
-            ClaimSpec(
-                f"beyond.{s}.decrease_{tag}",
-                "dL/dt < 0 outside the bounds eta1, eta2",
-                f"eqs. (15)-(17) on {robot.name}, {tag.replace('_', ' ')}",
-                (),
-                _decrease(tag),
-            )
-            for tag in ("proof_beta", "fuzzy_beta")
-        ),
-    )
-
-
 def _on_robot(fn: Any) -> Any:
     def evidence(inputs: Any = None, robot: Any = None, *, seed: int = 0, duration: float = 50.0) -> Any:
         if robot is None:
@@ -256,17 +199,6 @@ def simulation_part(robot: Any) -> Part:
         f"the paper's scenario on {robot.name}",
         simulation_claims(robot),
         _on_robot(simulation_evidence),
-        sweepable=False,
-    )
-
-
-def stability_part(robot: Any) -> Part:
-    """The stability claims on ``robot``."""
-    return Part(
-        "beyond_stability",
-        f"the stability argument on {robot.name}",
-        stability_claims(robot),
-        _on_robot(stability_evidence),
         sweepable=False,
     )
 

@@ -78,6 +78,9 @@ def _simulation(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
 
 
 def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
+    """The stability part on the report's robot: on the paper's, with the sampled-data bisections, the long
+    horizon and the certified constants its own jobs computed; on another robot the same analysis without them
+    (the report plans those jobs for the paper's robot only)."""
     from assc_verify.claims import stability
     from assc_verify.stability import SAMPLED_CONTROLLERS
 
@@ -95,9 +98,11 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
     if slices:
         say(f"  eps_m's branch and bound ({len(slices)} slices of t) came from their own jobs")
     return stability.evidence(
+        None,
+        None if getattr(opts, "robot", None) is None else robot,  # the paper's claims: its robot at its table
         examples=opts.stability_examples,
         seed=opts.seed,
-        sampled=opts.sampled_study,
+        sampled=opts.sampled_study and getattr(opts, "robot", None) is None,
         progress=say,
         limits=limits,
         horizon=horizon,
@@ -163,18 +168,11 @@ def _robot_simulation(
     return beyond.measure_simulation(robot, duration=opts.duration, seed=opts.seed, progress=say)
 
 
-def _robot_stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
-    from assc_verify.claims import beyond
-
-    say(f"  {robot.name}: UUB constants and the search for dL/dt > 0 ({beyond.STABILITY_STATES} states)")
-    return beyond.stability_evidence(robot, duration=opts.duration, seed=opts.seed)
-
-
 ROBOT_MEASURES = {
     "trajectory": _robot_trajectory,
     "model": _model,
     "simulation": _robot_simulation,
-    "stability": _robot_stability,
+    "stability": _stability,
     "user": _user,
 }
 """The parts that apply to another robot -> what their jobs measure."""

@@ -54,7 +54,9 @@ def evidence(
 
     Args:
         inputs: the assumed values (the operating domain).
-        robot: must be None: another robot's stability claims are :mod:`assc_verify.claims.beyond`'s.
+        robot: the robot the claims are asked of (its own closed loop: n-joint ASSC with the paper's gains on its
+            dynamics model, along its own task); None: the paper's robot at its printed table (these claims do not
+            read model.*).
         seed, examples: the searches' seed and examples per search.
         sampled: also find the largest stable sampling period (reference-engine bisections), or take
             ``limits`` (controller -> :class:`~assc_verify.stability.sampled.SampledLimit`) computed elsewhere.
@@ -67,13 +69,9 @@ def evidence(
     """
     from assc_verify.stability import analyse
 
-    if robot is not None:
-        from assc_verify.errors import OptionError
-
-        raise OptionError("robot", robot, "the paper's stability claims are judged on the paper's robot")
     inputs = inputs or Inputs()
     return analyse(
-        robot=Inputs().robot(),  # the paper's robot at its printed table: these claims do not read model.*
+        robot=Inputs().robot() if robot is None else robot,
         examples=examples,
         seed=seed,
         sampled=sampled,

@@ -267,26 +267,6 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
         )
 
 
-def robot_stability(d: dict[str, Any], robot: Any) -> None:
-    print(
-        f"{robot.name}, {robot.n} joints: Wm = {d['Wm']:.4g}, eps_m >= {d['eps_m']:.4g} N m (sampled), "
-        f"b_d = {d['b_d']:.4g} N m; beta needed eps_m + b_d = {d['beta_proof']:.4g}, "
-        f"fuzzy beta in [{d['beta_range'][0]:.3g}, {d['beta_range'][1]:.3g}] N m: "
-        f"{'reaches it' if d['beta_condition'] else 'does NOT reach it'}"
-    )
-    print(f"eta1 = {d['eta1']:.4g}, eta2 = {d['eta2']:.4g}")
-    print(
-        f"dL/dt > 0 outside the bounds: {d['increasing_proof']} of {d['outside']} states with the proof's beta "
-        f"(largest dL/dt {d['worst_dLdt_proof']:.3g}), {d['increasing_fuzzy']} with the fuzzy beta "
-        f"(largest {d['worst_dLdt_fuzzy']:.3g})"
-    )
-    print(
-        f"local search (Powell from the worst states, ||W~|| > eta2): largest dL/dt {d['refined_dLdt_proof']:.3g} "
-        f"(proof's beta), {d['refined_dLdt_fuzzy']:.3g} (fuzzy beta)"
-    )
-    print(f"decrease outside the bounds: proof's beta {d['decrease_holds']}, fuzzy beta {d['decrease_holds_fuzzy']}")
-
-
 def assumptions(table: list[Any]) -> None:
     for a in table:
         swept = "" if a.swept else "  (numerical setting, not swept)"

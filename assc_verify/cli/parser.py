@@ -227,10 +227,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--e-max", type=positive_float, default=0.02, help="operating domain: |e_i| bound [rad]")
     b.add_argument("--de-max", type=positive_float, default=0.2, help="operating domain: |de_i| bound [rad/s]")
     add_robot_option(
-        b, "; another robot than the paper's: its UUB constants and a random search for a counterexample, n-joint "
-        "ASSC with the paper's gains"
+        b, "; the same analysis on its own closed loop, n-joint ASSC with the paper's gains along its task "
+        "(--certify: the paper's robot only)"
     )  # fmt: skip
-    b.add_argument("--samples", type=positive_int, default=None, help="with --robot: states searched (default 4000)")
     b.add_argument(
         "--controller",
         default=None,

@@ -62,6 +62,8 @@ class StabilityResult:
     wall_time_s: float
     horizon: LongHorizon | None = None
     certified: CertifiedUUB | None = None
+    robot: tuple[str, str, int] = ("", "", 0)
+    """The robot analysed: its name, its model's digest and its joint count."""
 
     @property
     def paper_claim_holds(self) -> bool:
@@ -111,6 +113,7 @@ class StabilityResult:
             "examples": self.examples,
             "seed": self.seed,
             "wall_time_s": self.wall_time_s,
+            "robot": {"name": self.robot[0], "digest": self.robot[1], "joints": self.robot[2]},
         }
 
 
@@ -199,5 +202,5 @@ def analyse(
         )
     return StabilityResult(
         c, paper, fuzzy, fuzzy_s, eta1c, corrected, corrected_proof, eqs, limits, examples, seed,
-        time.perf_counter() - t0, horizon, cert,
+        time.perf_counter() - t0, horizon, cert, (robot.name, robot.digest, robot.n),
     )  # fmt: skip

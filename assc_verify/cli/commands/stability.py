@@ -22,7 +22,6 @@ NEEDS = {
     "plot": ("lyapunov", None),
     "angles": ("lyapunov", None),
     "boxes": ("certify", 8000),
-    "samples": ("robot", 4000),
 }
 
 
@@ -60,7 +59,13 @@ def run(args: argparse.Namespace) -> int:
             from assc_verify.errors import OptionError
 
             raise OptionError("--certify", args.robot, "certifies the paper's robot only (leave out --robot)")
-        return _robot(args, dom, robot)
+        from assc_verify.kinematics.references import default_path
+
+        default_path(robot)  # a robot without a circle to follow is refused before the analysis compiles
+        inconsistent_links(robot.source, robot)
+        if not args.json:
+            fmt.note(f"{robot.describe()}: compiling the n-joint closed loop and its Lyapunov derivative ...")
+    # one analysis for every robot: the same constants, searches for dL/dt > 0 and derivation checks
     res = analyse(
         robot=robot,
         examples=args.examples, seed=args.seed, sampled=not args.skip_sampled, domain=dom, progress=fmt.progress,
@@ -71,23 +76,6 @@ def run(args: argparse.Namespace) -> int:
         fmt.print_json(d)
     else:
         fmt.stability(d)
-    return EXIT_OK
-
-
-def _robot(args: argparse.Namespace, dom: Any, robot: Any) -> int:
-    from assc_verify.kinematics.references import default_path, fourier_reference
-    from assc_verify.stability.robot import robot_stability
-
-    reference = fourier_reference(robot, default_path(robot))  # a path it cannot follow is refused first
-    inconsistent_links(robot.source, robot)
-    if not args.json:
-        fmt.note(f"{robot.describe()}: compiling the n-joint Lyapunov derivative ...")
-    res = robot_stability(robot, reference, domain=dom, samples=args.samples, seed=args.seed)
-    d = res.to_dict()
-    if args.json:
-        fmt.print_json(d)
-    else:
-        fmt.robot_stability(d, robot)
     return EXIT_OK
 
 

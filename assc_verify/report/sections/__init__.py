@@ -17,7 +17,7 @@ from assc_verify.report.sections.experiment import experiment_section
 from assc_verify.report.sections.model import model_section
 from assc_verify.report.sections.parameters import parameters_section
 from assc_verify.report.sections.simulation import robot_simulation_section, simulation_section
-from assc_verify.report.sections.stability import robot_stability_section, stability_section
+from assc_verify.report.sections.stability import stability_section
 from assc_verify.report.sections.trajectory import robot_trajectory_section, trajectory_section
 from assc_verify.report.sections.user import user_claims_section
 
@@ -36,7 +36,7 @@ ROBOT_SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
     "trajectory": robot_trajectory_section,
     "model": model_section,
     "simulation": robot_simulation_section,
-    "stability": robot_stability_section,
+    "stability": stability_section,
 }
 """The sections on another robot: its task, its model, the paper's scenario and the stability argument.  The
 paper's parameter table (eq. (18)'s kappas), its closed-form IK, the experiment's rig and the generated C's cycle

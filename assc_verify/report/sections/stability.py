@@ -21,6 +21,15 @@ def stability_section(ctx: ReportContext, res: Any) -> Section:
     from assc_verify.claims import stability
 
     d = res.to_dict()
+    plant = (
+        "the real\neq. 18 model"  # the paper's report's line as it was
+        if ctx.opts.robot is None
+        else f"{ctx.robot.name}'s own dynamics model ({ctx.robot.dynamics.name}, {ctx.robot.n} joints)"
+    )
+    lead = (
+        f"The Lyapunov function (12) and its derivative are evaluated exactly along the true closed loop ({plant}, "
+        "the ASSC law the simulations run, the ideal weights), not from the paper's inequality chain."
+    )
     progress("  drawing the stability figures")
     figs = {"regions": figures.lyapunov_regions(d, out / "stability_regions.png").name}
     if res.sampled is not None:
@@ -44,8 +53,7 @@ def stability_section(ctx: ReportContext, res: Any) -> Section:
         ["corrected eta1 (fuzzy beta)", f"{res.corrected_eta1:.4g}", "eta1 + (eps_m + b_d - beta_min) / lambda_min(K)"],
     ]  # fmt: skip
     md = f"""
-The Lyapunov function (12) and its derivative are evaluated exactly along the true closed loop (the real
-eq. 18 model, the ASSC law the simulations run, the ideal weights), not from the paper's inequality chain.
+{lead}
 Operating domain (assumed): the reference's 50 s with abs(e_i) <= {c.domain["e_max"]:g} rad and
 abs(de_i) <= {c.domain["de_max"]:g} rad/s.
 
@@ -137,22 +145,3 @@ def _certified_markdown(res: Any, figure: str) -> str:
             f"[{bound_text(b.dLdt[0], 3, up=False)}, {bound_text(b.dLdt[1], 3, up=True)}] > 0 on the whole box."
         )
     return md + f"\n\n![certified]({figure})\n"
-
-
-def robot_stability_section(ctx: ReportContext, stab: Any) -> Section:
-    """Sec. 2.4 on another robot: the UUB constants of n-joint ASSC with the paper's gains, the proof's beta
-    condition, and the search for dL/dt > 0 outside the bounds (``stab``: :func:`assc_verify.claims.beyond.
-    stability_evidence`)."""
-    from assc_verify.claims import beyond
-
-    robot = ctx.robot
-    claims = render(beyond.stability_part(robot), stab)
-    md = f"""ASSC with the paper's gains, n = {robot.n}: W fitted on {int(stab.domain["samples"])} states of the domain
-|e_i| <= {stab.domain["e_max"]:g} rad, |de_i| <= {stab.domain["de_max"]:g} rad/s; Wm = {stab.Wm:.4g}, eps_m >=
-{stab.eps_m:.4g} N m (sampled), b_d = {stab.b_d:.4g} N m, eta1 = {stab.eta1:.4g}, eta2 = {stab.eta2:.4g}. Of
-{stab.outside} random states outside the bounds, {stab.increasing_proof} have dL/dt > 0 with the proof's beta and
-{stab.increasing_fuzzy} with the fuzzy beta; the local search reaches {stab.refined_dLdt_proof:.3g} and
-{stab.refined_dLdt_fuzzy:.3g} W. The sampled-data limit and the displayed steps of the derivation are checked on the
-paper's robot.
-"""
-    return Section("stability", f"Stability argument on {robot.name}", claims, md, stab.to_dict())
