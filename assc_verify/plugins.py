@@ -159,7 +159,14 @@ def resolve(robot: str | os.PathLike[str] | Robot | None = None) -> Robot:
     names = {p.name for p in installed()}
     if text in names:
         return build(plugin(text))
-    _, path = resolve_urdf(text)
+    try:
+        _, path = resolve_urdf(text)
+    except OptionError as exc:
+        if text.endswith(".urdf") or os.sep in text:
+            raise  # a file that is not there
+        raise OptionError(
+            "robot", text, f"is no robot plug-in ({', '.join(sorted(names)) or 'none installed'}) and {exc.reason}"
+        ) from None
     for name in sorted(names):
         p = plugin(name)
         if p.owns is not None and p.owns(Path(path)):

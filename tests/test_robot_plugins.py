@@ -43,8 +43,10 @@ def test_the_librarys_urdf_by_path_is_the_papers_robot_and_another_urdf_is_a_bar
 
 
 def test_an_unknown_robot_is_refused_naming_it_and_a_robot_passes_as_itself() -> None:
-    with pytest.raises(OptionError, match="no_such_arm"):
-        plugins.resolve("no_such_arm")
+    with pytest.raises(OptionError, match=r"no_such_arm.*is no robot plug-in \(scorbot\) and unknown; available: "):
+        plugins.resolve("no_such_arm")  # the plug-ins and example-robot-data's names, both listed
+    with pytest.raises(OptionError, match="no such URDF file"):
+        plugins.resolve("missing/arm.urdf")
     with pytest.raises(ArgumentTypeError, match="robot"):
         plugins.resolve(3.0)  # type: ignore[arg-type]
     arm = load_robot(ROOT / "urdf" / "two_link_planar.urdf")
@@ -246,8 +248,9 @@ def test_the_example_plugin_is_the_pytest_plugins_robot(installed_example, tmp_p
     (tmp_path / "test_arm.py").write_text(
         "def test_arm(robot):\n    assert robot.name == 'two_link' and robot.n == 2\n", encoding="utf-8"
     )
+    cmd = ["-q", "-p", "no:cacheprovider", "-n", "0", "--assc-robot", "two_link", "test_arm.py"]
     out = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--assc-robot", "two_link", "test_arm.py"],
+        [sys.executable, "-m", "pytest", *cmd],
         capture_output=True,
         text=True,
         env=installed_example,

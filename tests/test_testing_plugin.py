@@ -27,7 +27,8 @@ TWO_LINK = ROOT / "docs" / "examples" / "two_link"
 
 def _pytest(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args],
+        # one process: the suite's own workers already use every core (addopts -n auto)
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "0", *args],
         capture_output=True, text=True, timeout=600, cwd=cwd,
     )  # fmt: skip
 
