@@ -273,8 +273,15 @@ def step_study(
     return StepStudy(a.result.controller, sc.step, ma, mb, rel)
 
 
+_WORKER_ROBOTS: dict[str, Robot] = {}
+"""The robots a worker process received, by model digest: every task of a batch brings its own unpickled copy,
+and the per-robot caches (the joint reference's tables, the runs) key on the robot, so the first copy serves them
+all."""
+
+
 def _batch_worker(args: tuple[str | Controller, Scenario, Robot]) -> dict[str, Any]:
     controller, sc, robot = args
+    robot = _WORKER_ROBOTS.setdefault(robot.digest, robot)
     run = simulate(controller, sc, engine="fast", robot=robot)
     s = run.summary()
     s.pop("metrics")
