@@ -274,7 +274,7 @@ def run_with_step(
     """The emulated experiment with an external control step in the loop (the generated C, say).
 
     The plant, encoder and timing are those of :meth:`assc_verify.experiment.loop.ExperimentEngine.run` (all
-    actuator effects on, no delay) on ``robot`` (default the paper's); ``step(**inputs)`` replaces the compiled
+    actuator effects on, no delay) on ``robot``; ``step(**inputs)`` replaces the compiled
     law.  With the double-precision C it reproduces the compiled loop (tested), so a difference with the
     single-precision C is the precision's.  The result is the experiment's (engine ``"experiment"``); its
     ``duty_raw`` is the clipped duty (the C returns no other) and it logs no energies.

@@ -100,7 +100,7 @@ def period_jacobian(
     engine: ExperimentEngine | None = None,
 ) -> Array:
     """d X_next / d X of one control period at state X (plant, then controller state), by the chain rule, on
-    ``robot`` (default the paper's).
+    ``robot``.
 
     ``engine`` is the compiled loop of this controller and robot where the caller has it already (a search over
     many states builds it once: building it resolves the robot's joint reference).
@@ -194,7 +194,7 @@ def stable_by_simulation(
     W: Array | None = None,
     robot: Robot,
 ) -> tuple[bool, float]:
-    """Run the unsaturated, unquantised loop on ``robot`` (default the paper's): (stable, max |e| over its last
+    """Run the unsaturated, unquantised loop on ``robot``: (stable, max |e| over its last
     second [rad]).
 
     Stable: no divergence, and the error over the last second is below the error over the first.

@@ -26,7 +26,7 @@ _WARM: dict[tuple[Any, ...], Array] = {}
 
 def warm_start_weights(controller: Controller, seed: int = 0, *, robot: Robot) -> Array:
     """The weights at the end of the paper's simulation (Sec. 3.1 scenario, this disturbance seed, fast engine)
-    on ``robot`` (default the paper's).
+    on ``robot``.
 
     This is how the library reads "we use the convergence weights in the simulation for the
     experiment": the run is the simulation the paper shows, its last weights the experiment's first.
@@ -160,7 +160,7 @@ def run_experiment(
         hardware: motor, gearbox, bridge and encoder numbers.
         loop: the digital loop (period, delay, velocity filter, torque map, RK4 steps per period).
         effects: actuator effects switched on or off.
-        robot: the robot on the rig (default the paper's): its dynamics model is the plant's rigid body and the
+        robot: the robot on the rig: its dynamics model is the plant's rigid body and the
             laws' nominal model, its task the path; one motor of ``hardware`` drives each of its joints.
 
     Raises:

@@ -261,7 +261,7 @@ class ExperimentEngine:
             controller: a controller of the structure this loop was compiled for (its gains are used).
             hardware, loop, effects: the rig's numbers, the digital loop and the effects switched on.
             W0: initial weights (default the law's own, zero).
-            robot: the plant and the laws' nominal model (default the paper's robot); its dynamics model's
+            robot: the plant and the laws' nominal model; its dynamics model's
                 nominal parameters are both.
             path: a periodic workspace path (default the robot's own task).
 
@@ -397,7 +397,7 @@ def controller_step_function(controller: Controller, robot: Robot) -> ca.Functio
 
 def experiment_engine(controller: Controller, substeps: int, robot: Robot, path: Any = None) -> ExperimentEngine:
     """Build (or reuse) the compiled loop: one control period is a sample, a law and ``substeps`` RK4 steps, on
-    ``robot`` (default the paper's) along the reference of ``path`` (default the robot's own task)."""
+    ``robot`` along the reference of ``path`` (default the robot's own task)."""
     robot = require_robot(robot)
     source = reference_source(robot, path)
     key = experiment_key(controller, substeps, robot, source)
