@@ -144,8 +144,8 @@ extern "C" {{
 def generate_c(
     controller: Controller, precision: str = "single", out: str | Path = "codegen", *, robot: Robot
 ) -> GeneratedCode:
-    """Write the step's C (CasADi's source and header, the wrapper's) to ``out``, for ``robot`` (default the
-    paper's: its joint count, dynamics model and reference are the step's).
+    """Write the step's C (CasADi's source and header, the wrapper's) to ``out``, for ``robot`` (its joint
+    count, dynamics model and reference are the step's).
 
     Raises:
         OptionError: an unknown precision, or an output folder that cannot be written.

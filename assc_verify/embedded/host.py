@@ -107,8 +107,8 @@ class HostStep:
 
 
 def constant_inputs(controller: Controller, loop: Any, drive: Array, robot: Robot) -> dict[str, Any]:
-    """The inputs that stay the same at every step (period, gains, model, reference, drive) on ``robot`` (default
-    the paper's: its model's nominal parameters, the reference of its own task on the elbow-up branch), the
+    """The inputs that stay the same at every step (period, gains, model, reference, drive) on ``robot`` (its model's
+    nominal parameters, the reference of its own task on the elbow-up branch), the
     arrays read-only (so a step may keep their converted buffers)."""
     rb = require_robot(robot)
 
