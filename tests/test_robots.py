@@ -207,24 +207,19 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     folder = out / Path(urdf).stem  # one report per robot, the paper's document
     res = json.loads((folder / "results.json").read_text())
     assert res["sections"]["trajectory"]["n"] == 2
-    # the paper's model claims asked of the arm's own model, the simulation claims on it, then the paper's
-    # stability claims on its own closed loop (without the sampled-data limit, long horizon and certificate)
+    # the paper's model claims asked of the arm's own model, the paper's and the robot scenario's simulation claims
+    # on it, then the paper's stability claims on its own closed loop (no sampled-data limit, horizon, certificate)
     from assc_verify.claims.model import PART as MODEL
+    from assc_verify.claims.simulation import PART as SIM
 
     ids = [c["id"] for c in res["claims"]]
     assert ids[:8] == list(MODEL.claim_ids)
-    assert [i.split(".")[-1] for i in ids[8:11]] == [
+    assert ids[8:14] == list(SIM.claim_ids)  # the paper's simulation claims on its 50 s scenario, on the arm
+    assert [i.split(".")[-1] for i in ids[14:17]] == [
         "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains",
     ]  # fmt: skip
-    assert ids[11:] == [
-        "stab.eq4",
-        "stab.eq10",
-        "stab.eq14",
-        "stab.eq15",
-        "stab.beta",
-        "stab.uub_proof",
-        "stab.uub_fuzzy",
-    ]
+    stab = ["stab.eq4", "stab.eq10", "stab.eq14", "stab.eq15", "stab.beta", "stab.uub_proof", "stab.uub_fuzzy"]
+    assert ids[17:] == stab
     model = {c["id"]: c["verdict"] for c in res["claims"][:8]}
     # a two-link arm's own rigid-body model: every property of the paper holds, except Property 1's one b_C
     assert model.pop("model.property1_C") == "refuted" and set(model.values()) == {"confirmed"}

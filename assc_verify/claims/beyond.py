@@ -90,7 +90,9 @@ class RobotSimulationEvidence:
 @dataclass(frozen=True)
 class RobotSimulationStudy:
     """:func:`measure_simulation`'s Evidence with the runs (label -> Run), the scenario and the circle, the tool's
-    path of ASSC's and ASC's runs after the load change and 400 points of the circle [m]."""
+    path of ASSC's and ASC's runs after the load change and 400 points of the circle [m], and the paper's own
+    simulation claims' evidence on the robot (:func:`assc_verify.claims.simulation.measure` on its closed loop,
+    the paper's 50 s scenario and seeds), or None where it was not measured."""
 
     evidence: RobotSimulationEvidence
     runs: dict[str, Any]
@@ -98,13 +100,21 @@ class RobotSimulationStudy:
     circle: Any
     tool_paths: dict[str, Any]
     circle_points: Any
+    paper: Any = None
 
 
 def measure_simulation(
-    robot: Any, *, duration: float = 50.0, seed: int = 0, progress: Any = None
+    robot: Any,
+    *,
+    duration: float = 50.0,
+    seed: int = 0,
+    progress: Any = None,
+    seeds: Any = (),
+    workers: int | None = None,
 ) -> RobotSimulationStudy:
     """ASSC and ASC with the paper's gains and with scaled gains, and CTC, along the paper's circle moved to the
-    robot's tool, on the compiled engine."""
+    robot's tool, on the compiled engine; with ``seeds``, also the paper's simulation claims asked of the robot
+    (their 50 s scenario and those disturbance seeds, on ``workers`` processes)."""
     from assc_verify.control import make_controller
     from assc_verify.kinematics.references import default_path
     from assc_verify.simulation.run import simulate
@@ -134,7 +144,14 @@ def measure_simulation(
         k: kin.position(robot.angle_map.q_from_phi(r.result.phi[r.result.t >= sc.load_time])) for k, r in after.items()
     }
     p_ref = circle.evaluate(np.linspace(0.0, circle.period, 400))[0]
-    return RobotSimulationStudy(ev, runs, sc, circle, paths, p_ref)
+    paper = None
+    if len(seeds):
+        from assc_verify.claims import simulation
+
+        if progress is not None:
+            progress(f"  {robot.name}: the paper's simulation claims, {len(seeds)} seeded 50 s runs of ASSC and ASC")
+        paper = simulation.measure(None, robot, seed=seed, seeds=seeds, workers=workers).evidence
+    return RobotSimulationStudy(ev, runs, sc, circle, paths, p_ref, paper)
 
 
 def simulation_evidence(robot: Any, *, duration: float = 50.0, seed: int = 0) -> RobotSimulationEvidence:

@@ -165,7 +165,9 @@ def _robot_simulation(
 ) -> Any:
     from assc_verify.claims import beyond
 
-    return beyond.measure_simulation(robot, duration=opts.duration, seed=opts.seed, progress=say)
+    return beyond.measure_simulation(
+        robot, duration=opts.duration, seed=opts.seed, progress=say, seeds=opts.batch_seeds, workers=inner
+    )
 
 
 ROBOT_MEASURES = {

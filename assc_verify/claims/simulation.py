@@ -194,8 +194,8 @@ def measure(
 
     Args:
         inputs: the assumed values (default: every default).
-        robot: must be None: the claims are judged on the robot the inputs describe (the paper's, with the
-            inputs' kappas); another robot's simulation claims are :mod:`assc_verify.claims.beyond`'s.
+        robot: the robot the claims are asked of (its own closed loop along its own task, the paper's scenario
+            and gains); None: the robot the inputs describe (the paper's, with the inputs' kappas).
         seed: the disturbance seed of the single runs (settling, weights, approximation).
         seeds: the disturbance seeds whose runs are averaged for tracking, chattering and the load change.
         extras: also run what only the report's text uses: ASSC without disturbance, ASC at half and a
@@ -207,15 +207,15 @@ def measure(
     from assc_verify.errors import OptionError
     from assc_verify.simulation.metrics import approximation_error, settling_time
 
-    if robot is not None:
-        raise OptionError("robot", robot, "the paper's simulation claims run on the paper's robot (see claims.beyond)")
+    if robot is not None and any(k.startswith("model.") for k in (inputs.values if inputs else {})):
+        raise OptionError("robot", robot.name, "has its own model: the inputs' kappas are the paper's robot's")
     seeds = seed_list(seeds)
     from assc_verify.simulation.metrics import wrist_paths
     from assc_verify.simulation.run import HEADLINE, batch, compare_engines, simulate, step_study
 
     inputs = inputs or Inputs()
     rules = inputs.rules()
-    plant = inputs.robot()
+    plant = inputs.robot() if robot is None else robot
     sc = inputs.scenario(seed=seed)
     ctrl = {name: inputs.controller(name) for name in dict.fromkeys(("assc", "asc", *controllers))}
     runs = {name: simulate(c, sc, robot=plant) for name, c in ctrl.items()}

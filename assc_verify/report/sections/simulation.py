@@ -221,7 +221,13 @@ def robot_simulation_section(ctx: ReportContext, study: Any) -> Section:
                 "n/a" if m.chattering_tv is None else f"{m.chattering_tv:.4g}",
             ]
         )
-    claims = render(beyond.simulation_part(robot), study.evidence, None, {"errors": fig_e})
+    own: list[Any] = []
+    if study.paper is not None:  # the paper's claims asked of this robot, before the ones of its own scenario
+        from assc_verify.claims import simulation
+        from assc_verify.claims.assumptions import Inputs
+
+        own = render(simulation.PART, study.paper, Inputs().rules(), {})
+    claims = own + render(beyond.simulation_part(robot), study.evidence, None, {"errors": fig_e})
     md = f"""The paper's scenario: {sc.duration:g} s, disturbance +/- {sc.disturbance_amplitude:g} N m per joint, masses
 and inertias x{sc.load_factor:g} at {sc.load_time:g} s; errors after {sc.convergence_time:g} s. The controllers are the
 library's n-joint laws: ASSC's synchronisation error runs around the ring of {robot.n} joints and its RBF network has
@@ -238,5 +244,13 @@ limit); the paper's scalar K acts on the lightest joint too, which caps it. Ever
     results = {
         "gain_scale": rho,
         "runs": {k: {kk: v for kk, v in r.summary().items() if kk != "metrics"} for k, r in runs.items()},
+        "paper_claims_evidence": None if study.paper is None else study.paper.to_dict(),
     }
+    if study.paper is not None:
+        md += (
+            f"\nThe paper's simulation claims (`sim.*`) are asked of {robot.name} on the paper's own scenario (50 s, "
+            f"the load change at 30 s, errors after 10 s) with {study.paper.n_seeds} disturbance seeds for ASSC and "
+            "ASC, along its task, with the paper's gains; the engine cross-check and the step study are the paper's "
+            "robot's.\n"
+        )
     return Section("simulation", f"Simulation on {robot.name}", claims, md, results, [fig_e, fig_p])
