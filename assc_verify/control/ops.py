@@ -97,6 +97,11 @@ class NumpyOps:
         return x.clip(lo, hi) if isinstance(x, np.ndarray) else np.clip(x, lo, hi)  # the method: no wrapper
 
     @staticmethod
+    def solve(A: Any, b: Any) -> Any:
+        """x of A x = b."""
+        return np.linalg.solve(A, b)
+
+    @staticmethod
     def fuzzy(gain: FuzzyGain, s_norm: Any, K1: Any, K2: Any) -> Any:
         """The same tabulated Mamdani output as the CasADi backend (np.interp on the table's knots).
 
@@ -181,6 +186,11 @@ class CasadiOps:
     @staticmethod
     def clip(x: Any, lo: float, hi: float) -> Any:
         return ca.fmin(ca.fmax(x, lo), hi)
+
+    @staticmethod
+    def solve(A: Any, b: Any) -> Any:
+        """x of A x = b (CasADi's symbolic solve)."""
+        return ca.solve(A, b)
 
     @staticmethod
     def fuzzy(gain: FuzzyGain, s_norm: Any, K1: Any, K2: Any) -> Any:

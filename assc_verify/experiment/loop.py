@@ -47,6 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.compiled import CompiledFunction, compile_function
+from assc_verify.control.closed_loop import acceleration
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
@@ -138,9 +139,9 @@ def _plant_rhs(x: Any, V: Any, tau_ideal: Any, p: Any, a: Any, model: Any, Tinv:
     di, i_used = _armature(cur, V, omega_m, a)
     real = 1.0 - ideal
     tau_q = ideal * tau_ideal + real * (eta * N * kt * i_used - N**2 * bm * dq)
-    M, C, G, F = model.casadi_terms(phi, dphi, p)
-    M_tot = M + real * N**2 * Jm * ca.mtimes(Tinv.T, Tinv)
-    ddphi = ca.solve(M_tot, ca.mtimes(Tinv.T, tau_q) - ca.mtimes(C, dphi) - G - F)
+    terms = model.casadi_terms(phi, dphi, p)
+    rotors = real * N**2 * Jm * ca.mtimes(Tinv.T, Tinv)  # the motors' rotor inertia, reflected through the gears
+    ddphi = acceleration(CASADI, tuple(terms), dphi, ca.mtimes(Tinv.T, tau_q), inertia=rotors)
     e_in = real * V * i_used
     e_r = real * R * i_used**2
     e_mech = real * kt * i_used * omega_m

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.compiled import CompiledFunction, compile_function
+from assc_verify.control.closed_loop import closed_loop
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
@@ -114,22 +115,21 @@ def step_functions(controller: Controller, model: Any) -> tuple[ca.Function, ca.
                 return val
         raise AssertionError(f"no reference for the stage time {t}")  # rk4_step's stages are the three
 
-    def control(x: Any, t: Any) -> tuple[Any, Any, dict[str, Any], tuple[Any, Any, Any]]:
-        ref = reference(t)
-        out = controller.law(ops, gm, x[0:n], x[n : 2 * n], ref, x[2 * n : n_x], th_nom)
-        return ca.fmin(ca.fmax(out.command, -tau_max), tau_max), out.weight_rate, out.signals, ref
+    def loop(x: Any, t: Any) -> Any:
+        plant = ca.if_else(t >= t_load, th_a, th_b)
+        return closed_loop(
+            controller, ops, gm, x[0:n], x[n : 2 * n], reference(t), x[2 * n : n_x], th_nom,
+            plant=plant, disturbance=d, limit=tau_max,
+        )  # fmt: skip
 
     def rhs(x: Any, t: Any) -> Any:
-        tau, dW, _, _ = control(x, t)
-        th = ca.if_else(t >= t_load, th_a, th_b)
-        M, C, G, F = model.casadi_terms(x[0:n], x[n : 2 * n], th)
-        ddphi = ca.solve(M, tau - d - ca.mtimes(C, x[n : 2 * n]) - G - F)
-        return ca.vertcat(x[n : 2 * n], ddphi, dW) if nw else ca.vertcat(x[n : 2 * n], ddphi)
+        return loop(x, t).rate
 
     x_next = rk4_step(rhs, x, h, t=t)
     P = ca.vertcat(h, g, th_nom, th_b, th_a, t_load, tau_max)
     step = ca.Function("rk4_step", [X, d, P, R], [ca.vertcat(x_next, t + h, *reference(t + h))])
-    tau, _, extra, ref = control(x, t)
+    now = loop(x, t)
+    tau, extra, ref = now.command, now.law.signals, reference(t)
     parts = {"tau": tau, "phid": ref[0], "dphid": ref[1], "ddphid": ref[2]}
     for key, size in obs_layout(n):
         if key not in parts:

@@ -13,6 +13,7 @@ ideal weights W:
     L = s^T M s / 2 + tr(W~^T W~) / (2 F),   W~ = W - W_hat       (12)
     dL/dt = s^T M ds/dt + s^T (dM/dt) s / 2 - tr(W~^T dW_hat/dt) / F
 
+(the loop built by :func:`assc_verify.control.closed_loop.closed_loop`, the one the compiled engine steps)
 and, for checking the displayed steps, the two sides of eqs. (4), (10),
 (14) and (15) as printed and as corrected.  ``beta`` is either the fuzzy
 gain (the controller the paper runs) or a constant (the proof's
@@ -31,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.compiled import SampleMap, compile_function
+from assc_verify.control.closed_loop import closed_loop
 from assc_verify.control.laws import ASSC, CENTRES, rbf
 from assc_verify.control.laws import psi as eq4_psi
 from assc_verify.control.ops import CASADI, CasadiOps
@@ -133,16 +135,21 @@ class ClosedLoop:
         phi, dphi = phid - e, dphid - de
         gm = c.gain_values(ca.DM(c.gain_vector()))
         ops = CASADI.with_model(model) if fuzzy else _GainInput(model, beta_c)
-        law = c.law(ops, gm, phi, dphi, (phid, dphid, ddphid), What, theta)
+
+        def gain(out: Any) -> Any:
+            """The fuzzy gain, or beta_c where it is >= 0 (the proof's constant gain)."""
+            return ca.if_else(beta_c >= 0, beta_c, out.signals["beta"]) if fuzzy else beta_c
+
+        def command(out: Any) -> Any:
+            sig = out.signals
+            return out.command + (gain(out) - sig["beta"]) * ca.sign(sig["s"]) if fuzzy else out.command
+
+        closed = closed_loop(
+            c, ops, gm, phi, dphi, (phid, dphid, ddphid), What, theta, disturbance=tau_d, command=command
+        )
+        law, tau, (M, C, G, F), ddphi = closed.law, closed.command, closed.terms, closed.ddphi
         ex = law.signals
-        s, z, dz, beta_f = ex["s"], ex["z"], ex["dz"], ex["beta"]
-        if fuzzy:
-            beta = ca.if_else(beta_c >= 0, beta_c, beta_f)
-            tau = law.command + (beta - beta_f) * ca.sign(s)
-        else:
-            beta, tau = beta_c, law.command
-        M, C, G, F = model.casadi_terms(phi, dphi, theta)
-        ddphi = ca.solve(M, tau - tau_d - ca.mtimes(C, dphi) - G - F)
+        s, z, dz, beta = ex["s"], ex["z"], ex["dz"], gain(law)
         sdot = ddphid - ddphi + g.L2 * dz
         Mdot = mass_rate(model, phi, dphi, theta)
         x = ca.vertcat(z, dz, phid, dphid, ddphid)

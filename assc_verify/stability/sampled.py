@@ -30,6 +30,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from assc_verify.control.closed_loop import acceleration
 from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
@@ -144,7 +145,7 @@ def _sampled_map(controller: Controller, robot: Robot, substeps: int = 8) -> ca.
     def f(xx: Any) -> Any:
         ph, dph = xx[0:n], xx[n : 2 * n]
         Mx, Cx, Gx, vis = terms(ph, dph)
-        return ca.vertcat(dph, ca.solve(Mx, u - ca.mtimes(Cx, dph) - Gx - vis))
+        return ca.vertcat(dph, acceleration(CASADI, (Mx, Cx, Gx, vis), dph, u))
 
     h = Tc / substeps
     xx = x

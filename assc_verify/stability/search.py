@@ -150,6 +150,29 @@ def without_local_constants() -> Iterator[None]:
         cache.clear()
 
 
+def search_states(
+    strategy: st.SearchStrategy, fails: Any, *, examples: int, seed: int, first: tuple[Any, ...] = ()
+) -> Any:
+    """The library's one search for a state where a Lyapunov function fails to decrease: the states of
+    ``first`` tried in order, then hypothesis's targeted search of ``strategy`` for one where ``fails`` (which
+    may call ``hypothesis.target``) is true, shrunk to a minimal one; None where none fails.
+
+    The paper's L on any robot (:func:`find_counterexample`) and a user's candidate
+    (:func:`assc_verify.stability.candidate.search_decrease`) are both searched by it: the same settings (no
+    example database, no deadline, no health check), the same seeded randomness and the same protection from
+    the imported modules' constants (:func:`without_local_constants`).
+    """
+    for x in first:
+        if fails(x):
+            return x
+    cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
+    try:
+        with without_local_constants():
+            return find(strategy, fails, settings=cfg, random=random.Random(seed))
+    except NoSuchExample:
+        return None
+
+
 def find_counterexample(
     loop: ClosedLoop,
     c: UUBConstants,
@@ -191,7 +214,6 @@ def find_counterexample(
             target(v, label="dL/dt")
         return v >= 0.0
 
-    cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
     w_hi = 3.0 * max(c.Wm, 1e-9)  # the strategy's largest ||W~||_F
     # The paper's region is weakest on s = 0 with ||W~||_F > eta2, where the 'or' of eqs. (16)-(17) needs
     # the weight term alone to make L decrease.  Whether a random search lands exactly on s = 0 depends
@@ -200,17 +222,13 @@ def find_counterexample(
     w_corner = min(w_hi, 2.0 * c.eta2)  # well inside the claimed region ||W~||_F > eta2
     j, nw = loop.n, len(c.W)
     corner = (0.0, [0.0] * j, 1e-9, [1.0] + [0.0] * (j - 1), 0.0, [1.0] + [0.0] * (nw - 1), w_corner, False, (0.0,) * j)
-    if region == "paper" and w_corner > c.eta2 and fails(corner):
-        x = corner
-    else:
-        try:
-            s_hi = max(10.0 * th, 1.0)
-            s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
-            strategy = _state_strategy(dom, c, loop.n, amplitude, s_lo, s_hi, s_zero=region == "paper")
-            with without_local_constants():
-                x = find(strategy, fails, settings=cfg, random=random.Random(seed))
-        except NoSuchExample:
-            return None
+    s_hi = max(10.0 * th, 1.0)
+    s_lo = 1e-9 if region == "paper" else th * (1.0 + 1e-9)
+    strategy = _state_strategy(dom, c, loop.n, amplitude, s_lo, s_hi, s_zero=region == "paper")
+    first = (corner,) if region == "paper" and w_corner > c.eta2 else ()
+    x = search_states(strategy, fails, examples=examples, seed=seed, first=first)
+    if x is None:
+        return None
     r = _evaluate(loop, c, x, beta, amplitude)
     t, e, de, W_hat, tau_d = r["state"]
     return Counterexample(

@@ -4,7 +4,6 @@ for a state where dV/dt > 0 (the package docstring, :mod:`assc_verify.stability.
 from __future__ import annotations
 
 import math
-import random
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -13,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from assc_verify.control.closed_loop import closed_loop
 from assc_verify.errors import OptionError, UserModelError
 
 if TYPE_CHECKING:
@@ -198,9 +198,8 @@ def _derivative_function(
     p = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
     ops = CASADI.with_model(robot.dynamics)
     g = controller.gain_values(ca.DM(controller.gain_vector()))
-    out = controller.law(ops, g, phi, dphi, (phid, dphid, ddphid), W, p)
-    M, C, G, F = robot.dynamics.casadi_terms(phi, dphi, p)
-    ddphi = ca.solve(M, out.command - ca.mtimes(C, dphi) - G - F)
+    closed = closed_loop(controller, ops, g, phi, dphi, (phid, dphid, ddphid), W, p)
+    out = closed.law
 
     def model(ph: Any, dph: Any) -> tuple[Any, Any, Any, Any]:
         return tuple(robot.dynamics.casadi_terms(ph, dph, p))  # type: ignore[return-value]
@@ -215,7 +214,7 @@ def _derivative_function(
             who, f"V on CasADi symbols raised {type(exc).__name__}: {exc}", "lyapunov candidate"
         ) from exc
     x = ca.vertcat(phi, dphi, W)
-    f = ca.vertcat(dphi, ddphi, ca.vec(out.weight_rate)[:nw] if nw else ca.SX(0, 1))
+    f = closed.rate
     terms = ca.vertcat(ca.jacobian(v, t), ca.jacobian(v, x).T * f)
     dV = ca.sum1(terms)
     tol = ROUNDING * ca.sum1(ca.fabs(terms))
@@ -254,6 +253,10 @@ class _NumpyLoop:
     def law(self, t: float, phi: Array, dphi: Array, W: Array) -> Any:
         return self.controller.law(self.ops, self.g, phi, dphi, self.ref(t), W, self.p)
 
+    def closed(self, t: float, phi: Array, dphi: Array, W: Array) -> Any:
+        """The closed loop at the state (:func:`~assc_verify.control.closed_loop.closed_loop` in NumPy)."""
+        return closed_loop(self.controller, self.ops, self.g, phi, dphi, self.ref(t), W, self.p)
+
 
 def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Robot, setpoint: Any, who: str) -> Any:
     """(V, dV/dt, its error bound, ||e||, ||de||) of a candidate that runs in NumPy only: dV/dt by central differences
@@ -272,10 +275,8 @@ def _numpy_derivative(controller: Any, V: Callable[..., Any], robot: Robot, setp
         return float(v.ravel()[0])
 
     def flow(t: float, phi: Array, dphi: Array, W: Array) -> tuple[Array, Array, Array]:
-        out = loop.law(t, phi, dphi, W)
-        M, C, G, F = loop.model(phi, dphi)
-        ddphi = np.linalg.solve(M, np.asarray(out.command, dtype=float) - C @ dphi - G - F)
-        return dphi, ddphi, np.asarray(out.weight_rate, dtype=float)[: W.size]
+        closed = loop.closed(t, phi, dphi, W)
+        return dphi, np.asarray(closed.ddphi, dtype=float), np.asarray(closed.law.weight_rate, dtype=float)[: W.size]
 
     def fn(t: float, phi: Array, dphi: Array, W: Array) -> tuple[float, float, float, float, float]:
         phi, dphi, W = (np.asarray(a, dtype=float).ravel() for a in (phi, dphi, W))
@@ -390,12 +391,11 @@ def search_decrease(
     Raises:
         OptionError: a region of another size than the robot; UserModelError: a candidate that fails.
     """
-    from hypothesis import HealthCheck, find, settings, target
     from hypothesis import strategies as st
+    from hypothesis import target
     from hypothesis.control import currently_in_test_context
-    from hypothesis.errors import NoSuchExample
 
-    from assc_verify.stability.search import without_local_constants
+    from assc_verify.stability.search import search_states
 
     n, nw = robot.n, controller.weight_count(robot.n)
     if len(region.phi_lower) != n:
@@ -449,15 +449,12 @@ def search_decrease(
             return False
         return positive is None or positive(x)
 
-    cfg = settings(max_examples=examples, database=None, deadline=None, suppress_health_check=list(HealthCheck))
-    try:
-        with without_local_constants():
-            x = find(strategy, fails, settings=cfg, random=random.Random(seed))
-    except NoSuchExample:
+    x = search_states(strategy, fails, examples=examples, seed=seed)
+    if x is None:
         if not_finite:  # a decrease shown by no number is no verdict: the candidate's or the law's fault
-            raise non_finite_error(not_finite[0], who, controller.name) from None
+            raise non_finite_error(not_finite[0], who, controller.name)
         if inside[0] == 0:  # nor is one over a region without states
-            raise region.empty(excluded) from None
+            raise region.empty(excluded)
         return CandidateResult(True, None, examples, controller.name, who, how)
     v, dv, _, e, _ = evaluate(x)
     ce = {"t": x[0], "phi": list(x[1]), "dphi": list(x[2]), "W": list(x[3]), "V": v, "dVdt": dv, "e_norm": e}
