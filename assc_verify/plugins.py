@@ -174,6 +174,20 @@ def resolve(robot: str | os.PathLike[str] | Robot | None = None) -> Robot:
     return load_robot(text)
 
 
+def resolve_with_task(robot: str | os.PathLike[str] | Robot) -> Robot:
+    """:func:`resolve`, refusing a robot that has no task to follow (the report's parts run along it): its own
+    (:attr:`Robot.task`) or the paper's circle moved to its tool, with the reason it cannot.
+
+    Raises:
+        OptionError, UrdfError, StructureError, KinematicsError: an unknown robot, a bad URDF, no circle to follow.
+    """
+    from assc_verify.kinematics.references import default_path
+
+    found = resolve(robot)
+    default_path(found)
+    return found
+
+
 def default_robot() -> Robot:
     """The default robot, :data:`DEFAULT_ROBOT` (the paper's Scorbot-ER)."""
     return resolve(None)

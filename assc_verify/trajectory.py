@@ -149,14 +149,16 @@ def sample_trajectory(
             robot eq. (19)'s circle).
         duration: [s].
         rate: samples per second [Hz].
-        elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.
+        elbow: ``"up"`` (default) or ``"down"``; overrides ``options.elbow``.  A robot without the paper's
+            structure (:func:`has_paper_structure`) has no branches: its IK is the one nearest its home pose,
+            held as a Fourier series (the reference its runs follow), and only ``"up"`` is accepted.
         robot: the robot: its URDF model, tool frame and angle map phi = T q.
         options: IK settings.  The robot's closed-form reach test (:attr:`~assc_verify.robot.Robot.reach`), where
             it has one, explains the points out of reach.
 
     Raises:
         OptionError: bad duration, rate or elbow.
-        ArgumentTypeError: ``robot`` is not a Robot; StructureError: not the paper's 3-joint arm.
+        ArgumentTypeError: ``robot`` is not a Robot.
         UnreachableError, SingularityError, JointLimitError: the path cannot be followed.
     """
     t0 = time.perf_counter()
@@ -167,13 +169,19 @@ def sample_trajectory(
         raise OptionError("elbow", elbow, "must be 'up' or 'down'")
     base = options or IKOptions()
     opts = IKOptions(**{**base.__dict__, "elbow": elbow})
-    robot.rigid_body.require_paper_structure()  # eq. (19) and the closed-form reach test are the Scorbot's
     rb, angle_map = robot.rigid_body, robot.angle_map
     t = sample_times(duration, rate)
     if path is None:
         from assc_verify.kinematics.references import default_path
 
         path = default_path(robot)  # the robot's task, else a circle at its home pose
+    if not has_paper_structure(robot):  # no elbow branches: the IK nearest the home pose, as a Fourier series
+        if elbow != "up":
+            raise OptionError(
+                "elbow", elbow, f"chooses a branch of the paper's arm; {robot.name}'s IK follows the solution nearest "
+                "its home pose"
+            )  # fmt: skip
+        return _sample_nearest_home(robot, path, t, t0)
     p, dp, ddp = path.evaluate(t)
     ik = PathIK(rb, robot.tool_frame, opts, reach=robot.reach)
     sol = ik.solve_path(t, p, dp, ddp)
@@ -197,6 +205,44 @@ def sample_trajectory(
     )
 
 
+def has_paper_structure(robot: Robot) -> bool:
+    """Whether the robot is built as the paper's arm (three revolute joints in series on a fixed base), the
+    structure whose wrist-point IK has closed-form branches (elbow up and down)."""
+    from assc_verify.errors import StructureError
+
+    try:
+        robot.rigid_body.require_paper_structure()
+    except StructureError:
+        return False
+    return True
+
+
+def _sample_nearest_home(robot: Robot, path: Any, t: Array, t0: float) -> JointTrajectory:
+    """The samples of a robot without the paper's structure: its Newton IK of one period of the path, nearest
+    the home pose, held as a Fourier series (:func:`~assc_verify.kinematics.references.fourier_reference`, the
+    reference its runs follow), evaluated at ``t`` with exact rates; FK residual by Pinocchio, the position
+    Jacobian's smallest singular value by CasADi."""
+    from assc_verify.kinematics.fk import CasadiKinematics
+    from assc_verify.kinematics.references import fourier_reference
+
+    ref = fourier_reference(robot, path)
+    q, dq, ddq = ref.numpy(t)
+    p, dp, ddp = path.evaluate(t)
+    _, J = CasadiKinematics(robot.rigid_body, robot.tool_frame).jacobian(q)
+    sigma = np.asarray(np.linalg.svd(J, compute_uv=False)[:, -1], dtype=float)
+    lower, upper = np.asarray(robot.lower, dtype=float), np.asarray(robot.upper, dtype=float)
+    amap = robot.angle_map
+    return JointTrajectory(
+        t=t, p=p, dp=dp, ddp=ddp, q=q, dq=dq, ddq=ddq,
+        phi=amap.phi_from_q(q), dphi=amap.phi_from_q(dq), ddphi=amap.phi_from_q(ddq),
+        fk_residual=pinocchio_fk_residual(robot.rigid_body, q, p, robot.tool_frame),
+        sigma_min=sigma,
+        elbow="nearest home",
+        within_limits=bool(np.all(q >= lower) and np.all(q <= upper)),
+        wall_time_s=time.perf_counter() - t0,
+    )  # fmt: skip
+
+
 def pinocchio_fk_residual(model: RigidBodyModel, q: Array, p: Array, frame: str = "wrist") -> Array:
     """|FK(q) - p| per sample with Pinocchio's forward kinematics (independent of the CasADi FK), (N,) [m]."""
     m = model.model
@@ -209,16 +255,16 @@ def pinocchio_fk_residual(model: RigidBodyModel, q: Array, p: Array, frame: str 
     return np.linalg.norm(pos - p, axis=1)
 
 
-def arm_points(model: RigidBodyModel, q: ArrayLike) -> Array:
-    """Positions of the joint origins and the wrist point, (N, 4, 3) [m], for drawing the arm."""
+def arm_points(model: RigidBodyModel, q: ArrayLike, frame: str = "wrist") -> Array:
+    """Positions of the joint origins and the tool ``frame``, (N, joints + 1, 3) [m], for drawing the arm."""
     Q = np.atleast_2d(np.asarray(q, dtype=float))
     m = model.model
     d = m.createData()
-    fid = m.getFrameId("wrist")
-    out = np.empty((Q.shape[0], 4, 3))
+    fid = m.getFrameId(frame)
+    out = np.empty((Q.shape[0], m.njoints, 3))
     for k in range(Q.shape[0]):
         pin.forwardKinematics(m, d, Q[k])
-        for j in range(1, 4):
+        for j in range(1, m.njoints):
             out[k, j - 1] = d.oMi[j].translation
-        out[k, 3] = pin.updateFramePlacement(m, d, fid).translation
+        out[k, -1] = pin.updateFramePlacement(m, d, fid).translation
     return out

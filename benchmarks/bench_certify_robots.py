@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from assc_verify.certify.property1 import certify_property1
-from assc_verify.claims.beyond import load_with_task
+from assc_verify.plugins import resolve_with_task
 from assc_verify.robots.scorbot.robot import scorbot
 
 
@@ -26,7 +26,7 @@ def main() -> None:
     ap.add_argument("--robots", default="ur5,panda", help="example-robot-data names, comma-separated")
     ap.add_argument("--boxes", type=int, default=5000, help="box budget of each constant's search")
     args = ap.parse_args()
-    robots = [("scorbot (the paper's)", scorbot())] + [(n, load_with_task(n)) for n in args.robots.split(",") if n]
+    robots = [("scorbot (the paper's)", scorbot())] + [(n, resolve_with_task(n)) for n in args.robots.split(",") if n]
     for name, robot in robots:
         lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
         t0 = time.perf_counter()

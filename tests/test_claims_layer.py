@@ -46,7 +46,7 @@ def test_every_claim_of_the_paper_is_declared_once_with_a_sentence() -> None:
     assert len(ids) == len(set(ids)) == 35
     assert all(cid.startswith(p.name + ".") for p in parts().values() for cid in p.claim_ids)
     assert all(sentence_for(cid) is not None for cid in ids)
-    assert sentence_for("beyond.ur5.bounded") is SENTENCES["beyond.*.bounded"]
+    assert sentence_for("trajectory.ik") is SENTENCES["trajectory.ik"] and sentence_for("nope.claim") is None
     from assc_verify.claims.assumptions import value_table
 
     table = value_table()  # the assumptions and the stated values with a what-if range

@@ -581,7 +581,8 @@ def test_inconsistent_links_are_said_by_stability_and_report_robot(capsys, tmp_p
     code, _, err = _run(capsys, ["stability", "--robot", str(path), "--examples", "20", "--skip-sampled", "--json"])
     assert code == 0 and "warning: 1 link(s)" in err and "link2" in err
     out = tmp_path / "beyond"
-    code, _, err = _run(capsys, ["report", "--robot", str(path), "--duration", "1", "--out", str(out), "--quiet"])
+    argv = ["report", "--robot", str(path), "--duration", "1", "--skip", "experiment,embedded", "--out", str(out)]
+    code, _, err = _run(capsys, [*argv, "--quiet"])
     assert code == 0
     folder = out / path.stem  # one report per robot
     assert (
@@ -851,3 +852,20 @@ def test_a_part_given_to_one_command_is_not_left_registered(tmp_path, capsys) ->
             "--out", str(tmp_path / "out")]  # fmt: skip
     assert _run(capsys, argv)[0] == 2
     assert set(user_parts()) == before
+
+
+def test_the_reference_engine_loads_an_inconsistent_link_as_given(tmp_path: Path) -> None:
+    """The load change of the reference engine on a link no rigid body can have (negative ixx): Pinocchio's
+    Inertia constructor refuses it, so the dynamic parameters are scaled instead. The two scalings agree where
+    both exist (the consistent link1: constructor against dynamic parameters, to 1e-15 relative), and the
+    inconsistent link2's parameters are exactly twice its own."""
+    from assc_verify.robot import load_robot
+    from assc_verify.simulation.reference import loaded_model
+
+    model = load_robot(str(_two_link_with(tmp_path, *NEGATIVE_IXX))).pinocchio_model
+    out = loaded_model(model, 2.0)
+    for i in range(1, model.njoints):
+        np.testing.assert_allclose(
+            out.inertias[i].toDynamicParameters(), 2.0 * model.inertias[i].toDynamicParameters(), rtol=1e-15, atol=0
+        )
+    assert model.inertias[2].inertia[0, 0] < 0 < model.inertias[1].inertia[0, 0]

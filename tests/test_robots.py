@@ -203,27 +203,32 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     s = json.loads(capsys.readouterr().out)
     assert s["robot"]["joints"] == 2 and "fuzzy_beta_claim_holds" in s and s["sampled"] is None
     out = tmp_path / "beyond"
-    assert main(["report", "--robot", urdf, "--duration", "4", "--out", str(out), "--quiet"]) == 0
+    argv = ["report", "--robot", urdf, "--duration", "4", "--skip", "experiment,embedded", "--out", str(out)]
+    assert main([*argv, "--quiet"]) == 0
     folder = out / Path(urdf).stem  # one report per robot, the paper's document
     res = json.loads((folder / "results.json").read_text())
-    assert res["sections"]["trajectory"]["n"] == 2
-    # the paper's model claims asked of the arm's own model, the paper's and the robot scenario's simulation claims
-    # on it, then the paper's stability claims on its own closed loop (no sampled-data limit, horizon, certificate)
+    assert res["sections"]["trajectory"]["n"] == 2 and res["options"]["skip"] == ["experiment", "embedded"]
+    # the paper's sections, each asked of the arm: its own model, its URDF's audit (no printed table), its task,
+    # the paper's scenario on it, the paper's stability claims on its own closed loop (no sampled-data limit,
+    # horizon, certificate); the experiment and the generated C left out here
     from assc_verify.claims.model import PART as MODEL
     from assc_verify.claims.simulation import PART as SIM
+    from assc_verify.claims.trajectory import PART as TRAJ
 
     ids = [c["id"] for c in res["claims"]]
     assert ids[:8] == list(MODEL.claim_ids)
-    assert ids[8:14] == list(SIM.claim_ids)  # the paper's simulation claims on its 50 s scenario, on the arm
-    assert [i.split(".")[-1] for i in ids[14:17]] == [
-        "bounded", "better_than_asc_paper_gains", "better_than_asc_scaled_gains",
-    ]  # fmt: skip
+    assert ids[8:10] == list(TRAJ.claim_ids)
+    assert ids[10:16] == list(SIM.claim_ids)  # the paper's simulation claims on its scenario, on the arm
     stab = ["stab.eq4", "stab.eq10", "stab.eq14", "stab.eq15", "stab.beta", "stab.uub_proof", "stab.uub_fuzzy"]
-    assert ids[17:] == stab
+    assert ids[16:] == stab
     model = {c["id"]: c["verdict"] for c in res["claims"][:8]}
     # a two-link arm's own rigid-body model: every property of the paper holds, except Property 1's one b_C
     assert model.pop("model.property1_C") == "refuted" and set(model.values()) == {"confirmed"}
-    assert list(res["sections"]) == ["trajectory", "model", "simulation", "stability"]
+    verdicts = {c["id"]: c["verdict"] for c in res["claims"]}
+    assert verdicts["trajectory.ik"] == "confirmed"  # the circle at its tool, by its IK nearest the home pose
+    assert list(res["sections"]) == ["model", "parameters", "trajectory", "simulation", "stability"]
+    assert res["sections"]["parameters"]["validate_params"] is None  # the paper's table is the Scorbot's
+    assert res["sections"]["simulation"]["gain_scale"]["rho"] > 0
     assert (folder / "report.md").read_text().count("two_link_planar") >= 3
     assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2
 
@@ -399,9 +404,10 @@ def test_a_run_plan_resolves_every_input_once() -> None:
 def test_a_report_on_another_robot_refuses_the_papers_options_and_a_bad_duration() -> None:
     from assc_verify.errors import OptionError
     from assc_verify.report.common import ReportOptions
-    from assc_verify.report.sections import ROBOT_SECTIONS, SECTIONS, sections_for
+    from assc_verify.report.sections import SECTIONS, sections_for
 
-    assert sections_for(ReportOptions()) is SECTIONS and sections_for(ReportOptions(robot="ur5")) is ROBOT_SECTIONS
+    # one report: the same sections on the paper's robot and on another
+    assert sections_for(ReportOptions()) is SECTIONS and sections_for(ReportOptions(robot="ur5")) is SECTIONS
     with pytest.raises(OptionError, match="robot"):
         ReportOptions(robot="ur5", urdf=Path("scorbot.urdf"))
     with pytest.raises(OptionError, match="robot"):
@@ -452,3 +458,29 @@ def test_a_joint_without_limits_says_so_and_a_box_routine_takes_one_turn_of_it()
     with pytest.raises(OptionError) as wide:
         certify_property1(paper, paper.lower - 3.0, paper.upper + 3.0, max_boxes=5, coriolis_boxes=0)
     assert "one turn" in str(wide.value)
+
+
+def test_the_gain_scale_is_the_lightest_mode_at_home() -> None:
+    """claims.simulation.gain_scale against Pinocchio's CRBA at the home pose (rho = lambda_min(M) / (K h)), on the
+    UR5 and the paper's robot, to 1e-12 relative (the same matrix, two routes: the robot's rigid-body model and a
+    fresh crba call); the scaled law carries K, K2 and beta0 times rho and every other gain unchanged."""
+    import pinocchio as pin
+
+    from assc_verify.claims.simulation import gain_scale, scaled
+    from assc_verify.control import make_controller
+    from assc_verify.plugins import resolve
+
+    for name in ("ur5", "scorbot"):
+        robot = resolve(name)
+        model = robot.pinocchio_model
+        M = pin.crba(model, model.createData(), np.asarray(robot.home, dtype=float))
+        M = np.triu(M) + np.triu(M, 1).T
+        want = np.linalg.eigvalsh(M)[0] / (25.0 * 2e-4)
+        assert gain_scale(robot, 25.0, 2e-4) == pytest.approx(want, rel=1e-12)
+    asc = make_controller("asc")
+    s = scaled(asc, 0.5)
+    assert s.gains.K == asc.gains.K * 0.5 and s.gains.beta0 == asc.gains.beta0 * 0.5
+    import dataclasses
+
+    rest = [f.name for f in dataclasses.fields(asc.gains) if f.name not in ("K", "K2", "beta0")]
+    assert rest and all(getattr(s.gains, k) == getattr(asc.gains, k) for k in rest)

@@ -118,3 +118,30 @@ def test_cli_bad_input_exit_2(capsys, argv: list[str]) -> None:
 def test_cli_out_is_a_directory(capsys, tmp_path) -> None:
     assert main(["trajectory", "--out", str(tmp_path)]) == 2
     assert "is a directory" in capsys.readouterr().err
+
+
+def test_another_arm_is_sampled_by_its_ik_nearest_home() -> None:
+    """sample_trajectory on the UR5 (not built as the paper's arm): the Fourier series of its Newton IK at the
+    samples against Pinocchio's FK of those angles (two computations: CasADi's IK and fit, Pinocchio's FK), to
+    1e-9 m; its rates against central differences of the series (h = 1e-5 s), to 1e-6 relative; the smallest
+    singular value of the 3 x 6 position Jacobian above the IK's threshold; an elbow branch is refused by name."""
+    from assc_verify.kinematics.ik import IKOptions
+    from assc_verify.plugins import resolve
+    from assc_verify.trajectory import has_paper_structure
+
+    robot = resolve("ur5")
+    assert not has_paper_structure(robot) and has_paper_structure(scorbot())
+    traj = sample_trajectory(duration=50.0, rate=10.0, robot=robot)
+    assert traj.q.shape == (501, 6) and traj.elbow == "nearest home" and traj.within_limits
+    assert traj.fk_residual.max() < 1e-9
+    assert traj.sigma_min.min() > IKOptions().sigma_tol
+    late = sample_trajectory(duration=50.0, rate=10.0, robot=robot)  # deterministic: the same IK, the same series
+    np.testing.assert_array_equal(late.q, traj.q)
+    from assc_verify.kinematics.references import default_path, fourier_reference
+
+    ref = fourier_reference(robot, default_path(robot))
+    h = 1e-5
+    qa, qb = ref.numpy(traj.t + h)[0], ref.numpy(traj.t - h)[0]
+    np.testing.assert_allclose(traj.dq, (qa - qb) / (2 * h), rtol=1e-6, atol=1e-9)
+    with pytest.raises(OptionError, match="elbow='down'"):
+        sample_trajectory(duration=1.0, rate=10.0, elbow="down", robot=robot)

@@ -5,8 +5,7 @@
 - :mod:`~assc_verify.claims.model`, :mod:`~assc_verify.claims.parameters`, :mod:`~assc_verify.claims.trajectory`,
   :mod:`~assc_verify.claims.simulation`, :mod:`~assc_verify.claims.stability`,
   :mod:`~assc_verify.claims.experiment`, :mod:`~assc_verify.claims.embedded`: each part's Evidence, its
-  ``evidence(inputs, robot)`` and its claims; :mod:`~assc_verify.claims.beyond`: the same questions on another
-  robot.
+  ``evidence(inputs, robot)`` and its claims, asked of the paper's robot or of another (``robot``).
 - :mod:`~assc_verify.claims.assumptions`: every assumed value with its plausible range; :class:`Inputs`.
 - :mod:`~assc_verify.claims.rules`: the thresholds inside the rules.
 - :mod:`~assc_verify.claims.registry`: every part; your own with :func:`register_part`.

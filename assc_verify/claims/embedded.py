@@ -78,7 +78,8 @@ def evidence(
 
     Args:
         inputs: must be None (the C is generated for the paper's gains and rig, which the sweep does not vary).
-        robot: must be None (the paper's robot).
+        robot: the robot whose law is generated (its model's parameters and reference are the C's inputs) and
+            whose emulated rig it runs in; None: the paper's robot at its printed table.
         seed: unused (the checks are deterministic); kept for the common signature of a part's evidence.
         out: the folder the C is written and built in (default: a temporary folder).
         progress: called with one line when the work starts.
@@ -89,12 +90,11 @@ def evidence(
     from assc_verify.embedded.target import missing_tools
     from assc_verify.errors import OptionError
 
-    for name, value in (("inputs", inputs), ("robot", robot)):
-        if value is not None:
-            raise OptionError(name, value, "the embedded claims are judged for the paper's gains, rig and robot")
+    if inputs is not None:
+        raise OptionError("inputs", inputs, "the embedded claims are judged for the paper's gains and rig")
     if out is None:
         with tempfile.TemporaryDirectory(prefix="assc_embedded_") as tmp:
-            return evidence(out=Path(tmp), progress=progress)
+            return evidence(None, robot, out=Path(tmp), progress=progress)
     missing = tuple(missing_tools())
     if progress is not None:
         progress(
@@ -104,7 +104,7 @@ def evidence(
         )
     from assc_verify.claims.assumptions import Inputs
 
-    ev = embedded_evidence(Path(out), robot=Inputs().robot())
+    ev = embedded_evidence(Path(out), robot=Inputs().robot() if robot is None else robot)
     return EmbeddedEvidence(
         checks=ev["checks"],
         loop=loop_verdicts(ev["loop"]),

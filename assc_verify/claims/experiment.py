@@ -121,6 +121,7 @@ def measure(
     seeds: Sequence[int] = range(4),
     extras: bool = False,
     claims: Sequence[str] | None = None,
+    duration: float | None = None,
 ) -> ExperimentStudy:
     """Emulate the experiment and measure what the claims' rules read.
 
@@ -130,7 +131,8 @@ def measure(
 
     Args:
         inputs: the assumed values (default every default).
-        robot: must be None: the experiment's rig is the paper's robot's.
+        robot: the robot on the rig (the rig's motor, gearbox, H-bridge and encoder on each of its joints, the
+            paper's digital loop); None: the robot the inputs describe (the paper's, at its printed table).
         seed: the seed of the simulation whose final weights start the runs of the figures (and the stability
             computations).
         seeds: the warm-start seeds whose runs the comparisons average.
@@ -139,6 +141,8 @@ def measure(
             and against the rotor inertia, the (period, K) map.
         claims: measure only what these claims' rules read (:data:`NEEDS`); the rest of the Evidence is NaN or
             empty, for no rule but theirs to read (``Part.judge(..., only=...)``).  Default every claim.
+        duration: the emulated time of each run [s] (None: the setup's, 50 s), the errors after convergence
+            from the setup's convergence time or half the run, whichever is earlier.
     """
     from assc_verify._check import seed_list
     from assc_verify.control import make_controller
@@ -147,8 +151,8 @@ def measure(
     from assc_verify.experiment.emulate import norm_stats, run_experiment
     from assc_verify.experiment.hardware import Effects
 
-    if robot is not None:
-        raise OptionError("robot", robot, "the experiment's claims are judged on the paper's rig")
+    if robot is not None and any(k.startswith("model.") for k in (inputs.values if inputs else {})):
+        raise OptionError("robot", robot.name, "has its own model: the inputs' kappas are the paper's robot's")
     seeds = seed_list(seeds, "warm-start")
     if claims is not None:
         unknown = [c for c in claims if c not in NEEDS]
@@ -158,9 +162,14 @@ def measure(
             raise OptionError("claims", tuple(claims), "the report's extras need every run: leave claims out")
     need = set().union(*(NEEDS[c] for c in (NEEDS if claims is None else claims)))
     inputs = inputs or Inputs()
-    rig = Inputs().robot()  # the paper's robot at its printed table: the experiment's claims do not read model.*
+    # the paper's robot at its printed table (the experiment's claims do not read model.*), or the robot given
+    rig = Inputs().robot() if robot is None else robot
     hw = inputs.hardware()
     setup = inputs.experiment(seed=seed)
+    if duration is not None:
+        setup = dataclasses.replace(
+            setup, duration=float(duration), convergence_time=min(setup.convergence_time, duration / 2)
+        )
     loop = inputs.loop()
     # the paper's gains, ASSC's K as the inputs state it (a value the flip-point search may move)
     assc = with_gain(make_controller("assc"), inputs.gains("assc").K)
@@ -287,9 +296,14 @@ def evidence(
 
 
 # ----------------------------------------------------------------------------- the claims and their rules
-def bounds_hold(max_after: Sequence[float] | None, bounds: Any = PAPER_BOUNDS) -> bool:
-    """The rule of ``exp.error_bounds``: every joint's max error after convergence within its bound."""
-    return max_after is not None and bool(np.all(np.asarray(max_after) <= np.asarray(bounds)))
+def bounds_hold(max_after: Sequence[float] | None, bounds: Any = PAPER_BOUNDS) -> bool | None:
+    """The rule of ``exp.error_bounds``: every joint's max error after convergence within its bound; None on an
+    arm whose joints are not the bounds' (the paper's are its three joints')."""
+    if max_after is None:
+        return False
+    if len(max_after) != len(bounds):
+        return None
+    return bool(np.all(np.asarray(max_after) <= np.asarray(bounds)))
 
 
 def tracks_better(a: RunStats, b: RunStats) -> bool:
@@ -299,9 +313,12 @@ def tracks_better(a: RunStats, b: RunStats) -> bool:
 
 def _error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> Judgement:
     """Every joint within the paper's bound after convergence, on the seeds' means (margin: log of the smallest
-    bound / error); not checkable where its interval over the seeds contains zero."""
+    bound / error); not checkable where its interval over the seeds contains zero, or on an arm whose joints are
+    not the paper's three (the bounds are per joint)."""
     if ev.max_after is None:
         return Judgement(REFUTED if ev.diverged else NOT_CHECKABLE)
+    if len(ev.max_after) != len(ev.bounds):  # the paper's bounds are its three joints': no bound for another arm's
+        return Judgement(NOT_CHECKABLE)
     bounds = np.asarray(ev.bounds)
     ratio = bounds / np.maximum(np.asarray(ev.max_after), 1e-300)
     verdict = CONFIRMED if bounds_hold(ev.max_after, bounds) else REFUTED

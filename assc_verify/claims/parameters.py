@@ -143,16 +143,30 @@ PART = Part(
 
 @dataclass(frozen=True)
 class ParameterStudy:
-    """What the report's parameter section shows: the Evidence and the audit of the URDF's links
-    (:func:`assc_verify.model.audit.audit_urdf`)."""
+    """What the report's parameter section shows: the Evidence (None on a robot without a printed parameter
+    table, :func:`applies`) and the audit of the URDF's links (:func:`assc_verify.model.audit.audit_urdf`)."""
 
-    evidence: ParameterEvidence
+    evidence: ParameterEvidence | None
     audit: Any
 
 
+def applies(robot: Any) -> bool:
+    """Whether the robot's dynamics model is the paper's printed table (eq. 18's kappas, the Scorbot plug-in's
+    model): the parameter claims ask whether that table is a rigid body; a robot whose model is its URDF's rigid
+    bodies has no table to ask it of."""
+    from assc_verify.robots.scorbot.dynamics import PaperDynamics
+
+    return isinstance(getattr(robot, "dynamics", None), PaperDynamics)
+
+
 def measure(robot: Any, *, seed: int = 0, workers: int | None = None, progress: Any = None) -> ParameterStudy:
+    """The table validated (where the robot has one, :func:`applies`) and the robot's URDF audited."""
     from assc_verify.model.audit import audit_urdf
 
+    if not applies(robot):
+        if progress is not None:
+            progress(f"  {robot.name}: no printed parameter table (its model is its URDF's); the URDF's audit")
+        return ParameterStudy(None, audit_urdf(robot.source))
     if progress is not None:
         progress("  regressor fit, consistency of the family of realisations, rotor inertias, URDF audit")
     return ParameterStudy(evidence(None, robot, seed=seed, workers=workers), audit_urdf(robot.source))

@@ -36,7 +36,13 @@ order the queue, longest first."""
 Progress = Callable[[str], None]
 
 
-# ----------------------------------------------------------------------------- the paper's parts
+# ----------------------------------------------------------------------------- the parts, on the report's robot
+def _other(opts: Any, robot: Any) -> Any:
+    """The robot a part's claims are asked of: None on the paper's robot (the claims then read the robot the
+    assumed values describe, the paper's at its printed table), else the report's robot."""
+    return None if getattr(opts, "robot", None) is None else robot
+
+
 def _model(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
     from assc_verify.claims import model
 
@@ -52,7 +58,7 @@ def _parameters(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
 def _trajectory(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
     from assc_verify.claims import trajectory
 
-    say("  sampling eq. (19) at 100 Hz and solving the IK (CasADi), both elbow branches")
+    say("  sampling the robot's task (eq. 19 on the paper's robot) and solving its IK (CasADi)")
     return trajectory.measure(None, robot)
 
 
@@ -68,8 +74,9 @@ def _simulation(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
     )
     return simulation.measure(
         Inputs(),
-        None,
+        _other(opts, robot),
         seed=opts.seed,
+        duration=None if _other(opts, robot) is None else opts.duration,
         seeds=opts.batch_seeds,
         extras=True,
         workers=inner,
@@ -99,7 +106,7 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
         say(f"  eps_m's branch and bound ({len(slices)} slices of t) came from their own jobs")
     return stability.evidence(
         None,
-        None if getattr(opts, "robot", None) is None else robot,  # the paper's claims: its robot at its table
+        _other(opts, robot),
         examples=opts.stability_examples,
         seed=opts.seed,
         sampled=opts.sampled_study and getattr(opts, "robot", None) is None,
@@ -117,13 +124,16 @@ def _experiment(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, in
         "  emulating the experiment (ASSC and ASC warm-started, ASSC from zero weights), the loop's stability at "
         "0.01 s, each actuator effect switched off in turn, and the (period, K) map"
     )
-    return experiment.measure(seed=opts.seed, extras=True)
+    other = _other(opts, robot)
+    return experiment.measure(
+        None, other, seed=opts.seed, extras=True, duration=None if other is None else opts.duration
+    )
 
 
 def _embedded(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
     from assc_verify.claims import embedded
 
-    return embedded.evidence(out=out / "embedded", progress=say)
+    return embedded.evidence(None, _other(opts, robot), out=out / "embedded", progress=say)
 
 
 def _user(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path) -> Any:
@@ -148,36 +158,7 @@ MEASURES = {
     "embedded": _embedded,
     "user": _user,
 }
-"""Part of the paper -> what its job measures for the report."""
-
-
-# ----------------------------------------------------------------------------- on another robot
-def _robot_trajectory(
-    opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path
-) -> Any:
-    from assc_verify.claims import beyond
-
-    return beyond.measure_task(robot)
-
-
-def _robot_simulation(
-    opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inner: int | None, out: Path
-) -> Any:
-    from assc_verify.claims import beyond
-
-    return beyond.measure_simulation(
-        robot, duration=opts.duration, seed=opts.seed, progress=say, seeds=opts.batch_seeds, workers=inner
-    )
-
-
-ROBOT_MEASURES = {
-    "trajectory": _robot_trajectory,
-    "model": _model,
-    "simulation": _robot_simulation,
-    "stability": _stability,
-    "user": _user,
-}
-"""The parts that apply to another robot -> what their jobs measure."""
+"""Part of the paper -> what its job measures for the report, on the paper's robot or another."""
 
 
 # ----------------------------------------------------------------------------- the plan
@@ -238,9 +219,9 @@ def run_job(
     processes.
     """
     if robot is None:
-        from assc_verify.claims.beyond import load_with_task
+        from assc_verify.plugins import resolve_with_task
 
-        robot = load_with_task(opts.robot or "")
+        robot = resolve_with_task(opts.robot or "")
     if job.key.startswith("sampled."):
         from assc_verify.stability import SAMPLED_HORIZON
         from assc_verify.stability.sampled import sampled_limit
@@ -255,6 +236,5 @@ def run_job(
 
         return certify_slice(int(job.key.split(".", 1)[1]), opts.certify_slices, opts.certify_boxes, robot=robot)
     inner = 1 if workers > 1 else None
-    measures = MEASURES if getattr(opts, "robot", None) is None else ROBOT_MEASURES
-    measured = measures[job.key](opts, robot, shared, progress, inner, out_dir)
+    measured = MEASURES[job.key](opts, robot, shared, progress, inner, out_dir)
     return finish(job.key, measured, out_dir, opts, robot, shared, progress, inner)

@@ -139,6 +139,49 @@ class SimulationStudy:
     step_study: dict[str, Any] = field(default_factory=dict)
     paths: dict[str, Any] = field(default_factory=dict)
     headline: tuple[str, ...] = ()
+    gain_study: dict[str, Any] = field(default_factory=dict)
+    """With ``extras``: ``rho`` (:func:`gain_scale`) and ``runs``: ASSC and ASC with K, K2 and beta0 times rho
+    (label -> Run) on the scenario's seed."""
+
+
+def gain_scale(robot: Any, K: float, step: float) -> float:
+    """rho = lambda_min(M(home)) / (K h): the factor that brings K h / lambda_min(M) to 1 at the step h [s] (a
+    third of RK4's real-axis stability limit for the lightest mode at the home pose).  The paper's K = K I acts on
+    every joint alike, so the lightest joint (a wrist) caps it.
+
+    Raises:
+        StructureError: M is singular at the home pose (a joint that moves no mass), naming the joint.
+    """
+    M = robot.rigid_body.mass_matrix(robot.home)
+    w, v = np.linalg.eigh(M)
+    if not w[0] > 1e-12 * max(float(w[-1]), 1e-300):  # a joint that moves no mass: no gain is stable for it
+        from assc_verify.errors import StructureError
+
+        j = int(np.argmax(np.abs(v[:, 0])))
+        raise StructureError(
+            robot.source, f"M is singular at the home pose (lambda_min = {w[0]:.3g} kg m^2): joint "
+            f"{robot.joint_names[j]} moves no mass (the links past it have zero mass and inertia); lock it or give "
+            "its link an inertia"
+        )  # fmt: skip
+    return float(w[0]) / (K * step)
+
+
+def scaled(controller: Any, rho: float) -> Any:
+    """The controller with K, K2 and beta0 (where it has them) times rho; every other gain the paper's."""
+    g = controller.gains
+    kw = {k: getattr(g, k) * rho for k in ("K", "K2", "beta0") if hasattr(g, k)}
+    return dataclasses.replace(controller, gains=dataclasses.replace(g, **kw))
+
+
+def shortened(sc: Any, duration: float | None) -> Any:
+    """The paper's scenario over ``duration`` [s] (None: as it is): the load change at 30 s (at half the run in
+    a shorter one), errors measured from 10 s (from half the run)."""
+    if duration is None:
+        return sc
+    load = sc.load_time if duration > sc.load_time else duration / 2
+    return dataclasses.replace(
+        sc, duration=float(duration), load_time=load, convergence_time=min(sc.convergence_time, duration / 2)
+    )
 
 
 def _finite_or_inf(x: float | None) -> float:
@@ -189,6 +232,7 @@ def measure(
     extras: bool = False,
     workers: int | None = 1,
     controllers: Sequence[str] = ("assc", "asc"),
+    duration: float | None = None,
 ) -> SimulationStudy:
     """Run and measure the paper's scenario for the simulation claims.
 
@@ -202,6 +246,7 @@ def measure(
             quarter of the step, the engine cross-check and the step-size study.
         workers: processes for the seeded runs (1: in this process, as a sweep's task does).
         controllers: also run these on the scenario's seed (the report's comparison table runs all).
+        duration: the scenario over this many seconds (:func:`shortened`; None: the paper's 50 s).
     """
     from assc_verify._check import seed_list
     from assc_verify.errors import OptionError
@@ -216,8 +261,9 @@ def measure(
     inputs = inputs or Inputs()
     rules = inputs.rules()
     plant = inputs.robot() if robot is None else robot
-    sc = inputs.scenario(seed=seed)
+    sc = shortened(inputs.scenario(seed=seed), duration)
     ctrl = {name: inputs.controller(name) for name in dict.fromkeys(("assc", "asc", *controllers))}
+    rho = gain_scale(plant, ctrl["assc"].gains.K, sc.step)  # first: a joint that moves no mass is named here
     runs = {name: simulate(c, sc, robot=plant) for name, c in ctrl.items()}
     a, b = runs["assc"], runs["asc"]
     stats: dict[str, ControllerStats] = {}
@@ -247,6 +293,7 @@ def measure(
     checks: dict[str, Any] = {}
     steps: dict[str, Any] = {}
     paths: dict[str, Any] = {}
+    gain_study: dict[str, Any] = {}
     if extras:
         paths = {"ASSC": wrist_paths(a.result, plant), "ASC": wrist_paths(b.result, plant)}
         quiet = simulate(ctrl["assc"], dataclasses.replace(sc, disturbance="none"), robot=plant)
@@ -267,6 +314,11 @@ def measure(
             "asc": compare_engines(ctrl["asc"], one_second, robot=plant),
         }
         steps = {name: step_study(ctrl[name], sc, robot=plant) for name in ("assc", "asc")}
+        gain_study["rho"] = rho  # the same laws with the gains brought to the lightest mode's step limit
+        gain_study["runs"] = {
+            f"{name.upper()} (x{rho:.3g})": simulate(scaled(ctrl[name], rho), sc, robot=plant)
+            for name in ("assc", "asc")
+        }
     ev = SimulationEvidence(
         weights_settle=weights_settle,
         weights_deviation=weights_dev,
@@ -287,7 +339,7 @@ def measure(
         cutoff=sc.chattering_cutoff,
         **extra,
     )
-    return SimulationStudy(ev, runs, per_seed, err, checks, steps, paths, HEADLINE)
+    return SimulationStudy(ev, runs, per_seed, err, checks, steps, paths, HEADLINE, gain_study)
 
 
 def evidence(

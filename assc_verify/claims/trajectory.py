@@ -51,54 +51,68 @@ class TrajectoryStudy:
 
     Attributes:
         closed_form_errors: max abs difference of q [rad], dq [rad/s], ddq [rad/s^2] between the CasADi IK
-            with exact rates and the closed-form IK with central differences (h = 1e-4 s).
-        initial_error: phi_d(0) - phi(0) with the paper's phi(0) [rad].
+            with exact rates and the closed-form IK with central differences (h = 1e-4 s); None on a robot
+            without a closed-form IK.
+        initial_error: phi_d(0) - phi(0) with the runs' phi(0) [rad] (the paper's on the paper's robot).
         arm_points: the arm's joint positions at four instants of the reference [m]
             (:func:`assc_verify.trajectory.arm_points`).
     """
 
     evidence: TrajectoryEvidence
     trajectory: Any
-    closed_form_errors: tuple[float, float, float]
+    closed_form_errors: tuple[float, float, float] | None
     initial_error: tuple[float, ...]
     arm_points: Any = None
 
 
 def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> TrajectoryStudy:
-    """Sample eq. (19) and solve its IK on both branches (``robot`` default the paper's).
+    """Sample the robot's task (eq. (19) on the paper's robot; default the paper's robot) at 100 Hz over 50 s and
+    solve its IK: on an arm of the paper's structure on both elbow branches, compared with the closed-form IK
+    where the robot has one (:attr:`~assc_verify.robot.Robot.reference`); on another arm the IK nearest its home
+    pose (:func:`assc_verify.trajectory.sample_trajectory`).
 
     ``inputs`` must be None: the trajectory reads no assumed value.
     """
     from assc_verify.errors import KinematicsError, OptionError
-    from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
     from assc_verify.robots.scorbot.robot import scorbot
+    from assc_verify.simulation.compiled_engine import initial_angles
     from assc_verify.simulation.scenario import Scenario
-    from assc_verify.trajectory import arm_points, sample_trajectory
+    from assc_verify.trajectory import arm_points, has_paper_structure, sample_trajectory
 
     if inputs is not None:
         raise OptionError("inputs", inputs, "the trajectory's claims read no assumed value")
     robot = scorbot() if robot is None else robot
     traj = sample_trajectory(duration=50.0, rate=100.0, elbow="up", robot=robot)
     other_phi2, other_error = None, None
-    try:
-        down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", robot=robot)
-        other_phi2 = (float(down.phi[:, 1].min()), float(down.phi[:, 1].max()))
-    except KinematicsError as exc:
-        other_error = str(exc)
+    if has_paper_structure(robot):
+        try:
+            down = sample_trajectory(duration=50.0, rate=100.0, elbow="down", robot=robot)
+            other_phi2 = (float(down.phi[:, 1].min()), float(down.phi[:, 1].max()))
+        except KinematicsError as exc:
+            other_error = str(exc)
+    errors = _closed_form_errors(robot, traj) if robot.reference is not None else None
+    e0 = traj.phi[0] - initial_angles(robot, Scenario(), traj.phi[0])  # where the runs start (Sec. 3.1)
+    ev = from_trajectory(traj, other_phi2, other_error)
+    k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
+    points = arm_points(robot.rigid_body, traj.q[k], robot.tool_frame)
+    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0), points)
+
+
+def _closed_form_errors(robot: Any, traj: Any) -> tuple[float, float, float]:
+    """Max abs differences of q, dq and ddq between the CasADi IK with exact rates and the paper's closed-form
+    IK with central differences (h = 1e-4 s)."""
+    from assc_verify.robots.scorbot.ik import ScorbotClosedFormIK
+
     ik = ScorbotClosedFormIK()
     closed = ik.solve(traj.p, "up")
     h = 1e-4
     qa = ik.solve(robot.task.evaluate(traj.t + h)[0], "up")
     qb = ik.solve(robot.task.evaluate(traj.t - h)[0], "up")
-    errors = (
+    return (
         float(np.abs(closed - traj.q).max()),
         float(np.abs((qa - qb) / (2 * h) - traj.dq).max()),
         float(np.abs((qa - 2 * closed + qb) / h**2 - traj.ddq).max()),
     )
-    e0 = traj.phi[0] - np.asarray(Scenario().phi0, dtype=float)  # the paper's start (Sec. 3.1)
-    ev = from_trajectory(traj, other_phi2, other_error)
-    k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
-    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0), arm_points(robot.rigid_body, traj.q[k]))
 
 
 def from_trajectory(

@@ -66,6 +66,14 @@ def nonneg_float(text: str) -> float:
     return value
 
 
+def section_list(text: str) -> tuple[str, ...]:
+    """``model,experiment``: report sections by name (checked against the report's sections by ReportOptions)."""
+    names = tuple(k.strip() for k in text.split(","))
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"{text!r}: an empty section name")
+    return names
+
+
 def urdf_arg(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty path is not a URDF file")
@@ -118,6 +126,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument(
         "--duration", type=positive_float, default=50.0, help="with --robot: simulated time [s] (default 50)"
+    )
+    r.add_argument(
+        "--skip",
+        type=section_list,
+        default=(),
+        help="comma-separated sections to leave out (model, parameters, trajectory, simulation, stability, "
+        "experiment, embedded); their claims are not judged",
     )
     r.add_argument("--samples", type=positive_int, default=2000, help="cross-check samples (default 2000)")
     r.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default 0)")

@@ -290,7 +290,8 @@ class StabilityMap:
         periods [s], gains [N m s/rad]: the grid.
         radius: (len(gains), len(periods)) spectral radius.
         meets_bounds: (len(gains), len(periods)) the full emulation (all effects) keeps ASSC's error
-            after convergence within the paper's bounds.
+            after convergence within the paper's bounds (False everywhere on an arm whose joints are not the
+            paper's three: the bounds are per joint).
         max_error: (len(gains), len(periods), 3) that error per joint [rad].
     """
 
@@ -324,7 +325,8 @@ def stability_map(
     P, G = np.asarray(periods, dtype=float), np.asarray(gains, dtype=float)
     rad = np.full((G.size, P.size), np.nan)
     meets = np.zeros((G.size, P.size), dtype=bool)
-    err = np.full((G.size, P.size, 3), np.nan)
+    err = np.full((G.size, P.size, robot.n), np.nan)
+    bounds = np.asarray(PAPER_BOUNDS) if robot.n == len(PAPER_BOUNDS) else None  # the paper's arm's three joints
     setup = ExperimentSetup(duration=duration)
     for i, K in enumerate(G):
         c = with_gain(controller, K)
@@ -334,7 +336,7 @@ def stability_map(
             ex = run_experiment(c, setup=setup, hardware=hardware, loop=lp, robot=robot)
             if ex.max_error_after_convergence is not None:
                 err[i, j] = ex.max_error_after_convergence
-                meets[i, j] = bool(np.all(err[i, j] <= np.asarray(PAPER_BOUNDS)))
+                meets[i, j] = bounds is not None and bool(np.all(err[i, j] <= bounds))
         if progress:
             progress(f"stability map: K = {K:g} done ({i + 1}/{G.size})")
     return StabilityMap(P, G, rad, meets, err)

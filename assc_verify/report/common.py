@@ -48,6 +48,8 @@ class ReportOptions:
             the paper's checks that apply to it ("beyond the paper", :data:`~assc_verify.report.sections.
             ROBOT_SECTIONS`); None for the paper's robot.
         duration: simulated time of the runs on another robot [s].
+        skip: sections left out (their keys in :data:`~assc_verify.report.sections.SECTIONS`, e.g.
+            ``("experiment", "embedded")``); their claims are then not judged.
     """
 
     samples: int = 2000
@@ -66,6 +68,7 @@ class ReportOptions:
     workers: int | None = None
     robot: str | None = None
     duration: float = 50.0
+    skip: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
@@ -86,6 +89,15 @@ class ReportOptions:
                 raise OptionError("robot", self.robot, "must be a robot name or a URDF path (or None for the paper's)")
             if self.urdf is not None or self.robustness is not None:
                 raise OptionError("robot", self.robot, "cannot be combined with urdf or robustness (the paper's)")
+        from assc_verify.report.sections import SECTIONS
+
+        if not isinstance(self.skip, tuple) or not all(isinstance(k, str) for k in self.skip):
+            raise OptionError("skip", self.skip, "must be a tuple of section names")
+        for k in self.skip:
+            if k not in SECTIONS:
+                raise OptionError("skip", k, f"is not a section; they are {', '.join(SECTIONS)}")
+        if len(self.skip) >= len(SECTIONS):
+            raise OptionError("skip", ",".join(self.skip), "leaves no section to run")
         if (
             isinstance(self.duration, bool)
             or not isinstance(self.duration, (int, float))

@@ -42,7 +42,11 @@ def loaded_model(model: pin.Model, factor: float) -> pin.Model:
     out = pin.Model(model)
     for i in range(1, out.njoints):
         I = out.inertias[i]
-        out.inertias[i] = pin.Inertia(factor * I.mass, I.lever, factor * I.inertia)
+        try:
+            out.inertias[i] = pin.Inertia(factor * I.mass, I.lever, factor * I.inertia)
+        except RuntimeError:  # a link no rigid body can have (used as given): Pinocchio's constructor refuses it,
+            # its dynamic parameters (m, m c, I at the joint) times the factor are the same scaling, unchecked
+            out.inertias[i] = pin.Inertia.FromDynamicParameters(factor * I.toDynamicParameters())
     return out
 
 

@@ -34,9 +34,10 @@ def run(args: argparse.Namespace) -> int:
         from assc_verify.report import figures
 
         tc = setup.convergence_time
+        bounds = PAPER_BOUNDS if ctrl.name == "assc" and robot.n == len(PAPER_BOUNDS) else None  # its 3 joints'
         s["figures"] = [
             str(figures.experiment_errors(ex, plot_dir / "errors.png", f"emulated experiment: {ctrl.name}",
-                                          PAPER_BOUNDS if ctrl.name == "assc" else None)),
+                                          bounds)),
             str(figures.experiment_duty({ctrl.name: ex}, plot_dir / "duty.png",
                                         (min(tc, args.duration), min(tc + 1.0, args.duration)))),
         ]  # fmt: skip

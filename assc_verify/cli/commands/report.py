@@ -18,11 +18,11 @@ def run(args: argparse.Namespace) -> int:
     if args.robot and args.findings:
         raise OptionError("findings", args.findings, "is the paper's report's; each robot's report has its own")
     if args.robot:  # the paper's checks that apply to another robot, one report per robot
-        from assc_verify.claims.beyond import load_with_task
         from assc_verify.cli.inputs import is_default
+        from assc_verify.plugins import resolve_with_task
 
         out = Path(args.out or "report_beyond")
-        resolved = [load_with_task(r) for r in args.robot]  # every robot is resolved before any report is written
+        resolved = [resolve_with_task(r) for r in args.robot]  # every robot is resolved before any report is written
         plans = [
             (
                 ReportOptions(
@@ -32,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
                     # the default robot (the paper's, however it is named) gets the paper's report
                     robot=None if is_default(robot) else r,
                     duration=args.duration,
+                    skip=args.skip,
                     urdf=Path(args.urdf) if args.urdf else None,
                     robustness=Path(args.robustness) if args.robustness else None,
                 ),
@@ -50,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
         urdf=Path(args.urdf) if args.urdf else None,
         robustness=Path(args.robustness) if args.robustness else None,
         workers=args.workers,
+        skip=args.skip,
     )
     if args.findings:  # refused before the report runs: a folder there, or a place that cannot be written
         from assc_verify.files import check_new_file

@@ -8,6 +8,7 @@ from pathlib import Path
 import matplotlib.ticker
 import numpy as np
 
+from assc_verify.experiment.hardware import PAPER_BOUNDS
 from assc_verify.report.figures._common import plt, save_figure
 
 
@@ -16,10 +17,10 @@ def experiment_errors(ex: object, path: Path, title: str, bounds: tuple[float, .
     r = ex.run  # type: ignore[attr-defined]
     tc = ex.setup.convergence_time  # type: ignore[attr-defined]
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5))
-    for i in range(3):
+    for i in range(r.e.shape[1]):
         axes[0].plot(r.t, r.e[:, i], lw=0.8, label=f"e{i + 1}")
     after = r.t >= tc
-    for i in range(3):
+    for i in range(r.e.shape[1]):
         line = axes[1].plot(r.t[after], r.e[after, i], lw=0.6)[0]
         if bounds is not None:
             for sgn in (1, -1):
@@ -40,7 +41,7 @@ def experiment_duty(runs: dict[str, object], path: Path, window: tuple[float, fl
     for ax, (name, ex) in zip(axes[:, 0], runs.items(), strict=True):
         r = ex.run  # type: ignore[attr-defined]
         sel = (r.t >= window[0]) & (r.t <= window[1])
-        for i in range(3):
+        for i in range(r.signals["duty"].shape[1]):
             ax.step(r.t[sel], r.signals["duty"][sel, i], where="post", lw=0.8, label=f"joint {i + 1}")
         ax.set_ylim(-1.1, 1.1)
         ax.set_ylabel("duty")
@@ -70,11 +71,13 @@ def experiment_map(extras: dict, period: float, path: Path) -> Path:
     m = extras["map"]
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
     ax = axes[0]
-    worst = np.nanmax(m.max_error / np.asarray([5e-3, 5e-3, 0.02]), axis=2)
+    paper_arm = m.max_error.shape[2] == len(PAPER_BOUNDS)  # the paper's bounds are its three joints'
+    worst = np.nanmax(m.max_error / (np.asarray(PAPER_BOUNDS) if paper_arm else 1.0), axis=2)
     im = ax.pcolormesh(
-        np.arange(m.periods.size + 1), np.arange(m.gains.size + 1), np.log10(worst), cmap="RdYlGn_r", vmin=-1, vmax=1
-    )
-    fig.colorbar(im, ax=ax, label="log10(max error / bound), worst joint")
+        np.arange(m.periods.size + 1), np.arange(m.gains.size + 1), np.log10(worst), cmap="RdYlGn_r",
+        vmin=-1 if paper_arm else None, vmax=1 if paper_arm else None,
+    )  # fmt: skip
+    fig.colorbar(im, ax=ax, label="log10(max error / bound), worst joint" if paper_arm else "log10(max error [rad])")
     for i in range(m.gains.size):
         for j in range(m.periods.size):
             stable = m.radius[i, j] < 1

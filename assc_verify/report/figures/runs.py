@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assc_verify.report.figures._common import LOG_FLOOR, plt, save_figure
+from assc_verify.report.figures._common import plt, save_figure
 from assc_verify.trajectory import JointTrajectory
 
 if TYPE_CHECKING:
@@ -23,14 +23,17 @@ def joint_references(traj: JointTrajectory, path: Path) -> Path:
         (axes[1], traj.dphi, "dphi_d [rad/s]"),
         (axes[2], traj.ddphi, "ddphi_d [rad/s^2]"),
     ):
-        for i in range(3):
+        for i in range(data.shape[1]):
             ax.plot(traj.t, data[:, i], label=f"joint {i + 1}")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, ncol=3, loc="upper right")
     axes[-1].set_xlabel("t [s]")
+    branch = f"elbow {traj.elbow}" if traj.elbow in ("up", "down") else "the solution nearest the home pose"
     fig.suptitle(
-        f"Joint references of eq. (19) by CasADi IK (elbow {traj.elbow}; paper's absolute angles, exact rates)",
+        f"Joint references of eq. (19) by CasADi IK ({branch}; paper's absolute angles, exact rates)"
+        if traj.elbow in ("up", "down")
+        else f"Joint references of the task by CasADi IK ({branch}; the model's angles, exact rates)",
         fontsize=10,
     )
     return save_figure(fig, path)
@@ -41,12 +44,12 @@ def workspace_circle(traj: JointTrajectory, arm: np.ndarray, path: Path) -> Path
 
     Args:
         traj: the sampled trajectory.
-        arm: (K, 4, 3) joint origins and wrist point at K instants [m].
+        arm: (K, joints + 1, 3) joint origins and the tool point at K instants [m].
         path: output PNG.
     """
     fig = plt.figure(figsize=(9, 4.2))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    ax.plot(*traj.p.T, "k-", lw=2, label="P_d(t), eq. (19)")
+    ax.plot(*traj.p.T, "k-", lw=2, label="P_d(t), eq. (19)" if traj.elbow in ("up", "down") else "P_d(t), the task")
     for k in range(arm.shape[0]):
         ax.plot(*arm[k].T, "o-", lw=1.5, ms=3)
     ax.plot([0, 0], [0, 0], [0, arm[0, 1, 2]], "k:", lw=1)
@@ -78,7 +81,9 @@ def workspace_circle(traj: JointTrajectory, arm: np.ndarray, path: Path) -> Path
     ax2.set_aspect("equal")
     ax2.set_xlabel("x [m]")
     ax2.set_ylabel("y [m]")
-    ax2.set_title("top view, z = 0.4 m (arrows: direction of travel)", fontsize=9)
+    z = traj.p[:, 2]
+    plane = f"z = {float(z[0]):.3g} m" if np.ptp(z) < 1e-9 else f"z from {z.min():.3g} to {z.max():.3g} m"
+    ax2.set_title(f"top view, {plane} (arrows: direction of travel)", fontsize=9)
     ax2.legend(fontsize=8)
     ax2.grid(alpha=0.3)
     return save_figure(fig, path)
@@ -94,10 +99,10 @@ def tracking_errors(run: Run, path: Path, title: str) -> Path:
     """Joint tracking errors e = phi_d - phi (Figs. 8, 9) with a zoom after convergence."""
     r = run.result
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5))
-    for i in range(3):
+    for i in range(r.e.shape[1]):
         axes[0].plot(r.t, r.e[:, i], label=f"e{i + 1}")
     after = r.t >= r.scenario.convergence_time
-    for i in range(3):
+    for i in range(r.e.shape[1]):
         axes[1].plot(r.t[after], r.e[after, i], lw=0.8)
     axes[0].set_ylabel("e [rad]")
     axes[1].set_ylabel(f"e [rad], t >= {r.scenario.convergence_time:g} s")
@@ -114,12 +119,12 @@ def control_torques(run: Run, path: Path, title: str) -> Path:
     """Control torques (Figs. 12, 13), with a 2 s window after convergence to show chattering."""
     r = run.result
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5))
-    for i in range(3):
+    for i in range(r.tau.shape[1]):
         axes[0].plot(r.t, r.tau[:, i], lw=0.8, label=f"tau{i + 1}")
     axes[0].set_yscale("symlog", linthresh=1.0)
     t0 = r.scenario.convergence_time + 10.0
     win = (r.t >= t0) & (r.t <= t0 + 2.0)
-    for i in range(3):
+    for i in range(r.tau.shape[1]):
         axes[1].plot(r.t[win], r.tau[win, i], lw=0.8)
     axes[0].set_ylabel("tau [N m] (symlog)")
     axes[1].set_ylabel("tau [N m], 2 s window")
@@ -204,37 +209,3 @@ def run_figures(run: Run, folder: Path) -> list[Path]:
                 )
             )
     return out
-
-
-def robot_error_norms(runs: dict[str, Run], path: Path, title: str) -> Path:
-    """||e(t)|| of several runs on one robot (log scale), the load change marked."""
-    fig, ax = plt.subplots(figsize=(8, 3.6))
-    for label, run in runs.items():
-        r = run.result
-        ax.semilogy(r.t, np.maximum(np.linalg.norm(r.e, axis=1), LOG_FLOOR), lw=0.9, label=label)
-    first = next(iter(runs.values()))
-    _load_line(ax, first)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("||e|| [rad]")
-    ax.set_title(title)
-    ax.legend(fontsize=7, ncol=2)
-    ax.grid(True, which="both", alpha=0.3)
-    return save_figure(fig, path)
-
-
-def robot_tool_paths(paths: dict[str, np.ndarray], reference: np.ndarray, path: Path, title: str) -> Path:
-    """The tool's path of each run against the reference circle, in the circle's plane (first two principal axes)."""
-    centre = reference.mean(axis=0)
-    _, _, Vt = np.linalg.svd(reference - centre)
-    fig, ax = plt.subplots(figsize=(4.6, 4.4))
-    ref2 = (reference - centre) @ Vt[:2].T
-    ax.plot(ref2[:, 0] * 1e3, ref2[:, 1] * 1e3, "k--", lw=1.2, label="reference")
-    for label, p in paths.items():
-        q2 = (p - centre) @ Vt[:2].T
-        ax.plot(q2[:, 0] * 1e3, q2[:, 1] * 1e3, lw=0.8, label=label)
-    ax.set_aspect("equal")
-    ax.set_xlabel("in-plane [mm]")
-    ax.set_ylabel("in-plane [mm]")
-    ax.set_title(title)
-    ax.legend(fontsize=7)
-    return save_figure(fig, path)

@@ -47,8 +47,14 @@ def embedded_section(ctx: ReportContext, evidence: Any) -> Section:
         else f"\nThe target check did not run here ({', '.join(missing)} missing); `scripts/embedded-check --install` "
         "installs the toolchain and QEMU.\n"
     )
+    robot = ctx.robot
+    other = getattr(ctx.opts, "robot", None) is not None
+    whose = (
+        f" for {robot.name}'s {robot.n} joints (its model's parameters and its reference's numbers are the C's inputs)"
+    )
     md = f"""
-`assc-verify codegen` writes one control step of each adaptive law as C, by CasADi's code generation of the very
+`assc-verify codegen{" --robot " + str(ctx.opts.robot) if other else ""}` writes one control step of each adaptive
+law as C{whose if other else ""}, by CasADi's code generation of the very
 expression the emulation runs (encoder angles in; velocity by differences; the law; one explicit Euler step of
 the weights; torque to duty out), with a named-argument wrapper and no heap or global state. In single precision
 every literal and maths function is the float one (checked with `-Wdouble-promotion`). The C is built on the host
@@ -67,7 +73,8 @@ MHz takes 1 to 2 cycles per instruction plus 13 for each vdiv/vsqrt.
         md += f"\n![budget]({figs['budget']})\n"
     return Section(
         key="embedded",
-        title="The law on the microcontroller (Sec. 3.2): generated C, host and Cortex-M4F",
+        title="The law on the microcontroller (Sec. 3.2): generated C, host and Cortex-M4F"
+        + (f", for {robot.name}" if other else ""),
         claims=claims,
         markdown=md.strip() + "\n",
         results=ev,

@@ -22,15 +22,20 @@ def experiment_section(ctx: ReportContext, study: Any) -> Section:
     from assc_verify.claims import experiment
 
     ev, runs, ex = study.evidence, study.runs, study.extras
-    bounds = ev.bounds
+    robot = ctx.robot
+    other = getattr(opts, "robot", None) is not None
+    bounds = ev.bounds if len(ev.bounds) == robot.n else None  # the paper's bounds are its three joints'
     progress("  drawing Figs. 14-16 and the stability map")
 
     tc = ev.convergence_time
+    on = f" on {robot.name}" if other else ""
     figs = {
         "fig14": figures.experiment_errors(
-            runs["assc"], out / "exp_fig14_assc_errors.png", "Fig. 14 emulated: ASSC", bounds
+            runs["assc"], out / "exp_fig14_assc_errors.png", f"Fig. 14 emulated: ASSC{on}", bounds
         ).name,
-        "fig15": figures.experiment_errors(runs["asc"], out / "exp_fig15_asc_errors.png", "Fig. 15 emulated: ASC").name,
+        "fig15": figures.experiment_errors(
+            runs["asc"], out / "exp_fig15_asc_errors.png", f"Fig. 15 emulated: ASC{on}"
+        ).name,
         "fig16": figures.workspace_tracking(
             ex["tool_paths"],
             runs["assc"].run.t,
@@ -65,6 +70,7 @@ def experiment_section(ctx: ReportContext, study: Any) -> Section:
     cells = zip(m.gains, m.meets_bounds[:, j], m.radius[:, j], strict=True)
     ok_K = [float(k) for k, good, rad in cells if good and rad < 1]
     ok_text = ", ".join(f"{k:g}" for k in ok_K) or "none of the grid"
+    stable_K = ", ".join(f"{float(k):g}" for k, rad in zip(m.gains, m.radius[:, j], strict=True) if rad < 1)
     vs_K = ", ".join(f"{'>= ' if tk >= 0.05 else ''}{tk * 1e3:.3g} ms at K = {k:g}" for k, tk in ex["period_vs_K"])
     vs_J = ", ".join(f"{tj * 1e3:.3g} ms at {j:g} kg m^2" for j, tj in ex["period_vs_Jm"])
     grid_text = ", ".join(f"{k:g}" for k in m.gains)
@@ -91,19 +97,20 @@ k_t = k_e = {hw.torque_constant:g}, rotor {hw.rotor_inertia:g} kg m^2) turns the
 (drop {hw.bridge_drop:g} V) applies a {hw.pwm_bits:g}-bit PWM duty; an encoder of {hw.encoder_counts:g} counts per
 motor turn gives {ev.resolution:.2g} rad per count at the joint. The controller samples every {ev.period:g} s,
 differentiates the counts for the velocity, runs the same law as the simulations, advances the weights by one Euler
-step and maps torque to voltage by inverting the motor model. The rigid-body plant is eq. (18), the model the
-cross-check validated; the motors add to it. Every motor number is assumed (no datasheet of the Scorbot's motor
+step and maps torque to voltage by inverting the motor model. {
+        _plant_sentence(robot, other)
+    } Every motor number is assumed (no datasheet of the Scorbot's motor
 was found) and has a range in the assumed values; the weights start from the end of the paper's simulation
-(seed {opts.seed}).
+(seed {opts.seed}){" on " + robot.name if other else ""}.
 
 Actuator scale: the rotor reflected through the gear adds {ev.reflected_inertia:.3g} kg m^2 to each joint
-(the paper's largest link inertia is 0.011 kg m^2), back-EMF damping {ev.back_emf_damping:.3g} N m s/rad,
+({_inertia_scale(robot, other)}), back-EMF damping {ev.back_emf_damping:.3g} N m s/rad,
 stall torque {ev.stall_torque:.3g} N m.
 
 ASSC, emulated at the paper's period: max error after {tc:g} s {errs(summary["max_error_after_convergence"])} rad
-(paper: {", ".join(f"{b:g}" for b in bounds)}), duty clipped at
-{", ".join(f"{v:.0%}" for v in summary["saturated_fraction"])} of the instants. One 50 s emulation takes
-{runs["assc"].wall_time_s:.2f} s.
+(paper: {", ".join(f"{b:g}" for b in ev.bounds)}{"" if bounds is not None else ", for its three joints"}), duty
+clipped at {", ".join(f"{v:.0%}" for v in summary["saturated_fraction"])} of the instants. One
+{runs["assc"].run.t[-1]:.3g} s emulation takes {runs["assc"].wall_time_s:.2f} s.
 
 ![Fig. 14]({figs["fig14"]})
 
@@ -133,7 +140,11 @@ the shares add up to the change) [ms]:
 with the motors ({ev.largest_stable_period_ideal * 1e3:.3g} ms with an ideal torque source). Against K it is
 {vs_K}; against the rotor inertia (K = 25)
 {vs_J}.
-At {ev.period:g} s the loop is stable and within the paper's bounds for K in {{{ok_text}}} N m s/rad
+{
+        f"At {ev.period:g} s the loop is stable and within the paper's bounds for K in {{{ok_text}}} N m s/rad"
+        if bounds is not None
+        else f"At {ev.period:g} s the linearised loop is stable for K in {{{stable_K or 'none of the grid'}}} N m s/rad"
+    }
 (grid {grid_text}).
 
 ![map]({figs["map"]})
@@ -149,9 +160,26 @@ At {ev.period:g} s the loop is stable and within the paper's bounds for K in {{{
     }
     return Section(
         key="experiment",
-        title="Experiment (Sec. 3.2), emulated: motors, H-bridge, encoders, 0.01 s digital loop",
+        title=f"Experiment (Sec. 3.2), emulated{on}: motors, H-bridge, encoders, 0.01 s digital loop",
         claims=claims,
         markdown=md.strip() + "\n",
         results=results,
         figures=list(figs.values()),
     )
+
+
+def _plant_sentence(robot: Any, other: bool) -> str:
+    if not other:
+        return "The rigid-body plant is eq. (18), the model the cross-check validated; the motors add to it."
+    return (
+        f"The rig is the paper's (one such motor on each of {robot.name}'s {robot.n} joints); the rigid-body plant is "
+        f"{robot.name}'s own dynamics model ({robot.dynamics.name}), the model the cross-check validated; the "
+        "motors add to it."
+    )
+
+
+def _inertia_scale(robot: Any, other: bool) -> str:
+    if not other:
+        return "the paper's largest link inertia is 0.011 kg m^2"
+    w = np.linalg.eigvalsh(robot.rigid_body.mass_matrix(robot.home))
+    return f"{robot.name}'s M at its home pose has eigenvalues from {w[0]:.3g} to {w[-1]:.3g} kg m^2"

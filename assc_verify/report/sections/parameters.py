@@ -18,12 +18,39 @@ def parameters_section(ctx: ReportContext, study: Any) -> Section:
     from assc_verify.claims import parameters
 
     ev, audit = study.evidence, study.audit
-    v = ev.validation
-    claims = render(parameters.PART, ev)
-    base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
     link_rows = [
         [link.name, f"{link.mass:.4g}", f"{link.min_pseudo_inertia_eig:.2e}", link.verdict] for link in audit.links
     ]
+    if ev is None:  # a robot whose model is its URDF's: the paper's table is the Scorbot plug-in's
+        robot = ctx.robot
+        bad = [a for a in audit.links if a.verdict.startswith("inconsistent")]
+        used = (
+            "\n\nLinks that no rigid body can have (the audit's test), used as given: "
+            + "; ".join(f"{a.name} ({a.verdict.removeprefix('inconsistent: ')})" for a in bad)
+            + "."
+            if bad
+            else ""
+        )
+        md = f"""
+The paper's parameter claims (`params.*`) ask whether its printed table (the kappas after eq. (18)) is a rigid
+body of solid links of the Scorbot's size. That table is the paper's robot's (the Scorbot plug-in's model);
+{robot.name}'s model is its URDF's rigid bodies, so there is no table to ask it of, and the claims are not
+judged here. What applies to any URDF is the audit of its links (is each link's inertia one a rigid body can
+have: the pseudo-inertia matrix positive definite):
+
+{markdown_table(["link", "mass [kg]", "min eig pseudo-inertia", "verdict"], link_rows)}{used}
+"""
+        return Section(
+            key="parameters",
+            title=f"{robot.name}'s links: the URDF's audit (the paper's parameter table is the Scorbot's)",
+            claims=[],
+            markdown=md.strip() + "\n",
+            results={"validate_params": None, "audit": audit.to_dict()},
+            figures=[],
+        )
+    v = ev.validation
+    claims = render(parameters.PART, ev)
+    base_rows = [[k, f"{x:.6g}"] for k, x in v["base_parameters"].items() if abs(x) > 1e-12]
     c = v["consistency"]
     md = f"""
 Pinocchio's joint-torque regressor of the URDF's structure, stacked at seeded random states and fitted to the

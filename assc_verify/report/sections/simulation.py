@@ -9,22 +9,25 @@ from assc_verify.report import figures
 from assc_verify.report.common import (
     ReportContext,
     Section,
+    fmt_angles,
     markdown_table,
 )
 from assc_verify.report.sentences import render
-from assc_verify.report.sentences.beyond import fmt
 
 
 def simulation_section(ctx: ReportContext, study: Any) -> Section:
-    """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks
-    (``study``: :func:`assc_verify.claims.simulation.measure` with its extras)."""
+    """Closed-loop runs of every controller on the paper's scenario; Figs. 6-13; engine and step checks; on
+    another robot the same, along its task, with the gains scaled to its lightest joint where the paper's are
+    past it (``study``: :func:`assc_verify.claims.simulation.measure` with its extras)."""
     out, opts, progress = ctx.out, ctx.opts, ctx.progress
     from assc_verify.claims import simulation
     from assc_verify.claims.assumptions import Inputs
     from assc_verify.control import make_controller
 
     inputs = Inputs()
-    sc = inputs.scenario(seed=opts.seed)
+    other = getattr(opts, "robot", None) is not None
+    on = f" on {ctx.robot.name}" if other else ""
+    sc = simulation.shortened(inputs.scenario(seed=opts.seed), opts.duration if other else None)
     runs, ev, err = study.runs, study.evidence, study.approximation
     checks, steps = study.engine_check, study.step_study
     stats = {name: dataclasses.asdict(getattr(ev, name)) for name in ("assc", "asc")}
@@ -35,25 +38,25 @@ def simulation_section(ctx: ReportContext, study: Any) -> Section:
     progress("  drawing Figs. 6-13")
     paths = study.paths
     figs = {
-        "fig6": figures.weights(a, out / "fig06_weights_assc.png", "Fig. 6: weights of ASSC").name,
+        "fig6": figures.weights(a, out / "fig06_weights_assc.png", f"Fig. 6: weights of ASSC{on}").name,
         "fig7": figures.approximation(
-            a, err, out / "fig07_approximation_error.png", "Fig. 7: approximation error of ASSC"
+            a, err, out / "fig07_approximation_error.png", f"Fig. 7: approximation error of ASSC{on}"
         ).name,
         "fig8": figures.tracking_errors(
-            a, out / "fig08_tracking_errors_assc.png", "Fig. 8: tracking errors of ASSC"
+            a, out / "fig08_tracking_errors_assc.png", f"Fig. 8: tracking errors of ASSC{on}"
         ).name,
         "fig9": figures.tracking_errors(
-            b, out / "fig09_tracking_errors_asc.png", "Fig. 9: tracking errors of ASC"
+            b, out / "fig09_tracking_errors_asc.png", f"Fig. 9: tracking errors of ASC{on}"
         ).name,
         "fig10": figures.workspace_tracking(paths, t, 0.0, out / "fig10_workspace_whole_run.png").name,
         "fig11": figures.workspace_tracking(
             paths, t, sc.convergence_time, out / "fig11_workspace_after_convergence.png"
         ).name,
         "fig12": figures.control_torques(
-            a, out / "fig12_control_inputs_assc.png", "Fig. 12: control inputs of ASSC"
+            a, out / "fig12_control_inputs_assc.png", f"Fig. 12: control inputs of ASSC{on}"
         ).name,
         "fig13": figures.control_torques(
-            b, out / "fig13_control_inputs_asc.png", "Fig. 13: control inputs of ASC"
+            b, out / "fig13_control_inputs_asc.png", f"Fig. 13: control inputs of ASC{on}"
         ).name,
     }
     claims = render(simulation.PART, ev, inputs.rules(), figs)
@@ -94,9 +97,18 @@ def simulation_section(ctx: ReportContext, study: Any) -> Section:
         if ctx.inner_workers == 1
         else "both cores"
     )
+    phi0 = fmt_angles([float(v) for v in a.result.phi[0]])
+    where = (
+        f" on {ctx.robot.name} ({ctx.robot.n} joints), along its task (the trajectory section) with the library's "
+        f"n-joint laws (ASSC's synchronisation error runs around the ring of its {ctx.robot.n} joints, its RBF "
+        f"network has 7 x {ctx.robot.n} weights)"
+        if other
+        else ""
+    )
     md = f"""
-Every controller runs on the paper's scenario (50 s, uniform disturbance in [-0.5, 0.5] N m per joint redrawn
-every 0.01 s with seed {opts.seed}, load doubled at 30 s, phi(0) = (0.01, 0.01, 0.01) rad) on the fast engine
+Every controller runs on the paper's scenario{where} ({sc.duration:g} s, uniform disturbance in
+[-{sc.disturbance_amplitude:g}, {sc.disturbance_amplitude:g}] N m per joint redrawn every 0.01 s with seed {opts.seed},
+load doubled at {sc.load_time:g} s, phi(0) = {phi0} rad) on the fast engine
 (closed loop compiled with CasADi, RK4 step {sc.step:g} s, logged every {sc.log_interval:g} s). Metrics after
 convergence start at t = {sc.convergence_time:g} s (assumed); chattering is measured on the logging grid.
 ASSC uses the paper's gains and the assumed adaptation gain F = {assc_gains.F:g}; ASC uses the same gains and a
@@ -149,10 +161,8 @@ Compile time of a fast engine on first use: up to {fast_compile:.2f} s (then cac
 
 {markdown_table(["controller", "h [s]", *study.headline], step_rows)}
 
-ASSC's metrics agree with half the step to well within 5 %. ASC's post-convergence errors do not: they are the
-discrete-time chattering of its sgn term (beta0 = 0.5 N m covers the disturbance bound per joint, so in continuous
-time it would slide exactly) and halve with the step, see the claim sim.assc_tracks_better.
-
+{_step_sentence(steps, ev)}
+{_gain_paragraph(study, sc, ctx.robot)}
 ![fig6]({figs["fig6"]})
 ![fig7]({figs["fig7"]})
 ![fig8]({figs["fig8"]})
@@ -164,7 +174,7 @@ time it would slide exactly) and halve with the step, see the claim sim.assc_tra
 """
     return Section(
         key="simulation",
-        title="Closed-loop simulation: Figs. 6-13",
+        title=f"Closed-loop simulation{on}: Figs. 6-13" + (" (their counterparts)" if other else ""),
         claims=claims,
         markdown=md.strip() + "\n",
         results={
@@ -173,84 +183,69 @@ time it would slide exactly) and halve with the step, see the claim sim.assc_tra
             "engine_check": {n: dataclasses.asdict(c) for n, c in checks.items()},
             "step_study": {n: dataclasses.asdict(s) for n, s in steps.items()},
             "evidence": ev.to_dict(),
+            **_gain_results(study),
         },
         figures=list(figs.values()),
     )
 
 
-# ----------------------------------------------------------------------------- on another robot
-RUN_HEADER = [
-    "controller",
-    "status",
-    "max ||e|| [rad]",
-    "RMS ||e|| [rad]",
-    "max tool error [mm]",
-    "peak |tau| [N m]",
-    "torque TV [N m/s]",
-]
+def _step_sentence(steps: dict[str, Any], ev: Any) -> str:
+    """What the step-size study says, from its numbers: which controllers' metrics agree with half the step to
+    within 5 %, and for those that do not, ASC's errors at h, h/2 and h/4 (the discrete-time chattering of its
+    sgn term halves with the step)."""
+    within = [n.upper() for n, st in steps.items() if st.worst <= 0.05]
+    beyond = [n.upper() for n, st in steps.items() if not st.worst <= 0.05]
+    text = ""
+    if within:
+        text += f"{' and '.join(within)}'s metrics agree with half the step to within 5 %. "
+    if beyond:
+        text += f"{' and '.join(beyond)}'s do not"
+        by_step = getattr(ev, "asc_max_after_by_step", None) or {}
+        if "ASC" in beyond and by_step and all(v is not None for v in by_step.values()):
+            errs = ", ".join(f"{v:.3g} rad at h = {k} s" for k, v in by_step.items())
+            text += (
+                f": ASC's post-convergence error is the discrete-time chattering of its sgn term (beta0 = K2 covers "
+                f"the disturbance bound per joint, so in continuous time it would slide exactly) and shrinks with "
+                f"the step ({errs}), see the claim sim.assc_tracks_better"
+            )
+        text += "."
+    return text.strip()
 
 
-def robot_simulation_section(ctx: ReportContext, study: Any) -> Section:
-    """The paper's scenario on another robot: ASSC and ASC with the paper's gains and with scaled gains, and CTC,
-    along the paper's circle moved to its tool; is it bounded, does ASSC track better than ASC? (``study``:
-    :func:`assc_verify.claims.beyond.measure_simulation`)"""
-    from assc_verify.claims import beyond
-
-    robot, out = ctx.robot, ctx.out
-    runs, sc, rho = study.runs, study.scenario, study.evidence.gain_scale
-    stem = beyond.stem(robot)
-    fig_e = figures.robot_error_norms(runs, out / f"{stem}_errors.png", f"{robot.name}: tracking error").name
-    fig_p = figures.robot_tool_paths(
-        study.tool_paths,
-        study.circle_points,
-        out / f"{stem}_tool_paths.png",
-        f"{robot.name}: tool after the load change",
-    ).name
+def _gain_paragraph(study: Any, sc: Any, robot: Any) -> str:
+    """The gain rule's paragraph: rho, and the paper's gains against the gains times rho on the scenario's seed."""
+    g = study.gain_study
+    if "rho" not in g:
+        return ""
     rows = []
+    runs = {"ASSC (paper's gains)": study.runs["assc"], "ASC (paper's gains)": study.runs["asc"], **g["runs"]}
     for label, run in runs.items():
         m = run.metrics
-        cart = m.max_cartesian_error_after_convergence
         rows.append(
             [
                 label,
                 f"**diverged** at {run.result.diverged_at:.3g} s" if run.result.diverged else "bounded",
-                fmt(m.max_error_after_convergence),
+                "n/a" if m.max_error_after_convergence is None else f"{m.max_error_after_convergence:.3g}",
                 f"{m.rms_error:.3g}",
-                "n/a" if cart is None else f"{cart * 1e3:.3g}",
                 f"{m.peak_torque:.3g}",
-                "n/a" if m.chattering_tv is None else f"{m.chattering_tv:.4g}",
             ]
         )
-    own: list[Any] = []
-    if study.paper is not None:  # the paper's claims asked of this robot, before the ones of its own scenario
-        from assc_verify.claims import simulation
-        from assc_verify.claims.assumptions import Inputs
-
-        own = render(simulation.PART, study.paper, Inputs().rules(), {})
-    claims = own + render(beyond.simulation_part(robot), study.evidence, None, {"errors": fig_e})
-    md = f"""The paper's scenario: {sc.duration:g} s, disturbance +/- {sc.disturbance_amplitude:g} N m per joint, masses
-and inertias x{sc.load_factor:g} at {sc.load_time:g} s; errors after {sc.convergence_time:g} s. The controllers are the
-library's n-joint laws: ASSC's synchronisation error runs around the ring of {robot.n} joints and its RBF network has
-7 x {robot.n} weights. Gain rule for the scaled runs: K, K2 and ASC's beta0 times rho = lambda_min(M(home)) / (K h)
-= {rho:.3g}, the largest factor with K h / lambda_min(M) <= 1 at the paper's step h (a third of RK4's stability
-limit); the paper's scalar K acts on the lightest joint too, which caps it. Every other gain is the paper's.
-
-{markdown_table(RUN_HEADER, rows)}
-
-![errors]({fig_e})
-
-![tool]({fig_p})
-"""
-    results = {
-        "gain_scale": rho,
-        "runs": {k: {kk: v for kk, v in r.summary().items() if kk != "metrics"} for k, r in runs.items()},
-        "paper_claims_evidence": None if study.paper is None else study.paper.to_dict(),
-    }
-    if study.paper is not None:
-        md += (
-            f"\nThe paper's simulation claims (`sim.*`) are asked of {robot.name} on the paper's own scenario (50 s, "
-            f"the load change at 30 s, errors after 10 s) with {study.paper.n_seeds} disturbance seeds for ASSC and "
-            "ASC, along its task, with the paper's gains; the engine cross-check and the step study are the paper's "
-            "robot's.\n"
+    return (
+        f"\n**Gains and the step.** rho = lambda_min(M(home)) / (K h) = {g['rho']:.3g} on {robot.name} (the paper's "
+        f"K, h = {sc.step:g} s): the factor that brings K h / lambda_min(M) to 1, a third of RK4's real-axis limit, "
+        "for the lightest mode at the home pose (the paper's scalar K acts on every joint alike, so the lightest "
+        "joint caps it). The same laws with K, K2 and ASC's beta0 times rho, every other gain the paper's, on the "
+        "scenario's seed:\n\n"
+        + markdown_table(
+            ["controller", "status", "max norm(e) after [rad]", "RMS norm(e) [rad]", "peak abs(tau) [N m]"], rows
         )
-    return Section("simulation", f"Simulation on {robot.name}", claims, md, results, [fig_e, fig_p])
+        + "\n"
+    )
+
+
+def _gain_results(study: Any) -> dict[str, Any]:
+    g = study.gain_study
+    if "rho" not in g:
+        return {}
+    runs = g.get("runs", {})
+    return {"gain_scale": {"rho": g["rho"], "runs": {k: r.summary() for k, r in runs.items()}}}

@@ -22,8 +22,7 @@ def trajectory_section(ctx: ReportContext, study: Any) -> Section:
     from assc_verify.claims import trajectory
 
     out, progress = ctx.out, ctx.progress
-    traj, ev = study.trajectory, study.evidence
-    q_err, dq_err, ddq_err = study.closed_form_errors
+    traj, ev, errors = study.trajectory, study.evidence, study.closed_form_errors
     e0 = np.asarray(study.initial_error)
     other = other_branch(ev)
     progress("  drawing the trajectory figures")
@@ -34,7 +33,34 @@ def trajectory_section(ctx: ReportContext, study: Any) -> Section:
     claims = render(trajectory.PART, ev, None, figs)
     s = traj.summary()
     sig_text = f"{s['min_singular_value']:.4g} m/rad at t = {s['t_min_singular_value']:g} s"
-    md = f"""
+    if errors is None:  # a robot without the paper's closed-form IK
+        md = _robot_markdown(ctx.robot, traj, s, sig_text, e0, figs)
+        title = f"Reference trajectory on {ctx.robot.name}: eq. (19)'s circle at its tool, and its inverse kinematics"
+    else:
+        md = _paper_markdown(traj, s, sig_text, errors, e0, other, figs)
+        title = "Reference trajectory: eq. (19) and its inverse kinematics"
+    q_err, dq_err, ddq_err = (None, None, None) if errors is None else errors
+    return Section(
+        key="trajectory",
+        title=title,
+        claims=claims,
+        markdown=md.strip() + "\n",
+        results={
+            "summary": s,
+            "closed_form_max_q_error": q_err,
+            "closed_form_max_dq_error": dq_err,
+            "closed_form_max_ddq_error": ddq_err,
+            "other_branch": other,
+            "initial_error": e0.tolist(),
+            **({} if errors is not None else _robot_results(ctx.robot)),
+        },
+        figures=list(figs.values()),
+    )
+
+
+def _paper_markdown(traj: Any, s: dict[str, Any], sig_text: str, errors: Any, e0: Any, other: str, figs: Any) -> str:
+    q_err, dq_err, ddq_err = errors
+    return f"""
 Eq. (19) is read as P_d(t) = [0.36 + 0.05 sin(0.04 pi t), 0.05 cos(0.04 pi t), 0.4] m (the printed
 equation has no time variable). The wrist-point IK is solved with CasADi (Newton on the forward kinematics
 built from the Pinocchio model, warm-started along the path, elbow up = phi3 < phi2); rates come from
@@ -62,51 +88,53 @@ phi_d(0) = {fmt_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {
 
 ![workspace]({figs["workspace"]})
 """
-    return Section(
-        key="trajectory",
-        title="Reference trajectory: eq. (19) and its inverse kinematics",
-        claims=claims,
-        markdown=md.strip() + "\n",
-        results={
-            "summary": s,
-            "closed_form_max_q_error": q_err,
-            "closed_form_max_dq_error": dq_err,
-            "closed_form_max_ddq_error": ddq_err,
-            "other_branch": other,
-            "initial_error": e0.tolist(),
-        },
-        figures=list(figs.values()),
-    )
 
 
-def robot_trajectory_section(ctx: ReportContext, task: Any) -> Section:
-    """Another robot's task: the paper's circle moved to its tool, its IK held as a Fourier series (``task``:
-    :func:`assc_verify.claims.beyond.measure_task`)."""
-    robot = ctx.robot
-    ctx.progress(f"  {robot.describe()}")
-    circle, bad = task.circle, task.inconsistent_links
+def _robot_markdown(robot: Any, traj: Any, s: dict[str, Any], sig_text: str, e0: Any, figs: Any) -> str:
+    """Another robot's task: the paper's circle moved to its tool, its IK nearest the home pose."""
+    circle = _path(robot)
     locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
-    consistency = (
-        " Links that no rigid body can have (the audit's test), used as given: "
-        + "; ".join(f"{a.name} ({a.verdict.removeprefix('inconsistent: ')})" for a in bad)
-        + "."
-        if bad
-        else ""
-    )
-    md = f"""Joints {", ".join(robot.joint_names)}; tool frame {robot.tool_frame}; locked joints: {locked}.{consistency}
-Home pose q = {np.round(robot.home, 4).tolist()} rad; the circle's centre is the tool there,
-({", ".join(f"{c:.4f}" for c in circle.centre)}) m, radius {circle.radius:g} m, period {circle.period:g} s, in the
-plane where the tool moves most freely (the paper's circle, eq. (19), moved to this robot). The IK is solved at 256
-points and held as a Fourier series; between the points the tool misses the circle by at most {task.task_error:.1e} m.
+    return f"""
+Eq. (19) is read as on the paper's robot (a circle of radius 0.05 m and period 50 s; the printed equation has no
+time variable) and moved to {robot.name} ({robot.n} joints). Joints {", ".join(robot.joint_names)}; tool frame
+{robot.tool_frame}; locked joints: {locked}. Home pose q = {np.round(robot.home, 4).tolist()} rad; the circle's
+centre is the tool there, ({", ".join(f"{c:.4f}" for c in circle.centre)}) m, radius {circle.radius:g} m, period
+{circle.period:g} s, in the plane where the tool moves most freely. {robot.name} is not built as the paper's arm (three
+revolute joints in series), so its IK has no elbow branches: CasADi's Newton IK of its tool position nearest the home
+pose, solved at 256 points of one period and held as a Fourier series (the reference every run follows), with exact
+rates from the series.
+
+| quantity | value |
+|---|---|
+| samples (100 Hz, 50 s) | {s["n_samples"]} |
+| max abs(FK(q) - P_d), Pinocchio FK | {s["max_fk_residual"]:.2e} m |
+| smallest singular value of the position Jacobian along the path | {sig_text} |
+| phi_d range | {fmt_angles(s["phi_min"])} .. {fmt_angles(s["phi_max"])} rad |
+| max abs(dphi_d), max abs(ddphi_d) | {fmt_angles(s["dphi_max_abs"])} rad/s, {fmt_angles(s["ddphi_max_abs"])} rad/s^2 |
+| within the joint limits | {s["within_limits"]} |
+
+The runs start at the reference's start plus 0.05 rad on every joint (assumed; {robot.name} has no start of its own
+in the paper): e(0) = {fmt_angles(e0.tolist())} rad (norm {np.linalg.norm(e0):.3f} rad).
+
+![references]({figs["references"]})
+
+![workspace]({figs["workspace"]})
 """
-    results = {
+
+
+def _path(robot: Any) -> Any:
+    """The robot's task (the report renders it; the claims layer found it)."""
+    from assc_verify.kinematics.references import default_path
+
+    return default_path(robot)
+
+
+def _robot_results(robot: Any) -> dict[str, Any]:
+    circle = _path(robot)
+    return {
         "robot": robot.name,
         "n": robot.n,
-        "source": robot.source,
         "locked": robot.locked,
-        "inconsistent_links": [{"name": a.name, "verdict": a.verdict} for a in bad],
         "home": robot.home.tolist(),
         "circle": {"centre": circle.centre.tolist(), "radius": circle.radius, "period": circle.period},
-        "reference_task_error_m": task.task_error,
     }
-    return Section("trajectory", f"{robot.name} ({robot.n} joints) and its task", [], md, results)

@@ -15,7 +15,6 @@ from typing import Any
 from assc_verify.claims.core import NOT_CHECKABLE, Claim, Judgement, Part, judged
 from assc_verify.claims.rules import ClaimRules
 from assc_verify.report.sentences import (
-    beyond,
     embedded,
     experiment,
     model,
@@ -33,7 +32,6 @@ SENTENCES: dict[str, Callable[[Any, ClaimRules], str]] = {
     **stability.SENTENCES,
     **experiment.SENTENCES,
     **embedded.SENTENCES,
-    **beyond.SENTENCES,
 }
 
 
@@ -60,12 +58,8 @@ def fields_sentence(evidence: Any, reads: tuple[str, ...] = ()) -> str:
 
 
 def sentence_for(cid: str) -> Callable[[Any, ClaimRules], str] | None:
-    """The sentence of a claim id (``beyond.<robot>.<claim>`` by its ``beyond.*.<claim>`` key), or None."""
-    if cid in SENTENCES:
-        return SENTENCES[cid]
-    if cid.startswith("beyond."):
-        return SENTENCES.get("beyond.*." + cid.rsplit(".", 1)[-1])
-    return None
+    """The sentence of a claim id, or None."""
+    return SENTENCES.get(cid)
 
 
 MARGIN_UNITS: dict[str, str] = {**simulation.MARGIN_UNITS, **experiment.MARGIN_UNITS, **stability.MARGIN_UNITS}

@@ -30,11 +30,19 @@ def _seeds(ev: ExperimentEvidence) -> str:
 
 def error_bounds(ev: ExperimentEvidence, rules: ClaimRules) -> str:
     sat = ", ".join(f"{s:.0%}" for s in ev.saturated)
+    joints = len(ev.saturated) or len(ev.bounds)
+    other = ev.max_after is not None and len(ev.max_after) != len(ev.bounds)
     return (
         f"Emulated experiment at T = {ev.period:g} s (motors, bridge, encoder, warm start): ASSC's max "
         f"abs(e_i) after {ev.convergence_time:g} s, {_seeds(ev)}, {_fmt(ev.max_after)} against the paper's "
         f"({', '.join(f'{b:g}' for b in ev.bounds)}) rad; duty clipped at {sat} of the control instants "
-        "(joints 1-3)."
+        f"(joints 1-{joints})."
+        + (
+            f" The paper's bounds are for its arm's three joints; this arm has {len(ev.max_after or ())}, so no "
+            "bound applies to its joints."
+            if other
+            else ""
+        )
     )
 
 

@@ -48,7 +48,8 @@ def beta(ev: Any, rules: ClaimRules) -> str:
     br = d["beta_range"]
     text = (
         f"The proof needs beta >= eps_m + b_d = {d['eps_m']:.3g} + {d['b_d']:.3g} = {d['beta_proof']:.3g} N m "
-        "(eps_m by search over the domain, b_d = 0.5 sqrt(3) for the uniform disturbance); the fuzzy system "
+        f"(eps_m by search over the domain, b_d = 0.5 sqrt({(d.get('robot') or {}).get('joints', 3)}) for the "
+        "uniform disturbance); the fuzzy system "
         f"of Sec. 2.3 delivers beta in [{br[0]:.3g}, {br[1]:.3g}] N m."
     )
     cert = ev.certified
