@@ -484,3 +484,18 @@ def test_the_gain_scale_is_the_lightest_mode_at_home() -> None:
 
     rest = [f.name for f in dataclasses.fields(asc.gains) if f.name not in ("K", "K2", "beta0")]
     assert rest and all(getattr(s.gains, k) == getattr(asc.gains, k) for k in rest)
+
+
+def test_a_circles_fourier_reference_is_solved_once_per_robot_and_path(two_link) -> None:
+    """fourier_reference keeps a circle's reference per robot and path: the second call hands back the same
+    object, read-only; a circle moved by 1 mm is solved anew and its series differs (two solves, two answers)."""
+    import dataclasses
+
+    from assc_verify.kinematics.references import default_path, fourier_reference
+
+    path = default_path(two_link)
+    a, b = fourier_reference(two_link, path), fourier_reference(two_link, path)
+    assert a is b and not a.a0.flags.writeable
+    moved = dataclasses.replace(path, centre=path.centre + np.array([1e-3, 0.0, 0.0]))
+    c = fourier_reference(two_link, moved)
+    assert c is not a and not np.allclose(c.a0, a.a0)

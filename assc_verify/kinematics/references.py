@@ -28,6 +28,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
+from assc_verify._memo import KeptValues
 from assc_verify.errors import KinematicsError, OptionError, SingularityError, StructureError
 from assc_verify.kinematics.fk import CasadiKinematics
 from assc_verify.kinematics.ik import IKOptions
@@ -190,17 +191,45 @@ def _ik_step(kin: CasadiKinematics, n: int) -> ca.Function:
     return ca.Function("ik_step", [q, p, qh], [q_next, ca.norm_2(p - pk)])
 
 
+_FOURIER = KeptValues(16)
+"""The references solved in this process (the report's experiment asks for the same one some 600 times)."""
+
+
+def _path_key(path: Any) -> tuple[Any, ...] | None:
+    """What a circle's reference depends on of it, or None for another path (not kept)."""
+    if not isinstance(path, CirclePath):
+        return None
+    return (
+        np.asarray(path.centre, dtype=float).tobytes(), float(path.radius), float(path.period),
+        np.asarray(path.u, dtype=float).tobytes(), np.asarray(path.w, dtype=float).tobytes(), float(path.phase),
+    )  # fmt: skip
+
+
 def fourier_reference(
     robot: Robot, path: CirclePath, *, samples: int = 256, harmonics: int = HARMONICS, tol: float = 1e-12
 ) -> FourierReference:
     """Solve the IK of one period of ``path`` at ``samples`` points and fit its Fourier series.
 
-    The reference is given in the robot's model coordinates (its angle map).
+    The reference is given in the robot's model coordinates (its angle map).  A circle's reference is kept for
+    the robot (by its model's digest) and handed back on the next call, its arrays read-only.
 
     Raises:
         KinematicsError: a point is not reached to ``tol`` metres, or the solution does not
             return to itself after one period (the path crosses a branch).
     """
+    pk = _path_key(path)
+    key = None if pk is None else (id(robot), robot.digest, pk, samples, harmonics, tol)
+    if key is not None and (kept := _FOURIER.get(key)) is not None:
+        return kept  # type: ignore[no-any-return]
+    ref = _solve_fourier(robot, path, samples, harmonics, tol)
+    for a in (ref.a0, ref.a, ref.b):
+        a.setflags(write=False)
+    if key is not None:
+        _FOURIER.put(key, ref, robot)
+    return ref
+
+
+def _solve_fourier(robot: Robot, path: CirclePath, samples: int, harmonics: int, tol: float) -> FourierReference:
     n = robot.n
     kin = CasadiKinematics(robot.rigid_body, robot.tool_frame)
     step = _ik_step(kin, n)
