@@ -83,12 +83,14 @@ def plugin(name: str) -> RobotPlugin:
     """The plug-in registered as ``name``, imported.
 
     Raises:
-        OptionError: no plug-in of that name (the installed ones are listed).
+        OptionError: no plug-in of that name (the installed ones are listed), or two distributions register it.
         UserModelError: its module does not import, or its object is neither a RobotPlugin nor a function.
     """
-    for ep in _entry_points():
-        if ep.name == name:
-            return _load(ep)
+    found = {ep.value: ep for ep in _entry_points() if ep.name == name}
+    if len(found) > 1:
+        installed()  # names both distributions
+    for ep in found.values():
+        return _load(ep)
     names = ", ".join(p.name for p in installed()) or "none"
     raise OptionError("robot", name, f"no robot plug-in of that name (installed: {names})")
 

@@ -153,6 +153,8 @@ def test_a_name_registered_twice_by_two_targets_is_refused(monkeypatch: pytest.M
     monkeypatch.setattr(plugins, "_entry_points", lambda: eps)
     with pytest.raises(OptionError, match="registered twice"):
         plugins.installed()
+    with pytest.raises(OptionError, match="registered twice"):  # and asked for by name: neither is picked
+        plugins.plugin("arm")
 
 
 def test_a_result_carries_its_robot_and_is_read_only_with_it() -> None:
@@ -238,6 +240,14 @@ def test_the_example_plugin_installed_with_pip_runs_every_command(installed_exam
     assert rep.returncode in (0, 1), rep.stderr
     results = json.loads(next((tmp_path / "rep").rglob("results.json")).read_text())
     assert results["claims"] and results["robot"]["name"] == "two_link" and results["robot"]["joints"] == 2
+    # the paper's report on the plug-in's robot: every section, the emulated rig and the generated C too
+    assert list(results["sections"])[:7] == [
+        "model", "parameters", "trajectory", "simulation", "stability", "experiment", "embedded",
+    ]  # fmt: skip
+    verdict = {c["id"]: c["verdict"] for c in results["claims"]}
+    assert {"exp.assc_tracks_better", "exp.period_stable", "emb.stm32_budget", "emb.single_precision"} <= set(verdict)
+    assert verdict["exp.error_bounds"] == "not checkable"  # the paper's bounds are its three joints'
+    assert results["sections"]["experiment"]["map"]["max_error"] and results["sections"]["embedded"]["checks"]
     # the plug-in's own claim, judged on its robot beside the library's: |G_1(0)| = g (1 kg 0.25 m + 0.8 kg 0.7 m)
     own = {c["id"]: c for c in results["claims"]}["two_link.holds_stretched"]
     assert own["verdict"] == "confirmed"
