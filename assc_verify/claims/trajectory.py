@@ -63,6 +63,8 @@ class TrajectoryStudy:
     closed_form_errors: tuple[float, float, float] | None
     initial_error: tuple[float, ...]
     arm_points: Any = None
+    task: Any = None
+    """The path sampled: the robot's own task, else the paper's circle moved to its tool."""
 
 
 def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> TrajectoryStudy:
@@ -74,6 +76,7 @@ def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> Trajecto
     ``inputs`` must be None: the trajectory reads no assumed value.
     """
     from assc_verify.errors import KinematicsError, OptionError
+    from assc_verify.kinematics.references import default_path
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.compiled_engine import initial_angles
     from assc_verify.simulation.scenario import Scenario
@@ -95,7 +98,7 @@ def measure(inputs: Any = None, robot: Any = None, *, seed: int = 0) -> Trajecto
     ev = from_trajectory(traj, other_phi2, other_error)
     k = np.linspace(0, traj.n_samples - 1, 5).astype(int)[:-1]
     points = arm_points(robot.rigid_body, traj.q[k], robot.tool_frame)
-    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0), points)
+    return TrajectoryStudy(ev, traj, errors, tuple(float(x) for x in e0), points, default_path(robot))
 
 
 def _closed_form_errors(robot: Any, traj: Any) -> tuple[float, float, float]:

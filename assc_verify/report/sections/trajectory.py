@@ -34,7 +34,7 @@ def trajectory_section(ctx: ReportContext, study: Any) -> Section:
     s = traj.summary()
     sig_text = f"{s['min_singular_value']:.4g} m/rad at t = {s['t_min_singular_value']:g} s"
     if errors is None:  # a robot without the paper's closed-form IK
-        md = _robot_markdown(ctx.robot, traj, s, sig_text, e0, figs)
+        md = _robot_markdown(ctx.robot, study.task, s, sig_text, e0, figs)
         title = f"Reference trajectory on {ctx.robot.name}: eq. (19)'s circle at its tool, and its inverse kinematics"
     else:
         md = _paper_markdown(traj, s, sig_text, errors, e0, other, figs)
@@ -52,7 +52,7 @@ def trajectory_section(ctx: ReportContext, study: Any) -> Section:
             "closed_form_max_ddq_error": ddq_err,
             "other_branch": other,
             "initial_error": e0.tolist(),
-            **({} if errors is not None else _robot_results(ctx.robot)),
+            **({} if errors is not None else _robot_results(ctx.robot, study.task)),
         },
         figures=list(figs.values()),
     )
@@ -90,9 +90,8 @@ phi_d(0) = {fmt_angles(traj.phi[0].tolist())} rad: the initial error is e(0) = {
 """
 
 
-def _robot_markdown(robot: Any, traj: Any, s: dict[str, Any], sig_text: str, e0: Any, figs: Any) -> str:
+def _robot_markdown(robot: Any, circle: Any, s: dict[str, Any], sig_text: str, e0: Any, figs: Any) -> str:
     """Another robot's task: the paper's circle moved to its tool, its IK nearest the home pose."""
-    circle = _path(robot)
     locked = ", ".join(f"{k} = {v:g}" for k, v in robot.locked.items()) or "none"
     return f"""
 Eq. (19) is read as on the paper's robot (a circle of radius 0.05 m and period 50 s; the printed equation has no
@@ -122,15 +121,7 @@ in the paper): e(0) = {fmt_angles(e0.tolist())} rad (norm {np.linalg.norm(e0):.3
 """
 
 
-def _path(robot: Any) -> Any:
-    """The robot's task (the report renders it; the claims layer found it)."""
-    from assc_verify.kinematics.references import default_path
-
-    return default_path(robot)
-
-
-def _robot_results(robot: Any) -> dict[str, Any]:
-    circle = _path(robot)
+def _robot_results(robot: Any, circle: Any) -> dict[str, Any]:
     return {
         "robot": robot.name,
         "n": robot.n,
