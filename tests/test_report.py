@@ -360,3 +360,85 @@ def test_paths_inside_a_staging_folder_are_rewritten_relative_to_it(tmp_path) ->
     outside = str(tmp_path / "other" / "g.c")
     got = relative_to_folder({"a": [inside, dotted], "b": outside, "c": "text", "d": 3}, stage)
     assert got == {"a": ["embedded/f.c", "embedded/f.c"], "b": outside, "c": "text", "d": 3}
+
+
+class _Page:
+    """index.html read by the standard library's HTML parser: every tag with its attributes, in order."""
+
+    def __init__(self, text: str) -> None:
+        from html.parser import HTMLParser
+
+        self.tags: list[tuple[str, dict[str, str | None]]] = []
+        page = self
+
+        class P(HTMLParser):
+            def handle_starttag(self, tag, attrs):  # type: ignore[no-untyped-def]
+                page.tags.append((tag, dict(attrs)))
+
+        P().feed(text)
+
+    def all(self, tag: str, **match: str) -> list[dict[str, str | None]]:
+        return [a for t, a in self.tags if t == tag and all(a.get(k) == v for k, v in match.items())]
+
+
+def test_the_web_page_holds_every_claim_and_every_figure_inline(report) -> None:
+    """index.html against results.json (two renderings of one report): one row per claim with its id, verdict,
+    part and robustness label; each row's evidence row holds the claim's evidence sentence and its figure, the
+    same bytes as the PNG beside the report; every image is inline (no file, no network: the page opens from the
+    disk); the filters offer every verdict and every part; the header states the version, cores and claims."""
+    import base64
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    assert summary.index_html is not None and summary.index_html.name == "index.html"
+    text = summary.index_html.read_text(encoding="utf-8")
+    page = _Page(text)
+    rows = page.all("tr", **{"class": "claim"})
+    assert [r["data-id"] for r in rows] == [c["id"] for c in d["claims"]]
+    swept = {c["id"]: c for c in d["robustness"]["claims"]}
+    for row, c in zip(rows, d["claims"], strict=True):
+        assert row["data-verdict"] == c["verdict"] and row["data-part"] == c["id"].split(".")[0]
+        want = ("robust" if swept[c["id"]]["robust"] else "fragile") if c["id"] in swept else "not swept"
+        assert row["data-robust"] == want
+    import html as html_mod
+
+    plain = html_mod.unescape(text)  # the page's text as a reader sees it
+    for c in d["claims"]:
+        assert c["evidence"] in plain
+    images = page.all("img")
+    assert images and all(str(i["src"]).startswith("data:image/png;base64,") for i in images)
+    for c in d["claims"]:
+        if c["figure"]:
+            inline = [i for i in images if i.get("alt") == c["figure"]]
+            assert inline, c["figure"]
+            png = base64.b64decode(str(inline[0]["src"]).split(",", 1)[1])
+            assert png == (summary.out_dir / c["figure"]).read_bytes()
+    for t, a in page.tags:  # nothing fetched from anywhere
+        for attr in ("src", "href"):
+            assert not str(a.get(attr) or "").startswith(("http:", "https:", "//")), (t, a)
+    assert all(f"<option>{v}</option>" in text for v in VERDICTS)  # the verdict filter offers every verdict
+    options = {a.get("value") for a in page.all("option")}
+    assert {c["id"].split(".")[0] for c in d["claims"]} <= options  # and the part filter every part
+    assert f"assc-verify {d['generator']['version']}" in text and f"{len(d['claims'])} claims:" in text
+
+
+def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_path) -> None:
+    """page_data on a results.json whose figures are not in the folder: no image, no error; an unknown part of
+    your own is labelled as yours; a margin of None sorts last (empty data-margin)."""
+    from assc_verify.report.html import page_data, write_html
+
+    results = {
+        "paper": {"title": "T", "authors": "A", "venue": "V"},
+        "robot": {"name": "r", "joints": 2, "dynamics": "d", "digest": "x"},
+        "generator": {"version": "0", "generated_utc": "now", "python": "3", "platform": "p"},
+        "options": {"seed": 0},
+        "summary": {"confirmed": 1, "refuted": 0, "not checkable": 0},
+        "claims": [{"id": "toy.a", "quote": "q", "where": "w", "verdict": "confirmed", "evidence": "e",
+                    "figure": "missing.png", "margin": None}],
+        "sections": {"toy": {"title": "Toy", "figures": ["missing.png"]}},
+        "assumed": [], "parameters": [], "wall_time_s": 1.0,
+    }  # fmt: skip
+    data = page_data(results, tmp_path, "cmd")
+    assert data["claims"][0]["figure_uri"] is None and data["claims"][0]["part_label"] == "toy (your own)"
+    text = write_html(tmp_path, results, "cmd").read_text()
+    assert "<img" not in text and 'data-margin=""' in text

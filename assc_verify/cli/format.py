@@ -404,8 +404,9 @@ def codegen(d: dict[str, Any], controller: str, precision: str) -> None:
 def report(summary: Any) -> None:
     v = summary.verdicts
     print(
-        f"wrote {summary.report_md}, {summary.results_json}, {summary.findings_md.name} and {len(summary.figures)} "
-        "figures "
+        f"wrote {summary.report_md}, {summary.results_json}, {summary.findings_md.name}"
+        + (f", {summary.index_html.name}" if getattr(summary, "index_html", None) else "")
+        + f" and {len(summary.figures)} figures "
         f"in {summary.wall_time_s:.1f} s: {v['confirmed']} confirmed, {v['refuted']} refuted, "
         f"{v['not checkable']} not checkable"
     )

@@ -172,6 +172,8 @@ class ReportSummary:
     figures: list[Path]
     verdicts: dict[str, int]
     wall_time_s: float
+    index_html: Path | None = None
+    """The report as one self-contained web page (:mod:`assc_verify.report.html`)."""
 
 
 def cell(x: Any) -> str:

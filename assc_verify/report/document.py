@@ -146,6 +146,7 @@ def write_report(
         report_md=final_dir / summary.report_md.name,
         results_json=final_dir / summary.results_json.name,
         findings_md=final_dir / summary.findings_md.name,
+        index_html=None if summary.index_html is None else final_dir / summary.index_html.name,
         figures=[final_dir / f.relative_to(summary.out_dir) for f in summary.figures],
     )
 
@@ -356,6 +357,9 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     findings_md = out_dir / "findings.md"
     findings_md.write_text(render_findings(findings), encoding="utf-8")
     (out_dir / "findings.json").write_text(json.dumps(findings, indent=2) + "\n", encoding="utf-8")
+    from assc_verify.report.html import write_html
+
+    index_html = write_html(out_dir, json.loads(results_json.read_text()), command)
     return ReportSummary(
         out_dir=out_dir,
         report_md=report_md,
@@ -364,6 +368,7 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         figures=[out_dir / f for s in parts for f in s.figures],
         verdicts=verdicts,
         wall_time_s=wall,
+        index_html=index_html,
     )
 
 

@@ -1,0 +1,153 @@
+"""The report as one web page: ``index.html`` beside ``report.md``, rendered from ``results.json``.
+
+The page is one self-contained file (every figure inline as a data URI, no script, style or font fetched from
+anywhere), so that it opens from the disk (``file://``) and travels by e-mail.  It holds the report's header (the
+library's version, the commit where the library is a git checkout, the date, the machine's cores and the run time),
+the claims table, which sorts by any column and filters by verdict, by part of the paper and by robustness label,
+each row opening its evidence (the quote and where it stands in the paper, the evidence with its numbers, the
+margin, the figure, and the command that recomputes it), the figures of each section, and the assumed values with
+their provenance.
+
+The page is a Jinja2 template (``templates/index.html.j2``); the one script it carries, for sorting and filtering
+the table, is written by hand (about fifty lines, in the template): no table library is needed for one table of
+a few dozen rows, and a vendored one would be the page's largest part.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import platform
+import subprocess
+from pathlib import Path
+from typing import Any
+
+PARTS = {
+    "model": "model (Sec. 2.1, eq. 18)",
+    "params": "parameter table (Sec. 3)",
+    "trajectory": "trajectory (Sec. 3, eq. 19)",
+    "sim": "simulation (Sec. 3.1)",
+    "stab": "stability (Sec. 2.4)",
+    "exp": "experiment (Sec. 3.2)",
+    "emb": "microcontroller (Sec. 3.2)",
+}
+"""A claim id's part (its prefix) -> the label the page's filter shows."""
+
+COMMANDS = {
+    "model": "assc-verify crosscheck{robot} --json",
+    "params": "assc-verify validate-params --json",
+    "trajectory": "assc-verify trajectory{robot} --rate 100 --duration 50 --json",
+    "sim": "assc-verify simulate --controller assc{robot} --json; assc-verify simulate --controller asc{robot} --json",
+    "stab": "assc-verify stability{robot} --seed {seed} --json",
+    "exp": "assc-verify experiment{robot} --json",
+    "emb": "assc-verify codegen{robot} --json",
+}
+"""A part -> the command that recomputes what its claims read (the report's own command recomputes the verdict)."""
+
+
+def _data_uri(path: Path) -> str | None:
+    """A figure as a data URI (PNG or SVG), or None where the file is missing."""
+    if not path.is_file():
+        return None
+    kind = {".png": "image/png", ".svg": "image/svg+xml"}.get(path.suffix.lower())
+    if kind is None:
+        return None
+    return f"data:{kind};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _commit() -> str | None:
+    """The library's git commit, where it runs from a git checkout (else None)."""
+    here = Path(__file__).resolve().parents[2]
+    if not (here / ".git").exists():
+        return None
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "--short=12", "HEAD"], capture_output=True, text=True, timeout=5
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None
+
+
+def _robustness(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """claim id -> its robustness label ("robust", "fragile" or "not swept") and the sweep's summary."""
+    sweep = results.get("robustness") or {}
+    out = {}
+    for c in sweep.get("claims") or []:
+        cid = c.get("id")
+        if cid:
+            out[cid] = {"label": "robust" if c.get("robust") else "fragile", "summary": str(c.get("summary", ""))}
+    return out
+
+
+def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, Any]:
+    """What the template renders, from ``results.json`` and the figures in ``folder``; ``command`` is the
+    report's own command line."""
+    opts = results.get("options", {})
+    robot = opts.get("robot")
+    fill = {"robot": f" --robot {robot}" if robot else "", "seed": opts.get("seed", 0)}
+    figures: dict[str, str | None] = {}
+    for s in results.get("sections", {}).values():
+        for f in s.get("figures", []):
+            figures[f] = _data_uri(folder / f)
+    robust = _robustness(results)
+    claims = []
+    for c in results.get("claims", []):
+        part = c["id"].split(".", 1)[0]
+        fig = c.get("figure")
+        claims.append(
+            {
+                **c,
+                "part": part,
+                "part_label": PARTS.get(part, f"{part} (your own)"),
+                "robustness": robust.get(c["id"], {"label": "not swept", "summary": ""}),
+                "figure_uri": figures.get(fig) if fig else None,
+                "commands": [command] + ([COMMANDS[part].format(**fill)] if part in COMMANDS else []),
+            }
+        )
+    sections = [
+        {
+            "key": key,
+            "title": s.get("title", key),
+            "figures": [{"name": f, "uri": figures.get(f)} for f in s.get("figures", [])],
+        }
+        for key, s in results.get("sections", {}).items()
+    ]
+    gen = results.get("generator", {})
+    return {
+        "paper": results.get("paper", {}),
+        "robot": results.get("robot", {}),
+        "other_robot": robot,
+        "version": gen.get("version"),
+        "generated": gen.get("generated_utc"),
+        "python": gen.get("python"),
+        "platform": gen.get("platform", platform.platform()),
+        "commit": _commit(),
+        "cores": os.cpu_count(),
+        "wall_time_s": results.get("wall_time_s"),
+        "summary": results.get("summary", {}),
+        "claims": claims,
+        "parts": sorted(
+            {(c["part"], c["part_label"]) for c in claims},
+            key=lambda p: list(PARTS).index(p[0]) if p[0] in PARTS else len(PARTS),
+        ),  # fmt: skip
+        "sections": sections,
+        "assumed": results.get("assumed", []),
+        "parameters": results.get("parameters", []),
+        "command": command,
+    }
+
+
+def write_html(folder: Path, results: dict[str, Any], command: str) -> Path:
+    """Write ``folder/index.html`` (module docstring) and return its path."""
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("assc_verify.report", "templates"),
+        autoescape=jinja2.select_autoescape(["html", "j2"]),
+        undefined=jinja2.StrictUndefined,
+    )
+    html = env.get_template("index.html.j2").render(**page_data(results, folder, command))
+    path = folder / "index.html"
+    path.write_text(html, encoding="utf-8")
+    return path
