@@ -69,3 +69,6 @@ fake_plugins
 
 # a hook of the pytest plugin (assc_verify.testing), called by pytest
 pytest_addoption
+
+# html.parser.HTMLParser calls it (tests/test_report.py reads index.html with it)
+handle_starttag
