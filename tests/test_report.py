@@ -442,3 +442,64 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
     assert data["claims"][0]["figure_uri"] is None and data["claims"][0]["part_label"] == "toy (your own)"
     text = write_html(tmp_path, results, "cmd").read_text()
     assert "<img" not in text and 'data-margin=""' in text
+
+
+def _browser():  # type: ignore[no-untyped-def]
+    """Headless Chromium driven by Selenium (Debian's chromium and chromium-driver; scripts/browser-check --install
+    installs them), or None where either is missing."""
+    import shutil
+
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        return None
+    binary, driver = shutil.which("chromium") or shutil.which("chromium-browser"), shutil.which("chromedriver")
+    if binary is None or driver is None:
+        return None
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = binary
+    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"):
+        opts.add_argument(arg)
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service(driver), options=opts)
+
+
+def test_the_web_page_works_in_a_real_browser(report) -> None:
+    """index.html opened from the disk in headless Chromium, checked from the page as rendered against
+    results.json: no console error; every figure loaded (natural width > 0); one row per claim; sorting by
+    verdict orders the rows; filtering by "refuted" shows exactly the refuted claims; a click on a row opens its
+    evidence, with the claim's evidence sentence in it."""
+    driver = _browser()
+    if driver is None:
+        pytest.skip("no headless Chromium here (scripts/browser-check --install installs it)")
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    try:
+        driver.get(summary.index_html.resolve().as_uri())
+        severe = [e for e in driver.get_log("browser") if e.get("level") == "SEVERE"]
+        assert severe == [], severe
+        widths = driver.execute_script("return Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)")
+        assert widths and min(widths) > 0
+        rows = driver.find_elements(By.CSS_SELECTOR, "#claims-table tr.claim")
+        assert len(rows) == len(d["claims"])
+        driver.find_element(By.CSS_SELECTOR, "#claims-table th[data-key='verdict']").click()
+        order = driver.execute_script(
+            "return Array.from(document.querySelectorAll('#claims-table tr.claim')).map(r => r.dataset.verdict)"
+        )
+        assert order == sorted(order) and sorted(order) == sorted(c["verdict"] for c in d["claims"])
+        Select(driver.find_element(By.ID, "f-verdict")).select_by_visible_text("refuted")
+        shown = driver.execute_script(
+            "return Array.from(document.querySelectorAll('#claims-table tr.claim')).filter(r => !r.hidden)"
+            ".map(r => r.dataset.id)"
+        )
+        assert sorted(shown) == sorted(c["id"] for c in d["claims"] if c["verdict"] == "refuted")
+        first = next(c for c in d["claims"] if c["verdict"] == "refuted")
+        driver.find_element(By.ID, f"row-{first['id']}").click()
+        details = driver.find_element(By.ID, f"details-{first['id']}")
+        assert details.is_displayed() and first["evidence"][:60] in details.text
+    finally:
+        driver.quit()

@@ -72,3 +72,6 @@ pytest_addoption
 
 # html.parser.HTMLParser calls it (tests/test_report.py reads index.html with it)
 handle_starttag
+
+# selenium.webdriver.ChromeOptions reads it (the browser test names Debian's chromium)
+binary_location
