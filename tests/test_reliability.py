@@ -497,10 +497,12 @@ def test_a_complete_report_replaces_the_old_one(tmp_path: Path, monkeypatch) -> 
         "fig.png",
         "findings.json",
         "findings.md",
+        "index.html",
         "report.md",
         "results.json",
     ]
     assert summary.figures == [out / "fig.png"] and summary.report_md == out / "report.md"
+    assert summary.index_html == out / "index.html"
     assert f"--out {out}" in (out / "report.md").read_text()
 
 

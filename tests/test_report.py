@@ -424,7 +424,8 @@ def test_the_web_page_holds_every_claim_and_every_figure_inline(report) -> None:
 
 def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_path) -> None:
     """page_data on a results.json whose figures are not in the folder: no image, no error; an unknown part of
-    your own is labelled as yours; a margin of None sorts last (empty data-margin)."""
+    your own is labelled as yours; a margin of None sorts last (empty data-margin), an infinite one (written
+    "-inf" by results.json) is shown as it is and sorts as -Infinity."""
     from assc_verify.report.html import page_data, write_html
 
     results = {
@@ -434,7 +435,9 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
         "options": {"seed": 0},
         "summary": {"confirmed": 1, "refuted": 0, "not checkable": 0},
         "claims": [{"id": "toy.a", "quote": "q", "where": "w", "verdict": "confirmed", "evidence": "e",
-                    "figure": "missing.png", "margin": None}],
+                    "figure": "missing.png", "margin": None},
+                   {"id": "toy.b", "quote": "q", "where": "w", "verdict": "refuted", "evidence": "e",
+                    "figure": None, "margin": "-inf"}],
         "sections": {"toy": {"title": "Toy", "figures": ["missing.png"]}},
         "assumed": [], "parameters": [], "wall_time_s": 1.0,
     }  # fmt: skip
@@ -442,6 +445,7 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
     assert data["claims"][0]["figure_uri"] is None and data["claims"][0]["part_label"] == "toy (your own)"
     text = write_html(tmp_path, results, "cmd").read_text()
     assert "<img" not in text and 'data-margin=""' in text
+    assert 'data-margin="-Infinity"' in text and "<td>-inf</td>" in text  # results.json's "-inf", sorted first
 
 
 def _browser():  # type: ignore[no-untyped-def]

@@ -76,7 +76,8 @@ def closed_loop(
         ops: a backend bound to the robot's dynamics model (``ops.with_model(robot.dynamics)``): the law's nominal
             model and the plant's.
         gains: the law's gains as the backend's values (``controller.gain_values(...)``).
-        phi, dphi: the joints' angles [rad] and rates [rad/s], (n,).
+        phi: the joints' angles [rad], (n,).
+        dphi: the joints' rates [rad/s], (n,).
         reference: (phi_d, dphi_d, ddphi_d) at the state's time.
         weights: the adaptive weights W_hat (flattened column-major; empty for a fixed law).
         theta: the nominal parameter vector, the law's model.

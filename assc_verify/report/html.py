@@ -16,6 +16,7 @@ a few dozen rows, and a vendored one would be the page's largest part.
 from __future__ import annotations
 
 import base64
+import math
 import os
 import platform
 import subprocess
@@ -69,6 +70,20 @@ def _commit() -> str | None:
     return out.stdout.strip() or None
 
 
+def _margin(value: Any) -> tuple[str, str]:
+    """(the margin as the table shows it, as its sort key reads it): results.json writes an infinite margin as
+    the string "inf" or "-inf"; none, or NaN, is empty (sorted last)."""
+    try:
+        m = float(value)
+    except (TypeError, ValueError):
+        return "", ""
+    if math.isnan(m):
+        return "", ""
+    if math.isinf(m):
+        return ("inf" if m > 0 else "-inf"), ("Infinity" if m > 0 else "-Infinity")
+    return f"{m:.4g}", repr(m)
+
+
 def _robustness(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """claim id -> its robustness label ("robust", "fragile" or "not swept") and the sweep's summary."""
     sweep = results.get("robustness") or {}
@@ -95,9 +110,12 @@ def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, 
     for c in results.get("claims", []):
         part = c["id"].split(".", 1)[0]
         fig = c.get("figure")
+        shown, key = _margin(c.get("margin"))
         claims.append(
             {
                 **c,
+                "margin_text": shown,
+                "margin_key": key,
                 "part": part,
                 "part_label": PARTS.get(part, f"{part} (your own)"),
                 "robustness": robust.get(c["id"], {"label": "not swept", "summary": ""}),
