@@ -425,9 +425,13 @@ def test_the_web_page_holds_every_claim_and_every_figure_inline(report) -> None:
 def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_path) -> None:
     """page_data on a results.json whose figures are not in the folder: no image, no error; an unknown part of
     your own is labelled as yours; a margin of None sorts last (empty data-margin), an infinite one (written
-    "-inf" by results.json) is shown as it is and sorts as -Infinity."""
+    "-inf" by results.json) is shown as it is and sorts as -Infinity; a swept claim's flip points are in its row
+    in the sweep's own words (robustness.flips.flip_text)."""
     from assc_verify.report.html import page_data, write_html
+    from assc_verify.robustness.flips import flip_text
 
+    flip = {"assumption": "gains.F", "value": 3.2, "inside_range": True, "direction": "down", "verdict": "confirmed",
+            "default": 10.0, "unit": "1", "provenance": "assumed"}  # fmt: skip
     results = {
         "paper": {"title": "T", "authors": "A", "venue": "V"},
         "robot": {"name": "r", "joints": 2, "dynamics": "d", "digest": "x"},
@@ -440,12 +444,19 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
                     "figure": None, "margin": "-inf"}],
         "sections": {"toy": {"title": "Toy", "figures": ["missing.png"]}},
         "assumed": [], "parameters": [], "wall_time_s": 1.0,
+        "robustness": {"claims": [{"id": "toy.b", "robust": False, "summary": "fragile over 4 points",
+                                   "flip_points": [flip]}]},
     }  # fmt: skip
     data = page_data(results, tmp_path, "cmd")
     assert data["claims"][0]["figure_uri"] is None and data["claims"][0]["part_label"] == "toy (your own)"
     text = write_html(tmp_path, results, "cmd").read_text()
     assert "<img" not in text and 'data-margin=""' in text
     assert 'data-margin="-Infinity"' in text and "<td>-inf</td>" in text  # results.json's "-inf", sorted first
+    import html as html_mod
+
+    plain = html_mod.unescape(text)  # the swept claim's flip point, in words, in its row; its label
+    assert flip_text(flip) + " (inside the plausible range)" in plain and 'data-robust="fragile"' in text
+    assert data["claims"][0]["robustness"]["label"] == "not swept"
 
 
 def _browser():  # type: ignore[no-untyped-def]

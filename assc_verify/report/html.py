@@ -85,13 +85,23 @@ def _margin(value: Any) -> tuple[str, str]:
 
 
 def _robustness(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """claim id -> its robustness label ("robust", "fragile" or "not swept") and the sweep's summary."""
+    """claim id -> its robustness label ("robust", "fragile" or "not swept"), the sweep's summary and its flip
+    points in words (where the verdict flips, moving one assumption from the defaults)."""
+    from assc_verify.robustness.flips import flip_text
+
     sweep = results.get("robustness") or {}
     out = {}
     for c in sweep.get("claims") or []:
         cid = c.get("id")
         if cid:
-            out[cid] = {"label": "robust" if c.get("robust") else "fragile", "summary": str(c.get("summary", ""))}
+            out[cid] = {
+                "label": "robust" if c.get("robust") else "fragile",
+                "summary": str(c.get("summary", "")),
+                "flips": [
+                    flip_text(f) + (" (inside the plausible range)" if f.get("inside_range") else "")
+                    for f in c.get("flip_points") or []
+                ],
+            }
     return out
 
 
@@ -118,7 +128,7 @@ def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, 
                 "margin_key": key,
                 "part": part,
                 "part_label": PARTS.get(part, f"{part} (your own)"),
-                "robustness": robust.get(c["id"], {"label": "not swept", "summary": ""}),
+                "robustness": robust.get(c["id"], {"label": "not swept", "summary": "", "flips": []}),
                 "figure_uri": figures.get(fig) if fig else None,
                 "commands": [command] + ([COMMANDS[part].format(**fill)] if part in COMMANDS else []),
             }
