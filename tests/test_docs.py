@@ -14,7 +14,7 @@ from conftest import REPO
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory) -> Path:  # type: ignore[no-untyped-def]
-    pytest.importorskip("mkdocs")
+    pytest.importorskip("mkdocs", reason="the documentation tools come with the test extra: pip install -e '.[test]'")
     out = tmp_path_factory.mktemp("site")
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1", "ASSC_DOCS_EXECUTE": "false"}
     res = subprocess.run(

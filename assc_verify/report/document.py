@@ -353,13 +353,14 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     from assc_verify.report.findings import findings_data, render_findings
 
     command = _reproduce(opts, final_dir)[0] + (f" --robustness {opts.robustness}" if opts.robustness else "")
-    findings = findings_data(json.loads(results_json.read_text()), command)
+    written = json.loads(results_json.read_text())  # as written (files relative to the report): read once
+    findings = findings_data(written, command)
     findings_md = out_dir / "findings.md"
     findings_md.write_text(render_findings(findings), encoding="utf-8")
     (out_dir / "findings.json").write_text(json.dumps(findings, indent=2) + "\n", encoding="utf-8")
     from assc_verify.report.html import write_html
 
-    index_html = write_html(out_dir, json.loads(results_json.read_text()), command)
+    index_html = write_html(out_dir, written, command)
     return ReportSummary(
         out_dir=out_dir,
         report_md=report_md,
