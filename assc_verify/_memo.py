@@ -32,4 +32,5 @@ class KeptValues:
             self._items.popitem(last=False)
 
     def clear(self) -> None:
+        """Forget every kept value."""
         self._items.clear()

@@ -137,9 +137,11 @@ def assert_decreases(
     boxes (:func:`assc_verify.stability.candidate.certify_decrease`); fails with its bracket of sup dV/dt.
 
     Args:
-        controller: a law (built-in name, ``FILE.py:NAME`` or a Controller); V: ``FILE.py:V`` or the function;
-        robot: a Robot; region: a :class:`~assc_verify.stability.candidate.Region` (default the joint limits in
-        the model's coordinates, :meth:`~assc_verify.stability.candidate.Region.of_robot`, |dphi_i| <= 2 rad/s).
+        controller: a law (built-in name, ``FILE.py:NAME`` or a Controller).
+        V: ``FILE.py:V`` or the function.
+        robot: a Robot.
+        region: a :class:`~assc_verify.stability.candidate.Region` (default the joint limits in
+            the model's coordinates, :meth:`~assc_verify.stability.candidate.Region.of_robot`, |dphi_i| <= 2 rad/s).
     """
     from assc_verify._check import integer, require_type
     from assc_verify.control import load_controller, make_controller

@@ -91,6 +91,7 @@ class Assumption:
         return dataclasses.replace(self, low=float(low), high=float(high), scale=scale or self.scale)
 
     def to_dict(self) -> dict[str, Any]:
+        """The assumption as results.json writes it: name, range, scale, default, unit, provenance and reason."""
         return {
             "name": self.name,
             "low": self.low,
@@ -241,35 +242,45 @@ class Inputs:
         return scorbot(params=self.paper()) if moved else scorbot()
 
     def joint_limits(self) -> Any:
+        """The joint limits these values give (the ``joint_limits`` bundle)."""
         return self._bundle("joint_limits")
 
     def realisation(self) -> Any:
+        """The closed form's realisation these values give (the ``realisation`` bundle)."""
         return self._bundle("realisation")
 
     def scenario(self, **extra: Any) -> Any:
+        """The simulation scenario these values give, ``extra`` overriding its fields."""
         return self._bundle("scenario", **extra)
 
     def gains(self, controller: str) -> Any:
+        """The gains of ``controller`` (a built-in law's name) these values give."""
         return self._bundle(controller)
 
     def controller(self, name: str) -> Any:
+        """The built-in law ``name`` with the gains these values give."""
         from assc_verify.control import make_controller
 
         return make_controller(name, gains=self.gains(name))
 
     def domain(self) -> Any:
+        """The certified bounds' domain these values give (the ``domain`` bundle)."""
         return self._bundle("domain")
 
     def envelope(self) -> Any:
+        """The parameter audit's physical envelope these values give (the ``envelope`` bundle)."""
         return self._bundle("envelope")
 
     def rules(self) -> Any:
+        """The fuzzy rule base these values give (the ``rules`` bundle)."""
         return self._bundle("rules")
 
     def hardware(self) -> Any:
+        """The emulated rig's hardware these values give (the ``hardware`` bundle)."""
         return self._bundle("hardware")
 
     def experiment(self, **extra: Any) -> Any:
+        """The emulated experiment's setup these values give, ``extra`` overriding its fields."""
         return self._bundle("experiment", **extra)
 
     def loop(self) -> Any:
@@ -277,6 +288,7 @@ class Inputs:
         return self._bundle("loop")
 
     def to_dict(self) -> dict[str, float]:
+        """Assumption name -> value, as results.json writes them."""
         return dict(self.values)
 
 

@@ -145,6 +145,7 @@ class Part:
 
     @property
     def claim_ids(self) -> tuple[str, ...]:
+        """The ids of the part's claims, in order."""
         return tuple(c.id for c in self.claims)
 
     @property
@@ -164,6 +165,7 @@ class Part:
         return tuple(dict.fromkeys(r for c in self.claims if c.id in swept for r in c.reads))
 
     def claim(self, cid: str) -> ClaimSpec:
+        """The part's claim of id ``cid``; an OptionError naming it where the part has none."""
         for c in self.claims:
             if c.id == cid:
                 return c
@@ -255,6 +257,7 @@ class Claim:
             raise ValueError(f"verdict {self.verdict!r} not in {VERDICTS}")
 
     def to_dict(self) -> dict[str, Any]:
+        """The claim as results.json writes it (every field)."""
         return asdict(self)
 
 

@@ -70,6 +70,7 @@ def register_part(part: Part) -> None:
 
 
 def unregister_part(name: str) -> None:
+    """Forget the part registered as ``name`` (nothing where none is)."""
     _EXTRA.pop(name, None)
 
 

@@ -149,10 +149,12 @@ class RigidBodyModel:
 
     @property
     def nq(self) -> int:
+        """The configuration's dimension (Pinocchio's ``nq``)."""
         return int(self._model.nq)
 
     @property
     def nv(self) -> int:
+        """The velocity's dimension (Pinocchio's ``nv``)."""
         return int(self._model.nv)
 
     @property
@@ -190,6 +192,7 @@ class RigidBodyModel:
         return np.array(self._model.friction, dtype=float)
 
     def frame_names(self) -> list[str]:
+        """The names of the model's frames, in Pinocchio's order."""
         return [f.name for f in self._model.frames]
 
     def require_paper_structure(self) -> None:

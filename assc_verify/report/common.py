@@ -193,6 +193,7 @@ def markdown_table(header: list[str], rows: list[list[Any]]) -> str:
 
 
 def fmt_g(x: float, digits: int = 4) -> str:
+    """``x`` in ``%g`` style with ``digits`` significant digits."""
     return f"{x:.{digits}g}"
 
 

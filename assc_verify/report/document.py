@@ -42,6 +42,8 @@ from assc_verify.robots.scorbot.robot import scorbot
 
 # ----------------------------------------------------------------------------- assembly
 def parameter_table() -> list[dict[str, Any]]:
+    """Every parameter the report uses, with its group, value, unit, provenance and source (results.json's
+    ``parameters``)."""
     from assc_verify.claims.assumptions import bundles
     from assc_verify.experiment.hardware import DigitalLoop, ExperimentSetup
 

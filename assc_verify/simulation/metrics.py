@@ -83,6 +83,7 @@ class Metrics:
     unavailable: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
+        """The metrics as results.json writes them (every field)."""
         return asdict(self)
 
 

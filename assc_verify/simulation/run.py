@@ -257,6 +257,7 @@ class StepStudy:
 
     @property
     def worst(self) -> float:
+        """The largest relative difference of the study, over its quantities."""
         return max(self.relative_difference.values())
 
 

@@ -184,6 +184,7 @@ class Scenario:
 
     @property
     def steps_per_log(self) -> int:
+        """Integration steps between two logged samples (log_interval / step, rounded)."""
         return int(round(self.log_interval / self.step))
 
     @property

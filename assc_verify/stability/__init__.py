@@ -76,6 +76,7 @@ class StabilityResult:
         return self.counterexample_fuzzy is None and self.counterexample_fuzzy_s_branch is None
 
     def to_dict(self) -> dict[str, Any]:
+        """The stability analysis as results.json writes it."""
         c = self.constants
         first = self.counterexample_paper or self.counterexample_fuzzy_s_branch or self.counterexample_fuzzy
         ce = lambda x: None if x is None else x.to_dict()  # noqa: E731

@@ -377,6 +377,7 @@ class CertifiedUUB:
         ) and (self.lambda_eff > 0)
 
     def to_dict(self) -> dict[str, Any]:
+        """The certificate as results.json writes it."""
         return {
             "eps_m": self.eps_m.to_dict(),
             "skew": self.skew.to_dict(),
@@ -427,7 +428,8 @@ def certify_uub(
     """The certificate of the module docstring.
 
     Args:
-        loop, constants: the closed loop and its constants (default the loop's, :func:`uub_constants`).
+        loop: the closed loop.
+        constants: its constants (default the loop's, :func:`uub_constants`).
         eps: eps_m's bracket (or the brackets of slices that cover t, as the report's jobs compute them); None
             computes it here with ``max_boxes``.
         counterexample: a searched counterexample above the paper's eta1 with the fuzzy gain, to grow a

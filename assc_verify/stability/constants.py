@@ -139,6 +139,7 @@ class UUBConstants:
             object.__setattr__(self, "W_array", np.asarray(self.W, dtype=float))
 
     def to_dict(self) -> dict[str, Any]:
+        """The constants as results.json writes them (every field but the weights' array)."""
         d = asdict(self)
         d.pop("W_array")
         return d

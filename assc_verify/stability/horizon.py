@@ -94,6 +94,7 @@ class LongHorizon:
         return np.array([[s.weights_early, s.weights_late, s.approx_early, s.approx_late] for s in self.seeds])
 
     def to_dict(self) -> dict[str, Any]:
+        """The long run as results.json writes it."""
         return {
             "duration_s": self.duration,
             "start_s": self.start,
@@ -171,7 +172,8 @@ def long_horizon(
     Args:
         duration: the horizon [s], at least ``start`` plus two windows.
         seeds: the disturbance seeds.
-        start, window: where the drift's fit and the early window start, and the windows' length [s].
+        start: where the drift's fit and the early window start [s].
+        window: the windows' length [s].
         workers: processes the seeds are spread over (default: the machine's cores, at most the seeds).
         robot: the robot (pickled to the worker processes).
 

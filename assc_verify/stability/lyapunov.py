@@ -188,6 +188,7 @@ class ClosedLoop:
 
     @property
     def compiled(self) -> bool:
+        """Whether the loop's functions run as compiled C (else CasADi's virtual machine)."""
         return self._compiled.compiled
 
     def evaluate(
@@ -204,9 +205,13 @@ class ClosedLoop:
         """Every output at N states.
 
         Args:
-            t: (N,) [s]; e, de: (N, n) [rad, rad/s]; W_hat, W: (N, nw) or (nw,) (column-major, one column of
-            the centres' weights per joint); tau_d: (N, n) [N m]; beta: constant switching gain [N m], None for
-            the fuzzy gain;
+            t: (N,) [s].
+            e: (N, n) [rad].
+            de: (N, n) [rad/s].
+            W_hat: (N, nw) or (nw,) (column-major, one column of the centres' weights per joint).
+            tau_d: (N, n) [N m].
+            W: as W_hat, the ideal weights.
+            beta: constant switching gain [N m], None for the fuzzy gain.
             Wm: the bound ||W||_F used by eq. (15) (default ||W||_F).
 
         Returns:

@@ -57,6 +57,7 @@ class SampledLimit:
     radius_curve: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
+        """The sampled-data limit as results.json writes it (every field)."""
         return asdict(self)
 
 

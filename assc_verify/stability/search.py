@@ -42,6 +42,7 @@ class Counterexample:
     """The estimated weights at the state (column-major, one column of the centres' weights per joint)."""
 
     def to_dict(self) -> dict[str, Any]:
+        """Every field, as results.json writes them."""
         return asdict(self)
 
 
@@ -188,7 +189,8 @@ def find_counterexample(
     """The shrunk counterexample to "dL/dt < 0 in the region", or None if the search finds none.
 
     Args:
-        loop, c: the closed loop and its constants.
+        loop: the closed loop.
+        c: its constants.
         beta: constant switching gain (the proof's eps_m + b_d) or None for the fuzzy gain.
         region: ``"paper"``: ||s|| > eta1 or ||W~||_F > eta2 (eqs. 16, 17); ``"corrected"``: ||s|| > eta1.
         eta1: the threshold on ||s|| (default c.eta1).
@@ -257,6 +259,7 @@ class EquationCheck:
     note: str
 
     def to_dict(self) -> dict[str, Any]:
+        """Every field, as results.json writes them."""
         return asdict(self)
 
 

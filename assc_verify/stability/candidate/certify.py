@@ -47,6 +47,8 @@ class CertifiedDecrease:
     best: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
+        """The certificate as ``stability --json`` writes it (infinite bounds as None)."""
+
         def finite(v: float) -> float | None:
             return float(v) if np.isfinite(v) else None
 

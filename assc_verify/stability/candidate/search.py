@@ -38,8 +38,9 @@ class Region:
             the equilibrium, where dV/dt = 0).
         outside_rate: only states with ||de|| >= this [rad/s], de = dphi_d - dphi (for a candidate whose dV/dt
             is zero wherever the arm follows the reference's rate, as -dq^T Kd dq is).
-        signal, outside_signal: only states where the law's named signal (one of its ``signals``, e.g. the
-            sliding variable ``s``) has a norm >= outside_signal ("" for no such condition).
+        signal: the law's named signal (one of its ``signals``, e.g. the sliding variable "s"; "" for no such
+            condition).
+        outside_signal: only states where that signal's norm is >= this.
     """
 
     phi_lower: tuple[float, ...]
@@ -128,6 +129,7 @@ class CandidateResult:
     derivative: str = "exact"
 
     def to_dict(self) -> dict[str, Any]:
+        """The search's result as ``stability --json`` writes it."""
         return {
             "decreases": self.decreases,
             "counterexample": self.counterexample,
