@@ -407,12 +407,28 @@ def test_the_web_page_holds_every_claim_and_every_figure_inline(report) -> None:
         assert c["evidence"] in plain
     images = page.all("img")
     assert images and all(str(i["src"]).startswith("data:image/png;base64,") for i in images)
-    for c in d["claims"]:
+    figures = {str(a["data-name"]): a for a in page.all("figure") if a.get("data-name")}
+    drawn = [f for s in d["sections"].values() for f in s["figures"]]
+    assert sorted(figures) == sorted(drawn)  # each figure once
+    vector = 0
+    for name in drawn:
+        svg = (summary.out_dir / name).with_suffix(".svg")
+        if svg.is_file():  # a line plot: its SVG inline, the same markup once its ids' prefix is taken off
+            vector += 1
+            prefix = f"{figures[name]['id']}-"
+            start = text.index("<svg", text.index(f'<figure id="{figures[name]["id"]}"'))
+            inline = text[start : text.index("</svg>", start) + 6]
+            own = svg.read_text(encoding="utf-8")
+            assert inline.replace(prefix, "") == own[own.index("<svg") :].rstrip()
+        else:  # a raster: the PNG's own bytes
+            png = next(i for i in images if i.get("alt") == name)
+            assert base64.b64decode(str(png["src"]).split(",", 1)[1]) == (summary.out_dir / name).read_bytes()
+    rasters = {n for n in drawn if not (summary.out_dir / n).with_suffix(".svg").is_file()}
+    assert rasters == {"model_eigen_landscape.png"} and vector == len(drawn) - 1  # the line plots are vectors
+    slots = {str(a["data-fig"]) for a in page.all("div", **{"class": "fig-slot"})}
+    for c in d["claims"]:  # a row with a figure opens the section's copy of it
         if c["figure"]:
-            inline = [i for i in images if i.get("alt") == c["figure"]]
-            assert inline, c["figure"]
-            png = base64.b64decode(str(inline[0]["src"]).split(",", 1)[1])
-            assert png == (summary.out_dir / c["figure"]).read_bytes()
+            assert figures[c["figure"]]["id"] in slots, c["figure"]
     for t, a in page.tags:  # nothing fetched from anywhere
         for attr in ("src", "href"):
             assert not str(a.get(attr) or "").startswith(("http:", "https:", "//")), (t, a)
@@ -420,6 +436,48 @@ def test_the_web_page_holds_every_claim_and_every_figure_inline(report) -> None:
     options = {a.get("value") for a in page.all("option")}
     assert {c["id"].split(".")[0] for c in d["claims"]} <= options  # and the part filter every part
     assert f"assc-verify {d['generator']['version']}" in text and f"{len(d['claims'])} claims:" in text
+
+
+def test_the_web_pages_figures_say_their_values_on_hover_as_results_json_has_them(report) -> None:
+    """The hover texts of the certified paving, the decrease regions and the experiment's (period, K) map against
+    results.json (two records of one run): one text per t box of the paving with its certified bound, one per
+    searched counterexample with its ||s||, ||W~||_F and dL/dt, one for the certified box with its dL/dt
+    bracket, and one per cell of the map with its spectral radius and whether it meets the paper's bounds."""
+    import xml.etree.ElementTree as ET
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    ns = "{http://www.w3.org/2000/svg}"
+
+    def tips(name: str) -> dict[str, str]:
+        root = ET.parse((summary.out_dir / name).with_suffix(".svg")).getroot()
+        return {str(g.get("id")): str(g.find(f"{ns}title").text) for g in root.iter(f"{ns}g")
+                if g.find(f"{ns}title") is not None}  # fmt: skip
+
+    st = d["sections"]["stability"]
+    found = {k: ce for k, ce in st["counterexamples"].items() if ce is not None}
+    for name in ("stability_regions.png", "stability_certified.png"):
+        t = tips(name)
+        for key, ce in found.items():
+            for part in (f"||s|| = {ce['s_norm']:.4g}", f"||W~||_F = {ce['Wt_norm']:.4g}", f"dL/dt = {ce['dLdt']:.4g}"):
+                assert part in t[f"ce-{key}"], (name, key, part)
+    t = tips("stability_certified.png")
+    pav = st["certified"]["paving"]
+    assert len([k for k in t if k.startswith("paving-")]) == len(pav)
+    for k, (t0, t1, b) in enumerate(pav):
+        assert f"t in [{t0:.4g}, {t1:.4g}] s: certified ||psi - W^T h|| <= {b:.5g} N m" in t[f"paving-{k}"]
+    box = st["certified"]["box"]
+    if box is not None:
+        assert f"dL/dt in [{box['dLdt'][0]:.4g}, {box['dLdt'][1]:.4g}]" in t["box"]
+    m = d["sections"]["experiment"]["map"]
+    t = tips("exp_stability_map.png")
+    cells = [(i, j) for i in range(len(m["gains"])) for j in range(len(m["periods_s"]))]
+    assert len(t) == len(cells)
+    for k, (i, j) in enumerate(cells):
+        text = t[f"cell-{k}"]
+        assert f"K = {m['gains'][i]:g} N m s/rad: spectral radius {m['radius'][i][j]:.4g}" in text
+        assert f"period {m['periods_s'][j] * 1e3:g} ms" in text
+        assert text.endswith("yes" if m["meets_bounds"][i][j] else "no")
 
 
 def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_path) -> None:
@@ -448,9 +506,9 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
                                    "flip_points": [flip]}]},
     }  # fmt: skip
     data = page_data(results, tmp_path, "cmd")
-    assert data["claims"][0]["figure_uri"] is None and data["claims"][0]["part_label"] == "toy (your own)"
+    assert data["claims"][0]["figure_id"] is None and data["claims"][0]["part_label"] == "toy (your own)"
     text = write_html(tmp_path, results, "cmd").read_text()
-    assert "<img" not in text and 'data-margin=""' in text
+    assert "<img" not in text and "<svg" not in text and 'data-margin=""' in text
     assert 'data-margin="-Infinity"' in text and "<td>-inf</td>" in text  # results.json's "-inf", sorted first
     import html as html_mod
 
@@ -484,10 +542,13 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
     """index.html opened from the disk in headless Chromium, checked from the page as rendered against
     results.json: no console error; every figure loaded (natural width > 0); one row per claim; sorting by
     verdict orders the rows; filtering by "refuted" shows exactly the refuted claims; a click on a row opens its
-    evidence, with the claim's evidence sentence in it."""
+    evidence, with the claim's evidence sentence in it and a copy of its figure; every inline SVG figure is drawn
+    (width > 0); the pointer over a box of the certified paving hovers that box, whose hover text is the box's
+    certified bound as results.json has it."""
     driver = _browser()
     if driver is None:
         pytest.skip("no headless Chromium here (scripts/browser-check --install installs it)")
+    from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
@@ -499,6 +560,19 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
         assert severe == [], severe
         widths = driver.execute_script("return Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)")
         assert widths and min(widths) > 0
+        drawn = driver.execute_script(
+            "return Array.from(document.querySelectorAll('figure[data-name] > svg'))"
+            ".map(s => s.getBoundingClientRect().width)"
+        )
+        assert len(drawn) >= 20 and min(drawn) > 0
+        pav = d["sections"]["stability"]["certified"]["paving"]
+        k = len(pav) // 2
+        box = driver.find_element(By.ID, f"fig-stability_certified_png-paving-{k}")
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", box)
+        ActionChains(driver).move_to_element(box).perform()
+        assert driver.execute_script("return arguments[0].matches(':hover')", box)
+        tip = driver.execute_script("return arguments[0].querySelector('title').textContent", box)
+        assert f"<= {pav[k][2]:.5g} N m" in tip
         rows = driver.find_elements(By.CSS_SELECTOR, "#claims-table tr.claim")
         assert len(rows) == len(d["claims"])
         driver.find_element(By.CSS_SELECTOR, "#claims-table th[data-key='verdict']").click()
@@ -516,5 +590,14 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
         driver.find_element(By.ID, f"row-{first['id']}").click()
         details = driver.find_element(By.ID, f"details-{first['id']}")
         assert details.is_displayed() and first["evidence"][:60] in details.text
+        with_figure = next(c for c in d["claims"] if c["figure"])
+        Select(driver.find_element(By.ID, "f-verdict")).select_by_visible_text("all")
+        driver.find_element(By.ID, f"row-{with_figure['id']}").click()
+        copies = driver.execute_script(
+            "return Array.from(document.getElementById(arguments[0]).querySelectorAll('.fig-slot figure'))"
+            ".map(f => [f.dataset.name, f.getBoundingClientRect().width])",
+            f"details-{with_figure['id']}",
+        )
+        assert copies and copies[0][0] == with_figure["figure"] and copies[0][1] > 0
     finally:
         driver.quit()

@@ -685,3 +685,45 @@ def test_a_robustness_json_that_lies_is_refused_naming_what(lie: str) -> None:
     assert check_sweep_json(_honest_sweep()) is None
     why = check_sweep_json(_sweep_lie(edit))
     assert why is not None and word in why, (lie, why)
+
+
+def test_a_fragile_claims_verdict_map_says_each_points_values_and_verdict_on_hover(double_group, tmp_path) -> None:
+    """The verdict map's SVG against the sweep itself (two records of one sweep): each design point's marker has
+    a hover text with its design values (to 4 digits) and the verdict the sweep stored for it, one text per
+    point; the report's web page shows the map inline in the claim's row, its ids prefixed, and names the map
+    beside the claim."""
+    import html as html_mod
+    import json
+    import re
+    import xml.etree.ElementTree as ET
+
+    from assc_verify.report.html import write_html
+
+    res = sweep("double.*", samples=12, seed=2, serial=True, out=tmp_path, progress=False)
+    c = res.claim("double.beta0_below_half")
+    assert c.figure == "robustness_double_beta0_below_half.png" and (tmp_path / c.figure).is_file()
+    svg = ET.parse(tmp_path / "robustness_double_beta0_below_half.svg").getroot()
+    ns = "{http://www.w3.org/2000/svg}"
+    tips = {g.get("id"): g.find(f"{ns}title").text for g in svg.iter(f"{ns}g") if g.find(f"{ns}title") is not None}
+    verdicts = res.verdict_table()["double.beta0_below_half"]
+    assert len(tips) == len(verdicts) == 12
+    for k, v in enumerate(verdicts):
+        point = res.design.point(k)
+        text = tips[f"point-{k}"]
+        assert text.endswith(f": {v}") and f"asc.beta0 = {point['asc.beta0']:.4g}" in text, text
+    results = {
+        "paper": {"title": "T", "authors": "A", "venue": "V"},
+        "robot": {"name": "r", "joints": 3, "dynamics": "d", "digest": "x"},
+        "generator": {"version": "0", "generated_utc": "now", "python": "3", "platform": "p"},
+        "options": {"seed": 0}, "summary": {"confirmed": 0, "refuted": 1, "not checkable": 0},
+        "claims": [{"id": c.id, "quote": "q", "where": "w", "verdict": "refuted", "evidence": "e", "figure": None,
+                    "margin": -0.1}],
+        "sections": {}, "assumed": [], "parameters": [], "wall_time_s": 1.0,
+        "robustness": json.loads((tmp_path / "robustness.json").read_text()),
+    }  # fmt: skip
+    page = write_html(tmp_path, results, "cmd").read_text(encoding="utf-8")
+    fid = "fig-robustness_double_beta0_below_half_png"
+    assert f'class="fig-slot" data-fig="{fid}"' in page and f'<figure id="{fid}"' in page
+    assert f'id="{fid}-point-0"' in page and 'id="point-0"' not in page  # prefixed, so no id is shared
+    assert html_mod.escape(tips["point-0"], quote=False) in page
+    assert not re.search(r'(url\(#|href="#)(?!fig-)', page)  # every reference inside the SVG follows its ids

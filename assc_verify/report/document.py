@@ -257,8 +257,9 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     if sweep is not None and opts.robustness is not None:  # the verdict maps sit beside the report's own figures
         for c in sweep["claims"]:
             fig = c.get("figure")
-            if fig and (Path(opts.robustness) / fig).is_file():
-                shutil.copy2(Path(opts.robustness) / fig, out_dir / fig)
+            for name in (fig, fig and str(Path(fig).with_suffix(".svg"))):  # the PNG, and its SVG with hover texts
+                if name and (Path(opts.robustness) / name).is_file():
+                    shutil.copy2(Path(opts.robustness) / name, out_dir / name)
     claim_rows = [
         [
             c.id,

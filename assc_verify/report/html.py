@@ -5,8 +5,15 @@ anywhere), so that it opens from the disk (``file://``) and travels by e-mail.  
 library's version, the commit where the library is a git checkout, the date, the machine's cores and the run time),
 the claims table, which sorts by any column and filters by verdict, by part of the paper and by robustness label,
 each row opening its evidence (the quote and where it stands in the paper, the evidence with its numbers, the
-margin, the figure, and the command that recomputes it), the figures of each section, and the assumed values with
-their provenance.
+margin, the figure, the robustness sweep's verdict map and flip points, and the command that recomputes it), the
+figures of each section, and the assumed values with their provenance.
+
+A figure with an SVG beside its PNG (the line plots: :func:`assc_verify.drawing.save_figure`) is shown as that SVG,
+inline in the page, so that it is sharp at any zoom and its hover texts work: the certified paving's boxes, the
+counterexamples, the cells of the experiment's (period, K) map and the points of the sweep's verdict maps say
+their coordinates and verdict under the pointer.  Each SVG's ids are prefixed with the figure's name, so that no
+two figures of the page share one.  The rasters (the eigenvalue landscape) stay PNGs.  A row's figure is the
+figure of the section, copied into the row when it is opened, so that the page holds each figure once.
 
 The page is a Jinja2 template (``templates/index.html.j2``); the one script it carries, for sorting and filtering
 the table, is written by hand (about fifty lines, in the template): no table library is needed for one table of
@@ -19,6 +26,7 @@ import base64
 import math
 import os
 import platform
+import re
 import subprocess
 from pathlib import Path
 from typing import Any
@@ -47,13 +55,33 @@ COMMANDS = {
 
 
 def _data_uri(path: Path) -> str | None:
-    """A figure as a data URI (PNG or SVG), or None where the file is missing."""
+    """A PNG figure as a data URI, or None where the file is missing or not a PNG."""
+    if not path.is_file() or path.suffix.lower() != ".png":
+        return None
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+_REFERENCE = re.compile(r'(\bid="|url\(#|href="#)([^")]+)')
+
+
+def inline_svg(path: Path, prefix: str) -> str | None:
+    """The SVG of a figure as markup to put inline in the page (the XML declaration and doctype dropped, every id
+    and every reference to one prefixed with ``prefix``), or None where the file is missing."""
     if not path.is_file():
         return None
-    kind = {".png": "image/png", ".svg": "image/svg+xml"}.get(path.suffix.lower())
-    if kind is None:
+    text = path.read_text(encoding="utf-8")
+    start = text.find("<svg")
+    if start < 0:
         return None
-    return f"data:{kind};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+    return _REFERENCE.sub(lambda m: f"{m.group(1)}{prefix}{m.group(2)}", text[start:])
+
+
+def _figure(folder: Path, name: str) -> dict[str, Any]:
+    """A figure of the report's folder as the page shows it: its name, its DOM id, its inline SVG where it has
+    one, else its PNG as a data URI (both None where neither file is there)."""
+    fid = "fig-" + re.sub(r"[^A-Za-z0-9_-]", "_", name)
+    svg = inline_svg((folder / name).with_suffix(".svg"), fid + "-")
+    return {"name": name, "id": fid, "svg": svg, "uri": None if svg else _data_uri(folder / name)}
 
 
 def _commit() -> str | None:
@@ -97,6 +125,7 @@ def _robustness(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
             out[cid] = {
                 "label": "robust" if c.get("robust") else "fragile",
                 "summary": str(c.get("summary", "")),
+                "figure": c.get("figure"),
                 "flips": [
                     flip_text(f) + (" (inside the plausible range)" if f.get("inside_range") else "")
                     for f in c.get("flip_points") or []
@@ -111,11 +140,13 @@ def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, 
     opts = results.get("options", {})
     robot = opts.get("robot")
     fill = {"robot": f" --robot {robot}" if robot else "", "seed": opts.get("seed", 0)}
-    figures: dict[str, str | None] = {}
+    figures: dict[str, dict[str, Any]] = {}
     for s in results.get("sections", {}).values():
         for f in s.get("figures", []):
-            figures[f] = _data_uri(folder / f)
+            figures[f] = _figure(folder, f)
     robust = _robustness(results)
+    maps = [_figure(folder, r["figure"]) for r in robust.values() if r.get("figure")]
+    drawn = {f["name"]: f for f in [*figures.values(), *maps] if f["svg"] or f["uri"]}
     claims = []
     for c in results.get("claims", []):
         part = c["id"].split(".", 1)[0]
@@ -128,19 +159,23 @@ def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, 
                 "margin_key": key,
                 "part": part,
                 "part_label": PARTS.get(part, f"{part} (your own)"),
-                "robustness": robust.get(c["id"], {"label": "not swept", "summary": "", "flips": []}),
-                "figure_uri": figures.get(fig) if fig else None,
+                "robustness": robust.get(c["id"], {"label": "not swept", "summary": "", "flips": [], "figure": None}),
+                "figure_id": drawn[fig]["id"] if fig in drawn else None,
                 "commands": [command] + ([COMMANDS[part].format(**fill)] if part in COMMANDS else []),
             }
         )
+    for c in claims:
+        m = c["robustness"].get("figure")
+        c["map_id"] = drawn[m]["id"] if m in drawn else None
     sections = [
-        {
-            "key": key,
-            "title": s.get("title", key),
-            "figures": [{"name": f, "uri": figures.get(f)} for f in s.get("figures", [])],
-        }
+        {"key": key, "title": s.get("title", key), "figures": [drawn[f] for f in s.get("figures", []) if f in drawn]}
         for key, s in results.get("sections", {}).items()
     ]
+    if any(m["name"] in drawn for m in maps):
+        sections.append(
+            {"key": "robustness", "title": "Robustness: the sweep's verdict maps",
+             "figures": [drawn[m["name"]] for m in maps if m["name"] in drawn]}
+        )  # fmt: skip
     gen = results.get("generator", {})
     return {
         "paper": results.get("paper", {}),

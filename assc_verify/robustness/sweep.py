@@ -405,10 +405,7 @@ def _run_dask(todo, results, store, seed, group_settings, workers, scheduler, pr
 def verdict_map(res: SweepResult, cid: str, path: Path) -> Path:
     """A fragile claim's verdict at each point over its two most influential assumptions, of those it reads (one
     against the point's index when it reads only one)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from assc_verify.drawing import plt, save_figure
 
     c = res.claim(cid)
     own = [s["assumption"] for s in c.sensitivity]  # the claim's own columns, most influential first
@@ -420,11 +417,17 @@ def verdict_map(res: SweepResult, cid: str, path: Path) -> Path:
     colours = {"confirmed": "tab:green", "refuted": "tab:red", "not checkable": "tab:grey"}
     # a claim that reads one assumption is drawn against the design point's index
     y_of = (lambda m: vals[m, cols[1]]) if len(cols) > 1 else (lambda m: np.flatnonzero(m))
-    for v in VERDICTS:
-        m = np.array([x == v for x in verdicts])
-        if m.any() and cols:
-            ax.scatter(vals[m, cols[0]], y_of(m), c=colours[v], label=v, s=28, edgecolors="k", linewidths=0.3)
     axes = [sub.assumptions[j] for j in cols]
+    tips = {}
+    for v in VERDICTS:  # one marker per point, in the order of the verdicts, each with its hover text
+        m = np.array([x == v for x in verdicts])
+        for k, idx in enumerate(np.flatnonzero(m) if cols else ()):
+            one = np.zeros_like(m)
+            one[idx] = True
+            ax.scatter(vals[one, cols[0]], y_of(one), c=colours[v], label=v if k == 0 else None, s=28,
+                       edgecolors="k", linewidths=0.3, gid=f"point-{idx}")  # fmt: skip
+            where = ", ".join(f"{a.name} = {vals[idx, j]:.4g} {a.unit}" for a, j in zip(axes, cols, strict=True))
+            tips[f"point-{idx}"] = f"design point {idx}: {where}: {v}"
     if len(axes) == 2:
         ax.scatter(
             [axes[0].default], [axes[1].default], marker="*", s=220, c="gold", edgecolors="k",
@@ -441,7 +444,4 @@ def verdict_map(res: SweepResult, cid: str, path: Path) -> Path:
     shares = ", ".join(f"{v} {x:.0%}" for v, x in c.shares.items())
     ax.set_title(f"{cid}: {shares} of {c.points} points", fontsize=9)
     ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=110, tips=tips)

@@ -8,8 +8,8 @@ from pathlib import Path
 import matplotlib.ticker
 import numpy as np
 
+from assc_verify.drawing import plt, save_figure, tip_boxes
 from assc_verify.experiment.hardware import PAPER_BOUNDS
-from assc_verify.report.figures._common import plt, save_figure
 
 
 def experiment_errors(ex: object, path: Path, title: str, bounds: tuple[float, ...] | None = None) -> Path:
@@ -78,11 +78,20 @@ def experiment_map(extras: dict, period: float, path: Path) -> Path:
         vmin=-1 if paper_arm else None, vmax=1 if paper_arm else None,
     )  # fmt: skip
     fig.colorbar(im, ax=ax, label="log10(max error / bound), worst joint" if paper_arm else "log10(max error [rad])")
+    cells, texts = [], []
     for i in range(m.gains.size):
         for j in range(m.periods.size):
             stable = m.radius[i, j] < 1
             ax.text(j + 0.5, i + 0.5, ("S" if stable else "U") + ("+" if m.meets_bounds[i, j] else ""),
                     ha="center", va="center", fontsize=8)  # fmt: skip
+            cells.append((j, j + 1, i, i + 1))
+            ratio = f"{worst[i, j]:.3g}" + (" of the paper's bound" if paper_arm else " rad")
+            texts.append(
+                f"period {m.periods[j] * 1e3:g} ms, K = {m.gains[i]:g} N m s/rad: spectral radius "
+                f"{m.radius[i, j]:.4g} (linearised {'stable' if stable else 'unstable'}); worst joint's max error "
+                f"{ratio}; within the paper's bounds: {'yes' if m.meets_bounds[i, j] else 'no'}"
+            )
+    tips = tip_boxes(ax, cells, texts, "cell")
     ax.set_xticks(np.arange(m.periods.size) + 0.5, [f"{p * 1e3:g}" for p in m.periods])
     ax.set_yticks(np.arange(m.gains.size) + 0.5, [f"{k:g}" for k in m.gains])
     ax.set_xlabel("control period [ms]")
@@ -105,7 +114,7 @@ def experiment_map(extras: dict, period: float, path: Path) -> Path:
     axes[2].set_ylabel("largest stable period [ms], K = 25")
     for a in axes[1:]:
         a.grid(alpha=0.3, which="both")
-    return save_figure(fig, path)
+    return save_figure(fig, path, tips=tips)
 
 
 def embedded_budget(ev: dict, path: Path) -> Path:

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
+from assc_verify.drawing import LOG_FLOOR, plt, save_figure
 from assc_verify.model.crosscheck import CrossCheckResult
 from assc_verify.model.property1 import Property1Result
-from assc_verify.report.figures._common import LOG_FLOOR, plt, save_figure
 from assc_verify.robots.scorbot.bounds import EigenLandscape
 from assc_verify.robots.scorbot.eq18_check import SkewPath
 
@@ -76,4 +76,4 @@ def eigen_landscape(land: EigenLandscape, p1: Property1Result, path: Path) -> Pa
         ax.set_title(title, fontsize=10)
         ax.legend(fontsize=8, loc="upper right")
     fig.suptitle("Property 1: eigenvalues of M over the joint box (independent of q1)", fontsize=10)
-    return save_figure(fig, path)
+    return save_figure(fig, path, svg=False)  # two rasters: the PNG alone

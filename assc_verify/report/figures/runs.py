@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from assc_verify.report.figures._common import plt, save_figure
+from assc_verify.drawing import plt, save_figure
 from assc_verify.trajectory import JointTrajectory
 
 if TYPE_CHECKING:

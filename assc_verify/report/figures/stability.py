@@ -7,7 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-from assc_verify.report.figures._common import plt, save_figure
+from assc_verify.drawing import plt, save_figure, tip_boxes
+
+
+def _state_tip(what: str, ce: dict) -> str:
+    """The hover text of a searched counterexample: where it is in the plane, and dL/dt there."""
+    beta = ce.get("beta")
+    gain = "the fuzzy beta" if beta is None or beta != beta or beta == "nan" else f"beta = {float(beta):.4g} N m"
+    return (
+        f"counterexample ({what}, {gain}): ||s|| = {ce['s_norm']:.4g}, ||W~||_F = {ce['Wt_norm']:.4g}, "
+        f"t = {ce['t']:.4g} s, dL/dt = {ce['dLdt']:.4g} >= 0 where the paper claims dL/dt < 0"
+    )
 
 
 def lyapunov_regions(d: dict, path: Path) -> Path:
@@ -22,10 +32,13 @@ def lyapunov_regions(d: dict, path: Path) -> Path:
         "fuzzy": ("m+", "fuzzy beta"),
         "fuzzy_s_branch": ("r*", "fuzzy, ||s|| branch"),
     }
+    tips = {}
     for key, ce in d["counterexamples"].items():
         if ce is not None:
             style, label = marks[key]
-            ax.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"] + 1e-3, style, ms=12, label=f"counterexample ({label})")
+            ax.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"] + 1e-3, style, ms=12, label=f"counterexample ({label})",
+                    gid=f"ce-{key}")  # fmt: skip
+            tips[f"ce-{key}"] = _state_tip(label, ce)
     ax.set_xscale("log")
     ax.set_xlim(1e-6, 1.0)
     ax.set_ylim(0, 3 * eta2)
@@ -34,7 +47,7 @@ def lyapunov_regions(d: dict, path: Path) -> Path:
     ax.set_title("Where the paper claims dL/dt < 0, and what the search found", fontsize=10)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3, which="both")
-    return save_figure(fig, path)
+    return save_figure(fig, path, tips=tips)
 
 
 def certified_paving(d: dict, path: Path) -> Path:
@@ -56,6 +69,13 @@ def certified_paving(d: dict, path: Path) -> Path:
     a0.set_title(f"eps_m: {eps['boxes']} boxes, gap {eps['gap']:.1%}", fontsize=10)
     a0.legend(fontsize=7, loc="lower right")
     a0.grid(alpha=0.3)
+    bottom = a0.get_ylim()[0]  # the limits as drawn: the boxes' tips below do not move them
+    tips = tip_boxes(
+        a0, [(t0, t1, bottom, b) for t0, t1, b in pav],
+        [f"t in [{t0:.4g}, {t1:.4g}] s: certified ||psi - W^T h|| <= {b:.5g} N m over the tube (found sup "
+         f"{eps['found']:.5g} N m over all t)" for t0, t1, b in pav],
+        "paving",
+    )  # fmt: skip
     eta1, eta2 = d["eta1"], d["eta2"]
     top_w = 3 * max(eta2, cert["eta2_fuzzy"] / 2)
     a1.axvspan(
@@ -73,14 +93,21 @@ def certified_paving(d: dict, path: Path) -> Path:
     )
     a1.axvline(eta1, color="tab:blue", ls=":", label=f"eta1 = {eta1:.3g} (16)")
     a1.axhline(eta2, color="tab:blue", ls="-.", lw=1, label=f"eta2 = {eta2:.3g} (17)")
-    for ce in d["counterexamples"].values():
+    names = {"paper": "proof's beta", "fuzzy": "fuzzy beta", "fuzzy_s_branch": "fuzzy, ||s|| branch"}
+    for key, ce in d["counterexamples"].items():
         if ce is not None:
-            a1.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"], "rx", ms=9)
+            a1.plot(max(ce["s_norm"], 1e-6), ce["Wt_norm"], "rx", ms=9, gid=f"ce-{key}")
+            tips[f"ce-{key}"] = _state_tip(names.get(key, key), ce)
     box = cert["box"]
     if box is not None:  # far smaller than a marker: drawn as one, its extent in the legend
         (s0, s1), (w0, w1) = box["s_norm"], box["Wt_norm"]
         a1.plot(np.sqrt(s0 * s1), 0.5 * (w0 + w1), "s", color="tab:red", mfc="none", ms=14, mew=2,
-                label=f"certified box, dL/dt > 0 (fuzzy): ||s|| in [{s0:.4g}, {s1:.4g}]")  # fmt: skip
+                label=f"certified box, dL/dt > 0 (fuzzy): ||s|| in [{s0:.4g}, {s1:.4g}]", gid="box")  # fmt: skip
+        lo, hi = box["dLdt"]
+        tips["box"] = (
+            f"certified box (fuzzy beta): ||s|| in [{s0:.4g}, {s1:.4g}], ||W~||_F in [{w0:.4g}, {w1:.4g}]: "
+            f"dL/dt in [{lo:.4g}, {hi:.4g}], > 0 on every state of the box"
+        )
     a1.plot([], [], "rx", label="searched counterexamples (s = 0 at 1e-6)")
     a1.set_xscale("log")
     a1.set_xlim(1e-6, 1.0)
@@ -91,7 +118,7 @@ def certified_paving(d: dict, path: Path) -> Path:
     a1.legend(fontsize=6, loc="upper left")
     a1.grid(alpha=0.3, which="both")
     fig.tight_layout()
-    return save_figure(fig, path)
+    return save_figure(fig, path, tips=tips)
 
 
 def sampled_radius(sampled: dict[str, dict], path: Path) -> Path:
@@ -171,4 +198,4 @@ def candidate_rate_plane(plane: dict, path: Path, outside_rate: float = 0.0, whe
     )
     ax.legend(fontsize=7, loc="upper right")
     ax.set_aspect("equal")
-    return save_figure(fig, path)
+    return save_figure(fig, path, svg=False)
