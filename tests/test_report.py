@@ -543,7 +543,8 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
     results.json: no console error; every figure loaded (natural width > 0); one row per claim; sorting by
     verdict orders the rows; filtering by "refuted" shows exactly the refuted claims; a click on a row opens its
     evidence, with the claim's evidence sentence in it and a copy of its figure; every inline SVG figure is drawn
-    (width > 0); the pointer over a box of the certified paving hovers that box, whose hover text is the box's
+    (width > 0); the page fetched nothing but from the disk; the pointer over a box of the certified paving hovers
+    that box, whose hover text is the box's
     certified bound as results.json has it."""
     driver = _browser()
     if driver is None:
@@ -560,6 +561,8 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
         assert severe == [], severe
         widths = driver.execute_script("return Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)")
         assert widths and min(widths) > 0
+        fetched = driver.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
+        assert [u for u in fetched if not u.startswith(("file:", "data:"))] == []  # no request to the network
         drawn = driver.execute_script(
             "return Array.from(document.querySelectorAll('figure[data-name] > svg'))"
             ".map(s => s.getBoundingClientRect().width)"
@@ -601,3 +604,53 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
         assert copies and copies[0][0] == with_figure["figure"] and copies[0][1] > 0
     finally:
         driver.quit()
+
+
+@pytest.mark.parametrize("robot", [None, "ur5"])
+def test_every_recompute_command_is_one_the_command_line_takes(robot) -> None:
+    """The one table of recomputing commands (report.common.part_commands) read by the command line's own parser:
+    each command parses, for the paper's robot and for another; a command with an option the parser does not
+    have is refused (the check can fail); each section of the report has its commands, and the paper's parameter
+    table only on the paper's robot."""
+    import shlex
+
+    from assc_verify.cli.parser import build_parser
+    from assc_verify.report.common import part_commands
+    from assc_verify.report.sections import SECTIONS
+
+    parser = build_parser()
+    table = part_commands(robot, samples=200, seed=3, duration=5.0)
+    assert set(table) == set(SECTIONS) - ({"parameters"} if robot else set())
+    for commands in table.values():
+        for c in commands:
+            words = shlex.split(c)
+            assert words[0] == "assc-verify"
+            parser.parse_args(words[1:])
+    with pytest.raises(SystemExit):
+        parser.parse_args(shlex.split(table["model"][0])[1:] + ["--no-such-option"])
+
+
+def test_reproduce_and_the_web_pages_rows_give_the_same_commands(report) -> None:
+    """report.md's Reproduce section and each row of index.html against the one table (two renderings of it):
+    every command of a section the report ran is in Reproduce, and a claim's row lists its section's."""
+    import html as html_mod
+
+    from assc_verify.report.common import part_commands
+
+    summary, _ = report
+    d = json.loads(summary.results_json.read_text())
+    opts = d["options"]
+    table = part_commands(None, samples=opts["samples"], seed=opts["seed"])
+    md = summary.report_md.read_text()
+    reproduce = md[md.index("## Reproduce") :]
+    page = html_mod.unescape(summary.index_html.read_text(encoding="utf-8"))
+    for key, commands in table.items():
+        for c in commands:
+            assert c in reproduce, c
+    for c in d["claims"]:
+        section = {"params": "parameters", "sim": "simulation", "stab": "stability", "exp": "experiment",
+                   "emb": "embedded"}.get(c["id"].split(".")[0], c["id"].split(".")[0])  # fmt: skip
+        details = page[page.index(f'id="details-{c["id"]}"') :]
+        details = details[: details.index("</tr>")]
+        for cmd in table.get(section, []):
+            assert cmd in details, (c["id"], cmd)

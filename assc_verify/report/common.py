@@ -176,6 +176,40 @@ class ReportSummary:
     """The report as one self-contained web page (:mod:`assc_verify.report.html`)."""
 
 
+def part_commands(robot: str | None, *, samples: int, seed: int, duration: float | None = None) -> dict[str, list[str]]:
+    """Each section of the report (its key in :data:`~assc_verify.report.sections.SECTIONS`) -> the commands that
+    recompute the numbers its claims read (the report's own command recomputes the verdicts): the one table behind
+    report.md's "Reproduce" section and the web page's rows.
+
+    Args:
+        robot: None for the paper's robot, else the name ``report --robot`` was given.
+        samples: the report's ``--samples``.
+        seed: the report's ``--seed``.
+        duration: the robot report's run length [s].
+    """
+    if robot is None:
+        return {
+            "model": [f"assc-verify crosscheck --samples {samples} --seed {seed} --json"],
+            "parameters": [f"assc-verify validate-params --samples {samples} --seed {seed} --json"],
+            "trajectory": ["assc-verify trajectory --rate 100 --duration 50 --json"],
+            "simulation": [f"assc-verify simulate --controller {c} --json" for c in ("assc", "asc")],
+            "stability": [f"assc-verify stability --seed {seed} --json"],
+            "experiment": ["assc-verify experiment --json"],
+            "embedded": ["assc-verify codegen --json"],
+        }
+    d = f" --duration {duration:g}" if duration else ""
+    return {
+        "model": [f"assc-verify crosscheck --engine mujoco --robot {robot} --json"],
+        "trajectory": [f"assc-verify trajectory --robot {robot} --rate 100{d} --json"],
+        "simulation": [
+            f"assc-verify simulate --controller {c} --robot {robot}{d} --seed {seed} --json" for c in ("assc", "asc")
+        ],
+        "stability": [f"assc-verify stability --robot {robot} --seed {seed} --json"],
+        "experiment": [f"assc-verify experiment --robot {robot}{d} --json"],
+        "embedded": [f"assc-verify codegen --robot {robot} --out codegen_{Path(robot).stem} --json"],
+    }
+
+
 def cell(x: Any) -> str:
     return str(x).replace("|", "\\|").replace("\n", " ")
 

@@ -33,6 +33,7 @@ from assc_verify.report.common import (
     ReportSummary,
     fmt_g,
     markdown_table,
+    part_commands,
     value_cell,
 )
 from assc_verify.report.jobs import finish
@@ -406,24 +407,13 @@ def _heading(opts: ReportOptions, robot: Robot, version: str, now: str) -> list[
 
 
 def _reproduce(opts: ReportOptions, final_dir: Path) -> list[str]:
-    """The commands that reproduce the report's numbers."""
+    """The commands that reproduce the report's numbers: the report's own, then each part's
+    (:func:`assc_verify.report.common.part_commands`), then the robustness sweep's on the paper's robot."""
     skip = f" --skip {','.join(opts.skip)}" if opts.skip else ""
+    parts = part_commands(opts.robot, samples=opts.samples, seed=opts.seed, duration=opts.duration)
+    each = [c for key, commands in parts.items() if key not in opts.skip for c in commands]
     if opts.robot is None:
-        return [
-            f"assc-verify report --out {final_dir} --samples {opts.samples} --seed {opts.seed}{skip}",
-            f"assc-verify crosscheck --samples {opts.samples} --seed {opts.seed} --json",
-            "assc-verify trajectory --rate 100 --duration 50 --json",
-            "assc-verify simulate --controller assc --json",
-            f"assc-verify stability --seed {opts.seed} --json",
-            ROBUSTNESS_COMMAND,
-        ]
-    r = opts.robot
-    return [
-        f"assc-verify report --robot {r} --duration {opts.duration:g} --seed {opts.seed} --out {final_dir.parent}"
-        + skip,
-        f"assc-verify crosscheck --engine mujoco --robot {r} --json",
-        f"assc-verify simulate --controller assc --robot {r} --duration {opts.duration:g} --seed {opts.seed} --json",
-        f"assc-verify stability --robot {r} --seed {opts.seed} --json",
-        f"assc-verify experiment --robot {r} --duration {opts.duration:g} --json",
-        f"assc-verify codegen --robot {r} --out codegen_{Path(r).stem} --json",
-    ]
+        own = f"assc-verify report --out {final_dir} --samples {opts.samples} --seed {opts.seed}{skip}"
+        return [own, *each, ROBUSTNESS_COMMAND]
+    own = f"assc-verify report --robot {opts.robot} --duration {opts.duration:g} --seed {opts.seed} --out "
+    return [own + f"{final_dir.parent}{skip}", *each]

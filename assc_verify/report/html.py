@@ -32,26 +32,15 @@ from pathlib import Path
 from typing import Any
 
 PARTS = {
-    "model": "model (Sec. 2.1, eq. 18)",
-    "params": "parameter table (Sec. 3)",
-    "trajectory": "trajectory (Sec. 3, eq. 19)",
-    "sim": "simulation (Sec. 3.1)",
-    "stab": "stability (Sec. 2.4)",
-    "exp": "experiment (Sec. 3.2)",
-    "emb": "microcontroller (Sec. 3.2)",
+    "model": ("model (Sec. 2.1, eq. 18)", "model"),
+    "params": ("parameter table (Sec. 3)", "parameters"),
+    "trajectory": ("trajectory (Sec. 3, eq. 19)", "trajectory"),
+    "sim": ("simulation (Sec. 3.1)", "simulation"),
+    "stab": ("stability (Sec. 2.4)", "stability"),
+    "exp": ("experiment (Sec. 3.2)", "experiment"),
+    "emb": ("microcontroller (Sec. 3.2)", "embedded"),
 }
-"""A claim id's part (its prefix) -> the label the page's filter shows."""
-
-COMMANDS = {
-    "model": "assc-verify crosscheck{robot} --json",
-    "params": "assc-verify validate-params --json",
-    "trajectory": "assc-verify trajectory{robot} --rate 100 --duration 50 --json",
-    "sim": "assc-verify simulate --controller assc{robot} --json; assc-verify simulate --controller asc{robot} --json",
-    "stab": "assc-verify stability{robot} --seed {seed} --json",
-    "exp": "assc-verify experiment{robot} --json",
-    "emb": "assc-verify codegen{robot} --json",
-}
-"""A part -> the command that recomputes what its claims read (the report's own command recomputes the verdict)."""
+"""A claim id's part (its prefix) -> (the label the page's filter shows, the report's section that measures it)."""
 
 
 def _data_uri(path: Path) -> str | None:
@@ -137,9 +126,12 @@ def _robustness(results: dict[str, Any]) -> dict[str, dict[str, Any]]:
 def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, Any]:
     """What the template renders, from ``results.json`` and the figures in ``folder``; ``command`` is the
     report's own command line."""
+    from assc_verify.report.common import part_commands
+
     opts = results.get("options", {})
     robot = opts.get("robot")
-    fill = {"robot": f" --robot {robot}" if robot else "", "seed": opts.get("seed", 0)}
+    recompute = part_commands(robot, samples=opts.get("samples", 0), seed=opts.get("seed", 0),
+                              duration=opts.get("duration_s"))  # fmt: skip
     figures: dict[str, dict[str, Any]] = {}
     for s in results.get("sections", {}).values():
         for f in s.get("figures", []):
@@ -158,10 +150,10 @@ def page_data(results: dict[str, Any], folder: Path, command: str) -> dict[str, 
                 "margin_text": shown,
                 "margin_key": key,
                 "part": part,
-                "part_label": PARTS.get(part, f"{part} (your own)"),
+                "part_label": PARTS[part][0] if part in PARTS else f"{part} (your own)",
                 "robustness": robust.get(c["id"], {"label": "not swept", "summary": "", "flips": [], "figure": None}),
                 "figure_id": drawn[fig]["id"] if fig in drawn else None,
-                "commands": [command] + ([COMMANDS[part].format(**fill)] if part in COMMANDS else []),
+                "commands": [command, *(recompute.get(PARTS[part][1], []) if part in PARTS else [])],
             }
         )
     for c in claims:
