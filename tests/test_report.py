@@ -644,7 +644,7 @@ def test_reproduce_and_the_web_pages_rows_give_the_same_commands(report) -> None
     md = summary.report_md.read_text()
     reproduce = md[md.index("## Reproduce") :]
     page = html_mod.unescape(summary.index_html.read_text(encoding="utf-8"))
-    for key, commands in table.items():
+    for commands in table.values():
         for c in commands:
             assert c in reproduce, c
     for c in d["claims"]:
