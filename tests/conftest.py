@@ -27,6 +27,14 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 REPO = Path(__file__).resolve().parents[1]
 
 
+@pytest.fixture(autouse=True)
+def _own_result_store(tmp_path_factory, monkeypatch) -> None:
+    """Each test's ``assc-verify report`` stores its jobs' results in a folder of its own (ASSC_VERIFY_RESULTS),
+    so that no test reuses what another computed (a test that patches a function would otherwise read a result
+    computed without the patch); the compiled code's cache stays shared."""
+    monkeypatch.setenv("ASSC_VERIFY_RESULTS", str(tmp_path_factory.mktemp("results")))
+
+
 @pytest.fixture(scope="session")
 def params() -> PaperParameters:
     return PaperParameters()

@@ -28,7 +28,8 @@ def model_claims(cc):
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
+def report_run(tmp_path_factory):
+    """A small report (its results stored in a folder of its own), its progress lines and its options."""
     from assc_verify.robustness import sweep
 
     out = tmp_path_factory.mktemp("report")
@@ -37,10 +38,15 @@ def report(tmp_path_factory):
     lines: list[str] = []
     opts = ReportOptions(
         samples=300, seed=1, batch_seeds=(0, 1, 2), stability_examples=120, sampled_study=False, robustness=swept,
-        horizon_study=False, certify_boxes=150,
+        horizon_study=False, certify_boxes=150, store=tmp_path_factory.mktemp("store"),
     )  # fmt: skip
     summary = write_report(out, opts, lines.append)
-    return summary, lines
+    return summary, lines, opts
+
+
+@pytest.fixture(scope="module")
+def report(report_run):
+    return report_run[:2]
 
 
 def test_the_findings_are_generated_from_the_results(report) -> None:
@@ -654,3 +660,23 @@ def test_reproduce_and_the_web_pages_rows_give_the_same_commands(report) -> None
         details = details[: details.index("</tr>")]
         for cmd in table.get(section, []):
             assert cmd in details, (c["id"], cmd)
+
+
+def test_an_unchanged_report_is_reused_whole_and_says_so(report_run, tmp_path: Path) -> None:
+    """The small report of this module written again with the same options and store (two runs of one
+    report): every job reused, none computed; results.json equal to the first key by key but for the timings,
+    the wall time and the date; every figure the same bytes; the progress says how many were reused."""
+    summary, _, opts = report_run
+    lines: list[str] = []
+    again = write_report(tmp_path / "again", opts, lines.append)
+    first, second = (json.loads(s.results_json.read_text()) for s in (summary, again))
+    for d in (first, second):
+        for key in ("timings", "wall_time_s"):
+            d.pop(key)
+        d["generator"].pop("generated_utc")
+    assert first == second
+    for f in summary.figures:
+        assert (again.out_dir / f.name).read_bytes() == f.read_bytes(), f.name
+    said = next(line for line in lines if "stored results:" in line)
+    jobs = said.split("stored results: ")[1].split(" of ")[1].split(" jobs")[0]
+    assert f"stored results: {jobs} of {jobs} jobs reused, 0 computed and stored" in said, said

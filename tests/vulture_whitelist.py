@@ -75,3 +75,9 @@ handle_starttag
 
 # selenium.webdriver.ChromeOptions reads it (the browser test names Debian's chromium)
 binary_location
+
+# pytest calls it (an autouse fixture of tests/conftest.py)
+_own_result_store
+
+# tests/test_docs.py defines it to see the docstring check pass over a private method
+_private

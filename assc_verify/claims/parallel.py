@@ -69,13 +69,15 @@ def run_job(
     job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared: dict[str, Any], line: Progress
 ) -> tuple[Any, dict]:
     """Run one job in this process (a worker or the report's own), its progress lines to ``line``: (value,
-    what it did: compiled functions loaded, compiled or reused, and simulations run or reused)."""
+    what it did: compiled functions loaded, compiled or reused, simulations run or reused, and stored results
+    reused, computed or refused)."""
+    from assc_verify.claims.stored import store_stats
     from assc_verify.compiled import cache_stats
     from assc_verify.simulation.run import run_cache_stats
 
     def counts() -> dict[str, float]:
         runs = run_cache_stats()
-        return {**cache_stats(), "simulations_run": runs["runs"], "simulations_reused": runs["reused"]}
+        return {**cache_stats(), **store_stats(), "simulations_run": runs["runs"], "simulations_reused": runs["reused"]}
 
     before = counts()
     value = runner(job, *args, shared, line)

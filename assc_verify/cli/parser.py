@@ -139,6 +139,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--urdf", type=urdf_arg, default=None, help="URDF to check (default: the library's Scorbot-ER)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     r.add_argument(
+        "--fresh",
+        action="store_true",
+        help="compute every job again instead of reusing the results stored by an earlier report of the same "
+        "inputs and code (stored in the cache folder, results/; $ASSC_VERIFY_RESULTS moves it)",
+    )
+    r.add_argument(
         "--workers",
         type=positive_int,
         default=None,

@@ -12,7 +12,9 @@ Registry: :data:`CONTROLLERS` maps ``assc``, ``asc``, ``ctc``, ``pdg``,
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, NamedTuple
 
@@ -229,6 +231,22 @@ class SMCGains:
         validate_bundle(self)
 
 
+_BUILT: list[set[str]] = []
+
+
+@contextlib.contextmanager
+def laws_built() -> Iterator[set[str]]:
+    """The names of the law classes constructed (any :class:`Controller` subclass's ``__post_init__``) while the
+    block runs: what the report's stored results record of the laws a job ran
+    (:mod:`assc_verify.claims.stored`)."""
+    seen: set[str] = set()
+    _BUILT.append(seen)
+    try:
+        yield seen
+    finally:
+        _BUILT.remove(seen)
+
+
 @dataclass(frozen=True)
 class Controller:
     """Base class.  Subclasses set ``name``, ``weights_per_joint`` (their network's size), ``gains`` and :meth:`law`.
@@ -250,6 +268,8 @@ class Controller:
     fuzzy: FuzzyGain = field(default_factory=FuzzyGain)
 
     def __post_init__(self) -> None:
+        for seen in _BUILT:
+            seen.add(type(self).__name__)
         default = type(self).__dataclass_fields__["gains"].default_factory  # type: ignore[misc]
         expected = type(default()) if callable(default) else type(None)
         if not isinstance(self.gains, expected):

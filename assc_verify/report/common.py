@@ -50,6 +50,10 @@ class ReportOptions:
         duration: simulated time of the runs on another robot [s].
         skip: sections left out (their keys in :data:`~assc_verify.report.sections.SECTIONS`, e.g.
             ``("experiment", "embedded")``); their claims are then not judged.
+        store: folder of the jobs' stored results (:mod:`assc_verify.claims.stored`): a job whose inputs and code
+            are those of a stored result reuses it, and every job computed is stored there; None (the default of
+            the API; ``assc-verify report`` stores under the cache folder) stores nothing.
+        fresh: compute every job even where a stored result would serve (and store it again).
     """
 
     samples: int = 2000
@@ -69,8 +73,14 @@ class ReportOptions:
     robot: str | None = None
     duration: float = 50.0
     skip: tuple[str, ...] = ()
+    store: Path | None = None
+    fresh: bool = False
 
     def __post_init__(self) -> None:
+        if self.store is not None and not isinstance(self.store, (str, Path)):
+            raise OptionError("store", self.store, "must be a folder path or None")
+        if not isinstance(self.fresh, bool):
+            raise OptionError("fresh", self.fresh, "must be True or False")
         if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
             raise OptionError("samples", self.samples, "must be an integer >= 1")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:

@@ -236,8 +236,17 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         timer.progress(f"{len(jobs)} jobs on {workers} worker processes, longest first")
     # another robot is loaded in each worker process (claims.plan.run_job); in this process it is handed over as it is
     handed = robot if opts.robot is None or workers == 1 else None
+    runner: Any = run_job
+    if opts.store is not None:  # every job but your own parts' reuses its stored result where inputs and code match
+        from assc_verify.claims.stored import StoredJobs, job_key
+
+        keys: dict[str, str] = {}
+        for job in sorted(jobs, key=lambda j: len(j.needs)):
+            if job.key != "user":
+                keys[job.key] = job_key(job.key, opts, robot, {n: keys[n] for n in job.needs})
+        runner = StoredJobs(run_job, Path(opts.store), keys, fresh=opts.fresh)
     values, pool = run_jobs(
-        jobs, run_job, (out_dir, opts, handed, workers, finish), workers=workers, on_event=timer.event
+        jobs, runner, (out_dir, opts, handed, workers, finish), workers=workers, on_event=timer.event
     )
     parts = [values[key] for key in chosen]
     cc = pool["cache"]
@@ -246,6 +255,14 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
         f"{cc.get('compiled', 0):.0f} compiled, {cc.get('memory_hits', 0):.0f} reused in memory "
         f"({cc.get('seconds', 0.0):.1f} s in all); simulations: {cc.get('simulations_run', 0):.0f} run, "
         f"{cc.get('simulations_reused', 0):.0f} reused"
+        + (
+            ""
+            if opts.store is None
+            else f"; stored results: {cc.get('stored_reused', 0):.0f} of {len(jobs)} jobs reused, "
+            f"{cc.get('stored_computed', 0):.0f} computed and stored"
+            + (f", {cc.get('stored_refused', 0):.0f} refused (computed again)" if cc.get("stored_refused") else "")
+            + (" (--fresh)" if opts.fresh else "")
+        )
     )
     claims = [c for s in parts for c in s.claims]
     verdicts = {v: sum(c.verdict == v for c in claims) for v in VERDICTS}

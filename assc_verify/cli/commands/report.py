@@ -11,6 +11,7 @@ from assc_verify.errors import OptionError
 
 
 def run(args: argparse.Namespace) -> int:
+    from assc_verify.claims.stored import default_store
     from assc_verify.report.common import ReportOptions
     from assc_verify.report.document import write_report
 
@@ -35,6 +36,8 @@ def run(args: argparse.Namespace) -> int:
                     skip=args.skip,
                     urdf=Path(args.urdf) if args.urdf else None,
                     robustness=Path(args.robustness) if args.robustness else None,
+                    store=default_store(),
+                    fresh=args.fresh,
                 ),
                 out / _stem(r),
             )
@@ -52,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
         robustness=Path(args.robustness) if args.robustness else None,
         workers=args.workers,
         skip=args.skip,
+        store=default_store(),
+        fresh=args.fresh,
     )
     if args.findings:  # refused before the report runs: a folder there, or a place that cannot be written
         from assc_verify.files import check_new_file
