@@ -201,6 +201,11 @@ def test_results_json_times_each_section_and_step(report) -> None:
         t["cache"]
     )
     assert t["cache"]["simulations_reused"] >= 2  # seed 0 of the batch, the step study's base run
+    # CPU time, read by the job's own process at each event: every job has one, and its steps' lie within it
+    assert set(t["jobs_cpu_s"]) == set(t["jobs_s"]) and all(v > 0 for v in t["jobs_cpu_s"].values())
+    for key, cpu in t["jobs_cpu_s"].items():
+        assert sum(s.get("cpu_s", 0.0) for s in t["steps"] if s["section"] == key) <= cpu + 1e-6
+    assert all("cpu_s" in s for s in t["steps"])
 
 
 def test_results_json_claims_and_parameters(report) -> None:

@@ -46,7 +46,7 @@ JOBS = [Job("a", "A", 3.0), Job("bb", "B", 1.0), Job("ccc", "C", 2.0, needs=("a"
 def test_every_job_runs_once_after_what_it_needs(workers: int) -> None:
     events: list[tuple[str, str, str]] = []
     values, pool = run_jobs(
-        JOBS, _toy, (10,), workers=workers, on_event=lambda k, key, m, at: events.append((k, key, m))
+        JOBS, _toy, (10,), workers=workers, on_event=lambda k, key, m, at, cpu: events.append((k, key, m))
     )
     assert values == {"a": 10, "bb": 20, "d": 10, "ccc": 30 + 10 + 20}
     assert pool["workers"] == workers
@@ -114,7 +114,7 @@ def _events_held_back(monkeypatch, kinds: tuple[str, ...]) -> tuple[list[tuple[s
         _toy,
         (1,),
         workers=2,
-        on_event=lambda k, key, m, at: events.append((k, key)),
+        on_event=lambda k, key, m, at, cpu: events.append((k, key)),
     )
     return events, pool
 
@@ -138,7 +138,7 @@ def test_a_start_event_that_trails_its_result_is_waited_for(monkeypatch) -> None
 def test_jobs_without_progress_lines_and_no_jobs_at_all() -> None:
     events: list[tuple[str, str]] = []
     jobs = [Job("quiet1", "Q1", 1.0), Job("quiet2", "Q2", 1.0)]
-    values, pool = run_jobs(jobs, _toy, (1,), workers=2, on_event=lambda k, key, m, at: events.append((k, key)))
+    values, pool = run_jobs(jobs, _toy, (1,), workers=2, on_event=lambda k, key, m, at, cpu: events.append((k, key)))
     assert values == {"quiet1": 0, "quiet2": 0} and pool["unended"] == []
     assert sorted(events) == [("end", "quiet1"), ("end", "quiet2"), ("start", "quiet1"), ("start", "quiet2")]
     values, pool = run_jobs([], _toy, (1,), workers=0, on_event=lambda *e: None)  # a report with no jobs

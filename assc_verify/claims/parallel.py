@@ -62,7 +62,7 @@ def _init(q: Any) -> None:
 
 def _send(kind: str, key: str, msg: str) -> None:
     if _QUEUE is not None:
-        _QUEUE.put((kind, key, msg, time.time()))
+        _QUEUE.put((kind, key, msg, time.time(), time.process_time()))
 
 
 def run_job(
@@ -70,7 +70,8 @@ def run_job(
 ) -> tuple[Any, dict]:
     """Run one job in this process (a worker or the report's own), its progress lines to ``line``: (value,
     what it did: compiled functions loaded, compiled or reused, simulations run or reused, and stored results
-    reused, computed or refused)."""
+    reused, computed or refused).  With ``$ASSC_VERIFY_PROFILE`` set to a folder, the job runs under cProfile
+    and its statistics are written there as ``<job>.prof``."""
     from assc_verify.claims.stored import store_stats
     from assc_verify.compiled import cache_stats
     from assc_verify.simulation.run import run_cache_stats
@@ -80,7 +81,16 @@ def run_job(
         return {**cache_stats(), **store_stats(), "simulations_run": runs["runs"], "simulations_reused": runs["reused"]}
 
     before = counts()
-    value = runner(job, *args, shared, line)
+    folder = os.environ.get("ASSC_VERIFY_PROFILE")
+    if folder:  # a profile of the job (benchmarks/bench_report.py --profile reads it)
+        import cProfile
+
+        with cProfile.Profile() as prof:
+            value = runner(job, *args, shared, line)
+        os.makedirs(folder, exist_ok=True)
+        prof.dump_stats(os.path.join(folder, f"{job.key}.prof"))
+    else:
+        value = runner(job, *args, shared, line)
     after = counts()
     return value, {k: after[k] - before[k] for k in after}
 
@@ -99,13 +109,15 @@ def run_jobs(
     args: tuple[Any, ...],
     *,
     workers: int,
-    on_event: Callable[[str, str, str, float], None],
+    on_event: Callable[[str, str, str, float, float], None],
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """Run every job, ``workers`` at a time, each after the jobs it needs.
 
     ``runner(job, *args, shared, progress)`` computes a job's value; ``shared`` holds the values of the jobs
-    in ``job.needs``.  ``on_event(kind, key, message, wall_clock)`` receives ``start``, ``line`` and ``end``
-    events as they happen.  Returns (values by key, pool facts: kind, workers, start-up seconds, under
+    in ``job.needs``.  ``on_event(kind, key, message, wall_clock, cpu)`` receives ``start``, ``line`` and
+    ``end`` events as they happen, with the CPU time of the process that runs the job
+    (``time.process_time()``; in this process when ``workers`` is 1, where a job's own pool's processes are not
+    counted).  Returns (values by key, pool facts: kind, workers, start-up seconds, under
     ``cache`` the compiled-code and simulation counts summed over the jobs, and under ``unended`` the jobs
     whose end event never arrived, which should be none).
     """
@@ -129,14 +141,14 @@ def run_jobs(
             j = ready()
             if j is None:  # pragma: no cover - the report's jobs have no cycles
                 raise RuntimeError(f"jobs wait on each other: {[p.key for p in pending]}")
-            on_event("start", j.key, j.label, time.time())
+            on_event("start", j.key, j.label, time.time(), time.process_time())
 
             def line(msg: str, key: str = j.key) -> None:
-                on_event("line", key, msg, time.time())
+                on_event("line", key, msg, time.time(), time.process_time())
 
             values[j.key], counts = run_job(j, runner, args, {n: values[n] for n in j.needs}, line)
             add(counts)
-            on_event("end", j.key, "", time.time())
+            on_event("end", j.key, "", time.time(), time.process_time())
         return values, {"pool": "none (in this process)", "workers": 1, "start_s": 0.0, "cache": cache, "unended": []}
 
     method = start_method()
@@ -145,10 +157,10 @@ def run_jobs(
     submitted: set[str] = set()
     ended: set[str] = set()  # jobs whose end event arrived
 
-    def relay(kind: str, key: str, msg: str, at: float) -> None:
+    def relay(kind: str, key: str, msg: str, at: float, cpu: float) -> None:
         if kind == "end":
             ended.add(key)
-        on_event(kind, key, msg, at)
+        on_event(kind, key, msg, at, cpu)
 
     t0 = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init, initargs=(q,)) as pool:
