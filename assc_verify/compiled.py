@@ -20,6 +20,7 @@ import platform
 import shutil
 import subprocess
 import tempfile
+import threading
 import time
 import warnings
 from collections.abc import Callable
@@ -299,8 +300,10 @@ class SampleMap:
     ``Function.buffer()`` binds memory instead: an (n, k) C-ordered array holds
     the k-vectors of n samples back to back, which is exactly the column-major
     (k, n) input of the mapped function, so nothing is converted.  A buffer is
-    made per call (a few microseconds), so one SampleMap may serve several
-    threads.
+    made once per thread and bound again at each call (making one costs a few
+    microseconds for a small function, but about 2 ms for a block of a run, whose
+    working memory it allocates: 2 s of a 1,000 s run, made per call), so one
+    SampleMap may serve several threads.
 
     Args:
         f: a function of one sample whose inputs are dense.
@@ -325,6 +328,15 @@ class SampleMap:
         self.function = mapped(f, n) if n > 0 else None  # CasADi maps over one sample at least
         self._in = [(f.size1_in(i), f.size2_in(i)) for i in range(f.n_in())]
         self._out = [f.sparsity_out(i) for i in range(f.n_out())]
+        self._local = threading.local()
+
+    def __getstate__(self) -> dict[str, Any]:
+        """A thread's buffer does not travel; the receiving process makes its own."""
+        return {k: v for k, v in self.__dict__.items() if k != "_local"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._local = threading.local()
 
     def __call__(self, *args: Any) -> list[np.ndarray]:
         n = self.n
@@ -332,7 +344,10 @@ class SampleMap:
             raise TypeError(f"SampleMap: {len(args)} arguments for {len(self._in)} inputs")
         if self.function is None:
             return [self._shape(np.empty((0, sp.nnz())), sp) for sp in self._out]
-        buf, run = self.function.buffer()
+        made = getattr(self._local, "buffer", None)
+        if made is None:
+            made = self._local.buffer = self.function.buffer()
+        buf, run = made
         inputs = []
         for i, (a, (k, cols)) in enumerate(zip(args, self._in, strict=True)):
             arr = np.asarray(a, dtype=float)
