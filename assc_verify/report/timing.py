@@ -3,8 +3,9 @@
 The report's jobs (its sections, and the sampled-data bisections the stability section reads) may run
 side by side in worker processes; each sends ``start``, ``line`` and ``end`` events with the wall clock and
 the CPU time of the process that runs it.  A step is the stretch between two progress lines of one job; its
-time is the wall time (and CPU time) until that job's next line (or its end).  Every line is prefixed with the time since the report began (and, when jobs
-run side by side, with the job that wrote it), and each job ends with a line that gives its total.
+time is the wall time (and CPU time) until that job's next line (or its end).  Every line is prefixed with the
+time since the report began (and, when jobs run side by side, with the job that wrote it), and each job ends with
+a line that gives its total.
 """
 
 from __future__ import annotations
