@@ -685,3 +685,15 @@ def test_an_unchanged_report_is_reused_whole_and_says_so(report_run, tmp_path: P
     said = next(line for line in lines if "stored results:" in line)
     jobs = said.split("stored results: ")[1].split(" of ")[1].split(" jobs")[0]
     assert f"stored results: {jobs} of {jobs} jobs reused, 0 computed and stored" in said, said
+
+
+def test_the_options_know_the_sections_the_report_renders() -> None:
+    """SECTION_KEYS (what ReportOptions checks ``skip`` against) and the rendered SECTIONS, in one order; a skip
+    that names no section is refused by name."""
+    from assc_verify.errors import OptionError
+    from assc_verify.report.common import SECTION_KEYS
+    from assc_verify.report.sections import SECTIONS
+
+    assert tuple(SECTIONS) == SECTION_KEYS
+    with pytest.raises(OptionError, match="nonsense"):
+        ReportOptions(skip=("nonsense",))

@@ -23,6 +23,10 @@ PAPER = {
 }
 
 
+SECTION_KEYS = ("model", "parameters", "trajectory", "simulation", "stability", "experiment", "embedded")
+"""The report's sections, in the order they appear (:data:`assc_verify.report.sections.SECTIONS` renders each)."""
+
+
 @dataclass(frozen=True)
 class ReportOptions:
     """What the report computes.
@@ -44,11 +48,10 @@ class ReportOptions:
             ``certify_boxes`` boxes each.
         workers: processes the report's jobs run in (default: the machine's cores, at most 2; 1: all in
             this process, one after another).  The numbers do not depend on it.
-        robot: another robot than the paper's (an example-robot-data name or a URDF file): the report is then
-            the paper's checks that apply to it ("beyond the paper", :data:`~assc_verify.report.sections.
-            ROBOT_SECTIONS`); None for the paper's robot.
+        robot: another robot than the paper's (a plug-in's or an example-robot-data name, or a URDF file): the
+            report is then the same sections asked of that robot; None for the paper's robot.
         duration: simulated time of the runs on another robot [s].
-        skip: sections left out (their keys in :data:`~assc_verify.report.sections.SECTIONS`, e.g.
+        skip: sections left out (their keys, :data:`SECTION_KEYS`, e.g.
             ``("experiment", "embedded")``); their claims are then not judged.
         store: folder of the jobs' stored results (:mod:`assc_verify.claims.stored`): a job whose inputs and code
             are those of a stored result reuses it, and every job computed is stored there; None (the default of
@@ -99,14 +102,12 @@ class ReportOptions:
                 raise OptionError("robot", self.robot, "must be a robot name or a URDF path (or None for the paper's)")
             if self.urdf is not None or self.robustness is not None:
                 raise OptionError("robot", self.robot, "cannot be combined with urdf or robustness (the paper's)")
-        from assc_verify.report.sections import SECTIONS
-
         if not isinstance(self.skip, tuple) or not all(isinstance(k, str) for k in self.skip):
             raise OptionError("skip", self.skip, "must be a tuple of section names")
         for k in self.skip:
-            if k not in SECTIONS:
-                raise OptionError("skip", k, f"is not a section; they are {', '.join(SECTIONS)}")
-        if len(self.skip) >= len(SECTIONS):
+            if k not in SECTION_KEYS:
+                raise OptionError("skip", k, f"is not a section; they are {', '.join(SECTION_KEYS)}")
+        if len(self.skip) >= len(SECTION_KEYS):
             raise OptionError("skip", ",".join(self.skip), "leaves no section to run")
         if (
             isinstance(self.duration, bool)
@@ -187,7 +188,7 @@ class ReportSummary:
 
 
 def part_commands(robot: str | None, *, samples: int, seed: int, duration: float | None = None) -> dict[str, list[str]]:
-    """Each section of the report (its key in :data:`~assc_verify.report.sections.SECTIONS`) -> the commands that
+    """Each section of the report (its key, :data:`SECTION_KEYS`) -> the commands that
     recompute the numbers its claims read (the report's own command recomputes the verdicts): the one table behind
     report.md's "Reproduce" section and the web page's rows.
 

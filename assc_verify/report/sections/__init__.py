@@ -31,7 +31,9 @@ SECTIONS: dict[str, Callable[[ReportContext, Any], Section]] = {
     "experiment": experiment_section,
     "embedded": embedded_section,
 }
-"""Report sections in the order they appear."""
+"""Report sections in the order they appear (their keys are :data:`~assc_verify.report.common.SECTION_KEYS`,
+which the options check ``skip`` against without importing the sections; ``tests/test_report.py`` holds the
+two equal)."""
 
 
 def sections_for(opts: Any) -> dict[str, Callable[[ReportContext, Any], Section]]:
