@@ -1,13 +1,14 @@
 """Certified eigenvalue and singular-value bounds of double-precision matrices, by Cholesky factors in arb
 arithmetic (python-flint): a shifted matrix that has a factor with every pivot's ball positive is positive
-definite, whatever LAPACK's own rounding."""
+definite, whatever LAPACK's own rounding; and of symmetric interval matrices, preconditioned by the midpoint's
+eigenvectors (:func:`preconditioned_eigen_bounds`)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from flint import arb
+from flint import arb, arb_mat
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
@@ -55,3 +56,92 @@ def certified_sigma_max(A: Array) -> float:
     S[:m, m:] = A
     S[m:, :m] = A.T
     return certified_lambda_max(S)
+
+
+def _down(x: arb) -> float:
+    """A double at or below every point of the ball x."""
+    return math.nextafter(float(x.lower()), -math.inf)
+
+
+def _up(x: arb) -> float:
+    """A double at or above every point of the ball x."""
+    return math.nextafter(float(x.upper()), math.inf)
+
+
+def _frobenius(A: arb_mat, rows: list[int], cols: list[int]) -> arb:
+    """An upper bound (an exact arb point) of the Frobenius norm of every matrix in the ball matrix A's block
+    (rows, cols); infinite where a ball is."""
+    top = _up(sum((A[i, j] * A[i, j] for i in rows for j in cols), arb(0)))
+    if not math.isfinite(top):
+        return arb("inf")
+    return arb(_up(arb(max(top, 0.0)).sqrt()))
+
+
+def _block_bounds(B: arb_mat, R: arb_mat, blocks: list[list[int]]) -> tuple[arb, arb]:
+    """The block Gershgorin bounds (Feingold and Varga) of every symmetric matrix within R of B's midpoints, B's
+    indices split into ``blocks``: each eigenvalue lies within sum over l != k of ||B_kl||_2 of the spectrum of
+    some diagonal block B_kk, whose spectrum lies within ||R_kk||_2 of its midpoint block's, itself within the
+    Gershgorin discs of that block; 2-norms bounded by Frobenius norms.  (lower, upper) as arb balls."""
+    low: arb | None = None
+    high: arb | None = None
+    for k, rows in enumerate(blocks):
+        couple = sum((_frobenius(B, rows, cols) + _frobenius(R, rows, cols)
+                      for m, cols in enumerate(blocks) if m != k), arb(0))  # fmt: skip
+        own = _frobenius(R, rows, rows)
+        for i in rows:
+            disc = sum((abs(B[i, j]) for j in rows if j != i), arb(0))
+            lo, hi = B[i, i] - disc - own - couple, B[i, i] + disc + own + couple
+            low = lo if low is None else (lo if _down(lo) < _down(low) else low)
+            high = hi if high is None else (hi if _up(hi) > _up(high) else high)
+    assert low is not None and high is not None
+    return low, high
+
+
+def preconditioned_eigen_bounds(Mc: Array, D: Array) -> tuple[float, float]:
+    """Certified (a lower bound of the smallest, an upper bound of the largest) eigenvalue of every symmetric
+    matrix M with |M - Mc| <= D entry by entry, the interval matrix first turned into Mc's eigenbasis.
+
+    Weyl's bound, lambda(Mc) -+ ||D||_2, charges every eigenvalue with the radius of the whole matrix: on a
+    six-joint arm the wrist's eigenvalue (0.0158 kg m^2 on the UR5) drowns in the shoulder's radius.  Here X is
+    Mc's matrix of eigenvectors (LAPACK's, so only nearly orthogonal) and B = X^T M X, congruent to M, is
+    enclosed as B_c = X^T Mc X, nearly diagonal, with radius R = |X|^T D |X| (|X^T (M - Mc) X| <= |X|^T D |X|
+    entry by entry): row i of R is the radius the i-th eigenvector sees.  B's eigenvalues are bounded by the
+    block Gershgorin theorem of Feingold and Varga over a split of the eigenvectors, in the order of their
+    eigenvalues, into a first and a last group (each split tried, and with every eigenvector apart, and with all
+    in one block, which is Weyl's bound in the eigenbasis; the best of them is kept): the small eigenvalues are
+    then charged with their own radius and the coupling to the others, not with the large ones' radius.  Back to
+    M by the congruence: x^T M x = y^T B y with y = X^-1 x and sigma_min(X)^2 |y|^2 <= |x|^2 <=
+    sigma_max(X)^2 |y|^2, X's singular values bounded by Gershgorin's discs of X^T X; so lambda_min(M) >= mu /
+    sigma_max(X)^2 for a lower bound mu >= 0 of lambda_min(B) (mu / sigma_min(X)^2 for mu < 0), and likewise
+    for the largest.  Every product and sum is done on arb balls (python-flint), so the bounds hold whatever the
+    rounding.  This is the preconditioning of interval eigenvalue bounds by the midpoint's eigenvectors (Hladik,
+    Daney and Tsigaridas, 2010; Rump's verified eigenvalue enclosures in INTLAB work the same way).
+
+    Returns (-inf, inf) where D or Mc is not finite, D has a negative entry, or X^T X is not shown positive
+    definite.
+    """
+    Mc, D = np.asarray(Mc, dtype=float), np.asarray(D, dtype=float)
+    n = Mc.shape[0]
+    if n == 0 or not (np.all(np.isfinite(Mc)) and np.all(np.isfinite(D))) or np.any(D < 0):
+        return -math.inf, math.inf
+    _, X = np.linalg.eigh(Mc)
+    Xa, absX = arb_mat(X.tolist()), arb_mat(np.abs(X).tolist())
+    B = Xa.transpose() * arb_mat(Mc.tolist()) * Xa
+    R = absX.transpose() * arb_mat(D.tolist()) * absX
+    G = Xa.transpose() * Xa
+    order = list(range(n))
+    splits = [[order], [[i] for i in order]] + [[order[:k], order[k:]] for k in range(1, n)]
+    low, high = -math.inf, math.inf
+    for blocks in splits:
+        lo, hi = _block_bounds(B, R, blocks)
+        if math.isfinite(_down(lo)) and math.isfinite(_up(hi)):  # a NaN or infinite ball bounds nothing
+            low, high = max(low, _down(lo)), min(high, _up(hi))
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return -math.inf, math.inf
+    s_low, s_high = _block_bounds(G, arb_mat(n, n), [[i] for i in order])  # Gershgorin's discs of X^T X
+    s_lo, s_hi = _down(s_low), _up(s_high)
+    if not (s_lo > 0 and math.isfinite(s_hi)):
+        return -math.inf, math.inf
+    lam_low = arb(low) / arb(s_hi) if low >= 0 else arb(low) / arb(s_lo)
+    lam_high = arb(high) / arb(s_lo) if high >= 0 else arb(high) / arb(s_hi)
+    return _down(lam_low), _up(lam_high)

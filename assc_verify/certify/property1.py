@@ -5,10 +5,12 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
 
 * **m_min, m_max**: the extreme eigenvalues of M over the box.  On each box of the branch and bound the entries
   of M are enclosed (:mod:`assc_verify.certify.interval`), giving a symmetric interval matrix with midpoint M_c
-  and radius D.  Weyl's inequality bounds the eigenvalues of every matrix in it: lambda_min >= lambda_min(M_c)
-  - ||D||_2 and lambda_max <= lambda_max(M_c) + ||D||_2, with ||D||_2 <= ||D||_F.  The eigenvalue of M_c
-  itself is certified too: mu is a lower bound of lambda_min(M_c) when M_c - mu I has a Cholesky factor in
-  arb arithmetic (every pivot's ball positive), and likewise for lambda_max;
+  and radius D.  Two bounds hold for every matrix in it, and the better is kept: Weyl's inequality,
+  lambda_min >= lambda_min(M_c) - ||D||_2 and lambda_max <= lambda_max(M_c) + ||D||_2 with ||D||_2 <= ||D||_F
+  (the eigenvalue of M_c itself certified: mu is a lower bound of lambda_min(M_c) when M_c - mu I has a
+  Cholesky factor in arb arithmetic, every pivot's ball positive); and the same matrix turned into M_c's
+  eigenbasis and bounded there block by block (:func:`~assc_verify.certify.linalg.preconditioned_eigen_bounds`),
+  which charges a small eigenvalue with its own eigenvector's radius rather than the whole matrix's;
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
   scalar ||G||^2.
 
@@ -41,7 +43,12 @@ from numpy.typing import NDArray
 
 from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise
 from assc_verify.certify.interval import IntervalFunction, describe_operations, merge_operations
-from assc_verify.certify.linalg import certified_lambda_max, certified_lambda_min, certified_sigma_max
+from assc_verify.certify.linalg import (
+    certified_lambda_max,
+    certified_lambda_min,
+    certified_sigma_max,
+    preconditioned_eigen_bounds,
+)
 from assc_verify.errors import OptionError
 
 if TYPE_CHECKING:
@@ -249,18 +256,17 @@ def certify_property1(
     def matrix(x: Array) -> Array:
         return np.asarray(f_M(x)).reshape(n, n, order="F")
 
-    def weyl(a: Array, b: Array) -> tuple[Array, float]:
-        """(M_c, a certified upper bound of ||D||_2) of the interval matrix enclosing M over the box."""
-        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
-        return Mc, _frobenius_up(D)
-
     def low_bound(a: Array, b: Array) -> float:
-        Mc, r = weyl(a, b)
-        return certified_lambda_min(Mc) - r if math.isfinite(r) else -math.inf
+        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
+        r = _frobenius_up(D)
+        weyl = certified_lambda_min(Mc) - r if math.isfinite(r) else -math.inf
+        return max(weyl, preconditioned_eigen_bounds(Mc, D)[0])
 
     def high_bound(a: Array, b: Array) -> float:
-        Mc, r = weyl(a, b)
-        return certified_lambda_max(Mc) + r if math.isfinite(r) else math.inf
+        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
+        r = _frobenius_up(D)
+        weyl = certified_lambda_max(Mc) + r if math.isfinite(r) else math.inf
+        return min(weyl, preconditioned_eigen_bounds(Mc, D)[1])
 
     m_min = branch_and_bound(
         low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
