@@ -87,10 +87,18 @@ def _sha(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+_LAWS: list[dict[str, str]] = []
+
+
 def law_digests() -> dict[str, str]:
     """Each control law class of ``control/laws.py`` (a :class:`Controller` subclass defined there) -> the digest of
-    its source and its gains class's."""
-    return {cls.__name__: _sha("\n".join(inspect.getsource(c) for c in _law_classes(cls)).encode()) for cls in _laws()}
+    its source and its gains class's; computed once per process (reading a class's source parses its module: about
+    20 ms a class), before the report's workers are forked, so that they inherit it."""
+    if not _LAWS:
+        _LAWS.append(
+            {cls.__name__: _sha("\n".join(inspect.getsource(c) for c in _law_classes(cls)).encode()) for cls in _laws()}
+        )
+    return dict(_LAWS[0])
 
 
 def _laws() -> list[type]:
@@ -186,6 +194,7 @@ def job_key(name: str, opts: Any, robot: Any, needs: dict[str, str]) -> str:
     urdf = options.get("urdf")
     if urdf is not None:
         options["urdf"] = _sha(Path(urdf).read_bytes()) if Path(urdf).is_file() else str(urdf)
+    law_digests()  # read once here, in the report's process, and inherited by its forked workers
     inputs = {
         "job": name,
         "options": options,
