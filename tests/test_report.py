@@ -697,3 +697,26 @@ def test_the_options_know_the_sections_the_report_renders() -> None:
     assert tuple(SECTIONS) == SECTION_KEYS
     with pytest.raises(OptionError, match="nonsense"):
         ReportOptions(skip=("nonsense",))
+
+
+@pytest.mark.parametrize(
+    "svg",
+    ['<svg xmlns="http://www.w3.org/2000/svg"><script>alert(1)</script></svg>',
+     '<svg xmlns="http://www.w3.org/2000/svg"><rect onmouseover="alert(1)"/></svg>',
+     "not an svg at all", b"\xff\xfe not text"],
+    ids=["a script", "an event handler", "not an SVG", "not UTF-8"],
+)  # fmt: skip
+def test_an_svg_that_holds_something_active_is_shown_as_its_png(tmp_path, svg) -> None:
+    """A figure's SVG with a script or an event handler (a sweep folder is the user's, and its files are copied
+    into the report), or one that is not an SVG, is not put inline: the page shows the PNG beside it."""
+    from assc_verify.report.html import _figure, inline_svg
+
+    (tmp_path / "f.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    (tmp_path / "f.svg").write_bytes(svg.encode() if isinstance(svg, str) else svg)
+    f = _figure(tmp_path, "f.png")
+    assert f["svg"] is None and str(f["uri"]).startswith("data:image/png;base64,")
+    (tmp_path / "g.svg").write_text('<svg xmlns="http://www.w3.org/2000/svg"><g id="a"><title>on top</title></g></svg>')
+    assert (
+        inline_svg(tmp_path / "g.svg", "p-")
+        == '<svg xmlns="http://www.w3.org/2000/svg"><g id="p-a"><title>on top</title></g></svg>'
+    )

@@ -51,16 +51,23 @@ def _data_uri(path: Path) -> str | None:
 
 
 _REFERENCE = re.compile(r'(\bid="|url\(#|href="#)([^")]+)')
+_ACTIVE = re.compile(r"<script|<foreignobject|\son\w+\s*=|javascript:", re.IGNORECASE)
+"""What an SVG that is put inline may not hold: a script, foreign markup or an event handler (the library's
+figures hold none; a sweep folder's file that does is shown as its PNG instead)."""
 
 
 def inline_svg(path: Path, prefix: str) -> str | None:
     """The SVG of a figure as markup to put inline in the page (the XML declaration and doctype dropped, every id
-    and every reference to one prefixed with ``prefix``), or None where the file is missing."""
+    and every reference to one prefixed with ``prefix``), or None where the file is missing, is not an SVG, or
+    holds something active (:data:`_ACTIVE`)."""
     if not path.is_file():
         return None
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
     start = text.find("<svg")
-    if start < 0:
+    if start < 0 or _ACTIVE.search(text):
         return None
     return _REFERENCE.sub(lambda m: f"{m.group(1)}{prefix}{m.group(2)}", text[start:])
 
