@@ -140,3 +140,24 @@ def test_the_code_digest_holds_laws_py_without_its_laws() -> None:
     for name in ("ASSC", "ASC", "CTC", "PDG", "SMC"):
         assert f"class {name}(Controller)" not in common and f"<law class {name}>" in common
         assert f"class {name}Gains:" not in common and name in stored.law_digests()
+
+
+def test_prune_keeps_the_most_recently_used_entries(tmp_path: Path) -> None:
+    """Five entries stored, the oldest then reused: pruning to three keeps the reused one and the two newest, and
+    removes a temporary folder left for more than a day."""
+    import os
+    import time
+
+    calls: list[str] = []
+    store = tmp_path / "store"
+    for k in range(5):
+        runner = stored.StoredJobs(_toy_run("assc", calls), store, {f"j{k}": f"k{k}"})
+        _call(runner, Job(f"j{k}", "", 1.0), tmp_path / "a", [])
+        os.utime(store / f"k{k}" / "manifest.json", (time.time() - 100 + k, time.time() - 100 + k))
+    _call(stored.StoredJobs(_toy_run("assc", calls), store, {"j0": "k0"}), Job("j0", "", 1.0), tmp_path / "b", [])
+    assert calls == ["j0", "j1", "j2", "j3", "j4"]  # the last call reused k0
+    stale = store / ".k9.old"
+    stale.mkdir()
+    os.utime(stale, (time.time() - 2 * 86400, time.time() - 2 * 86400))
+    assert stored.prune(store, keep=3) == 3
+    assert sorted(p.name for p in store.iterdir()) == ["k0", "k3", "k4"]

@@ -23,12 +23,14 @@ folder written relative to it), the files the job wrote (the figures its section
 folder, ``embedded/`` for the generated C) and ``manifest.json`` (the SHA-256 of each, the laws and their
 digests, when it was computed).  An entry is read only after every checksum matches; one that does not, or that
 cannot be read, is computed again with a line that says so.  Entries are written to a temporary folder and
-renamed into place, so that a killed report leaves none half written.  Pickle runs code on loading: the store
+renamed into place, so that a killed report leaves none half written.  After each report the store keeps its
+:data:`KEEP` most recently computed or reused entries (:func:`prune`).  Pickle runs code on loading: the store
 is the user's own cache folder, as the compiled code's is, and nothing is read from elsewhere.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as _dt
 import hashlib
@@ -41,6 +43,7 @@ import platform
 import shutil
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -295,8 +298,36 @@ def load(store: Path, key: str, out_dir: Path, progress: Callable[[str], None] |
         _say(progress, f"  the stored result {key} could not be used ({exc}): computed again")
         return False, None
     _STATS["stored_reused"] += 1
+    with contextlib.suppress(OSError):  # a used entry is a recent one (prune keeps the most recent)
+        os.utime(manifest_path)
     _say(progress, f"  reused the stored result {key} (computed {manifest.get('computed_utc', '?')})")
     return True, value
+
+
+KEEP = 150
+"""Entries a store keeps (about ten reports of the paper's, some 110 MB): :func:`prune` drops the least recently
+computed or used beyond it."""
+
+
+def prune(store: Path, keep: int = KEEP) -> int:
+    """Delete the entries of ``store`` beyond the ``keep`` most recently computed or reused (by their manifest's
+    time of change), and any half-written temporary folder older than a day; the number deleted."""
+    try:
+        entries = [e for e in store.iterdir() if e.is_dir()]
+    except OSError:
+        return 0
+    done = 0
+    now = time.time()
+    for e in entries:
+        if e.name.startswith(".") and now - e.stat().st_mtime > 86400:
+            shutil.rmtree(e, ignore_errors=True)
+            done += 1
+    kept = [e for e in entries if not e.name.startswith(".") and (e / "manifest.json").is_file()]
+    kept.sort(key=lambda e: (e / "manifest.json").stat().st_mtime, reverse=True)
+    for e in kept[keep:]:
+        shutil.rmtree(e, ignore_errors=True)
+        done += 1
+    return done
 
 
 def save(store: Path, key: str, value: Any, out_dir: Path, job: str, laws: set[str]) -> None:

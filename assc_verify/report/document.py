@@ -248,6 +248,10 @@ def _write_report(out_dir: Path, final_dir: Path, opts: ReportOptions, say: Prog
     values, pool = run_jobs(
         jobs, runner, (out_dir, opts, handed, workers, finish), workers=workers, on_event=timer.event
     )
+    if opts.store is not None:
+        from assc_verify.claims.stored import prune
+
+        prune(Path(opts.store))
     parts = [values[key] for key in chosen]
     cc = pool["cache"]
     timer.progress(
