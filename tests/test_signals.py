@@ -18,7 +18,6 @@ from pathlib import Path
 import psutil
 import pytest
 
-ENV = {**os.environ, "MPLBACKEND": "Agg"}
 CASES = {
     "report": (["report", "--out", "rep", "--quiet"], 2),
     "validate-params": (["validate-params", "--json"], 2),
@@ -52,7 +51,9 @@ def test_sigterm_leaves_no_process_and_no_staging_folder(command: str, tmp_path:
     proc = subprocess.Popen(
         [sys.executable, "-m", "assc_verify.cli", *argv],
         cwd=tmp_path,
-        env=ENV,
+        # the environment as the test has it: its own, empty result store (tests/conftest.py), so that the
+        # report computes its jobs rather than reading them stored by an earlier report of the same code
+        env={**os.environ, "MPLBACKEND": "Agg"},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
