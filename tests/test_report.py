@@ -528,6 +528,14 @@ def test_the_web_page_of_a_report_without_figures_on_disk_leaves_them_out(tmp_pa
     assert data["claims"][0]["robustness"]["label"] == "not swept"
 
 
+def _section_of(cid: str) -> str:
+    """The report's section that measures claim ``cid`` (its id's prefix, as the web page maps it)."""
+    from assc_verify.report.html import PARTS
+
+    part = cid.split(".", 1)[0]
+    return PARTS[part][1] if part in PARTS else part
+
+
 def _browser():  # type: ignore[no-untyped-def]
     """Headless Chromium driven by Selenium (Debian's chromium and chromium-driver; scripts/browser-check --install
     installs them), or None where either is missing."""
@@ -604,6 +612,12 @@ def test_the_web_page_works_in_a_real_browser(report) -> None:
         driver.find_element(By.ID, f"row-{first['id']}").click()
         details = driver.find_element(By.ID, f"details-{first['id']}")
         assert details.is_displayed() and first["evidence"][:60] in details.text
+        from assc_verify.report.common import part_commands
+
+        own = part_commands(None, samples=d["options"]["samples"], seed=d["options"]["seed"]).get(
+            _section_of(first["id"]), []
+        )
+        assert "assc-verify report" in details.text and all(c in details.text for c in own)  # its commands
         with_figure = next(c for c in d["claims"] if c["figure"])
         Select(driver.find_element(By.ID, "f-verdict")).select_by_visible_text("all")
         driver.find_element(By.ID, f"row-{with_figure['id']}").click()
@@ -659,8 +673,7 @@ def test_reproduce_and_the_web_pages_rows_give_the_same_commands(report) -> None
         for c in commands:
             assert c in reproduce, c
     for c in d["claims"]:
-        section = {"params": "parameters", "sim": "simulation", "stab": "stability", "exp": "experiment",
-                   "emb": "embedded"}.get(c["id"].split(".")[0], c["id"].split(".")[0])  # fmt: skip
+        section = _section_of(c["id"])
         details = page[page.index(f'id="details-{c["id"]}"') :]
         details = details[: details.index("</tr>")]
         for cmd in table.get(section, []):
