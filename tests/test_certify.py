@@ -199,6 +199,57 @@ def test_a_threshold_stops_the_search_once_the_sign_is_known() -> None:
     assert info.value.option == "decide"
 
 
+def test_the_slopes_bound_the_jacobian_at_every_point_of_the_box() -> None:
+    """Two computations of |df_r/dx_j|: the enclosure's slopes (the mean-value form's Jacobian on arb balls)
+    and CasADi's Jacobian in doubles at 2,000 random points of each of 50 random boxes of a three-output
+    trigonometric function: no point's derivative is above its slope (up to 4 ulp of rounding)."""
+    x = ca.SX.sym("x", 3)
+    y = ca.vertcat(ca.sin(x[0]) * ca.cos(x[1] - x[2]), x[0] * x[1] ** 2 + ca.exp(0.3 * x[2]), ca.cos(x[0] + x[1]))
+    F = IntervalFunction(ca.Function("f", [x], [y]))
+    J = ca.Function("J", [x], [ca.jacobian(y, x)]).map(2000)
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        c, h = rng.uniform(-2, 2, 3), 10.0 ** rng.uniform(-3, 0, 3)
+        e = F.enclose([(c - h, c + h)])
+        assert e.slopes is not None and e.slopes.shape == (3, 3)
+        pts = c[:, None] + h[:, None] * rng.uniform(-1, 1, (3, 2000))
+        jac = np.abs(np.asarray(J(pts))).reshape(3, 2000, 3)  # rows, points, columns (map stacks 3x3 blocks)
+        assert np.all(jac.max(axis=1) <= e.slopes * (1 + 4 * EPS) + 1e-300)
+
+
+def test_splitting_by_smear_needs_fewer_boxes_than_by_width_and_both_hold() -> None:
+    """Two computations of sup sin(8 x0) (1 + 1e-3 (cos 3 x1 + cos 3 x2 + cos 3 x3)) over [0, 1]^4 (1.003, from the
+    closed form, at x0 = pi / 16 and x1 = x2 = x3 = 0) by the branch and bound: splitting the side of the largest
+    smear (|df/dx_i| bounded over the box times its width) and splitting the widest side (the smear withheld).
+    Both brackets hold the supremum; the smear splits the three sides along which f hardly moves less often, and
+    closes the gap to 1e-3 in under two thirds of the boxes (39 against 67 when written).  A smear of the wrong
+    shape is not used (the widest side is split, box for box as without one)."""
+    from assc_verify.certify.bnb import branch_and_bound
+
+    x = ca.SX.sym("x", 4)
+    y = ca.sin(8 * x[0]) * (1 + 1e-3 * ca.sum1(ca.cos(3 * x[1:])))
+    F, f = IntervalFunction(ca.Function("f", [x], [y])), ca.Function("f", [x], [y])
+    exact = 1.003
+
+    def point(p):
+        return float(f(p))
+
+    def with_smear(a, b):
+        e = F.enclose([(a, b)])
+        return float(e.upper[0][0]), None, e.slopes[0] * (b - a)
+
+    def bad_shape(a, b):
+        return float(F.enclose([(a, b)]).upper[0][0]), None, np.ones(5)
+
+    lo, hi = np.zeros(4), np.ones(4)
+    smear = branch_and_bound(with_smear, point, lo, hi, rtol=1e-3)
+    width = branch_and_bound(lambda a, b: float(F.enclose([(a, b)]).upper[0][0]), point, lo, hi, rtol=1e-3)
+    odd = branch_and_bound(bad_shape, point, lo, hi, rtol=1e-3)
+    for r in (smear, width, odd):
+        assert r.converged and r.found <= exact <= r.bound
+    assert smear.boxes < 2 * width.boxes / 3 and odd.boxes == width.boxes
+
+
 def test_the_search_outside_a_ball_brackets_the_supremum_on_its_boundary() -> None:
     """Two computations of an extremum outside the unit disc in [-2, 2]^2: the closed form (the supremum of
     -(x^2 + y^2) and the infimum of x^2 + y^2 are -1 and 1, on the circle) and maximise / minimise with

@@ -46,7 +46,8 @@ def test_the_bound_is_exact_for_diagonal_intervals_and_beats_weyl_on_a_graded_ma
     are min(c_i - d_i) and max(c_i + d_i), which the bounds meet to 1e-12.  On an arm-like matrix (a shoulder
     block of eigenvalues 1 to 5 with radius 0.05 per entry, a wrist block of 0.0158 to 0.05 with 1e-4, coupled
     by 1e-3) Weyl's bound (lambda_min - ||D||_F) is below zero, and the preconditioned one proves the matrix
-    positive definite (0.0125, with the wrist's own radius and the coupling charged to it)."""
+    positive definite; against the smallest eigenvalue of 100,000 of its vertices (LAPACK), it is below that
+    by under 0.1 % (the first-order block bound, the coupling charged whole, gave 0.0125: 20 % below)."""
     c, d = np.array([3.0, 0.2, 1.5]), np.array([0.1, 0.05, 0.3])
     low, high = preconditioned_eigen_bounds(np.diag(c), np.diag(d))
     assert low <= min(c - d) <= low + 1e-12 and high - 1e-12 <= max(c + d) <= high
@@ -55,7 +56,23 @@ def test_the_bound_is_exact_for_diagonal_intervals_and_beats_weyl_on_a_graded_ma
     D[:3, :3], D[3:, 3:], D[:3, 3:], D[3:, :3] = 0.05, 1e-4, 1e-3, 1e-3
     weyl = 0.0158 - math.sqrt(float(np.sum(D * D)))
     low, _ = preconditioned_eigen_bounds(Mc, D)
-    assert weyl < 0 < low and low == pytest.approx(0.0125, abs=1e-6)
+    sampled = float(np.linalg.eigvalsh(_members(Mc, D, np.random.default_rng(3), 200_000))[:, 0].min())
+    assert weyl < 0 < low <= sampled and (sampled - low) / sampled < 1e-3
+
+
+def test_the_charge_of_a_coupling_between_separated_eigenvalues_is_second_order() -> None:
+    """Two computations: the certified bounds of diag(1, 2) with its off-diagonal entries in [-eps, eps] against
+    the exact extreme eigenvalues of that interval matrix, 3/2 -+ sqrt(1/4 + eps^2) (at its vertices): they agree
+    to 1e-12 for eps from 1e-2 to 1e-4, so the bound's deficit falls with eps^2 (a quarter per halving; the
+    first-order block bound charged eps whole)."""
+    deficits = []
+    for eps in (1e-2, 5e-3, 2.5e-3, 1e-4):
+        low, high = preconditioned_eigen_bounds(np.diag([1.0, 2.0]), np.array([[0.0, eps], [eps, 0.0]]))
+        exact = math.sqrt(0.25 + eps * eps)
+        assert low <= 1.5 - exact <= low + 1e-12 and high - 1e-12 <= 1.5 + exact <= high
+        deficits.append(1.0 - low)
+    assert deficits[1] / deficits[0] == pytest.approx(0.25, rel=1e-3)
+    assert deficits[2] / deficits[1] == pytest.approx(0.25, rel=1e-3)
 
 
 @pytest.mark.parametrize(

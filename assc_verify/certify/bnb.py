@@ -7,8 +7,11 @@ A found maximum is a lower estimate of the true maximum; this search returns bot
 * ``bound``: the largest interval upper bound (:mod:`assc_verify.certify.interval`) over the boxes still open
   when it stops, a certified *upper* bound of the supremum.
 
-Boxes are taken best-first (largest upper bound first) and split in two along their widest side (measured in
-units of the initial box's sides); a box whose upper bound is below ``found`` is dropped.  The search stops when
+Boxes are taken best-first (largest upper bound first) and split in two along the side of the largest smear
+(|df/dx_i| bounded over the box times the side's width: the share of the enclosure's width a side can be
+charged with, from the mean-value form's Jacobian, as in Kearfott's branch and bound), or, where no Jacobian
+was enclosed, along their widest side (measured in units of the initial box's sides); a box whose upper bound
+is below ``found`` is dropped.  The search stops when
 the relative gap (bound - found) / max(|found|, |bound|) reaches ``rtol`` (default 1 %), or the gap reaches
 ``atol``, or, given a threshold ``decide``, as soon as the bound is below it or a found value above it (the
 sign of sup - decide is then known), or after ``max_boxes`` boxes; the result says which.  A box bound of -inf
@@ -116,8 +119,24 @@ def _relgap(found: float, bound: float) -> float:
     return abs(bound - found) / max(abs(found), abs(bound), 1e-300)
 
 
+def side_smear(e: Any, lo: Array, hi: Array, rows: Any = slice(None)) -> Callable[[], Array | None]:
+    """Each side's smear over the box [lo, hi] (:mod:`assc_verify.certify.bnb`), computed when asked for (only a
+    box that is split needs it): the largest over ``rows`` of |df_r/dx_i| (the enclosure ``e``'s
+    :attr:`~assc_verify.certify.interval.Enclosure.slopes`) times the side's width; None without slopes, or
+    where they are not finite or all zero."""
+
+    def smear() -> Array | None:
+        slopes = e.slopes
+        if slopes is None:
+            return None
+        s = np.atleast_2d(np.asarray(slopes, dtype=float)[rows]).max(axis=0) * (hi - lo)
+        return s if (np.all(np.isfinite(s)) and s.max() > 0) else None
+
+    return smear
+
+
 def branch_and_bound(
-    box_bound: Callable[[Array, Array], float | tuple[float, Array]],
+    box_bound: Callable[[Array, Array], float | tuple[float, Array | None] | tuple[float, Array | None, Any]],
     point_value: Callable[[Array], float],
     lower: Any,
     upper: Any,
@@ -137,8 +156,11 @@ def branch_and_bound(
 
     Args:
         box_bound: (lower, upper) of a box -> a certified upper bound (``sense="max"``) or lower bound
-            (``"min"``) of the quantity over the box; or (that bound, a point of the box worth evaluating), for a
-            bound that knows where the quantity is likely largest (the box's midpoint is evaluated too).
+            (``"min"``) of the quantity over the box; or (that bound, a point of the box worth evaluating or
+            None), for a bound that knows where the quantity is likely largest (the box's midpoint is evaluated
+            too); or (that bound, the point or None, each side's smear, a function returning it, or None), so
+            that the box is split along the side of the largest smear rather than the widest (:func:`side_smear`;
+            a heuristic: any choice of side leaves the bound sound).
         point_value: a point -> the quantity's value there (``found`` is the best of them).
         lower, upper: the box's corners.
         rtol, atol, max_boxes, progress: as :func:`maximise`.
@@ -193,17 +215,27 @@ def branch_and_bound(
     mid = 0.5 * (lo0 + hi0)
     best, arg = sign * point_value(mid), mid
 
-    def bound_of(a: Array, b: Array) -> float:
+    def bound_of(a: Array, b: Array) -> tuple[float, Any]:
         nonlocal best, arg
-        got = box_bound(a, b)
+        got, smear = box_bound(a, b), None
         if isinstance(got, tuple):
-            got, x = got
-            v = sign * point_value(x)
-            if v > best:
-                best, arg = v, x
-        return sign * float(got)
+            got, x, *rest = got
+            if x is not None:
+                v = sign * point_value(x)
+                if v > best:
+                    best, arg = v, x
+            smear = rest[0] if rest else None
+        return sign * float(got), smear
 
-    heap: list[tuple[float, int, Array, Array]] = [(-bound_of(lo0, hi0), 0, lo0, hi0)]
+    def side(lo: Array, hi: Array, smear: Any) -> int:
+        s = smear() if callable(smear) else smear
+        s = None if s is None else np.asarray(s, dtype=float)
+        if s is not None and s.shape == lo.shape and np.all(np.isfinite(s)) and s.max() > 0:
+            return int(np.argmax(s))
+        return int(np.argmax((hi - lo) / scale))
+
+    first, smear0 = bound_of(lo0, hi0)
+    heap: list[tuple[float, int, Array, Array, Any]] = [(-first, 0, lo0, hi0, smear0)]
     boxes, counter = 1, 1
     converged = False
     dropped: list[tuple[Array, Array, float]] = []
@@ -217,21 +249,21 @@ def branch_and_bound(
             break
         if boxes >= max_boxes:
             break
-        _, _, lo, hi = heapq.heappop(heap)
-        j = int(np.argmax((hi - lo) / scale))
+        _, _, lo, hi, smear = heapq.heappop(heap)
+        j = side(lo, hi, smear)
         cut = 0.5 * (lo[j] + hi[j])
-        side = np.arange(n) == j
-        for a, b in ((lo, np.where(side, cut, hi)), (np.where(side, cut, lo), hi)):
+        on = np.arange(n) == j
+        for a, b in ((lo, np.where(on, cut, hi)), (np.where(on, cut, lo), hi)):
             m = 0.5 * (a + b)
             v = sign * point_value(m)
             if v > best:
                 best, arg = v, m
-            ub = bound_of(a, b)
+            ub, sm = bound_of(a, b)
             boxes += 1
             if bar is not None:
                 bar.update(1)
             if ub > best:
-                heapq.heappush(heap, (-ub, counter, a, b))
+                heapq.heappush(heap, (-ub, counter, a, b, sm))
                 counter += 1
             elif keep_leaves:
                 dropped.append((a, b, sign * ub))
@@ -240,7 +272,7 @@ def branch_and_bound(
     if bar is not None:
         bar.close()
     top = max(-heap[0][0] if heap else best, best)
-    leaves = tuple(dropped) + tuple((a, b, -sign * nb) for nb, _, a, b in heap) if keep_leaves else ()
+    leaves = tuple(dropped) + tuple((a, b, -sign * nb) for nb, _, a, b, _ in heap) if keep_leaves else ()
     return BoundResult(
         sense, sign * best, sign * top, np.asarray(arg), _relgap(best, top), boxes, len(heap), converged,
         time.perf_counter() - t0, leaves, operations_used(functions, since),
@@ -290,11 +322,11 @@ def maximise(
     hi_side = sense == "max"
     none = -np.inf if hi_side else np.inf  # the bound of a box outside the set, the value of a point outside it
 
-    def box_bound(lo: Array, hi: Array) -> float:
+    def box_bound(lo: Array, hi: Array) -> tuple[float, None, Any]:
         e = F.enclose([(lo, hi)])
         if any(e.upper[0][k] < r for k, r in outside):
-            return none
-        return float(e.upper[0][index]) if hi_side else float(e.lower[0][index])
+            return none, None, None
+        return (float(e.upper[0][index]) if hi_side else float(e.lower[0][index])), None, side_smear(e, lo, hi, index)
 
     def point_value(x: Array) -> float:
         (out,) = F.program.run([[arb(float(v)) for v in x]])

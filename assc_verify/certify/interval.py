@@ -90,15 +90,27 @@ class Enclosure:
         form: ``"natural"``, ``"centred"`` or ``"both"`` (their intersection).
         withheld: the guarded operations whose set the box may meet (:attr:`Rule.where`), for which the
             mean-value form was not used on it (the natural form alone then).
+        jacobian: where the mean-value form was used, the enclosure of the Jacobian over the box (rows the
+            stacked output nonzeros, columns the stacked inputs); else None.
     """
 
     lower: list[Array]
     upper: list[Array]
     form: str
     withheld: tuple[str, ...] = ()
+    jacobian: list[list[arb]] | None = field(default=None, repr=False, compare=False)
 
     def width(self, k: int = 0) -> Array:
         return self.upper[k] - self.lower[k]
+
+    @property
+    def slopes(self) -> Array | None:
+        """|df_r/dx_j| over the box as doubles (|midpoint| + radius of the Jacobian's enclosure, to a rounding:
+        for choosing a side to split, not for a bound), which times the box's widths is each side's smear (how
+        much of an output's width a side can be charged with); None without the mean-value form."""
+        if self.jacobian is None:
+            return None
+        return np.array([[abs(float(j.mid())) + float(j.rad()) for j in row] for row in self.jacobian])
 
 
 @dataclass(frozen=True)
@@ -388,8 +400,10 @@ class IntervalFunction:
         """The mean-value enclosure f(m) + J(box) (box - m) (the hull over the lifted signs' cases), or None where
         the mean-value form does not hold (:meth:`mean_value`)."""
         mv = self.mean_value(box, natural)
-        if mv is None:
-            return None
+        return None if mv is None else self._centred(mv)
+
+    def _centred(self, mv: MeanValue) -> list[list[arb]]:
+        """The mean-value enclosure of :meth:`centred_form` from its pieces."""
         dx = [interval(-r, r) for r in mv.radius]
         res = []
         for r, row in enumerate(mv.jacobian):
@@ -418,7 +432,8 @@ class IntervalFunction:
         if form not in ("natural", "centred", "both"):
             raise OptionError("form", form, "must be 'natural', 'centred' or 'both'")
         natural = self.natural_pass(box)
-        cen = self.centred_form(box, natural) if form != "natural" else None
+        mv = self.mean_value(box, natural) if form != "natural" else None
+        cen = None if mv is None else self._centred(mv)
         withheld = tuple(sorted(RULES[op].name for op in natural.hazards)) if self.jacobian is not None else ()
         if form == "centred" and cen is None:
             why = (
@@ -439,4 +454,4 @@ class IntervalFunction:
             lows.append(lo)
             ups.append(hi)
         used = "both" if (nat is not None and cen is not None) else ("centred" if cen is not None else "natural")
-        return Enclosure(lows, ups, used, withheld)
+        return Enclosure(lows, ups, used, withheld, None if mv is None else mv.jacobian)

@@ -97,6 +97,41 @@ def _block_bounds(B: arb_mat, R: arb_mat, blocks: list[list[int]]) -> tuple[arb,
     return low, high
 
 
+def _paired_bounds(B: arb_mat, R: arb_mat) -> tuple[arb, arb]:
+    """Bounds of the spectrum of every symmetric matrix within R of B's midpoints, second order in the coupling.
+
+    For a symmetric A = [[A11, A12], [A12^T, A22]] with lambda_min(A11) >= l1, lambda_min(A22) >= l2 and
+    ||A12||_2 <= beta, every x = (x1, x2) has x^T A x >= l1 |x1|^2 + l2 |x2|^2 - 2 beta |x1| |x2|, so that
+    lambda_min(A) >= lambda_min([[l1, -beta], [-beta, l2]]) = (l1 + l2) / 2 - sqrt(((l1 - l2) / 2)^2 + beta^2)
+    (and lambda_max(A) <= (u1 + u2) / 2 + sqrt(((u1 - u2) / 2)^2 + beta^2) for upper bounds u1, u2).  Where the
+    blocks' spectra are apart this charges them beta^2 / |l2 - l1|, not beta: the wrist's small eigenvalue of a
+    six-joint arm is then charged the square of its coupling to the shoulder.  Applied recursively over the
+    contiguous ranges of B's indices (in the order of Mc's eigenvalues), each range's bound the best of its
+    Gershgorin bound (the discs of its midpoint block widened by ||R_kk||_2) and of every split into two; norms
+    bounded by Frobenius norms.  (lower, upper) of the whole as arb balls."""
+    n = B.nrows()
+    memo: dict[tuple[int, int], tuple[arb, arb]] = {}
+
+    def magnitude(x: arb) -> arb:  # an exact point at or above |every point of x|
+        return arb(max(abs(_down(x)), abs(_up(x))))
+
+    def span(i: int, j: int) -> tuple[arb, arb]:
+        if (i, j) not in memo:
+            idx = list(range(i, j))
+            low, high = _block_bounds(B, R, [idx])
+            for k in range(i + 1, j):
+                (l1, u1), (l2, u2) = span(i, k), span(k, j)
+                beta = _frobenius(B, idx[: k - i], idx[k - i :]) + _frobenius(R, idx[: k - i], idx[k - i :])
+                hl, hu = magnitude((l1 - l2) / 2), magnitude((u1 - u2) / 2)
+                lo, hi = (l1 + l2) / 2 - (hl * hl + beta * beta).sqrt(), (u1 + u2) / 2 + (hu * hu + beta * beta).sqrt()
+                low = lo if _down(lo) > _down(low) else low
+                high = hi if _up(hi) < _up(high) else high
+            memo[(i, j)] = (low, high)
+        return memo[(i, j)]
+
+    return span(0, n)
+
+
 def preconditioned_eigen_bounds(Mc: Array, D: Array) -> tuple[float, float]:
     """Certified (a lower bound of the smallest, an upper bound of the largest) eigenvalue of every symmetric
     matrix M with |M - Mc| <= D entry by entry, the interval matrix first turned into Mc's eigenbasis.
@@ -132,8 +167,7 @@ def preconditioned_eigen_bounds(Mc: Array, D: Array) -> tuple[float, float]:
     order = list(range(n))
     splits = [[order], [[i] for i in order]] + [[order[:k], order[k:]] for k in range(1, n)]
     low, high = -math.inf, math.inf
-    for blocks in splits:
-        lo, hi = _block_bounds(B, R, blocks)
+    for lo, hi in [_block_bounds(B, R, blocks) for blocks in splits] + [_paired_bounds(B, R)]:
         if math.isfinite(_down(lo)) and math.isfinite(_up(hi)):  # a NaN or infinite ball bounds nothing
             low, high = max(low, _down(lo)), min(high, _up(hi))
     if not (math.isfinite(low) and math.isfinite(high)):

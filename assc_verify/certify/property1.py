@@ -10,7 +10,8 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
   (the eigenvalue of M_c itself certified: mu is a lower bound of lambda_min(M_c) when M_c - mu I has a
   Cholesky factor in arb arithmetic, every pivot's ball positive); and the same matrix turned into M_c's
   eigenbasis and bounded there block by block (:func:`~assc_verify.certify.linalg.preconditioned_eigen_bounds`),
-  which charges a small eigenvalue with its own eigenvector's radius rather than the whole matrix's;
+  which charges a small eigenvalue with its own eigenvector's radius rather than the whole matrix's, and its
+  coupling to the others at second order (beta^2 over the gap between the blocks' spectra);
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
   scalar ||G||^2.
 
@@ -22,7 +23,9 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
   is about 34 % wide after 5,000 boxes.
 
 Joints a function does not depend on (CasADi's structural dependency; eq. (18) has no phi1) are held at the
-middle of their range, so that the search splits only the others.
+middle of their range, so that the search splits only the others; of those, each box is split along the joint
+of the largest smear over the entries (|dM_ij/dq_k| bounded over the box times the side's width,
+:func:`~assc_verify.certify.bnb.side_smear`), so that a joint the entries hardly move with is seldom split.
 
 ``found`` is the best value at a point the search evaluated (eigenvalues by LAPACK in double precision), so
 each bracket says: the constant is at least ``found`` in the direction that matters, and certainly no worse
@@ -41,7 +44,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise
+from assc_verify.certify.bnb import BoundResult, branch_and_bound, maximise, side_smear
 from assc_verify.certify.interval import IntervalFunction, describe_operations, merge_operations
 from assc_verify.certify.linalg import (
     certified_lambda_max,
@@ -127,18 +130,20 @@ def held(f: ca.Function, lo: Array, hi: Array) -> tuple[Array, Array]:
 
 def interval_matrix(
     F: IntervalFunction, a: Array, b: Array, shape: tuple[int, int], symmetric: bool = False
-) -> tuple[Array, Array]:
-    """(A_c, D): the interval matrix [A_c - D, A_c + D] that encloses the matrix function F (first output,
+) -> tuple[Array, Array, Any]:
+    """(A_c, D, smear): the interval matrix [A_c - D, A_c + D] that encloses the matrix function F (first output,
     column-major) over the box [a, b].  By Weyl's inequality every eigenvalue (singular value) of a matrix in it
     is within ||D||_2 of A_c's (||dA||_2 <= ||D||_2 for |dA| <= D entry by entry, and ||D||_2 <= ||D||_F).
     ``symmetric``: A is symmetric, so that each entry's two enclosures (ij and ji) are intersected.  D is
-    infinite where an enclosure is."""
+    infinite where an enclosure is.  ``smear``: a function giving each side's largest smear over the entries
+    (:func:`~assc_verify.certify.bnb.side_smear`), for the side to split."""
     e = F.enclose([(a, b)])
+    smear = side_smear(e, a, b)
     lo_m, hi_m = e.lower[0].reshape(shape, order="F"), e.upper[0].reshape(shape, order="F")
     if symmetric:
         lo_m, hi_m = np.maximum(lo_m, lo_m.T), np.minimum(hi_m, hi_m.T)
     Ac = 0.5 * (lo_m + hi_m)
-    return Ac, np.maximum(hi_m - Ac, Ac - lo_m)
+    return Ac, np.maximum(hi_m - Ac, Ac - lo_m), smear
 
 
 def _frobenius_up(D: Array) -> float:
@@ -256,17 +261,23 @@ def certify_property1(
     def matrix(x: Array) -> Array:
         return np.asarray(f_M(x)).reshape(n, n, order="F")
 
-    def low_bound(a: Array, b: Array) -> float:
-        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
+    def eigen_bounds(a: Array, b: Array) -> tuple[float, float, Any]:
+        """(a lower bound of lambda_min, an upper bound of lambda_max) of M over the box: the better of Weyl's
+        and the preconditioned bounds on each side; and the sides' smear."""
+        Mc, D, smear = interval_matrix(F, a, b, (n, n), symmetric=True)
         r = _frobenius_up(D)
-        weyl = certified_lambda_min(Mc) - r if math.isfinite(r) else -math.inf
-        return max(weyl, preconditioned_eigen_bounds(Mc, D)[0])
+        low, high = preconditioned_eigen_bounds(Mc, D)
+        if math.isfinite(r):
+            low, high = max(low, certified_lambda_min(Mc) - r), min(high, certified_lambda_max(Mc) + r)
+        return low, high, smear
 
-    def high_bound(a: Array, b: Array) -> float:
-        Mc, D = interval_matrix(F, a, b, (n, n), symmetric=True)
-        r = _frobenius_up(D)
-        weyl = certified_lambda_max(Mc) + r if math.isfinite(r) else math.inf
-        return min(weyl, preconditioned_eigen_bounds(Mc, D)[1])
+    def low_bound(a: Array, b: Array) -> tuple[float, None, Any]:
+        low, _, smear = eigen_bounds(a, b)
+        return low, None, smear
+
+    def high_bound(a: Array, b: Array) -> tuple[float, None, Any]:
+        _, high, smear = eigen_bounds(a, b)
+        return high, None, smear
 
     m_min = branch_and_bound(
         low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
@@ -287,11 +298,11 @@ def certify_property1(
         FC = IntervalFunction(f_C)
         lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
 
-        def sigma_bound(a: Array, b: Array) -> float:
-            Cc, D = interval_matrix(FC, a, b, (n, n))
+        def sigma_bound(a: Array, b: Array) -> tuple[float, None, Any]:
+            Cc, D, smear = interval_matrix(FC, a, b, (n, n))
             if not np.all(np.isfinite(D)):
-                return math.inf
-            return math.nextafter(certified_sigma_max(Cc) + certified_sigma_max(D), math.inf)
+                return math.inf, None, None
+            return math.nextafter(certified_sigma_max(Cc) + certified_sigma_max(D), math.inf), None, smear
 
         def sigma(x: Array) -> float:
             return float(np.linalg.svd(np.asarray(f_C(x)).reshape(n, n, order="F"), compute_uv=False)[0])

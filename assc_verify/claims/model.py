@@ -35,6 +35,10 @@ REALISATION = (
 CORIOLIS_BOXES = 5000
 """Box budget of c_C's certified bracket (about 4 s; its gap is about a third, the bound first order)."""
 
+CERTIFY_RTOL = 0.002
+"""The relative gap at which the certified brackets of m_min, m_max and b_G stop (0.2 %: about 210, 85 and 25
+boxes on the paper's robot, a quarter of a second in all)."""
+
 
 @dataclass(frozen=True)
 class ModelEvidence:
@@ -97,7 +101,7 @@ def evidence(
     if certify:
         from assc_verify.certify.property1 import certify_property1
 
-        cert = certify_property1(robot, cc.q_lower, cc.q_upper, coriolis_boxes=CORIOLIS_BOXES)
+        cert = certify_property1(robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, coriolis_boxes=CORIOLIS_BOXES)
     return ModelEvidence(cc, cert)
 
 
