@@ -230,6 +230,15 @@ def test_cli_robot_commands(tmp_path, capsys) -> None:
     assert res["sections"]["parameters"]["validate_params"] is None  # the paper's table is the Scorbot's
     assert res["sections"]["simulation"]["gain_scale"]["rho"] > 0
     assert (folder / "report.md").read_text().count("two_link_planar") >= 3
+    # Property 1 certified on the arm, against the cross-check's extremes over its 2,000 samples (the two
+    # computations: interval branch and bound, and CasADi's model in doubles at the samples): every bracket holds
+    # its sampled extreme (a bound is never inside what a sample reached), and M's and G's close within the budget
+    cert, p1 = res["sections"]["model"]["property1_certified"], res["sections"]["model"]["crosscheck"]["property1"]
+    assert cert["m_min"]["bound"] <= p1["m_min"] and cert["m_max"]["bound"] >= p1["m_max"]
+    assert cert["b_G"]["bound"] >= p1["b_G"] and cert["c_C"]["bound"] >= p1["c_C"]
+    assert cert["m_min"]["converged"] and cert["m_max"]["converged"] and cert["m_min"]["bound"] > 0
+    text = (folder / "report.md").read_text()
+    assert "**Certified from the other side.**" in text and "not certified here | kg m^2/s" in text
     assert main(["report", "--robot", "nope", "--out", str(tmp_path / "x")]) == 2
 
 
@@ -499,3 +508,31 @@ def test_a_circles_fourier_reference_is_solved_once_per_robot_and_path(two_link)
     moved = dataclasses.replace(path, centre=path.centre + np.array([1e-3, 0.0, 0.0]))
     c = fourier_reference(two_link, moved)
     assert c is not a and not np.allclose(c.a0, a.a0)
+
+
+def test_a_model_the_certificate_cannot_enclose_is_said_not_certified(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """Another robot's model with an operation that has no interval form (here the refusal of
+    certify_property1, as a model with fmod gives it): the cross-check still runs, Property 1 is not certified,
+    and the model section says why instead of raising; with it, the brackets are printed outward."""
+    from assc_verify.certify import property1
+    from assc_verify.claims import model
+    from assc_verify.errors import OptionError
+    from assc_verify.model.urdf_io import library_urdf
+    from assc_verify.report.sections.model import _certified_paragraph
+    from assc_verify.robot import load_robot
+
+    arm = load_robot(library_urdf("two_link_planar.urdf"))
+    ok = model.evidence(None, arm, samples=50, certify=True)
+    assert ok.certified is not None and ok.uncertified == ""
+    text = _certified_paragraph(ok.certified, "")
+    m = ok.certified.m_min
+    printed = float(text.split("m_min in [")[1].split(",")[0])
+    assert printed <= m.bound and "closed" in text  # the certified side rounded down, still a lower bound
+
+    def refuse(*_a, **_k):  # type: ignore[no-untyped-def]
+        raise OptionError("function", "M", "uses fmod, which has no interval form")
+
+    monkeypatch.setattr(property1, "certify_property1", refuse)
+    ev = model.evidence(None, arm, samples=50, certify=True)
+    assert ev.certified is None and "fmod" in ev.uncertified and ev.crosscheck.samples == 50
+    assert _certified_paragraph(None, ev.uncertified).startswith("Property 1 is not certified here: uses fmod")

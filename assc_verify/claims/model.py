@@ -18,6 +18,7 @@ import numpy as np
 from assc_verify.claims.assumptions import Inputs
 from assc_verify.claims.core import CONFIRMED, REFUTED, ClaimSpec, Judgement, Part
 from assc_verify.claims.rules import ClaimRules
+from assc_verify.errors import OptionError
 from assc_verify.model.crosscheck import CrossCheckResult
 
 REALISATION = (
@@ -39,6 +40,11 @@ CERTIFY_RTOL = 0.002
 """The relative gap at which the certified brackets of m_min, m_max and b_G stop (0.2 %: about 210, 85 and 25
 boxes on the paper's robot, a quarter of a second in all)."""
 
+OTHER_ROBOT_BOXES = (1000, 500)
+"""Box budgets of another robot's certified Property 1 in the report: m_min, m_max and b_G each, and c_C (whose box
+has 2n - 1 sides).  A two-joint arm closes its brackets well within them; on six or seven joints they stay open
+(about 25 s on the UR5, the brackets and boxes said), and ``certify_property1`` takes a larger budget."""
+
 
 @dataclass(frozen=True)
 class ModelEvidence:
@@ -50,10 +56,13 @@ class ModelEvidence:
             constants.
         certified: Property 1's certified brackets over the same joint box
             (:func:`assc_verify.certify.property1.certify_property1`), or None where not certified.
+        uncertified: why Property 1 was not certified where it was asked for (a model with an operation that has
+            no interval form), else "".
     """
 
     crosscheck: CrossCheckResult
     certified: Any = None
+    uncertified: str = ""
 
 
 def realised_model(inputs: Inputs | None = None) -> Any:
@@ -68,7 +77,8 @@ def evidence(
     inputs: Inputs | None = None, robot: Any = None, *, seed: int = 0, samples: int = 1000, certify: bool = False
 ) -> ModelEvidence:
     """Cross-check the robot's closed form at ``samples`` seeded states of the joint box (and certify Property 1
-    with ``certify``).
+    with ``certify``: to :data:`CERTIFY_RTOL` on the paper's robot, within :data:`OTHER_ROBOT_BOXES` on another;
+    a model with an operation that has no interval form is not certified, and ``uncertified`` says why).
 
     Args:
         inputs: the assumed values (the kappas, and without a robot the realisation).
@@ -97,11 +107,21 @@ def evidence(
 
         urdf, form = robot.rigid_body, DynamicsClosedForm(robot)
     cc = crosscheck(urdf, form, samples=samples, seed=seed)
-    cert = None
-    if certify:
-        from assc_verify.certify.property1 import certify_property1
+    if not certify:
+        return ModelEvidence(cc)
+    from assc_verify.certify.property1 import certify_property1
 
-        cert = certify_property1(robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, coriolis_boxes=CORIOLIS_BOXES)
+    if isinstance(form, Eq18Model):
+        return ModelEvidence(
+            cc, certify_property1(robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, coriolis_boxes=CORIOLIS_BOXES)
+        )
+    boxes, coriolis = OTHER_ROBOT_BOXES
+    try:
+        cert = certify_property1(
+            robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, max_boxes=boxes, coriolis_boxes=coriolis
+        )
+    except OptionError as exc:  # an operation of the robot's model without an interval form: said, not raised
+        return ModelEvidence(cc, None, f"{exc.reason}")
     return ModelEvidence(cc, cert)
 
 
@@ -222,7 +242,7 @@ class ModelStudy:
     """What the report's model section shows: the claims' Evidence and what it draws and tabulates.
 
     Attributes:
-        evidence: the model claims' evidence (cross-check and, on the paper's robot, certified Property 1).
+        evidence: the model claims' evidence (cross-check and certified Property 1).
         params: eq. (18)'s table checked (None on another robot).
         skew_path: dM/dt - 2C along a path (:func:`assc_verify.robots.scorbot.eq18_check.skew_along_path`).
         landscape: the eigenvalues of M over (q2, q3) (:func:`assc_verify.robots.scorbot.bounds.eigen_landscape`).
@@ -243,9 +263,9 @@ def measure(robot: Any, *, samples: int, seed: int = 0, progress: Any = None) ->
 
     On the paper's robot (eq. (18), its plug-in's closed form): Property 1 certified, the skew-symmetry along a
     path, M's eigenvalue landscape over (q2, q3), the links realised from the kappas and MuJoCo on the library's
-    robots.  On any other robot: the same claims asked of its own dynamics model (not certified: the certified
-    Property 1 of an n-joint URDF model is the paper's robot's extra), and MuJoCo on the robot itself; ``params``,
-    ``skew_path`` and ``landscape`` are then None and ``links`` empty.
+    robots.  On any other robot: the same claims asked of its own dynamics model, Property 1 certified within the
+    box budgets of :data:`OTHER_ROBOT_BOXES`, and MuJoCo on the robot itself; ``params``, ``skew_path`` and
+    ``landscape`` are then None and ``links`` empty.
     """
     from assc_verify.robots.scorbot.bounds import eigen_landscape
     from assc_verify.robots.scorbot.dynamics import PaperDynamics
@@ -255,8 +275,13 @@ def measure(robot: Any, *, samples: int, seed: int = 0, progress: Any = None) ->
 
     say = progress or (lambda _msg: None)
     if not isinstance(robot.dynamics, PaperDynamics):
-        say(f"  {robot.name}: its dynamics model against the URDF (Pinocchio) at {samples} samples, exact derivatives")
-        ev = evidence(None, robot, samples=samples, seed=seed)
+        boxes, coriolis = OTHER_ROBOT_BOXES
+        say(
+            f"  {robot.name}: its dynamics model against the URDF (Pinocchio) at {samples} samples, exact "
+            f"derivatives; Property 1 certified (branch and bound, up to {boxes} boxes per constant, {coriolis} "
+            "for c_C)"
+        )
+        ev = evidence(None, robot, samples=samples, seed=seed, certify=True)
         say("  MuJoCo as a third engine (when installed)")
         return ModelStudy(ev, None, None, None, (), mujoco_checks(robot, seed, names=(robot.name,)))
     params = paper_params(robot)  # the paper's robot: eq. (18) with its parameter table

@@ -57,7 +57,6 @@ def model_section(ctx: ReportContext, study: Any) -> Section:
         for n, t in cc.terms.items()
     ]
     p1 = cc.property1
-    none = "not certified here"
     coriolis_md = (
         ""
         if cert.c_C is None
@@ -66,28 +65,7 @@ def model_section(ctx: ReportContext, study: Any) -> Section:
         f"{cert.c_C.boxes} boxes leave a gap of {cert.c_C.gap:.0%}, the bound being first order in the joints and "
         "the angles together."
     )
-    lo_m = f">= {bound_text(cert.m_min.bound, 5, up=False)}"
-    hi_m = f"<= {bound_text(cert.m_max.bound, 5, up=True)}"
-    hi_g = f"<= {bound_text(cert.b_G.bound, 5, up=True)}"
-    p1_rows = [
-        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), lo_m, "kg m^2", fmt_angles(p1.m_min.phi)],
-        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), hi_m, "kg m^2", fmt_angles(p1.m_max.phi)],
-        [
-            "c_C = max ||C|| / ||dphi||",
-            fmt_g(p1.c_C.value, 5),
-            none if cert.c_C is None else f"<= {bound_text(cert.c_C.bound, 5, up=True)} (gap {cert.c_C.gap:.0%})",
-            "kg m^2",
-            fmt_angles(p1.c_C.phi),
-        ],
-        [
-            f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s",
-            fmt_g(p1.b_C.value, 5),
-            none,
-            "kg m^2/s",
-            fmt_angles(p1.b_C.phi),
-        ],
-        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), hi_g, "N m", fmt_angles(p1.b_G.phi)],
-    ]
+    p1_rows = property1_rows(p1, cert)
     md = f"""
 The paper's closed form (eq. 18, absolute angles phi) is compared with the rigid-body dynamics that
 Pinocchio computes from `urdf/scorbot_er.urdf` (relative joint angles q, phi = T q with phi3 = q2 + q3).
@@ -167,6 +145,53 @@ only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue z
     )
 
 
+def property1_rows(p1: Any, cert: Any) -> list[list[str]]:
+    """Property 1's table: each constant found (with where), certified from the other side where ``cert`` (a
+    :class:`~assc_verify.certify.property1.CertifiedProperty1`, or None) has it, its unit."""
+    none = "not certified here"
+
+    def certified(b: Any, up: bool, gap: bool = False) -> str:
+        if cert is None or b is None:
+            return none
+        return f"{'<=' if up else '>='} {bound_text(b.bound, 5, up=up)}" + (f" (gap {b.gap:.0%})" if gap else "")
+
+    c_C = None if cert is None else cert.c_C
+    return [
+        ["m_min = min lambda_min(M)", fmt_g(p1.m_min.value, 5), certified(cert and cert.m_min, False), "kg m^2",
+         fmt_angles(p1.m_min.phi)],
+        ["m_max = max lambda_max(M)", fmt_g(p1.m_max.value, 5), certified(cert and cert.m_max, True), "kg m^2",
+         fmt_angles(p1.m_max.phi)],
+        ["c_C = max ||C|| / ||dphi||", fmt_g(p1.c_C.value, 5), certified(c_C, True, gap=True), "kg m^2",
+         fmt_angles(p1.c_C.phi)],
+        [f"b_C = max ||C||, abs(dq_i) <= {max(p1.velocity_box):g} rad/s", fmt_g(p1.b_C.value, 5), none, "kg m^2/s",
+         fmt_angles(p1.b_C.phi)],
+        ["b_G = max ||G||", fmt_g(p1.b_G.value, 5), certified(cert and cert.b_G, True), "N m", fmt_angles(p1.b_G.phi)],
+    ]  # fmt: skip
+
+
+def _certified_paragraph(cert: Any, why_not: str) -> str:
+    """Another robot's certified Property 1 in prose: each bracket with its boxes, whether it closed, the time."""
+    if cert is None:
+        return f"Property 1 is not certified here: {why_not}." if why_not else "Property 1 is not certified here."
+    parts = []
+    for key, b in (("m_min", cert.m_min), ("m_max", cert.m_max), ("b_G", cert.b_G), ("c_C", cert.c_C)):
+        if b is None:
+            continue
+        up = b.sense == "max"  # the certified side printed outward, so that the printed bracket still holds
+        side = bound_text(b.bound, 5, up=up)
+        lo, hi = (fmt_g(b.found, 5), side) if up else (side, fmt_g(b.found, 5))
+        state = "closed" if b.converged else "budget spent"
+        parts.append(f"{key} in [{lo}, {hi}] ({b.boxes} boxes, gap {b.gap:.1%}, {state})")
+    return (
+        "**Certified from the other side.** The same branch and bound as on the paper's robot, over the joint box "
+        f"{fmt_angles(cert.q_lower)} .. {fmt_angles(cert.q_upper)} rad (interval enclosures of the robot's CasADi "
+        "model; each bracket, [certified, found] for a least value and [found, certified] for a largest, holds the "
+        "true constant): "
+        + "; ".join(parts)
+        + f"; {cert.wall_time_s:.1f} s in all. The enclosures assume, per operation met: {cert.assumptions}."
+    )
+
+
 def _mujoco_paragraph(checks: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
     """MuJoCo's M and bias forces against Pinocchio's and each robot's own model, or why not."""
     if checks is None:
@@ -219,16 +244,22 @@ def _own_model(ctx: ReportContext, study: Any) -> Section:
         [n, f"{t.max_abs_err:.2e}", f"{t.max_rel_err:.2e}", fmt_g(t.scale), "yes" if t.agree else "**no**"]
         for n, t in cc.terms.items()
     ]
+    p1_header = ["constant", "value (found)", "certified", "unit", "where (phi)"]
+    p1_table = markdown_table(p1_header, property1_rows(cc.property1, ev.certified))
     md = f"""The paper's model claims, asked of {robot.name}'s own dynamics model ({cc.extra["model"]}) against the
 rigid-body dynamics of its URDF in Pinocchio, with the same cross-check as eq. (18) on the paper's robot: at
 {cc.samples} seeded samples of its joint box (a joint without limits over one turn) and its rate limits, exact
-derivatives by CasADi's automatic differentiation of the model. Eq. (18), its parameter table, the realisation
-of the kappas and the certified Property 1 are the paper's robot's (its plug-in's); here Property 1's constants
-are the extremes over the samples ({cc.extra["property1_method"]}), which bound the true ones from inside only.
+derivatives by CasADi's automatic differentiation of the model. Eq. (18), its parameter table and the
+realisation of the kappas are the paper's robot's (its plug-in's); here Property 1's found constants are the
+extremes over the samples ({cc.extra["property1_method"]}), which bound the true ones from inside only.
 
 {markdown_table(["term", "max abs error", "max rel error", "scale", "agree"], term_rows)}
 
 ![errors]({figs["errors"]})
+
+{_certified_paragraph(ev.certified, ev.uncertified)}
+
+{p1_table}
 
 {mj_md}
 """
@@ -237,6 +268,11 @@ are the extremes over the samples ({cc.extra["property1_method"]}), which bound 
         title=f"Dynamic model of {robot.name}: its own model, Properties 1 and 2",
         claims=claims,
         markdown=md.strip() + "\n",
-        results={"crosscheck": cc.to_dict(), "mujoco": mj_results},
+        results={
+            "crosscheck": cc.to_dict(),
+            "property1_certified": None if ev.certified is None else ev.certified.to_dict(),
+            "property1_uncertified": ev.uncertified,
+            "mujoco": mj_results,
+        },
         figures=list(figs.values()),
     )
