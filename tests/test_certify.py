@@ -250,6 +250,28 @@ def test_splitting_by_smear_needs_fewer_boxes_than_by_width_and_both_hold() -> N
     assert smear.boxes < 2 * width.boxes / 3 and odd.boxes == width.boxes
 
 
+def test_a_half_keeps_its_parents_bound_and_the_trace_only_tightens() -> None:
+    """A box bound that is sound but not inclusion-isotone (the exact supremum of sin(x) on the box plus a slack
+    that grows as the box shrinks, 0.01 / width, as a centred form's can on a small box far from its midpoint's
+    value): each half keeps its parent's bound where its own is worse, so the certified bound never rises above
+    the first box's, and the trace of the bracket only tightens.  Against the closed form: every bound holds
+    sup sin = 1 on [0, 3]."""
+    from assc_verify.certify.bnb import branch_and_bound
+
+    def exact_sup(a: float, b: float) -> float:
+        return 1.0 if a <= np.pi / 2 <= b else max(np.sin(a), np.sin(b))
+
+    def box_bound(a, b):
+        return exact_sup(a[0], b[0]) + min(0.01 / max(b[0] - a[0], 1e-12), 10.0)
+
+    res = branch_and_bound(box_bound, lambda p: float(np.sin(p[0])), [0.0], [3.0], rtol=1e-6, max_boxes=200)
+    first = box_bound(np.array([0.0]), np.array([3.0]))
+    bounds = [t[3] for t in res.trace]
+    assert res.bound <= first and res.found <= 1.0 <= res.bound
+    assert all(b1 >= b2 for b1, b2 in zip(bounds, bounds[1:], strict=False)) and len(res.trace) >= 8
+    assert [t[0] for t in res.trace[:4]] == [1, 3, 5, 9] and res.trace[-1][0] == res.boxes
+
+
 def test_the_search_outside_a_ball_brackets_the_supremum_on_its_boundary() -> None:
     """Two computations of an extremum outside the unit disc in [-2, 2]^2: the closed form (the supremum of
     -(x^2 + y^2) and the infimum of x^2 + y^2 are -1 and 1, on the circle) and maximise / minimise with

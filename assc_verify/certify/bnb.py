@@ -7,7 +7,9 @@ A found maximum is a lower estimate of the true maximum; this search returns bot
 * ``bound``: the largest interval upper bound (:mod:`assc_verify.certify.interval`) over the boxes still open
   when it stops, a certified *upper* bound of the supremum.
 
-Boxes are taken best-first (largest upper bound first) and split in two along the side of the largest smear
+Boxes are taken best-first (largest upper bound first; a half keeps its parent's bound where its own is worse,
+since the parent's holds on it too: the mean-value form and the preconditioned eigenvalue bounds are not
+inclusion-isotone) and split in two along the side of the largest smear
 (|df/dx_i| bounded over the box times the side's width: the share of the enclosure's width a side can be
 charged with, from the mean-value form's Jacobian, as in Kearfott's branch and bound), or, where no Jacobian
 was enclosed, along their widest side (measured in units of the initial box's sides); a box whose upper bound
@@ -59,6 +61,8 @@ class BoundResult:
         operations: the assumptions the bound holds under: every operation of the enclosed functions and how it
             was enclosed, with the boxes on which the mean-value form was withheld for it
             (:class:`~assc_verify.certify.interval.OperationUse`).
+        trace: how the bracket closed: (boxes, wall seconds, found, bound) after 1, 2, 4, 8, ... boxes and at the
+            end (each bound certified at its time; not in :meth:`to_dict`).
     """
 
     sense: str
@@ -72,6 +76,7 @@ class BoundResult:
     wall_time_s: float
     leaves: tuple[tuple[Array, Array, float], ...] = field(default=(), repr=False, compare=False)
     operations: tuple[OperationUse, ...] = field(default=(), repr=False, compare=False)
+    trace: tuple[tuple[int, float, float, float], ...] = field(default=(), repr=False, compare=False)
 
     @property
     def assumptions(self) -> str:
@@ -239,8 +244,13 @@ def branch_and_bound(
     boxes, counter = 1, 1
     converged = False
     dropped: list[tuple[Array, Array, float]] = []
+    trace: list[tuple[int, float, float, float]] = []
+    mark = 1
     while heap:
         top = -heap[0][0]
+        if boxes >= mark:  # the bracket now: every box not in the heap is below ``best``
+            trace.append((boxes, time.perf_counter() - t0, sign * best, sign * max(top, best)))
+            mark *= 2
         if top - best <= atol or _relgap(best, top) <= rtol:
             converged = True
             break
@@ -249,7 +259,7 @@ def branch_and_bound(
             break
         if boxes >= max_boxes:
             break
-        _, _, lo, hi, smear = heapq.heappop(heap)
+        neg_parent, _, lo, hi, smear = heapq.heappop(heap)
         j = side(lo, hi, smear)
         cut = 0.5 * (lo[j] + hi[j])
         on = np.arange(n) == j
@@ -259,6 +269,7 @@ def branch_and_bound(
             if v > best:
                 best, arg = v, m
             ub, sm = bound_of(a, b)
+            ub = min(ub, -neg_parent)  # the parent's bound holds on its half too (a form need not be isotone)
             boxes += 1
             if bar is not None:
                 bar.update(1)
@@ -273,9 +284,11 @@ def branch_and_bound(
         bar.close()
     top = max(-heap[0][0] if heap else best, best)
     leaves = tuple(dropped) + tuple((a, b, -sign * nb) for nb, _, a, b, _ in heap) if keep_leaves else ()
+    wall = time.perf_counter() - t0
+    trace.append((boxes, wall, sign * best, sign * top))
     return BoundResult(
         sense, sign * best, sign * top, np.asarray(arg), _relgap(best, top), boxes, len(heap), converged,
-        time.perf_counter() - t0, leaves, operations_used(functions, since),
+        wall, leaves, operations_used(functions, since), tuple(trace),
     )  # fmt: skip
 
 

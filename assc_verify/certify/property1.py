@@ -290,7 +290,9 @@ def certify_property1(
     g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
     # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
     found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps)
-    b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300))
+    up = 1 + 4 * np.finfo(float).eps
+    trace = tuple((k, s, math.sqrt(max(f, 0.0)), math.sqrt(max(b, 0.0)) * up) for k, s, f, b in g2.trace)
+    b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300), trace=trace)
     c_C = None
     budget = max_boxes if coriolis_boxes is None else coriolis_boxes
     if budget > 0:

@@ -37,7 +37,7 @@ CORIOLIS_BOXES = 5000
 """Box budget of c_C's certified bracket (about 4 s; its gap is about a third, the bound first order)."""
 
 CERTIFY_RTOL = 0.002
-"""The relative gap at which the certified brackets of m_min, m_max and b_G stop (0.2 %: about 210, 85 and 25
+"""The relative gap at which the certified brackets of m_min, m_max and b_G stop (0.2 %: about 210, 80 and 25
 boxes on the paper's robot, a quarter of a second in all)."""
 
 OTHER_ROBOT_BOXES = (1000, 500)
