@@ -127,15 +127,12 @@ def _relgap(found: float, bound: float) -> float:
 def side_smear(e: Any, lo: Array, hi: Array, rows: Any = slice(None)) -> Callable[[], Array | None]:
     """Each side's smear over the box [lo, hi] (:mod:`assc_verify.certify.bnb`), computed when asked for (only a
     box that is split needs it): the largest over ``rows`` of |df_r/dx_i| (the enclosure ``e``'s
-    :attr:`~assc_verify.certify.interval.Enclosure.slopes`) times the side's width; None without slopes, or
-    where they are not finite or all zero."""
+    :attr:`~assc_verify.certify.interval.Enclosure.slopes`) times the side's width; None without slopes (a
+    smear that is not finite or all zero is not used either: :func:`branch_and_bound`)."""
 
     def smear() -> Array | None:
         slopes = e.slopes
-        if slopes is None:
-            return None
-        s = np.atleast_2d(np.asarray(slopes, dtype=float)[rows]).max(axis=0) * (hi - lo)
-        return s if (np.all(np.isfinite(s)) and s.max() > 0) else None
+        return None if slopes is None else np.atleast_2d(np.asarray(slopes)[rows]).max(axis=0) * (hi - lo)
 
     return smear
 

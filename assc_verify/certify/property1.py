@@ -261,23 +261,23 @@ def certify_property1(
     def matrix(x: Array) -> Array:
         return np.asarray(f_M(x)).reshape(n, n, order="F")
 
-    def eigen_bounds(a: Array, b: Array) -> tuple[float, float, Any]:
-        """(a lower bound of lambda_min, an upper bound of lambda_max) of M over the box: the better of Weyl's
-        and the preconditioned bounds on each side; and the sides' smear."""
+    def eigen_bound(a: Array, b: Array, lower: bool) -> tuple[float, None, Any]:
+        """A lower bound of lambda_min (``lower``) or an upper bound of lambda_max of M over the box, the better of
+        Weyl's and the preconditioned bound; and the sides' smear."""
         Mc, D, smear = interval_matrix(F, a, b, (n, n), symmetric=True)
         r = _frobenius_up(D)
         low, high = preconditioned_eigen_bounds(Mc, D)
-        if math.isfinite(r):
-            low, high = max(low, certified_lambda_min(Mc) - r), min(high, certified_lambda_max(Mc) + r)
-        return low, high, smear
+        if not math.isfinite(r):
+            return (low if lower else high), None, smear
+        if lower:
+            return max(low, certified_lambda_min(Mc) - r), None, smear
+        return min(high, certified_lambda_max(Mc) + r), None, smear
 
     def low_bound(a: Array, b: Array) -> tuple[float, None, Any]:
-        low, _, smear = eigen_bounds(a, b)
-        return low, None, smear
+        return eigen_bound(a, b, True)
 
     def high_bound(a: Array, b: Array) -> tuple[float, None, Any]:
-        _, high, smear = eigen_bounds(a, b)
-        return high, None, smear
+        return eigen_bound(a, b, False)
 
     m_min = branch_and_bound(
         low_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[0]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
@@ -289,8 +289,8 @@ def certify_property1(
     )  # fmt: skip
     g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
     # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
-    found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * (1 + 4 * np.finfo(float).eps)
     up = 1 + 4 * np.finfo(float).eps
+    found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * up
     trace = tuple((k, s, math.sqrt(max(f, 0.0)), math.sqrt(max(b, 0.0)) * up) for k, s, f, b in g2.trace)
     b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300), trace=trace)
     c_C = None
