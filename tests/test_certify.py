@@ -272,6 +272,20 @@ def test_a_half_keeps_its_parents_bound_and_the_trace_only_tightens() -> None:
     assert [t[0] for t in res.trace[:4]] == [1, 3, 5, 9] and res.trace[-1][0] == res.boxes
 
 
+def test_the_progress_bar_shows_the_bracket_of_the_trace(capsys) -> None:  # type: ignore[no-untyped-def]
+    """The progress bar on stderr gives the bracket as the search goes: the last one it shows is the trace's
+    last before the end (to 5 digits), and it holds the closed-form supremum of sin(x) cos(y), 1."""
+    import re
+
+    x = ca.SX.sym("x", 2)
+    res = maximise(ca.Function("f", [x], [ca.sin(x[0]) * ca.cos(x[1])]), [-2, -2], [2, 2], rtol=1e-4, progress=True)
+    shown = re.findall(r"\[([-0-9.e]+), ([-0-9.e]+)\]", capsys.readouterr().err)
+    assert shown and len(res.trace) >= 3
+    lo, hi = (float(v) for v in shown[-1])
+    _, _, found, bound = res.trace[-2]
+    assert (lo, hi) == (float(f"{found:.5g}"), float(f"{bound:.5g}")) and lo <= 1.0 <= hi
+
+
 def test_the_search_outside_a_ball_brackets_the_supremum_on_its_boundary() -> None:
     """Two computations of an extremum outside the unit disc in [-2, 2]^2: the closed form (the supremum of
     -(x^2 + y^2) and the infimum of x^2 + y^2 are -1 and 1, on the circle) and maximise / minimise with

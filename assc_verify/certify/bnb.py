@@ -248,6 +248,9 @@ def branch_and_bound(
         if boxes >= mark:  # the bracket now: every box not in the heap is below ``best``
             trace.append((boxes, time.perf_counter() - t0, sign * best, sign * max(top, best)))
             mark *= 2
+            if bar is not None:
+                lo_b, hi_b = sorted((sign * best, sign * max(top, best)))
+                bar.set_postfix_str(f"[{lo_b:.5g}, {hi_b:.5g}]", refresh=False)
         if top - best <= atol or _relgap(best, top) <= rtol:
             converged = True
             break
@@ -311,7 +314,7 @@ def maximise(
         lower, upper: the box's corners, one value per input entry.
         rtol, atol: stop at this relative or absolute gap between ``found`` and ``bound``.
         max_boxes: stop after enclosing this many boxes.
-        progress: a progress bar on stderr (boxes enclosed).
+        progress: a progress bar on stderr (boxes enclosed, and the bracket after 1, 2, 4, ... boxes).
         sense: ``"max"``, or ``"min"`` for the infimum (:func:`minimise`).
         outside: (entry k, radius r) pairs: the set searched is the part of the box where every entry k of the
             first output is >= r (outside a ball, for a norm).  A box on which an entry k is certainly below r is
