@@ -286,6 +286,33 @@ def test_the_progress_bar_shows_the_bracket_of_the_trace(capsys) -> None:  # typ
     assert (lo, hi) == (float(f"{found:.5g}"), float(f"{bound:.5g}")) and lo <= 1.0 <= hi
 
 
+def test_a_monotone_side_is_fixed_at_its_end_and_the_bracket_still_holds() -> None:
+    """Two computations of sup exp(x) + sin(3 y) over [0, 1] x [-2, 2] (e + 1, the closed form, at x = 1): the
+    branch and bound with the monotone side fixed at its end (the Jacobian's enclosure in x is positive on
+    every box) and without; both brackets hold e + 1 and the first closes the gap to 1e-6 in under half the
+    boxes.  With a condition that the end fails (sup x over [0, 2] with 2 - x >= 1 is 1, at x = 1; the face
+    x = 2 is outside the set) the bracket holds 1.  The reduction is refused for a function with a sign, where
+    it would be wrong (x - sign(x - 0.5) rises on each piece and drops by 2 at 0.5: its supremum, 1.5 as
+    x -> 0.5 from below, is not at the end x = 1, where it is 0; a dense grid's largest value is below the
+    bound)."""
+    x = ca.SX.sym("x", 2)
+    f = ca.Function("f", [x], [ca.exp(x[0]) + ca.sin(3 * x[1])])
+    exact = np.e + 1
+    fixed = maximise(f, [0, -2], [1, 2], rtol=1e-6)
+    split = maximise(f, [0, -2], [1, 2], rtol=1e-6, monotone=False)
+    for r in (fixed, split):
+        assert r.converged and r.found <= exact <= r.bound
+    assert fixed.boxes < split.boxes / 2
+    y = ca.SX.sym("y", 1)
+    capped = maximise(ca.Function("g", [y], [ca.vertcat(y[0], 2 - y[0])]), [0], [2], outside=[(1, 1.0)], rtol=1e-6)
+    assert capped.found <= 1.0 <= capped.bound and np.isfinite(capped.bound)
+    jump = ca.Function("h", [y], [y[0] - ca.sign(y[0] - 0.5)])
+    grid = np.linspace(0, 1, 100_001)
+    top = float(np.max(grid - np.sign(grid - 0.5)))
+    res = maximise(jump, [0], [1], rtol=1e-3, max_boxes=2000)
+    assert top > 1.49 and res.bound >= top
+
+
 def test_the_search_outside_a_ball_brackets_the_supremum_on_its_boundary() -> None:
     """Two computations of an extremum outside the unit disc in [-2, 2]^2: the closed form (the supremum of
     -(x^2 + y^2) and the infimum of x^2 + y^2 are -1 and 1, on the circle) and maximise / minimise with

@@ -306,6 +306,7 @@ def maximise(
     outside: Sequence[tuple[int, float]] = (),
     decide: float | None = None,
     label: str = "",
+    monotone: bool = True,
 ) -> BoundResult:
     """The supremum of entry ``index`` of ``f``'s first output over the box [lower, upper], bracketed.
 
@@ -320,6 +321,13 @@ def maximise(
             first output is >= r (outside a ball, for a norm).  A box on which an entry k is certainly below r is
             dropped; a point counts only where every entry k is certainly >= r.
         decide, label: as :func:`branch_and_bound` (the label defaults to the function's name).
+        monotone: on a box where the entry is monotone in a side (its derivative's enclosure of one sign, from the
+            mean-value form), the supremum over the box is the supremum over the face at the side's upper end
+            (lower end for a decreasing entry; the other way round for ``min``): the box's bound is also taken on
+            that face, whose midpoint is evaluated, and the side is not split.  With ``outside`` the set searched
+            is a part of the box, whose supremum is at most the box's, so the face's bound still holds (the face
+            need not meet the set; its point counts only where it does).  Only for a function without lifted
+            operations (a sign may jump where the Jacobian sees no slope).
 
     Raises:
         OptionError: a function of several inputs, an index out of range, a bad box or tolerance.
@@ -335,11 +343,46 @@ def maximise(
     hi_side = sense == "max"
     none = -np.inf if hi_side else np.inf  # the bound of a box outside the set, the value of a point outside it
 
-    def box_bound(lo: Array, hi: Array) -> tuple[float, None, Any]:
+    def face(e: Any, lo: Array, hi: Array) -> tuple[Array, Array] | None:
+        """The face of the box where the entry is largest (smallest for ``min``) along its monotone sides, or
+        None where it is monotone in none (:func:`maximise`'s ``monotone``)."""
+        # a lifted sign may jump where its Jacobian sees no slope; fmax, fmin and |.| are continuous, but only
+        # a function without a lifted operation is reduced, the plainest case to argue
+        if not monotone or e.jacobian is None or F.lifted is not None:
+            return None
+        a, b, moved = lo.copy(), hi.copy(), False
+        for i in range(lo.size):
+            if hi[i] <= lo[i]:
+                continue
+            d_lo, d_hi = bounds(e.jacobian[index][i])
+            up = d_lo >= 0 if hi_side else d_hi <= 0  # the entry is largest (smallest) at the side's upper end
+            down = d_hi <= 0 if hi_side else d_lo >= 0
+            if up or down:
+                a[i] = b[i] = hi[i] if up else lo[i]
+                moved = True
+        return (a, b) if moved else None
+
+    def box_bound(lo: Array, hi: Array) -> tuple[float, Array | None, Any]:
         e = F.enclose([(lo, hi)])
         if any(e.upper[0][k] < r for k, r in outside):
             return none, None, None
-        return (float(e.upper[0][index]) if hi_side else float(e.lower[0][index])), None, side_smear(e, lo, hi, index)
+        value = float(e.upper[0][index]) if hi_side else float(e.lower[0][index])
+        smear = side_smear(e, lo, hi, index)
+        on = face(e, lo, hi)
+        if on is None:
+            return value, None, smear
+        a, b = on
+        ef = F.enclose([(a, b)])
+        at_face = float(ef.upper[0][index]) if hi_side else float(ef.lower[0][index])
+        fixed = a == b
+        fixed &= hi > lo
+
+        def spread() -> Array | None:  # a fixed side is not split: the supremum is on its face
+            s = smear()
+            return None if s is None else np.where(fixed, 0.0, s)
+
+        tight = min(value, at_face) if hi_side else max(value, at_face)
+        return tight, 0.5 * (a + b), spread
 
     def point_value(x: Array) -> float:
         (out,) = F.program.run([[arb(float(v)) for v in x]])
