@@ -165,7 +165,8 @@ def preconditioned_eigen_bounds(Mc: Array, D: Array) -> tuple[float, float]:
     R = absX.transpose() * arb_mat(D.tolist()) * absX
     G = Xa.transpose() * Xa
     order = list(range(n))
-    splits = [[order], [[i] for i in order]] + [[order[:k], order[k:]] for k in range(1, n)]
+    # all in one block is the first bound _paired_bounds tries for the whole range, so it is not repeated here
+    splits = [[[i] for i in order]] + [[order[:k], order[k:]] for k in range(1, n)]
     low, high = -math.inf, math.inf
     for lo, hi in [_block_bounds(B, R, blocks) for blocks in splits] + [_paired_bounds(B, R)]:
         if math.isfinite(_down(lo)) and math.isfinite(_up(hi)):  # a NaN or infinite ball bounds nothing

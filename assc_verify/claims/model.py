@@ -111,17 +111,15 @@ def evidence(
         return ModelEvidence(cc)
     from assc_verify.certify.property1 import certify_property1
 
-    if isinstance(form, Eq18Model):
-        return ModelEvidence(
-            cc, certify_property1(robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, coriolis_boxes=CORIOLIS_BOXES)
-        )
-    boxes, coriolis = OTHER_ROBOT_BOXES
+    budget: dict[str, Any]
+    if isinstance(form, Eq18Model):  # the paper's robot: the default box budget, c_C's its own
+        budget = {"coriolis_boxes": CORIOLIS_BOXES}
+    else:
+        budget = dict(zip(("max_boxes", "coriolis_boxes"), OTHER_ROBOT_BOXES, strict=True))
     try:
-        cert = certify_property1(
-            robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, max_boxes=boxes, coriolis_boxes=coriolis
-        )
+        cert = certify_property1(robot, cc.q_lower, cc.q_upper, rtol=CERTIFY_RTOL, **budget)
     except OptionError as exc:  # an operation of the robot's model without an interval form: said, not raised
-        return ModelEvidence(cc, None, f"{exc.reason}")
+        return ModelEvidence(cc, None, exc.reason)
     return ModelEvidence(cc, cert)
 
 
