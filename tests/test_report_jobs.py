@@ -39,7 +39,7 @@ def _toy(job: Job, scale: int, shared: dict, progress) -> int:  # noqa: ANN001
     return scale * len(job.key) + sum(shared.values())
 
 
-JOBS = [Job("a", "A", 3.0), Job("bb", "B", 1.0), Job("ccc", "C", 2.0, needs=("a", "bb")), Job("d", "D", 5.0)]
+JOBS = [Job("a", "A", 3.0), Job("bb", "B", 1.0), Job("ccc", "C", 2.0, needs=("a", "bb")), Job("d", "D", 4.0)]
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -56,11 +56,19 @@ def test_every_job_runs_once_after_what_it_needs(workers: int) -> None:
     ends = [key for k, key, _ in events if k == "end"]
     assert sorted(starts) == sorted(ends) == ["a", "bb", "ccc", "d"]
     assert starts.index("ccc") > max(ends.index("a"), ends.index("bb"))  # waits for both
-    if workers == 1:
-        assert starts == ["d", "a", "bb", "ccc"]  # longest first among the ready ones
+    if workers == 1:  # the longest path to the end first: a (3 + ccc's 2) before d (4), though d costs more
+        assert starts == ["a", "d", "bb", "ccc"]
     for key in starts:  # per job: start, its line, end
         mine = [k for k, j, _ in events if j == key]
         assert mine == ["start", "line", "end"]
+
+
+def test_the_queue_is_ordered_by_the_longest_path_to_the_end() -> None:
+    """path_costs against the chains worked out by hand: a job's cost plus its longest chain of waiters."""
+    from assc_verify.claims.parallel import path_costs
+
+    jobs = [*JOBS, Job("e", "E", 0.5, needs=("ccc",)), Job("f", "F", 1.5, needs=("ccc", "d"))]
+    assert path_costs(jobs) == {"a": 6.5, "bb": 4.5, "ccc": 3.5, "d": 5.5, "e": 0.5, "f": 1.5}
 
 
 @pytest.mark.parametrize("workers", [1, 2])

@@ -337,21 +337,23 @@ def test_a_continuous_joint_is_a_revolute_joint_without_limits() -> None:
 
 
 def test_the_engine_is_decided_in_one_place() -> None:
-    """engine_for: the compiled engine by default and for any robot; sampled-data control or quantisation takes the
-    reference engine (the compiled one refuses them itself); an unknown name is refused with the known ones."""
+    """engine_for: the compiled engine by default and for any robot, sampled-data control included; quantisation
+    takes the reference engine (the compiled one refuses it itself); an unknown name is refused with the known
+    ones."""
     from assc_verify.robots.scorbot.robot import scorbot
     from assc_verify.simulation.compiled_engine import run_compiled
     from assc_verify.simulation.engines import engine_for
 
     plain, sampled = Scenario(duration=0.1), Scenario(duration=0.1, control_period=1e-3)
     assert engine_for(None, plain).name == "fast" and engine_for("robot", plain).name == "robot"
-    assert engine_for(None, sampled).name == "reference" and engine_for("fast", sampled).name == "reference"
-    assert engine_for(None, Scenario(duration=0.1, quantization=1e-3)).name == "reference"
+    assert engine_for(None, sampled).name == "fast" and engine_for("reference", sampled).name == "reference"
+    quantised = Scenario(duration=0.1, quantization=1e-3)
+    assert engine_for(None, quantised).name == "reference" and engine_for("fast", quantised).name == "reference"
     with pytest.raises(OptionError, match="choose one of fast, reference, robot"):
         engine_for("warp", plain)
     with pytest.raises(OptionError, match="reference engine"):
-        run_compiled(make_controller("pdg"), sampled, scorbot())
-    assert simulate("pdg", sampled, robot=scorbot()).result.engine == "reference"
+        run_compiled(make_controller("pdg"), quantised, scorbot())
+    assert simulate("pdg", sampled, robot=scorbot()).result.engine == "fast"
 
 
 @pytest.mark.parametrize(
@@ -401,7 +403,7 @@ def test_a_run_plan_resolves_every_input_once() -> None:
     assert plan("pdg", robot=resolve(library_urdf("scorbot_er.urdf"))).robot is scorbot()
     two = resolve(str(library_urdf("two_link_planar.urdf")))
     other = plan("assc", Scenario(duration=0.1, control_period=1e-3), robot=two)
-    assert other.robot.n == 2 and other.robot.task is None and other.engine.name == "reference"
+    assert other.robot.n == 2 and other.robot.task is None and other.engine.name == "fast"
     with pytest.raises(ArgumentTypeError, match="robot"):
         plan("pdg", robot=3.0)  # type: ignore[arg-type]
     with pytest.raises(OptionError, match="no_such_robot"):

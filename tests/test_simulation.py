@@ -91,12 +91,42 @@ def test_divergent_run_is_reported() -> None:
     assert bad.shape == (6 + 21,) and (not np.all(np.isfinite(bad)) or np.abs(bad[3:6]).max() > 1e3)
 
 
-def test_sampled_data_mode_runs_on_the_reference_engine() -> None:
-    with pytest.raises(OptionError, match="reference engine"):
-        run_compiled(make_controller("pdg"), Scenario(duration=0.1, control_period=1e-3), scorbot())
-    r = run_reference(make_controller("pdg"), Scenario(duration=0.2, control_period=1e-3), robot=scorbot())
-    k = np.flatnonzero(r.t <= 0.2)
-    assert np.all(np.isfinite(r.tau[k]))
+@pytest.mark.parametrize(("name", "period"), [("pdg", 1e-3), ("assc", 4e-4), ("asc", 4e-4)])
+def test_the_sampled_data_mode_on_both_engines(name: str, period: float) -> None:
+    """Two independent computations of one sampled-data run (the law at the sampling instants, its torque
+    held, the weights jumping there): the compiled engine against the reference engine (Pinocchio's ABA, the
+    NumPy law), 0.3 s with the uniform disturbance. The angles agree to 2e-5 rad and the weights to 5e-4
+    (measured 7e-6 and 1.5e-4 over 1.5 s at 0.45 ms); the torque is held: constant between two sampling
+    instants on both. ASSC's and ASC's switching term (sgn s) makes their logged torques differ by more where
+    s crosses zero, so only PD plus gravity's torque is compared (to 1e-2 N m)."""
+    c = make_controller(name)
+    sc = Scenario(duration=0.3, step=5e-5, log_interval=0.002, control_period=period)
+    fast, ref = run_compiled(c, sc, scorbot()), run_reference(c, sc, robot=scorbot())
+    assert not fast.diverged and fast.engine == "fast"
+    assert np.abs(fast.phi - ref.phi).max() < 2e-5
+    if fast.W.size:
+        assert np.abs(fast.W - ref.W).max() < 5e-4
+    if name == "pdg":
+        assert np.abs(fast.tau - ref.tau).max() < 1e-2
+    # the hold: logged every 2 ms, sampled every `period`; the torque between two instants is the first's
+    held = Scenario(duration=0.05, step=5e-5, log_interval=1e-4, control_period=4e-4)
+    tau = run_compiled(c, held, scorbot()).tau
+    blocks = tau[: 4 * (tau.shape[0] // 4)].reshape(-1, 4, tau.shape[1])
+    assert np.abs(blocks - blocks[:, :1]).max() == 0.0 and np.abs(np.diff(blocks[:, 0], axis=0)).max() > 0
+
+
+def test_the_compiled_engine_refuses_a_scenario_it_was_not_compiled_for() -> None:
+    from assc_verify.kinematics.references import reference_source
+    from assc_verify.simulation.compiled_engine import compiled_engine
+    from assc_verify.simulation.tables import initial_reference
+
+    c, sc = make_controller("pdg"), Scenario(duration=0.1, control_period=1e-3)
+    eng = compiled_engine(c, scorbot().dynamics, sc.steps_per_log)  # continuous
+    src = reference_source(scorbot(), None, "up")
+    with pytest.raises(OptionError, match="control_period"):
+        eng.run(c, sc, scorbot(), src, initial_reference(src)[:3])
+    with pytest.raises(OptionError, match="quantization"):
+        run_compiled(c, Scenario(duration=0.1, quantization=1e-3), scorbot())
 
 
 @pytest.mark.parametrize(

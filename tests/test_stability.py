@@ -183,6 +183,46 @@ def test_the_linearised_limit_on_another_robot_is_the_bisections_edge() -> None:
         spectral_radius(c, 1e-3, PaperParameters(), pts)
 
 
+def test_the_simulated_limit_on_the_compiled_engine_is_the_reference_engines() -> None:
+    """Two independent computations of the sampled-data limit on the two-link arm (ASSC with the paper's gains,
+    0.3 s): the bisection on the compiled engine, its ends confirmed on the reference engine, against the
+    bisection on the reference engine throughout. They must give the same two periods exactly (both are
+    multiples of the step)."""
+    from assc_verify.robot import load_robot
+    from assc_verify.stability.sampled import simulated_limit
+
+    from conftest import REPO
+
+    two, c = load_robot(REPO / "urdf" / "two_link_planar.urdf"), make_controller("assc")
+    kw = {"horizon": 0.3, "step": 1e-4, "max_period": 0.01, "robot": two}
+    fast = simulated_limit(c, **kw)  # type: ignore[arg-type]
+    slow = simulated_limit(c, search="reference", **kw)  # type: ignore[arg-type]
+    assert fast[2] == "compiled" and slow[2] == "reference"
+    assert fast[:2] == slow[:2] and 0 < fast[0] < fast[1] < 0.01
+
+
+def test_a_compiled_limit_the_reference_engine_does_not_confirm_is_not_kept(monkeypatch) -> None:
+    """The confirmation objects: with the compiled engine's verdicts made wrong (every period stable), its
+    bisection ends at the top, the reference engine finds that period unstable, and the limit comes from the
+    reference engine's own bisection (the same as without the fault)."""
+    from assc_verify.robot import load_robot
+    from assc_verify.stability import sampled
+
+    from conftest import REPO
+
+    two, c = load_robot(REPO / "urdf" / "two_link_planar.urdf"), make_controller("assc")
+    kw = {"horizon": 0.3, "step": 1e-4, "max_period": 0.01, "robot": two}
+    honest = sampled.simulated_limit(c, search="reference", **kw)  # type: ignore[arg-type]
+    real = sampled.stable_run
+
+    def lying(controller, period, base, e_tol, robot, engine="reference"):  # type: ignore[no-untyped-def]
+        return True if engine == "compiled" else real(controller, period, base, e_tol, robot, engine)
+
+    monkeypatch.setattr(sampled, "stable_run", lying)
+    lo, hi, search = sampled.simulated_limit(c, **kw)  # type: ignore[arg-type]
+    assert search == "reference" and (lo, hi) == honest[:2] and hi < 0.01
+
+
 def test_stability_cli_json_and_bad_input(capsys) -> None:
     import json
 

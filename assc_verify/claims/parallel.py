@@ -1,7 +1,7 @@
 """The report's independent jobs, run on the machine's cores (planned by :mod:`assc_verify.claims.plan`).
 
-A job is a section, or one of the two sampled-data bisections (ASSC and ASC: reference-engine runs, about
-a third of a serial report) that the stability section then reads instead of computing them itself.  The
+A job is a section, or one of the two sampled-data bisections (ASSC and ASC: compiled-engine runs, their ends
+rerun on the reference engine) that the stability section then reads instead of computing them itself.  The
 jobs share nothing but the output folder: each receives the options and the robot resolved once by the
 report, and returns its value.  The queue is ordered longest first (expected costs measured on a 2-core
 machine), and the stability section waits for its two bisections.
@@ -23,7 +23,7 @@ import multiprocessing
 import os
 import queue as _queue
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
@@ -103,6 +103,27 @@ def _remote(job: Job, runner: Callable[..., Any], args: tuple[Any, ...], shared:
         _send("end", job.key, "")
 
 
+def path_costs(jobs: Sequence[Job]) -> dict[str, float]:
+    """Each job's cost plus the longest chain of costs of the jobs that wait for it, directly or not (the
+    "upward rank" of list scheduling): ready jobs start in its order, so a job another waits for starts before
+    an independent one of the same cost, and the waiting job is not left for the end."""
+    waiting: dict[str, list[Job]] = {j.key: [] for j in jobs}
+    for j in jobs:
+        for n in j.needs:
+            if n in waiting:
+                waiting[n].append(j)
+    rank: dict[str, float] = {}
+
+    def of(j: Job) -> float:
+        if j.key not in rank:
+            rank[j.key] = j.cost + max((of(w) for w in waiting[j.key]), default=0.0)
+        return rank[j.key]
+
+    for j in jobs:
+        of(j)
+    return rank
+
+
 def run_jobs(
     jobs: list[Job],
     runner: Callable[..., Any],
@@ -123,7 +144,8 @@ def run_jobs(
     """
     values: dict[str, Any] = {}
     cache: dict[str, float] = {}
-    pending = sorted(jobs, key=lambda j: -j.cost)
+    rank = path_costs(jobs)
+    pending = sorted(jobs, key=lambda j: -rank[j.key])
 
     def ready() -> Job | None:
         for j in pending:

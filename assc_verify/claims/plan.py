@@ -17,21 +17,22 @@ from typing import Any
 from assc_verify.claims.parallel import Job
 
 JOB_COSTS = {
-    "simulation": 30.0,
-    "sampled.asc": 21.0,
-    "sampled.assc": 20.0,
-    "stability": 17.0,
-    "horizon": 25.0,
-    "certified": 14.0,
-    "experiment": 16.0,
-    "embedded": 13.0,
-    "parameters": 6.0,
-    "model": 8.0,
-    "trajectory": 1.0,
+    "simulation": 33.0,
+    "sampled.asc": 4.0,
+    "sampled.assc": 4.0,
+    "stability": 20.0,
+    "horizon": 7.5,
+    "certified": 12.0,
+    "experiment": 20.0,
+    "embedded": 14.0,
+    "parameters": 5.0,
+    "model": 11.0,
+    "trajectory": 1.5,
 }
-"""Rough wall time of each job on a 2-core machine with a warm cache [s], as measured when the jobs were
-split (later speed-ups shortened some; ``benchmarks/bench_report.py`` prints the current ones); they only
-order the queue, longest first."""
+"""Rough wall time of each job on a 2-core machine with a warm cache [s] (``horizon`` and ``certified`` per
+job), as ``benchmarks/bench_report.py --profile`` measured them; they only order the queue
+(:func:`~assc_verify.claims.parallel.run_jobs`: the longest path to the report's end first)."""
+
 
 Progress = Callable[[str], None]
 
@@ -93,7 +94,10 @@ def _stability(opts: Any, robot: Any, shared: dict[str, Any], say: Progress, inn
 
     limits = {c: shared[f"sampled.{c}"] for c in SAMPLED_CONTROLLERS if f"sampled.{c}" in shared} or None
     if limits is not None:
-        say("  sampled-data limit: the bisections (reference-engine runs) came from their own jobs")
+        say(
+            "  sampled-data limit: the bisections (compiled-engine runs, their ends rerun on the reference engine) "
+            "came from their own jobs"
+        )
     runs = [shared[f"horizon.{k}"] for k in opts.horizon_seeds if f"horizon.{k}" in shared]
     horizon = None
     if runs:

@@ -58,8 +58,9 @@ def evidence(
             dynamics model, along its own task); None: the paper's robot at its printed table (these claims do not
             read model.*).
         seed, examples: the searches' seed and examples per search.
-        sampled: also find the largest stable sampling period (reference-engine bisections), or take
-            ``limits`` (controller -> :class:`~assc_verify.stability.sampled.SampledLimit`) computed elsewhere.
+        sampled: also find the largest stable sampling period (compiled-engine bisections confirmed on the
+            reference engine), or take ``limits`` (controller -> :class:`~assc_verify.stability.sampled.
+            SampledLimit`) computed elsewhere.
         horizon: the weights over a long horizon (:func:`assc_verify.stability.long_horizon`), which
             ``stab.uub_practice`` reads; None leaves that claim unjudged.
         certify, certified_eps: certify the constants and the corrected bound, which ``stab.uub_certified``

@@ -214,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--sample-time",
         type=positive_float,
         default=None,
-        help="sampled-data control period [s], zero-order hold (reference engine); default continuous",
+        help="sampled-data control period [s], zero-order hold (a multiple of --step); default continuous",
     )
     m.add_argument("--log-interval", type=positive_float, default=0.01, help="logging interval [s] (default 0.01)")
     m.add_argument("--disturbance", choices=("uniform", "sine", "none"), default="uniform")

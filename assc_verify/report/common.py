@@ -39,7 +39,8 @@ class ReportOptions:
             the claims table's robustness column; without it the column says "not swept".
         batch_seeds: disturbance seeds of the seeded ASSC and ASC runs.
         stability_examples: hypothesis examples per counterexample search.
-        sampled_study: compute the sampled-data limit (reference-engine bisections).
+        sampled_study: compute the sampled-data limit (bisections on the compiled engine, confirmed on the
+            reference engine).
         horizon_study: run ASSC over a long horizon for the weights' boundedness (``stab.uub_practice``).
         horizon_duration, horizon_seeds: that horizon [s] and its disturbance seeds.
         certified_study: certify the UUB argument's constants and corrected bound (``stab.uub_certified``;

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from assc_verify.compiled import CompiledFunction, compile_function
-from assc_verify.control.closed_loop import closed_loop
+from assc_verify.control.closed_loop import acceleration, closed_loop
 from assc_verify.control.laws import Controller
 from assc_verify.control.ops import CASADI
 from assc_verify.errors import OptionError
@@ -72,7 +72,20 @@ def structure_key(controller: Controller, steps_per_log: int) -> tuple[Any, ...]
     return (type(controller), type(controller.gains), repr(controller.fuzzy), steps_per_log)
 
 
-def step_functions(controller: Controller, model: Any) -> tuple[ca.Function, ca.Function, Any, Any]:
+def held_size(n: int, n_weights: int) -> int:
+    """Entries the sampled-data mode adds to the loop's state: the held torque (n), the weights of the next
+    sampling instant, the law's logged signals at the last instant (:data:`OBS` but ``tau`` and the reference),
+    and the step count."""
+    return n + n_weights + sum(size for key, size in obs_layout(n) if key in SIGNALS) + 1
+
+
+SIGNALS = ("s", "beta", "psi_hat", "z", "dz")
+"""The law's own signals among :data:`OBS` (held between sampling instants in the sampled-data mode)."""
+
+
+def step_functions(
+    controller: Controller, model: Any, *, hold: bool = False
+) -> tuple[ca.Function, ca.Function, Any, Any]:
     """The symbolic pieces of the loop for one law on one dynamics model: (one RK4 step (X, d, P, R) -> X', the
     observed signals (X, P) -> obs, the parameter vector P, the state X).
 
@@ -80,11 +93,18 @@ def step_functions(controller: Controller, model: Any) -> tuple[ca.Function, ca.
     t_load, tau_max) and R the reference at t + h/2 and t + h (:func:`~assc_verify.simulation.tables.
     reference_step_function`).  :func:`compiled_engine` folds and compiles them; ``benchmarks/bench_engines.py``
     counts their operations.
+
+    With ``hold`` the law is sampled, as the reference engine's sampled-data mode runs it: P ends with the
+    steps per control period H, and X with :func:`held_size` entries (the held torque, the next weights, the
+    held signals, the step count k).  At a step with k a multiple of H the law is evaluated at the step's start
+    (its torque limited and held, its weights' next value W + H h dW kept); every RK4 stage of the plant sees
+    the held torque; the weights jump to the kept value at the end of the period's last step.
     """
     n = model.n
     nw = controller.weight_count(n)
     nth = len(model.nominal)
-    X = ca.SX.sym("X", 2 * n + nw + 1 + 3 * n)
+    n_held = held_size(n, nw) if hold else 0
+    X = ca.SX.sym("X", 2 * n + nw + 1 + 3 * n + n_held)
     d, h = ca.SX.sym("d", n), ca.SX.sym("h")
     g = ca.SX.sym("g", len(controller.gain_vector()))
     th_nom, th_b, th_a = ca.SX.sym("th_nom", nth), ca.SX.sym("th_b", nth), ca.SX.sym("th_a", nth)
@@ -99,7 +119,7 @@ def step_functions(controller: Controller, model: Any) -> tuple[ca.Function, ca.
     def part(v: Any, k: int) -> Any:
         return v[k * n : (k + 1) * n]
 
-    carried = tuple(part(X[n_x + 1 :], k) for k in range(3))
+    carried = tuple(part(X[n_x + 1 : n_x + 1 + 3 * n], k) for k in range(3))
     # The reference at the stage times: at t it is carried in the state from the previous step (its t + h);
     # at t + h/2 (RK4's second and third stages) and at t + h it is the table's, computed by the same
     # expressions of t and h outside the loop.
@@ -122,18 +142,46 @@ def step_functions(controller: Controller, model: Any) -> tuple[ca.Function, ca.
             plant=plant, disturbance=d, limit=tau_max,
         )  # fmt: skip
 
-    def rhs(x: Any, t: Any) -> Any:
-        return loop(x, t).rate
-
-    x_next = rk4_step(rhs, x, h, t=t)
-    P = ca.vertcat(h, g, th_nom, th_b, th_a, t_load, tau_max)
-    step = ca.Function("rk4_step", [X, d, P, R], [ca.vertcat(x_next, t + h, *reference(t + h))])
     now = loop(x, t)
-    tau, extra, ref = now.command, now.law.signals, reference(t)
-    parts = {"tau": tau, "phid": ref[0], "dphid": ref[1], "ddphid": ref[2]}
-    for key, size in obs_layout(n):
-        if key not in parts:
-            parts[key] = extra.get(key, ca.DM.zeros(size))
+    ref = reference(t)
+    signals = {key: ca.vec(ca.SX(now.law.signals.get(key, ca.DM.zeros(size)))) for key, size in obs_layout(n)}
+    tau, sig = now.command, ca.vertcat(*[signals[key] for key in SIGNALS])
+    P = ca.vertcat(h, g, th_nom, th_b, th_a, t_load, tau_max)
+    if not hold:
+
+        def rhs(x: Any, t: Any) -> Any:
+            return loop(x, t).rate
+
+        x_next = ca.vertcat(rk4_step(rhs, x, h, t=t), t + h, *reference(t + h))
+    else:
+        H = ca.SX.sym("H")
+        P = ca.vertcat(P, H)
+        held = X[n_x + 1 + 3 * n :]
+        tau_h, W_h, k = held[0:n], held[n : n + nw], held[-1]
+        sig_h = held[n + nw : -1]
+        sample = ca.fmod(k, H) == 0
+        weights = x[2 * n : n_x]
+        dW = ca.vec(now.law.weight_rate)[:nw] if nw else ca.SX(0, 1)
+        tau = ca.if_else(sample, tau, tau_h)
+        W_kept = ca.if_else(sample, weights + H * h * dW, W_h) if nw else W_h
+        sig = ca.if_else(sample, sig, sig_h)
+
+        def plant(xp: Any, t: Any) -> Any:
+            terms = tuple(ops.model(xp[0:n], xp[n:], ca.if_else(t >= t_load, th_a, th_b)))
+            return ca.vertcat(xp[n:], acceleration(ops, terms, xp[n:], tau, d))  # type: ignore[arg-type]
+
+        W_next = ca.if_else(ca.fmod(k + 1, H) == 0, W_kept, weights) if nw else weights
+        x_next = ca.vertcat(
+            rk4_step(plant, x[0 : 2 * n], h, t=t), W_next, t + h, *reference(t + h), tau, W_kept, sig, k + 1
+        )
+    step = ca.Function("rk4_step", [X, d, P, R], [x_next])
+    parts = {**signals, "tau": tau, "phid": ref[0], "dphid": ref[1], "ddphid": ref[2]}
+    if hold:
+        a = 0
+        for key, size in obs_layout(n):
+            if key in SIGNALS:
+                parts[key] = sig[a : a + size]
+                a += size
     observe = ca.Function("observe", [X, P], [ca.vertcat(*[ca.vec(ca.SX(parts[k])) for k in OBS])])
     return step, observe, P, X
 
@@ -154,13 +202,15 @@ class CompiledEngine:
     key: tuple[Any, ...]
     observe: ca.Function
     """(X, P) -> the logged signals at a state (evaluated by CasADi, for a run's last sample)."""
+    hold: bool = False
+    """Whether the law is sampled (the scenario's ``control_period``; :func:`step_functions`)."""
 
     def inputs(
         self, controller: Controller, scenario: Scenario, model: Any, reference: ReferenceSource, phi0: Array
     ) -> tuple[Array, Array]:
         """(X(0), P): the loop's state at t = 0 (phi, dphi, weights, t, the reference at t) and its parameter
         vector (step, gains, nominal theta, the plant's before and after the load change, load time, torque
-        limit); see :func:`step_functions`."""
+        limit, and in the sampled-data mode the steps per control period); see :func:`step_functions`."""
         sc = scenario
         th_b = np.asarray(model.nominal, dtype=float)
         P = np.concatenate(
@@ -176,6 +226,9 @@ class CompiledEngine:
         )
         n = self.n
         X = np.concatenate([phi0, np.zeros(n), controller.initial_weights(n), [0.0], initial_reference(reference)])
+        if self.hold:  # the held part: overwritten at the first step, a sampling instant
+            P = np.append(P, round(float(sc.control_period or 0.0) / sc.step))
+            X = np.concatenate([X, np.zeros(held_size(n, controller.weight_count(n)))])
         return X, P
 
     def run(
@@ -196,13 +249,20 @@ class CompiledEngine:
         """
         sc, n = scenario, self.n
         model = require_robot(robot).dynamics
-        if engine_key(controller, model, sc.steps_per_log) != self.key:
+        if engine_key(controller, model, sc.steps_per_log, hold=self.hold) != self.key:
             raise OptionError(
                 "controller",
                 controller.name,
-                f"this engine was compiled for {self.controller.name} on a {self.n}-joint {self.key[-1][0]} model "
+                f"this engine was compiled for {self.controller.name} on a {self.n}-joint {self.key[-2][0]} model "
                 f"with {self.steps_per_log} steps per log interval; build one with compiled_engine() for "
                 f"{controller.name} on {model.name}",
+            )
+        if (sc.control_period is not None) != self.hold:
+            raise OptionError(
+                "control_period",
+                sc.control_period,
+                "this engine was compiled for " + ("sampled-data" if self.hold else "continuous") + " control; "
+                "build one with compiled_engine(..., hold=scenario.control_period is not None)",
             )
         nw = controller.weight_count(n)
         t0 = time.perf_counter()
@@ -263,18 +323,20 @@ class CompiledEngine:
 _ENGINES: dict[tuple[Any, ...], CompiledEngine] = {}
 
 
-def engine_key(controller: Controller, model: Any, steps_per_log: int) -> tuple[Any, ...]:
-    """What a compiled loop is built from: the controller's structure (:func:`structure_key`) and the model's."""
-    return (*structure_key(controller, steps_per_log), model.structure)
+def engine_key(controller: Controller, model: Any, steps_per_log: int, *, hold: bool = False) -> tuple[Any, ...]:
+    """What a compiled loop is built from: the controller's structure (:func:`structure_key`), the model's, and
+    whether the law is sampled."""
+    return (*structure_key(controller, steps_per_log), model.structure, hold)
 
 
-def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> CompiledEngine:
-    """Build (or reuse) the compiled closed loop of a controller structure on a dynamics model's structure."""
-    key = engine_key(controller, model, steps_per_log)
+def compiled_engine(controller: Controller, model: Any, steps_per_log: int, *, hold: bool = False) -> CompiledEngine:
+    """Build (or reuse) the compiled closed loop of a controller structure on a dynamics model's structure, with
+    the law sampled (``hold``, the sampled-data mode) or continuous."""
+    key = engine_key(controller, model, steps_per_log, hold=hold)
     if key in _ENGINES:
         return _ENGINES[key]
     n = model.n
-    step, observe, P, X = step_functions(controller, model)
+    step, observe, P, X = step_functions(controller, model, hold=hold)
     # one logging interval: the signals at its start, then steps_per_log RK4 steps
     Xm, dm, Pm = ca.MX.sym("X", X.shape[0]), ca.MX.sym("d", n), ca.MX.sym("P", P.shape[0])
     Rm = ca.MX.sym("R", 6 * n, steps_per_log)
@@ -283,13 +345,13 @@ def compiled_engine(controller: Controller, model: Any, steps_per_log: int) -> C
     Xf = Xm
     for k in range(steps_per_log):
         Xf = step(Xf, dm, Pm, Rm[:, k])
-    name = f"{controller.name}_{n}dof_{model.structure[0].replace(' ', '_')}"
+    name = f"{controller.name}_{n}dof_{model.structure[0].replace(' ', '_')}" + ("_held" if hold else "")
     interval = ca.Function(f"{name}_interval_{steps_per_log}", [Xm, dm, Pm, Rm], [Xf, observe(Xm, Pm)])
     acc = interval.mapaccum(BLOCK)
     Dm, RBm = ca.MX.sym("D", n, BLOCK), ca.MX.sym("R", 6 * n, steps_per_log * BLOCK)
     Xs, Os = acc(Xm, Dm, ca.repmat(Pm, 1, BLOCK), RBm)
     block_fn = ca.Function(f"{name}_block_{steps_per_log}", [Xm, Dm, Pm, RBm], [Xs, Os])
-    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), key, observe)
+    eng = CompiledEngine(controller, n, steps_per_log, compile_function(block_fn), key, observe, hold)
     _ENGINES[key] = eng
     return eng
 
@@ -323,7 +385,8 @@ def run_compiled(
 
     Args:
         controller: its gains and initial weights are used.
-        scenario: the run (continuous control: sampled data and quantisation run on the reference engine).
+        scenario: the run (continuous control, or sampled data with its ``control_period``: the law evaluated
+            at the sampling instants and its torque held; quantisation runs on the reference engine).
         robot: a :class:`~assc_verify.robot.Robot` with a CasADi dynamics model.
         path: a periodic workspace path (default the robot's own,
             :func:`~assc_verify.kinematics.references.default_path`).
@@ -335,11 +398,9 @@ def run_compiled(
         OptionError: options only the reference engine supports.
     """
     sc, robot = scenario, require_robot(robot)
-    if sc.control_period is not None:
-        raise OptionError("control_period", sc.control_period, "sampled-data control runs on the reference engine")
     if sc.quantization is not None:
         raise OptionError("quantization", sc.quantization, "encoder quantisation runs on the reference engine")
     source = reference_source(robot, path, sc.elbow, reference)
-    eng = compiled_engine(controller, robot.dynamics, sc.steps_per_log)
+    eng = compiled_engine(controller, robot.dynamics, sc.steps_per_log, hold=sc.control_period is not None)
     phi0 = initial_angles(robot, sc, initial_reference(source)[: robot.n], q0)
     return eng.run(controller, sc, robot, source, phi0, engine=engine)

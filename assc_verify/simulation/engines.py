@@ -166,13 +166,13 @@ def get_engine(name: str) -> Engine:
 
 def engine_for(name: str | None, scenario: Scenario) -> Engine:
     """The engine a run takes, decided once: ``name`` (a key of :data:`ENGINES`), or by default the compiled
-    engine (``fast``); a scenario with sampled-data control or encoder quantisation takes the reference
-    engine instead of the compiled one, which runs continuous control only.
+    engine (``fast``), which runs continuous and sampled-data control; a scenario with encoder quantisation
+    takes the reference engine instead of the compiled one.
 
     Raises:
         OptionError: unknown name.
     """
     eng = get_engine("fast" if name is None else name)
-    if eng.name == "fast" and (scenario.control_period is not None or scenario.quantization is not None):
+    if eng.name == "fast" and scenario.quantization is not None:
         return get_engine("reference")
     return eng

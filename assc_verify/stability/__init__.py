@@ -190,7 +190,10 @@ def analyse(
         if not sampled:
             raise OptionError("limits", "given", "sampled=False leaves the sampled-data limit out")
     elif sampled:
-        say("  sampled-data limit: bisection on reference-engine runs and linearised eigenvalues (ASSC, ASC)")
+        say(
+            "  sampled-data limit: bisection on compiled-engine runs (its ends rerun on the reference engine) and "
+            "linearised eigenvalues (ASSC, ASC)"
+        )
         limits = {name: sampled_limit(name, horizon=SAMPLED_HORIZON, robot=robot) for name in SAMPLED_CONTROLLERS}
     cert = None
     if certify or certified_eps is not None:

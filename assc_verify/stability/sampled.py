@@ -5,12 +5,18 @@ dynamics model is the plant of both routes, its own joint reference gives the fr
 
 Two independent routes:
 
-* **simulation** — bisection on the control period of the reference engine's
-  sampled-data mode (law evaluated at the sampling instants, torque held,
-  weights updated there) on the paper's scenario over a short horizon.  A
-  period is stable when the run neither diverges nor ends with
-  max |e| above ``e_tol`` over its last quarter.  Periods are multiples of
-  the integration step, so the result is resolved to that step.
+* **simulation** — bisection on the control period of the sampled-data mode
+  (law evaluated at the sampling instants, torque held, weights updated there)
+  on the paper's scenario over a short horizon.  A period is stable when the
+  run neither diverges nor ends with max |e| above ``e_tol`` over its last
+  quarter.  Periods are multiples of the integration step, so the result is
+  resolved to that step.  The bisection runs on the compiled engine; its two
+  ends (the largest stable period and the next, unstable one) are then run on
+  the reference engine (Pinocchio's ABA and the NumPy law), and the result
+  stands only where the reference engine gives the same two verdicts; where it
+  does not, or the law does not compile, the bisection runs on the reference
+  engine throughout.  Every limit reported is so a boundary of the reference
+  engine's runs.
 * **linearisation** — the loop with an exact estimate (psi_hat = psi, the
   ideal the proof aims at), no switching term and no disturbance, frozen at
   a point of the reference (dphi_d = ddphi_d = 0 there): u_k = psi(x_k) + K s(x_k)
@@ -24,6 +30,7 @@ Two independent routes:
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -35,6 +42,7 @@ from assc_verify.control.laws import Controller, make_controller
 from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
 from assc_verify.robot import Robot, require_robot
+from assc_verify.simulation.compiled_engine import run_compiled
 from assc_verify.simulation.reference import run_reference
 from assc_verify.simulation.result import DivergenceError
 from assc_verify.simulation.scenario import Scenario
@@ -55,20 +63,48 @@ class SampledLimit:
     spectral_radius_at_paper_period: float
     radius_periods: tuple[float, ...] = ()
     radius_curve: tuple[float, ...] = ()
+    search: str = "reference"
+    """Where the bisection ran: ``compiled`` (its two ends confirmed on the reference engine) or ``reference``
+    (the compiled engine was not used, or its ends were not confirmed)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The sampled-data limit as results.json writes it (every field)."""
         return asdict(self)
 
 
-def _stable_run(controller: Controller, period: float, base: Scenario, e_tol: float, robot: Robot) -> bool:
+def stable_run(
+    controller: Controller, period: float, base: Scenario, e_tol: float, robot: Robot, engine: str = "reference"
+) -> bool:
+    """Whether the sampled loop at ``period`` [s] neither diverges nor ends with max |e| >= ``e_tol`` [rad] over
+    the last quarter of ``base``'s run, on the ``reference`` or the ``compiled`` engine."""
     sc = dataclasses.replace(base, control_period=period)
-    try:
-        r = run_reference(controller, sc, robot=robot)
-    except DivergenceError:
-        return False
+    if engine == "compiled":
+        r = run_compiled(controller, sc, robot)
+        if r.diverged:
+            return False
+    else:
+        try:
+            r = run_reference(controller, sc, robot=robot)
+        except DivergenceError:
+            return False
     tail = r.t >= 0.75 * sc.duration
     return bool(np.all(np.isfinite(r.e)) and np.abs(r.e[tail]).max() < e_tol)
+
+
+def _bisect(stable: Callable[[int], bool], lo: int, hi: int) -> tuple[int, int | None]:
+    """(largest stable multiple, smallest unstable one; None where ``hi`` is stable) by bisection on [lo, hi];
+    (0, lo) where ``lo`` is unstable."""
+    if not stable(lo):
+        return 0, lo
+    if stable(hi):
+        return hi, None
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if stable(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
 
 
 def simulated_limit(
@@ -79,22 +115,27 @@ def simulated_limit(
     max_period: float = 0.02,
     e_tol: float = 0.1,
     robot: Robot,
-) -> tuple[float, float]:
-    """(largest stable period, smallest unstable period) by bisection on multiples of ``step`` [s], on the
-    reference engine with ``robot``."""
+    search: str = "compiled",
+) -> tuple[float, float, str]:
+    """(largest stable period, smallest unstable period, where the bisection ran) by bisection on multiples of
+    ``step`` [s] with ``robot``: on the compiled engine (``search="compiled"``) with both ends confirmed on the
+    reference engine, else (or where they are not confirmed, or the law does not compile) on the reference
+    engine (module docstring)."""
+    from assc_verify.control.user import casadi_problem
+
     base = Scenario(duration=horizon, step=step, log_interval=0.01)
-    lo, hi = 1, int(round(max_period / step))
-    if not _stable_run(controller, lo * step, base, e_tol, robot):
-        return 0.0, lo * step
-    if _stable_run(controller, hi * step, base, e_tol, robot):
-        return hi * step, float("inf")
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if _stable_run(controller, mid * step, base, e_tol, robot):
-            lo = mid
-        else:
-            hi = mid
-    return lo * step, hi * step
+    top = int(round(max_period / step))
+
+    def verdict(engine: str) -> Callable[[int], bool]:
+        return lambda k: stable_run(controller, k * step, base, e_tol, robot, engine)
+
+    if search == "compiled" and casadi_problem(controller, robot) is None:
+        lo, hi = _bisect(verdict("compiled"), 1, top)
+        on_reference = verdict("reference")
+        if (lo == 0 or on_reference(lo)) and (hi is None or not on_reference(hi)):
+            return lo * step, (float("inf") if hi is None else hi * step), "compiled"
+    lo, hi = _bisect(verdict("reference"), 1, top)
+    return lo * step, (float("inf") if hi is None else hi * step), "reference"
 
 
 _MAPS: dict[tuple[Any, ...], ca.Function] = {}
@@ -202,12 +243,13 @@ def sampled_limit(
     """Both routes for one controller (``assc`` or ``asc``) on ``robot``."""
     robot = require_robot(robot)
     c = make_controller(name)
-    sim, unstable = simulated_limit(c, horizon=horizon, step=step, robot=robot)
+    sim, unstable, search = simulated_limit(c, horizon=horizon, step=step, robot=robot)
     lin = linearised_limit(c, robot)
     pts = reference_points(4, robot)
     rho = spectral_radius(c, paper_period, robot, pts)
     curve = tuple(spectral_radius(c, float(T), robot, pts) for T in RADIUS_PERIODS)
-    return SampledLimit(name, sim, unstable, lin, horizon, step, rho, tuple(map(float, RADIUS_PERIODS)), curve)
+    periods = tuple(map(float, RADIUS_PERIODS))
+    return SampledLimit(name, sim, unstable, lin, horizon, step, rho, periods, curve, search)
 
 
 RADIUS_PERIODS = np.geomspace(5e-5, 2e-2, 25)

@@ -72,8 +72,8 @@ def run(args: argparse.Namespace) -> int:
         why = casadi_problem(ctrl, run_plan.robot)
         fmt.note(
             f"{ctrl.name} is NumPy-only (CasADi symbols: {why}): it runs on the reference engine"
-            if why is not None and sc.control_period is None and sc.quantization is None
-            else "sampled-data control and quantisation run on the reference engine"
+            if why is not None and sc.quantization is None
+            else "encoder quantisation runs on the reference engine"
         )
     long_run = engine == "reference" or args.duration > 20 or robot is not None
     if long_run and not args.json:

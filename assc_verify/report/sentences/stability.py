@@ -3,6 +3,7 @@ whether its numbers are searched or certified (with the certificate's method, ga
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -154,7 +155,26 @@ def sampled(ev: Any, rules: ClaimRules) -> str:
             "0.01 s)"
             for k, v in s.items()
         )
-        + ". The library's simulations read 0.01 s as the logging interval of continuous-time control."
+        + ". "
+        + _where_bisected(s)
+        + "The library's simulations read 0.01 s as the logging interval of continuous-time control."
+    )
+
+
+def _where_bisected(s: dict[str, Any]) -> str:
+    """Which engine the sampled-data bisections ran on (``search`` of each limit; none before it was stored)."""
+    where = {k: v.get("search") for k, v in s.items()}
+    confirmed = [k.upper() for k, w in where.items() if w == "compiled"]
+    if not confirmed:
+        return "The bisections ran on the reference engine. " if all(w == "reference" for w in where.values()) else ""
+    ends = (
+        "each limit and the next period (unstable)"
+        if all(math.isfinite(s[k.lower()]["simulation_unstable_at"]) for k in confirmed)
+        else "each limit"
+    )
+    return (
+        f"The bisection{'s' if len(confirmed) > 1 else ''} of {' and '.join(confirmed)} ran on the compiled "
+        f"engine; {ends} were run again on the reference engine, which gave the same verdicts. "
     )
 
 
