@@ -175,6 +175,10 @@ def assert_decreases(
             b = cert.bound
             st = cert.state
             where = "" if st is None else f" at phi = {_fmt(st['phi'])} rad, dphi = {_fmt(st['dphi'])} rad/s"
+            if cert.box is not None:
+                from assc_verify.stability.candidate.certify import box_text
+
+                where += f", and > {cert.box['dVdt_lower']:.4g} on the whole box {box_text(cert.box)} (rad, rad/s)"
             raise AssertionError(
                 f"dV/dt < 0 not certified ({cert.verdict}): sup dV/dt in [{b.found:.4g}, {b.bound:.4g}] after "
                 f"{b.boxes} boxes{where}"

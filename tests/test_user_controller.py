@@ -281,6 +281,8 @@ def test_the_candidate_command_exits_0_1_and_2() -> None:
     assert wide.returncode == 1 and '"verdict": "undecided"' in wide.stdout, wide.stderr
     bad = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:potential_only", *tail, "--json")
     assert bad.returncode == 1 and '"decreases": false' in bad.stdout
+    refuted = run("--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:potential_only", *tail, "--certify", "--boxes", "500")
+    assert refuted.returncode == 1 and "> 0 on the whole box phi1 in [" in refuted.stdout, refuted.stderr
     for extra in (
         ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:nope", *tail],
         ["--lyapunov", f"{EXAMPLES / 'lyapunov.py'}:energy", "--robot", urdf, "--setpoint", "1,2,3"],
@@ -348,12 +350,36 @@ def test_the_certificate_proves_the_energy_decreases_outside_a_ball_of_rates(phi
     assert cert.to_dict()["sup_dVdt"]["bound"] == b.bound
 
 
+def test_a_refuting_box_is_found_only_where_the_function_is_certainly_positive() -> None:
+    """refuting_box fed points where no box can refute objects: f(x, y) = x at x = 0 (every box around it holds
+    x < 0), and at x = 0.5 under a condition y >= 0.9 that a box around y = 0 cannot meet; at x = 0.5 alone it
+    returns a box inside the domain whose certified lower bound is its own lower x to 1e-8 (f is exact there)."""
+    import casadi as ca
+
+    from assc_verify.certify.interval import IntervalFunction
+    from assc_verify.stability.candidate.certify import refuting_box
+
+    z = ca.SX.sym("z", 2)
+    F = IntervalFunction(ca.Function("f", [z], [ca.vertcat(z[0], z[1])]))
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    assert refuting_box(F, [0.0, 0.0], lo, hi, []) is None
+    assert refuting_box(F, [0.5, 0.0], lo, hi, [(1, 0.9)]) is None
+    found = refuting_box(F, [0.5, 0.0], lo, hi, [])
+    assert found is not None
+    b_lo, b_hi, low = found
+    assert np.all(lo <= b_lo) and np.all(b_hi <= hi) and b_lo[0] > 0 and b_lo[0] < 0.5 < b_hi[0]
+    # a ball's radius has a 30-bit mantissa in Arb: the bound sits below the exact lower x by about 1e-9 of it
+    assert low <= b_lo[0] and low == pytest.approx(b_lo[0], rel=1e-8)
+
+
 def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_cannot() -> None:
     """The checker fed wrong candidates objects.  (1) Kp |e|^2 / 2 alone over the joint box: a state where dV/dt
     > 0 on arb balls, and there the closed form -Kp e^T dq agrees with the certified value to 1e-9.  (2) The energy
     over a region holding dq = 0, where dV/dt = 0: never "decreases" (the bound stays >= 0).  (3) A law written in
     NumPy only is refused by name, and so is ASSC, whose fuzzy gain is a table lookup without an interval form."""
     from assc_verify.stability.candidate import Region, certify_decrease, load_candidate
+    from assc_verify.stability.candidate.certify import box_text
+    from assc_verify.stability.candidate.search import derivative_function
 
     arm = _two_link()
     law = load_controller(f"{EXAMPLES / 'pd_gravity.py'}:pd_gravity", arm)
@@ -365,6 +391,18 @@ def test_the_certificate_refutes_the_potential_alone_and_does_not_prove_what_it_
     e = np.array(SETPOINT) - np.array(st["phi"])
     assert st["dVdt"] > 0 and st["dVdt"] == pytest.approx(-20.0 * float(e @ np.array(st["dphi"])), rel=1e-9)
     assert np.all(np.abs(st["dphi"]) <= 2.0) and np.all(np.abs(st["phi"]) <= np.pi)
+    # the refutation is a box too: dV/dt certified > 0 on all of it (arb balls), against CasADi's dV/dt at 2,000
+    # random states of the box (double precision): every one at least the certified lower bound, to 1e-12
+    box = cert.box
+    assert box is not None and box["dVdt_lower"] > 0 and cert.to_dict()["box"] == box
+    assert box_text(box).startswith("phi1 in [") and "dphi2 in [" in box_text(box)
+    lo, hi = (np.array(box[k]["phi"] + box[k]["dphi"]) for k in ("lower", "upper"))
+    assert np.all(lo <= np.array(st["phi"] + st["dphi"])) and np.all(np.array(st["phi"] + st["dphi"]) <= hi)
+    assert np.all(hi - lo > 0) and np.all(np.abs(lo[2:]) <= 2.0) and np.all(np.abs(hi[2:]) <= 2.0)
+    fn = derivative_function(law, load_candidate(f"{EXAMPLES / 'lyapunov.py'}:potential_only"), arm, SETPOINT)
+    x = np.random.default_rng(5).uniform(lo, hi, (2000, 4))
+    dV = np.asarray(fn.map(2000)(0.0, x[:, :2].T, x[:, 2:].T, np.zeros((0, 2000)))[1]).ravel()
+    assert dV.min() >= box["dVdt_lower"] * (1 - 1e-12)
     energy = load_candidate(f"{EXAMPLES / 'lyapunov.py'}:energy")
     held = certify_decrease(law, energy, arm, _energy_region((0.5, 0.3), 0.0), setpoint=SETPOINT, max_boxes=3000)
     assert held.verdict == "undecided" and held.bound.bound >= 0 and not held.bound.converged

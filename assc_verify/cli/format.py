@@ -253,6 +253,11 @@ def candidate(d: dict[str, Any], robot: Any) -> None:
             f"certified: dV/dt >= {st['dVdt']:.5g} > 0 at phi = {fmt_phi(st['phi'])} rad, "
             f"dphi = {fmt_phi(st['dphi'])} rad/s; {bracket}"
         )
+        box = cert.get("box")
+        if box is not None:
+            from assc_verify.stability.candidate.certify import box_text
+
+            print(f"certified: dV/dt >= {box['dVdt_lower']:.5g} > 0 on the whole box {box_text(box)} (rad, rad/s)")
     elif b["converged"]:
         print(
             f"not certified: {bracket}: the supremum is 0 to the bracket's width, so dV/dt < 0 cannot be shown on "

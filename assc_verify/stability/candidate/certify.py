@@ -35,6 +35,10 @@ class CertifiedDecrease:
         controller, candidate: names.
         best: the state of ``found`` (the largest certified value at a point of the region), as ``state``; None
             when no evaluated point lay certainly inside the region.
+        box: with ``"increases"``, a box around ``state`` that lies certainly inside the region and on which
+            dV/dt > 0 at every state (:func:`refuting_box`): ``lower`` and ``upper`` (t, phi, dphi, W, as
+            ``state``) and ``dVdt_lower``, the certified lower bound of dV/dt over it; None where no such box was
+            found (the point alone is then the refutation).
     """
 
     verdict: str
@@ -45,6 +49,7 @@ class CertifiedDecrease:
     controller: str
     candidate: str
     best: dict[str, Any] | None = None
+    box: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The certificate as ``stability --json`` writes it (infinite bounds as None)."""
@@ -63,7 +68,49 @@ class CertifiedDecrease:
             "controller": self.controller,
             "candidate": self.candidate,
             "best": self.best,
+            "box": self.box,
         }
+
+
+def box_text(box: dict[str, Any]) -> str:
+    """A refuting box (:attr:`CertifiedDecrease.box`) in words: each joint's angle and rate range [rad, rad/s]
+    (and t's and the weights' where the box gives them a width)."""
+    lo, hi = box["lower"], box["upper"]
+    parts = [
+        f"{name}{i + 1} in [{a:.5g}, {b:.5g}]"
+        for key, name in (("phi", "phi"), ("dphi", "dphi"), ("W", "W"))
+        for i, (a, b) in enumerate(zip(lo[key], hi[key], strict=True))
+        if key != "W" or b > a
+    ]
+    if hi["t"] > lo["t"]:
+        parts.insert(0, f"t in [{lo['t']:.5g}, {hi['t']:.5g}] s")
+    return ", ".join(parts)
+
+
+REFUTING_WIDTH = 0.05
+"""The first box :func:`refuting_box` tries: half-widths of this share of each side of the region's box."""
+
+
+def refuting_box(
+    F: Any, point: Any, lo: Any, hi: Any, conditions: Any, *, tries: int = 30
+) -> tuple[Any, Any, float] | None:
+    """(lower, upper, certified lower bound of dV/dt) of a box around ``point`` inside [lo, hi] on which dV/dt
+    (the first output of ``F``) is certainly > 0 and every region condition (entry k >= r) certainly holds, on
+    arb balls; or None.
+
+    The box starts at half-widths of :data:`REFUTING_WIDTH` times each side and is halved until the enclosure
+    (natural and mean-value forms, intersected) proves both, ``tries`` times at most.
+    """
+    point, lo, hi = (np.asarray(v, dtype=float) for v in (point, lo, hi))
+    half = REFUTING_WIDTH * (hi - lo)
+    for _ in range(tries):
+        b_lo, b_hi = np.maximum(lo, point - half), np.minimum(hi, point + half)
+        e = F.enclose([(b_lo, b_hi)])
+        low = e.lower[0]
+        if low[0] > 0 and all(low[k] >= r for k, r in conditions):
+            return b_lo, b_hi, float(low[0])
+        half = 0.5 * half
+    return None
 
 
 def _finite_at_samples(fn: Any, region: Region, n: int, nw: int, who: str, law: str, samples: int = 64) -> None:
@@ -180,4 +227,17 @@ def certify_decrease(
         }  # fmt: skip
     verdict = "decreases" if res.bound < 0 else ("increases" if res.found > 0 else "undecided")
     state = best if verdict == "increases" else None
-    return CertifiedDecrease(verdict, res, tuple(names[k] for k in used), fixed, state, controller.name, who, best)
+    box = None
+    if state is not None:
+        found = refuting_box(F, res.argbest, lo[used], hi[used], conditions)
+        if found is not None:
+            sides = []
+            for side in found[:2]:
+                p = dict(zip([names[k] for k in used], side.tolist(), strict=True))
+                vec = [p.get(nm, fixed.get(nm)) for nm in names]
+                sides.append(
+                    {"t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :]}
+                )
+            box = {"lower": sides[0], "upper": sides[1], "dVdt_lower": found[2]}
+    coords = tuple(names[k] for k in used)
+    return CertifiedDecrease(verdict, res, coords, fixed, state, controller.name, who, best, box)
