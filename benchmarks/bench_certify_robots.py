@@ -5,6 +5,7 @@ their joint boxes (each range cut to one turn), through the same code as the pap
     python benchmarks/bench_certify_robots.py [--robots ur5,panda] [--boxes 5000] [--plot gap.png]
 
 Prints the machine's size and load, then, per robot and constant, [found, certified], the relative gap, the boxes,
+c_C's two searches apart (over the joints and the sphere of rates, and over the joints alone: the unfolding),
 whether it reached the 1 % gap and the time, and how the bracket closed (the certified bound after 1, 2, 4, ...
 boxes, with the seconds); and the paper's robot for comparison.  A certified m_min below zero means that the
 budget did not even prove M positive definite over the box.  ``--plot`` draws the relative gap against the boxes,
@@ -38,10 +39,13 @@ def main() -> None:
         t0 = time.perf_counter()
         cert = certify_property1(robot, lo, hi, max_boxes=args.boxes)
         print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s")
-        for key, unit in (("m_min", "kg m^2"), ("m_max", "kg m^2"), ("c_C", "kg m^2"), ("b_G", "N m")):
+        rows = ("m_min", "m_max", "c_C", "c_C_sphere", "c_C_unfolded", "b_G")
+        for key, unit in zip(rows, ("kg m^2",) * 5 + ("N m",), strict=True):
             b = getattr(cert, key)
+            if b is None:
+                continue
             print(
-                f"  {key:5} [found {b.found:.4g}, certified {b.bound:.4g}] {unit}: gap {b.gap:.1%}, {b.boxes} boxes, "
+                f"  {key:12} [found {b.found:.4g}, certified {b.bound:.4g}] {unit}: gap {b.gap:.1%}, {b.boxes} boxes, "
                 f"{'converged' if b.converged else 'budget spent'}, {b.wall_time_s:.1f} s"
             )
             print("        certified after " + ", ".join(f"{k}: {c:.4g} ({t:.1f} s)" for k, t, _f, c in b.trace))

@@ -377,6 +377,63 @@ def test_certified_property1_brackets_the_grid_and_ipopt_values_of_the_paper() -
     assert cert.m_min.bound > 0  # M is proven positive definite over the whole box
 
 
+def test_the_unfolding_bounds_c_c_over_the_joints_alone() -> None:
+    """c_C's bound without the sphere's angles, ||C(phi, u)|| <= ||[C(phi, e_1) ... C(phi, e_n)]||_2, on eq. (18)
+    over the manual's joint box, against samples (two computations: the certified bound in arb balls, LAPACK's
+    singular values in doubles).  (1) The identity it rests on, C(phi, u) = sum_k u_k C(phi, e_k), at 200 random
+    states to 1e-12 of C's scale.  (2) ||C(phi, u)||_2 at 20,000 random angles and unit rates, and ||U(phi)||_2
+    at 2,000 angles, each at most the certified bound.  (3) The bound is within 0.2 % of the unfolding's found
+    value (about 1,200 boxes), below the sphere search's own bound, and c_C's bracket keeps the sphere's found
+    value with it; the grid's searched c_C lies inside."""
+    from assc_verify.certify.property1 import certify_property1, coriolis_unfolding
+    from assc_verify.robots.scorbot.bounds import property1_bounds
+    from assc_verify.robots.scorbot.params import JointLimits
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    robot, lim = scorbot(), JointLimits()
+    n, T = robot.n, robot.angle_map.T
+    cert = certify_property1(robot, lim.lower, lim.upper, rtol=0.002, max_boxes=300, coriolis_boxes=2000)
+    c, u, sphere = cert.c_C, cert.c_C_unfolded, cert.c_C_sphere
+    assert c is not None and u is not None and sphere is not None
+    assert u.converged and u.gap <= 0.002 and u.bound < sphere.bound and c.bound == u.bound
+    assert c.found == sphere.found and c.found <= c.bound and property1_bounds().c_C.value <= c.bound
+    rng = np.random.default_rng(8)
+    q = rng.uniform(lim.lower, lim.upper, (20_000, n))
+    rates = rng.normal(size=(20_000, n))
+    rates /= np.linalg.norm(rates, axis=1, keepdims=True)
+    phi, v = ca.SX.sym("phi", n), ca.SX.sym("v", n)
+    theta = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
+    f_C = ca.Function("C", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C]).map(20_000)
+    Cs = np.asarray(f_C((q @ T.T).T, rates.T)).reshape(n, 20_000, n).transpose(1, 0, 2)  # (samples, rows, cols)
+    assert np.linalg.norm(Cs, ord=2, axis=(1, 2)).max() <= c.bound
+    f1 = ca.Function("C1", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C])
+    for i in range(200):
+        ph = T @ q[i]
+        whole = np.asarray(f1(ph, rates[i]))
+        parts = sum(rates[i, k] * np.asarray(f1(ph, np.eye(n)[k])) for k in range(n))
+        assert np.abs(whole - parts).max() <= 1e-12 * max(np.abs(whole).max(), 1e-3)
+    f_U = coriolis_unfolding(robot)
+    for i in range(2000):
+        U = np.asarray(f_U(q[i])).reshape(n, n * n, order="F")
+        assert np.linalg.svd(U, compute_uv=False)[0] <= u.bound
+
+
+def test_the_unfolding_is_refused_for_a_c_that_is_not_linear_in_the_rate() -> None:
+    """linear_in_rate fed C's that are not linear objects: diag(v^2) and diag(v + 1); diag(sin(phi) v) passes, and
+    so does eq. (18)'s C."""
+    from assc_verify.certify.property1 import linear_in_rate
+    from assc_verify.robots.scorbot.robot import scorbot
+
+    p, v = ca.SX.sym("p", 2), ca.SX.sym("v", 2)
+    assert not linear_in_rate(ca.Function("C", [p, v], [ca.diag(v * v)]))
+    assert not linear_in_rate(ca.Function("C", [p, v], [ca.diag(v + 1)]))
+    assert linear_in_rate(ca.Function("C", [p, v], [ca.diag(ca.sin(p) * v)]))
+    r = scorbot()
+    phi, w = ca.SX.sym("phi", 3), ca.SX.sym("w", 3)
+    theta = ca.DM(np.asarray(r.dynamics.nominal, dtype=float))
+    assert linear_in_rate(ca.Function("C", [phi, w], [r.dynamics.casadi_terms(phi, w, theta).C]))
+
+
 def test_the_certified_eigenvalue_bounds_hold_and_object_to_an_indefinite_matrix() -> None:
     """certified_lambda_min and _max against LAPACK on 300 random symmetric matrices (bounds on the right side,
     within 1e-12 of the matrix's scale); the positive-definiteness test refuses a matrix with a negative

@@ -316,6 +316,12 @@ def test_the_evidence_says_which_numbers_are_certified_and_which_searched(report
     assert f"||G|| <= {bound_text(cert['b_G']['bound'], 5, up=True)} N m" in ev["model.property1_G"]
     assert "branch and bound on interval enclosures, gap" in ev["model.property1_G"]
     assert f"c_C <= {bound_text(cert['c_C']['bound'], 5, up=True)} kg m^2" in ev["model.property1_C"]
+    # c_C's two searches: the bracket keeps the sphere's found value and the smaller of the two bounds, which the
+    # model section prints outward
+    sphere, unfolded = cert["c_C_sphere"], cert["c_C_unfolded"]
+    assert cert["c_C"]["found"] == sphere["found"] and cert["c_C"]["bound"] == min(sphere["bound"], unfolded["bound"])
+    md = summary.report_md.read_text()
+    assert f"certified <= {bound_text(unfolded['bound'], 5, up=True)} in {unfolded['boxes']} boxes" in md
     assert "b_C is searched, not certified" in ev["model.property1_C"]
     u = d["sections"]["stability"]["certified"]
     eps = f"eps_m certified in [{u['eps_m']['found']:.5g}, {bound_text(u['eps_m']['bound'], 5, up=True)}] N m"

@@ -16,11 +16,21 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
   scalar ||G||^2.
 
 * **c_C**: the largest ||C(phi, u)||_2 over the joint box and the unit sphere of rates u (C is linear in the
-  rate, so ||C(phi, dphi)|| <= c_C ||dphi||).  The rate is u(a) of n - 1 hyperspherical angles in [0, pi]
-  (:func:`rate_sphere`), and each box's bound is Weyl's on the interval matrix of C, sigma_max(C_c) +
-  ||D||_2, both certified through the symmetric embedding [[0, A], [A^T, 0]] (D is nonnegative).  Its
-  bracket closes slowly: the box is 2n - 1 dimensional and the bound first order, so on the paper's robot it
-  is about 34 % wide after 5,000 boxes.
+  rate, so ||C(phi, dphi)|| <= c_C ||dphi||).  Two searches, each box's bound Weyl's on an interval matrix,
+  sigma_max(A_c) + ||D||_2, both certified through the symmetric embedding [[0, A], [A^T, 0]] (D is
+  nonnegative):
+
+  - over the joints and the sphere, the rate u(a) of n - 1 hyperspherical angles in [0, pi]
+    (:func:`rate_sphere`).  Its points give ``found``; its bound closes slowly (the box is 2n - 1 dimensional
+    and the bound first order: on the paper's robot about 34 % wide after 5,000 boxes);
+  - over the joints alone, without the sphere's angles (:func:`coriolis_unfolding`): for unit u and x,
+    C(phi, u) x = sum_k u_k C(phi, e_k) x = U(phi) (u kron x) with U = [C(phi, e_1) ... C(phi, e_n)] (n x n^2)
+    and ||u kron x|| = 1, so ||C(phi, u)||_2 <= ||U(phi)||_2.  The bound of max ||U||_2 over the joints is
+    certified in an n-dimensional search (on the paper's robot to 0.2 % in about 1,200 boxes); it is an upper
+    bound of c_C, not its value (||U||_2 exceeds c_C where no unit u kron x is U's top singular vector).
+
+  c_C's certified bound is the smaller of the two.  The second needs C linear in the rate, which is checked on
+  the model's expression (:func:`linear_in_rate`); a model whose C is not keeps the first alone.
 
 Joints a function does not depend on (CasADi's structural dependency; eq. (18) has no phi1) are held at the
 middle of their range, so that the search splits only the others; of those, each box is split along the joint
@@ -83,10 +93,17 @@ class CertifiedProperty1:
     wall_time_s: float
     c_C: BoundResult | None = None
     assumed: tuple[str, ...] = ()
+    c_C_sphere: BoundResult | None = None
+    """c_C's search over the joints and the unit sphere of rates (module docstring), which gives its found value;
+    None where c_C was not asked for."""
+    c_C_unfolded: BoundResult | None = None
+    """The search of max ||U(phi)||_2 over the joints alone (module docstring), whose bound bounds c_C; None
+    where c_C was not asked for."""
 
     def bounds(self) -> list[BoundResult]:
-        """Every bracket of the certificate (c_C's where it was asked for)."""
-        return [self.m_min, self.m_max, self.b_G] + ([] if self.c_C is None else [self.c_C])
+        """Every bracket of the certificate (c_C's two searches where it was asked for)."""
+        extra = [r for r in (self.c_C_sphere, self.c_C_unfolded) if r is not None]
+        return [self.m_min, self.m_max, self.b_G, *extra]
 
     @property
     def assumptions(self) -> str:
@@ -100,6 +117,8 @@ class CertifiedProperty1:
             "m_max": self.m_max.to_dict(),
             "b_G": self.b_G.to_dict(),
             "c_C": None if self.c_C is None else self.c_C.to_dict(),
+            "c_C_sphere": None if self.c_C_sphere is None else self.c_C_sphere.to_dict(),
+            "c_C_unfolded": None if self.c_C_unfolded is None else self.c_C_unfolded.to_dict(),
             "q_lower": self.q_lower,
             "q_upper": self.q_upper,
             "assumed": list(self.assumed),
@@ -173,6 +192,58 @@ def coriolis_function(robot: Robot) -> ca.Function:
     u = rate_sphere(n, y[n:]) if n > 1 else ca.SX(1)
     C = model.casadi_terms(phi, u, ca.DM(np.asarray(model.nominal, dtype=float))).C
     return ca.Function("C_unit_rate", [y], [ca.vec(C)])
+
+
+def coriolis_unfolding(robot: Robot) -> ca.Function:
+    """U(q) = [C(phi(q), e_1) ... C(phi(q), e_n)], the n x n^2 unfolding of C's tensor (entries, column-major),
+    as an SX function of the joint angles: ||C(phi, u)||_2 <= ||U||_2 for every unit rate u (module
+    docstring)."""
+    model, n = robot.dynamics, robot.n
+    q = ca.SX.sym("q", n)
+    phi = ca.mtimes(ca.DM(robot.angle_map.T), q)
+    theta = ca.DM(np.asarray(model.nominal, dtype=float))
+    U = ca.horzcat(*[model.casadi_terms(phi, ca.DM(np.eye(n)[:, k]), theta).C for k in range(n)])
+    return ca.Function("C_unfolded", [q], [ca.vec(U)])
+
+
+def linear_in_rate(C: ca.Function) -> bool:
+    """Whether C(phi, v) (an SX function of the angles and the rate) is linear in the rate, structurally: C(phi, 0)
+    is structurally zero and dC/dv does not depend on v (CasADi's dependency).  The unfolding bound
+    (:func:`coriolis_unfolding`) holds only then; a model whose C fails this keeps the sphere's search alone."""
+    phi, v = ca.SX.sym("phi", C.nnz_in(0)), ca.SX.sym("v", C.nnz_in(1))
+    out = ca.vec(C(phi, v))
+    at_rest = ca.substitute(out, v, ca.SX.zeros(v.shape[0]))
+    zero = all(ca.SX(at_rest[k]).is_zero() for k in range(at_rest.shape[0]))
+    return bool(zero and not ca.depends_on(ca.jacobian(out, v), v))
+
+
+def _sigma_search(
+    f: ca.Function,
+    lo: Array,
+    hi: Array,
+    shape: tuple[int, int],
+    *,
+    rtol: float,
+    budget: int,
+    progress: bool,
+    label: str,
+) -> BoundResult:
+    """The bracket of the largest singular value of the matrix function f (entries, column-major) over [lo, hi]:
+    each box bounded by Weyl's inequality on its interval matrix, each point by LAPACK's SVD."""  # fmt: skip
+    Fi = IntervalFunction(f)
+
+    def sigma_bound(a: Array, b: Array) -> tuple[float, None, Any]:
+        Ac, D, smear = interval_matrix(Fi, a, b, shape)
+        if not np.all(np.isfinite(D)):
+            return math.inf, None, None
+        return math.nextafter(certified_sigma_max(Ac) + certified_sigma_max(D), math.inf), None, smear
+
+    def sigma(x: Array) -> float:
+        return float(np.linalg.svd(np.asarray(f(x)).reshape(shape, order="F"), compute_uv=False)[0])
+
+    return branch_and_bound(
+        sigma_bound, sigma, lo, hi, rtol=rtol, max_boxes=budget, progress=progress, label=label, functions=[Fi]
+    )
 
 
 TURN = 2 * math.pi
@@ -293,31 +364,26 @@ def certify_property1(
     found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * up
     trace = tuple((k, s, math.sqrt(max(f, 0.0)), math.sqrt(max(b, 0.0)) * up) for k, s, f, b in g2.trace)
     b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300), trace=trace)
-    c_C = None
+    c_C = sphere = unfolded = None
     budget = max_boxes if coriolis_boxes is None else coriolis_boxes
     if budget > 0:
         f_C = coriolis_function(robot)
-        FC = IntervalFunction(f_C)
         lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
-
-        def sigma_bound(a: Array, b: Array) -> tuple[float, None, Any]:
-            Cc, D, smear = interval_matrix(FC, a, b, (n, n))
-            if not np.all(np.isfinite(D)):
-                return math.inf, None, None
-            return math.nextafter(certified_sigma_max(Cc) + certified_sigma_max(D), math.inf), None, smear
-
-        def sigma(x: Array) -> float:
-            return float(np.linalg.svd(np.asarray(f_C(x)).reshape(n, n, order="F"), compute_uv=False)[0])
-
-        c_C = branch_and_bound(
-            sigma_bound,
-            sigma,
-            lo_C,
-            hi_C,
-            rtol=rtol,
-            max_boxes=budget,
-            progress=progress,
-            label="c_C",
-            functions=[FC],
-        )
-    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), time.perf_counter() - t0, c_C, assumed)
+        kw = {"rtol": rtol, "budget": budget, "progress": progress}
+        sphere = _sigma_search(f_C, lo_C, hi_C, (n, n), label="c_C", **kw)  # type: ignore[arg-type]
+        c_C = sphere
+        phi, v = ca.SX.sym("phi", n), ca.SX.sym("v", n)
+        theta = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
+        if linear_in_rate(ca.Function("C", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C])):
+            f_U = coriolis_unfolding(robot)
+            unfolded = _sigma_search(f_U, *held(f_U, lo, hi), (n, n * n), label="c_C (unfolded)", **kw)  # type: ignore[arg-type]
+        if unfolded is not None and unfolded.bound < sphere.bound:  # the bracket: the sphere's found, the better bound
+            gap = abs(unfolded.bound - sphere.found) / max(abs(sphere.found), abs(unfolded.bound), 1e-300)
+            last = (sphere.boxes + unfolded.boxes, sphere.wall_time_s + unfolded.wall_time_s)
+            c_C = dataclasses.replace(
+                sphere, bound=unfolded.bound, gap=gap, converged=gap <= rtol, boxes=last[0], wall_time_s=last[1],
+                open_boxes=sphere.open_boxes + unfolded.open_boxes, trace=(*sphere.trace, (*last, sphere.found,
+                unfolded.bound)), operations=merge_operations([sphere.operations, unfolded.operations]),
+            )  # fmt: skip
+    wall = time.perf_counter() - t0
+    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), wall, c_C, assumed, sphere, unfolded)

@@ -34,16 +34,19 @@ REALISATION = (
 
 
 CORIOLIS_BOXES = 5000
-"""Box budget of c_C's certified bracket (about 4 s; its gap is about a third, the bound first order)."""
+"""Box budget of each of c_C's two searches: over the joints and the sphere of rates (about 4 s; its own gap is about
+a third, the bound first order), and over the joints alone (the unfolding, closed to 0.2 % in about 1,200 boxes);
+the bracket's gap is about a fifth."""
 
 CERTIFY_RTOL = 0.002
 """The relative gap at which the certified brackets of m_min, m_max and b_G stop (0.2 %: about 210, 80 and 25
 boxes on the paper's robot, a quarter of a second in all)."""
 
 OTHER_ROBOT_BOXES = (1000, 500)
-"""Box budgets of another robot's certified Property 1 in the report: m_min, m_max and b_G each, and c_C (whose box
-has 2n - 1 sides).  A two-joint arm closes its brackets well within them; on six or seven joints they stay open
-(about 25 s on the UR5, the brackets and boxes said), and ``certify_property1`` takes a larger budget."""
+"""Box budgets of another robot's certified Property 1 in the report: m_min, m_max and b_G each, and each of c_C's
+two searches (the sphere's box has 2n - 1 sides, the unfolding's n).  A two-joint arm closes its brackets well
+within them; on six or seven joints they stay open (about 40 s on the UR5, the brackets and boxes said), and
+``certify_property1`` takes a larger budget."""
 
 
 @dataclass(frozen=True)

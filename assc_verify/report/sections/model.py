@@ -57,14 +57,7 @@ def model_section(ctx: ReportContext, study: Any) -> Section:
         for n, t in cc.terms.items()
     ]
     p1 = cc.property1
-    coriolis_md = (
-        ""
-        if cert.c_C is None
-        else f" c_C is certified over the joint box and the unit sphere of rates (the rate as {len(cert.q_lower) - 1} "
-        "angles, split with the joints; Weyl's bound on the interval matrix of C, its singular values certified): "
-        f"{cert.c_C.boxes} boxes leave a gap of {cert.c_C.gap:.0%}, the bound being first order in the joints and "
-        "the angles together."
-    )
+    coriolis_md = "" if cert.c_C is None else coriolis_sentence(cert)
     p1_rows = property1_rows(p1, cert)
     md = f"""
 The paper's closed form (eq. 18, absolute angles phi) is compared with the rigid-body dynamics that
@@ -142,6 +135,31 @@ only on the boundary of the consistent set (smallest pseudo-inertia eigenvalue z
             "mujoco": mj_results,
         },
         figures=list(figs.values()),
+    )
+
+
+def coriolis_sentence(cert: Any) -> str:
+    """How c_C was certified: the search over the joints and the sphere of rates, and the one over the joints
+    alone (the unfolding U = [C(phi, e_1) ... C(phi, e_n)], ||C(phi, u)|| <= ||U||_2), whose bound is kept
+    where it is the smaller."""
+    c, u, sphere = cert.c_C, cert.c_C_unfolded, cert.c_C_sphere
+    n = len(cert.q_lower)
+    md = (
+        f" c_C is certified over the joint box and the unit sphere of rates (the rate as {n - 1} angles, split with "
+        "the joints; Weyl's bound on the interval matrix of C, its singular values certified)"
+    )
+    if u is None or sphere is None:
+        return md + (
+            f": {c.boxes} boxes leave a gap of {c.gap:.0%}, the bound being first order in the joints and the angles "
+            "together."
+        )
+    return md + (
+        f", which gives the found value and, after {sphere.boxes} boxes, the bound "
+        f"{bound_text(sphere.bound, 5, up=True)}; and over the joints alone, "
+        f"without the angles: for unit u, ||C(phi, u)|| <= ||[C(phi, e_1) ... C(phi, e_{n})]||_2 (C is linear in "
+        f"the rate), whose largest value over the box is certified <= {bound_text(u.bound, 5, up=True)} in {u.boxes} "
+        f"boxes (the largest found is {fmt_g(u.found, 5)}: the unfolding's norm can exceed c_C, so its bound bounds "
+        f"c_C but its found value does not). The smaller bound is kept: gap {c.gap:.0%}."
     )
 
 
