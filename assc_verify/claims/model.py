@@ -45,7 +45,7 @@ boxes on the paper's robot, a quarter of a second in all)."""
 OTHER_ROBOT_BOXES = (1000, 500)
 """Box budgets of another robot's certified Property 1 in the report: m_min, m_max and b_G each, and each of c_C's
 two searches (the sphere's box has 2n - 1 sides, the unfolding's n).  A two-joint arm closes its brackets well
-within them; on six or seven joints they stay open (about 40 s on the UR5, the brackets and boxes said), and
+within them; on six or seven joints they stay open (about 26 s on the UR5, the brackets and boxes said), and
 ``certify_property1`` takes a larger budget."""
 
 
