@@ -135,11 +135,14 @@ def step_functions(
                 return val
         raise AssertionError(f"no reference for the stage time {t}")  # rk4_step's stages are the three
 
+    def plant_theta(t: Any) -> Any:
+        """The plant's parameters at a stage time: before or after the load change."""
+        return ca.if_else(t >= t_load, th_a, th_b)
+
     def loop(x: Any, t: Any) -> Any:
-        plant = ca.if_else(t >= t_load, th_a, th_b)
         return closed_loop(
             controller, ops, gm, x[0:n], x[n : 2 * n], reference(t), x[2 * n : n_x], th_nom,
-            plant=plant, disturbance=d, limit=tau_max,
+            plant=plant_theta(t), disturbance=d, limit=tau_max,
         )  # fmt: skip
 
     now = loop(x, t)
@@ -167,7 +170,7 @@ def step_functions(
         sig = ca.if_else(sample, sig, sig_h)
 
         def plant(xp: Any, t: Any) -> Any:
-            terms = tuple(ops.model(xp[0:n], xp[n:], ca.if_else(t >= t_load, th_a, th_b)))
+            terms = tuple(ops.model(xp[0:n], xp[n:], plant_theta(t)))
             return ca.vertcat(xp[n:], acceleration(ops, terms, xp[n:], tau, d))  # type: ignore[arg-type]
 
         W_next = ca.if_else(ca.fmod(k + 1, H) == 0, W_kept, weights) if nw else weights

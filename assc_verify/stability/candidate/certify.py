@@ -217,27 +217,20 @@ def certify_decrease(
     )  # fmt: skip
     if not np.isfinite(res.bound) and res.bound < 0:
         raise region.empty()
-    best = None
-    if np.isfinite(res.found):
-        p = dict(zip([names[k] for k in used], res.argbest.tolist(), strict=True))
+
+    def state_of(point: Any) -> dict[str, Any]:
+        """The state (t, phi, dphi, W) of a point of the searched coordinates, the fixed ones filled in."""
+        p = dict(zip([names[k] for k in used], np.asarray(point).tolist(), strict=True))
         vec = [p.get(nm, fixed.get(nm)) for nm in names]
-        best = {
-            "t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :],
-            "dVdt": res.found,
-        }  # fmt: skip
+        return {"t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :]}
+
+    best = {**state_of(res.argbest), "dVdt": res.found} if np.isfinite(res.found) else None
     verdict = "decreases" if res.bound < 0 else ("increases" if res.found > 0 else "undecided")
     state = best if verdict == "increases" else None
     box = None
     if state is not None:
         found = refuting_box(F, res.argbest, lo[used], hi[used], conditions)
         if found is not None:
-            sides = []
-            for side in found[:2]:
-                p = dict(zip([names[k] for k in used], side.tolist(), strict=True))
-                vec = [p.get(nm, fixed.get(nm)) for nm in names]
-                sides.append(
-                    {"t": vec[0], "phi": vec[1 : 1 + n], "dphi": vec[1 + n : 1 + 2 * n], "W": vec[1 + 2 * n :]}
-                )
-            box = {"lower": sides[0], "upper": sides[1], "dVdt_lower": found[2]}
+            box = {"lower": state_of(found[0]), "upper": state_of(found[1]), "dVdt_lower": found[2]}
     coords = tuple(names[k] for k in used)
     return CertifiedDecrease(verdict, res, coords, fixed, state, controller.name, who, best, box)
