@@ -221,6 +221,10 @@ def test_a_compiled_limit_the_reference_engine_does_not_confirm_is_not_kept(monk
     monkeypatch.setattr(sampled, "stable_run", lying)
     lo, hi, search = sampled.simulated_limit(c, **kw)  # type: ignore[arg-type]
     assert search == "reference" and (lo, hi) == honest[:2] and hi < 0.01
+    from assc_verify.errors import OptionError
+
+    with pytest.raises(OptionError, match="search"):
+        sampled.simulated_limit(c, search="gpu", **kw)  # type: ignore[arg-type]
 
 
 def test_stability_cli_json_and_bad_input(capsys) -> None:

@@ -122,7 +122,10 @@ def simulated_limit(
     reference engine, else (or where they are not confirmed, or the law does not compile) on the reference
     engine (module docstring)."""
     from assc_verify.control.user import casadi_problem
+    from assc_verify.errors import OptionError
 
+    if search not in ("compiled", "reference"):
+        raise OptionError("search", search, "must be 'compiled' or 'reference'")
     base = Scenario(duration=horizon, step=step, log_interval=0.01)
     top = int(round(max_period / step))
 
