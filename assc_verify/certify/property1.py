@@ -369,14 +369,15 @@ def certify_property1(
     if budget > 0:
         f_C = coriolis_function(robot)
         lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
-        kw = {"rtol": rtol, "budget": budget, "progress": progress}
-        sphere = _sigma_search(f_C, lo_C, hi_C, (n, n), label="c_C", **kw)  # type: ignore[arg-type]
+        sphere = _sigma_search(f_C, lo_C, hi_C, (n, n), rtol=rtol, budget=budget, progress=progress, label="c_C")
         c_C = sphere
         phi, v = ca.SX.sym("phi", n), ca.SX.sym("v", n)
         theta = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
         if linear_in_rate(ca.Function("C", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C])):
             f_U = coriolis_unfolding(robot)
-            unfolded = _sigma_search(f_U, *held(f_U, lo, hi), (n, n * n), label="c_C (unfolded)", **kw)  # type: ignore[arg-type]
+            unfolded = _sigma_search(
+                f_U, *held(f_U, lo, hi), (n, n * n), rtol=rtol, budget=budget, progress=progress, label="c_C (unfolded)"
+            )
         if unfolded is not None and unfolded.bound < sphere.bound:  # the bracket: the sphere's found, the better bound
             gap = abs(unfolded.bound - sphere.found) / max(abs(sphere.found), abs(unfolded.bound), 1e-300)
             last = (sphere.boxes + unfolded.boxes, sphere.wall_time_s + unfolded.wall_time_s)

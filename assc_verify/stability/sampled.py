@@ -43,8 +43,8 @@ from assc_verify.control.ops import CASADI
 from assc_verify.integrate import rk4_step
 from assc_verify.robot import Robot, require_robot
 from assc_verify.simulation.compiled_engine import run_compiled
+from assc_verify.simulation.engines import partial_on_divergence
 from assc_verify.simulation.reference import run_reference
-from assc_verify.simulation.result import DivergenceError
 from assc_verify.simulation.scenario import Scenario
 from assc_verify.trajectory import sample_trajectory
 
@@ -80,13 +80,10 @@ def stable_run(
     sc = dataclasses.replace(base, control_period=period)
     if engine == "compiled":
         r = run_compiled(controller, sc, robot)
-        if r.diverged:
-            return False
-    else:
-        try:
-            r = run_reference(controller, sc, robot=robot)
-        except DivergenceError:
-            return False
+    else:  # divergence as the result's status, as the compiled engine reports it
+        r = partial_on_divergence(lambda: run_reference(controller, sc, robot=robot))
+    if r.diverged:
+        return False
     tail = r.t >= 0.75 * sc.duration
     return bool(np.all(np.isfinite(r.e)) and np.abs(r.e[tail]).max() < e_tol)
 
