@@ -2,7 +2,8 @@
 their joint boxes (each range cut to one turn), through the same code as the paper's robot
 (:func:`assc_verify.certify.property1.certify_property1`), with a box budget per constant.
 
-    python benchmarks/bench_certify_robots.py [--robots ur5,panda] [--boxes 5000] [--plot gap.png]
+    python benchmarks/bench_certify_robots.py [--robots ur5,panda] [--boxes 5000] [--plot gap.png] [--affine]
+        [--g-boxes N]
 
 Prints the machine's size and load, then, per robot and constant, [found, certified], the relative gap, the boxes,
 c_C's two searches apart (over the joints and the sphere of rates, and over the joints alone: the unfolding),
@@ -30,6 +31,8 @@ def main() -> None:
     ap.add_argument("--robots", default="ur5,panda", help="example-robot-data names, comma-separated")
     ap.add_argument("--boxes", type=int, default=5000, help="box budget of each constant's search")
     ap.add_argument("--plot", default="", help="draw the gap against the boxes to this PNG file")
+    ap.add_argument("--affine", action="store_true", help="intersect the affine form into every enclosure")
+    ap.add_argument("--g-boxes", type=int, default=0, help="b_G's own budget (default --boxes)")
     args = ap.parse_args()
     print(f"machine: {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f} (1 min)")
     traces: dict[str, dict[str, list[tuple[int, float, float, float]]]] = {}
@@ -37,8 +40,14 @@ def main() -> None:
     for name, robot in robots:
         lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
         t0 = time.perf_counter()
-        cert = certify_property1(robot, lo, hi, max_boxes=args.boxes)
-        print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s")
+        cert = certify_property1(robot, lo, hi, max_boxes=args.boxes, affine=args.affine)
+        print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s; b_G's search on {cert.gravity}")
+        if args.g_boxes:
+            g = certify_property1(robot, lo, hi, max_boxes=args.g_boxes, coriolis_boxes=0, affine=args.affine).b_G
+            print(
+                f"  b_G at {args.g_boxes} boxes: [found {g.found:.4g}, certified {g.bound:.4g}] N m, "
+                f"gap {g.gap:.1%}, {g.wall_time_s:.1f} s"
+            )
         rows = ("m_min", "m_max", "c_C", "c_C_sphere", "c_C_unfolded", "b_G")
         for key, unit in zip(rows, ("kg m^2",) * 5 + ("N m",), strict=True):
             b = getattr(cert, key)

@@ -117,10 +117,12 @@ def _points(rng: np.random.Generator, lo: float, hi: float, special: tuple) -> n
 
 
 def _violations(expr, ra, rb, sa, sb, seed: int = 0, form: str = "both") -> tuple[int, int]:
-    """(points outside their box's enclosure, points with a value) over BOXES random boxes of POINTS points."""
+    """(points outside their box's enclosure, points with a value) over BOXES random boxes of POINTS points
+    (``form``: "both" the natural and mean-value forms intersected and the mean-value form alone, "natural", or
+    "affine" all three intersected and the affine form alone)."""
     args = [a] if rb is None else [a, b]
     f = ca.Function("op", [ca.vertcat(*args)], [expr])
-    F = IntervalFunction(f)
+    F = IntervalFunction(f, affine=form == "affine")
     fmap = f.map(POINTS)
     rng = np.random.default_rng(seed)
     bad = checked = 0
@@ -138,6 +140,10 @@ def _violations(expr, ra, rb, sa, sb, seed: int = 0, form: str = "both") -> tupl
         if form in ("both", "natural"):
             e = F.enclose([(lo, hi)], form)
             encl.append((e.lower[0][0], e.upper[0][0]))
+        if form == "affine":  # the three forms intersected, and the affine form alone
+            for how in ("both", "affine"):
+                e = F.enclose([(lo, hi)], how)
+                encl.append((e.lower[0][0], e.upper[0][0]))
         if form == "both":
             cen = F.centred_form([(lo, hi)])  # the mean-value form alone, wherever the module would use it
             if cen is not None:

@@ -11,7 +11,12 @@ doubles).  Two forms:
   proportion to the box's (first order);
 * **centred** (mean-value form): f(m) + J(box) (box - m), with J CasADi's own Jacobian of the function, also
   evaluated on intervals; its width shrinks with the square of the box's once the box is small (second
-  order).  :meth:`IntervalFunction.enclose` intersects the two (both hold, so their intersection does).
+  order).  :meth:`IntervalFunction.enclose` intersects the two (both hold, so their intersection does);
+* **affine** (asked for with ``affine=True``): affine arithmetic, one noise symbol per input entry, so that the
+  dependency between an angle's many occurrences is kept to first order through every instruction
+  (:mod:`assc_verify.certify.affine`, which says why this form and not a Taylor model); second order like the
+  centred form, and several times narrower on a six-joint arm's rigid-body terms, whose Jacobian the centred
+  form encloses in the natural form.  ``enclose`` then intersects all three.
 
 The mean-value form needs a function differentiable on the box, with a derivative whose enclosure bounds the
 difference quotients there (the rules, :class:`Rule` and :data:`RULES`, live in
@@ -69,6 +74,7 @@ import numpy as np
 from flint import arb
 from numpy.typing import NDArray
 
+from assc_verify.certify.affine import run_affine
 from assc_verify.certify.lifting import Lifted
 from assc_verify.certify.operations import LIFTABLE, NON_SMOOTH, RULES, bounds, hull, interval
 from assc_verify.certify.program import Program
@@ -87,7 +93,7 @@ class Enclosure:
 
     Attributes:
         lower, upper: per output, the bounds of each nonzero (column-major), doubles rounded outward.
-        form: ``"natural"``, ``"centred"`` or ``"both"`` (their intersection).
+        form: ``"natural"``, ``"centred"``, ``"affine"`` or ``"both"`` (the intersection of more than one).
         withheld: the guarded operations whose set the box may meet (:attr:`Rule.where`), for which the
             mean-value form was not used on it (the natural form alone then).
         jacobian: where the mean-value form was used, the enclosure of the Jacobian over the box (rows the
@@ -231,10 +237,14 @@ class IntervalFunction:
         centred: also build the mean-value form (its Jacobian is CasADi's, of the stacked outputs with respect to
             the stacked inputs); for a function with a non-smooth operation, of its lifted form (module
             docstring), or none if an operation cannot be lifted.
+        affine: also intersect the affine form (:mod:`assc_verify.certify.affine`) in :meth:`enclose`: about
+            as costly per box as the mean-value form, and narrower where a function's inputs enter many of its
+            instructions (a robot's rigid-body terms).
     """
 
     f: ca.Function
     centred: bool = True
+    affine: bool = False
     program: Program = field(init=False)
     jacobian: Program | None = field(init=False, default=None)
     lifted: Lifted | None = field(init=False, default=None)
@@ -351,10 +361,7 @@ class IntervalFunction:
             return None
         balls = natural.balls
         mids = [[arb(float(b.mid())) for b in inp] for inp in balls]
-        mid = np.array([float(b.mid()) for inp in balls for b in inp])
-        rad = np.array(
-            [bounds(b - m)[1] for inp, minp in zip(balls, mids, strict=True) for b, m in zip(inp, minp, strict=True)]
-        )
+        mid, rad = _symbols(balls)
         if self.lifted is None:
             (J,) = self.jacobian.run(balls)
             centres = [[v for o in self.program.run(mids) for v in o]]
@@ -394,6 +401,11 @@ class IntervalFunction:
         jac = [[J[c * n_out + r] for c in range(mid.size)] for r in range(n_out)]  # J is dense, column-major
         return MeanValue(centres, jac, mid, rad)
 
+    def affine_form(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]]:
+        """The affine enclosure (:mod:`assc_verify.certify.affine`): balls per output nonzero, not finite where
+        the form bounds nothing."""
+        return run_affine(self.program, *_symbols(self._balls(box)))
+
     def centred_form(
         self, box: Sequence[tuple[Array, Array]], natural: NaturalPass | None = None
     ) -> list[list[arb]] | None:
@@ -423,17 +435,20 @@ class IntervalFunction:
 
         Args:
             form: ``"natural"``, ``"centred"`` (where the mean-value form holds: a smooth or liftable function, on
-                a box away from every guarded operation's set) or ``"both"`` (their intersection; the natural form
-                alone where the mean-value form does not hold).
+                a box away from every guarded operation's set), ``"affine"`` (the affine form alone, whatever
+                ``affine`` says; infinite bounds where it bounds nothing) or ``"both"`` (the intersection of the
+                natural form, the mean-value form where it holds, and the affine form where ``affine`` asks).
 
         Raises:
             OptionError: an unknown form, a bad box, or ``"centred"`` where the mean-value form does not hold.
         """
-        if form not in ("natural", "centred", "both"):
-            raise OptionError("form", form, "must be 'natural', 'centred' or 'both'")
+        if form not in ("natural", "centred", "affine", "both"):
+            raise OptionError("form", form, "must be 'natural', 'centred', 'affine' or 'both'")
         natural = self.natural_pass(box)
-        mv = self.mean_value(box, natural) if form != "natural" else None
+        mv = self.mean_value(box, natural) if form in ("centred", "both") else None
         cen = None if mv is None else self._centred(mv)
+        with_affine = form == "affine" or (form == "both" and self.affine)
+        aff = run_affine(self.program, *_symbols(natural.balls)) if with_affine else None
         withheld = tuple(sorted(RULES[op].name for op in natural.hazards)) if self.jacobian is not None else ()
         if form == "centred" and cen is None:
             why = (
@@ -442,16 +457,25 @@ class IntervalFunction:
                 else "it has a non-smooth operation that does not lift"
             )
             raise OptionError("form", form, f"{self.f.name()} has no mean-value form here: {why}; use 'both'")
-        nat = natural.outputs if form != "centred" else None
+        nat = natural.outputs if form in ("natural", "both") else None
         lows, ups = [], []
         for k, n in enumerate(self.program.out_sizes):
             lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
-            for src in (nat, cen):
+            for src in (nat, cen, aff):
                 if src is None:
                     continue
-                b = np.array([bounds(v) for v in src[k]]).reshape(n, 2)
+                b = np.array([bounds(v) if v.is_finite() else (-np.inf, np.inf) for v in src[k]]).reshape(n, 2)
                 lo, hi = np.maximum(lo, b[:, 0]), np.minimum(hi, b[:, 1])
             lows.append(lo)
             ups.append(hi)
-        used = "both" if (nat is not None and cen is not None) else ("centred" if cen is not None else "natural")
+        given = [name for name, src in (("natural", nat), ("centred", cen), ("affine", aff)) if src is not None]
+        used = given[0] if len(given) == 1 else "both"
         return Enclosure(lows, ups, used, withheld, None if mv is None else mv.jacobian)
+
+
+def _symbols(balls: Sequence[Sequence[arb]]) -> tuple[Array, Array]:
+    """(midpoints, radii) of a box's stacked input balls, as doubles: each radius rounded up, so that every
+    point x of the box has |x - midpoint| <= radius (the mean-value and affine forms' expansion points)."""
+    mid = np.array([float(b.mid()) for inp in balls for b in inp])
+    rad = np.array([bounds(b - arb(m))[1] for b, m in zip((b for inp in balls for b in inp), mid, strict=True)])
+    return mid, rad

@@ -13,7 +13,13 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
   which charges a small eigenvalue with its own eigenvector's radius rather than the whole matrix's, and its
   coupling to the others at second order (beta^2 over the gap between the blocks' spectra);
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
-  scalar ||G||^2.
+  scalar ||G||^2.  Where the model gives its potential energy U (``casadi_potential``: a URDF's rigid body), G is
+  written as CasADi's gradient dU/dphi rather than the model's G (a recursive Newton-Euler pass, whose
+  rotations down the chain and back up again the interval enclosure cannot cancel: on the UR5 the enclosure of
+  that ||G||^2 over the joint box is about 170 times its sampled range, of dU/dphi's about 1.8 times).  The two
+  are one function (G = dU/dphi for a rigid body); they are checked to agree at :data:`GRAVITY_POINTS` points
+  of the box to :data:`GRAVITY_RTOL` before the gradient is used, else the model's G is
+  (:attr:`CertifiedProperty1.gravity` says which);
 
 * **c_C**: the largest ||C(phi, u)||_2 over the joint box and the unit sphere of rates u (C is linear in the
   rate, so ||C(phi, dphi)|| <= c_C ||dphi||).  Two searches, each box's bound Weyl's on an interval matrix,
@@ -99,6 +105,8 @@ class CertifiedProperty1:
     c_C_unfolded: BoundResult | None = None
     """The search of max ||U(phi)||_2 over the joints alone (module docstring), whose bound bounds c_C; None
     where c_C was not asked for."""
+    gravity: str = "the model's G"
+    """How G was written for b_G's search (module docstring)."""
 
     def bounds(self) -> list[BoundResult]:
         """Every bracket of the certificate (c_C's two searches where it was asked for)."""
@@ -122,18 +130,43 @@ class CertifiedProperty1:
             "q_lower": self.q_lower,
             "q_upper": self.q_upper,
             "assumed": list(self.assumed),
+            "gravity": self.gravity,
             "wall_time_s": self.wall_time_s,
         }
 
 
-def _functions(robot: Robot) -> tuple[ca.Function, ca.Function]:
-    """M(q) (entries, column-major) and ||G(q)||^2 as SX functions of the URDF joint angles."""
+GRAVITY_POINTS = 64
+"""Points of the box at which dU/dphi is checked against the model's G before b_G's search uses it."""
+GRAVITY_RTOL = 1e-9
+"""The largest |dU/dphi - G| allowed there [N m], relative to max(1, max |G|)."""
+
+
+def _functions(robot: Robot, lo: Array, hi: Array) -> tuple[ca.Function, ca.Function, str]:
+    """M(q) (entries, column-major) and ||G(q)||^2 as SX functions of the URDF joint angles, and how G was
+    written (module docstring): the gradient of the potential energy where the model has one that agrees with
+    its G at :data:`GRAVITY_POINTS` points of the box [lo, hi], else the model's G."""
     model, n = robot.dynamics, robot.n
     q = ca.SX.sym("q", n)
     phi = ca.mtimes(ca.DM(robot.angle_map.T), q)
     theta = ca.DM(np.asarray(model.nominal, dtype=float))
     M, _, G, _ = model.casadi_terms(phi, ca.SX.zeros(n), theta)
-    return ca.Function("M", [q], [ca.vec(M)]), ca.Function("G2", [q], [ca.sumsqr(G)])
+    how = "the model's G"
+    potential = getattr(model, "casadi_potential", None)
+    if potential is not None:
+        p = ca.SX.sym("phi", n)
+        dU = ca.substitute(ca.gradient(potential(p, theta), p), p, phi)
+        pts = lo[:, None] + (hi - lo)[:, None] * np.random.default_rng(0).random((n, GRAVITY_POINTS))
+        g_model, g_pot = (np.asarray(v) for v in ca.Function("G_both", [q], [G, dU]).map(GRAVITY_POINTS)(pts))
+        err = float(np.max(np.abs(g_pot - g_model)))
+        if err <= GRAVITY_RTOL * max(1.0, float(np.max(np.abs(g_model)))):
+            G = dU
+            how = (
+                f"G as dU/dphi, the potential energy's gradient (within {err:.1e} N m of the model's G at "
+                f"{GRAVITY_POINTS} points of the box)"
+            )
+        else:
+            how = f"the model's G (its potential energy's gradient is {err:.1e} N m away from it, so not used)"
+    return ca.Function("M", [q], [ca.vec(M)]), ca.Function("G2", [q], [ca.sumsqr(G)]), how
 
 
 def held(f: ca.Function, lo: Array, hi: Array) -> tuple[Array, Array]:
@@ -227,10 +260,11 @@ def _sigma_search(
     budget: int,
     progress: bool,
     label: str,
+    affine: bool = False,
 ) -> BoundResult:
     """The bracket of the largest singular value of the matrix function f (entries, column-major) over [lo, hi]:
     each box bounded by Weyl's inequality on its interval matrix, each point by LAPACK's SVD."""  # fmt: skip
-    Fi = IntervalFunction(f)
+    Fi = IntervalFunction(f, affine=affine)
 
     def sigma_bound(a: Array, b: Array) -> tuple[float, None, Any]:
         Ac, D, smear = interval_matrix(Fi, a, b, shape)
@@ -307,6 +341,7 @@ def certify_property1(
     max_boxes: int = 20_000,
     progress: bool = False,
     coriolis_boxes: int | None = None,
+    affine: bool = False,
 ) -> CertifiedProperty1:
     """m_min, m_max, c_C and b_G of ``robot``'s dynamics model over the joint box, bracketed to ``rtol``.
 
@@ -318,6 +353,9 @@ def certify_property1(
         progress: progress bars on stderr.
         coriolis_boxes: the box budget of c_C's search (default ``max_boxes``; 0 leaves c_C out). Its box has
             the joints and the n - 1 angles of the unit rate, and its bracket closes slowly (module docstring).
+        affine: intersect the affine form into every box's enclosure (:mod:`assc_verify.certify.affine`):
+            narrower boxes at about four times the cost of one on M (off by default: on the UR5 it has not paid
+            for itself at equal time; ``benchmarks/bench_certify_robots.py --affine`` measures it).
 
     Raises:
         OptionError: a box of the wrong size, not finite, or empty.
@@ -325,8 +363,8 @@ def certify_property1(
     lo, hi, assumed = one_turn_box(robot, q_lower, q_upper)
     n = robot.n
     t0 = time.perf_counter()
-    f_M, f_G2 = _functions(robot)
-    F = IntervalFunction(f_M)
+    f_M, f_G2, gravity = _functions(robot, lo, hi)
+    F = IntervalFunction(f_M, affine=affine)
     lo_M, hi_M = held(f_M, lo, hi)
 
     def matrix(x: Array) -> Array:
@@ -358,7 +396,9 @@ def certify_property1(
         high_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[-1]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
         progress=progress, sense="max", label="m_max", functions=[F],
     )  # fmt: skip
-    g2 = maximise(f_G2, *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress)
+    g2 = maximise(
+        IntervalFunction(f_G2, affine=affine), *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress
+    )
     # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
     up = 1 + 4 * np.finfo(float).eps
     found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * up
@@ -369,15 +409,18 @@ def certify_property1(
     if budget > 0:
         f_C = coriolis_function(robot)
         lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
-        sphere = _sigma_search(f_C, lo_C, hi_C, (n, n), rtol=rtol, budget=budget, progress=progress, label="c_C")
+        sphere = _sigma_search(
+            f_C, lo_C, hi_C, (n, n), rtol=rtol, budget=budget, progress=progress, label="c_C", affine=affine
+        )
         c_C = sphere
         phi, v = ca.SX.sym("phi", n), ca.SX.sym("v", n)
         theta = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
         if linear_in_rate(ca.Function("C", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C])):
             f_U = coriolis_unfolding(robot)
             unfolded = _sigma_search(
-                f_U, *held(f_U, lo, hi), (n, n * n), rtol=rtol, budget=budget, progress=progress, label="c_C (unfolded)"
-            )
+                f_U, *held(f_U, lo, hi), (n, n * n), rtol=rtol, budget=budget, progress=progress,
+                label="c_C (unfolded)", affine=affine,
+            )  # fmt: skip
         if unfolded is not None and unfolded.bound < sphere.bound:  # the bracket: the sphere's found, the better bound
             gap = abs(unfolded.bound - sphere.found) / max(abs(sphere.found), abs(unfolded.bound), 1e-300)
             last = (sphere.boxes + unfolded.boxes, sphere.wall_time_s + unfolded.wall_time_s)
@@ -387,4 +430,6 @@ def certify_property1(
                 unfolded.bound)), operations=merge_operations([sphere.operations, unfolded.operations]),
             )  # fmt: skip
     wall = time.perf_counter() - t0
-    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), wall, c_C, assumed, sphere, unfolded)
+    return CertifiedProperty1(
+        m_min, m_max, b_G, lo.tolist(), hi.tolist(), wall, c_C, assumed, sphere, unfolded, gravity
+    )

@@ -147,6 +147,23 @@ class CasadiRigidBody:
                 forces[i - 1][1] = forces[i - 1][1] + ca.cross(p, fp) + ca.mtimes(R, nn)
         return ca.vertcat(*tau)
 
+    def potential(self, q: ca.SX, theta: ca.SX) -> ca.SX:
+        """The potential energy U(q, theta) [J] in the base frame, with G = dU/dq: -g . (m_i o_i + R_i h_i) summed
+        over the bodies (o_i, R_i body i's frame by the forward kinematics, h_i its first moment, theta[10 i + 1 :
+        10 i + 4]).  The same G as :meth:`rnea`'s, written without its backward pass: each angle enters one chain
+        of rotations instead of a chain down and back up, which an interval enclosure of G needs
+        (:mod:`assc_verify.certify.property1`)."""
+        R: Any = ca.DM.eye(3)
+        o: Any = ca.DM.zeros(3)
+        g = ca.DM(self.gravity)
+        U: Any = 0
+        for i in range(self.n):
+            pl = self._placements[i]
+            o = o + ca.mtimes(R, ca.DM(pl.translation))
+            R = ca.mtimes(ca.mtimes(R, ca.DM(pl.rotation)), _rotation(self.axes[i], q[i]))
+            U = U - ca.dot(g, theta[10 * i] * o + ca.mtimes(R, theta[10 * i + 1 : 10 * i + 4]))
+        return U
+
     @cached_property
     def M(self) -> ca.SX:
         """M(q, theta), (n, n): column j is RNEA(q, 0, e_j) without gravity (symmetrised)."""

@@ -70,6 +70,14 @@ class UrdfDynamics:
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
         return Terms(*self._terms(x, dx, theta))
 
+    def casadi_potential(self, x: Any, theta: Any) -> Any:
+        """The potential energy U(x, theta) [J] as a CasADi expression, G = dU/dx
+        (:meth:`~assc_verify.dynamics.rigid_body.CasadiRigidBody.potential`)."""
+        b = self.body
+        if "_potential" not in self.__dict__:
+            self._potential = ca.Function("U", [b.q, b.theta], [b.potential(b.q, b.theta)])
+        return self._potential(x, theta)
+
     def loaded(self, theta: Array, factor: float) -> Array:
         """Every body's 10 parameters times ``factor`` (mass and inertia scale together)."""
         return np.asarray(theta, dtype=float) * factor
