@@ -1,10 +1,11 @@
-"""The affine form (:mod:`assc_verify.certify.affine`) and b_G through the potential energy's gradient.
+"""The affine form (:mod:`assc_verify.certify.affine`) and a rigid body's terms written for enclosures.
 
 Two independent computations must agree in each test: the affine enclosure of a box (arb balls, instruction by
 instruction) and CasADi's own double-precision value at points of the box (every point value inside, up to the
-point evaluation's rounding, 4 units in the last place); the gradient of a URDF's potential energy and the
-recursive Newton-Euler G (to 1e-10 N m relative); a certified b_G and ||G|| at random joint angles (none above
-the bound).
+point evaluation's rounding, 4 units in the last place); a certified bracket and the value at random joint
+angles (none outside the bracket); M, C and G of the recursive Newton-Euler pass and of the composite-rigid-body
+algorithm with the potential energy's gradient (to 1e-10 relative), and the latter's M and Pinocchio's crba (to
+1e-10 kg m^2).
 """
 
 from __future__ import annotations
@@ -120,12 +121,10 @@ def test_on_a_six_joint_arm_the_affine_form_narrows_the_enclosure_and_never_wide
     enclosure never wider than the natural form's or the natural-and-centred one's; and narrower than the latter
     by a third or more on average (measured: M's entries 1.81 -> 1.33 times their sampled range, ||G||^2's
     7.7 -> 1.7)."""
-    from assc_verify.certify.property1 import _functions
-
     n = ur5.n
     q = ca.SX.sym("q", n)
     M, _, G, _ = ur5.dynamics.casadi_terms(q, ca.SX.zeros(n), ca.DM(ur5.dynamics.nominal))
-    f_M, _, _ = _functions(ur5, np.full(n, -np.pi), np.full(n, np.pi))
+    f_M = ca.Function("M", [q], [ca.vec(M)])
     rng = np.random.default_rng(3)
     for f in (f_M, ca.Function("G2", [q], [ca.sumsqr(G)])):
         F, A = IntervalFunction(f), IntervalFunction(f, affine=True)
@@ -143,41 +142,105 @@ def test_on_a_six_joint_arm_the_affine_form_narrows_the_enclosure_and_never_wide
         assert np.mean(ratios) < 0.8
 
 
-def test_the_potential_energys_gradient_is_the_recursive_newton_euler_g(ur5) -> None:
-    """G two ways on the UR5 at 200 random angles: the backward pass of the recursive Newton-Euler algorithm and
-    CasADi's gradient of the potential energy (forward kinematics only), equal to 1e-10 relative."""
+def test_the_enclosure_terms_are_the_recursive_newton_euler_terms_and_pinocchios(ur5) -> None:
+    """M, C and G two ways on the UR5 at 200 random angles and rates: the recursive Newton-Euler pass (the model's
+    casadi_terms) and the terms written for enclosures (the composite-rigid-body algorithm in the double angle,
+    its Christoffel symbols, the potential energy's gradient), equal to 1e-10 relative; and the latter's M equal
+    to Pinocchio's crba at 20 of them."""
+    import pinocchio as pin
+
+    n = ur5.n
+    q, v = ca.SX.sym("q", n), ca.SX.sym("v", n)
+    theta = ca.DM(ur5.dynamics.nominal)
+    a, b = ur5.dynamics.casadi_terms(q, v, theta), ur5.dynamics.casadi_enclosure_terms(q, v, theta)
+    f = ca.Function("both", [q, v], [a.M, a.C, a.G, b.M, b.C, b.G]).map(200)
+    rng = np.random.default_rng(4)
+    Q, V = rng.uniform(-np.pi, np.pi, (n, 200)), rng.standard_normal((n, 200))
+    out = [np.asarray(x) for x in f(Q, V)]
+    for k in range(3):
+        assert np.max(np.abs(out[k] - out[k + 3])) <= 1e-10 * np.max(np.abs(out[k]))
+    model = ur5.pinocchio_model
+    data = model.createData()
+    M_enc = ca.Function("M", [q], [b.M])
+    for k in range(20):
+        M_pin = pin.crba(model, data, Q[:, k])
+        M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
+        assert np.allclose(np.asarray(M_enc(Q[:, k])), M_pin, rtol=0, atol=1e-10)
+
+
+def test_the_double_angle_congruence_is_the_rotations_product() -> None:
+    """R X R^T two ways at 100 random axes, angles and symmetric X: the product of Rodrigues' matrices and the
+    double-angle form of :func:`~assc_verify.dynamics.rigid_body._congruence`, equal to 1e-13."""
+    from assc_verify.dynamics.rigid_body import _congruence, _rotation
+
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        X = rng.standard_normal((3, 3))
+        X = X + X.T
+        t = float(rng.uniform(-7, 7))
+        R = np.asarray(_rotation(axis, ca.DM(t)))
+        assert np.allclose(np.asarray(_congruence(axis, ca.DM(t), ca.DM(X))), R @ X @ R.T, rtol=0, atol=1e-13)
+
+
+def test_the_enclosure_terms_enclose_m_narrower_over_wide_boxes(ur5) -> None:
+    """The UR5's M over 8 random boxes of 1 rad a joint, enclosed from both expressions (natural and mean-value
+    forms intersected): every sampled value inside each, and the enclosure terms' widest entry narrower than the
+    recursive Newton-Euler M's on average by a third or more (measured: 15 against 30 kg m^2 at this width)."""
     n = ur5.n
     q = ca.SX.sym("q", n)
     theta = ca.DM(ur5.dynamics.nominal)
-    G = ur5.dynamics.casadi_terms(q, ca.SX.zeros(n), theta).G
-    dU = ca.gradient(ur5.dynamics.casadi_potential(q, theta), q)
-    pts = np.random.default_rng(4).uniform(-np.pi, np.pi, (n, 200))
-    g1, g2 = (np.asarray(v) for v in ca.Function("G", [q], [G, dU]).map(200)(pts))
-    assert np.max(np.abs(g1 - g2)) <= 1e-10 * np.max(np.abs(g1))
+    fs = [
+        ca.Function("M", [q], [ca.vec(t(q, ca.SX.zeros(n), theta).M)])
+        for t in (ur5.dynamics.casadi_terms, ur5.dynamics.casadi_enclosure_terms)
+    ]
+    rng = np.random.default_rng(7)
+    widths = np.zeros((2, 8))
+    for k in range(8):
+        c = rng.uniform(-np.pi, np.pi, n)
+        lo, hi = c - 0.5, c + 0.5
+        pts = lo[:, None] + (hi - lo)[:, None] * rng.random((n, 2000))
+        for j, f in enumerate(fs):
+            e = IntervalFunction(f).enclose([(lo, hi)])
+            v = np.asarray(f.map(2000)(pts))
+            assert np.all(v >= e.lower[0][:, None] - 1e-9) and np.all(v <= e.upper[0][:, None] + 1e-9)
+            widths[j, k] = np.max(e.width())
+    assert np.mean(widths[1] / widths[0]) < 0.67
 
 
-def test_b_g_of_a_six_joint_arm_is_certified_through_the_gradient_and_holds(ur5) -> None:
-    """The UR5's b_G over its joint box (one turn a joint): certified through dU/dphi to 0.2 % (it was 79 % open
-    after 6,000 boxes of the recursive Newton-Euler G), and ||G|| at 20,000 random angles never above the bound."""
+def test_property1_of_a_six_joint_arm_is_certified_through_the_enclosure_terms_and_holds(ur5) -> None:
+    """The UR5's Property 1 over its joint box (one turn a joint) through the enclosure terms: b_G certified to
+    0.2 % (it was 79 % open after 6,000 boxes of the recursive Newton-Euler G); ||G|| and the extreme eigenvalues
+    of M at 20,000 random angles inside the brackets."""
     from assc_verify.certify.property1 import certify_property1
 
     lo, hi = np.maximum(ur5.lower, -np.pi), np.minimum(ur5.upper, np.pi)
-    cert = certify_property1(ur5, lo, hi, rtol=0.002, max_boxes=3000, coriolis_boxes=0)
-    assert cert.gravity.startswith("G as dU/dphi") and cert.b_G.converged and cert.b_G.gap <= 0.002
+    cert = certify_property1(ur5, lo, hi, rtol=0.002, max_boxes=700, coriolis_boxes=0)
+    assert cert.terms.startswith("M by the composite-rigid-body algorithm")
+    assert cert.b_G.converged and cert.b_G.gap <= 0.002
     pts = lo + (hi - lo) * np.random.default_rng(5).random((20_000, ur5.n))
-    G = ur5.dynamics.batch_terms(pts, np.zeros_like(pts)).G
-    assert np.max(np.linalg.norm(G, axis=1)) <= cert.b_G.bound
-    assert cert.to_dict()["gravity"] == cert.gravity
+    terms = ur5.dynamics.batch_terms(pts, np.zeros_like(pts))
+    eig = np.linalg.eigvalsh(terms.M)
+    assert np.max(np.linalg.norm(terms.G, axis=1)) <= cert.b_G.bound
+    assert cert.m_min.bound <= eig[:, 0].min() and eig[:, -1].max() <= cert.m_max.bound
+    assert cert.to_dict()["terms"] == cert.terms
 
 
-def test_a_potential_energy_that_disagrees_with_g_is_not_used(ur5, monkeypatch) -> None:
-    """A potential energy 1 % off (so its gradient is not the model's G) is caught by the check at 64 points of
-    the box: b_G is then searched on the model's own G, and the certificate says so."""
+def test_enclosure_terms_that_disagree_with_the_model_are_not_used(ur5, monkeypatch) -> None:
+    """Enclosure terms whose M is 1 % off are caught by the check at 64 points of the box: the search then
+    encloses the model's own terms, and the certificate says so."""
     from assc_verify.certify.property1 import certify_property1
+    from assc_verify.dynamics import Terms
     from assc_verify.dynamics.urdf import UrdfDynamics
 
-    real = UrdfDynamics.casadi_potential
-    monkeypatch.setattr(UrdfDynamics, "casadi_potential", lambda self, x, theta: 1.01 * real(self, x, theta))
+    real = UrdfDynamics.casadi_enclosure_terms
+
+    def off(self, x, dx, theta):  # type: ignore[no-untyped-def]
+        t = real(self, x, dx, theta)
+        return Terms(1.01 * t.M, t.C, t.G, t.F)
+
+    monkeypatch.setattr(UrdfDynamics, "casadi_enclosure_terms", off)
     lo, hi = np.maximum(ur5.lower, -np.pi), np.minimum(ur5.upper, np.pi)
     cert = certify_property1(ur5, lo, hi, rtol=0.01, max_boxes=50, coriolis_boxes=0)
-    assert cert.gravity.startswith("the model's G (its potential energy's gradient is")
+    assert cert.terms.startswith("the model's own M, C and G (its enclosure terms are")

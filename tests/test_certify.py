@@ -487,7 +487,8 @@ def test_joints_a_function_does_not_read_are_held_and_the_others_kept() -> None:
     from assc_verify.certify.property1 import _functions, held
     from assc_verify.robots.scorbot.robot import scorbot
 
-    f_M, _, _ = _functions(scorbot(), np.zeros(3), np.ones(3))
+    r = scorbot()
+    f_M, _ = _functions(r, r.dynamics.casadi_terms)
     lo, hi = held(f_M, np.array([-2.0, -0.5, -1.0]), np.array([2.0, 1.5, 1.0]))
     assert lo[0] == hi[0] == 0.0 and (lo[1], hi[1], lo[2], hi[2]) == (-0.5, 1.5, -1.0, 1.0)
     x = ca.SX.sym("x", 2)

@@ -13,14 +13,18 @@ For any robot with a CasADi dynamics model (eq. (18) on the paper's robot), over
   which charges a small eigenvalue with its own eigenvector's radius rather than the whole matrix's, and its
   coupling to the others at second order (beta^2 over the gap between the blocks' spectra);
 * **b_G**: the largest ||G(phi)||_2, the branch and bound of :func:`~assc_verify.certify.bnb.maximise` on the
-  scalar ||G||^2.  Where the model gives its potential energy U (``casadi_potential``: a URDF's rigid body), G is
-  written as CasADi's gradient dU/dphi rather than the model's G (a recursive Newton-Euler pass, whose
-  rotations down the chain and back up again the interval enclosure cannot cancel: on the UR5 the enclosure of
-  that ||G||^2 over the joint box is about 170 times its sampled range, of dU/dphi's about 1.8 times).  The two
-  are one function (G = dU/dphi for a rigid body); they are checked to agree at :data:`GRAVITY_POINTS` points
-  of the box to :data:`GRAVITY_RTOL` before the gradient is used, else the model's G is
-  (:attr:`CertifiedProperty1.gravity` says which);
+  scalar ||G||^2.
 
+* **The expressions enclosed.**  How a function is written decides how wide its interval enclosure is.  A
+  URDF's rigid body gives M, C and G by a recursive Newton-Euler pass, whose rotations run down the chain and
+  back up again: the enclosure cannot cancel them (on the UR5 over its joint box, M's widest entry encloses 27
+  times its sampled range and ||G||^2 about 170 times).  Where the model also gives its terms written for
+  enclosures (``casadi_enclosure_terms``:
+  :attr:`~assc_verify.dynamics.rigid_body.CasadiRigidBody.enclosure_terms`: M by the composite-rigid-body
+  algorithm with each rotation's congruence in the double angle, C its Christoffel symbols, G the gradient of
+  the potential energy), those are enclosed instead (on the UR5, 8 and 1.8 times).  They are one set of
+  functions with the model's own; they are checked to agree at :data:`TERMS_POINTS` points of the box to
+  :data:`TERMS_RTOL` first, else the model's own are used (:attr:`CertifiedProperty1.terms` says which);
 * **c_C**: the largest ||C(phi, u)||_2 over the joint box and the unit sphere of rates u (C is linear in the
   rate, so ||C(phi, dphi)|| <= c_C ||dphi||).  Two searches, each box's bound Weyl's on an interval matrix,
   sigma_max(A_c) + ||D||_2, both certified through the symmetric embedding [[0, A], [A^T, 0]] (D is
@@ -53,6 +57,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -105,8 +110,8 @@ class CertifiedProperty1:
     c_C_unfolded: BoundResult | None = None
     """The search of max ||U(phi)||_2 over the joints alone (module docstring), whose bound bounds c_C; None
     where c_C was not asked for."""
-    gravity: str = "the model's G"
-    """How G was written for b_G's search (module docstring)."""
+    terms: str = "the model's own M, C and G"
+    """Which expressions of M, C and G were enclosed (module docstring)."""
 
     def bounds(self) -> list[BoundResult]:
         """Every bracket of the certificate (c_C's two searches where it was asked for)."""
@@ -130,43 +135,55 @@ class CertifiedProperty1:
             "q_lower": self.q_lower,
             "q_upper": self.q_upper,
             "assumed": list(self.assumed),
-            "gravity": self.gravity,
+            "terms": self.terms,
             "wall_time_s": self.wall_time_s,
         }
 
 
-GRAVITY_POINTS = 64
-"""Points of the box at which dU/dphi is checked against the model's G before b_G's search uses it."""
-GRAVITY_RTOL = 1e-9
-"""The largest |dU/dphi - G| allowed there [N m], relative to max(1, max |G|)."""
+TERMS_POINTS = 64
+"""Points of the box at which a model's enclosure terms are checked against its own M, C and G."""
+TERMS_RTOL = 1e-9
+"""The largest difference allowed there, relative to max(1, the term's largest entry)."""
+
+Terms = Callable[[Any, Any, Any], Any]
+"""(phi, dphi, theta) -> (M, C, G, F) as CasADi expressions."""
 
 
-def _functions(robot: Robot, lo: Array, hi: Array) -> tuple[ca.Function, ca.Function, str]:
-    """M(q) (entries, column-major) and ||G(q)||^2 as SX functions of the URDF joint angles, and how G was
-    written (module docstring): the gradient of the potential energy where the model has one that agrees with
-    its G at :data:`GRAVITY_POINTS` points of the box [lo, hi], else the model's G."""
+def enclosure_terms(robot: Robot, lo: Array, hi: Array) -> tuple[Terms, str]:
+    """The model's M, C and G to enclose over the joint box [lo, hi] (module docstring), and which they are: its
+    ``casadi_enclosure_terms`` where it has them and they agree with its ``casadi_terms`` at
+    :data:`TERMS_POINTS` points of the box (random rates for C), else its ``casadi_terms``."""
+    model, n = robot.dynamics, robot.n
+    own: Terms = model.casadi_terms
+    alt: Terms | None = getattr(model, "casadi_enclosure_terms", None)
+    if alt is None:
+        return own, "the model's own M, C and G"
+    q, v = ca.SX.sym("q", n), ca.SX.sym("v", n)
+    phi = ca.mtimes(ca.DM(robot.angle_map.T), q)
+    theta = ca.DM(np.asarray(model.nominal, dtype=float))
+    a, b = own(phi, v, theta), alt(phi, v, theta)
+    pairs = ca.Function("terms_both", [q, v], [a.M, a.C, a.G, b.M, b.C, b.G]).map(TERMS_POINTS)
+    rng = np.random.default_rng(0)
+    pts = lo[:, None] + (hi - lo)[:, None] * rng.random((n, TERMS_POINTS))
+    out = [np.asarray(x) for x in pairs(pts, rng.standard_normal((n, TERMS_POINTS)))]
+    errs = [float(np.max(np.abs(out[k + 3] - out[k]))) / max(1.0, float(np.max(np.abs(out[k])))) for k in range(3)]
+    worst = max(errs)
+    if worst <= TERMS_RTOL:
+        return alt, (
+            "M by the composite-rigid-body algorithm, C its Christoffel symbols and G the potential energy's gradient "
+            f"(the model's own to {worst:.1e} relative at {TERMS_POINTS} points of the box)"
+        )
+    return own, f"the model's own M, C and G (its enclosure terms are {worst:.1e} away from them, so not used)"
+
+
+def _functions(robot: Robot, terms: Terms) -> tuple[ca.Function, ca.Function]:
+    """M(q) (entries, column-major) and ||G(q)||^2 as SX functions of the URDF joint angles."""
     model, n = robot.dynamics, robot.n
     q = ca.SX.sym("q", n)
     phi = ca.mtimes(ca.DM(robot.angle_map.T), q)
     theta = ca.DM(np.asarray(model.nominal, dtype=float))
-    M, _, G, _ = model.casadi_terms(phi, ca.SX.zeros(n), theta)
-    how = "the model's G"
-    potential = getattr(model, "casadi_potential", None)
-    if potential is not None:
-        p = ca.SX.sym("phi", n)
-        dU = ca.substitute(ca.gradient(potential(p, theta), p), p, phi)
-        pts = lo[:, None] + (hi - lo)[:, None] * np.random.default_rng(0).random((n, GRAVITY_POINTS))
-        g_model, g_pot = (np.asarray(v) for v in ca.Function("G_both", [q], [G, dU]).map(GRAVITY_POINTS)(pts))
-        err = float(np.max(np.abs(g_pot - g_model)))
-        if err <= GRAVITY_RTOL * max(1.0, float(np.max(np.abs(g_model)))):
-            G = dU
-            how = (
-                f"G as dU/dphi, the potential energy's gradient (within {err:.1e} N m of the model's G at "
-                f"{GRAVITY_POINTS} points of the box)"
-            )
-        else:
-            how = f"the model's G (its potential energy's gradient is {err:.1e} N m away from it, so not used)"
-    return ca.Function("M", [q], [ca.vec(M)]), ca.Function("G2", [q], [ca.sumsqr(G)]), how
+    M, _, G, _ = terms(phi, ca.SX.zeros(n), theta)
+    return ca.Function("M", [q], [ca.vec(M)]), ca.Function("G2", [q], [ca.sumsqr(G)])
 
 
 def held(f: ca.Function, lo: Array, hi: Array) -> tuple[Array, Array]:
@@ -217,25 +234,28 @@ def rate_sphere(n: int, angles: Any) -> Any:
     return ca.vertcat(*parts)
 
 
-def coriolis_function(robot: Robot) -> ca.Function:
-    """C(phi(q), u(angles)) (entries, column-major) as an SX function of (q, the rate's n - 1 angles)."""
+def coriolis_function(robot: Robot, terms: Terms | None = None) -> ca.Function:
+    """C(phi(q), u(angles)) (entries, column-major) as an SX function of (q, the rate's n - 1 angles), from
+    ``terms`` (default the model's ``casadi_terms``)."""
     model, n = robot.dynamics, robot.n
+    terms = model.casadi_terms if terms is None else terms
     y = ca.SX.sym("y", 2 * n - 1)
     phi = ca.mtimes(ca.DM(robot.angle_map.T), y[:n])
     u = rate_sphere(n, y[n:]) if n > 1 else ca.SX(1)
-    C = model.casadi_terms(phi, u, ca.DM(np.asarray(model.nominal, dtype=float))).C
+    C = terms(phi, u, ca.DM(np.asarray(model.nominal, dtype=float))).C
     return ca.Function("C_unit_rate", [y], [ca.vec(C)])
 
 
-def coriolis_unfolding(robot: Robot) -> ca.Function:
+def coriolis_unfolding(robot: Robot, terms: Terms | None = None) -> ca.Function:
     """U(q) = [C(phi(q), e_1) ... C(phi(q), e_n)], the n x n^2 unfolding of C's tensor (entries, column-major),
     as an SX function of the joint angles: ||C(phi, u)||_2 <= ||U||_2 for every unit rate u (module
-    docstring)."""
+    docstring); from ``terms`` (default the model's ``casadi_terms``)."""
     model, n = robot.dynamics, robot.n
+    terms = model.casadi_terms if terms is None else terms
     q = ca.SX.sym("q", n)
     phi = ca.mtimes(ca.DM(robot.angle_map.T), q)
     theta = ca.DM(np.asarray(model.nominal, dtype=float))
-    U = ca.horzcat(*[model.casadi_terms(phi, ca.DM(np.eye(n)[:, k]), theta).C for k in range(n)])
+    U = ca.horzcat(*[terms(phi, ca.DM(np.eye(n)[:, k]), theta).C for k in range(n)])
     return ca.Function("C_unfolded", [q], [ca.vec(U)])
 
 
@@ -363,7 +383,8 @@ def certify_property1(
     lo, hi, assumed = one_turn_box(robot, q_lower, q_upper)
     n = robot.n
     t0 = time.perf_counter()
-    f_M, f_G2, gravity = _functions(robot, lo, hi)
+    terms, which = enclosure_terms(robot, lo, hi)
+    f_M, f_G2 = _functions(robot, terms)
     F = IntervalFunction(f_M, affine=affine)
     lo_M, hi_M = held(f_M, lo, hi)
 
@@ -407,7 +428,7 @@ def certify_property1(
     c_C = sphere = unfolded = None
     budget = max_boxes if coriolis_boxes is None else coriolis_boxes
     if budget > 0:
-        f_C = coriolis_function(robot)
+        f_C = coriolis_function(robot, terms)
         lo_C, hi_C = held(f_C, np.concatenate([lo, np.zeros(n - 1)]), np.concatenate([hi, np.full(n - 1, math.pi)]))
         sphere = _sigma_search(
             f_C, lo_C, hi_C, (n, n), rtol=rtol, budget=budget, progress=progress, label="c_C", affine=affine
@@ -415,8 +436,8 @@ def certify_property1(
         c_C = sphere
         phi, v = ca.SX.sym("phi", n), ca.SX.sym("v", n)
         theta = ca.DM(np.asarray(robot.dynamics.nominal, dtype=float))
-        if linear_in_rate(ca.Function("C", [phi, v], [robot.dynamics.casadi_terms(phi, v, theta).C])):
-            f_U = coriolis_unfolding(robot)
+        if linear_in_rate(ca.Function("C", [phi, v], [terms(phi, v, theta).C])):
+            f_U = coriolis_unfolding(robot, terms)
             unfolded = _sigma_search(
                 f_U, *held(f_U, lo, hi), (n, n * n), rtol=rtol, budget=budget, progress=progress,
                 label="c_C (unfolded)", affine=affine,
@@ -430,6 +451,4 @@ def certify_property1(
                 unfolded.bound)), operations=merge_operations([sphere.operations, unfolded.operations]),
             )  # fmt: skip
     wall = time.perf_counter() - t0
-    return CertifiedProperty1(
-        m_min, m_max, b_G, lo.tolist(), hi.tolist(), wall, c_C, assumed, sphere, unfolded, gravity
-    )
+    return CertifiedProperty1(m_min, m_max, b_G, lo.tolist(), hi.tolist(), wall, c_C, assumed, sphere, unfolded, which)

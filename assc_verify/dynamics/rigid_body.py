@@ -77,6 +77,49 @@ def _rotation(axis: Array, angle: ca.SX) -> ca.SX:
     return ca.DM.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * ca.mtimes(K, K)
 
 
+def _congruence(axis: Array, angle: ca.SX, X: ca.SX) -> ca.SX:
+    """R X R^T for R = _rotation(axis, angle), written in cos a, sin a, cos 2a and sin 2a.
+
+    With R = I + s K + (1 - c) K^2 (s = sin a, c = cos a) and s^2 = (1 - cos 2a) / 2, s (1 - c) = s - sin 2a / 2,
+    (1 - c)^2 = 3/2 - 2c + cos 2a / 2, R X R^T = (X + B - D/2 + 3F/2) + c (-B - 2F) + s (A + E) + cos 2a (D + F) / 2
+    - sin 2a E / 2, with A = KX - XK, B = K^2 X + X K^2, D = KXK, E = KXK^2 - K^2XK, F = K^2 X K^2.  The same matrix
+    as the product; but each entry now holds each trigonometric function of the angle once, where the product's
+    holds c^2, s^2 and cs, whose interval enclosures do not know c^2 + s^2 = 1 (the certificates' enclosures of M,
+    :mod:`assc_verify.certify.property1`)."""
+    K = ca.DM([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    Q = ca.mtimes(K, K)
+    A = ca.mtimes(K, X) - ca.mtimes(X, K)
+    B = ca.mtimes(Q, X) + ca.mtimes(X, Q)
+    D = ca.mtimes(ca.mtimes(K, X), K)
+    E = ca.mtimes(ca.mtimes(K, X), Q) - ca.mtimes(ca.mtimes(Q, X), K)
+    F = ca.mtimes(ca.mtimes(Q, X), Q)
+    c, s, c2, s2 = ca.cos(angle), ca.sin(angle), ca.cos(2 * angle), ca.sin(2 * angle)
+    return (X + B - D / 2 + 1.5 * F) + c * (-B - 2 * F) + s * (A + E) + c2 * (D + F) / 2 - s2 * E / 2
+
+
+def _inertia(theta: Any, k: int) -> tuple[Any, Any, Any]:
+    """Body k's mass, first moment (3,) and inertia about its frame's origin (3, 3) from theta."""
+    th = theta[10 * k : 10 * k + 10]
+    I = ca.vertcat(ca.horzcat(th[4], th[5], th[7]), ca.horzcat(th[5], th[6], th[8]), ca.horzcat(th[7], th[8], th[9]))
+    return th[0], th[1:4], I
+
+
+def christoffel(dM: list[Any], dq: Any) -> Any:
+    """The Christoffel-symbol Coriolis matrix from dM[j][k, i] = dM_kj / dq_i:
+    C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) dq_i, (n, n)."""
+    n = len(dM)
+    rows = []
+    for k in range(n):
+        row = []
+        for j in range(n):
+            acc: Any = 0  # then an SX
+            for i in range(n):
+                acc = acc + 0.5 * (dM[j][k, i] + dM[i][k, j] - dM[j][i, k]) * dq[i]
+            row.append(acc)
+        rows.append(ca.horzcat(*row))
+    return ca.vertcat(*rows)
+
+
 class CasadiRigidBody:
     """RNEA, M, C and G of a serial revolute chain as CasADi SX expressions.
 
@@ -190,21 +233,52 @@ class CasadiRigidBody:
 
     @cached_property
     def C(self) -> ca.SX:
-        """The Christoffel-symbol Coriolis matrix of M, (n, n).
+        """The Christoffel-symbol Coriolis matrix of M, (n, n) (:func:`christoffel`)."""
+        return christoffel(self.dM, self.dq)
 
-        C_kj = sum_i 1/2 (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) dq_i.
-        """
-        n, dM = self.n, self.dM
-        rows = []
-        for k in range(n):
-            row = []
-            for j in range(n):
-                acc: Any = 0  # then an SX
-                for i in range(n):
-                    acc = acc + 0.5 * (dM[j][k, i] + dM[i][k, j] - dM[j][i, k]) * self.dq[i]
-                row.append(acc)
-            rows.append(ca.horzcat(*row))
-        return ca.vertcat(*rows)
+    def mass_matrix(self, q: Any, theta: Any) -> Any:
+        """M(q, theta) by the composite-rigid-body algorithm (Featherstone 2008, Table 6.2), (n, n): the same
+        matrix as :attr:`M`, written for interval enclosures.  The inertial parameters of the bodies from k on are
+        carried into frame k - 1 (mass, first moment R h + m p, inertia about the new origin by the parallel-axis
+        theorem, R I R^T by :func:`_congruence`); then M_jj = a_j . I_j a_j and, for i < j, the torque on joint i
+        of the force (a_j x h_j, I_j a_j) of the bodies from j on, carried up to frame i."""
+        n = self.n
+        comp: list[Any] = [None] * n
+        comp[n - 1] = _inertia(theta, n - 1)
+        for k in range(n - 1, 0, -1):
+            m, h, I = comp[k]
+            pl = self._placements[k]
+            Rp, p = ca.DM(pl.rotation), ca.DM(pl.translation)
+            hr = ca.mtimes(Rp, ca.mtimes(_rotation(self.axes[k], q[k]), h))
+            J = ca.mtimes(ca.mtimes(Rp, _congruence(self.axes[k], q[k], I)), Rp.T)
+            shift = m * (ca.dot(p, p) * ca.DM.eye(3) - ca.mtimes(p, p.T))
+            shift = shift + 2 * ca.dot(p, hr) * ca.DM.eye(3) - ca.mtimes(p, hr.T) - ca.mtimes(hr, p.T)
+            m0, h0, I0 = _inertia(theta, k - 1)
+            comp[k - 1] = (m + m0, hr + m * p + h0, J + shift + I0)
+        M: list[list[Any]] = [[None] * n for _ in range(n)]
+        for j in range(n):
+            _, h, I = comp[j]
+            a = ca.DM(self.axes[j])
+            moment, force = ca.mtimes(I, a), ca.cross(a, h)
+            M[j][j] = ca.dot(a, moment)
+            for i in range(j - 1, -1, -1):
+                pl = self._placements[i + 1]
+                R = ca.mtimes(ca.DM(pl.rotation), _rotation(self.axes[i + 1], q[i + 1]))
+                force = ca.mtimes(R, force)
+                moment = ca.mtimes(R, moment) + ca.cross(ca.DM(pl.translation), force)
+                M[i][j] = M[j][i] = ca.dot(ca.DM(self.axes[i]), moment)
+        return ca.vertcat(*[ca.horzcat(*row) for row in M])
+
+    @cached_property
+    def enclosure_terms(self) -> ca.Function:
+        """(q, dq, theta) -> (M, C, G) written for interval enclosures: M by :meth:`mass_matrix`, C its
+        Christoffel symbols (:func:`christoffel`), G = dU/dq of :meth:`potential`.  The same functions as
+        :attr:`M`, :attr:`C` and :attr:`G`; on the UR5 over its joint box their enclosures are about 3 (M) and
+        90 (||G||^2) times narrower."""
+        M = self.mass_matrix(self.q, self.theta)
+        dM = [ca.jacobian(M[:, j], self.q) for j in range(self.n)]
+        G = ca.gradient(self.potential(self.q, self.theta), self.q)
+        return ca.Function("enclosure_terms", [self.q, self.dq, self.theta], [M, christoffel(dM, self.dq), G])
 
     @cached_property
     def dMdt(self) -> ca.SX:

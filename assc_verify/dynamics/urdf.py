@@ -70,13 +70,11 @@ class UrdfDynamics:
     def casadi_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
         return Terms(*self._terms(x, dx, theta))
 
-    def casadi_potential(self, x: Any, theta: Any) -> Any:
-        """The potential energy U(x, theta) [J] as a CasADi expression, G = dU/dx
-        (:meth:`~assc_verify.dynamics.rigid_body.CasadiRigidBody.potential`)."""
-        b = self.body
-        if "_potential" not in self.__dict__:
-            self._potential = ca.Function("U", [b.q, b.theta], [b.potential(b.q, b.theta)])
-        return self._potential(x, theta)
+    def casadi_enclosure_terms(self, x: Any, dx: Any, theta: Any) -> Terms:
+        """(M, C, G, F) as CasADi expressions written for interval enclosures: the same functions as
+        :meth:`casadi_terms`'s (:attr:`~assc_verify.dynamics.rigid_body.CasadiRigidBody.enclosure_terms`)."""
+        M, C, G = self.body.enclosure_terms(x, dx, theta)
+        return Terms(M, C, G, self.casadi_terms(x, dx, theta).F)
 
     def loaded(self, theta: Array, factor: float) -> Array:
         """Every body's 10 parameters times ``factor`` (mass and inertia scale together)."""
