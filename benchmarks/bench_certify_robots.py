@@ -41,7 +41,7 @@ def main() -> None:
         lo, hi = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
         t0 = time.perf_counter()
         cert = certify_property1(robot, lo, hi, max_boxes=args.boxes, affine=args.affine)
-        print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s; b_G's search on {cert.gravity}")
+        print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s; expressions enclosed: {cert.terms}")
         if args.g_boxes:
             g = certify_property1(robot, lo, hi, max_boxes=args.g_boxes, coriolis_boxes=0, affine=args.affine).b_G
             print(

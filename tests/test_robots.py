@@ -530,6 +530,7 @@ def test_a_model_the_certificate_cannot_enclose_is_said_not_certified(monkeypatc
     m = ok.certified.m_min
     printed = float(text.split("m_min in [")[1].split(",")[0])
     assert printed <= m.bound and "closed" in text  # the certified side rounded down, still a lower bound
+    assert "Expressions enclosed: M by the composite-rigid-body algorithm" in text  # a URDF's rigid body
 
     def refuse(*_a, **_k):  # type: ignore[no-untyped-def]
         raise OptionError("function", "M", "uses fmod, which has no interval form")

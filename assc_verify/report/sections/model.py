@@ -206,7 +206,8 @@ def _certified_paragraph(cert: Any, why_not: str) -> str:
         "model; each bracket, [certified, found] for a least value and [found, certified] for a largest, holds the "
         "true constant): "
         + "; ".join(parts)
-        + f"; {cert.wall_time_s:.1f} s in all. The enclosures assume, per operation met: {cert.assumptions}."
+        + f"; {cert.wall_time_s:.1f} s in all. Expressions enclosed: {cert.terms}. The enclosures assume, per "
+        f"operation met: {cert.assumptions}."
     )
 
 
