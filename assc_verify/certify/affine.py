@@ -15,8 +15,10 @@ one noise symbol per entry of the stacked inputs (the box is x_i = m_i + r_i e_i
 sines of one angle keeps its cancellations exactly to first order, and only second-order terms go to the error E
 (reduced affine arithmetic: one error term per form, so each instruction costs O(n)).  A Taylor model of order 2
 would also keep the second order, at O(n^2) per instruction and with a polynomial range bound of its own; on the
-library's arms the affine form already takes the UR5's enclosures of ||G||^2 to 1.4-1.9 times the sampled range
-at 0.05-0.1 rad and of M's entries to 1.3-1.5 times (module tests and ``benchmarks/bench_certify.py``).
+library's arms the affine form takes the UR5's enclosures of M's entries (the recursive Newton-Euler ones) from
+1.8 to 1.3 times their sampled range over boxes of 0.1 rad, and of ||G||^2 from 7.7 to 1.7 times
+(``tests/test_affine.py`` measures the narrowing).  Over wide boxes its linearisation error grows with the square
+of the width and the natural form is the narrower, so each instruction's natural enclosure is carried beside.
 
 Rules (each sound for every point the operands' forms stand for; coefficients are arb balls, so each rule is
 ball arithmetic and holds whatever the rounding; python-flint is the rounding layer):
@@ -27,9 +29,10 @@ ball arithmetic and holds whatever the rounding; python-flint is the rounding la
   |a_i|; the products a_i b_i e_i^2 of one symbol range over [0, a_i b_i], so half goes to the centre); a square
   likewise, x^2 >= 0 left to the natural form.
 * a smooth f of one argument (sin, cos, exp, log, sqrt, 1/x, tanh, atan): Taylor's theorem at the exact point
-  x_0 = mid(c), f(x) = f(x_0) + f'(x_0) (x - x_0) + f''(xi) (x - x_0)^2 / 2, xi in X = x_0 + [-R, R] (R the form's
-  whole radius): the linear terms f'(x_0) a, and the error |f'(x_0)| (rad(c) + E) + sup |f''(X)| R^2 / 2.  Where
-  f'' is not finite on X (a pole, the edge of a domain), the natural rule below instead.
+  x_0 = mid(c), f(x) = f(x_0) + f'(x_0) (x - x_0) + f''(xi) (x - x_0)^2 / 2, xi in X, the hull of x_0 and every
+  value x takes (the form's range cut to the argument's natural enclosure), R = max |X - x_0|: the linear terms
+  f'(x_0) a, and the error |f'(x_0)| (rad(c) + E) + sup |f''(X)| R^2 / 2.  Where f or f'' is not finite on X (a
+  pole, the edge of a domain), the natural rule below instead.
 * ``x / y``: x * (1 / y).
 * every other operation (the guarded, lifted and non-smooth ones among them): its natural rule
   (:data:`~assc_verify.certify.operations.RULES`) on the operands' ranges, as a new form with no linear terms.
@@ -128,7 +131,10 @@ SMOOTH: dict[int, tuple[Callable[[arb], arb], Callable[[arb], arb], Callable[[ar
 
 
 def _square_range(a: arb) -> arb:
-    """x^2 over the ball a from its ends (the ball product a * a of a wide ball reaches below 0)."""
+    """x^2 over the ball a from its ends (the ball product a * a of a wide ball reaches below 0).  Only for the
+    natural enclosures carried beside the forms: the natural form's own square (``operations._sq``) keeps the
+    ball product, since moving it to the ends moves the paper's certified numbers (its branch and bounds then
+    stop at other boxes, some a little looser: m_min 0.0024932 -> 0.0024928 kg m^2)."""
     lo, hi = bounds(a)
     if not (math.isfinite(lo) and math.isfinite(hi)):
         return _sq(a)

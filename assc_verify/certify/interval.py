@@ -237,9 +237,9 @@ class IntervalFunction:
         centred: also build the mean-value form (its Jacobian is CasADi's, of the stacked outputs with respect to
             the stacked inputs); for a function with a non-smooth operation, of its lifted form (module
             docstring), or none if an operation cannot be lifted.
-        affine: also intersect the affine form (:mod:`assc_verify.certify.affine`) in :meth:`enclose`: about
-            as costly per box as the mean-value form, and narrower where a function's inputs enter many of its
-            instructions (a robot's rigid-body terms).
+        affine: also intersect the affine form (:mod:`assc_verify.certify.affine`) in :meth:`enclose`: narrower
+            where a function's inputs enter many of its instructions (a robot's rigid-body terms), at about four
+            times the cost of the other two forms on a six-joint arm's M.
     """
 
     f: ca.Function

@@ -164,11 +164,7 @@ class CasadiRigidBody:
             v_i = ca.mtimes(Rt, v - ca.cross(p, w))
             dw_i = ca.mtimes(Rt, dw) + a * ddq[i] + ca.cross(w_i, a * dq[i])
             dv_i = ca.mtimes(Rt, dv - ca.cross(p, dw)) + ca.cross(v_i, a * dq[i])
-            th = theta[10 * i : 10 * i + 10]
-            m, h = th[0], th[1:4]
-            I = ca.vertcat(
-                ca.horzcat(th[4], th[5], th[7]), ca.horzcat(th[5], th[6], th[8]), ca.horzcat(th[7], th[8], th[9])
-            )
+            m, h, I = _inertia(theta, i)
             # spatial inertia about the frame origin: l = m v + w x h, k = I w + h x v
             f_a = m * dv_i + ca.cross(dw_i, h)
             n_a = ca.mtimes(I, dw_i) + ca.cross(h, dv_i)
