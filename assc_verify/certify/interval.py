@@ -401,11 +401,6 @@ class IntervalFunction:
         jac = [[J[c * n_out + r] for c in range(mid.size)] for r in range(n_out)]  # J is dense, column-major
         return MeanValue(centres, jac, mid, rad)
 
-    def affine_form(self, box: Sequence[tuple[Array, Array]]) -> list[list[arb]]:
-        """The affine enclosure (:mod:`assc_verify.certify.affine`): balls per output nonzero, not finite where
-        the form bounds nothing."""
-        return run_affine(self.program, *_symbols(self._balls(box)))
-
     def centred_form(
         self, box: Sequence[tuple[Array, Array]], natural: NaturalPass | None = None
     ) -> list[list[arb]] | None:
