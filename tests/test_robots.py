@@ -531,6 +531,8 @@ def test_a_model_the_certificate_cannot_enclose_is_said_not_certified(monkeypatc
     printed = float(text.split("m_min in [")[1].split(",")[0])
     assert printed <= m.bound and "closed" in text  # the certified side rounded down, still a lower bound
     assert "Expressions enclosed: M by the composite-rigid-body algorithm" in text  # a URDF's rigid body
+    c = ok.certified.c_C_unfolded  # c_C's two searches said apart, as on the paper's robot
+    assert c is not None and f"in {c.boxes} boxes" in text and "over the joints alone" in text
 
     def refuse(*_a, **_k):  # type: ignore[no-untyped-def]
         raise OptionError("function", "M", "uses fmod, which has no interval form")

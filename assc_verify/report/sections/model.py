@@ -145,7 +145,8 @@ def coriolis_sentence(cert: Any) -> str:
     c, u, sphere = cert.c_C, cert.c_C_unfolded, cert.c_C_sphere
     n = len(cert.q_lower)
     md = (
-        f" c_C is certified over the joint box and the unit sphere of rates (the rate as {n - 1} angles, split with "
+        f" c_C is certified over the joint box and the unit sphere of rates (the rate as {n - 1} "
+        f"angle{'' if n == 2 else 's'}, split with "
         "the joints; Weyl's bound on the interval matrix of C, its singular values certified)"
     )
     if u is None or sphere is None:
@@ -206,8 +207,9 @@ def _certified_paragraph(cert: Any, why_not: str) -> str:
         "model; each bracket, [certified, found] for a least value and [found, certified] for a largest, holds the "
         "true constant): "
         + "; ".join(parts)
-        + f"; {cert.wall_time_s:.1f} s in all. Expressions enclosed: {cert.terms}. The enclosures assume, per "
-        f"operation met: {cert.assumptions}."
+        + f"; {cert.wall_time_s:.1f} s in all."
+        + ("" if cert.c_C is None else coriolis_sentence(cert))
+        + f" Expressions enclosed: {cert.terms}. The enclosures assume, per operation met: {cert.assumptions}."
     )
 
 
