@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from assc_verify.certify.property1 import certify_property1
+from assc_verify.certify.property1 import certify_gravity, certify_property1
 from assc_verify.plugins import resolve_with_task
 from assc_verify.robots.scorbot.robot import scorbot
 
@@ -43,7 +43,7 @@ def main() -> None:
         cert = certify_property1(robot, lo, hi, max_boxes=args.boxes, affine=args.affine)
         print(f"{name}: {robot.n} joints, {time.perf_counter() - t0:.1f} s; expressions enclosed: {cert.terms}")
         if args.g_boxes:
-            g = certify_property1(robot, lo, hi, max_boxes=args.g_boxes, coriolis_boxes=0, affine=args.affine).b_G
+            g = certify_gravity(robot, lo, hi, max_boxes=args.g_boxes, affine=args.affine)
             print(
                 f"  b_G at {args.g_boxes} boxes: [found {g.found:.4g}, certified {g.bound:.4g}] N m, "
                 f"gap {g.gap:.1%}, {g.wall_time_s:.1f} s"

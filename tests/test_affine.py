@@ -225,6 +225,10 @@ def test_property1_of_a_six_joint_arm_is_certified_through_the_enclosure_terms_a
     assert np.max(np.linalg.norm(terms.G, axis=1)) <= cert.b_G.bound
     assert cert.m_min.bound <= eig[:, 0].min() and eig[:, -1].max() <= cert.m_max.bound
     assert cert.to_dict()["terms"] == cert.terms
+    from assc_verify.certify.property1 import certify_gravity
+
+    alone = certify_gravity(ur5, lo, hi, rtol=0.002, max_boxes=700)  # b_G alone: the same search, the same bracket
+    assert (alone.found, alone.bound, alone.boxes) == (cert.b_G.found, cert.b_G.bound, cert.b_G.boxes)
 
 
 def test_enclosure_terms_that_disagree_with_the_model_are_not_used(ur5, monkeypatch) -> None:

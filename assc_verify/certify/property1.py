@@ -352,6 +352,31 @@ def one_turn_box(robot: Robot, q_lower: Any, q_upper: Any) -> tuple[Array, Array
     return lo, hi, tuple(assumed)
 
 
+def _gravity_bound(
+    f_G2: ca.Function, lo: Array, hi: Array, *, rtol: float, max_boxes: int, progress: bool, affine: bool
+) -> BoundResult:
+    """b_G's bracket: the branch and bound of ||G||^2 over the box, and its square root."""
+    g2 = maximise(
+        IntervalFunction(f_G2, affine=affine), *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress
+    )
+    # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
+    up = 1 + 4 * np.finfo(float).eps
+    found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * up
+    trace = tuple((k, s, math.sqrt(max(f, 0.0)), math.sqrt(max(b, 0.0)) * up) for k, s, f, b in g2.trace)
+    return dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300), trace=trace)
+
+
+def certify_gravity(
+    robot: Robot, q_lower: Any, q_upper: Any, *, rtol: float = 0.01, max_boxes: int = 20_000, affine: bool = False
+) -> BoundResult:
+    """b_G alone, as :func:`certify_property1` brackets it (the same box, expressions and search), for a budget of
+    its own."""
+    lo, hi, _ = one_turn_box(robot, q_lower, q_upper)
+    terms, _ = enclosure_terms(robot, lo, hi)
+    _, f_G2 = _functions(robot, terms)
+    return _gravity_bound(f_G2, lo, hi, rtol=rtol, max_boxes=max_boxes, progress=False, affine=affine)
+
+
 def certify_property1(
     robot: Robot,
     q_lower: Any,
@@ -417,14 +442,7 @@ def certify_property1(
         high_bound, lambda x: float(np.linalg.eigvalsh(matrix(x))[-1]), lo_M, hi_M, rtol=rtol, max_boxes=max_boxes,
         progress=progress, sense="max", label="m_max", functions=[F],
     )  # fmt: skip
-    g2 = maximise(
-        IntervalFunction(f_G2, affine=affine), *held(f_G2, lo, hi), rtol=rtol, max_boxes=max_boxes, progress=progress
-    )
-    # ||G|| from ||G||^2: the square root of the found value, and of the bound rounded up once more
-    up = 1 + 4 * np.finfo(float).eps
-    found, bound = math.sqrt(max(g2.found, 0.0)), math.sqrt(max(g2.bound, 0.0)) * up
-    trace = tuple((k, s, math.sqrt(max(f, 0.0)), math.sqrt(max(b, 0.0)) * up) for k, s, f, b in g2.trace)
-    b_G = dataclasses.replace(g2, found=found, bound=bound, gap=abs(bound - found) / max(bound, 1e-300), trace=trace)
+    b_G = _gravity_bound(f_G2, lo, hi, rtol=rtol, max_boxes=max_boxes, progress=progress, affine=affine)
     c_C = sphere = unfolded = None
     budget = max_boxes if coriolis_boxes is None else coriolis_boxes
     if budget > 0:

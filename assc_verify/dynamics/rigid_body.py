@@ -239,13 +239,14 @@ class CasadiRigidBody:
         theorem, R I R^T by :func:`_congruence`); then M_jj = a_j . I_j a_j and, for i < j, the torque on joint i
         of the force (a_j x h_j, I_j a_j) of the bodies from j on, carried up to frame i."""
         n = self.n
+        turn = [_rotation(self.axes[k], q[k]) for k in range(n)]  # each joint's rotation, built once for both passes
         comp: list[Any] = [None] * n
         comp[n - 1] = _inertia(theta, n - 1)
         for k in range(n - 1, 0, -1):
             m, h, I = comp[k]
             pl = self._placements[k]
             Rp, p = ca.DM(pl.rotation), ca.DM(pl.translation)
-            hr = ca.mtimes(Rp, ca.mtimes(_rotation(self.axes[k], q[k]), h))
+            hr = ca.mtimes(Rp, ca.mtimes(turn[k], h))
             J = ca.mtimes(ca.mtimes(Rp, _congruence(self.axes[k], q[k], I)), Rp.T)
             shift = m * (ca.dot(p, p) * ca.DM.eye(3) - ca.mtimes(p, p.T))
             shift = shift + 2 * ca.dot(p, hr) * ca.DM.eye(3) - ca.mtimes(p, hr.T) - ca.mtimes(hr, p.T)
@@ -259,7 +260,7 @@ class CasadiRigidBody:
             M[j][j] = ca.dot(a, moment)
             for i in range(j - 1, -1, -1):
                 pl = self._placements[i + 1]
-                R = ca.mtimes(ca.DM(pl.rotation), _rotation(self.axes[i + 1], q[i + 1]))
+                R = ca.mtimes(ca.DM(pl.rotation), turn[i + 1])
                 force = ca.mtimes(R, force)
                 moment = ca.mtimes(R, moment) + ca.cross(ca.DM(pl.translation), force)
                 M[i][j] = M[j][i] = ca.dot(ca.DM(self.axes[i]), moment)

@@ -45,8 +45,12 @@ class UrdfDynamics:
             self.friction.tobytes(),
         )
         b = self.body
-        F = ca.DM(self.damping) * b.dq + ca.DM(self.friction) * ca.sign(b.dq)
+        F = self._friction(b.dq)
         self._terms = ca.Function("terms", [b.q, b.dq, b.theta], [b.M, b.C, b.G, F], ["q", "dq", "theta"], list("MCGF"))
+
+    def _friction(self, dx: Any) -> Any:
+        """The URDF's viscous and Coulomb joint friction, F = d dx + f sign(dx)."""
+        return ca.DM(self.damping) * dx + ca.DM(self.friction) * ca.sign(dx)
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickled as the Pinocchio model it is built from (its CasADi expressions are built again on loading), so
@@ -74,7 +78,7 @@ class UrdfDynamics:
         """(M, C, G, F) as CasADi expressions written for interval enclosures: the same functions as
         :meth:`casadi_terms`'s (:attr:`~assc_verify.dynamics.rigid_body.CasadiRigidBody.enclosure_terms`)."""
         M, C, G = self.body.enclosure_terms(x, dx, theta)
-        return Terms(M, C, G, self.casadi_terms(x, dx, theta).F)
+        return Terms(M, C, G, self._friction(dx))
 
     def loaded(self, theta: Array, factor: float) -> Array:
         """Every body's 10 parameters times ``factor`` (mass and inertia scale together)."""
